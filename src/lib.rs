@@ -1,0 +1,12 @@
+//! ns-tui: the Nagel–Schreckenberg traffic model and its time-headway
+//! distribution (Ghosh, Majumdar & Chowdhury, cond-mat/9707334).
+//!
+//! The library holds the physics and the measurements; the binary's explorer
+//! (`tui`) and headless commands (`commands`) are two front ends over it.
+//! `model`, `measure` and `theory` have no UI dependency.
+
+pub mod measure;
+pub mod model;
+pub mod params;
+pub mod rng;
+pub mod theory;

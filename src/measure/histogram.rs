@@ -1,0 +1,127 @@
+use serde::Serialize;
+
+/// Headways above this are counted only in [`Histogram::overflow`]: a bound
+/// on memory that no physical run approaches (mean headways are `1/J`, a few
+/// tens of steps).
+pub const HIST_CAP: usize = 1 << 16;
+
+/// Counts of time headways `t = 0, 1, …` (in time steps).
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Histogram {
+    counts: Vec<u64>,
+    overflow: u64,
+    total: u64,
+    /// Sum of all headways, overflow included, for an exact mean.
+    sum: u128,
+}
+
+impl Histogram {
+    pub fn new() -> Histogram {
+        Histogram { counts: vec![0; 256], ..Default::default() }
+    }
+
+    #[inline]
+    pub fn add(&mut self, t: u32) {
+        let i = t as usize;
+        self.total += 1;
+        self.sum += t as u128;
+        if let Some(c) = self.counts.get_mut(i) {
+            *c += 1;
+        } else {
+            self.add_slow(i);
+        }
+    }
+
+    /// Adds `n` headways of `t` steps at once.
+    pub fn add_many(&mut self, t: u32, n: u64) {
+        if n == 0 {
+            return;
+        }
+        self.add(t);
+        let extra = n - 1;
+        self.total += extra;
+        self.sum += t as u128 * extra as u128;
+        match self.counts.get_mut(t as usize) {
+            Some(c) => *c += extra,
+            None => self.overflow += extra,
+        }
+    }
+
+    #[cold]
+    fn add_slow(&mut self, i: usize) {
+        if i < HIST_CAP {
+            self.counts.resize((i + 1).next_power_of_two().min(HIST_CAP), 0);
+            self.counts[i] += 1;
+        } else {
+            self.overflow += 1;
+        }
+    }
+
+    /// Adds every count of `other` (for pooling parallel runs).
+    pub fn merge(&mut self, other: &Histogram) {
+        if other.counts.len() > self.counts.len() {
+            self.counts.resize(other.counts.len(), 0);
+        }
+        for (a, b) in self.counts.iter_mut().zip(&other.counts) {
+            *a += b;
+        }
+        self.overflow += other.overflow;
+        self.total += other.total;
+        self.sum += other.sum;
+    }
+
+    /// Number of headways recorded (the samples).
+    pub fn total(&self) -> u64 {
+        self.total
+    }
+    /// Headways of `HIST_CAP` steps or more.
+    pub fn overflow(&self) -> u64 {
+        self.overflow
+    }
+    pub fn count(&self, t: usize) -> u64 {
+        self.counts.get(t).copied().unwrap_or(0)
+    }
+    /// Estimated `P(t)`: the count over all samples.
+    pub fn probability(&self, t: usize) -> f64 {
+        if self.total == 0 { 0.0 } else { self.count(t) as f64 / self.total as f64 }
+    }
+    /// Counts for `t = 0..len`, trimmed of trailing zeros.
+    pub fn counts(&self) -> &[u64] {
+        let end = self.counts.iter().rposition(|&c| c > 0).map_or(0, |i| i + 1);
+        &self.counts[..end]
+    }
+    /// Mean headway, or `None` without samples.
+    pub fn mean(&self) -> Option<f64> {
+        (self.total > 0).then(|| self.sum as f64 / self.total as f64)
+    }
+    /// The most probable headway (the smallest `t` on a tie).
+    pub fn mode(&self) -> Option<usize> {
+        let c = self.counts();
+        let max = *c.iter().max()?;
+        (max > 0).then(|| c.iter().position(|&x| x == max).unwrap())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn counts_mean_mode_and_overflow() {
+        let mut h = Histogram::new();
+        for t in [2, 3, 3, 5, 1000, HIST_CAP as u32 + 5] {
+            h.add(t);
+        }
+        assert_eq!(h.total(), 6);
+        assert_eq!(h.count(3), 2);
+        assert_eq!(h.count(1000), 1);
+        assert_eq!(h.overflow(), 1);
+        assert_eq!(h.mode(), Some(3));
+        let mean = (2 + 3 + 3 + 5 + 1000 + HIST_CAP as u64 + 5) as f64 / 6.0;
+        assert!((h.mean().unwrap() - mean).abs() < 1e-9);
+        let mut g = Histogram::new();
+        g.add(3);
+        g.merge(&h);
+        assert_eq!((g.count(3), g.total(), g.overflow()), (3, 7, 1));
+    }
+}

@@ -1,0 +1,175 @@
+//! Validated simulation parameters: the one place where ranges are checked.
+//!
+//! Everything downstream takes a [`SimParams`], which cannot hold a value
+//! outside its documented range, so the engine and the measurements never
+//! need to re-check (or panic on) their inputs.
+
+use serde::Serialize;
+use thiserror::Error;
+
+/// Largest supported maximum speed (sites per time step).
+pub const VMAX_LIMIT: u32 = 100;
+/// Largest supported ring length (sites); positions are stored as `u32`.
+pub const LENGTH_LIMIT: u64 = 1 << 30;
+
+/// A parameter outside its valid range. The message names the parameter (as
+/// its command-line flag) and the range, so it can be shown to a user as is.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ParamError {
+    #[error("--p must be a probability in [0, 1], got {0}")]
+    BrakeProbability(f64),
+    #[error("--density must be in (0, 1) (vehicles per site), got {0}")]
+    Density(f64),
+    #[error("--vmax must be an integer in [1, {VMAX_LIMIT}] (sites per step), got {0}")]
+    Vmax(u64),
+    #[error("--length must be an integer in [2, {LENGTH_LIMIT}] (sites), got {0}")]
+    Length(u64),
+    #[error(
+        "--density {density} on --length {length} gives {vehicles} vehicle(s); at least 2 vehicles and 1 empty site are needed (raise --length or change --density)"
+    )]
+    VehicleCount { density: f64, length: u64, vehicles: u64 },
+    #[error("--steps must be an integer in [1, {max}] (time steps), got {got}")]
+    Steps { got: u64, max: u64 },
+    #[error("--detector must be 'all' or a site index in [0, {max}] (length - 1), got {got}")]
+    Detector { got: String, max: u64 },
+    #[error("--tmax must be an integer in [1, {max}] (time steps), got {got}")]
+    Tmax { got: u64, max: u64 },
+}
+
+/// How the ring is filled at time 0.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Init {
+    /// N distinct sites drawn uniformly at random, every vehicle at rest.
+    Random,
+    /// One compact jam: sites 0..N, every vehicle at rest.
+    Jam,
+}
+
+/// Parameters of one Nagel–Schreckenberg run on a ring.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SimParams {
+    vmax: u8,
+    p: f64,
+    density: f64,
+    length: u32,
+    vehicles: u32,
+    seed: u64,
+    init: Init,
+}
+
+impl SimParams {
+    /// Validates the raw values. `N = round(density · length)` vehicles are
+    /// placed on the ring; the realised density is `N / length`.
+    pub fn new(
+        vmax: u64,
+        p: f64,
+        density: f64,
+        length: u64,
+        seed: u64,
+        init: Init,
+    ) -> Result<Self, ParamError> {
+        if !(0.0..=1.0).contains(&p) {
+            return Err(ParamError::BrakeProbability(p));
+        }
+        if !(density > 0.0 && density < 1.0) {
+            return Err(ParamError::Density(density));
+        }
+        if !(1..=VMAX_LIMIT as u64).contains(&vmax) {
+            return Err(ParamError::Vmax(vmax));
+        }
+        if !(2..=LENGTH_LIMIT).contains(&length) {
+            return Err(ParamError::Length(length));
+        }
+        let vehicles = (density * length as f64).round() as u64;
+        if vehicles < 2 || vehicles >= length {
+            return Err(ParamError::VehicleCount { density, length, vehicles });
+        }
+        Ok(SimParams {
+            vmax: vmax as u8,
+            p,
+            density,
+            length: length as u32,
+            vehicles: vehicles as u32,
+            seed,
+            init,
+        })
+    }
+
+    pub fn vmax(&self) -> u8 {
+        self.vmax
+    }
+    /// Random-braking probability of Step 3.
+    pub fn p(&self) -> f64 {
+        self.p
+    }
+    /// The density that was asked for (see [`Self::realised_density`]).
+    pub fn density(&self) -> f64 {
+        self.density
+    }
+    /// `N / L`, the density actually simulated.
+    pub fn realised_density(&self) -> f64 {
+        self.vehicles as f64 / self.length as f64
+    }
+    pub fn length(&self) -> u32 {
+        self.length
+    }
+    pub fn vehicles(&self) -> u32 {
+        self.vehicles
+    }
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+    pub fn init(&self) -> Init {
+        self.init
+    }
+
+    /// A copy with another value of one field, re-validated. Used by the
+    /// explorer, whose keys change one parameter at a time.
+    pub fn with(
+        &self,
+        vmax: Option<u64>,
+        p: Option<f64>,
+        density: Option<f64>,
+        seed: Option<u64>,
+    ) -> Result<Self, ParamError> {
+        SimParams::new(
+            vmax.unwrap_or(self.vmax as u64),
+            p.unwrap_or(self.p),
+            density.unwrap_or(self.density),
+            self.length as u64,
+            seed.unwrap_or(self.seed),
+            self.init,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rejects_out_of_range_values_with_the_flag_name() {
+        let e = SimParams::new(1, 1.5, 0.25, 100, 1, Init::Random).unwrap_err();
+        assert!(e.to_string().starts_with("--p "), "{e}");
+        let e = SimParams::new(1, f64::NAN, 0.25, 100, 1, Init::Random).unwrap_err();
+        assert!(e.to_string().contains("[0, 1]"), "{e}");
+        let e = SimParams::new(1, 0.5, 1.0, 100, 1, Init::Random).unwrap_err();
+        assert!(e.to_string().starts_with("--density "), "{e}");
+        let e = SimParams::new(0, 0.5, 0.5, 100, 1, Init::Random).unwrap_err();
+        assert!(e.to_string().starts_with("--vmax "), "{e}");
+        let e = SimParams::new(1, 0.5, 0.5, 0, 1, Init::Random).unwrap_err();
+        assert!(e.to_string().starts_with("--length "), "{e}");
+        let e = SimParams::new(1, 0.5, 0.01, 10, 1, Init::Random).unwrap_err();
+        assert!(matches!(e, ParamError::VehicleCount { vehicles: 0, .. }), "{e}");
+        let e = SimParams::new(1, 0.5, 0.99, 10, 1, Init::Random).unwrap_err();
+        assert!(matches!(e, ParamError::VehicleCount { vehicles: 10, .. }), "{e}");
+    }
+
+    #[test]
+    fn rounds_the_vehicle_count() {
+        let s = SimParams::new(5, 0.5, 0.25, 1001, 7, Init::Jam).unwrap();
+        assert_eq!(s.vehicles(), 250);
+        assert!((s.realised_density() - 250.0 / 1001.0).abs() < 1e-15);
+    }
+}

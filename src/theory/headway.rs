@@ -1,0 +1,413 @@
+//! Time-headway distributions for Vmax = 1.
+//!
+//! Notation of the paper: `A = 1 − qC(1̲|0)`, `B = 1 − qC(1|0̲)`, and
+//! `P(t₁) = (1−B)B^{t₁−1}` (eq. 9), `Q(t₂) = (1−A)A^{t₂−1}` (eq. 11).
+//! Every closed form below is a sum of terms `Dₙ(x, z) = Σ_{k<n} x^k z^{n−1−k}
+//! = (xⁿ − zⁿ)/(x − z)`; [`dpow`] evaluates it without the 0/0 of the
+//! quotient when `x ≈ z`.
+
+use super::pairs::{PairProbs, TheoryError};
+use serde::Serialize;
+
+/// `Σ_{k=0}^{n−1} x^k z^{n−1−k}` for `x, z ∈ [0, 1]`, given `h = x − z`
+/// computed accurately by the caller. Near `x = z` the quotient
+/// `(xⁿ − zⁿ)/h` loses all digits; there `xⁿ − zⁿ = zⁿ·expm1(n·ln1p(h/z))`
+/// keeps them, and `h = 0` gives the limit `n z^{n−1}`.
+pub fn dpow(x: f64, z: f64, h: f64, n: u32) -> f64 {
+    if n == 0 {
+        return 0.0;
+    }
+    if h == 0.0 {
+        return n as f64 * z.powi(n as i32 - 1);
+    }
+    let big = x.max(z);
+    let small = x.min(z);
+    if small == 0.0 {
+        return big.powi(n as i32 - 1);
+    }
+    // ln(xⁿ/zⁿ): when it is small the quotient would cancel; otherwise the
+    // two powers differ by a factor e or more and the quotient is accurate.
+    let log_ratio = n as f64 * (h / z).ln_1p();
+    if h.abs() <= 0.5 * big && log_ratio.abs() < 1.0 {
+        z.powi(n as i32) * log_ratio.exp_m1() / h
+    } else {
+        (x.powi(n as i32) - z.powi(n as i32)) / h
+    }
+}
+
+/// Eq. (9): probability that the follower reaches the empty detector site
+/// `t₁` steps after the leader left it, `C(1|0̲) q [C(0|0̲) q + p]^{t₁−1}`,
+/// i.e. `(1 − B) B^{t₁−1}`.
+pub fn eq9(pp: &PairProbs, t1: u32) -> f64 {
+    if t1 == 0 { 0.0 } else { (1.0 - pp.b) * pp.b.powi(t1 as i32 - 1) }
+}
+
+/// Eq. (11): probability that the follower waits `t₂` steps at the detector
+/// site, `C(1̲|0) q [q C(1̲|1) + p]^{t₂−1}`, i.e. `(1 − A) A^{t₂−1}`.
+pub fn eq11(pp: &PairProbs, t2: u32) -> f64 {
+    if t2 == 0 { 0.0 } else { (1.0 - pp.a) * pp.a.powi(t2 as i32 - 1) }
+}
+
+/// Eq. (12), the convolution (1) of eqs. (9) and (11):
+/// `P(t) = (1−A)(1−B) D_{t−1}(B, A)`.
+///
+/// The printed final form `yq/(c−d)·[(1 − yq/c)^{t−1} − (1 − yq/d)^{t−1}]`
+/// is 0/0 at `c = 1/2`, where `A = B`; [`dpow`] gives the limit
+/// `(1−A)²(t−1)A^{t−2}` and full accuracy near it.
+pub fn eq12(pp: &PairProbs, t: u32) -> f64 {
+    if t < 2 {
+        return 0.0;
+    }
+    let d = 1.0 - pp.c;
+    // B − A = qy(1/c − 1/d), exactly zero at c = 1/2.
+    let h = pp.q * pp.y * (d - pp.c) / (pp.c * d);
+    (1.0 - pp.a) * (1.0 - pp.b) * dpow(pp.b, pp.a, h, t - 1)
+}
+
+/// Eq. (18), the closed form of eq. (13).
+///
+/// **As printed, eq. (18) cannot be evaluated for the NS model**: two of its
+/// coefficients carry `1/(p − AB)`, and for the 2-cluster probabilities of
+/// eqs. (3)–(7) `AB = p` holds identically (`AB = 1 − qy(1−qy)/(cd)` and
+/// `cd = y(1 − qy)` by eq. 7), so the printed expression is 0/0 at every
+/// `(c, p)`, not only at isolated points. Summing eq. (13) anew (with
+/// eq. (17) corrected, see [`eq13_table`]) gives, with `n = t − 1`,
+///
+/// `P(t) = q(1−B)Dₙ(B,p) − q²(1−B)A/(A−p)·Dₙ(AB,p) + q(1−A)(1−B)A/(A−p)·Dₙ(A,AB)`,
+///
+/// which is the printed expression with its 0/0 written as the limit `Dₙ`.
+/// With `AB = p` it simplifies (since `A − p = A(1−B)`) to
+///
+/// `P(t) = q(1−B)Dₙ(B,p) + q(1−A)Dₙ(A,p) − q² n p^{n−1}`,
+///
+/// visibly symmetric under `A ↔ B` (`c ↔ 1 − c`), normalised, with mean
+/// `1/(1−A) + 1/(1−B) = 1/J`. That is what is evaluated for the NS model
+/// (`ab_minus_p == 0`); the general form is used for the ASEP's mean-field
+/// probabilities, for which `AB − p = q²cd > 0`.
+pub fn eq18(pp: &PairProbs, t: u32) -> f64 {
+    if t < 2 {
+        return 0.0;
+    }
+    let n = t - 1;
+    let (a, b, p, q) = (pp.a, pp.b, pp.p, pp.q);
+    let first = q * (1.0 - b) * dpow(b, p, pp.b_minus_p, n);
+    if pp.ab_minus_p == 0.0 {
+        first + q * (1.0 - a) * dpow(a, p, pp.a_minus_p, n) - q * q * n as f64 * p.powi(n as i32 - 1)
+    } else {
+        let ab = a * b;
+        let k = (1.0 - b) * a / pp.a_minus_p;
+        first - q * q * k * dpow(ab, p, pp.ab_minus_p, n)
+            + q * (1.0 - a) * k * dpow(a, ab, a * (1.0 - b), n)
+    }
+}
+
+/// Eq. (13) by direct summation of its ingredients, for `t = 0..=tmax`:
+/// `P(t) = Σ_{t₁=1}^{t−1} { q p^{t−t₁−1} P(t₁) S(t₁) + q P(t₁) R(t₁, t−t₁) }`
+/// with `P`, `Q` from eqs. (9), (11), `S(t₁) = Σ_{t₃≤t₁} Q(t₃)` (eq. 14) and
+/// `R(t₁,t₂) = Σ_{t₃=t₁+1}^{t₁+t₂−1} Q(t₃) p^{t₁+t₂−t₃−1}` (eq. 15).
+///
+/// `R` is accumulated along `t₂` by `R(t₁, t₂+1) = p R(t₁, t₂) + Q(t₁+t₂)`,
+/// which adds exactly the terms of eq. (15) (Horner's rule), making the table
+/// O(tmax²) instead of O(tmax³).
+///
+/// Eq. (17), the printed closed form of eq. (15), has the wrong sign: summing
+/// eq. (15) gives `C(1̲|0)/C(1̲|1)·A^{t₁}·[A^{t₂−1} − p^{t₂−1}]` (positive, as a
+/// probability must be), not `[p^{t₂−1} − A^{t₂−1}]`. See [`eq17`].
+pub fn eq13_table(pp: &PairProbs, tmax: u32) -> Vec<f64> {
+    let tmax = tmax as usize;
+    let mut out = vec![0.0; tmax + 1];
+    if tmax < 2 {
+        return out;
+    }
+    let (p, q) = (pp.p, pp.q);
+    let big_p: Vec<f64> = (0..=tmax).map(|t| eq9(pp, t as u32)).collect();
+    let big_q: Vec<f64> = (0..=2 * tmax).map(|t| eq11(pp, t as u32)).collect();
+    let mut s = 0.0;
+    for t1 in 1..tmax {
+        s += big_q[t1]; // S(t₁), eq. (14)
+        let mut r = 0.0; // R(t₁, 1) = 0: an empty sum
+        let mut brake = 1.0; // p^{t−t₁−1}
+        for t2 in 1..=tmax - t1 {
+            out[t1 + t2] += q * brake * big_p[t1] * s + q * big_p[t1] * r;
+            r = p * r + big_q[t1 + t2];
+            brake *= p;
+        }
+    }
+    out
+}
+
+/// Eq. (17) with its sign corrected: the closed form of `R(t₁, t₂)`, eq. (15).
+pub fn eq17(pp: &PairProbs, t1: u32, t2: u32) -> f64 {
+    if t2 == 0 {
+        return 0.0;
+    }
+    // C(1̲|0)/C(1̲|1)·(A^{t₂−1} − p^{t₂−1}) = C(1̲|0) q D_{t₂−1}(A, p), which
+    // stays finite where C(1̲|1) = 0 (p = 0, c < 1/2).
+    pp.c01 * pp.q * pp.a.powi(t1 as i32) * dpow(pp.a, pp.p, pp.a_minus_p, t2 - 1)
+}
+
+/// The curves the front ends can show.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Curve {
+    /// Eq. (12): the first, uncorrected 2-cluster result.
+    Eq12,
+    /// Eq. (13) summed directly.
+    Eq13,
+    /// Eq. (18): the corrected result, the paper's main curve.
+    Eq18,
+    /// Eq. (18) with the ASEP's mean-field pair probabilities.
+    Asep,
+}
+
+impl Curve {
+    pub fn label(self) -> &'static str {
+        match self {
+            Curve::Eq12 => "eq. 12",
+            Curve::Eq13 => "eq. 13",
+            Curve::Eq18 => "eq. 18",
+            Curve::Asep => "ASEP (mean field)",
+        }
+    }
+}
+
+/// Every analytic curve for one `(p, c)`, tabulated at `t = 0..=tmax`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TheoryTable {
+    pub p: f64,
+    pub density: f64,
+    pub exact_flow: f64,
+    pub eq12: Vec<f64>,
+    pub eq13: Vec<f64>,
+    pub eq18: Vec<f64>,
+    pub asep: Vec<f64>,
+}
+
+impl TheoryTable {
+    pub fn new(p: f64, c: f64, tmax: u32) -> Result<TheoryTable, TheoryError> {
+        let ns = PairProbs::ns(p, c)?;
+        let mf = PairProbs::asep(p, c)?;
+        Ok(TheoryTable {
+            p,
+            density: c,
+            exact_flow: super::exact_flow(p, c)?,
+            eq12: (0..=tmax).map(|t| eq12(&ns, t)).collect(),
+            eq13: eq13_table(&ns, tmax),
+            eq18: (0..=tmax).map(|t| eq18(&ns, t)).collect(),
+            asep: (0..=tmax).map(|t| eq18(&mf, t)).collect(),
+        })
+    }
+
+    pub fn curve(&self, which: Curve) -> &[f64] {
+        match which {
+            Curve::Eq12 => &self.eq12,
+            Curve::Eq13 => &self.eq13,
+            Curve::Eq18 => &self.eq18,
+            Curve::Asep => &self.asep,
+        }
+    }
+}
+
+/// The most probable headway of eq. (18): its argmax over `t`, searched
+/// until the distribution's remaining mass is negligible.
+pub fn most_probable_eq18(p: f64, c: f64) -> Result<u32, TheoryError> {
+    let pp = PairProbs::ns(p, c)?;
+    let (mut best, mut best_t, mut cum) = (f64::MIN, 2u32, 0.0);
+    for t in 2..10_000_000u32 {
+        let v = eq18(&pp, t);
+        cum += v;
+        if v > best {
+            best = v;
+            best_t = t;
+        }
+        if 1.0 - cum < 1e-9 * best.max(1e-300) || 1.0 - cum < 1e-15 {
+            break;
+        }
+    }
+    Ok(best_t)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GRID_C: [f64; 9] = [0.05, 0.1, 0.25, 0.4, 0.5, 0.6, 0.75, 0.9, 0.95];
+    const GRID_P: [f64; 6] = [0.0, 0.01, 0.25, 0.5, 0.75, 0.9];
+
+    fn binom(n: u32, k: u32) -> f64 {
+        (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
+    }
+
+    #[test]
+    fn dpow_matches_the_plain_sum() {
+        for &(x, z) in &[(0.5f64, 0.5f64), (0.5, 0.5 + 1e-12), (0.9, 0.1), (0.3, 0.0), (0.0, 0.7), (0.7071, 0.7072)] {
+            for n in [0u32, 1, 2, 5, 40, 200] {
+                let direct: f64 = (0..n).map(|k| x.powi(k as i32) * z.powi((n - 1 - k) as i32)).sum();
+                let got = dpow(x, z, x - z, n);
+                assert!((got - direct).abs() <= 1e-13 * direct.max(1.0), "x={x} z={z} n={n}: {got} vs {direct}");
+            }
+        }
+    }
+
+    #[test]
+    fn eq9_and_eq11_are_the_binomial_sums_of_eqs_8_and_10() {
+        for &c in &GRID_C {
+            for &p in &GRID_P {
+                let pp = PairProbs::ns(p, c).unwrap();
+                for t in 1..40u32 {
+                    // Eq. (8) with Π(n) of eq. (2).
+                    let e8: f64 = (1..=t)
+                        .map(|n| pp.c10 * pp.c00.powi(n as i32 - 1) * pp.q.powi(n as i32) * p.powi((t - n) as i32) * binom(t - 1, n - 1))
+                        .sum();
+                    // The Q sum above eq. (11), with Π'(m) of eq. (10).
+                    let e10: f64 = (1..=t)
+                        .map(|m| pp.c11.powi(m as i32 - 1) * pp.c01 * pp.q.powi(m as i32) * p.powi((t - m) as i32) * binom(t - 1, m - 1))
+                        .sum();
+                    assert!((eq9(&pp, t) - e8).abs() < 1e-13, "c={c} p={p} t={t}");
+                    assert!((eq11(&pp, t) - e10).abs() < 1e-13, "c={c} p={p} t={t}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn eq12_is_the_convolution_of_eq1_and_matches_printed_form_off_half() {
+        for &c in &GRID_C {
+            for &p in &GRID_P {
+                let pp = PairProbs::ns(p, c).unwrap();
+                for t in 0..120u32 {
+                    let conv: f64 = (1..t.max(1)).map(|t1| eq9(&pp, t1) * eq11(&pp, t - t1)).sum();
+                    assert!((eq12(&pp, t) - conv).abs() < 1e-14, "c={c} p={p} t={t}");
+                    if (c - 0.5f64).abs() > 0.05 && t >= 1 {
+                        let (y, q, d) = (pp.y, pp.q, 1.0 - c);
+                        let printed = y * q / (c - d) * ((1.0 - y * q / c).powi(t as i32 - 1) - (1.0 - y * q / d).powi(t as i32 - 1));
+                        assert!((eq12(&pp, t) - printed).abs() < 1e-12, "c={c} p={p} t={t}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn eq13_table_equals_the_literal_triple_sum() {
+        for &c in &[0.1, 0.5, 0.8] {
+            for &p in &[0.0, 0.3, 0.7] {
+                let pp = PairProbs::ns(p, c).unwrap();
+                let table = eq13_table(&pp, 50);
+                let s = |t1: u32| (1..=t1).map(|t3| eq11(&pp, t3)).sum::<f64>();
+                let r = |t1: u32, t2: u32| {
+                    (t1 + 1..t1 + t2).map(|t3| eq11(&pp, t3) * p.powi((t1 + t2 - t3 - 1) as i32)).sum::<f64>()
+                };
+                for t in 0..=50u32 {
+                    let lit: f64 = (1..t.max(1))
+                        .map(|t1| {
+                            pp.q * p.powi((t - t1 - 1) as i32) * eq9(&pp, t1) * s(t1) + pp.q * eq9(&pp, t1) * r(t1, t - t1)
+                        })
+                        .sum();
+                    assert!((table[t as usize] - lit).abs() < 1e-14, "c={c} p={p} t={t}");
+                }
+                // Eq. (17) corrected agrees with eq. (15); the printed sign does not.
+                for (t1, t2) in [(1, 3), (4, 2), (5, 7)] {
+                    assert!((eq17(&pp, t1, t2) - r(t1, t2)).abs() < 1e-14);
+                    if p > 0.0 && r(t1, t2) > 1e-6 {
+                        assert!((-eq17(&pp, t1, t2) - r(t1, t2)).abs() > 1e-6);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn eq18_equals_the_eq13_direct_sum_to_1e_12() {
+        for &c in &GRID_C {
+            for &p in &GRID_P {
+                let pp = PairProbs::ns(p, c).unwrap();
+                let direct = eq13_table(&pp, 200);
+                for t in 0..=200u32 {
+                    let d = (eq18(&pp, t) - direct[t as usize]).abs();
+                    assert!(d < 1e-12, "c={c} p={p} t={t}: |Δ| = {d:e}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn printed_eq18_is_unusable_in_floating_point() {
+        // The printed form divides by p − AB, which is zero up to rounding.
+        let pp = PairProbs::ns(0.5, 0.25).unwrap();
+        let (a, b, p, q) = (pp.a, pp.b, pp.p, pp.q);
+        let printed = |t: i32| {
+            let k = q * q * a / (p - a * b) * pp.c10 / pp.c11;
+            q * pp.c10 / pp.c00 * b.powi(t - 1) + q * pp.c01 / pp.c11 * a.powi(t - 1)
+                + (k - q * pp.c01 / pp.c11) * (a * b).powi(t - 1)
+                - (k + q * pp.c10 / pp.c00) * p.powi(t - 1)
+        };
+        let worst = (2..30).map(|t| (printed(t) - eq18(&pp, t as u32)).abs()).fold(0.0, f64::max);
+        assert!(!(worst < 1e-3), "printed eq. 18 unexpectedly usable: {worst}");
+    }
+
+    #[test]
+    fn every_curve_is_normalised_with_mean_one_over_flow() {
+        for &c in &GRID_C {
+            for &p in &[0.0, 0.25, 0.5, 0.75] {
+                let ns = PairProbs::ns(p, c).unwrap();
+                let mf = PairProbs::asep(p, c).unwrap();
+                let tmax = 4000;
+                let direct = eq13_table(&ns, tmax);
+                let sums = |f: &dyn Fn(u32) -> f64| {
+                    (0..=tmax).fold((0.0, 0.0), |(s, m), t| (s + f(t), m + t as f64 * f(t)))
+                };
+                let j = crate::theory::exact_flow(p, c).unwrap();
+                for (name, (s, m)) in [
+                    ("eq12", sums(&|t| eq12(&ns, t))),
+                    ("eq13", sums(&|t| direct[t as usize])),
+                    ("eq18", sums(&|t| eq18(&ns, t))),
+                    ("asep", sums(&|t| eq18(&mf, t))),
+                ] {
+                    assert!((s - 1.0).abs() < 1e-9, "{name} c={c} p={p}: sum {s}");
+                    if name != "asep" {
+                        assert!((m * j - 1.0).abs() < 1e-9, "{name} c={c} p={p}: mean×J {}", m * j);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn particle_hole_symmetry_and_no_headway_below_two() {
+        for &c in &[0.1, 0.25, 0.4] {
+            for &p in &GRID_P {
+                let (lo, hi) = (PairProbs::ns(p, c).unwrap(), PairProbs::ns(p, 1.0 - c).unwrap());
+                for t in 0..300 {
+                    assert!((eq18(&lo, t) - eq18(&hi, t)).abs() < 1e-14);
+                    assert!((eq12(&lo, t) - eq12(&hi, t)).abs() < 1e-14);
+                }
+                assert_eq!((eq18(&lo, 0), eq18(&lo, 1), eq12(&lo, 1)), (0.0, 0.0, 0.0));
+            }
+        }
+    }
+
+    #[test]
+    fn extreme_parameters_stay_finite_and_normalised() {
+        for &(p, c) in &[(1e-12, 0.5), (0.999, 0.5), (0.5, 1e-4), (0.5, 1.0 - 1e-4), (0.0, 0.5), (0.999, 0.01)] {
+            let pp = PairProbs::ns(p, c).unwrap();
+            let mut s = 0.0;
+            for t in 0..2_000_000u32 {
+                let v = eq18(&pp, t);
+                assert!(v.is_finite() && v >= -1e-15, "p={p} c={c} t={t}: {v}");
+                s += v;
+                if t > 10 && v < 1e-18 && s > 0.999 {
+                    break;
+                }
+            }
+            assert!((s - 1.0).abs() < 1e-8, "p={p} c={c}: {s}");
+        }
+    }
+
+    #[test]
+    fn most_probable_headway_is_symmetric() {
+        for &c in &[0.1, 0.25, 0.4] {
+            assert_eq!(most_probable_eq18(0.5, c).unwrap(), most_probable_eq18(0.5, 1.0 - c).unwrap());
+        }
+        assert!(most_probable_eq18(1.0, 0.5).is_err());
+    }
+}
