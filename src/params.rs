@@ -27,7 +27,11 @@ pub enum ParamError {
     #[error(
         "--density {density} on --length {length} gives {vehicles} vehicle(s); at least 2 vehicles and 1 empty site are needed (raise --length or change --density)"
     )]
-    VehicleCount { density: f64, length: u64, vehicles: u64 },
+    VehicleCount {
+        density: f64,
+        length: u64,
+        vehicles: u64,
+    },
     #[error("--steps must be an integer in [1, {max}] (time steps), got {got}")]
     Steps { got: u64, max: u64 },
     #[error("--detector must be 'all' or a site index in [0, {max}] (length - 1), got {got}")]
@@ -83,7 +87,11 @@ impl SimParams {
         }
         let vehicles = (density * length as f64).round() as u64;
         if vehicles < 2 || vehicles >= length {
-            return Err(ParamError::VehicleCount { density, length, vehicles });
+            return Err(ParamError::VehicleCount {
+                density,
+                length,
+                vehicles,
+            });
         }
         Ok(SimParams {
             vmax: vmax as u8,
@@ -161,9 +169,15 @@ mod tests {
         let e = SimParams::new(1, 0.5, 0.5, 0, 1, Init::Random).unwrap_err();
         assert!(e.to_string().starts_with("--length "), "{e}");
         let e = SimParams::new(1, 0.5, 0.01, 10, 1, Init::Random).unwrap_err();
-        assert!(matches!(e, ParamError::VehicleCount { vehicles: 0, .. }), "{e}");
+        assert!(
+            matches!(e, ParamError::VehicleCount { vehicles: 0, .. }),
+            "{e}"
+        );
         let e = SimParams::new(1, 0.5, 0.99, 10, 1, Init::Random).unwrap_err();
-        assert!(matches!(e, ParamError::VehicleCount { vehicles: 10, .. }), "{e}");
+        assert!(
+            matches!(e, ParamError::VehicleCount { vehicles: 10, .. }),
+            "{e}"
+        );
     }
 
     #[test]

@@ -80,16 +80,16 @@ pub fn fit_headways(h: &Histogram, tau: u32) -> Option<Fit> {
         let mut moved = false;
         while step > 1e-12 {
             let (l2, u2) = (lambda + step * dl, mu + step * du);
-            if u2 > 0.0 && l2 > -1.0 {
-                if let Some(next) = Moments::at(l2, u2, tau, tmax) {
-                    if loglik(&next, l2, u2) >= base {
-                        lambda = l2;
-                        mu = u2;
-                        cur = next;
-                        moved = true;
-                        break;
-                    }
-                }
+            if u2 > 0.0
+                && l2 > -1.0
+                && let Some(next) = Moments::at(l2, u2, tau, tmax)
+                && loglik(&next, l2, u2) >= base
+            {
+                lambda = l2;
+                mu = u2;
+                cur = next;
+                moved = true;
+                break;
             }
             step *= 0.5;
         }
@@ -97,7 +97,12 @@ pub fn fit_headways(h: &Histogram, tau: u32) -> Option<Fit> {
             break;
         }
     }
-    Some(Fit { tau, lambda, mu, log_norm: cur.log_norm })
+    Some(Fit {
+        tau,
+        lambda,
+        mu,
+        log_norm: cur.log_norm,
+    })
 }
 
 /// Model averages of `ln x` and `t` (x = t − τ) and their covariances.
@@ -117,7 +122,8 @@ impl Moments {
         let peak = (lambda.max(0.0) / mu).max(1.0);
         let w = |x: f64| lambda * x.ln() - mu * (x + tau);
         let wmax = w(peak.floor().max(1.0)).max(w(peak.ceil()));
-        let (mut z, mut e_ln, mut e_t, mut e_ln2, mut e_t2, mut e_lt) = (0.0f64, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let (mut z, mut e_ln, mut e_t, mut e_ln2, mut e_t2, mut e_lt) =
+            (0.0f64, 0.0, 0.0, 0.0, 0.0, 0.0);
         let mut x = 1.0f64;
         loop {
             let lw = w(x) - wmax;

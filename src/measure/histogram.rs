@@ -17,7 +17,10 @@ pub struct Histogram {
 
 impl Histogram {
     pub fn new() -> Histogram {
-        Histogram { counts: vec![0; 256], ..Default::default() }
+        Histogram {
+            counts: vec![0; 256],
+            ..Default::default()
+        }
     }
 
     #[inline]
@@ -50,7 +53,8 @@ impl Histogram {
     #[cold]
     fn add_slow(&mut self, i: usize) {
         if i < HIST_CAP {
-            self.counts.resize((i + 1).next_power_of_two().min(HIST_CAP), 0);
+            self.counts
+                .resize((i + 1).next_power_of_two().min(HIST_CAP), 0);
             self.counts[i] += 1;
         } else {
             self.overflow += 1;
@@ -83,11 +87,19 @@ impl Histogram {
     }
     /// Estimated `P(t)`: the count over all samples.
     pub fn probability(&self, t: usize) -> f64 {
-        if self.total == 0 { 0.0 } else { self.count(t) as f64 / self.total as f64 }
+        if self.total == 0 {
+            0.0
+        } else {
+            self.count(t) as f64 / self.total as f64
+        }
     }
     /// Counts for `t = 0..len`, trimmed of trailing zeros.
     pub fn counts(&self) -> &[u64] {
-        let end = self.counts.iter().rposition(|&c| c > 0).map_or(0, |i| i + 1);
+        let end = self
+            .counts
+            .iter()
+            .rposition(|&c| c > 0)
+            .map_or(0, |i| i + 1);
         &self.counts[..end]
     }
     /// Mean headway, or `None` without samples.

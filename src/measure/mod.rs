@@ -4,9 +4,11 @@
 mod detector;
 mod fit;
 mod histogram;
+mod run;
 mod summary;
 
 pub use detector::{Detector, DetectorMode};
-pub use fit::{Fit, fit_headways};
-pub use histogram::Histogram;
+pub use fit::{Fit, fit_headways, tau_for};
+pub use histogram::{HIST_CAP, Histogram};
+pub use run::Run;
 pub use summary::Summary;

@@ -1,5 +1,5 @@
-use super::fit::{Fit, fit_headways, tau_for};
 use super::Detector;
+use super::fit::{Fit, fit_headways, tau_for};
 use serde::Serialize;
 
 /// What a run's headways say, in the units of the paper (time steps).

@@ -91,9 +91,17 @@ impl Road {
             if i & 1 == 0 {
                 draw = self.rng.next_u64();
             }
-            let u = if i & 1 == 0 { draw & 0xffff_ffff } else { draw >> 32 };
+            let u = if i & 1 == 0 {
+                draw & 0xffff_ffff
+            } else {
+                draw >> 32
+            };
             let x = self.pos[i];
-            let ahead = if i + 1 < n { self.pos[i + 1] } else { first_old };
+            let ahead = if i + 1 < n {
+                self.pos[i + 1]
+            } else {
+                first_old
+            };
             // Empty sites in front: (ahead - x - 1) mod L, without a division.
             let mut gap = ahead.wrapping_sub(x).wrapping_sub(1);
             if gap >= l {

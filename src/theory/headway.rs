@@ -39,13 +39,21 @@ pub fn dpow(x: f64, z: f64, h: f64, n: u32) -> f64 {
 /// `t₁` steps after the leader left it, `C(1|0̲) q [C(0|0̲) q + p]^{t₁−1}`,
 /// i.e. `(1 − B) B^{t₁−1}`.
 pub fn eq9(pp: &PairProbs, t1: u32) -> f64 {
-    if t1 == 0 { 0.0 } else { (1.0 - pp.b) * pp.b.powi(t1 as i32 - 1) }
+    if t1 == 0 {
+        0.0
+    } else {
+        (1.0 - pp.b) * pp.b.powi(t1 as i32 - 1)
+    }
 }
 
 /// Eq. (11): probability that the follower waits `t₂` steps at the detector
 /// site, `C(1̲|0) q [q C(1̲|1) + p]^{t₂−1}`, i.e. `(1 − A) A^{t₂−1}`.
 pub fn eq11(pp: &PairProbs, t2: u32) -> f64 {
-    if t2 == 0 { 0.0 } else { (1.0 - pp.a) * pp.a.powi(t2 as i32 - 1) }
+    if t2 == 0 {
+        0.0
+    } else {
+        (1.0 - pp.a) * pp.a.powi(t2 as i32 - 1)
+    }
 }
 
 /// Eq. (12), the convolution (1) of eqs. (9) and (11):
@@ -92,7 +100,8 @@ pub fn eq18(pp: &PairProbs, t: u32) -> f64 {
     let (a, b, p, q) = (pp.a, pp.b, pp.p, pp.q);
     let first = q * (1.0 - b) * dpow(b, p, pp.b_minus_p, n);
     if pp.ab_minus_p == 0.0 {
-        first + q * (1.0 - a) * dpow(a, p, pp.a_minus_p, n) - q * q * n as f64 * p.powi(n as i32 - 1)
+        first + q * (1.0 - a) * dpow(a, p, pp.a_minus_p, n)
+            - q * q * n as f64 * p.powi(n as i32 - 1)
     } else {
         let ab = a * b;
         let k = (1.0 - b) * a / pp.a_minus_p;
@@ -239,11 +248,23 @@ mod tests {
 
     #[test]
     fn dpow_matches_the_plain_sum() {
-        for &(x, z) in &[(0.5f64, 0.5f64), (0.5, 0.5 + 1e-12), (0.9, 0.1), (0.3, 0.0), (0.0, 0.7), (0.7071, 0.7072)] {
+        for &(x, z) in &[
+            (0.5f64, 0.5f64),
+            (0.5, 0.5 + 1e-12),
+            (0.9, 0.1),
+            (0.3, 0.0),
+            (0.0, 0.7),
+            (0.6, 0.600_000_1),
+        ] {
             for n in [0u32, 1, 2, 5, 40, 200] {
-                let direct: f64 = (0..n).map(|k| x.powi(k as i32) * z.powi((n - 1 - k) as i32)).sum();
+                let direct: f64 = (0..n)
+                    .map(|k| x.powi(k as i32) * z.powi((n - 1 - k) as i32))
+                    .sum();
                 let got = dpow(x, z, x - z, n);
-                assert!((got - direct).abs() <= 1e-13 * direct.max(1.0), "x={x} z={z} n={n}: {got} vs {direct}");
+                assert!(
+                    (got - direct).abs() <= 1e-13 * direct.max(1.0),
+                    "x={x} z={z} n={n}: {got} vs {direct}"
+                );
             }
         }
     }
@@ -256,11 +277,23 @@ mod tests {
                 for t in 1..40u32 {
                     // Eq. (8) with Π(n) of eq. (2).
                     let e8: f64 = (1..=t)
-                        .map(|n| pp.c10 * pp.c00.powi(n as i32 - 1) * pp.q.powi(n as i32) * p.powi((t - n) as i32) * binom(t - 1, n - 1))
+                        .map(|n| {
+                            pp.c10
+                                * pp.c00.powi(n as i32 - 1)
+                                * pp.q.powi(n as i32)
+                                * p.powi((t - n) as i32)
+                                * binom(t - 1, n - 1)
+                        })
                         .sum();
                     // The Q sum above eq. (11), with Π'(m) of eq. (10).
                     let e10: f64 = (1..=t)
-                        .map(|m| pp.c11.powi(m as i32 - 1) * pp.c01 * pp.q.powi(m as i32) * p.powi((t - m) as i32) * binom(t - 1, m - 1))
+                        .map(|m| {
+                            pp.c11.powi(m as i32 - 1)
+                                * pp.c01
+                                * pp.q.powi(m as i32)
+                                * p.powi((t - m) as i32)
+                                * binom(t - 1, m - 1)
+                        })
                         .sum();
                     assert!((eq9(&pp, t) - e8).abs() < 1e-13, "c={c} p={p} t={t}");
                     assert!((eq11(&pp, t) - e10).abs() < 1e-13, "c={c} p={p} t={t}");
@@ -275,11 +308,15 @@ mod tests {
             for &p in &GRID_P {
                 let pp = PairProbs::ns(p, c).unwrap();
                 for t in 0..120u32 {
-                    let conv: f64 = (1..t.max(1)).map(|t1| eq9(&pp, t1) * eq11(&pp, t - t1)).sum();
+                    let conv: f64 = (1..t.max(1))
+                        .map(|t1| eq9(&pp, t1) * eq11(&pp, t - t1))
+                        .sum();
                     assert!((eq12(&pp, t) - conv).abs() < 1e-14, "c={c} p={p} t={t}");
                     if (c - 0.5f64).abs() > 0.05 && t >= 1 {
                         let (y, q, d) = (pp.y, pp.q, 1.0 - c);
-                        let printed = y * q / (c - d) * ((1.0 - y * q / c).powi(t as i32 - 1) - (1.0 - y * q / d).powi(t as i32 - 1));
+                        let printed = y * q / (c - d)
+                            * ((1.0 - y * q / c).powi(t as i32 - 1)
+                                - (1.0 - y * q / d).powi(t as i32 - 1));
                         assert!((eq12(&pp, t) - printed).abs() < 1e-12, "c={c} p={p} t={t}");
                     }
                 }
@@ -295,12 +332,15 @@ mod tests {
                 let table = eq13_table(&pp, 50);
                 let s = |t1: u32| (1..=t1).map(|t3| eq11(&pp, t3)).sum::<f64>();
                 let r = |t1: u32, t2: u32| {
-                    (t1 + 1..t1 + t2).map(|t3| eq11(&pp, t3) * p.powi((t1 + t2 - t3 - 1) as i32)).sum::<f64>()
+                    (t1 + 1..t1 + t2)
+                        .map(|t3| eq11(&pp, t3) * p.powi((t1 + t2 - t3 - 1) as i32))
+                        .sum::<f64>()
                 };
                 for t in 0..=50u32 {
                     let lit: f64 = (1..t.max(1))
                         .map(|t1| {
-                            pp.q * p.powi((t - t1 - 1) as i32) * eq9(&pp, t1) * s(t1) + pp.q * eq9(&pp, t1) * r(t1, t - t1)
+                            pp.q * p.powi((t - t1 - 1) as i32) * eq9(&pp, t1) * s(t1)
+                                + pp.q * eq9(&pp, t1) * r(t1, t - t1)
                         })
                         .sum();
                     assert!((table[t as usize] - lit).abs() < 1e-14, "c={c} p={p} t={t}");
@@ -337,12 +377,18 @@ mod tests {
         let (a, b, p, q) = (pp.a, pp.b, pp.p, pp.q);
         let printed = |t: i32| {
             let k = q * q * a / (p - a * b) * pp.c10 / pp.c11;
-            q * pp.c10 / pp.c00 * b.powi(t - 1) + q * pp.c01 / pp.c11 * a.powi(t - 1)
+            q * pp.c10 / pp.c00 * b.powi(t - 1)
+                + q * pp.c01 / pp.c11 * a.powi(t - 1)
                 + (k - q * pp.c01 / pp.c11) * (a * b).powi(t - 1)
                 - (k + q * pp.c10 / pp.c00) * p.powi(t - 1)
         };
-        let worst = (2..30).map(|t| (printed(t) - eq18(&pp, t as u32)).abs()).fold(0.0, f64::max);
-        assert!(!(worst < 1e-3), "printed eq. 18 unexpectedly usable: {worst}");
+        let worst = (2..30)
+            .map(|t| (printed(t) - eq18(&pp, t as u32)).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            !(worst < 1e-3),
+            "printed eq. 18 unexpectedly usable: {worst}"
+        );
     }
 
     #[test]
@@ -365,7 +411,11 @@ mod tests {
                 ] {
                     assert!((s - 1.0).abs() < 1e-9, "{name} c={c} p={p}: sum {s}");
                     if name != "asep" {
-                        assert!((m * j - 1.0).abs() < 1e-9, "{name} c={c} p={p}: mean×J {}", m * j);
+                        assert!(
+                            (m * j - 1.0).abs() < 1e-9,
+                            "{name} c={c} p={p}: mean×J {}",
+                            m * j
+                        );
                     }
                 }
             }
@@ -376,7 +426,10 @@ mod tests {
     fn particle_hole_symmetry_and_no_headway_below_two() {
         for &c in &[0.1, 0.25, 0.4] {
             for &p in &GRID_P {
-                let (lo, hi) = (PairProbs::ns(p, c).unwrap(), PairProbs::ns(p, 1.0 - c).unwrap());
+                let (lo, hi) = (
+                    PairProbs::ns(p, c).unwrap(),
+                    PairProbs::ns(p, 1.0 - c).unwrap(),
+                );
                 for t in 0..300 {
                     assert!((eq18(&lo, t) - eq18(&hi, t)).abs() < 1e-14);
                     assert!((eq12(&lo, t) - eq12(&hi, t)).abs() < 1e-14);
@@ -388,7 +441,14 @@ mod tests {
 
     #[test]
     fn extreme_parameters_stay_finite_and_normalised() {
-        for &(p, c) in &[(1e-12, 0.5), (0.999, 0.5), (0.5, 1e-4), (0.5, 1.0 - 1e-4), (0.0, 0.5), (0.999, 0.01)] {
+        for &(p, c) in &[
+            (1e-12, 0.5),
+            (0.999, 0.5),
+            (0.5, 1e-4),
+            (0.5, 1.0 - 1e-4),
+            (0.0, 0.5),
+            (0.999, 0.01),
+        ] {
             let pp = PairProbs::ns(p, c).unwrap();
             let mut s = 0.0;
             for t in 0..2_000_000u32 {
@@ -406,7 +466,10 @@ mod tests {
     #[test]
     fn most_probable_headway_is_symmetric() {
         for &c in &[0.1, 0.25, 0.4] {
-            assert_eq!(most_probable_eq18(0.5, c).unwrap(), most_probable_eq18(0.5, 1.0 - c).unwrap());
+            assert_eq!(
+                most_probable_eq18(0.5, c).unwrap(),
+                most_probable_eq18(0.5, 1.0 - c).unwrap()
+            );
         }
         assert!(most_probable_eq18(1.0, 0.5).is_err());
     }

@@ -80,7 +80,11 @@ impl PairProbs {
         // 1 − y/d = (s + d − c)/(1 + s);  1 − y/c = (s + c − d)/(1 + s).
         let small_factor = |plus: f64| {
             // s + plus where plus ∈ (−1, 1); rewrite when it cancels.
-            if plus >= 0.0 { s + plus } else { 4.0 * p * c * d / (s - plus) }
+            if plus >= 0.0 {
+                s + plus
+            } else {
+                4.0 * p * c * d / (s - plus)
+            }
         };
         let c00 = small_factor(d - c) / (1.0 + s);
         let c11 = small_factor(c - d) / (1.0 + s);

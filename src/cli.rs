@@ -1,0 +1,163 @@
+//! Command-line definitions (clap derive) and nothing else: turning these
+//! raw values into validated parameters happens in `commands`.
+
+use clap::{Args, Parser, Subcommand};
+use ns_tui::params::Init;
+use ns_tui::report::Format;
+use std::path::PathBuf;
+
+/// Explore the Nagel–Schreckenberg traffic model and its time-headway
+/// distribution.
+///
+/// Time is counted in update steps, space in sites; a vehicle moves at most
+/// Vmax sites per step. With no subcommand, opens the interactive explorer.
+#[derive(Debug, Parser)]
+#[command(
+    name = "ns-tui",
+    version,
+    args_conflicts_with_subcommands = true,
+    max_term_width = 100
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+    #[command(flatten)]
+    pub explore: ExploreArgs,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Tabulate the analytic headway distributions for Vmax = 1 (eqs. 12, 13, 18, ASEP).
+    Theory(TheoryArgs),
+    /// Simulate and measure the time-headway distribution, with theory beside it.
+    Headway(HeadwayArgs),
+    /// Measure flow, mean and most probable headway and the fit over a range of densities.
+    Sweep(SweepArgs),
+    /// Reproduce the paper's Figs. 1a, 1b, 2 and 3 as CSV and SVG.
+    Figures(FiguresArgs),
+}
+
+/// Options shared by every simulation.
+#[derive(Debug, Clone, Args)]
+pub struct SimArgs {
+    /// Maximum speed Vmax, in sites per time step.
+    #[arg(long, default_value_t = 1, value_name = "V")]
+    pub vmax: u64,
+    /// Random-braking probability: each step, a moving vehicle slows by one with probability p.
+    #[arg(
+        long,
+        default_value_t = 0.5,
+        value_name = "P",
+        allow_negative_numbers = true
+    )]
+    pub p: f64,
+    /// Density c: vehicles per site; the ring holds N = round(c·L) vehicles.
+    #[arg(
+        long,
+        default_value_t = 0.25,
+        value_name = "C",
+        allow_negative_numbers = true
+    )]
+    pub density: f64,
+    /// Ring length L, in sites.
+    #[arg(long, value_name = "L")]
+    pub length: Option<u64>,
+    /// Time steps simulated and discarded before measuring (relaxation to the steady state).
+    #[arg(long, value_name = "STEPS")]
+    pub warmup: Option<u64>,
+    /// Seed of the random stream (Xoshiro256++): the same seed gives the same output everywhere.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Initial condition: N random distinct sites, or one compact jam; all at rest.
+    #[arg(long, value_enum, default_value_t = Init::Random)]
+    pub init: Init,
+}
+
+/// Where and how a command writes its result.
+#[derive(Debug, Clone, Args)]
+pub struct OutputArgs {
+    /// Output encoding.
+    #[arg(long, value_enum, default_value_t = Format::Csv)]
+    pub format: Format,
+    /// Write to FILE (atomically: all or nothing) instead of stdout.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct TheoryArgs {
+    /// Random-braking probability p, in [0, 1).
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+    pub p: f64,
+    /// Density c, in (0, 1).
+    #[arg(long, default_value_t = 0.25, allow_negative_numbers = true)]
+    pub density: f64,
+    /// Largest headway tabulated, in time steps.
+    #[arg(long, default_value_t = 100)]
+    pub tmax: u64,
+    #[command(flatten)]
+    pub out: OutputArgs,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct HeadwayArgs {
+    #[command(flatten)]
+    pub sim: SimArgs,
+    /// Time steps measured after the warm-up.
+    #[arg(long, default_value_t = 10_000)]
+    pub steps: u64,
+    /// Detector site J (headways of bond J → J+1), or `all` to pool every bond.
+    #[arg(long, default_value = "0", value_name = "all|J")]
+    pub detector: String,
+    /// Largest headway listed, in time steps (longer ones still count in `samples`).
+    #[arg(long, default_value_t = 100)]
+    pub tmax: u64,
+    #[command(flatten)]
+    pub out: OutputArgs,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    pub sim: SimArgs,
+    /// Densities: a range `A:B:STEP` (B included) or a list `c1,c2,...`.
+    #[arg(long, default_value = "0.05:0.95:0.05", value_name = "A:B:STEP|LIST")]
+    pub densities: String,
+    /// Time steps measured per density after the warm-up.
+    #[arg(long, default_value_t = 10_000)]
+    pub steps: u64,
+    /// Detector site J, or `all` to pool every bond.
+    #[arg(long, default_value = "all", value_name = "all|J")]
+    pub detector: String,
+    #[command(flatten)]
+    pub out: OutputArgs,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct FiguresArgs {
+    /// Existing directory to write fig1a, fig1b, fig2, fig3 (.csv and .svg) into.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Smaller runs: noisier points, finishes in seconds.
+    #[arg(long)]
+    pub quick: bool,
+    /// Seed of every run.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+/// Options of the interactive explorer (no subcommand).
+#[derive(Debug, Clone, Args)]
+pub struct ExploreArgs {
+    #[command(flatten)]
+    pub sim: SimArgs,
+    /// Frame-rate cap of the display, in frames per second.
+    #[arg(long, default_value_t = 30, value_name = "N")]
+    pub fps: u32,
+    /// Directory the `e` key exports to.
+    #[arg(long, default_value = ".", value_name = "DIR")]
+    pub export_dir: PathBuf,
+    /// Draw with ASCII only (no braille or block characters).
+    #[arg(long)]
+    pub ascii: bool,
+}

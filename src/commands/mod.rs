@@ -1,0 +1,89 @@
+//! The headless subcommands, one file each, and the checks that turn raw
+//! command-line values into validated parameters.
+
+mod figures;
+mod headway;
+mod sweep;
+mod theory;
+
+pub use figures::figures;
+pub use headway::headway;
+pub use sweep::{DensitySpecError, sweep};
+pub use theory::theory;
+
+use crate::cli::SimArgs;
+use ns_tui::measure::DetectorMode;
+use ns_tui::params::{ParamError, SimParams};
+
+/// Warm-up when `--warmup` is not given: long enough for the ring to forget
+/// its initial condition at the default sizes.
+pub const DEFAULT_WARMUP: u64 = 2_000;
+/// Headways and steps are counted in `u32` detector-clock ticks.
+pub const MAX_STEPS: u64 = u32::MAX as u64 - 1;
+pub const MAX_TMAX: u64 = ns_tui::measure::HIST_CAP as u64 - 1;
+
+pub fn sim_params(args: &SimArgs, default_length: u64) -> Result<SimParams, ParamError> {
+    SimParams::new(
+        args.vmax,
+        args.p,
+        args.density,
+        args.length.unwrap_or(default_length),
+        args.seed,
+        args.init,
+    )
+}
+
+pub fn check_steps(steps: u64) -> Result<u64, ParamError> {
+    if (1..=MAX_STEPS).contains(&steps) {
+        Ok(steps)
+    } else {
+        Err(ParamError::Steps {
+            got: steps,
+            max: MAX_STEPS,
+        })
+    }
+}
+
+pub fn check_tmax(tmax: u64) -> Result<u32, ParamError> {
+    if (1..=MAX_TMAX).contains(&tmax) {
+        Ok(tmax as u32)
+    } else {
+        Err(ParamError::Tmax {
+            got: tmax,
+            max: MAX_TMAX,
+        })
+    }
+}
+
+pub fn parse_detector(s: &str, length: u32) -> Result<DetectorMode, ParamError> {
+    let bad = || ParamError::Detector {
+        got: s.to_string(),
+        max: length as u64 - 1,
+    };
+    if s.eq_ignore_ascii_case("all") {
+        return Ok(DetectorMode::All);
+    }
+    let j: u64 = s.trim().parse().map_err(|_| bad())?;
+    if j < length as u64 {
+        Ok(DetectorMode::Site(j as u32))
+    } else {
+        Err(bad())
+    }
+}
+
+/// A progress bar on stderr, drawn only when stderr is a terminal.
+pub fn progress(len: u64, what: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some(len),
+        indicatif::ProgressDrawTarget::stderr(),
+    );
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{msg} [{bar:40}] {pos}/{len} runs, {elapsed} elapsed, ~{eta} left",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar.set_message(what.to_string());
+    bar
+}

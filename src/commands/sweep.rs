@@ -1,0 +1,174 @@
+use super::{DEFAULT_WARMUP, check_steps, parse_detector, progress, sim_params};
+use crate::cli::SweepArgs;
+use anyhow::Context;
+use ns_tui::measure::Run;
+use ns_tui::report::{Format, csv, write_output};
+use ns_tui::theory::headway::most_probable_eq18;
+use rayon::prelude::*;
+use serde::Serialize;
+use thiserror::Error;
+
+#[derive(Debug, Error, PartialEq)]
+pub enum DensitySpecError {
+    #[error("--densities: '{0}' is not a number")]
+    NotANumber(String),
+    #[error("--densities A:B:STEP needs A <= B, got {0} > {1} (a reversed range)")]
+    Reversed(f64, f64),
+    #[error("--densities A:B:STEP needs STEP > 0, got {0}")]
+    Step(f64),
+    #[error("--densities A:B:STEP gives more than 10000 densities")]
+    TooMany,
+    #[error("--densities: each density must be in (0, 1), got {0}")]
+    Range(f64),
+    #[error("--densities is empty")]
+    Empty,
+}
+
+/// `A:B:STEP` (B included, up to rounding) or `c1,c2,…`.
+pub fn parse_densities(spec: &str) -> Result<Vec<f64>, DensitySpecError> {
+    let num = |s: &str| {
+        s.trim()
+            .parse::<f64>()
+            .map_err(|_| DensitySpecError::NotANumber(s.trim().to_string()))
+    };
+    let parts: Vec<&str> = spec.split(':').collect();
+    let out = if parts.len() == 3 {
+        let (a, b, step) = (num(parts[0])?, num(parts[1])?, num(parts[2])?);
+        if !(step > 0.0) {
+            return Err(DensitySpecError::Step(step));
+        }
+        if a > b {
+            return Err(DensitySpecError::Reversed(a, b));
+        }
+        let n = ((b - a) / step + 1e-9).floor();
+        if n > 10_000.0 {
+            return Err(DensitySpecError::TooMany);
+        }
+        // Multiply rather than accumulate, and round away the binary noise so
+        // 0.05:0.95:0.05 gives 0.15, not 0.15000000000000002.
+        (0..=n as usize)
+            .map(|i| ((a + i as f64 * step) * 1e12).round() / 1e12)
+            .collect()
+    } else {
+        spec.split(',')
+            .filter(|s| !s.trim().is_empty())
+            .map(num)
+            .collect::<Result<Vec<_>, _>>()?
+    };
+    if out.is_empty() {
+        return Err(DensitySpecError::Empty);
+    }
+    if let Some(&bad) = out.iter().find(|c| !(**c > 0.0 && **c < 1.0)) {
+        return Err(DensitySpecError::Range(bad));
+    }
+    Ok(out)
+}
+
+#[derive(Debug, Serialize)]
+struct SweepRow {
+    density: f64,
+    samples: u64,
+    flow: Option<f64>,
+    mean_headway: Option<f64>,
+    most_probable: Option<usize>,
+    most_probable_eq18: Option<u32>,
+    lambda: Option<f64>,
+    mu: Option<f64>,
+}
+
+/// `ns-tui sweep`: one independent run per density, in parallel; each run
+/// uses `--seed`, so a row does not depend on which other densities ran.
+pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
+    let densities = parse_densities(&args.densities)?;
+    let steps = check_steps(args.steps)?;
+    let warmup = args.sim.warmup.unwrap_or(DEFAULT_WARMUP);
+    let length = super::headway::DEFAULT_LENGTH;
+    // Validate every run's parameters before starting any.
+    let runs = densities
+        .iter()
+        .map(|&c| {
+            let mut a = args.sim.clone();
+            a.density = c;
+            let p = sim_params(&a, length)?;
+            Ok((p.clone(), parse_detector(&args.detector, p.length())?))
+        })
+        .collect::<Result<Vec<_>, ns_tui::params::ParamError>>()?;
+    if let Some(path) = &args.out.output {
+        ns_tui::report::check_writable(path).context("--output")?;
+    }
+    let bar = progress(runs.len() as u64, "sweep");
+    let rows: Vec<SweepRow> = runs
+        .par_iter()
+        .map(|(params, mode)| {
+            let run = Run::execute(params, warmup, steps, *mode);
+            let s = run.summary();
+            bar.inc(1);
+            SweepRow {
+                density: params.realised_density(),
+                samples: s.samples,
+                flow: s.flow,
+                mean_headway: s.mean_headway,
+                most_probable: s.most_probable,
+                most_probable_eq18: (params.vmax() == 1)
+                    .then(|| most_probable_eq18(params.p(), params.realised_density()).ok())
+                    .flatten(),
+                lambda: s.fit.map(|f| f.lambda),
+                mu: s.fit.map(|f| f.mu),
+            }
+        })
+        .collect();
+    bar.finish_and_clear();
+    let text = match args.out.format {
+        Format::Csv => {
+            let mut s = String::from(
+                "density,samples,flow,mean_headway,most_probable,most_probable_eq18,lambda,mu\n",
+            );
+            for r in &rows {
+                s += &csv::row(&[
+                    csv::num(r.density),
+                    r.samples.to_string(),
+                    csv::opt(r.flow),
+                    csv::opt(r.mean_headway),
+                    r.most_probable.map(|t| t.to_string()).unwrap_or_default(),
+                    r.most_probable_eq18
+                        .map(|t| t.to_string())
+                        .unwrap_or_default(),
+                    csv::opt(r.lambda),
+                    csv::opt(r.mu),
+                ]);
+            }
+            s
+        }
+        Format::Json => serde_json::to_string_pretty(&rows)? + "\n",
+    };
+    write_output(args.out.output.as_deref(), text.as_bytes()).context("--output")?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_ranges_and_lists() {
+        assert_eq!(parse_densities("0.1:0.3:0.1").unwrap(), vec![0.1, 0.2, 0.3]);
+        assert_eq!(parse_densities("0.25, 0.5").unwrap(), vec![0.25, 0.5]);
+        assert_eq!(parse_densities("0.05:0.95:0.05").unwrap().len(), 19);
+        assert_eq!(
+            parse_densities("0.5:0.1:0.1"),
+            Err(DensitySpecError::Reversed(0.5, 0.1))
+        );
+        assert_eq!(
+            parse_densities("0.1:0.5:0"),
+            Err(DensitySpecError::Step(0.0))
+        );
+        assert_eq!(
+            parse_densities("0.1,1.2"),
+            Err(DensitySpecError::Range(1.2))
+        );
+        assert!(matches!(
+            parse_densities("x"),
+            Err(DensitySpecError::NotANumber(_))
+        ));
+    }
+}

@@ -1,0 +1,42 @@
+use super::check_tmax;
+use crate::cli::TheoryArgs;
+use anyhow::Context;
+use ns_tui::report::{Format, csv, write_output};
+use ns_tui::theory::TheoryTable;
+use serde_json::json;
+
+/// `ns-tui theory`: the analytic curves for Vmax = 1 at one (p, c).
+pub fn theory(args: &TheoryArgs) -> anyhow::Result<()> {
+    let tmax = check_tmax(args.tmax)?;
+    let table = TheoryTable::new(args.p, args.density, tmax)?;
+    let text = match args.out.format {
+        Format::Csv => {
+            let mut s = String::from("t,eq12,eq13,eq18,asep\n");
+            for t in 0..=tmax as usize {
+                s += &csv::row(&[
+                    t.to_string(),
+                    csv::num(table.eq12[t]),
+                    csv::num(table.eq13[t]),
+                    csv::num(table.eq18[t]),
+                    csv::num(table.asep[t]),
+                ]);
+            }
+            s
+        }
+        Format::Json => {
+            let rows: Vec<_> = (0..=tmax as usize)
+                .map(|t| json!({"t": t, "eq12": table.eq12[t], "eq13": table.eq13[t], "eq18": table.eq18[t], "asep": table.asep[t]}))
+                .collect();
+            let doc = json!({
+                "params": {"p": args.p, "density": args.density, "tmax": tmax},
+                "exact_flow": table.exact_flow,
+                "mean_headway": 1.0 / table.exact_flow,
+                "most_probable_eq18": ns_tui::theory::headway::most_probable_eq18(args.p, args.density)?,
+                "distribution": rows,
+            });
+            serde_json::to_string_pretty(&doc)? + "\n"
+        }
+    };
+    write_output(args.out.output.as_deref(), text.as_bytes()).context("--output")?;
+    Ok(())
+}

@@ -1,0 +1,134 @@
+use crate::measure::{DetectorMode, Run, Summary};
+use crate::params::{Init, SimParams};
+use crate::theory::{Curve, TheoryTable};
+use serde::Serialize;
+
+/// The `params` object of a headway report.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ReportParams {
+    pub vmax: u8,
+    pub p: f64,
+    pub density: f64,
+    pub length: u32,
+    pub vehicles: u32,
+    pub seed: u64,
+    pub init: Init,
+    pub warmup: u64,
+    pub steps: u64,
+    /// `"all"` or the site index.
+    pub detector: String,
+    pub tmax: u32,
+}
+
+/// One row of the distribution: simulated and analytic `P(t)`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DistributionRow {
+    pub t: u32,
+    pub count: u64,
+    pub simulated: f64,
+    pub eq12: Option<f64>,
+    pub eq18: Option<f64>,
+    pub asep: Option<f64>,
+}
+
+/// The schema of `ns-tui headway` (CSV and JSON) and of the explorer's
+/// export: one place builds it, so the two cannot drift apart.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HeadwayReport {
+    pub params: ReportParams,
+    pub summary: Summary,
+    /// Headways longer than `tmax`, counted in `samples` but not listed.
+    pub overflow: u64,
+    /// Exact flow for Vmax = 1, else `None`.
+    pub exact_flow: Option<f64>,
+    pub distribution: Vec<DistributionRow>,
+}
+
+impl HeadwayReport {
+    /// Theory columns are filled for Vmax = 1 only: the paper has no analytic
+    /// result beyond it. They use the realised density `N/L`.
+    pub fn new(run: &Run, tmax: u32) -> HeadwayReport {
+        Self::from_parts(&run.params, run.warmup, run.steps, &run.detector, tmax)
+    }
+
+    pub fn from_parts(
+        params: &SimParams,
+        warmup: u64,
+        steps: u64,
+        detector: &crate::measure::Detector,
+        tmax: u32,
+    ) -> HeadwayReport {
+        let h = detector.histogram();
+        let theory = (params.vmax() == 1)
+            .then(|| TheoryTable::new(params.p(), params.realised_density(), tmax).ok())
+            .flatten();
+        let cell = |curve: Curve, t: u32| theory.as_ref().map(|th| th.curve(curve)[t as usize]);
+        let distribution = (0..=tmax)
+            .map(|t| DistributionRow {
+                t,
+                count: h.count(t as usize),
+                simulated: h.probability(t as usize),
+                eq12: cell(Curve::Eq12, t),
+                eq18: cell(Curve::Eq18, t),
+                asep: cell(Curve::Asep, t),
+            })
+            .collect();
+        let listed: u64 = (0..=tmax as usize).map(|t| h.count(t)).sum();
+        HeadwayReport {
+            params: ReportParams {
+                vmax: params.vmax(),
+                p: params.p(),
+                density: params.realised_density(),
+                length: params.length(),
+                vehicles: params.vehicles(),
+                seed: params.seed(),
+                init: params.init(),
+                warmup,
+                steps,
+                detector: match detector.mode() {
+                    DetectorMode::All => "all".into(),
+                    DetectorMode::Site(j) => j.to_string(),
+                },
+                tmax,
+            },
+            summary: Summary::of(detector, params.length(), params.vmax()),
+            overflow: h.total() - listed,
+            exact_flow: theory.as_ref().map(|t| t.exact_flow),
+            distribution,
+        }
+    }
+
+    /// Max over the listed `t` of |simulated − theory|, for Vmax = 1.
+    pub fn max_abs_diff(&self, curve: Curve) -> Option<f64> {
+        let pick = |r: &DistributionRow| match curve {
+            Curve::Eq12 => r.eq12,
+            Curve::Eq18 | Curve::Eq13 => r.eq18,
+            Curve::Asep => r.asep,
+        };
+        self.distribution
+            .iter()
+            .map(|r| pick(r).map(|v| (r.simulated - v).abs()))
+            .try_fold(0.0f64, |m, d| d.map(|d| m.max(d)))
+    }
+
+    pub fn to_csv(&self) -> String {
+        let mut s = String::from("t,count,simulated,eq12,eq18,asep\n");
+        for r in &self.distribution {
+            s += &super::csv::row(&[
+                r.t.to_string(),
+                r.count.to_string(),
+                super::csv::num(r.simulated),
+                super::csv::opt(r.eq12),
+                super::csv::opt(r.eq18),
+                super::csv::opt(r.asep),
+            ]);
+        }
+        s
+    }
+
+    pub fn to_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self).expect("report serialises");
+        s.push('\n');
+        s
+    }
+}

@@ -1,0 +1,19 @@
+//! Everything the front ends write: the headway report (shared by
+//! `ns-tui headway` and the explorer's export), CSV/JSON encoders, SVG
+//! figures, and atomic file output.
+
+mod atomic;
+pub mod csv;
+mod headway;
+pub mod svg;
+
+pub use atomic::{OutputError, check_writable, write_atomic, write_output};
+pub use headway::{DistributionRow, HeadwayReport, ReportParams};
+
+/// Output encodings of the headless commands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum Format {
+    #[default]
+    Csv,
+    Json,
+}
