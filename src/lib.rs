@@ -14,3 +14,4 @@ pub mod params;
 pub mod report;
 pub mod rng;
 pub mod theory;
+pub mod tui;

@@ -7,7 +7,7 @@
 mod cli;
 mod commands;
 
-use clap::{CommandFactory, Parser};
+use clap::Parser;
 use cli::{Cli, Command};
 use std::process::ExitCode;
 
@@ -21,7 +21,7 @@ fn main() -> ExitCode {
         Some(Command::Headway(a)) => commands::headway(a),
         Some(Command::Sweep(a)) => commands::sweep(a),
         Some(Command::Figures(a)) => commands::figures(a),
-        None => Cli::command().print_help().map_err(Into::into),
+        None => commands::explore(&cli.explore),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

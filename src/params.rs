@@ -36,6 +36,12 @@ pub enum ParamError {
     Steps { got: u64, max: u64 },
     #[error("--detector must be 'all' or a site index in [0, {max}] (length - 1), got {got}")]
     Detector { got: String, max: u64 },
+    #[error("--fps must be an integer in [1, 240] (frames per second), got {0}")]
+    Fps(u64),
+    #[error(
+        "--length must be at most {max} sites in the explorer (headless commands take up to {LENGTH_LIMIT}), got {got}"
+    )]
+    ExplorerLength { got: u64, max: u64 },
     #[error("--tmax must be an integer in [1, {max}] (time steps), got {got}")]
     Tmax { got: u64, max: u64 },
 }

@@ -1,11 +1,13 @@
 //! The headless subcommands, one file each, and the checks that turn raw
 //! command-line values into validated parameters.
 
+mod explore;
 mod figures;
 mod headway;
 mod sweep;
 mod theory;
 
+pub use explore::explore;
 pub use figures::figures;
 pub use headway::headway;
 pub use sweep::{DensitySpecError, sweep};

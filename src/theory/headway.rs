@@ -156,7 +156,7 @@ pub fn eq17(pp: &PairProbs, t1: u32, t2: u32) -> f64 {
 }
 
 /// The curves the front ends can show.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
 pub enum Curve {
     /// Eq. (12): the first, uncorrected 2-cluster result.
     Eq12,

@@ -1,0 +1,282 @@
+//! The one table of key bindings: key handling, the footer hints and the
+//! help popup are all generated from [`KEYMAP`], so they cannot disagree.
+
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+
+/// Everything a key can ask the explorer to do.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Action {
+    Quit,
+    ForceQuit,
+    Help,
+    Pause,
+    Step,
+    DensityUp,
+    DensityDown,
+    BrakeUp,
+    BrakeDown,
+    VmaxUp,
+    VmaxDown,
+    Faster,
+    Slower,
+    Detector,
+    Theory,
+    LogScale,
+    Clear,
+    Restart,
+    NewSeed,
+    Export,
+    PanLeft,
+    PanRight,
+    Compress,
+}
+
+/// One binding: the keys, how the help popup names them, what they do, and
+/// the short label for the footer (if it is shown there).
+pub struct Binding {
+    pub keys: &'static [(KeyCode, KeyModifiers)],
+    pub label: &'static str,
+    pub help: &'static str,
+    pub hint: Option<&'static str>,
+    pub action: Action,
+}
+
+const NONE: KeyModifiers = KeyModifiers::NONE;
+const SHIFT: KeyModifiers = KeyModifiers::SHIFT;
+
+pub const KEYMAP: &[Binding] = &[
+    Binding {
+        keys: &[(KeyCode::Char('q'), NONE), (KeyCode::Esc, NONE)],
+        label: "q Esc",
+        help: "quit (Esc closes popup first)",
+        hint: Some("quit"),
+        action: Action::Quit,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('c'), KeyModifiers::CONTROL)],
+        label: "Ctrl-C",
+        help: "quit at once",
+        hint: None,
+        action: Action::ForceQuit,
+    },
+    Binding {
+        keys: &[
+            (KeyCode::Char('?'), NONE),
+            (KeyCode::Char('?'), SHIFT),
+            (KeyCode::F(1), NONE),
+        ],
+        label: "? F1",
+        help: "this help",
+        hint: Some("help"),
+        action: Action::Help,
+    },
+    Binding {
+        keys: &[(KeyCode::Char(' '), NONE)],
+        label: "space",
+        help: "pause / resume",
+        hint: Some("pause"),
+        action: Action::Pause,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('n'), NONE)],
+        label: "n",
+        help: "one step (while paused)",
+        hint: None,
+        action: Action::Step,
+    },
+    Binding {
+        keys: &[(KeyCode::Up, NONE)],
+        label: "↑",
+        help: "density + 0.05 *",
+        hint: None,
+        action: Action::DensityUp,
+    },
+    Binding {
+        keys: &[(KeyCode::Down, NONE)],
+        label: "↓",
+        help: "density − 0.05 *",
+        hint: Some("c"),
+        action: Action::DensityDown,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('['), NONE)],
+        label: "[",
+        help: "braking probability p − 0.05 *",
+        hint: None,
+        action: Action::BrakeDown,
+    },
+    Binding {
+        keys: &[(KeyCode::Char(']'), NONE)],
+        label: "]",
+        help: "braking probability p + 0.05 *",
+        hint: Some("p"),
+        action: Action::BrakeUp,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('v'), NONE)],
+        label: "v",
+        help: "Vmax − 1 *",
+        hint: None,
+        action: Action::VmaxDown,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('V'), NONE), (KeyCode::Char('V'), SHIFT)],
+        label: "V",
+        help: "Vmax + 1 *",
+        hint: Some("Vmax"),
+        action: Action::VmaxUp,
+    },
+    Binding {
+        keys: &[
+            (KeyCode::Char('+'), NONE),
+            (KeyCode::Char('+'), SHIFT),
+            (KeyCode::Char('='), NONE),
+        ],
+        label: "+",
+        help: "faster simulation",
+        hint: None,
+        action: Action::Faster,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('-'), NONE)],
+        label: "-",
+        help: "slower simulation",
+        hint: Some("speed"),
+        action: Action::Slower,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('d'), NONE)],
+        label: "d",
+        help: "one detector / all bonds",
+        hint: Some("det"),
+        action: Action::Detector,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('t'), NONE)],
+        label: "t",
+        help: "curve: eq18/eq12/ASEP/fit/none",
+        hint: Some("curve"),
+        action: Action::Theory,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('l'), NONE)],
+        label: "l",
+        help: "linear / logarithmic P(t)",
+        hint: None,
+        action: Action::LogScale,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('c'), NONE)],
+        label: "c",
+        help: "clear the histogram",
+        hint: None,
+        action: Action::Clear,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('r'), NONE)],
+        label: "r",
+        help: "restart, same seed",
+        hint: None,
+        action: Action::Restart,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('R'), NONE), (KeyCode::Char('R'), SHIFT)],
+        label: "R",
+        help: "restart, new seed *",
+        hint: None,
+        action: Action::NewSeed,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('e'), NONE)],
+        label: "e",
+        help: "export view as CSV + JSON",
+        hint: Some("export"),
+        action: Action::Export,
+    },
+    Binding {
+        keys: &[(KeyCode::Left, NONE)],
+        label: "←",
+        help: "pan the road view left",
+        hint: None,
+        action: Action::PanLeft,
+    },
+    Binding {
+        keys: &[(KeyCode::Right, NONE)],
+        label: "→",
+        help: "pan the road view right",
+        hint: None,
+        action: Action::PanRight,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('z'), NONE)],
+        label: "z",
+        help: "road: 1 site per column / ring",
+        hint: None,
+        action: Action::Compress,
+    },
+];
+
+/// The action bound to `key`, if any.
+pub fn lookup(key: &KeyEvent) -> Option<Action> {
+    KEYMAP
+        .iter()
+        .find(|b| {
+            b.keys
+                .iter()
+                .any(|&(code, mods)| code == key.code && mods == key.modifiers)
+        })
+        .map(|b| b.action)
+}
+
+/// Footer hints, "key label" pairs, in table order. Bindings that come in
+/// pairs (↑/↓, [/]) are shown once, under the entry that carries the hint.
+pub fn hints() -> Vec<(String, &'static str)> {
+    let mut out = Vec::new();
+    for (i, b) in KEYMAP.iter().enumerate() {
+        if let Some(h) = b.hint {
+            let keys = match (i.checked_sub(1).map(|j| &KEYMAP[j]), b.action) {
+                (
+                    Some(prev),
+                    Action::DensityDown | Action::BrakeUp | Action::VmaxUp | Action::Slower,
+                ) => {
+                    format!("{}{}", prev.label, b.label)
+                }
+                _ => b.label.split(' ').next().unwrap_or(b.label).to_string(),
+            };
+            out.push((keys, h));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn no_key_is_bound_twice() {
+        let mut seen = std::collections::HashSet::new();
+        for b in KEYMAP {
+            for k in b.keys {
+                assert!(seen.insert(*k), "{k:?} bound twice");
+            }
+        }
+    }
+
+    #[test]
+    fn lookup_finds_bindings() {
+        assert_eq!(
+            lookup(&KeyEvent::new(KeyCode::Char(' '), NONE)),
+            Some(Action::Pause)
+        );
+        assert_eq!(
+            lookup(&KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL)),
+            Some(Action::ForceQuit)
+        );
+        assert_eq!(
+            lookup(&KeyEvent::new(KeyCode::Char('R'), SHIFT)),
+            Some(Action::NewSeed)
+        );
+        assert_eq!(lookup(&KeyEvent::new(KeyCode::Char('x'), NONE)), None);
+    }
+}
