@@ -72,3 +72,216 @@ mod tests {
         assert_eq!(threshold32(0.5), 1 << 31);
     }
 }
+
+/// Eight Xoshiro256++ streams advanced in lock step, for the braking draws.
+///
+/// Lane `k` is the seed's stream (as [`seeded`] makes it) advanced by
+/// `k + 1` jumps of 2^128 steps, so the lanes never overlap each other or
+/// the stream used for the initial condition. Draw `m` of a time step (a
+/// `u64`, split into the 32-bit draws of vehicles `2m` and `2m + 1`) is the
+/// next output of lane `m mod 8`; a step consumes whole blocks of 8 draws.
+/// The eight lanes are independent, so the compiler computes them with
+/// vector instructions: the draws cost a fraction of a single stream's.
+#[derive(Debug, Clone)]
+pub struct LaneRng {
+    /// `s[w][k]`: state word `w` of lane `k`.
+    s: [[u64; LANES]; 4],
+}
+
+/// Number of lanes of [`LaneRng`].
+pub const LANES: usize = 8;
+
+impl LaneRng {
+    #[allow(clippy::needless_range_loop)] // lanes index several arrays at once
+    pub fn new(seed: u64) -> LaneRng {
+        let mut state = splitmix_state(seed);
+        let mut s = [[0u64; LANES]; 4];
+        for k in 0..LANES {
+            jump(&mut state);
+            for w in 0..4 {
+                s[w][k] = state[w];
+            }
+        }
+        LaneRng { s }
+    }
+
+    /// Fills `out` (a multiple of `2 · LANES` long) with 32-bit draws: the
+    /// low and high halves of each `u64`, in that order.
+    #[inline]
+    pub fn fill(&mut self, out: &mut [u32]) {
+        debug_assert_eq!(out.len() % (2 * LANES), 0);
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            unsafe { self.fill_avx2(out) };
+            return;
+        }
+        self.fill_body(out);
+    }
+
+    /// The same computation with AVX2 intrinsics: two 256-bit registers per
+    /// state word hold the eight lanes. (The compiler does not vectorise the
+    /// portable loop on its own.)
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    #[allow(clippy::needless_range_loop)] // lanes index several arrays at once
+    fn fill_avx2(&mut self, out: &mut [u32]) {
+        use std::arch::x86_64::*;
+        #[inline]
+        #[target_feature(enable = "avx2")]
+        fn rotl<const L: i32, const R: i32>(x: __m256i) -> __m256i {
+            _mm256_or_si256(_mm256_slli_epi64::<L>(x), _mm256_srli_epi64::<R>(x))
+        }
+        // SAFETY: loads and stores are unaligned (`loadu`/`storeu`) and stay in
+        // bounds: each state row holds 8 u64 (two registers), each output
+        // block 16 u32 (two registers).
+        unsafe {
+            let load = |row: &[u64; LANES], h: usize| {
+                _mm256_loadu_si256(row.as_ptr().add(4 * h) as *const __m256i)
+            };
+            let mut st = [[_mm256_setzero_si256(); 2]; 4];
+            for w in 0..4 {
+                for h in 0..2 {
+                    st[w][h] = load(&self.s[w], h);
+                }
+            }
+            for block in out.chunks_exact_mut(2 * LANES) {
+                for h in 0..2 {
+                    let [s0, s1, s2, s3] = [st[0][h], st[1][h], st[2][h], st[3][h]];
+                    let r = _mm256_add_epi64(rotl::<23, 41>(_mm256_add_epi64(s0, s3)), s0);
+                    // Little-endian: a u64 stored as two u32 is (low, high).
+                    _mm256_storeu_si256(block.as_mut_ptr().add(8 * h) as *mut __m256i, r);
+                    let t = _mm256_slli_epi64::<17>(s1);
+                    let s2 = _mm256_xor_si256(s2, s0);
+                    let s3 = _mm256_xor_si256(s3, s1);
+                    let s1 = _mm256_xor_si256(s1, s2);
+                    let s0 = _mm256_xor_si256(s0, s3);
+                    let s2 = _mm256_xor_si256(s2, t);
+                    let s3 = rotl::<45, 19>(s3);
+                    st[0][h] = s0;
+                    st[1][h] = s1;
+                    st[2][h] = s2;
+                    st[3][h] = s3;
+                }
+            }
+            for w in 0..4 {
+                for h in 0..2 {
+                    _mm256_storeu_si256(
+                        self.s[w].as_mut_ptr().add(4 * h) as *mut __m256i,
+                        st[w][h],
+                    );
+                }
+            }
+        }
+    }
+
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // lanes index several arrays at once
+    fn fill_body(&mut self, out: &mut [u32]) {
+        let [mut s0, mut s1, mut s2, mut s3] = self.s;
+        for block in out.chunks_exact_mut(2 * LANES) {
+            let mut r = [0u64; LANES];
+            for k in 0..LANES {
+                r[k] = s0[k]
+                    .wrapping_add(s3[k])
+                    .rotate_left(23)
+                    .wrapping_add(s0[k]);
+                let t = s1[k] << 17;
+                s2[k] ^= s0[k];
+                s3[k] ^= s1[k];
+                s1[k] ^= s2[k];
+                s0[k] ^= s3[k];
+                s2[k] ^= t;
+                s3[k] = s3[k].rotate_left(45);
+            }
+            for k in 0..LANES {
+                block[2 * k] = r[k] as u32;
+                block[2 * k + 1] = (r[k] >> 32) as u32;
+            }
+        }
+        self.s = [s0, s1, s2, s3];
+    }
+}
+
+/// The state `SimRng::seed_from_u64(seed)` starts from: SplitMix64 outputs.
+fn splitmix_state(seed: u64) -> [u64; 4] {
+    let mut x = seed;
+    let mut next = || {
+        x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = x;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    };
+    [next(), next(), next(), next()]
+}
+
+/// Xoshiro256's jump: the state 2^128 outputs ahead.
+fn jump(s: &mut [u64; 4]) {
+    const JUMP: [u64; 4] = [
+        0x180e_c6d3_3cfd_0aba,
+        0xd5a6_1266_f0c9_392c,
+        0xa958_2618_e03f_c9aa,
+        0x39ab_dc45_29b1_661c,
+    ];
+    let mut acc = [0u64; 4];
+    for j in JUMP {
+        for b in 0..64 {
+            if j & (1 << b) != 0 {
+                for w in 0..4 {
+                    acc[w] ^= s[w];
+                }
+            }
+            // One Xoshiro256 state transition.
+            let t = s[1] << 17;
+            s[2] ^= s[0];
+            s[3] ^= s[1];
+            s[1] ^= s[2];
+            s[0] ^= s[3];
+            s[2] ^= t;
+            s[3] = s[3].rotate_left(45);
+        }
+    }
+    *s = acc;
+}
+
+#[cfg(test)]
+mod lane_tests {
+    use super::*;
+
+    #[test]
+    fn vector_and_portable_paths_agree() {
+        let (mut a, mut b) = (LaneRng::new(9), LaneRng::new(9));
+        let (mut x, mut y) = (vec![0u32; 2 * LANES * 7], vec![0u32; 2 * LANES * 7]);
+        for _ in 0..3 {
+            a.fill(&mut x);
+            b.fill_body(&mut y);
+            assert_eq!(x, y);
+        }
+    }
+
+    /// Each lane is exactly rand_xoshiro's stream after k + 1 jumps.
+    #[test]
+    fn lanes_are_jumped_copies_of_the_seeded_stream() {
+        for seed in [0u64, 1, 0xdead_beef] {
+            let mut lanes = LaneRng::new(seed);
+            let mut out = vec![0u32; 2 * LANES * 5];
+            lanes.fill(&mut out);
+            for k in 0..LANES {
+                let mut reference = seeded(seed);
+                for _ in 0..=k {
+                    reference.jump();
+                }
+                for block in 0..5 {
+                    let r = reference.next_u64();
+                    let i = block * 2 * LANES + 2 * k;
+                    assert_eq!(
+                        (out[i], out[i + 1]),
+                        (r as u32, (r >> 32) as u32),
+                        "seed {seed} lane {k} block {block}"
+                    );
+                }
+            }
+        }
+    }
+}

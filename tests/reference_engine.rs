@@ -14,7 +14,8 @@ struct Reference {
     vmax: u32,
     /// A 32-bit draw below this means "brake".
     brake: u64,
-    rng: SimRng,
+    /// The braking streams: the seed's stream after 1, 2, …, 8 jumps.
+    lanes: Vec<SimRng>,
     n: usize,
 }
 
@@ -40,11 +41,19 @@ impl Reference {
             }
         }
         let brake = (p.p() * 4294967296.0).round() as u64;
+        // The initial condition used `seeded(seed)`'s first draws; braking
+        // uses that stream after 1, 2, …, 8 jumps of 2^128.
+        let mut lanes = Vec::new();
+        let mut stream = seeded(p.seed());
+        for _ in 0..8 {
+            stream.jump();
+            lanes.push(stream.clone());
+        }
         Reference {
             cells,
             vmax: p.vmax() as u32,
             brake,
-            rng,
+            lanes,
             n,
         }
     }
@@ -52,13 +61,18 @@ impl Reference {
     /// One step; returns the moves as (old site, speed).
     fn step(&mut self) -> Vec<(usize, u32)> {
         let l = self.cells.len();
-        // The braking draw of vehicle id i: half of the (i/2)-th u64 of the step.
+        // The braking draw of vehicle id i: half of u64 number i/2 of the
+        // step, which lane (i/2) mod 8 gives; whole blocks of 8 per step.
         let mut draws = vec![0u64; self.n];
-        for k in 0..self.n.div_ceil(2) {
-            let r = self.rng.next_u64();
-            draws[2 * k] = r & 0xffff_ffff;
-            if 2 * k + 1 < self.n {
-                draws[2 * k + 1] = r >> 32;
+        for block in 0..self.n.div_ceil(16) {
+            for (k, lane) in self.lanes.iter_mut().enumerate() {
+                let r = lane.next_u64();
+                let m = 8 * block + k;
+                for (id, half) in [(2 * m, r & 0xffff_ffff), (2 * m + 1, r >> 32)] {
+                    if id < self.n {
+                        draws[id] = half;
+                    }
+                }
             }
         }
         let mut next = vec![None; l];

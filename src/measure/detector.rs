@@ -33,6 +33,9 @@ pub struct Detector {
     last: Vec<u32>,
     clock: u32,
     hist: Histogram,
+    scratch: Scratch,
+    /// For a single site: the vehicle nearest behind its bond (found lazily).
+    behind: Option<usize>,
     moves: u64,
     steps: u64,
 }
@@ -50,6 +53,8 @@ impl Detector {
             last: vec![0; bonds],
             clock: 0,
             hist: Histogram::new(),
+            scratch: Scratch::new(),
+            behind: None,
             moves: 0,
             steps: 0,
         }
@@ -84,41 +89,50 @@ impl Detector {
             self.clock += 1;
             self.steps += 1;
             let now = self.clock;
-            let hist = &mut self.hist;
-            let last = &mut self.last;
-            let mut moves = 0u64;
             match self.mode {
-                DetectorMode::All => road.step_with(|x, v| {
-                    moves += v as u64;
-                    let mut b = x;
-                    for _ in 0..v {
-                        let prev = std::mem::replace(&mut last[b as usize], now);
-                        if prev != 0 {
-                            hist.add(now - prev);
-                        }
-                        b += 1;
-                        if b == l {
-                            b = 0;
-                        }
-                    }
-                }),
-                DetectorMode::Site(j) => road.step_with(|x, v| {
-                    moves += v as u64;
-                    // Crosses bond j iff j is among x, x+1, …, x+v-1 (mod L).
+                DetectorMode::All => {
+                    road.step();
+                    let vmax = road.params().vmax();
+                    self.moves += record_all(
+                        road.previous_positions(),
+                        road.speeds(),
+                        &mut self.last,
+                        &mut self.scratch,
+                        &mut self.hist,
+                        now,
+                        l,
+                        vmax,
+                    );
+                }
+                DetectorMode::Site(j) => {
+                    // Only the nearest vehicle at or behind site j can cross
+                    // bond j this step (a follower stops short of its old
+                    // leader), so one vehicle is watched, not all.
+                    let n = road.positions().len();
+                    let behind = *self
+                        .behind
+                        .get_or_insert_with(|| nearest_behind(road.positions(), j, l));
+                    road.step();
+                    let (x, v) = (
+                        road.previous_positions()[behind],
+                        road.speeds()[behind] as u32,
+                    );
                     let mut k = j.wrapping_sub(x);
                     if k >= l {
                         k = k.wrapping_add(l);
                     }
-                    if k < v as u32 {
-                        let prev = std::mem::replace(&mut last[0], now);
+                    if k < v {
+                        let prev = std::mem::replace(&mut self.last[0], now);
                         if prev != 0 {
-                            hist.add(now - prev);
+                            self.hist.add(now - prev);
                         }
+                        self.behind = Some((behind + n - 1) % n);
                     }
-                }),
+                    self.moves += road.speeds().iter().map(|&v| v as u64).sum::<u64>();
+                }
             }
-            self.moves += moves;
         }
+        self.scratch.flush(&mut self.hist);
     }
 
     /// Forgets every headway and the flow, keeping the road as it is. The
@@ -127,7 +141,162 @@ impl Detector {
         self.last.fill(0);
         self.clock = 0;
         self.hist = Histogram::new();
+        self.behind = None;
         self.moves = 0;
         self.steps = 0;
+    }
+}
+
+/// The vehicle whose site is at or nearest behind `j` (cyclically).
+fn nearest_behind(pos: &[u32], j: u32, l: u32) -> usize {
+    (0..pos.len())
+        .min_by_key(|&i| (j + l - pos[i]) % l)
+        .expect("at least two vehicles")
+}
+
+/// Headways below this are counted in the flat tables of [`Scratch`] during a
+/// run and added to the histogram afterwards; longer ones go to it directly.
+const FAST_BINS: usize = 1024;
+/// Copies of the count table, used in turn, so that runs of equal headways
+/// (common: a vehicle crossing several bonds its leader crossed together)
+/// do not serialise on one memory counter.
+const COPIES: usize = 4;
+/// Vehicles move at most this far in the compaction pass's fixed-width store.
+const LANES: usize = 8;
+
+/// Per-bond recording for a whole step; returns the moves. The hot path of
+/// `--detector all`, in two branch-free passes:
+/// 1. compaction: every vehicle writes the bonds `x..x+LANES` at a cursor
+///    and advances it by its speed `v`, so the list ends up holding exactly
+///    the crossed bonds (the surplus is overwritten by the next vehicle);
+/// 2. each crossed bond turns into a headway `now − last[b]`.
+///
+/// Speeds vary from vehicle to vehicle, so a loop over `0..v` would
+/// mispredict its exit about once per vehicle; here no branch depends on `v`.
+#[allow(clippy::too_many_arguments)] // the hot loop's whole state, passed flat
+fn record_all(
+    prev: &[u32],
+    vel: &[u8],
+    last: &mut [u32],
+    scratch: &mut Scratch,
+    hist: &mut Histogram,
+    now: u32,
+    l: u32,
+    vmax: u8,
+) -> u64 {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        return unsafe { record_all_avx2(prev, vel, last, scratch, hist, now, l, vmax) };
+    }
+    record_all_body(prev, vel, last, scratch, hist, now, l, vmax)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)] // the hot loop's whole state, passed flat
+fn record_all_avx2(
+    prev: &[u32],
+    vel: &[u8],
+    last: &mut [u32],
+    scratch: &mut Scratch,
+    hist: &mut Histogram,
+    now: u32,
+    l: u32,
+    vmax: u8,
+) -> u64 {
+    record_all_body(prev, vel, last, scratch, hist, now, l, vmax)
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)] // the hot loop's whole state, passed flat
+fn record_all_body(
+    prev: &[u32],
+    vel: &[u8],
+    last: &mut [u32],
+    scratch: &mut Scratch,
+    hist: &mut Histogram,
+    now: u32,
+    l: u32,
+    vmax: u8,
+) -> u64 {
+    if vmax as usize > LANES {
+        let mut moves = 0;
+        for (&x, &v) in prev.iter().zip(vel) {
+            moves += v as u64;
+            let mut b = x;
+            for _ in 0..v {
+                let p = std::mem::replace(&mut last[b as usize], now);
+                if p != 0 {
+                    hist.add(now - p);
+                }
+                b += 1;
+                if b == l {
+                    b = 0;
+                }
+            }
+        }
+        return moves;
+    }
+    let list = &mut scratch.crossings;
+    list.resize(prev.len() * vmax as usize + LANES, 0);
+    let mut n = 0usize;
+    for (&x, &v) in prev.iter().zip(vel) {
+        let slot: &mut [u32; LANES] = (&mut list[n..n + LANES]).try_into().unwrap();
+        for (k, s) in slot.iter_mut().enumerate() {
+            // Bond x + k mod L: if x + k < L, x + k − L wraps to a huge value
+            // and the min keeps x + k; otherwise it picks x + k − L.
+            let b = x + k as u32;
+            *s = b.min(b.wrapping_sub(l));
+        }
+        n += v as usize;
+    }
+    let bins: &mut [u32; COPIES * FAST_BINS] = (&mut scratch.bins[..]).try_into().unwrap();
+    for (i, &b) in list[..n].iter().enumerate() {
+        let p = std::mem::replace(&mut last[b as usize], now);
+        let h = now.wrapping_sub(p) as usize;
+        // Bin 0 (a headway of 0 steps cannot occur) takes the first crossing
+        // of a bond (p = 0) and long headways, which are counted exactly below.
+        let fast = (p != 0) & (h < FAST_BINS);
+        bins[(i % COPIES) * FAST_BINS + if fast { h } else { 0 }] += 1;
+        if (p != 0) & (h >= FAST_BINS) {
+            hist.add(h as u32);
+        }
+    }
+    scratch.pending += n as u64;
+    if scratch.pending > u32::MAX as u64 / 2 {
+        scratch.flush(hist);
+    }
+    n as u64
+}
+
+/// Working memory of the all-bonds recording.
+#[derive(Debug, Clone)]
+struct Scratch {
+    crossings: Vec<u32>,
+    /// `COPIES` count tables of `FAST_BINS` headways.
+    bins: Vec<u32>,
+    /// Counts added since the last flush (bounds every `u32` counter).
+    pending: u64,
+}
+
+impl Scratch {
+    fn new() -> Scratch {
+        Scratch {
+            crossings: Vec::new(),
+            bins: vec![0; COPIES * FAST_BINS],
+            pending: 0,
+        }
+    }
+    /// Moves the counts into the histogram (bin 0 of each copy is junk).
+    fn flush(&mut self, hist: &mut Histogram) {
+        for (i, c) in self.bins.iter_mut().enumerate() {
+            if i % FAST_BINS == 0 {
+                *c = 0;
+            } else if *c > 0 {
+                hist.add_many((i % FAST_BINS) as u32, std::mem::take(c) as u64);
+            }
+        }
+        self.pending = 0;
     }
 }

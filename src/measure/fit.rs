@@ -62,11 +62,8 @@ pub fn fit_headways(h: &Histogram, tau: u32) -> Option<Fit> {
     let mut mu = m / var_t;
     let mut cur = Moments::at(lambda, mu, tau, tmax)?;
     let loglik = |mo: &Moments, l: f64, u: f64| l * s1 - u * s2 - mo.log_norm;
-    for _ in 0..200 {
+    for _ in 0..100 {
         let g = [s1 - cur.mean_ln, cur.mean_t - s2];
-        if g[0].abs() < 1e-13 && g[1].abs() < 1e-11 {
-            break;
-        }
         // Newton step: solve C δ = g with C the covariance of (ln x, −t).
         let (a, b, d) = (cur.var_ln, -cur.cov, cur.var_t);
         let det = a * d - b * b;
@@ -75,15 +72,19 @@ pub fn fit_headways(h: &Histogram, tau: u32) -> Option<Fit> {
         }
         let dl = (d * g[0] - b * g[1]) / det;
         let du = (a * g[1] - b * g[0]) / det;
+        // Converged: the next step would change nothing that can be resolved.
+        if dl.abs() <= 1e-12 * (1.0 + lambda.abs()) && du.abs() <= 1e-12 * mu {
+            break;
+        }
         let base = loglik(&cur, lambda, mu);
         let mut step = 1.0;
         let mut moved = false;
-        while step > 1e-12 {
+        for _ in 0..30 {
             let (l2, u2) = (lambda + step * dl, mu + step * du);
             if u2 > 0.0
                 && l2 > -1.0
                 && let Some(next) = Moments::at(l2, u2, tau, tmax)
-                && loglik(&next, l2, u2) >= base
+                && loglik(&next, l2, u2) >= base - 1e-15 * base.abs()
             {
                 lambda = l2;
                 mu = u2;

@@ -6,13 +6,15 @@ use serde::Serialize;
 pub const HIST_CAP: usize = 1 << 16;
 
 /// Counts of time headways `t = 0, 1, …` (in time steps).
+///
+/// Only the counts are updated per headway (the hot path of a run); totals and
+/// means are summed from them when asked for.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Histogram {
     counts: Vec<u64>,
     overflow: u64,
-    total: u64,
-    /// Sum of all headways, overflow included, for an exact mean.
-    sum: u128,
+    /// Sum of the overflowing headways, for an exact mean.
+    overflow_sum: u128,
 }
 
 impl Histogram {
@@ -25,39 +27,31 @@ impl Histogram {
 
     #[inline]
     pub fn add(&mut self, t: u32) {
-        let i = t as usize;
-        self.total += 1;
-        self.sum += t as u128;
-        if let Some(c) = self.counts.get_mut(i) {
+        if let Some(c) = self.counts.get_mut(t as usize) {
             *c += 1;
         } else {
-            self.add_slow(i);
+            self.add_slow(t, 1);
         }
     }
 
     /// Adds `n` headways of `t` steps at once.
     pub fn add_many(&mut self, t: u32, n: u64) {
-        if n == 0 {
-            return;
-        }
-        self.add(t);
-        let extra = n - 1;
-        self.total += extra;
-        self.sum += t as u128 * extra as u128;
         match self.counts.get_mut(t as usize) {
-            Some(c) => *c += extra,
-            None => self.overflow += extra,
+            Some(c) => *c += n,
+            None => self.add_slow(t, n),
         }
     }
 
     #[cold]
-    fn add_slow(&mut self, i: usize) {
+    fn add_slow(&mut self, t: u32, n: u64) {
+        let i = t as usize;
         if i < HIST_CAP {
             self.counts
                 .resize((i + 1).next_power_of_two().min(HIST_CAP), 0);
-            self.counts[i] += 1;
+            self.counts[i] += n;
         } else {
-            self.overflow += 1;
+            self.overflow += n;
+            self.overflow_sum += t as u128 * n as u128;
         }
     }
 
@@ -70,13 +64,12 @@ impl Histogram {
             *a += b;
         }
         self.overflow += other.overflow;
-        self.total += other.total;
-        self.sum += other.sum;
+        self.overflow_sum += other.overflow_sum;
     }
 
     /// Number of headways recorded (the samples).
     pub fn total(&self) -> u64 {
-        self.total
+        self.counts.iter().sum::<u64>() + self.overflow
     }
     /// Headways of `HIST_CAP` steps or more.
     pub fn overflow(&self) -> u64 {
@@ -87,11 +80,17 @@ impl Histogram {
     }
     /// Estimated `P(t)`: the count over all samples.
     pub fn probability(&self, t: usize) -> f64 {
-        if self.total == 0 {
+        let total = self.total();
+        if total == 0 {
             0.0
         } else {
-            self.count(t) as f64 / self.total as f64
+            self.count(t) as f64 / total as f64
         }
+    }
+    /// Estimated `P(t)` for `t = 0..len`, with the total summed once.
+    pub fn probabilities(&self, len: usize) -> Vec<f64> {
+        let total = self.total().max(1) as f64;
+        (0..len).map(|t| self.count(t) as f64 / total).collect()
     }
     /// Counts for `t = 0..len`, trimmed of trailing zeros.
     pub fn counts(&self) -> &[u64] {
@@ -104,7 +103,15 @@ impl Histogram {
     }
     /// Mean headway, or `None` without samples.
     pub fn mean(&self) -> Option<f64> {
-        (self.total > 0).then(|| self.sum as f64 / self.total as f64)
+        let total = self.total();
+        let sum: u128 = self
+            .counts
+            .iter()
+            .enumerate()
+            .map(|(t, &c)| t as u128 * c as u128)
+            .sum::<u128>()
+            + self.overflow_sum;
+        (total > 0).then(|| sum as f64 / total as f64)
     }
     /// The most probable headway (the smallest `t` on a tie).
     pub fn mode(&self) -> Option<usize> {

@@ -1,28 +1,47 @@
 use crate::params::{Init, SimParams};
-use crate::rng::{self, RngCore, SimRng};
+use crate::rng::{self, LANES, LaneRng, SimRng};
 
-/// Number of `u64` draws one time step consumes: one per pair of vehicles,
-/// the low 32 bits deciding the braking of the even-indexed vehicle and the
-/// high 32 bits that of the odd one. Vehicles are indexed in their cyclic
-/// order starting from the one that was on the lowest site at time 0. A
-/// vehicle that cannot brake (speed 0 after Step 2) still consumes its half,
-/// so the stream does not depend on the state, which lets an independent
-/// engine replay it exactly.
+/// Number of 32-bit braking draws one time step consumes: one per vehicle,
+/// rounded up to whole blocks of [`LaneRng`](crate::rng::LaneRng) output
+/// (16 draws: 8 lanes × 2 halves). Vehicle `i` (vehicles indexed in their
+/// cyclic order from the one that was on the lowest site at time 0) brakes
+/// on draw `i`: the low half of `u64` number `i / 2` of the step if `i` is
+/// even, the high half if odd. A vehicle that cannot brake (speed 0 after
+/// Step 2) still consumes its draw, so the stream does not depend on the
+/// state, which lets an independent engine replay it exactly.
 pub fn draws_per_step(vehicles: u32) -> u32 {
-    vehicles.div_ceil(2)
+    vehicles.div_ceil(2 * LANES as u32) * 2 * LANES as u32
 }
 
 /// A ring of `L` sites with `N` vehicles under the NS parallel update.
+///
+/// One step runs in passes over struct-of-arrays data: fill the step's
+/// braking draws, then a branch-free, data-parallel update of every vehicle
+/// from the old positions into a second position buffer (which the compiler
+/// vectorises; on x86-64 an AVX2 copy is chosen at run time), then swap the
+/// buffers. The old positions stay available for the detectors.
 #[derive(Debug, Clone)]
 pub struct Road {
     params: SimParams,
     /// Position of each vehicle, in `[0, L)`.
     pos: Vec<u32>,
+    /// Positions before the last step (scratch before the first).
+    prev: Vec<u32>,
     /// Speed of each vehicle after the last update, in `[0, Vmax]`.
     vel: Vec<u8>,
-    rng: SimRng,
-    brake: u64,
+    /// The step's 32-bit braking draws, one per vehicle (rounded up to blocks).
+    draws: Vec<u32>,
+    rng: LaneRng,
+    brake: Brake,
     time: u64,
+}
+
+/// "Brake" is `u < threshold` for a 32-bit draw `u` and a threshold in
+/// `[0, 2^32]`; stored as `u <= le` plus an on-flag, so it is a 32-bit compare.
+#[derive(Debug, Clone, Copy)]
+struct Brake {
+    on: bool,
+    le: u32,
 }
 
 impl Road {
@@ -30,16 +49,22 @@ impl Road {
     pub fn new(params: &SimParams) -> Road {
         let mut rng = rng::seeded(params.seed());
         let (l, n) = (params.length(), params.vehicles());
-        let pos = match params.init() {
+        let pos: Vec<u32> = match params.init() {
             Init::Jam => (0..n).collect(),
             Init::Random => random_sites(&mut rng, l, n),
         };
+        let threshold = rng::threshold32(params.p());
         Road {
             params: params.clone(),
             vel: vec![0; n as usize],
+            prev: pos.clone(),
             pos,
-            rng,
-            brake: rng::threshold32(params.p()),
+            draws: vec![0; draws_per_step(n) as usize],
+            rng: LaneRng::new(params.seed()),
+            brake: Brake {
+                on: threshold > 0,
+                le: threshold.saturating_sub(1) as u32,
+            },
             time: 0,
         }
     }
@@ -54,13 +79,12 @@ impl Road {
     pub fn positions(&self) -> &[u32] {
         &self.pos
     }
+    /// Positions before the last step (equal to [`Self::positions`] at time 0).
+    pub fn previous_positions(&self) -> &[u32] {
+        &self.prev
+    }
     pub fn speeds(&self) -> &[u8] {
         &self.vel
-    }
-
-    /// One time step, discarding the moves.
-    pub fn step(&mut self) {
-        self.step_with(|_, _| {});
     }
 
     /// `steps` time steps, discarding the moves (warm-up).
@@ -70,61 +94,115 @@ impl Road {
         }
     }
 
-    /// One parallel update, Steps 1–4 in the order 1-2-3-4; `on_move(x, v)` is
-    /// called for every vehicle that moves, with its old site `x` and its
-    /// speed `v ≥ 1`: it crosses the bonds `x, x+1, …, x+v-1` (mod L), where
-    /// bond `j` joins site `j` to site `j+1`.
-    ///
-    /// All gaps are those before the step: the loop updates vehicle `i` after
-    /// reading the (still old) position of vehicle `i + 1`; only the last
-    /// vehicle's leader, vehicle 0, has moved by then, so its old position is
-    /// kept aside.
-    #[inline]
-    pub fn step_with<F: FnMut(u32, u8)>(&mut self, mut on_move: F) {
-        let l = self.params.length();
-        let vmax = self.params.vmax();
-        let n = self.pos.len();
-        let brake = self.brake;
-        let first_old = self.pos[0];
-        let mut draw = 0u64;
-        for i in 0..n {
-            if i & 1 == 0 {
-                draw = self.rng.next_u64();
-            }
-            let u = if i & 1 == 0 {
-                draw & 0xffff_ffff
-            } else {
-                draw >> 32
-            };
-            let x = self.pos[i];
-            let ahead = if i + 1 < n {
-                self.pos[i + 1]
-            } else {
-                first_old
-            };
-            // Empty sites in front: (ahead - x - 1) mod L, without a division.
-            let mut gap = ahead.wrapping_sub(x).wrapping_sub(1);
-            if gap >= l {
-                gap = gap.wrapping_add(l);
-            }
-            // Step 1: accelerate. Step 2: never reach the vehicle in front.
-            let mut v = (self.vel[i] + 1).min(vmax) as u32;
-            v = v.min(gap);
-            // Step 3: brake at random, if moving.
-            v -= ((u < brake) & (v > 0)) as u32;
-            // Step 4: move.
-            self.vel[i] = v as u8;
-            if v > 0 {
-                let mut nx = x + v;
-                if nx >= l {
-                    nx -= l;
-                }
-                self.pos[i] = nx;
-                on_move(x, v as u8);
-            }
-        }
+    /// One parallel update, Steps 1–4 in the order 1-2-3-4. All gaps are those
+    /// before the step. Afterwards vehicle `i` moved from
+    /// `previous_positions()[i]` by `speeds()[i]` sites, crossing the bonds
+    /// `x, x+1, …, x+v-1` (mod L), where bond `j` joins site `j` to `j+1`.
+    pub fn step(&mut self) {
+        self.rng.fill(&mut self.draws);
+        let (l, vmax) = (self.params.length(), self.params.vmax());
+        update(
+            &self.pos,
+            &mut self.prev,
+            &mut self.vel,
+            &self.draws,
+            l,
+            vmax,
+            self.brake,
+        );
+        std::mem::swap(&mut self.pos, &mut self.prev);
         self.time += 1;
     }
+
+    /// [`Self::step`], then `on_move(x, v)` for every vehicle that moved, with
+    /// its old site `x` and its speed `v ≥ 1`.
+    #[inline]
+    pub fn step_with<F: FnMut(u32, u8)>(&mut self, mut on_move: F) {
+        self.step();
+        for (&x, &v) in self.prev.iter().zip(&self.vel) {
+            if v > 0 {
+                on_move(x, v);
+            }
+        }
+    }
+}
+
+/// The update of every vehicle from the old positions `pos` into `new`.
+fn update(
+    pos: &[u32],
+    new: &mut [u32],
+    vel: &mut [u8],
+    draws: &[u32],
+    l: u32,
+    vmax: u8,
+    brake: Brake,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        unsafe { update_avx2(pos, new, vel, draws, l, vmax, brake) };
+        return;
+    }
+    update_body(pos, new, vel, draws, l, vmax, brake);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn update_avx2(
+    pos: &[u32],
+    new: &mut [u32],
+    vel: &mut [u8],
+    draws: &[u32],
+    l: u32,
+    vmax: u8,
+    brake: Brake,
+) {
+    update_body(pos, new, vel, draws, l, vmax, brake);
+}
+
+/// Steps 1–4 for one vehicle at `x` whose leader is at `ahead`.
+#[inline(always)]
+fn rule(x: u32, ahead: u32, v: u8, u: u32, l: u32, vmax: u8, brake: Brake) -> (u32, u8) {
+    // Empty sites in front: (ahead - x - 1) mod L, without a division.
+    let d = ahead.wrapping_sub(x).wrapping_sub(1);
+    let gap = if d >= l { d.wrapping_add(l) } else { d };
+    // Step 1: accelerate. Step 2: never reach the vehicle in front.
+    let mut v = (v as u32 + 1).min(vmax as u32).min(gap);
+    // Step 3: brake at random, if moving.
+    v -= (brake.on & (u <= brake.le) & (v > 0)) as u32;
+    // Step 4: move.
+    let nx = x + v;
+    (if nx >= l { nx - l } else { nx }, v as u8)
+}
+
+#[inline(always)]
+fn update_body(
+    pos: &[u32],
+    new: &mut [u32],
+    vel: &mut [u8],
+    draws: &[u32],
+    l: u32,
+    vmax: u8,
+    brake: Brake,
+) {
+    let n = pos.len();
+    let (new, vel, draws) = (&mut new[..n], &mut vel[..n], &draws[..n]);
+    // Every vehicle but the last: its leader is the next one, not yet moved.
+    for ((((&x, &ahead), v), &u), out) in pos
+        .iter()
+        .zip(&pos[1..])
+        .zip(vel.iter_mut())
+        .zip(draws.iter())
+        .zip(new.iter_mut())
+    {
+        let (nx, nv) = rule(x, ahead, *v, u, l, vmax, brake);
+        *v = nv;
+        *out = nx;
+    }
+    // The last vehicle follows vehicle 0.
+    let (nx, nv) = rule(pos[n - 1], pos[0], vel[n - 1], draws[n - 1], l, vmax, brake);
+    vel[n - 1] = nv;
+    new[n - 1] = nx;
 }
 
 /// `n` distinct sites of `[0, l)`, uniformly at random, in increasing order

@@ -3,7 +3,7 @@
 //! against a real terminal, a test backend or a recorded script.
 
 use super::keymap::Action;
-use crate::measure::{Detector, DetectorMode, Fit, Summary, fit_headways, tau_for};
+use crate::measure::{Detector, DetectorMode, Fit, Summary};
 use crate::model::Road;
 use crate::params::SimParams;
 use crate::report::{HeadwayReport, write_atomic};
@@ -29,6 +29,8 @@ const UPDATES_PER_FRAME: u64 = 1_500_000;
 pub const DEFAULT_WARMUP: u64 = 300;
 /// Largest ring the explorer draws (headless commands take far larger ones).
 pub const TUI_MAX_LENGTH: u64 = 100_000;
+/// How often the running explorer recomputes statistics and the fit.
+const STATS_EVERY: Duration = Duration::from_millis(200);
 /// Headways tabulated for theory, distance and export.
 pub const TMAX: u32 = 200;
 
@@ -66,7 +68,9 @@ pub struct Options {
 pub struct Stats {
     pub summary: Option<Summary>,
     pub fit: Option<Fit>,
-    /// max_t |simulated − curve| for the drawn theory curve.
+    /// The drawn curve at t = 0..=TMAX (theory or fit), if any.
+    pub curve: Option<Vec<f64>>,
+    /// max_t |simulated − curve| for the drawn curve.
     pub distance: Option<f64>,
     pub most_probable_theory: Option<usize>,
 }
@@ -103,6 +107,7 @@ pub struct App {
     /// Measured speed, steps per second.
     pub measured_rate: f64,
     rate_mark: (Duration, u64),
+    stats_at: Duration,
     last_advance: Option<Duration>,
     due: f64,
     total_steps: u64,
@@ -136,6 +141,7 @@ impl App {
             stats: Stats::default(),
             measured_rate: 0.0,
             rate_mark: (Duration::ZERO, 0),
+            stats_at: Duration::ZERO,
             last_advance: None,
             due: 0.0,
             total_steps: 0,
@@ -187,8 +193,15 @@ impl App {
     }
 
     /// Runs `steps` time steps (warm-up first), keeping the rows that can
-    /// still be seen.
+    /// still be seen, and refreshes the statistics.
     pub fn advance(&mut self, steps: u64) {
+        self.advance_quietly(steps);
+        if steps > 0 {
+            self.refresh_stats();
+        }
+    }
+
+    fn advance_quietly(&mut self, steps: u64) {
         for i in 0..steps {
             if self.warmup_left > 0 {
                 self.road.step();
@@ -201,9 +214,6 @@ impl App {
             }
         }
         self.total_steps += steps;
-        if steps > 0 {
-            self.refresh_stats();
-        }
     }
 
     /// Called by the event loop with the current time: advances the
@@ -221,7 +231,13 @@ impl App {
         self.due = (self.due + dt * self.target_rate() as f64).min(cap as f64);
         let steps = self.due.floor() as u64;
         self.due -= steps as f64;
-        self.advance(steps);
+        self.advance_quietly(steps);
+        // The fit and the distance to theory change slowly: a few updates a
+        // second are plenty, and keep frames cheap at any speed.
+        if steps > 0 && now.saturating_sub(self.stats_at) >= STATS_EVERY {
+            self.refresh_stats();
+            self.stats_at = now;
+        }
         self.update_rate(now);
         steps
     }
@@ -235,20 +251,23 @@ impl App {
         }
     }
 
-    /// Summary, fit and distance to theory, from the current histogram.
+    /// Summary, fit, the drawn curve and its distance to the histogram.
     pub fn refresh_stats(&mut self) {
         let h = self.detector.histogram();
         let summary = Summary::of(&self.detector, self.params.length(), self.params.vmax());
-        let fit = fit_headways(h, tau_for(self.params.vmax()));
-        let curve = self.curve_values();
-        let distance = match (&curve, h.total()) {
-            (Some(c), n) if n > 0 => Some(
-                (0..c.len())
-                    .map(|t| (h.probability(t) - c[t]).abs())
-                    .fold(0.0, f64::max),
-            ),
-            _ => None,
+        let fit = summary.fit;
+        let curve: Option<Vec<f64>> = match self.overlay {
+            Overlay::Theory(c) => self.theory.as_ref().map(|t| t.curve(c).to_vec()),
+            Overlay::Fit => fit.map(|f| (0..=TMAX as usize).map(|t| f.probability(t)).collect()),
+            Overlay::None => None,
         };
+        let sim = h.probabilities(TMAX as usize + 1);
+        let distance = curve.as_ref().filter(|_| h.total() > 0).map(|c| {
+            c.iter()
+                .zip(&sim)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
+        });
         let most_probable_theory = self.theory.as_ref().map(|t| {
             let c = &t.eq18;
             (0..c.len())
@@ -258,21 +277,10 @@ impl App {
         self.stats = Stats {
             summary: Some(summary),
             fit,
+            curve,
             distance,
             most_probable_theory,
         };
-    }
-
-    /// The drawn analytic curve at t = 0..=TMAX, if any.
-    pub fn curve_values(&self) -> Option<Vec<f64>> {
-        match self.overlay {
-            Overlay::Theory(c) => self.theory.as_ref().map(|t| t.curve(c).to_vec()),
-            Overlay::Fit => {
-                let fit = fit_headways(self.detector.histogram(), tau_for(self.params.vmax()))?;
-                Some((0..=TMAX as usize).map(|t| fit.probability(t)).collect())
-            }
-            Overlay::None => None,
-        }
     }
 
     /// The status message, while it is fresh (five seconds).

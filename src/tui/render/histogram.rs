@@ -38,7 +38,7 @@ fn t_range(app: &App, curve: Option<&[f64]>) -> usize {
 /// Bars of the simulated P(t), the chosen curve as markers over them, a
 /// y axis with its scale and an x axis in time steps.
 pub fn render(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    let curve = app.curve_values();
+    let curve = app.stats.curve.as_deref();
     let mut title = vec![Span::styled(
         " Time-headway distribution P(t) ",
         theme.title(),
@@ -98,7 +98,7 @@ pub fn render(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
         width: inner.width - label_w,
         height: inner.height - 2,
     };
-    let tmax = t_range(app, curve.as_deref()).min(plot.width as usize - 1);
+    let tmax = t_range(app, curve).min(plot.width as usize - 1);
     let col_w = ((plot.width as usize) / (tmax + 1)).clamp(1, 3);
     // Bars one column wide leave no room to spare: fill the width with tail.
     let tmax = if col_w == 1 {
@@ -106,13 +106,9 @@ pub fn render(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     } else {
         tmax.min(plot.width as usize / col_w - 1)
     };
-    let sim = |t: usize| h.probability(t);
-    let theo = |t: usize| {
-        curve
-            .as_ref()
-            .and_then(|c| c.get(t).copied())
-            .unwrap_or(0.0)
-    };
+    let probs = h.probabilities(plot.width as usize + 1);
+    let sim = |t: usize| probs.get(t).copied().unwrap_or(0.0);
+    let theo = |t: usize| curve.and_then(|c| c.get(t).copied()).unwrap_or(0.0);
     let ymax = (0..=tmax)
         .map(|t| sim(t).max(theo(t)))
         .fold(0.0f64, f64::max)
