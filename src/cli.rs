@@ -35,6 +35,8 @@ pub enum Command {
     Sweep(SweepArgs),
     /// Reproduce the paper's Figs. 1a, 1b, 2 and 3 as CSV and SVG.
     Figures(FiguresArgs),
+    /// Measure this machine's simulation throughput (vehicle updates per second).
+    Bench(BenchArgs),
 }
 
 /// Options shared by every simulation.
@@ -144,6 +146,18 @@ pub struct FiguresArgs {
     /// Seed of every run.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    pub sim: SimArgs,
+    /// Time steps per measurement.
+    #[arg(long, default_value_t = 300)]
+    pub steps: u64,
+    /// Repetitions; min, median and max are printed.
+    #[arg(long, default_value_t = 5)]
+    pub runs: u32,
 }
 
 /// Options of the interactive explorer (no subcommand).

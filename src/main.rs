@@ -21,6 +21,7 @@ fn main() -> ExitCode {
         Some(Command::Headway(a)) => commands::headway(a),
         Some(Command::Sweep(a)) => commands::sweep(a),
         Some(Command::Figures(a)) => commands::figures(a),
+        Some(Command::Bench(a)) => commands::bench(a),
         None => commands::explore(&cli.explore),
     };
     match result {

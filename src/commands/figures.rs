@@ -7,7 +7,6 @@ use ns_tui::report::svg::{Figure, Mark, Series};
 use ns_tui::report::{csv, write_atomic};
 use ns_tui::theory::PairProbs;
 use ns_tui::theory::headway::{eq18, most_probable_eq18};
-use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -82,14 +81,17 @@ pub fn figures(args: &FiguresArgs) -> anyhow::Result<()> {
         want(5, c)?;
     }
     let bar = progress(jobs.len() as u64, "figures");
-    let results: BTreeMap<Key, Histogram> = jobs
-        .par_iter()
-        .map(|(k, p)| {
+    let jobs: Vec<(Key, SimParams)> = jobs.into_iter().collect();
+    let hists = super::par_map_by_cost(
+        &jobs,
+        |(_, p)| p.vehicles() as u64 * p.vmax() as u64,
+        |(_, p)| {
             let run = Run::execute(p, size.warmup, size.steps, DetectorMode::All);
             bar.inc(1);
-            (*k, run.detector.histogram().clone())
-        })
-        .collect();
+            run.detector.histogram().clone()
+        },
+    );
+    let results: BTreeMap<Key, Histogram> = jobs.iter().map(|(k, _)| *k).zip(hists).collect();
     bar.finish_and_clear();
     let hist = |vmax: u8, c: f64| &results[&key(vmax, c)];
 

@@ -4,7 +4,6 @@ use anyhow::Context;
 use ns_tui::measure::Run;
 use ns_tui::report::{Format, csv, write_output};
 use ns_tui::theory::headway::most_probable_eq18;
-use rayon::prelude::*;
 use serde::Serialize;
 use thiserror::Error;
 
@@ -97,9 +96,10 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         ns_tui::report::check_writable(path).context("--output")?;
     }
     let bar = progress(runs.len() as u64, "sweep");
-    let rows: Vec<SweepRow> = runs
-        .par_iter()
-        .map(|(params, mode)| {
+    let rows: Vec<SweepRow> = super::par_map_by_cost(
+        &runs,
+        |(p, _)| p.vehicles() as u64 * p.vmax() as u64,
+        |(params, mode)| {
             let run = Run::execute(params, warmup, steps, *mode);
             let s = run.summary();
             bar.inc(1);
@@ -115,8 +115,8 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
                 lambda: s.fit.map(|f| f.lambda),
                 mu: s.fit.map(|f| f.mu),
             }
-        })
-        .collect();
+        },
+    );
     bar.finish_and_clear();
     let text = match args.out.format {
         Format::Csv => {

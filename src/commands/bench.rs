@@ -1,0 +1,89 @@
+use super::{check_steps, sim_params};
+use crate::cli::BenchArgs;
+use ns_tui::measure::{Detector, DetectorMode};
+use ns_tui::model::Road;
+use ns_tui::params::{Init, SimParams};
+use ns_tui::tui::{App, Options};
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+use std::time::Instant;
+
+/// The default ring of `ns-tui bench`: large enough that the measurement is
+/// of the steady stepping loop, not of set-up.
+pub const DEFAULT_LENGTH: u64 = 1_000_000;
+
+fn summary(mut xs: Vec<f64>) -> (f64, f64, f64) {
+    xs.sort_by(f64::total_cmp);
+    (xs[0], xs[xs.len() / 2], xs[xs.len() - 1])
+}
+
+/// `ns-tui bench`: this machine's throughput for the given parameters.
+pub fn bench(args: &BenchArgs) -> anyhow::Result<()> {
+    let params = sim_params(&args.sim, DEFAULT_LENGTH)?;
+    let steps = check_steps(args.steps)?;
+    let runs = args.runs.clamp(1, 100) as usize;
+    let warmup = args.sim.warmup.unwrap_or(100);
+    let mut road = Road::new(&params);
+    road.advance(warmup);
+    let updates = params.vehicles() as f64 * steps as f64;
+    println!(
+        "ns-tui bench: Vmax {}, p {}, c {}, L {} (N {}), {steps} steps after {warmup} warm-up, {runs} runs",
+        params.vmax(),
+        params.p(),
+        params.realised_density(),
+        params.length(),
+        params.vehicles()
+    );
+    println!(
+        "{:<36} {:>12} {:>12} {:>12}",
+        "vehicle-updates per second", "min", "median", "max"
+    );
+    let rate_row = |name: &str, f: &mut dyn FnMut(&mut Road)| {
+        let rates: Vec<f64> = (0..runs)
+            .map(|_| {
+                let mut r = road.clone();
+                let t = Instant::now();
+                f(&mut r);
+                updates / t.elapsed().as_secs_f64()
+            })
+            .collect();
+        let (lo, med, hi) = summary(rates);
+        println!("{name:<36} {lo:>12.3e} {med:>12.3e} {hi:>12.3e}");
+    };
+    rate_row("kernel (stepping only)", &mut |r| r.advance(steps));
+    rate_row("kernel + headways at all bonds", &mut |r| {
+        Detector::new(DetectorMode::All, params.length()).run(r, steps)
+    });
+    rate_row("kernel + one detector (site 0)", &mut |r| {
+        Detector::new(DetectorMode::Site(0), params.length()).run(r, steps)
+    });
+
+    // One explorer frame at 120×40 at its defaults: a step, the statistics
+    // and fit, drawing and diffing.
+    let tui = SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random)?;
+    let mut app = App::new(Options {
+        params: tui,
+        warmup: 300,
+        export_dir: ".".into(),
+        ascii: false,
+        colour: true,
+    });
+    app.advance(2000);
+    let mut term = Terminal::new(TestBackend::new(120, 40))?;
+    let times: Vec<f64> = (0..200.max(runs))
+        .map(|_| {
+            let t = Instant::now();
+            app.advance(1);
+            term.draw(|f| f.render_widget(&app, f.area()))
+                .map(|_| ())
+                .expect("test backend draws");
+            t.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    let (lo, med, hi) = summary(times);
+    println!(
+        "{:<36} {lo:>12.3} {med:>12.3} {hi:>12.3}",
+        "explorer frame 120x40, milliseconds"
+    );
+    Ok(())
+}
