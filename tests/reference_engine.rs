@@ -250,3 +250,40 @@ proptest! {
         }
     }
 }
+
+/// Rings of at least `PARALLEL_MIN` vehicles are updated and recorded in two
+/// halves on two threads: that path, too, must give the reference trajectory.
+#[test]
+fn large_ring_split_update_matches_reference() {
+    let c = 0.25;
+    let l = (ns_tui::model::PARALLEL_MIN as f64 / c) as u64 + 1000;
+    for vmax in [1, 5] {
+        check_same_trajectory(vmax, 0.5, c, l, 3, Init::Random, 25);
+    }
+}
+
+/// The split all-bonds recording against the plainest possible one: every
+/// move's bonds, one by one, from `step_with`.
+#[test]
+fn large_ring_split_recording_matches_naive_recording() {
+    let c = 0.3;
+    let l = (ns_tui::model::PARALLEL_MIN as f64 / c) as u64 + 1000;
+    let params = SimParams::new(5, 0.5, c, l, 8, Init::Random).unwrap();
+    let (mut a, mut b) = (Road::new(&params), Road::new(&params));
+    let mut det = Detector::new(DetectorMode::All, params.length());
+    det.run(&mut a, 150);
+    let mut last = vec![None::<u64>; l as usize];
+    let mut naive = ns_tui::measure::Histogram::new();
+    for t in 1..=150u64 {
+        b.step_with(|x, v| {
+            for k in 0..v as u64 {
+                let bond = ((x as u64 + k) % l) as usize;
+                if let Some(prev) = last[bond].replace(t) {
+                    naive.add((t - prev) as u32);
+                }
+            }
+        });
+    }
+    assert_eq!(det.histogram().counts(), naive.counts());
+    assert_eq!(det.histogram().total(), naive.total());
+}

@@ -22,8 +22,8 @@ use ns_tui::params::{ParamError, SimParams};
 /// Warm-up when `--warmup` is not given: long enough for the ring to forget
 /// its initial condition at the default sizes.
 pub const DEFAULT_WARMUP: u64 = 2_000;
-/// Headways and steps are counted in `u32` detector-clock ticks.
-pub const MAX_STEPS: u64 = u32::MAX as u64 - 1;
+/// Steps are counted by the detector clock, which stops at `MAX_CLOCK`.
+pub const MAX_STEPS: u64 = ns_tui::measure::MAX_CLOCK as u64 - 1;
 pub const MAX_TMAX: u64 = ns_tui::measure::HIST_CAP as u64 - 1;
 
 pub fn sim_params(args: &SimArgs, default_length: u64) -> Result<SimParams, ParamError> {

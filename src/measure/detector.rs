@@ -1,5 +1,7 @@
 use super::Histogram;
+use crate::model::PARALLEL_MIN;
 use crate::model::Road;
+use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
 /// Which bonds are watched. Bond `j` joins site `j` to site `j + 1`; a vehicle
 /// passes the detector at site `j` when it leaves `j` or jumps over it, which
@@ -28,12 +30,13 @@ impl std::fmt::Display for DetectorMode {
 #[derive(Debug, Clone)]
 pub struct Detector {
     mode: DetectorMode,
-    /// Step of the last crossing per bond (0: none yet). Clock values are
-    /// the detector's own, starting at 1 with its first step.
-    last: Vec<u32>,
+    /// Step of the last crossing per bond ([`NEVER`]: none yet). Clock values
+    /// are the detector's own, starting at 1 with its first step.
+    last: LastCrossings,
     clock: u32,
     hist: Histogram,
-    scratch: Scratch,
+    /// Working memory of the all-bond recording, one per half of the ring.
+    scratch: [Scratch; 2],
     /// For a single site: the vehicle nearest behind its bond (found lazily).
     behind: Option<usize>,
     moves: u64,
@@ -50,10 +53,10 @@ impl Detector {
         };
         Detector {
             mode,
-            last: vec![0; bonds],
+            last: LastCrossings((0..bonds).map(|_| AtomicU32::new(NEVER)).collect()),
             clock: 0,
             hist: Histogram::new(),
-            scratch: Scratch::new(),
+            scratch: [Scratch::new(), Scratch::new()],
             behind: None,
             moves: 0,
             steps: 0,
@@ -78,11 +81,12 @@ impl Detector {
     }
 
     /// Runs `steps` time steps of `road`, recording every crossing. Once the
-    /// detector clock would wrap (after ~4·10^9 steps) it stops recording.
+    /// detector clock reaches [`MAX_CLOCK`] (after ~2·10^9 steps) it stops
+    /// recording.
     pub fn run(&mut self, road: &mut Road, steps: u64) {
         let l = road.params().length();
         for _ in 0..steps {
-            if self.clock == u32::MAX {
+            if self.clock == MAX_CLOCK {
                 road.step();
                 continue;
             }
@@ -93,16 +97,25 @@ impl Detector {
                 DetectorMode::All => {
                     road.step();
                     let vmax = road.params().vmax();
-                    self.moves += record_all(
-                        road.previous_positions(),
-                        road.speeds(),
-                        &mut self.last,
-                        &mut self.scratch,
-                        &mut self.hist,
-                        now,
-                        l,
-                        vmax,
-                    );
+                    let (prev, vel) = (road.previous_positions(), road.speeds());
+                    let last = &self.last.0[..];
+                    let n = prev.len();
+                    if n >= PARALLEL_MIN {
+                        // Two halves of the vehicles on two threads. Vehicles
+                        // never pass each other, so in one step the bonds
+                        // crossed by the two halves are disjoint: each bond's
+                        // `last` is written by one thread only.
+                        let mid = n / 2;
+                        let [a, b] = &mut self.scratch;
+                        let (ma, mb) = rayon::join(
+                            || record_all(&prev[..mid], &vel[..mid], last, a, now, l, vmax),
+                            || record_all(&prev[mid..], &vel[mid..], last, b, now, l, vmax),
+                        );
+                        self.moves += ma + mb;
+                    } else {
+                        self.moves +=
+                            record_all(prev, vel, last, &mut self.scratch[0], now, l, vmax);
+                    }
                 }
                 DetectorMode::Site(j) => {
                     // Only the nearest vehicle at or behind site j can cross
@@ -122,8 +135,8 @@ impl Detector {
                         k = k.wrapping_add(l);
                     }
                     if k < v {
-                        let prev = std::mem::replace(&mut self.last[0], now);
-                        if prev != 0 {
+                        let prev = self.last.0[0].swap(now, Relaxed);
+                        if prev != NEVER {
                             self.hist.add(now - prev);
                         }
                         self.behind = Some((behind + n - 1) % n);
@@ -132,13 +145,17 @@ impl Detector {
                 }
             }
         }
-        self.scratch.flush(&mut self.hist);
+        for s in &mut self.scratch {
+            s.flush();
+            self.hist.merge(&s.long);
+            s.long = Histogram::new();
+        }
     }
 
     /// Forgets every headway and the flow, keeping the road as it is. The
     /// first crossing of each bond after this starts a new headway.
     pub fn clear(&mut self) {
-        self.last.fill(0);
+        self.last.0.iter().for_each(|b| b.store(NEVER, Relaxed));
         self.clock = 0;
         self.hist = Histogram::new();
         self.behind = None;
@@ -153,6 +170,29 @@ fn nearest_behind(pos: &[u32], j: u32, l: u32) -> usize {
         .min_by_key(|&i| (j + l - pos[i]) % l)
         .expect("at least two vehicles")
 }
+
+/// Step of the last crossing per bond. Atomics (used only with relaxed loads
+/// and stores, i.e. plain moves) let two threads record disjoint bonds.
+#[derive(Debug)]
+struct LastCrossings(Vec<AtomicU32>);
+
+impl Clone for LastCrossings {
+    fn clone(&self) -> Self {
+        LastCrossings(
+            self.0
+                .iter()
+                .map(|b| AtomicU32::new(b.load(Relaxed)))
+                .collect(),
+        )
+    }
+}
+
+/// "Not crossed yet". Clock values stay below it, so `now − NEVER` wraps to
+/// at least 2^31: a first crossing looks like an impossibly long headway and
+/// needs no test of its own in the hot loop.
+const NEVER: u32 = 1 << 31;
+/// The detector clock stops here.
+pub const MAX_CLOCK: u32 = NEVER - 1;
 
 /// Headways below this are counted in the flat tables of [`Scratch`] during a
 /// run and added to the histogram afterwards; longer ones go to it directly.
@@ -177,9 +217,8 @@ const LANES: usize = 8;
 fn record_all(
     prev: &[u32],
     vel: &[u8],
-    last: &mut [u32],
+    last: &[AtomicU32],
     scratch: &mut Scratch,
-    hist: &mut Histogram,
     now: u32,
     l: u32,
     vmax: u8,
@@ -187,9 +226,9 @@ fn record_all(
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2, checked just above.
-        return unsafe { record_all_avx2(prev, vel, last, scratch, hist, now, l, vmax) };
+        return unsafe { record_all_avx2(prev, vel, last, scratch, now, l, vmax) };
     }
-    record_all_body(prev, vel, last, scratch, hist, now, l, vmax)
+    record_all_body(prev, vel, last, scratch, now, l, vmax)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -198,14 +237,13 @@ fn record_all(
 fn record_all_avx2(
     prev: &[u32],
     vel: &[u8],
-    last: &mut [u32],
+    last: &[AtomicU32],
     scratch: &mut Scratch,
-    hist: &mut Histogram,
     now: u32,
     l: u32,
     vmax: u8,
 ) -> u64 {
-    record_all_body(prev, vel, last, scratch, hist, now, l, vmax)
+    record_all_body(prev, vel, last, scratch, now, l, vmax)
 }
 
 #[inline(always)]
@@ -213,9 +251,8 @@ fn record_all_avx2(
 fn record_all_body(
     prev: &[u32],
     vel: &[u8],
-    last: &mut [u32],
+    last: &[AtomicU32],
     scratch: &mut Scratch,
-    hist: &mut Histogram,
     now: u32,
     l: u32,
     vmax: u8,
@@ -226,9 +263,10 @@ fn record_all_body(
             moves += v as u64;
             let mut b = x;
             for _ in 0..v {
-                let p = std::mem::replace(&mut last[b as usize], now);
-                if p != 0 {
-                    hist.add(now - p);
+                let p = last[b as usize].load(Relaxed);
+                last[b as usize].store(now, Relaxed);
+                if p != NEVER {
+                    scratch.long.add(now - p);
                 }
                 b += 1;
                 if b == l {
@@ -253,19 +291,23 @@ fn record_all_body(
     }
     let bins: &mut [u32; COPIES * FAST_BINS] = (&mut scratch.bins[..]).try_into().unwrap();
     for (i, &b) in list[..n].iter().enumerate() {
-        let p = std::mem::replace(&mut last[b as usize], now);
-        let h = now.wrapping_sub(p) as usize;
-        // Bin 0 (a headway of 0 steps cannot occur) takes the first crossing
-        // of a bond (p = 0) and long headways, which are counted exactly below.
-        let fast = (p != 0) & (h < FAST_BINS);
-        bins[(i % COPIES) * FAST_BINS + if fast { h } else { 0 }] += 1;
-        if (p != 0) & (h >= FAST_BINS) {
-            hist.add(h as u32);
+        // Plain loads and stores (relaxed atomics compile to `mov`): the
+        // atomics only make the two halves' disjoint writes safe Rust.
+        let p = last[b as usize].load(Relaxed);
+        last[b as usize].store(now, Relaxed);
+        let h = now.wrapping_sub(p);
+        // Bin 0 (a headway of 0 steps cannot occur) takes long headways, which
+        // are counted exactly below, and first crossings (h ≥ 2^31), which
+        // are not headways.
+        let fast = (h as usize) < FAST_BINS;
+        bins[(i % COPIES) * FAST_BINS + if fast { h as usize } else { 0 }] += 1;
+        if !fast && h < NEVER {
+            scratch.long.add(h);
         }
     }
     scratch.pending += n as u64;
     if scratch.pending > u32::MAX as u64 / 2 {
-        scratch.flush(hist);
+        scratch.flush();
     }
     n as u64
 }
@@ -278,6 +320,8 @@ struct Scratch {
     bins: Vec<u32>,
     /// Counts added since the last flush (bounds every `u32` counter).
     pending: u64,
+    /// Headways of `FAST_BINS` steps or more, and the flushed counts.
+    long: Histogram,
 }
 
 impl Scratch {
@@ -286,10 +330,12 @@ impl Scratch {
             crossings: Vec::new(),
             bins: vec![0; COPIES * FAST_BINS],
             pending: 0,
+            long: Histogram::new(),
         }
     }
-    /// Moves the counts into the histogram (bin 0 of each copy is junk).
-    fn flush(&mut self, hist: &mut Histogram) {
+    /// Moves the counts into `long` (bin 0 of each copy is junk).
+    fn flush(&mut self) {
+        let hist = &mut self.long;
         for (i, c) in self.bins.iter_mut().enumerate() {
             if i % FAST_BINS == 0 {
                 *c = 0;

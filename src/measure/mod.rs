@@ -7,7 +7,7 @@ mod histogram;
 mod run;
 mod summary;
 
-pub use detector::{Detector, DetectorMode};
+pub use detector::{Detector, DetectorMode, MAX_CLOCK};
 pub use fit::{Fit, fit_headways, tau_for};
 pub use histogram::{HIST_CAP, Histogram};
 pub use run::Run;

@@ -7,4 +7,4 @@
 
 mod road;
 
-pub use road::{Road, draws_per_step};
+pub use road::{PARALLEL_MIN, Road, draws_per_step};

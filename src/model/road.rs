@@ -13,6 +13,10 @@ pub fn draws_per_step(vehicles: u32) -> u32 {
     vehicles.div_ceil(2 * LANES as u32) * 2 * LANES as u32
 }
 
+/// Rings with at least this many vehicles are updated in two halves on two
+/// threads; below it the hand-off would cost more than it saves.
+pub const PARALLEL_MIN: usize = 1 << 16;
+
 /// A ring of `L` sites with `N` vehicles under the NS parallel update.
 ///
 /// One step runs in passes over struct-of-arrays data: fill the step's
@@ -101,15 +105,30 @@ impl Road {
     pub fn step(&mut self) {
         self.rng.fill(&mut self.draws);
         let (l, vmax) = (self.params.length(), self.params.vmax());
-        update(
-            &self.pos,
-            &mut self.prev,
-            &mut self.vel,
-            &self.draws,
-            l,
-            vmax,
-            self.brake,
-        );
+        let n = self.pos.len();
+        let (pos, brake) = (&self.pos, self.brake);
+        if n >= PARALLEL_MIN {
+            // Both halves read the old positions and write their own part.
+            let mid = n / 2;
+            let (new_a, new_b) = self.prev.split_at_mut(mid);
+            let (vel_a, vel_b) = self.vel.split_at_mut(mid);
+            let (draws_a, draws_b) = self.draws[..n].split_at(mid);
+            rayon::join(
+                || update(pos, 0, new_a, vel_a, draws_a, l, vmax, brake),
+                || update(pos, mid, new_b, vel_b, draws_b, l, vmax, brake),
+            );
+        } else {
+            update(
+                pos,
+                0,
+                &mut self.prev,
+                &mut self.vel,
+                &self.draws[..n],
+                l,
+                vmax,
+                brake,
+            );
+        }
         std::mem::swap(&mut self.pos, &mut self.prev);
         self.time += 1;
     }
@@ -128,8 +147,10 @@ impl Road {
 }
 
 /// The update of every vehicle from the old positions `pos` into `new`.
+#[allow(clippy::too_many_arguments)] // the kernel's whole state, passed flat
 fn update(
     pos: &[u32],
+    lo: usize,
     new: &mut [u32],
     vel: &mut [u8],
     draws: &[u32],
@@ -140,16 +161,18 @@ fn update(
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2, checked just above.
-        unsafe { update_avx2(pos, new, vel, draws, l, vmax, brake) };
+        unsafe { update_avx2(pos, lo, new, vel, draws, l, vmax, brake) };
         return;
     }
-    update_body(pos, new, vel, draws, l, vmax, brake);
+    update_body(pos, lo, new, vel, draws, l, vmax, brake);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)] // the kernel's whole state, passed flat
 fn update_avx2(
     pos: &[u32],
+    lo: usize,
     new: &mut [u32],
     vel: &mut [u8],
     draws: &[u32],
@@ -157,7 +180,7 @@ fn update_avx2(
     vmax: u8,
     brake: Brake,
 ) {
-    update_body(pos, new, vel, draws, l, vmax, brake);
+    update_body(pos, lo, new, vel, draws, l, vmax, brake);
 }
 
 /// Steps 1–4 for one vehicle at `x` whose leader is at `ahead`.
@@ -175,9 +198,12 @@ fn rule(x: u32, ahead: u32, v: u8, u: u32, l: u32, vmax: u8, brake: Brake) -> (u
     (if nx >= l { nx - l } else { nx }, v as u8)
 }
 
+/// Vehicles `lo .. lo + new.len()`; `new`, `vel` and `draws` hold just those.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)] // the kernel's whole state, passed flat
 fn update_body(
     pos: &[u32],
+    lo: usize,
     new: &mut [u32],
     vel: &mut [u8],
     draws: &[u32],
@@ -186,23 +212,35 @@ fn update_body(
     brake: Brake,
 ) {
     let n = pos.len();
-    let (new, vel, draws) = (&mut new[..n], &mut vel[..n], &draws[..n]);
-    // Every vehicle but the last: its leader is the next one, not yet moved.
-    for ((((&x, &ahead), v), &u), out) in pos
+    let len = new.len();
+    let hi = lo + len;
+    // Vehicles whose leader is the next one (not yet moved); the last
+    // vehicle of the ring follows vehicle 0.
+    let inner = if hi == n { len - 1 } else { len };
+    for ((((&x, &ahead), v), &u), out) in pos[lo..lo + inner]
         .iter()
-        .zip(&pos[1..])
-        .zip(vel.iter_mut())
-        .zip(draws.iter())
-        .zip(new.iter_mut())
+        .zip(&pos[lo + 1..lo + inner + 1])
+        .zip(vel[..inner].iter_mut())
+        .zip(draws[..inner].iter())
+        .zip(new[..inner].iter_mut())
     {
         let (nx, nv) = rule(x, ahead, *v, u, l, vmax, brake);
         *v = nv;
         *out = nx;
     }
-    // The last vehicle follows vehicle 0.
-    let (nx, nv) = rule(pos[n - 1], pos[0], vel[n - 1], draws[n - 1], l, vmax, brake);
-    vel[n - 1] = nv;
-    new[n - 1] = nx;
+    if hi == n {
+        let (nx, nv) = rule(
+            pos[n - 1],
+            pos[0],
+            vel[len - 1],
+            draws[len - 1],
+            l,
+            vmax,
+            brake,
+        );
+        vel[len - 1] = nv;
+        new[len - 1] = nx;
+    }
 }
 
 /// `n` distinct sites of `[0, l)`, uniformly at random, in increasing order
