@@ -37,6 +37,12 @@ pub enum Command {
     Figures(FiguresArgs),
     /// Measure this machine's simulation throughput (vehicle updates per second).
     Bench(BenchArgs),
+    /// Run the explorer headlessly on a key script and write an asciicast v2 recording.
+    Record(RecordArgs),
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
+    Completions(CompletionsArgs),
+    /// Write the manual page (roff), to stdout or a file.
+    Man(ManArgs),
 }
 
 /// Options shared by every simulation.
@@ -45,7 +51,7 @@ pub struct SimArgs {
     /// Maximum speed Vmax, in sites per time step.
     #[arg(long, default_value_t = 1, value_name = "V")]
     pub vmax: u64,
-    /// Random-braking probability: each step, a moving vehicle slows by one with probability p.
+    /// Random-braking probability p in [0, 1]: in each step a moving vehicle slows by one with probability p.
     #[arg(
         long,
         default_value_t = 0.5,
@@ -53,7 +59,7 @@ pub struct SimArgs {
         allow_negative_numbers = true
     )]
     pub p: f64,
-    /// Density c: vehicles per site; the ring holds N = round(c·L) vehicles.
+    /// Density c in (0, 1), vehicles per site: the ring holds N = round(c·L) vehicles.
     #[arg(
         long,
         default_value_t = 0.25,
@@ -61,10 +67,10 @@ pub struct SimArgs {
         allow_negative_numbers = true
     )]
     pub density: f64,
-    /// Ring length L, in sites.
+    /// Ring length L, in sites [default: 10000 for commands, 1000 in the explorer, 1000000 for bench].
     #[arg(long, value_name = "L")]
     pub length: Option<u64>,
-    /// Time steps simulated and discarded before measuring (relaxation to the steady state).
+    /// Time steps simulated and discarded before measuring, to reach the steady state [default: 2000; explorer: 300; bench: 100].
     #[arg(long, value_name = "STEPS")]
     pub warmup: Option<u64>,
     /// Seed of the random stream (Xoshiro256++): the same seed gives the same output everywhere.
@@ -160,6 +166,44 @@ pub struct BenchArgs {
     pub runs: u32,
 }
 
+#[derive(Debug, Clone, Args)]
+pub struct RecordArgs {
+    #[command(flatten)]
+    pub sim: SimArgs,
+    /// Key script: one token per line (`space`, `q`, `Up`, `]`, `sleep 500ms`, `# comment`).
+    #[arg(long, value_name = "FILE")]
+    pub keys: PathBuf,
+    /// The asciicast v2 file to write (atomically).
+    #[arg(long, value_name = "FILE.cast")]
+    pub out: PathBuf,
+    /// Terminal size of the recording, in columns × rows.
+    #[arg(long, default_value = "100x30", value_name = "COLSxROWS")]
+    pub size: String,
+    /// Frame-rate cap of the recording, in frames per second.
+    #[arg(long, default_value_t = 10, value_name = "N")]
+    pub fps: u32,
+    /// Directory the `e` key exports to during the recording.
+    #[arg(long, default_value = ".", value_name = "DIR")]
+    pub export_dir: PathBuf,
+    /// Draw with ASCII only (no box, braille or block characters).
+    #[arg(long)]
+    pub ascii: bool,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct CompletionsArgs {
+    /// The shell to complete for.
+    #[arg(value_enum)]
+    pub shell: clap_complete::Shell,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct ManArgs {
+    /// Write to FILE (atomically) instead of stdout.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+}
+
 /// Options of the interactive explorer (no subcommand).
 #[derive(Debug, Clone, Args)]
 pub struct ExploreArgs {
@@ -171,7 +215,7 @@ pub struct ExploreArgs {
     /// Directory the `e` key exports to.
     #[arg(long, default_value = ".", value_name = "DIR")]
     pub export_dir: PathBuf,
-    /// Draw with ASCII only (no braille or block characters).
+    /// Draw with ASCII only (no box, braille or block characters).
     #[arg(long)]
     pub ascii: bool,
 }

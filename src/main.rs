@@ -7,7 +7,7 @@
 mod cli;
 mod commands;
 
-use clap::Parser;
+use clap::{CommandFactory, Parser};
 use cli::{Cli, Command};
 use std::process::ExitCode;
 
@@ -22,6 +22,17 @@ fn main() -> ExitCode {
         Some(Command::Sweep(a)) => commands::sweep(a),
         Some(Command::Figures(a)) => commands::figures(a),
         Some(Command::Bench(a)) => commands::bench(a),
+        Some(Command::Record(a)) => commands::record(a),
+        Some(Command::Completions(a)) => {
+            clap_complete::generate(
+                a.shell,
+                &mut Cli::command(),
+                "ns-tui",
+                &mut std::io::stdout(),
+            );
+            Ok(())
+        }
+        Some(Command::Man(a)) => man(a),
         None => commands::explore(&cli.explore),
     };
     match result {
@@ -35,6 +46,15 @@ fn main() -> ExitCode {
             }
         }
     }
+}
+
+/// `ns-tui man`: the roff manual page, rendered from the same definitions as
+/// `--help`.
+fn man(args: &cli::ManArgs) -> anyhow::Result<()> {
+    let mut page = Vec::new();
+    clap_mangen::Man::new(Cli::command()).render(&mut page)?;
+    ns_tui::report::write_output(args.output.as_deref(), &page)?;
+    Ok(())
 }
 
 /// Help and version go out as clap prints them; a usage error becomes one
@@ -67,5 +87,6 @@ fn is_bad_input(e: &anyhow::Error) -> bool {
         c.is::<ns_tui::params::ParamError>()
             || c.is::<ns_tui::theory::TheoryError>()
             || c.is::<commands::DensitySpecError>()
+            || c.is::<ns_tui::tui::record::ScriptError>()
     })
 }

@@ -303,7 +303,8 @@ proptest! {
 
 #[test]
 fn readme_key_table_matches_the_keymap() {
-    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
     for b in KEYMAP {
         let row = format!("| `{}` | {} |", b.label, b.help);
         assert!(readme.contains(&row), "README lacks the key row {row}");

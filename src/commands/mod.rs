@@ -2,9 +2,10 @@
 //! command-line values into validated parameters.
 
 mod bench;
-mod explore;
+pub mod explore;
 mod figures;
 mod headway;
+mod record;
 mod sweep;
 mod theory;
 
@@ -12,6 +13,7 @@ pub use bench::bench;
 pub use explore::explore;
 pub use figures::figures;
 pub use headway::headway;
+pub use record::record;
 pub use sweep::{DensitySpecError, sweep};
 pub use theory::theory;
 

@@ -5,6 +5,7 @@
 pub mod app;
 pub mod event_loop;
 pub mod keymap;
+pub mod record;
 mod render;
 pub mod theme;
 

@@ -103,11 +103,11 @@ pub fn render(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
         ]),
     ];
     let dist_label = match app.overlay {
-        Overlay::Theory(Curve::Eq18) => "|Δ|max 18",
-        Overlay::Theory(Curve::Eq12) => "|Δ|max 12",
-        Overlay::Theory(_) => "|Δ|max ASEP",
-        Overlay::Fit => "|Δ|max fit",
-        Overlay::None => "|Δ|max",
+        Overlay::Theory(Curve::Eq18) => "Δmax eq18",
+        Overlay::Theory(Curve::Eq12) => "Δmax eq12",
+        Overlay::Theory(_) => "Δmax ASEP",
+        Overlay::Fit => "Δmax fit",
+        Overlay::None => "Δmax",
     };
     lines.push(Line::from(vec![
         k(dist_label),

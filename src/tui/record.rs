@@ -1,0 +1,279 @@
+//! Headless recordings of the explorer as asciicast v2 files.
+//!
+//! The real event loop runs against an in-memory terminal of a fixed size,
+//! with virtual time and the keys of a script, and every frame's bytes (what
+//! a terminal would receive: escape sequences and text) become one output
+//! event. Nothing depends on the wall clock, so the same script, options and
+//! seed give a byte-identical file.
+
+use super::app::{App, Options};
+use super::event_loop::{Driver, ScriptDriver, run_loop};
+use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
+use ratatui::backend::CrosstermBackend;
+use ratatui::layout::Rect;
+use ratatui::{Terminal, TerminalOptions, Viewport};
+use std::cell::RefCell;
+use std::fmt::Write as _;
+use std::io::{self, Write};
+use std::rc::Rc;
+use std::time::Duration;
+use thiserror::Error;
+
+/// Time between two keys of a script with no `sleep` between them.
+pub const KEY_GAP: Duration = Duration::from_millis(100);
+/// The session goes on this long after the script's last token.
+const TAIL: Duration = Duration::from_millis(500);
+
+#[derive(Debug, Error, PartialEq)]
+pub enum ScriptError {
+    #[error("line {line}: unknown key '{token}' (see the README's key script format)")]
+    UnknownKey { line: usize, token: String },
+    #[error("line {line}: bad sleep '{token}' (use e.g. 'sleep 500ms' or 'sleep 2s')")]
+    BadSleep { line: usize, token: String },
+}
+
+/// A parsed key script: timed events and the time the session ends.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Script {
+    pub events: Vec<(Duration, Event)>,
+    pub end: Duration,
+}
+
+/// Parses a key script: one token per line — a key (`space`, `q`, `Up`,
+/// `]`, `Ctrl-C`, `F1`, …), `sleep 500ms` / `sleep 2s`, or a `# comment`;
+/// blank lines are skipped. Keys are typed [`KEY_GAP`] apart.
+pub fn parse_script(text: &str) -> Result<Script, ScriptError> {
+    let mut t = Duration::ZERO;
+    let mut events = Vec::new();
+    for (i, raw) in text.lines().enumerate() {
+        let line = i + 1;
+        let tok = raw.trim();
+        if tok.is_empty() || tok.starts_with('#') && tok.len() > 1 {
+            continue;
+        }
+        if let Some(arg) = tok.strip_prefix("sleep") {
+            let d = parse_duration(arg.trim()).ok_or_else(|| ScriptError::BadSleep {
+                line,
+                token: tok.to_string(),
+            })?;
+            t += d;
+            continue;
+        }
+        let key = parse_key(tok).ok_or_else(|| ScriptError::UnknownKey {
+            line,
+            token: tok.to_string(),
+        })?;
+        events.push((t, Event::Key(key)));
+        t += KEY_GAP;
+    }
+    Ok(Script {
+        events,
+        end: t + TAIL,
+    })
+}
+
+fn parse_duration(s: &str) -> Option<Duration> {
+    let (num, scale) = if let Some(n) = s.strip_suffix("ms") {
+        (n, 1e-3)
+    } else if let Some(n) = s.strip_suffix('s') {
+        (n, 1.0)
+    } else {
+        return None;
+    };
+    let v: f64 = num.trim().parse().ok()?;
+    (v.is_finite() && v >= 0.0 && v * scale < 3600.0).then(|| Duration::from_secs_f64(v * scale))
+}
+
+fn parse_key(tok: &str) -> Option<KeyEvent> {
+    let none = KeyModifiers::NONE;
+    let mut chars = tok.chars();
+    if let (Some(c), None) = (chars.next(), chars.next()) {
+        return Some(KeyEvent::new(KeyCode::Char(c), none));
+    }
+    let lower = tok.to_ascii_lowercase();
+    if let Some(rest) = lower.strip_prefix("ctrl-") {
+        let mut cs = rest.chars();
+        return match (cs.next(), cs.next()) {
+            (Some(c), None) => Some(KeyEvent::new(KeyCode::Char(c), KeyModifiers::CONTROL)),
+            _ => None,
+        };
+    }
+    if let Some(n) = lower
+        .strip_prefix('f')
+        .and_then(|n| n.parse::<u8>().ok())
+        .filter(|n| (1..=12).contains(n))
+    {
+        return Some(KeyEvent::new(KeyCode::F(n), none));
+    }
+    let code = match lower.as_str() {
+        "space" => KeyCode::Char(' '),
+        "enter" | "return" => KeyCode::Enter,
+        "esc" | "escape" => KeyCode::Esc,
+        "tab" => KeyCode::Tab,
+        "backspace" => KeyCode::Backspace,
+        "up" => KeyCode::Up,
+        "down" => KeyCode::Down,
+        "left" => KeyCode::Left,
+        "right" => KeyCode::Right,
+        "home" => KeyCode::Home,
+        "end" => KeyCode::End,
+        "pageup" => KeyCode::PageUp,
+        "pagedown" => KeyCode::PageDown,
+        _ => return None,
+    };
+    Some(KeyEvent::new(code, none))
+}
+
+/// Bytes written by the backend, shared with the driver that cuts them into
+/// frames.
+#[derive(Clone, Default)]
+struct SharedBuf(Rc<RefCell<Vec<u8>>>);
+
+impl Write for SharedBuf {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        self.0.borrow_mut().extend_from_slice(buf);
+        Ok(buf.len())
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+/// The scripted driver, plus: every frame in a synchronized update, and the
+/// bytes of each frame stamped with the virtual time.
+struct Recorder {
+    script: ScriptDriver,
+    buf: SharedBuf,
+    frames: Vec<(Duration, Vec<u8>)>,
+}
+
+type Backend = CrosstermBackend<SharedBuf>;
+
+impl Driver<Backend> for Recorder {
+    fn now(&self) -> Duration {
+        <ScriptDriver as Driver<Backend>>::now(&self.script)
+    }
+    fn poll(&mut self, timeout: Duration) -> io::Result<Option<Event>> {
+        <ScriptDriver as Driver<Backend>>::poll(&mut self.script, timeout)
+    }
+    fn finished(&self) -> bool {
+        <ScriptDriver as Driver<Backend>>::finished(&self.script)
+    }
+    fn begin_frame(&mut self, term: &mut Terminal<Backend>) -> io::Result<()> {
+        crossterm::queue!(
+            term.backend_mut(),
+            crossterm::terminal::BeginSynchronizedUpdate
+        )
+    }
+    fn end_frame(&mut self, term: &mut Terminal<Backend>) -> io::Result<()> {
+        crossterm::execute!(
+            term.backend_mut(),
+            crossterm::terminal::EndSynchronizedUpdate
+        )?;
+        let bytes = std::mem::take(&mut *self.buf.0.borrow_mut());
+        let now = self.now();
+        self.frames.push((now, bytes));
+        Ok(())
+    }
+}
+
+/// Runs the explorer on `script` in a `cols × rows` terminal at `fps` and
+/// returns the asciicast v2 document.
+pub fn record(
+    opts: Options,
+    script: &Script,
+    cols: u16,
+    rows: u16,
+    fps: u32,
+) -> io::Result<String> {
+    let buf = SharedBuf::default();
+    let backend = CrosstermBackend::new(buf.clone());
+    let mut term = Terminal::with_options(
+        backend,
+        TerminalOptions {
+            viewport: Viewport::Fixed(Rect::new(0, 0, cols, rows)),
+        },
+    )
+    .map_err(io::Error::other)?;
+    let mut app = App::new(opts);
+    let mut rec = Recorder {
+        script: ScriptDriver::new(script.events.clone(), script.end),
+        buf,
+        frames: Vec::new(),
+    };
+    run_loop(&mut term, &mut app, &mut rec, fps)?;
+    let end = <Recorder as Driver<Backend>>::now(&rec);
+
+    let mut out = String::new();
+    writeln!(out, r#"{{"version": 2, "width": {cols}, "height": {rows}, "env": {{"TERM": "xterm-256color"}}}}"#).unwrap();
+    // What the real explorer sends first: alternate screen, no cursor, clear.
+    let event = |out: &mut String, t: Duration, data: &str| {
+        writeln!(
+            out,
+            "[{:.6}, \"o\", {}]",
+            t.as_secs_f64(),
+            serde_json::to_string(data).expect("strings serialise")
+        )
+        .unwrap();
+    };
+    event(
+        &mut out,
+        Duration::ZERO,
+        "\x1b[?1049h\x1b[?25l\x1b[2J\x1b[H",
+    );
+    for (t, bytes) in &rec.frames {
+        event(&mut out, *t, &String::from_utf8_lossy(bytes));
+    }
+    event(&mut out, end, "\x1b[?25h\x1b[?1049l");
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_keys_sleeps_and_comments() {
+        let s =
+            parse_script("# tour\nspace\n\nsleep 1.5s\nUp\n]\nCtrl-C\nsleep 250ms\nF1\n").unwrap();
+        let times: Vec<u128> = s.events.iter().map(|(t, _)| t.as_millis()).collect();
+        assert_eq!(times, vec![0, 1600, 1700, 1800, 2150]);
+        assert_eq!(
+            s.events[1].1,
+            Event::Key(KeyEvent::new(KeyCode::Up, KeyModifiers::NONE))
+        );
+        assert_eq!(
+            s.events[3].1,
+            Event::Key(KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL))
+        );
+        assert_eq!(s.end.as_millis(), 2150 + 100 + 500);
+        // A lone '#' is the key '#', not a comment.
+        assert_eq!(parse_script("#").unwrap().events.len(), 1);
+    }
+
+    #[test]
+    fn reports_bad_tokens_with_their_line() {
+        assert_eq!(
+            parse_script("space\nwarp\n"),
+            Err(ScriptError::UnknownKey {
+                line: 2,
+                token: "warp".into()
+            })
+        );
+        assert_eq!(
+            parse_script("\n\nsleep soon\n"),
+            Err(ScriptError::BadSleep {
+                line: 3,
+                token: "sleep soon".into()
+            })
+        );
+        assert!(matches!(
+            parse_script("sleep 5"),
+            Err(ScriptError::BadSleep { line: 1, .. })
+        ));
+        assert!(matches!(
+            parse_script("Ctrl-CC"),
+            Err(ScriptError::UnknownKey { line: 1, .. })
+        ));
+    }
+}
