@@ -155,11 +155,10 @@ fn man_page_renders() {
         .env("MANPAGER", "cat")
         .env("COLUMNS", "80")
         .output()
+        && o.status.success()
     {
-        if o.status.success() {
-            let text = String::from_utf8_lossy(&o.stdout);
-            assert!(text.contains("ns-tui") && text.contains("Nagel"), "{text}");
-        }
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert!(text.contains("ns-tui") && text.contains("Nagel"), "{text}");
     }
 }
 
