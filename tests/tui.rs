@@ -67,7 +67,9 @@ fn snapshots_of_the_main_screens() {
     }
     app.apply(Action::Help);
     app.apply(Action::Pause);
-    insta::assert_snapshot!("paused_80x24", draw(&app, 80, 24).backend());
+    for (w, h) in [(80, 24), (120, 40)] {
+        insta::assert_snapshot!(format!("paused_{w}x{h}"), draw(&app, w, h).backend());
+    }
 
     let mut fast = app_with(5, true);
     fast.advance(1500);

@@ -1,16 +1,17 @@
 use super::sim_params;
-use crate::cli::ExploreArgs;
+use crate::cli::{ExploreArgs, SimArgs};
 use ns_tui::params::ParamError;
 use ns_tui::tui::app::{DEFAULT_WARMUP, TUI_MAX_LENGTH};
 use ns_tui::tui::{Options, run};
+use std::path::Path;
 
 /// The explorer's default ring: a few panel widths, so the histogram fills
 /// within seconds and the whole ring can still be panned through.
 pub const DEFAULT_LENGTH: u64 = 1_000;
 
-/// Validated explorer options (shared with `record`).
-pub fn options(args: &ExploreArgs) -> anyhow::Result<Options> {
-    let params = sim_params(&args.sim, DEFAULT_LENGTH)?;
+/// Validated explorer options, for the explorer and for `record`.
+pub fn options(sim: &SimArgs, fps: u32, export_dir: &Path, ascii: bool) -> anyhow::Result<Options> {
+    let params = sim_params(sim, DEFAULT_LENGTH)?;
     if params.length() as u64 > TUI_MAX_LENGTH {
         return Err(ParamError::ExplorerLength {
             got: params.length() as u64,
@@ -18,20 +19,20 @@ pub fn options(args: &ExploreArgs) -> anyhow::Result<Options> {
         }
         .into());
     }
-    if !(1..=240).contains(&args.fps) {
-        return Err(ParamError::Fps(args.fps as u64).into());
+    if !(1..=240).contains(&fps) {
+        return Err(ParamError::Fps(fps as u64).into());
     }
-    if !args.export_dir.is_dir() {
+    if !export_dir.is_dir() {
         anyhow::bail!(
             "--export-dir {}: directory does not exist",
-            args.export_dir.display()
+            export_dir.display()
         );
     }
     Ok(Options {
         params,
-        warmup: args.sim.warmup.unwrap_or(DEFAULT_WARMUP),
-        export_dir: args.export_dir.clone(),
-        ascii: args.ascii,
+        warmup: sim.warmup.unwrap_or(DEFAULT_WARMUP),
+        export_dir: export_dir.to_path_buf(),
+        ascii,
         // https://no-color.org: any non-empty NO_COLOR turns colour off.
         colour: std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty()),
     })
@@ -39,7 +40,7 @@ pub fn options(args: &ExploreArgs) -> anyhow::Result<Options> {
 
 /// `ns-tui` with no subcommand: the interactive explorer.
 pub fn explore(args: &ExploreArgs) -> anyhow::Result<()> {
-    let opts = options(args)?;
+    let opts = options(&args.sim, args.fps, &args.export_dir, args.ascii)?;
     if !std::io::IsTerminal::is_terminal(&std::io::stdout()) {
         anyhow::bail!(
             "the explorer needs a terminal on stdout (use a subcommand, e.g. `ns-tui headway`, for scripts)"

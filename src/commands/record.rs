@@ -1,8 +1,5 @@
-use super::sim_params;
 use crate::cli::RecordArgs;
 use anyhow::Context;
-use ns_tui::tui::Options;
-use ns_tui::tui::app::{DEFAULT_WARMUP, TUI_MAX_LENGTH};
 use ns_tui::tui::record::{parse_script, record as record_cast};
 
 /// `COLSxROWS`, each in 1..=1000.
@@ -23,29 +20,12 @@ fn parse_size(s: &str) -> anyhow::Result<(u16, u16)> {
 
 /// `ns-tui record`: the explorer on a key script, as an asciicast v2 file.
 pub fn record(args: &RecordArgs) -> anyhow::Result<()> {
-    let params = sim_params(&args.sim, super::explore::DEFAULT_LENGTH)?;
-    if params.length() as u64 > TUI_MAX_LENGTH {
-        return Err(ns_tui::params::ParamError::ExplorerLength {
-            got: params.length() as u64,
-            max: TUI_MAX_LENGTH,
-        }
-        .into());
-    }
-    if !(1..=240).contains(&args.fps) {
-        return Err(ns_tui::params::ParamError::Fps(args.fps as u64).into());
-    }
+    let opts = super::explore::options(&args.sim, args.fps, &args.export_dir, args.ascii)?;
     let (cols, rows) = parse_size(&args.size)?;
     let text = std::fs::read_to_string(&args.keys)
         .with_context(|| format!("--keys {}", args.keys.display()))?;
     let script = parse_script(&text).with_context(|| format!("--keys {}", args.keys.display()))?;
     ns_tui::report::check_writable(&args.out).context("--out")?;
-    let opts = Options {
-        params,
-        warmup: args.sim.warmup.unwrap_or(DEFAULT_WARMUP),
-        export_dir: args.export_dir.clone(),
-        ascii: args.ascii,
-        colour: std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty()),
-    };
     let cast = record_cast(opts, &script, cols, rows, args.fps)?;
     ns_tui::report::write_atomic(&args.out, cast.as_bytes()).context("--out")?;
     Ok(())
