@@ -38,8 +38,8 @@ fn replicas(vmax: u64, p: f64, c: f64, k: u64, tmax: usize) -> Vec<(f64, f64)> {
 
 /// Replicas are independent, so with 16 of them the standardised deviation
 /// follows Student's t with 15 degrees of freedom; |t| > 6 has probability
-/// 2·10⁻⁵ per bin. The theory of eq. (18) is itself an approximation, off by
-/// ≲ 10⁻⁴ at 6·10⁸ samples, far below the ~2·10⁻⁴ standard errors here.
+/// 2·10⁻⁵ per bin. Eq. (18) agrees with the simulation to ~2·10⁻⁵ at
+/// 6·10⁸ samples, far below the ~2·10⁻⁴ standard errors here.
 const Z: f64 = 6.0;
 
 #[test]
