@@ -76,10 +76,16 @@ pub fn render(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
         return;
     }
     if h.total() == 0 && app.warming_up() {
-        let msg = format!(
+        let long = format!(
             " warming up: {} of {} steps left ",
             app.warmup_left, app.warmup_total
         );
+        // Narrow panels get the short form, so the curve stays readable.
+        let msg = if long.chars().count() + 12 <= inner.width as usize {
+            long
+        } else {
+            format!(" warm-up {} ", app.warmup_left)
+        };
         let x = inner.x + inner.width.saturating_sub(msg.chars().count() as u16 + 1);
         buf.set_stringn(
             x.max(inner.x),
