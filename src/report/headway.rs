@@ -1,6 +1,7 @@
 use crate::measure::{DetectorMode, Run, Summary};
 use crate::params::{Init, SimParams};
-use crate::theory::{Curve, TheoryTable};
+use crate::theory::headway::{eq12, eq18};
+use crate::theory::{Curve, PairProbs, exact_flow};
 use serde::Serialize;
 
 /// The `params` object of a headway report.
@@ -59,18 +60,21 @@ impl HeadwayReport {
         tmax: u32,
     ) -> HeadwayReport {
         let h = detector.histogram();
-        let theory = (params.vmax() == 1)
-            .then(|| TheoryTable::new(params.p(), params.realised_density(), tmax).ok())
+        // Eqs. (12), (18) and the ASEP curve, evaluated in closed form (eq. 13's
+        // direct sum, O(tmax²), is not part of this report).
+        let (c, p) = (params.realised_density(), params.p());
+        let pairs = (params.vmax() == 1)
+            .then(|| PairProbs::ns(p, c).ok().zip(PairProbs::asep(p, c).ok()))
             .flatten();
-        let cell = |curve: Curve, t: u32| theory.as_ref().map(|th| th.curve(curve)[t as usize]);
+        let probs = h.probabilities(tmax as usize + 1);
         let distribution = (0..=tmax)
             .map(|t| DistributionRow {
                 t,
                 count: h.count(t as usize),
-                simulated: h.probability(t as usize),
-                eq12: cell(Curve::Eq12, t),
-                eq18: cell(Curve::Eq18, t),
-                asep: cell(Curve::Asep, t),
+                simulated: probs[t as usize],
+                eq12: pairs.map(|(ns, _)| eq12(&ns, t)),
+                eq18: pairs.map(|(ns, _)| eq18(&ns, t)),
+                asep: pairs.map(|(_, mf)| eq18(&mf, t)),
             })
             .collect();
         let listed: u64 = (0..=tmax as usize).map(|t| h.count(t)).sum();
@@ -93,7 +97,8 @@ impl HeadwayReport {
             },
             summary: Summary::of(detector, params.length(), params.vmax()),
             overflow: h.total() - listed,
-            exact_flow: theory.as_ref().map(|t| t.exact_flow),
+            exact_flow: pairs
+                .map(|_| exact_flow(p, c).expect("valid: the pair probabilities were")),
             distribution,
         }
     }
