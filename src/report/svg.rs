@@ -83,6 +83,8 @@ impl Figure {
             .axis_desc_style(("sans-serif", 16))
             .label_style(("sans-serif", 13))
             .light_line_style(WHITE.mix(0.0))
+            // Shortest form: "10", not "10.0"; "0.25" stays.
+            .x_label_formatter(&|x| format!("{}", (x * 1e6).round() / 1e6))
             .draw()?;
         for s in &self.series {
             let colour = PALETTE[s.colour % PALETTE.len()];
