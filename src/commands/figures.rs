@@ -120,6 +120,7 @@ pub fn figures(args: &FiguresArgs) -> anyhow::Result<()> {
         x_label: "time headway t (steps)".into(),
         y_label: "P(t)".into(),
         series,
+        legend_low: false,
     };
     write_pair(dir, "fig2", &text, &fig)?;
 
@@ -155,6 +156,7 @@ pub fn figures(args: &FiguresArgs) -> anyhow::Result<()> {
         title: "Fig. 3: most probable time headway, p = 0.5".into(),
         x_label: "density c".into(),
         y_label: "T_mp (steps)".into(),
+        legend_low: true,
         series: vec![
             Series {
                 label: "Vmax = 1, eq. 18".into(),
@@ -224,6 +226,7 @@ fn fig1<'a>(
         x_label: "time headway t (steps)".into(),
         y_label: "P(t)".into(),
         series,
+        legend_low: false,
     };
     write_pair(dir, name, &text, &fig)
 }
