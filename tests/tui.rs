@@ -312,3 +312,33 @@ fn readme_key_table_matches_the_keymap() {
         assert!(readme.contains(&row), "README lacks the key row {row}");
     }
 }
+
+#[test]
+fn wide_rings_pan_and_compress_with_a_visible_scale() {
+    let params = SimParams::new(1, 0.5, 0.3, 5000, 1, Init::Random).unwrap();
+    let mut app = App::new(Options {
+        params,
+        warmup: 0,
+        export_dir: scratch(),
+        ascii: false,
+        colour: true,
+    });
+    app.advance(200);
+    let text = screen_text(&draw(&app, 100, 30));
+    assert!(text.contains("sites 0–97 of 5000"), "{text}");
+    app.apply(Action::PanRight);
+    assert!(screen_text(&draw(&app, 100, 30)).contains("sites 312–409 of 5000"));
+    app.apply(Action::Compress);
+    let text = screen_text(&draw(&app, 100, 30));
+    assert!(text.contains("1 column = 52 sites"), "{text}");
+    // Density glyphs: about 0.3 · 8 of the ramp's steps.
+    let row: String = text
+        .lines()
+        .nth(3)
+        .unwrap()
+        .chars()
+        .skip(1)
+        .take(97)
+        .collect();
+    assert!(row.chars().all(|c| ".:-=+*#%@".contains(c)), "{row}");
+}

@@ -147,8 +147,11 @@ impl Detector {
         }
         for s in &mut self.scratch {
             s.flush();
-            self.hist.merge(&s.long);
-            s.long = Histogram::new();
+            if s.long_used {
+                self.hist.merge(&s.long);
+                s.long = Histogram::new();
+                s.long_used = false;
+            }
         }
     }
 
@@ -267,6 +270,7 @@ fn record_all_body(
                 last[b as usize].store(now, Relaxed);
                 if p != NEVER {
                     scratch.long.add(now - p);
+                    scratch.long_used = true;
                 }
                 b += 1;
                 if b == l {
@@ -303,6 +307,7 @@ fn record_all_body(
         bins[(i % COPIES) * FAST_BINS + if fast { h as usize } else { 0 }] += 1;
         if !fast && h < NEVER {
             scratch.long.add(h);
+            scratch.long_used = true;
         }
     }
     scratch.pending += n as u64;
@@ -322,6 +327,8 @@ struct Scratch {
     pending: u64,
     /// Headways of `FAST_BINS` steps or more, and the flushed counts.
     long: Histogram,
+    /// Whether `long` holds anything.
+    long_used: bool,
 }
 
 impl Scratch {
@@ -331,10 +338,15 @@ impl Scratch {
             bins: vec![0; COPIES * FAST_BINS],
             pending: 0,
             long: Histogram::new(),
+            long_used: false,
         }
     }
     /// Moves the counts into `long` (bin 0 of each copy is junk).
     fn flush(&mut self) {
+        if self.pending == 0 {
+            return;
+        }
+        self.long_used = true;
         let hist = &mut self.long;
         for (i, c) in self.bins.iter_mut().enumerate() {
             if i % FAST_BINS == 0 {

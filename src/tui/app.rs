@@ -22,9 +22,10 @@ const DEFAULT_SPEED: usize = 6; // 100 steps/s
 pub const HISTORY: usize = 128;
 /// A site of a history row with no vehicle.
 pub const EMPTY: u8 = u8::MAX;
-/// Work done per frame at most, in vehicle updates, so that keys are read
-/// within a frame even at the top speed on a large ring.
-const UPDATES_PER_FRAME: u64 = 1_500_000;
+/// Work done per frame at most, in vehicle updates: ~15–25 ms here, so
+/// that keys are read every frame even at the top speed on a large ring. A
+/// count, not a time budget, so recordings stay deterministic.
+const UPDATES_PER_FRAME: u64 = 6_000_000;
 /// Warm-up after every (re)start, in time steps.
 pub const DEFAULT_WARMUP: u64 = 300;
 /// Largest ring the explorer draws (headless commands take far larger ones).
@@ -202,18 +203,26 @@ impl App {
     }
 
     fn advance_quietly(&mut self, steps: u64) {
-        for i in 0..steps {
-            if self.warmup_left > 0 {
-                self.road.step();
-                self.warmup_left -= 1;
-            } else {
-                self.detector.run(&mut self.road, 1);
-            }
-            if steps - i <= HISTORY as u64 {
-                self.snapshot();
-            }
+        // Only the last HISTORY steps can still be seen: the steps before
+        // them run in bulk (warm-up first), the rest one by one with a
+        // snapshot each.
+        let bulk = steps.saturating_sub(HISTORY as u64);
+        self.run_steps(bulk);
+        for _ in bulk..steps {
+            self.run_steps(1);
+            self.snapshot();
         }
         self.total_steps += steps;
+    }
+
+    /// `steps` steps, the warm-up's first, then measured ones.
+    fn run_steps(&mut self, steps: u64) {
+        let warm = steps.min(self.warmup_left);
+        self.road.advance(warm);
+        self.warmup_left -= warm;
+        if steps > warm {
+            self.detector.run(&mut self.road, steps - warm);
+        }
     }
 
     /// Called by the event loop with the current time: advances the

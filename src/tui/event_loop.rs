@@ -74,7 +74,9 @@ where
                 .map_err(io::Error::other)?;
             driver.end_frame(term)?;
             dirty = false;
-            next_frame = now + frame;
+            // Frames on a fixed grid: the simulation's work between frames
+            // comes out of the wait, not on top of it.
+            next_frame = (next_frame + frame).max(now);
         }
         let timeout = if !app.paused || dirty {
             next_frame.saturating_sub(driver.now())

@@ -16,6 +16,9 @@ fn glyph(v: u8) -> char {
     }
 }
 
+/// Density of a compressed column, from few vehicles to full (ASCII only).
+const DENSITY_RAMP: [char; 9] = ['.', ':', '-', '=', '+', '*', '#', '%', '@'];
+
 /// Which sites a column shows: one site per column from `offset` (a panned
 /// viewport), or `per_col` sites per column over the whole ring.
 struct View {
@@ -115,7 +118,7 @@ pub fn render(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     };
     let scale = if view.per_col > 1 {
         format!(
-            "whole ring, 1 column = {} sites (z: 1 site per column)",
+            "whole ring, 1 column = {} sites: glyph = density .:-=+*#%@, colour = mean speed (z: 1 site/column)",
             view.per_col
         )
     } else if view.cols < l {
@@ -157,17 +160,34 @@ pub fn render(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     {
         let y = first_y + i as u16;
         for c in 0..view.cols.min(inner.width as u32) {
-            // A compressed column shows its slowest vehicle: jams stay visible.
-            let v = view
-                .sites(c, l)
-                .map(|s| row[s as usize])
-                .min()
-                .unwrap_or(EMPTY);
             let cell = &mut buf[(inner.x + c as u16, y)];
-            if v == EMPTY {
+            if view.per_col == 1 {
+                let v = row[view.sites(c, l).next().unwrap_or(0) as usize];
+                if v == EMPTY {
+                    cell.set_char(empty).set_style(theme.empty());
+                } else {
+                    cell.set_char(glyph(v)).set_style(theme.speed(v, vmax));
+                }
+                continue;
+            }
+            // A compressed column: its density as a glyph, its vehicles'
+            // mean speed as the colour, so jams read as dense and red.
+            let (mut sites, mut cars, mut speed) = (0u32, 0u32, 0u32);
+            for site in view.sites(c, l) {
+                sites += 1;
+                if row[site as usize] != EMPTY {
+                    cars += 1;
+                    speed += row[site as usize] as u32;
+                }
+            }
+            if cars == 0 {
                 cell.set_char(empty).set_style(theme.empty());
             } else {
-                cell.set_char(glyph(v)).set_style(theme.speed(v, vmax));
+                let level =
+                    ((cars * (DENSITY_RAMP.len() as u32 - 1)).div_ceil(sites.max(1))) as usize;
+                let mean = ((speed + cars / 2) / cars) as u8;
+                cell.set_char(DENSITY_RAMP[level.min(DENSITY_RAMP.len() - 1)])
+                    .set_style(theme.speed(mean, vmax));
             }
         }
     }

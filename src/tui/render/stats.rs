@@ -7,6 +7,15 @@ use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Widget, Wrap};
 
+/// A rate in few characters: 950, 12000, 1.2e5.
+fn rate(r: f64) -> String {
+    if r < 99_999.5 {
+        format!("{r:.0}")
+    } else {
+        format!("{r:.1e}")
+    }
+}
+
 fn opt(x: Option<f64>, prec: usize) -> String {
     x.map_or("–".into(), |v| format!("{v:.prec$}"))
 }
@@ -127,8 +136,11 @@ pub fn render(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     ]));
     lines.push(Line::from(vec![
         k("speed"),
-        Span::raw(format!("{:.0} steps/s", app.measured_rate)),
-        Span::styled(format!("  (target {})", app.target_rate()), theme.dim()),
+        Span::raw(format!("{} steps/s", rate(app.measured_rate))),
+        Span::styled(
+            format!("  (target {})", rate(app.target_rate() as f64)),
+            theme.dim(),
+        ),
     ]));
     let block = theme
         .block()
