@@ -454,6 +454,10 @@ impl App {
         let result = write_atomic(&csv, report.to_csv().as_bytes())
             .and_then(|_| write_atomic(&json, report.to_json().as_bytes()));
         self.status = Some(match result {
+            Ok(()) if report.summary.samples == 0 => format!(
+                "exported {} and .json (no samples yet: warming up)",
+                csv.display()
+            ),
             Ok(()) => format!("exported {} and .json", csv.display()),
             Err(e) => format!("export failed: {e}"),
         });
