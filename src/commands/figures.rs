@@ -108,9 +108,7 @@ pub fn figures(args: &FiguresArgs) -> anyhow::Result<()> {
         }
         series.push(Series {
             label: format!("c = {c}"),
-            points: (0..=T_SHOWN)
-                .map(|t| (t as f64, h.probability(t)))
-                .collect(),
+            points: simulated_points(h),
             mark: Mark::PointsJoined,
             colour: i,
         });
@@ -206,9 +204,7 @@ fn fig1<'a>(
         }
         series.push(Series {
             label: format!("c = {c}, simulation"),
-            points: (0..=T_SHOWN)
-                .map(|t| (t as f64, h.probability(t)))
-                .collect(),
+            points: simulated_points(h),
             mark: Mark::Points,
             colour: i,
         });
@@ -229,6 +225,15 @@ fn fig1<'a>(
         legend_low: false,
     };
     write_pair(dir, name, &text, &fig)
+}
+
+/// The simulated P(t) of a histogram at the headways the figures show.
+fn simulated_points(h: &Histogram) -> Vec<(f64, f64)> {
+    h.probabilities(T_SHOWN + 1)
+        .into_iter()
+        .enumerate()
+        .map(|(t, p)| (t as f64, p))
+        .collect()
 }
 
 fn write_pair(dir: &Path, name: &str, csv_text: &str, fig: &Figure) -> anyhow::Result<()> {
