@@ -1,7 +1,7 @@
 use crate::measure::{DetectorMode, Run, Summary};
 use crate::params::{Init, SimParams};
 use crate::theory::headway::{eq12, eq18};
-use crate::theory::{Curve, PairProbs, exact_flow};
+use crate::theory::{PairProbs, exact_flow};
 use serde::Serialize;
 
 /// The `params` object of a headway report.
@@ -101,19 +101,6 @@ impl HeadwayReport {
                 .map(|_| exact_flow(p, c).expect("valid: the pair probabilities were")),
             distribution,
         }
-    }
-
-    /// Max over the listed `t` of |simulated − theory|, for Vmax = 1.
-    pub fn max_abs_diff(&self, curve: Curve) -> Option<f64> {
-        let pick = |r: &DistributionRow| match curve {
-            Curve::Eq12 => r.eq12,
-            Curve::Eq18 | Curve::Eq13 => r.eq18,
-            Curve::Asep => r.asep,
-        };
-        self.distribution
-            .iter()
-            .map(|r| pick(r).map(|v| (r.simulated - v).abs()))
-            .try_fold(0.0f64, |m, d| d.map(|d| m.max(d)))
     }
 
     pub fn to_csv(&self) -> String {

@@ -3,7 +3,7 @@
 //! against a real terminal, a test backend or a recorded script.
 
 use super::keymap::Action;
-use crate::measure::{Detector, DetectorMode, Fit, Summary};
+use crate::measure::{Detector, DetectorMode, Summary};
 use crate::model::Road;
 use crate::params::SimParams;
 use crate::report::{HeadwayReport, write_atomic};
@@ -67,8 +67,8 @@ pub struct Options {
 /// advances (never while drawing).
 #[derive(Debug, Clone, Default)]
 pub struct Stats {
+    /// Samples, flow, means and the fit (`summary.fit`).
     pub summary: Option<Summary>,
-    pub fit: Option<Fit>,
     /// The drawn curve at t = 0..=TMAX (theory or fit), if any.
     pub curve: Option<Vec<f64>>,
     /// max_t |simulated − curve| for the drawn curve.
@@ -264,10 +264,11 @@ impl App {
     pub fn refresh_stats(&mut self) {
         let h = self.detector.histogram();
         let summary = Summary::of(&self.detector, self.params.length(), self.params.vmax());
-        let fit = summary.fit;
         let curve: Option<Vec<f64>> = match self.overlay {
             Overlay::Theory(c) => self.theory.as_ref().map(|t| t.curve(c).to_vec()),
-            Overlay::Fit => fit.map(|f| (0..=TMAX as usize).map(|t| f.probability(t)).collect()),
+            Overlay::Fit => summary
+                .fit
+                .map(|f| (0..=TMAX as usize).map(|t| f.probability(t)).collect()),
             Overlay::None => None,
         };
         let sim = h.probabilities(TMAX as usize + 1);
@@ -285,7 +286,6 @@ impl App {
         });
         self.stats = Stats {
             summary: Some(summary),
-            fit,
             curve,
             distance,
             most_probable_theory,

@@ -106,7 +106,7 @@ pub fn render(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
         ]),
         Line::from(vec![
             k("fit λ, μ"),
-            Span::raw(app.stats.fit.map_or("–".into(), |f| {
+            Span::raw(s.and_then(|s| s.fit).map_or("–".into(), |f| {
                 format!("{:.3}, {:.4}  (τ={})", f.lambda, f.mu, f.tau)
             })),
         ]),
