@@ -69,7 +69,7 @@ fn record_writes_a_valid_deterministic_cast() {
     let events = check_cast(&text, 90, 28);
     assert!(events > 20, "{events} events");
     // The screen content reached the cast: the help popup and the PAUSED badge.
-    assert!(text.contains("Keys (any key closes)") && text.contains("PAUSED"));
+    assert!(text.contains("Keys (any key closes this popup)") && text.contains("PAUSED"));
     // Another seed, another recording.
     let c = dir.path().join("c.cast");
     ok(&record(
@@ -168,4 +168,54 @@ fn help_texts_and_version() {
     insta::assert_snapshot!("help_headway", ok(&ns(&["headway", "--help"])));
     let v = ok(&ns(&["--version"]));
     assert_eq!(v.trim(), format!("ns-tui {}", env!("CARGO_PKG_VERSION")));
+}
+
+/// Bytes per second a recording sends between 1 s and its end: what a
+/// terminal would receive (record writes the bytes of the real backend).
+fn cast_rate(text: &str) -> f64 {
+    let mut bytes = 0usize;
+    let mut end = 0.0f64;
+    for l in text.lines().skip(1) {
+        let ev: serde_json::Value = serde_json::from_str(l).unwrap();
+        let t = ev[0].as_f64().unwrap();
+        let data = ev[2].as_str().unwrap();
+        // The closing event (leave the alternate screen) is not a frame.
+        if data.starts_with("\x1b[?25h") {
+            continue;
+        }
+        end = end.max(t);
+        if t >= 1.0 {
+            bytes += data.len();
+        }
+    }
+    bytes as f64 / (end - 1.0)
+}
+
+/// Bandwidth regression figure: 10 s of the explorer at 120×40 and 30 fps,
+/// at the defaults and at Vmax 5, c 0.3. Measured when written: 51.3 and
+/// 52.5 KB/s (over a pty, `ptybytes.py` gave 51.0 and 52.7; README
+/// "Bandwidth"); before the scroll region and the lean backend, 301 and
+/// 310 KB/s. The bound is the measured value + 15 % (room for small layout
+/// changes) but never above the 60 KB/s the explorer promises; a return to
+/// repainting the diagram (5× more) fails it at once.
+#[test]
+fn recorded_bandwidth_stays_low() {
+    let dir = tempfile::tempdir().unwrap();
+    for (extra, measured) in [
+        (&[][..], 51_300.0),
+        (&["--vmax", "5", "--density", "0.3"][..], 52_500.0),
+    ] {
+        let out = dir.path().join("bw.cast");
+        let mut args = vec!["--size", "120x40", "--fps", "30"];
+        args.extend_from_slice(extra);
+        ok(&record("sleep 10s\nq\n", &out, &args));
+        let rate = cast_rate(&std::fs::read_to_string(&out).unwrap());
+        eprintln!("{extra:?}: {:.1} KB/s", rate / 1000.0);
+        assert!(
+            rate < (measured * 1.15f64).min(60_000.0),
+            "{extra:?}: {:.1} KB/s, measured {:.1} KB/s when the bound was set",
+            rate / 1000.0,
+            measured / 1000.0
+        );
+    }
 }

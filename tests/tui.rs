@@ -54,46 +54,131 @@ fn screen_text(t: &Terminal<TestBackend>) -> String {
         .join("\n")
 }
 
-#[test]
-fn snapshots_of_the_main_screens() {
-    let mut app = app_with(1, true);
-    app.advance(2000);
-    for (w, h) in [(80, 24), (120, 40)] {
-        insta::assert_snapshot!(format!("default_{w}x{h}"), draw(&app, w, h).backend());
-    }
-    app.apply(Action::Help);
-    for (w, h) in [(80, 24), (120, 40)] {
-        insta::assert_snapshot!(format!("help_{w}x{h}"), draw(&app, w, h).backend());
-    }
-    app.apply(Action::Help);
-    app.apply(Action::Pause);
-    for (w, h) in [(80, 24), (120, 40)] {
-        insta::assert_snapshot!(format!("paused_{w}x{h}"), draw(&app, w, h).backend());
-    }
+const SIZES: [(u16, u16); 3] = [(80, 24), (120, 40), (200, 60)];
 
+/// Apps in the states worth a snapshot, by name.
+fn states() -> Vec<(&'static str, App)> {
+    let mut out = Vec::new();
+    let mut app = app_with(1, true);
+    app.advance(3000);
+    out.push(("default", app.clone()));
+    let mut help = app.clone();
+    help.apply(Action::Help);
+    out.push(("help", help));
+    let mut paused = app.clone();
+    paused.apply(Action::Pause);
+    out.push(("paused", paused));
+    let mut prompt = app.clone();
+    for c in ":p 0.3".chars() {
+        handle_event(&mut prompt, &key(KeyCode::Char(c)));
+    }
+    out.push(("prompt", prompt));
+    // Pinned at p 0.5, then p 0.25 measured: two series and their legend.
+    let mut pinned = app.clone();
+    pinned.apply(Action::Pin);
+    pinned.run_command("p 0.25");
+    pinned.advance(3000);
+    out.push(("pinned", pinned.clone()));
+    // The fundamental diagram after visiting three densities.
+    let mut fd = pinned;
+    for c in ["c 0.1", "c 0.5", "c 0.25"] {
+        fd.run_command(c);
+        fd.advance(2500);
+    }
+    fd.apply(Action::Fundamental);
+    out.push(("fundamental", fd));
     let mut fast = app_with(5, true);
     fast.advance(1500);
-    for (w, h) in [(80, 24), (120, 40)] {
-        insta::assert_snapshot!(format!("vmax5_{w}x{h}"), draw(&fast, w, h).backend());
-    }
-    insta::assert_snapshot!("too_small_30x8", draw(&app, 30, 8).backend());
+    out.push(("vmax5", fast.clone()));
+    let mut warm = app_with(5, true);
+    warm.advance(10);
+    out.push(("warmup_vmax5", warm));
+    let mut ring = fast;
+    ring.apply(Action::Compress);
+    out.push(("compressed", ring));
+    out
 }
 
 #[test]
-fn ascii_mode_avoids_box_block_braille_and_shape_glyphs() {
-    let mut app = app_with(5, false);
-    app.ascii = true;
-    app.advance(800);
-    let text = screen_text(&draw(&app, 100, 30));
-    // Box drawing, block elements, geometric shapes, braille, bullets: the
-    // glyphs that fonts or terminals lack. Letters such as λ and μ stay.
-    let graphic = |c: char| matches!(c as u32, 0x2500..=0x25FF | 0x2800..=0x28FF | 0x2022);
-    let bad: Vec<char> = text.chars().filter(|&c| graphic(c)).collect();
-    assert!(bad.is_empty(), "graphic glyphs in --ascii mode: {bad:?}");
-    assert!(
-        text.contains('#') && text.contains('*') && text.contains('+'),
-        "{text}"
-    );
+fn snapshots_of_the_main_screens() {
+    for (name, app) in states() {
+        for (w, h) in SIZES {
+            insta::assert_snapshot!(format!("{name}_{w}x{h}"), draw(&app, w, h).backend());
+        }
+    }
+    let app = app_with(1, true);
+    insta::assert_snapshot!("too_small_30x8", draw(&app, 30, 8).backend());
+    insta::assert_snapshot!("floor_60x16", draw(&app, 60, 16).backend());
+}
+
+#[test]
+fn no_row_wraps_or_loses_its_legend_at_any_size() {
+    for (name, app) in states() {
+        if name == "help" {
+            continue;
+        }
+        for (w, h) in SIZES {
+            let text = screen_text(&draw(&app, w, h));
+            // The curve's legend and the speed row are always on screen.
+            if !app.view.fundamental {
+                assert!(text.contains("█ sim"), "{name} {w}x{h}: no legend\n{text}");
+            }
+            assert!(
+                text.contains("speed "),
+                "{name} {w}x{h}: no speed row\n{text}"
+            );
+            assert!(!text.contains("1e-12"), "{name} {w}x{h}\n{text}");
+        }
+    }
+}
+
+#[test]
+fn ascii_mode_sends_only_ascii_in_every_state_and_size() {
+    for (name, mut app) in states() {
+        app.view.ascii = true;
+        for (w, h) in SIZES.into_iter().chain([(60, 16), (30, 8)]) {
+            let t = draw(&app, w, h);
+            for cell in t.backend().buffer().content() {
+                assert!(
+                    cell.symbol().is_ascii(),
+                    "{name} {w}x{h}: {:?}\n{}",
+                    cell.symbol(),
+                    screen_text(&t)
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn scrolling_the_diagram_with_the_terminal_draws_the_same_screen() {
+    // The loop scrolls the rows with the backend's scroll region and shifts
+    // ratatui's back buffer; the screen must equal a full redraw, through
+    // popups, parameter changes, panning and compression.
+    let ms = Duration::from_millis;
+    for stop in [1400, 2100, 2600, 4100, 4600, 5600] {
+        let mut app = app_with(1, true);
+        let mut term = Terminal::new(TestBackend::new(120, 40)).unwrap();
+        let events = vec![
+            (ms(1500), key(KeyCode::Char('?'))),
+            (ms(1800), key(KeyCode::Char('x'))),
+            (ms(2500), key(KeyCode::Up)),
+            (ms(4000), key(KeyCode::Right)),
+            (ms(4500), key(KeyCode::Char('z'))),
+        ];
+        // Pausing at `stop` freezes the state the last frame shows.
+        let mut events: Vec<_> = events.into_iter().filter(|(t, _)| *t < ms(stop)).collect();
+        events.push((ms(stop), key(KeyCode::Char(' '))));
+        let mut driver = ScriptDriver::new(events, ms(stop + 500));
+        run_loop(&mut term, &mut app, &mut driver, 30).unwrap();
+        assert!(app.clock.paused);
+        let fresh = draw(&app, 120, 40);
+        assert_eq!(
+            term.backend().buffer(),
+            fresh.backend().buffer(),
+            "stop {stop}"
+        );
+    }
 }
 
 #[test]
@@ -134,54 +219,57 @@ fn styles_use_named_colours_and_no_color_turns_them_off() {
 fn keys_change_parameters_and_restart_with_warmup() {
     let mut app = app_with(1, true);
     app.advance(1000);
-    assert!(!app.warming_up());
+    assert!(!app.sim.warming_up());
     app.apply(Action::DensityUp);
-    assert!((app.params.density() - 0.3).abs() < 1e-12);
+    assert!((app.sim.params.density() - 0.3).abs() < 1e-12);
     assert!(
-        app.warming_up(),
+        app.sim.warming_up(),
         "a parameter change restarts with a warm-up"
     );
-    assert_eq!(app.detector.histogram().total(), 0);
+    assert_eq!(app.sim.detector.histogram().total(), 0);
     app.apply(Action::BrakeDown);
-    assert!((app.params.p() - 0.45).abs() < 1e-12);
+    assert!((app.sim.params.p() - 0.45).abs() < 1e-12);
     app.apply(Action::VmaxUp);
-    assert_eq!(app.params.vmax(), 2);
+    assert_eq!(app.sim.params.vmax(), 2);
     assert_eq!(
-        app.overlay,
+        app.view.overlay,
         Overlay::Fit,
         "no analytic curve beyond Vmax = 1"
     );
     app.apply(Action::VmaxDown);
     app.apply(Action::VmaxDown);
-    assert_eq!(app.params.vmax(), 1);
+    assert_eq!(app.sim.params.vmax(), 1);
     assert!(
-        app.status.as_deref().unwrap().contains("--vmax"),
+        app.view.status.as_deref().unwrap().contains("--vmax"),
         "{:?}",
-        app.status
+        app.view.status
     );
     // Pause, single step, speed.
     app.apply(Action::Pause);
-    let t = app.road.time();
+    let t = app.sim.road.time();
     app.apply(Action::Step);
-    assert_eq!(app.road.time(), t + 1);
-    let s = app.speed;
+    assert_eq!(app.sim.road.time(), t + 1);
+    let s = app.clock.rate;
     app.apply(Action::Faster);
-    assert_eq!(app.speed, s + 1);
+    assert_eq!(
+        app.clock.rate,
+        SPEEDS[SPEEDS.iter().position(|&r| r == s).unwrap() + 1]
+    );
     // Curve cycle for Vmax = 1.
-    let mut seen = vec![app.overlay];
+    let mut seen = vec![app.view.overlay];
     for _ in 0..5 {
         app.apply(Action::Theory);
-        seen.push(app.overlay);
+        seen.push(app.view.overlay);
     }
     assert_eq!(seen[0], seen[5]);
     assert_eq!(
         seen.iter().collect::<std::collections::HashSet<_>>().len(),
         5
     );
-    // Help: Esc closes it first, then quits.
+    // Help: any key closes it and does nothing else; then q quits.
     app.apply(Action::Help);
     app.apply(Action::Quit);
-    assert!(!app.help && !app.quit);
+    assert!(!app.view.help && !app.quit);
     app.apply(Action::Quit);
     assert!(app.quit);
 }
@@ -190,14 +278,14 @@ fn keys_change_parameters_and_restart_with_warmup() {
 fn restart_same_seed_reproduces_and_new_seed_differs() {
     let mut app = app_with(1, true);
     app.advance(500);
-    let before = app.road.positions().to_vec();
+    let before = app.sim.road.positions().to_vec();
     app.apply(Action::Restart);
     app.advance(500);
-    assert_eq!(app.road.positions(), &before[..]);
+    assert_eq!(app.sim.road.positions(), &before[..]);
     app.apply(Action::NewSeed);
-    assert_ne!(app.params.seed(), 1);
+    assert_ne!(app.sim.params.seed(), 1);
     app.advance(500);
-    assert_ne!(app.road.positions(), &before[..]);
+    assert_ne!(app.sim.road.positions(), &before[..]);
 }
 
 #[test]
@@ -207,7 +295,7 @@ fn export_writes_headway_schema_or_reports_the_error() {
     app.export_dir = dir.path().to_path_buf();
     app.advance(1000);
     app.apply(Action::Export);
-    let status = app.status.clone().unwrap();
+    let status = app.view.status.clone().unwrap();
     assert!(status.starts_with("exported"), "{status}");
     let mut names: Vec<String> = std::fs::read_dir(dir.path())
         .unwrap()
@@ -222,12 +310,12 @@ fn export_writes_headway_schema_or_reports_the_error() {
             .unwrap();
     assert_eq!(
         json["summary"]["samples"].as_u64(),
-        Some(app.detector.histogram().total())
+        Some(app.sim.detector.histogram().total())
     );
     // An export directory that has gone away: an error in the status line.
     app.export_dir = dir.path().join("gone");
     app.apply(Action::Export);
-    assert!(app.status.unwrap().starts_with("export failed"));
+    assert!(app.view.status.unwrap().starts_with("export failed"));
 }
 
 #[test]
@@ -243,12 +331,12 @@ fn event_loop_runs_scripted_keys_on_a_test_backend() {
     ];
     let mut driver = ScriptDriver::new(events, s(60));
     run_loop(&mut term, &mut app, &mut driver, 30).unwrap();
-    assert!(app.quit && app.paused);
+    assert!(app.quit && app.clock.paused);
     // 4 s at 100 steps/s before the pause, nothing after it.
     assert!(
-        (395..=405).contains(&app.road.time()),
+        (395..=405).contains(&app.sim.road.time()),
         "{}",
-        app.road.time()
+        app.sim.road.time()
     );
     assert!(screen_text(&term).contains("PAUSED"));
 }
@@ -291,13 +379,13 @@ proptest! {
         for (k, steps) in seq {
             handle_event(&mut app, &keys[k % keys.len()]);
             app.advance(steps);
-            let p = &app.params;
+            let p = &app.sim.params;
             prop_assert!((0.0..=1.0).contains(&p.p()));
             prop_assert!(p.density() > 0.0 && p.density() < 1.0);
             prop_assert!((1..=100).contains(&p.vmax()));
             prop_assert!(p.vehicles() >= 2 && p.vehicles() < p.length());
-            prop_assert!(app.speed < SPEEDS.len());
-            prop_assert!(app.view_offset < p.length());
+            prop_assert!(SPEEDS.contains(&app.clock.rate));
+            prop_assert!(app.view.offset < p.length());
             term.draw(|f| f.render_widget(&app, f.area())).unwrap();
         }
     }
@@ -330,7 +418,10 @@ fn wide_rings_pan_and_compress_with_a_visible_scale() {
     assert!(screen_text(&draw(&app, 100, 30)).contains("sites 312–409 of 5000"));
     app.apply(Action::Compress);
     let text = screen_text(&draw(&app, 100, 30));
-    assert!(text.contains("1 column = 52 sites"), "{text}");
+    assert!(
+        text.contains("52 sites/column, last column 8 (dim)"),
+        "{text}"
+    );
     // Density glyphs: about 0.3 · 8 of the ramp's steps.
     let row: String = text
         .lines()
@@ -341,4 +432,212 @@ fn wide_rings_pan_and_compress_with_a_visible_scale() {
         .take(97)
         .collect();
     assert!(row.chars().all(|c| ".:-=+*#%@".contains(c)), "{row}");
+}
+
+fn typed(text: &str) -> Vec<Event> {
+    text.chars()
+        .map(|c| match c {
+            '\n' => key(KeyCode::Enter),
+            '\t' => key(KeyCode::Tab),
+            '\x1b' => key(KeyCode::Esc),
+            c => key(KeyCode::Char(c)),
+        })
+        .collect()
+}
+
+/// Events `gap` apart from `start`.
+fn timed(events: Vec<Event>, start: Duration, gap: Duration) -> Vec<(Duration, Event)> {
+    events
+        .into_iter()
+        .enumerate()
+        .map(|(i, e)| (start + gap * i as u32, e))
+        .collect()
+}
+
+#[test]
+fn prompt_sets_exact_values_through_the_event_loop() {
+    let mut app = app_with(1, true);
+    let mut term = Terminal::new(TestBackend::new(120, 40)).unwrap();
+    let ms = Duration::from_millis;
+    // Exact p, density by its alias, Vmax completed with Tab, a seed, a
+    // detector site, a speed, then a bad value and a cancelled line.
+    let script =
+        ":p 0.37\n:c 0.3\n:vm\t2\n:seed 7\n:detector 10\n:speed 500\n:L 999999999\n:p 0.9\x1b";
+    let events = timed(typed(script), ms(500), ms(50));
+    let end = events.last().unwrap().0 + ms(200);
+    let mut driver = ScriptDriver::new(events, end);
+    run_loop(&mut term, &mut app, &mut driver, 30).unwrap();
+    let p = &app.sim.params;
+    assert_eq!(p.p(), 0.37);
+    assert_eq!(p.density(), 0.3);
+    assert_eq!(p.vmax(), 2);
+    assert_eq!(p.seed(), 7);
+    assert_eq!(p.length(), 1000, "out of range: unchanged");
+    assert_eq!(
+        app.sim.detector.mode(),
+        ns_tui::measure::DetectorMode::Site(10)
+    );
+    assert_eq!(app.clock.rate, 500);
+    assert_eq!(app.view.prompt, None, "Esc cancels");
+    // The message of the bad value is the command line's.
+    let status = app.view.status.clone().unwrap();
+    assert!(
+        status.contains("--length must be at most 100000 sites in the explorer"),
+        "{status}"
+    );
+    assert!(screen_text(&term).contains("--length must be at most"));
+}
+
+#[test]
+fn prompt_reports_bad_input_like_the_command_line() {
+    let mut app = app_with(1, true);
+    for (line, want) in [
+        ("p 2", "--p must be a probability in [0, 1], got 2"),
+        ("density 1", "--density must be in (0, 1)"),
+        ("vmax 0", "--vmax must be an integer in [1, 100]"),
+        (
+            "detector 1000",
+            "--detector must be 'all' or a site index in [0, 999]",
+        ),
+        ("p x", "--p: 'x' is not a number"),
+        ("speed 0", "speed must be an integer in [1, 1000000]"),
+        ("warp 9", "unknown command 'warp'"),
+        ("p", ":p needs a value"),
+    ] {
+        app.run_command(line);
+        let s = app.view.status.clone().unwrap();
+        assert!(s.contains(want), "{line}: {s}");
+    }
+    assert_eq!(app.sim.params.p(), 0.5);
+    app.run_command("L 2000");
+    assert_eq!(app.sim.params.length(), 2000);
+    assert_eq!(app.sim.params.vehicles(), 500, "density kept");
+    app.run_command("length 1");
+    assert!(
+        app.view
+            .status
+            .clone()
+            .unwrap()
+            .contains("--length must be an integer in [2,")
+    );
+    app.run_command("detector all");
+    assert_eq!(app.sim.detector.mode(), ns_tui::measure::DetectorMode::All);
+}
+
+#[test]
+fn pin_compares_two_histograms_through_the_event_loop() {
+    let mut app = app_with(1, true);
+    let mut term = Terminal::new(TestBackend::new(120, 40)).unwrap();
+    let s = Duration::from_secs;
+    let mut events = vec![(s(4), key(KeyCode::Char('P')))];
+    events.extend(timed(typed(":p 0.2\n"), s(5), Duration::from_millis(50)));
+    let mut driver = ScriptDriver::new(events, s(12));
+    run_loop(&mut term, &mut app, &mut driver, 30).unwrap();
+    let pinned = app.view.pinned.clone().expect("pinned");
+    assert_eq!(pinned.label, "pinned: Vmax 1 p 0.50 c 0.25");
+    let text = screen_text(&term);
+    assert!(text.contains("o pinned: Vmax 1 p 0.50 c 0.25"), "{text}");
+    // The pinned histogram is the old one, not the live one.
+    let live = &app.sim.stats.probabilities;
+    let diff = pinned
+        .probabilities
+        .iter()
+        .zip(live)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(diff > 0.02, "p 0.5 and p 0.2 differ visibly: {diff}");
+    app.apply(Action::Pin);
+    assert_eq!(app.view.pinned, None, "P again unpins");
+}
+
+#[test]
+fn mouse_click_moves_the_detector_and_wheel_pans() {
+    use crossterm::event::{MouseButton, MouseEvent, MouseEventKind};
+    let mut app = app_with(1, true);
+    let mut term = Terminal::new(TestBackend::new(120, 40)).unwrap();
+    let mouse = |kind, column, row| {
+        Event::Mouse(MouseEvent {
+            kind,
+            column,
+            row,
+            modifiers: KeyModifiers::NONE,
+        })
+    };
+    let ms = Duration::from_millis;
+    let events = vec![
+        // Ignored while capture is off.
+        (
+            ms(300),
+            mouse(MouseEventKind::Down(MouseButton::Left), 31, 8),
+        ),
+        (ms(400), key(KeyCode::Char('m'))),
+        // Column 31 of the screen is site 30 (border at column 0).
+        (
+            ms(500),
+            mouse(MouseEventKind::Down(MouseButton::Left), 31, 8),
+        ),
+        (ms(600), mouse(MouseEventKind::ScrollDown, 50, 8)),
+    ];
+    let mut driver = ScriptDriver::new(events, ms(900));
+    run_loop(&mut term, &mut app, &mut driver, 30).unwrap();
+    assert_eq!(
+        app.sim.detector.mode(),
+        ns_tui::measure::DetectorMode::Site(30)
+    );
+    assert_eq!(app.view.offset, 1000 / 16, "the wheel pans by 1/16 ring");
+    assert!(app.view.mouse);
+}
+
+#[test]
+fn help_closes_on_any_key_and_the_footer_follows_the_pause() {
+    let mut app = app_with(1, true);
+    for k in [
+        KeyCode::Char('a'),
+        KeyCode::Char('x'),
+        KeyCode::Enter,
+        KeyCode::Char('q'),
+        KeyCode::Char(' '),
+        KeyCode::Char('d'),
+    ] {
+        app.apply(Action::Help);
+        let before = (app.clock.paused, app.sim.detector.mode());
+        handle_event(&mut app, &key(k));
+        assert!(!app.view.help, "{k:?} closes the help");
+        assert!(!app.quit, "{k:?} only closes it");
+        assert_eq!(
+            (app.clock.paused, app.sim.detector.mode()),
+            before,
+            "{k:?} does nothing else"
+        );
+    }
+    let text = screen_text(&draw(&app, 120, 40));
+    assert!(text.contains("space pause"), "{text}");
+    assert!(!text.contains("↑↓ c"), "c means clear, not density");
+    app.apply(Action::Pause);
+    let text = screen_text(&draw(&app, 120, 40));
+    assert!(
+        text.contains("space resume") && text.contains("speed    paused"),
+        "{text}"
+    );
+    assert!(!text.contains("steps/s"), "no speed while paused:\n{text}");
+}
+
+#[test]
+fn pausing_and_stepping_refresh_the_statistics_at_once() {
+    let mut app = app_with(1, true);
+    let mut term = Terminal::new(TestBackend::new(120, 40)).unwrap();
+    let ms = Duration::from_millis;
+    let events = vec![
+        (ms(4050), key(KeyCode::Char(' '))),
+        (ms(4500), key(KeyCode::Char('n'))),
+    ];
+    let mut driver = ScriptDriver::new(events, ms(5000));
+    run_loop(&mut term, &mut app, &mut driver, 30).unwrap();
+    let shown = app.sim.stats.summary.as_ref().unwrap().samples;
+    assert_eq!(
+        shown,
+        app.sim.detector.histogram().total(),
+        "stats are current"
+    );
+    assert!(screen_text(&term).contains(&format!("{shown} samples")));
 }

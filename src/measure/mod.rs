@@ -1,12 +1,14 @@
 //! Measurements on a running road: detectors that turn bond crossings into
 //! time headways, the headway histogram, and its summary statistics and fit.
 
+mod blocks;
 mod detector;
 mod fit;
 mod histogram;
 mod run;
 mod summary;
 
+pub use blocks::{Block, Blocks, MIN_BLOCKS};
 pub use detector::{Detector, DetectorMode, MAX_CLOCK};
 pub use fit::{Fit, fit_headways, tau_for};
 pub use histogram::{HIST_CAP, Histogram};

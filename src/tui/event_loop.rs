@@ -9,10 +9,18 @@
 //! loop blocks on input: no work, no redraws.
 
 use super::app::App;
-use super::keymap::lookup;
-use crossterm::event::{Event, KeyEventKind};
+use super::app::prompt;
+use super::keymap::{Action, lookup};
+use super::render::layout::Panels;
+use super::render::spacetime::Columns;
+use crate::measure::DetectorMode;
+use crossterm::event::{
+    Event, KeyCode, KeyEvent, KeyEventKind, KeyModifiers, MouseButton, MouseEvent, MouseEventKind,
+};
 use ratatui::Terminal;
 use ratatui::backend::Backend;
+use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
 use std::collections::VecDeque;
 use std::io;
 use std::time::{Duration, Instant};
@@ -32,6 +40,10 @@ pub trait Driver<B: Backend> {
     fn end_frame(&mut self, _term: &mut Terminal<B>) -> io::Result<()> {
         Ok(())
     }
+    /// Turns the terminal's mouse reporting on or off.
+    fn set_mouse(&mut self, _term: &mut Terminal<B>, _on: bool) -> io::Result<()> {
+        Ok(())
+    }
     /// A scripted session ends by itself.
     fn finished(&self) -> bool {
         false
@@ -42,14 +54,167 @@ pub trait Driver<B: Backend> {
 pub fn handle_event(app: &mut App, event: &Event) -> bool {
     match event {
         Event::Key(k) if k.kind == KeyEventKind::Press => {
-            if let Some(action) = lookup(k) {
+            if app.view.prompt.is_some() {
+                prompt_key(app, k);
+            } else if app.view.help {
+                // Any key closes the popup (Ctrl-C still quits).
+                app.apply(
+                    lookup(k)
+                        .filter(|a| *a == Action::ForceQuit)
+                        .unwrap_or(Action::Help),
+                );
+            } else if let Some(action) = lookup(k) {
                 app.apply(action);
             }
             true
         }
+        Event::Mouse(m) if app.view.mouse => mouse(app, m),
         Event::Resize(..) => true,
         _ => false,
     }
+}
+
+/// A key while the `:` prompt is open: editing, Tab completion, Enter runs,
+/// Esc cancels.
+fn prompt_key(app: &mut App, k: &KeyEvent) {
+    let Some(input) = app.view.prompt.as_mut() else {
+        return;
+    };
+    match k.code {
+        KeyCode::Char('c') if k.modifiers.contains(KeyModifiers::CONTROL) => app.quit = true,
+        KeyCode::Esc => app.view.prompt = None,
+        KeyCode::Enter => {
+            let line = app.view.prompt.take().unwrap_or_default();
+            if !line.trim().is_empty() {
+                app.run_command(&line);
+            }
+        }
+        // Backspace on an empty line closes the prompt, as in vi.
+        KeyCode::Backspace if input.pop().is_none() => app.view.prompt = None,
+        KeyCode::Backspace => {}
+        KeyCode::Tab => *input = prompt::complete(input),
+        KeyCode::Char(c) if input.len() < 64 => input.push(c),
+        _ => {}
+    }
+}
+
+/// Mouse (when captured): a click on the diagram's rows puts the detector
+/// under the pointer; the wheel pans a ring wider than the panel.
+fn mouse(app: &mut App, m: &MouseEvent) -> bool {
+    let Some(panels) = Panels::of(app.view.screen) else {
+        return false;
+    };
+    let inner = panels.diagram_inner();
+    match m.kind {
+        MouseEventKind::Down(MouseButton::Left) => {
+            let rows = panels.scroll_rows();
+            if !(rows.contains(&m.row) || m.row == inner.y)
+                || !(inner.x..inner.x + inner.width).contains(&m.column)
+            {
+                return false;
+            }
+            let l = app.sim.params.length();
+            let cols = Columns::new(l, inner.width, app.view.offset, app.view.compress);
+            match cols.site_at((m.column - inner.x) as u32, l) {
+                Some(site) => {
+                    let msg = app.set_detector(DetectorMode::Site(site));
+                    app.view.status = Some(msg);
+                    app.view.status_at = app.clock.now;
+                    true
+                }
+                None => false,
+            }
+        }
+        MouseEventKind::ScrollDown | MouseEventKind::ScrollRight => {
+            app.pan(1);
+            true
+        }
+        MouseEventKind::ScrollUp | MouseEventKind::ScrollLeft => {
+            app.pan(-1);
+            true
+        }
+        _ => false,
+    }
+}
+
+/// What the rows of the diagram depend on besides the history: while it is
+/// the same from one frame to the next, and the screen and popups allow,
+/// the terminal scrolls the rows and only the new ones are sent.
+#[derive(Debug, Clone, PartialEq)]
+struct DiagramKey {
+    area: Rect,
+    epoch: u64,
+    view: (u32, bool, bool, bool, u8, u32),
+}
+
+fn diagram_key(app: &App, area: Rect) -> DiagramKey {
+    let v = &app.view;
+    DiagramKey {
+        area,
+        epoch: app.sim.epoch,
+        view: (
+            v.offset,
+            v.compress,
+            v.ascii,
+            v.colour,
+            app.sim.params.vmax(),
+            app.sim.params.length(),
+        ),
+    }
+}
+
+/// The previous frame and what its diagram showed.
+struct LastFrame {
+    buffer: Buffer,
+    key: DiagramKey,
+    rows_pushed: u64,
+    popup: bool,
+}
+
+/// Scrolls the diagram's rows on the terminal and in ratatui's back buffer
+/// alike, when that is certainly right; returns whether it did. On any doubt
+/// (resize, another view, a popup now or before, more new rows than the
+/// band holds) it does nothing and the diff repaints the rows.
+fn scroll_diagram<B: Backend>(
+    term: &mut Terminal<B>,
+    app: &App,
+    last: &mut Option<LastFrame>,
+    resized: bool,
+) -> Result<bool, B::Error> {
+    let Some(prev) = last.as_mut() else {
+        return Ok(false);
+    };
+    let area = prev.buffer.area;
+    let Some(panels) = Panels::of(area) else {
+        return Ok(false);
+    };
+    let rows = panels.scroll_rows();
+    let n = app.sim.rows_pushed.saturating_sub(prev.rows_pushed);
+    let ok = !resized
+        && !prev.popup
+        && !app.view.help
+        && prev.key == diagram_key(app, area)
+        && rows.len() >= 2
+        && rows.end <= area.height
+        && n > 0
+        && n < rows.len() as u64;
+    if !ok {
+        return Ok(false);
+    }
+    let n = n as u16;
+    term.backend_mut().scroll_region_up(rows.clone(), n)?;
+    // The same shift in the copy of the last frame: rows move up by n, the
+    // n rows at the bottom are blank, as on the terminal.
+    let w = area.width as usize;
+    let (start, end) = (rows.start as usize * w, rows.end as usize * w);
+    let content = &mut prev.buffer.content[start..end];
+    content.rotate_left(n as usize * w);
+    let len = content.len();
+    content[len - n as usize * w..].fill_with(Default::default);
+    // Make it ratatui's previous buffer: put it in the current one and swap.
+    *term.current_buffer_mut() = prev.buffer.clone();
+    term.swap_buffers();
+    Ok(true)
 }
 
 /// Runs the explorer until it quits (or the driver's script ends).
@@ -65,31 +230,53 @@ where
     let frame = Duration::from_secs_f64(1.0 / fps.clamp(1, 1000) as f64);
     let mut dirty = true;
     let mut next_frame = driver.now();
+    let mut last: Option<LastFrame> = None;
+    let mut resized = false;
+    let mut mouse = false;
     app.tick(driver.now());
     while !app.quit && !driver.finished() {
         let now = driver.now();
         if dirty && now >= next_frame {
             driver.begin_frame(term)?;
-            term.draw(|f| f.render_widget(&*app, f.area()))
+            if app.view.mouse != mouse {
+                mouse = app.view.mouse;
+                driver.set_mouse(term, mouse)?;
+            }
+            scroll_diagram(term, app, &mut last, resized).map_err(io::Error::other)?;
+            resized = false;
+            let done = term
+                .draw(|f| f.render_widget(&*app, f.area()))
                 .map_err(io::Error::other)?;
+            let area = done.area;
+            last = Some(LastFrame {
+                key: diagram_key(app, area),
+                buffer: done.buffer.clone(),
+                rows_pushed: app.sim.rows_pushed,
+                popup: app.view.help,
+            });
+            app.view.screen = area;
             driver.end_frame(term)?;
             dirty = false;
             // Frames on a fixed grid: the simulation's work between frames
             // comes out of the wait, not on top of it.
             next_frame = (next_frame + frame).max(now);
         }
-        let timeout = if !app.paused || dirty {
+        let timeout = if !app.clock.paused || dirty {
             next_frame.saturating_sub(driver.now())
         } else {
             IDLE
         };
         if let Some(event) = driver.poll(timeout)? {
+            resized |= matches!(event, Event::Resize(..));
             dirty |= handle_event(app, &event);
             continue;
         }
         if app.tick(driver.now()) > 0 {
             dirty = true;
         }
+    }
+    if mouse {
+        driver.set_mouse(term, false)?;
     }
     Ok(())
 }
@@ -137,6 +324,13 @@ impl<B: Backend + io::Write> Driver<B> for TerminalDriver {
             term.backend_mut(),
             crossterm::terminal::EndSynchronizedUpdate
         )
+    }
+    fn set_mouse(&mut self, term: &mut Terminal<B>, on: bool) -> io::Result<()> {
+        if on {
+            crossterm::queue!(term.backend_mut(), crossterm::event::EnableMouseCapture)
+        } else {
+            crossterm::queue!(term.backend_mut(), crossterm::event::DisableMouseCapture)
+        }
     }
 }
 

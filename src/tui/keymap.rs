@@ -29,6 +29,11 @@ pub enum Action {
     PanLeft,
     PanRight,
     Compress,
+    Prompt,
+    Pin,
+    Fundamental,
+    Errors,
+    Mouse,
 }
 
 /// One binding: the keys, how the help popup names them, what they do, and
@@ -48,7 +53,7 @@ pub const KEYMAP: &[Binding] = &[
     Binding {
         keys: &[(KeyCode::Char('q'), NONE), (KeyCode::Esc, NONE)],
         label: "q Esc",
-        help: "quit (Esc closes popup first)",
+        help: "quit (Esc cancels a : prompt)",
         hint: Some("quit"),
         action: Action::Quit,
     },
@@ -95,7 +100,7 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[(KeyCode::Down, NONE)],
         label: "↓",
         help: "density − 0.05 *",
-        hint: Some("c"),
+        hint: Some("density"),
         action: Action::DensityDown,
     },
     Binding {
@@ -214,6 +219,41 @@ pub const KEYMAP: &[Binding] = &[
         hint: None,
         action: Action::Compress,
     },
+    Binding {
+        keys: &[(KeyCode::Char(':'), NONE), (KeyCode::Char(':'), SHIFT)],
+        label: ":",
+        help: "command (:p 0.37, :seed 7)",
+        hint: Some("set"),
+        action: Action::Prompt,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('P'), NONE), (KeyCode::Char('P'), SHIFT)],
+        label: "P",
+        help: "pin histogram to compare/unpin",
+        hint: Some("pin"),
+        action: Action::Pin,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('f'), NONE)],
+        label: "f",
+        help: "flow-density diagram / P(t)",
+        hint: Some("J(c)"),
+        action: Action::Fundamental,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('w'), NONE)],
+        label: "w",
+        help: "±2 SE: whiskers / band / off",
+        hint: None,
+        action: Action::Errors,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('m'), NONE)],
+        label: "m",
+        help: "mouse (click: detector, pan)",
+        hint: None,
+        action: Action::Mouse,
+    },
 ];
 
 /// The action bound to `key`, if any.
@@ -230,7 +270,8 @@ pub fn lookup(key: &KeyEvent) -> Option<Action> {
 
 /// Footer hints, "key label" pairs, in table order. Bindings that come in
 /// pairs (↑/↓, [/]) are shown once, under the entry that carries the hint.
-pub fn hints() -> Vec<(String, &'static str)> {
+/// `paused` turns the pause key's hint into "resume".
+pub fn hints(paused: bool) -> Vec<(String, &'static str)> {
     let mut out = Vec::new();
     for (i, b) in KEYMAP.iter().enumerate() {
         if let Some(h) = b.hint {
@@ -242,6 +283,11 @@ pub fn hints() -> Vec<(String, &'static str)> {
                     format!("{}{}", prev.label, b.label)
                 }
                 _ => b.label.split(' ').next().unwrap_or(b.label).to_string(),
+            };
+            let h = if b.action == Action::Pause && paused {
+                "resume"
+            } else {
+                h
             };
             out.push((keys, h));
         }

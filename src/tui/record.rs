@@ -9,7 +9,6 @@
 use super::app::{App, Options};
 use super::event_loop::{Driver, ScriptDriver, run_loop};
 use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
-use ratatui::backend::CrosstermBackend;
 use ratatui::layout::Rect;
 use ratatui::{Terminal, TerminalOptions, Viewport};
 use std::cell::RefCell;
@@ -147,7 +146,7 @@ struct Recorder {
     frames: Vec<(Duration, Vec<u8>)>,
 }
 
-type Backend = CrosstermBackend<SharedBuf>;
+type Backend = super::backend::LeanBackend<SharedBuf>;
 
 impl Driver<Backend> for Recorder {
     fn now(&self) -> Duration {
@@ -187,7 +186,7 @@ pub fn record(
     fps: u32,
 ) -> io::Result<String> {
     let buf = SharedBuf::default();
-    let backend = CrosstermBackend::new(buf.clone());
+    let backend = Backend::new(buf.clone());
     let mut term = Terminal::with_options(
         backend,
         TerminalOptions {

@@ -80,6 +80,14 @@ impl Theme {
     pub fn alert(&self) -> Style {
         Style::new().add_modifier(Modifier::REVERSED | Modifier::BOLD)
     }
+    /// The pinned histogram's markers.
+    pub fn pinned(&self) -> Style {
+        self.fg(Color::Magenta).add_modifier(Modifier::BOLD)
+    }
+    /// Error bars and bands.
+    pub fn error(&self) -> Style {
+        self.fg(Color::Red)
+    }
     pub fn status(&self) -> Style {
         self.fg(Color::Green)
     }

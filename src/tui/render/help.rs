@@ -5,7 +5,7 @@ use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Clear, Paragraph, Widget};
 
-const NOTE: &str = " * restarts the run with a visible warm-up";
+const NOTE: &str = " * restarts the run with a visible warm-up. Any key closes this.";
 
 /// The `?` popup: every binding of the keymap, centred over the screen, in
 /// two columns when one does not fit the height.
@@ -51,8 +51,9 @@ pub fn render(theme: &Theme, area: Rect, buf: &mut Buffer) {
         height: h,
     };
     Clear.render(popup, buf);
-    let block = theme
-        .block()
-        .title(Span::styled(" Keys (any key closes) ", theme.title()));
+    let block = theme.block().title(Span::styled(
+        " Keys (any key closes this popup) ",
+        theme.title(),
+    ));
     Paragraph::new(lines).block(block).render(popup, buf);
 }

@@ -1,66 +1,66 @@
-//! Pure draw functions: each panel reads the [`App`] and writes a buffer.
+//! Pure draw functions: each panel reads the parts of the [`App`] it needs
+//! and writes a buffer; [`layout`] says where the panels go.
 
 mod footer;
+pub mod fundamental;
 mod help;
-mod histogram;
-mod spacetime;
+pub mod histogram;
+pub mod layout;
+pub mod spacetime;
 mod stats;
+pub mod text;
 
 use super::app::App;
 use super::theme::Theme;
+use layout::{MIN_HEIGHT, MIN_WIDTH, Panels};
 use ratatui::buffer::Buffer;
-use ratatui::layout::{Alignment, Constraint, Layout, Rect};
+use ratatui::layout::{Alignment, Rect};
 use ratatui::widgets::{Paragraph, Widget, Wrap};
-
-/// Below this the layout cannot show its panels legibly.
-pub const MIN_WIDTH: u16 = 60;
-pub const MIN_HEIGHT: u16 = 16;
 
 impl Widget for &App {
     fn render(self, area: Rect, buf: &mut Buffer) {
         let theme = Theme {
-            colour: self.colour,
-            ascii: self.ascii,
+            colour: self.view.colour,
+            ascii: self.view.ascii,
         };
-        if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
-            let text = format!(
-                "Terminal too small: {}×{}.\nns-tui needs at least {MIN_WIDTH}×{MIN_HEIGHT}.\nEnlarge the window, or press q to quit.",
-                area.width, area.height
+        draw(self, &theme, area, buf);
+        if theme.ascii {
+            text::asciify(buf);
+        }
+    }
+}
+
+fn draw(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let Some(panels) = Panels::of(area) else {
+        let text = format!(
+            "Terminal too small: {}×{}.\nns-tui needs at least {MIN_WIDTH}×{MIN_HEIGHT}.\nEnlarge the window, or press q to quit.",
+            area.width, area.height
+        );
+        let h = 3.min(area.height);
+        let y = area.y + area.height.saturating_sub(h) / 2;
+        Paragraph::new(text)
+            .alignment(Alignment::Center)
+            .wrap(Wrap { trim: true })
+            .render(
+                Rect {
+                    y,
+                    height: area.height - (y - area.y),
+                    ..area
+                },
+                buf,
             );
-            let h = 3.min(area.height);
-            let y = area.y + area.height.saturating_sub(h) / 2;
-            Paragraph::new(text)
-                .alignment(Alignment::Center)
-                .wrap(Wrap { trim: true })
-                .render(
-                    Rect {
-                        y,
-                        height: area.height - (y - area.y),
-                        ..area
-                    },
-                    buf,
-                );
-            return;
-        }
-        let [top, bottom, foot] = Layout::vertical([
-            Constraint::Percentage(42),
-            Constraint::Min(10),
-            Constraint::Length(1),
-        ])
-        .areas(area);
-        // The statistics need ~38 columns; the histogram takes the rest.
-        let side_w = if area.width < 110 {
-            Constraint::Length(38)
-        } else {
-            Constraint::Percentage(36)
-        };
-        let [hist, side] = Layout::horizontal([Constraint::Min(20), side_w]).areas(bottom);
-        spacetime::render(self, &theme, top, buf);
-        histogram::render(self, &theme, hist, buf);
-        stats::render(self, &theme, side, buf);
-        footer::render(self, &theme, foot, buf);
-        if self.help {
-            help::render(&theme, area, buf);
-        }
+        return;
+    };
+    let (sim, view) = (&app.sim, &app.view);
+    spacetime::render(sim, view, app.clock.paused, theme, panels.diagram, buf);
+    if view.fundamental {
+        fundamental::render(sim, theme, panels.chart, buf);
+    } else {
+        histogram::HistogramPanel { sim, view, theme }.render(panels.chart, buf);
+    }
+    stats::render(sim, view, &app.clock, theme, panels.side, buf);
+    footer::render(app, theme, panels.foot, buf);
+    if view.help {
+        help::render(theme, area, buf);
     }
 }

@@ -1,5 +1,6 @@
+use super::text::{fit_str, words};
 use crate::measure::DetectorMode;
-use crate::tui::app::{App, EMPTY};
+use crate::tui::app::{EMPTY, Sim, View};
 use crate::tui::theme::Theme;
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
@@ -21,64 +22,82 @@ const DENSITY_RAMP: [char; 9] = ['.', ':', '-', '=', '+', '*', '#', '%', '@'];
 
 /// Which sites a column shows: one site per column from `offset` (a panned
 /// viewport), or `per_col` sites per column over the whole ring.
-struct View {
-    offset: u32,
-    per_col: u32,
-    cols: u32,
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Columns {
+    pub offset: u32,
+    pub per_col: u32,
+    pub cols: u32,
+    /// Sites of the last column when it holds fewer than `per_col`.
+    pub partial: Option<u32>,
 }
 
-impl View {
-    fn new(app: &App, width: u16) -> View {
-        let l = app.params.length();
-        let w = width as u32;
+impl Columns {
+    /// The columns for a ring of `l` sites in `width` columns. Compressed,
+    /// every column holds the same number of sites: the smallest count that
+    /// fits and divides `l` (up to 1.5 × the least that fits); only when no
+    /// such divisor exists does the last column hold fewer, and it is marked.
+    pub fn new(l: u32, width: u16, offset: u32, compress: bool) -> Columns {
+        let w = width.max(1) as u32;
         if l <= w {
-            View {
+            return Columns {
                 offset: 0,
                 per_col: 1,
                 cols: l,
-            }
-        } else if app.compress {
-            let per_col = l.div_ceil(w);
-            View {
-                offset: 0,
-                per_col,
-                cols: l.div_ceil(per_col),
-            }
-        } else {
-            View {
-                offset: app.view_offset,
+                partial: None,
+            };
+        }
+        if !compress {
+            return Columns {
+                offset,
                 per_col: 1,
                 cols: w,
-            }
+                partial: None,
+            };
+        }
+        let least = l.div_ceil(w);
+        let per_col = (least..=least + least / 2)
+            .find(|&k| l.is_multiple_of(k))
+            .unwrap_or(least);
+        Columns {
+            offset: 0,
+            per_col,
+            cols: l.div_ceil(per_col),
+            partial: (!l.is_multiple_of(per_col)).then_some(l % per_col),
         }
     }
     /// Sites of column `c`, as a range that may wrap past L.
-    fn sites(&self, c: u32, l: u32) -> impl Iterator<Item = u32> {
+    pub fn sites(&self, c: u32, l: u32) -> impl Iterator<Item = u32> {
         let start = self.offset + c * self.per_col;
         (start..(start + self.per_col))
             .filter(move |&s| s < l + self.offset)
             .map(move |s| s % l)
     }
-    fn column_of(&self, site: u32, l: u32) -> Option<u32> {
+    pub fn column_of(&self, site: u32, l: u32) -> Option<u32> {
         let rel = (site + l - self.offset) % l;
         let c = rel / self.per_col;
         (c < self.cols).then_some(c)
+    }
+    /// The site under column `c` (the first of a compressed column).
+    pub fn site_at(&self, c: u32, l: u32) -> Option<u32> {
+        (c < self.cols).then(|| (self.offset + c * self.per_col) % l)
     }
 }
 
 /// The scrolling space-time diagram: one row per time step, newest at the
 /// bottom; a header row marks the detector and says which sites are shown.
-pub fn render(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    let l = app.params.length();
+/// Rows depend on the history row only (never on the time), so the event
+/// loop may scroll them with the terminal.
+pub fn render(sim: &Sim, view: &View, paused: bool, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let l = sim.params.length();
     let mut title = vec![
         Span::styled(" Space-time diagram ", theme.title()),
-        Span::raw(format!("· step {} ", app.road.time())),
+        Span::raw(format!("· step {} ", sim.road.time())),
     ];
-    if app.paused {
+    if paused {
         title.push(Span::styled(" PAUSED ", theme.alert()));
         title.push(Span::raw(" "));
     }
-    let vmax = app.params.vmax();
+    let vmax = sim.params.vmax();
     // Legend: every speed when there are few, else 0, the middle and Vmax.
     let speeds: Vec<u8> = if vmax <= 3 {
         (0..=vmax).collect()
@@ -88,83 +107,91 @@ pub fn render(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     let mut legend = vec![Span::raw(" speed ")];
     for (i, &v) in speeds.iter().enumerate() {
         if i > 0 {
-            legend.push(Span::raw(if vmax <= 3 { " " } else { "…" }));
+            legend.push(Span::raw(if vmax <= 3 {
+                " ".to_string()
+            } else {
+                words("…", theme.ascii)
+            }));
         }
         legend.push(Span::styled(glyph(v).to_string(), theme.speed(v, vmax)));
     }
-    legend.push(Span::raw(format!(" = 0…{vmax} sites/step, ")));
-    legend.push(Span::styled(
-        if app.ascii { "." } else { "·" },
-        theme.empty(),
-    ));
+    legend.push(Span::raw(words(
+        &format!(" = 0…{vmax} sites/step, "),
+        theme.ascii,
+    )));
+    legend.push(Span::styled("·", theme.empty()));
     legend.push(Span::raw(" empty "));
     // Title on the right, so the top border above site 0 is free for the
     // detector marker.
     let block = theme
         .block()
         .title(Line::from(title).right_aligned())
-        .title_bottom(Line::from(legend));
+        .title_bottom(super::text::fit(
+            Line::from(legend),
+            area.width.saturating_sub(2) as usize,
+        ));
     let inner = block.inner(area);
     block.render(area, buf);
     if inner.height < 2 || inner.width < 10 {
         return;
     }
-    let view = View::new(app, inner.width);
+    let view_cols = Columns::new(l, inner.width, view.offset, view.compress);
 
     // Header: detector marker and scale.
-    let det_site = match app.detector.mode() {
+    let det_site = match sim.detector.mode() {
         DetectorMode::Site(j) => j,
         DetectorMode::All => 0,
     };
-    let scale = if view.per_col > 1 {
+    let scale = if view_cols.per_col > 1 {
+        let partial = view_cols
+            .partial
+            .map_or(String::new(), |n| format!(", last column {n} (dim)"));
         format!(
-            "whole ring, 1 column = {} sites: glyph = density .:-=+*#%@, colour = mean speed (z: 1 site/column)",
-            view.per_col
+            "whole ring, {} sites/column{partial}: glyph = density .:-=+*#%@, colour = mean speed (z: 1 site/column)",
+            view_cols.per_col
         )
-    } else if view.cols < l {
-        let last = (view.offset + view.cols - 1) % l;
+    } else if view_cols.cols < l {
+        let last = (view_cols.offset + view_cols.cols - 1) % l;
         format!(
             "sites {}–{} of {l} (←/→ pan, z: whole ring)",
-            view.offset, last
+            view_cols.offset, last
         )
     } else {
         format!("sites 0–{} (whole ring)", l - 1)
     };
-    let mark = if app.ascii { "v" } else { "▼" };
-    let det_text = match app.detector.mode() {
+    let mark = "▼";
+    let det_text = match sim.detector.mode() {
         DetectorMode::Site(j) => format!("{mark} detector at site {j}"),
-        DetectorMode::All => format!("{mark} site 0; detectors on all bonds, pooled"),
+        DetectorMode::All => format!("{mark} site 0; all bonds pooled"),
     };
-    buf.set_stringn(
+    buf.set_string(
         inner.x,
         inner.y,
-        format!("{det_text} · {scale}"),
-        inner.width as usize,
+        fit_str(&format!("{det_text} · {scale}"), inner.width as usize),
         theme.dim(),
     );
     // The marker sits on the border, right above its column.
-    if let Some(c) = view.column_of(det_site, l) {
+    if let Some(c) = view_cols.column_of(det_site, l) {
         buf.set_string(inner.x + c as u16, area.y, mark, theme.detector());
     }
 
     // Rows, newest at the bottom.
     let rows = (inner.height - 1) as usize;
-    let shown = app.history.len().min(rows);
-    let empty = if app.ascii { '.' } else { '·' };
+    let shown = sim.history.len().min(rows);
     let first_y = inner.y + 1 + (rows - shown) as u16;
-    for (i, row) in app
+    for (i, row) in sim
         .history
         .iter()
-        .skip(app.history.len() - shown)
+        .skip(sim.history.len() - shown)
         .enumerate()
     {
         let y = first_y + i as u16;
-        for c in 0..view.cols.min(inner.width as u32) {
+        for c in 0..view_cols.cols.min(inner.width as u32) {
             let cell = &mut buf[(inner.x + c as u16, y)];
-            if view.per_col == 1 {
-                let v = row[view.sites(c, l).next().unwrap_or(0) as usize];
+            if view_cols.per_col == 1 {
+                let v = row[view_cols.sites(c, l).next().unwrap_or(0) as usize];
                 if v == EMPTY {
-                    cell.set_char(empty).set_style(theme.empty());
+                    cell.set_char('·').set_style(theme.empty());
                 } else {
                     cell.set_char(glyph(v)).set_style(theme.speed(v, vmax));
                 }
@@ -173,22 +200,63 @@ pub fn render(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
             // A compressed column: its density as a glyph, its vehicles'
             // mean speed as the colour, so jams read as dense and red.
             let (mut sites, mut cars, mut speed) = (0u32, 0u32, 0u32);
-            for site in view.sites(c, l) {
+            for site in view_cols.sites(c, l) {
                 sites += 1;
                 if row[site as usize] != EMPTY {
                     cars += 1;
                     speed += row[site as usize] as u32;
                 }
             }
+            let partial = view_cols.partial.is_some() && c + 1 == view_cols.cols;
             if cars == 0 {
-                cell.set_char(empty).set_style(theme.empty());
+                cell.set_char('·').set_style(theme.empty());
             } else {
                 let level =
                     ((cars * (DENSITY_RAMP.len() as u32 - 1)).div_ceil(sites.max(1))) as usize;
                 let mean = ((speed + cars / 2) / cars) as u8;
                 cell.set_char(DENSITY_RAMP[level.min(DENSITY_RAMP.len() - 1)])
-                    .set_style(theme.speed(mean, vmax));
+                    .set_style(if partial {
+                        theme.empty()
+                    } else {
+                        theme.speed(mean, vmax)
+                    });
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn compressed_columns_hold_equal_site_counts_when_possible() {
+        // 1000 sites in 118 columns: 9 would leave a 1-site column; 10 divides.
+        let c = Columns::new(1000, 118, 0, true);
+        assert_eq!((c.per_col, c.cols, c.partial), (10, 100, None));
+        // A prime ring has no divisor: the last column is partial and marked.
+        let c = Columns::new(1009, 118, 0, true);
+        assert_eq!((c.per_col, c.cols, c.partial), (9, 113, Some(1)));
+        assert_eq!(c.sites(112, 1009).count(), 1);
+        // Every site is in exactly one column.
+        for (l, w) in [(1000, 118), (1009, 118), (5000, 78), (777, 100)] {
+            let c = Columns::new(l, w, 0, true);
+            assert!(c.cols <= w as u32);
+            let n: usize = (0..c.cols).map(|k| c.sites(k, l).count()).sum();
+            assert_eq!(n, l as usize, "{l} on {w}");
+            assert_eq!(c.column_of(l - 1, l), Some(c.cols - 1));
+        }
+    }
+
+    #[test]
+    fn panned_and_small_rings_map_sites_both_ways() {
+        let c = Columns::new(5000, 98, 4990, false);
+        assert_eq!(c.site_at(0, 5000), Some(4990));
+        assert_eq!(c.site_at(15, 5000), Some(5));
+        assert_eq!(c.column_of(5, 5000), Some(15));
+        assert_eq!(c.column_of(100, 5000), None);
+        let c = Columns::new(50, 98, 7, false);
+        assert_eq!((c.offset, c.cols), (0, 50));
+        assert_eq!(c.site_at(50, 50), None);
     }
 }

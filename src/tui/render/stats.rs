@@ -1,11 +1,12 @@
+use super::text::{fit, words};
 use crate::measure::DetectorMode;
 use crate::theory::Curve;
-use crate::tui::app::{App, Overlay};
+use crate::tui::app::{Clock, Overlay, Sim, View};
 use crate::tui::theme::Theme;
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Paragraph, Widget, Wrap};
+use ratatui::widgets::Widget;
 
 /// A rate in few characters: 950, 12000, 1.2e5.
 fn rate(r: f64) -> String {
@@ -20,133 +21,218 @@ fn opt(x: Option<f64>, prec: usize) -> String {
     x.map_or("–".into(), |v| format!("{v:.prec$}"))
 }
 
-/// Parameters, state and the statistics of the running measurement.
-pub fn render(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    let p = &app.params;
-    let s = app.stats.summary.as_ref();
-    let exact = app.theory.as_ref().map(|t| t.exact_flow);
-    let k = |t: &str| Span::styled(format!("{t:<10}"), theme.dim());
-    let state = if app.paused {
+/// A count in few characters: 950, 13557, 1.36e7.
+fn count(n: u64) -> String {
+    if n < 1_000_000 {
+        n.to_string()
+    } else {
+        format!("{:.2e}", n as f64)
+    }
+}
+
+/// Parameters, state and the statistics of the running measurement, one
+/// row each, never wrapped: rows are cut with `…`, and when the panel is
+/// short the least important rows go first.
+pub fn render(sim: &Sim, view: &View, clock: &Clock, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let p = &sim.params;
+    let s = sim.stats.summary.as_ref();
+    let exact = sim.theory.as_ref().map(|t| t.exact_flow);
+    let k = |t: &str| Span::styled(format!("{t:<8} "), theme.dim());
+    let state = if clock.paused {
         Span::styled(" PAUSED ", theme.alert())
-    } else if app.warming_up() {
+    } else if sim.warming_up() {
         Span::styled(
             format!(
-                " warming up {}/{} ",
-                app.warmup_total - app.warmup_left,
-                app.warmup_total
+                " warm-up {}/{} ",
+                sim.warmup_total - sim.warmup_left,
+                sim.warmup_total
             ),
             theme.alert(),
         )
     } else {
         Span::styled("measuring", theme.status())
     };
-    let detector = match app.detector.mode() {
+    let detector = match sim.detector.mode() {
         DetectorMode::All => "all bonds".to_string(),
         DetectorMode::Site(j) => format!("site {j}"),
     };
-    let mut lines = vec![
-        Line::from(vec![
-            k("ring"),
-            Span::raw(format!(
-                "L {}  N {}  c {:.3}",
-                p.length(),
-                p.vehicles(),
-                p.realised_density()
-            )),
-        ]),
-        Line::from(vec![
-            k("dynamics"),
-            Span::raw(format!(
-                "Vmax {}  p {:.2}  seed {}",
-                p.vmax(),
-                p.p(),
-                p.seed()
-            )),
-        ]),
-        Line::from(vec![
-            k("step"),
-            Span::raw(format!("{} ", app.road.time())),
-            state,
-        ]),
-        Line::from(vec![
-            k("detector"),
-            Span::raw(format!(
-                "{detector} · {} samples",
-                s.map_or(0, |s| s.samples)
-            )),
-        ]),
-        Line::from(vec![
-            k("flow J"),
-            Span::raw(opt(s.and_then(|s| s.flow), 4)),
-            Span::styled(
-                exact.map_or(String::new(), |j| format!("  exact {j:.4}")),
-                theme.dim(),
-            ),
-        ]),
-        Line::from(vec![
-            k("mean t"),
-            Span::raw(opt(s.and_then(|s| s.mean_headway), 2)),
-            Span::styled(
-                exact.map_or(String::new(), |j| format!("  1/J {:.2}", 1.0 / j)),
-                theme.dim(),
-            ),
-        ]),
-        Line::from(vec![
-            k("T_mp"),
-            Span::raw(
-                s.and_then(|s| s.most_probable)
-                    .map_or("–".into(), |t| t.to_string()),
-            ),
-            Span::styled(
-                app.stats
-                    .most_probable_theory
-                    .map_or(String::new(), |t| format!("  eq. 18: {t}")),
-                theme.dim(),
-            ),
-        ]),
-        Line::from(vec![
-            k("fit λ, μ"),
-            Span::raw(s.and_then(|s| s.fit).map_or("–".into(), |f| {
-                format!("{:.3}, {:.4}  (τ={})", f.lambda, f.mu, f.tau)
-            })),
-        ]),
-    ];
-    let dist_label = match app.overlay {
-        Overlay::Theory(Curve::Eq18) => "Δmax eq18",
-        Overlay::Theory(Curve::Eq12) => "Δmax eq12",
-        Overlay::Theory(_) => "Δmax ASEP",
-        Overlay::Fit => "Δmax fit",
-        Overlay::None => "Δmax",
+    let dist_label = match view.overlay {
+        Overlay::Theory(Curve::Eq18) => "vs eq18",
+        Overlay::Theory(Curve::Eq12) => "vs eq12",
+        Overlay::Theory(_) => "vs ASEP",
+        Overlay::Fit => "vs fit",
+        Overlay::None => "",
     };
-    lines.push(Line::from(vec![
-        k(dist_label),
-        Span::raw(
-            app.stats
-                .distance
-                .map_or("–".into(), |d| format!("{d:.1e}")),
+    let speed = if clock.paused {
+        vec![
+            k("speed"),
+            Span::raw("paused"),
+            Span::styled(format!("  (set {})", rate(clock.rate as f64)), theme.dim()),
+        ]
+    } else {
+        vec![
+            k("speed"),
+            Span::raw(format!("{} steps/s", rate(clock.measured_rate))),
+            Span::styled(format!("  (set {})", rate(clock.rate as f64)), theme.dim()),
+        ]
+    };
+    let flow_err = sim
+        .stats
+        .flow_stderr
+        .filter(|_| s.is_some_and(|s| s.flow.is_some()))
+        .map_or(String::new(), |e| words(&format!("±{e:.4}"), theme.ascii));
+    // (importance: 0 = always kept, higher = dropped first; the row)
+    let rows: Vec<(u8, Line)> = vec![
+        (
+            0,
+            Line::from(vec![
+                k("ring"),
+                Span::raw(format!(
+                    "L {}  N {}  c {:.3}",
+                    p.length(),
+                    p.vehicles(),
+                    p.realised_density()
+                )),
+            ]),
         ),
-        Span::styled(
-            if app.stats.distance.is_some() {
-                "  over t"
-            } else {
-                ""
-            },
-            theme.dim(),
+        (
+            0,
+            Line::from(vec![
+                k("dynamics"),
+                Span::raw(format!("Vmax {}  p {:.2}", p.vmax(), p.p())),
+            ]),
         ),
-    ]));
-    lines.push(Line::from(vec![
-        k("speed"),
-        Span::raw(format!("{} steps/s", rate(app.measured_rate))),
-        Span::styled(
-            format!("  (target {})", rate(app.target_rate() as f64)),
-            theme.dim(),
+        (
+            3,
+            Line::from(vec![k("seed"), Span::raw(p.seed().to_string())]),
         ),
-    ]));
+        (
+            0,
+            Line::from(vec![
+                k("step"),
+                Span::raw(format!("{} ", sim.road.time())),
+                state,
+            ]),
+        ),
+        (
+            1,
+            Line::from(vec![
+                k("detector"),
+                Span::raw(format!(
+                    "{detector} · {} samples",
+                    count(s.map_or(0, |s| s.samples))
+                )),
+            ]),
+        ),
+        (
+            0,
+            Line::from(vec![
+                k("flow J"),
+                Span::raw(format!("{}{flow_err}", opt(s.and_then(|s| s.flow), 4))),
+                Span::styled(
+                    exact.map_or(String::new(), |j| format!("  exact {j:.4}")),
+                    theme.dim(),
+                ),
+            ]),
+        ),
+        (
+            2,
+            Line::from(vec![
+                k("mean t"),
+                Span::raw(opt(s.and_then(|s| s.mean_headway), 2)),
+                Span::styled(
+                    exact.map_or(String::new(), |j| format!("  1/J {:.2}", 1.0 / j)),
+                    theme.dim(),
+                ),
+            ]),
+        ),
+        (
+            2,
+            Line::from(vec![
+                k("T_mp"),
+                Span::raw(
+                    s.and_then(|s| s.most_probable)
+                        .map_or("–".into(), |t| t.to_string()),
+                ),
+                Span::styled(
+                    sim.stats
+                        .most_probable_theory
+                        .map_or(String::new(), |t| format!("  eq. 18: {t}")),
+                    theme.dim(),
+                ),
+            ]),
+        ),
+        (
+            4,
+            Line::from(vec![
+                k(&words("fit λ, μ", theme.ascii)),
+                Span::raw(s.and_then(|s| s.fit).map_or("–".into(), |f| {
+                    words(
+                        &format!("{:.3}, {:.4}  (τ={})", f.lambda, f.mu, f.tau),
+                        theme.ascii,
+                    )
+                })),
+            ]),
+        ),
+        (
+            3,
+            Line::from(vec![
+                k("Δmax"),
+                Span::raw(
+                    sim.stats
+                        .distance
+                        .map_or("–".into(), |d| format!("{d:.1e}")),
+                ),
+                Span::styled(format!("  {dist_label}"), theme.dim()),
+            ]),
+        ),
+        (1, Line::from(speed)),
+    ];
     let block = theme
         .block()
         .title(Span::styled(" Parameters & statistics ", theme.title()));
-    Paragraph::new(lines)
-        .block(block)
-        .wrap(Wrap { trim: false })
-        .render(area, buf);
+    let inner = block.inner(area);
+    block.render(area, buf);
+    let keep = keep_rows(
+        &rows.iter().map(|r| r.0).collect::<Vec<_>>(),
+        inner.height as usize,
+    );
+    let mut y = inner.y;
+    for (i, (_, line)) in rows.into_iter().enumerate() {
+        if keep[i] {
+            buf.set_line(inner.x, y, &fit(line, inner.width as usize), inner.width);
+            y += 1;
+        }
+    }
+}
+
+/// Which rows to keep in `height` lines: the most important first, the
+/// later of equally important rows dropped first.
+fn keep_rows(importance: &[u8], height: usize) -> Vec<bool> {
+    let mut order: Vec<usize> = (0..importance.len()).collect();
+    order.sort_by_key(|&i| (importance[i], i));
+    let mut keep = vec![false; importance.len()];
+    for &i in order.iter().take(height) {
+        keep[i] = true;
+    }
+    keep
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn short_panels_drop_the_least_important_rows_first() {
+        let imp = [0, 0, 3, 0, 1, 0, 2, 2, 4, 3, 1];
+        assert_eq!(keep_rows(&imp, 20), vec![true; 11]);
+        let k = keep_rows(&imp, 7);
+        assert_eq!(
+            k,
+            vec![
+                true, true, false, true, true, true, true, false, false, false, true
+            ]
+        );
+        assert_eq!(keep_rows(&imp, 0), vec![false; 11]);
+    }
 }

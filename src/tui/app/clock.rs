@@ -1,0 +1,129 @@
+//! Time for the explorer: pause, the speed asked for, the steps owed since
+//! the last tick, and the speed measured.
+
+use std::time::Duration;
+
+/// Simulation speeds the `+`/`-` keys step through, in time steps per second.
+pub const SPEEDS: &[u32] = &[
+    1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10_000, 20_000, 50_000, 100_000,
+    1_000_000,
+];
+/// Fastest speed that can be asked for (the `:speed` command's bound).
+pub const MAX_SPEED: u32 = 1_000_000;
+const DEFAULT_SPEED: u32 = 100;
+
+#[derive(Debug, Clone)]
+pub struct Clock {
+    pub paused: bool,
+    /// Steps per second asked for.
+    pub rate: u32,
+    /// The time of the last tick, as the event loop gave it.
+    pub now: Duration,
+    /// Measured speed, steps per second.
+    pub measured_rate: f64,
+    rate_mark: (Duration, u64),
+    last_advance: Option<Duration>,
+    due: f64,
+    /// Steps run since the session started (all of them, any cause).
+    pub total_steps: u64,
+}
+
+impl Default for Clock {
+    fn default() -> Self {
+        Clock {
+            paused: false,
+            rate: DEFAULT_SPEED,
+            now: Duration::ZERO,
+            measured_rate: 0.0,
+            rate_mark: (Duration::ZERO, 0),
+            last_advance: None,
+            due: 0.0,
+            total_steps: 0,
+        }
+    }
+}
+
+impl Clock {
+    /// Steps owed at `now` by the speed setting since the last call, at most
+    /// `cap`. Paused, nothing is owed and the paused time is never owed later.
+    pub fn steps_due(&mut self, now: Duration, cap: u64) -> u64 {
+        self.now = now;
+        let last = self.last_advance.replace(now);
+        if self.paused {
+            self.due = 0.0;
+            return 0;
+        }
+        let dt = last.map_or(0.0, |l| now.saturating_sub(l).as_secs_f64());
+        self.due = (self.due + dt * self.rate as f64).min(cap as f64);
+        let steps = self.due.floor() as u64;
+        self.due -= steps as f64;
+        steps
+    }
+
+    /// Counts `steps` run and updates the measured speed twice a second.
+    pub fn ran(&mut self, steps: u64) {
+        self.total_steps += steps;
+        let (t0, s0) = self.rate_mark;
+        let dt = self.now.saturating_sub(t0).as_secs_f64();
+        if dt >= 0.5 {
+            self.measured_rate = (self.total_steps - s0) as f64 / dt;
+            self.rate_mark = (self.now, self.total_steps);
+        }
+    }
+
+    pub fn toggle_pause(&mut self) {
+        self.paused = !self.paused;
+        // Resume from now: the paused time is not owed as steps.
+        self.last_advance = None;
+        self.rate_mark = (self.now, self.total_steps);
+        self.measured_rate = 0.0;
+    }
+
+    /// The next preset speed above (`dir` > 0) or below the current one.
+    pub fn step_speed(&mut self, dir: i32) {
+        self.rate = if dir > 0 {
+            SPEEDS.iter().copied().find(|&s| s > self.rate)
+        } else {
+            SPEEDS.iter().rev().copied().find(|&s| s < self.rate)
+        }
+        .unwrap_or(self.rate);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn owes_steps_by_the_rate_and_nothing_while_paused() {
+        let mut c = Clock::default();
+        let ms = Duration::from_millis;
+        assert_eq!(c.steps_due(ms(0), 1000), 0);
+        assert_eq!(c.steps_due(ms(250), 1000), 25);
+        c.toggle_pause();
+        assert_eq!(c.steps_due(ms(5000), 1000), 0);
+        c.toggle_pause();
+        assert_eq!(c.steps_due(ms(5010), 1000), 0, "resume owes nothing");
+        assert_eq!(c.steps_due(ms(5110), 1000), 10);
+        assert_eq!(c.steps_due(ms(60_000), 7), 7, "capped per tick");
+    }
+
+    #[test]
+    fn speed_steps_through_the_presets_from_any_rate() {
+        let mut c = Clock {
+            rate: 333,
+            ..Clock::default()
+        };
+        c.step_speed(1);
+        assert_eq!(c.rate, 500);
+        c.rate = 333;
+        c.step_speed(-1);
+        assert_eq!(c.rate, 200);
+        c.rate = MAX_SPEED;
+        c.step_speed(1);
+        assert_eq!(c.rate, MAX_SPEED);
+        c.rate = 1;
+        c.step_speed(-1);
+        assert_eq!(c.rate, 1);
+    }
+}

@@ -1,0 +1,212 @@
+//! The `:` command line: one table of commands, each a name (and aliases),
+//! the argument it takes and a function that applies it. Values are
+//! validated by the same code as the command line ([`SimParams`] and its
+//! [`ParamError`](crate::params::ParamError) messages), so `:p 2` says what
+//! `--p 2` says. A new option (`:model`, `:p0`) is one more table entry.
+
+use super::{App, TUI_MAX_LENGTH};
+use crate::measure::DetectorMode;
+use crate::params::{ParamError, SimParams};
+use crate::tui::app::clock::MAX_SPEED;
+
+pub struct Command {
+    /// The first name is the one completion offers; the others are aliases.
+    pub names: &'static [&'static str],
+    /// What the argument is, for the hint line.
+    pub arg: &'static str,
+    run: fn(&mut App, &str) -> Result<String, String>,
+}
+
+pub const COMMANDS: &[Command] = &[
+    Command {
+        names: &["p"],
+        arg: "braking probability in [0, 1]",
+        run: |app, v| {
+            let p = number("--p", v)?;
+            app.set_params(|s| s.with(None, Some(p), None, None), "p")
+        },
+    },
+    Command {
+        names: &["density", "c"],
+        arg: "vehicles per site in (0, 1)",
+        run: |app, v| {
+            let c = number("--density", v)?;
+            app.set_params(|s| s.with(None, None, Some(c), None), "density")
+        },
+    },
+    Command {
+        names: &["vmax"],
+        arg: "maximum speed, integer",
+        run: |app, v| {
+            let n = integer("--vmax", v)?;
+            app.set_params(|s| s.with(Some(n), None, None, None), "Vmax")
+        },
+    },
+    Command {
+        names: &["L", "length"],
+        arg: "ring length in sites",
+        run: |app, v| {
+            let l = integer("--length", v)?;
+            if l > TUI_MAX_LENGTH {
+                return Err(ParamError::ExplorerLength {
+                    got: l,
+                    max: TUI_MAX_LENGTH,
+                }
+                .to_string());
+            }
+            app.set_params(
+                |s| SimParams::new(s.vmax() as u64, s.p(), s.density(), l, s.seed(), s.init()),
+                "L",
+            )
+        },
+    },
+    Command {
+        names: &["seed"],
+        arg: "random seed, integer",
+        run: |app, v| {
+            let seed = integer("--seed", v)?;
+            app.set_params(|s| s.with(None, None, None, Some(seed)), "seed")
+        },
+    },
+    Command {
+        names: &["detector"],
+        arg: "'all' or a site index",
+        run: |app, v| {
+            let l = app.sim.params.length() as u64;
+            let mode = match v {
+                "all" => DetectorMode::All,
+                _ => match v.parse::<u64>() {
+                    Ok(j) if j < l => DetectorMode::Site(j as u32),
+                    _ => {
+                        return Err(ParamError::Detector {
+                            got: v.to_string(),
+                            max: l - 1,
+                        }
+                        .to_string());
+                    }
+                },
+            };
+            Ok(app.set_detector(mode))
+        },
+    },
+    Command {
+        names: &["speed"],
+        arg: "steps per second",
+        run: |app, v| match v.parse::<u32>() {
+            Ok(r) if (1..=MAX_SPEED).contains(&r) => {
+                app.clock.rate = r;
+                Ok(format!("speed {r} steps/s"))
+            }
+            _ => Err(format!(
+                "speed must be an integer in [1, {MAX_SPEED}] (steps per second), got {v}"
+            )),
+        },
+    },
+];
+
+fn number(flag: &str, v: &str) -> Result<f64, String> {
+    v.parse::<f64>()
+        .map_err(|_| format!("{flag}: '{v}' is not a number"))
+}
+
+fn integer(flag: &str, v: &str) -> Result<u64, String> {
+    v.parse::<u64>()
+        .map_err(|_| format!("{flag}: '{v}' is not a non-negative integer"))
+}
+
+fn find(name: &str) -> Option<&'static Command> {
+    COMMANDS.iter().find(|c| c.names.contains(&name))
+}
+
+/// The commands whose names start with the word typed so far.
+fn matching(word: &str) -> Vec<&'static Command> {
+    COMMANDS
+        .iter()
+        .filter(|c| c.names.iter().any(|n| n.starts_with(word)))
+        .collect()
+}
+
+/// Tab: completes the command name when one command matches.
+pub fn complete(input: &str) -> String {
+    if input.contains(' ') {
+        return input.to_string();
+    }
+    match matching(input).as_slice() {
+        [one] => {
+            let name = one
+                .names
+                .iter()
+                .find(|n| n.starts_with(input))
+                .unwrap_or(&one.names[0]);
+            format!("{name} ")
+        }
+        _ => input.to_string(),
+    }
+}
+
+/// The hint shown after the input: the argument of the command typed, or
+/// the names that match.
+pub fn hint(input: &str) -> String {
+    let word = input.split_whitespace().next().unwrap_or("");
+    if input.contains(' ') {
+        return match find(word) {
+            Some(c) => c.arg.to_string(),
+            None => format!("unknown command '{word}'"),
+        };
+    }
+    let names: Vec<&str> = matching(word)
+        .iter()
+        .flat_map(|c| c.names.iter().copied())
+        .filter(|n| n.starts_with(word))
+        .collect();
+    if names.is_empty() {
+        format!("no command starts with '{word}'")
+    } else {
+        names.join(" ")
+    }
+}
+
+/// Runs one command line; the message says what happened or why not.
+pub fn run(app: &mut App, line: &str) -> Result<String, String> {
+    let mut words = line.split_whitespace();
+    let (Some(name), value, None) = (words.next(), words.next(), words.next()) else {
+        return Err(format!("usage: :NAME VALUE (names: {})", names()));
+    };
+    let cmd = find(name).ok_or_else(|| format!("unknown command '{name}' (names: {})", names()))?;
+    let value = value.ok_or_else(|| format!(":{name} needs a value: {}", cmd.arg))?;
+    (cmd.run)(app, value)
+}
+
+fn names() -> String {
+    COMMANDS
+        .iter()
+        .map(|c| c.names.join("/"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn completes_unique_prefixes_and_hints_the_rest() {
+        assert_eq!(complete("vm"), "vmax ");
+        assert_eq!(complete("de"), "de", "density and detector both match");
+        assert_eq!(complete("det"), "detector ");
+        assert_eq!(complete("p 0.3"), "p 0.3");
+        assert_eq!(hint("de"), "density detector");
+        assert_eq!(hint("p "), "braking probability in [0, 1]");
+        assert!(hint("zz").contains("no command"));
+    }
+
+    #[test]
+    fn every_name_is_unique() {
+        let mut seen = std::collections::HashSet::new();
+        for c in COMMANDS {
+            for n in c.names {
+                assert!(seen.insert(*n), "{n} twice");
+            }
+        }
+    }
+}

@@ -1,0 +1,265 @@
+//! The simulation the explorer shows: the ring, its detector, the recent
+//! rows of the space-time diagram and the statistics derived from them. The
+//! one module that owns the engine and the detector, so another engine
+//! (issue 9's interface) plugs in here only.
+
+use super::{Overlay, TMAX};
+use crate::measure::{Block, Blocks, Detector, DetectorMode, Summary};
+use crate::model::Road;
+use crate::params::SimParams;
+use crate::theory::{Curve, TheoryTable};
+use std::collections::VecDeque;
+
+/// Rows of the space-time diagram kept; taller panels show what there is.
+pub const HISTORY: usize = 128;
+/// A site of a history row with no vehicle.
+pub const EMPTY: u8 = u8::MAX;
+/// First block length for the error estimate, in time steps: longer than
+/// the relaxation of a jam on the explorer's rings at the default settings.
+const BLOCK_STEPS: u64 = 250;
+/// Blocks kept before pairs are merged (see [`Blocks`]).
+const MAX_BLOCKS: usize = 32;
+
+/// Statistics derived from the detector, refreshed after the simulation
+/// advances (never while drawing).
+#[derive(Debug, Clone, Default)]
+pub struct Stats {
+    /// Samples, flow, means and the fit (`summary.fit`).
+    pub summary: Option<Summary>,
+    /// Simulated P(t), t = 0..=TMAX.
+    pub probabilities: Vec<f64>,
+    /// Standard errors of P(t) from blocks of time, once there are enough.
+    pub stderr: Option<Vec<f64>>,
+    pub flow_stderr: Option<f64>,
+    /// The drawn curve at t = 0..=TMAX (theory or fit), if any.
+    pub curve: Option<Vec<f64>>,
+    /// max_t |simulated − curve| for the drawn curve.
+    pub distance: Option<f64>,
+    pub most_probable_theory: Option<usize>,
+}
+
+/// One density the session has measured: a point of the fundamental diagram.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FdPoint {
+    pub vmax: u8,
+    pub p: f64,
+    pub vehicles: u32,
+    pub length: u32,
+    pub flow: f64,
+    pub stderr: Option<f64>,
+}
+
+impl FdPoint {
+    pub fn density(&self) -> f64 {
+        self.vehicles as f64 / self.length as f64
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct Sim {
+    pub params: SimParams,
+    pub road: Road,
+    pub detector: Detector,
+    pub warmup_total: u64,
+    pub warmup_left: u64,
+    /// Recent road states, oldest first: per site, the speed or [`EMPTY`].
+    pub history: VecDeque<Vec<u8>>,
+    /// Rows pushed since the history was last cleared; with `epoch`, tells
+    /// the event loop how far the diagram has scrolled since a frame.
+    pub rows_pushed: u64,
+    /// Counts history clears (restarts).
+    pub epoch: u64,
+    pub theory: Option<TheoryTable>,
+    pub stats: Stats,
+    blocks: Blocks,
+    /// Detector state at the start of the block being filled.
+    block_mark: (u64, f64, Vec<u64>, u64),
+    /// Every density measured this session (one point per parameter set).
+    pub visited: Vec<FdPoint>,
+}
+
+impl Sim {
+    pub fn new(params: SimParams, warmup: u64) -> Sim {
+        let mut sim = Sim {
+            road: Road::new(&params),
+            detector: Detector::new(DetectorMode::All, params.length()),
+            params,
+            warmup_total: warmup,
+            warmup_left: warmup,
+            history: VecDeque::with_capacity(HISTORY),
+            rows_pushed: 0,
+            epoch: 0,
+            theory: None,
+            stats: Stats::default(),
+            blocks: Blocks::new(BLOCK_STEPS, MAX_BLOCKS),
+            block_mark: (0, 0.0, Vec::new(), 0),
+            visited: Vec::new(),
+        };
+        sim.restart();
+        sim
+    }
+
+    pub fn warming_up(&self) -> bool {
+        self.warmup_left > 0
+    }
+
+    /// New road from the initial condition, new detector, new warm-up.
+    pub fn restart(&mut self) {
+        self.road = Road::new(&self.params);
+        self.detector = Detector::new(self.detector.mode(), self.params.length());
+        self.warmup_left = self.warmup_total;
+        self.history.clear();
+        self.rows_pushed = 0;
+        self.epoch += 1;
+        self.snapshot();
+        self.theory = (self.params.vmax() == 1)
+            .then(|| TheoryTable::new(self.params.p(), self.params.realised_density(), TMAX).ok())
+            .flatten();
+        self.clear_measurement();
+    }
+
+    /// Forgets the headways and blocks measured so far (the road runs on).
+    pub fn clear_measurement(&mut self) {
+        self.detector.clear();
+        self.blocks = Blocks::new(BLOCK_STEPS, MAX_BLOCKS);
+        self.block_mark = (0, 0.0, Vec::new(), 0);
+    }
+
+    /// A new detector (the histogram starts again).
+    pub fn set_detector(&mut self, mode: DetectorMode) {
+        self.detector = Detector::new(mode, self.params.length());
+        self.blocks = Blocks::new(BLOCK_STEPS, MAX_BLOCKS);
+        self.block_mark = (0, 0.0, Vec::new(), 0);
+    }
+
+    fn snapshot(&mut self) {
+        let mut row = if self.history.len() == HISTORY {
+            self.history.pop_front().unwrap()
+        } else {
+            Vec::new()
+        };
+        row.clear();
+        row.resize(self.params.length() as usize, EMPTY);
+        for (&x, &v) in self.road.positions().iter().zip(self.road.speeds()) {
+            row[x as usize] = v;
+        }
+        self.history.push_back(row);
+        self.rows_pushed += 1;
+    }
+
+    /// Runs `steps` time steps (warm-up first), keeping the rows that can
+    /// still be seen. Statistics are not refreshed (see [`Self::refresh_stats`]).
+    pub fn advance(&mut self, steps: u64) {
+        // Only the last HISTORY steps can still be seen: the steps before
+        // them run in bulk (warm-up first), the rest one by one with a
+        // snapshot each.
+        let bulk = steps.saturating_sub(HISTORY as u64);
+        self.run_steps(bulk);
+        for _ in bulk..steps {
+            self.run_steps(1);
+            self.snapshot();
+        }
+    }
+
+    /// `steps` steps, the warm-up's first, then measured ones cut at block
+    /// boundaries.
+    fn run_steps(&mut self, steps: u64) {
+        let warm = steps.min(self.warmup_left);
+        self.road.advance(warm);
+        self.warmup_left -= warm;
+        let mut left = steps - warm;
+        while left > 0 {
+            let to_block = (self.block_mark.0 + self.blocks.block_steps())
+                .saturating_sub(self.detector.steps())
+                .max(1);
+            let n = left.min(to_block);
+            self.detector.run(&mut self.road, n);
+            left -= n;
+            if self.detector.steps() >= self.block_mark.0 + self.blocks.block_steps() {
+                self.close_block();
+            }
+        }
+    }
+
+    fn moves_per_site(&self) -> f64 {
+        self.detector.flow(self.params.length()).unwrap_or(0.0) * self.detector.steps() as f64
+    }
+
+    fn close_block(&mut self) {
+        let h = self.detector.histogram();
+        let counts: Vec<u64> = (0..=TMAX as usize).map(|t| h.count(t)).collect();
+        let (s0, m0, c0, n0) = &self.block_mark;
+        let block = Block {
+            steps: self.detector.steps() - s0,
+            moves_per_site: self.moves_per_site() - m0,
+            counts: counts
+                .iter()
+                .enumerate()
+                .map(|(t, c)| c - c0.get(t).copied().unwrap_or(0))
+                .collect(),
+            total: h.total() - n0,
+        };
+        self.block_mark = (
+            self.detector.steps(),
+            self.moves_per_site(),
+            counts,
+            h.total(),
+        );
+        self.blocks.push(block);
+    }
+
+    /// Summary, fit, errors, the drawn curve and its distance to the
+    /// histogram; records the point of the fundamental diagram.
+    pub fn refresh_stats(&mut self, overlay: Overlay) {
+        let h = self.detector.histogram();
+        let summary = Summary::of(&self.detector, self.params.length(), self.params.vmax());
+        let curve: Option<Vec<f64>> = match overlay {
+            Overlay::Theory(c) => self.theory.as_ref().map(|t| t.curve(c).to_vec()),
+            Overlay::Fit => summary
+                .fit
+                .map(|f| (0..=TMAX as usize).map(|t| f.probability(t)).collect()),
+            Overlay::None => None,
+        };
+        let sim = h.probabilities(TMAX as usize + 1);
+        let distance = curve.as_ref().filter(|_| h.total() > 0).map(|c| {
+            c.iter()
+                .zip(&sim)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
+        });
+        let most_probable_theory = self.theory.as_ref().map(|t| {
+            let c = t.curve(Curve::Eq18);
+            (0..c.len())
+                .max_by(|&a, &b| c[a].total_cmp(&c[b]).then(b.cmp(&a)))
+                .unwrap_or(0)
+        });
+        let flow_stderr = self.blocks.flow_stderr();
+        if let Some(flow) = summary.flow.filter(|_| !self.warming_up()) {
+            let point = FdPoint {
+                vmax: self.params.vmax(),
+                p: self.params.p(),
+                vehicles: self.params.vehicles(),
+                length: self.params.length(),
+                flow,
+                stderr: flow_stderr,
+            };
+            let same = |q: &FdPoint| {
+                (q.vmax, q.vehicles, q.length) == (point.vmax, point.vehicles, point.length)
+                    && q.p == point.p
+            };
+            match self.visited.iter_mut().find(|q| same(q)) {
+                Some(q) => *q = point,
+                None => self.visited.push(point),
+            }
+        }
+        self.stats = Stats {
+            summary: Some(summary),
+            stderr: self.blocks.probability_stderr(TMAX as usize + 1),
+            flow_stderr,
+            probabilities: sim,
+            curve,
+            distance,
+            most_probable_theory,
+        };
+    }
+}

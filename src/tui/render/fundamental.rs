@@ -1,0 +1,147 @@
+//! The fundamental diagram: flow J against density c. Every density the
+//! session has measured at the current Vmax and p is a point (with ±2 SE
+//! once errors exist), the current one highlighted; for Vmax = 1 the exact
+//! J(c) of the theory is drawn as a curve.
+
+use super::text::fit;
+use crate::theory::exact_flow;
+use crate::tui::app::{FdPoint, Sim};
+use crate::tui::theme::Theme;
+use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::Widget;
+
+const LABEL_W: u16 = 7;
+
+/// The points to draw: those measured at the current Vmax and p.
+pub fn points(sim: &Sim) -> impl Iterator<Item = &FdPoint> {
+    let (v, p) = (sim.params.vmax(), sim.params.p());
+    sim.visited.iter().filter(move |q| q.vmax == v && q.p == p)
+}
+
+/// Column of density `c` in a plot `width` wide (c from 0 to 1).
+pub fn column(c: f64, width: u16) -> u16 {
+    ((c * (width - 1) as f64).round() as u16).min(width - 1)
+}
+
+/// Row of flow `j` (0 at the bottom) in `rows` rows up to `jmax`.
+pub fn row(j: f64, jmax: f64, rows: u16) -> u16 {
+    ((j / jmax * (rows - 1) as f64)
+        .round()
+        .clamp(0.0, (rows - 1) as f64)) as u16
+}
+
+pub fn render(sim: &Sim, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let block = theme
+        .block()
+        .title(Span::styled(" Fundamental diagram J(c) ", theme.title()));
+    let inner = block.inner(area);
+    block.render(area, buf);
+    if inner.height < 6 || inner.width < LABEL_W + 12 {
+        return;
+    }
+    let p = sim.params.p();
+    let exact = sim.params.vmax() == 1;
+    let mut legend = vec![
+        Span::styled("o", theme.bar()),
+        Span::raw(" measured "),
+        Span::styled("@", theme.pinned()),
+        Span::raw(" now "),
+    ];
+    if exact {
+        legend.push(Span::styled("·", theme.curve()));
+        legend.push(Span::raw(format!(" exact Vmax 1, p {p:.2} ")));
+    } else {
+        legend.push(Span::styled(
+            format!("Vmax {}, p {p:.2}: no exact curve", sim.params.vmax()),
+            theme.dim(),
+        ));
+    }
+    buf.set_line(
+        inner.x,
+        inner.y,
+        &fit(Line::from(legend), inner.width as usize),
+        inner.width,
+    );
+    let plot = Rect {
+        x: inner.x + LABEL_W,
+        y: inner.y + 1,
+        width: inner.width - LABEL_W,
+        height: inner.height - 3,
+    };
+    let curve: Vec<Option<f64>> = (0..plot.width)
+        .map(|x| {
+            let c = x as f64 / (plot.width - 1) as f64;
+            exact.then(|| exact_flow(p, c).ok()).flatten()
+        })
+        .collect();
+    let pts: Vec<&FdPoint> = points(sim).collect();
+    let jmax = curve
+        .iter()
+        .flatten()
+        .copied()
+        .chain(pts.iter().map(|q| q.flow + 2.0 * q.stderr.unwrap_or(0.0)))
+        .fold(0.0f64, f64::max)
+        .max(0.05)
+        * 1.1;
+    let y_of = |j: f64| plot.y + plot.height - 1 - row(j, jmax, plot.height);
+    for (x, j) in curve.iter().enumerate() {
+        if let Some(j) = j {
+            buf[(plot.x + x as u16, y_of(*j))]
+                .set_char('·')
+                .set_style(theme.curve());
+        }
+    }
+    let current = sim.params.vehicles();
+    for q in &pts {
+        let x = plot.x + column(q.density(), plot.width);
+        if let Some(se) = q.stderr {
+            let (hi, lo) = (y_of(q.flow + 2.0 * se), y_of((q.flow - 2.0 * se).max(0.0)));
+            for y in hi..=lo {
+                buf[(x, y)].set_char('│').set_style(theme.error());
+            }
+        }
+        let now = q.vehicles == current && q.length == sim.params.length();
+        buf[(x, y_of(q.flow))]
+            .set_char(if now { '@' } else { 'o' })
+            .set_style(if now { theme.pinned() } else { theme.bar() });
+    }
+    // Axes.
+    for (r, v) in [
+        (0, jmax),
+        (
+            plot.height / 2,
+            jmax * (1.0 - (plot.height / 2) as f64 / (plot.height - 1) as f64),
+        ),
+        (plot.height - 1, 0.0),
+    ] {
+        buf.set_stringn(inner.x, plot.y + r, format!("{v:>6.3}"), 6, theme.dim());
+    }
+    let y = plot.y + plot.height;
+    buf.set_string(plot.x, y, "─".repeat(plot.width as usize), theme.dim());
+    for c in [0.0, 0.25, 0.5, 0.75, 1.0] {
+        let x = plot.x + column(c, plot.width);
+        let label = format!("{c}");
+        let x = x.min(plot.x + plot.width - label.len() as u16);
+        buf.set_string(x, y + 1, label, theme.dim());
+    }
+    buf.set_stringn(inner.x, y + 1, "c", LABEL_W as usize - 1, theme.dim());
+    buf.set_stringn(inner.x, plot.y.saturating_sub(0), "", 0, theme.dim());
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn densities_and_flows_map_onto_the_plot() {
+        assert_eq!(column(0.0, 101), 0);
+        assert_eq!(column(0.5, 101), 50);
+        assert_eq!(column(1.0, 101), 100);
+        assert_eq!(row(0.0, 0.3, 11), 0);
+        assert_eq!(row(0.3, 0.3, 11), 10);
+        assert_eq!(row(0.15, 0.3, 11), 5);
+        assert_eq!(row(9.0, 0.3, 11), 10);
+    }
+}
