@@ -4,7 +4,7 @@
 //! what one writes first, and it is correct (the same rules, 1-2-3-4);
 //! wrap-around by comparison rather than `%`, which would make it slower.
 
-use rand_core::{RngCore, SeedableRng};
+use rand::{RngCore, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 /// Runs `steps` steps on a ring of `l` sites with `n` vehicles at random

@@ -1,7 +1,7 @@
 //! Command-line definitions (clap derive) and nothing else: turning these
 //! raw values into validated parameters happens in `commands`.
 
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use ns_tui::params::Init;
 use ns_tui::report::Format;
 use std::path::PathBuf;
@@ -27,7 +27,7 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Tabulate the analytic headway distributions for Vmax = 1 (eqs. 12, 13, 18, ASEP).
+    /// Tabulate the paper's headway distributions for NS, Vmax = 1 (eqs. 12, 13, 18; its ASEP formula).
     Theory(TheoryArgs),
     /// Simulate and measure the time-headway distribution, with theory beside it.
     Headway(HeadwayArgs),
@@ -79,6 +79,24 @@ pub struct SimArgs {
     /// Initial condition: N random distinct sites, or one compact jam; all at rest.
     #[arg(long, value_enum, default_value_t = Init::Random)]
     pub init: Init,
+    /// Update rule (see the README's Models section).
+    #[arg(long, value_enum, default_value_t = ModelArg::Ns)]
+    pub model: ModelArg,
+    /// VDR only: braking probability p0 in [0, 1] of a vehicle at rest at the start of the step [default: 0.5].
+    #[arg(long, value_name = "P0", allow_negative_numbers = true)]
+    pub p0: Option<f64>,
+}
+
+/// `--model`: mapped to `ns_tui::params::Model` in `commands`, so the
+/// library stays free of clap.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ModelArg {
+    /// Nagel–Schreckenberg, parallel update.
+    Ns,
+    /// Velocity-dependent randomisation (slow-to-start): p0 at rest, p otherwise.
+    Vdr,
+    /// Continuous-time random-sequential TASEP (Vmax 1): hop attempts at rate 1, success q = 1 − p; time in mean attempt intervals.
+    Asep,
 }
 
 /// Where and how a command writes its result.
@@ -120,6 +138,9 @@ pub struct HeadwayArgs {
     /// Largest headway listed, in time steps (longer ones still count in `samples`).
     #[arg(long, default_value_t = 100)]
     pub tmax: u64,
+    /// ASEP only: bin width W of the continuous headways; row t holds (t−W, t] [default: 0.1].
+    #[arg(long, value_name = "W", allow_negative_numbers = true)]
+    pub bin: Option<f64>,
     #[command(flatten)]
     pub out: OutputArgs,
 }

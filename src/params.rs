@@ -44,6 +44,67 @@ pub enum ParamError {
     ExplorerLength { got: u64, max: u64 },
     #[error("--tmax must be an integer in [1, {max}] (time steps), got {got}")]
     Tmax { got: u64, max: u64 },
+    #[error("--p0 must be a probability in [0, 1], got {0}")]
+    RestBrakeProbability(f64),
+    #[error("--p0 applies only to --model vdr (got --model {0})")]
+    P0WithoutVdr(&'static str),
+    #[error("--model asep needs --vmax 1 (a vehicle hops one site at a time), got --vmax {0}")]
+    AsepVmax(u64),
+    #[error(
+        "--bin applies only to --model asep (continuous time); {0} counts headways in whole time steps"
+    )]
+    BinDiscrete(&'static str),
+    #[error(
+        "--bin must be a width in [{min}, --tmax] with at most {max_bins} bins up to --tmax, got {got}"
+    )]
+    Bin { got: f64, min: f64, max_bins: u64 },
+}
+
+/// The update rule of a run.
+///
+/// `Ns` and `Vdr` are discrete-time parallel updates (one step moves every
+/// vehicle at once); `Asep` is a continuous-time random-sequential process.
+/// See the README's Models section for the rules and the theory of each.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "model", rename_all = "lowercase")]
+pub enum Model {
+    /// Nagel–Schreckenberg: Steps 1–4, braking probability `p` for all.
+    Ns,
+    /// Velocity-dependent randomisation (Barlovic, Santen, Schadschneider &
+    /// Schreckenberg 1998, "slow-to-start"): as NS, but a vehicle that is at
+    /// rest at the start of the step brakes with `p0` instead of `p`.
+    Vdr { p0: f64 },
+    /// Totally asymmetric simple exclusion on the ring in continuous time:
+    /// every vehicle attempts a hop at rate 1 and succeeds with probability
+    /// `q = 1 − p` if the site in front is empty.
+    Asep,
+}
+
+impl Model {
+    /// Default `p0` of VDR: Barlovic et al. (1998) use p0 = 0.5 with a small
+    /// p (1/64 … 0.2), for which the metastable high-flow branch, hysteresis
+    /// and phase separation into compact jams and free flow are clear.
+    pub const DEFAULT_P0: f64 = 0.5;
+
+    /// The name used on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Model::Ns => "ns",
+            Model::Vdr { .. } => "vdr",
+            Model::Asep => "asep",
+        }
+    }
+    /// `p0` for VDR, `None` for the others.
+    pub fn p0(self) -> Option<f64> {
+        match self {
+            Model::Vdr { p0 } => Some(p0),
+            _ => None,
+        }
+    }
+    /// Whether time is continuous (headways are real numbers, binned).
+    pub fn is_continuous(self) -> bool {
+        matches!(self, Model::Asep)
+    }
 }
 
 /// How the ring is filled at time 0.
@@ -66,6 +127,8 @@ pub struct SimParams {
     vehicles: u32,
     seed: u64,
     init: Init,
+    #[serde(flatten)]
+    model: Model,
 }
 
 impl SimParams {
@@ -107,7 +170,22 @@ impl SimParams {
             vehicles: vehicles as u32,
             seed,
             init,
+            model: Model::Ns,
         })
+    }
+
+    /// The same parameters under another update rule, validated against the
+    /// rest (`p0` is a probability; the ASEP needs `Vmax = 1`).
+    pub fn with_model(mut self, model: Model) -> Result<Self, ParamError> {
+        match model {
+            Model::Vdr { p0 } if !(0.0..=1.0).contains(&p0) => {
+                return Err(ParamError::RestBrakeProbability(p0));
+            }
+            Model::Asep if self.vmax != 1 => return Err(ParamError::AsepVmax(self.vmax as u64)),
+            _ => {}
+        }
+        self.model = model;
+        Ok(self)
     }
 
     pub fn vmax(&self) -> u8 {
@@ -137,6 +215,9 @@ impl SimParams {
     pub fn init(&self) -> Init {
         self.init
     }
+    pub fn model(&self) -> Model {
+        self.model
+    }
 
     /// A copy with another value of one field, re-validated. Used by the
     /// explorer, whose keys change one parameter at a time.
@@ -154,7 +235,8 @@ impl SimParams {
             self.length as u64,
             seed.unwrap_or(self.seed),
             self.init,
-        )
+        )?
+        .with_model(self.model)
     }
 }
 
@@ -183,6 +265,27 @@ mod tests {
         assert!(
             matches!(e, ParamError::VehicleCount { vehicles: 10, .. }),
             "{e}"
+        );
+    }
+
+    #[test]
+    fn models_are_validated_against_the_other_parameters() {
+        let base = SimParams::new(5, 0.2, 0.3, 100, 1, Init::Random).unwrap();
+        let e = base.clone().with_model(Model::Asep).unwrap_err();
+        assert!(
+            e.to_string().starts_with("--model asep needs --vmax 1"),
+            "{e}"
+        );
+        for bad in [-0.1, 1.5, f64::NAN] {
+            let e = base.clone().with_model(Model::Vdr { p0: bad }).unwrap_err();
+            assert!(e.to_string().starts_with("--p0 "), "{e}");
+        }
+        let vdr = base.clone().with_model(Model::Vdr { p0: 0.5 }).unwrap();
+        assert_eq!(vdr.model().p0(), Some(0.5));
+        // Changing one field keeps the model.
+        assert_eq!(
+            vdr.with(None, Some(0.1), None, None).unwrap().model(),
+            vdr.model()
         );
     }
 

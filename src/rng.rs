@@ -3,11 +3,14 @@
 //! Every stream is a [`Xoshiro256PlusPlus`] seeded through `seed_from_u64`
 //! (SplitMix64 expansion), both fully specified algorithms with no platform-
 //! or version-dependent parts, so a seed gives the same trajectory on any
-//! machine. Bounded integers use Lemire's multiply-and-reject method, written
+//! machine. The traits are `rand`'s ([`SeedableRng`] for seeding, [`Rng`] for
+//! the ASEP's picks, coins and waiting times). Bounded integers of the NS
+//! engine's initial condition use Lemire's multiply-and-reject method, written
 //! here rather than taken from `rand` because `rand` does not promise that its
-//! range sampling stays value-stable across releases.
+//! range sampling stays value-stable across releases; the ASEP's draws use
+//! `rand`'s, pinned by `Cargo.lock` and by a test of the ASEP's trajectory.
 
-pub use rand_core::{RngCore, SeedableRng};
+pub use rand::{Rng, RngCore, SeedableRng};
 pub use rand_xoshiro::Xoshiro256PlusPlus as SimRng;
 
 /// A generator for `seed`.

@@ -1,10 +1,11 @@
 //! A deliberately simple, site-oriented NS engine, written from the paper's
-//! four rules with no optimisation, and the checks that the fast engine
-//! produces the same trajectories and headways on the same random stream.
+//! four rules with no optimisation (and VDR's one change to Step 3), and the
+//! checks that the fast engine produces the same trajectories and headways
+//! on the same random stream.
 
 use ns_tui::measure::{Detector, DetectorMode};
 use ns_tui::model::Road;
-use ns_tui::params::{Init, SimParams};
+use ns_tui::params::{Init, Model, SimParams};
 use ns_tui::rng::{RngCore, SimRng, seeded};
 use proptest::prelude::*;
 
@@ -14,6 +15,9 @@ struct Reference {
     vmax: u32,
     /// A 32-bit draw below this means "brake".
     brake: u64,
+    /// The same for a vehicle at rest at the start of the step (VDR's p0;
+    /// NS: the same as `brake`).
+    brake_at_rest: u64,
     /// The braking streams: the seed's stream after 1, 2, …, 8 jumps.
     lanes: Vec<SimRng>,
     n: usize,
@@ -41,6 +45,11 @@ impl Reference {
             }
         }
         let brake = (p.p() * 4294967296.0).round() as u64;
+        let p0 = match p.model() {
+            Model::Vdr { p0 } => p0,
+            _ => p.p(),
+        };
+        let brake_at_rest = (p0 * 4294967296.0).round() as u64;
         // The initial condition used `seeded(seed)`'s first draws; braking
         // uses that stream after 1, 2, …, 8 jumps of 2^128.
         let mut lanes = Vec::new();
@@ -53,6 +62,7 @@ impl Reference {
             cells,
             vmax: p.vmax() as u32,
             brake,
+            brake_at_rest,
             lanes,
             n,
         }
@@ -81,6 +91,12 @@ impl Reference {
             let Some((id, v)) = self.cells[x] else {
                 continue;
             };
+            // VDR: the braking threshold by the speed at the start of the step.
+            let brake = if v == 0 {
+                self.brake_at_rest
+            } else {
+                self.brake
+            };
             // Step 1: acceleration.
             let mut v = (v + 1).min(self.vmax);
             // Step 2: the gap to the vehicle in front, by walking the sites.
@@ -92,7 +108,7 @@ impl Reference {
                 v = gap;
             }
             // Step 3: randomisation.
-            if v > 0 && draws[id] < self.brake {
+            if v > 0 && draws[id] < brake {
                 v -= 1;
             }
             // Step 4: movement.
@@ -157,7 +173,24 @@ fn reference_headways(p: &SimParams, steps: usize, j: usize) -> Vec<u64> {
 }
 
 fn check_same_trajectory(vmax: u64, p: f64, c: f64, l: u64, seed: u64, init: Init, steps: usize) {
-    let params = SimParams::new(vmax, p, c, l, seed, init).unwrap();
+    check_same_trajectory_of(Model::Ns, vmax, p, c, l, seed, init, steps);
+}
+
+#[allow(clippy::too_many_arguments)] // a test's parameter list
+fn check_same_trajectory_of(
+    model: Model,
+    vmax: u64,
+    p: f64,
+    c: f64,
+    l: u64,
+    seed: u64,
+    init: Init,
+    steps: usize,
+) {
+    let params = SimParams::new(vmax, p, c, l, seed, init)
+        .unwrap()
+        .with_model(model)
+        .unwrap();
     let mut fast = Road::new(&params);
     let mut reference = Reference::new(&params);
     assert_eq!(fast_state(&fast), reference.state(), "initial condition");
@@ -167,7 +200,7 @@ fn check_same_trajectory(vmax: u64, p: f64, c: f64, l: u64, seed: u64, init: Ini
         assert_eq!(
             fast_state(&fast),
             reference.state(),
-            "vmax={vmax} p={p} c={c} L={l} seed={seed} step {t}"
+            "{model:?} vmax={vmax} p={p} c={c} L={l} seed={seed} step {t}"
         );
     }
 }
@@ -187,6 +220,28 @@ fn same_trajectory_as_reference_on_the_same_stream() {
             check_same_trajectory(vmax, p, c, l, 11, init, 300);
         }
     }
+}
+
+/// VDR: the site-oriented reference with its own threshold at rest, against
+/// the fast engine's branch-free select.
+#[test]
+fn vdr_same_trajectory_as_reference_on_the_same_stream() {
+    for &(vmax, p, p0, c, l) in &[
+        (5, 0.15, 0.5, 0.6, 300),
+        (5, 1.0 / 64.0, 0.5, 0.2, 500),
+        (1, 0.2, 0.7, 0.4, 101),
+        (3, 0.5, 0.0, 0.3, 200),
+        (2, 0.0, 1.0, 0.5, 64),
+        (20, 0.3, 0.9, 0.05, 1000),
+    ] {
+        for init in [Init::Random, Init::Jam] {
+            check_same_trajectory_of(Model::Vdr { p0 }, vmax, p, c, l, 11, init, 300);
+        }
+    }
+    // The split two-thread update, too.
+    let l = (ns_tui::model::PARALLEL_MIN as f64 / 0.25) as u64 + 1000;
+    let vdr = Model::Vdr { p0: 0.6 };
+    check_same_trajectory_of(vdr, 5, 0.1, 0.25, l, 3, Init::Random, 25);
 }
 
 #[test]
@@ -225,10 +280,13 @@ proptest! {
     /// displacement, for arbitrary parameters.
     #[test]
     fn vehicles_are_conserved_and_never_overlap(
-        vmax in 1u64..=20, p in 0.0f64..=1.0, c in 0.02f64..0.98, l in 50u64..400, seed in any::<u64>(), jam in any::<bool>()
+        vmax in 1u64..=20, p in 0.0f64..=1.0, c in 0.02f64..0.98, l in 50u64..400, seed in any::<u64>(), jam in any::<bool>(),
+        p0 in proptest::option::of(0.0f64..=1.0)
     ) {
         let init = if jam { Init::Jam } else { Init::Random };
         let Ok(params) = SimParams::new(vmax, p, c, l, seed, init) else { return Ok(()) };
+        // NS, or VDR with an arbitrary p0.
+        let params = params.with_model(p0.map_or(Model::Ns, |p0| Model::Vdr { p0 })).unwrap();
         let mut road = Road::new(&params);
         for _ in 0..100 {
             let before = road.positions().to_vec();

@@ -246,9 +246,9 @@ fn keys_change_parameters_and_restart_with_warmup() {
     );
     // Pause, single step, speed.
     app.apply(Action::Pause);
-    let t = app.sim.road.time();
+    let t = app.sim.engine.time();
     app.apply(Action::Step);
-    assert_eq!(app.sim.road.time(), t + 1);
+    assert_eq!(app.sim.engine.time(), t + 1.0);
     let s = app.clock.rate;
     app.apply(Action::Faster);
     assert_eq!(
@@ -278,14 +278,14 @@ fn keys_change_parameters_and_restart_with_warmup() {
 fn restart_same_seed_reproduces_and_new_seed_differs() {
     let mut app = app_with(1, true);
     app.advance(500);
-    let before = app.sim.road.positions().to_vec();
+    let before = app.sim.engine.positions().to_vec();
     app.apply(Action::Restart);
     app.advance(500);
-    assert_eq!(app.sim.road.positions(), &before[..]);
+    assert_eq!(app.sim.engine.positions(), &before[..]);
     app.apply(Action::NewSeed);
     assert_ne!(app.sim.params.seed(), 1);
     app.advance(500);
-    assert_ne!(app.sim.road.positions(), &before[..]);
+    assert_ne!(app.sim.engine.positions(), &before[..]);
 }
 
 #[test]
@@ -334,9 +334,9 @@ fn event_loop_runs_scripted_keys_on_a_test_backend() {
     assert!(app.quit && app.clock.paused);
     // 4 s at 100 steps/s before the pause, nothing after it.
     assert!(
-        (395..=405).contains(&app.sim.road.time()),
+        (395.0..=405.0).contains(&app.sim.engine.time()),
         "{}",
-        app.sim.road.time()
+        app.sim.engine.time()
     );
     assert!(screen_text(&term).contains("PAUSED"));
 }

@@ -1,7 +1,7 @@
 use super::{check_steps, sim_params};
 use crate::cli::BenchArgs;
-use ns_tui::measure::{Detector, DetectorMode};
-use ns_tui::model::Road;
+use ns_tui::measure::{ContinuousDetector, Detector, DetectorMode};
+use ns_tui::model::{Asep, Engine, Road};
 use ns_tui::params::{Init, SimParams};
 use ns_tui::tui::{App, Options};
 use ratatui::Terminal;
@@ -23,40 +23,81 @@ pub fn bench(args: &BenchArgs) -> anyhow::Result<()> {
     let steps = check_steps(args.steps)?;
     let runs = args.runs.clamp(1, 100) as usize;
     let warmup = args.sim.warmup.unwrap_or(100);
-    let mut road = Road::new(&params);
-    road.advance(warmup);
+    let mut engine = Engine::new(&params);
+    engine.advance(warmup);
+    // One vehicle update: a parallel update of one vehicle, or one hop
+    // attempt of the ASEP (N per time unit on average).
     let updates = params.vehicles() as f64 * steps as f64;
     println!(
-        "ns-tui bench: Vmax {}, p {}, c {}, L {} (N {}), {steps} steps after {warmup} warm-up, {runs} runs",
+        "ns-tui bench: model {}{}, Vmax {}, p {}, c {}, L {} (N {}), {steps} {} after {warmup} warm-up, {runs} runs",
+        params.model().name(),
+        params
+            .model()
+            .p0()
+            .map(|p0| format!(" (p0 {p0})"))
+            .unwrap_or_default(),
         params.vmax(),
         params.p(),
         params.realised_density(),
         params.length(),
-        params.vehicles()
+        params.vehicles(),
+        if params.model().is_continuous() {
+            "time units"
+        } else {
+            "steps"
+        },
     );
     println!(
         "{:<36} {:>12} {:>12} {:>12}",
         "vehicle-updates per second", "min", "median", "max"
     );
-    let rate_row = |name: &str, f: &mut dyn FnMut(&mut Road)| {
-        let rates: Vec<f64> = (0..runs)
-            .map(|_| {
-                let mut r = road.clone();
-                let t = Instant::now();
-                f(&mut r);
-                updates / t.elapsed().as_secs_f64()
-            })
-            .collect();
+    let row = |name: &str, rates: Vec<f64>| {
         let (lo, med, hi) = summary(rates);
         println!("{name:<36} {lo:>12.3e} {med:>12.3e} {hi:>12.3e}");
     };
-    rate_row("kernel (stepping only)", &mut |r| r.advance(steps));
-    rate_row("kernel + headways at all bonds", &mut |r| {
-        Detector::new(DetectorMode::All, params.length()).run(r, steps)
-    });
-    rate_row("kernel + one detector (site 0)", &mut |r| {
-        Detector::new(DetectorMode::Site(0), params.length()).run(r, steps)
-    });
+    match &engine {
+        Engine::Parallel(road) => {
+            let rate_row = |name: &str, f: &mut dyn FnMut(&mut Road)| {
+                let rates = (0..runs)
+                    .map(|_| {
+                        let mut r = road.clone();
+                        let t = Instant::now();
+                        f(&mut r);
+                        updates / t.elapsed().as_secs_f64()
+                    })
+                    .collect();
+                row(name, rates);
+            };
+            rate_row("kernel (stepping only)", &mut |r| r.advance(steps));
+            rate_row("kernel + headways at all bonds", &mut |r| {
+                Detector::new(DetectorMode::All, params.length()).run(r, steps)
+            });
+            rate_row("kernel + one detector (site 0)", &mut |r| {
+                Detector::new(DetectorMode::Site(0), params.length()).run(r, steps)
+            });
+        }
+        Engine::Asep(asep) => {
+            let rate_row = |name: &str, f: &mut dyn FnMut(&mut Asep)| {
+                let rates = (0..runs)
+                    .map(|_| {
+                        let mut a = asep.clone();
+                        let t = Instant::now();
+                        f(&mut a);
+                        updates / t.elapsed().as_secs_f64()
+                    })
+                    .collect();
+                row(name, rates);
+            };
+            let detector = |mode| ContinuousDetector::new(mode, params.length(), 0.1, 1000);
+            rate_row("hop attempts only", &mut |a| a.advance(steps));
+            rate_row("attempts + headways at all bonds", &mut |a| {
+                detector(DetectorMode::All).run(a, steps)
+            });
+            rate_row("attempts + one detector (site 0)", &mut |a| {
+                detector(DetectorMode::Site(0)).run(a, steps)
+            });
+        }
+    }
 
     // One explorer frame at 120×40 at its defaults: a step, the statistics
     // and fit, drawing and diffing.

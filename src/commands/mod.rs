@@ -17,9 +17,9 @@ pub use record::record;
 pub use sweep::{DensitySpecError, sweep};
 pub use theory::theory;
 
-use crate::cli::SimArgs;
-use ns_tui::measure::DetectorMode;
-use ns_tui::params::{ParamError, SimParams};
+use crate::cli::{ModelArg, SimArgs};
+use ns_tui::measure::{DetectorMode, MAX_BINS};
+use ns_tui::params::{Model, ParamError, SimParams};
 
 /// Warm-up when `--warmup` is not given: long enough for the ring to forget
 /// its initial condition at the default sizes.
@@ -28,15 +28,55 @@ pub const DEFAULT_WARMUP: u64 = 2_000;
 pub const MAX_STEPS: u64 = ns_tui::measure::MAX_CLOCK as u64 - 1;
 pub const MAX_TMAX: u64 = ns_tui::measure::HIST_CAP as u64 - 1;
 
+/// Default `--bin` of the ASEP's continuous headways.
+pub const DEFAULT_BIN: f64 = 0.1;
+
 pub fn sim_params(args: &SimArgs, default_length: u64) -> Result<SimParams, ParamError> {
-    SimParams::new(
+    let model = match args.model {
+        ModelArg::Ns => Model::Ns,
+        ModelArg::Vdr => Model::Vdr {
+            p0: args.p0.unwrap_or(Model::DEFAULT_P0),
+        },
+        ModelArg::Asep => Model::Asep,
+    };
+    let params = SimParams::new(
         args.vmax,
         args.p,
         args.density,
         args.length.unwrap_or(default_length),
         args.seed,
         args.init,
-    )
+    )?;
+    if args.p0.is_some() && model.p0().is_none() {
+        return Err(ParamError::P0WithoutVdr(model.name()));
+    }
+    params.with_model(model)
+}
+
+/// `--bin` for `params`: the width and the number of bins up to `tmax`.
+/// Continuous-time models only; refused for the others.
+pub fn check_bin(
+    bin: Option<f64>,
+    params: &SimParams,
+    tmax: u32,
+) -> Result<Option<(f64, usize)>, ParamError> {
+    let model = params.model();
+    if !model.is_continuous() {
+        return match bin {
+            Some(_) => Err(ParamError::BinDiscrete(model.name())),
+            None => Ok(None),
+        };
+    }
+    let w = bin.unwrap_or(DEFAULT_BIN);
+    let min = tmax as f64 / MAX_BINS as f64;
+    if !(w >= min && w <= tmax as f64) {
+        return Err(ParamError::Bin {
+            got: w,
+            min,
+            max_bins: MAX_BINS,
+        });
+    }
+    Ok(Some((w, (tmax as f64 / w - 1e-9).ceil() as usize)))
 }
 
 pub fn check_steps(steps: u64) -> Result<u64, ParamError> {

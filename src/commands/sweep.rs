@@ -1,9 +1,10 @@
-use super::{DEFAULT_WARMUP, check_steps, parse_detector, progress, sim_params};
+use super::{DEFAULT_BIN, DEFAULT_WARMUP, check_steps, parse_detector, progress, sim_params};
 use crate::cli::SweepArgs;
 use anyhow::Context;
-use ns_tui::measure::Run;
+use ns_tui::measure::{AsepRun, Run};
 use ns_tui::report::{Format, csv, write_output};
 use ns_tui::theory::headway::most_probable_eq18;
+use ns_tui::theory::{Curve, has_curve};
 use serde::Serialize;
 use thiserror::Error;
 
@@ -63,6 +64,9 @@ pub fn parse_densities(spec: &str) -> Result<Vec<f64>, DensitySpecError> {
     Ok(out)
 }
 
+/// Headways binned by the ASEP's sweep (the mean uses the exact values).
+const ASEP_TMAX: f64 = 1000.0;
+
 #[derive(Debug, Serialize)]
 struct SweepRow {
     density: f64,
@@ -100,6 +104,24 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         &runs,
         |(p, _)| p.vehicles() as u64 * p.vmax() as u64,
         |(params, mode)| {
+            if params.model().is_continuous() {
+                // Continuous time: flow and mean headway; no integer most
+                // probable headway and no fit of the paper's discrete form.
+                let bins = (ASEP_TMAX / DEFAULT_BIN).round() as usize;
+                let run = AsepRun::execute(params, warmup, steps, *mode, DEFAULT_BIN, bins);
+                let s = run.summary();
+                bar.inc(1);
+                return SweepRow {
+                    density: params.realised_density(),
+                    samples: s.samples,
+                    flow: s.flow,
+                    mean_headway: s.mean_headway,
+                    most_probable: None,
+                    most_probable_eq18: None,
+                    lambda: None,
+                    mu: None,
+                };
+            }
             let run = Run::execute(params, warmup, steps, *mode);
             let s = run.summary();
             bar.inc(1);
@@ -109,7 +131,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
                 flow: s.flow,
                 mean_headway: s.mean_headway,
                 most_probable: s.most_probable,
-                most_probable_eq18: (params.vmax() == 1)
+                most_probable_eq18: has_curve(params, Curve::Eq18)
                     .then(|| most_probable_eq18(params.p(), params.realised_density()).ok())
                     .flatten(),
                 lambda: s.fit.map(|f| f.lambda),

@@ -1,6 +1,5 @@
 use super::Histogram;
-use crate::model::PARALLEL_MIN;
-use crate::model::Road;
+use crate::model::{PARALLEL_MIN, ParallelUpdate};
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
 /// Which bonds are watched. Bond `j` joins site `j` to site `j + 1`; a vehicle
@@ -82,8 +81,11 @@ impl Detector {
 
     /// Runs `steps` time steps of `road`, recording every crossing. Once the
     /// detector clock reaches [`MAX_CLOCK`] (after ~2·10^9 steps) it stops
-    /// recording.
-    pub fn run(&mut self, road: &mut Road, steps: u64) {
+    /// recording. Relies on the crossing contract of
+    /// [`ParallelUpdate`](crate::model#what-a-detector-may-rely-on): in one
+    /// step vehicle `i` crosses bonds `x..x+v` (no bond twice), and a
+    /// follower never crosses a bond its leader crosses in the same step.
+    pub fn run<E: ParallelUpdate>(&mut self, road: &mut E, steps: u64) {
         let l = road.params().length();
         for _ in 0..steps {
             if self.clock == MAX_CLOCK {

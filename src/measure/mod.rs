@@ -1,16 +1,21 @@
 //! Measurements on a running road: detectors that turn bond crossings into
-//! time headways, the headway histogram, and its summary statistics and fit.
+//! time headways, the headway histogram, and its summary statistics and fit;
+//! for the continuous-time ASEP, a detector of real-valued, binned headways.
 
 mod blocks;
+mod continuous;
 mod detector;
 mod fit;
 mod histogram;
+mod meter;
 mod run;
 mod summary;
 
 pub use blocks::{Block, Blocks, MIN_BLOCKS};
+pub use continuous::{AsepRun, ContinuousDetector, ContinuousSummary, MAX_BINS};
 pub use detector::{Detector, DetectorMode, MAX_CLOCK};
 pub use fit::{Fit, fit_headways, tau_for};
 pub use histogram::{HIST_CAP, Histogram};
+pub use meter::Meter;
 pub use run::Run;
 pub use summary::Summary;

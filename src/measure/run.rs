@@ -14,6 +14,10 @@ pub struct Run {
 impl Run {
     pub fn execute(params: &SimParams, warmup: u64, steps: u64, mode: DetectorMode) -> Run {
         let mut road = Road::new(params);
+        debug_assert!(
+            !params.model().is_continuous(),
+            "the ASEP runs as an AsepRun"
+        );
         road.advance(warmup);
         let mut detector = Detector::new(mode, params.length());
         detector.run(&mut road, steps);

@@ -1,4 +1,4 @@
-use crate::params::{Init, SimParams};
+use crate::params::{Init, Model, SimParams};
 use crate::rng::{self, LANES, LaneRng, SimRng};
 
 /// Number of 32-bit braking draws one time step consumes: one per vehicle,
@@ -17,7 +17,9 @@ pub fn draws_per_step(vehicles: u32) -> u32 {
 /// threads; below it the hand-off would cost more than it saves.
 pub const PARALLEL_MIN: usize = 1 << 16;
 
-/// A ring of `L` sites with `N` vehicles under the NS parallel update.
+/// A ring of `L` sites with `N` vehicles under the parallel update of the
+/// NS model or its VDR variant (the ASEP has its own engine,
+/// [`Asep`](super::Asep); given ASEP parameters, `Road` runs NS).
 ///
 /// One step runs in passes over struct-of-arrays data: fill the step's
 /// braking draws, then a branch-free, data-parallel update of every vehicle
@@ -36,7 +38,11 @@ pub struct Road {
     /// The step's 32-bit braking draws, one per vehicle (rounded up to blocks).
     draws: Vec<u32>,
     rng: LaneRng,
-    brake: Brake,
+    rule: Rule,
+    /// Velocity-dependent randomisation: pick the braking threshold by the
+    /// speed at the start of the step (a separate kernel, so plain NS pays
+    /// nothing for it).
+    vdr: bool,
     time: u64,
 }
 
@@ -48,6 +54,30 @@ struct Brake {
     le: u32,
 }
 
+impl Brake {
+    fn with_probability(p: f64) -> Brake {
+        let threshold = rng::threshold32(p);
+        Brake {
+            on: threshold > 0,
+            le: threshold.saturating_sub(1) as u32,
+        }
+    }
+}
+
+/// Everything the update rule needs besides the vehicles: one value, so the
+/// kernels take the state and the rule, not a list of scalars.
+#[derive(Debug, Clone, Copy)]
+struct Rule {
+    /// Ring length.
+    l: u32,
+    vmax: u8,
+    /// Braking of a vehicle that was moving at the start of the step.
+    moving: Brake,
+    /// Braking of a vehicle at rest at the start of the step (VDR's `p0`;
+    /// equal to `moving` for NS, where it is not consulted).
+    at_rest: Brake,
+}
+
 impl Road {
     /// The ring at time 0, filled as `params.init()` says.
     pub fn new(params: &SimParams) -> Road {
@@ -57,7 +87,11 @@ impl Road {
             Init::Jam => (0..n).collect(),
             Init::Random => random_sites(&mut rng, l, n),
         };
-        let threshold = rng::threshold32(params.p());
+        let moving = Brake::with_probability(params.p());
+        let (at_rest, vdr) = match params.model() {
+            Model::Vdr { p0 } => (Brake::with_probability(p0), true),
+            Model::Ns | Model::Asep => (moving, false),
+        };
         Road {
             params: params.clone(),
             vel: vec![0; n as usize],
@@ -65,10 +99,13 @@ impl Road {
             pos,
             draws: vec![0; draws_per_step(n) as usize],
             rng: LaneRng::new(params.seed()),
-            brake: Brake {
-                on: threshold > 0,
-                le: threshold.saturating_sub(1) as u32,
+            rule: Rule {
+                l,
+                vmax: params.vmax(),
+                moving,
+                at_rest,
             },
+            vdr,
             time: 0,
         }
     }
@@ -101,12 +138,21 @@ impl Road {
     /// One parallel update, Steps 1–4 in the order 1-2-3-4. All gaps are those
     /// before the step. Afterwards vehicle `i` moved from
     /// `previous_positions()[i]` by `speeds()[i]` sites, crossing the bonds
-    /// `x, x+1, …, x+v-1` (mod L), where bond `j` joins site `j` to `j+1`.
+    /// `x, x+1, …, x+v-1` (mod L), where bond `j` joins site `j` to `j+1`
+    /// (the [`ParallelUpdate`](super::ParallelUpdate) contract).
     pub fn step(&mut self) {
+        if self.vdr {
+            self.step_with_rule::<true>();
+        } else {
+            self.step_with_rule::<false>();
+        }
+    }
+
+    #[inline(always)]
+    fn step_with_rule<const VDR: bool>(&mut self) {
         self.rng.fill(&mut self.draws);
-        let (l, vmax) = (self.params.length(), self.params.vmax());
         let n = self.pos.len();
-        let (pos, brake) = (&self.pos, self.brake);
+        let (pos, rule) = (&self.pos, self.rule);
         if n >= PARALLEL_MIN {
             // Both halves read the old positions and write their own part.
             let mid = n / 2;
@@ -114,20 +160,12 @@ impl Road {
             let (vel_a, vel_b) = self.vel.split_at_mut(mid);
             let (draws_a, draws_b) = self.draws[..n].split_at(mid);
             rayon::join(
-                || update(pos, 0, new_a, vel_a, draws_a, l, vmax, brake),
-                || update(pos, mid, new_b, vel_b, draws_b, l, vmax, brake),
+                || update::<VDR>(pos, Part::new(0, new_a, vel_a, draws_a), rule),
+                || update::<VDR>(pos, Part::new(mid, new_b, vel_b, draws_b), rule),
             );
         } else {
-            update(
-                pos,
-                0,
-                &mut self.prev,
-                &mut self.vel,
-                &self.draws[..n],
-                l,
-                vmax,
-                brake,
-            );
+            let part = Part::new(0, &mut self.prev, &mut self.vel, &self.draws[..n]);
+            update::<VDR>(pos, part, rule);
         }
         std::mem::swap(&mut self.pos, &mut self.prev);
         self.time += 1;
@@ -146,51 +184,58 @@ impl Road {
     }
 }
 
-/// The update of every vehicle from the old positions `pos` into `new`.
-#[allow(clippy::too_many_arguments)] // the kernel's whole state, passed flat
-fn update(
-    pos: &[u32],
+/// The vehicles one kernel call updates: `lo .. lo + new.len()`, with their
+/// new positions, speeds (in: at the start of the step; out: after it) and
+/// braking draws.
+struct Part<'a> {
     lo: usize,
-    new: &mut [u32],
-    vel: &mut [u8],
-    draws: &[u32],
-    l: u32,
-    vmax: u8,
-    brake: Brake,
-) {
+    new: &'a mut [u32],
+    vel: &'a mut [u8],
+    draws: &'a [u32],
+}
+
+impl<'a> Part<'a> {
+    fn new(lo: usize, new: &'a mut [u32], vel: &'a mut [u8], draws: &'a [u32]) -> Part<'a> {
+        debug_assert!(new.len() == vel.len() && new.len() == draws.len());
+        Part {
+            lo,
+            new,
+            vel,
+            draws,
+        }
+    }
+}
+
+/// The update of the vehicles of `part` from the old positions `pos`.
+fn update<const VDR: bool>(pos: &[u32], part: Part, rule: Rule) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2, checked just above.
-        unsafe { update_avx2(pos, lo, new, vel, draws, l, vmax, brake) };
+        unsafe { update_avx2::<VDR>(pos, part, rule) };
         return;
     }
-    update_body(pos, lo, new, vel, draws, l, vmax, brake);
+    update_body::<VDR>(pos, part, rule);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)] // the kernel's whole state, passed flat
-fn update_avx2(
-    pos: &[u32],
-    lo: usize,
-    new: &mut [u32],
-    vel: &mut [u8],
-    draws: &[u32],
-    l: u32,
-    vmax: u8,
-    brake: Brake,
-) {
-    update_body(pos, lo, new, vel, draws, l, vmax, brake);
+fn update_avx2<const VDR: bool>(pos: &[u32], part: Part, rule: Rule) {
+    update_body::<VDR>(pos, part, rule);
 }
 
-/// Steps 1–4 for one vehicle at `x` whose leader is at `ahead`.
+/// Steps 1–4 for one vehicle at `x` whose leader is at `ahead`, with speed
+/// `v` at the start of the step and braking draw `u`.
 #[inline(always)]
-fn rule(x: u32, ahead: u32, v: u8, u: u32, l: u32, vmax: u8, brake: Brake) -> (u32, u8) {
+fn rule<const VDR: bool>(x: u32, ahead: u32, v: u8, u: u32, r: Rule) -> (u32, u8) {
+    // VDR: the braking probability depends on the speed at the start of the
+    // step. A select, not a branch, so the loop stays vectorised.
+    let brake = if VDR && v == 0 { r.at_rest } else { r.moving };
+    let l = r.l;
     // Empty sites in front: (ahead - x - 1) mod L, without a division.
     let d = ahead.wrapping_sub(x).wrapping_sub(1);
     let gap = if d >= l { d.wrapping_add(l) } else { d };
     // Step 1: accelerate. Step 2: never reach the vehicle in front.
-    let mut v = (v as u32 + 1).min(vmax as u32).min(gap);
+    let mut v = (v as u32 + 1).min(r.vmax as u32).min(gap);
     // Step 3: brake at random, if moving.
     v -= (brake.on & (u <= brake.le) & (v > 0)) as u32;
     // Step 4: move.
@@ -198,19 +243,14 @@ fn rule(x: u32, ahead: u32, v: u8, u: u32, l: u32, vmax: u8, brake: Brake) -> (u
     (if nx >= l { nx - l } else { nx }, v as u8)
 }
 
-/// Vehicles `lo .. lo + new.len()`; `new`, `vel` and `draws` hold just those.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)] // the kernel's whole state, passed flat
-fn update_body(
-    pos: &[u32],
-    lo: usize,
-    new: &mut [u32],
-    vel: &mut [u8],
-    draws: &[u32],
-    l: u32,
-    vmax: u8,
-    brake: Brake,
-) {
+fn update_body<const VDR: bool>(pos: &[u32], part: Part, r: Rule) {
+    let Part {
+        lo,
+        new,
+        vel,
+        draws,
+    } = part;
     let n = pos.len();
     let len = new.len();
     let hi = lo + len;
@@ -224,20 +264,12 @@ fn update_body(
         .zip(draws[..inner].iter())
         .zip(new[..inner].iter_mut())
     {
-        let (nx, nv) = rule(x, ahead, *v, u, l, vmax, brake);
+        let (nx, nv) = rule::<VDR>(x, ahead, *v, u, r);
         *v = nv;
         *out = nx;
     }
     if hi == n {
-        let (nx, nv) = rule(
-            pos[n - 1],
-            pos[0],
-            vel[len - 1],
-            draws[len - 1],
-            l,
-            vmax,
-            brake,
-        );
+        let (nx, nv) = rule::<VDR>(pos[n - 1], pos[0], vel[len - 1], draws[len - 1], r);
         vel[len - 1] = nv;
         new[len - 1] = nx;
     }
@@ -245,7 +277,7 @@ fn update_body(
 
 /// `n` distinct sites of `[0, l)`, uniformly at random, in increasing order
 /// (Knuth's selection sampling, Algorithm S: one bounded draw per site).
-fn random_sites(rng: &mut SimRng, l: u32, n: u32) -> Vec<u32> {
+pub(crate) fn random_sites(rng: &mut SimRng, l: u32, n: u32) -> Vec<u32> {
     let mut out = Vec::with_capacity(n as usize);
     for site in 0..l {
         let needed = (n as usize - out.len()) as u64;

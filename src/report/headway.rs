@@ -1,7 +1,7 @@
 use crate::measure::{DetectorMode, Run, Summary};
 use crate::params::{Init, SimParams};
 use crate::theory::headway::{eq12, eq18};
-use crate::theory::{PairProbs, exact_flow};
+use crate::theory::{Curve, PairProbs, exact_flow_for, has_curve};
 use serde::Serialize;
 
 /// The `params` object of a headway report.
@@ -14,6 +14,16 @@ pub struct ReportParams {
     pub vehicles: u32,
     pub seed: u64,
     pub init: Init,
+    /// `"ns"`, `"vdr"` or `"asep"`.
+    pub model: &'static str,
+    /// VDR's braking probability at rest.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub p0: Option<f64>,
+    /// Bin width of continuous-time headways (ASEP).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bin: Option<f64>,
+    /// Warm-up and measured time, in the model's time unit (steps; for the
+    /// ASEP, mean attempt intervals of one vehicle).
     pub warmup: u64,
     pub steps: u64,
     /// `"all"` or the site index.
@@ -29,6 +39,8 @@ pub struct DistributionRow {
     pub simulated: f64,
     pub eq12: Option<f64>,
     pub eq18: Option<f64>,
+    /// The paper's ASEP formula (eq. 18 with mean-field pair probabilities):
+    /// printed by the paper, followed by no simulated process at finite p.
     pub asep: Option<f64>,
 }
 
@@ -40,14 +52,14 @@ pub struct HeadwayReport {
     pub summary: Summary,
     /// Headways longer than `tmax`, counted in `samples` but not listed.
     pub overflow: u64,
-    /// Exact flow for Vmax = 1, else `None`.
+    /// Exact flow where it is known ([`crate::theory::exact_flow_for`]).
     pub exact_flow: Option<f64>,
     pub distribution: Vec<DistributionRow>,
 }
 
 impl HeadwayReport {
-    /// Theory columns are filled for Vmax = 1 only: the paper has no analytic
-    /// result beyond it. They use the realised density `N/L`.
+    /// Theory columns are filled where [`crate::theory::curves_for`] says the
+    /// curve exists (NS with Vmax = 1). They use the realised density `N/L`.
     pub fn new(run: &Run, tmax: u32) -> HeadwayReport {
         Self::from_parts(&run.params, run.warmup, run.steps, &run.detector, tmax)
     }
@@ -63,7 +75,7 @@ impl HeadwayReport {
         // Eqs. (12), (18) and the ASEP curve, evaluated in closed form (eq. 13's
         // direct sum, O(tmax²), is not part of this report).
         let (c, p) = (params.realised_density(), params.p());
-        let pairs = (params.vmax() == 1)
+        let pairs = has_curve(params, Curve::Eq18)
             .then(|| PairProbs::ns(p, c).ok().zip(PairProbs::asep(p, c).ok()))
             .flatten();
         let probs = h.probabilities(tmax as usize + 1);
@@ -87,6 +99,9 @@ impl HeadwayReport {
                 vehicles: params.vehicles(),
                 seed: params.seed(),
                 init: params.init(),
+                model: params.model().name(),
+                p0: params.model().p0(),
+                bin: None,
                 warmup,
                 steps,
                 detector: match detector.mode() {
@@ -97,8 +112,7 @@ impl HeadwayReport {
             },
             summary: Summary::of(detector, params.length(), params.vmax()),
             overflow: h.total() - listed,
-            exact_flow: pairs
-                .map(|_| exact_flow(p, c).expect("valid: the pair probabilities were")),
+            exact_flow: exact_flow_for(params),
             distribution,
         }
     }

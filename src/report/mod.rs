@@ -3,11 +3,13 @@
 //! figures, and atomic file output.
 
 mod atomic;
+mod continuous;
 pub mod csv;
 mod headway;
 pub mod svg;
 
 pub use atomic::{OutputError, check_writable, write_atomic, write_output};
+pub use continuous::{AsepReport, BinRow};
 pub use headway::{DistributionRow, HeadwayReport, ReportParams};
 
 /// Output encodings of the headless commands.

@@ -164,8 +164,13 @@ pub enum Curve {
     Eq13,
     /// Eq. (18): the corrected result, the paper's main curve.
     Eq18,
-    /// Eq. (18) with the ASEP's mean-field pair probabilities.
-    Asep,
+    /// The paper's claim for the ASEP: eq. (18) with mean-field pair
+    /// probabilities. No simulated process follows it at finite p (see the
+    /// README's Models section); kept because the paper prints it.
+    PaperAsep,
+    /// The exact headway law of the continuous-time TASEP,
+    /// `max(X, Y) + E` ([`super::asep`]), integrated over each bin.
+    AsepExact,
 }
 
 impl Curve {
@@ -174,7 +179,8 @@ impl Curve {
             Curve::Eq12 => "eq. 12",
             Curve::Eq13 => "eq. 13",
             Curve::Eq18 => "eq. 18",
-            Curve::Asep => "ASEP (mean field)",
+            Curve::PaperAsep => "paper's ASEP (eq. 18 mean field)",
+            Curve::AsepExact => "ASEP exact",
         }
     }
 }
@@ -206,12 +212,15 @@ impl TheoryTable {
         })
     }
 
-    pub fn curve(&self, which: Curve) -> &[f64] {
+    /// The tabulated curve, `None` for a curve this (discrete-time) table
+    /// does not hold.
+    pub fn curve(&self, which: Curve) -> Option<&[f64]> {
         match which {
-            Curve::Eq12 => &self.eq12,
-            Curve::Eq13 => &self.eq13,
-            Curve::Eq18 => &self.eq18,
-            Curve::Asep => &self.asep,
+            Curve::Eq12 => Some(&self.eq12),
+            Curve::Eq13 => Some(&self.eq13),
+            Curve::Eq18 => Some(&self.eq18),
+            Curve::PaperAsep => Some(&self.asep),
+            Curve::AsepExact => None,
         }
     }
 }

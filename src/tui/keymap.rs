@@ -17,6 +17,9 @@ pub enum Action {
     BrakeDown,
     VmaxUp,
     VmaxDown,
+    Model,
+    RestBrakeUp,
+    RestBrakeDown,
     Faster,
     Slower,
     Detector,
@@ -132,6 +135,27 @@ pub const KEYMAP: &[Binding] = &[
         action: Action::VmaxUp,
     },
     Binding {
+        keys: &[(KeyCode::Char('M'), NONE), (KeyCode::Char('M'), SHIFT)],
+        label: "M",
+        help: "model: ns/vdr/asep *",
+        hint: None,
+        action: Action::Model,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('{'), NONE), (KeyCode::Char('{'), SHIFT)],
+        label: "{",
+        help: "VDR p0 (p at rest) − 0.05 *",
+        hint: None,
+        action: Action::RestBrakeDown,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('}'), NONE), (KeyCode::Char('}'), SHIFT)],
+        label: "}",
+        help: "VDR p0 (p at rest) + 0.05 *",
+        hint: None,
+        action: Action::RestBrakeUp,
+    },
+    Binding {
         keys: &[
             (KeyCode::Char('+'), NONE),
             (KeyCode::Char('+'), SHIFT),
@@ -159,7 +183,7 @@ pub const KEYMAP: &[Binding] = &[
     Binding {
         keys: &[(KeyCode::Char('t'), NONE)],
         label: "t",
-        help: "curve: eq18/eq12/ASEP/fit/none",
+        help: "curve: theory/fit/none",
         hint: Some("curve"),
         action: Action::Theory,
     },

@@ -15,10 +15,10 @@ pub use sim::{EMPTY, FdPoint, HISTORY, Sim, Stats};
 pub use view::{ErrorStyle, Pinned, View};
 
 use super::keymap::Action;
-use crate::measure::DetectorMode;
-use crate::params::SimParams;
-use crate::report::{HeadwayReport, write_atomic};
-use crate::theory::Curve;
+use crate::measure::{DetectorMode, Meter};
+use crate::params::{Model, SimParams};
+use crate::report::{AsepReport, HeadwayReport, write_atomic};
+use crate::theory::{self, Curve};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -56,7 +56,8 @@ impl Overlay {
         match self {
             Overlay::Theory(Curve::Eq18) => "eq18",
             Overlay::Theory(Curve::Eq12) => "eq12",
-            Overlay::Theory(_) => "ASEP",
+            Overlay::Theory(Curve::AsepExact) => "exact",
+            Overlay::Theory(_) => "MF",
             Overlay::Fit => "fit",
             Overlay::None => "none",
         }
@@ -100,12 +101,11 @@ impl App {
     /// New road, detector and warm-up; the curve follows what exists.
     fn restart(&mut self) {
         self.sim.restart();
-        let vmax = self.sim.params.vmax();
-        if vmax > 1 && matches!(self.view.overlay, Overlay::Theory(_)) {
-            self.view.overlay = Overlay::Fit;
-        }
-        if vmax == 1 && self.view.overlay == Overlay::Fit {
-            self.view.overlay = Overlay::Theory(Curve::Eq18);
+        // Keep the overlay if it still exists, else the first curve there is
+        // (the fit gives way to a theory curve when one appears).
+        let cycle = overlay_cycle(&self.sim.params);
+        if !cycle.contains(&self.view.overlay) || self.view.overlay == Overlay::Fit {
+            self.view.overlay = cycle[0];
         }
         self.refresh_stats();
     }
@@ -199,16 +199,28 @@ impl App {
                 self.say(msg);
             }
             Action::Theory => {
-                self.view.overlay = match (self.sim.params.vmax(), self.view.overlay) {
-                    (1, Overlay::Theory(Curve::Eq18)) => Overlay::Theory(Curve::Eq12),
-                    (1, Overlay::Theory(Curve::Eq12)) => Overlay::Theory(Curve::Asep),
-                    (1, Overlay::Theory(_)) => Overlay::Fit,
-                    (1, Overlay::Fit) => Overlay::None,
-                    (1, Overlay::None) => Overlay::Theory(Curve::Eq18),
-                    (_, Overlay::Fit) => Overlay::None,
-                    _ => Overlay::Fit,
-                };
+                let cycle = overlay_cycle(&self.sim.params);
+                let i = cycle.iter().position(|&o| o == self.view.overlay);
+                self.view.overlay = cycle[i.map_or(0, |i| (i + 1) % cycle.len())];
                 self.refresh_stats();
+            }
+            Action::Model => {
+                let msg = self.next_model();
+                self.say(msg);
+            }
+            Action::RestBrakeUp | Action::RestBrakeDown => {
+                let Some(p0) = self.sim.params.model().p0() else {
+                    self.say("p0 applies to the VDR model only (M cycles the model)");
+                    return;
+                };
+                let d = if action == Action::RestBrakeUp {
+                    0.05
+                } else {
+                    -0.05
+                };
+                let p0 = round(p0 + d).clamp(0.0, 1.0);
+                let r = self.set_params(|p| p.clone().with_model(Model::Vdr { p0 }), "p0");
+                self.say(r.unwrap_or_else(|e| e));
             }
             Action::LogScale => self.view.log_scale = !self.view.log_scale,
             Action::Clear => {
@@ -283,6 +295,32 @@ impl App {
     }
 
     /// A new detector; the histogram starts again.
+    /// ns → vdr → asep → ns; a model the other parameters do not allow (the
+    /// ASEP needs Vmax 1) is skipped, and the message says so.
+    fn next_model(&mut self) -> String {
+        let model = self.sim.params.model();
+        let p0 = model.p0().unwrap_or(Model::DEFAULT_P0);
+        let order = [Model::Ns, Model::Vdr { p0 }, Model::Asep];
+        let now = order
+            .iter()
+            .position(|m| m.name() == model.name())
+            .unwrap_or(0);
+        let mut skipped = None;
+        for k in 1..order.len() {
+            let next = order[(now + k) % order.len()];
+            match self.set_params(|p| p.clone().with_model(next), "model") {
+                Ok(_) => {
+                    return match skipped {
+                        Some(e) => format!("model {}: skipped {e}", next.name()),
+                        None => format!("model {}: warming up again", next.name()),
+                    };
+                }
+                Err(e) => skipped = Some(format!("{} ({e})", next.name())),
+            }
+        }
+        format!("model: unchanged ({})", skipped.unwrap_or_default())
+    }
+
     pub fn set_detector(&mut self, mode: DetectorMode) -> String {
         self.sim.set_detector(mode);
         self.refresh_stats();
@@ -334,29 +372,41 @@ impl App {
     /// the schema of `ns-tui headway`.
     pub fn export(&mut self) {
         let sim = &self.sim;
-        let report = HeadwayReport::from_parts(
-            &sim.params,
-            sim.warmup_total,
-            sim.detector.steps(),
-            &sim.detector,
-            TMAX,
-        );
+        let (csv_text, json_text, samples) = match &sim.detector {
+            Meter::Discrete(d) => {
+                let r =
+                    HeadwayReport::from_parts(&sim.params, sim.warmup_total, d.steps(), d, TMAX);
+                (r.to_csv(), r.to_json(), r.summary.samples)
+            }
+            Meter::Continuous { detector, .. } => {
+                let steps = detector.duration() as u64;
+                let r =
+                    AsepReport::from_parts(&sim.params, sim.warmup_total, steps, detector, TMAX);
+                (r.to_csv(), r.to_json(), r.summary.samples)
+            }
+        };
         let p = &sim.params;
+        // NS keeps its file names; the other models say which they are.
+        let model = match p.model() {
+            Model::Ns => String::new(),
+            Model::Vdr { p0 } => format!("_vdr{p0}"),
+            Model::Asep => "_asep".into(),
+        };
         let stem = format!(
-            "ns-tui_vmax{}_p{}_c{}_L{}_seed{}_step{}",
+            "ns-tui{model}_vmax{}_p{}_c{}_L{}_seed{}_step{}",
             p.vmax(),
             p.p(),
             round(p.realised_density()),
             p.length(),
             p.seed(),
-            sim.road.time()
+            sim.engine.time()
         );
         let csv = self.export_dir.join(format!("{stem}.csv"));
         let json = self.export_dir.join(format!("{stem}.json"));
-        let result = write_atomic(&csv, report.to_csv().as_bytes())
-            .and_then(|_| write_atomic(&json, report.to_json().as_bytes()));
+        let result = write_atomic(&csv, csv_text.as_bytes())
+            .and_then(|_| write_atomic(&json, json_text.as_bytes()));
         let msg = match result {
-            Ok(()) if report.summary.samples == 0 => format!(
+            Ok(()) if samples == 0 => format!(
                 "exported {} and .json (no samples yet: warming up)",
                 csv.display()
             ),
@@ -365,6 +415,23 @@ impl App {
         };
         self.say(msg);
     }
+}
+
+/// What the `t` key cycles through for `params`: the analytic curves that
+/// exist ([`theory::curves_for`]; eq. 13 is left out, it equals eq. 18 to
+/// 10⁻¹² and is tabulated by `ns-tui theory`), the fit of the paper's
+/// discrete form (not for the continuous-time ASEP), and none.
+pub fn overlay_cycle(params: &SimParams) -> Vec<Overlay> {
+    let mut out: Vec<Overlay> = theory::curves_for(params)
+        .iter()
+        .filter(|&&c| c != Curve::Eq13)
+        .map(|&c| Overlay::Theory(c))
+        .collect();
+    if !params.model().is_continuous() {
+        out.push(Overlay::Fit);
+    }
+    out.push(Overlay::None);
+    out
 }
 
 /// Rounds away binary noise so repeated ±0.05 steps land on 0.3, not 0.30000000000000004.

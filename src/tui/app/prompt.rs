@@ -6,7 +6,7 @@
 
 use super::{App, TUI_MAX_LENGTH};
 use crate::measure::DetectorMode;
-use crate::params::{ParamError, SimParams};
+use crate::params::{Model, ParamError, SimParams};
 use crate::tui::app::clock::MAX_SPEED;
 
 pub struct Command {
@@ -55,9 +55,40 @@ pub const COMMANDS: &[Command] = &[
                 .to_string());
             }
             app.set_params(
-                |s| SimParams::new(s.vmax() as u64, s.p(), s.density(), l, s.seed(), s.init()),
+                |s| {
+                    SimParams::new(s.vmax() as u64, s.p(), s.density(), l, s.seed(), s.init())?
+                        .with_model(s.model())
+                },
                 "L",
             )
+        },
+    },
+    Command {
+        names: &["model"],
+        arg: "ns, vdr or asep",
+        run: |app, v| {
+            let now = app.sim.params.model();
+            let model = match v {
+                "ns" => Model::Ns,
+                "vdr" => Model::Vdr {
+                    p0: now.p0().unwrap_or(Model::DEFAULT_P0),
+                },
+                "asep" => Model::Asep,
+                _ => return Err(format!("--model must be ns, vdr or asep, got '{v}'")),
+            };
+            app.set_params(|s| s.clone().with_model(model), "model")
+        },
+    },
+    Command {
+        names: &["p0"],
+        arg: "VDR: braking probability at rest in [0, 1]",
+        run: |app, v| {
+            let p0 = number("--p0", v)?;
+            let model = app.sim.params.model();
+            if model.p0().is_none() {
+                return Err(ParamError::P0WithoutVdr(model.name()).to_string());
+            }
+            app.set_params(|s| s.clone().with_model(Model::Vdr { p0 }), "p0")
         },
     },
     Command {

@@ -1,13 +1,13 @@
 //! The simulation the explorer shows: the ring, its detector, the recent
 //! rows of the space-time diagram and the statistics derived from them. The
-//! one module that owns the engine and the detector, so another engine
-//! (issue 9's interface) plugs in here only.
+//! one module that owns the engine and the detector, through the engine
+//! interface ([`Engine`], [`Meter`]) that serves every model.
 
 use super::{Overlay, TMAX};
-use crate::measure::{Block, Blocks, Detector, DetectorMode, Summary};
-use crate::model::Road;
-use crate::params::SimParams;
-use crate::theory::{Curve, TheoryTable};
+use crate::measure::{Block, Blocks, DetectorMode, Meter, Summary};
+use crate::model::Engine;
+use crate::params::{Model, SimParams};
+use crate::theory::{self, Curve, TheoryTable};
 use std::collections::VecDeque;
 
 /// Rows of the space-time diagram kept; taller panels show what there is.
@@ -41,6 +41,7 @@ pub struct Stats {
 /// One density the session has measured: a point of the fundamental diagram.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FdPoint {
+    pub model: Model,
     pub vmax: u8,
     pub p: f64,
     pub vehicles: u32,
@@ -58,8 +59,11 @@ impl FdPoint {
 #[derive(Debug, Clone)]
 pub struct Sim {
     pub params: SimParams,
-    pub road: Road,
-    pub detector: Detector,
+    /// The model's engine (NS/VDR parallel update, or the ASEP).
+    pub engine: Engine,
+    /// The detector fitting the engine; its histogram is in whole time
+    /// units (the ASEP's bin `(t−1, t]` at `t`).
+    pub detector: Meter,
     pub warmup_total: u64,
     pub warmup_left: u64,
     /// Recent road states, oldest first: per site, the speed or [`EMPTY`].
@@ -70,6 +74,8 @@ pub struct Sim {
     /// Counts history clears (restarts).
     pub epoch: u64,
     pub theory: Option<TheoryTable>,
+    /// The ASEP's exact law integrated over `(t−1, t]`, at `t = 0..=TMAX`.
+    pub asep_exact: Option<Vec<f64>>,
     pub stats: Stats,
     blocks: Blocks,
     /// Detector state at the start of the block being filled.
@@ -80,9 +86,10 @@ pub struct Sim {
 
 impl Sim {
     pub fn new(params: SimParams, warmup: u64) -> Sim {
+        let engine = Engine::new(&params);
         let mut sim = Sim {
-            road: Road::new(&params),
-            detector: Detector::new(DetectorMode::All, params.length()),
+            detector: Meter::new(DetectorMode::All, &engine),
+            engine,
             params,
             warmup_total: warmup,
             warmup_left: warmup,
@@ -90,6 +97,7 @@ impl Sim {
             rows_pushed: 0,
             epoch: 0,
             theory: None,
+            asep_exact: None,
             stats: Stats::default(),
             blocks: Blocks::new(BLOCK_STEPS, MAX_BLOCKS),
             block_mark: (0, 0.0, Vec::new(), 0),
@@ -105,16 +113,28 @@ impl Sim {
 
     /// New road from the initial condition, new detector, new warm-up.
     pub fn restart(&mut self) {
-        self.road = Road::new(&self.params);
-        self.detector = Detector::new(self.detector.mode(), self.params.length());
+        self.engine = Engine::new(&self.params);
+        self.detector = Meter::new(self.detector.mode(), &self.engine);
         self.warmup_left = self.warmup_total;
         self.history.clear();
         self.rows_pushed = 0;
         self.epoch += 1;
         self.snapshot();
-        self.theory = (self.params.vmax() == 1)
-            .then(|| TheoryTable::new(self.params.p(), self.params.realised_density(), TMAX).ok())
+        // The curves that exist for the model, from the one place that says.
+        let (p, c) = (self.params.p(), self.params.realised_density());
+        self.theory = theory::has_curve(&self.params, Curve::Eq18)
+            .then(|| TheoryTable::new(p, c, TMAX).ok())
             .flatten();
+        self.asep_exact = theory::has_curve(&self.params, Curve::AsepExact).then(|| {
+            let mut v = vec![0.0];
+            v.extend(theory::asep::bin_probabilities(
+                1.0 - p,
+                c,
+                1.0,
+                TMAX as usize,
+            ));
+            v
+        });
         self.clear_measurement();
     }
 
@@ -127,7 +147,7 @@ impl Sim {
 
     /// A new detector (the histogram starts again).
     pub fn set_detector(&mut self, mode: DetectorMode) {
-        self.detector = Detector::new(mode, self.params.length());
+        self.detector = Meter::new(mode, &self.engine);
         self.blocks = Blocks::new(BLOCK_STEPS, MAX_BLOCKS);
         self.block_mark = (0, 0.0, Vec::new(), 0);
     }
@@ -140,7 +160,7 @@ impl Sim {
         };
         row.clear();
         row.resize(self.params.length() as usize, EMPTY);
-        for (&x, &v) in self.road.positions().iter().zip(self.road.speeds()) {
+        for (&x, &v) in self.engine.positions().iter().zip(self.engine.speeds()) {
             row[x as usize] = v;
         }
         self.history.push_back(row);
@@ -165,7 +185,7 @@ impl Sim {
     /// boundaries.
     fn run_steps(&mut self, steps: u64) {
         let warm = steps.min(self.warmup_left);
-        self.road.advance(warm);
+        self.detector.warm_up(&mut self.engine, warm);
         self.warmup_left -= warm;
         let mut left = steps - warm;
         while left > 0 {
@@ -173,7 +193,7 @@ impl Sim {
                 .saturating_sub(self.detector.steps())
                 .max(1);
             let n = left.min(to_block);
-            self.detector.run(&mut self.road, n);
+            self.detector.run(&mut self.engine, n);
             left -= n;
             if self.detector.steps() >= self.block_mark.0 + self.blocks.block_steps() {
                 self.close_block();
@@ -212,9 +232,16 @@ impl Sim {
     /// histogram; records the point of the fundamental diagram.
     pub fn refresh_stats(&mut self, overlay: Overlay) {
         let h = self.detector.histogram();
-        let summary = Summary::of(&self.detector, self.params.length(), self.params.vmax());
+        let summary: Summary = self
+            .detector
+            .summary(self.params.length(), self.params.vmax());
         let curve: Option<Vec<f64>> = match overlay {
-            Overlay::Theory(c) => self.theory.as_ref().map(|t| t.curve(c).to_vec()),
+            Overlay::Theory(Curve::AsepExact) => self.asep_exact.clone(),
+            Overlay::Theory(c) => self
+                .theory
+                .as_ref()
+                .and_then(|t| t.curve(c))
+                .map(<[f64]>::to_vec),
             Overlay::Fit => summary
                 .fit
                 .map(|f| (0..=TMAX as usize).map(|t| f.probability(t)).collect()),
@@ -227,8 +254,11 @@ impl Sim {
                 .map(|(a, b)| (a - b).abs())
                 .fold(0.0, f64::max)
         });
-        let most_probable_theory = self.theory.as_ref().map(|t| {
-            let c = t.curve(Curve::Eq18);
+        let main_curve = match (&self.theory, &self.asep_exact) {
+            (Some(t), _) => t.curve(Curve::Eq18),
+            (None, exact) => exact.as_deref(),
+        };
+        let most_probable_theory = main_curve.map(|c| {
             (0..c.len())
                 .max_by(|&a, &b| c[a].total_cmp(&c[b]).then(b.cmp(&a)))
                 .unwrap_or(0)
@@ -236,6 +266,7 @@ impl Sim {
         let flow_stderr = self.blocks.flow_stderr();
         if let Some(flow) = summary.flow.filter(|_| !self.warming_up()) {
             let point = FdPoint {
+                model: self.params.model(),
                 vmax: self.params.vmax(),
                 p: self.params.p(),
                 vehicles: self.params.vehicles(),
@@ -246,6 +277,7 @@ impl Sim {
             let same = |q: &FdPoint| {
                 (q.vmax, q.vehicles, q.length) == (point.vmax, point.vehicles, point.length)
                     && q.p == point.p
+                    && q.model == point.model
             };
             match self.visited.iter_mut().find(|q| same(q)) {
                 Some(q) => *q = point,

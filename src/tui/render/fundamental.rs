@@ -4,6 +4,7 @@
 //! J(c) of the theory is drawn as a curve.
 
 use super::text::fit;
+use crate::params::Model;
 use crate::theory::exact_flow;
 use crate::tui::app::{FdPoint, Sim};
 use crate::tui::theme::Theme;
@@ -16,8 +17,10 @@ const LABEL_W: u16 = 7;
 
 /// The points to draw: those measured at the current Vmax and p.
 pub fn points(sim: &Sim) -> impl Iterator<Item = &FdPoint> {
-    let (v, p) = (sim.params.vmax(), sim.params.p());
-    sim.visited.iter().filter(move |q| q.vmax == v && q.p == p)
+    let (v, p, m) = (sim.params.vmax(), sim.params.p(), sim.params.model());
+    sim.visited
+        .iter()
+        .filter(move |q| q.vmax == v && q.p == p && q.model == m)
 }
 
 /// Column of density `c` in a plot `width` wide (c from 0 to 1).
@@ -42,7 +45,15 @@ pub fn render(sim: &Sim, theme: &Theme, area: Rect, buf: &mut Buffer) {
         return;
     }
     let p = sim.params.p();
-    let exact = sim.params.vmax() == 1;
+    // The exact J(c): NS with Vmax = 1, and the ASEP (q·c(1−c), the
+    // large-ring limit); none for VDR or NS with Vmax > 1.
+    let model = sim.params.model();
+    let exact_j = |c: f64| match model {
+        Model::Ns if sim.params.vmax() == 1 => exact_flow(p, c).ok(),
+        Model::Asep if p < 1.0 => Some((1.0 - p) * c * (1.0 - c)),
+        _ => None,
+    };
+    let exact = exact_j(0.5).is_some();
     let mut legend = vec![
         Span::styled("o", theme.bar()),
         Span::raw(" measured "),
@@ -51,10 +62,18 @@ pub fn render(sim: &Sim, theme: &Theme, area: Rect, buf: &mut Buffer) {
     ];
     if exact {
         legend.push(Span::styled("·", theme.curve()));
-        legend.push(Span::raw(format!(" exact Vmax 1, p {p:.2} ")));
+        let what = match model {
+            Model::Asep => "ASEP".to_string(),
+            _ => "Vmax 1".to_string(),
+        };
+        legend.push(Span::raw(format!(" exact {what}, p {p:.2} ")));
     } else {
+        let what = match model {
+            Model::Vdr { p0 } => format!("VDR p0 {p0:.2}, Vmax {}", sim.params.vmax()),
+            _ => format!("Vmax {}", sim.params.vmax()),
+        };
         legend.push(Span::styled(
-            format!("Vmax {}, p {p:.2}: no exact curve", sim.params.vmax()),
+            format!("{what}, p {p:.2}: no exact curve"),
             theme.dim(),
         ));
     }
@@ -73,7 +92,7 @@ pub fn render(sim: &Sim, theme: &Theme, area: Rect, buf: &mut Buffer) {
     let curve: Vec<Option<f64>> = (0..plot.width)
         .map(|x| {
             let c = x as f64 / (plot.width - 1) as f64;
-            exact.then(|| exact_flow(p, c).ok()).flatten()
+            exact_j(c)
         })
         .collect();
     let pts: Vec<&FdPoint> = points(sim).collect();

@@ -154,11 +154,12 @@ fn legend(sim: &Sim, view: &View, theme: &Theme, width: usize) -> Line<'static> 
                     theme.ascii
                 )
             )));
-        } else if sim.params.vmax() > 1 && long {
-            l.push(Span::styled(
-                "no theory for Vmax > 1 (t: fit) ",
-                theme.dim(),
-            ));
+        } else if crate::theory::curves_for(&sim.params).is_empty() && long {
+            let why = match sim.params.model() {
+                crate::params::Model::Ns => "no theory for Vmax > 1 (t: fit) ".to_string(),
+                m => format!("no theory for {} (t: fit) ", m.name()),
+            };
+            l.push(Span::styled(why, theme.dim()));
         }
         if let Some(p) = &view.pinned {
             l.push(Span::styled("o", theme.pinned()));
@@ -255,8 +256,13 @@ fn render(sim: &Sim, view: &View, theme: &Theme, area: Rect, buf: &mut Buffer) {
     let g = g0.with_peak(peak);
 
     if stats.summary.as_ref().is_none_or(|s| s.samples == 0) && sim.warming_up() {
+        let unit = if sim.params.model().is_continuous() {
+            "time units"
+        } else {
+            "steps"
+        };
         let long = format!(
-            " warming up: {} of {} steps left ",
+            " warming up: {} of {} {unit} left ",
             sim.warmup_left, sim.warmup_total
         );
         // Narrow panels get the short form, so the curve stays readable.
@@ -378,7 +384,13 @@ fn render(sim: &Sim, view: &View, theme: &Theme, area: Rect, buf: &mut Buffer) {
             theme.dim(),
         );
     }
-    buf.set_stringn(inner.x, y + 1, "t steps", LABEL_W as usize - 1, theme.dim());
+    // The ASEP's headways are real: its axis is in time units, bin (t−1, t].
+    let unit = if sim.params.model().is_continuous() {
+        "t units"
+    } else {
+        "t steps"
+    };
+    buf.set_stringn(inner.x, y + 1, unit, LABEL_W as usize - 1, theme.dim());
 }
 
 #[cfg(test)]

@@ -83,6 +83,15 @@ impl Columns {
     }
 }
 
+/// "step" for the parallel updates; the ASEP's rows are time units.
+fn time_word(sim: &Sim) -> &'static str {
+    if sim.params.model().is_continuous() {
+        "t"
+    } else {
+        "step"
+    }
+}
+
 /// The scrolling space-time diagram: one row per time step, newest at the
 /// bottom; a header row marks the detector and says which sites are shown.
 /// Rows depend on the history row only (never on the time), so the event
@@ -91,7 +100,7 @@ pub fn render(sim: &Sim, view: &View, paused: bool, theme: &Theme, area: Rect, b
     let l = sim.params.length();
     let mut title = vec![
         Span::styled(" Space-time diagram ", theme.title()),
-        Span::raw(format!("· step {} ", sim.road.time())),
+        Span::raw(format!("· {} {} ", time_word(sim), sim.engine.time())),
     ];
     if paused {
         title.push(Span::styled(" PAUSED ", theme.alert()));
@@ -115,10 +124,12 @@ pub fn render(sim: &Sim, view: &View, paused: bool, theme: &Theme, area: Rect, b
         }
         legend.push(Span::styled(glyph(v).to_string(), theme.speed(v, vmax)));
     }
-    legend.push(Span::raw(words(
-        &format!(" = 0…{vmax} sites/step, "),
-        theme.ascii,
-    )));
+    let meaning = if sim.params.model().is_continuous() {
+        " = stayed / hopped in the last time unit, ".to_string()
+    } else {
+        format!(" = 0…{vmax} sites/step, ")
+    };
+    legend.push(Span::raw(words(&meaning, theme.ascii)));
     legend.push(Span::styled("·", theme.empty()));
     legend.push(Span::raw(" empty "));
     // Title on the right, so the top border above site 0 is free for the

@@ -36,7 +36,7 @@ fn count(n: u64) -> String {
 pub fn render(sim: &Sim, view: &View, clock: &Clock, theme: &Theme, area: Rect, buf: &mut Buffer) {
     let p = &sim.params;
     let s = sim.stats.summary.as_ref();
-    let exact = sim.theory.as_ref().map(|t| t.exact_flow);
+    let exact = crate::theory::exact_flow_for(p);
     let k = |t: &str| Span::styled(format!("{t:<8} "), theme.dim());
     let state = if clock.paused {
         Span::styled(" PAUSED ", theme.alert())
@@ -59,7 +59,8 @@ pub fn render(sim: &Sim, view: &View, clock: &Clock, theme: &Theme, area: Rect, 
     let dist_label = match view.overlay {
         Overlay::Theory(Curve::Eq18) => "vs eq18",
         Overlay::Theory(Curve::Eq12) => "vs eq12",
-        Overlay::Theory(_) => "vs ASEP",
+        Overlay::Theory(Curve::AsepExact) => "vs exact",
+        Overlay::Theory(_) => "vs MF",
         Overlay::Fit => "vs fit",
         Overlay::None => "",
     };
@@ -103,14 +104,30 @@ pub fn render(sim: &Sim, view: &View, clock: &Clock, theme: &Theme, area: Rect, 
             ]),
         ),
         (
+            2,
+            Line::from(vec![
+                k("model"),
+                Span::raw(match p.model() {
+                    crate::params::Model::Ns => "ns".to_string(),
+                    crate::params::Model::Vdr { p0 } => format!("vdr  p0 {p0:.2}"),
+                    crate::params::Model::Asep => "asep".to_string(),
+                }),
+                Span::styled("  M: next", theme.dim()),
+            ]),
+        ),
+        (
             3,
             Line::from(vec![k("seed"), Span::raw(p.seed().to_string())]),
         ),
         (
             0,
             Line::from(vec![
-                k("step"),
-                Span::raw(format!("{} ", sim.road.time())),
+                k(if p.model().is_continuous() {
+                    "time"
+                } else {
+                    "step"
+                }),
+                Span::raw(format!("{} ", sim.engine.time())),
                 state,
             ]),
         ),
@@ -155,9 +172,14 @@ pub fn render(sim: &Sim, view: &View, clock: &Clock, theme: &Theme, area: Rect, 
                         .map_or("–".into(), |t| t.to_string()),
                 ),
                 Span::styled(
-                    sim.stats
-                        .most_probable_theory
-                        .map_or(String::new(), |t| format!("  eq. 18: {t}")),
+                    sim.stats.most_probable_theory.map_or(String::new(), |t| {
+                        let what = if p.model().is_continuous() {
+                            "exact"
+                        } else {
+                            "eq. 18"
+                        };
+                        format!("  {what}: {t}")
+                    }),
                     theme.dim(),
                 ),
             ]),

@@ -1,0 +1,214 @@
+//! Headways in continuous time (the ASEP): real-valued, binned.
+
+use super::DetectorMode;
+use crate::model::Asep;
+use crate::params::SimParams;
+use serde::Serialize;
+
+/// Most bins a histogram may have (`--tmax / --bin`).
+pub const MAX_BINS: u64 = 1_000_000;
+
+/// Records, per watched bond, the time of its last crossing, and bins the
+/// time since then at every new crossing: bin `k` (1-based) holds the
+/// headways in `((k−1)W, kW]`.
+///
+/// Crossings are tracked from the engine's first attempt, warm-up included
+/// ([`Self::warm_up`]); a headway counts when it *ends* in the measuring
+/// window, whatever its length. So the estimate is not biased against long
+/// headways by the window's start.
+#[derive(Debug, Clone)]
+pub struct ContinuousDetector {
+    mode: DetectorMode,
+    width: f64,
+    /// Time of the last crossing per watched bond (NaN: none yet).
+    last: Vec<f64>,
+    counts: Vec<u64>,
+    /// Headways longer than the last bin.
+    overflow: u64,
+    /// Sum of all counted headways (overflow included), for the mean.
+    sum: f64,
+    hops: u64,
+    duration: f64,
+}
+
+impl ContinuousDetector {
+    /// A detector for a ring of `length` sites, with bins of `width` up to
+    /// `bins · width`.
+    pub fn new(mode: DetectorMode, length: u32, width: f64, bins: usize) -> ContinuousDetector {
+        let (mode, bonds) = match mode {
+            DetectorMode::Site(j) => (DetectorMode::Site(j % length), 1),
+            DetectorMode::All => (DetectorMode::All, length as usize),
+        };
+        ContinuousDetector {
+            mode,
+            width,
+            last: vec![f64::NAN; bonds],
+            counts: vec![0; bins],
+            overflow: 0,
+            sum: 0.0,
+            hops: 0,
+            duration: 0.0,
+        }
+    }
+
+    pub fn mode(&self) -> DetectorMode {
+        self.mode
+    }
+    pub fn width(&self) -> f64 {
+        self.width
+    }
+    /// Counts of bins `1..=bins` (index `k − 1`).
+    pub fn counts(&self) -> &[u64] {
+        &self.counts
+    }
+    pub fn overflow(&self) -> u64 {
+        self.overflow
+    }
+    /// Headways counted.
+    pub fn total(&self) -> u64 {
+        self.counts.iter().sum::<u64>() + self.overflow
+    }
+    /// Time measured so far.
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+    /// Hops per site per unit time over the measured time.
+    pub fn flow(&self, length: u32) -> Option<f64> {
+        (self.duration > 0.0).then(|| self.hops as f64 / (self.duration * length as f64))
+    }
+    /// Mean of the counted headways (exact, not from the bins).
+    pub fn mean(&self) -> Option<f64> {
+        let n = self.total();
+        (n > 0).then(|| self.sum / n as f64)
+    }
+
+    /// Runs the engine for `units` time units, tracking crossings without
+    /// counting headways (the warm-up).
+    pub fn warm_up(&mut self, asep: &mut Asep, units: u64) {
+        let end = asep.time() + units as f64;
+        let (mode, last) = (self.mode, &mut self.last);
+        asep.run_until(end, |t, x| match mode {
+            DetectorMode::All => last[x as usize] = t,
+            DetectorMode::Site(j) if x == j => last[0] = t,
+            DetectorMode::Site(_) => {}
+        });
+    }
+
+    /// Runs the engine for `units` time units, counting every headway that
+    /// ends in them and every hop (for the flow).
+    pub fn run(&mut self, asep: &mut Asep, units: u64) {
+        let end = asep.time() + units as f64;
+        let Self {
+            mode,
+            width,
+            last,
+            counts,
+            overflow,
+            sum,
+            ..
+        } = self;
+        let inv = 1.0 / *width;
+        let mut record = |slot: &mut f64, t: f64| {
+            let prev = std::mem::replace(slot, t);
+            if !prev.is_nan() {
+                let h = t - prev;
+                *sum += h;
+                // Bin k holds ((k−1)W, kW]: index ⌈h/W⌉ − 1.
+                let k = ((h * inv).ceil() as usize).max(1) - 1;
+                match counts.get_mut(k) {
+                    Some(c) => *c += 1,
+                    None => *overflow += 1,
+                }
+            }
+        };
+        let mode = *mode;
+        self.hops += asep.run_until(end, |t, x| match mode {
+            DetectorMode::All => record(&mut last[x as usize], t),
+            DetectorMode::Site(j) if x == j => record(&mut last[0], t),
+            DetectorMode::Site(_) => {}
+        });
+        self.duration += units as f64;
+    }
+
+    /// Forgets the headways and the flow, keeping the last crossings.
+    pub fn clear(&mut self) {
+        self.counts.iter_mut().for_each(|c| *c = 0);
+        self.overflow = 0;
+        self.sum = 0.0;
+        self.hops = 0;
+        self.duration = 0.0;
+    }
+
+    /// Fraction of the headways in each bin (zeros before any).
+    pub fn probabilities(&self) -> Vec<f64> {
+        let n = self.total();
+        self.counts
+            .iter()
+            .map(|&c| if n > 0 { c as f64 / n as f64 } else { 0.0 })
+            .collect()
+    }
+}
+
+/// What a continuous-time run's headways say.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ContinuousSummary {
+    /// Headways recorded.
+    pub samples: u64,
+    /// Measured flow: hops per site per unit time.
+    pub flow: Option<f64>,
+    /// Mean time headway (from the exact headways, not the bins).
+    pub mean_headway: Option<f64>,
+    /// Upper edge of the fullest bin.
+    pub most_probable: Option<f64>,
+}
+
+impl ContinuousSummary {
+    pub fn of(det: &ContinuousDetector, length: u32) -> ContinuousSummary {
+        let c = det.counts();
+        let best = (0..c.len()).max_by(|&a, &b| c[a].cmp(&c[b]).then(b.cmp(&a)));
+        ContinuousSummary {
+            samples: det.total(),
+            flow: det.flow(length),
+            mean_headway: det.mean(),
+            most_probable: best
+                .filter(|&k| c[k] > 0)
+                .map(|k| (k + 1) as f64 * det.width()),
+        }
+    }
+}
+
+/// One headless continuous-time measurement: warm up (tracking crossings),
+/// then count headways for `duration` time units.
+#[derive(Debug, Clone)]
+pub struct AsepRun {
+    pub params: SimParams,
+    pub warmup: u64,
+    pub duration: u64,
+    pub detector: ContinuousDetector,
+}
+
+impl AsepRun {
+    pub fn execute(
+        params: &SimParams,
+        warmup: u64,
+        duration: u64,
+        mode: DetectorMode,
+        width: f64,
+        bins: usize,
+    ) -> AsepRun {
+        let mut asep = Asep::new(params);
+        let mut detector = ContinuousDetector::new(mode, params.length(), width, bins);
+        detector.warm_up(&mut asep, warmup);
+        detector.run(&mut asep, duration);
+        AsepRun {
+            params: params.clone(),
+            warmup,
+            duration,
+            detector,
+        }
+    }
+
+    pub fn summary(&self) -> ContinuousSummary {
+        ContinuousSummary::of(&self.detector, self.params.length())
+    }
+}

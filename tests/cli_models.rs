@@ -1,0 +1,205 @@
+//! `--model`, `--p0` and `--bin` on the command line: validation (exit 2,
+//! one line naming the option), the schemas, and the recorded parameters.
+
+use std::process::{Command, Output};
+
+fn ns(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ns-tui"))
+        .args(args)
+        .output()
+        .expect("runs")
+}
+
+fn stdout(o: &Output) -> String {
+    assert!(
+        o.status.success(),
+        "failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8(o.stdout.clone()).unwrap()
+}
+
+/// Each case: arguments, and the text the one-line error must contain.
+const BAD: &[(&[&str], &str)] = &[
+    (
+        &["headway", "--model", "asep", "--vmax", "2"],
+        "--model asep needs --vmax 1",
+    ),
+    (
+        &["sweep", "--model", "asep", "--vmax", "3"],
+        "--model asep needs --vmax 1",
+    ),
+    (
+        &["bench", "--model", "asep", "--vmax", "2"],
+        "--model asep needs --vmax 1",
+    ),
+    (
+        &["headway", "--p0", "0.3"],
+        "--p0 applies only to --model vdr",
+    ),
+    (
+        &["headway", "--model", "asep", "--p0", "0.3"],
+        "--p0 applies only to --model vdr",
+    ),
+    (
+        &["headway", "--model", "vdr", "--p0", "1.5"],
+        "--p0 must be a probability in [0, 1]",
+    ),
+    (
+        &["headway", "--model", "vdr", "--p0", "-0.1"],
+        "--p0 must be a probability in [0, 1]",
+    ),
+    (
+        &["headway", "--model", "vdr", "--p0", "NaN"],
+        "--p0 must be a probability in [0, 1]",
+    ),
+    (
+        &["headway", "--bin", "0.5"],
+        "--bin applies only to --model asep",
+    ),
+    (
+        &["headway", "--model", "vdr", "--bin", "0.5"],
+        "--bin applies only to --model asep",
+    ),
+    (
+        &["headway", "--model", "asep", "--bin", "0"],
+        "--bin must be a width",
+    ),
+    (
+        &["headway", "--model", "asep", "--bin", "-1"],
+        "--bin must be a width",
+    ),
+    (
+        &["headway", "--model", "asep", "--bin", "1e-9"],
+        "--bin must be a width",
+    ),
+    (
+        &[
+            "headway", "--model", "asep", "--bin", "500", "--tmax", "100",
+        ],
+        "--bin must be a width",
+    ),
+    (
+        &["headway", "--model", "asep", "--bin", "inf"],
+        "--bin must be a width",
+    ),
+    (&["headway", "--model", "tasep"], "--model"),
+    (
+        &[
+            "record", "--model", "asep", "--vmax", "2", "--keys", "k", "--out", "o.cast",
+        ],
+        "--model asep needs --vmax 1",
+    ),
+];
+
+#[test]
+fn bad_model_options_exit_2_with_one_line_naming_the_option() {
+    for (args, want) in BAD {
+        let o = ns(args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn asep_headway_schema_bins_and_exact_column() {
+    let out = stdout(&ns(&[
+        "headway",
+        "--model",
+        "asep",
+        "--length",
+        "2000",
+        "--warmup",
+        "50",
+        "--steps",
+        "300",
+        "--detector",
+        "all",
+        "--bin",
+        "0.5",
+        "--tmax",
+        "40",
+    ]));
+    let mut lines = out.lines();
+    assert_eq!(lines.next(), Some("t,count,simulated,exact"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 80);
+    assert_eq!((rows[0][0], rows[1][0], rows[79][0]), (0.5, 1.0, 40.0));
+    let (sim, exact): (f64, f64) = rows
+        .iter()
+        .fold((0.0, 0.0), |(a, b), r| (a + r[2], b + r[3]));
+    // The bins up to t = 40 hold the law's mass 1 − S(40) (S(40) ≈ 0.009 at
+    // q = 0.5, c = 0.25); the simulation's share is close to it.
+    let covered = 1.0 - ns_tui::theory::asep::survival(0.5, 0.25, 40.0);
+    assert!((exact - covered).abs() < 1e-12, "{exact} vs {covered}");
+    assert!(
+        sim <= 1.0 + 1e-12 && (sim - covered).abs() < 0.01,
+        "{sim} vs {covered}"
+    );
+}
+
+#[test]
+fn every_model_is_recorded_in_the_json_params() {
+    for (args, model, p0, bin) in [
+        (vec!["--model", "ns"], "ns", None, None),
+        (vec!["--model", "vdr"], "vdr", Some(0.5), None),
+        (
+            vec!["--model", "vdr", "--p0", "0.25"],
+            "vdr",
+            Some(0.25),
+            None,
+        ),
+        (
+            vec!["--model", "asep", "--bin", "0.25"],
+            "asep",
+            None,
+            Some(0.25),
+        ),
+    ] {
+        let mut a = vec![
+            "headway", "--length", "500", "--warmup", "10", "--steps", "50", "--format", "json",
+        ];
+        a.extend(args);
+        let v: serde_json::Value = serde_json::from_str(&stdout(&ns(&a))).unwrap();
+        let p = &v["params"];
+        assert_eq!(p["model"], model, "{a:?}");
+        assert_eq!(p["p0"].as_f64(), p0, "{a:?}");
+        assert_eq!(p["bin"].as_f64(), bin, "{a:?}");
+        // Theory where it exists: NS Vmax 1 and the ASEP.
+        assert_eq!(v["exact_flow"].is_null(), model == "vdr", "{a:?}");
+    }
+}
+
+#[test]
+fn sweep_and_bench_run_every_model() {
+    for m in ["ns", "vdr", "asep"] {
+        let out = stdout(&ns(&[
+            "sweep",
+            "--model",
+            m,
+            "--densities",
+            "0.2,0.6",
+            "--length",
+            "500",
+            "--warmup",
+            "20",
+            "--steps",
+            "100",
+        ]));
+        let rows: Vec<&str> = out.lines().collect();
+        assert_eq!(rows.len(), 3, "{m}: {out}");
+        let flow: f64 = rows[1].split(',').nth(2).unwrap().parse().unwrap();
+        assert!(flow > 0.0, "{m}: {out}");
+        // Theory column (most_probable_eq18) only where eq. 18 exists.
+        let eq18 = rows[1].split(',').nth(5).unwrap();
+        assert_eq!(eq18.is_empty(), m != "ns", "{m}: {out}");
+        let out = stdout(&ns(&[
+            "bench", "--model", m, "--length", "2000", "--steps", "20", "--runs", "1",
+        ]));
+        assert!(out.contains(&format!("model {m}")), "{out}");
+    }
+}

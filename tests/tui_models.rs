@@ -1,0 +1,203 @@
+//! The explorer with the three models: the model key, VDR's p0 keys, the
+//! ASEP's exact curve, export and the screens.
+
+use ns_tui::params::{Init, Model, SimParams};
+use ns_tui::theory::{Curve, asep};
+use ns_tui::tui::Options;
+use ns_tui::tui::app::{App, Overlay, TMAX};
+use ns_tui::tui::keymap::Action;
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+
+fn app(vmax: u64, p: f64, c: f64, model: Model, dir: &std::path::Path) -> App {
+    let params = SimParams::new(vmax, p, c, 1000, 1, Init::Random)
+        .unwrap()
+        .with_model(model)
+        .unwrap();
+    App::new(Options {
+        params,
+        warmup: 300,
+        export_dir: dir.to_path_buf(),
+        ascii: false,
+        colour: true,
+    })
+}
+
+fn screen(app: &App, w: u16, h: u16) -> String {
+    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
+    t.draw(|f| f.render_widget(app, f.area())).unwrap();
+    let buf = t.backend().buffer();
+    (0..buf.area.height)
+        .map(|y| {
+            (0..buf.area.width)
+                .map(|x| buf[(x, y)].symbol())
+                .collect::<String>()
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn model_key_cycles_ns_vdr_asep_and_p0_keys_act_on_vdr_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut a = app(1, 0.5, 0.25, Model::Ns, dir.path());
+    a.apply(Action::RestBrakeUp);
+    assert!(
+        a.view.status.as_deref().unwrap().contains("VDR model only"),
+        "{:?}",
+        a.view.status
+    );
+    a.apply(Action::Model);
+    assert_eq!(
+        a.sim.params.model(),
+        Model::Vdr {
+            p0: Model::DEFAULT_P0
+        }
+    );
+    assert!(screen(&a, 120, 40).contains("vdr  p0 0.50"));
+    a.apply(Action::RestBrakeUp);
+    a.apply(Action::RestBrakeUp);
+    assert_eq!(a.sim.params.model(), Model::Vdr { p0: 0.6 });
+    a.apply(Action::RestBrakeDown);
+    assert_eq!(a.sim.params.model(), Model::Vdr { p0: 0.55 });
+    // No theory for VDR: the fit is drawn.
+    assert_eq!(a.view.overlay, Overlay::Fit);
+    a.apply(Action::Model);
+    assert_eq!(a.sim.params.model(), Model::Asep);
+    assert_eq!(a.view.overlay, Overlay::Theory(Curve::AsepExact));
+    assert!(screen(&a, 120, 40).contains("model    asep  M: next"));
+    a.apply(Action::Model);
+    assert_eq!(a.sim.params.model(), Model::Ns);
+    assert_eq!(a.view.overlay, Overlay::Theory(Curve::Eq18));
+}
+
+#[test]
+fn the_asep_is_skipped_when_vmax_is_above_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut a = app(5, 0.5, 0.25, Model::Vdr { p0: 0.5 }, dir.path());
+    a.apply(Action::Model);
+    assert_eq!(a.sim.params.model(), Model::Ns);
+    let status = a.view.status.clone().unwrap();
+    assert!(
+        status.contains("skipped asep") && status.contains("--vmax 1"),
+        "{status}"
+    );
+}
+
+#[test]
+fn asep_histogram_follows_the_exact_curve_and_exports_its_schema() {
+    let dir = tempfile::tempdir().unwrap();
+    let (p, c) = (0.5, 0.25);
+    let mut a = app(1, p, c, Model::Asep, dir.path());
+    a.advance(4000);
+    // The curve at t is the exact law over (t−1, t].
+    let curve = a.sim.stats.curve.clone().unwrap();
+    assert_eq!(curve.len(), TMAX as usize + 1);
+    for t in [1usize, 5, 20] {
+        let want =
+            asep::survival(1.0 - p, c, t as f64 - 1.0) - asep::survival(1.0 - p, c, t as f64);
+        assert!((curve[t] - want).abs() < 1e-15);
+    }
+    // The bars: ~3·10⁵ headways; P(t) ≤ 0.05 per bin, so even with
+    // correlations (errors a few times the multinomial 4·10⁻⁴) the largest
+    // deviation is far below 0.01, while a shift by one bin gives > 0.01.
+    let d = a.sim.stats.distance.unwrap();
+    assert!(d < 0.006, "max |sim − exact| = {d}");
+    let shifted = (1..TMAX as usize)
+        .map(|t| (a.sim.detector.histogram().probability(t) - curve[t + 1]).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        shifted > 0.006,
+        "a shifted curve is not told apart: {shifted}"
+    );
+    let text = screen(&a, 120, 40);
+    assert!(
+        text.contains("ASEP exact") && text.contains("time "),
+        "{text}"
+    );
+    a.apply(Action::Export);
+    let csv = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|e| e == "csv"))
+        .unwrap();
+    assert!(
+        csv.file_name()
+            .unwrap()
+            .to_str()
+            .unwrap()
+            .starts_with("ns-tui_asep_")
+    );
+    let body = std::fs::read_to_string(&csv).unwrap();
+    assert!(
+        body.starts_with("t,count,simulated,exact\n1,"),
+        "{}",
+        &body[..60]
+    );
+    assert_eq!(body.lines().count(), TMAX as usize + 1);
+    let json = std::fs::read_to_string(csv.with_extension("json")).unwrap();
+    assert!(json.contains("\"model\": \"asep\"") && json.contains("\"bin\": 1.0"));
+}
+
+#[test]
+fn screens_of_vdr_and_asep() {
+    let dir = tempfile::tempdir().unwrap();
+    // VDR at small p: compact jams in free flow (the long red bands).
+    let mut vdr = app(5, 0.01, 0.2, Model::Vdr { p0: 0.5 }, dir.path());
+    vdr.advance(3000);
+    insta::assert_snapshot!("vdr_120x40", screen(&vdr, 120, 40));
+    let mut asep = app(1, 0.5, 0.25, Model::Asep, dir.path());
+    asep.advance(2000);
+    insta::assert_snapshot!("asep_120x40", screen(&asep, 120, 40));
+}
+
+#[test]
+fn prompt_sets_the_model_and_p0_with_the_command_line_messages() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut a = app(1, 0.5, 0.25, Model::Ns, dir.path());
+    a.run_command("p0 0.3");
+    assert!(
+        a.view
+            .status
+            .as_deref()
+            .unwrap()
+            .contains("--p0 applies only to --model vdr")
+    );
+    a.run_command("model vdr");
+    a.run_command("p0 0.3");
+    assert_eq!(a.sim.params.model(), Model::Vdr { p0: 0.3 });
+    a.run_command("p0 1.5");
+    assert!(
+        a.view
+            .status
+            .as_deref()
+            .unwrap()
+            .contains("--p0 must be a probability in [0, 1]")
+    );
+    a.run_command("vmax 3");
+    a.run_command("model asep");
+    assert!(
+        a.view
+            .status
+            .as_deref()
+            .unwrap()
+            .contains("--model asep needs --vmax 1")
+    );
+    a.run_command("vmax 1");
+    a.run_command("model asep");
+    assert_eq!(a.sim.params.model(), Model::Asep);
+    // Changing L keeps the model.
+    a.run_command("L 2000");
+    assert_eq!(
+        (a.sim.params.model(), a.sim.params.length()),
+        (Model::Asep, 2000)
+    );
+    a.run_command("model tasep");
+    assert!(
+        a.view
+            .status
+            .as_deref()
+            .unwrap()
+            .contains("--model must be ns, vdr or asep")
+    );
+}
