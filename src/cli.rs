@@ -1,8 +1,14 @@
 //! Command-line definitions (clap derive) and nothing else: turning these
 //! raw values into validated parameters happens in `commands`.
 
+//
+// Every numeric option follows the pattern documented in `input.rs`:
+// `allow_hyphen_values` plus a parser that names the range.
+
+use crate::commands::{MAX_STEPS, MAX_TMAX};
+use crate::input::{int_in, number};
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use ns_tui::params::Init;
+use ns_tui::params::{Init, LENGTH_LIMIT, VMAX_LIMIT};
 use ns_tui::report::Format;
 use std::path::PathBuf;
 
@@ -49,32 +55,26 @@ pub enum Command {
 #[derive(Debug, Clone, Args)]
 pub struct SimArgs {
     /// Maximum speed Vmax, in sites per time step.
-    #[arg(long, default_value_t = 1, value_name = "V")]
+    #[arg(long, default_value_t = 1, value_name = "V", allow_hyphen_values = true,
+          value_parser = int_in::<u64>(1, VMAX_LIMIT as u64, "sites per step"))]
     pub vmax: u64,
     /// Random-braking probability p in [0, 1]: in each step a moving vehicle slows by one with probability p.
-    #[arg(
-        long,
-        default_value_t = 0.5,
-        value_name = "P",
-        allow_negative_numbers = true
-    )]
+    #[arg(long, default_value_t = 0.5, value_name = "P", allow_hyphen_values = true, value_parser = number)]
     pub p: f64,
     /// Density c in (0, 1), vehicles per site: the ring holds N = round(c·L) vehicles.
-    #[arg(
-        long,
-        default_value_t = 0.25,
-        value_name = "C",
-        allow_negative_numbers = true
-    )]
+    #[arg(long, default_value_t = 0.25, value_name = "C", allow_hyphen_values = true, value_parser = number)]
     pub density: f64,
     /// Ring length L, in sites [default: 10000 for commands, 1000 in the explorer, 1000000 for bench].
-    #[arg(long, value_name = "L")]
+    #[arg(long, value_name = "L", allow_hyphen_values = true,
+          value_parser = int_in::<u64>(2, LENGTH_LIMIT, "sites"))]
     pub length: Option<u64>,
     /// Time steps simulated and discarded before measuring, to reach the steady state [default: 2000; explorer: 300; bench: 100].
-    #[arg(long, value_name = "STEPS")]
+    #[arg(long, value_name = "STEPS", allow_hyphen_values = true,
+          value_parser = int_in::<u64>(0, MAX_STEPS, "time steps"))]
     pub warmup: Option<u64>,
     /// Seed of the random stream (Xoshiro256++): the same seed gives the same output everywhere.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true,
+          value_parser = int_in::<u64>(0, u64::MAX, "any unsigned 64-bit integer"))]
     pub seed: u64,
     /// Initial condition: N random distinct sites, or one compact jam; all at rest.
     #[arg(long, value_enum, default_value_t = Init::Random)]
@@ -83,7 +83,7 @@ pub struct SimArgs {
     #[arg(long, value_enum, default_value_t = ModelArg::Ns)]
     pub model: ModelArg,
     /// VDR only: braking probability p0 in [0, 1] of a vehicle at rest at the start of the step [default: 0.5].
-    #[arg(long, value_name = "P0", allow_negative_numbers = true)]
+    #[arg(long, value_name = "P0", allow_hyphen_values = true, value_parser = number)]
     pub p0: Option<f64>,
 }
 
@@ -113,13 +113,14 @@ pub struct OutputArgs {
 #[derive(Debug, Clone, Args)]
 pub struct TheoryArgs {
     /// Random-braking probability p, in [0, 1).
-    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true, value_parser = number)]
     pub p: f64,
     /// Density c, in (0, 1).
-    #[arg(long, default_value_t = 0.25, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.25, allow_hyphen_values = true, value_parser = number)]
     pub density: f64,
     /// Largest headway tabulated, in time steps.
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 100, allow_hyphen_values = true,
+          value_parser = int_in::<u64>(1, MAX_TMAX, "time steps"))]
     pub tmax: u64,
     #[command(flatten)]
     pub out: OutputArgs,
@@ -130,16 +131,23 @@ pub struct HeadwayArgs {
     #[command(flatten)]
     pub sim: SimArgs,
     /// Time steps measured after the warm-up.
-    #[arg(long, default_value_t = 10_000)]
+    #[arg(long, default_value_t = 10_000, allow_hyphen_values = true,
+          value_parser = int_in::<u64>(1, MAX_STEPS, "time steps"))]
     pub steps: u64,
     /// Detector site J (headways of bond J → J+1), or `all` to pool every bond.
-    #[arg(long, default_value = "0", value_name = "all|J")]
+    #[arg(
+        long,
+        default_value = "0",
+        value_name = "all|J",
+        allow_hyphen_values = true
+    )]
     pub detector: String,
     /// Largest headway listed, in time steps (longer ones still count in `samples`).
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 100, allow_hyphen_values = true,
+          value_parser = int_in::<u64>(1, MAX_TMAX, "time steps"))]
     pub tmax: u64,
     /// ASEP only: bin width W of the continuous headways; row t holds (t−W, t] [default: 0.1].
-    #[arg(long, value_name = "W", allow_negative_numbers = true)]
+    #[arg(long, value_name = "W", allow_hyphen_values = true, value_parser = number)]
     pub bin: Option<f64>,
     #[command(flatten)]
     pub out: OutputArgs,
@@ -150,13 +158,24 @@ pub struct SweepArgs {
     #[command(flatten)]
     pub sim: SimArgs,
     /// Densities: a range `A:B:STEP` (B included) or a list `c1,c2,...`.
-    #[arg(long, default_value = "0.05:0.95:0.05", value_name = "A:B:STEP|LIST")]
+    #[arg(
+        long,
+        default_value = "0.05:0.95:0.05",
+        value_name = "A:B:STEP|LIST",
+        allow_hyphen_values = true
+    )]
     pub densities: String,
     /// Time steps measured per density after the warm-up.
-    #[arg(long, default_value_t = 10_000)]
+    #[arg(long, default_value_t = 10_000, allow_hyphen_values = true,
+          value_parser = int_in::<u64>(1, MAX_STEPS, "time steps"))]
     pub steps: u64,
     /// Detector site J, or `all` to pool every bond.
-    #[arg(long, default_value = "all", value_name = "all|J")]
+    #[arg(
+        long,
+        default_value = "all",
+        value_name = "all|J",
+        allow_hyphen_values = true
+    )]
     pub detector: String,
     #[command(flatten)]
     pub out: OutputArgs,
@@ -171,7 +190,8 @@ pub struct FiguresArgs {
     #[arg(long)]
     pub quick: bool,
     /// Seed of every run.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true,
+          value_parser = int_in::<u64>(0, u64::MAX, "any unsigned 64-bit integer"))]
     pub seed: u64,
 }
 
@@ -180,10 +200,12 @@ pub struct BenchArgs {
     #[command(flatten)]
     pub sim: SimArgs,
     /// Time steps per measurement.
-    #[arg(long, default_value_t = 300)]
+    #[arg(long, default_value_t = 300, allow_hyphen_values = true,
+          value_parser = int_in::<u64>(1, MAX_STEPS, "time steps"))]
     pub steps: u64,
     /// Repetitions; min, median and max are printed.
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 5, allow_hyphen_values = true,
+          value_parser = int_in::<u32>(1, 100, "repetitions"))]
     pub runs: u32,
 }
 
@@ -198,10 +220,16 @@ pub struct RecordArgs {
     #[arg(long, value_name = "FILE.cast")]
     pub out: PathBuf,
     /// Terminal size of the recording, in columns × rows.
-    #[arg(long, default_value = "100x30", value_name = "COLSxROWS")]
+    #[arg(
+        long,
+        default_value = "100x30",
+        value_name = "COLSxROWS",
+        allow_hyphen_values = true
+    )]
     pub size: String,
     /// Frame-rate cap of the recording, in frames per second.
-    #[arg(long, default_value_t = 10, value_name = "N")]
+    #[arg(long, default_value_t = 10, value_name = "N", allow_hyphen_values = true,
+          value_parser = int_in::<u32>(1, 240, "frames per second"))]
     pub fps: u32,
     /// Directory the `e` key exports to during the recording.
     #[arg(long, default_value = ".", value_name = "DIR")]
@@ -231,7 +259,8 @@ pub struct ExploreArgs {
     #[command(flatten)]
     pub sim: SimArgs,
     /// Frame-rate cap of the display, in frames per second.
-    #[arg(long, default_value_t = 30, value_name = "N")]
+    #[arg(long, default_value_t = 30, value_name = "N", allow_hyphen_values = true,
+          value_parser = int_in::<u32>(1, 240, "frames per second"))]
     pub fps: u32,
     /// Directory the `e` key exports to.
     #[arg(long, default_value = ".", value_name = "DIR")]

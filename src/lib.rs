@@ -8,6 +8,7 @@
 // `!(x > 0.0)` is deliberate throughout: unlike `x <= 0.0` it is true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod cleanup;
 pub mod measure;
 pub mod model;
 pub mod params;

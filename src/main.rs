@@ -1,22 +1,41 @@
 //! The `ns-tui` binary: parse the command line, dispatch, and turn errors
-//! into one line on stderr and an exit code (2 for bad input, 1 otherwise).
+//! into one line on stderr and an exit code: 2 for bad input (see
+//! `input.rs`), 1 for anything else, 0 when the reader of stdout went away
+//! (a closed pipe ends the program quietly, as in ripgrep).
 
 // `!(x > 0.0)` is deliberate: unlike `x <= 0.0` it is true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod cli;
 mod commands;
+mod input;
 
-use clap::{CommandFactory, Parser};
+use clap::parser::ValueSource;
+use clap::{ArgMatches, CommandFactory, FromArgMatches};
 use cli::{Cli, Command};
+use input::BadInput;
+use std::io::Write;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
-        Ok(cli) => cli,
-        Err(e) => return usage_error(e),
+    let cli = Cli::command()
+        .try_get_matches()
+        .and_then(|m| Cli::from_arg_matches(&m).map(|cli| (cli, m)));
+    let (cli, matches) = match cli {
+        Ok(parsed) => parsed,
+        Err(e) => return clap_exit(e),
     };
-    let result = match &cli.command {
+    match unused_options(&matches)
+        .map_err(anyhow::Error::from)
+        .and_then(|()| run(&cli))
+    {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => fail(&e),
+    }
+}
+
+fn run(cli: &Cli) -> anyhow::Result<()> {
+    match &cli.command {
         Some(Command::Theory(a)) => commands::theory(a),
         Some(Command::Headway(a)) => commands::headway(a),
         Some(Command::Sweep(a)) => commands::sweep(a),
@@ -24,28 +43,55 @@ fn main() -> ExitCode {
         Some(Command::Bench(a)) => commands::bench(a),
         Some(Command::Record(a)) => commands::record(a),
         Some(Command::Completions(a)) => {
-            clap_complete::generate(
-                a.shell,
-                &mut Cli::command(),
-                "ns-tui",
-                &mut std::io::stdout(),
-            );
+            let mut script = Vec::new();
+            clap_complete::generate(a.shell, &mut Cli::command(), "ns-tui", &mut script);
+            ns_tui::report::write_output(None, &script)?;
             Ok(())
         }
         Some(Command::Man(a)) => man(a),
         None => commands::explore(&cli.explore),
-    };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {}", one_line(&e));
-            if is_bad_input(&e) {
-                ExitCode::from(2)
-            } else {
-                ExitCode::FAILURE
-            }
-        }
     }
+}
+
+/// Options a subcommand accepts through a shared group but does not use:
+/// silently ignoring them would let a user believe they had an effect.
+fn unused_options(matches: &ArgMatches) -> Result<(), BadInput> {
+    if let Some(("sweep", m)) = matches.subcommand()
+        && m.value_source("density") == Some(ValueSource::CommandLine)
+    {
+        return Err(BadInput::new(
+            "--density is not used by sweep: give the densities with --densities (e.g. --densities 0.1:0.9:0.1 or 0.2,0.5)",
+        ));
+    }
+    Ok(())
+}
+
+/// One line on stderr and the exit status for an error.
+fn fail(e: &anyhow::Error) -> ExitCode {
+    if reader_went_away(e) {
+        return ExitCode::SUCCESS;
+    }
+    // If stderr itself cannot be written there is nobody left to tell.
+    let _ = writeln!(std::io::stderr(), "error: {}", one_line(e));
+    if input::is_bad_input(e) {
+        ExitCode::from(2)
+    } else {
+        ExitCode::FAILURE
+    }
+}
+
+/// A closed pipe on stdout (`ns-tui … | head`): the reader has what it
+/// wanted, so this is not an error.
+fn reader_went_away(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .map(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+            .or_else(|| {
+                c.downcast_ref::<ns_tui::report::OutputError>()
+                    .map(|e| e.io_kind() == Some(std::io::ErrorKind::BrokenPipe))
+            })
+            .unwrap_or(false)
+    })
 }
 
 /// `ns-tui man`: the roff manual page, rendered from the same definitions as
@@ -57,36 +103,53 @@ fn man(args: &cli::ManArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Help and version go out as clap prints them; a usage error becomes one
-/// line, like every other error of this binary.
-fn usage_error(e: clap::Error) -> ExitCode {
+/// Help and version go to stdout, checked like any other output (a full
+/// disk is an error, a closed pipe is not); a usage error becomes one line,
+/// like every other error of this binary.
+fn clap_exit(e: clap::Error) -> ExitCode {
     use clap::error::ErrorKind::*;
-    if matches!(
-        e.kind(),
-        DisplayHelp | DisplayVersion | DisplayHelpOnMissingArgumentOrSubcommand
-    ) {
-        e.exit();
+    match e.kind() {
+        DisplayHelp | DisplayVersion => {
+            let text = if std::io::IsTerminal::is_terminal(&std::io::stdout()) {
+                e.render().ansi().to_string()
+            } else {
+                e.render().to_string()
+            };
+            match ns_tui::report::write_output(None, text.as_bytes()) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(err) => fail(&err.into()),
+            }
+        }
+        DisplayHelpOnMissingArgumentOrSubcommand => {
+            let _ = write!(std::io::stderr(), "{}", e.render());
+            ExitCode::from(2)
+        }
+        _ => {
+            let text = e.render().to_string();
+            let first = text.lines().next().unwrap_or("error: invalid arguments");
+            let _ = writeln!(
+                std::io::stderr(),
+                "{} (see --help)",
+                input::printable(first)
+            );
+            ExitCode::from(2)
+        }
     }
-    let text = e.render().to_string();
-    let first = text.lines().next().unwrap_or("error: invalid arguments");
-    eprintln!("{first} (see --help)");
-    ExitCode::from(2)
 }
 
-/// The error and its causes on one line.
+/// The error and its causes on one printable line. A cause whose text the
+/// line already holds (`is a directory: is a directory`) is not repeated.
 fn one_line(e: &anyhow::Error) -> String {
-    e.chain()
-        .map(|c| c.to_string())
-        .collect::<Vec<_>>()
-        .join(": ")
-        .replace('\n', " ")
-}
-
-fn is_bad_input(e: &anyhow::Error) -> bool {
-    e.chain().any(|c| {
-        c.is::<ns_tui::params::ParamError>()
-            || c.is::<ns_tui::theory::TheoryError>()
-            || c.is::<commands::DensitySpecError>()
-            || c.is::<ns_tui::tui::record::ScriptError>()
-    })
+    let mut line = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if line.contains(&text) {
+            continue;
+        }
+        if !line.is_empty() {
+            line += ": ";
+        }
+        line += &text;
+    }
+    input::printable(&line)
 }

@@ -16,16 +16,20 @@ pub const LENGTH_LIMIT: u64 = 1 << 30;
 /// its command-line flag) and the range, so it can be shown to a user as is.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ParamError {
-    #[error("--p must be a probability in [0, 1], got {0}")]
+    #[error("--p must be a probability in [0, 1], got {0:?}")]
     BrakeProbability(f64),
-    #[error("--density must be in (0, 1) (vehicles per site), got {0}")]
+    #[error(
+        "--p must be in [0, 1) for a measurement: at p = 1 no vehicle ever moves, so there are no headways; got {0:?}"
+    )]
+    NoMotion(f64),
+    #[error("--density must be in (0, 1) (vehicles per site), got {0:?}")]
     Density(f64),
     #[error("--vmax must be an integer in [1, {VMAX_LIMIT}] (sites per step), got {0}")]
     Vmax(u64),
     #[error("--length must be an integer in [2, {LENGTH_LIMIT}] (sites), got {0}")]
     Length(u64),
     #[error(
-        "--density {density} on --length {length} gives {vehicles} vehicle(s); at least 2 vehicles and 1 empty site are needed (raise --length or change --density)"
+        "--density {density:?} on --length {length} gives {vehicles} vehicle(s); at least 2 vehicles and 1 empty site are needed (raise --length or change --density)"
     )]
     VehicleCount {
         density: f64,

@@ -3,6 +3,7 @@ use crate::cli::BenchArgs;
 use ns_tui::measure::{ContinuousDetector, Detector, DetectorMode};
 use ns_tui::model::{Asep, Engine, Road};
 use ns_tui::params::{Init, SimParams};
+use ns_tui::report::Output;
 use ns_tui::tui::{App, Options};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
@@ -21,14 +22,20 @@ fn summary(mut xs: Vec<f64>) -> (f64, f64, f64) {
 pub fn bench(args: &BenchArgs) -> anyhow::Result<()> {
     let params = sim_params(&args.sim, DEFAULT_LENGTH)?;
     let steps = check_steps(args.steps)?;
-    let runs = args.runs.clamp(1, 100) as usize;
+    // --runs is range-checked by its parser (cli.rs).
+    let runs = args.runs as usize;
+    super::memory::check(&params, DetectorMode::All)?;
+    // Lines go out as they are measured; a closed pipe or a full disk ends
+    // the bench with the usual one line (or quietly), never a panic.
+    let out = std::cell::RefCell::new(Output::create(None)?);
+    let say = |line: String| out.borrow_mut().put((line + "\n").as_bytes());
     let warmup = args.sim.warmup.unwrap_or(100);
     let mut engine = Engine::new(&params);
     engine.advance(warmup);
     // One vehicle update: a parallel update of one vehicle, or one hop
     // attempt of the ASEP (N per time unit on average).
     let updates = params.vehicles() as f64 * steps as f64;
-    println!(
+    say(format!(
         "ns-tui bench: model {}{}, Vmax {}, p {}, c {}, L {} (N {}), {steps} {} after {warmup} warm-up, {runs} runs",
         params.model().name(),
         params
@@ -46,14 +53,14 @@ pub fn bench(args: &BenchArgs) -> anyhow::Result<()> {
         } else {
             "steps"
         },
-    );
-    println!(
+    ))?;
+    say(format!(
         "{:<36} {:>12} {:>12} {:>12}",
         "vehicle-updates per second", "min", "median", "max"
-    );
+    ))?;
     let row = |name: &str, rates: Vec<f64>| {
         let (lo, med, hi) = summary(rates);
-        println!("{name:<36} {lo:>12.3e} {med:>12.3e} {hi:>12.3e}");
+        say(format!("{name:<36} {lo:>12.3e} {med:>12.3e} {hi:>12.3e}"))
     };
     match &engine {
         Engine::Parallel(road) => {
@@ -66,15 +73,15 @@ pub fn bench(args: &BenchArgs) -> anyhow::Result<()> {
                         updates / t.elapsed().as_secs_f64()
                     })
                     .collect();
-                row(name, rates);
+                row(name, rates)
             };
-            rate_row("kernel (stepping only)", &mut |r| r.advance(steps));
+            rate_row("kernel (stepping only)", &mut |r| r.advance(steps))?;
             rate_row("kernel + headways at all bonds", &mut |r| {
                 Detector::new(DetectorMode::All, params.length()).run(r, steps)
-            });
+            })?;
             rate_row("kernel + one detector (site 0)", &mut |r| {
                 Detector::new(DetectorMode::Site(0), params.length()).run(r, steps)
-            });
+            })?;
         }
         Engine::Asep(asep) => {
             let rate_row = |name: &str, f: &mut dyn FnMut(&mut Asep)| {
@@ -86,16 +93,16 @@ pub fn bench(args: &BenchArgs) -> anyhow::Result<()> {
                         updates / t.elapsed().as_secs_f64()
                     })
                     .collect();
-                row(name, rates);
+                row(name, rates)
             };
             let detector = |mode| ContinuousDetector::new(mode, params.length(), 0.1, 1000);
-            rate_row("hop attempts only", &mut |a| a.advance(steps));
+            rate_row("hop attempts only", &mut |a| a.advance(steps))?;
             rate_row("attempts + headways at all bonds", &mut |a| {
                 detector(DetectorMode::All).run(a, steps)
-            });
+            })?;
             rate_row("attempts + one detector (site 0)", &mut |a| {
                 detector(DetectorMode::Site(0)).run(a, steps)
-            });
+            })?;
         }
     }
 
@@ -122,9 +129,10 @@ pub fn bench(args: &BenchArgs) -> anyhow::Result<()> {
         })
         .collect();
     let (lo, med, hi) = summary(times);
-    println!(
+    say(format!(
         "{:<36} {lo:>12.3} {med:>12.3} {hi:>12.3}",
         "explorer frame 120x40, milliseconds"
-    );
+    ))?;
+    out.into_inner().commit()?;
     Ok(())
 }

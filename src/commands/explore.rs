@@ -1,5 +1,6 @@
 use super::sim_params;
 use crate::cli::{ExploreArgs, SimArgs};
+use crate::input::BadInput;
 use ns_tui::params::ParamError;
 use ns_tui::tui::app::{DEFAULT_WARMUP, TUI_MAX_LENGTH};
 use ns_tui::tui::{Options, run};
@@ -23,10 +24,16 @@ pub fn options(sim: &SimArgs, fps: u32, export_dir: &Path, ascii: bool) -> anyho
         return Err(ParamError::Fps(fps as u64).into());
     }
     if !export_dir.is_dir() {
-        anyhow::bail!(
-            "--export-dir {}: directory does not exist",
-            export_dir.display()
-        );
+        return Err(BadInput::new(format!(
+            "--export-dir {}: {}",
+            export_dir.display(),
+            if export_dir.exists() {
+                "not a directory"
+            } else {
+                "directory does not exist"
+            }
+        ))
+        .into());
     }
     Ok(Options {
         params,

@@ -1,14 +1,15 @@
 use super::progress;
 use crate::cli::FiguresArgs;
+use crate::input::BadInput;
 use anyhow::Context;
 use ns_tui::measure::{DetectorMode, Histogram, Run};
 use ns_tui::params::{Init, SimParams};
 use ns_tui::report::svg::{Figure, Mark, Series};
-use ns_tui::report::{csv, write_atomic};
+use ns_tui::report::{csv, write_set};
 use ns_tui::theory::PairProbs;
 use ns_tui::theory::headway::{eq18, most_probable_eq18};
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Run sizes: every run pools the headways of all `L` bonds.
 struct Size {
@@ -50,10 +51,16 @@ fn key(vmax: u8, c: f64) -> Key {
 pub fn figures(args: &FiguresArgs) -> anyhow::Result<()> {
     let dir = &args.out;
     if !dir.is_dir() {
-        anyhow::bail!(
-            "--out {}: directory does not exist (create it first)",
-            dir.display()
-        );
+        return Err(BadInput::new(format!(
+            "--out {}: {}",
+            dir.display(),
+            if dir.exists() {
+                "not a directory (figures are written into a directory)"
+            } else {
+                "directory does not exist (create it first)"
+            }
+        ))
+        .into());
     }
     ns_tui::report::check_writable(&dir.join("fig1a.csv"))
         .with_context(|| format!("--out {}", dir.display()))?;
@@ -95,8 +102,25 @@ pub fn figures(args: &FiguresArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let hist = |vmax: u8, c: f64| &results[&key(vmax, c)];
 
-    fig1(dir, "fig1a", "Fig. 1a: Vmax = 1, p = 0.5", &FIG1A, &hist)?;
-    fig1(dir, "fig1b", "Fig. 1b: Vmax = 1, p = 0.5", &FIG1B, &hist)?;
+    // Every figure is drawn first and the eight files are written as one
+    // set: all of them appear, or none.
+    let mut files = Vec::new();
+    fig1(
+        &mut files,
+        dir,
+        "fig1a",
+        "Fig. 1a: Vmax = 1, p = 0.5",
+        &FIG1A,
+        &hist,
+    )?;
+    fig1(
+        &mut files,
+        dir,
+        "fig1b",
+        "Fig. 1b: Vmax = 1, p = 0.5",
+        &FIG1B,
+        &hist,
+    )?;
 
     // Fig. 2: Vmax = 5, simulation only, points joined as a guide to the eye.
     let mut text = String::from("density,t,simulated\n");
@@ -120,7 +144,7 @@ pub fn figures(args: &FiguresArgs) -> anyhow::Result<()> {
         series,
         legend_low: false,
     };
-    write_pair(dir, "fig2", &text, &fig)?;
+    add_pair(&mut files, dir, "fig2", &text, &fig)?;
 
     // Fig. 3: most probable headway against density.
     let fine: Vec<f64> = (1..200).map(|i| i as f64 / 200.0).collect();
@@ -176,13 +200,15 @@ pub fn figures(args: &FiguresArgs) -> anyhow::Result<()> {
             },
         ],
     };
-    write_pair(dir, "fig3", &text, &fig)?;
+    add_pair(&mut files, dir, "fig3", &text, &fig)?;
+    write_set(&files)?;
     Ok(())
 }
 
 /// Fig. 1: Vmax = 1, simulation points and eq. (18) curves (N/L is exactly
 /// c at the run sizes used).
 fn fig1<'a>(
+    files: &mut Files,
     dir: &Path,
     name: &str,
     title: &str,
@@ -224,7 +250,7 @@ fn fig1<'a>(
         series,
         legend_low: false,
     };
-    write_pair(dir, name, &text, &fig)
+    add_pair(files, dir, name, &text, &fig)
 }
 
 /// The simulated P(t) of a histogram at the headways the figures show.
@@ -236,11 +262,23 @@ fn simulated_points(h: &Histogram) -> Vec<(f64, f64)> {
         .collect()
 }
 
-fn write_pair(dir: &Path, name: &str, csv_text: &str, fig: &Figure) -> anyhow::Result<()> {
-    write_atomic(&dir.join(format!("{name}.csv")), csv_text.as_bytes())?;
+/// The files of the set being written: paths and their content.
+type Files = Vec<(PathBuf, Vec<u8>)>;
+
+fn add_pair(
+    files: &mut Files,
+    dir: &Path,
+    name: &str,
+    csv_text: &str,
+    fig: &Figure,
+) -> anyhow::Result<()> {
     let svg = fig
         .to_svg(800, 600)
         .map_err(|e| anyhow::anyhow!("drawing {name}.svg: {e}"))?;
-    write_atomic(&dir.join(format!("{name}.svg")), svg.as_bytes())?;
+    files.push((
+        dir.join(format!("{name}.csv")),
+        csv_text.as_bytes().to_vec(),
+    ));
+    files.push((dir.join(format!("{name}.svg")), svg.into_bytes()));
     Ok(())
 }

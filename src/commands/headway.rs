@@ -1,4 +1,6 @@
-use super::{DEFAULT_WARMUP, check_bin, check_steps, check_tmax, parse_detector, sim_params};
+use super::{
+    DEFAULT_WARMUP, check_bin, check_steps, check_tmax, measured_params, memory, parse_detector,
+};
 use crate::cli::HeadwayArgs;
 use anyhow::Context;
 use ns_tui::measure::{AsepRun, Run};
@@ -10,11 +12,12 @@ pub const DEFAULT_LENGTH: u64 = 10_000;
 
 /// `ns-tui headway`: one run, its histogram beside the theory.
 pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
-    let params = sim_params(&args.sim, DEFAULT_LENGTH)?;
+    let params = measured_params(&args.sim, DEFAULT_LENGTH)?;
     let steps = check_steps(args.steps)?;
     let tmax = check_tmax(args.tmax)?;
     let mode = parse_detector(&args.detector, params.length())?;
     let bins = check_bin(args.bin, &params, tmax)?;
+    memory::check(&params, mode)?;
     // Fail on an unusable output path before a long simulation, not after it.
     if let Some(path) = &args.out.output {
         ns_tui::report::check_writable(path).context("--output")?;

@@ -5,6 +5,7 @@ mod bench;
 pub mod explore;
 mod figures;
 mod headway;
+pub mod memory;
 mod record;
 mod sweep;
 mod theory;
@@ -14,7 +15,7 @@ pub use explore::explore;
 pub use figures::figures;
 pub use headway::headway;
 pub use record::record;
-pub use sweep::{DensitySpecError, sweep};
+pub use sweep::sweep;
 pub use theory::theory;
 
 use crate::cli::{ModelArg, SimArgs};
@@ -77,6 +78,17 @@ pub fn check_bin(
         });
     }
     Ok(Some((w, (tmax as f64 / w - 1e-9).ceil() as usize)))
+}
+
+/// Parameters of a run whose headways are measured (`headway`, `sweep`):
+/// as [`sim_params`], and p < 1, since at p = 1 no vehicle ever moves and
+/// there is no headway to measure (the explorer and `bench` accept p = 1).
+pub fn measured_params(args: &SimArgs, default_length: u64) -> Result<SimParams, ParamError> {
+    let params = sim_params(args, default_length)?;
+    if params.p() >= 1.0 {
+        return Err(ParamError::NoMotion(params.p()));
+    }
+    Ok(params)
 }
 
 pub fn check_steps(steps: u64) -> Result<u64, ParamError> {

@@ -1,11 +1,16 @@
 use crate::cli::RecordArgs;
+use crate::input::BadInput;
 use anyhow::Context;
-use ns_tui::tui::record::{parse_script, record as record_cast};
+use ns_tui::report::Output;
+use ns_tui::tui::record::{parse_script, record_to as record_cast};
+use std::path::Path;
 
 /// `COLSxROWS`, each in 1..=1000.
-fn parse_size(s: &str) -> anyhow::Result<(u16, u16)> {
+fn parse_size(s: &str) -> Result<(u16, u16), BadInput> {
     let bad = || {
-        anyhow::anyhow!("--size must be COLSxROWS with each in [1, 1000], e.g. 100x30, got '{s}'")
+        BadInput::new(format!(
+            "--size must be COLSxROWS with each in [1, 1000], e.g. 100x30, got '{s}'"
+        ))
     };
     let (c, r) = s.split_once(['x', 'X']).ok_or_else(bad)?;
     let (c, r): (u16, u16) = (
@@ -18,15 +23,34 @@ fn parse_size(s: &str) -> anyhow::Result<(u16, u16)> {
     Ok((c, r))
 }
 
-/// `ns-tui record`: the explorer on a key script, as an asciicast v2 file.
+/// The key script named by `--keys`: a readable UTF-8 text file.
+fn read_keys(path: &Path) -> Result<String, BadInput> {
+    let bad = |why: String| BadInput::new(format!("--keys {}: {why}", path.display()));
+    let bytes = std::fs::read(path).map_err(|e| match e.kind() {
+        std::io::ErrorKind::NotFound => bad("no such file".into()),
+        std::io::ErrorKind::IsADirectory => bad("is a directory, not a key script".into()),
+        _ => bad(e.to_string()),
+    })?;
+    String::from_utf8(bytes).map_err(|e| {
+        bad(format!(
+            "not UTF-8 text (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        ))
+    })
+}
+
+/// `ns-tui record`: the explorer on a key script, as an asciicast v2 file
+/// written to `--out` as it is produced (atomically, see `report::Output`).
 pub fn record(args: &RecordArgs) -> anyhow::Result<()> {
     let opts = super::explore::options(&args.sim, args.fps, &args.export_dir, args.ascii)?;
     let (cols, rows) = parse_size(&args.size)?;
-    let text = std::fs::read_to_string(&args.keys)
-        .with_context(|| format!("--keys {}", args.keys.display()))?;
-    let script = parse_script(&text).with_context(|| format!("--keys {}", args.keys.display()))?;
-    ns_tui::report::check_writable(&args.out).context("--out")?;
-    let cast = record_cast(opts, &script, cols, rows, args.fps)?;
-    ns_tui::report::write_atomic(&args.out, cast.as_bytes()).context("--out")?;
+    let text = read_keys(&args.keys)?;
+    let script = parse_script(&text)
+        .map_err(|e| BadInput::new(format!("--keys {}: {e}", args.keys.display())))?;
+    let mut out = Output::create(Some(&args.out)).context("--out")?;
+    record_cast(opts, &script, cols, rows, args.fps, &mut out)
+        .map_err(|e| out.error(e))
+        .context("--out")?;
+    out.commit().context("--out")?;
     Ok(())
 }

@@ -1,24 +1,35 @@
-use super::{DEFAULT_BIN, DEFAULT_WARMUP, check_steps, parse_detector, progress, sim_params};
+use super::{
+    DEFAULT_BIN, DEFAULT_WARMUP, check_steps, measured_params, memory, parse_detector, progress,
+};
 use crate::cli::SweepArgs;
+use crate::input::{BadInput, show};
 use anyhow::Context;
 use ns_tui::measure::{AsepRun, Run};
+use ns_tui::params::ParamError;
 use ns_tui::report::{Format, csv, write_output};
 use ns_tui::theory::headway::most_probable_eq18;
 use ns_tui::theory::{Curve, has_curve};
 use serde::Serialize;
 use thiserror::Error;
 
+/// Most densities one sweep runs.
+pub const MAX_DENSITIES: usize = 10_000;
+
 #[derive(Debug, Error, PartialEq)]
 pub enum DensitySpecError {
     #[error("--densities: '{0}' is not a number")]
     NotANumber(String),
-    #[error("--densities A:B:STEP needs A <= B, got {0} > {1} (a reversed range)")]
+    #[error("--densities A:B:STEP needs finite numbers, got {0:?}")]
+    NotFinite(f64),
+    #[error("--densities A:B:STEP needs A <= B, got {0:?} > {1:?} (a reversed range)")]
     Reversed(f64, f64),
-    #[error("--densities A:B:STEP needs STEP > 0, got {0}")]
+    #[error("--densities A:B:STEP needs STEP > 0, got {0:?}")]
     Step(f64),
-    #[error("--densities A:B:STEP gives more than 10000 densities")]
-    TooMany,
-    #[error("--densities: each density must be in (0, 1), got {0}")]
+    #[error(
+        "--densities gives {0} densities, more than the {MAX_DENSITIES} a sweep runs (use a larger STEP)"
+    )]
+    TooMany(u64),
+    #[error("--densities: each density must be in (0, 1), got {0:?}")]
     Range(f64),
     #[error("--densities is empty")]
     Empty,
@@ -34,15 +45,21 @@ pub fn parse_densities(spec: &str) -> Result<Vec<f64>, DensitySpecError> {
     let parts: Vec<&str> = spec.split(':').collect();
     let out = if parts.len() == 3 {
         let (a, b, step) = (num(parts[0])?, num(parts[1])?, num(parts[2])?);
+        if let Some(&bad) = [a, b, step].iter().find(|x| !x.is_finite()) {
+            return Err(DensitySpecError::NotFinite(bad));
+        }
         if !(step > 0.0) {
             return Err(DensitySpecError::Step(step));
         }
         if a > b {
             return Err(DensitySpecError::Reversed(a, b));
         }
+        // Intervals; there is one more density than intervals.
         let n = ((b - a) / step + 1e-9).floor();
-        if n > 10_000.0 {
-            return Err(DensitySpecError::TooMany);
+        if n + 1.0 > MAX_DENSITIES as f64 {
+            return Err(DensitySpecError::TooMany(
+                (n + 1.0).min(u64::MAX as f64) as u64
+            ));
         }
         // Multiply rather than accumulate, and round away the binary noise so
         // 0.05:0.95:0.05 gives 0.15, not 0.15000000000000002.
@@ -57,6 +74,9 @@ pub fn parse_densities(spec: &str) -> Result<Vec<f64>, DensitySpecError> {
     };
     if out.is_empty() {
         return Err(DensitySpecError::Empty);
+    }
+    if out.len() > MAX_DENSITIES {
+        return Err(DensitySpecError::TooMany(out.len() as u64));
     }
     if let Some(&bad) = out.iter().find(|c| !(**c > 0.0 && **c < 1.0)) {
         return Err(DensitySpecError::Range(bad));
@@ -82,7 +102,7 @@ struct SweepRow {
 /// `ns-tui sweep`: one independent run per density, in parallel; each run
 /// uses `--seed`, so a row does not depend on which other densities ran.
 pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
-    let densities = parse_densities(&args.densities)?;
+    let densities = parse_densities(&args.densities).map_err(|e| BadInput::new(e.to_string()))?;
     let steps = check_steps(args.steps)?;
     let warmup = args.sim.warmup.unwrap_or(DEFAULT_WARMUP);
     let length = super::headway::DEFAULT_LENGTH;
@@ -92,10 +112,19 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         .map(|&c| {
             let mut a = args.sim.clone();
             a.density = c;
-            let p = sim_params(&a, length)?;
-            Ok((p.clone(), parse_detector(&args.detector, p.length())?))
+            // The density came from --densities: say so.
+            let p = measured_params(&a, length).map_err(|e| match e {
+                ParamError::VehicleCount { vehicles, .. } => BadInput::new(format!(
+                    "--densities: density {} on --length {length} gives {vehicles} vehicle(s); at least 2 vehicles and 1 empty site are needed",
+                    show(c)
+                )),
+                e => BadInput::from(e),
+            })?;
+            let mode = parse_detector(&args.detector, p.length())?;
+            memory::check(&p, mode)?;
+            Ok((p, mode))
         })
-        .collect::<Result<Vec<_>, ns_tui::params::ParamError>>()?;
+        .collect::<Result<Vec<_>, BadInput>>()?;
     if let Some(path) = &args.out.output {
         ns_tui::report::check_writable(path).context("--output")?;
     }
@@ -183,6 +212,22 @@ mod tests {
         assert_eq!(
             parse_densities("0.1:0.5:0"),
             Err(DensitySpecError::Step(0.0))
+        );
+        assert!(matches!(
+            parse_densities("0.1:NaN:0.1"),
+            Err(DensitySpecError::NotFinite(x)) if x.is_nan()
+        ));
+        assert_eq!(
+            parse_densities("0.1:0.9:inf"),
+            Err(DensitySpecError::NotFinite(f64::INFINITY))
+        );
+        assert_eq!(
+            parse_densities("0.1:0.2:0.00001"),
+            Err(DensitySpecError::TooMany(10_001))
+        );
+        assert_eq!(
+            parse_densities("0.1:0.2:0.0000100001").unwrap().len(),
+            10_000
         );
         assert_eq!(
             parse_densities("0.1,1.2"),

@@ -8,7 +8,7 @@ pub mod csv;
 mod headway;
 pub mod svg;
 
-pub use atomic::{OutputError, check_writable, write_atomic, write_output};
+pub use atomic::{Output, OutputError, check_writable, write_atomic, write_output, write_set};
 pub use continuous::{AsepReport, BinRow};
 pub use headway::{DistributionRow, HeadwayReport, ReportParams};
 

@@ -4,9 +4,9 @@ use thiserror::Error;
 /// Parameters for which the theory is undefined.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum TheoryError {
-    #[error("--p must be in [0, 1) for the theory (p = 1 stops every vehicle), got {0}")]
+    #[error("--p must be in [0, 1) for the theory (p = 1 stops every vehicle), got {0:?}")]
     BrakeProbability(f64),
-    #[error("--density must be in (0, 1) for the theory, got {0}")]
+    #[error("--density must be in (0, 1) for the theory, got {0:?}")]
     Density(f64),
 }
 

@@ -261,6 +261,13 @@ where
             // comes out of the wait, not on top of it.
             next_frame = (next_frame + frame).max(now);
         }
+        let now = driver.now();
+        if !app.clock.paused && !dirty && next_frame <= now {
+            // Running, but the last tick had no step to show (a slow speed):
+            // wait for the next frame instead of polling with a zero timeout,
+            // which spins (and, with virtual time, never ends).
+            next_frame = now + frame;
+        }
         let timeout = if !app.clock.paused || dirty {
             next_frame.saturating_sub(driver.now())
         } else {
@@ -286,12 +293,15 @@ where
 /// frames only.
 pub struct TerminalDriver {
     start: Instant,
+    /// Held from the start to the end of a frame (see `terminal`).
+    frame: Option<super::terminal::ScreenLock>,
 }
 
 impl TerminalDriver {
     pub fn new() -> Self {
         TerminalDriver {
             start: Instant::now(),
+            frame: None,
         }
     }
 }
@@ -314,16 +324,19 @@ impl<B: Backend + io::Write> Driver<B> for TerminalDriver {
         }
     }
     fn begin_frame(&mut self, term: &mut Terminal<B>) -> io::Result<()> {
+        self.frame = Some(super::terminal::lock_screen());
         crossterm::queue!(
             term.backend_mut(),
             crossterm::terminal::BeginSynchronizedUpdate
         )
     }
     fn end_frame(&mut self, term: &mut Terminal<B>) -> io::Result<()> {
-        crossterm::execute!(
+        let done = crossterm::execute!(
             term.backend_mut(),
             crossterm::terminal::EndSynchronizedUpdate
-        )
+        );
+        self.frame = None;
+        done
     }
     fn set_mouse(&mut self, term: &mut Terminal<B>, on: bool) -> io::Result<()> {
         if on {

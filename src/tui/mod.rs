@@ -8,6 +8,7 @@ pub mod event_loop;
 pub mod keymap;
 pub mod record;
 mod render;
+pub mod terminal;
 pub mod theme;
 
 pub use app::{App, Options};
@@ -15,14 +16,13 @@ pub use event_loop::{Driver, ScriptDriver, TerminalDriver, handle_event, run_loo
 pub use render::layout::{MIN_HEIGHT, MIN_WIDTH};
 
 /// Opens the explorer on the real terminal and restores the terminal on
-/// exit, on error and on panic (ratatui's init installs the panic hook).
+/// every way out: quit, error, panic and exit signals (see [`terminal`]).
 pub fn run(opts: Options, fps: u32) -> std::io::Result<()> {
     let mut app = App::new(opts);
-    // ratatui's init puts the terminal in raw mode on the alternate screen
-    // and installs the panic hook; the frames go through the lean backend.
-    drop(ratatui::try_init()?);
+    // Raw mode on the alternate screen until `_session` is dropped (or a
+    // panic or an exit signal restores it); the frames go through the lean
+    // backend.
+    let _session = terminal::Session::enter()?;
     let mut terminal = ratatui::Terminal::new(backend::LeanBackend::new(std::io::stdout()))?;
-    let result = run_loop(&mut terminal, &mut app, &mut TerminalDriver::new(), fps);
-    ratatui::restore();
-    result
+    run_loop(&mut terminal, &mut app, &mut TerminalDriver::new(), fps)
 }

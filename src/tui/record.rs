@@ -12,7 +12,6 @@ use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
 use ratatui::layout::Rect;
 use ratatui::{Terminal, TerminalOptions, Viewport};
 use std::cell::RefCell;
-use std::fmt::Write as _;
 use std::io::{self, Write};
 use std::rc::Rc;
 use std::time::Duration;
@@ -44,6 +43,8 @@ pub struct Script {
 pub fn parse_script(text: &str) -> Result<Script, ScriptError> {
     let mut t = Duration::ZERO;
     let mut events = Vec::new();
+    // A byte-order mark (some editors write one) is not a key.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     for (i, raw) in text.lines().enumerate() {
         let line = i + 1;
         let tok = raw.trim();
@@ -139,16 +140,17 @@ impl Write for SharedBuf {
 }
 
 /// The scripted driver, plus: every frame in a synchronized update, and the
-/// bytes of each frame stamped with the virtual time.
-struct Recorder {
+/// bytes of each frame stamped with the virtual time and written out as an
+/// asciicast event at once (a long recording is never held in memory).
+struct Recorder<'a> {
     script: ScriptDriver,
     buf: SharedBuf,
-    frames: Vec<(Duration, Vec<u8>)>,
+    out: &'a mut dyn Write,
 }
 
 type Backend = super::backend::LeanBackend<SharedBuf>;
 
-impl Driver<Backend> for Recorder {
+impl Driver<Backend> for Recorder<'_> {
     fn now(&self) -> Duration {
         <ScriptDriver as Driver<Backend>>::now(&self.script)
     }
@@ -171,9 +173,14 @@ impl Driver<Backend> for Recorder {
         )?;
         let bytes = std::mem::take(&mut *self.buf.0.borrow_mut());
         let now = self.now();
-        self.frames.push((now, bytes));
-        Ok(())
+        write_event(self.out, now, &String::from_utf8_lossy(&bytes))
     }
+}
+
+/// One `[time, "o", data]` line of an asciicast v2 file.
+fn write_event(out: &mut dyn Write, t: Duration, data: &str) -> io::Result<()> {
+    let data = serde_json::to_string(data).map_err(io::Error::other)?;
+    writeln!(out, "[{:.6}, \"o\", {data}]", t.as_secs_f64())
 }
 
 /// Runs the explorer on `script` in a `cols × rows` terminal at `fps` and
@@ -185,6 +192,20 @@ pub fn record(
     rows: u16,
     fps: u32,
 ) -> io::Result<String> {
+    let mut out = Vec::new();
+    record_to(opts, script, cols, rows, fps, &mut out)?;
+    String::from_utf8(out).map_err(io::Error::other)
+}
+
+/// As [`record`], writing the document to `out` frame by frame.
+pub fn record_to(
+    opts: Options,
+    script: &Script,
+    cols: u16,
+    rows: u16,
+    fps: u32,
+    out: &mut dyn Write,
+) -> io::Result<()> {
     let buf = SharedBuf::default();
     let backend = Backend::new(buf.clone());
     let mut term = Terminal::with_options(
@@ -195,36 +216,20 @@ pub fn record(
     )
     .map_err(io::Error::other)?;
     let mut app = App::new(opts);
+    writeln!(
+        out,
+        r#"{{"version": 2, "width": {cols}, "height": {rows}, "env": {{"TERM": "xterm-256color"}}}}"#
+    )?;
+    // What the real explorer sends first: alternate screen, no cursor, clear.
+    write_event(out, Duration::ZERO, "\x1b[?1049h\x1b[?25l\x1b[2J\x1b[H")?;
     let mut rec = Recorder {
         script: ScriptDriver::new(script.events.clone(), script.end),
         buf,
-        frames: Vec::new(),
+        out,
     };
     run_loop(&mut term, &mut app, &mut rec, fps)?;
     let end = <Recorder as Driver<Backend>>::now(&rec);
-
-    let mut out = String::new();
-    writeln!(out, r#"{{"version": 2, "width": {cols}, "height": {rows}, "env": {{"TERM": "xterm-256color"}}}}"#).unwrap();
-    // What the real explorer sends first: alternate screen, no cursor, clear.
-    let event = |out: &mut String, t: Duration, data: &str| {
-        writeln!(
-            out,
-            "[{:.6}, \"o\", {}]",
-            t.as_secs_f64(),
-            serde_json::to_string(data).expect("strings serialise")
-        )
-        .unwrap();
-    };
-    event(
-        &mut out,
-        Duration::ZERO,
-        "\x1b[?1049h\x1b[?25l\x1b[2J\x1b[H",
-    );
-    for (t, bytes) in &rec.frames {
-        event(&mut out, *t, &String::from_utf8_lossy(bytes));
-    }
-    event(&mut out, end, "\x1b[?25h\x1b[?1049l");
-    Ok(out)
+    write_event(rec.out, end, "\x1b[?25h\x1b[?1049l")
 }
 
 #[cfg(test)]
@@ -246,6 +251,7 @@ mod tests {
             Event::Key(KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL))
         );
         assert_eq!(s.end.as_millis(), 2150 + 100 + 500);
+        assert_eq!(parse_script("\u{feff}space\nq\n").unwrap().events.len(), 2);
         // A lone '#' is the key '#', not a comment.
         assert_eq!(parse_script("#").unwrap().events.len(), 1);
     }

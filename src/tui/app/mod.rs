@@ -17,7 +17,7 @@ pub use view::{ErrorStyle, Pinned, View};
 use super::keymap::Action;
 use crate::measure::{DetectorMode, Meter};
 use crate::params::{Model, SimParams};
-use crate::report::{AsepReport, HeadwayReport, write_atomic};
+use crate::report::{AsepReport, HeadwayReport, write_set};
 use crate::theory::{self, Curve};
 use std::path::PathBuf;
 use std::time::Duration;
@@ -403,8 +403,11 @@ impl App {
         );
         let csv = self.export_dir.join(format!("{stem}.csv"));
         let json = self.export_dir.join(format!("{stem}.json"));
-        let result = write_atomic(&csv, csv_text.as_bytes())
-            .and_then(|_| write_atomic(&json, json_text.as_bytes()));
+        // Both files or neither: the error says which failed.
+        let result = write_set(&[
+            (csv.clone(), csv_text.into_bytes()),
+            (json, json_text.into_bytes()),
+        ]);
         let msg = match result {
             Ok(()) if samples == 0 => format!(
                 "exported {} and .json (no samples yet: warming up)",

@@ -1,0 +1,98 @@
+//! Refusing runs that cannot fit in memory, before they start: a ring of
+//! 2^30 sites with every bond detected needs gigabytes, and an allocation
+//! failure half a minute into the run would abort the process (exit 134)
+//! instead of saying which option to change.
+
+use crate::input::BadInput;
+use ns_tui::measure::DetectorMode;
+use ns_tui::params::SimParams;
+
+/// Bytes per vehicle: position, previous position, speed and random draws
+/// of the engine.
+const PER_VEHICLE: u64 = 4 + 4 + 1 + 4;
+/// With every bond detected: per vehicle, the crossings of one step (up to
+/// Vmax bonds of 4 bytes each); per site, the last-crossing time of the bond
+/// (counted as 8 bytes, so a 64-bit clock still fits the estimate).
+const PER_VEHICLE_PER_VMAX_ALL: u64 = 4;
+const PER_SITE_ALL: u64 = 8;
+/// Histograms, tables, the binary itself.
+const FIXED: u64 = 64 << 20;
+
+/// The memory a run of `params` with `mode` needs, in bytes: an upper
+/// estimate. Measured peak RSS for Vmax 8, c 0.5: 112 MB (one detector) and
+/// 440 MB (all bonds) at L = 2^24, where this gives 173 MB and 508 MB.
+pub fn estimate(params: &SimParams, mode: DetectorMode) -> u64 {
+    let n = params.vehicles() as u64;
+    let l = params.length() as u64;
+    let detector = match mode {
+        DetectorMode::All => n * PER_VEHICLE_PER_VMAX_ALL * params.vmax() as u64 + l * PER_SITE_ALL,
+        DetectorMode::Site(_) => 0,
+    };
+    FIXED + n * PER_VEHICLE + detector
+}
+
+/// `NS_TUI_MAX_MEMORY` (bytes, or with a `K`, `M`, `G` suffix), a cap a user
+/// can set on a shared machine (and the tests use).
+fn user_cap() -> Option<u64> {
+    let v = std::env::var("NS_TUI_MAX_MEMORY").ok()?;
+    let v = v.trim();
+    let (num, scale) = match v.chars().last()?.to_ascii_uppercase() {
+        'K' => (&v[..v.len() - 1], 1u64 << 10),
+        'M' => (&v[..v.len() - 1], 1 << 20),
+        'G' => (&v[..v.len() - 1], 1 << 30),
+        _ => (v, 1),
+    };
+    num.trim().parse::<u64>().ok()?.checked_mul(scale)
+}
+
+/// Memory this process may still use: the kernel's estimate of what is
+/// available without swapping, lowered by a cgroup limit and by
+/// `NS_TUI_MAX_MEMORY` if set. `None` where none is known (then nothing is
+/// refused).
+pub fn available() -> Option<u64> {
+    let meminfo = std::fs::read_to_string("/proc/meminfo").ok().and_then(|s| {
+        s.lines()
+            .find_map(|l| l.strip_prefix("MemAvailable:"))
+            .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
+            .map(|kb| kb * 1024)
+    });
+    let cgroup = (|| {
+        let max: u64 = std::fs::read_to_string("/sys/fs/cgroup/memory.max")
+            .ok()?
+            .trim()
+            .parse()
+            .ok()?;
+        let used: u64 = std::fs::read_to_string("/sys/fs/cgroup/memory.current")
+            .ok()?
+            .trim()
+            .parse()
+            .ok()?;
+        Some(max.saturating_sub(used))
+    })();
+    [meminfo, cgroup, user_cap()].into_iter().flatten().min()
+}
+
+fn gb(bytes: u64) -> String {
+    format!("{:.1} GB", bytes as f64 / 1e9)
+}
+
+/// Refuses a run that needs more memory than is available, naming
+/// `--length` (the option that sets the size) and both amounts.
+pub fn check(params: &SimParams, mode: DetectorMode) -> Result<(), BadInput> {
+    let need = estimate(params, mode);
+    match available() {
+        Some(have) if need > have => Err(BadInput::new(format!(
+            "--length {} needs about {} of memory for this run ({} vehicles{}), more than the {} available: use a smaller --length (or --detector J)",
+            params.length(),
+            gb(need),
+            params.vehicles(),
+            if mode == DetectorMode::All {
+                ", every bond detected"
+            } else {
+                ""
+            },
+            gb(have),
+        ))),
+        _ => Ok(()),
+    }
+}

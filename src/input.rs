@@ -1,0 +1,150 @@
+//! Bad input: the one error type for "the user gave a value this program
+//! cannot use", which `main` turns into exit status 2 and one line on stderr.
+//!
+//! # Adding an option (the pattern every option follows)
+//!
+//! 1. **One definition, in `cli.rs`.** A numeric option gets
+//!    `allow_hyphen_values = true` and a parser from this module, so that
+//!    `-1` or `-inf` reach a parser that names the option and its range
+//!    instead of clap's "unexpected argument '-1' found":
+//!    ```ignore
+//!    /// Independent replicas.
+//!    #[arg(long, default_value_t = 8, allow_hyphen_values = true,
+//!          value_parser = int_in::<u64>(1, MAX_REPLICAS, "replicas"))]
+//!    pub replicas: u64,
+//!    /// Braking probability of a vehicle at rest.
+//!    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true, value_parser = number)]
+//!    pub p0: f64,
+//!    ```
+//!    clap then reports e.g. `invalid value '-1' for '--replicas <R>': must be
+//!    an integer in [1, 1024] (replicas)`.
+//! 2. **Ranges the library knows** (probabilities, densities, vehicle counts,
+//!    anything that depends on another value) are checked where the value is
+//!    used, e.g. [`ns_tui::params::SimParams::new`]; such errors name the
+//!    flag and the range, so they can be shown as they are.
+//! 3. **Checks only the front end can make** (files, directories, `K/N` or
+//!    `COLSxROWS` syntax, options that make no sense for a command) return
+//!    [`BadInput`]: `Err(BadInput::new(format!("--shard must be K/N with
+//!    0 <= K < N, got '{s}'")))`. Say what was expected and what was given.
+//! 4. **A case in `tests/bad_input.rs`**: one line with the arguments and
+//!    the option the message must name.
+
+use std::fmt;
+
+/// A value given on the command line (or in a file named there) that cannot
+/// be used. Its message names the option and what it accepts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BadInput(String);
+
+impl BadInput {
+    pub fn new(message: impl Into<String>) -> BadInput {
+        BadInput(message.into())
+    }
+}
+
+impl fmt::Display for BadInput {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for BadInput {}
+
+impl From<ns_tui::params::ParamError> for BadInput {
+    fn from(e: ns_tui::params::ParamError) -> Self {
+        BadInput(e.to_string())
+    }
+}
+
+impl From<ns_tui::theory::TheoryError> for BadInput {
+    fn from(e: ns_tui::theory::TheoryError) -> Self {
+        BadInput(e.to_string())
+    }
+}
+
+/// Whether `e` is the user's fault (exit 2). The library's validation
+/// errors count too, so that a command that forwards one with `?` still
+/// exits 2.
+pub fn is_bad_input(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.is::<BadInput>()
+            || c.is::<ns_tui::params::ParamError>()
+            || c.is::<ns_tui::theory::TheoryError>()
+    })
+}
+
+/// A clap value parser for an integer option with a fixed range
+/// `[lo, hi]`; any other text (negative, fractional, too large) is refused
+/// with the range.
+pub fn int_in<T>(
+    lo: u64,
+    hi: u64,
+    unit: &'static str,
+) -> impl Fn(&str) -> Result<T, String> + Clone + Send + Sync + 'static
+where
+    T: TryFrom<u64> + Clone + Send + Sync + 'static,
+{
+    move |s: &str| {
+        s.trim()
+            .parse::<u64>()
+            .ok()
+            .filter(|v| (lo..=hi).contains(v))
+            .and_then(|v| T::try_from(v).ok())
+            .ok_or_else(|| format!("must be an integer in [{lo}, {hi}] ({unit})"))
+    }
+}
+
+/// A clap value parser for a real-valued option whose range the library
+/// checks: any number, including `-1`, `inf` and `NaN`, gets through.
+pub fn number(s: &str) -> Result<f64, String> {
+    s.trim()
+        .parse::<f64>()
+        .map_err(|_| "must be a number (e.g. 0.25)".to_string())
+}
+
+/// A number as a message shows it: short (`5e-324`, not 467 digits) and
+/// exact enough to recognise what was typed.
+pub fn show(x: f64) -> String {
+    format!("{x:?}")
+}
+
+/// Makes an error message one printable line: control characters (a NUL,
+/// a newline, an escape) are shown escaped, never sent raw to the terminal.
+pub fn printable(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn integer_ranges_are_named_in_the_message() {
+        let p = int_in::<u32>(1, 240, "frames per second");
+        assert_eq!(p("30"), Ok(30));
+        for bad in ["-1", "0", "241", "1.5", "", "99999999999999999999"] {
+            assert_eq!(
+                p(bad),
+                Err("must be an integer in [1, 240] (frames per second)".into()),
+                "{bad}"
+            );
+        }
+        assert!(number("-inf").unwrap().is_infinite());
+        assert!(number("x").is_err());
+    }
+
+    #[test]
+    fn messages_are_short_and_printable() {
+        assert_eq!(show(5e-324), "5e-324");
+        assert_eq!(show(0.25), "0.25");
+        assert_eq!(printable("a\0b\nc\u{1b}"), "a\\u{0}b\\nc\\u{1b}");
+    }
+}

@@ -1,0 +1,185 @@
+//! Every bad input: exit status 2, exactly one line on stderr, naming the
+//! option, never a panic. A new case is one line in `CASES`.
+
+use std::process::Command;
+
+/// (arguments, text the one-line message must contain)
+const CASES: &[(&[&str], &str)] = &[
+    // Ranges of the shared simulation options, including negatives and
+    // non-finite values (which clap used to call "unexpected argument").
+    (&["headway", "--p", "1.5"], "--p"),
+    (&["headway", "--p", "-1"], "--p"),
+    (&["headway", "--p", "-inf"], "--p"),
+    (&["headway", "--p", "NaN"], "--p"),
+    (&["headway", "--p", "1"], "--p must be in [0, 1)"),
+    (
+        &["sweep", "--p", "1", "--densities", "0.5"],
+        "--p must be in [0, 1)",
+    ),
+    (&["theory", "--p", "1"], "--p"),
+    (&["theory", "--p", "-0.5"], "--p"),
+    (&["headway", "--density", "1.2"], "--density"),
+    (&["headway", "--density", "-0.1"], "--density"),
+    (&["headway", "--density", "0"], "--density"),
+    (&["headway", "--density", "5e-324"], "--density 5e-324 "),
+    (&["theory", "--density", "-0.1"], "--density"),
+    (
+        &["headway", "--density", "0.001", "--length", "100"],
+        "vehicle",
+    ),
+    (&["headway", "--length", "0"], "--length"),
+    (&["headway", "--length", "-1"], "[2, 1073741824]"),
+    (&["headway", "--vmax", "0"], "--vmax"),
+    (&["headway", "--vmax", "-1"], "[1, 100]"),
+    (&["headway", "--seed", "-1"], "--seed"),
+    (&["headway", "--steps", "0"], "--steps"),
+    (&["headway", "--steps", "-5"], "--steps"),
+    (&["headway", "--warmup", "18446744073709551615"], "--warmup"),
+    (&["headway", "--warmup", "-1"], "--warmup"),
+    (&["headway", "--tmax", "0"], "--tmax"),
+    (&["theory", "--tmax", "-3"], "--tmax"),
+    (
+        &["headway", "--detector", "5000", "--length", "100"],
+        "--detector",
+    ),
+    (&["headway", "--detector", "-1"], "--detector"),
+    (&["headway", "--detector", "a\u{1}b"], "got a\\u{1}b"),
+    // Model options.
+    (&["headway", "--model", "vdr", "--p0", "-1"], "--p0"),
+    (&["headway", "--model", "asep", "--bin", "-0.1"], "--bin"),
+    (
+        &["headway", "--model", "asep", "--p", "1"],
+        "--p must be in [0, 1)",
+    ),
+    // sweep: options it does not use, and density specifications.
+    (
+        &["sweep", "--density", "0.3"],
+        "--density is not used by sweep",
+    ),
+    (&["sweep", "--density", "NaN"], "--densities"),
+    (&["sweep", "--densities", "0.9:0.1:0.1"], "--densities"),
+    (&["sweep", "--densities", "0.1,1.5"], "--densities"),
+    (&["sweep", "--densities", "0.1:NaN:0.1"], "--densities"),
+    (&["sweep", "--densities", "0.1:0.9:inf"], "got inf"),
+    (
+        &["sweep", "--densities", "0.1:0.2:0.00001"],
+        "10001 densities",
+    ),
+    (
+        &["sweep", "--densities", "1e-9,0.5"],
+        "--densities: density 1e-9",
+    ),
+    (&["sweep", "--densities", "-0.1:0.5:0.1"], "--densities"),
+    // bench, explorer and record options.
+    (&["bench", "--runs", "0"], "--runs"),
+    (&["bench", "--runs", "101"], "[1, 100]"),
+    (&["bench", "--runs", "-1"], "--runs"),
+    (&["--fps", "0"], "--fps"),
+    (&["--fps", "-30"], "--fps"),
+    (&["--length", "1000000"], "--length"),
+    (&["--export-dir", "/nonexistent/dir"], "--export-dir"),
+    (
+        &["record", "--keys", "/nonexistent.keys", "--out", "x.cast"],
+        "--keys",
+    ),
+    (
+        &["record", "--keys", "/", "--out", "x.cast"],
+        "--keys / : is a directory",
+    ),
+    (
+        &["record", "--keys", "@bad-utf8", "--out", "x.cast"],
+        "not UTF-8",
+    ),
+    (
+        &[
+            "record", "--keys", "@q", "--out", "x.cast", "--size", "80by24",
+        ],
+        "--size",
+    ),
+    (
+        &["record", "--keys", "@q", "--out", "x.cast", "--size", "0x0"],
+        "--size",
+    ),
+    (
+        &[
+            "record", "--keys", "@q", "--out", "x.cast", "--size", "-1x5",
+        ],
+        "--size",
+    ),
+    (
+        &["record", "--keys", "@q", "--out", "x.cast", "--fps", "-1"],
+        "--fps",
+    ),
+    (
+        &[
+            "record",
+            "--keys",
+            "@q",
+            "--out",
+            "x.cast",
+            "--export-dir",
+            "/nonexistent",
+        ],
+        "--export-dir",
+    ),
+    (
+        &["record", "--keys", "@warp", "--out", "x.cast"],
+        "unknown key 'warp'",
+    ),
+    (
+        &["record", "--keys", "@nul", "--out", "x.cast"],
+        "unknown key 'a\\u{0}b'",
+    ),
+    // figures
+    (&["figures", "--out", "/nonexistent/dir"], "--out"),
+    (&["figures", "--out", "@file"], "not a directory"),
+    (&["figures", "--out", ".", "--seed", "-1"], "--seed"),
+];
+
+#[test]
+fn every_bad_input_exits_2_with_one_line_naming_the_option() {
+    let dir = tempfile::tempdir().unwrap();
+    // `@name` stands for a file in the temp dir with fitting content.
+    std::fs::write(dir.path().join("bad-utf8"), b"space\n\xff\xfe\n").unwrap();
+    std::fs::write(dir.path().join("q"), "q\n").unwrap();
+    std::fs::write(dir.path().join("warp"), "space\nwarp\n").unwrap();
+    std::fs::write(dir.path().join("file"), "").unwrap();
+    std::fs::write(dir.path().join("nul"), "a\0b\n").unwrap();
+    let mut failures = Vec::new();
+    for (args, want) in CASES {
+        let args: Vec<String> = args
+            .iter()
+            .map(|a| match a.strip_prefix('@') {
+                Some(name) => dir.path().join(name).to_str().unwrap().to_string(),
+                None => a.to_string(),
+            })
+            .collect();
+        let o = Command::new(env!("CARGO_BIN_EXE_ns-tui"))
+            .args(&args)
+            .current_dir(dir.path())
+            .output()
+            .expect("runs");
+        let err = String::from_utf8_lossy(&o.stderr);
+        let want = want.replace("/ :", "/:");
+        let ok = o.status.code() == Some(2)
+            && err.lines().count() == 1
+            && err.starts_with("error: ")
+            && err.contains(&want)
+            && !err.contains("panicked")
+            && o.stdout.is_empty();
+        if !ok {
+            failures.push(format!(
+                "{args:?}: status {:?}, stderr {err:?}",
+                o.status.code()
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    // Nothing was written by any of them.
+    let mut left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["bad-utf8", "file", "nul", "q", "warp"]);
+}

@@ -1,0 +1,179 @@
+//! The explorer on a real pseudo-terminal, ended by each of the signals a
+//! user (or a dropped SSH connection) sends: the tty must be back in
+//! cooked mode (`icanon echo isig opost`), the alternate screen left, the
+//! cursor shown, and the process must end as killed by that signal.
+
+#![cfg(target_os = "linux")]
+
+use rustix::fd::OwnedFd;
+use rustix::pty::{OpenptFlags, grantpt, openpt, ptsname, unlockpt};
+use rustix::termios::{LocalModes, OutputModes, Winsize, tcgetattr, tcsetwinsize};
+use std::io::Read;
+use std::os::unix::process::{CommandExt, ExitStatusExt};
+use std::process::{Command, Stdio};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+struct Pty {
+    master: OwnedFd,
+    slave: std::fs::File,
+}
+
+fn open_pty() -> Pty {
+    let master = openpt(OpenptFlags::RDWR | OpenptFlags::NOCTTY | OpenptFlags::CLOEXEC).unwrap();
+    grantpt(&master).unwrap();
+    unlockpt(&master).unwrap();
+    let name = ptsname(&master, Vec::new()).unwrap();
+    tcsetwinsize(
+        &master,
+        Winsize {
+            ws_row: 40,
+            ws_col: 120,
+            ws_xpixel: 0,
+            ws_ypixel: 0,
+        },
+    )
+    .unwrap();
+    let slave = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .open(name.to_str().unwrap())
+        .unwrap();
+    Pty { master, slave }
+}
+
+fn cooked(t: &rustix::termios::Termios) -> bool {
+    t.local_modes
+        .contains(LocalModes::ICANON | LocalModes::ECHO | LocalModes::ISIG)
+        && t.output_modes.contains(OutputModes::OPOST)
+}
+
+fn find_last(hay: &[u8], needle: &[u8]) -> Option<usize> {
+    hay.windows(needle.len()).rposition(|w| w == needle)
+}
+
+/// One explorer session on a fresh pty, ended by `signal`.
+fn session(signal: i32) -> Result<(), String> {
+    let pty = open_pty();
+    assert!(
+        cooked(&tcgetattr(&pty.slave).unwrap()),
+        "a new pty is cooked"
+    );
+    let slave = &pty.slave;
+    // SIGQUIT's default action may dump core: keep any dump out of the tree.
+    let cwd = tempfile::tempdir().unwrap();
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_ns-tui"));
+    cmd.current_dir(cwd.path())
+        .arg("--export-dir")
+        .arg(cwd.path())
+        .stdin(Stdio::from(slave.try_clone().unwrap()))
+        .stdout(Stdio::from(slave.try_clone().unwrap()))
+        .stderr(Stdio::from(slave.try_clone().unwrap()))
+        .env("TERM", "xterm-256color")
+        .env_remove("NO_COLOR");
+    // SAFETY: only async-signal-safe system calls between fork and exec.
+    unsafe {
+        cmd.pre_exec(|| {
+            rustix::process::setsid()?;
+            rustix::process::ioctl_tiocsctty(rustix::stdio::stdin())?;
+            Ok(())
+        });
+    }
+    let mut child = cmd.spawn().unwrap();
+    // The command holds copies of the slave: close them, so that the reader
+    // sees the end once the test closes its own.
+    drop(cmd);
+    let seen = Arc::new(Mutex::new(Vec::new()));
+    let reader = {
+        let seen = seen.clone();
+        let mut master = std::fs::File::from(pty.master.try_clone().unwrap());
+        std::thread::spawn(move || {
+            let mut buf = [0u8; 65536];
+            // Ends with EIO once every slave descriptor is closed.
+            while let Ok(n) = master.read(&mut buf) {
+                if n == 0 {
+                    break;
+                }
+                seen.lock().unwrap().extend_from_slice(&buf[..n]);
+            }
+        })
+    };
+    // Wait until the explorer is up: raw mode on, and a frame drawn.
+    let start = Instant::now();
+    loop {
+        let raw = !cooked(&tcgetattr(slave).unwrap());
+        let drawn = {
+            let s = seen.lock().unwrap();
+            find_last(&s, b"\x1b[?1049h").is_some_and(|i| s.len() > i + 2000)
+        };
+        if raw && drawn {
+            break;
+        }
+        if start.elapsed() > Duration::from_secs(30) || child.try_wait().unwrap().is_some() {
+            let _ = child.kill();
+            return Err(format!(
+                "explorer did not start: {:?}",
+                String::from_utf8_lossy(&seen.lock().unwrap())
+            ));
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // Let it run a few frames, then send the signal.
+    std::thread::sleep(Duration::from_millis(300));
+    rustix::process::kill_process(
+        rustix::process::Pid::from_child(&child),
+        rustix::process::Signal::from_named_raw(signal).unwrap(),
+    )
+    .unwrap();
+    let start = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if start.elapsed() > Duration::from_secs(20) {
+            let _ = child.kill();
+            return Err(format!("still running 20 s after signal {signal}"));
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    let modes = tcgetattr(slave).unwrap();
+    drop(pty.slave);
+    drop(pty.master);
+    let _ = reader.join();
+    let out = seen.lock().unwrap().clone();
+    if status.signal() != Some(signal) {
+        return Err(format!("signal {signal}: ended with {status:?}"));
+    }
+    if !cooked(&modes) {
+        return Err(format!("signal {signal}: tty left raw: {modes:?}"));
+    }
+    let entered = find_last(&out, b"\x1b[?1049h").unwrap();
+    let left = find_last(&out, b"\x1b[?1049l");
+    if left.is_none_or(|l| l <= entered) {
+        return Err(format!("signal {signal}: alternate screen not left"));
+    }
+    let hidden = find_last(&out, b"\x1b[?25l").unwrap_or(0);
+    if find_last(&out, b"\x1b[?25h").is_none_or(|s| s <= hidden) {
+        return Err(format!("signal {signal}: cursor not shown again"));
+    }
+    Ok(())
+}
+
+#[test]
+fn the_terminal_is_restored_on_every_exit_signal() {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM};
+    for signal in [SIGTERM, SIGHUP, SIGINT, SIGQUIT] {
+        // A loaded CI machine may be slow to start the explorer: retry a
+        // start-up failure, never a wrong outcome.
+        let mut result = session(signal);
+        for _ in 0..2 {
+            match &result {
+                Err(e) if e.contains("did not start") => result = session(signal),
+                _ => break,
+            }
+        }
+        if let Err(e) = result {
+            panic!("{e}");
+        }
+    }
+}
