@@ -87,6 +87,8 @@ fn main() {
                         "0",
                         "--detector",
                         "all",
+                        "--replicas",
+                        "1",
                     ])
                     .output()
                     .expect("run ns-tui");

@@ -5,7 +5,7 @@
 // Every numeric option follows the pattern documented in `input.rs`:
 // `allow_hyphen_values` plus a parser that names the range.
 
-use crate::commands::{MAX_STEPS, MAX_TMAX};
+use crate::commands::{MAX_REPLICAS, MAX_STEPS, MAX_TMAX};
 use crate::input::{int_in, number};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use ns_tui::params::{Init, LENGTH_LIMIT, VMAX_LIMIT};
@@ -45,6 +45,8 @@ pub enum Command {
     Bench(BenchArgs),
     /// Run the explorer headlessly on a key script and write an asciicast v2 recording.
     Record(RecordArgs),
+    /// Combine the JSON of `headway --shard K/N` runs into the JSON of the whole run.
+    Merge(MergeArgs),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
     Completions(CompletionsArgs),
     /// Write the manual page (roff), to stdout or a file.
@@ -68,7 +70,7 @@ pub struct SimArgs {
     #[arg(long, value_name = "L", allow_hyphen_values = true,
           value_parser = int_in::<u64>(2, LENGTH_LIMIT, "sites"))]
     pub length: Option<u64>,
-    /// Time steps simulated and discarded before measuring, to reach the steady state [default: 2000; explorer: 300; bench: 100].
+    /// Time steps simulated before measuring, to reach the steady state (crossings are tracked through them) [default: 10000 for Vmax 1, 20000 above, 0 with --init stationary; explorer: 300; bench: 100].
     #[arg(long, value_name = "STEPS", allow_hyphen_values = true,
           value_parser = int_in::<u64>(0, MAX_STEPS, "time steps"))]
     pub warmup: Option<u64>,
@@ -76,7 +78,7 @@ pub struct SimArgs {
     #[arg(long, default_value_t = 1, allow_hyphen_values = true,
           value_parser = int_in::<u64>(0, u64::MAX, "any unsigned 64-bit integer"))]
     pub seed: u64,
-    /// Initial condition: N random distinct sites, or one compact jam; all at rest.
+    /// Initial condition: N random distinct sites or one compact jam (all at rest), or an exact sample of the steady state (Vmax = 1 only; then --warmup 0 is unbiased).
     #[arg(long, value_enum, default_value_t = Init::Random)]
     pub init: Init,
     /// Update rule (see the README's Models section).
@@ -149,9 +151,20 @@ pub struct HeadwayArgs {
     /// ASEP only: bin width W of the continuous headways; row t holds (t−W, t] [default: 0.1].
     #[arg(long, value_name = "W", allow_hyphen_values = true, value_parser = number)]
     pub bin: Option<f64>,
+    /// Independent rings, run in parallel; estimates pool them and their standard errors come from the spread between them. Replica k's streams derive from (--seed, k) [default: 16; discrete-time models only].
+    #[arg(long, value_name = "R", allow_hyphen_values = true,
+          value_parser = int_in::<u64>(1, MAX_REPLICAS, "independent rings"))]
+    pub replicas: Option<u64>,
+    /// Run only the replicas k with k mod N = K (of --replicas R); combine the JSON of all N shards with `ns-tui merge`.
+    #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
+    pub shard: Option<String>,
     #[command(flatten)]
     pub out: OutputArgs,
 }
+
+/// Default `--replicas` of `headway` and `sweep`: enough spread for a
+/// standard error (15 degrees of freedom) at a few seconds' cost.
+pub const DEFAULT_REPLICAS: u64 = 16;
 
 #[derive(Debug, Clone, Args)]
 pub struct SweepArgs {
@@ -177,6 +190,10 @@ pub struct SweepArgs {
         allow_hyphen_values = true
     )]
     pub detector: String,
+    /// Independent rings per density (each of --steps steps), run in parallel; standard errors come from their spread.
+    #[arg(long, default_value_t = 4, value_name = "R", allow_hyphen_values = true,
+          value_parser = int_in::<u64>(1, MAX_REPLICAS, "independent rings"))]
+    pub replicas: u64,
     #[command(flatten)]
     pub out: OutputArgs,
 }
@@ -193,6 +210,10 @@ pub struct FiguresArgs {
     #[arg(long, default_value_t = 1, allow_hyphen_values = true,
           value_parser = int_in::<u64>(0, u64::MAX, "any unsigned 64-bit integer"))]
     pub seed: u64,
+    /// Independent rings pooled per point [default: 4; --quick: 2].
+    #[arg(long, value_name = "R", allow_hyphen_values = true,
+          value_parser = int_in::<u64>(1, MAX_REPLICAS, "independent rings"))]
+    pub replicas: Option<u64>,
 }
 
 #[derive(Debug, Clone, Args)]
@@ -237,6 +258,16 @@ pub struct RecordArgs {
     /// Draw with ASCII only (no box, braille or block characters).
     #[arg(long)]
     pub ascii: bool,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct MergeArgs {
+    /// JSON files written by `ns-tui headway --shard K/N --format json`, one per shard.
+    #[arg(required = true, value_name = "FILE")]
+    pub files: Vec<PathBuf>,
+    /// Write to FILE (atomically) instead of stdout.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, Args)]

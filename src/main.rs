@@ -42,6 +42,7 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
         Some(Command::Figures(a)) => commands::figures(a),
         Some(Command::Bench(a)) => commands::bench(a),
         Some(Command::Record(a)) => commands::record(a),
+        Some(Command::Merge(a)) => commands::merge(a),
         Some(Command::Completions(a)) => {
             let mut script = Vec::new();
             clap_complete::generate(a.shell, &mut Cli::command(), "ns-tui", &mut script);

@@ -4,7 +4,7 @@
 //! outside its documented range, so the engine and the measurements never
 //! need to re-check (or panic on) their inputs.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 /// Largest supported maximum speed (sites per time step).
@@ -62,6 +62,22 @@ pub enum ParamError {
         "--bin must be a width in [{min}, --tmax] with at most {max_bins} bins up to --tmax, got {got}"
     )]
     Bin { got: f64, min: f64, max_bins: u64 },
+    #[error(
+        "--init stationary is the exact steady state of Vmax = 1 only, got --vmax {0} (use --init random with a warm-up)"
+    )]
+    InitStationary(u64),
+    #[error("--replicas must be an integer in [1, {max}], got {got}")]
+    Replicas { got: u64, max: u64 },
+    #[error("--shard must be K/N with integers 0 <= K < N <= {max}, got '{got}'")]
+    Shard { got: String, max: u64 },
+    #[error(
+        "--init stationary needs --model ns with --vmax 1, or --model asep (the steady states known exactly); got --model vdr"
+    )]
+    InitStationaryVdr,
+    #[error(
+        "--replicas and --shard apply to the discrete-time models (ns, vdr); --model asep runs one ring"
+    )]
+    ReplicasAsep,
 }
 
 /// The update rule of a run.
@@ -69,7 +85,7 @@ pub enum ParamError {
 /// `Ns` and `Vdr` are discrete-time parallel updates (one step moves every
 /// vehicle at once); `Asep` is a continuous-time random-sequential process.
 /// See the README's Models section for the rules and the theory of each.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "model", rename_all = "lowercase")]
 pub enum Model {
     /// Nagel–Schreckenberg: Steps 1–4, braking probability `p` for all.
@@ -112,13 +128,16 @@ impl Model {
 }
 
 /// How the ring is filled at time 0.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Init {
     /// N distinct sites drawn uniformly at random, every vehicle at rest.
     Random,
     /// One compact jam: sites 0..N, every vehicle at rest.
     Jam,
+    /// An exact sample of the steady state (Vmax = 1 only), so no warm-up is
+    /// needed.
+    Stationary,
 }
 
 /// Parameters of one Nagel–Schreckenberg run on a ring.
@@ -158,6 +177,9 @@ impl SimParams {
         if !(2..=LENGTH_LIMIT).contains(&length) {
             return Err(ParamError::Length(length));
         }
+        if init == Init::Stationary && vmax != 1 {
+            return Err(ParamError::InitStationary(vmax));
+        }
         let vehicles = (density * length as f64).round() as u64;
         if vehicles < 2 || vehicles >= length {
             return Err(ParamError::VehicleCount {
@@ -186,6 +208,9 @@ impl SimParams {
                 return Err(ParamError::RestBrakeProbability(p0));
             }
             Model::Asep if self.vmax != 1 => return Err(ParamError::AsepVmax(self.vmax as u64)),
+            Model::Vdr { .. } if self.init == Init::Stationary => {
+                return Err(ParamError::InitStationaryVdr);
+            }
             _ => {}
         }
         self.model = model;

@@ -18,6 +18,43 @@ pub fn seeded(seed: u64) -> SimRng {
     SimRng::seed_from_u64(seed)
 }
 
+/// The streams of replica `k` of a run with `seed`: the derivation rule of
+/// `--replicas`.
+///
+/// Replica `k` starts from the state `seeded(seed)` starts from, advanced by
+/// `k` *long* jumps of 2^192 outputs (Xoshiro256's `long_jump`); its initial
+/// condition draws from that stream ([`replica_rng`]) and its braking lanes
+/// are that stream jumped 1..=8 times by 2^128 ([`LaneRng::for_replica`]).
+/// Every stream of every replica is thus a disjoint stretch of one
+/// Xoshiro256++ sequence (lanes use offsets below 9·2^128 < 2^192), so
+/// replicas cannot overlap for any `k < 2^64`, and replica 0 is exactly the
+/// single run of the same seed, whose value streams the tests pin.
+pub fn replica_state(seed: u64, k: u64) -> [u64; 4] {
+    let mut s = splitmix_state(seed);
+    for _ in 0..k {
+        jump_by(&mut s, &LONG_JUMP);
+    }
+    s
+}
+
+/// The initial-condition generator of replica `k` (see [`replica_state`]).
+pub fn replica_rng(seed: u64, k: u64) -> SimRng {
+    from_state(replica_state(seed, k))
+}
+
+fn from_state(s: [u64; 4]) -> SimRng {
+    let mut bytes = [0u8; 32];
+    for (w, chunk) in s.iter().zip(bytes.chunks_exact_mut(8)) {
+        chunk.copy_from_slice(&w.to_le_bytes());
+    }
+    SimRng::from_seed(bytes)
+}
+
+/// A uniform double in `[0, 1)` with 53 random bits.
+pub fn uniform(rng: &mut SimRng) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
 /// A uniform integer in `[0, n)`, `n > 0`, without modulo bias.
 pub fn below(rng: &mut SimRng, n: u64) -> u64 {
     debug_assert!(n > 0);
@@ -95,9 +132,14 @@ pub struct LaneRng {
 pub const LANES: usize = 8;
 
 impl LaneRng {
-    #[allow(clippy::needless_range_loop)] // lanes index several arrays at once
     pub fn new(seed: u64) -> LaneRng {
-        let mut state = splitmix_state(seed);
+        LaneRng::for_replica(seed, 0)
+    }
+
+    /// The lanes of replica `k` (see [`replica_state`]).
+    #[allow(clippy::needless_range_loop)] // lanes index several arrays at once
+    pub fn for_replica(seed: u64, k: u64) -> LaneRng {
+        let mut state = replica_state(seed, k);
         let mut s = [[0u64; LANES]; 4];
         for k in 0..LANES {
             jump(&mut state);
@@ -221,14 +263,27 @@ fn splitmix_state(seed: u64) -> [u64; 4] {
 
 /// Xoshiro256's jump: the state 2^128 outputs ahead.
 fn jump(s: &mut [u64; 4]) {
-    const JUMP: [u64; 4] = [
-        0x180e_c6d3_3cfd_0aba,
-        0xd5a6_1266_f0c9_392c,
-        0xa958_2618_e03f_c9aa,
-        0x39ab_dc45_29b1_661c,
-    ];
+    jump_by(s, &JUMP);
+}
+
+const JUMP: [u64; 4] = [
+    0x180e_c6d3_3cfd_0aba,
+    0xd5a6_1266_f0c9_392c,
+    0xa958_2618_e03f_c9aa,
+    0x39ab_dc45_29b1_661c,
+];
+/// Xoshiro256's long jump: 2^192 outputs ahead.
+const LONG_JUMP: [u64; 4] = [
+    0x76e1_5d3e_fefd_cbbf,
+    0xc500_4e44_1c52_2fb3,
+    0x7771_0069_854e_e241,
+    0x3910_9bb0_2acb_e635,
+];
+
+/// The state `table` (a jump polynomial) outputs ahead.
+fn jump_by(s: &mut [u64; 4], table: &[u64; 4]) {
     let mut acc = [0u64; 4];
-    for j in JUMP {
+    for &j in table {
         for b in 0..64 {
             if j & (1 << b) != 0 {
                 for w in 0..4 {
@@ -261,6 +316,37 @@ mod lane_tests {
             b.fill_body(&mut y);
             assert_eq!(x, y);
         }
+    }
+
+    /// Replica k is rand_xoshiro's seeded stream after k long jumps, its lanes
+    /// that stream after further jumps; replica 0 is the plain seed.
+    #[test]
+    fn replicas_are_long_jumped_copies_of_the_seeded_stream() {
+        for k in 0..4u64 {
+            let mut reference = seeded(11);
+            for _ in 0..k {
+                reference.long_jump();
+            }
+            let mut r = replica_rng(11, k);
+            for _ in 0..5 {
+                assert_eq!(r.next_u64(), reference.next_u64(), "replica {k}");
+            }
+            let mut lanes = LaneRng::for_replica(11, k);
+            let mut out = vec![0u32; 2 * LANES];
+            lanes.fill(&mut out);
+            let mut lane0 = seeded(11);
+            for _ in 0..k {
+                lane0.long_jump();
+            }
+            lane0.jump();
+            let v = lane0.next_u64();
+            assert_eq!((out[0], out[1]), (v as u32, (v >> 32) as u32));
+        }
+        let (mut a, mut b) = (LaneRng::for_replica(3, 0), LaneRng::new(3));
+        let (mut x, mut y) = (vec![0u32; 16], vec![0u32; 16]);
+        a.fill(&mut x);
+        b.fill(&mut y);
+        assert_eq!(x, y);
     }
 
     /// Each lane is exactly rand_xoshiro's stream after k + 1 jumps.

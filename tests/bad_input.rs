@@ -44,6 +44,25 @@ const CASES: &[(&[&str], &str)] = &[
     ),
     (&["headway", "--detector", "-1"], "--detector"),
     (&["headway", "--detector", "a\u{1}b"], "got a\\u{1}b"),
+    // Replicas, shards and the exact start.
+    (&["headway", "--replicas", "0"], "--replicas"),
+    (&["headway", "--replicas", "-1"], "--replicas"),
+    (&["sweep", "--replicas", "0"], "--replicas"),
+    (&["headway", "--replicas", "4", "--shard", "4/4"], "--shard"),
+    (&["headway", "--replicas", "4", "--shard", "0/5"], "--shard"),
+    (&["headway", "--shard", "-1/2"], "--shard"),
+    (
+        &["headway", "--vmax", "2", "--init", "stationary"],
+        "--init",
+    ),
+    (
+        &["headway", "--init", "stationary", "--model", "vdr"],
+        "--init",
+    ),
+    (
+        &["headway", "--model", "asep", "--replicas", "4"],
+        "--replicas",
+    ),
     // Model options.
     (&["headway", "--model", "vdr", "--p0", "-1"], "--p0"),
     (&["headway", "--model", "asep", "--bin", "-0.1"], "--bin"),

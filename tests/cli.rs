@@ -58,11 +58,24 @@ fn headway_csv_and_json_schemas() {
         "--tmax",
         "20",
     ]));
-    assert_eq!(out.lines().next(), Some("t,count,simulated,eq12,eq18,asep"));
+    assert_eq!(
+        out.lines().next(),
+        Some("t,count,simulated,stderr,eq12,eq18,asep")
+    );
     assert_eq!(out.lines().count(), 22);
     // Vmax ≠ 1: theory cells empty.
     let out = stdout(&ns(&[
-        "headway", "--vmax", "5", "--steps", "300", "--length", "500", "--tmax", "5",
+        "headway",
+        "--vmax",
+        "5",
+        "--steps",
+        "300",
+        "--length",
+        "500",
+        "--tmax",
+        "5",
+        "--replicas",
+        "2",
     ]));
     assert!(out.lines().skip(1).all(|l| l.ends_with(",,,")), "{out}");
     let json: serde_json::Value = serde_json::from_str(&stdout(&ns(&[
@@ -77,14 +90,24 @@ fn headway_csv_and_json_schemas() {
         "all",
     ])))
     .unwrap();
-    for key in ["samples", "flow", "mean_headway", "most_probable"] {
+    for key in [
+        "samples",
+        "replicas",
+        "flow",
+        "flow_stderr",
+        "mean_headway",
+        "mean_headway_stderr",
+        "most_probable",
+        "max_abs_z",
+    ] {
         assert!(json["summary"][key].is_number(), "{key}");
     }
+    assert!(json["summary"]["stationarity"]["ok"].is_boolean());
     for key in ["tau", "lambda", "mu"] {
         assert!(json["summary"]["fit"][key].is_number(), "{key}");
     }
     let row = &json["distribution"][3];
-    for key in ["t", "count", "simulated", "eq12", "eq18", "asep"] {
+    for key in ["t", "count", "simulated", "stderr", "eq12", "eq18", "asep"] {
         assert!(row[key].is_number(), "{key}");
     }
     assert_eq!(json["params"]["detector"], "all");
@@ -118,7 +141,7 @@ fn sweep_rows_and_header() {
     let lines: Vec<_> = out.lines().collect();
     assert_eq!(
         lines[0],
-        "density,samples,flow,mean_headway,most_probable,most_probable_eq18,lambda,mu"
+        "density,samples,flow,mean_headway,most_probable,most_probable_eq18,lambda,mu,flow_stderr,mean_headway_stderr"
     );
     assert_eq!(lines.len(), 3);
     assert!(lines[1].starts_with("0.2,"));
@@ -164,6 +187,24 @@ fn bad_input_is_one_line_naming_the_parameter() {
         (&["theory", "--density", "-0.1"], "--density"),
         (&["sweep", "--densities", "0.9:0.1:0.1"], "--densities"),
         (&["sweep", "--densities", "0.1,1.5"], "--densities"),
+        (&["headway", "--replicas", "0"], "--replicas"),
+        (&["sweep", "--replicas", "0"], "--replicas"),
+        (&["headway", "--replicas", "4", "--shard", "4/4"], "--shard"),
+        (&["headway", "--replicas", "4", "--shard", "0/5"], "--shard"),
+        (&["headway", "--shard", "x"], "--shard"),
+        (
+            &["headway", "--vmax", "2", "--init", "stationary"],
+            "--init",
+        ),
+        (&["sweep", "--vmax", "3", "--init", "stationary"], "--init"),
+        (
+            &["headway", "--init", "stationary", "--model", "vdr"],
+            "--init",
+        ),
+        (
+            &["headway", "--model", "asep", "--replicas", "4"],
+            "--replicas",
+        ),
     ];
     for (args, flag) in cases {
         let o = ns(args);

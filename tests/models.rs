@@ -141,7 +141,8 @@ impl NaiveAsep {
         for (site, cell) in cells.iter_mut().enumerate() {
             let take = match p.init() {
                 Init::Jam => site < n,
-                Init::Random => {
+                // For the ASEP the stationary start is the uniform one.
+                Init::Random | Init::Stationary => {
                     placed < n && lemire(&mut init, (l - site) as u64) < (n - placed) as u64
                 }
             };

@@ -38,6 +38,7 @@ impl Reference {
                 Init::Random => {
                     placed < n && uniform(&mut rng, (l - site) as u64) < (n - placed) as u64
                 }
+                Init::Stationary => unimplemented!("the reference replays random and jam starts"),
             };
             if take {
                 cells[site] = Some((placed, 0));

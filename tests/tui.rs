@@ -304,7 +304,10 @@ fn export_writes_headway_schema_or_reports_the_error() {
     names.sort();
     assert_eq!(names.len(), 2, "{names:?}");
     let csv = std::fs::read_to_string(dir.path().join(&names[0])).unwrap();
-    assert_eq!(csv.lines().next(), Some("t,count,simulated,eq12,eq18,asep"));
+    assert_eq!(
+        csv.lines().next(),
+        Some("t,count,simulated,stderr,eq12,eq18,asep")
+    );
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join(&names[1])).unwrap())
             .unwrap();

@@ -1,3 +1,4 @@
+use super::check_replicas;
 use super::progress;
 use crate::cli::FiguresArgs;
 use crate::input::BadInput;
@@ -65,6 +66,7 @@ pub fn figures(args: &FiguresArgs) -> anyhow::Result<()> {
     ns_tui::report::check_writable(&dir.join("fig1a.csv"))
         .with_context(|| format!("--out {}", dir.display()))?;
     let size = if args.quick { QUICK } else { FULL };
+    let replicas = check_replicas(args.replicas.unwrap_or(if args.quick { 2 } else { 4 }))?;
     let grid: Vec<f64> = {
         let n = ((1.0 - 2.0 * size.fig3_step) / size.fig3_step + 1e-9).round() as usize;
         (0..=n)
@@ -87,18 +89,25 @@ pub fn figures(args: &FiguresArgs) -> anyhow::Result<()> {
         want(1, c)?;
         want(5, c)?;
     }
-    let bar = progress(jobs.len() as u64, "figures");
     let jobs: Vec<(Key, SimParams)> = jobs.into_iter().collect();
+    // Every point pools `replicas` independent rings (replica k of --seed).
+    let work: Vec<(usize, u64)> = (0..jobs.len())
+        .flat_map(|i| (0..replicas).map(move |k| (i, k)))
+        .collect();
+    let bar = progress(work.len() as u64, "figures");
     let hists = super::par_map_by_cost(
-        &jobs,
-        |(_, p)| p.vehicles() as u64 * p.vmax() as u64,
-        |(_, p)| {
-            let run = Run::execute(p, size.warmup, size.steps, DetectorMode::All);
+        &work,
+        |&(i, _)| jobs[i].1.vehicles() as u64 * jobs[i].1.vmax() as u64,
+        |&(i, k)| {
+            let run = Run::replica(&jobs[i].1, k, size.warmup, size.steps, DetectorMode::All);
             bar.inc(1);
             run.detector.histogram().clone()
         },
     );
-    let results: BTreeMap<Key, Histogram> = jobs.iter().map(|(k, _)| *k).zip(hists).collect();
+    let mut results: BTreeMap<Key, Histogram> = BTreeMap::new();
+    for (&(i, _), h) in work.iter().zip(&hists) {
+        results.entry(jobs[i].0).or_default().merge(h);
+    }
     bar.finish_and_clear();
     let hist = |vmax: u8, c: f64| &results[&key(vmax, c)];
 

@@ -6,6 +6,7 @@ pub mod explore;
 mod figures;
 mod headway;
 pub mod memory;
+mod merge;
 mod record;
 mod sweep;
 mod theory;
@@ -14,6 +15,7 @@ pub use bench::bench;
 pub use explore::explore;
 pub use figures::figures;
 pub use headway::headway;
+pub use merge::merge;
 pub use record::record;
 pub use sweep::sweep;
 pub use theory::theory;
@@ -22,11 +24,25 @@ use crate::cli::{ModelArg, SimArgs};
 use ns_tui::measure::{DetectorMode, MAX_BINS};
 use ns_tui::params::{Model, ParamError, SimParams};
 
-/// Warm-up when `--warmup` is not given: long enough for the ring to forget
-/// its initial condition at the default sizes.
-pub const DEFAULT_WARMUP: u64 = 2_000;
-/// Steps are counted by the detector clock, which stops at `MAX_CLOCK`.
-pub const MAX_STEPS: u64 = ns_tui::measure::MAX_CLOCK as u64 - 1;
+/// Warm-up when `--warmup` is not given: long enough that, at the default
+/// run size, the bias left by the random start is well below the reported
+/// error (the study behind these numbers is in the README, "Warm-up").
+/// Slow, long-wavelength density relaxation makes Vmax > 1 need more. From
+/// `--init stationary` nothing is needed.
+pub fn default_warmup(params: &SimParams) -> u64 {
+    use ns_tui::params::Init;
+    match (params.init(), params.model(), params.vmax()) {
+        // Continuous time, in mean attempt intervals (its detector does not
+        // weight the window, so it always warms up).
+        (_, ns_tui::params::Model::Asep, _) => 2_000,
+        (Init::Stationary, _, _) => 0,
+        (_, _, 1) => 10_000,
+        _ => 20_000,
+    }
+}
+
+/// Largest `--steps` (about 2·10^9: far beyond any run that finishes).
+pub const MAX_STEPS: u64 = (1 << 31) - 2;
 pub const MAX_TMAX: u64 = ns_tui::measure::HIST_CAP as u64 - 1;
 
 /// Default `--bin` of the ASEP's continuous headways.
@@ -110,6 +126,36 @@ pub fn check_tmax(tmax: u64) -> Result<u32, ParamError> {
             got: tmax,
             max: MAX_TMAX,
         })
+    }
+}
+
+/// Largest `--replicas`.
+pub const MAX_REPLICAS: u64 = 100_000;
+
+pub fn check_replicas(r: u64) -> Result<u64, ParamError> {
+    if (1..=MAX_REPLICAS).contains(&r) {
+        Ok(r)
+    } else {
+        Err(ParamError::Replicas {
+            got: r,
+            max: MAX_REPLICAS,
+        })
+    }
+}
+
+/// `K/N` with `0 <= K < N <= replicas`.
+pub fn parse_shard(s: &str, replicas: u64) -> Result<(u64, u64), ParamError> {
+    let bad = || ParamError::Shard {
+        got: s.to_string(),
+        max: replicas,
+    };
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let k: u64 = k.trim().parse().map_err(|_| bad())?;
+    let n: u64 = n.trim().parse().map_err(|_| bad())?;
+    if k < n && n <= replicas {
+        Ok((k, n))
+    } else {
+        Err(bad())
     }
 }
 

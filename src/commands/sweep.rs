@@ -1,10 +1,11 @@
 use super::{
-    DEFAULT_BIN, DEFAULT_WARMUP, check_steps, measured_params, memory, parse_detector, progress,
+    DEFAULT_BIN, check_replicas, check_steps, default_warmup, measured_params, memory,
+    parse_detector, progress,
 };
 use crate::cli::SweepArgs;
 use crate::input::{BadInput, show};
 use anyhow::Context;
-use ns_tui::measure::{AsepRun, Run};
+use ns_tui::measure::{AsepRun, Pool, ReplicaStats, Run, Summary};
 use ns_tui::params::ParamError;
 use ns_tui::report::{Format, csv, write_output};
 use ns_tui::theory::headway::most_probable_eq18;
@@ -87,24 +88,35 @@ pub fn parse_densities(spec: &str) -> Result<Vec<f64>, DensitySpecError> {
 /// Headways binned by the ASEP's sweep (the mean uses the exact values).
 const ASEP_TMAX: f64 = 1000.0;
 
+/// One density of a sweep: the CSV columns and the JSON keys are these
+/// fields, in this order.
 #[derive(Debug, Serialize)]
-struct SweepRow {
-    density: f64,
-    samples: u64,
-    flow: Option<f64>,
-    mean_headway: Option<f64>,
-    most_probable: Option<usize>,
-    most_probable_eq18: Option<u32>,
-    lambda: Option<f64>,
-    mu: Option<f64>,
+pub struct SweepRow {
+    pub density: f64,
+    pub samples: u64,
+    pub flow: Option<f64>,
+    pub mean_headway: Option<f64>,
+    pub most_probable: Option<usize>,
+    pub most_probable_eq18: Option<u64>,
+    pub lambda: Option<f64>,
+    pub mu: Option<f64>,
+    pub flow_stderr: Option<f64>,
+    pub mean_headway_stderr: Option<f64>,
 }
 
-/// `ns-tui sweep`: one independent run per density, in parallel; each run
-/// uses `--seed`, so a row does not depend on which other densities ran.
+/// What one job of a sweep measured.
+enum Job {
+    Replica(ReplicaStats),
+    Asep(ns_tui::measure::ContinuousSummary),
+}
+
+/// `ns-tui sweep`: `--replicas` independent runs per density, all in
+/// parallel; each density's replicas use `--seed` (replica k: the rule of
+/// `--replicas`), so a row does not depend on which other densities ran.
 pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let densities = parse_densities(&args.densities).map_err(|e| BadInput::new(e.to_string()))?;
     let steps = check_steps(args.steps)?;
-    let warmup = args.sim.warmup.unwrap_or(DEFAULT_WARMUP);
+    let replicas = check_replicas(args.replicas)?;
     let length = super::headway::DEFAULT_LENGTH;
     // Validate every run's parameters before starting any.
     let runs = densities
@@ -128,32 +140,67 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     if let Some(path) = &args.out.output {
         ns_tui::report::check_writable(path).context("--output")?;
     }
-    let bar = progress(runs.len() as u64, "sweep");
-    let rows: Vec<SweepRow> = super::par_map_by_cost(
-        &runs,
-        |(p, _)| p.vehicles() as u64 * p.vmax() as u64,
-        |(params, mode)| {
-            if params.model().is_continuous() {
+    let warmup = args
+        .sim
+        .warmup
+        .unwrap_or_else(|| default_warmup(&runs[0].0));
+    // The ASEP runs one ring per density (its detector has no replicas).
+    let reps = |p: &ns_tui::params::SimParams| {
+        if p.model().is_continuous() {
+            1
+        } else {
+            replicas
+        }
+    };
+    let jobs: Vec<(usize, u64)> = (0..runs.len())
+        .flat_map(|i| (0..reps(&runs[i].0)).map(move |k| (i, k)))
+        .collect();
+    let bar = progress(jobs.len() as u64, "sweep");
+    let results = super::par_map_by_cost(
+        &jobs,
+        |&(i, _)| runs[i].0.vehicles() as u64 * runs[i].0.vmax() as u64,
+        |&(i, k)| {
+            let (params, mode) = &runs[i];
+            let s = if params.model().is_continuous() {
                 // Continuous time: flow and mean headway; no integer most
                 // probable headway and no fit of the paper's discrete form.
                 let bins = (ASEP_TMAX / DEFAULT_BIN).round() as usize;
                 let run = AsepRun::execute(params, warmup, steps, *mode, DEFAULT_BIN, bins);
-                let s = run.summary();
-                bar.inc(1);
-                return SweepRow {
-                    density: params.realised_density(),
-                    samples: s.samples,
-                    flow: s.flow,
-                    mean_headway: s.mean_headway,
-                    most_probable: None,
-                    most_probable_eq18: None,
-                    lambda: None,
-                    mu: None,
-                };
-            }
-            let run = Run::execute(params, warmup, steps, *mode);
-            let s = run.summary();
+                Job::Asep(run.summary())
+            } else {
+                Job::Replica(Run::replica(params, k, warmup, steps, *mode).stats())
+            };
             bar.inc(1);
+            s
+        },
+    );
+    bar.finish_and_clear();
+    let mut results = results.into_iter();
+    let rows: Vec<SweepRow> = runs
+        .iter()
+        .map(|(params, _)| {
+            let mut stats = Vec::new();
+            for job in results.by_ref().take(reps(params) as usize) {
+                match job {
+                    Job::Replica(r) => stats.push(r),
+                    Job::Asep(s) => {
+                        return SweepRow {
+                            density: params.realised_density(),
+                            samples: s.samples,
+                            flow: s.flow,
+                            mean_headway: s.mean_headway,
+                            most_probable: None,
+                            most_probable_eq18: None,
+                            lambda: None,
+                            mu: None,
+                            flow_stderr: None,
+                            mean_headway_stderr: None,
+                        };
+                    }
+                }
+            }
+            let pool = Pool::new(stats, params.length());
+            let s = Summary::of_pool(&pool, params.vmax());
             SweepRow {
                 density: params.realised_density(),
                 samples: s.samples,
@@ -165,31 +212,13 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
                     .flatten(),
                 lambda: s.fit.map(|f| f.lambda),
                 mu: s.fit.map(|f| f.mu),
+                flow_stderr: s.flow_stderr,
+                mean_headway_stderr: s.mean_headway_stderr,
             }
-        },
-    );
-    bar.finish_and_clear();
+        })
+        .collect();
     let text = match args.out.format {
-        Format::Csv => {
-            let mut s = String::from(
-                "density,samples,flow,mean_headway,most_probable,most_probable_eq18,lambda,mu\n",
-            );
-            for r in &rows {
-                s += &csv::row(&[
-                    csv::num(r.density),
-                    r.samples.to_string(),
-                    csv::opt(r.flow),
-                    csv::opt(r.mean_headway),
-                    r.most_probable.map(|t| t.to_string()).unwrap_or_default(),
-                    r.most_probable_eq18
-                        .map(|t| t.to_string())
-                        .unwrap_or_default(),
-                    csv::opt(r.lambda),
-                    csv::opt(r.mu),
-                ]);
-            }
-            s
-        }
+        Format::Csv => csv::rows(&rows),
         Format::Json => serde_json::to_string_pretty(&rows)? + "\n",
     };
     write_output(args.out.output.as_deref(), text.as_bytes()).context("--output")?;

@@ -26,13 +26,26 @@ impl std::fmt::Display for DetectorMode {
 /// Records, for each watched bond, the step of its last crossing, and adds
 /// the time since then to a histogram at every new crossing. It also counts
 /// the vehicle moves, so the flow `J` is measured over the same steps.
+///
+/// A headway is counted when it *ends*: the histogram holds every headway
+/// whose second crossing falls in the measured steps, however long ago the
+/// first was. Run the detector through the warm-up too and [`clear`](Self::clear)
+/// it when measuring starts (as [`Run`](super::Run) does): the last-crossing
+/// times survive the clear, so no headway is cut by the window's start and
+/// the estimate of `P(t)` is unbiased for every `t`, which a window that
+/// counts only headways lying wholly inside it (`P(t)·(S − t)/Σ`) is not.
 #[derive(Debug, Clone)]
 pub struct Detector {
     mode: DetectorMode,
-    /// Step of the last crossing per bond ([`NEVER`]: none yet). Clock values
-    /// are the detector's own, starting at 1 with its first step.
+    /// Step of the last crossing per bond, relative to `epoch` ([`NEVER`]:
+    /// none yet). Clock values are the detector's own, starting at 1 with
+    /// its first step.
     last: LastCrossings,
+    /// Current step, relative to `epoch`; below `NEVER` always.
     clock: u32,
+    /// Steps by which the relative clock has been rebased (see `rebase`):
+    /// the detector's time is `epoch + clock`, unbounded in practice.
+    epoch: u64,
     hist: Histogram,
     /// Working memory of the all-bond recording, one per half of the ring.
     scratch: [Scratch; 2],
@@ -54,6 +67,7 @@ impl Detector {
             mode,
             last: LastCrossings((0..bonds).map(|_| AtomicU32::new(NEVER)).collect()),
             clock: 0,
+            epoch: 0,
             hist: Histogram::new(),
             scratch: [Scratch::new(), Scratch::new()],
             behind: None,
@@ -68,9 +82,17 @@ impl Detector {
     pub fn histogram(&self) -> &Histogram {
         &self.hist
     }
-    /// Time steps measured so far.
+    /// Time steps measured so far (since the last [`Self::clear`]).
     pub fn steps(&self) -> u64 {
         self.steps
+    }
+    /// Vehicle moves (sites advanced, summed over vehicles) measured so far.
+    pub fn moves(&self) -> u64 {
+        self.moves
+    }
+    /// Steps the detector has watched in all, clears included.
+    pub fn time(&self) -> u64 {
+        self.epoch + self.clock as u64
     }
 
     /// Measured flow: vehicle moves per site per step, i.e. mean speed × density,
@@ -79,9 +101,9 @@ impl Detector {
         (self.steps > 0).then(|| self.moves as f64 / (self.steps as f64 * length as f64))
     }
 
-    /// Runs `steps` time steps of `road`, recording every crossing. Once the
-    /// detector clock reaches [`MAX_CLOCK`] (after ~2·10^9 steps) it stops
-    /// recording. Relies on the crossing contract of
+    /// Runs `steps` time steps of `road`, recording every crossing (the
+    /// clock is rebased now and then, so it never stops). Relies on the
+    /// crossing contract of
     /// [`ParallelUpdate`](crate::model#what-a-detector-may-rely-on): in one
     /// step vehicle `i` crosses bonds `x..x+v` (no bond twice), and a
     /// follower never crosses a bond its leader crosses in the same step.
@@ -89,8 +111,7 @@ impl Detector {
         let l = road.params().length();
         for _ in 0..steps {
             if self.clock == MAX_CLOCK {
-                road.step();
-                continue;
+                self.rebase();
             }
             self.clock += 1;
             self.steps += 1;
@@ -157,15 +178,34 @@ impl Detector {
         }
     }
 
-    /// Forgets every headway and the flow, keeping the road as it is. The
-    /// first crossing of each bond after this starts a new headway.
+    /// Forgets every headway and the flow, keeping the road as it is and the
+    /// time of each bond's last crossing: the first crossing after this ends
+    /// a headway that began before it, so measuring can start at any step
+    /// without cutting the headways that straddle it.
     pub fn clear(&mut self) {
-        self.last.0.iter().for_each(|b| b.store(NEVER, Relaxed));
-        self.clock = 0;
         self.hist = Histogram::new();
-        self.behind = None;
         self.moves = 0;
         self.steps = 0;
+    }
+
+    /// Moves the relative clock back by `REBASE` steps, so it never reaches
+    /// `NEVER`: one pass over the bonds every ~10^9 steps, instead of 64-bit
+    /// clock values that would double the memory traffic of the hot loop.
+    /// A bond last crossed more than `REBASE` steps before the new origin
+    /// keeps the origin as its last crossing: its headway, over 10^9 steps
+    /// and far beyond `HIST_CAP`, is still counted (in the overflow) but its
+    /// length is then understated.
+    #[cold]
+    #[inline(never)]
+    fn rebase(&mut self) {
+        for b in &self.last.0 {
+            let p = b.load(Relaxed);
+            if p != NEVER {
+                b.store(p.saturating_sub(REBASE), Relaxed);
+            }
+        }
+        self.clock -= REBASE;
+        self.epoch += REBASE as u64;
     }
 }
 
@@ -196,8 +236,10 @@ impl Clone for LastCrossings {
 /// at least 2^31: a first crossing looks like an impossibly long headway and
 /// needs no test of its own in the hot loop.
 const NEVER: u32 = 1 << 31;
-/// The detector clock stops here.
-pub const MAX_CLOCK: u32 = NEVER - 1;
+/// The relative clock is rebased when it reaches this.
+const MAX_CLOCK: u32 = NEVER - 1;
+/// Steps the relative clock moves back at a rebase.
+const REBASE: u32 = 1 << 30;
 
 /// Headways below this are counted in the flat tables of [`Scratch`] during a
 /// run and added to the histogram afterwards; longer ones go to it directly.
@@ -358,5 +400,57 @@ impl Scratch {
             }
         }
         self.pending = 0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Road;
+    use crate::params::{Init, SimParams};
+
+    /// A detector whose relative clock is rebased mid-run records exactly
+    /// what one that never rebases records, in both modes.
+    #[test]
+    fn rebasing_the_clock_changes_nothing() {
+        for mode in [DetectorMode::All, DetectorMode::Site(7)] {
+            let params = SimParams::new(3, 0.4, 0.3, 500, 2, Init::Random).unwrap();
+            let mut road = Road::new(&params);
+            road.advance(200);
+            let (mut ra, mut rb) = (road.clone(), road.clone());
+            let mut a = Detector::new(mode, 500);
+            let mut b = Detector::new(mode, 500);
+            // Start `b` 100 steps before its rebase point.
+            b.clock = MAX_CLOCK - 100;
+            b.epoch = 5u64 << 32;
+            a.run(&mut ra, 150);
+            b.run(&mut rb, 150);
+            assert_eq!(b.epoch, (5u64 << 32) + REBASE as u64);
+            a.clear();
+            b.clear();
+            a.run(&mut ra, 400);
+            b.run(&mut rb, 400);
+            assert!(a.histogram().total() > 20, "{mode}");
+            assert_eq!(a.histogram(), b.histogram(), "{mode}");
+            assert_eq!((a.moves(), a.steps()), (b.moves(), b.steps()));
+        }
+    }
+
+    /// `clear` keeps the last crossings: a window that starts mid-run sees
+    /// the same headways (those ending in it) as the tail of one long run.
+    #[test]
+    fn clear_keeps_the_headways_that_straddle_it() {
+        let params = SimParams::new(1, 0.5, 0.25, 400, 3, Init::Random).unwrap();
+        let mut road = Road::new(&params);
+        let mut whole = Detector::new(DetectorMode::All, 400);
+        whole.run(&mut road.clone(), 300);
+        let mut split = Detector::new(DetectorMode::All, 400);
+        split.run(&mut road, 100);
+        let first = split.histogram().clone();
+        split.clear();
+        split.run(&mut road, 200);
+        let mut sum = first.clone();
+        sum.merge(split.histogram());
+        assert_eq!(&sum, whole.histogram());
     }
 }

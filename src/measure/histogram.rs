@@ -67,6 +67,26 @@ impl Histogram {
         self.overflow_sum += other.overflow_sum;
     }
 
+    /// Adds `n` overflowing headways (of `HIST_CAP` steps or more) whose
+    /// lengths sum to `sum`.
+    pub fn add_overflow(&mut self, n: u64, sum: u128) {
+        self.overflow += n;
+        self.overflow_sum += sum;
+    }
+    /// Sum of the overflowing headways.
+    pub fn overflow_sum(&self) -> u128 {
+        self.overflow_sum
+    }
+    /// Sum of every headway recorded, in steps.
+    pub fn sum(&self) -> u128 {
+        self.counts
+            .iter()
+            .enumerate()
+            .map(|(t, &c)| t as u128 * c as u128)
+            .sum::<u128>()
+            + self.overflow_sum
+    }
+
     /// Number of headways recorded (the samples).
     pub fn total(&self) -> u64 {
         self.counts.iter().sum::<u64>() + self.overflow
@@ -104,13 +124,7 @@ impl Histogram {
     /// Mean headway, or `None` without samples.
     pub fn mean(&self) -> Option<f64> {
         let total = self.total();
-        let sum: u128 = self
-            .counts
-            .iter()
-            .enumerate()
-            .map(|(t, &c)| t as u128 * c as u128)
-            .sum::<u128>()
-            + self.overflow_sum;
+        let sum = self.sum();
         (total > 0).then(|| sum as f64 / total as f64)
     }
     /// The most probable headway (the smallest `t` on a tie).

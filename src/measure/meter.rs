@@ -67,12 +67,19 @@ impl Meter {
         }
     }
 
-    /// Advances the engine without counting headways (warm-up); the ASEP's
-    /// meter still tracks the last crossings, so the first headways after
-    /// the warm-up are complete.
+    /// Advances the engine without counting headways (warm-up); both meters
+    /// still track the last crossings, so the first headways after the
+    /// warm-up are complete.
     pub fn warm_up(&mut self, engine: &mut Engine, units: u64) {
+        if units == 0 {
+            return;
+        }
         match (self, engine) {
             (Meter::Continuous { detector, .. }, Engine::Asep(a)) => detector.warm_up(a, units),
+            (Meter::Discrete(d), Engine::Parallel(r)) => {
+                d.run(r, units);
+                d.clear();
+            }
             (_, e) => e.advance(units),
         }
     }
@@ -113,10 +120,15 @@ impl Meter {
             Meter::Discrete(d) => Summary::of(d, length, vmax),
             Meter::Continuous { detector, units } => Summary {
                 samples: detector.total(),
+                replicas: 1,
                 flow: detector.flow(length),
+                flow_stderr: None,
                 mean_headway: detector.mean(),
+                mean_headway_stderr: None,
                 most_probable: units.mode(),
                 fit: None,
+                max_abs_z: None,
+                stationarity: None,
             },
         }
     }

@@ -8,14 +8,16 @@ mod detector;
 mod fit;
 mod histogram;
 mod meter;
+mod replicas;
 mod run;
 mod summary;
 
 pub use blocks::{Block, Blocks, MIN_BLOCKS};
 pub use continuous::{AsepRun, ContinuousDetector, ContinuousSummary, MAX_BINS};
-pub use detector::{Detector, DetectorMode, MAX_CLOCK};
+pub use detector::{Detector, DetectorMode};
 pub use fit::{Fit, fit_headways, tau_for};
 pub use histogram::{HIST_CAP, Histogram};
 pub use meter::Meter;
+pub use replicas::{Estimate, Half, Pool, ReplicaStats, STATIONARITY_Z, Stationarity, ratio};
 pub use run::Run;
 pub use summary::Summary;

@@ -1,32 +1,59 @@
+use super::replicas::{Half, ReplicaStats, mark};
 use super::{Detector, DetectorMode, Summary};
 use crate::model::Road;
 use crate::params::SimParams;
 
 /// One headless measurement: warm up, then record headways for `steps` steps.
+///
+/// The detector watches the warm-up too, so every bond's last crossing is
+/// known when measuring starts and each headway that ends in the window is
+/// counted (see [`Detector`]).
 #[derive(Debug, Clone)]
 pub struct Run {
     pub params: SimParams,
+    /// Replica index (its random streams: [`crate::rng::replica_state`]).
+    pub replica: u64,
     pub warmup: u64,
     pub steps: u64,
     pub detector: Detector,
+    /// Moves and headways of the first and second halves of the window.
+    pub halves: [Half; 2],
 }
 
 impl Run {
+    /// Replica 0: the run of `params.seed()` itself.
     pub fn execute(params: &SimParams, warmup: u64, steps: u64, mode: DetectorMode) -> Run {
-        let mut road = Road::new(params);
+        Run::replica(params, 0, warmup, steps, mode)
+    }
+
+    /// Replica `k` of the measurement.
+    pub fn replica(params: &SimParams, k: u64, warmup: u64, steps: u64, mode: DetectorMode) -> Run {
         debug_assert!(
             !params.model().is_continuous(),
             "the ASEP runs as an AsepRun"
         );
-        road.advance(warmup);
+        let mut road = Road::replica(params, k);
         let mut detector = Detector::new(mode, params.length());
-        detector.run(&mut road, steps);
+        detector.run(&mut road, warmup);
+        detector.clear();
+        let start = mark(&detector);
+        detector.run(&mut road, steps / 2);
+        let mid = mark(&detector);
+        detector.run(&mut road, steps - steps / 2);
+        let end = mark(&detector);
         Run {
             params: params.clone(),
+            replica: k,
             warmup,
             steps,
             detector,
+            halves: ReplicaStats::halves_of(&start, &mid, &end),
         }
+    }
+
+    /// What this replica contributes to pooled estimates.
+    pub fn stats(&self) -> ReplicaStats {
+        ReplicaStats::of(self.replica, &self.detector, Some(self.halves))
     }
 
     pub fn summary(&self) -> Summary {

@@ -41,13 +41,21 @@ impl Asep {
     /// The ring at time 0, filled as `params.init()` says (all vehicles at
     /// rest: in the ASEP a vehicle has no speed, only a position).
     pub fn new(params: &SimParams) -> Asep {
-        let mut init = rng::seeded(params.seed());
+        Asep::replica(params, 0)
+    }
+
+    /// Replica `k`: the streams of [`rng::replica_state`] (replica 0 is
+    /// [`Asep::new`]).
+    pub fn replica(params: &SimParams, k: u64) -> Asep {
+        let mut init = rng::replica_rng(params.seed(), k);
         let (l, n) = (params.length(), params.vehicles());
         let pos: Vec<u32> = match params.init() {
             Init::Jam => (0..n).collect(),
-            Init::Random => random_sites(&mut init, l, n),
+            // The uniform measure is the exact steady state of the TASEP on
+            // a ring, so a random start is already stationary.
+            Init::Random | Init::Stationary => random_sites(&mut init, l, n),
         };
-        let mut rng = rng::seeded(params.seed());
+        let mut rng = rng::replica_rng(params.seed(), k);
         rng.jump();
         let mut a = Asep {
             params: params.clone(),

@@ -26,6 +26,7 @@
 
 mod asep;
 mod road;
+mod stationary;
 
 pub use asep::Asep;
 pub use road::{PARALLEL_MIN, Road, draws_per_step};
@@ -81,10 +82,14 @@ pub enum Engine {
 impl Engine {
     /// The ring at time 0 for `params`, under its model's rule.
     pub fn new(params: &SimParams) -> Engine {
+        Engine::replica(params, 0)
+    }
+    /// Replica `k` (see [`crate::rng::replica_state`]).
+    pub fn replica(params: &SimParams, k: u64) -> Engine {
         if params.model().is_continuous() {
-            Engine::Asep(Asep::new(params))
+            Engine::Asep(Asep::replica(params, k))
         } else {
-            Engine::Parallel(Road::new(params))
+            Engine::Parallel(Road::replica(params, k))
         }
     }
     pub fn params(&self) -> &SimParams {
@@ -123,3 +128,5 @@ impl Engine {
         }
     }
 }
+
+pub use stationary::{expected_moving, stationary_sites};

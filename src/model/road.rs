@@ -81,11 +81,19 @@ struct Rule {
 impl Road {
     /// The ring at time 0, filled as `params.init()` says.
     pub fn new(params: &SimParams) -> Road {
-        let mut rng = rng::seeded(params.seed());
+        Road::replica(params, 0)
+    }
+
+    /// Replica `k` of the run with these parameters: the same ring with the
+    /// random streams of [`rng::replica_state`]. Replica 0 is [`Road::new`].
+    pub fn replica(params: &SimParams, k: u64) -> Road {
+        let mut rng = rng::replica_rng(params.seed(), k);
         let (l, n) = (params.length(), params.vehicles());
         let pos: Vec<u32> = match params.init() {
             Init::Jam => (0..n).collect(),
             Init::Random => random_sites(&mut rng, l, n),
+            // Valid parameters have Vmax = 1 here (see `SimParams::new`).
+            Init::Stationary => super::stationary::stationary_sites(&mut rng, l, n, params.p()),
         };
         let moving = Brake::with_probability(params.p());
         let (at_rest, vdr) = match params.model() {
@@ -98,7 +106,7 @@ impl Road {
             prev: pos.clone(),
             pos,
             draws: vec![0; draws_per_step(n) as usize],
-            rng: LaneRng::new(params.seed()),
+            rng: LaneRng::for_replica(params.seed(), k),
             rule: Rule {
                 l,
                 vmax: params.vmax(),

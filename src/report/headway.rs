@@ -1,11 +1,13 @@
-use crate::measure::{DetectorMode, Run, Summary};
-use crate::params::{Init, SimParams};
+use crate::measure::{DetectorMode, Pool, ReplicaStats, Run, Summary};
+use crate::params::{Init, Model, SimParams};
 use crate::theory::headway::{eq12, eq18};
 use crate::theory::{Curve, PairProbs, exact_flow_for, has_curve};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-/// The `params` object of a headway report.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// The `params` object of a headway report: everything that defines the
+/// measurement (two files with equal `params` and disjoint replicas are
+/// shards of one run).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ReportParams {
     pub vmax: u8,
     pub p: f64,
@@ -15,12 +17,12 @@ pub struct ReportParams {
     pub seed: u64,
     pub init: Init,
     /// `"ns"`, `"vdr"` or `"asep"`.
-    pub model: &'static str,
+    pub model: String,
     /// VDR's braking probability at rest.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub p0: Option<f64>,
     /// Bin width of continuous-time headways (ASEP).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bin: Option<f64>,
     /// Warm-up and measured time, in the model's time unit (steps; for the
     /// ASEP, mean attempt intervals of one vehicle).
@@ -29,20 +31,91 @@ pub struct ReportParams {
     /// `"all"` or the site index.
     pub detector: String,
     pub tmax: u32,
+    /// Replicas of the whole run (a shard holds some of them).
+    pub replicas: u64,
+    /// `K/N` for a shard: the replicas k with k mod N = K.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<String>,
 }
 
-/// One row of the distribution: simulated and analytic `P(t)`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+impl ReportParams {
+    pub fn new(
+        params: &SimParams,
+        warmup: u64,
+        steps: u64,
+        mode: DetectorMode,
+        tmax: u32,
+        replicas: u64,
+    ) -> ReportParams {
+        ReportParams {
+            vmax: params.vmax(),
+            p: params.p(),
+            density: params.realised_density(),
+            length: params.length(),
+            vehicles: params.vehicles(),
+            seed: params.seed(),
+            init: params.init(),
+            model: params.model().name().to_string(),
+            p0: params.model().p0(),
+            bin: None,
+            warmup,
+            steps,
+            detector: match mode {
+                DetectorMode::All => "all".into(),
+                DetectorMode::Site(j) => j.to_string(),
+            },
+            tmax,
+            replicas,
+            shard: None,
+        }
+    }
+
+    /// The simulation parameters these describe (the density is the realised
+    /// `N/L`, which gives back the same `N`), or `None` if they are invalid.
+    pub fn sim_params(&self) -> Option<SimParams> {
+        let model = match self.model.as_str() {
+            "ns" => Model::Ns,
+            "vdr" => Model::Vdr { p0: self.p0? },
+            "asep" => Model::Asep,
+            _ => return None,
+        };
+        let p = SimParams::new(
+            self.vmax as u64,
+            self.p,
+            self.density,
+            self.length as u64,
+            self.seed,
+            self.init,
+        )
+        .ok()?
+        .with_model(model)
+        .ok()?;
+        (p.vehicles() == self.vehicles).then_some(p)
+    }
+}
+
+/// One row of the distribution: simulated `P(t)`, its standard error, and
+/// the analytic values. The CSV columns and the JSON keys are this struct's
+/// fields, in this order: add a column here and it appears in both.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DistributionRow {
     pub t: u32,
+    /// Headways of `t` steps, all replicas.
     pub count: u64,
+    /// Estimated P(t) (window-weighted: [`ReplicaStats::weight`]).
     pub simulated: f64,
+    /// From the spread between replicas; absent with one replica.
+    pub stderr: Option<f64>,
     pub eq12: Option<f64>,
     pub eq18: Option<f64>,
     /// The paper's ASEP formula (eq. 18 with mean-field pair probabilities):
     /// printed by the paper, followed by no simulated process at finite p.
     pub asep: Option<f64>,
 }
+
+/// Bins with fewer expected headways than this are left out of `max_abs_z`
+/// (their errors are not yet Gaussian).
+pub const MIN_EXPECTED_FOR_Z: f64 = 100.0;
 
 /// The schema of `ns-tui headway` (CSV and JSON) and of the explorer's
 /// export: one place builds it, so the two cannot drift apart.
@@ -55,15 +128,33 @@ pub struct HeadwayReport {
     /// Exact flow where it is known ([`crate::theory::exact_flow_for`]).
     pub exact_flow: Option<f64>,
     pub distribution: Vec<DistributionRow>,
+    /// Each replica's sufficient statistics, so that shards merge exactly.
+    pub replica_data: Vec<ReplicaStats>,
 }
 
 impl HeadwayReport {
-    /// Theory columns are filled where [`crate::theory::curves_for`] says the
-    /// curve exists (NS with Vmax = 1). They use the realised density `N/L`.
+    /// The report of one run (one replica, no errors).
     pub fn new(run: &Run, tmax: u32) -> HeadwayReport {
-        Self::from_parts(&run.params, run.warmup, run.steps, &run.detector, tmax)
+        let params = ReportParams::new(
+            &run.params,
+            run.warmup,
+            run.steps,
+            run.detector.mode(),
+            tmax,
+            1,
+        );
+        let pool = Pool::new(
+            vec![ReplicaStats::of(
+                run.replica,
+                &run.detector,
+                Some(run.halves),
+            )],
+            run.params.length(),
+        );
+        HeadwayReport::build(&run.params, params, &pool)
     }
 
+    /// The report of a detector that has been running (the explorer).
     pub fn from_parts(
         params: &SimParams,
         warmup: u64,
@@ -71,65 +162,52 @@ impl HeadwayReport {
         detector: &crate::measure::Detector,
         tmax: u32,
     ) -> HeadwayReport {
-        let h = detector.histogram();
+        let rp = ReportParams::new(params, warmup, steps, detector.mode(), tmax, 1);
+        let pool = Pool::new(vec![ReplicaStats::of(0, detector, None)], params.length());
+        HeadwayReport::build(params, rp, &pool)
+    }
+
+    /// The one builder: everything in the report follows from the
+    /// parameters and the replicas' statistics (which is what makes merging
+    /// shards exact). Theory columns are filled where
+    /// [`crate::theory::curves_for`] says the curve exists (NS with Vmax = 1);
+    /// they use the realised density `N/L`.
+    pub fn build(sim: &SimParams, params: ReportParams, pool: &Pool) -> HeadwayReport {
+        let h = pool.histogram();
+        let tmax = params.tmax;
         // Eqs. (12), (18) and the ASEP curve, evaluated in closed form (eq. 13's
-        // direct sum, O(tmax²), is not part of this report).
-        let (c, p) = (params.realised_density(), params.p());
-        let pairs = has_curve(params, Curve::Eq18)
+        // direct sum is not part of this report).
+        let (c, p) = (sim.realised_density(), sim.p());
+        let pairs = has_curve(sim, Curve::Eq18)
             .then(|| PairProbs::ns(p, c).ok().zip(PairProbs::asep(p, c).ok()))
             .flatten();
-        let probs = h.probabilities(tmax as usize + 1);
-        let distribution = (0..=tmax)
+        let est = pool.probabilities(tmax as usize + 1);
+        let distribution: Vec<DistributionRow> = (0..=tmax)
             .map(|t| DistributionRow {
                 t,
                 count: h.count(t as usize),
-                simulated: probs[t as usize],
+                simulated: est[t as usize].value.unwrap_or(0.0),
+                stderr: est[t as usize].stderr,
                 eq12: pairs.map(|(ns, _)| eq12(&ns, t)),
                 eq18: pairs.map(|(ns, _)| eq18(&ns, t)),
                 asep: pairs.map(|(_, mf)| eq18(&mf, t)),
             })
             .collect();
         let listed: u64 = (0..=tmax as usize).map(|t| h.count(t)).sum();
+        let mut summary = Summary::of_pool(pool, sim.vmax());
+        summary.max_abs_z = max_abs_z(&distribution, summary.samples);
         HeadwayReport {
-            params: ReportParams {
-                vmax: params.vmax(),
-                p: params.p(),
-                density: params.realised_density(),
-                length: params.length(),
-                vehicles: params.vehicles(),
-                seed: params.seed(),
-                init: params.init(),
-                model: params.model().name(),
-                p0: params.model().p0(),
-                bin: None,
-                warmup,
-                steps,
-                detector: match detector.mode() {
-                    DetectorMode::All => "all".into(),
-                    DetectorMode::Site(j) => j.to_string(),
-                },
-                tmax,
-            },
-            summary: Summary::of(detector, params.length(), params.vmax()),
+            summary,
             overflow: h.total() - listed,
-            exact_flow: exact_flow_for(params),
+            exact_flow: exact_flow_for(sim),
             distribution,
+            replica_data: pool.replicas.clone(),
+            params,
         }
     }
 
     pub fn to_csv(&self) -> String {
-        let mut s = String::from("t,count,simulated,eq12,eq18,asep\n");
-        for r in &self.distribution {
-            s += &super::csv::row(&[
-                r.t.to_string(),
-                r.count.to_string(),
-                super::csv::num(r.simulated),
-                super::csv::opt(r.eq12),
-                super::csv::opt(r.eq18),
-                super::csv::opt(r.asep),
-            ]);
-        }
-        s
+        super::csv::rows(&self.distribution)
     }
 
     pub fn to_json(&self) -> String {
@@ -137,4 +215,16 @@ impl HeadwayReport {
         s.push('\n');
         s
     }
+}
+
+/// Largest |simulated − eq18| / stderr over the bins with at least
+/// [`MIN_EXPECTED_FOR_Z`] expected headways.
+fn max_abs_z(rows: &[DistributionRow], samples: u64) -> Option<f64> {
+    rows.iter()
+        .filter_map(|r| {
+            let (th, se) = (r.eq18?, r.stderr?);
+            (th * samples as f64 >= MIN_EXPECTED_FOR_Z && se > 0.0)
+                .then(|| (r.simulated - th).abs() / se)
+        })
+        .reduce(f64::max)
 }

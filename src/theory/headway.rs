@@ -115,9 +115,13 @@ pub fn eq18(pp: &PairProbs, t: u32) -> f64 {
 /// with `P`, `Q` from eqs. (9), (11), `S(t₁) = Σ_{t₃≤t₁} Q(t₃)` (eq. 14) and
 /// `R(t₁,t₂) = Σ_{t₃=t₁+1}^{t₁+t₂−1} Q(t₃) p^{t₁+t₂−t₃−1}` (eq. 15).
 ///
-/// `R` is accumulated along `t₂` by `R(t₁, t₂+1) = p R(t₁, t₂) + Q(t₁+t₂)`,
-/// which adds exactly the terms of eq. (15) (Horner's rule), making the table
-/// O(tmax²) instead of O(tmax³).
+/// Exchanging the order of summation turns both terms into geometric
+/// convolutions, so the table is O(tmax), with every term of eq. (13) still
+/// added (no closed form is used):
+/// `Σ_{t₁} q p^{t−t₁−1} P(t₁)S(t₁) = q U(t)`, `U(t+1) = p U(t) + P(t)S(t)`, and,
+/// since `R(t₁, t−t₁) = Σ_{t₃=t₁+1}^{t−1} Q(t₃) p^{t−1−t₃}`,
+/// `Σ_{t₁} q P(t₁) R(t₁, t−t₁) = q Σ_{t₃<t} Q(t₃) F(t₃−1) p^{t−1−t₃} = q V(t)`,
+/// `V(t+1) = p V(t) + Q(t) F(t−1)`, with `F(k) = Σ_{t₁≤k} P(t₁)`.
 ///
 /// Eq. (17), the printed closed form of eq. (15), has the wrong sign: summing
 /// eq. (15) gives `C(1̲|0)/C(1̲|1)·A^{t₁}·[A^{t₂−1} − p^{t₂−1}]` (positive, as a
@@ -129,18 +133,16 @@ pub fn eq13_table(pp: &PairProbs, tmax: u32) -> Vec<f64> {
         return out;
     }
     let (p, q) = (pp.p, pp.q);
-    let big_p: Vec<f64> = (0..=tmax).map(|t| eq9(pp, t as u32)).collect();
-    let big_q: Vec<f64> = (0..=2 * tmax).map(|t| eq11(pp, t as u32)).collect();
-    let mut s = 0.0;
-    for t1 in 1..tmax {
-        s += big_q[t1]; // S(t₁), eq. (14)
-        let mut r = 0.0; // R(t₁, 1) = 0: an empty sum
-        let mut brake = 1.0; // p^{t−t₁−1}
-        for t2 in 1..=tmax - t1 {
-            out[t1 + t2] += q * brake * big_p[t1] * s + q * big_p[t1] * r;
-            r = p * r + big_q[t1 + t2];
-            brake *= p;
-        }
+    let (mut u, mut v) = (0.0f64, 0.0f64); // U(t), V(t) at t = 1
+    let (mut s, mut f) = (0.0f64, 0.0f64); // S(t) and F(t)
+    for t in 1..tmax {
+        let (big_p, big_q) = (eq9(pp, t as u32), eq11(pp, t as u32));
+        s += big_q; // S(t), eq. (14)
+        let f_before = f; // F(t − 1)
+        f += big_p;
+        u = p * u + big_p * s;
+        v = p * v + big_q * f_before;
+        out[t + 1] = q * (u + v);
     }
     out
 }
@@ -225,13 +227,33 @@ impl TheoryTable {
     }
 }
 
-/// The most probable headway of eq. (18): its argmax over `t`, searched
-/// until the distribution's remaining mass is negligible.
-pub fn most_probable_eq18(p: f64, c: f64) -> Result<u32, TheoryError> {
+/// The most probable headway of eq. (18): its argmax over `t ≥ 2`, for any
+/// `p < 1` (as p → 1 it grows like 1/q, beyond any table).
+///
+/// While the distribution's scale (its mean, 1/J) is moderate, eq. (18) is
+/// scanned until its remaining mass is negligible. Beyond that the scan
+/// would take too long, and the argmax is found by golden-section search on
+/// eq. (18) continued to real `t` ([`eq18_real`]; P(t) is unimodal: it is the
+/// law of a sum of waiting times with log-concave laws), then settled on the
+/// best integer next to it.
+pub fn most_probable_eq18(p: f64, c: f64) -> Result<u64, TheoryError> {
     let pp = PairProbs::ns(p, c)?;
+    let mean = 1.0 / super::exact_flow(p, c)?;
+    Ok(if mean < 1e5 {
+        argmax_by_scan(&pp, mean)
+    } else {
+        argmax_by_search(&pp, mean)
+    })
+}
+
+/// The scan stops once the remaining mass is negligible, or (when rounding
+/// keeps the running sum from getting there) 40 means into the tail, where
+/// P(t) has decayed by e^-40 at least.
+fn argmax_by_scan(pp: &PairProbs, mean: f64) -> u64 {
+    let end = (40.0 * mean).max(100.0) as u32;
     let (mut best, mut best_t, mut cum) = (f64::MIN, 2u32, 0.0);
-    for t in 2..10_000_000u32 {
-        let v = eq18(&pp, t);
+    for t in 2..end {
+        let v = eq18(pp, t);
         cum += v;
         if v > best {
             best = v;
@@ -241,7 +263,67 @@ pub fn most_probable_eq18(p: f64, c: f64) -> Result<u32, TheoryError> {
             break;
         }
     }
-    Ok(best_t)
+    best_t as u64
+}
+
+fn argmax_by_search(pp: &PairProbs, mean: f64) -> u64 {
+    let f = |t: f64| eq18_real(pp, t);
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = (2.0f64, 20.0 * mean);
+    let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    while b - a > 2.0 {
+        if f1 < f2 {
+            a = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = a + g * (b - a);
+            f2 = f(x2);
+        } else {
+            b = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = b - g * (b - a);
+            f1 = f(x1);
+        }
+    }
+    // The integer argmax is within a step or two of the bracket.
+    let lo = (a.floor() as u64).saturating_sub(2).max(2);
+    (lo..=b.ceil() as u64 + 2)
+        .max_by(|&s, &t| f(s as f64).total_cmp(&f(t as f64)).then(t.cmp(&s)))
+        .unwrap_or(2)
+}
+
+/// Eq. (18) for the NS model (`AB = p`) continued to real `t ≥ 2`, with
+/// powers as exponentials: the form [`eq18`] evaluates, for headways beyond
+/// `u32` and the search of [`most_probable_eq18`].
+pub fn eq18_real(pp: &PairProbs, t: f64) -> f64 {
+    if t < 2.0 {
+        return 0.0;
+    }
+    let n = t - 1.0;
+    let (a, b, p, q) = (pp.a, pp.b, pp.p, pp.q);
+    q * (1.0 - b) * dpow_real(b, p, pp.b_minus_p, n)
+        + q * (1.0 - a) * dpow_real(a, p, pp.a_minus_p, n)
+        - q * q * n * p.powf(n - 1.0)
+}
+
+/// [`dpow`] for real `n ≥ 1`.
+fn dpow_real(x: f64, z: f64, h: f64, n: f64) -> f64 {
+    if h == 0.0 {
+        return n * z.powf(n - 1.0);
+    }
+    let big = x.max(z);
+    let small = x.min(z);
+    if small == 0.0 {
+        return big.powf(n - 1.0);
+    }
+    let log_ratio = n * (h / z).ln_1p();
+    if h.abs() <= 0.5 * big && log_ratio.abs() < 1.0 {
+        z.powf(n) * log_ratio.exp_m1() / h
+    } else {
+        (x.powf(n) - z.powf(n)) / h
+    }
 }
 
 #[cfg(test)]
@@ -481,5 +563,39 @@ mod tests {
             );
         }
         assert!(most_probable_eq18(1.0, 0.5).is_err());
+    }
+
+    /// The search used near p = 1 finds what the scan finds where both can
+    /// run, and a true local maximum where only it can.
+    #[test]
+    fn most_probable_headway_near_p_one() {
+        for &(p, c) in &[(0.99, 0.25), (0.999, 0.5), (0.9995, 0.1), (0.5, 0.3)] {
+            let pp = PairProbs::ns(p, c).unwrap();
+            let mean = 1.0 / crate::theory::exact_flow(p, c).unwrap();
+            assert_eq!(
+                argmax_by_search(&pp, mean),
+                argmax_by_scan(&pp, mean),
+                "p={p} c={c}"
+            );
+            for t in [2u32, 7, 50, 400] {
+                let (x, y) = (eq18(&pp, t), eq18_real(&pp, t as f64));
+                assert!((x - y).abs() <= 1e-12 + 1e-9 * x, "p={p} c={c} t={t}");
+            }
+        }
+        for &(p, c) in &[(0.9999999999, 0.25), (1.0 - 1e-7, 0.5), (1.0 - 1e-6, 0.05)] {
+            let t = most_probable_eq18(p, c).unwrap();
+            let pp = PairProbs::ns(p, c).unwrap();
+            let f = |t: u64| eq18_real(&pp, t as f64);
+            assert!(t != 9_999_999 && t > 1000, "p={p} c={c}: {t}");
+            for s in [t - 1, t + 1, t / 2, t + t / 2] {
+                assert!(f(t) >= f(s), "p={p} c={c}: P({t}) < P({s})");
+            }
+            // The scale: the argmax is a fraction of the mean 1/J ~ 1/(q c d).
+            let mean = 1.0 / crate::theory::exact_flow(p, c).unwrap();
+            assert!(
+                (t as f64) < mean && (t as f64) > 0.05 * mean,
+                "{t} vs mean {mean}"
+            );
+        }
     }
 }

@@ -1,0 +1,343 @@
+//! Independent replicas of one measurement and the estimates pooled from
+//! them, each with a standard error from the spread between replicas.
+//!
+//! Headways pooled over the bonds and steps of one ring are correlated (a
+//! jam passing several detectors, a slow density fluctuation), so the
+//! multinomial error `√(P(1−P)/n)` understates the real one, by 1–4× in the
+//! NS model. Independent rings are independent by construction, so the
+//! spread of their estimates measures the error whatever the correlations.
+//!
+//! **Estimators.** Every pooled estimate is a ratio `r = Σₖ aₖ / Σₖ bₖ` over
+//! the replicas k = 1..R: `P(t)` has `aₖ` = headways of length t and `bₖ` =
+//! all headways of replica k; the mean headway has `aₖ` = the sum of the
+//! headways; the flow has `aₖ` = vehicle moves and `bₖ = steps·L`. Its
+//! standard error is the delta-method (linearised, "ratio estimator")
+//! formula for R independent clusters,
+//!
+//! `SE²(r) = R/(R−1) · Σₖ (aₖ − r bₖ)² / (Σₖ bₖ)²`,
+//!
+//! which equals the jackknife variance to leading order in 1/R and, when
+//! every `bₖ` is the same (the flow), is exactly the usual `s²/R` of the
+//! replicas' own ratios. With one replica there is no spread and no error.
+//! `P(t)` and the mean weight each headway by its window weight
+//! ([`ReplicaStats::weight`]), 1 after any usual warm-up.
+//! The suite's calibration test checks that these errors match the scatter
+//! of estimates between independent runs.
+
+use super::{Detector, HIST_CAP, Histogram};
+use serde::{Deserialize, Serialize};
+
+/// Steps and vehicle moves of one half of a replica's measured steps, for
+/// the stationarity check. (The flow is compared, not the headways: the
+/// first half's long headways depend on the history before the window,
+/// the flow does not.)
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Half {
+    pub steps: u64,
+    pub moves: u64,
+}
+
+impl Half {
+    fn between(before: &(u64, u64), after: &(u64, u64)) -> Half {
+        Half {
+            steps: after.0 - before.0,
+            moves: after.1 - before.1,
+        }
+    }
+}
+
+/// Everything a replica contributes to the pooled estimates: merging
+/// replicas (or files of replicas) is adding these up, which is exact.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ReplicaStats {
+    /// Replica index k (its random streams: [`crate::rng::replica_state`]).
+    pub replica: u64,
+    /// Steps the detector watched before the measured ones (the warm-up):
+    /// headways longer than this can have begun before it was watching.
+    pub history: u64,
+    pub steps: u64,
+    pub moves: u64,
+    /// Headway counts for t = 0, 1, … (trailing zeros dropped).
+    pub counts: Vec<u64>,
+    /// Headways of `HIST_CAP` steps or more, and their sum.
+    pub overflow: u64,
+    pub overflow_sum: u128,
+    /// The two halves of the measured steps (absent when not recorded, as
+    /// in the explorer's export).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub halves: Option<[Half; 2]>,
+}
+
+/// Detector state used to cut a run into halves.
+pub(super) fn mark(det: &Detector) -> (u64, u64) {
+    (det.steps(), det.moves())
+}
+
+impl ReplicaStats {
+    pub fn of(replica: u64, det: &Detector, halves: Option<[Half; 2]>) -> ReplicaStats {
+        let h = det.histogram();
+        ReplicaStats {
+            replica,
+            history: det.time() - det.steps(),
+            steps: det.steps(),
+            moves: det.moves(),
+            counts: h.counts().to_vec(),
+            overflow: h.overflow(),
+            overflow_sum: h.overflow_sum(),
+            halves,
+        }
+    }
+
+    pub(super) fn halves_of(start: &(u64, u64), mid: &(u64, u64), end: &(u64, u64)) -> [Half; 2] {
+        [Half::between(start, mid), Half::between(mid, end)]
+    }
+
+    pub fn histogram(&self) -> Histogram {
+        let mut h = Histogram::new();
+        for (t, &c) in self.counts.iter().enumerate() {
+            if c > 0 {
+                h.add_many(t as u32, c);
+            }
+        }
+        h.add_overflow(self.overflow, self.overflow_sum);
+        h
+    }
+
+    /// The window weight of a headway of `t` steps: `S / (S − max(0, t − H))`
+    /// for a window of S steps after H watched ones.
+    ///
+    /// A headway counts when it ends in the window, but only if its start
+    /// was seen too, i.e. at most H steps before the window. In a stationary
+    /// state the headways of length t end at a constant rate, and those whose
+    /// start was seen end in the last `S − max(0, t − H)` steps of the
+    /// window, so weighting each by this factor (Horvitz–Thompson) makes the
+    /// estimate unbiased for every t. It is 1 for t ≤ H, i.e. for every
+    /// headway after a warm-up of usual length; it matters for
+    /// `--init stationary --warmup 0`, where the window starts in the steady
+    /// state with nothing seen before it. (Headways past `HIST_CAP`, weight
+    /// 1, are far longer than any window.)
+    pub fn weight(&self, t: usize) -> f64 {
+        let cut = (t as u64).saturating_sub(self.history);
+        if cut == 0 || cut >= self.steps {
+            1.0
+        } else {
+            self.steps as f64 / (self.steps - cut) as f64
+        }
+    }
+
+    /// Headways with their window weights: (weighted count, weighted sum).
+    fn weighted(&self) -> (f64, f64) {
+        let (mut n, mut s) = (self.overflow as f64, self.overflow_sum as f64);
+        for (t, &c) in self.counts.iter().enumerate() {
+            let w = c as f64 * self.weight(t);
+            n += w;
+            s += w * t as f64;
+        }
+        (n, s)
+    }
+}
+
+/// A ratio estimate and its standard error (`None` with fewer than two
+/// replicas or no denominator).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate {
+    pub value: Option<f64>,
+    pub stderr: Option<f64>,
+}
+
+/// `Σa/Σb` and its ratio-estimator standard error over independent clusters.
+pub fn ratio(pairs: &[(f64, f64)]) -> Estimate {
+    let (sa, sb) = pairs
+        .iter()
+        .fold((0.0, 0.0), |(x, y), &(a, b)| (x + a, y + b));
+    if !(sb > 0.0) {
+        return Estimate {
+            value: None,
+            stderr: None,
+        };
+    }
+    let r = sa / sb;
+    let n = pairs.len() as f64;
+    let stderr = (pairs.len() >= 2).then(|| {
+        let ss: f64 = pairs.iter().map(|&(a, b)| (a - r * b).powi(2)).sum();
+        (n / (n - 1.0) * ss).sqrt() / sb
+    });
+    Estimate {
+        value: Some(r),
+        stderr,
+    }
+}
+
+/// The replicas of one measurement, in replica order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pool {
+    pub replicas: Vec<ReplicaStats>,
+    pub length: u32,
+}
+
+/// The flow in the first and second halves of the measuring window
+/// compared: a drift between them (beyond `STATIONARITY_Z` combined
+/// standard errors) says the warm-up was too short.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Stationarity {
+    pub flow_first_half: f64,
+    pub flow_second_half: f64,
+    /// (second − first) / standard error of the difference.
+    pub flow_z: f64,
+    /// |flow_z| ≤ `STATIONARITY_Z`.
+    pub ok: bool,
+}
+
+/// Halves differing by more than this many combined standard errors are
+/// flagged (for Gaussian errors: probability 6·10⁻⁵ per quantity).
+pub const STATIONARITY_Z: f64 = 4.0;
+
+impl Pool {
+    pub fn new(mut replicas: Vec<ReplicaStats>, length: u32) -> Pool {
+        replicas.sort_by_key(|r| r.replica);
+        Pool { replicas, length }
+    }
+
+    /// All replicas' headways in one histogram.
+    pub fn histogram(&self) -> Histogram {
+        let mut h = Histogram::new();
+        for r in &self.replicas {
+            h.merge(&r.histogram());
+        }
+        h
+    }
+
+    pub fn steps(&self) -> u64 {
+        self.replicas.iter().map(|r| r.steps).sum()
+    }
+
+    /// `P(t)` with its standard error, for `t = 0..len` (window-weighted,
+    /// see [`ReplicaStats::weight`]).
+    pub fn probabilities(&self, len: usize) -> Vec<Estimate> {
+        let totals: Vec<f64> = self.replicas.iter().map(|r| r.weighted().0).collect();
+        let mut pairs = vec![(0.0, 0.0); self.replicas.len()];
+        (0..len.min(HIST_CAP))
+            .map(|t| {
+                for ((pair, r), &n) in pairs.iter_mut().zip(&self.replicas).zip(&totals) {
+                    let c = r.counts.get(t).copied().unwrap_or(0) as f64;
+                    *pair = (c * r.weight(t), n);
+                }
+                ratio(&pairs)
+            })
+            .collect()
+    }
+
+    pub fn flow(&self) -> Estimate {
+        let l = self.length as f64;
+        ratio(
+            &self
+                .replicas
+                .iter()
+                .map(|r| (r.moves as f64, r.steps as f64 * l))
+                .collect::<Vec<_>>(),
+        )
+    }
+
+    pub fn mean_headway(&self) -> Estimate {
+        ratio(
+            &self
+                .replicas
+                .iter()
+                .map(|r| {
+                    let (n, sum) = r.weighted();
+                    (sum, n)
+                })
+                .collect::<Vec<_>>(),
+        )
+    }
+
+    /// The halves compared, when every replica recorded them and there are
+    /// at least two replicas.
+    pub fn stationarity(&self) -> Option<Stationarity> {
+        if self.replicas.len() < 2 {
+            return None;
+        }
+        let halves: Vec<[Half; 2]> = self
+            .replicas
+            .iter()
+            .map(|r| r.halves)
+            .collect::<Option<_>>()?;
+        let l = self.length as f64;
+        let flow = |i: usize| -> Vec<(f64, f64)> {
+            halves
+                .iter()
+                .map(|h| (h[i].moves as f64, h[i].steps as f64 * l))
+                .collect()
+        };
+        let (f1, f2) = (flow(0), flow(1));
+        let flow_z = difference_z(&f1, &f2)?;
+        Some(Stationarity {
+            flow_first_half: ratio(&f1).value?,
+            flow_second_half: ratio(&f2).value?,
+            flow_z,
+            ok: flow_z.abs() <= STATIONARITY_Z,
+        })
+    }
+}
+
+/// `(r₂ − r₁) / SE(r₂ − r₁)` for two ratio estimates over the same
+/// replicas: the difference is linearised per replica, so the correlation
+/// between the halves of one replica is accounted for.
+fn difference_z(first: &[(f64, f64)], second: &[(f64, f64)]) -> Option<f64> {
+    let (r1, r2) = (ratio(first).value?, ratio(second).value?);
+    let b1: f64 = first.iter().map(|x| x.1).sum();
+    let b2: f64 = second.iter().map(|x| x.1).sum();
+    let n = first.len() as f64;
+    let ss: f64 = first
+        .iter()
+        .zip(second)
+        .map(|(&(a1, x1), &(a2, x2))| ((a2 - r2 * x2) / b2 - (a1 - r1 * x1) / b1).powi(2))
+        .sum();
+    let se = (n / (n - 1.0) * ss).sqrt();
+    (se > 0.0).then(|| (r2 - r1) / se)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ratio_error_is_the_replica_spread_for_equal_denominators() {
+        let xs = [1.0, 2.0, 4.0, 5.0];
+        let e = ratio(&xs.iter().map(|&x| (x, 1.0)).collect::<Vec<_>>());
+        let m = 3.0;
+        let s2 = xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / 3.0;
+        assert_eq!(e.value, Some(m));
+        assert!((e.stderr.unwrap() - (s2 / 4.0f64).sqrt()).abs() < 1e-12);
+        assert_eq!(ratio(&[(1.0, 2.0)]).stderr, None);
+        assert_eq!(ratio(&[(0.0, 0.0)]).value, None);
+    }
+
+    /// The linearised error agrees with the jackknife on unequal clusters.
+    #[test]
+    fn ratio_error_matches_the_jackknife() {
+        let pairs: Vec<(f64, f64)> = (0..40)
+            .map(|i| {
+                let b = 1000.0 + 37.0 * ((i * 7919) % 23) as f64;
+                let a = 0.3 * b + 11.0 * (((i * 104_729) % 17) as f64 - 8.0);
+                (a, b)
+            })
+            .collect();
+        let e = ratio(&pairs);
+        let n = pairs.len() as f64;
+        let loo: Vec<f64> = (0..pairs.len())
+            .map(|i| {
+                let (a, b) = pairs
+                    .iter()
+                    .enumerate()
+                    .filter(|&(j, _)| j != i)
+                    .fold((0.0, 0.0), |(x, y), (_, &(a, b))| (x + a, y + b));
+                a / b
+            })
+            .collect();
+        let lm = loo.iter().sum::<f64>() / n;
+        let jack = ((n - 1.0) / n * loo.iter().map(|x| (x - lm).powi(2)).sum::<f64>()).sqrt();
+        let se = e.stderr.unwrap();
+        assert!((se - jack).abs() < 0.05 * jack, "{se} vs jackknife {jack}");
+    }
+}

@@ -1,0 +1,221 @@
+//! Replicas, shards and merging as a user drives them: one schema for CSV
+//! and JSON, the same bytes for any number of threads, shards that merge
+//! into exactly the unsharded run, and merges that are refused.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn ns_env(args: &[&str], threads: Option<&str>) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_ns-tui"));
+    c.args(args);
+    if let Some(t) = threads {
+        c.env("RAYON_NUM_THREADS", t);
+    }
+    c.output().expect("runs")
+}
+
+fn ns(args: &[&str]) -> Output {
+    ns_env(args, None)
+}
+
+fn stdout(o: &Output) -> String {
+    assert!(
+        o.status.success(),
+        "failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8(o.stdout.clone()).unwrap()
+}
+
+const RUN: [&str; 14] = [
+    "headway",
+    "--vmax",
+    "2",
+    "--length",
+    "3000",
+    "--steps",
+    "400",
+    "--warmup",
+    "300",
+    "--detector",
+    "all",
+    "--replicas",
+    "6",
+    "--tmax=30",
+];
+
+fn with(extra: &[&str]) -> Vec<String> {
+    RUN.iter().chain(extra).map(|s| s.to_string()).collect()
+}
+
+fn run(args: &[String]) -> String {
+    stdout(&ns(&args.iter().map(String::as_str).collect::<Vec<_>>()))
+}
+
+/// The keys of the first object after `after` in a JSON text, in the order
+/// written (serde_json's `Value` would sort them).
+fn keys_in_order(json: &str, after: &str) -> Vec<String> {
+    let start = json.find(after).expect("key present") + after.len();
+    let open = start + json[start..].find('{').unwrap();
+    let close = open + json[open..].find('}').unwrap();
+    json[open + 1..close]
+        .split(',')
+        .map(|kv| {
+            kv.split(':')
+                .next()
+                .unwrap()
+                .trim()
+                .trim_matches('"')
+                .to_string()
+        })
+        .collect()
+}
+
+#[test]
+fn csv_header_is_the_json_row_keys() {
+    let csv = run(&with(&[]));
+    let text = run(&with(&["--format", "json"]));
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let keys = keys_in_order(&text, "\"distribution\"");
+    assert_eq!(csv.lines().next().unwrap(), keys.join(","));
+    assert_eq!(
+        keys,
+        ["t", "count", "simulated", "stderr", "eq12", "eq18", "asep"]
+    );
+    // The cells are the same numbers.
+    let row: Vec<&str> = csv.lines().nth(5).unwrap().split(',').collect();
+    let j = &json["distribution"][4];
+    assert_eq!(row[1].parse::<u64>().unwrap(), j["count"].as_u64().unwrap());
+    assert_eq!(
+        row[3].parse::<f64>().unwrap(),
+        j["stderr"].as_f64().unwrap()
+    );
+
+    let sweep = [
+        "sweep",
+        "--densities",
+        "0.2,0.4",
+        "--length",
+        "500",
+        "--steps",
+        "300",
+    ];
+    let csv = stdout(&ns(&sweep));
+    let mut args = sweep.to_vec();
+    args.extend(["--format", "json"]);
+    let text = stdout(&ns(&args));
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let keys = keys_in_order(&text, "[");
+    assert_eq!(csv.lines().next().unwrap(), keys.join(","));
+    assert!(json[0]["flow_stderr"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn output_does_not_depend_on_the_number_of_threads() {
+    let args = with(&["--format", "json"]);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let one = stdout(&ns_env(&args, Some("1")));
+    let two = stdout(&ns_env(&args, Some("2")));
+    assert_eq!(one, two);
+    let sweep = [
+        "sweep",
+        "--vmax",
+        "3",
+        "--densities",
+        "0.2,0.5",
+        "--length",
+        "700",
+        "--steps",
+        "300",
+        "--replicas",
+        "3",
+        "--format",
+        "json",
+    ];
+    assert_eq!(
+        stdout(&ns_env(&sweep, Some("1"))),
+        stdout(&ns_env(&sweep, Some("2")))
+    );
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.display().to_string()
+}
+
+#[test]
+fn shards_merge_into_exactly_the_unsharded_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let whole = run(&with(&["--format", "json"]));
+    let shards: Vec<String> = (0..3)
+        .map(|k| {
+            let s = format!("{k}/3");
+            let text = run(&with(&["--format", "json", "--shard", &s]));
+            write(dir.path(), &format!("s{k}.json"), &text)
+        })
+        .collect();
+    // In any order.
+    let merged = stdout(&ns(&["merge", &shards[2], &shards[0], &shards[1]]));
+    assert_eq!(merged, whole);
+    let out = dir.path().join("merged.json");
+    stdout(&ns(&[
+        "merge",
+        &shards[0],
+        &shards[1],
+        &shards[2],
+        "-o",
+        out.to_str().unwrap(),
+    ]));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), whole);
+
+    let refused = |args: &[&str], what: &str| {
+        let o = ns(args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(what), "{args:?}: {err}");
+    };
+    refused(&["merge", &shards[0], &shards[1]], "replica 2 of 6");
+    refused(&["merge", &shards[0], &shards[1], &shards[1]], "both");
+    let other = run(&[
+        RUN.iter().map(|s| s.to_string()).collect::<Vec<_>>(),
+        vec![
+            "--seed".into(),
+            "9".into(),
+            "--format".into(),
+            "json".into(),
+        ],
+        vec!["--shard".into(), "2/3".into()],
+    ]
+    .concat());
+    let other = write(dir.path(), "other.json", &other);
+    refused(&["merge", &shards[0], &shards[1], &other], "params.seed");
+    let junk = write(dir.path(), "junk.json", "{\"a\": 1}");
+    refused(&["merge", &junk], "junk.json");
+}
+
+#[test]
+fn stationary_start_runs_for_vmax_one_and_is_refused_beyond() {
+    let out = stdout(&ns(&[
+        "headway",
+        "--init",
+        "stationary",
+        "--warmup",
+        "0",
+        "--steps",
+        "200",
+        "--length",
+        "2000",
+        "--replicas",
+        "2",
+        "--format",
+        "json",
+    ]));
+    let json: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(json["params"]["init"], "stationary");
+    let o = ns(&["headway", "--vmax", "5", "--init", "stationary"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(err.contains("--init") && err.lines().count() == 1, "{err}");
+}
