@@ -109,6 +109,13 @@ fn snapshots_of_the_main_screens() {
     let app = app_with(1, true);
     insta::assert_snapshot!("too_small_30x8", draw(&app, 30, 8).backend());
     insta::assert_snapshot!("floor_60x16", draw(&app, 60, 16).backend());
+    // The popup and the fundamental diagram at the floor size: cut with
+    // `…`, the footnote kept, no overprinted labels.
+    for (name, app) in states() {
+        if name == "help" || name == "fundamental" {
+            insta::assert_snapshot!(format!("{name}_60x16"), draw(&app, 60, 16).backend());
+        }
+    }
 }
 
 #[test]
@@ -421,10 +428,9 @@ fn wide_rings_pan_and_compress_with_a_visible_scale() {
     assert!(screen_text(&draw(&app, 100, 30)).contains("sites 312–409 of 5000"));
     app.apply(Action::Compress);
     let text = screen_text(&draw(&app, 100, 30));
-    assert!(
-        text.contains("52 sites/column, last column 8 (dim)"),
-        "{text}"
-    );
+    // 52 sites would fit the 98 columns, but 100 divides 5000 and fills
+    // more than half of them: 50 equal columns, none partial.
+    assert!(text.contains("100 sites/column:"), "{text}");
     // Density glyphs: about 0.3 · 8 of the ramp's steps.
     let row: String = text
         .lines()
@@ -432,7 +438,7 @@ fn wide_rings_pan_and_compress_with_a_visible_scale() {
         .unwrap()
         .chars()
         .skip(1)
-        .take(97)
+        .take(50)
         .collect();
     assert!(row.chars().all(|c| ".:-=+*#%@".contains(c)), "{row}");
 }
@@ -643,4 +649,139 @@ fn pausing_and_stepping_refresh_the_statistics_at_once() {
         "stats are current"
     );
     assert!(screen_text(&term).contains(&format!("{shown} samples")));
+}
+
+#[test]
+fn the_detector_marker_never_covers_the_title() {
+    let mut app = app_with(1, true);
+    app.advance(400);
+    for compress in [false, true] {
+        if compress {
+            app.apply(Action::Compress);
+        }
+        for (w, h) in [(60u16, 16u16), (80, 24), (120, 40)] {
+            for site in (0..1000).step_by(7).chain([60, 900, 999]) {
+                app.run_command(&format!("detector {site}"));
+                let text = screen_text(&draw(&app, w, h));
+                let top = text.lines().next().unwrap();
+                assert!(top.contains(" Space-time d"), "{w}×{h} site {site}: {top}");
+                assert!(!top.contains("d▼") && !top.contains("▼agram"), "{top}");
+                let marks = top.matches('▼').count();
+                assert!(marks <= 1, "{top}");
+                if compress || site < (w - 2) as usize {
+                    assert_eq!(marks, 1, "{w}×{h} site {site}: {top}");
+                }
+            }
+        }
+    }
+    // Pooling all bonds has no site: no marker, and the header says so.
+    app.run_command("detector all");
+    let text = screen_text(&draw(&app, 120, 40));
+    assert!(!text.lines().next().unwrap().contains('▼'));
+    assert!(text.contains("detector: all 1000 bonds pooled"), "{text}");
+}
+
+#[test]
+fn only_quitting_acts_while_the_terminal_is_too_small() {
+    let mut app = app_with(1, true);
+    app.view.screen = ratatui::layout::Rect::new(0, 0, 59, 16);
+    for c in [']', ']', 'V', ' ', 'd', '?', ':'] {
+        assert!(!handle_event(&mut app, &key(KeyCode::Char(c))));
+    }
+    assert_eq!(app.sim.params.p(), 0.5);
+    assert_eq!(app.sim.params.vmax(), 1);
+    assert!(!app.clock.paused && !app.view.help && app.view.prompt.is_none());
+    // A resize is seen; q quits.
+    assert!(handle_event(&mut app, &Event::Resize(60, 16)));
+    handle_event(&mut app, &key(KeyCode::Char('q')));
+    assert!(app.quit);
+}
+
+#[test]
+fn esc_cancels_and_closes_but_never_quits() {
+    let mut app = app_with(1, true);
+    for e in typed(":p 0.3\x1b\x1b") {
+        handle_event(&mut app, &e);
+    }
+    assert!(!app.quit, "a second Esc after a cancelled prompt");
+    assert_eq!(app.sim.params.p(), 0.5);
+    assert!(app.view.status.clone().unwrap().contains("q quits"));
+    app.apply(Action::Help);
+    let text = screen_text(&draw(&app, 120, 40));
+    let footer = text.lines().last().unwrap();
+    assert!(footer.contains("any key closes the help"), "{footer}");
+    assert!(!footer.contains("q quit"), "{footer}");
+    handle_event(&mut app, &key(KeyCode::Esc));
+    assert!(!app.view.help && !app.quit);
+}
+
+#[test]
+fn prompt_names_in_any_case_values_complete_and_messages_are_exact() {
+    let mut app = app_with(1, true);
+    app.run_command("P 0.3");
+    assert_eq!(app.sim.params.p(), 0.3);
+    app.run_command("l 2000");
+    assert_eq!(app.sim.params.length(), 2000);
+    app.run_command("c 0.3");
+    app.run_command("density 0.3");
+    let s = app.view.status.clone().unwrap();
+    assert!(s.contains("unchanged (already that value)"), "{s}");
+    app.run_command("L 1");
+    let s = app.view.status.clone().unwrap();
+    assert!(s.contains("[2, 100000]"), "the explorer's range: {s}");
+    // Keys at a limit say so.
+    app.run_command("p 1");
+    let s = app.view.status.clone().unwrap();
+    assert!(s.contains("p = 1 stops every vehicle"), "{s}");
+    app.apply(Action::BrakeUp);
+    assert!(app.view.status.clone().unwrap().contains("at its limit"));
+    // Tab completes `all`.
+    for e in typed(":detector a\t\n") {
+        handle_event(&mut app, &e);
+    }
+    assert_eq!(app.sim.detector.mode(), ns_tui::measure::DetectorMode::All);
+}
+
+#[test]
+fn a_long_prompt_line_keeps_its_end_in_view() {
+    let mut app = app_with(1, true);
+    for e in typed(":detector 1234567890123456789012345678901234567890123456789012345678") {
+        handle_event(&mut app, &e);
+    }
+    let text = screen_text(&draw(&app, 60, 16));
+    let footer = text.lines().last().unwrap();
+    assert!(footer.contains("45678█"), "{footer}");
+    assert!(footer.starts_with(":…"), "{footer}");
+}
+
+#[test]
+fn running_statistics_are_those_of_the_step_shown() {
+    let mut app = app_with(1, true);
+    let mut term = Terminal::new(TestBackend::new(110, 32)).unwrap();
+    let mut driver = ScriptDriver::new(vec![], Duration::from_millis(10_050));
+    run_loop(&mut term, &mut app, &mut driver, 30).unwrap();
+    let text = screen_text(&term);
+    // The step in the diagram's title and in the statistics, and the
+    // samples beside it: those of a fresh run stopped at that very step.
+    let title_step: u64 = text
+        .lines()
+        .next()
+        .unwrap()
+        .split("step ")
+        .nth(1)
+        .unwrap()
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(text.contains(&format!("step     {title_step} ")), "{text}");
+    let mut fresh = app_with(1, true);
+    fresh.advance(title_step);
+    let samples = fresh.sim.detector.histogram().total();
+    assert!(samples > 0);
+    assert!(
+        text.contains(&format!("{samples} samples")),
+        "{samples}:\n{text}"
+    );
 }

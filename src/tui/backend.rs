@@ -1,4 +1,4 @@
-//! A crossterm backend that says the same in fewer bytes.
+//! A crossterm backend that says the same in fewer bytes, in one write.
 //!
 //! ratatui's `CrosstermBackend` sets colours with 256-colour sequences
 //! (`ESC[38;5;8;49m`, 13 bytes, on every change of foreground *or*
@@ -7,34 +7,75 @@
 //! were colour codes. This backend sends the 16 named colours as the short
 //! SGR codes they are (`ESC[90m`: DarkGray is palette entry 8 either way, so
 //! nothing looks different), only the attribute that changed, cursor moves
-//! along a row as `ESC[nC`, and a reset only when something is set. Every
-//! other call goes to the crossterm backend unchanged.
+//! along a row as `ESC[nC`, and a reset only when something is set.
+//!
+//! Everything it is asked to send (the synchronized-update brackets, the
+//! diagram's scroll, the frame's cells, the cursor) is queued in one buffer
+//! and leaves in a single `write` when the writer is flushed through
+//! [`io::Write::flush`], which the event loop's drivers do once per frame.
+//! `Backend::flush` (which ratatui calls in the middle of a frame, before it
+//! hides the cursor) only keeps the bytes queued: a terminal that ignores
+//! synchronized updates (tmux 3.3) would otherwise show a scrolled diagram
+//! with blank rows until the body arrives.
 
-use ratatui::backend::{Backend, ClearType, CrosstermBackend, WindowSize};
+use crossterm::{cursor, queue, terminal};
+use ratatui::backend::{Backend, ClearType, WindowSize};
 use ratatui::buffer::Cell;
 use ratatui::layout::{Position, Size};
 use ratatui::style::{Color, Modifier};
 use std::io::{self, Write};
 
 pub struct LeanBackend<W: Write> {
-    inner: CrosstermBackend<W>,
+    out: W,
+    /// The bytes of the frame being built.
+    buf: Vec<u8>,
 }
 
 impl<W: Write> LeanBackend<W> {
     pub fn new(writer: W) -> Self {
         LeanBackend {
-            inner: CrosstermBackend::new(writer),
+            out: writer,
+            buf: Vec::with_capacity(16 * 1024),
         }
     }
 }
 
 impl<W: Write> Write for LeanBackend<W> {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
-        self.inner.write(buf)
+        self.buf.extend_from_slice(buf);
+        Ok(buf.len())
     }
+    /// Sends everything queued since the last flush in one write.
     fn flush(&mut self) -> io::Result<()> {
-        Write::flush(&mut self.inner)
+        if !self.buf.is_empty() {
+            let r = self.out.write_all(&self.buf);
+            self.buf.clear();
+            r?;
+        }
+        self.out.flush()
     }
+}
+
+impl<W: Write> Drop for LeanBackend<W> {
+    fn drop(&mut self) {
+        // Whatever was queued after the last frame (mouse off) still goes out.
+        let _ = Write::flush(self);
+    }
+}
+
+/// Scrolls rows `region` by `n` (`S` up, `T` down) inside a scroll region
+/// set for just that, then resets the region to the whole screen.
+fn scroll(buf: &mut Vec<u8>, region: std::ops::Range<u16>, n: u16, dir: char) -> io::Result<()> {
+    if n == 0 || region.is_empty() {
+        return Ok(());
+    }
+    let last = region.end.saturating_sub(1);
+    write!(
+        buf,
+        "\x1b[{};{}r\x1b[{n}{dir}\x1b[r",
+        region.start + 1,
+        last + 1
+    )
 }
 
 /// The SGR parameter of a colour as foreground (`base` 30) or background (40).
@@ -159,40 +200,68 @@ impl<W: Write> Backend for LeanBackend<W> {
         I: Iterator<Item = (u16, u16, &'a Cell)>,
     {
         let bytes = encode(content);
-        self.inner.write_all(bytes.as_bytes())
+        self.buf.extend_from_slice(bytes.as_bytes());
+        Ok(())
     }
     fn hide_cursor(&mut self) -> io::Result<()> {
-        self.inner.hide_cursor()
+        queue!(self.buf, cursor::Hide)
     }
     fn show_cursor(&mut self) -> io::Result<()> {
-        self.inner.show_cursor()
+        queue!(self.buf, cursor::Show)
     }
     fn get_cursor_position(&mut self) -> io::Result<Position> {
-        self.inner.get_cursor_position()
+        // The terminal answers about what it has received: send first.
+        Write::flush(self)?;
+        cursor::position()
+            .map(|(x, y)| Position { x, y })
+            .map_err(io::Error::other)
     }
     fn set_cursor_position<P: Into<Position>>(&mut self, position: P) -> io::Result<()> {
-        self.inner.set_cursor_position(position)
+        let Position { x, y } = position.into();
+        queue!(self.buf, cursor::MoveTo(x, y))
     }
     fn clear(&mut self) -> io::Result<()> {
-        self.inner.clear()
+        self.clear_region(ClearType::All)
     }
     fn clear_region(&mut self, clear_type: ClearType) -> io::Result<()> {
-        self.inner.clear_region(clear_type)
+        use terminal::ClearType as C;
+        let t = match clear_type {
+            ClearType::All => C::All,
+            ClearType::AfterCursor => C::FromCursorDown,
+            ClearType::BeforeCursor => C::FromCursorUp,
+            ClearType::CurrentLine => C::CurrentLine,
+            ClearType::UntilNewLine => C::UntilNewLine,
+        };
+        queue!(self.buf, terminal::Clear(t))
     }
     fn size(&self) -> io::Result<Size> {
-        self.inner.size()
+        let (width, height) = terminal::size()?;
+        Ok(Size { width, height })
     }
     fn window_size(&mut self) -> io::Result<WindowSize> {
-        self.inner.window_size()
+        let terminal::WindowSize {
+            columns,
+            rows,
+            width,
+            height,
+        } = terminal::window_size()?;
+        Ok(WindowSize {
+            columns_rows: Size {
+                width: columns,
+                height: rows,
+            },
+            pixels: Size { width, height },
+        })
     }
+    /// Keeps the bytes queued: the frame leaves whole at `io::Write::flush`.
     fn flush(&mut self) -> io::Result<()> {
-        Backend::flush(&mut self.inner)
+        Ok(())
     }
     fn scroll_region_up(&mut self, region: std::ops::Range<u16>, n: u16) -> io::Result<()> {
-        self.inner.scroll_region_up(region, n)
+        scroll(&mut self.buf, region, n, 'S')
     }
     fn scroll_region_down(&mut self, region: std::ops::Range<u16>, n: u16) -> io::Result<()> {
-        self.inner.scroll_region_down(region, n)
+        scroll(&mut self.buf, region, n, 'T')
     }
 }
 
@@ -226,6 +295,36 @@ mod tests {
         assert_eq!(
             encode(cells.into_iter()),
             "\x1b[3;4H\x1b[1;36ma\x1b[3;11H\x1b[0mb\x1b[6;1Hb"
+        );
+    }
+
+    /// Counts the writes that reach the terminal.
+    struct Writes(Vec<Vec<u8>>);
+    impl Write for Writes {
+        fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+            self.0.push(buf.to_vec());
+            Ok(buf.len())
+        }
+        fn flush(&mut self) -> io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_frame_leaves_in_one_write_with_the_scroll_before_the_body() {
+        let mut b = LeanBackend::new(Writes(Vec::new()));
+        crossterm::queue!(b, crossterm::terminal::BeginSynchronizedUpdate).unwrap();
+        b.scroll_region_up(2..23, 4).unwrap();
+        let c = cell("x", Style::new());
+        b.draw([(0u16, 22u16, &c)].into_iter()).unwrap();
+        Backend::flush(&mut b).unwrap();
+        b.hide_cursor().unwrap();
+        assert!(b.out.0.is_empty(), "nothing leaves before the frame ends");
+        crossterm::execute!(b, crossterm::terminal::EndSynchronizedUpdate).unwrap();
+        assert_eq!(b.out.0.len(), 1);
+        assert_eq!(
+            String::from_utf8(b.out.0[0].clone()).unwrap(),
+            "\x1b[?2026h\x1b[3;23r\x1b[4S\x1b[r\x1b[23;1Hx\x1b[?25l\x1b[?2026l"
         );
     }
 }

@@ -54,6 +54,14 @@ pub trait Driver<B: Backend> {
 pub fn handle_event(app: &mut App, event: &Event) -> bool {
     match event {
         Event::Key(k) if k.kind == KeyEventKind::Press => {
+            if too_small(app.view.screen) {
+                // Nothing of the explorer is on screen: only quitting acts
+                // (a resize comes as its own event).
+                if matches!(lookup(k), Some(Action::Quit | Action::ForceQuit)) {
+                    app.quit = true;
+                }
+                return false;
+            }
             if app.view.prompt.is_some() {
                 prompt_key(app, k);
             } else if app.view.help {
@@ -65,6 +73,9 @@ pub fn handle_event(app: &mut App, event: &Event) -> bool {
                 );
             } else if let Some(action) = lookup(k) {
                 app.apply(action);
+            } else if k.code == KeyCode::Esc {
+                app.view.status = Some("Esc: nothing to cancel (q quits)".into());
+                app.view.status_at = app.clock.now;
             }
             true
         }
@@ -72,6 +83,11 @@ pub fn handle_event(app: &mut App, event: &Event) -> bool {
         Event::Resize(..) => true,
         _ => false,
     }
+}
+
+/// The screen as last drawn is known and shows the "too small" message.
+fn too_small(screen: Rect) -> bool {
+    screen.width > 0 && screen.height > 0 && Panels::of(screen).is_none()
 }
 
 /// A key while the `:` prompt is open: editing, Tab completion, Enter runs,
@@ -93,7 +109,7 @@ fn prompt_key(app: &mut App, k: &KeyEvent) {
         KeyCode::Backspace if input.pop().is_none() => app.view.prompt = None,
         KeyCode::Backspace => {}
         KeyCode::Tab => *input = prompt::complete(input),
-        KeyCode::Char(c) if input.len() < 64 => input.push(c),
+        KeyCode::Char(c) if input.len() < prompt::MAX_INPUT => input.push(c),
         _ => {}
     }
 }

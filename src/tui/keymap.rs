@@ -54,9 +54,11 @@ const SHIFT: KeyModifiers = KeyModifiers::SHIFT;
 
 pub const KEYMAP: &[Binding] = &[
     Binding {
-        keys: &[(KeyCode::Char('q'), NONE), (KeyCode::Esc, NONE)],
-        label: "q Esc",
-        help: "quit (Esc cancels a : prompt)",
+        // Not Esc: it cancels a prompt or closes the help, and a second Esc
+        // pressed out of habit must not end a lecture's run.
+        keys: &[(KeyCode::Char('q'), NONE)],
+        label: "q",
+        help: "quit (Esc only cancels/closes)",
         hint: Some("quit"),
         action: Action::Quit,
     },

@@ -24,5 +24,9 @@ pub fn run(opts: Options, fps: u32) -> std::io::Result<()> {
     // backend.
     let _session = terminal::Session::enter()?;
     let mut terminal = ratatui::Terminal::new(backend::LeanBackend::new(std::io::stdout()))?;
-    run_loop(&mut terminal, &mut app, &mut TerminalDriver::new(), fps)
+    let result = run_loop(&mut terminal, &mut app, &mut TerminalDriver::new(), fps);
+    // The backend holds bytes until flushed (mouse off after the last
+    // frame): they go out before the session restores the terminal.
+    let _ = std::io::Write::flush(terminal.backend_mut());
+    result
 }

@@ -19,9 +19,12 @@ pub struct Clock {
     pub rate: u32,
     /// The time of the last tick, as the event loop gave it.
     pub now: Duration,
-    /// Measured speed, steps per second.
-    pub measured_rate: f64,
-    rate_mark: (Duration, u64),
+    /// Measured speed, steps per second; `None` until half a second has
+    /// run since the start or the last resume (no stale or zero figure).
+    pub measured_rate: Option<f64>,
+    /// Time and step count the speed is measured from; set at the first
+    /// tick after the start or a resume (the paused time is not counted).
+    rate_mark: Option<(Duration, u64)>,
     last_advance: Option<Duration>,
     due: f64,
     /// Steps run since the session started (all of them, any cause).
@@ -34,8 +37,8 @@ impl Default for Clock {
             paused: false,
             rate: DEFAULT_SPEED,
             now: Duration::ZERO,
-            measured_rate: 0.0,
-            rate_mark: (Duration::ZERO, 0),
+            measured_rate: None,
+            rate_mark: None,
             last_advance: None,
             due: 0.0,
             total_steps: 0,
@@ -63,11 +66,14 @@ impl Clock {
     /// Counts `steps` run and updates the measured speed twice a second.
     pub fn ran(&mut self, steps: u64) {
         self.total_steps += steps;
-        let (t0, s0) = self.rate_mark;
+        let Some((t0, s0)) = self.rate_mark else {
+            self.rate_mark = Some((self.now, self.total_steps));
+            return;
+        };
         let dt = self.now.saturating_sub(t0).as_secs_f64();
         if dt >= 0.5 {
-            self.measured_rate = (self.total_steps - s0) as f64 / dt;
-            self.rate_mark = (self.now, self.total_steps);
+            self.measured_rate = Some((self.total_steps - s0) as f64 / dt);
+            self.rate_mark = Some((self.now, self.total_steps));
         }
     }
 
@@ -75,8 +81,8 @@ impl Clock {
         self.paused = !self.paused;
         // Resume from now: the paused time is not owed as steps.
         self.last_advance = None;
-        self.rate_mark = (self.now, self.total_steps);
-        self.measured_rate = 0.0;
+        self.rate_mark = None;
+        self.measured_rate = None;
     }
 
     /// The next preset speed above (`dir` > 0) or below the current one.
@@ -106,6 +112,32 @@ mod tests {
         assert_eq!(c.steps_due(ms(5010), 1000), 0, "resume owes nothing");
         assert_eq!(c.steps_due(ms(5110), 1000), 10);
         assert_eq!(c.steps_due(ms(60_000), 7), 7, "capped per tick");
+    }
+
+    #[test]
+    fn no_speed_is_claimed_until_one_was_measured_after_a_resume() {
+        let mut c = Clock::default();
+        let ms = Duration::from_millis;
+        let tick = |c: &mut Clock, t| {
+            let n = c.steps_due(ms(t), 1000);
+            c.ran(n);
+        };
+        tick(&mut c, 0);
+        tick(&mut c, 600);
+        assert_eq!(c.measured_rate, Some(100.0));
+        c.toggle_pause();
+        assert_eq!(c.measured_rate, None);
+        // Paused for 10 s (no ticks), then resumed.
+        c.now = ms(10_600);
+        c.toggle_pause();
+        tick(&mut c, 10_700);
+        tick(&mut c, 10_800);
+        assert_eq!(
+            c.measured_rate, None,
+            "0.1 s after resuming: not measured yet"
+        );
+        tick(&mut c, 11_200);
+        assert_eq!(c.measured_rate, Some(100.0), "the pause is not counted");
     }
 
     #[test]

@@ -30,8 +30,6 @@ const UPDATES_PER_FRAME: u64 = 6_000_000;
 pub const DEFAULT_WARMUP: u64 = 300;
 /// Largest ring the explorer draws (headless commands take far larger ones).
 pub const TUI_MAX_LENGTH: u64 = 100_000;
-/// How often the running explorer recomputes statistics and the fit.
-const STATS_EVERY: Duration = Duration::from_millis(200);
 /// Headways tabulated for theory, distance and export.
 pub const TMAX: u32 = 200;
 
@@ -81,7 +79,6 @@ pub struct App {
     pub clock: Clock,
     pub quit: bool,
     pub export_dir: PathBuf,
-    stats_at: Duration,
 }
 
 impl App {
@@ -92,7 +89,6 @@ impl App {
             clock: Clock::default(),
             quit: false,
             export_dir: opts.export_dir,
-            stats_at: Duration::ZERO,
         };
         app.restart();
         app
@@ -131,11 +127,11 @@ impl App {
         let steps = self.clock.steps_due(now, cap);
         self.sim.advance(steps);
         self.clock.ran(steps);
-        // The fit and the distance to theory change slowly: a few updates a
-        // second are plenty, and keep frames cheap at any speed.
-        if steps > 0 && now.saturating_sub(self.stats_at) >= STATS_EVERY {
+        // Every frame that ran steps shows the statistics of its own step
+        // (the step counter and the numbers beside it must agree). A refresh
+        // costs O(TMAX × blocks), nothing next to the steps of a frame.
+        if steps > 0 {
             self.refresh_stats();
-            self.stats_at = now;
         }
         steps
     }
@@ -218,8 +214,12 @@ impl App {
                 } else {
                     -0.05
                 };
-                let p0 = round(p0 + d).clamp(0.0, 1.0);
-                let r = self.set_params(|p| p.clone().with_model(Model::Vdr { p0 }), "p0");
+                let next = round(p0 + d).clamp(0.0, 1.0);
+                if next == p0 {
+                    self.say("p0: unchanged (at its limit)");
+                    return;
+                }
+                let r = self.set_params(|p| p.clone().with_model(Model::Vdr { p0: next }), "p0");
                 self.say(r.unwrap_or_else(|e| e));
             }
             Action::LogScale => self.view.log_scale = !self.view.log_scale,
@@ -265,7 +265,12 @@ impl App {
         what: &str,
     ) {
         let (v, p, c) = f(&self.sim.params);
-        let r = self.set_params(|s| s.with(v, p.map(round), c.map(round), None), what);
+        let next = self.sim.params.with(v, p.map(round), c.map(round), None);
+        if next.as_ref() == Ok(&self.sim.params) {
+            self.say(format!("{what}: unchanged (at its limit)"));
+            return;
+        }
+        let r = self.set_params(|_| next, what);
         self.say(r.unwrap_or_else(|e| e));
     }
 
@@ -278,7 +283,7 @@ impl App {
         what: &str,
     ) -> Result<String, String> {
         match f(&self.sim.params) {
-            Ok(p) if p == self.sim.params => Ok(format!("{what}: unchanged (at its limit)")),
+            Ok(p) if p == self.sim.params => Ok(format!("{what}: unchanged (already that value)")),
             Ok(p) => {
                 self.sim.params = p;
                 self.view.offset = self.view.offset.min(self.sim.params.length() - 1);
@@ -288,6 +293,12 @@ impl App {
                     self.sim.set_detector(DetectorMode::Site(0));
                 }
                 self.restart();
+                // Allowed, as in `ns-tui headway --p 1`, but say what it means.
+                if self.sim.params.p() >= 1.0 {
+                    return Ok(format!(
+                        "{what} changed: p = 1 stops every vehicle, nothing moves (no headways, no theory)"
+                    ));
+                }
                 Ok(format!("{what} changed: warming up again"))
             }
             Err(e) => Err(format!("not changed: {e}")),

@@ -14,6 +14,8 @@ pub struct Command {
     pub names: &'static [&'static str],
     /// What the argument is, for the hint line.
     pub arg: &'static str,
+    /// Words the argument may be, for Tab completion (besides numbers).
+    pub values: &'static [&'static str],
     run: fn(&mut App, &str) -> Result<String, String>,
 }
 
@@ -21,6 +23,7 @@ pub const COMMANDS: &[Command] = &[
     Command {
         names: &["p"],
         arg: "braking probability in [0, 1]",
+        values: &[],
         run: |app, v| {
             let p = number("--p", v)?;
             app.set_params(|s| s.with(None, Some(p), None, None), "p")
@@ -29,6 +32,7 @@ pub const COMMANDS: &[Command] = &[
     Command {
         names: &["density", "c"],
         arg: "vehicles per site in (0, 1)",
+        values: &[],
         run: |app, v| {
             let c = number("--density", v)?;
             app.set_params(|s| s.with(None, None, Some(c), None), "density")
@@ -37,6 +41,7 @@ pub const COMMANDS: &[Command] = &[
     Command {
         names: &["vmax"],
         arg: "maximum speed, integer",
+        values: &[],
         run: |app, v| {
             let n = integer("--vmax", v)?;
             app.set_params(|s| s.with(Some(n), None, None, None), "Vmax")
@@ -45,6 +50,7 @@ pub const COMMANDS: &[Command] = &[
     Command {
         names: &["L", "length"],
         arg: "ring length in sites",
+        values: &[],
         run: |app, v| {
             let l = integer("--length", v)?;
             if l > TUI_MAX_LENGTH {
@@ -53,6 +59,12 @@ pub const COMMANDS: &[Command] = &[
                     max: TUI_MAX_LENGTH,
                 }
                 .to_string());
+            }
+            // The explorer's range, not the headless commands' one.
+            if l < 2 {
+                return Err(format!(
+                    "--length must be an integer in [2, {TUI_MAX_LENGTH}] (sites) in the explorer, got {l}"
+                ));
             }
             app.set_params(
                 |s| {
@@ -66,9 +78,10 @@ pub const COMMANDS: &[Command] = &[
     Command {
         names: &["model"],
         arg: "ns, vdr or asep",
+        values: &["ns", "vdr", "asep"],
         run: |app, v| {
             let now = app.sim.params.model();
-            let model = match v {
+            let model = match v.to_ascii_lowercase().as_str() {
                 "ns" => Model::Ns,
                 "vdr" => Model::Vdr {
                     p0: now.p0().unwrap_or(Model::DEFAULT_P0),
@@ -82,6 +95,7 @@ pub const COMMANDS: &[Command] = &[
     Command {
         names: &["p0"],
         arg: "VDR: braking probability at rest in [0, 1]",
+        values: &[],
         run: |app, v| {
             let p0 = number("--p0", v)?;
             let model = app.sim.params.model();
@@ -94,6 +108,7 @@ pub const COMMANDS: &[Command] = &[
     Command {
         names: &["seed"],
         arg: "random seed, integer",
+        values: &[],
         run: |app, v| {
             let seed = integer("--seed", v)?;
             app.set_params(|s| s.with(None, None, None, Some(seed)), "seed")
@@ -102,10 +117,11 @@ pub const COMMANDS: &[Command] = &[
     Command {
         names: &["detector"],
         arg: "'all' or a site index",
+        values: &["all"],
         run: |app, v| {
             let l = app.sim.params.length() as u64;
             let mode = match v {
-                "all" => DetectorMode::All,
+                _ if v.eq_ignore_ascii_case("all") => DetectorMode::All,
                 _ => match v.parse::<u64>() {
                     Ok(j) if j < l => DetectorMode::Site(j as u32),
                     _ => {
@@ -123,6 +139,7 @@ pub const COMMANDS: &[Command] = &[
     Command {
         names: &["speed"],
         arg: "steps per second",
+        values: &[],
         run: |app, v| match v.parse::<u32>() {
             Ok(r) if (1..=MAX_SPEED).contains(&r) => {
                 app.clock.rate = r;
@@ -145,22 +162,41 @@ fn integer(flag: &str, v: &str) -> Result<u64, String> {
         .map_err(|_| format!("{flag}: '{v}' is not a non-negative integer"))
 }
 
+/// Longest command line the prompt takes.
+pub const MAX_INPUT: usize = 256;
+
+/// The command called `name`, in any case (`:P 0.3`, `:l 2000`).
 fn find(name: &str) -> Option<&'static Command> {
-    COMMANDS.iter().find(|c| c.names.contains(&name))
+    COMMANDS
+        .iter()
+        .find(|c| c.names.iter().any(|n| n.eq_ignore_ascii_case(name)))
+}
+
+fn starts_with(name: &str, word: &str) -> bool {
+    name.len() >= word.len() && name[..word.len()].eq_ignore_ascii_case(word)
 }
 
 /// The commands whose names start with the word typed so far.
 fn matching(word: &str) -> Vec<&'static Command> {
     COMMANDS
         .iter()
-        .filter(|c| c.names.iter().any(|n| n.starts_with(word)))
+        .filter(|c| c.names.iter().any(|n| starts_with(n, word)))
         .collect()
 }
 
-/// Tab: completes the command name when one command matches.
+/// Tab: completes the command name when one command matches, and after the
+/// name a word value (`all`, `vdr`) when one matches.
 pub fn complete(input: &str) -> String {
-    if input.contains(' ') {
-        return input.to_string();
+    if let Some((name, arg)) = input.split_once(' ') {
+        let arg = arg.trim_start();
+        let Some(cmd) = find(name) else {
+            return input.to_string();
+        };
+        let fits: Vec<&&str> = cmd.values.iter().filter(|v| starts_with(v, arg)).collect();
+        return match fits.as_slice() {
+            [one] if !arg.contains(' ') => format!("{name} {one}"),
+            _ => input.to_string(),
+        };
     }
     match matching(input).as_slice() {
         [one] => {
@@ -168,6 +204,7 @@ pub fn complete(input: &str) -> String {
                 .names
                 .iter()
                 .find(|n| n.starts_with(input))
+                .or_else(|| one.names.iter().find(|n| starts_with(n, input)))
                 .unwrap_or(&one.names[0]);
             format!("{name} ")
         }
@@ -188,7 +225,7 @@ pub fn hint(input: &str) -> String {
     let names: Vec<&str> = matching(word)
         .iter()
         .flat_map(|c| c.names.iter().copied())
-        .filter(|n| n.starts_with(word))
+        .filter(|n| starts_with(n, word))
         .collect();
     if names.is_empty() {
         format!("no command starts with '{word}'")
@@ -229,6 +266,16 @@ mod tests {
         assert_eq!(hint("de"), "density detector");
         assert_eq!(hint("p "), "braking probability in [0, 1]");
         assert!(hint("zz").contains("no command"));
+        // Names in any case; values complete too.
+        assert_eq!(complete("l"), "length ");
+        assert_eq!(complete("Vm"), "vmax ");
+        assert_eq!(complete("detector a"), "detector all");
+        assert_eq!(complete("detector "), "detector all");
+        assert_eq!(complete("model v"), "model vdr");
+        assert_eq!(complete("p 0."), "p 0.");
+        assert!(find("P").is_some_and(|c| c.names == ["p"]));
+        assert!(find("l").is_some_and(|c| c.names.contains(&"length")));
+        assert!(find("LENGTH").is_some());
     }
 
     #[test]

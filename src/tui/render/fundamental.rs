@@ -35,10 +35,46 @@ pub fn row(j: f64, jmax: f64, rows: u16) -> u16 {
         .clamp(0.0, (rows - 1) as f64)) as u16
 }
 
+/// Half the length of a ±2 SE error bar, in rows of a plot `rows` high up
+/// to `jmax`: 0 (no bar) when it is less than half a row, so a bar is only
+/// drawn where it says something, and then the same above and below.
+pub fn bar_rows(se: f64, jmax: f64, rows: u16) -> u16 {
+    let k = 2.0 * se / jmax * (rows.max(2) - 1) as f64;
+    if k.is_finite() {
+        k.round().max(0.0) as u16
+    } else {
+        0
+    }
+}
+
+/// The density labels of the x axis in a plot `width` wide, as (column,
+/// text): 0 and 1 first, then 0.5, then the quarters, each only if it
+/// leaves a blank column to its neighbours (narrow plots show fewer).
+pub fn x_labels(width: u16) -> Vec<(u16, String)> {
+    let mut kept: Vec<(u16, String)> = Vec::new();
+    for c in [0.0, 1.0, 0.5, 0.25, 0.75] {
+        let label = format!("{c}");
+        let n = label.len() as u16;
+        if n > width {
+            continue;
+        }
+        let x = column(c, width).min(width - n);
+        let clear = kept
+            .iter()
+            .all(|(k, t)| x + n < *k || *k + (t.len() as u16) < x);
+        if clear {
+            kept.push((x, label));
+        }
+    }
+    kept.sort();
+    kept
+}
+
 pub fn render(sim: &Sim, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    let block = theme
-        .block()
-        .title(Span::styled(" Fundamental diagram J(c) ", theme.title()));
+    let block = theme.block().title(fit(
+        Line::from(Span::styled(" Fundamental diagram J(c) ", theme.title())),
+        area.width.saturating_sub(2) as usize,
+    ));
     let inner = block.inner(area);
     block.render(area, buf);
     if inner.height < 6 || inner.width < LABEL_W + 12 {
@@ -115,14 +151,17 @@ pub fn render(sim: &Sim, theme: &Theme, area: Rect, buf: &mut Buffer) {
     let current = sim.params.vehicles();
     for q in &pts {
         let x = plot.x + column(q.density(), plot.width);
-        if let Some(se) = q.stderr {
-            let (hi, lo) = (y_of(q.flow + 2.0 * se), y_of((q.flow - 2.0 * se).max(0.0)));
+        let yq = y_of(q.flow);
+        let k = q.stderr.map_or(0, |se| bar_rows(se, jmax, plot.height));
+        if k > 0 {
+            let hi = yq.saturating_sub(k).max(plot.y);
+            let lo = (yq + k).min(plot.y + plot.height - 1);
             for y in hi..=lo {
                 buf[(x, y)].set_char('│').set_style(theme.error());
             }
         }
         let now = q.vehicles == current && q.length == sim.params.length();
-        buf[(x, y_of(q.flow))]
+        buf[(x, yq)]
             .set_char(if now { '@' } else { 'o' })
             .set_style(if now { theme.pinned() } else { theme.bar() });
     }
@@ -139,11 +178,8 @@ pub fn render(sim: &Sim, theme: &Theme, area: Rect, buf: &mut Buffer) {
     }
     let y = plot.y + plot.height;
     buf.set_string(plot.x, y, "─".repeat(plot.width as usize), theme.dim());
-    for c in [0.0, 0.25, 0.5, 0.75, 1.0] {
-        let x = plot.x + column(c, plot.width);
-        let label = format!("{c}");
-        let x = x.min(plot.x + plot.width - label.len() as u16);
-        buf.set_string(x, y + 1, label, theme.dim());
+    for (x, label) in x_labels(plot.width) {
+        buf.set_string(plot.x + x, y + 1, label, theme.dim());
     }
     buf.set_stringn(inner.x, y + 1, "c", LABEL_W as usize - 1, theme.dim());
     buf.set_stringn(inner.x, plot.y.saturating_sub(0), "", 0, theme.dim());
@@ -162,5 +198,30 @@ mod tests {
         assert_eq!(row(0.3, 0.3, 11), 10);
         assert_eq!(row(0.15, 0.3, 11), 5);
         assert_eq!(row(9.0, 0.3, 11), 10);
+    }
+
+    #[test]
+    fn error_bars_are_symmetric_and_only_drawn_when_a_row_long() {
+        // J 0.2664 ± 0.0007 on 10 rows up to 0.33: far less than a row.
+        assert_eq!(bar_rows(0.0007, 0.33, 11), 0);
+        // 2 SE = 0.066 on 11 rows up to 0.33 is 2 rows each way.
+        assert_eq!(bar_rows(0.033, 0.33, 11), 2);
+        assert_eq!(bar_rows(f64::NAN, 0.33, 11), 0);
+    }
+
+    #[test]
+    fn axis_labels_never_touch_at_any_width() {
+        for w in 3..200u16 {
+            let labels = x_labels(w);
+            for pair in labels.windows(2) {
+                let (a, b) = (&pair[0], &pair[1]);
+                assert!(a.0 + (a.1.len() as u16) < b.0, "{w}: {labels:?}");
+            }
+            assert!(labels.iter().all(|(x, t)| x + t.len() as u16 <= w));
+        }
+        // Wide: all five; a 14-column plot (60×16): no collision.
+        assert_eq!(x_labels(101).len(), 5);
+        let narrow: Vec<String> = x_labels(14).into_iter().map(|(_, t)| t).collect();
+        assert_eq!(narrow, ["0", "0.5", "1"]);
     }
 }

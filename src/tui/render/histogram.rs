@@ -124,6 +124,14 @@ impl Geometry {
     }
 }
 
+/// The rows (from the bottom) of a whisker spanning rows `r0..=r1` over a
+/// bar whose cells fill rows `0..top`: all of them in the gap beside the
+/// bar, else only those above the bar (a whisker drawn in place of bar
+/// cells makes the bar look hollow).
+pub fn whisker_rows(r0: u16, r1: u16, top: u16, gap: bool) -> std::ops::RangeInclusive<u16> {
+    if gap { r0..=r1 } else { r0.max(top)..=r1 }
+}
+
 /// A y label in at most 7 characters.
 fn y_label(p: f64) -> String {
     if p == 0.0 || p >= 0.01 {
@@ -269,10 +277,21 @@ fn render(sim: &Sim, view: &View, theme: &Theme, area: Rect, buf: &mut Buffer) {
         let msg = if long.chars().count() + 12 <= plot.width as usize {
             long
         } else {
-            format!(" warm-up {} ", sim.warmup_left)
+            format!(" warm-up {} left ", sim.warmup_left)
         };
         let x = plot.x + plot.width.saturating_sub(msg.chars().count() as u16 + 1);
         buf.set_stringn(x, plot.y + 1, msg, plot.width as usize, theme.alert());
+    }
+
+    if sim.params.p() >= 1.0 && !sim.warming_up() {
+        let msg = fit(
+            Line::from(Span::styled(
+                " p = 1: every vehicle stops, no headways to measure ",
+                theme.alert(),
+            )),
+            plot.width as usize,
+        );
+        buf.set_line(plot.x, plot.y + 1, &msg, plot.width);
     }
 
     let bottom = plot.y + plot.height - 1;
@@ -309,9 +328,12 @@ fn render(sim: &Sim, view: &View, theme: &Theme, area: Rect, buf: &mut Buffer) {
             let (r0, r1) = (cell_row(lo.max(0.5)), cell_row(hi.max(0.5)));
             match view.errors {
                 ErrorStyle::Whiskers => {
-                    // In the gap beside the bar when there is one, else over it.
+                    // In the gap beside the bar when there is one; else only
+                    // above the bar, never in place of its cells.
+                    let gap = g.bar_w < g.col_w;
                     let x = x0 + (g.bar_w.min(g.col_w - 1)) as u16;
-                    for r in r0..=r1 {
+                    let top = full + u16::from(frac > 0);
+                    for r in whisker_rows(r0, r1, top, gap) {
                         buf[(x, row_y(r))].set_char('│').set_style(theme.error());
                     }
                 }
@@ -445,6 +467,14 @@ mod tests {
         );
         assert_eq!(l.height(1e-9), 0.0);
         assert!((l.value_at(10).unwrap() - 1e-6).abs() < 1e-15);
+    }
+
+    #[test]
+    fn whiskers_never_replace_bar_cells_without_a_gap() {
+        assert_eq!(whisker_rows(3, 7, 5, true), 3..=7);
+        assert_eq!(whisker_rows(3, 7, 5, false), 5..=7);
+        // All of it inside the bar: nothing drawn.
+        assert!(whisker_rows(0, 2, 5, false).is_empty());
     }
 
     #[test]

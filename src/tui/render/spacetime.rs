@@ -17,6 +17,26 @@ fn glyph(v: u8) -> char {
     }
 }
 
+/// The speeds whose glyphs the legend shows: all of them when few, else
+/// the ends of each kind of glyph (digits, letters, `+`).
+fn legend_speeds(vmax: u8) -> Vec<u8> {
+    match vmax {
+        0..=3 => (0..=vmax).collect(),
+        4..=9 => vec![0, vmax / 2, vmax],
+        10..=35 => vec![0, 9, vmax],
+        _ => vec![0, 9, 35, vmax],
+    }
+}
+
+/// What the legend's glyphs mean: speeds past 9 are letters, past 35 `+`.
+fn speed_meaning(vmax: u8) -> String {
+    match vmax {
+        0..=9 => format!(" = 0…{vmax} sites/step, "),
+        10..=35 => format!(" = 0…9, a…{} = 10…{vmax} sites/step, ", glyph(vmax)),
+        _ => format!(" = 0…9, a…z = 10…35, + = 36…{vmax} sites/step, "),
+    }
+}
+
 /// Density of a compressed column, from few vehicles to full (ASCII only).
 const DENSITY_RAMP: [char; 9] = ['.', ':', '-', '=', '+', '*', '#', '%', '@'];
 
@@ -34,8 +54,9 @@ pub struct Columns {
 impl Columns {
     /// The columns for a ring of `l` sites in `width` columns. Compressed,
     /// every column holds the same number of sites: the smallest count that
-    /// fits and divides `l` (up to 1.5 × the least that fits); only when no
-    /// such divisor exists does the last column hold fewer, and it is marked.
+    /// fits and divides `l`, as long as it fills at least half the width (up
+    /// to 2 × the least count that fits); only when no such divisor exists
+    /// does the last column hold fewer, and it is marked.
     pub fn new(l: u32, width: u16, offset: u32, compress: bool) -> Columns {
         let w = width.max(1) as u32;
         if l <= w {
@@ -55,7 +76,7 @@ impl Columns {
             };
         }
         let least = l.div_ceil(w);
-        let per_col = (least..=least + least / 2)
+        let per_col = (least..=2 * least)
             .find(|&k| l.is_multiple_of(k))
             .unwrap_or(least);
         Columns {
@@ -80,6 +101,33 @@ impl Columns {
     /// The site under column `c` (the first of a compressed column).
     pub fn site_at(&self, c: u32, l: u32) -> Option<u32> {
         (c < self.cols).then(|| (self.offset + c * self.per_col) % l)
+    }
+}
+
+/// Where a title `title_w` columns wide goes on a top border with `inner_w`
+/// columns between the corners, as (first column, columns for it): at the
+/// right end, unless the detector marker (at column `marker`) is under it
+/// or next to it; then at the left end; when it collides both ways, in the
+/// wider side of the marker, cut to fit. The marker never covers the title.
+pub fn title_slot(inner_w: u16, title_w: u16, marker: Option<u16>) -> (u16, u16) {
+    let title_w = title_w.min(inner_w);
+    let right = inner_w - title_w;
+    let Some(m) = marker.filter(|&m| m < inner_w) else {
+        return (right, title_w);
+    };
+    if m + 1 < right {
+        return (right, title_w);
+    }
+    if m > title_w {
+        return (0, title_w);
+    }
+    // One blank column on each side of the marker.
+    let left_room = m.saturating_sub(1);
+    let right_room = inner_w.saturating_sub(m + 2);
+    if left_room >= right_room {
+        (0, left_room.min(title_w))
+    } else {
+        (m + 2, right_room.min(title_w))
     }
 }
 
@@ -108,11 +156,7 @@ pub fn render(sim: &Sim, view: &View, paused: bool, theme: &Theme, area: Rect, b
     }
     let vmax = sim.params.vmax();
     // Legend: every speed when there are few, else 0, the middle and Vmax.
-    let speeds: Vec<u8> = if vmax <= 3 {
-        (0..=vmax).collect()
-    } else {
-        vec![0, vmax / 2, vmax]
-    };
+    let speeds = legend_speeds(vmax);
     let mut legend = vec![Span::raw(" speed ")];
     for (i, &v) in speeds.iter().enumerate() {
         if i > 0 {
@@ -127,20 +171,15 @@ pub fn render(sim: &Sim, view: &View, paused: bool, theme: &Theme, area: Rect, b
     let meaning = if sim.params.model().is_continuous() {
         " = stayed / hopped in the last time unit, ".to_string()
     } else {
-        format!(" = 0…{vmax} sites/step, ")
+        speed_meaning(vmax)
     };
     legend.push(Span::raw(words(&meaning, theme.ascii)));
     legend.push(Span::styled("·", theme.empty()));
     legend.push(Span::raw(" empty "));
-    // Title on the right, so the top border above site 0 is free for the
-    // detector marker.
-    let block = theme
-        .block()
-        .title(Line::from(title).right_aligned())
-        .title_bottom(super::text::fit(
-            Line::from(legend),
-            area.width.saturating_sub(2) as usize,
-        ));
+    let block = theme.block().title_bottom(super::text::fit(
+        Line::from(legend),
+        area.width.saturating_sub(2) as usize,
+    ));
     let inner = block.inner(area);
     block.render(area, buf);
     if inner.height < 2 || inner.width < 10 {
@@ -149,17 +188,14 @@ pub fn render(sim: &Sim, view: &View, paused: bool, theme: &Theme, area: Rect, b
     let view_cols = Columns::new(l, inner.width, view.offset, view.compress);
 
     // Header: detector marker and scale.
-    let det_site = match sim.detector.mode() {
-        DetectorMode::Site(j) => j,
-        DetectorMode::All => 0,
-    };
     let scale = if view_cols.per_col > 1 {
         let partial = view_cols
             .partial
             .map_or(String::new(), |n| format!(", last column {n} (dim)"));
         format!(
-            "whole ring, {} sites/column{partial}: glyph = density .:-=+*#%@, colour = mean speed (z: 1 site/column)",
-            view_cols.per_col
+            "whole ring, {} sites/column{partial}: glyph = density .:-=+*#%@{}, colour = mean speed (z: 1 site/column)",
+            view_cols.per_col,
+            if theme.ascii { " (blank: none)" } else { "" }
         )
     } else if view_cols.cols < l {
         let last = (view_cols.offset + view_cols.cols - 1) % l;
@@ -171,9 +207,13 @@ pub fn render(sim: &Sim, view: &View, paused: bool, theme: &Theme, area: Rect, b
         format!("sites 0–{} (whole ring)", l - 1)
     };
     let mark = "▼";
-    let det_text = match sim.detector.mode() {
-        DetectorMode::Site(j) => format!("{mark} detector at site {j}"),
-        DetectorMode::All => format!("{mark} site 0; all bonds pooled"),
+    // Pooling all bonds has no one place: no marker then.
+    let (det_text, marker) = match sim.detector.mode() {
+        DetectorMode::Site(j) => (
+            format!("{mark} detector at site {j}"),
+            view_cols.column_of(j, l).map(|c| c as u16),
+        ),
+        DetectorMode::All => (format!("detector: all {l} bonds pooled"), None),
     };
     buf.set_string(
         inner.x,
@@ -181,9 +221,16 @@ pub fn render(sim: &Sim, view: &View, paused: bool, theme: &Theme, area: Rect, b
         fit_str(&format!("{det_text} · {scale}"), inner.width as usize),
         theme.dim(),
     );
-    // The marker sits on the border, right above its column.
-    if let Some(c) = view_cols.column_of(det_site, l) {
-        buf.set_string(inner.x + c as u16, area.y, mark, theme.detector());
+    // The marker sits on the border, right above its column; the title
+    // goes where it leaves the marker alone.
+    let title = Line::from(title);
+    let (start, room) = title_slot(inner.width, title.width() as u16, marker);
+    if room > 0 {
+        let r = Rect::new(inner.x + start, area.y, room, 1);
+        super::text::fit(title, room as usize).render(r, buf);
+    }
+    if let Some(c) = marker {
+        buf.set_string(inner.x + c, area.y, mark, theme.detector());
     }
 
     // Rows, newest at the bottom.
@@ -220,7 +267,9 @@ pub fn render(sim: &Sim, view: &View, paused: bool, theme: &Theme, area: Rect, b
             }
             let partial = view_cols.partial.is_some() && c + 1 == view_cols.cols;
             if cars == 0 {
-                cell.set_char('·').set_style(theme.empty());
+                // In ASCII, '·' would become '.', the ramp's first level.
+                cell.set_char(if theme.ascii { ' ' } else { '·' })
+                    .set_style(theme.empty());
             } else {
                 let level =
                     ((cars * (DENSITY_RAMP.len() as u32 - 1)).div_ceil(sites.max(1))) as usize;
@@ -245,6 +294,9 @@ mod tests {
         // 1000 sites in 118 columns: 9 would leave a 1-site column; 10 divides.
         let c = Columns::new(1000, 118, 0, true);
         assert_eq!((c.per_col, c.cols, c.partial), (10, 100, None));
+        // 1000 sites in 78 columns (80×24): 13 fits, but 20 divides.
+        let c = Columns::new(1000, 78, 0, true);
+        assert_eq!((c.per_col, c.cols, c.partial), (20, 50, None));
         // A prime ring has no divisor: the last column is partial and marked.
         let c = Columns::new(1009, 118, 0, true);
         assert_eq!((c.per_col, c.cols, c.partial), (9, 113, Some(1)));
@@ -257,6 +309,39 @@ mod tests {
             assert_eq!(n, l as usize, "{l} on {w}");
             assert_eq!(c.column_of(l - 1, l), Some(c.cols - 1));
         }
+    }
+
+    #[test]
+    fn the_title_moves_away_from_the_detector_marker() {
+        // No marker, or far to the left: the title ends at the right corner.
+        assert_eq!(title_slot(78, 30, None), (48, 30));
+        assert_eq!(title_slot(78, 30, Some(10)), (48, 30));
+        // Under the title or next to it: the title goes to the left.
+        assert_eq!(title_slot(78, 30, Some(47)), (0, 30));
+        assert_eq!(title_slot(78, 30, Some(77)), (0, 30));
+        // Too narrow for both: the wider side of the marker, cut.
+        assert_eq!(title_slot(58, 42, Some(20)), (22, 36));
+        assert_eq!(title_slot(58, 42, Some(40)), (0, 39));
+        for w in [20u16, 58, 78, 118] {
+            for t in [10u16, 42, 60] {
+                for m in 0..w {
+                    let (s, n) = title_slot(w, t, Some(m));
+                    assert!(s + n <= w && n <= t);
+                    assert!(!(s..s + n).contains(&m), "marker {m} under the title");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_speed_legend_explains_letters_and_plus() {
+        assert_eq!(legend_speeds(1), [0, 1]);
+        assert_eq!(legend_speeds(5), [0, 2, 5]);
+        let g: String = legend_speeds(100).into_iter().map(glyph).collect();
+        assert_eq!(g, "09z+");
+        assert_eq!(speed_meaning(5), " = 0…5 sites/step, ");
+        assert!(speed_meaning(20).contains("a…k = 10…20"));
+        assert!(speed_meaning(100).contains("+ = 36…100"));
     }
 
     #[test]

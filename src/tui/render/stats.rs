@@ -21,6 +21,18 @@ fn opt(x: Option<f64>, prec: usize) -> String {
     x.map_or("–".into(), |v| format!("{v:.prec$}"))
 }
 
+/// `v ± e` with the error to one significant figure and the value to the
+/// same decimals, at least 4: `0.2664±0.0007`, `0.10471±0.00003`; never
+/// `±0.0000`.
+fn with_error(v: f64, e: f64) -> String {
+    if !(e > 0.0 && e.is_finite()) {
+        return format!("{v:.4}±0");
+    }
+    // Rounding may carry the error up a decade (0.00096 → 0.001): fine.
+    let decimals = (-(e.log10().floor() as i32)).clamp(4, 9) as usize;
+    format!("{v:.decimals$}±{e:.decimals$}")
+}
+
 /// A count in few characters: 950, 13557, 1.36e7.
 fn count(n: u64) -> String {
     if n < 1_000_000 {
@@ -42,11 +54,8 @@ pub fn render(sim: &Sim, view: &View, clock: &Clock, theme: &Theme, area: Rect, 
         Span::styled(" PAUSED ", theme.alert())
     } else if sim.warming_up() {
         Span::styled(
-            format!(
-                " warm-up {}/{} ",
-                sim.warmup_total - sim.warmup_left,
-                sim.warmup_total
-            ),
+            // Steps left, as the histogram's message says.
+            format!(" warm-up {} left ", sim.warmup_left),
             theme.alert(),
         )
     } else {
@@ -73,15 +82,18 @@ pub fn render(sim: &Sim, view: &View, clock: &Clock, theme: &Theme, area: Rect, 
     } else {
         vec![
             k("speed"),
-            Span::raw(format!("{} steps/s", rate(clock.measured_rate))),
+            Span::raw(format!(
+                "{} steps/s",
+                clock.measured_rate.map_or("–".into(), rate)
+            )),
             Span::styled(format!("  (set {})", rate(clock.rate as f64)), theme.dim()),
         ]
     };
-    let flow_err = sim
-        .stats
-        .flow_stderr
-        .filter(|_| s.is_some_and(|s| s.flow.is_some()))
-        .map_or(String::new(), |e| words(&format!("±{e:.4}"), theme.ascii));
+    let flow = s.and_then(|s| s.flow);
+    let flow_text = match (flow, sim.stats.flow_stderr) {
+        (Some(j), Some(e)) => words(&with_error(j, e), theme.ascii),
+        (j, _) => opt(j, 4),
+    };
     // (importance: 0 = always kept, higher = dropped first; the row)
     let rows: Vec<(u8, Line)> = vec![
         (
@@ -145,7 +157,7 @@ pub fn render(sim: &Sim, view: &View, clock: &Clock, theme: &Theme, area: Rect, 
             0,
             Line::from(vec![
                 k("flow J"),
-                Span::raw(format!("{}{flow_err}", opt(s.and_then(|s| s.flow), 4))),
+                Span::raw(flow_text),
                 Span::styled(
                     exact.map_or(String::new(), |j| format!("  exact {j:.4}")),
                     theme.dim(),
@@ -157,8 +169,19 @@ pub fn render(sim: &Sim, view: &View, clock: &Clock, theme: &Theme, area: Rect, 
             Line::from(vec![
                 k("mean t"),
                 Span::raw(opt(s.and_then(|s| s.mean_headway), 2)),
+                // Mean headway × J → 1: 1/J of the measurement, then of
+                // the exact flow when there is one.
                 Span::styled(
-                    exact.map_or(String::new(), |j| format!("  1/J {:.2}", 1.0 / j)),
+                    format!(
+                        "  1/J {}",
+                        opt(flow.filter(|&j| j > 0.0).map(|j| 1.0 / j), 2)
+                    ),
+                    theme.dim(),
+                ),
+                Span::styled(
+                    exact
+                        .filter(|&j| j > 0.0)
+                        .map_or(String::new(), |j| format!(" (ex. {:.2})", 1.0 / j)),
                     theme.dim(),
                 ),
             ]),
@@ -243,6 +266,15 @@ fn keep_rows(importance: &[u8], height: usize) -> Vec<bool> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn errors_keep_a_significant_figure() {
+        assert_eq!(with_error(0.2664, 0.0007), "0.2664±0.0007");
+        assert_eq!(with_error(0.104712, 0.0000312), "0.10471±0.00003");
+        assert_eq!(with_error(0.104712, 0.0000123), "0.10471±0.00001");
+        assert_eq!(with_error(0.5, 0.02), "0.5000±0.0200");
+        assert_eq!(with_error(0.1, 0.0), "0.1000±0");
+    }
 
     #[test]
     fn short_panels_drop_the_least_important_rows_first() {
