@@ -74,10 +74,6 @@ pub enum ParamError {
         "--init stationary needs --model ns with --vmax 1, or --model asep (the steady states known exactly); got --model vdr"
     )]
     InitStationaryVdr,
-    #[error(
-        "--replicas and --shard apply to the discrete-time models (ns, vdr); --model asep runs one ring"
-    )]
-    ReplicasAsep,
 }
 
 /// The update rule of a run.

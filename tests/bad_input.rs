@@ -59,10 +59,6 @@ const CASES: &[(&[&str], &str)] = &[
         &["headway", "--init", "stationary", "--model", "vdr"],
         "--init",
     ),
-    (
-        &["headway", "--model", "asep", "--replicas", "4"],
-        "--replicas",
-    ),
     // Model options.
     (&["headway", "--model", "vdr", "--p0", "-1"], "--p0"),
     (&["headway", "--model", "asep", "--bin", "-0.1"], "--bin"),

@@ -123,7 +123,7 @@ fn asep_headway_schema_bins_and_exact_column() {
         "40",
     ]));
     let mut lines = out.lines();
-    assert_eq!(lines.next(), Some("t,count,simulated,exact"));
+    assert_eq!(lines.next(), Some("t,count,simulated,stderr,exact"));
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
         .collect();
@@ -131,7 +131,7 @@ fn asep_headway_schema_bins_and_exact_column() {
     assert_eq!((rows[0][0], rows[1][0], rows[79][0]), (0.5, 1.0, 40.0));
     let (sim, exact): (f64, f64) = rows
         .iter()
-        .fold((0.0, 0.0), |(a, b), r| (a + r[2], b + r[3]));
+        .fold((0.0, 0.0), |(a, b), r| (a + r[2], b + r[4]));
     // The bins up to t = 40 hold the law's mass 1 − S(40) (S(40) ≈ 0.009 at
     // q = 0.5, c = 0.25); the simulation's share is close to it.
     let covered = 1.0 - ns_tui::theory::asep::survival(0.5, 0.25, 40.0);

@@ -451,3 +451,122 @@ proptest! {
         }
     }
 }
+
+/// Two-sided tail `P(|T| > x)` of Student's t with `nu` degrees of freedom,
+/// by Simpson's rule on the density (normalised the same way).
+fn student_tail(nu: f64, x: f64) -> f64 {
+    let f = |t: f64| (1.0 + t * t / nu).powf(-(nu + 1.0) / 2.0);
+    let integral = |a: f64, b: f64| {
+        let n = 20_000;
+        let h = (b - a) / n as f64;
+        (0..=n)
+            .map(|i| {
+                let w = if i == 0 || i == n {
+                    1.0
+                } else if i % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
+                w * f(a + i as f64 * h)
+            })
+            .sum::<f64>()
+            * h
+            / 3.0
+    };
+    let end = 400.0;
+    integral(x, end) / integral(0.0, end)
+}
+
+/// The `headway --model asep` machinery (replicas, pooled bins, ratio
+/// errors, the report's `max_abs_z`) against the exact law. Each bin's z is
+/// Student-t with R − 1 degrees of freedom; whatever the correlations
+/// between bins, P(max |z| > x) ≤ n·P(|t| > x) (Bonferroni), so the bound is
+/// the x with n·P(|t| > x) = 10⁻³ over the n bins used. The same test must
+/// reject a law whose rates are 2 % off.
+#[test]
+fn asep_report_follows_the_exact_law_within_replica_errors() {
+    use ns_tui::measure::Pool;
+    use ns_tui::report::{AsepReport, ReportParams};
+    let (r, warmup, duration, width, tmax) = (16u64, 50, 1000, 0.25, 40u32);
+    let bins = (tmax as f64 / width) as usize;
+    for &(p, c) in &[(0.5, 0.25), (0.2, 0.5)] {
+        let sp = params(Model::Asep, 1, p, c, 2000, 7);
+        let stats: Vec<_> = (0..r)
+            .map(|k| {
+                AsepRun::replica(&sp, k, warmup, duration, DetectorMode::All, width, bins).stats()
+            })
+            .collect();
+        let mut rp = ReportParams::new(&sp, warmup, duration, DetectorMode::All, tmax, r);
+        rp.bin = Some(width);
+        let report = AsepReport::build(&sp, rp, &Pool::new(stats, sp.length()));
+        let s = &report.summary;
+        let n_total = s.samples as f64;
+        let used: Vec<_> = report
+            .distribution
+            .iter()
+            .filter(|row| row.exact.unwrap() * n_total >= 100.0)
+            .collect();
+        let n = used.len();
+        let nu = (r - 1) as f64;
+        // Bisection for n·tail(x) = 1e-3.
+        let (mut lo, mut hi) = (1.0, 40.0);
+        for _ in 0..50 {
+            let mid = 0.5 * (lo + hi);
+            if n as f64 * student_tail(nu, mid) > 1e-3 {
+                lo = mid
+            } else {
+                hi = mid
+            }
+        }
+        let bound = hi;
+        let zmax = s.max_abs_z.unwrap();
+        let q = 1.0 - p;
+        let wrong = asep::bin_probabilities(q * 1.02, sp.realised_density(), width, bins);
+        let zwrong = used
+            .iter()
+            .map(|row| {
+                let k = (row.t / width).round() as usize - 1;
+                ((row.simulated - wrong[k]) / row.stderr.unwrap()).abs()
+            })
+            .fold(0.0, f64::max);
+        let sumz2: f64 = used
+            .iter()
+            .map(|row| ((row.simulated - row.exact.unwrap()) / row.stderr.unwrap()).powi(2))
+            .sum();
+        eprintln!(
+            "ASEP p {p} c {c}: max|z| {zmax:.2} over {n} bins (bound {bound:.2}), Σz² {sumz2:.1} (E = {:.1}); 2 % wrong rates: max|z| {zwrong:.1}",
+            nu / (nu - 2.0) * n as f64
+        );
+        assert!(n > 40, "{n} bins");
+        assert!(zmax < bound, "p {p} c {c}: max|z| {zmax} ≥ {bound}");
+        assert!(
+            zwrong > bound,
+            "p {p} c {c}: a 2 % wrong law is not rejected (max|z| {zwrong})"
+        );
+        // Flow and mean headway against the ring's exact values; the mean
+        // of the law is for the infinite ring, so it is compared to 1/flow
+        // of the finite ring (mean × flow = 1), with its t-bound.
+        let t_flow = (s.flow.unwrap() - report.exact_flow.unwrap()) / s.flow_stderr.unwrap();
+        let t_mean = (s.mean_headway.unwrap() - 1.0 / report.exact_flow.unwrap())
+            / s.mean_headway_stderr.unwrap();
+        let one = {
+            let (mut lo, mut hi) = (1.0, 40.0);
+            for _ in 0..50 {
+                let mid = 0.5 * (lo + hi);
+                if 2.0 * student_tail(nu, mid) > 1e-3 {
+                    lo = mid
+                } else {
+                    hi = mid
+                }
+            }
+            hi
+        };
+        assert!(
+            t_flow.abs() < one && t_mean.abs() < one,
+            "flow z {t_flow}, mean z {t_mean} (bound {one})"
+        );
+        assert!(s.stationarity.unwrap().ok);
+        assert_eq!(s.replicas, r);
+    }
+}

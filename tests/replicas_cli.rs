@@ -219,3 +219,89 @@ fn stationary_start_runs_for_vmax_one_and_is_refused_beyond() {
     assert_eq!(o.status.code(), Some(2));
     assert!(err.contains("--init") && err.lines().count() == 1, "{err}");
 }
+
+/// `--model asep` uses the same replicas, shards and merge: CSV header =
+/// JSON row keys, the same bytes for any number of threads, shards that
+/// merge into exactly the unsharded run (real-valued headway sums included),
+/// and a sweep row with errors and the ring's exact flow.
+#[test]
+fn asep_replicas_threads_shards_and_sweep() {
+    let base = [
+        "headway",
+        "--model",
+        "asep",
+        "--length",
+        "600",
+        "--steps",
+        "200",
+        "--warmup",
+        "50",
+        "--detector",
+        "all",
+        "--replicas",
+        "5",
+        "--bin",
+        "0.5",
+        "--tmax",
+        "30",
+    ];
+    let with = |extra: &[&str]| -> Vec<String> {
+        base.iter().chain(extra).map(|s| s.to_string()).collect()
+    };
+    let csv = run(&with(&[]));
+    let whole = run(&with(&["--format", "json"]));
+    let keys = keys_in_order(&whole, "\"distribution\"");
+    assert_eq!(keys, ["t", "count", "simulated", "stderr", "exact"]);
+    assert_eq!(csv.lines().next().unwrap(), keys.join(","));
+    let json: serde_json::Value = serde_json::from_str(&whole).unwrap();
+    let s = &json["summary"];
+    assert_eq!(s["replicas"].as_u64(), Some(5));
+    for k in ["flow_stderr", "mean_headway_stderr", "max_abs_z"] {
+        assert!(s[k].as_f64().unwrap() > 0.0, "{k}: {s}");
+    }
+    assert!(s["stationarity"]["ok"].is_boolean());
+    assert!(json["distribution"][3]["stderr"].as_f64().unwrap() > 0.0);
+
+    let args = with(&["--format", "json"]);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    assert_eq!(stdout(&ns_env(&args, Some("1"))), whole);
+    assert_eq!(stdout(&ns_env(&args, Some("2"))), whole);
+
+    let dir = tempfile::tempdir().unwrap();
+    let shards: Vec<String> = (0..2)
+        .map(|k| {
+            let s = format!("{k}/2");
+            let text = run(&with(&["--format", "json", "--shard", &s]));
+            write(dir.path(), &format!("a{k}.json"), &text)
+        })
+        .collect();
+    assert_eq!(stdout(&ns(&["merge", &shards[1], &shards[0]])), whole);
+
+    let sweep = [
+        "sweep",
+        "--model",
+        "asep",
+        "--densities",
+        "0.3",
+        "--length",
+        "500",
+        "--steps",
+        "100",
+        "--warmup",
+        "20",
+        "--format",
+        "json",
+    ];
+    let text = stdout(&ns(&sweep));
+    let row = &serde_json::from_str::<serde_json::Value>(&text).unwrap()[0];
+    let (flow, se, exact) = (
+        row["flow"].as_f64().unwrap(),
+        row["flow_stderr"].as_f64().unwrap(),
+        row["exact_flow"].as_f64().unwrap(),
+    );
+    // q·N(L−N)/(L(L−1)) at q 0.5, N 150, L 500.
+    assert!((exact - 0.5 * 150.0 * 350.0 / (500.0 * 499.0)).abs() < 1e-15);
+    assert!(se > 0.0 && row["mean_headway_stderr"].as_f64().unwrap() > 0.0);
+    // 4 replicas: Student-t with 3 d.o.f., |t| < 12.9 with probability 0.999.
+    assert!((flow - exact).abs() < 12.9 * se, "{flow} ± {se} vs {exact}");
+}

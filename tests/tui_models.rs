@@ -130,7 +130,7 @@ fn asep_histogram_follows_the_exact_curve_and_exports_its_schema() {
     );
     let body = std::fs::read_to_string(&csv).unwrap();
     assert!(
-        body.starts_with("t,count,simulated,exact\n1,"),
+        body.starts_with("t,count,simulated,stderr,exact\n1.0,"),
         "{}",
         &body[..60]
     );

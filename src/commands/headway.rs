@@ -4,8 +4,7 @@ use super::{
 };
 use crate::cli::{DEFAULT_REPLICAS, HeadwayArgs};
 use anyhow::Context;
-use ns_tui::measure::{AsepRun, Pool, Run};
-use ns_tui::params::ParamError;
+use ns_tui::measure::{AsepRun, Pool, Run, Stationarity};
 use ns_tui::report::{AsepReport, Format, HeadwayReport, ReportParams, write_output};
 use rayon::prelude::*;
 
@@ -14,7 +13,8 @@ use rayon::prelude::*;
 pub const DEFAULT_LENGTH: u64 = 10_000;
 
 /// `ns-tui headway`: `--replicas` independent runs in parallel, pooled, with
-/// their histogram beside the theory (the ASEP: one run, binned).
+/// their histogram beside the theory (the ASEP's binned, as time is
+/// continuous).
 pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     let params = measured_params(&args.sim, DEFAULT_LENGTH)?;
     let steps = check_steps(args.steps)?;
@@ -23,11 +23,6 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     let bins = check_bin(args.bin, &params, tmax)?;
     // Per ring; at most one ring per core runs at a time.
     memory::check(&params, mode)?;
-    if params.model().is_continuous()
-        && (args.replicas.is_some_and(|r| r != 1) || args.shard.is_some())
-    {
-        return Err(ParamError::ReplicasAsep.into());
-    }
     let replicas = check_replicas(args.replicas.unwrap_or(DEFAULT_REPLICAS))?;
     let shard = args
         .shard
@@ -39,16 +34,6 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
         ns_tui::report::check_writable(path).context("--output")?;
     }
     let warmup = args.sim.warmup.unwrap_or_else(|| default_warmup(&params));
-    if let Some((width, bins)) = bins {
-        let run = AsepRun::execute(&params, warmup, steps, mode, width, bins);
-        let report = AsepReport::new(&run, tmax);
-        let text = match args.out.format {
-            Format::Csv => report.to_csv(),
-            Format::Json => report.to_json(),
-        };
-        write_output(args.out.output.as_deref(), text.as_bytes()).context("--output")?;
-        return Ok(());
-    }
     let ks: Vec<u64> = (0..replicas)
         .filter(|k| shard.is_none_or(|(i, n)| k % n == i))
         .collect();
@@ -59,7 +44,12 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     let stats: Vec<_> = ks
         .par_iter()
         .map(|&k| {
-            let s = Run::replica(&params, k, warmup, steps, mode).stats();
+            let s = match bins {
+                Some((width, bins)) => {
+                    AsepRun::replica(&params, k, warmup, steps, mode, width, bins).stats()
+                }
+                None => Run::replica(&params, k, warmup, steps, mode).stats(),
+            };
             bar.inc(1);
             s
         })
@@ -67,19 +57,30 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let mut rp = ReportParams::new(&params, warmup, steps, mode, tmax, replicas);
     rp.shard = shard.map(|(i, n)| format!("{i}/{n}"));
-    let report = HeadwayReport::build(&params, rp, &Pool::new(stats, params.length()));
-    warn_if_drifting(&report);
-    let text = match args.out.format {
-        Format::Csv => report.to_csv(),
-        Format::Json => report.to_json(),
+    rp.bin = bins.map(|(width, _)| width);
+    let pool = Pool::new(stats, params.length());
+    let text = if rp.bin.is_some() {
+        let report = AsepReport::build(&params, rp, &pool);
+        warn_if_drifting(report.summary.stationarity);
+        match args.out.format {
+            Format::Csv => report.to_csv(),
+            Format::Json => report.to_json(),
+        }
+    } else {
+        let report = HeadwayReport::build(&params, rp, &pool);
+        warn_if_drifting(report.summary.stationarity);
+        match args.out.format {
+            Format::Csv => report.to_csv(),
+            Format::Json => report.to_json(),
+        }
     };
     write_output(args.out.output.as_deref(), text.as_bytes()).context("--output")?;
     Ok(())
 }
 
 /// The stationarity check's warning, on stderr.
-pub fn warn_if_drifting(report: &HeadwayReport) {
-    if let Some(s) = report.summary.stationarity
+pub fn warn_if_drifting(stationarity: Option<Stationarity>) {
+    if let Some(s) = stationarity
         && !s.ok
     {
         eprintln!(

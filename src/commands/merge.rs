@@ -2,7 +2,7 @@ use crate::cli::MergeArgs;
 use crate::input::BadInput;
 use anyhow::Context;
 use ns_tui::measure::{Pool, ReplicaStats};
-use ns_tui::report::{HeadwayReport, ReportParams, write_output};
+use ns_tui::report::{AsepReport, HeadwayReport, ReportParams, write_output};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use thiserror::Error;
@@ -116,9 +116,17 @@ fn merge_files(args: &MergeArgs) -> anyhow::Result<()> {
         file: args.files[0].display().to_string(),
         reason: "its params are not a valid run".into(),
     })?;
-    let report = HeadwayReport::build(&sim, params.clone(), &Pool::new(all, params.length));
-    super::headway::warn_if_drifting(&report);
-    write_output(args.output.as_deref(), report.to_json().as_bytes()).context("--output")?;
+    let pool = Pool::new(all, params.length);
+    let json = if sim.model().is_continuous() {
+        let report = AsepReport::build(&sim, params, &pool);
+        super::headway::warn_if_drifting(report.summary.stationarity);
+        report.to_json()
+    } else {
+        let report = HeadwayReport::build(&sim, params, &pool);
+        super::headway::warn_if_drifting(report.summary.stationarity);
+        report.to_json()
+    };
+    write_output(args.output.as_deref(), json.as_bytes()).context("--output")?;
     Ok(())
 }
 

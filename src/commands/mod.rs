@@ -32,8 +32,10 @@ use ns_tui::params::{Model, ParamError, SimParams};
 pub fn default_warmup(params: &SimParams) -> u64 {
     use ns_tui::params::Init;
     match (params.init(), params.model(), params.vmax()) {
-        // Continuous time, in mean attempt intervals (its detector does not
-        // weight the window, so it always warms up).
+        // Continuous time, in mean attempt intervals. The uniform start is
+        // already stationary; the warm-up lets the detector see every
+        // headway's start (binned headways are window-weighted only
+        // approximately, at the bins' centres).
         (_, ns_tui::params::Model::Asep, _) => 2_000,
         (Init::Stationary, _, _) => 0,
         (_, _, 1) => 10_000,

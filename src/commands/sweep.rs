@@ -5,11 +5,11 @@ use super::{
 use crate::cli::SweepArgs;
 use crate::input::{BadInput, show};
 use anyhow::Context;
-use ns_tui::measure::{AsepRun, Pool, ReplicaStats, Run, Summary};
+use ns_tui::measure::{AsepRun, ContinuousSummary, Pool, ReplicaStats, Run, Summary};
 use ns_tui::params::ParamError;
 use ns_tui::report::{Format, csv, write_output};
 use ns_tui::theory::headway::most_probable_eq18;
-use ns_tui::theory::{Curve, has_curve};
+use ns_tui::theory::{Curve, exact_flow_for, has_curve};
 use serde::Serialize;
 use thiserror::Error;
 
@@ -102,12 +102,9 @@ pub struct SweepRow {
     pub mu: Option<f64>,
     pub flow_stderr: Option<f64>,
     pub mean_headway_stderr: Option<f64>,
-}
-
-/// What one job of a sweep measured.
-enum Job {
-    Replica(ReplicaStats),
-    Asep(ns_tui::measure::ContinuousSummary),
+    /// The exact flow where it is known ([`exact_flow_for`]: NS with
+    /// Vmax = 1, the ASEP's `q·N(L−N)/(L(L−1))`).
+    pub exact_flow: Option<f64>,
 }
 
 /// `ns-tui sweep`: `--replicas` independent runs per density, all in
@@ -144,16 +141,8 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         .sim
         .warmup
         .unwrap_or_else(|| default_warmup(&runs[0].0));
-    // The ASEP runs one ring per density (its detector has no replicas).
-    let reps = |p: &ns_tui::params::SimParams| {
-        if p.model().is_continuous() {
-            1
-        } else {
-            replicas
-        }
-    };
     let jobs: Vec<(usize, u64)> = (0..runs.len())
-        .flat_map(|i| (0..reps(&runs[i].0)).map(move |k| (i, k)))
+        .flat_map(|i| (0..replicas).map(move |k| (i, k)))
         .collect();
     let bar = progress(jobs.len() as u64, "sweep");
     let results = super::par_map_by_cost(
@@ -165,10 +154,9 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
                 // Continuous time: flow and mean headway; no integer most
                 // probable headway and no fit of the paper's discrete form.
                 let bins = (ASEP_TMAX / DEFAULT_BIN).round() as usize;
-                let run = AsepRun::execute(params, warmup, steps, *mode, DEFAULT_BIN, bins);
-                Job::Asep(run.summary())
+                AsepRun::replica(params, k, warmup, steps, *mode, DEFAULT_BIN, bins).stats()
             } else {
-                Job::Replica(Run::replica(params, k, warmup, steps, *mode).stats())
+                Run::replica(params, k, warmup, steps, *mode).stats()
             };
             bar.inc(1);
             s
@@ -179,41 +167,41 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let rows: Vec<SweepRow> = runs
         .iter()
         .map(|(params, _)| {
-            let mut stats = Vec::new();
-            for job in results.by_ref().take(reps(params) as usize) {
-                match job {
-                    Job::Replica(r) => stats.push(r),
-                    Job::Asep(s) => {
-                        return SweepRow {
-                            density: params.realised_density(),
-                            samples: s.samples,
-                            flow: s.flow,
-                            mean_headway: s.mean_headway,
-                            most_probable: None,
-                            most_probable_eq18: None,
-                            lambda: None,
-                            mu: None,
-                            flow_stderr: None,
-                            mean_headway_stderr: None,
-                        };
-                    }
-                }
-            }
+            let stats: Vec<ReplicaStats> = results.by_ref().take(replicas as usize).collect();
             let pool = Pool::new(stats, params.length());
+            let density = params.realised_density();
+            let exact_flow = exact_flow_for(params);
+            if params.model().is_continuous() {
+                let s = ContinuousSummary::of_pool(&pool);
+                return SweepRow {
+                    density,
+                    samples: s.samples,
+                    flow: s.flow,
+                    mean_headway: s.mean_headway,
+                    most_probable: None,
+                    most_probable_eq18: None,
+                    lambda: None,
+                    mu: None,
+                    flow_stderr: s.flow_stderr,
+                    mean_headway_stderr: s.mean_headway_stderr,
+                    exact_flow,
+                };
+            }
             let s = Summary::of_pool(&pool, params.vmax());
             SweepRow {
-                density: params.realised_density(),
+                density,
                 samples: s.samples,
                 flow: s.flow,
                 mean_headway: s.mean_headway,
                 most_probable: s.most_probable,
                 most_probable_eq18: has_curve(params, Curve::Eq18)
-                    .then(|| most_probable_eq18(params.p(), params.realised_density()).ok())
+                    .then(|| most_probable_eq18(params.p(), density).ok())
                     .flatten(),
                 lambda: s.fit.map(|f| f.lambda),
                 mu: s.fit.map(|f| f.mu),
                 flow_stderr: s.flow_stderr,
                 mean_headway_stderr: s.mean_headway_stderr,
+                exact_flow,
             }
         })
         .collect();

@@ -1,6 +1,7 @@
 //! Headways in continuous time (the ASEP): real-valued, binned.
 
 use super::DetectorMode;
+use super::replicas::{Half, Pool, ReplicaStats, Stationarity};
 use crate::model::Asep;
 use crate::params::SimParams;
 use serde::Serialize;
@@ -67,6 +68,14 @@ impl ContinuousDetector {
     /// Headways counted.
     pub fn total(&self) -> u64 {
         self.counts.iter().sum::<u64>() + self.overflow
+    }
+    /// Hops counted (every bond), for the flow.
+    pub fn hops(&self) -> u64 {
+        self.hops
+    }
+    /// Sum of the counted headways (overflow included).
+    pub fn sum(&self) -> f64 {
+        self.sum
     }
     /// Time measured so far.
     pub fn duration(&self) -> f64 {
@@ -149,45 +158,80 @@ impl ContinuousDetector {
     }
 }
 
-/// What a continuous-time run's headways say.
+/// What a continuous-time run's headways say, with standard errors from
+/// the spread between independent replicas (as [`super::Summary`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ContinuousSummary {
-    /// Headways recorded.
+    /// Headways recorded, all replicas together.
     pub samples: u64,
+    /// Independent replicas pooled (errors need at least two).
+    pub replicas: u64,
     /// Measured flow: hops per site per unit time.
     pub flow: Option<f64>,
+    pub flow_stderr: Option<f64>,
     /// Mean time headway (from the exact headways, not the bins).
     pub mean_headway: Option<f64>,
+    pub mean_headway_stderr: Option<f64>,
     /// Upper edge of the fullest bin.
     pub most_probable: Option<f64>,
+    /// Largest |simulated − exact| / stderr over the bins with at least 100
+    /// expected headways (set by the report).
+    pub max_abs_z: Option<f64>,
+    /// First half of the measuring window against the second.
+    pub stationarity: Option<Stationarity>,
 }
 
 impl ContinuousSummary {
+    /// One detector, as one replica without errors and without window
+    /// weights (its history is not known here).
     pub fn of(det: &ContinuousDetector, length: u32) -> ContinuousSummary {
-        let c = det.counts();
+        let pool = Pool::new(
+            vec![ReplicaStats::of_binned(0, det, u64::MAX, None)],
+            length,
+        );
+        ContinuousSummary::of_pool(&pool)
+    }
+
+    /// The pooled replicas of a binned (continuous-time) measurement.
+    pub fn of_pool(pool: &Pool) -> ContinuousSummary {
+        let (c, overflow) = pool.counts();
+        let width = pool
+            .replicas
+            .first()
+            .and_then(|r| r.binned)
+            .map_or(1.0, |b| b.width);
         let best = (0..c.len()).max_by(|&a, &b| c[a].cmp(&c[b]).then(b.cmp(&a)));
+        let (flow, mean) = (pool.flow(), pool.mean_headway());
         ContinuousSummary {
-            samples: det.total(),
-            flow: det.flow(length),
-            mean_headway: det.mean(),
-            most_probable: best
-                .filter(|&k| c[k] > 0)
-                .map(|k| (k + 1) as f64 * det.width()),
+            samples: c.iter().sum::<u64>() + overflow,
+            replicas: pool.replicas.len() as u64,
+            flow: flow.value,
+            flow_stderr: flow.stderr,
+            mean_headway: mean.value,
+            mean_headway_stderr: mean.stderr,
+            most_probable: best.filter(|&k| c[k] > 0).map(|k| (k + 1) as f64 * width),
+            max_abs_z: None,
+            stationarity: pool.stationarity(),
         }
     }
 }
 
 /// One headless continuous-time measurement: warm up (tracking crossings),
-/// then count headways for `duration` time units.
+/// then count headways for `duration` time units, in two halves.
 #[derive(Debug, Clone)]
 pub struct AsepRun {
     pub params: SimParams,
+    /// Replica index (its random streams: [`crate::rng::replica_state`]).
+    pub replica: u64,
     pub warmup: u64,
     pub duration: u64,
     pub detector: ContinuousDetector,
+    /// Time and hops of the first and second halves of the window.
+    pub halves: [Half; 2],
 }
 
 impl AsepRun {
+    /// Replica 0: the run of `params.seed()` itself.
     pub fn execute(
         params: &SimParams,
         warmup: u64,
@@ -196,19 +240,44 @@ impl AsepRun {
         width: f64,
         bins: usize,
     ) -> AsepRun {
-        let mut asep = Asep::new(params);
+        AsepRun::replica(params, 0, warmup, duration, mode, width, bins)
+    }
+
+    /// Replica `k` of the measurement ([`Asep::replica`]).
+    pub fn replica(
+        params: &SimParams,
+        k: u64,
+        warmup: u64,
+        duration: u64,
+        mode: DetectorMode,
+        width: f64,
+        bins: usize,
+    ) -> AsepRun {
+        let mut asep = Asep::replica(params, k);
         let mut detector = ContinuousDetector::new(mode, params.length(), width, bins);
         detector.warm_up(&mut asep, warmup);
-        detector.run(&mut asep, duration);
+        let mark = |d: &ContinuousDetector| (d.duration().round() as u64, d.hops());
+        let start = mark(&detector);
+        detector.run(&mut asep, duration / 2);
+        let mid = mark(&detector);
+        detector.run(&mut asep, duration - duration / 2);
+        let end = mark(&detector);
         AsepRun {
             params: params.clone(),
+            replica: k,
             warmup,
             duration,
             detector,
+            halves: ReplicaStats::halves_of(&start, &mid, &end),
         }
     }
 
+    /// What this replica contributes to pooled estimates.
+    pub fn stats(&self) -> ReplicaStats {
+        ReplicaStats::of_binned(self.replica, &self.detector, self.warmup, Some(self.halves))
+    }
+
     pub fn summary(&self) -> ContinuousSummary {
-        ContinuousSummary::of(&self.detector, self.params.length())
+        ContinuousSummary::of_pool(&Pool::new(vec![self.stats()], self.params.length()))
     }
 }

@@ -21,10 +21,13 @@
 //! replicas' own ratios. With one replica there is no spread and no error.
 //! `P(t)` and the mean weight each headway by its window weight
 //! ([`ReplicaStats::weight`]), 1 after any usual warm-up.
+//! Continuous-time headways (the ASEP) use the same estimators with bins in
+//! place of `t` ([`Binned`]): `aₖ` = headways in the bin, and for the mean
+//! the exact sum of the replica's real-valued headways.
 //! The suite's calibration test checks that these errors match the scatter
 //! of estimates between independent runs.
 
-use super::{Detector, HIST_CAP, Histogram};
+use super::{ContinuousDetector, Detector, HIST_CAP, Histogram};
 use serde::{Deserialize, Serialize};
 
 /// Steps and vehicle moves of one half of a replica's measured steps, for
@@ -48,7 +51,7 @@ impl Half {
 
 /// Everything a replica contributes to the pooled estimates: merging
 /// replicas (or files of replicas) is adding these up, which is exact.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ReplicaStats {
     /// Replica index k (its random streams: [`crate::rng::replica_state`]).
     pub replica: u64,
@@ -66,6 +69,21 @@ pub struct ReplicaStats {
     /// in the explorer's export).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub halves: Option<[Half; 2]>,
+    /// Present for continuous-time headways (the ASEP): then `counts[k]`
+    /// holds the headways in the bin `(kW, (k+1)W]`, `overflow` those past
+    /// the last bin, `steps` and `history` are time units, and the mean
+    /// uses the exact sum of the real-valued headways.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub binned: Option<Binned>,
+}
+
+/// What continuous-time headways add to [`ReplicaStats`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Binned {
+    /// Bin width W.
+    pub width: f64,
+    /// Sum of every counted headway (overflow included).
+    pub sum: f64,
 }
 
 /// Detector state used to cut a run into halves.
@@ -85,6 +103,33 @@ impl ReplicaStats {
             overflow: h.overflow(),
             overflow_sum: h.overflow_sum(),
             halves,
+            binned: None,
+        }
+    }
+
+    /// A continuous-time detector's replica (the ASEP), after `history`
+    /// watched time units.
+    pub fn of_binned(
+        replica: u64,
+        det: &ContinuousDetector,
+        history: u64,
+        halves: Option<[Half; 2]>,
+    ) -> ReplicaStats {
+        let c = det.counts();
+        let end = c.iter().rposition(|&x| x > 0).map_or(0, |i| i + 1);
+        ReplicaStats {
+            replica,
+            history,
+            steps: det.duration().round() as u64,
+            moves: det.hops(),
+            counts: c[..end].to_vec(),
+            overflow: det.overflow(),
+            overflow_sum: 0,
+            halves,
+            binned: Some(Binned {
+                width: det.width(),
+                sum: det.sum(),
+            }),
         }
     }
 
@@ -116,22 +161,43 @@ impl ReplicaStats {
     /// `--init stationary --warmup 0`, where the window starts in the steady
     /// state with nothing seen before it. (Headways past `HIST_CAP`, weight
     /// 1, are far longer than any window.)
+    ///
+    /// For binned (continuous-time) headways `t` is the bin index and the
+    /// headway's length is taken at the bin's centre `(t + ½)W`.
     pub fn weight(&self, t: usize) -> f64 {
-        let cut = (t as u64).saturating_sub(self.history);
-        if cut == 0 || cut >= self.steps {
+        let (s, h) = (self.steps as f64, self.history as f64);
+        let cut = (self.length_of(t) - h).max(0.0);
+        if cut == 0.0 || cut >= s {
             1.0
         } else {
-            self.steps as f64 / (self.steps - cut) as f64
+            s / (s - cut)
+        }
+    }
+
+    /// The headway length that entry `t` of `counts` stands for.
+    fn length_of(&self, t: usize) -> f64 {
+        match self.binned {
+            None => t as f64,
+            Some(b) => (t as f64 + 0.5) * b.width,
         }
     }
 
     /// Headways with their window weights: (weighted count, weighted sum).
+    /// Binned headways contribute their exact sum, corrected by the weight
+    /// excess at the bins' centres (zero after a warm-up longer than the
+    /// headways).
     fn weighted(&self) -> (f64, f64) {
-        let (mut n, mut s) = (self.overflow as f64, self.overflow_sum as f64);
+        let (mut n, mut s) = match self.binned {
+            None => (self.overflow as f64, self.overflow_sum as f64),
+            Some(b) => (self.overflow as f64, b.sum),
+        };
         for (t, &c) in self.counts.iter().enumerate() {
-            let w = c as f64 * self.weight(t);
-            n += w;
-            s += w * t as f64;
+            let w = self.weight(t);
+            n += c as f64 * w;
+            s += match self.binned {
+                None => c as f64 * w * t as f64,
+                Some(_) => c as f64 * (w - 1.0) * self.length_of(t),
+            };
         }
         (n, s)
     }
@@ -207,6 +273,24 @@ impl Pool {
         h
     }
 
+    /// Whether these are continuous-time (binned) headways.
+    pub fn is_binned(&self) -> bool {
+        self.replicas.first().is_some_and(|r| r.binned.is_some())
+    }
+
+    /// Pooled counts per entry of `counts` (bins for binned headways), and
+    /// the pooled overflow.
+    pub fn counts(&self) -> (Vec<u64>, u64) {
+        let len = self.replicas.iter().map(|r| r.counts.len()).max();
+        let mut c = vec![0; len.unwrap_or(0)];
+        for r in &self.replicas {
+            for (a, b) in c.iter_mut().zip(&r.counts) {
+                *a += b;
+            }
+        }
+        (c, self.replicas.iter().map(|r| r.overflow).sum())
+    }
+
     pub fn steps(&self) -> u64 {
         self.replicas.iter().map(|r| r.steps).sum()
     }
@@ -216,7 +300,13 @@ impl Pool {
     pub fn probabilities(&self, len: usize) -> Vec<Estimate> {
         let totals: Vec<f64> = self.replicas.iter().map(|r| r.weighted().0).collect();
         let mut pairs = vec![(0.0, 0.0); self.replicas.len()];
-        (0..len.min(HIST_CAP))
+        // (Binned counts may run past `HIST_CAP`; discrete ones never do.)
+        let len = if self.is_binned() {
+            len
+        } else {
+            len.min(HIST_CAP)
+        };
+        (0..len)
             .map(|t| {
                 for ((pair, r), &n) in pairs.iter_mut().zip(&self.replicas).zip(&totals) {
                     let c = r.counts.get(t).copied().unwrap_or(0) as f64;
@@ -311,6 +401,40 @@ mod tests {
         assert!((e.stderr.unwrap() - (s2 / 4.0f64).sqrt()).abs() < 1e-12);
         assert_eq!(ratio(&[(1.0, 2.0)]).stderr, None);
         assert_eq!(ratio(&[(0.0, 0.0)]).value, None);
+    }
+
+    /// Binned replicas: probabilities per bin over all headways (overflow
+    /// included), the mean from the exact sums, weights 1 after a warm-up
+    /// longer than the headways and above 1 for bins longer than it.
+    #[test]
+    fn binned_replicas_pool_like_discrete_ones() {
+        let rep = |k: u64, counts: Vec<u64>, overflow: u64, sum: f64| ReplicaStats {
+            replica: k,
+            history: 100,
+            steps: 1000,
+            moves: 500 + k,
+            counts,
+            overflow,
+            overflow_sum: 0,
+            halves: None,
+            binned: Some(Binned { width: 0.5, sum }),
+        };
+        let pool = Pool::new(
+            vec![
+                rep(1, vec![1, 3, 0, 4], 2, 31.0),
+                rep(0, vec![2, 2], 0, 3.5),
+            ],
+            10,
+        );
+        assert!(pool.is_binned());
+        assert_eq!(pool.counts(), (vec![3, 5, 0, 4], 2));
+        let p = pool.probabilities(4);
+        assert_eq!(p[1].value, Some(5.0 / 14.0));
+        assert_eq!(pool.mean_headway().value, Some(34.5 / 14.0));
+        let r = &pool.replicas[0];
+        assert_eq!(r.weight(150), 1.0);
+        // Bin 400 stands for 200.25: 100.25 units before the window.
+        assert!((r.weight(400) - 1000.0 / (1000.0 - 100.25)).abs() < 1e-12);
     }
 
     /// The linearised error agrees with the jackknife on unequal clusters.

@@ -1,22 +1,32 @@
 use super::ReportParams;
-use crate::measure::{AsepRun, ContinuousDetector, ContinuousSummary, DetectorMode};
+use super::headway::MIN_EXPECTED_FOR_Z;
+use crate::measure::{ContinuousDetector, ContinuousSummary, Pool, ReplicaStats};
 use crate::params::SimParams;
 use crate::theory::{Curve, asep, exact_flow_for, has_curve};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// One bin of a continuous-time distribution: row `t` is the bin's upper
-/// edge, `simulated` the fraction of headways in `(t − W, t]`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// edge, `simulated` the fraction of headways in `(t − W, t]`. The CSV
+/// columns and the JSON keys are this struct's fields, in this order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BinRow {
     pub t: f64,
+    /// Headways in the bin, all replicas.
     pub count: u64,
+    /// Estimated probability of the bin (window-weighted, as the discrete
+    /// models' `P(t)`).
     pub simulated: f64,
-    /// The exact law `max(X, Y) + E` integrated over the bin.
+    /// From the spread between replicas; absent with one replica.
+    pub stderr: Option<f64>,
+    /// The exact law `max(X, Y) + E` integrated over the bin (the law of
+    /// the infinite ring at density `N/L`: a ring of L sites differs from it
+    /// at order 1/L, see the README).
     pub exact: Option<f64>,
 }
 
 /// The schema of `ns-tui headway --model asep` (CSV and JSON) and of the
-/// explorer's export for the ASEP.
+/// explorer's export for the ASEP: one builder from the replicas'
+/// statistics, so shards merge exactly and CSV and JSON cannot drift.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AsepReport {
     pub params: ReportParams,
@@ -25,16 +35,17 @@ pub struct AsepReport {
     pub overflow: u64,
     /// Exact flow of the ring, `q·N(L−N)/(L(L−1))`.
     pub exact_flow: Option<f64>,
-    /// Mean of the exact law, `1/(qc) + 1/(q(1−c))`.
+    /// Exact mean headway on the ring, `1/exact_flow` (a bond's crossings
+    /// come at rate `exact_flow`); as L → ∞ the law's `1/(qc) + 1/(q(1−c))`.
     pub exact_mean_headway: Option<f64>,
     pub distribution: Vec<BinRow>,
+    /// Each replica's sufficient statistics, so that shards merge exactly.
+    pub replica_data: Vec<ReplicaStats>,
 }
 
 impl AsepReport {
-    pub fn new(run: &AsepRun, tmax: u32) -> AsepReport {
-        Self::from_parts(&run.params, run.warmup, run.duration, &run.detector, tmax)
-    }
-
+    /// The report of a detector that has been running (the explorer): one
+    /// replica, no errors.
     pub fn from_parts(
         params: &SimParams,
         warmup: u64,
@@ -42,68 +53,56 @@ impl AsepReport {
         detector: &ContinuousDetector,
         tmax: u32,
     ) -> AsepReport {
-        let (q, c, w) = (
-            1.0 - params.p(),
-            params.realised_density(),
-            detector.width(),
+        let mut rp = ReportParams::new(params, warmup, duration, detector.mode(), tmax, 1);
+        rp.bin = Some(detector.width());
+        let pool = Pool::new(
+            vec![ReplicaStats::of_binned(0, detector, warmup, None)],
+            params.length(),
         );
-        // Bins up to `tmax` (a detector may hold more, like the explorer's).
-        let bins = detector
-            .counts()
-            .len()
-            .min((tmax as f64 / w - 1e-9).ceil() as usize);
+        AsepReport::build(params, rp, &pool)
+    }
+
+    /// The one builder: everything follows from the parameters (`bin` set)
+    /// and the replicas' binned statistics. The `exact` column is filled
+    /// where [`crate::theory::curves_for`] lists [`Curve::AsepExact`], at
+    /// the realised density `N/L`.
+    pub fn build(sim: &SimParams, params: ReportParams, pool: &Pool) -> AsepReport {
+        let tmax = params.tmax;
+        let w = params
+            .bin
+            .expect("a continuous-time report has a bin width");
+        let (q, c) = (1.0 - sim.p(), sim.realised_density());
+        let bins = (tmax as f64 / w - 1e-9).ceil() as usize;
         let exact =
-            has_curve(params, Curve::AsepExact).then(|| asep::bin_probabilities(q, c, w, bins));
-        let probs = detector.probabilities();
-        let distribution = (0..bins)
+            has_curve(sim, Curve::AsepExact).then(|| asep::bin_probabilities(q, c, w, bins));
+        let (counts, _) = pool.counts();
+        let est = pool.probabilities(bins);
+        let distribution: Vec<BinRow> = (0..bins)
             .map(|k| BinRow {
                 t: round_edge((k + 1) as f64 * w),
-                count: detector.counts()[k],
-                simulated: probs[k],
+                count: counts.get(k).copied().unwrap_or(0),
+                simulated: est[k].value.unwrap_or(0.0),
+                stderr: est[k].stderr,
                 exact: exact.as_ref().map(|e| e[k]),
             })
             .collect();
+        let exact_flow = exact_flow_for(sim);
+        let mut summary = ContinuousSummary::of_pool(pool);
+        summary.max_abs_z = max_abs_z(&distribution, summary.samples);
+        let listed: u64 = distribution.iter().map(|r| r.count).sum();
         AsepReport {
-            params: ReportParams {
-                vmax: params.vmax(),
-                p: params.p(),
-                density: c,
-                length: params.length(),
-                vehicles: params.vehicles(),
-                seed: params.seed(),
-                init: params.init(),
-                model: params.model().name().to_string(),
-                p0: None,
-                bin: Some(w),
-                warmup,
-                steps: duration,
-                detector: match detector.mode() {
-                    DetectorMode::All => "all".into(),
-                    DetectorMode::Site(j) => j.to_string(),
-                },
-                tmax,
-                replicas: 1,
-                shard: None,
-            },
-            summary: ContinuousSummary::of(detector, params.length()),
-            overflow: detector.total() - detector.counts()[..bins].iter().sum::<u64>(),
-            exact_flow: exact_flow_for(params),
-            exact_mean_headway: exact.as_ref().map(|_| asep::mean(q, c)),
+            params,
+            overflow: summary.samples - listed,
+            summary,
+            exact_mean_headway: exact_flow.filter(|_| exact.is_some()).map(|j| 1.0 / j),
+            exact_flow,
             distribution,
+            replica_data: pool.replicas.clone(),
         }
     }
 
     pub fn to_csv(&self) -> String {
-        let mut s = String::from("t,count,simulated,exact\n");
-        for r in &self.distribution {
-            s += &super::csv::row(&[
-                super::csv::num(r.t),
-                r.count.to_string(),
-                super::csv::num(r.simulated),
-                super::csv::opt(r.exact),
-            ]);
-        }
-        s
+        super::csv::rows(&self.distribution)
     }
 
     pub fn to_json(&self) -> String {
@@ -111,6 +110,18 @@ impl AsepReport {
         s.push('\n');
         s
     }
+}
+
+/// Largest |simulated − exact| / stderr over the bins with at least
+/// [`MIN_EXPECTED_FOR_Z`] expected headways.
+fn max_abs_z(rows: &[BinRow], samples: u64) -> Option<f64> {
+    rows.iter()
+        .filter_map(|r| {
+            let (th, se) = (r.exact?, r.stderr?);
+            (th * samples as f64 >= MIN_EXPECTED_FOR_Z && se > 0.0)
+                .then(|| (r.simulated - th).abs() / se)
+        })
+        .reduce(f64::max)
 }
 
 /// `k·W` without the binary noise of the product (0.30000000000000004).
