@@ -297,8 +297,10 @@ fn chi2(runs: &[ContinuousDetector], law: &[f64]) -> (f64, usize, f64) {
 /// The simulated ASEP follows `max(X, Y) + E`. 16 independent replicas give
 /// each bin a standard error from their spread (headways within one run are
 /// correlated, so the multinomial error would be wrong); the standardised
-/// deviations are Student-t with 15 degrees of freedom. Bounds: χ² below its
-/// mean + 6 sd (each term has variance 2·15/13·… ≈ 2.6), and max |z| < 6.
+/// deviations are Student-t with 15 degrees of freedom. The bins of one
+/// replica are correlated too, which widens the spread of χ² beyond its
+/// independent-bin value, so the bound is on max |z| (Bonferroni, valid
+/// whatever the correlations; see [`bonferroni_bound`]). χ² is printed.
 #[test]
 fn asep_follows_the_exact_law_and_the_test_can_reject_a_wrong_one() {
     for &(p, c) in &[(0.5, 0.25), (0.2, 0.5), (0.0, 0.7)] {
@@ -307,22 +309,19 @@ fn asep_follows_the_exact_law_and_the_test_can_reject_a_wrong_one() {
         let runs = asep_replicas(p, c, 16, width, bins);
         let law = asep::bin_probabilities(q, c, width, bins);
         let (x2, n, zmax) = chi2(&runs, &law);
-        // E[t²] for 15 d.o.f. is 15/13; Var[t²] = 2·15²·14/(13²·11) ≈ 3.4.
-        let (mean, sd) = (15.0 / 13.0 * n as f64, (3.4 * n as f64).sqrt());
+        let bound = bonferroni_bound(n, 15.0);
         eprintln!(
-            "ASEP p {p} c {c}: chi2 {x2:.1} over {n} bins (expect {mean:.1} ± {sd:.1}), max|z| {zmax:.2}"
+            "ASEP p {p} c {c}: chi2 {x2:.1} over {n} bins (E = {:.1}), max|z| {zmax:.2} (bound {bound:.2})",
+            15.0 / 13.0 * n as f64
         );
         assert!(n > 40, "{n} bins");
-        assert!(
-            x2 < mean + 6.0 * sd && zmax < 6.0,
-            "p {p} c {c}: chi2 {x2} / {n}, max|z| {zmax}"
-        );
+        assert!(zmax < bound, "p {p} c {c}: max|z| {zmax} ≥ {bound}");
         // Power: a law with the rates 2 % off is rejected by the same test.
         let wrong = asep::bin_probabilities(q * 1.02, c, width, bins);
-        let (x2w, nw, _) = chi2(&runs, &wrong);
+        let (_, nw, zw) = chi2(&runs, &wrong);
         assert!(
-            x2w > 15.0 / 13.0 * nw as f64 + 6.0 * (3.4 * nw as f64).sqrt(),
-            "p {p} c {c}: a 2 % wrong law is not rejected (chi2 {x2w} / {nw})"
+            zw > bonferroni_bound(nw, 15.0),
+            "p {p} c {c}: a 2 % wrong law is not rejected (max|z| {zw} over {nw} bins)"
         );
         // The flow against the ring's exact flow.
         let flows: Vec<f64> = runs.iter().map(|d| d.flow(5000).unwrap()).collect();
@@ -452,6 +451,21 @@ proptest! {
     }
 }
 
+/// The x with n·P(|t_nu| > x) = 10⁻³: whatever the correlations between
+/// n Student-t deviations, P(max |z| > x) ≤ 10⁻³ (Bonferroni).
+fn bonferroni_bound(n: usize, nu: f64) -> f64 {
+    let (mut lo, mut hi) = (1.0, 40.0);
+    for _ in 0..50 {
+        let mid = 0.5 * (lo + hi);
+        if n as f64 * student_tail(nu, mid) > 1e-3 {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    hi
+}
+
 /// Two-sided tail `P(|T| > x)` of Student's t with `nu` degrees of freedom,
 /// by Simpson's rule on the density (normalised the same way).
 fn student_tail(nu: f64, x: f64) -> f64 {
@@ -509,17 +523,7 @@ fn asep_report_follows_the_exact_law_within_replica_errors() {
             .collect();
         let n = used.len();
         let nu = (r - 1) as f64;
-        // Bisection for n·tail(x) = 1e-3.
-        let (mut lo, mut hi) = (1.0, 40.0);
-        for _ in 0..50 {
-            let mid = 0.5 * (lo + hi);
-            if n as f64 * student_tail(nu, mid) > 1e-3 {
-                lo = mid
-            } else {
-                hi = mid
-            }
-        }
-        let bound = hi;
+        let bound = bonferroni_bound(n, nu);
         let zmax = s.max_abs_z.unwrap();
         let q = 1.0 - p;
         let wrong = asep::bin_probabilities(q * 1.02, sp.realised_density(), width, bins);
