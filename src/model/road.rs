@@ -243,9 +243,14 @@ fn rule<const VDR: bool>(x: u32, ahead: u32, v: u8, u: u32, r: Rule) -> (u32, u8
     let d = ahead.wrapping_sub(x).wrapping_sub(1);
     let gap = if d >= l { d.wrapping_add(l) } else { d };
     // Step 1: accelerate. Step 2: never reach the vehicle in front.
-    let mut v = (v as u32 + 1).min(r.vmax as u32).min(gap);
-    // Step 3: brake at random, if moving.
-    v -= (brake.on & (u <= brake.le) & (v > 0)) as u32;
+    let v = (v as u32 + 1).min(r.vmax as u32).min(gap);
+    // Step 3: brake at random, if moving: v - 1 if the draw says brake,
+    // floored at 0 (v <= Vmax <= 255, so the i32 is exact). Written as a
+    // signed max of 32-bit lanes, not as `on & (u <= le) & (v > 0)`: from
+    // that bool chain LLVM packs each mask to 16 bits separately, and the
+    // AVX2 loop takes 37 instructions per 8 vehicles instead of 28.
+    let brakes = (u <= brake.le) as u32 & brake.on as u32;
+    let v = (v as i32 - brakes as i32).max(0) as u32;
     // Step 4: move.
     let nx = x + v;
     (if nx >= l { nx - l } else { nx }, v as u8)
