@@ -97,9 +97,32 @@ fn reader_went_away(e: &anyhow::Error) -> bool {
 
 /// `ns-tui man`: the roff manual page, rendered from the same definitions as
 /// `--help`.
+///
+/// One page: the program's sections, then one section per subcommand with
+/// its synopsis, description and every option (clap_mangen renders a
+/// command's own options only, so each subcommand is rendered too and its
+/// section headings demoted under a heading naming it).
 fn man(args: &cli::ManArgs) -> anyhow::Result<()> {
+    let mut cmd = Cli::command();
+    cmd.build();
     let mut page = Vec::new();
-    clap_mangen::Man::new(Cli::command()).render(&mut page)?;
+    clap_mangen::Man::new(cmd.clone()).render(&mut page)?;
+    for sub in cmd.get_subcommands().filter(|s| !s.is_hide_set()) {
+        let name = sub.get_name();
+        let man = clap_mangen::Man::new(sub.clone().bin_name(format!("ns-tui {name}")));
+        let mut part = Vec::new();
+        man.render_synopsis_section(&mut part)?;
+        man.render_description_section(&mut part)?;
+        man.render_options_section(&mut part)?;
+        let part = String::from_utf8(part)?
+            .replace(
+                ".SH SYNOPSIS",
+                &format!(".SH \"NS\\-TUI {}\"", name.to_uppercase()),
+            )
+            .replace(".SH DESCRIPTION", ".SS Description")
+            .replace(".SH OPTIONS", ".SS Options");
+        page.extend_from_slice(part.as_bytes());
+    }
     ns_tui::report::write_output(args.output.as_deref(), &page)?;
     Ok(())
 }
@@ -125,16 +148,67 @@ fn clap_exit(e: clap::Error) -> ExitCode {
             let _ = write!(std::io::stderr(), "{}", e.render());
             ExitCode::from(2)
         }
-        _ => {
-            let text = e.render().to_string();
-            let first = text.lines().next().unwrap_or("error: invalid arguments");
+        InvalidUtf8 => {
             let _ = writeln!(
                 std::io::stderr(),
-                "{} (see --help)",
-                input::printable(first)
+                "error: {} (see --help)",
+                invalid_utf8_message(std::env::args_os().skip(1))
             );
             ExitCode::from(2)
         }
+        _ => {
+            let text = e.render().to_string();
+            let _ = writeln!(
+                std::io::stderr(),
+                "{} (see --help)",
+                input::printable(&usage_error_line(&text))
+            );
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// clap's usage error on one line: everything before its `Usage:` block
+/// (the message, the missing arguments, the "similar argument" tip), joined.
+fn usage_error_line(text: &str) -> String {
+    let mut line = String::new();
+    for l in text
+        .lines()
+        .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+    {
+        if !line.is_empty() {
+            line += if line.ends_with(':') { " " } else { "; " };
+        }
+        line += l;
+    }
+    if line.is_empty() {
+        "error: invalid arguments".into()
+    } else {
+        line
+    }
+}
+
+/// Which option got bytes that are not UTF-8: the argument itself when it
+/// is `--name=value`, else the option before it.
+fn invalid_utf8_message(args: impl Iterator<Item = std::ffi::OsString>) -> String {
+    let args: Vec<_> = args.collect();
+    let Some(i) = args.iter().position(|a| a.to_str().is_none()) else {
+        return "invalid UTF-8 in an argument".into();
+    };
+    let lossy = args[i].to_string_lossy();
+    let name = match lossy.split_once('=') {
+        Some((n, _)) if n.starts_with('-') && !n.contains('\u{fffd}') => Some(n.to_string()),
+        _ => i
+            .checked_sub(1)
+            .and_then(|j| args[j].to_str())
+            .filter(|a| a.starts_with('-'))
+            .map(str::to_string),
+    };
+    match name {
+        Some(n) => format!("{n}: the value is not valid UTF-8"),
+        None => format!("argument {}: not valid UTF-8", i + 1),
     }
 }
 

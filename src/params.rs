@@ -59,7 +59,7 @@ pub enum ParamError {
     )]
     BinDiscrete(&'static str),
     #[error(
-        "--bin must be a width in [{min}, --tmax] with at most {max_bins} bins up to --tmax, got {got}"
+        "--bin must be a width in [{min:?}, --tmax] with at most {max_bins} bins up to --tmax, got {got:?}"
     )]
     Bin { got: f64, min: f64, max_bins: u64 },
     #[error(

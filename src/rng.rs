@@ -29,12 +29,76 @@ pub fn seeded(seed: u64) -> SimRng {
 /// Xoshiro256++ sequence (lanes use offsets below 9·2^128 < 2^192), so
 /// replicas cannot overlap for any `k < 2^64`, and replica 0 is exactly the
 /// single run of the same seed, whose value streams the tests pin.
+///
+/// The k long jumps are not made one by one (that cost O(k) per replica,
+/// O(R²) for a run): a jump is linear over GF(2), so k of them are the
+/// product of the matrices `L^(2^i)` for the set bits i of k, each the
+/// square of the one before (computed once, on demand), which gives the same
+/// state in O(log k) matrix-vector products (a test compares the two).
 pub fn replica_state(seed: u64, k: u64) -> [u64; 4] {
     let mut s = splitmix_state(seed);
-    for _ in 0..k {
-        jump_by(&mut s, &LONG_JUMP);
+    if k < DIRECT_JUMPS {
+        for _ in 0..k {
+            jump_by(&mut s, &LONG_JUMP);
+        }
+        return s;
+    }
+    let mut powers = LONG_JUMP_POWERS.lock().unwrap_or_else(|e| e.into_inner());
+    for i in 0..(64 - k.leading_zeros()) {
+        if k & (1 << i) != 0 {
+            s = apply(long_jump_power(&mut powers, i as usize), &s);
+        }
     }
     s
+}
+
+/// Below this many long jumps, jumping directly is cheaper than the
+/// matrices.
+const DIRECT_JUMPS: u64 = 8;
+
+/// A linear map of the 256-bit state, as its 256 columns (the images of the
+/// unit vectors; bit `b` of word `w` is unit vector `64w + b`).
+type Gf2Matrix = Vec<[u64; 4]>;
+
+/// `L^(2^i)` for i = 0, 1, …, computed on demand (L: the long jump).
+static LONG_JUMP_POWERS: std::sync::Mutex<Vec<Gf2Matrix>> = std::sync::Mutex::new(Vec::new());
+
+fn long_jump_power(powers: &mut Vec<Gf2Matrix>, i: usize) -> &Gf2Matrix {
+    if powers.is_empty() {
+        powers.push(
+            (0..256)
+                .map(|j| {
+                    let mut e = [0u64; 4];
+                    e[j / 64] = 1 << (j % 64);
+                    jump_by(&mut e, &LONG_JUMP);
+                    e
+                })
+                .collect(),
+        );
+    }
+    while powers.len() <= i {
+        let m = powers.last().expect("non-empty");
+        let sq = m.iter().map(|col| apply(m, col)).collect();
+        powers.push(sq);
+    }
+    &powers[i]
+}
+
+/// `m · s` over GF(2).
+fn apply(m: &[[u64; 4]], s: &[u64; 4]) -> [u64; 4] {
+    let mut out = [0u64; 4];
+    for (w, &word) in s.iter().enumerate() {
+        let mut bits = word;
+        while bits != 0 {
+            let b = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            let col = &m[64 * w + b];
+            for (o, c) in out.iter_mut().zip(col) {
+                *o ^= c;
+            }
+        }
+    }
+    out
 }
 
 /// The initial-condition generator of replica `k` (see [`replica_state`]).
@@ -306,6 +370,27 @@ fn jump_by(s: &mut [u64; 4], table: &[u64; 4]) {
 #[cfg(test)]
 mod lane_tests {
     use super::*;
+
+    /// The matrix powers give exactly the state of k single long jumps.
+    #[test]
+    fn replica_states_by_matrix_powers_equal_repeated_jumps() {
+        let mut s = splitmix_state(42);
+        for k in 0..70u64 {
+            assert_eq!(replica_state(42, k), s, "k = {k}");
+            jump_by(&mut s, &LONG_JUMP);
+        }
+        // A large k against its factorisation: k = 2^20 + 3 is 2^20 jumps
+        // (20 squarings of the matrix) after 3 direct ones.
+        let mut direct = splitmix_state(7);
+        for _ in 0..3 {
+            jump_by(&mut direct, &LONG_JUMP);
+        }
+        let mut powers = LONG_JUMP_POWERS.lock().unwrap();
+        let far = apply(long_jump_power(&mut powers, 20), &direct);
+        drop(powers);
+        assert_eq!(replica_state(7, (1 << 20) + 3), far);
+        assert_ne!(far, direct);
+    }
 
     #[test]
     fn vector_and_portable_paths_agree() {

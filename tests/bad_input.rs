@@ -149,6 +149,32 @@ const CASES: &[(&[&str], &str)] = &[
     (&["figures", "--out", "/nonexistent/dir"], "--out"),
     (&["figures", "--out", "@file"], "not a directory"),
     (&["figures", "--out", ".", "--seed", "-1"], "--seed"),
+    // Review #10: clap's errors keep what names the option.
+    (&["completions"], "not provided: <SHELL>"),
+    (&["merge"], "not provided: <FILE>"),
+    (
+        &["headway", "--tmx", "3"],
+        "a similar argument exists: '--tmax'",
+    ),
+    // Review #11: --bin is shown short, as typed.
+    (
+        &["headway", "--model", "asep", "--bin", "1e-300"],
+        "got 1e-300",
+    ),
+    (
+        &["headway", "--model", "asep", "--bin", "1e300"],
+        "got 1e300",
+    ),
+    // Review #13: a CSV shard would be a partial file `merge` cannot read.
+    (
+        &["headway", "--replicas", "4", "--shard", "1/2"],
+        "--shard writes part of a run",
+    ),
+    // Review #7: the message names the --length given, not the default.
+    (
+        &["sweep", "--length", "100", "--densities", "0.01"],
+        "on --length 100 gives 1 vehicle",
+    ),
 ];
 
 #[test]

@@ -141,7 +141,7 @@ fn sweep_rows_and_header() {
     let lines: Vec<_> = out.lines().collect();
     assert_eq!(
         lines[0],
-        "density,samples,flow,mean_headway,most_probable,most_probable_eq18,lambda,mu,flow_stderr,mean_headway_stderr,exact_flow"
+        "density,samples,flow,mean_headway,most_probable,most_probable_eq18,lambda,mu,flow_stderr,mean_headway_stderr,exact_flow,stationary"
     );
     assert_eq!(lines.len(), 3);
     assert!(lines[1].starts_with("0.2,"));

@@ -149,6 +149,14 @@ fn man_page_renders() {
         &roff[..200.min(roff.len())]
     );
     assert!(roff.contains(".TH ns-tui") && roff.contains("headway"));
+    // Every subcommand's options are on the page (review #13).
+    for section in ["HEADWAY", "SWEEP", "MERGE", "THEORY"] {
+        assert!(
+            roff.contains(&format!(".SH \"NS\\-TUI {section}\"")),
+            "{section}"
+        );
+    }
+    assert!(roff.contains("\\-\\-replicas") && roff.contains("\\-\\-densities"));
     // Render it with man(1) where the machine has it.
     if let Ok(o) = Command::new("man")
         .args(["-l", page.to_str().unwrap()])

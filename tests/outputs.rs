@@ -247,8 +247,10 @@ fn a_run_too_large_for_memory_is_refused_at_once() {
             "--detector",
             "all",
         ])
-        // Whatever this machine has: the run needs ~33 GB.
+        // Whatever this machine has: the run needs ~33 GB per ring, and
+        // one thread runs one ring at a time.
         .env("NS_TUI_MAX_MEMORY", "8G")
+        .env("RAYON_NUM_THREADS", "1")
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);

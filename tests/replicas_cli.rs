@@ -105,9 +105,9 @@ fn csv_header_is_the_json_row_keys() {
     args.extend(["--format", "json"]);
     let text = stdout(&ns(&args));
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
-    let keys = keys_in_order(&text, "[");
+    let keys = keys_in_order(&text, "\"rows\"");
     assert_eq!(csv.lines().next().unwrap(), keys.join(","));
-    assert!(json[0]["flow_stderr"].as_f64().unwrap() > 0.0);
+    assert!(json["rows"][0]["flow_stderr"].as_f64().unwrap() > 0.0);
 }
 
 #[test]
@@ -293,7 +293,7 @@ fn asep_replicas_threads_shards_and_sweep() {
         "json",
     ];
     let text = stdout(&ns(&sweep));
-    let row = &serde_json::from_str::<serde_json::Value>(&text).unwrap()[0];
+    let row = &serde_json::from_str::<serde_json::Value>(&text).unwrap()["rows"][0];
     let (flow, se, exact) = (
         row["flow"].as_f64().unwrap(),
         row["flow_stderr"].as_f64().unwrap(),

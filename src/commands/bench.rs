@@ -24,7 +24,7 @@ pub fn bench(args: &BenchArgs) -> anyhow::Result<()> {
     let steps = check_steps(args.steps)?;
     // --runs is range-checked by its parser (cli.rs).
     let runs = args.runs as usize;
-    super::memory::check(&params, DetectorMode::All)?;
+    super::memory::check(&params, DetectorMode::All, 1)?;
     // Lines go out as they are measured; a closed pipe or a full disk ends
     // the bench with the usual one line (or quietly), never a panic.
     let out = std::cell::RefCell::new(Output::create(None)?);

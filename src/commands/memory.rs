@@ -77,12 +77,19 @@ fn gb(bytes: u64) -> String {
 }
 
 /// Refuses a run that needs more memory than is available, naming
-/// `--length` (the option that sets the size) and both amounts.
-pub fn check(params: &SimParams, mode: DetectorMode) -> Result<(), BadInput> {
-    let need = estimate(params, mode);
+/// `--length` (the option that sets the size) and both amounts. `rings` is
+/// how many rings are alive at once: replicas run in parallel, one per
+/// thread, so a run of R replicas holds `min(R, threads)` rings
+/// ([`rings_at_once`]).
+pub fn check(params: &SimParams, mode: DetectorMode, rings: u64) -> Result<(), BadInput> {
+    let rings = rings.max(1);
+    let need = estimate(params, mode)
+        .saturating_sub(FIXED)
+        .saturating_mul(rings)
+        .saturating_add(FIXED);
     match available() {
         Some(have) if need > have => Err(BadInput::new(format!(
-            "--length {} needs about {} of memory for this run ({} vehicles{}), more than the {} available: use a smaller --length (or --detector J)",
+            "--length {} needs about {} of memory for this run ({} vehicles{}{}), more than the {} available: use a smaller --length{} (or --detector J)",
             params.length(),
             gb(need),
             params.vehicles(),
@@ -91,8 +98,23 @@ pub fn check(params: &SimParams, mode: DetectorMode) -> Result<(), BadInput> {
             } else {
                 ""
             },
+            if rings > 1 {
+                format!(", {rings} rings at once")
+            } else {
+                String::new()
+            },
             gb(have),
+            if rings > 1 {
+                " or RAYON_NUM_THREADS"
+            } else {
+                ""
+            },
         ))),
         _ => Ok(()),
     }
+}
+
+/// Rings alive at once when `jobs` rings run on the thread pool.
+pub fn rings_at_once(jobs: u64) -> u64 {
+    jobs.min(rayon::current_num_threads() as u64).max(1)
 }

@@ -2,7 +2,7 @@ use crate::cli::MergeArgs;
 use crate::input::BadInput;
 use anyhow::Context;
 use ns_tui::measure::{Pool, ReplicaStats};
-use ns_tui::report::{AsepReport, HeadwayReport, ReportParams, write_output};
+use ns_tui::report::{AsepReport, HeadwayReport, ReportParams};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use thiserror::Error;
@@ -25,6 +25,12 @@ pub enum MergeError {
     Overlap { replica: u64, a: String, b: String },
     #[error("replica {replica} of {total} is in none of the files (missing shard)")]
     Missing { replica: u64, total: u64 },
+    #[error("{file}: replica {replica} is inconsistent: {what}")]
+    Inconsistent {
+        file: String,
+        replica: u64,
+        what: String,
+    },
     #[error("replica {replica} is beyond params.replicas = {total} in {file}")]
     Extra {
         replica: u64,
@@ -93,6 +99,14 @@ fn merge_files(args: &MergeArgs) -> anyhow::Result<()> {
                 }
                 .into());
             }
+            if let Some(what) = inconsistency(&params, &r) {
+                return Err(MergeError::Inconsistent {
+                    file: name,
+                    replica: r.replica,
+                    what,
+                }
+                .into());
+            }
             if let Some(a) = owner.insert(r.replica, name.clone()) {
                 return Err(MergeError::Overlap {
                     replica: r.replica,
@@ -126,8 +140,57 @@ fn merge_files(args: &MergeArgs) -> anyhow::Result<()> {
         super::headway::warn_if_drifting(report.summary.stationarity);
         report.to_json()
     };
-    write_output(args.output.as_deref(), json.as_bytes()).context("--output")?;
+    super::write_out(args.output.as_deref(), json.as_bytes())?;
     Ok(())
+}
+
+/// What makes a replica's statistics impossible for a run of `params`, if
+/// anything: they must be what `ns-tui headway` with these parameters writes.
+fn inconsistency(params: &ReportParams, r: &ReplicaStats) -> Option<String> {
+    let samples: u64 = r.counts.iter().sum::<u64>() + r.overflow;
+    let crossings = samples + r.unseen;
+    let most_moves = r.steps as u128 * params.vehicles as u128 * params.vmax as u128;
+    if r.steps != params.steps {
+        Some(format!(
+            "steps {}, not params.steps {}",
+            r.steps, params.steps
+        ))
+    } else if r.history != params.warmup {
+        Some(format!(
+            "history {}, not params.warmup {}",
+            r.history, params.warmup
+        ))
+    } else if r.binned.is_some() {
+        // Continuous-time bins: (0, W] holds real headways, and hops are
+        // not all counted as headways.
+        (samples > r.moves).then(|| format!("{samples} headways but {} hops", r.moves))
+    } else if r.counts.first().is_some_and(|&c| c > 0) {
+        Some("headways of 0 steps (counts[0] > 0)".into())
+    } else if r.counts.len() as u64 > r.history + r.steps {
+        Some(format!(
+            "a headway of {} steps, longer than the {} steps watched",
+            r.counts.len() - 1,
+            r.history + r.steps
+        ))
+    } else if r.counts.last() == Some(&0) {
+        Some("counts end in a zero (trailing zeros are dropped)".into())
+    } else if r.moves as u128 > most_moves {
+        Some(format!(
+            "{} moves, more than steps × vehicles × vmax = {most_moves}",
+            r.moves
+        ))
+    } else if (params.detector == "all" && crossings != r.moves) || crossings > r.moves {
+        Some(format!(
+            "{crossings} headways (counts, overflow and unseen) but {} moves",
+            r.moves
+        ))
+    } else if let Some(h) = r.halves
+        && (h[0].steps + h[1].steps != r.steps || h[0].moves + h[1].moves != r.moves)
+    {
+        Some("its halves do not add up to its steps and moves".into())
+    } else {
+        None
+    }
 }
 
 /// The first key whose values differ, with both values.

@@ -50,17 +50,29 @@ pub const MAX_TMAX: u64 = ns_tui::measure::HIST_CAP as u64 - 1;
 /// Default `--bin` of the ASEP's continuous headways.
 pub const DEFAULT_BIN: f64 = 0.1;
 
+/// Writes a command's output; a failure names `--output` only when the
+/// user gave it (standard output by default is named by the error itself).
+pub fn write_out(path: Option<&std::path::Path>, bytes: &[u8]) -> anyhow::Result<()> {
+    use anyhow::Context;
+    let r = ns_tui::report::write_output(path, bytes);
+    match path {
+        Some(_) => r.context("--output"),
+        None => Ok(r?),
+    }
+}
+
 pub fn sim_params(args: &SimArgs, default_length: u64) -> Result<SimParams, ParamError> {
     let model = match args.model {
         ModelArg::Ns => Model::Ns,
         ModelArg::Vdr => Model::Vdr {
-            p0: args.p0.unwrap_or(Model::DEFAULT_P0),
+            p0: args.p0.unwrap_or(Model::DEFAULT_P0) + 0.0,
         },
         ModelArg::Asep => Model::Asep,
     };
+    // `+ 0.0` turns a typed `-0` into 0, so no output records "p": -0.0.
     let params = SimParams::new(
         args.vmax,
-        args.p,
+        args.p + 0.0,
         args.density,
         args.length.unwrap_or(default_length),
         args.seed,

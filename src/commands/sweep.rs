@@ -7,9 +7,9 @@ use crate::input::{BadInput, show};
 use anyhow::Context;
 use ns_tui::measure::{AsepRun, ContinuousSummary, Pool, ReplicaStats, Run, Summary};
 use ns_tui::params::ParamError;
-use ns_tui::report::{Format, csv, write_output};
+use ns_tui::report::{Format, csv};
 use ns_tui::theory::headway::most_probable_eq18;
-use ns_tui::theory::{Curve, exact_flow_for, has_curve};
+use ns_tui::theory::{Curve, exact_ring_flow_for, has_curve};
 use serde::Serialize;
 use thiserror::Error;
 
@@ -102,9 +102,43 @@ pub struct SweepRow {
     pub mu: Option<f64>,
     pub flow_stderr: Option<f64>,
     pub mean_headway_stderr: Option<f64>,
-    /// The exact flow where it is known ([`exact_flow_for`]: NS with
-    /// Vmax = 1, the ASEP's `q·N(L−N)/(L(L−1))`).
+    /// The exact flow of the ring where it is known
+    /// ([`exact_ring_flow_for`]: NS with Vmax = 1, the ASEP's
+    /// `q·N(L−N)/(L(L−1))`).
     pub exact_flow: Option<f64>,
+    /// The stationarity check of `headway` (first half of the window against
+    /// the second): false when the flow drifted, i.e. --warmup was too
+    /// short; empty with one replica.
+    pub stationary: Option<bool>,
+}
+
+/// Everything that defines a sweep, recorded in its JSON (`params`).
+#[derive(Debug, Serialize)]
+pub struct SweepParams {
+    /// `"ns"`, `"vdr"` or `"asep"`.
+    pub model: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub p0: Option<f64>,
+    pub vmax: u8,
+    pub p: f64,
+    pub length: u32,
+    pub seed: u64,
+    pub init: ns_tui::params::Init,
+    pub warmup: u64,
+    pub steps: u64,
+    /// `"all"` or the site index.
+    pub detector: String,
+    /// Replicas per density.
+    pub replicas: u64,
+    /// The densities asked for (rows give the realised N/L).
+    pub densities: Vec<f64>,
+}
+
+/// `ns-tui sweep --format json`: the parameters and one row per density.
+#[derive(Debug, Serialize)]
+pub struct SweepReport<'a> {
+    pub params: SweepParams,
+    pub rows: &'a [SweepRow],
 }
 
 /// `ns-tui sweep`: `--replicas` independent runs per density, all in
@@ -124,13 +158,16 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
             // The density came from --densities: say so.
             let p = measured_params(&a, length).map_err(|e| match e {
                 ParamError::VehicleCount { vehicles, .. } => BadInput::new(format!(
-                    "--densities: density {} on --length {length} gives {vehicles} vehicle(s); at least 2 vehicles and 1 empty site are needed",
-                    show(c)
+                    "--densities: density {} on --length {} gives {vehicles} vehicle(s); at least 2 vehicles and 1 empty site are needed",
+                    show(c),
+                    a.length.unwrap_or(length)
                 )),
                 e => BadInput::from(e),
             })?;
             let mode = parse_detector(&args.detector, p.length())?;
-            memory::check(&p, mode)?;
+            // Densities and replicas run one ring per thread at once.
+            let jobs = densities.len() as u64 * replicas;
+            memory::check(&p, mode, memory::rings_at_once(jobs))?;
             Ok((p, mode))
         })
         .collect::<Result<Vec<_>, BadInput>>()?;
@@ -170,7 +207,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
             let stats: Vec<ReplicaStats> = results.by_ref().take(replicas as usize).collect();
             let pool = Pool::new(stats, params.length());
             let density = params.realised_density();
-            let exact_flow = exact_flow_for(params);
+            let exact_flow = exact_ring_flow_for(params);
             if params.model().is_continuous() {
                 let s = ContinuousSummary::of_pool(&pool);
                 return SweepRow {
@@ -185,9 +222,23 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
                     flow_stderr: s.flow_stderr,
                     mean_headway_stderr: s.mean_headway_stderr,
                     exact_flow,
+                    stationary: s.stationarity.map(|st| st.ok),
                 };
             }
             let s = Summary::of_pool(&pool, params.vmax());
+            let c = show(params.realised_density());
+            if let Some(st) = s.stationarity.filter(|st| !st.ok) {
+                eprintln!(
+                    "warning: density {c}: the measuring window is not stationary: flow {:.6} in its first half, {:.6} in its second (z = {:.1}); raise --warmup",
+                    st.flow_first_half, st.flow_second_half, st.flow_z,
+                );
+            }
+            if let Some(t) = s.truncation.filter(|t| !t.ok) {
+                eprintln!(
+                    "warning: density {c}: headways longer than {} steps cannot be seen after --warmup {warmup} + --steps {steps} (a share {:.3e} is missing): mean_headway is biased low; raise --warmup",
+                    t.longest_visible, t.unseen_share,
+                );
+            }
             SweepRow {
                 density,
                 samples: s.samples,
@@ -202,14 +253,38 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
                 flow_stderr: s.flow_stderr,
                 mean_headway_stderr: s.mean_headway_stderr,
                 exact_flow,
+                stationary: s.stationarity.map(|st| st.ok),
             }
         })
         .collect();
+    let first = &runs[0].0;
+    let params = SweepParams {
+        model: first.model().name().to_string(),
+        p0: first.model().p0(),
+        vmax: first.vmax(),
+        p: first.p(),
+        length: first.length(),
+        seed: first.seed(),
+        init: first.init(),
+        warmup,
+        steps,
+        detector: match runs[0].1 {
+            ns_tui::measure::DetectorMode::All => "all".into(),
+            ns_tui::measure::DetectorMode::Site(j) => j.to_string(),
+        },
+        replicas,
+        densities: densities.clone(),
+    };
     let text = match args.out.format {
         Format::Csv => csv::rows(&rows),
-        Format::Json => serde_json::to_string_pretty(&rows)? + "\n",
+        Format::Json => {
+            serde_json::to_string_pretty(&SweepReport {
+                params,
+                rows: &rows,
+            })? + "\n"
+        }
     };
-    write_output(args.out.output.as_deref(), text.as_bytes()).context("--output")?;
+    super::write_out(args.out.output.as_deref(), text.as_bytes())?;
     Ok(())
 }
 

@@ -1,9 +1,34 @@
 use super::check_tmax;
 use crate::cli::TheoryArgs;
-use anyhow::Context;
-use ns_tui::report::{Format, csv, write_output};
+use ns_tui::report::{Format, csv};
 use ns_tui::theory::TheoryTable;
-use serde_json::json;
+
+/// One row of `theory`: the JSON keys in the CSV's column order.
+#[derive(serde::Serialize)]
+struct TheoryRow {
+    t: usize,
+    eq12: f64,
+    eq13: f64,
+    eq18: f64,
+    asep: f64,
+}
+
+/// `theory --format json`, keys in this order (not sorted).
+#[derive(serde::Serialize)]
+struct TheoryDoc {
+    params: TheoryParams,
+    exact_flow: f64,
+    mean_headway: f64,
+    most_probable_eq18: u64,
+    distribution: Vec<TheoryRow>,
+}
+
+#[derive(serde::Serialize)]
+struct TheoryParams {
+    p: f64,
+    density: f64,
+    tmax: u32,
+}
 
 /// `ns-tui theory`: the analytic curves for Vmax = 1 at one (p, c).
 pub fn theory(args: &TheoryArgs) -> anyhow::Result<()> {
@@ -25,18 +50,31 @@ pub fn theory(args: &TheoryArgs) -> anyhow::Result<()> {
         }
         Format::Json => {
             let rows: Vec<_> = (0..=tmax as usize)
-                .map(|t| json!({"t": t, "eq12": table.eq12[t], "eq13": table.eq13[t], "eq18": table.eq18[t], "asep": table.asep[t]}))
+                .map(|t| TheoryRow {
+                    t,
+                    eq12: table.eq12[t],
+                    eq13: table.eq13[t],
+                    eq18: table.eq18[t],
+                    asep: table.asep[t],
+                })
                 .collect();
-            let doc = json!({
-                "params": {"p": args.p, "density": args.density, "tmax": tmax},
-                "exact_flow": table.exact_flow,
-                "mean_headway": 1.0 / table.exact_flow,
-                "most_probable_eq18": ns_tui::theory::headway::most_probable_eq18(args.p, args.density)?,
-                "distribution": rows,
-            });
+            let doc = TheoryDoc {
+                params: TheoryParams {
+                    p: args.p + 0.0,
+                    density: args.density,
+                    tmax,
+                },
+                exact_flow: table.exact_flow,
+                mean_headway: 1.0 / table.exact_flow,
+                most_probable_eq18: ns_tui::theory::headway::most_probable_eq18(
+                    args.p,
+                    args.density,
+                )?,
+                distribution: rows,
+            };
             serde_json::to_string_pretty(&doc)? + "\n"
         }
     };
-    write_output(args.out.output.as_deref(), text.as_bytes()).context("--output")?;
+    super::write_out(args.out.output.as_deref(), text.as_bytes())?;
     Ok(())
 }

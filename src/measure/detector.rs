@@ -32,8 +32,10 @@ impl std::fmt::Display for DetectorMode {
 /// first was. Run the detector through the warm-up too and [`clear`](Self::clear)
 /// it when measuring starts (as [`Run`](super::Run) does): the last-crossing
 /// times survive the clear, so no headway is cut by the window's start and
-/// the estimate of `P(t)` is unbiased for every `t`, which a window that
-/// counts only headways lying wholly inside it (`P(t)·(S − t)/Σ`) is not.
+/// the estimate of `P(t)` is unbiased for every `t` shorter than the watched
+/// time, which a window that counts only headways lying wholly inside it
+/// (`P(t)·(S − t)/Σ`) is not. Headways whose start was never watched are
+/// counted by [`Detector::unseen`].
 #[derive(Debug, Clone)]
 pub struct Detector {
     mode: DetectorMode,
@@ -53,6 +55,8 @@ pub struct Detector {
     behind: Option<usize>,
     moves: u64,
     steps: u64,
+    /// Bonds never crossed when measuring started (the last clear).
+    uncrossed_at_clear: u64,
 }
 
 impl Detector {
@@ -73,6 +77,7 @@ impl Detector {
             behind: None,
             moves: 0,
             steps: 0,
+            uncrossed_at_clear: bonds as u64,
         }
     }
 
@@ -93,6 +98,23 @@ impl Detector {
     /// Steps the detector has watched in all, clears included.
     pub fn time(&self) -> u64 {
         self.epoch + self.clock as u64
+    }
+
+    /// Bonds the detector has never seen crossed.
+    fn uncrossed(&self) -> u64 {
+        self.last
+            .0
+            .iter()
+            .filter(|b| b.load(Relaxed) == NEVER)
+            .count() as u64
+    }
+
+    /// Headways that ended since the last [`Self::clear`] but began before
+    /// the detector was watching: the first crossings of bonds never crossed
+    /// before. They are in no count (their length is unknown), but `P(t)` is
+    /// normalised by every headway that ended, these included.
+    pub fn unseen(&self) -> u64 {
+        self.uncrossed_at_clear - self.uncrossed()
     }
 
     /// Measured flow: vehicle moves per site per step, i.e. mean speed × density,
@@ -186,6 +208,7 @@ impl Detector {
         self.hist = Histogram::new();
         self.moves = 0;
         self.steps = 0;
+        self.uncrossed_at_clear = self.uncrossed();
     }
 
     /// Moves the relative clock back by `REBASE` steps, so it never reaches

@@ -129,6 +129,7 @@ impl Meter {
                 fit: None,
                 max_abs_z: None,
                 stationarity: None,
+                truncation: None,
             },
         }
     }

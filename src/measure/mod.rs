@@ -18,6 +18,9 @@ pub use detector::{Detector, DetectorMode};
 pub use fit::{Fit, fit_headways, tau_for};
 pub use histogram::{HIST_CAP, Histogram};
 pub use meter::Meter;
-pub use replicas::{Estimate, Half, Pool, ReplicaStats, STATIONARITY_Z, Stationarity, ratio};
+pub use replicas::{
+    Estimate, Half, Pool, ReplicaStats, STATIONARITY_Z, Stationarity, TRUNCATION_Z, Truncation,
+    ratio,
+};
 pub use run::Run;
 pub use summary::Summary;

@@ -75,6 +75,15 @@ pub struct ReplicaStats {
     /// uses the exact sum of the real-valued headways.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub binned: Option<Binned>,
+    /// Headways that ended in the window but began before the detector was
+    /// watching (their length is unknown, so they are in no count). Zero
+    /// after any usual warm-up; see [`Pool::truncation`].
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub unseen: u64,
+}
+
+fn is_zero(x: &u64) -> bool {
+    *x == 0
 }
 
 /// What continuous-time headways add to [`ReplicaStats`].
@@ -104,6 +113,7 @@ impl ReplicaStats {
             overflow_sum: h.overflow_sum(),
             halves,
             binned: None,
+            unseen: det.unseen(),
         }
     }
 
@@ -130,6 +140,7 @@ impl ReplicaStats {
                 width: det.width(),
                 sum: det.sum(),
             }),
+            unseen: 0,
         }
     }
 
@@ -156,7 +167,8 @@ impl ReplicaStats {
     /// state the headways of length t end at a constant rate, and those whose
     /// start was seen end in the last `S − max(0, t − H)` steps of the
     /// window, so weighting each by this factor (Horvitz–Thompson) makes the
-    /// estimate unbiased for every t. It is 1 for t ≤ H, i.e. for every
+    /// estimate unbiased for every t < H + S (longer ones cannot be seen at
+    /// all: [`Pool::truncation`]). It is 1 for t ≤ H, i.e. for every
     /// headway after a warm-up of usual length; it matters for
     /// `--init stationary --warmup 0`, where the window starts in the steady
     /// state with nothing seen before it. (Headways past `HIST_CAP`, weight
@@ -180,6 +192,18 @@ impl ReplicaStats {
             None => t as f64,
             Some(b) => (t as f64 + 0.5) * b.width,
         }
+    }
+
+    /// Every headway that ended in the window, seen or not: the number of
+    /// crossings the detector saw in it.
+    pub fn crossings(&self) -> u64 {
+        self.counts.iter().sum::<u64>() + self.overflow + self.unseen
+    }
+
+    /// The longest headway whose start and end can both fall in the watched
+    /// time: `H + S − 1` (none when S = 0).
+    pub fn longest_visible(&self) -> u64 {
+        (self.history + self.steps).saturating_sub(1)
     }
 
     /// Headways with their window weights: (weighted count, weighted sum).
@@ -254,6 +278,28 @@ pub struct Stationarity {
     pub ok: bool,
 }
 
+/// Headways too long to be seen in a short window after a short watched
+/// history ([`Pool::truncation`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Truncation {
+    /// `H + S − 1`: `P(t)` is unbiased up to this t and unmeasured beyond.
+    pub longest_visible: u64,
+    /// Estimated `P(t > longest_visible)`: headways that ended in the window
+    /// but are in no bin.
+    pub unseen_share: f64,
+    pub unseen_share_stderr: Option<f64>,
+    /// Lower bound on how much `mean_headway` is too low:
+    /// `unseen_share · (longest_visible − mean_headway)`.
+    pub mean_headway_bias_min: f64,
+    /// False when the unseen share is significant (over `TRUNCATION_Z`
+    /// errors) and biases the mean by more than half its error, or when the
+    /// report lists bins past `longest_visible` while headways are missing.
+    pub ok: bool,
+}
+
+/// An unseen share above this many standard errors is flagged.
+pub const TRUNCATION_Z: f64 = 2.0;
+
 /// Halves differing by more than this many combined standard errors are
 /// flagged (for Gaussian errors: probability 6·10⁻⁵ per quantity).
 pub const STATIONARITY_Z: f64 = 4.0;
@@ -296,9 +342,22 @@ impl Pool {
     }
 
     /// `P(t)` with its standard error, for `t = 0..len` (window-weighted,
-    /// see [`ReplicaStats::weight`]).
+    /// see [`ReplicaStats::weight`]), normalised by every headway that ended
+    /// in the window ([`ReplicaStats::crossings`]): numerator and
+    /// denominator are then both unbiased in a stationary state, so `P(t)`
+    /// is unbiased for every `t ≤ H + S − 1`. Longer headways cannot be seen
+    /// at all; their share is [`Pool::truncation`]. (Binned headways, whose
+    /// detector does not count unseen crossings, are normalised by their
+    /// weighted total instead.)
     pub fn probabilities(&self, len: usize) -> Vec<Estimate> {
-        let totals: Vec<f64> = self.replicas.iter().map(|r| r.weighted().0).collect();
+        let totals: Vec<f64> = self
+            .replicas
+            .iter()
+            .map(|r| match r.binned {
+                None => r.crossings() as f64,
+                Some(_) => r.weighted().0,
+            })
+            .collect();
         let mut pairs = vec![(0.0, 0.0); self.replicas.len()];
         // (Binned counts may run past `HIST_CAP`; discrete ones never do.)
         let len = if self.is_binned() {
@@ -339,6 +398,55 @@ impl Pool {
                 })
                 .collect::<Vec<_>>(),
         )
+    }
+
+    /// The share of headways too long for the watched time to show, when
+    /// any are missing (`None` when every headway that ended in the window
+    /// was seen whole, as after any usual warm-up).
+    ///
+    /// From a stationary start with H watched steps before a window of S, a
+    /// headway of length t ≥ H + S cannot have both ends watched, whatever
+    /// the weights: `P(t)` is unbiased for t < H + S only, and the mean
+    /// headway measured from the headways misses `Σ_{t ≥ H+S} t P(t)`
+    /// (1/flow is the unbiased mean headway of a stationary state). The
+    /// missing share `1 − Σ_t P̂(t)` is estimated from the unseen crossings.
+    pub fn truncation(&self) -> Option<Truncation> {
+        let first = self.replicas.first()?;
+        if self.replicas.iter().all(|r| r.unseen == 0) {
+            return None;
+        }
+        let pairs: Vec<(f64, f64)> = self
+            .replicas
+            .iter()
+            .map(|r| {
+                let n = r.crossings() as f64;
+                (n - r.weighted().0, n)
+            })
+            .collect();
+        let e = ratio(&pairs);
+        let tail = e.value.unwrap_or(1.0);
+        let longest = first.longest_visible();
+        // The measured mean misses the unseen headways, all longer than
+        // `longest`: it is low by at least `tail · (longest − mean)`.
+        let mean = self.mean_headway();
+        let bias_min = mean
+            .value
+            .map_or(0.0, |m| (tail * (longest as f64 - m)).max(0.0));
+        let significant = match e.stderr {
+            Some(se) => tail > TRUNCATION_Z * se,
+            None => tail > 0.0,
+        };
+        let matters = match mean.stderr {
+            Some(se) => bias_min > 0.5 * se,
+            None => true,
+        };
+        Some(Truncation {
+            longest_visible: longest,
+            unseen_share: tail,
+            unseen_share_stderr: e.stderr,
+            mean_headway_bias_min: bias_min,
+            ok: !(significant && matters),
+        })
     }
 
     /// The halves compared, when every replica recorded them and there are
@@ -418,6 +526,7 @@ mod tests {
             overflow_sum: 0,
             halves: None,
             binned: Some(Binned { width: 0.5, sum }),
+            unseen: 0,
         };
         let pool = Pool::new(
             vec![

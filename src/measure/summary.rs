@@ -1,6 +1,6 @@
 use super::Detector;
 use super::fit::{Fit, fit_headways, tau_for};
-use super::replicas::{Pool, ReplicaStats, Stationarity};
+use super::replicas::{Pool, ReplicaStats, Stationarity, Truncation};
 use serde::Serialize;
 
 /// What a run's headways say, in the units of the paper (time steps), with
@@ -14,7 +14,8 @@ pub struct Summary {
     /// Measured flow J: vehicle moves per site per step (mean speed × density).
     pub flow: Option<f64>,
     pub flow_stderr: Option<f64>,
-    /// Mean time headway; `mean_headway × flow = 1` within errors.
+    /// Mean time headway; `mean_headway × flow = 1` within errors, except
+    /// when headways are missing ([`Summary::truncation`]): then it is low.
     pub mean_headway: Option<f64>,
     pub mean_headway_stderr: Option<f64>,
     /// Most probable headway T_mp.
@@ -26,6 +27,11 @@ pub struct Summary {
     pub max_abs_z: Option<f64>,
     /// First half of the measuring window against the second.
     pub stationarity: Option<Stationarity>,
+    /// Headways too long for the watched time (absent when none is missing):
+    /// `P(t)` beyond `longest_visible` is unmeasured and the mean headway is
+    /// then biased low.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub truncation: Option<Truncation>,
 }
 
 impl Summary {
@@ -51,6 +57,7 @@ impl Summary {
             fit: fit_headways(&h, tau_for(vmax)),
             max_abs_z: None,
             stationarity: pool.stationarity(),
+            truncation: pool.truncation(),
         }
     }
 }

@@ -41,6 +41,8 @@ pub enum OutputError {
     MissingDir { path: PathBuf, dir: PathBuf },
     #[error("cannot write {path}: it is a directory")]
     IsDir { path: PathBuf },
+    #[error("cannot write {path}: {dir} is not a directory")]
+    NotADir { path: PathBuf, dir: PathBuf },
     #[error(
         "cannot write {path}: it has {links} hard links and replacing it would split them (remove the other links, or write to a new name)"
     )]
@@ -161,6 +163,20 @@ fn resolve(path: &Path) -> Result<Dest, OutputError> {
             })
         }
         Ok(_) => Ok(Dest::Direct(path.to_owned())),
+        // A component of the path is a file: name the first one that is.
+        Err(e) if e.kind() == io::ErrorKind::NotADirectory => {
+            let dir = path
+                .ancestors()
+                .skip(1)
+                .filter(|a| !a.as_os_str().is_empty())
+                .filter(|a| std::fs::metadata(a).is_ok_and(|m| !m.is_dir()))
+                .last()
+                .map_or_else(|| parent_dir(path), Path::to_owned);
+            Err(OutputError::NotADir {
+                path: path.to_owned(),
+                dir,
+            })
+        }
         Err(e) if e.kind() == io::ErrorKind::NotFound => {
             let real = follow_links(path).map_err(io_err(path))?;
             let dir = parent_dir(&real);

@@ -72,7 +72,9 @@ impl AsepReport {
             .bin
             .expect("a continuous-time report has a bin width");
         let (q, c) = (1.0 - sim.p(), sim.realised_density());
-        let bins = (tmax as f64 / w - 1e-9).ceil() as usize;
+        // Whole bins ending at or before --tmax only (a partial last bin
+        // would be listed at an edge beyond --tmax); at least one.
+        let bins = ((tmax as f64 / w + 1e-9).floor() as usize).max(1);
         let exact =
             has_curve(sim, Curve::AsepExact).then(|| asep::bin_probabilities(q, c, w, bins));
         let (counts, _) = pool.counts();

@@ -1,7 +1,7 @@
 use crate::measure::{DetectorMode, Pool, ReplicaStats, Run, Summary};
 use crate::params::{Init, Model, SimParams};
 use crate::theory::headway::{eq12, eq18};
-use crate::theory::{Curve, PairProbs, exact_flow_for, has_curve};
+use crate::theory::{Curve, PairProbs, exact_flow_for, exact_ring_flow_for, has_curve};
 use serde::{Deserialize, Serialize};
 
 /// The `params` object of a headway report: everything that defines the
@@ -125,8 +125,19 @@ pub struct HeadwayReport {
     pub summary: Summary,
     /// Headways longer than `tmax`, counted in `samples` but not listed.
     pub overflow: u64,
-    /// Exact flow where it is known ([`crate::theory::exact_flow_for`]).
+    /// Exact flow of the ring simulated, where it is known
+    /// ([`crate::theory::exact_ring_flow_for`]).
     pub exact_flow: Option<f64>,
+    /// The large-ring (L → ∞) flow of eq. 18's theory, for the NS model with
+    /// Vmax = 1: what `max_abs_z`'s eq. 18 assumes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub exact_flow_infinite_ring: Option<f64>,
+    /// False when the ring is small enough that its exact flow differs from
+    /// the large-ring one by more than the flow's error: eq. 18 (an L → ∞
+    /// result) is then not the right comparison and `max_abs_z` shows
+    /// finite-size effects.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub finite_size_ok: Option<bool>,
     pub distribution: Vec<DistributionRow>,
     /// Each replica's sufficient statistics, so that shards merge exactly.
     pub replica_data: Vec<ReplicaStats>,
@@ -195,11 +206,30 @@ impl HeadwayReport {
             .collect();
         let listed: u64 = (0..=tmax as usize).map(|t| h.count(t)).sum();
         let mut summary = Summary::of_pool(pool, sim.vmax());
-        summary.max_abs_z = max_abs_z(&distribution, summary.samples);
+        // Bins past the longest visible headway are unmeasured, not zero.
+        if let Some(t) = summary.truncation.as_mut()
+            && t.unseen_share > 0.0
+            && t.longest_visible < tmax as u64
+        {
+            t.ok = false;
+        }
+        let visible = summary.truncation.map_or(u64::MAX, |t| t.longest_visible);
+        let expected = pool.replicas.iter().map(|r| r.crossings()).sum();
+        summary.max_abs_z = max_abs_z(&distribution, expected, visible);
+        let ring_flow = exact_ring_flow_for(sim);
+        let infinite = has_curve(sim, Curve::Eq18)
+            .then(|| exact_flow_for(sim))
+            .flatten();
+        let finite_size_ok = match (ring_flow, infinite, summary.flow_stderr) {
+            (Some(r), Some(i), Some(se)) => Some((r - i).abs() <= se),
+            _ => None,
+        };
         HeadwayReport {
             summary,
             overflow: h.total() - listed,
-            exact_flow: exact_flow_for(sim),
+            exact_flow: ring_flow,
+            exact_flow_infinite_ring: infinite,
+            finite_size_ok,
             distribution,
             replica_data: pool.replicas.clone(),
             params,
@@ -218,9 +248,11 @@ impl HeadwayReport {
 }
 
 /// Largest |simulated − eq18| / stderr over the bins with at least
-/// [`MIN_EXPECTED_FOR_Z`] expected headways.
-fn max_abs_z(rows: &[DistributionRow], samples: u64) -> Option<f64> {
+/// [`MIN_EXPECTED_FOR_Z`] expected headways (of `crossings` in all) that
+/// the window can show (t ≤ `visible`).
+fn max_abs_z(rows: &[DistributionRow], samples: u64, visible: u64) -> Option<f64> {
     rows.iter()
+        .filter(|r| r.t as u64 <= visible)
         .filter_map(|r| {
             let (th, se) = (r.eq18?, r.stderr?);
             (th * samples as f64 >= MIN_EXPECTED_FOR_Z && se > 0.0)

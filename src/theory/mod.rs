@@ -57,10 +57,50 @@ pub fn exact_flow_for(params: &SimParams) -> Option<f64> {
     }
 }
 
+/// Rings with more movers possible than this use the large-ring flow in
+/// [`exact_ring_flow_for`] (the sum over m would take over a tenth of a
+/// second; the finite-size correction there is below 10⁻⁷ of the flow).
+const RING_SUM_MAX: u32 = 10_000_000;
+
+/// The exact steady-state flow *of the ring simulated*: for the NS model
+/// with Vmax = 1, `q·E[m]/L` from the exact measure on L sites with N
+/// vehicles ([`crate::model::expected_moving`]), which differs
+/// from the large-ring value of [`exact_flow_for`] by O(1/L); for the ASEP
+/// the same as [`exact_flow_for`].
+pub fn exact_ring_flow_for(params: &SimParams) -> Option<f64> {
+    let (l, n) = (params.length(), params.vehicles());
+    if has_curve(params, Curve::Eq18) && n.min(l - n) <= RING_SUM_MAX {
+        let p = params.p();
+        Some((1.0 - p) * crate::model::expected_moving(l, n, p) / l as f64)
+    } else {
+        exact_flow_for(params)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::params::Init;
+
+    /// The ring's flow tends to the large-ring one as L grows (at fixed
+    /// N/L), with a correction of order 1/L.
+    #[test]
+    fn the_ring_flow_tends_to_the_infinite_ring_flow() {
+        let ring = |l| {
+            let p = SimParams::new(1, 0.5, 0.25, l, 1, Init::Random).unwrap();
+            (
+                exact_ring_flow_for(&p).unwrap(),
+                exact_flow_for(&p).unwrap(),
+            )
+        };
+        let (r20, inf) = ring(20);
+        let (r2000, _) = ring(2000);
+        let (r200000, _) = ring(200_000);
+        let d = |r: f64| r - inf;
+        assert!(d(r20).abs() > 1e-3, "{r20} vs {inf}");
+        assert!((d(r2000) * 2000.0 - d(r20) * 20.0).abs() < 0.3 * (d(r20) * 20.0).abs());
+        assert!(d(r200000).abs() < 2e-6, "{r200000} vs {inf}");
+    }
 
     #[test]
     fn curves_exist_where_there_is_theory() {
