@@ -70,7 +70,7 @@ pub struct SimArgs {
     #[arg(long, value_name = "L", allow_hyphen_values = true,
           value_parser = int_in::<u64>(2, LENGTH_LIMIT, "sites"))]
     pub length: Option<u64>,
-    /// Time steps simulated before measuring, to reach the steady state (crossings are tracked through them) [default: 10000 for Vmax 1, 20000 above, 0 with --init stationary; explorer: 300; bench: 100].
+    /// Time steps simulated before measuring, to reach the steady state (crossings are tracked through them) [default: 10000 for Vmax 1, 20000 above, 0 with --init stationary, 2000 time units for the ASEP; explorer: 300; bench: 100].
     #[arg(long, value_name = "STEPS", allow_hyphen_values = true,
           value_parser = int_in::<u64>(0, MAX_STEPS, "time steps"))]
     pub warmup: Option<u64>,
@@ -78,7 +78,7 @@ pub struct SimArgs {
     #[arg(long, default_value_t = 1, allow_hyphen_values = true,
           value_parser = int_in::<u64>(0, u64::MAX, "any unsigned 64-bit integer"))]
     pub seed: u64,
-    /// Initial condition: N random distinct sites or one compact jam (all at rest), or an exact sample of the steady state (Vmax = 1 only; then --warmup 0 is unbiased).
+    /// Initial condition: N random distinct sites or one compact jam (all at rest), or an exact sample of the steady state (Vmax = 1 only; then --warmup 0 gives P(t) unbiased for every headway shorter than the window).
     #[arg(long, value_enum, default_value_t = Init::Random)]
     pub init: Init,
     /// Update rule (see the README's Models section).
@@ -151,7 +151,7 @@ pub struct HeadwayArgs {
     /// ASEP only: bin width W of the continuous headways; row t holds (t−W, t] [default: 0.1].
     #[arg(long, value_name = "W", allow_hyphen_values = true, value_parser = number)]
     pub bin: Option<f64>,
-    /// Independent rings, run in parallel; estimates pool them and their standard errors come from the spread between them. Replica k's streams derive from (--seed, k) [default: 16; discrete-time models only].
+    /// Independent rings, run in parallel; estimates pool them and their standard errors come from the spread between them. Replica k's streams derive from (--seed, k) [default: 16].
     #[arg(long, value_name = "R", allow_hyphen_values = true,
           value_parser = int_in::<u64>(1, MAX_REPLICAS, "independent rings"))]
     pub replicas: Option<u64>,
@@ -162,8 +162,9 @@ pub struct HeadwayArgs {
     pub out: OutputArgs,
 }
 
-/// Default `--replicas` of `headway` and `sweep`: enough spread for a
-/// standard error (15 degrees of freedom) at a few seconds' cost.
+/// Default `--replicas` of `headway` (`sweep` defaults to 4 per density):
+/// enough spread for a standard error (15 degrees of freedom) at a few
+/// seconds' cost.
 pub const DEFAULT_REPLICAS: u64 = 16;
 
 #[derive(Debug, Clone, Args)]

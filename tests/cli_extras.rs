@@ -202,7 +202,8 @@ fn cast_rate(text: &str) -> f64 {
 /// Bandwidth regression figure: 10 s of the explorer at 120×40 and 30 fps,
 /// at the defaults and at Vmax 5, c 0.3. Measured: 54.8 and 54.6 KB/s
 /// since the statistics are refreshed every frame (over a pty, `ptybytes.py`
-/// gave 54.6 and 54.2; README "Bandwidth"; 51.3 and 52.5 before that);
+/// gave 52.3 and 54.0, the README's "Bandwidth" 52 and 54; 51.3 and 52.5
+/// before that);
 /// before the scroll region and the lean backend, 301 and 310 KB/s. The bound is the measured value + 15 % (room for small layout
 /// changes) but never above the 60 KB/s the explorer promises; a return to
 /// repainting the diagram (5× more) fails it at once.
