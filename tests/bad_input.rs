@@ -175,6 +175,76 @@ const CASES: &[(&[&str], &str)] = &[
         &["sweep", "--length", "100", "--densities", "0.01"],
         "on --length 100 gives 1 vehicle",
     ),
+    // Models: --model, --p0 and --bin.
+    (
+        &["headway", "--model", "asep", "--vmax", "2"],
+        "--model asep needs --vmax 1",
+    ),
+    (
+        &["sweep", "--model", "asep", "--vmax", "3"],
+        "--model asep needs --vmax 1",
+    ),
+    (
+        &["bench", "--model", "asep", "--vmax", "2"],
+        "--model asep needs --vmax 1",
+    ),
+    (
+        &["headway", "--p0", "0.3"],
+        "--p0 applies only to --model vdr",
+    ),
+    (
+        &["headway", "--model", "asep", "--p0", "0.3"],
+        "--p0 applies only to --model vdr",
+    ),
+    (
+        &["headway", "--model", "vdr", "--p0", "1.5"],
+        "--p0 must be a probability in [0, 1]",
+    ),
+    (
+        &["headway", "--model", "vdr", "--p0", "-0.1"],
+        "--p0 must be a probability in [0, 1]",
+    ),
+    (
+        &["headway", "--model", "vdr", "--p0", "NaN"],
+        "--p0 must be a probability in [0, 1]",
+    ),
+    (
+        &["headway", "--bin", "0.5"],
+        "--bin applies only to --model asep",
+    ),
+    (
+        &["headway", "--model", "vdr", "--bin", "0.5"],
+        "--bin applies only to --model asep",
+    ),
+    (
+        &["headway", "--model", "asep", "--bin", "0"],
+        "--bin must be a width",
+    ),
+    (
+        &["headway", "--model", "asep", "--bin", "-1"],
+        "--bin must be a width",
+    ),
+    (
+        &["headway", "--model", "asep", "--bin", "1e-9"],
+        "--bin must be a width",
+    ),
+    (
+        &[
+            "headway", "--model", "asep", "--bin", "500", "--tmax", "100",
+        ],
+        "--bin must be a width",
+    ),
+    (
+        &["headway", "--model", "asep", "--bin", "inf"],
+        "--bin must be a width",
+    ),
+    (&["headway", "--model", "tasep"], "--model"),
+    (
+        &[
+            "record", "--model", "asep", "--vmax", "2", "--keys", "k", "--out", "o.cast",
+        ],
+        "--model asep needs --vmax 1",
+    ),
 ];
 
 #[test]
