@@ -13,6 +13,7 @@
 //! are strong (p 0.2, c 0.3): the test can tell calibrated errors from
 //! wrong ones.
 
+use crate::util::mean_se;
 use ns_tui::measure::{DetectorMode, Pool, Run};
 use ns_tui::params::{Init, SimParams};
 
@@ -77,13 +78,6 @@ fn calibration(vmax: u64, p: f64, c: f64) -> ((f64, f64), (f64, f64)) {
         naive.push(zn.iter().sum::<f64>() / zn.len() as f64);
     }
     (mean_se(&honest), mean_se(&naive))
-}
-
-fn mean_se(xs: &[f64]) -> (f64, f64) {
-    let n = xs.len() as f64;
-    let m = xs.iter().sum::<f64>() / n;
-    let var = xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
-    (m, (var / n).sqrt())
 }
 
 /// E[z²] for the difference of two estimates whose errors each come from

@@ -1,23 +1,7 @@
 //! The headless commands as a user (or a script) sees them: exact headers,
 //! one-line errors with non-zero exit, no partial files, determinism.
 
-use std::process::{Command, Output};
-
-fn ns(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ns-tui"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
-
-fn stdout(o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8(o.stdout.clone()).unwrap()
-}
+use crate::util::{ns, stdout};
 
 #[test]
 fn theory_csv_header_and_values() {

@@ -1,23 +1,7 @@
 //! `--model`, `--p0` and `--bin` on the command line: validation (exit 2,
 //! one line naming the option), the schemas, and the recorded parameters.
 
-use std::process::{Command, Output};
-
-fn ns(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ns-tui"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
-
-fn stdout(o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8(o.stdout.clone()).unwrap()
-}
+use crate::util::{ns, stdout};
 
 #[test]
 fn asep_headway_schema_bins_and_exact_column() {

@@ -3,6 +3,7 @@
 //! exact headway law (tolerances from independent replicas), and its
 //! invariants.
 
+use crate::util::mean_se;
 use ns_tui::measure::{AsepRun, ContinuousDetector, Detector, DetectorMode, Run};
 use ns_tui::model::{Asep, Engine, Road};
 use ns_tui::params::{Init, Model, SimParams};
@@ -15,14 +16,6 @@ fn params(model: Model, vmax: u64, p: f64, c: f64, l: u64, seed: u64) -> SimPara
         .unwrap()
         .with_model(model)
         .unwrap()
-}
-
-/// Mean and standard error of the mean of `xs`.
-fn mean_se(xs: &[f64]) -> (f64, f64) {
-    let n = xs.len() as f64;
-    let m = xs.iter().sum::<f64>() / n;
-    let var = xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
-    (m, (var / n).sqrt())
 }
 
 // ---------------------------------------------------------------- VDR

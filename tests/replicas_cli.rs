@@ -2,6 +2,7 @@
 //! and JSON, the same bytes for any number of threads, shards that merge
 //! into exactly the unsharded run, and merges that are refused.
 
+use crate::util::stdout;
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -16,15 +17,6 @@ fn ns_env(args: &[&str], threads: Option<&str>) -> Output {
 
 fn ns(args: &[&str]) -> Output {
     ns_env(args, None)
-}
-
-fn stdout(o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8(o.stdout.clone()).unwrap()
 }
 
 const RUN: [&str; 14] = [

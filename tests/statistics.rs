@@ -3,6 +3,7 @@
 //! from independent replicas or batches of the same run, never a constant
 //! tuned to pass; the seeds are fixed, so each check is reproducible.
 
+use crate::util::mean_se;
 use ns_tui::measure::{Detector, DetectorMode, Histogram, Run};
 use ns_tui::model::Road;
 use ns_tui::params::{Init, SimParams};
@@ -11,14 +12,6 @@ use ns_tui::theory::{PairProbs, exact_flow};
 
 fn params(vmax: u64, p: f64, c: f64, l: u64, seed: u64) -> SimParams {
     SimParams::new(vmax, p, c, l, seed, Init::Random).unwrap()
-}
-
-/// Mean and standard error of the mean of `xs`.
-fn mean_se(xs: &[f64]) -> (f64, f64) {
-    let n = xs.len() as f64;
-    let m = xs.iter().sum::<f64>() / n;
-    let var = xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
-    (m, (var / n).sqrt())
 }
 
 /// Per-t estimates of P(t) from `k` independent replicas (seeds 1..=k).

@@ -1,15 +1,9 @@
-//! Fixes from the hostile review of the CLI (`issues/cli-review.txt`),
-//! each checked as a user would see it.
+//! Edge cases of the headless commands, each checked as a user would see
+//! it: short windows, memory, small rings, stationarity, odd paths and bytes.
 
+use crate::util::ns;
 use serde_json::Value;
 use std::process::{Command, Output};
-
-fn ns(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ns-tui"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
 
 fn json(o: &Output) -> Value {
     assert!(
