@@ -7,8 +7,8 @@
 
 use crate::commands::{MAX_REPLICAS, MAX_STEPS, MAX_TMAX};
 use crate::input::{int_in, number};
-use clap::{Args, Parser, Subcommand, ValueEnum};
-use ns_tui::params::{Init, LENGTH_LIMIT, VMAX_LIMIT};
+use clap::{Args, Parser, Subcommand};
+use ns_tui::params::{Init, LENGTH_LIMIT, ModelKind, VMAX_LIMIT};
 use ns_tui::report::Format;
 use std::path::PathBuf;
 
@@ -82,23 +82,11 @@ pub struct SimArgs {
     #[arg(long, value_enum, default_value_t = Init::Random)]
     pub init: Init,
     /// Update rule (see the README's Models section).
-    #[arg(long, value_enum, default_value_t = ModelArg::Ns)]
-    pub model: ModelArg,
+    #[arg(long, value_enum, default_value_t = ModelKind::Ns)]
+    pub model: ModelKind,
     /// VDR only: braking probability p0 in [0, 1] of a vehicle at rest at the start of the step [default: 0.5].
     #[arg(long, value_name = "P0", allow_hyphen_values = true, value_parser = number)]
     pub p0: Option<f64>,
-}
-
-/// `--model`: mapped to `ns_tui::params::Model` in `commands`, so the
-/// library stays free of clap.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ModelArg {
-    /// Nagel–Schreckenberg, parallel update.
-    Ns,
-    /// Velocity-dependent randomisation (slow-to-start): p0 at rest, p otherwise.
-    Vdr,
-    /// Continuous-time random-sequential TASEP (Vmax 1): hop attempts at rate 1, success q = 1 − p; time in mean attempt intervals.
-    Asep,
 }
 
 /// Where and how a command writes its result.

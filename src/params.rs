@@ -48,6 +48,8 @@ pub enum ParamError {
     ExplorerLength { got: u64, max: u64 },
     #[error("--tmax must be an integer in [1, {max}] (time steps), got {got}")]
     Tmax { got: u64, max: u64 },
+    #[error("--model must be {names}, got '{0}'", names = ModelKind::names())]
+    ModelName(String),
     #[error("--p0 must be a probability in [0, 1], got {0}")]
     RestBrakeProbability(f64),
     #[error("--p0 applies only to --model vdr (got --model {0})")]
@@ -76,7 +78,65 @@ pub enum ParamError {
     InitStationaryVdr,
 }
 
-/// The update rule of a run.
+/// The name of an update rule, without its parameters: the one list of
+/// models, in the order the explorer cycles them. Its names are those of the
+/// command line, the reports and the prompt; clap reads it directly.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum ModelKind {
+    /// Nagel–Schreckenberg, parallel update.
+    Ns,
+    /// Velocity-dependent randomisation (slow-to-start): p0 at rest, p otherwise.
+    Vdr,
+    /// Continuous-time random-sequential TASEP (Vmax 1): hop attempts at rate 1, success q = 1 − p; time in mean attempt intervals.
+    Asep,
+}
+
+impl ModelKind {
+    /// Every model, in cycling order.
+    pub const ALL: [ModelKind; 3] = [ModelKind::Ns, ModelKind::Vdr, ModelKind::Asep];
+
+    /// Their names on the command line, in reports and at the prompt (as
+    /// serde and clap spell them), in the order of [`Self::ALL`].
+    pub const NAMES: [&'static str; 3] = ["ns", "vdr", "asep"];
+
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+
+    /// The names as a list for messages: "ns, vdr or asep".
+    pub fn names() -> String {
+        match Self::NAMES.split_last() {
+            Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
+            _ => Self::NAMES.join(""),
+        }
+    }
+
+    /// The model named `s` (any case), or an error naming `--model`.
+    pub fn parse(s: &str) -> Result<ModelKind, ParamError> {
+        Self::ALL
+            .into_iter()
+            .find(|k| k.name().eq_ignore_ascii_case(s.trim()))
+            .ok_or_else(|| ParamError::ModelName(s.to_string()))
+    }
+
+    /// The model of this kind; `p0` is used by VDR only.
+    pub fn with_p0(self, p0: f64) -> Model {
+        match self {
+            ModelKind::Ns => Model::Ns,
+            ModelKind::Vdr => Model::Vdr { p0 },
+            ModelKind::Asep => Model::Asep,
+        }
+    }
+}
+
+impl std::fmt::Display for ModelKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The update rule of a run: a [`ModelKind`] with its parameters.
 ///
 /// `Ns` and `Vdr` are discrete-time parallel updates (one step moves every
 /// vehicle at once); `Asep` is a continuous-time random-sequential process.
@@ -102,12 +162,23 @@ impl Model {
     /// and phase separation into compact jams and free flow are clear.
     pub const DEFAULT_P0: f64 = 0.5;
 
+    /// The kind of rule, without its parameters.
+    pub fn kind(self) -> ModelKind {
+        match self {
+            Model::Ns => ModelKind::Ns,
+            Model::Vdr { .. } => ModelKind::Vdr,
+            Model::Asep => ModelKind::Asep,
+        }
+    }
     /// The name used on the command line and in reports.
     pub fn name(self) -> &'static str {
+        self.kind().name()
+    }
+    /// The name with its parameters, as the explorer shows it ("vdr  p0 0.50").
+    pub fn label(self) -> String {
         match self {
-            Model::Ns => "ns",
-            Model::Vdr { .. } => "vdr",
-            Model::Asep => "asep",
+            Model::Vdr { p0 } => format!("vdr  p0 {p0:.2}"),
+            _ => self.name().to_string(),
         }
     }
     /// `p0` for VDR, `None` for the others.
@@ -268,6 +339,24 @@ impl SimParams {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The one list of names agrees with serde's and clap's spelling.
+    #[test]
+    fn model_names_are_the_serde_and_clap_names() {
+        use clap::ValueEnum;
+        for k in ModelKind::ALL {
+            assert_eq!(
+                serde_json::to_string(&k).unwrap(),
+                format!("\"{}\"", k.name())
+            );
+            assert_eq!(k.to_possible_value().unwrap().get_name(), k.name());
+            assert_eq!(ModelKind::parse(&k.name().to_uppercase()), Ok(k));
+            assert_eq!(k.with_p0(0.3).kind(), k);
+        }
+        assert_eq!(ModelKind::names(), "ns, vdr or asep");
+        let e = ModelKind::parse("banana").unwrap_err().to_string();
+        assert_eq!(e, "--model must be ns, vdr or asep, got 'banana'");
+    }
 
     #[test]
     fn rejects_out_of_range_values_with_the_flag_name() {

@@ -1,10 +1,10 @@
 use super::{
     check_bin, check_replicas, check_steps, check_tmax, default_warmup, measured_params, memory,
-    parse_detector, parse_shard, progress,
+    parse_shard, progress,
 };
 use crate::cli::{DEFAULT_REPLICAS, HeadwayArgs};
 use anyhow::Context;
-use ns_tui::measure::{AsepRun, Pool, Run, Stationarity};
+use ns_tui::measure::{AsepRun, DetectorMode, Pool, Run, Stationarity};
 use ns_tui::report::{AsepReport, Format, HeadwayReport, ReportParams};
 use rayon::prelude::*;
 
@@ -19,7 +19,7 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     let params = measured_params(&args.sim, DEFAULT_LENGTH)?;
     let steps = check_steps(args.steps)?;
     let tmax = check_tmax(args.tmax)?;
-    let mode = parse_detector(&args.detector, params.length())?;
+    let mode = DetectorMode::parse(&args.detector, params.length())?;
     let bins = check_bin(args.bin, &params, tmax)?;
     let replicas = check_replicas(args.replicas.unwrap_or(DEFAULT_REPLICAS))?;
     let shard = args

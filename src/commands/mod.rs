@@ -20,8 +20,8 @@ pub use record::record;
 pub use sweep::sweep;
 pub use theory::theory;
 
-use crate::cli::{ModelArg, SimArgs};
-use ns_tui::measure::{DetectorMode, MAX_BINS};
+use crate::cli::SimArgs;
+use ns_tui::measure::MAX_BINS;
 use ns_tui::params::{Model, ParamError, SimParams};
 
 /// Warm-up when `--warmup` is not given: long enough that, at the default
@@ -62,13 +62,9 @@ pub fn write_out(path: Option<&std::path::Path>, bytes: &[u8]) -> anyhow::Result
 }
 
 pub fn sim_params(args: &SimArgs, default_length: u64) -> Result<SimParams, ParamError> {
-    let model = match args.model {
-        ModelArg::Ns => Model::Ns,
-        ModelArg::Vdr => Model::Vdr {
-            p0: args.p0.unwrap_or(Model::DEFAULT_P0) + 0.0,
-        },
-        ModelArg::Asep => Model::Asep,
-    };
+    let model = args
+        .model
+        .with_p0(args.p0.unwrap_or(Model::DEFAULT_P0) + 0.0);
     // `+ 0.0` turns a typed `-0` into 0, so no output records "p": -0.0.
     let params = SimParams::new(
         args.vmax,
@@ -168,22 +164,6 @@ pub fn parse_shard(s: &str, replicas: u64) -> Result<(u64, u64), ParamError> {
     let n: u64 = n.trim().parse().map_err(|_| bad())?;
     if k < n && n <= replicas {
         Ok((k, n))
-    } else {
-        Err(bad())
-    }
-}
-
-pub fn parse_detector(s: &str, length: u32) -> Result<DetectorMode, ParamError> {
-    let bad = || ParamError::Detector {
-        got: s.to_string(),
-        max: length as u64 - 1,
-    };
-    if s.eq_ignore_ascii_case("all") {
-        return Ok(DetectorMode::All);
-    }
-    let j: u64 = s.trim().parse().map_err(|_| bad())?;
-    if j < length as u64 {
-        Ok(DetectorMode::Site(j as u32))
     } else {
         Err(bad())
     }

@@ -1,11 +1,10 @@
 use super::{
-    DEFAULT_BIN, check_replicas, check_steps, default_warmup, measured_params, memory,
-    parse_detector, progress,
+    DEFAULT_BIN, check_replicas, check_steps, default_warmup, measured_params, memory, progress,
 };
 use crate::cli::SweepArgs;
 use crate::input::{BadInput, show};
 use anyhow::Context;
-use ns_tui::measure::{AsepRun, ContinuousSummary, Pool, ReplicaStats, Run, Summary};
+use ns_tui::measure::{AsepRun, ContinuousSummary, DetectorMode, Pool, ReplicaStats, Run, Summary};
 use ns_tui::params::ParamError;
 use ns_tui::report::{Format, csv};
 use ns_tui::theory::headway::most_probable_eq18;
@@ -164,7 +163,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
                 )),
                 e => BadInput::from(e),
             })?;
-            let mode = parse_detector(&args.detector, p.length())?;
+            let mode = DetectorMode::parse(&args.detector, p.length())?;
             // Densities and replicas run one ring per thread at once.
             let jobs = densities.len() as u64 * replicas;
             memory::check(&p, mode, memory::rings_at_once(jobs))?;
@@ -268,10 +267,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         init: first.init(),
         warmup,
         steps,
-        detector: match runs[0].1 {
-            ns_tui::measure::DetectorMode::All => "all".into(),
-            ns_tui::measure::DetectorMode::Site(j) => j.to_string(),
-        },
+        detector: runs[0].1.arg(),
         replicas,
         densities: densities.clone(),
     };

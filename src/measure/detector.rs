@@ -14,6 +14,34 @@ pub enum DetectorMode {
     All,
 }
 
+impl DetectorMode {
+    /// The mode written as on the command line and in reports: `all` or the
+    /// site index.
+    pub fn arg(self) -> String {
+        match self {
+            DetectorMode::All => "all".into(),
+            DetectorMode::Site(j) => j.to_string(),
+        }
+    }
+
+    /// Reads `all` (any case) or a site index below `length`: the one parser
+    /// of the command line, the prompt and the files read back.
+    pub fn parse(s: &str, length: u32) -> Result<DetectorMode, crate::params::ParamError> {
+        let bad = || crate::params::ParamError::Detector {
+            got: s.to_string(),
+            max: length as u64 - 1,
+        };
+        let s = s.trim();
+        if s.eq_ignore_ascii_case("all") {
+            return Ok(DetectorMode::All);
+        }
+        match s.parse::<u64>() {
+            Ok(j) if j < length as u64 => Ok(DetectorMode::Site(j as u32)),
+            _ => Err(bad()),
+        }
+    }
+}
+
 impl std::fmt::Display for DetectorMode {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {

@@ -1,5 +1,5 @@
 use crate::measure::{DetectorMode, Pool, ReplicaStats, Run, Summary};
-use crate::params::{Init, Model, SimParams};
+use crate::params::{Init, ModelKind, SimParams};
 use crate::theory::headway::{eq12, eq18};
 use crate::theory::{Curve, PairProbs, exact_flow_for, exact_ring_flow_for, has_curve};
 use serde::{Deserialize, Serialize};
@@ -60,10 +60,7 @@ impl ReportParams {
             bin: None,
             warmup,
             steps,
-            detector: match mode {
-                DetectorMode::All => "all".into(),
-                DetectorMode::Site(j) => j.to_string(),
-            },
+            detector: mode.arg(),
             tmax,
             replicas,
             shard: None,
@@ -73,11 +70,10 @@ impl ReportParams {
     /// The simulation parameters these describe (the density is the realised
     /// `N/L`, which gives back the same `N`), or `None` if they are invalid.
     pub fn sim_params(&self) -> Option<SimParams> {
-        let model = match self.model.as_str() {
-            "ns" => Model::Ns,
-            "vdr" => Model::Vdr { p0: self.p0? },
-            "asep" => Model::Asep,
-            _ => return None,
+        let kind = ModelKind::parse(&self.model).ok()?;
+        let model = match kind {
+            ModelKind::Vdr => kind.with_p0(self.p0?),
+            _ => kind.with_p0(0.0),
         };
         let p = SimParams::new(
             self.vmax as u64,

@@ -16,7 +16,7 @@ pub use view::{ErrorStyle, Pinned, View};
 
 use super::keymap::Action;
 use crate::measure::{DetectorMode, Meter};
-use crate::params::{Model, SimParams};
+use crate::params::{Model, ModelKind, SimParams};
 use crate::report::{AsepReport, HeadwayReport, write_set};
 use crate::theory::{self, Curve};
 use std::path::PathBuf;
@@ -311,10 +311,10 @@ impl App {
     fn next_model(&mut self) -> String {
         let model = self.sim.params.model();
         let p0 = model.p0().unwrap_or(Model::DEFAULT_P0);
-        let order = [Model::Ns, Model::Vdr { p0 }, Model::Asep];
+        let order = ModelKind::ALL.map(|k| k.with_p0(p0));
         let now = order
             .iter()
-            .position(|m| m.name() == model.name())
+            .position(|m| m.kind() == model.kind())
             .unwrap_or(0);
         let mut skipped = None;
         for k in 1..order.len() {

@@ -6,7 +6,7 @@
 
 use super::{App, TUI_MAX_LENGTH};
 use crate::measure::DetectorMode;
-use crate::params::{Model, ParamError, SimParams};
+use crate::params::{Model, ModelKind, ParamError, SimParams};
 use crate::tui::app::clock::MAX_SPEED;
 
 pub struct Command {
@@ -78,17 +78,12 @@ pub const COMMANDS: &[Command] = &[
     Command {
         names: &["model"],
         arg: "ns, vdr or asep",
-        values: &["ns", "vdr", "asep"],
+        values: &ModelKind::NAMES,
         run: |app, v| {
             let now = app.sim.params.model();
-            let model = match v.to_ascii_lowercase().as_str() {
-                "ns" => Model::Ns,
-                "vdr" => Model::Vdr {
-                    p0: now.p0().unwrap_or(Model::DEFAULT_P0),
-                },
-                "asep" => Model::Asep,
-                _ => return Err(format!("--model must be ns, vdr or asep, got '{v}'")),
-            };
+            let model = ModelKind::parse(v)
+                .map_err(|e| e.to_string())?
+                .with_p0(now.p0().unwrap_or(Model::DEFAULT_P0));
             app.set_params(|s| s.clone().with_model(model), "model")
         },
     },
@@ -119,20 +114,8 @@ pub const COMMANDS: &[Command] = &[
         arg: "'all' or a site index",
         values: &["all"],
         run: |app, v| {
-            let l = app.sim.params.length() as u64;
-            let mode = match v {
-                _ if v.eq_ignore_ascii_case("all") => DetectorMode::All,
-                _ => match v.parse::<u64>() {
-                    Ok(j) if j < l => DetectorMode::Site(j as u32),
-                    _ => {
-                        return Err(ParamError::Detector {
-                            got: v.to_string(),
-                            max: l - 1,
-                        }
-                        .to_string());
-                    }
-                },
-            };
+            let mode =
+                DetectorMode::parse(v, app.sim.params.length()).map_err(|e| e.to_string())?;
             Ok(app.set_detector(mode))
         },
     },

@@ -119,11 +119,7 @@ pub fn render(sim: &Sim, view: &View, clock: &Clock, theme: &Theme, area: Rect, 
             2,
             Line::from(vec![
                 k("model"),
-                Span::raw(match p.model() {
-                    crate::params::Model::Ns => "ns".to_string(),
-                    crate::params::Model::Vdr { p0 } => format!("vdr  p0 {p0:.2}"),
-                    crate::params::Model::Asep => "asep".to_string(),
-                }),
+                Span::raw(p.model().label()),
                 Span::styled("  M: next", theme.dim()),
             ]),
         ),
