@@ -8,6 +8,7 @@ pub mod event_loop;
 pub mod keymap;
 pub mod record;
 mod render;
+pub mod screenshot;
 pub mod terminal;
 pub mod theme;
 
