@@ -53,7 +53,7 @@ fn frame(c: &mut Criterion) {
         warmup: 300,
         export_dir: ".".into(),
         ascii: false,
-        colour: true,
+        theme: ns_tui::tui::theme::Palette::Dark,
     });
     app.advance(3000);
     let mut term = Terminal::new(TestBackend::new(120, 40)).unwrap();

@@ -10,6 +10,7 @@ use crate::input::{int_in, number};
 use clap::{Args, Parser, Subcommand};
 use ns_tui::params::{Init, LENGTH_LIMIT, ModelKind, VMAX_LIMIT};
 use ns_tui::report::Format;
+use ns_tui::tui::theme::Palette;
 use std::path::PathBuf;
 
 /// Explore the Nagel–Schreckenberg traffic model and its time-headway
@@ -244,9 +245,8 @@ pub struct RecordArgs {
     /// Directory the `e` key exports to during the recording.
     #[arg(long, default_value = ".", value_name = "DIR")]
     pub export_dir: PathBuf,
-    /// Draw with ASCII only (no box, braille or block characters).
-    #[arg(long)]
-    pub ascii: bool,
+    #[command(flatten)]
+    pub display: DisplayArgs,
 }
 
 #[derive(Debug, Clone, Args)]
@@ -273,6 +273,17 @@ pub struct ManArgs {
     pub output: Option<PathBuf>,
 }
 
+/// How the explorer draws (the explorer and `record`).
+#[derive(Debug, Clone, Args)]
+pub struct DisplayArgs {
+    /// Draw with ASCII only (no box, braille or block characters).
+    #[arg(long)]
+    pub ascii: bool,
+    /// Colours for a dark or a light terminal background, or none [default: mono if NO_COLOR is set, else light or dark from COLORFGBG, else dark].
+    #[arg(long, value_enum, value_name = "THEME")]
+    pub theme: Option<Palette>,
+}
+
 /// Options of the interactive explorer (no subcommand).
 #[derive(Debug, Clone, Args)]
 pub struct ExploreArgs {
@@ -285,7 +296,6 @@ pub struct ExploreArgs {
     /// Directory the `e` key exports to.
     #[arg(long, default_value = ".", value_name = "DIR")]
     pub export_dir: PathBuf,
-    /// Draw with ASCII only (no box, braille or block characters).
-    #[arg(long)]
-    pub ascii: bool,
+    #[command(flatten)]
+    pub display: DisplayArgs,
 }

@@ -4,18 +4,23 @@
 
 use ns_tui::params::{Init, SimParams};
 use ns_tui::tui::screenshot::{Background, ansi, svg};
+use ns_tui::tui::theme::Palette;
 use ns_tui::tui::{App, Options};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 
 fn screen(w: u16, h: u16) -> ratatui::buffer::Buffer {
+    themed(w, h, Palette::Dark)
+}
+
+fn themed(w: u16, h: u16, theme: Palette) -> ratatui::buffer::Buffer {
     let params = SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random).unwrap();
     let mut app = App::new(Options {
         params,
         warmup: 300,
         export_dir: std::env::temp_dir(),
         ascii: false,
-        colour: true,
+        theme,
     });
     app.advance(400);
     let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
@@ -66,5 +71,15 @@ fn svg_is_well_formed_with_one_text_row_per_terminal_row() {
         let a = ansi(&buf);
         assert_eq!(a.lines().count(), h as usize);
         assert_eq!(a, ansi(&screen(w, h)));
+    }
+}
+
+/// Each theme at 120×40, colours included: the snapshot is the ANSI
+/// screenshot, so a changed colour shows in the diff.
+#[test]
+fn themes_at_120x40() {
+    for theme in Palette::ALL {
+        let a = ansi(&themed(120, 40, theme));
+        insta::assert_snapshot!(format!("theme_{}_120x40", theme.name()), a);
     }
 }

@@ -6,6 +6,7 @@ use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
 use ns_tui::params::{Init, SimParams};
 use ns_tui::tui::app::{App, Overlay, SPEEDS};
 use ns_tui::tui::keymap::{Action, KEYMAP};
+use ns_tui::tui::theme::Palette;
 use ns_tui::tui::{Options, ScriptDriver, handle_event, run_loop};
 use proptest::prelude::*;
 use ratatui::Terminal;
@@ -28,7 +29,7 @@ fn app_with(vmax: u64, colour: bool) -> App {
         warmup: 300,
         export_dir: scratch(),
         ascii: false,
-        colour,
+        theme: if colour { Palette::Dark } else { Palette::Mono },
     })
 }
 
@@ -203,7 +204,7 @@ fn styles_use_named_colours_and_no_color_turns_them_off() {
         match (cell.symbol(), cell.fg) {
             ("0", Color::Red) => saw.insert("stopped red"),
             ("1", Color::Green) => saw.insert("moving green"),
-            ("█", Color::Blue) => saw.insert("bars blue"),
+            ("█", Color::LightBlue) => saw.insert("bars light blue"),
             ("•", Color::Yellow) => saw.insert("curve yellow"),
             _ => false,
         };
@@ -419,7 +420,7 @@ fn wide_rings_pan_and_compress_with_a_visible_scale() {
         warmup: 0,
         export_dir: scratch(),
         ascii: false,
-        colour: true,
+        theme: Palette::Dark,
     });
     app.advance(200);
     let text = screen_text(&draw(&app, 100, 30));

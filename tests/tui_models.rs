@@ -19,7 +19,7 @@ fn app(vmax: u64, p: f64, c: f64, model: Model, dir: &std::path::Path) -> App {
         warmup: 300,
         export_dir: dir.to_path_buf(),
         ascii: false,
-        colour: true,
+        theme: ns_tui::tui::theme::Palette::Dark,
     })
 }
 

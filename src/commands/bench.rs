@@ -114,7 +114,7 @@ pub fn bench(args: &BenchArgs) -> anyhow::Result<()> {
         warmup: 300,
         export_dir: ".".into(),
         ascii: false,
-        colour: true,
+        theme: ns_tui::tui::theme::Palette::Dark,
     });
     app.advance(2000);
     let mut term = Terminal::new(TestBackend::new(120, 40))?;

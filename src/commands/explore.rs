@@ -1,8 +1,9 @@
 use super::sim_params;
-use crate::cli::{ExploreArgs, SimArgs};
+use crate::cli::{DisplayArgs, ExploreArgs, SimArgs};
 use crate::input::BadInput;
 use ns_tui::params::ParamError;
 use ns_tui::tui::app::{DEFAULT_WARMUP, TUI_MAX_LENGTH};
+use ns_tui::tui::theme::Palette;
 use ns_tui::tui::{Options, run};
 use std::path::Path;
 
@@ -11,7 +12,12 @@ use std::path::Path;
 pub const DEFAULT_LENGTH: u64 = 1_000;
 
 /// Validated explorer options, for the explorer and for `record`.
-pub fn options(sim: &SimArgs, fps: u32, export_dir: &Path, ascii: bool) -> anyhow::Result<Options> {
+pub fn options(
+    sim: &SimArgs,
+    fps: u32,
+    export_dir: &Path,
+    display: &DisplayArgs,
+) -> anyhow::Result<Options> {
     let params = sim_params(sim, DEFAULT_LENGTH)?;
     if params.length() as u64 > TUI_MAX_LENGTH {
         return Err(ParamError::ExplorerLength {
@@ -39,15 +45,14 @@ pub fn options(sim: &SimArgs, fps: u32, export_dir: &Path, ascii: bool) -> anyho
         params,
         warmup: sim.warmup.unwrap_or(DEFAULT_WARMUP),
         export_dir: export_dir.to_path_buf(),
-        ascii,
-        // https://no-color.org: any non-empty NO_COLOR turns colour off.
-        colour: std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty()),
+        ascii: display.ascii,
+        theme: display.theme.unwrap_or_else(Palette::from_process_env),
     })
 }
 
 /// `ns-tui` with no subcommand: the interactive explorer.
 pub fn explore(args: &ExploreArgs) -> anyhow::Result<()> {
-    let opts = options(&args.sim, args.fps, &args.export_dir, args.ascii)?;
+    let opts = options(&args.sim, args.fps, &args.export_dir, &args.display)?;
     if !std::io::IsTerminal::is_terminal(&std::io::stdout()) {
         anyhow::bail!(
             "the explorer needs a terminal on stdout (use a subcommand, e.g. `ns-tui headway`, for scripts)"

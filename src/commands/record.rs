@@ -42,7 +42,7 @@ fn read_keys(path: &Path) -> Result<String, BadInput> {
 /// `ns-tui record`: the explorer on a key script, as an asciicast v2 file
 /// written to `--out` as it is produced (atomically, see `report::Output`).
 pub fn record(args: &RecordArgs) -> anyhow::Result<()> {
-    let opts = super::explore::options(&args.sim, args.fps, &args.export_dir, args.ascii)?;
+    let opts = super::explore::options(&args.sim, args.fps, &args.export_dir, &args.display)?;
     let (cols, rows) = parse_size(&args.size)?;
     let text = read_keys(&args.keys)?;
     let script = parse_script(&text)

@@ -13,6 +13,7 @@ use super::app::prompt;
 use super::keymap::{Action, lookup};
 use super::render::layout::Panels;
 use super::render::spacetime::Columns;
+use super::theme::Palette;
 use crate::measure::DetectorMode;
 use crossterm::event::{
     Event, KeyCode, KeyEvent, KeyEventKind, KeyModifiers, MouseButton, MouseEvent, MouseEventKind,
@@ -160,7 +161,7 @@ fn mouse(app: &mut App, m: &MouseEvent) -> bool {
 struct DiagramKey {
     area: Rect,
     epoch: u64,
-    view: (u32, bool, bool, bool, u8, u32),
+    view: (u32, bool, bool, Palette, u8, u32),
 }
 
 fn diagram_key(app: &App, area: Rect) -> DiagramKey {
@@ -172,7 +173,7 @@ fn diagram_key(app: &App, area: Rect) -> DiagramKey {
             v.offset,
             v.compress,
             v.ascii,
-            v.colour,
+            v.palette,
             app.sim.params.vmax(),
             app.sim.params.length(),
         ),

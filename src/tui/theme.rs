@@ -1,14 +1,78 @@
 //! Named ANSI colours only (they work on 16-colour terminals and follow the
-//! user's palette); with colour off (`NO_COLOR`) every style is plain and the
-//! glyphs alone carry the meaning.
+//! user's palette), in a set for dark and a set for light backgrounds; in
+//! `mono` (and with `NO_COLOR`) every style is plain and the glyphs alone
+//! carry the meaning.
+//!
+//! The light set uses only colours that stay above WCAG's 3:1 contrast on
+//! white in xterm's default palette, bold included (xterm shows bold named
+//! colours as their bright twins): black, red, blue, magenta and dark grey.
+//! Yellow, green and cyan, the dark set's accents, fall to 1.4–1.9:1 there.
 
 use ratatui::style::{Color, Modifier, Style};
 use ratatui::symbols::border;
 use ratatui::widgets::Block;
+use serde::{Deserialize, Serialize};
+
+/// The colour set: `--theme`, and `:theme` in the explorer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Palette {
+    /// Colours for a dark terminal background.
+    #[default]
+    Dark,
+    /// Colours readable on a white background.
+    Light,
+    /// No colour: plain text, bold and reverse only.
+    Mono,
+}
+
+impl Palette {
+    /// Every palette, in the order `:theme` completes them.
+    pub const ALL: [Palette; 3] = [Palette::Dark, Palette::Light, Palette::Mono];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Palette::Dark => "dark",
+            Palette::Light => "light",
+            Palette::Mono => "mono",
+        }
+    }
+
+    /// The palette named `s` (any case).
+    pub fn parse(s: &str) -> Option<Palette> {
+        Self::ALL
+            .into_iter()
+            .find(|p| p.name().eq_ignore_ascii_case(s.trim()))
+    }
+
+    /// The palette when `--theme` is not given: mono when `NO_COLOR` is set
+    /// and not empty (<https://no-color.org>); else light or dark from the
+    /// background colour in `COLORFGBG` ("fg;bg" or "fg;default;bg", set by
+    /// rxvt, Konsole and others: ANSI 7 and 9–15 are light backgrounds); else
+    /// dark.
+    pub fn from_env(no_color: Option<&str>, colorfgbg: Option<&str>) -> Palette {
+        if no_color.is_some_and(|v| !v.is_empty()) {
+            return Palette::Mono;
+        }
+        let bg = colorfgbg
+            .and_then(|v| v.rsplit(';').next())
+            .and_then(|b| b.trim().parse::<u8>().ok());
+        match bg {
+            Some(7 | 9..=15) => Palette::Light,
+            _ => Palette::Dark,
+        }
+    }
+
+    /// [`Self::from_env`] on this process's environment.
+    pub fn from_process_env() -> Palette {
+        let var = |k| std::env::var(k).ok();
+        Palette::from_env(var("NO_COLOR").as_deref(), var("COLORFGBG").as_deref())
+    }
+}
 
 #[derive(Debug, Clone, Copy)]
 pub struct Theme {
-    pub colour: bool,
+    pub palette: Palette,
     /// Only ASCII glyphs: no box drawing, braille or block characters.
     pub ascii: bool,
 }
@@ -35,46 +99,57 @@ impl Theme {
             b
         }
     }
-    fn fg(&self, c: Color) -> Style {
-        if self.colour {
-            Style::new().fg(c)
-        } else {
-            Style::new()
+    /// Whether styles carry colour at all.
+    pub fn colour(&self) -> bool {
+        self.palette != Palette::Mono
+    }
+    /// `dark` on a dark background, `light` on a light one.
+    fn fg(&self, dark: Color, light: Color) -> Style {
+        match self.palette {
+            Palette::Dark => Style::new().fg(dark),
+            Palette::Light => Style::new().fg(light),
+            Palette::Mono => Style::new(),
         }
     }
-    /// A vehicle by its speed: red when stopped, green at Vmax.
+    /// A vehicle by its speed: red when stopped; at Vmax green on dark
+    /// backgrounds, the default (black) on light ones.
     pub fn speed(&self, v: u8, vmax: u8) -> Style {
-        let c = if v == 0 {
-            Color::Red
+        if v == 0 {
+            self.fg(Color::Red, Color::Red)
         } else if v == vmax {
-            Color::Green
+            self.fg(Color::Green, Color::Reset)
         } else if (v as u32) * 2 <= vmax as u32 {
-            Color::Yellow
+            self.fg(Color::Yellow, Color::Magenta)
         } else {
-            Color::Cyan
-        };
-        self.fg(c)
+            self.fg(Color::Cyan, Color::Blue)
+        }
     }
     pub fn empty(&self) -> Style {
-        self.fg(Color::DarkGray)
+        self.fg(Color::DarkGray, Color::DarkGray)
     }
     pub fn detector(&self) -> Style {
-        self.fg(Color::Magenta).add_modifier(Modifier::BOLD)
+        self.fg(Color::Magenta, Color::Magenta)
+            .add_modifier(Modifier::BOLD)
     }
+    /// Bars: light blue on dark backgrounds, where xterm's blue falls to
+    /// 2.2:1 on black; blue on light ones.
     pub fn bar(&self) -> Style {
-        self.fg(Color::Blue)
+        self.fg(Color::LightBlue, Color::Blue)
     }
     pub fn curve(&self) -> Style {
-        self.fg(Color::Yellow).add_modifier(Modifier::BOLD)
+        self.fg(Color::Yellow, Color::Reset)
+            .add_modifier(Modifier::BOLD)
     }
     pub fn title(&self) -> Style {
-        self.fg(Color::Cyan).add_modifier(Modifier::BOLD)
+        self.fg(Color::Cyan, Color::Blue)
+            .add_modifier(Modifier::BOLD)
     }
     pub fn key(&self) -> Style {
-        self.fg(Color::Yellow).add_modifier(Modifier::BOLD)
+        self.fg(Color::Yellow, Color::Magenta)
+            .add_modifier(Modifier::BOLD)
     }
     pub fn dim(&self) -> Style {
-        self.fg(Color::DarkGray)
+        self.fg(Color::DarkGray, Color::DarkGray)
     }
     /// PAUSED, warm-up and similar states that must catch the eye.
     pub fn alert(&self) -> Style {
@@ -82,13 +157,87 @@ impl Theme {
     }
     /// The pinned histogram's markers.
     pub fn pinned(&self) -> Style {
-        self.fg(Color::Magenta).add_modifier(Modifier::BOLD)
+        self.fg(Color::Magenta, Color::Magenta)
+            .add_modifier(Modifier::BOLD)
     }
     /// Error bars and bands.
     pub fn error(&self) -> Style {
-        self.fg(Color::Red)
+        self.fg(Color::Red, Color::Red)
     }
     pub fn status(&self) -> Style {
-        self.fg(Color::Green)
+        self.fg(Color::Green, Color::Blue)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_palette_follows_no_color_then_colorfgbg() {
+        let f = Palette::from_env;
+        assert_eq!(f(None, None), Palette::Dark);
+        assert_eq!(f(Some("1"), Some("0;15")), Palette::Mono);
+        assert_eq!(
+            f(Some(""), Some("0;15")),
+            Palette::Light,
+            "empty NO_COLOR is unset"
+        );
+        assert_eq!(f(None, Some("15;0")), Palette::Dark);
+        assert_eq!(f(None, Some("0;default;15")), Palette::Light);
+        assert_eq!(f(None, Some("0;7")), Palette::Light);
+        assert_eq!(f(None, Some("0;8")), Palette::Dark);
+        assert_eq!(f(None, Some("junk")), Palette::Dark);
+        for p in Palette::ALL {
+            assert_eq!(Palette::parse(&p.name().to_uppercase()), Some(p));
+            let name = clap::ValueEnum::to_possible_value(&p).unwrap();
+            assert_eq!(name.get_name(), p.name());
+        }
+    }
+
+    /// The light set keeps to the colours readable on white (see the module
+    /// comment); mono has no colour at all.
+    #[test]
+    fn light_styles_avoid_the_colours_unreadable_on_white() {
+        let styles = |t: &Theme| {
+            let mut v: Vec<Style> = (0..=5).map(|s| t.speed(s, 5)).collect();
+            v.extend([
+                t.empty(),
+                t.detector(),
+                t.bar(),
+                t.curve(),
+                t.title(),
+                t.key(),
+                t.dim(),
+                t.alert(),
+                t.pinned(),
+                t.error(),
+                t.status(),
+            ]);
+            v
+        };
+        let light = Theme {
+            palette: Palette::Light,
+            ascii: false,
+        };
+        for s in styles(&light) {
+            let fg = s.fg.unwrap_or(Color::Reset);
+            assert!(
+                matches!(
+                    fg,
+                    Color::Reset | Color::Red | Color::Blue | Color::Magenta | Color::DarkGray
+                ),
+                "{s:?}"
+            );
+        }
+        let mono = Theme {
+            palette: Palette::Mono,
+            ascii: false,
+        };
+        assert!(
+            styles(&mono)
+                .iter()
+                .all(|s| s.fg.is_none() && s.bg.is_none())
+        );
     }
 }

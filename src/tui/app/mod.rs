@@ -19,6 +19,7 @@ use crate::measure::{DetectorMode, Meter};
 use crate::params::{Model, ModelKind, SimParams};
 use crate::report::{AsepReport, HeadwayReport, write_set};
 use crate::theory::{self, Curve};
+use crate::tui::theme::Palette;
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -69,7 +70,7 @@ pub struct Options {
     pub warmup: u64,
     pub export_dir: PathBuf,
     pub ascii: bool,
-    pub colour: bool,
+    pub theme: Palette,
 }
 
 #[derive(Debug, Clone)]
@@ -85,7 +86,7 @@ impl App {
     pub fn new(opts: Options) -> App {
         let mut app = App {
             sim: Sim::new(opts.params, opts.warmup),
-            view: View::new(opts.ascii, opts.colour),
+            view: View::new(opts.ascii, opts.theme),
             clock: Clock::default(),
             quit: false,
             export_dir: opts.export_dir,

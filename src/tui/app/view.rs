@@ -3,6 +3,7 @@
 
 use super::Overlay;
 use crate::theory::Curve;
+use crate::tui::theme::Palette;
 use ratatui::layout::Rect;
 use std::time::Duration;
 
@@ -44,7 +45,7 @@ pub struct View {
     pub log_scale: bool,
     pub help: bool,
     pub ascii: bool,
-    pub colour: bool,
+    pub palette: Palette,
     /// First site shown when the ring is wider than the panel.
     pub offset: u32,
     /// Whole ring compressed into the panel width.
@@ -65,13 +66,13 @@ pub struct View {
 }
 
 impl View {
-    pub fn new(ascii: bool, colour: bool) -> View {
+    pub fn new(ascii: bool, palette: Palette) -> View {
         View {
             overlay: Overlay::Theory(Curve::Eq18),
             log_scale: false,
             help: false,
             ascii,
-            colour,
+            palette,
             offset: 0,
             compress: false,
             fundamental: false,

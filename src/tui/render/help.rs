@@ -113,7 +113,7 @@ mod tests {
     #[test]
     fn the_popup_fits_at_the_floor_and_keeps_its_footnote() {
         let theme = Theme {
-            colour: false,
+            palette: crate::tui::theme::Palette::Mono,
             ascii: false,
         };
         for (w, h) in [(60u16, 16u16), (80, 24), (120, 40)] {

@@ -20,7 +20,7 @@ use ratatui::widgets::{Paragraph, Widget, Wrap};
 impl Widget for &App {
     fn render(self, area: Rect, buf: &mut Buffer) {
         let theme = Theme {
-            colour: self.view.colour,
+            palette: self.view.palette,
             ascii: self.view.ascii,
         };
         draw(self, &theme, area, buf);
