@@ -1,14 +1,16 @@
 //! Command-line definitions (clap derive) and nothing else: turning these
-//! raw values into validated parameters happens in `commands`.
+//! raw values into validated parameters happens in `commands`, with the
+//! types and limits of `ns_tui::params` (this file imports nothing from
+//! `commands`).
 
 //
 // Every numeric option follows the pattern documented in `input.rs`:
-// `allow_hyphen_values` plus a parser that names the range.
+// `allow_hyphen_values` plus a parser that names the range, which is a
+// `params::Limit` (the one definition of the range, shared with the library).
 
-use crate::commands::{MAX_REPLICAS, MAX_STEPS, MAX_TMAX};
 use crate::input::{int_in, number};
 use clap::{Args, Parser, Subcommand};
-use ns_tui::params::{Init, LENGTH_LIMIT, ModelKind, VMAX_LIMIT};
+use ns_tui::params::{self, Init, ModelKind};
 use ns_tui::report::Format;
 use std::path::PathBuf;
 
@@ -58,7 +60,7 @@ pub enum Command {
 pub struct SimArgs {
     /// Maximum speed Vmax, in sites per time step.
     #[arg(long, default_value_t = 1, value_name = "V", allow_hyphen_values = true,
-          value_parser = int_in::<u64>(1, VMAX_LIMIT as u64, "sites per step"))]
+          value_parser = int_in::<u64>(params::VMAX))]
     pub vmax: u64,
     /// Random-braking probability p in [0, 1]: in each step a moving vehicle slows by one with probability p.
     #[arg(long, default_value_t = 0.5, value_name = "P", allow_hyphen_values = true, value_parser = number)]
@@ -68,15 +70,15 @@ pub struct SimArgs {
     pub density: f64,
     /// Ring length L, in sites [default: 10000 for commands, 1000 in the explorer, 1000000 for bench].
     #[arg(long, value_name = "L", allow_hyphen_values = true,
-          value_parser = int_in::<u64>(2, LENGTH_LIMIT, "sites"))]
+          value_parser = int_in::<u64>(params::LENGTH))]
     pub length: Option<u64>,
     /// Time steps simulated before measuring, to reach the steady state (crossings are tracked through them) [default: 10000 for Vmax 1, 20000 above, 0 with --init stationary, 2000 time units for the ASEP; explorer: 300; bench: 100].
     #[arg(long, value_name = "STEPS", allow_hyphen_values = true,
-          value_parser = int_in::<u64>(0, MAX_STEPS, "time steps"))]
+          value_parser = int_in::<u64>(params::WARMUP))]
     pub warmup: Option<u64>,
     /// Seed of the random stream (Xoshiro256++): the same seed gives the same output everywhere.
     #[arg(long, default_value_t = 1, allow_hyphen_values = true,
-          value_parser = int_in::<u64>(0, u64::MAX, "any unsigned 64-bit integer"))]
+          value_parser = int_in::<u64>(params::SEED))]
     pub seed: u64,
     /// Initial condition: N random distinct sites or one compact jam (all at rest), or an exact sample of the steady state (Vmax = 1 only; then --warmup 0 gives P(t) unbiased for every headway shorter than the window).
     #[arg(long, value_enum, default_value_t = Init::Random)]
@@ -102,6 +104,10 @@ pub struct OutputArgs {
 
 #[derive(Debug, Clone, Args)]
 pub struct TheoryArgs {
+    /// Maximum speed: the closed forms are those of Vmax = 1 only (for larger Vmax, measure with `headway`).
+    #[arg(long, default_value_t = 1, value_name = "V", allow_hyphen_values = true,
+          value_parser = int_in::<u64>(params::VMAX))]
+    pub vmax: u64,
     /// Random-braking probability p, in [0, 1).
     #[arg(long, default_value_t = 0.5, allow_hyphen_values = true, value_parser = number)]
     pub p: f64,
@@ -110,8 +116,8 @@ pub struct TheoryArgs {
     pub density: f64,
     /// Largest headway tabulated, in time steps.
     #[arg(long, default_value_t = 100, allow_hyphen_values = true,
-          value_parser = int_in::<u64>(1, MAX_TMAX, "time steps"))]
-    pub tmax: u64,
+          value_parser = int_in::<u32>(params::TMAX))]
+    pub tmax: u32,
     #[command(flatten)]
     pub out: OutputArgs,
 }
@@ -122,7 +128,7 @@ pub struct HeadwayArgs {
     pub sim: SimArgs,
     /// Time steps measured after the warm-up.
     #[arg(long, default_value_t = 10_000, allow_hyphen_values = true,
-          value_parser = int_in::<u64>(1, MAX_STEPS, "time steps"))]
+          value_parser = int_in::<u64>(params::STEPS))]
     pub steps: u64,
     /// Detector site J (headways of bond J → J+1), or `all` to pool every bond.
     #[arg(
@@ -134,14 +140,14 @@ pub struct HeadwayArgs {
     pub detector: String,
     /// Largest headway listed, in time steps (longer ones still count in `samples`).
     #[arg(long, default_value_t = 100, allow_hyphen_values = true,
-          value_parser = int_in::<u64>(1, MAX_TMAX, "time steps"))]
-    pub tmax: u64,
+          value_parser = int_in::<u32>(params::TMAX))]
+    pub tmax: u32,
     /// ASEP only: bin width W of the continuous headways; row t holds (t−W, t] [default: 0.1].
     #[arg(long, value_name = "W", allow_hyphen_values = true, value_parser = number)]
     pub bin: Option<f64>,
     /// Independent rings, run in parallel; estimates pool them and their standard errors come from the spread between them. Replica k's streams derive from (--seed, k) [default: 16].
     #[arg(long, value_name = "R", allow_hyphen_values = true,
-          value_parser = int_in::<u64>(1, MAX_REPLICAS, "independent rings"))]
+          value_parser = int_in::<u64>(params::REPLICAS))]
     pub replicas: Option<u64>,
     /// Run only the replicas k with k mod N = K (of --replicas R); combine the JSON of all N shards with `ns-tui merge`.
     #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
@@ -149,11 +155,6 @@ pub struct HeadwayArgs {
     #[command(flatten)]
     pub out: OutputArgs,
 }
-
-/// Default `--replicas` of `headway` (`sweep` defaults to 4 per density):
-/// enough spread for a standard error (15 degrees of freedom) at a few
-/// seconds' cost.
-pub const DEFAULT_REPLICAS: u64 = 16;
 
 #[derive(Debug, Clone, Args)]
 pub struct SweepArgs {
@@ -169,7 +170,7 @@ pub struct SweepArgs {
     pub densities: String,
     /// Time steps measured per density after the warm-up.
     #[arg(long, default_value_t = 10_000, allow_hyphen_values = true,
-          value_parser = int_in::<u64>(1, MAX_STEPS, "time steps"))]
+          value_parser = int_in::<u64>(params::STEPS))]
     pub steps: u64,
     /// Detector site J, or `all` to pool every bond.
     #[arg(
@@ -181,7 +182,7 @@ pub struct SweepArgs {
     pub detector: String,
     /// Independent rings per density (each of --steps steps), run in parallel; standard errors come from their spread.
     #[arg(long, default_value_t = 4, value_name = "R", allow_hyphen_values = true,
-          value_parser = int_in::<u64>(1, MAX_REPLICAS, "independent rings"))]
+          value_parser = int_in::<u64>(params::REPLICAS))]
     pub replicas: u64,
     #[command(flatten)]
     pub out: OutputArgs,
@@ -197,11 +198,11 @@ pub struct FiguresArgs {
     pub quick: bool,
     /// Seed of every run.
     #[arg(long, default_value_t = 1, allow_hyphen_values = true,
-          value_parser = int_in::<u64>(0, u64::MAX, "any unsigned 64-bit integer"))]
+          value_parser = int_in::<u64>(params::SEED))]
     pub seed: u64,
     /// Independent rings pooled per point [default: 4; --quick: 2].
     #[arg(long, value_name = "R", allow_hyphen_values = true,
-          value_parser = int_in::<u64>(1, MAX_REPLICAS, "independent rings"))]
+          value_parser = int_in::<u64>(params::REPLICAS))]
     pub replicas: Option<u64>,
 }
 
@@ -211,11 +212,11 @@ pub struct BenchArgs {
     pub sim: SimArgs,
     /// Time steps per measurement.
     #[arg(long, default_value_t = 300, allow_hyphen_values = true,
-          value_parser = int_in::<u64>(1, MAX_STEPS, "time steps"))]
+          value_parser = int_in::<u64>(params::STEPS))]
     pub steps: u64,
     /// Repetitions; min, median and max are printed.
     #[arg(long, default_value_t = 5, allow_hyphen_values = true,
-          value_parser = int_in::<u32>(1, 100, "repetitions"))]
+          value_parser = int_in::<u32>(params::RUNS))]
     pub runs: u32,
 }
 
@@ -229,7 +230,7 @@ pub struct RecordArgs {
     /// The asciicast v2 file to write (atomically).
     #[arg(long, value_name = "FILE.cast")]
     pub out: PathBuf,
-    /// Terminal size of the recording, in columns × rows.
+    /// Terminal size of the recording, in columns × rows (no smaller than the explorer's smallest screen, at most 1000x1000).
     #[arg(
         long,
         default_value = "100x30",
@@ -239,7 +240,7 @@ pub struct RecordArgs {
     pub size: String,
     /// Frame-rate cap of the recording, in frames per second.
     #[arg(long, default_value_t = 10, value_name = "N", allow_hyphen_values = true,
-          value_parser = int_in::<u32>(1, 240, "frames per second"))]
+          value_parser = int_in::<u32>(params::FPS))]
     pub fps: u32,
     /// Directory the `e` key exports to during the recording.
     #[arg(long, default_value = ".", value_name = "DIR")]
@@ -280,7 +281,7 @@ pub struct ExploreArgs {
     pub sim: SimArgs,
     /// Frame-rate cap of the display, in frames per second.
     #[arg(long, default_value_t = 30, value_name = "N", allow_hyphen_values = true,
-          value_parser = int_in::<u32>(1, 240, "frames per second"))]
+          value_parser = int_in::<u32>(params::FPS))]
     pub fps: u32,
     /// Directory the `e` key exports to.
     #[arg(long, default_value = ".", value_name = "DIR")]

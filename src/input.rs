@@ -6,22 +6,25 @@
 //! 1. **One definition, in `cli.rs`.** A numeric option gets
 //!    `allow_hyphen_values = true` and a parser from this module, so that
 //!    `-1` or `-inf` reach a parser that names the option and its range
-//!    instead of clap's "unexpected argument '-1' found":
+//!    instead of clap's "unexpected argument '-1' found". An integer's range
+//!    is a [`ns_tui::params::Limit`] in `params.rs` (every limit lives
+//!    there), and clap's check is the only one: commands do not check again.
 //!    ```ignore
 //!    /// Independent replicas.
 //!    #[arg(long, default_value_t = 8, allow_hyphen_values = true,
-//!          value_parser = int_in::<u64>(1, MAX_REPLICAS, "replicas"))]
+//!          value_parser = int_in::<u64>(params::REPLICAS))]
 //!    pub replicas: u64,
 //!    /// Braking probability of a vehicle at rest.
 //!    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true, value_parser = number)]
 //!    pub p0: f64,
 //!    ```
 //!    clap then reports e.g. `invalid value '-1' for '--replicas <R>': must be
-//!    an integer in [1, 1024] (replicas)`.
+//!    an integer in [1, 100000] (independent rings)`.
 //! 2. **Ranges the library knows** (probabilities, densities, vehicle counts,
-//!    anything that depends on another value) are checked where the value is
-//!    used, e.g. [`ns_tui::params::SimParams::new`]; such errors name the
-//!    flag and the range, so they can be shown as they are.
+//!    anything that depends on another value) are checked by the validated
+//!    types of `params.rs` ([`ns_tui::params::SimParams`],
+//!    [`ns_tui::params::TheoryPoint`]) and nowhere else; their errors name
+//!    the flag and the range, so they can be shown as they are.
 //! 3. **Checks only the front end can make** (files, directories, `K/N` or
 //!    `COLSxROWS` syntax, options that make no sense for a command) return
 //!    [`BadInput`]: `Err(BadInput::new(format!("--shard must be K/N with
@@ -29,6 +32,7 @@
 //! 4. **A case in `tests/bad_input.rs`**: one line with the arguments and
 //!    the option the message must name.
 
+use ns_tui::params::Limit;
 use std::fmt;
 
 /// A value given on the command line (or in a file named there) that cannot
@@ -56,31 +60,18 @@ impl From<ns_tui::params::ParamError> for BadInput {
     }
 }
 
-impl From<ns_tui::theory::TheoryError> for BadInput {
-    fn from(e: ns_tui::theory::TheoryError) -> Self {
-        BadInput(e.to_string())
-    }
-}
-
 /// Whether `e` is the user's fault (exit 2). The library's validation
 /// errors count too, so that a command that forwards one with `?` still
 /// exits 2.
 pub fn is_bad_input(e: &anyhow::Error) -> bool {
-    e.chain().any(|c| {
-        c.is::<BadInput>()
-            || c.is::<ns_tui::params::ParamError>()
-            || c.is::<ns_tui::theory::TheoryError>()
-    })
+    e.chain()
+        .any(|c| c.is::<BadInput>() || c.is::<ns_tui::params::ParamError>())
 }
 
-/// A clap value parser for an integer option with a fixed range
-/// `[lo, hi]`; any other text (negative, fractional, too large) is refused
+/// A clap value parser for an integer option with a fixed range, its
+/// [`Limit`]; any other text (negative, fractional, too large) is refused
 /// with the range.
-pub fn int_in<T>(
-    lo: u64,
-    hi: u64,
-    unit: &'static str,
-) -> impl Fn(&str) -> Result<T, String> + Clone + Send + Sync + 'static
+pub fn int_in<T>(limit: Limit) -> impl Fn(&str) -> Result<T, String> + Clone + Send + Sync + 'static
 where
     T: TryFrom<u64> + Clone + Send + Sync + 'static,
 {
@@ -88,9 +79,9 @@ where
         s.trim()
             .parse::<u64>()
             .ok()
-            .filter(|v| (lo..=hi).contains(v))
+            .and_then(|v| limit.check(v).ok())
             .and_then(|v| T::try_from(v).ok())
-            .ok_or_else(|| format!("must be an integer in [{lo}, {hi}] ({unit})"))
+            .ok_or_else(|| limit.expected())
     }
 }
 
@@ -128,7 +119,7 @@ mod tests {
 
     #[test]
     fn integer_ranges_are_named_in_the_message() {
-        let p = int_in::<u32>(1, 240, "frames per second");
+        let p = int_in::<u32>(ns_tui::params::FPS);
         assert_eq!(p("30"), Ok(30));
         for bad in ["-1", "0", "241", "1.5", "", "99999999999999999999"] {
             assert_eq!(

@@ -43,12 +43,7 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
         Some(Command::Bench(a)) => commands::bench(a),
         Some(Command::Record(a)) => commands::record(a),
         Some(Command::Merge(a)) => commands::merge(a),
-        Some(Command::Completions(a)) => {
-            let mut script = Vec::new();
-            clap_complete::generate(a.shell, &mut Cli::command(), "ns-tui", &mut script);
-            ns_tui::report::write_output(None, &script)?;
-            Ok(())
-        }
+        Some(Command::Completions(a)) => commands::completions(a),
         Some(Command::Man(a)) => man(a),
         None => commands::explore(&cli.explore),
     }

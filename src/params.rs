@@ -1,8 +1,11 @@
 //! Validated simulation parameters: the one place where ranges are checked.
 //!
-//! Everything downstream takes a [`SimParams`], which cannot hold a value
-//! outside its documented range, so the engine and the measurements never
-//! need to re-check (or panic on) their inputs.
+//! Everything downstream takes a [`SimParams`] (or, for the closed forms, a
+//! [`TheoryPoint`]), which cannot hold a value outside its documented range,
+//! so the engine, the measurements and the theory never need to re-check (or
+//! panic on) their inputs. Every limit of an option lives here too: the
+//! command line's parsers take their ranges from the [`Limit`]s below, so a
+//! range is written once and clap's message and the library's agree.
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -11,6 +14,128 @@ use thiserror::Error;
 pub const VMAX_LIMIT: u32 = 100;
 /// Largest supported ring length (sites); positions are stored as `u32`.
 pub const LENGTH_LIMIT: u64 = 1 << 30;
+/// Largest ring the explorer draws (headless commands take up to
+/// [`LENGTH_LIMIT`]).
+pub const EXPLORER_LENGTH_LIMIT: u64 = 100_000;
+/// Largest `--steps` and `--warmup` (about 2·10^9: far beyond any run that
+/// finishes; crossing times are stored as `u32`).
+pub const MAX_STEPS: u64 = (1 << 31) - 2;
+/// Largest `--tmax`: the histograms hold headways below `MAX_TMAX + 1`
+/// (`measure::HIST_CAP`) one by one and count longer ones in an overflow.
+pub const MAX_TMAX: u64 = (1 << 16) - 1;
+/// Largest `--replicas`.
+pub const MAX_REPLICAS: u64 = 100_000;
+/// Largest `--fps` (frames per second) of the explorer and of `record`.
+pub const MAX_FPS: u64 = 240;
+/// Largest `bench --runs`.
+pub const MAX_RUNS: u64 = 100;
+/// Most bins an ASEP histogram may have (`--tmax / --bin`).
+pub const MAX_BINS: u64 = 1_000_000;
+/// Default `--bin` of the ASEP's continuous headways (mean attempt
+/// intervals).
+pub const DEFAULT_BIN: f64 = 0.1;
+/// Largest side of `record --size` (columns or rows).
+pub const MAX_RECORD_SIDE: u16 = 1000;
+
+/// The range of an integer option and its unit: one definition, shared by
+/// the command line's parser (`input::int_in`) and by the library's checks
+/// ([`Limit::check`]), so both say the same.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Limit {
+    /// The option, as the command line spells it.
+    pub flag: &'static str,
+    pub min: u64,
+    pub max: u64,
+    /// What the value counts, for messages ("time steps").
+    pub unit: &'static str,
+}
+
+impl Limit {
+    /// "must be an integer in [1, 100] (sites per step)": the range as a
+    /// message shows it after the option's name.
+    pub fn expected(&self) -> String {
+        format!(
+            "must be an integer in [{}, {}] ({})",
+            self.min, self.max, self.unit
+        )
+    }
+
+    /// `v` if it is in range, else an error naming the option and the range.
+    pub fn check(self, v: u64) -> Result<u64, ParamError> {
+        if (self.min..=self.max).contains(&v) {
+            Ok(v)
+        } else {
+            Err(ParamError::Integer {
+                limit: self,
+                got: v,
+            })
+        }
+    }
+}
+
+/// `--vmax`.
+pub const VMAX: Limit = Limit {
+    flag: "--vmax",
+    min: 1,
+    max: VMAX_LIMIT as u64,
+    unit: "sites per step",
+};
+/// `--length` of the headless commands.
+pub const LENGTH: Limit = Limit {
+    flag: "--length",
+    min: 2,
+    max: LENGTH_LIMIT,
+    unit: "sites",
+};
+/// `--steps` (time steps measured).
+pub const STEPS: Limit = Limit {
+    flag: "--steps",
+    min: 1,
+    max: MAX_STEPS,
+    unit: "time steps",
+};
+/// `--warmup` (time steps before measuring; 0 is allowed).
+pub const WARMUP: Limit = Limit {
+    flag: "--warmup",
+    min: 0,
+    max: MAX_STEPS,
+    unit: "time steps",
+};
+/// `--tmax` (largest headway listed).
+pub const TMAX: Limit = Limit {
+    flag: "--tmax",
+    min: 1,
+    max: MAX_TMAX,
+    unit: "time steps",
+};
+/// `--replicas`.
+pub const REPLICAS: Limit = Limit {
+    flag: "--replicas",
+    min: 1,
+    max: MAX_REPLICAS,
+    unit: "independent rings",
+};
+/// `--fps`.
+pub const FPS: Limit = Limit {
+    flag: "--fps",
+    min: 1,
+    max: MAX_FPS,
+    unit: "frames per second",
+};
+/// `bench --runs`.
+pub const RUNS: Limit = Limit {
+    flag: "--runs",
+    min: 1,
+    max: MAX_RUNS,
+    unit: "repetitions",
+};
+/// `--seed`: any unsigned 64-bit integer.
+pub const SEED: Limit = Limit {
+    flag: "--seed",
+    min: 0,
+    max: u64::MAX,
+    unit: "any unsigned 64-bit integer",
+};
 
 /// A parameter outside its valid range. The message names the parameter (as
 /// its command-line flag) and the range, so it can be shown to a user as is.
@@ -19,15 +144,14 @@ pub enum ParamError {
     #[error("--p must be a probability in [0, 1], got {0:?}")]
     BrakeProbability(f64),
     #[error(
-        "--p must be in [0, 1) for a measurement: at p = 1 no vehicle ever moves, so there are no headways; got {0:?}"
+        "--p must be in [0, 1) to measure or tabulate headways: at p = 1 no vehicle ever moves, so there are none; got {0:?}"
     )]
     NoMotion(f64),
     #[error("--density must be in (0, 1) (vehicles per site), got {0:?}")]
     Density(f64),
-    #[error("--vmax must be an integer in [1, {VMAX_LIMIT}] (sites per step), got {0}")]
-    Vmax(u64),
-    #[error("--length must be an integer in [2, {LENGTH_LIMIT}] (sites), got {0}")]
-    Length(u64),
+    /// An integer option outside its [`Limit`].
+    #[error("{flag} {expected}, got {got}", flag = .limit.flag, expected = .limit.expected())]
+    Integer { limit: Limit, got: u64 },
     #[error(
         "--density {density:?} on --length {length} gives {vehicles} vehicle(s); at least 2 vehicles and 1 empty site are needed (raise --length or change --density)"
     )]
@@ -36,18 +160,12 @@ pub enum ParamError {
         length: u64,
         vehicles: u64,
     },
-    #[error("--steps must be an integer in [1, {max}] (time steps), got {got}")]
-    Steps { got: u64, max: u64 },
     #[error("--detector must be 'all' or a site index in [0, {max}] (length - 1), got {got}")]
     Detector { got: String, max: u64 },
-    #[error("--fps must be an integer in [1, 240] (frames per second), got {0}")]
-    Fps(u64),
     #[error(
-        "--length must be at most {max} sites in the explorer (headless commands take up to {LENGTH_LIMIT}), got {got}"
+        "--length must be an integer in [2, {EXPLORER_LENGTH_LIMIT}] (sites) in the explorer (headless commands take up to {LENGTH_LIMIT}), got {0}"
     )]
-    ExplorerLength { got: u64, max: u64 },
-    #[error("--tmax must be an integer in [1, {max}] (time steps), got {got}")]
-    Tmax { got: u64, max: u64 },
+    ExplorerLength(u64),
     #[error("--model must be {names}, got '{0}'", names = ModelKind::names())]
     ModelName(String),
     #[error("--p0 must be a probability in [0, 1], got {0}")]
@@ -68,14 +186,103 @@ pub enum ParamError {
         "--init stationary is the exact steady state of Vmax = 1 only, got --vmax {0} (use --init random with a warm-up)"
     )]
     InitStationary(u64),
-    #[error("--replicas must be an integer in [1, {max}], got {got}")]
-    Replicas { got: u64, max: u64 },
     #[error("--shard must be K/N with integers 0 <= K < N <= {max}, got '{got}'")]
     Shard { got: String, max: u64 },
     #[error(
         "--init stationary needs --model ns with --vmax 1, or --model asep (the steady states known exactly); got --model vdr"
     )]
     InitStationaryVdr,
+    #[error(
+        "--vmax {0}: theory is for Vmax 1 only (the paper's closed forms); measure Vmax {0} with `ns-tui headway --vmax {0}`"
+    )]
+    TheoryVmax(u64),
+}
+
+/// `p` if it is a probability: the rule of every braking probability.
+fn brake_probability(p: f64) -> Result<f64, ParamError> {
+    if (0.0..=1.0).contains(&p) {
+        Ok(p)
+    } else {
+        Err(ParamError::BrakeProbability(p))
+    }
+}
+
+/// `p` if vehicles move at it (p < 1), which headways need: at p = 1 every
+/// vehicle stops for good after its first step.
+fn moving_probability(p: f64) -> Result<f64, ParamError> {
+    brake_probability(p)?;
+    if p < 1.0 {
+        Ok(p)
+    } else {
+        Err(ParamError::NoMotion(p))
+    }
+}
+
+/// `c` if it is a density strictly between an empty and a full road.
+fn density(c: f64) -> Result<f64, ParamError> {
+    if c > 0.0 && c < 1.0 {
+        Ok(c)
+    } else {
+        Err(ParamError::Density(c))
+    }
+}
+
+/// A ring length the explorer can draw: [2, [`EXPLORER_LENGTH_LIMIT`]].
+pub fn explorer_length(length: u64) -> Result<u64, ParamError> {
+    if (2..=EXPLORER_LENGTH_LIMIT).contains(&length) {
+        Ok(length)
+    } else {
+        Err(ParamError::ExplorerLength(length))
+    }
+}
+
+/// `K/N` with `0 <= K < N <= replicas`: run the replicas `k` with
+/// `k mod N = K` of a run of `replicas`.
+pub fn parse_shard(s: &str, replicas: u64) -> Result<(u64, u64), ParamError> {
+    let bad = || ParamError::Shard {
+        got: s.to_string(),
+        max: replicas,
+    };
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let k: u64 = k.trim().parse().map_err(|_| bad())?;
+    let n: u64 = n.trim().parse().map_err(|_| bad())?;
+    if k < n && n <= replicas {
+        Ok((k, n))
+    } else {
+        Err(bad())
+    }
+}
+
+/// The point `(p, c)` of the paper's closed forms: the NS model with
+/// Vmax = 1 on an infinite ring (eqs. 3–18), validated by the same rules as
+/// a simulation's parameters (p < 1 as for a measurement, since at p = 1
+/// there are no headways to tabulate).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TheoryPoint {
+    p: f64,
+    density: f64,
+}
+
+impl TheoryPoint {
+    /// `vmax` is asked for so that a user who gives `--vmax 2` hears that
+    /// the closed forms exist for Vmax = 1 only.
+    pub fn new(vmax: u64, p: f64, c: f64) -> Result<TheoryPoint, ParamError> {
+        if vmax != 1 {
+            return Err(ParamError::TheoryVmax(vmax));
+        }
+        Ok(TheoryPoint {
+            p: moving_probability(p)?,
+            density: density(c)?,
+        })
+    }
+    /// Random-braking probability, in [0, 1).
+    pub fn p(&self) -> f64 {
+        self.p
+    }
+    /// Density, in (0, 1).
+    pub fn density(&self) -> f64 {
+        self.density
+    }
 }
 
 /// The name of an update rule, without its parameters: the one list of
@@ -118,6 +325,16 @@ impl ModelKind {
             .into_iter()
             .find(|k| k.name().eq_ignore_ascii_case(s.trim()))
             .ok_or_else(|| ParamError::ModelName(s.to_string()))
+    }
+
+    /// The model of this kind with the `p0` a user gave, if any: VDR takes
+    /// it (or [`Model::DEFAULT_P0`]), the others refuse it.
+    pub fn with_given_p0(self, p0: Option<f64>) -> Result<Model, ParamError> {
+        let model = self.with_p0(p0.unwrap_or(Model::DEFAULT_P0));
+        if p0.is_some() && model.p0().is_none() {
+            return Err(ParamError::P0WithoutVdr(self.name()));
+        }
+        Ok(model)
     }
 
     /// The model of this kind; `p0` is used by VDR only.
@@ -232,18 +449,10 @@ impl SimParams {
         seed: u64,
         init: Init,
     ) -> Result<Self, ParamError> {
-        if !(0.0..=1.0).contains(&p) {
-            return Err(ParamError::BrakeProbability(p));
-        }
-        if !(density > 0.0 && density < 1.0) {
-            return Err(ParamError::Density(density));
-        }
-        if !(1..=VMAX_LIMIT as u64).contains(&vmax) {
-            return Err(ParamError::Vmax(vmax));
-        }
-        if !(2..=LENGTH_LIMIT).contains(&length) {
-            return Err(ParamError::Length(length));
-        }
+        brake_probability(p)?;
+        self::density(density)?;
+        VMAX.check(vmax)?;
+        LENGTH.check(length)?;
         if init == Init::Stationary && vmax != 1 {
             return Err(ParamError::InitStationary(vmax));
         }
@@ -282,6 +491,37 @@ impl SimParams {
         }
         self.model = model;
         Ok(self)
+    }
+
+    /// The same parameters if headways can be measured at them: p < 1,
+    /// since at p = 1 no vehicle ever moves (the explorer and `bench`
+    /// accept p = 1, a measurement does not).
+    pub fn measurable(self) -> Result<Self, ParamError> {
+        moving_probability(self.p)?;
+        Ok(self)
+    }
+
+    /// `--bin` for these parameters: the width and the number of bins up to
+    /// `tmax` for a continuous-time model (default [`DEFAULT_BIN`], at most
+    /// [`MAX_BINS`] bins); `None` for the discrete ones, which refuse a width.
+    pub fn bins(&self, bin: Option<f64>, tmax: u32) -> Result<Option<(f64, usize)>, ParamError> {
+        let model = self.model;
+        if !model.is_continuous() {
+            return match bin {
+                Some(_) => Err(ParamError::BinDiscrete(model.name())),
+                None => Ok(None),
+            };
+        }
+        let w = bin.unwrap_or(DEFAULT_BIN);
+        let min = tmax as f64 / MAX_BINS as f64;
+        if !(w >= min && w <= tmax as f64) {
+            return Err(ParamError::Bin {
+                got: w,
+                min,
+                max_bins: MAX_BINS,
+            });
+        }
+        Ok(Some((w, (tmax as f64 / w - 1e-9).ceil() as usize)))
     }
 
     pub fn vmax(&self) -> u8 {
@@ -401,6 +641,85 @@ mod tests {
             vdr.with(None, Some(0.1), None, None).unwrap().model(),
             vdr.model()
         );
+    }
+
+    /// One range per option: the message clap shows (`Limit::expected`)
+    /// and the library's (`Limit::check`) say the same.
+    #[test]
+    fn limits_check_and_describe_their_range() {
+        assert_eq!(VMAX.check(100), Ok(100));
+        let e = VMAX.check(0).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "--vmax must be an integer in [1, 100] (sites per step), got 0"
+        );
+        assert!(e.contains(&VMAX.expected()));
+        assert_eq!(STEPS.check(MAX_STEPS), Ok(MAX_STEPS));
+        assert!(STEPS.check(MAX_STEPS + 1).is_err() && STEPS.check(0).is_err());
+        assert_eq!(WARMUP.check(0), Ok(0));
+        let e = SimParams::new(1, 0.5, 0.5, LENGTH_LIMIT + 1, 1, Init::Random).unwrap_err();
+        assert_eq!(
+            e,
+            ParamError::Integer {
+                limit: LENGTH,
+                got: LENGTH_LIMIT + 1
+            }
+        );
+        for l in [1, EXPLORER_LENGTH_LIMIT + 1] {
+            let e = explorer_length(l).unwrap_err().to_string();
+            assert!(
+                e.starts_with("--length must be an integer in [2, 100000] (sites) in the explorer")
+            );
+        }
+        assert_eq!(explorer_length(2), Ok(2));
+    }
+
+    /// p is checked by one rule: [0, 1] to simulate, [0, 1) to measure or
+    /// tabulate headways (same message for `headway` and `theory`).
+    #[test]
+    fn one_rule_for_the_braking_probability() {
+        let sim = |p| SimParams::new(1, p, 0.25, 100, 1, Init::Random);
+        assert!(sim(1.0).is_ok());
+        assert_eq!(
+            sim(1.0).unwrap().measurable(),
+            Err(ParamError::NoMotion(1.0))
+        );
+        assert_eq!(
+            TheoryPoint::new(1, 1.0, 0.25),
+            Err(ParamError::NoMotion(1.0))
+        );
+        for bad in [-0.1, 1.5, f64::NAN] {
+            let a = sim(bad).unwrap_err().to_string();
+            let b = TheoryPoint::new(1, bad, 0.25).unwrap_err().to_string();
+            assert_eq!(a, b);
+        }
+        assert_eq!(TheoryPoint::new(1, 0.5, 0.0), Err(ParamError::Density(0.0)));
+        let e = TheoryPoint::new(2, 0.5, 0.25).unwrap_err().to_string();
+        assert!(e.contains("theory is for Vmax 1 only"), "{e}");
+        let t = TheoryPoint::new(1, 0.5, 0.25).unwrap();
+        assert_eq!((t.p(), t.density()), (0.5, 0.25));
+    }
+
+    #[test]
+    fn p0_bins_and_shards() {
+        assert_eq!(
+            ModelKind::Vdr.with_given_p0(None),
+            Ok(Model::Vdr { p0: 0.5 })
+        );
+        assert_eq!(
+            ModelKind::Asep.with_given_p0(Some(0.3)),
+            Err(ParamError::P0WithoutVdr("asep"))
+        );
+        let ns = SimParams::new(1, 0.5, 0.25, 100, 1, Init::Random).unwrap();
+        assert_eq!(ns.bins(None, 100), Ok(None));
+        assert_eq!(ns.bins(Some(0.5), 100), Err(ParamError::BinDiscrete("ns")));
+        let asep = ns.with_model(Model::Asep).unwrap();
+        assert_eq!(asep.bins(None, 100), Ok(Some((DEFAULT_BIN, 1000))));
+        assert!(asep.bins(Some(1e-5), 100).is_err());
+        assert_eq!(parse_shard("1/4", 8), Ok((1, 4)));
+        for bad in ["4/4", "0/9", "-1/2", "1", "a/b"] {
+            assert!(parse_shard(bad, 8).is_err(), "{bad}");
+        }
     }
 
     #[test]

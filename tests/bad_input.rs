@@ -23,6 +23,9 @@ const CASES: &[(&[&str], &str)] = &[
     (&["headway", "--density", "0"], "--density"),
     (&["headway", "--density", "5e-324"], "--density 5e-324 "),
     (&["theory", "--density", "-0.1"], "--density"),
+    // Issue 16: the closed forms are those of Vmax = 1.
+    (&["theory", "--vmax", "2"], "theory is for Vmax 1 only"),
+    (&["theory", "--vmax", "0"], "[1, 100]"),
     (
         &["headway", "--density", "0.001", "--length", "100"],
         "vehicle",
@@ -120,6 +123,19 @@ const CASES: &[(&[&str], &str)] = &[
             "record", "--keys", "@q", "--out", "x.cast", "--size", "-1x5",
         ],
         "--size",
+    ),
+    // Issue 16: below the explorer's 60x16 every frame would say "too small".
+    (
+        &[
+            "record", "--keys", "@q", "--out", "x.cast", "--size", "59x16",
+        ],
+        "--size must be COLSxROWS with COLS in [60, 1000] and ROWS in [16, 1000]",
+    ),
+    (
+        &[
+            "record", "--keys", "@q", "--out", "x.cast", "--size", "60x15",
+        ],
+        "the explorer's smallest screen is 60x16",
     ),
     (
         &["record", "--keys", "@q", "--out", "x.cast", "--fps", "-1"],

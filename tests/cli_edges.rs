@@ -211,11 +211,15 @@ fn a_small_ring_is_compared_with_its_own_exact_flow() {
 }
 
 /// Review #6 and #9. `sweep` checks stationarity like `headway` (stderr and
-/// a column), and its JSON records every parameter beside the rows.
+/// a column), and its JSON records every parameter beside the rows. (With
+/// the default 4 replicas the check has 3 degrees of freedom and flags only
+/// |z| > 33; 8 replicas flag this jam's z of 18.)
 #[test]
 fn sweep_checks_stationarity_and_records_its_parameters() {
     let o = ns(&[
         "sweep",
+        "--replicas",
+        "8",
         "--init",
         "jam",
         "--warmup",
@@ -251,7 +255,7 @@ fn sweep_checks_stationarity_and_records_its_parameters() {
         ("warmup", "0"),
         ("steps", "500"),
         ("detector", "\"all\""),
-        ("replicas", "4"),
+        ("replicas", "8"),
         ("densities", "[0.3]"),
     ] {
         assert_eq!(p[k].to_string(), want, "params.{k}");

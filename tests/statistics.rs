@@ -318,3 +318,25 @@ fn stationarity_check_flags_a_relaxing_window() {
     let steady = check(Init::Stationary, 0);
     assert!(steady.ok, "{steady:?}");
 }
+
+/// Issue 16: with 2 replicas the error of the difference rests on one
+/// degree of freedom, so |z| > 4 happened in 3 of 20 stationary runs. From
+/// the exact steady state (`--init stationary`: every alarm is false) no
+/// seed of 20 may warn. (The z values still spread like Cauchy's: the old
+/// fixed |z| ≤ 4 flags one of these 20.)
+#[test]
+fn stationarity_check_does_not_cry_wolf_with_two_replicas() {
+    use ns_tui::measure::{Pool, ReplicaStats};
+    let mut false_alarms = Vec::new();
+    for seed in 1..=20 {
+        let sp = SimParams::new(1, 0.5, 0.25, 5000, seed, Init::Stationary).unwrap();
+        let stats: Vec<ReplicaStats> = (0..2)
+            .map(|k| Run::replica(&sp, k, 0, 2000, DetectorMode::Site(0)).stats())
+            .collect();
+        let st = Pool::new(stats, 5000).stationarity().unwrap();
+        if !st.ok {
+            false_alarms.push((seed, st.flow_z));
+        }
+    }
+    assert!(false_alarms.is_empty(), "{false_alarms:?}");
+}

@@ -11,6 +11,7 @@ mod cli_extras;
 mod cli_models;
 mod models;
 mod outputs;
+mod papercuts;
 mod reference_engine;
 mod replicas_cli;
 mod signals;

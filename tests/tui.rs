@@ -491,10 +491,10 @@ fn prompt_sets_exact_values_through_the_event_loop() {
     // The message of the bad value is the command line's.
     let status = app.view.status.clone().unwrap();
     assert!(
-        status.contains("--length must be at most 100000 sites in the explorer"),
+        status.contains("--length must be an integer in [2, 100000] (sites) in the explorer"),
         "{status}"
     );
-    assert!(screen_text(&term).contains("--length must be at most"));
+    assert!(screen_text(&term).contains("--length must be an integer in [2, 100000]"));
 }
 
 #[test]

@@ -1,4 +1,4 @@
-use super::{check_steps, sim_params};
+use super::sim_params;
 use crate::cli::BenchArgs;
 use ns_tui::measure::{ContinuousDetector, Detector, DetectorMode};
 use ns_tui::model::{Asep, Engine, Road};
@@ -21,7 +21,7 @@ fn summary(mut xs: Vec<f64>) -> (f64, f64, f64) {
 /// `ns-tui bench`: this machine's throughput for the given parameters.
 pub fn bench(args: &BenchArgs) -> anyhow::Result<()> {
     let params = sim_params(&args.sim, DEFAULT_LENGTH)?;
-    let steps = check_steps(args.steps)?;
+    let steps = args.steps;
     // --runs is range-checked by its parser (cli.rs).
     let runs = args.runs as usize;
     super::memory::check(&params, DetectorMode::All, 1)?;

@@ -1,8 +1,8 @@
 use super::sim_params;
 use crate::cli::{ExploreArgs, SimArgs};
 use crate::input::BadInput;
-use ns_tui::params::ParamError;
-use ns_tui::tui::app::{DEFAULT_WARMUP, TUI_MAX_LENGTH};
+use ns_tui::params::explorer_length;
+use ns_tui::tui::app::DEFAULT_WARMUP;
 use ns_tui::tui::{Options, run};
 use std::path::Path;
 
@@ -11,18 +11,9 @@ use std::path::Path;
 pub const DEFAULT_LENGTH: u64 = 1_000;
 
 /// Validated explorer options, for the explorer and for `record`.
-pub fn options(sim: &SimArgs, fps: u32, export_dir: &Path, ascii: bool) -> anyhow::Result<Options> {
+pub fn options(sim: &SimArgs, export_dir: &Path, ascii: bool) -> anyhow::Result<Options> {
     let params = sim_params(sim, DEFAULT_LENGTH)?;
-    if params.length() as u64 > TUI_MAX_LENGTH {
-        return Err(ParamError::ExplorerLength {
-            got: params.length() as u64,
-            max: TUI_MAX_LENGTH,
-        }
-        .into());
-    }
-    if !(1..=240).contains(&fps) {
-        return Err(ParamError::Fps(fps as u64).into());
-    }
+    explorer_length(params.length() as u64)?;
     if !export_dir.is_dir() {
         return Err(BadInput::new(format!(
             "--export-dir {}: {}",
@@ -47,7 +38,7 @@ pub fn options(sim: &SimArgs, fps: u32, export_dir: &Path, ascii: bool) -> anyho
 
 /// `ns-tui` with no subcommand: the interactive explorer.
 pub fn explore(args: &ExploreArgs) -> anyhow::Result<()> {
-    let opts = options(&args.sim, args.fps, &args.export_dir, args.ascii)?;
+    let opts = options(&args.sim, &args.export_dir, args.ascii)?;
     if !std::io::IsTerminal::is_terminal(&std::io::stdout()) {
         anyhow::bail!(
             "the explorer needs a terminal on stdout (use a subcommand, e.g. `ns-tui headway`, for scripts)"

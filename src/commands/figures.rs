@@ -1,4 +1,3 @@
-use super::check_replicas;
 use super::progress;
 use crate::cli::FiguresArgs;
 use crate::input::BadInput;
@@ -66,7 +65,7 @@ pub fn figures(args: &FiguresArgs) -> anyhow::Result<()> {
     ns_tui::report::check_writable(&dir.join("fig1a.csv"))
         .with_context(|| format!("--out {}", dir.display()))?;
     let size = if args.quick { QUICK } else { FULL };
-    let replicas = check_replicas(args.replicas.unwrap_or(if args.quick { 2 } else { 4 }))?;
+    let replicas = args.replicas.unwrap_or(if args.quick { 2 } else { 4 });
     let grid: Vec<f64> = {
         let n = ((1.0 - 2.0 * size.fig3_step) / size.fig3_step + 1e-9).round() as usize;
         (0..=n)

@@ -1,10 +1,8 @@
-use super::{
-    check_bin, check_replicas, check_steps, check_tmax, default_warmup, measured_params, memory,
-    parse_shard, progress,
-};
-use crate::cli::{DEFAULT_REPLICAS, HeadwayArgs};
+use super::{default_warmup, measured_params, memory, progress};
+use crate::cli::HeadwayArgs;
 use anyhow::Context;
 use ns_tui::measure::{AsepRun, DetectorMode, Pool, Run, Stationarity};
+use ns_tui::params::parse_shard;
 use ns_tui::report::{AsepReport, Format, HeadwayReport, ReportParams};
 use rayon::prelude::*;
 
@@ -12,16 +10,19 @@ use rayon::prelude::*;
 /// far below the statistical error of a default run.
 pub const DEFAULT_LENGTH: u64 = 10_000;
 
+/// Default `--replicas` (`sweep` defaults to 4 per density): enough spread
+/// for a standard error (15 degrees of freedom) at a few seconds' cost.
+pub const DEFAULT_REPLICAS: u64 = 16;
+
 /// `ns-tui headway`: `--replicas` independent runs in parallel, pooled, with
 /// their histogram beside the theory (the ASEP's binned, as time is
 /// continuous).
 pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     let params = measured_params(&args.sim, DEFAULT_LENGTH)?;
-    let steps = check_steps(args.steps)?;
-    let tmax = check_tmax(args.tmax)?;
+    let (steps, tmax) = (args.steps, args.tmax);
     let mode = DetectorMode::parse(&args.detector, params.length())?;
-    let bins = check_bin(args.bin, &params, tmax)?;
-    let replicas = check_replicas(args.replicas.unwrap_or(DEFAULT_REPLICAS))?;
+    let bins = params.bins(args.bin, tmax)?;
+    let replicas = args.replicas.unwrap_or(DEFAULT_REPLICAS);
     let shard = args
         .shard
         .as_deref()

@@ -1,7 +1,10 @@
-//! The headless subcommands, one file each, and the checks that turn raw
-//! command-line values into validated parameters.
+//! The headless subcommands, one file each, and the mapping of raw
+//! command-line values onto the validated types of `ns_tui::params` (which
+//! hold every rule and limit: nothing is checked here that clap or the
+//! library already checks).
 
 mod bench;
+mod completions;
 pub mod explore;
 mod figures;
 mod headway;
@@ -12,6 +15,7 @@ mod sweep;
 mod theory;
 
 pub use bench::bench;
+pub use completions::completions;
 pub use explore::explore;
 pub use figures::figures;
 pub use headway::headway;
@@ -21,8 +25,7 @@ pub use sweep::sweep;
 pub use theory::theory;
 
 use crate::cli::SimArgs;
-use ns_tui::measure::MAX_BINS;
-use ns_tui::params::{Model, ParamError, SimParams};
+use ns_tui::params::{ParamError, SimParams};
 
 /// Warm-up when `--warmup` is not given: long enough that, at the default
 /// run size, the bias left by the random start is well below the reported
@@ -43,13 +46,6 @@ pub fn default_warmup(params: &SimParams) -> u64 {
     }
 }
 
-/// Largest `--steps` (about 2·10^9: far beyond any run that finishes).
-pub const MAX_STEPS: u64 = (1 << 31) - 2;
-pub const MAX_TMAX: u64 = ns_tui::measure::HIST_CAP as u64 - 1;
-
-/// Default `--bin` of the ASEP's continuous headways.
-pub const DEFAULT_BIN: f64 = 0.1;
-
 /// Writes a command's output; a failure names `--output` only when the
 /// user gave it (standard output by default is named by the error itself).
 pub fn write_out(path: Option<&std::path::Path>, bytes: &[u8]) -> anyhow::Result<()> {
@@ -61,112 +57,27 @@ pub fn write_out(path: Option<&std::path::Path>, bytes: &[u8]) -> anyhow::Result
     }
 }
 
+/// The run `args` describe, on `default_length` sites unless `--length`
+/// is given; every check is [`SimParams`]'s.
 pub fn sim_params(args: &SimArgs, default_length: u64) -> Result<SimParams, ParamError> {
-    let model = args
-        .model
-        .with_p0(args.p0.unwrap_or(Model::DEFAULT_P0) + 0.0);
     // `+ 0.0` turns a typed `-0` into 0, so no output records "p": -0.0.
-    let params = SimParams::new(
+    let model = args.model.with_given_p0(args.p0.map(|p0| p0 + 0.0))?;
+    SimParams::new(
         args.vmax,
         args.p + 0.0,
         args.density,
         args.length.unwrap_or(default_length),
         args.seed,
         args.init,
-    )?;
-    if args.p0.is_some() && model.p0().is_none() {
-        return Err(ParamError::P0WithoutVdr(model.name()));
-    }
-    params.with_model(model)
-}
-
-/// `--bin` for `params`: the width and the number of bins up to `tmax`.
-/// Continuous-time models only; refused for the others.
-pub fn check_bin(
-    bin: Option<f64>,
-    params: &SimParams,
-    tmax: u32,
-) -> Result<Option<(f64, usize)>, ParamError> {
-    let model = params.model();
-    if !model.is_continuous() {
-        return match bin {
-            Some(_) => Err(ParamError::BinDiscrete(model.name())),
-            None => Ok(None),
-        };
-    }
-    let w = bin.unwrap_or(DEFAULT_BIN);
-    let min = tmax as f64 / MAX_BINS as f64;
-    if !(w >= min && w <= tmax as f64) {
-        return Err(ParamError::Bin {
-            got: w,
-            min,
-            max_bins: MAX_BINS,
-        });
-    }
-    Ok(Some((w, (tmax as f64 / w - 1e-9).ceil() as usize)))
+    )?
+    .with_model(model)
 }
 
 /// Parameters of a run whose headways are measured (`headway`, `sweep`):
-/// as [`sim_params`], and p < 1, since at p = 1 no vehicle ever moves and
-/// there is no headway to measure (the explorer and `bench` accept p = 1).
+/// as [`sim_params`], and p < 1 ([`SimParams::measurable`]; the explorer
+/// and `bench` accept p = 1).
 pub fn measured_params(args: &SimArgs, default_length: u64) -> Result<SimParams, ParamError> {
-    let params = sim_params(args, default_length)?;
-    if params.p() >= 1.0 {
-        return Err(ParamError::NoMotion(params.p()));
-    }
-    Ok(params)
-}
-
-pub fn check_steps(steps: u64) -> Result<u64, ParamError> {
-    if (1..=MAX_STEPS).contains(&steps) {
-        Ok(steps)
-    } else {
-        Err(ParamError::Steps {
-            got: steps,
-            max: MAX_STEPS,
-        })
-    }
-}
-
-pub fn check_tmax(tmax: u64) -> Result<u32, ParamError> {
-    if (1..=MAX_TMAX).contains(&tmax) {
-        Ok(tmax as u32)
-    } else {
-        Err(ParamError::Tmax {
-            got: tmax,
-            max: MAX_TMAX,
-        })
-    }
-}
-
-/// Largest `--replicas`.
-pub const MAX_REPLICAS: u64 = 100_000;
-
-pub fn check_replicas(r: u64) -> Result<u64, ParamError> {
-    if (1..=MAX_REPLICAS).contains(&r) {
-        Ok(r)
-    } else {
-        Err(ParamError::Replicas {
-            got: r,
-            max: MAX_REPLICAS,
-        })
-    }
-}
-
-/// `K/N` with `0 <= K < N <= replicas`.
-pub fn parse_shard(s: &str, replicas: u64) -> Result<(u64, u64), ParamError> {
-    let bad = || ParamError::Shard {
-        got: s.to_string(),
-        max: replicas,
-    };
-    let (k, n) = s.split_once('/').ok_or_else(bad)?;
-    let k: u64 = k.trim().parse().map_err(|_| bad())?;
-    let n: u64 = n.trim().parse().map_err(|_| bad())?;
-    if k < n && n <= replicas {
-        Ok((k, n))
-    } else {
-        Err(bad())
-    }
+    sim_params(args, default_length)?.measurable()
 }
 
 /// A progress bar on stderr, drawn only when stderr is a terminal.

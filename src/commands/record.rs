@@ -1,15 +1,18 @@
 use crate::cli::RecordArgs;
 use crate::input::BadInput;
 use anyhow::Context;
+use ns_tui::params::MAX_RECORD_SIDE;
 use ns_tui::report::Output;
 use ns_tui::tui::record::{parse_script, record_to as record_cast};
+use ns_tui::tui::{MIN_HEIGHT, MIN_WIDTH};
 use std::path::Path;
 
-/// `COLSxROWS`, each in 1..=1000.
+/// `COLSxROWS`, from the explorer's smallest screen (below it every frame
+/// would be the "terminal too small" notice) to [`MAX_RECORD_SIDE`] a side.
 fn parse_size(s: &str) -> Result<(u16, u16), BadInput> {
     let bad = || {
         BadInput::new(format!(
-            "--size must be COLSxROWS with each in [1, 1000], e.g. 100x30, got '{s}'"
+            "--size must be COLSxROWS with COLS in [{MIN_WIDTH}, {MAX_RECORD_SIDE}] and ROWS in [{MIN_HEIGHT}, {MAX_RECORD_SIDE}] (the explorer's smallest screen is {MIN_WIDTH}x{MIN_HEIGHT}), e.g. 100x30, got '{s}'"
         ))
     };
     let (c, r) = s.split_once(['x', 'X']).ok_or_else(bad)?;
@@ -17,7 +20,7 @@ fn parse_size(s: &str) -> Result<(u16, u16), BadInput> {
         c.trim().parse().map_err(|_| bad())?,
         r.trim().parse().map_err(|_| bad())?,
     );
-    if !(1..=1000).contains(&c) || !(1..=1000).contains(&r) {
+    if !(MIN_WIDTH..=MAX_RECORD_SIDE).contains(&c) || !(MIN_HEIGHT..=MAX_RECORD_SIDE).contains(&r) {
         return Err(bad());
     }
     Ok((c, r))
@@ -42,7 +45,7 @@ fn read_keys(path: &Path) -> Result<String, BadInput> {
 /// `ns-tui record`: the explorer on a key script, as an asciicast v2 file
 /// written to `--out` as it is produced (atomically, see `report::Output`).
 pub fn record(args: &RecordArgs) -> anyhow::Result<()> {
-    let opts = super::explore::options(&args.sim, args.fps, &args.export_dir, args.ascii)?;
+    let opts = super::explore::options(&args.sim, &args.export_dir, args.ascii)?;
     let (cols, rows) = parse_size(&args.size)?;
     let text = read_keys(&args.keys)?;
     let script = parse_script(&text)

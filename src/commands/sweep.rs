@@ -1,11 +1,9 @@
-use super::{
-    DEFAULT_BIN, check_replicas, check_steps, default_warmup, measured_params, memory, progress,
-};
+use super::{default_warmup, measured_params, memory, progress};
 use crate::cli::SweepArgs;
 use crate::input::{BadInput, show};
 use anyhow::Context;
 use ns_tui::measure::{AsepRun, ContinuousSummary, DetectorMode, Pool, ReplicaStats, Run, Summary};
-use ns_tui::params::ParamError;
+use ns_tui::params::{DEFAULT_BIN, ParamError};
 use ns_tui::report::{Format, csv};
 use ns_tui::theory::headway::most_probable_eq18;
 use ns_tui::theory::{Curve, exact_ring_flow_for, has_curve};
@@ -145,8 +143,7 @@ pub struct SweepReport<'a> {
 /// `--replicas`), so a row does not depend on which other densities ran.
 pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let densities = parse_densities(&args.densities).map_err(|e| BadInput::new(e.to_string()))?;
-    let steps = check_steps(args.steps)?;
-    let replicas = check_replicas(args.replicas)?;
+    let (steps, replicas) = (args.steps, args.replicas);
     let length = super::headway::DEFAULT_LENGTH;
     // Validate every run's parameters before starting any.
     let runs = densities

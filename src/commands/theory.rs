@@ -1,5 +1,5 @@
-use super::check_tmax;
 use crate::cli::TheoryArgs;
+use ns_tui::params::TheoryPoint;
 use ns_tui::report::{Format, csv};
 use ns_tui::theory::TheoryTable;
 
@@ -32,8 +32,11 @@ struct TheoryParams {
 
 /// `ns-tui theory`: the analytic curves for Vmax = 1 at one (p, c).
 pub fn theory(args: &TheoryArgs) -> anyhow::Result<()> {
-    let tmax = check_tmax(args.tmax)?;
-    let table = TheoryTable::new(args.p, args.density, tmax)?;
+    let tmax = args.tmax;
+    // `+ 0.0` turns a typed `-0` into 0, so no output records "p": -0.0.
+    let point = TheoryPoint::new(args.vmax, args.p + 0.0, args.density)?;
+    let (p, density) = (point.p(), point.density());
+    let table = TheoryTable::new(p, density, tmax)?;
     let text = match args.out.format {
         Format::Csv => {
             let mut s = String::from("t,eq12,eq13,eq18,asep\n");
@@ -59,17 +62,10 @@ pub fn theory(args: &TheoryArgs) -> anyhow::Result<()> {
                 })
                 .collect();
             let doc = TheoryDoc {
-                params: TheoryParams {
-                    p: args.p + 0.0,
-                    density: args.density,
-                    tmax,
-                },
+                params: TheoryParams { p, density, tmax },
                 exact_flow: table.exact_flow,
                 mean_headway: 1.0 / table.exact_flow,
-                most_probable_eq18: ns_tui::theory::headway::most_probable_eq18(
-                    args.p,
-                    args.density,
-                )?,
+                most_probable_eq18: ns_tui::theory::headway::most_probable_eq18(p, density)?,
                 distribution: rows,
             };
             serde_json::to_string_pretty(&doc)? + "\n"

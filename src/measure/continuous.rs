@@ -6,9 +6,6 @@ use crate::model::Asep;
 use crate::params::SimParams;
 use serde::Serialize;
 
-/// Most bins a histogram may have (`--tmax / --bin`).
-pub const MAX_BINS: u64 = 1_000_000;
-
 /// Records, per watched bond, the time of its last crossing, and bins the
 /// time since then at every new crossing: bin `k` (1-based) holds the
 /// headways in `((k−1)W, kW]`.

@@ -3,7 +3,8 @@ use serde::Serialize;
 /// Headways above this are counted only in [`Histogram::overflow`]: a bound
 /// on memory that no physical run approaches (mean headways are `1/J`, a few
 /// tens of steps).
-pub const HIST_CAP: usize = 1 << 16;
+/// (`--tmax` lists at most the headways below it: `params::MAX_TMAX`.)
+pub const HIST_CAP: usize = crate::params::MAX_TMAX as usize + 1;
 
 /// Counts of time headways `t = 0, 1, …` (in time steps).
 ///

@@ -13,7 +13,7 @@ mod run;
 mod summary;
 
 pub use blocks::{Block, Blocks, MIN_BLOCKS};
-pub use continuous::{AsepRun, ContinuousDetector, ContinuousSummary, MAX_BINS};
+pub use continuous::{AsepRun, ContinuousDetector, ContinuousSummary};
 pub use detector::{Detector, DetectorMode};
 pub use fit::{Fit, fit_headways, tau_for};
 pub use histogram::{HIST_CAP, Histogram};

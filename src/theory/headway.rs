@@ -6,7 +6,8 @@
 //! = (xⁿ − zⁿ)/(x − z)`; [`dpow`] evaluates it without the 0/0 of the
 //! quotient when `x ≈ z`.
 
-use super::pairs::{PairProbs, TheoryError};
+use super::pairs::PairProbs;
+use crate::params::ParamError;
 use serde::Serialize;
 
 /// `Σ_{k=0}^{n−1} x^k z^{n−1−k}` for `x, z ∈ [0, 1]`, given `h = x − z`
@@ -200,7 +201,7 @@ pub struct TheoryTable {
 }
 
 impl TheoryTable {
-    pub fn new(p: f64, c: f64, tmax: u32) -> Result<TheoryTable, TheoryError> {
+    pub fn new(p: f64, c: f64, tmax: u32) -> Result<TheoryTable, ParamError> {
         let ns = PairProbs::ns(p, c)?;
         let mf = PairProbs::asep(p, c)?;
         Ok(TheoryTable {
@@ -236,7 +237,7 @@ impl TheoryTable {
 /// eq. (18) continued to real `t` ([`eq18_real`]; P(t) is unimodal: it is the
 /// law of a sum of waiting times with log-concave laws), then settled on the
 /// best integer next to it.
-pub fn most_probable_eq18(p: f64, c: f64) -> Result<u64, TheoryError> {
+pub fn most_probable_eq18(p: f64, c: f64) -> Result<u64, ParamError> {
     let pp = PairProbs::ns(p, c)?;
     let mean = 1.0 / super::exact_flow(p, c)?;
     Ok(if mean < 1e5 {

@@ -14,7 +14,7 @@ pub mod headway;
 pub mod pairs;
 
 pub use headway::{Curve, TheoryTable};
-pub use pairs::{PairProbs, TheoryError, exact_flow};
+pub use pairs::{PairProbs, exact_flow};
 
 use crate::params::{Model, SimParams};
 

@@ -1,14 +1,5 @@
+use crate::params::{ParamError, TheoryPoint};
 use serde::Serialize;
-use thiserror::Error;
-
-/// Parameters for which the theory is undefined.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum TheoryError {
-    #[error("--p must be in [0, 1) for the theory (p = 1 stops every vehicle), got {0:?}")]
-    BrakeProbability(f64),
-    #[error("--density must be in (0, 1) for the theory, got {0:?}")]
-    Density(f64),
-}
 
 /// The 2-cluster steady state of the NS model with Vmax = 1 (eqs. 3–7) and the
 /// derived quantities the headway formulas use. Notation `C(a|b̲)`: the
@@ -43,20 +34,16 @@ pub struct PairProbs {
     pub ab_minus_p: f64,
 }
 
-fn check(p: f64, c: f64) -> Result<(), TheoryError> {
-    if !(0.0..1.0).contains(&p) {
-        return Err(TheoryError::BrakeProbability(p));
-    }
-    if !(c > 0.0 && c < 1.0) {
-        return Err(TheoryError::Density(c));
-    }
-    Ok(())
+/// The closed forms hold for `p` in [0, 1) and `c` in (0, 1): the rule of
+/// [`TheoryPoint`], the one validated type of the theory's inputs.
+fn check(p: f64, c: f64) -> Result<(), ParamError> {
+    TheoryPoint::new(1, p, c).map(drop)
 }
 
 /// Exact flow of the NS model with Vmax = 1, `J = ½(1 − √(1 − 4qc(1−c)))`,
 /// evaluated as `2qcd / (1 + √(1 − 4qcd))`, which is the same number without
 /// the cancellation of the printed form at small `qcd`.
-pub fn exact_flow(p: f64, c: f64) -> Result<f64, TheoryError> {
+pub fn exact_flow(p: f64, c: f64) -> Result<f64, ParamError> {
     check(p, c)?;
     let (q, d) = (1.0 - p, 1.0 - c);
     let s = (1.0 - 4.0 * q * c * d).sqrt();
@@ -72,7 +59,7 @@ impl PairProbs {
     /// used instead. Likewise `1 − y/d` (eq. 3) cancels as `c → 1` and
     /// `1 − y/c` (eq. 6) as `c → 0`; with `(s + d − c)(s − d + c) = 4pcd`
     /// both are evaluated from whichever factor has no cancellation.
-    pub fn ns(p: f64, c: f64) -> Result<PairProbs, TheoryError> {
+    pub fn ns(p: f64, c: f64) -> Result<PairProbs, ParamError> {
         check(p, c)?;
         let (q, d) = (1.0 - p, 1.0 - c);
         let s = (1.0 - 4.0 * q * c * d).sqrt();
@@ -112,7 +99,7 @@ impl PairProbs {
     /// `C(1̲|1) = C(1|0̲) = c`, `C(1̲|0) = C(0|0̲) = 1 − c`. Then `A = p + qc`,
     /// `B = p + qd` and `AB − p = q²cd`, which is not zero: eq. (18) applies
     /// in its general form.
-    pub fn asep(p: f64, c: f64) -> Result<PairProbs, TheoryError> {
+    pub fn asep(p: f64, c: f64) -> Result<PairProbs, ParamError> {
         check(p, c)?;
         let (q, d) = (1.0 - p, 1.0 - c);
         Ok(PairProbs {

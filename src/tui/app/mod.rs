@@ -28,8 +28,6 @@ use std::time::Duration;
 const UPDATES_PER_FRAME: u64 = 6_000_000;
 /// Warm-up after every (re)start, in time steps.
 pub const DEFAULT_WARMUP: u64 = 300;
-/// Largest ring the explorer draws (headless commands take far larger ones).
-pub const TUI_MAX_LENGTH: u64 = 100_000;
 /// Headways tabulated for theory, distance and export.
 pub const TMAX: u32 = 200;
 

@@ -4,9 +4,9 @@
 //! [`ParamError`](crate::params::ParamError) messages), so `:p 2` says what
 //! `--p 2` says. A new option (`:model`, `:p0`) is one more table entry.
 
-use super::{App, TUI_MAX_LENGTH};
+use super::App;
 use crate::measure::DetectorMode;
-use crate::params::{Model, ModelKind, ParamError, SimParams};
+use crate::params::{Model, ModelKind, ParamError, SimParams, explorer_length};
 use crate::tui::app::clock::MAX_SPEED;
 
 pub struct Command {
@@ -52,20 +52,8 @@ pub const COMMANDS: &[Command] = &[
         arg: "ring length in sites",
         values: &[],
         run: |app, v| {
-            let l = integer("--length", v)?;
-            if l > TUI_MAX_LENGTH {
-                return Err(ParamError::ExplorerLength {
-                    got: l,
-                    max: TUI_MAX_LENGTH,
-                }
-                .to_string());
-            }
             // The explorer's range, not the headless commands' one.
-            if l < 2 {
-                return Err(format!(
-                    "--length must be an integer in [2, {TUI_MAX_LENGTH}] (sites) in the explorer, got {l}"
-                ));
-            }
+            let l = explorer_length(integer("--length", v)?).map_err(|e| e.to_string())?;
             app.set_params(
                 |s| {
                     SimParams::new(s.vmax() as u64, s.p(), s.density(), l, s.seed(), s.init())?
