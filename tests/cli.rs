@@ -44,7 +44,7 @@ fn headway_csv_and_json_schemas() {
     ]));
     assert_eq!(
         out.lines().next(),
-        Some("t,count,simulated,stderr,eq12,eq18,asep")
+        Some("t,count,simulated,stderr,eq12,eq18,ring,asep")
     );
     assert_eq!(out.lines().count(), 22);
     // Vmax ≠ 1: theory cells empty.
@@ -91,7 +91,16 @@ fn headway_csv_and_json_schemas() {
         assert!(json["summary"]["fit"][key].is_number(), "{key}");
     }
     let row = &json["distribution"][3];
-    for key in ["t", "count", "simulated", "stderr", "eq12", "eq18", "asep"] {
+    for key in [
+        "t",
+        "count",
+        "simulated",
+        "stderr",
+        "eq12",
+        "eq18",
+        "ring",
+        "asep",
+    ] {
         assert!(row[key].is_number(), "{key}");
     }
     assert_eq!(json["params"]["detector"], "all");

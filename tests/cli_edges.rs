@@ -171,7 +171,7 @@ fn the_memory_guard_counts_the_rings_that_run_at_once() {
 
 /// Review #4. On a 20-site ring `exact_flow` is the ring's own (the exact
 /// measure's q·E[m]/L), which the measured flow matches; the large-ring
-/// value is labelled as such, and the finite-size effect is flagged.
+/// value is labelled as such, and the finite-size effect is a number.
 #[test]
 fn a_small_ring_is_compared_with_its_own_exact_flow() {
     let o = ns(&[
@@ -206,8 +206,21 @@ fn a_small_ring_is_compared_with_its_own_exact_flow() {
         (flow - inf).abs() > 4.0 * se,
         "{flow} ± {se} vs infinite {inf}"
     );
-    assert_eq!(v["finite_size_ok"], false);
-    assert!(stderr(&o).contains("finite-size"), "{}", stderr(&o));
+    // The finite-size correction is a number, not a flag: the largest
+    // |ring − eq18| of the rows, the ring column being the exact law of
+    // this ring (L 20, N 5); max_abs_z is computed against it.
+    assert!(v.get("finite_size_ok").is_none());
+    let rows = v["distribution"].as_array().unwrap();
+    let ring: Vec<f64> = rows.iter().map(|r| r["ring"].as_f64().unwrap()).collect();
+    let tmax = rows.len() as u32 - 1;
+    assert_eq!(ring, ns_tui::theory::ns_ring_law(0.5, 20, 5, tmax).unwrap());
+    let gap = rows
+        .iter()
+        .zip(&ring)
+        .map(|(r, p)| (p - r["eq18"].as_f64().unwrap()).abs())
+        .fold(0.0, f64::max);
+    assert_eq!(s["ring_vs_eq18"].as_f64(), Some(gap));
+    assert!(s["max_abs_z"].is_number());
 }
 
 /// Review #6 and #9. `sweep` checks stationarity like `headway` (stderr and

@@ -72,7 +72,16 @@ fn csv_header_is_the_json_row_keys() {
     assert_eq!(csv.lines().next().unwrap(), keys.join(","));
     assert_eq!(
         keys,
-        ["t", "count", "simulated", "stderr", "eq12", "eq18", "asep"]
+        [
+            "t",
+            "count",
+            "simulated",
+            "stderr",
+            "eq12",
+            "eq18",
+            "ring",
+            "asep"
+        ]
     );
     // The cells are the same numbers.
     let row: Vec<&str> = csv.lines().nth(5).unwrap().split(',').collect();

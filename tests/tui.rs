@@ -4,6 +4,7 @@
 
 use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
 use ns_tui::params::{Init, SimParams};
+use ns_tui::theory::Curve;
 use ns_tui::tui::app::{App, Overlay, SPEEDS};
 use ns_tui::tui::keymap::{Action, KEYMAP};
 use ns_tui::tui::{Options, ScriptDriver, handle_event, run_loop};
@@ -262,16 +263,19 @@ fn keys_change_parameters_and_restart_with_warmup() {
         app.clock.rate,
         SPEEDS[SPEEDS.iter().position(|&r| r == s).unwrap() + 1]
     );
-    // Curve cycle for Vmax = 1.
+    // Curve cycle for Vmax = 1: the exact ring law first, then eq. 18,
+    // eq. 12, the paper's mean-field curve, the fit and none.
     let mut seen = vec![app.view.overlay];
-    for _ in 0..5 {
+    for _ in 0..6 {
         app.apply(Action::Theory);
         seen.push(app.view.overlay);
     }
-    assert_eq!(seen[0], seen[5]);
+    assert_eq!(seen[0], Overlay::Theory(Curve::Ring));
+    assert_eq!(seen[1], Overlay::Theory(Curve::Eq18));
+    assert_eq!(seen[0], seen[6]);
     assert_eq!(
         seen.iter().collect::<std::collections::HashSet<_>>().len(),
-        5
+        6
     );
     // Help: any key closes it and does nothing else; then q quits.
     app.apply(Action::Help);
@@ -313,7 +317,7 @@ fn export_writes_headway_schema_or_reports_the_error() {
     let csv = std::fs::read_to_string(dir.path().join(&names[0])).unwrap();
     assert_eq!(
         csv.lines().next(),
-        Some("t,count,simulated,stderr,eq12,eq18,asep")
+        Some("t,count,simulated,stderr,eq12,eq18,ring,asep")
     );
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join(&names[1])).unwrap())

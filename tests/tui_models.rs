@@ -68,7 +68,7 @@ fn model_key_cycles_ns_vdr_asep_and_p0_keys_act_on_vdr_only() {
     assert!(screen(&a, 120, 40).contains("model    asep  M: next"));
     a.apply(Action::Model);
     assert_eq!(a.sim.params.model(), Model::Ns);
-    assert_eq!(a.view.overlay, Overlay::Theory(Curve::Eq18));
+    assert_eq!(a.view.overlay, Overlay::Theory(Curve::Ring));
 }
 
 #[test]

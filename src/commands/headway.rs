@@ -5,7 +5,7 @@ use super::{
 use crate::cli::{DEFAULT_REPLICAS, HeadwayArgs};
 use anyhow::Context;
 use ns_tui::measure::{AsepRun, DetectorMode, Pool, Run, Stationarity};
-use ns_tui::report::{AsepReport, Format, HeadwayReport, ReportParams};
+use ns_tui::report::{Format, HeadwayReport, MIN_EXPECTED_FOR_Z, Report, ReportParams};
 use rayon::prelude::*;
 
 /// Default ring for headless runs: large enough that finite-size effects are
@@ -68,28 +68,18 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     rp.shard = shard.map(|(i, n)| format!("{i}/{n}"));
     rp.bin = bins.map(|(width, _)| width);
     let pool = Pool::new(stats, params.length());
-    let text = if rp.bin.is_some() {
-        let report = AsepReport::build(&params, rp, &pool);
-        warn_if_drifting(report.summary.stationarity);
-        match args.out.format {
-            Format::Csv => report.to_csv(),
-            Format::Json => report.to_json(),
-        }
-    } else {
-        let report = HeadwayReport::build(&params, rp, &pool);
-        warn_if_drifting(report.summary.stationarity);
-        warn_if_truncated(&report);
-        warn_if_finite_size(&report, params.length());
-        if report.summary.samples == 0 {
+    let report = Report::build(&params, rp, &pool);
+    warn_if_drifting(report.stationarity());
+    if let Report::Steps(r) = &report {
+        warn_if_truncated(r);
+        note_finite_size(r);
+        if r.summary.samples == 0 {
             eprintln!(
                 "warning: no headway ended in the {steps}-step window at the detector; raise --steps"
             );
         }
-        match args.out.format {
-            Format::Csv => report.to_csv(),
-            Format::Json => report.to_json(),
-        }
-    };
+    }
+    let text = report.to_text(args.out.format);
     super::write_out(args.out.output.as_deref(), text.as_bytes())?;
     Ok(())
 }
@@ -139,14 +129,73 @@ fn short(x: f64) -> String {
     format!("{x:.3e}")
 }
 
-/// Eq. 18 is a large-ring law: say so when this ring's exact flow differs
-/// from the large-ring one by more than the flow's error.
-pub fn warn_if_finite_size(report: &HeadwayReport, length: u32) {
-    if report.finite_size_ok == Some(false)
-        && let (Some(r), Some(i)) = (report.exact_flow, report.exact_flow_infinite_ring)
-    {
-        eprintln!(
-            "warning: on --length {length} the exact flow is {r:.6}, the infinite ring's {i:.6}: the finite-size correction exceeds the error, so eq. 18 (L -> infinity) and max_abs_z against it show finite-size effects; use a longer --length"
+/// Eq. 18 is the infinite ring's law and `max_abs_z` compares with the
+/// exact law of the ring simulated: when the two differ by more than a
+/// typical error of the run, a note on stderr says by how much.
+pub fn note_finite_size(report: &HeadwayReport) {
+    if let Some(note) = finite_size_note(report) {
+        eprintln!("{note}");
+    }
+}
+
+/// The note, when `ring_vs_eq18` exceeds a typical error of the run (the
+/// median over the bins `max_abs_z` can use), with eq18's own max |z|.
+fn finite_size_note(report: &HeadwayReport) -> Option<String> {
+    let gap = report.summary.ring_vs_eq18?;
+    let samples = report.summary.samples as f64;
+    let mut errors: Vec<f64> = report
+        .distribution
+        .iter()
+        .filter(|r| r.ring.is_some_and(|p| p * samples >= MIN_EXPECTED_FOR_Z))
+        .filter_map(|r| r.stderr.filter(|&se| se > 0.0))
+        .collect();
+    errors.sort_by(f64::total_cmp);
+    let typical = *errors.get(errors.len() / 2)?;
+    let z = report
+        .eq18_max_abs_z()
+        .map_or(String::new(), |z| format!(" (eq18's max |z| here: {z:.1})"));
+    (gap > typical).then(|| {
+        format!(
+            "note: finite-size correction on --length {}: the ring's exact law differs from eq. 18 (L -> infinity) by up to {gap:.1e} (ring_vs_eq18), more than a typical error of this run ({typical:.1e}); max_abs_z compares with the ring, the eq18 column is the infinite ring's{z}",
+            report.params.length,
+        )
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ns_tui::params::{Init, SimParams};
+
+    /// A report of 4 short replicas on 100 sites, whose `ring` column is
+    /// then set to eq. 18 shifted by `shift` at t = 3 (what the note reads,
+    /// whatever law `ring.rs` implements).
+    fn report(shift: f64) -> HeadwayReport {
+        let sp = SimParams::new(1, 0.5, 0.3, 100, 9, Init::Random).unwrap();
+        let stats = (0..4)
+            .map(|k| Run::replica(&sp, k, 300, 2000, DetectorMode::All).stats())
+            .collect();
+        let rp = ReportParams::new(&sp, 300, 2000, DetectorMode::All, 30, 4);
+        let Report::Steps(mut r) = Report::build(&sp, rp, &Pool::new(stats, 100)) else {
+            unreachable!("NS reports in steps")
+        };
+        for row in &mut r.distribution {
+            row.ring = row.eq18.map(|e| if row.t == 3 { e + shift } else { e });
+        }
+        r.summary.ring_vs_eq18 = Some(shift.abs());
+        r
+    }
+
+    #[test]
+    fn the_finite_size_note_appears_when_the_correction_exceeds_the_errors() {
+        let r = report(0.0);
+        assert_eq!(finite_size_note(&r), None);
+        let se = r.distribution[3].stderr.unwrap();
+        let note = finite_size_note(&report(5.0 * se)).expect("a note");
+        assert!(
+            note.contains("--length 100") && note.contains("ring_vs_eq18"),
+            "{note}"
         );
+        assert_eq!(finite_size_note(&report(0.01 * se)), None);
     }
 }

@@ -2,7 +2,7 @@ use crate::cli::MergeArgs;
 use crate::input::BadInput;
 use anyhow::Context;
 use ns_tui::measure::{Pool, ReplicaStats};
-use ns_tui::report::{AsepReport, HeadwayReport, ReportParams};
+use ns_tui::report::{Report, ReportParams};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use thiserror::Error;
@@ -131,15 +131,9 @@ fn merge_files(args: &MergeArgs) -> anyhow::Result<()> {
         reason: "its params are not a valid run".into(),
     })?;
     let pool = Pool::new(all, params.length);
-    let json = if sim.model().is_continuous() {
-        let report = AsepReport::build(&sim, params, &pool);
-        super::headway::warn_if_drifting(report.summary.stationarity);
-        report.to_json()
-    } else {
-        let report = HeadwayReport::build(&sim, params, &pool);
-        super::headway::warn_if_drifting(report.summary.stationarity);
-        report.to_json()
-    };
+    let report = Report::build(&sim, params, &pool);
+    super::headway::warn_if_drifting(report.stationarity());
+    let json = report.to_json();
     super::write_out(args.output.as_deref(), json.as_bytes())?;
     Ok(())
 }

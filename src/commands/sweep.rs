@@ -207,24 +207,13 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
             let pool = Pool::new(stats, params.length());
             let density = params.realised_density();
             let exact_flow = exact_ring_flow_for(params);
-            if params.model().is_continuous() {
-                let s = ContinuousSummary::of_pool(&pool);
-                return SweepRow {
-                    density,
-                    samples: s.samples,
-                    flow: s.flow,
-                    mean_headway: s.mean_headway,
-                    most_probable: None,
-                    most_probable_eq18: None,
-                    lambda: None,
-                    mu: None,
-                    flow_stderr: s.flow_stderr,
-                    mean_headway_stderr: s.mean_headway_stderr,
-                    exact_flow,
-                    stationary: s.stationarity.map(|st| st.ok),
-                };
-            }
-            let s = Summary::of_pool(&pool, params.vmax());
+            // Continuous time: flow and mean headway; no integer most
+            // probable headway and no fit of the paper's discrete form.
+            let s = if params.model().is_continuous() {
+                ContinuousSummary::of_bins(&pool).with_most_probable(None)
+            } else {
+                Summary::of_pool(&pool, params.vmax())
+            };
             let c = show(params.realised_density());
             if let Some(st) = s.stationarity.filter(|st| !st.ok) {
                 eprintln!(

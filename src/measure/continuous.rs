@@ -1,10 +1,10 @@
 //! Headways in continuous time (the ASEP): real-valued, binned.
 
+use super::ContinuousSummary;
 use super::DetectorMode;
-use super::replicas::{Half, Pool, ReplicaStats, Stationarity};
+use super::replicas::{Half, Pool, ReplicaStats};
 use crate::model::Asep;
 use crate::params::SimParams;
-use serde::Serialize;
 
 /// Most bins a histogram may have (`--tmax / --bin`).
 pub const MAX_BINS: u64 = 1_000_000;
@@ -158,64 +158,6 @@ impl ContinuousDetector {
     }
 }
 
-/// What a continuous-time run's headways say, with standard errors from
-/// the spread between independent replicas (as [`super::Summary`]).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ContinuousSummary {
-    /// Headways recorded, all replicas together.
-    pub samples: u64,
-    /// Independent replicas pooled (errors need at least two).
-    pub replicas: u64,
-    /// Measured flow: hops per site per unit time.
-    pub flow: Option<f64>,
-    pub flow_stderr: Option<f64>,
-    /// Mean time headway (from the exact headways, not the bins).
-    pub mean_headway: Option<f64>,
-    pub mean_headway_stderr: Option<f64>,
-    /// Upper edge of the fullest bin.
-    pub most_probable: Option<f64>,
-    /// Largest |simulated − exact| / stderr over the bins with at least 100
-    /// expected headways (set by the report).
-    pub max_abs_z: Option<f64>,
-    /// First half of the measuring window against the second.
-    pub stationarity: Option<Stationarity>,
-}
-
-impl ContinuousSummary {
-    /// One detector, as one replica without errors and without window
-    /// weights (its history is not known here).
-    pub fn of(det: &ContinuousDetector, length: u32) -> ContinuousSummary {
-        let pool = Pool::new(
-            vec![ReplicaStats::of_binned(0, det, u64::MAX, None)],
-            length,
-        );
-        ContinuousSummary::of_pool(&pool)
-    }
-
-    /// The pooled replicas of a binned (continuous-time) measurement.
-    pub fn of_pool(pool: &Pool) -> ContinuousSummary {
-        let (c, overflow) = pool.counts();
-        let width = pool
-            .replicas
-            .first()
-            .and_then(|r| r.binned)
-            .map_or(1.0, |b| b.width);
-        let best = (0..c.len()).max_by(|&a, &b| c[a].cmp(&c[b]).then(b.cmp(&a)));
-        let (flow, mean) = (pool.flow(), pool.mean_headway());
-        ContinuousSummary {
-            samples: c.iter().sum::<u64>() + overflow,
-            replicas: pool.replicas.len() as u64,
-            flow: flow.value,
-            flow_stderr: flow.stderr,
-            mean_headway: mean.value,
-            mean_headway_stderr: mean.stderr,
-            most_probable: best.filter(|&k| c[k] > 0).map(|k| (k + 1) as f64 * width),
-            max_abs_z: None,
-            stationarity: pool.stationarity(),
-        }
-    }
-}
-
 /// One headless continuous-time measurement: warm up (tracking crossings),
 /// then count headways for `duration` time units, in two halves.
 #[derive(Debug, Clone)]
@@ -278,6 +220,6 @@ impl AsepRun {
     }
 
     pub fn summary(&self) -> ContinuousSummary {
-        ContinuousSummary::of_pool(&Pool::new(vec![self.stats()], self.params.length()))
+        ContinuousSummary::of_bins(&Pool::new(vec![self.stats()], self.params.length()))
     }
 }

@@ -2,7 +2,7 @@
 //! update, the continuous one on the ASEP. Used by the explorer, which shows
 //! both kinds in one histogram of whole time units.
 
-use super::{ContinuousDetector, Detector, DetectorMode, Histogram, Summary};
+use super::{ContinuousDetector, ContinuousSummary, Detector, DetectorMode, Histogram, Summary};
 use crate::model::Engine;
 
 /// Headways of the ASEP tracked in unit bins `(t−1, t]` up to this; longer
@@ -118,19 +118,9 @@ impl Meter {
     pub fn summary(&self, length: u32, vmax: u8) -> Summary {
         match self {
             Meter::Discrete(d) => Summary::of(d, length, vmax),
-            Meter::Continuous { detector, units } => Summary {
-                samples: detector.total(),
-                replicas: 1,
-                flow: detector.flow(length),
-                flow_stderr: None,
-                mean_headway: detector.mean(),
-                mean_headway_stderr: None,
-                most_probable: units.mode(),
-                fit: None,
-                max_abs_z: None,
-                stationarity: None,
-                truncation: None,
-            },
+            Meter::Continuous { detector, units } => {
+                ContinuousSummary::of_binned(detector, length).with_most_probable(units.mode())
+            }
         }
     }
 }

@@ -13,7 +13,7 @@ mod run;
 mod summary;
 
 pub use blocks::{Block, Blocks, MIN_BLOCKS};
-pub use continuous::{AsepRun, ContinuousDetector, ContinuousSummary, MAX_BINS};
+pub use continuous::{AsepRun, ContinuousDetector, MAX_BINS};
 pub use detector::{Detector, DetectorMode};
 pub use fit::{Fit, fit_headways, tau_for};
 pub use histogram::{HIST_CAP, Histogram};
@@ -23,4 +23,4 @@ pub use replicas::{
     ratio,
 };
 pub use run::Run;
-pub use summary::Summary;
+pub use summary::{ContinuousSummary, Headway, Summary};

@@ -1,6 +1,5 @@
 use super::ReportParams;
-use super::headway::MIN_EXPECTED_FOR_Z;
-use crate::measure::{ContinuousDetector, ContinuousSummary, Pool, ReplicaStats};
+use crate::measure::{ContinuousSummary, Pool, ReplicaStats};
 use crate::params::SimParams;
 use crate::theory::{Curve, asep, exact_flow_for, has_curve};
 use serde::{Deserialize, Serialize};
@@ -44,24 +43,6 @@ pub struct AsepReport {
 }
 
 impl AsepReport {
-    /// The report of a detector that has been running (the explorer): one
-    /// replica, no errors.
-    pub fn from_parts(
-        params: &SimParams,
-        warmup: u64,
-        duration: u64,
-        detector: &ContinuousDetector,
-        tmax: u32,
-    ) -> AsepReport {
-        let mut rp = ReportParams::new(params, warmup, duration, detector.mode(), tmax, 1);
-        rp.bin = Some(detector.width());
-        let pool = Pool::new(
-            vec![ReplicaStats::of_binned(0, detector, warmup, None)],
-            params.length(),
-        );
-        AsepReport::build(params, rp, &pool)
-    }
-
     /// The one builder: everything follows from the parameters (`bin` set)
     /// and the replicas' binned statistics. The `exact` column is filled
     /// where [`crate::theory::curves_for`] lists [`Curve::AsepExact`], at
@@ -89,10 +70,9 @@ impl AsepReport {
             })
             .collect();
         let exact_flow = exact_flow_for(sim);
-        let mut summary = ContinuousSummary::of_pool(pool);
-        summary.max_abs_z = max_abs_z(&distribution, summary.samples);
+        let summary = ContinuousSummary::of_bins(pool);
         let listed: u64 = distribution.iter().map(|r| r.count).sum();
-        AsepReport {
+        let mut report = AsepReport {
             params,
             overflow: summary.samples - listed,
             summary,
@@ -100,30 +80,20 @@ impl AsepReport {
             exact_flow,
             distribution,
             replica_data: pool.replicas.clone(),
-        }
+        };
+        report.score();
+        report
     }
 
-    pub fn to_csv(&self) -> String {
-        super::csv::rows(&self.distribution)
+    /// Sets `max_abs_z` from the rows, against the exact law.
+    pub(super) fn score(&mut self) {
+        self.summary.max_abs_z = super::max_abs_z(
+            self.distribution
+                .iter()
+                .map(|r| (r.simulated, r.stderr, r.exact)),
+            self.summary.samples,
+        );
     }
-
-    pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self).expect("report serialises");
-        s.push('\n');
-        s
-    }
-}
-
-/// Largest |simulated − exact| / stderr over the bins with at least
-/// [`MIN_EXPECTED_FOR_Z`] expected headways.
-fn max_abs_z(rows: &[BinRow], samples: u64) -> Option<f64> {
-    rows.iter()
-        .filter_map(|r| {
-            let (th, se) = (r.exact?, r.stderr?);
-            (th * samples as f64 >= MIN_EXPECTED_FOR_Z && se > 0.0)
-                .then(|| (r.simulated - th).abs() / se)
-        })
-        .reduce(f64::max)
 }
 
 /// `k·W` without the binary noise of the product (0.30000000000000004).

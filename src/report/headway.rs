@@ -1,7 +1,9 @@
-use crate::measure::{DetectorMode, Pool, ReplicaStats, Run, Summary};
+use crate::measure::{DetectorMode, Pool, ReplicaStats, Summary};
 use crate::params::{Init, ModelKind, SimParams};
 use crate::theory::headway::{eq12, eq18};
-use crate::theory::{Curve, PairProbs, exact_flow_for, exact_ring_flow_for, has_curve};
+use crate::theory::{
+    Curve, PairProbs, exact_flow_for, exact_ring_flow_for, has_curve, ring_law_for,
+};
 use serde::{Deserialize, Serialize};
 
 /// The `params` object of a headway report: everything that defines the
@@ -103,18 +105,27 @@ pub struct DistributionRow {
     /// From the spread between replicas; absent with one replica.
     pub stderr: Option<f64>,
     pub eq12: Option<f64>,
+    /// Eq. (18): the law of the infinite ring (L → ∞).
     pub eq18: Option<f64>,
+    /// The exact law of the ring simulated, at its L and N
+    /// ([`crate::theory::ns_ring_law`]): what `max_abs_z` compares with.
+    pub ring: Option<f64>,
     /// The paper's ASEP formula (eq. 18 with mean-field pair probabilities):
     /// printed by the paper, followed by no simulated process at finite p.
     pub asep: Option<f64>,
 }
 
-/// Bins with fewer expected headways than this are left out of `max_abs_z`
-/// (their errors are not yet Gaussian).
-pub const MIN_EXPECTED_FOR_Z: f64 = 100.0;
+impl DistributionRow {
+    /// The main curve's value ([`crate::theory::main_curve`]): the ring's
+    /// law where it exists, else eq. (18).
+    fn theory(&self) -> Option<f64> {
+        self.ring.or(self.eq18)
+    }
+}
 
-/// The schema of `ns-tui headway` (CSV and JSON) and of the explorer's
-/// export: one place builds it, so the two cannot drift apart.
+/// The schema of `ns-tui headway` (CSV and JSON) for the models in whole
+/// time steps, and of the explorer's export for them: built in one place
+/// ([`HeadwayReport::build`]), so the two cannot drift apart.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct HeadwayReport {
     pub params: ReportParams,
@@ -125,60 +136,21 @@ pub struct HeadwayReport {
     /// ([`crate::theory::exact_ring_flow_for`]).
     pub exact_flow: Option<f64>,
     /// The large-ring (L → ∞) flow of eq. 18's theory, for the NS model with
-    /// Vmax = 1: what `max_abs_z`'s eq. 18 assumes.
+    /// Vmax = 1: the flow of the `eq18` column.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub exact_flow_infinite_ring: Option<f64>,
-    /// False when the ring is small enough that its exact flow differs from
-    /// the large-ring one by more than the flow's error: eq. 18 (an L → ∞
-    /// result) is then not the right comparison and `max_abs_z` shows
-    /// finite-size effects.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub finite_size_ok: Option<bool>,
     pub distribution: Vec<DistributionRow>,
     /// Each replica's sufficient statistics, so that shards merge exactly.
     pub replica_data: Vec<ReplicaStats>,
 }
 
 impl HeadwayReport {
-    /// The report of one run (one replica, no errors).
-    pub fn new(run: &Run, tmax: u32) -> HeadwayReport {
-        let params = ReportParams::new(
-            &run.params,
-            run.warmup,
-            run.steps,
-            run.detector.mode(),
-            tmax,
-            1,
-        );
-        let pool = Pool::new(
-            vec![ReplicaStats::of(
-                run.replica,
-                &run.detector,
-                Some(run.halves),
-            )],
-            run.params.length(),
-        );
-        HeadwayReport::build(&run.params, params, &pool)
-    }
-
-    /// The report of a detector that has been running (the explorer).
-    pub fn from_parts(
-        params: &SimParams,
-        warmup: u64,
-        steps: u64,
-        detector: &crate::measure::Detector,
-        tmax: u32,
-    ) -> HeadwayReport {
-        let rp = ReportParams::new(params, warmup, steps, detector.mode(), tmax, 1);
-        let pool = Pool::new(vec![ReplicaStats::of(0, detector, None)], params.length());
-        HeadwayReport::build(params, rp, &pool)
-    }
-
     /// The one builder: everything in the report follows from the
     /// parameters and the replicas' statistics (which is what makes merging
     /// shards exact). Theory columns are filled where
     /// [`crate::theory::curves_for`] says the curve exists (NS with Vmax = 1);
-    /// they use the realised density `N/L`.
+    /// eqs. (12), (18) and the ASEP formula use the realised density `N/L`,
+    /// the `ring` column the ring's L and N.
     pub fn build(sim: &SimParams, params: ReportParams, pool: &Pool) -> HeadwayReport {
         let h = pool.histogram();
         let tmax = params.tmax;
@@ -188,6 +160,7 @@ impl HeadwayReport {
         let pairs = has_curve(sim, Curve::Eq18)
             .then(|| PairProbs::ns(p, c).ok().zip(PairProbs::asep(p, c).ok()))
             .flatten();
+        let ring = ring_law_for(sim, tmax);
         let est = pool.probabilities(tmax as usize + 1);
         let distribution: Vec<DistributionRow> = (0..=tmax)
             .map(|t| DistributionRow {
@@ -197,6 +170,7 @@ impl HeadwayReport {
                 stderr: est[t as usize].stderr,
                 eq12: pairs.map(|(ns, _)| eq12(&ns, t)),
                 eq18: pairs.map(|(ns, _)| eq18(&ns, t)),
+                ring: ring.as_ref().map(|r| r[t as usize]),
                 asep: pairs.map(|(_, mf)| eq18(&mf, t)),
             })
             .collect();
@@ -209,50 +183,114 @@ impl HeadwayReport {
         {
             t.ok = false;
         }
-        let visible = summary.truncation.map_or(u64::MAX, |t| t.longest_visible);
-        let expected = pool.replicas.iter().map(|r| r.crossings()).sum();
-        summary.max_abs_z = max_abs_z(&distribution, expected, visible);
-        let ring_flow = exact_ring_flow_for(sim);
+        summary.ring_vs_eq18 = distribution
+            .iter()
+            .map(|r| Some((r.ring? - r.eq18?).abs()))
+            .collect::<Option<Vec<f64>>>()
+            .and_then(|d| d.into_iter().reduce(f64::max));
         let infinite = has_curve(sim, Curve::Eq18)
             .then(|| exact_flow_for(sim))
             .flatten();
-        let finite_size_ok = match (ring_flow, infinite, summary.flow_stderr) {
-            (Some(r), Some(i), Some(se)) => Some((r - i).abs() <= se),
-            _ => None,
-        };
-        HeadwayReport {
+        let mut report = HeadwayReport {
             summary,
             overflow: h.total() - listed,
-            exact_flow: ring_flow,
+            exact_flow: exact_ring_flow_for(sim),
             exact_flow_infinite_ring: infinite,
-            finite_size_ok,
             distribution,
             replica_data: pool.replicas.clone(),
             params,
-        }
+        };
+        report.score();
+        report
     }
 
-    pub fn to_csv(&self) -> String {
-        super::csv::rows(&self.distribution)
+    /// Sets `max_abs_z` from the rows, against the main curve.
+    pub(super) fn score(&mut self) {
+        self.summary.max_abs_z = self.max_abs_z_of(DistributionRow::theory);
     }
 
-    pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self).expect("report serialises");
-        s.push('\n');
-        s
+    /// The largest |z| of the `eq18` column, with the errors and bins of
+    /// `max_abs_z`: how clearly the run tells its ring from the infinite
+    /// one (`None` unless the report has a `ring` column and errors).
+    pub fn eq18_max_abs_z(&self) -> Option<f64> {
+        self.distribution.iter().find(|r| r.ring.is_some())?;
+        self.max_abs_z_of(|r| r.eq18)
+    }
+
+    /// [`super::max_abs_z`] of the curve `theory` over the bins the window
+    /// can show (t ≤ the longest visible headway).
+    fn max_abs_z_of(&self, theory: impl Fn(&DistributionRow) -> Option<f64>) -> Option<f64> {
+        let visible = self
+            .summary
+            .truncation
+            .map_or(u64::MAX, |t| t.longest_visible);
+        let expected = self.replica_data.iter().map(|r| r.crossings()).sum();
+        super::max_abs_z(
+            self.distribution
+                .iter()
+                .filter(|r| r.t as u64 <= visible)
+                .map(|r| (r.simulated, r.stderr, theory(r))),
+            expected,
+        )
     }
 }
 
-/// Largest |simulated − eq18| / stderr over the bins with at least
-/// [`MIN_EXPECTED_FOR_Z`] expected headways (of `crossings` in all) that
-/// the window can show (t ≤ `visible`).
-fn max_abs_z(rows: &[DistributionRow], samples: u64, visible: u64) -> Option<f64> {
-    rows.iter()
-        .filter(|r| r.t as u64 <= visible)
-        .filter_map(|r| {
-            let (th, se) = (r.eq18?, r.stderr?);
-            (th * samples as f64 >= MIN_EXPECTED_FOR_Z && se > 0.0)
-                .then(|| (r.simulated - th).abs() / se)
-        })
-        .reduce(f64::max)
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::measure::Run;
+    use crate::params::Init;
+    use crate::theory::ns_ring_law;
+
+    fn report(sp: &SimParams, replicas: u64, tmax: u32) -> HeadwayReport {
+        let stats = (0..replicas)
+            .map(|k| Run::replica(sp, k, 300, 1500, DetectorMode::All).stats())
+            .collect();
+        let rp = ReportParams::new(sp, 300, 1500, DetectorMode::All, tmax, replicas);
+        HeadwayReport::build(sp, rp, &Pool::new(stats, sp.length()))
+    }
+
+    /// The `ring` column is the exact law at the run's own L and N (here N
+    /// = round(0.3·50) = 15), beside eq. 18 at the realised density, and
+    /// `ring_vs_eq18` is the largest difference of the two columns.
+    #[test]
+    fn the_ring_column_is_the_law_of_the_ring_simulated() {
+        let sp = SimParams::new(1, 0.4, 0.3, 50, 3, Init::Random).unwrap();
+        let r = report(&sp, 2, 25);
+        let law = ns_ring_law(0.4, 50, 15, 25).unwrap();
+        let ring: Vec<f64> = r.distribution.iter().map(|d| d.ring.unwrap()).collect();
+        assert_eq!(ring, law);
+        let gap = r
+            .distribution
+            .iter()
+            .map(|d| (d.ring.unwrap() - d.eq18.unwrap()).abs())
+            .fold(0.0, f64::max);
+        assert_eq!(r.summary.ring_vs_eq18, Some(gap));
+        // No ring law, no column, no number (Vmax 2).
+        let v2 = SimParams::new(2, 0.4, 0.3, 50, 3, Init::Random).unwrap();
+        let r2 = report(&v2, 2, 10);
+        assert!(r2.distribution.iter().all(|d| d.ring.is_none()));
+        assert_eq!(r2.summary.ring_vs_eq18, None);
+    }
+
+    /// `max_abs_z` is computed against the `ring` column (not eq18's): move
+    /// the ring's value at the mode by 8 errors and it follows, while
+    /// eq18's max |z| does not move.
+    #[test]
+    fn max_abs_z_is_against_the_ring() {
+        let sp = SimParams::new(1, 0.5, 0.3, 200, 4, Init::Random).unwrap();
+        let mut r = report(&sp, 4, 30);
+        let eq18_z = r.eq18_max_abs_z();
+        assert!(eq18_z.is_some() && r.summary.max_abs_z.is_some());
+        let t = r.summary.most_probable.unwrap();
+        let (sim, se) = (
+            r.distribution[t].simulated,
+            r.distribution[t].stderr.unwrap(),
+        );
+        r.distribution[t].ring = Some(sim + 8.0 * se);
+        r.score();
+        let z = r.summary.max_abs_z.unwrap();
+        assert!(z >= 8.0 - 1e-9, "{z}");
+        assert_eq!(r.eq18_max_abs_z(), eq18_z);
+    }
 }

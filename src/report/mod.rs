@@ -12,10 +12,235 @@ pub use atomic::{Output, OutputError, check_writable, write_atomic, write_output
 pub use continuous::{AsepReport, BinRow};
 pub use headway::{DistributionRow, HeadwayReport, ReportParams};
 
+use crate::measure::{Meter, Pool, ReplicaStats, Stationarity};
+use crate::params::SimParams;
+use serde::Serialize;
+
+/// The report of one measurement, whatever the model: `ns-tui headway`,
+/// `ns-tui merge` and the explorer's export all build it here, so the
+/// choice of schema is made once. Serialised as the inner report (the
+/// schema of each is its own type's).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Report {
+    /// Headways in whole steps (NS, VDR).
+    Steps(HeadwayReport),
+    /// Continuous-time headways in bins (the ASEP).
+    Binned(AsepReport),
+}
+
+/// Errors the explorer shows, from blocks of time rather than replicas:
+/// the flow's, and `P(t)`'s per whole time unit `t` (the ASEP's unit bin
+/// `(t−1, t]` at `t`).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ShownErrors<'a> {
+    pub flow: Option<f64>,
+    pub probabilities: Option<&'a [f64]>,
+}
+
+impl Report {
+    /// The one builder for every model, from the parameters (for the ASEP
+    /// with `bin` set) and the replicas' statistics.
+    pub fn build(sim: &SimParams, params: ReportParams, pool: &Pool) -> Report {
+        if sim.model().is_continuous() {
+            Report::Binned(AsepReport::build(sim, params, pool))
+        } else {
+            Report::Steps(HeadwayReport::build(sim, params, pool))
+        }
+    }
+
+    /// The explorer's export: its meter as one replica after `warmup`
+    /// watched time units, with the errors it shows in place of the
+    /// replicas' spread (which one replica does not have), so the files say
+    /// what the screen does.
+    pub fn of_meter(
+        sim: &SimParams,
+        warmup: u64,
+        meter: &Meter,
+        tmax: u32,
+        errors: ShownErrors,
+    ) -> Report {
+        let mut params = ReportParams::new(sim, warmup, meter.steps(), meter.mode(), tmax, 1);
+        let stats = match meter {
+            Meter::Discrete(d) => ReplicaStats::of(0, d, None),
+            Meter::Continuous { detector, .. } => {
+                params.bin = Some(detector.width());
+                ReplicaStats::of_binned(0, detector, warmup, None)
+            }
+        };
+        let mut report = Report::build(sim, params, &Pool::new(vec![stats], sim.length()));
+        report.show_errors(errors);
+        report
+    }
+
+    /// Replaces the errors by `errors` where it has them, and scores the
+    /// rows again.
+    fn show_errors(&mut self, errors: ShownErrors) {
+        let at = |t: usize| errors.probabilities.and_then(|e| e.get(t).copied());
+        match self {
+            Report::Steps(r) => {
+                r.summary.flow_stderr = errors.flow.or(r.summary.flow_stderr);
+                for row in &mut r.distribution {
+                    row.stderr = at(row.t as usize).or(row.stderr);
+                }
+                r.score();
+            }
+            Report::Binned(r) => {
+                r.summary.flow_stderr = errors.flow.or(r.summary.flow_stderr);
+                // Whole-unit errors fit unit bins only.
+                if r.params.bin == Some(1.0) {
+                    for row in &mut r.distribution {
+                        row.stderr = at(row.t.round() as usize).or(row.stderr);
+                    }
+                }
+                r.score();
+            }
+        }
+    }
+
+    pub fn samples(&self) -> u64 {
+        match self {
+            Report::Steps(r) => r.summary.samples,
+            Report::Binned(r) => r.summary.samples,
+        }
+    }
+
+    pub fn stationarity(&self) -> Option<Stationarity> {
+        match self {
+            Report::Steps(r) => r.summary.stationarity,
+            Report::Binned(r) => r.summary.stationarity,
+        }
+    }
+
+    /// The distribution, one row per line, columns as the JSON rows' keys.
+    pub fn to_csv(&self) -> String {
+        match self {
+            Report::Steps(r) => csv::rows(&r.distribution),
+            Report::Binned(r) => csv::rows(&r.distribution),
+        }
+    }
+
+    /// The whole report, pretty-printed, ending in a newline.
+    pub fn to_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self).expect("report serialises");
+        s.push('\n');
+        s
+    }
+
+    pub fn to_text(&self, format: Format) -> String {
+        match format {
+            Format::Csv => self.to_csv(),
+            Format::Json => self.to_json(),
+        }
+    }
+}
+
+/// Bins with fewer expected headways than this are left out of `max_abs_z`
+/// (their errors are not yet Gaussian).
+pub const MIN_EXPECTED_FOR_Z: f64 = 100.0;
+
+/// Largest |simulated − theory| / stderr over the `(simulated, stderr,
+/// theory)` cells with at least [`MIN_EXPECTED_FOR_Z`] expected headways
+/// (of `samples`) and an error; `None` when no cell qualifies.
+fn max_abs_z(
+    cells: impl Iterator<Item = (f64, Option<f64>, Option<f64>)>,
+    samples: u64,
+) -> Option<f64> {
+    cells
+        .filter_map(|(sim, se, th)| {
+            let (th, se) = (th?, se?);
+            (th * samples as f64 >= MIN_EXPECTED_FOR_Z && se > 0.0).then(|| (sim - th).abs() / se)
+        })
+        .reduce(f64::max)
+}
+
 /// Output encodings of the headless commands.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum Format {
     #[default]
     Csv,
     Json,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::measure::DetectorMode;
+    use crate::model::Engine;
+    use crate::params::{Init, Model};
+
+    fn meter(sim: &SimParams) -> Meter {
+        let mut engine = Engine::new(sim);
+        let mut m = Meter::new(DetectorMode::All, &engine);
+        m.warm_up(&mut engine, 200);
+        m.run(&mut engine, 500);
+        m
+    }
+
+    /// The explorer's export says what the screen does: its flow error and
+    /// P(t) errors (from blocks of time) replace the missing replica spread,
+    /// and `max_abs_z` is scored with them; without them it is the report of
+    /// one replica.
+    #[test]
+    fn the_export_carries_the_errors_shown() {
+        let sim = SimParams::new(1, 0.5, 0.3, 300, 2, Init::Random).unwrap();
+        let m = meter(&sim);
+        let Report::Steps(bare) = Report::of_meter(&sim, 200, &m, 30, ShownErrors::default())
+        else {
+            panic!("NS reports in steps")
+        };
+        assert_eq!(bare.summary.flow_stderr, None);
+        assert!(bare.distribution.iter().all(|r| r.stderr.is_none()));
+        assert_eq!(bare.summary.max_abs_z, None);
+        let errors: Vec<f64> = (0..=30).map(|t| 1e-3 * (1.0 + t as f64)).collect();
+        let shown = ShownErrors {
+            flow: Some(2e-4),
+            probabilities: Some(&errors),
+        };
+        let Report::Steps(r) = Report::of_meter(&sim, 200, &m, 30, shown) else {
+            panic!("NS reports in steps")
+        };
+        assert_eq!(r.summary.flow_stderr, Some(2e-4));
+        assert!(
+            r.distribution
+                .iter()
+                .all(|d| d.stderr == Some(errors[d.t as usize]))
+        );
+        let z = r
+            .distribution
+            .iter()
+            .filter(|d| d.ring.unwrap() * r.summary.samples as f64 >= MIN_EXPECTED_FOR_Z)
+            .map(|d| (d.simulated - d.ring.unwrap()).abs() / d.stderr.unwrap())
+            .fold(0.0, f64::max);
+        assert_eq!(r.summary.max_abs_z, Some(z));
+        // Everything else is the one replica's.
+        assert_eq!(
+            (r.summary.samples, r.summary.flow),
+            (bare.summary.samples, bare.summary.flow)
+        );
+    }
+
+    /// One choice of schema: continuous time gets bins, the rest steps.
+    #[test]
+    fn the_model_chooses_the_report() {
+        let ns = SimParams::new(1, 0.5, 0.3, 100, 2, Init::Random).unwrap();
+        let asep = ns.clone().with_model(Model::Asep).unwrap();
+        let vdr = ns.clone().with_model(Model::Vdr { p0: 0.5 }).unwrap();
+        let shown = ShownErrors::default();
+        assert!(matches!(
+            Report::of_meter(&ns, 200, &meter(&ns), 20, shown),
+            Report::Steps(_)
+        ));
+        assert!(matches!(
+            Report::of_meter(&vdr, 200, &meter(&vdr), 20, shown),
+            Report::Steps(_)
+        ));
+        let r = Report::of_meter(&asep, 200, &meter(&asep), 20, shown);
+        let Report::Binned(b) = &r else {
+            panic!("the ASEP reports in bins")
+        };
+        assert_eq!(b.params.bin, Some(1.0));
+        assert_eq!(r.samples(), b.summary.samples);
+        assert!(r.to_csv().starts_with("t,count,simulated,stderr,exact\n"));
+    }
 }

@@ -160,6 +160,9 @@ pub fn eq17(pp: &PairProbs, t1: u32, t2: u32) -> f64 {
 /// The curves the front ends can show.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
 pub enum Curve {
+    /// The exact law of the finite ring simulated (L sites, N vehicles):
+    /// [`super::ring::ns_ring_law`]; eq. (18) is its L → ∞ limit.
+    Ring,
     /// Eq. (12): the first, uncorrected 2-cluster result.
     Eq12,
     /// Eq. (13) summed directly.
@@ -178,11 +181,24 @@ pub enum Curve {
 impl Curve {
     pub fn label(self) -> &'static str {
         match self {
+            Curve::Ring => "exact ring",
             Curve::Eq12 => "eq. 12",
             Curve::Eq13 => "eq. 13",
             Curve::Eq18 => "eq. 18",
             Curve::PaperAsep => "paper's ASEP (eq. 18 mean field)",
             Curve::AsepExact => "ASEP exact",
+        }
+    }
+
+    /// A few characters, for narrow legends and the stats panel.
+    pub fn short(self) -> &'static str {
+        match self {
+            Curve::Ring => "ring",
+            Curve::Eq12 => "eq12",
+            Curve::Eq13 => "eq13",
+            Curve::Eq18 => "eq18",
+            Curve::PaperAsep => "MF",
+            Curve::AsepExact => "exact",
         }
     }
 }
@@ -214,15 +230,15 @@ impl TheoryTable {
         })
     }
 
-    /// The tabulated curve, `None` for a curve this (discrete-time) table
-    /// does not hold.
+    /// The tabulated curve, `None` for a curve this (discrete-time,
+    /// infinite-ring) table does not hold.
     pub fn curve(&self, which: Curve) -> Option<&[f64]> {
         match which {
             Curve::Eq12 => Some(&self.eq12),
             Curve::Eq13 => Some(&self.eq13),
             Curve::Eq18 => Some(&self.eq18),
             Curve::PaperAsep => Some(&self.asep),
-            Curve::AsepExact => None,
+            Curve::Ring | Curve::AsepExact => None,
         }
     }
 }

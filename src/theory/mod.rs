@@ -4,43 +4,149 @@
 //! [`pairs`] holds the 2-cluster conditional probabilities (eqs. 3–7) and the
 //! exact flow; [`headway`] the time-headway distributions built on them
 //! (eqs. 9, 11, 12, 13, 18 and the paper's ASEP variant); [`asep`] the exact
-//! TASEP law. Each function names its equation; where the printed equation is
-//! wrong or cannot be evaluated as printed, the doc comment says so and what
-//! is computed instead. [`curves_for`] is the one place that decides which
+//! TASEP law; [`ring`] the exact law of the finite ring simulated. Each
+//! function names its equation; where the printed equation is wrong or
+//! cannot be evaluated as printed, the doc comment says so and what is
+//! computed instead. [`curves_for`] is the one place that decides which
 //! curves exist for a model and its parameters.
 
 pub mod asep;
 pub mod headway;
 pub mod pairs;
+pub mod ring;
 
 pub use headway::{Curve, TheoryTable};
 pub use pairs::{PairProbs, TheoryError, exact_flow};
+pub use ring::ns_ring_law;
 
 use crate::params::{Model, SimParams};
 
-/// The analytic headway curves that exist for `params`, the main one first.
+/// Rings longer than this have no [`Curve::Ring`]: there the exact law
+/// differs from eq. (18) by O(1/L) < 10⁻⁷, far below any measurable error,
+/// and eq. (18) is the main curve.
+pub const RING_LAW_MAX_LENGTH: u32 = 10_000_000;
+
+/// The analytic headway curves that exist for `params`, the main one first
+/// (the one `max_abs_z`, Δmax and the explorer's default compare with).
 ///
-/// - `ns`, Vmax = 1, p < 1: the paper's eqs. (18), (12), (13), and its ASEP
-///   formula (eq. 18 with mean-field pairs), which is what the paper prints,
-///   not the law of any simulated process at finite p.
+/// - `ns`, Vmax = 1, p < 1: the exact law of the ring simulated
+///   ([`ring::ns_ring_law`], up to [`RING_LAW_MAX_LENGTH`] sites), then the
+///   paper's eqs. (18) (its L → ∞ limit), (12), (13), and its ASEP formula
+///   (eq. 18 with mean-field pairs), which is what the paper prints, not
+///   the law of any simulated process at finite p.
 /// - `asep`, p < 1: the exact law ([`asep`]).
-/// - `ns` with Vmax > 1 and `vdr`: none (no closed form is known).
+/// - `ns` with Vmax > 1 and `vdr`: none (no closed form is known); p = 1:
+///   none (nothing moves). [`no_theory`] says why.
 pub fn curves_for(params: &SimParams) -> &'static [Curve] {
-    if !(params.p() < 1.0) {
+    if no_theory(params).is_some() {
         return &[];
     }
     match params.model() {
-        Model::Ns if params.vmax() == 1 => {
-            &[Curve::Eq18, Curve::Eq12, Curve::Eq13, Curve::PaperAsep]
-        }
+        Model::Ns if params.length() <= RING_LAW_MAX_LENGTH => &[
+            Curve::Ring,
+            Curve::Eq18,
+            Curve::Eq12,
+            Curve::Eq13,
+            Curve::PaperAsep,
+        ],
+        Model::Ns => &[Curve::Eq18, Curve::Eq12, Curve::Eq13, Curve::PaperAsep],
         Model::Asep => &[Curve::AsepExact],
-        Model::Ns | Model::Vdr { .. } => &[],
+        Model::Vdr { .. } => &[],
     }
 }
 
 /// Whether `curve` exists for `params` (see [`curves_for`]).
 pub fn has_curve(params: &SimParams, curve: Curve) -> bool {
     curves_for(params).contains(&curve)
+}
+
+/// The main curve for `params`: the first of [`curves_for`].
+pub fn main_curve(params: &SimParams) -> Option<Curve> {
+    curves_for(params).first().copied()
+}
+
+/// Why no analytic headway curve exists for some parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NoTheory {
+    /// p = 1 where a stopped vehicle never starts (NS with Vmax = 1, every
+    /// step ends at rest; the ASEP, hop rate q = 0): the flow is 0 and
+    /// there are no headways.
+    Frozen,
+    /// NS with Vmax > 1: no closed form is known.
+    Vmax,
+    /// VDR (slow-to-start): no closed form is known.
+    Vdr,
+}
+
+impl NoTheory {
+    /// The reason, as the front ends show it.
+    pub fn reason(self) -> &'static str {
+        match self {
+            NoTheory::Frozen => "p = 1: no vehicle ever moves, no headways",
+            NoTheory::Vmax => "no theory for Vmax > 1",
+            NoTheory::Vdr => "no theory for vdr",
+        }
+    }
+}
+
+/// Why [`curves_for`] is empty for `params`, or `None` when it is not.
+pub fn no_theory(params: &SimParams) -> Option<NoTheory> {
+    match params.model() {
+        Model::Vdr { .. } => Some(NoTheory::Vdr),
+        Model::Ns if params.vmax() > 1 => Some(NoTheory::Vmax),
+        Model::Ns | Model::Asep => (!(params.p() < 1.0)).then_some(NoTheory::Frozen),
+    }
+}
+
+/// The reason string of [`no_theory`].
+pub fn no_theory_reason(params: &SimParams) -> Option<&'static str> {
+    no_theory(params).map(NoTheory::reason)
+}
+
+/// The exact law of the ring simulated, `P_L(t)` at `t = 0..=tmax`, where
+/// [`curves_for`] lists [`Curve::Ring`] (at the run's L and N).
+pub fn ring_law_for(params: &SimParams, tmax: u32) -> Option<Vec<f64>> {
+    has_curve(params, Curve::Ring)
+        .then(|| ns_ring_law(params.p(), params.length(), params.vehicles(), tmax).ok())
+        .flatten()
+}
+
+/// The exact fundamental diagram J(c) at the model's p, where it is known.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FlowCurve {
+    /// NS with Vmax = 1 on the infinite ring ([`exact_flow`]).
+    Ns { p: f64 },
+    /// The ASEP on the infinite ring, `q·c(1 − c)`.
+    Asep { q: f64 },
+}
+
+impl FlowCurve {
+    /// J at density `c` in (0, 1); 0 at p = 1, where nothing moves.
+    pub fn at(self, c: f64) -> Option<f64> {
+        match self {
+            FlowCurve::Ns { p } if !(p < 1.0) => Some(0.0),
+            FlowCurve::Ns { p } => exact_flow(p, c).ok(),
+            FlowCurve::Asep { q } => Some(q * c * (1.0 - c)),
+        }
+    }
+
+    pub fn label(self) -> &'static str {
+        match self {
+            FlowCurve::Ns { .. } => "exact Vmax 1",
+            FlowCurve::Asep { .. } => "exact ASEP",
+        }
+    }
+}
+
+/// The exact J(c) for `params`' model, Vmax and p: NS with Vmax = 1 and
+/// the ASEP (for every p, p = 1 included); none for VDR or Vmax > 1.
+pub fn flow_curve(params: &SimParams) -> Option<FlowCurve> {
+    let p = params.p();
+    match params.model() {
+        Model::Ns if params.vmax() == 1 => Some(FlowCurve::Ns { p }),
+        Model::Asep => Some(FlowCurve::Asep { q: 1.0 - p }),
+        Model::Ns | Model::Vdr { .. } => None,
+    }
 }
 
 /// The exact steady-state flow where it is known: the NS model with
@@ -105,7 +211,11 @@ mod tests {
     #[test]
     fn curves_exist_where_there_is_theory() {
         let ns = |vmax| SimParams::new(vmax, 0.5, 0.3, 100, 1, Init::Random).unwrap();
-        assert_eq!(curves_for(&ns(1))[0], Curve::Eq18);
+        assert_eq!(curves_for(&ns(1))[..2], [Curve::Ring, Curve::Eq18]);
+        // Past the ring law's range, eq. 18 is the main curve.
+        let huge = SimParams::new(1, 0.5, 0.3, 20_000_000, 1, Init::Random).unwrap();
+        assert_eq!(main_curve(&huge), Some(Curve::Eq18));
+        assert!(!has_curve(&huge, Curve::Ring) && ring_law_for(&huge, 10).is_none());
         assert!(curves_for(&ns(2)).is_empty());
         let vdr = ns(1).with_model(Model::Vdr { p0: 0.5 }).unwrap();
         assert!(curves_for(&vdr).is_empty());
@@ -114,5 +224,70 @@ mod tests {
         let frozen = SimParams::new(1, 1.0, 0.3, 100, 1, Init::Random).unwrap();
         assert!(curves_for(&frozen).is_empty());
         assert!(exact_flow_for(&ns(1)).is_some() && exact_flow_for(&ns(3)).is_none());
+    }
+
+    /// `no_theory` answers exactly when `curves_for` is empty, and p = 1 at
+    /// Vmax 1 is "nothing moves", not "Vmax > 1" (issue 16's legend bug).
+    #[test]
+    fn every_missing_theory_has_its_reason() {
+        for model in [Model::Ns, Model::Vdr { p0: 0.5 }, Model::Asep] {
+            for vmax in [1, 2, 5] {
+                for p in [0.0, 0.5, 1.0] {
+                    let Ok(sp) = SimParams::new(vmax, p, 0.3, 100, 1, Init::Random)
+                        .unwrap()
+                        .with_model(model)
+                    else {
+                        continue;
+                    };
+                    assert_eq!(
+                        curves_for(&sp).is_empty(),
+                        no_theory(&sp).is_some(),
+                        "{model:?} vmax {vmax} p {p}"
+                    );
+                }
+            }
+        }
+        let at = |vmax, p| SimParams::new(vmax, p, 0.3, 100, 1, Init::Random).unwrap();
+        assert_eq!(no_theory(&at(1, 1.0)), Some(NoTheory::Frozen));
+        assert_eq!(
+            no_theory_reason(&at(1, 1.0)),
+            Some(NoTheory::Frozen.reason())
+        );
+        assert_eq!(no_theory(&at(2, 1.0)), Some(NoTheory::Vmax));
+        assert_eq!(no_theory(&at(3, 0.5)), Some(NoTheory::Vmax));
+        assert_eq!(no_theory_reason(&at(1, 0.5)), None);
+        let vdr = at(1, 0.5).with_model(Model::Vdr { p0: 0.2 }).unwrap();
+        assert_eq!(no_theory(&vdr), Some(NoTheory::Vdr));
+        let asep = at(1, 1.0).with_model(Model::Asep).unwrap();
+        assert_eq!(no_theory(&asep), Some(NoTheory::Frozen));
+    }
+
+    /// The exact J(c): eq. (7)'s flow for NS Vmax 1, q·c(1−c) for the ASEP,
+    /// identically 0 at p = 1 (nothing moves); none for Vmax > 1 or VDR.
+    #[test]
+    fn the_flow_curve_is_known_where_the_theory_is() {
+        let at = |vmax, p| SimParams::new(vmax, p, 0.3, 100, 1, Init::Random).unwrap();
+        let ns = flow_curve(&at(1, 0.25)).unwrap();
+        assert_eq!(ns.at(0.4), exact_flow(0.25, 0.4).ok());
+        assert_eq!(flow_curve(&at(1, 1.0)).unwrap().at(0.4), Some(0.0));
+        let asep = flow_curve(&at(1, 0.25).with_model(Model::Asep).unwrap()).unwrap();
+        assert!((asep.at(0.4).unwrap() - 0.75 * 0.4 * 0.6).abs() < 1e-15);
+        assert_eq!(flow_curve(&at(2, 0.25)), None);
+        let vdr = at(1, 0.25).with_model(Model::Vdr { p0: 0.5 }).unwrap();
+        assert_eq!(flow_curve(&vdr), None);
+    }
+
+    /// The ring column's law is a distribution: it sums to 1 up to the
+    /// tail beyond tmax (whatever law `ring.rs` implements), at the run's
+    /// L and N.
+    #[test]
+    fn the_ring_law_is_normalised_at_the_runs_ring() {
+        let sp = SimParams::new(1, 0.3, 0.25, 60, 1, Init::Random).unwrap();
+        let law = ring_law_for(&sp, 400).unwrap();
+        assert_eq!(law.len(), 401);
+        assert_eq!(law, ns_ring_law(0.3, 60, 15, 400).unwrap());
+        let sum: f64 = law.iter().sum();
+        assert!((sum - 1.0).abs() < 1e-9, "{sum}");
+        assert!(law.iter().all(|&x| (0.0..=1.0).contains(&x)));
     }
 }

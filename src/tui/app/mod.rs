@@ -11,13 +11,13 @@ pub mod sim;
 pub mod view;
 
 pub use clock::{Clock, SPEEDS};
-pub use sim::{EMPTY, FdPoint, HISTORY, Sim, Stats};
+pub use sim::{EMPTY, FdPoint, HISTORY, RingCurve, Sim, Stats};
 pub use view::{ErrorStyle, Pinned, View};
 
 use super::keymap::Action;
-use crate::measure::{DetectorMode, Meter};
+use crate::measure::DetectorMode;
 use crate::params::{Model, ModelKind, SimParams};
-use crate::report::{AsepReport, HeadwayReport, write_set};
+use crate::report::{Report, ShownErrors, write_set};
 use crate::theory::{self, Curve};
 use std::path::PathBuf;
 use std::time::Duration;
@@ -49,13 +49,17 @@ impl Overlay {
             Overlay::None => "none",
         }
     }
+    /// The legend's words for `params`: the ring's curve names its ring.
+    pub fn legend(self, params: &SimParams) -> String {
+        match self {
+            Overlay::Theory(Curve::Ring) => format!("exact L {}", params.length()),
+            o => o.label().to_string(),
+        }
+    }
     /// A few characters, for narrow legends.
     pub fn short(self) -> &'static str {
         match self {
-            Overlay::Theory(Curve::Eq18) => "eq18",
-            Overlay::Theory(Curve::Eq12) => "eq12",
-            Overlay::Theory(Curve::AsepExact) => "exact",
-            Overlay::Theory(_) => "MF",
+            Overlay::Theory(c) => c.short(),
             Overlay::Fit => "fit",
             Overlay::None => "none",
         }
@@ -383,19 +387,12 @@ impl App {
     /// the schema of `ns-tui headway`.
     pub fn export(&mut self) {
         let sim = &self.sim;
-        let (csv_text, json_text, samples) = match &sim.detector {
-            Meter::Discrete(d) => {
-                let r =
-                    HeadwayReport::from_parts(&sim.params, sim.warmup_total, d.steps(), d, TMAX);
-                (r.to_csv(), r.to_json(), r.summary.samples)
-            }
-            Meter::Continuous { detector, .. } => {
-                let steps = detector.duration() as u64;
-                let r =
-                    AsepReport::from_parts(&sim.params, sim.warmup_total, steps, detector, TMAX);
-                (r.to_csv(), r.to_json(), r.summary.samples)
-            }
+        let errors = ShownErrors {
+            flow: sim.stats.flow_stderr,
+            probabilities: sim.stats.stderr.as_deref(),
         };
+        let r = Report::of_meter(&sim.params, sim.warmup_total, &sim.detector, TMAX, errors);
+        let (csv_text, json_text, samples) = (r.to_csv(), r.to_json(), r.samples());
         let p = &sim.params;
         // NS keeps its file names; the other models say which they are.
         let model = match p.model() {

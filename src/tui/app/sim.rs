@@ -38,6 +38,22 @@ pub struct Stats {
     pub most_probable_theory: Option<usize>,
 }
 
+/// The exact ring law tabulated for one (p, L, N), so that it is computed
+/// once per change of parameters, not every frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RingCurve {
+    /// `p` (as bits, exactly), L and N.
+    pub key: (u64, u32, u32),
+    /// `P_L(t)` at `t = 0..=TMAX`.
+    pub curve: Vec<f64>,
+}
+
+impl RingCurve {
+    pub fn key(params: &SimParams) -> (u64, u32, u32) {
+        (params.p().to_bits(), params.length(), params.vehicles())
+    }
+}
+
 /// One density the session has measured: a point of the fundamental diagram.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FdPoint {
@@ -74,6 +90,9 @@ pub struct Sim {
     /// Counts history clears (restarts).
     pub epoch: u64,
     pub theory: Option<TheoryTable>,
+    /// The exact law of the ring simulated (NS, Vmax 1), kept while its
+    /// (p, L, N) stay the same.
+    pub ring: Option<RingCurve>,
     /// The ASEP's exact law integrated over `(t−1, t]`, at `t = 0..=TMAX`.
     pub asep_exact: Option<Vec<f64>>,
     pub stats: Stats,
@@ -97,6 +116,7 @@ impl Sim {
             rows_pushed: 0,
             epoch: 0,
             theory: None,
+            ring: None,
             asep_exact: None,
             stats: Stats::default(),
             blocks: Blocks::new(BLOCK_STEPS, MAX_BLOCKS),
@@ -125,6 +145,14 @@ impl Sim {
         self.theory = theory::has_curve(&self.params, Curve::Eq18)
             .then(|| TheoryTable::new(p, c, TMAX).ok())
             .flatten();
+        // The ring law is kept while (p, L, N) stay, whatever else changes.
+        let key = RingCurve::key(&self.params);
+        if theory::has_curve(&self.params, Curve::Ring)
+            && self.ring.as_ref().is_none_or(|r| r.key != key)
+        {
+            self.ring =
+                theory::ring_law_for(&self.params, TMAX).map(|curve| RingCurve { key, curve });
+        }
         self.asep_exact = theory::has_curve(&self.params, Curve::AsepExact).then(|| {
             let mut v = vec![0.0];
             v.extend(theory::asep::bin_probabilities(
@@ -228,6 +256,21 @@ impl Sim {
         self.blocks.push(block);
     }
 
+    /// The tabulated values of `curve` at `t = 0..=TMAX`, if it exists for
+    /// the current parameters.
+    pub fn curve(&self, curve: Curve) -> Option<&[f64]> {
+        match curve {
+            Curve::Ring => self
+                .ring
+                .as_ref()
+                .filter(|r| r.key == RingCurve::key(&self.params))
+                .filter(|_| theory::has_curve(&self.params, Curve::Ring))
+                .map(|r| r.curve.as_slice()),
+            Curve::AsepExact => self.asep_exact.as_deref(),
+            c => self.theory.as_ref().and_then(|t| t.curve(c)),
+        }
+    }
+
     /// Summary, fit, errors, the drawn curve and its distance to the
     /// histogram; records the point of the fundamental diagram.
     pub fn refresh_stats(&mut self, overlay: Overlay) {
@@ -236,12 +279,7 @@ impl Sim {
             .detector
             .summary(self.params.length(), self.params.vmax());
         let curve: Option<Vec<f64>> = match overlay {
-            Overlay::Theory(Curve::AsepExact) => self.asep_exact.clone(),
-            Overlay::Theory(c) => self
-                .theory
-                .as_ref()
-                .and_then(|t| t.curve(c))
-                .map(<[f64]>::to_vec),
+            Overlay::Theory(c) => self.curve(c).map(<[f64]>::to_vec),
             Overlay::Fit => summary
                 .fit
                 .map(|f| (0..=TMAX as usize).map(|t| f.probability(t)).collect()),
@@ -254,10 +292,7 @@ impl Sim {
                 .map(|(a, b)| (a - b).abs())
                 .fold(0.0, f64::max)
         });
-        let main_curve = match (&self.theory, &self.asep_exact) {
-            (Some(t), _) => t.curve(Curve::Eq18),
-            (None, exact) => exact.as_deref(),
-        };
+        let main_curve = theory::main_curve(&self.params).and_then(|c| self.curve(c));
         let most_probable_theory = main_curve.map(|c| {
             (0..c.len())
                 .max_by(|&a, &b| c[a].total_cmp(&c[b]).then(b.cmp(&a)))
@@ -293,5 +328,60 @@ impl Sim {
             distance,
             most_probable_theory,
         };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::Init;
+
+    fn ns(p: f64, c: f64, l: u64) -> SimParams {
+        SimParams::new(1, p, c, l, 1, Init::Random).unwrap()
+    }
+
+    /// The explorer's ring curve is the exact law at its (p, L, N), follows
+    /// a change of L or c at the restart, and is not recomputed while they
+    /// stay (a new seed keeps it).
+    #[test]
+    fn the_ring_curve_follows_p_l_and_n_and_is_cached() {
+        let mut sim = Sim::new(ns(0.5, 0.25, 100), 0);
+        let law = |p, l, n| theory::ns_ring_law(p, l, n, TMAX).unwrap();
+        assert_eq!(sim.curve(Curve::Ring), Some(&law(0.5, 100, 25)[..]));
+        let before = sim.curve(Curve::Ring).unwrap().as_ptr();
+        sim.params = sim.params.with(None, None, None, Some(7)).unwrap();
+        sim.restart();
+        assert_eq!(sim.curve(Curve::Ring).unwrap().as_ptr(), before);
+        sim.params = ns(0.5, 0.25, 160);
+        sim.restart();
+        assert_eq!(sim.curve(Curve::Ring), Some(&law(0.5, 160, 40)[..]));
+        sim.params = ns(0.5, 0.3, 160);
+        sim.restart();
+        assert_eq!(sim.curve(Curve::Ring), Some(&law(0.5, 160, 48)[..]));
+        // No ring law, no curve.
+        sim.params = SimParams::new(2, 0.5, 0.3, 160, 1, Init::Random).unwrap();
+        sim.restart();
+        assert_eq!(sim.curve(Curve::Ring), None);
+    }
+
+    /// Δmax and the theory's T_mp are taken against the drawn (ring) curve.
+    #[test]
+    fn the_stats_compare_with_the_ring() {
+        let mut sim = Sim::new(ns(0.5, 0.25, 100), 50);
+        sim.advance(2000);
+        sim.refresh_stats(Overlay::Theory(Curve::Ring));
+        let ring = sim.curve(Curve::Ring).unwrap().to_vec();
+        let h = sim.detector.histogram().probabilities(TMAX as usize + 1);
+        let d = ring
+            .iter()
+            .zip(&h)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert_eq!(sim.stats.curve.as_deref(), Some(&ring[..]));
+        assert_eq!(sim.stats.distance, Some(d));
+        let mode = (0..ring.len())
+            .max_by(|&a, &b| ring[a].total_cmp(&ring[b]).then(b.cmp(&a)))
+            .unwrap();
+        assert_eq!(sim.stats.most_probable_theory, Some(mode));
     }
 }

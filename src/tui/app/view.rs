@@ -67,7 +67,7 @@ pub struct View {
 impl View {
     pub fn new(ascii: bool, colour: bool) -> View {
         View {
-            overlay: Overlay::Theory(Curve::Eq18),
+            overlay: Overlay::Theory(Curve::Ring),
             log_scale: false,
             help: false,
             ascii,

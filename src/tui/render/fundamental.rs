@@ -1,11 +1,12 @@
 //! The fundamental diagram: flow J against density c. Every density the
 //! session has measured at the current Vmax and p is a point (with ±2 SE
-//! once errors exist), the current one highlighted; for Vmax = 1 the exact
-//! J(c) of the theory is drawn as a curve.
+//! once errors exist), the current one highlighted; where the theory knows
+//! the exact J(c) ([`theory::flow_curve`]: NS with Vmax = 1, the ASEP) it
+//! is drawn as a curve.
 
 use super::text::fit;
 use crate::params::Model;
-use crate::theory::exact_flow;
+use crate::theory;
 use crate::tui::app::{FdPoint, Sim};
 use crate::tui::theme::Theme;
 use ratatui::buffer::Buffer;
@@ -70,86 +71,117 @@ pub fn x_labels(width: u16) -> Vec<(u16, String)> {
     kept
 }
 
+/// The panel as a widget.
+pub struct FundamentalPanel<'a> {
+    pub sim: &'a Sim,
+    pub theme: &'a Theme,
+}
+
+/// Draws the panel (see [`FundamentalPanel`]).
 pub fn render(sim: &Sim, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    let block = theme.block().title(fit(
-        Line::from(Span::styled(" Fundamental diagram J(c) ", theme.title())),
-        area.width.saturating_sub(2) as usize,
-    ));
-    let inner = block.inner(area);
-    block.render(area, buf);
-    if inner.height < 6 || inner.width < LABEL_W + 12 {
-        return;
-    }
-    let p = sim.params.p();
-    // The exact J(c): NS with Vmax = 1, and the ASEP (q·c(1−c), the
-    // large-ring limit); none for VDR or NS with Vmax > 1.
-    let model = sim.params.model();
-    let exact_j = |c: f64| match model {
-        Model::Ns if sim.params.vmax() == 1 => exact_flow(p, c).ok(),
-        Model::Asep if p < 1.0 => Some((1.0 - p) * c * (1.0 - c)),
-        _ => None,
-    };
-    let exact = exact_j(0.5).is_some();
+    FundamentalPanel { sim, theme }.render(area, buf);
+}
+
+/// The legend: what is drawn, and which exact curve ([`theory::flow_curve`]
+/// decides whether there is one).
+fn legend(sim: &Sim, theme: &Theme) -> Line<'static> {
+    let params = &sim.params;
+    let p = params.p();
     let mut legend = vec![
         Span::styled("o", theme.bar()),
         Span::raw(" measured "),
         Span::styled("@", theme.pinned()),
         Span::raw(" now "),
     ];
-    if exact {
-        legend.push(Span::styled("·", theme.curve()));
-        let what = match model {
-            Model::Asep => "ASEP".to_string(),
-            _ => "Vmax 1".to_string(),
-        };
-        legend.push(Span::raw(format!(" exact {what}, p {p:.2} ")));
-    } else {
-        let what = match model {
-            Model::Vdr { p0 } => format!("VDR p0 {p0:.2}, Vmax {}", sim.params.vmax()),
-            _ => format!("Vmax {}", sim.params.vmax()),
-        };
-        legend.push(Span::styled(
-            format!("{what}, p {p:.2}: no exact curve"),
-            theme.dim(),
-        ));
+    match theory::flow_curve(params) {
+        Some(curve) => {
+            legend.push(Span::styled("·", theme.curve()));
+            legend.push(Span::raw(format!(" {}, p {p:.2} ", curve.label())));
+        }
+        None => {
+            let what = match params.model() {
+                Model::Vdr { p0 } => format!("VDR p0 {p0:.2}, Vmax {}", params.vmax()),
+                _ => format!("Vmax {}", params.vmax()),
+            };
+            legend.push(Span::styled(
+                format!("{what}, p {p:.2}: no exact curve"),
+                theme.dim(),
+            ));
+        }
     }
-    buf.set_line(
-        inner.x,
-        inner.y,
-        &fit(Line::from(legend), inner.width as usize),
-        inner.width,
-    );
-    let plot = Rect {
-        x: inner.x + LABEL_W,
-        y: inner.y + 1,
-        width: inner.width - LABEL_W,
-        height: inner.height - 3,
-    };
-    let curve: Vec<Option<f64>> = (0..plot.width)
-        .map(|x| {
-            let c = x as f64 / (plot.width - 1) as f64;
-            exact_j(c)
-        })
-        .collect();
-    let pts: Vec<&FdPoint> = points(sim).collect();
-    let jmax = curve
+    Line::from(legend)
+}
+
+/// The exact J(c) at every column of a plot `width` wide (`None` without
+/// an exact curve).
+pub fn curve_rows(sim: &Sim, width: u16) -> Vec<Option<f64>> {
+    let curve = theory::flow_curve(&sim.params);
+    (0..width)
+        .map(|x| curve.and_then(|f| f.at(x as f64 / (width - 1) as f64)))
+        .collect()
+}
+
+/// The top of the flow axis: the highest curve value or point (+2 SE),
+/// at least 0.05, with 10 % headroom.
+pub fn flow_max(curve: &[Option<f64>], pts: &[&FdPoint]) -> f64 {
+    curve
         .iter()
         .flatten()
         .copied()
         .chain(pts.iter().map(|q| q.flow + 2.0 * q.stderr.unwrap_or(0.0)))
         .fold(0.0f64, f64::max)
         .max(0.05)
-        * 1.1;
-    let y_of = |j: f64| plot.y + plot.height - 1 - row(j, jmax, plot.height);
-    for (x, j) in curve.iter().enumerate() {
-        if let Some(j) = j {
-            buf[(plot.x + x as u16, y_of(*j))]
-                .set_char('·')
-                .set_style(theme.curve());
+        * 1.1
+}
+
+impl Widget for FundamentalPanel<'_> {
+    fn render(self, area: Rect, buf: &mut Buffer) {
+        let (sim, theme) = (self.sim, self.theme);
+        let block = theme.block().title(fit(
+            Line::from(Span::styled(" Fundamental diagram J(c) ", theme.title())),
+            area.width.saturating_sub(2) as usize,
+        ));
+        let inner = block.inner(area);
+        block.render(area, buf);
+        if inner.height < 6 || inner.width < LABEL_W + 12 {
+            return;
         }
+        let legend = fit(legend(sim, theme), inner.width as usize);
+        buf.set_line(inner.x, inner.y, &legend, inner.width);
+        let plot = Rect {
+            x: inner.x + LABEL_W,
+            y: inner.y + 1,
+            width: inner.width - LABEL_W,
+            height: inner.height - 3,
+        };
+        let curve = curve_rows(sim, plot.width);
+        let pts: Vec<&FdPoint> = points(sim).collect();
+        let jmax = flow_max(&curve, &pts);
+        let y_of = |j: f64| plot.y + plot.height - 1 - row(j, jmax, plot.height);
+        for (x, j) in curve.iter().enumerate() {
+            if let Some(j) = j {
+                buf[(plot.x + x as u16, y_of(*j))]
+                    .set_char('·')
+                    .set_style(theme.curve());
+            }
+        }
+        draw_points(sim, theme, plot, jmax, &pts, buf);
+        draw_axes(theme, inner, plot, jmax, buf);
     }
+}
+
+/// The measured points with their ±2 SE bars, the current one as `@`.
+fn draw_points(
+    sim: &Sim,
+    theme: &Theme,
+    plot: Rect,
+    jmax: f64,
+    pts: &[&FdPoint],
+    buf: &mut Buffer,
+) {
+    let y_of = |j: f64| plot.y + plot.height - 1 - row(j, jmax, plot.height);
     let current = sim.params.vehicles();
-    for q in &pts {
+    for q in pts {
         let x = plot.x + column(q.density(), plot.width);
         let yq = y_of(q.flow);
         let k = q.stderr.map_or(0, |se| bar_rows(se, jmax, plot.height));
@@ -165,15 +197,13 @@ pub fn render(sim: &Sim, theme: &Theme, area: Rect, buf: &mut Buffer) {
             .set_char(if now { '@' } else { 'o' })
             .set_style(if now { theme.pinned() } else { theme.bar() });
     }
-    // Axes.
-    for (r, v) in [
-        (0, jmax),
-        (
-            plot.height / 2,
-            jmax * (1.0 - (plot.height / 2) as f64 / (plot.height - 1) as f64),
-        ),
-        (plot.height - 1, 0.0),
-    ] {
+}
+
+/// The flow labels (top, middle, 0) and the density axis.
+fn draw_axes(theme: &Theme, inner: Rect, plot: Rect, jmax: f64, buf: &mut Buffer) {
+    let mid = plot.height / 2;
+    let mid_j = jmax * (1.0 - mid as f64 / (plot.height - 1) as f64);
+    for (r, v) in [(0, jmax), (mid, mid_j), (plot.height - 1, 0.0)] {
         buf.set_stringn(inner.x, plot.y + r, format!("{v:>6.3}"), 6, theme.dim());
     }
     let y = plot.y + plot.height;
@@ -182,7 +212,6 @@ pub fn render(sim: &Sim, theme: &Theme, area: Rect, buf: &mut Buffer) {
         buf.set_string(plot.x + x, y + 1, label, theme.dim());
     }
     buf.set_stringn(inner.x, y + 1, "c", LABEL_W as usize - 1, theme.dim());
-    buf.set_stringn(inner.x, plot.y.saturating_sub(0), "", 0, theme.dim());
 }
 
 #[cfg(test)]

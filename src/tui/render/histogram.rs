@@ -4,7 +4,8 @@
 //! width, height mapping, ticks) is pure and tested on its own.
 
 use super::text::{fit, words};
-use crate::tui::app::{ErrorStyle, Sim, View};
+use crate::theory::{self, NoTheory};
+use crate::tui::app::{ErrorStyle, Overlay, Sim, View, overlay_cycle};
 use crate::tui::theme::Theme;
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
@@ -142,6 +143,7 @@ fn y_label(p: f64) -> String {
 }
 
 /// The legend, long labels if they fit, else short ones, cut with `…`.
+/// Which curves exist, and why none does, is [`theory`]'s answer.
 fn legend(sim: &Sim, view: &View, theme: &Theme, width: usize) -> Line<'static> {
     let stats = &sim.stats;
     let build = |long: bool| {
@@ -150,24 +152,21 @@ fn legend(sim: &Sim, view: &View, theme: &Theme, width: usize) -> Line<'static> 
             Span::raw(if long { " simulated " } else { " sim " }),
         ];
         if stats.curve.is_some() {
-            l.push(Span::styled("•", theme.curve()));
-            l.push(Span::raw(format!(
-                " {} ",
-                words(
-                    if long {
-                        view.overlay.label()
-                    } else {
-                        view.overlay.short()
-                    },
-                    theme.ascii
-                )
-            )));
-        } else if crate::theory::curves_for(&sim.params).is_empty() && long {
-            let why = match sim.params.model() {
-                crate::params::Model::Ns => "no theory for Vmax > 1 (t: fit) ".to_string(),
-                m => format!("no theory for {} (t: fit) ", m.name()),
+            let label = if long {
+                view.overlay.legend(&sim.params)
+            } else {
+                view.overlay.short().to_string()
             };
-            l.push(Span::styled(why, theme.dim()));
+            l.push(Span::styled("•", theme.curve()));
+            l.push(Span::raw(format!(" {} ", words(&label, theme.ascii))));
+        } else if let Some(why) = theory::no_theory(&sim.params).filter(|_| long) {
+            // Nothing moves at p = 1: there is nothing to fit either.
+            let fit = why != NoTheory::Frozen && overlay_cycle(&sim.params).contains(&Overlay::Fit);
+            let hint = if fit { " (t: fit)" } else { "" };
+            l.push(Span::styled(
+                format!("{}{hint} ", why.reason()),
+                theme.dim(),
+            ));
         }
         if let Some(p) = &view.pinned {
             l.push(Span::styled("o", theme.pinned()));
@@ -198,6 +197,95 @@ fn legend(sim: &Sim, view: &View, theme: &Theme, width: usize) -> Line<'static> 
     fit(build(false), width)
 }
 
+/// The values the chart draws, each at `t = 0, 1, …`.
+#[derive(Debug, Clone, Copy)]
+pub struct Series<'a> {
+    /// Simulated P(t): the bars.
+    pub probabilities: &'a [f64],
+    /// Standard errors of P(t), when shown (±2 SE).
+    pub errors: Option<&'a [f64]>,
+    /// The chosen curve: dots.
+    pub curve: Option<&'a [f64]>,
+    /// The pinned histogram: circles.
+    pub pinned: Option<&'a [f64]>,
+}
+
+fn at(v: Option<&[f64]>, t: usize) -> f64 {
+    v.and_then(|c| c.get(t).copied()).unwrap_or(0.0)
+}
+
+impl Series<'_> {
+    /// The plot's geometry for `width × rows` cells: the t range of
+    /// [`t_range`], scaled to the highest thing drawn in it.
+    pub fn geometry(&self, width: u16, rows: u16, log: bool) -> Geometry {
+        let g = Geometry::new(width, rows, t_range(self.probabilities, self.curve), log);
+        let peak = (0..=g.tmax)
+            .map(|t| {
+                let hi = at(Some(self.probabilities), t) + 2.0 * at(self.errors, t);
+                hi.max(at(self.curve, t)).max(at(self.pinned, t))
+            })
+            .fold(0.0f64, f64::max);
+        g.with_peak(peak)
+    }
+}
+
+/// What the column of headway `t` shows, in rows counted from the bottom.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ColumnRows {
+    pub t: usize,
+    /// Full cells of the bar, and eighths of the cell above them.
+    pub full: u16,
+    pub eighths: usize,
+    /// Rows spanned by ±2 SE, when at least a quarter row tall.
+    pub error: Option<(u16, u16)>,
+    /// Rows of the pinned histogram's and the curve's markers (nothing
+    /// where the value is 0).
+    pub pinned: Option<u16>,
+    pub curve: Option<u16>,
+}
+
+impl ColumnRows {
+    /// First row above the bar's cells.
+    pub fn top(&self) -> u16 {
+        self.full + u16::from(self.eighths > 0)
+    }
+}
+
+/// The row of the cell holding height `h` (in rows) on a plot `rows` high.
+fn cell_row(h: f64, rows: u16) -> u16 {
+    (h - 0.5).round().clamp(0.0, rows as f64 - 1.0) as u16
+}
+
+/// Every column of the chart as rows: the pure part of the drawing.
+pub fn columns(g: &Geometry, s: &Series) -> Vec<ColumnRows> {
+    let marker = |v: f64| (v > 0.0).then(|| cell_row(g.height(v), g.rows));
+    (0..=g.tmax)
+        .map(|t| {
+            let p = at(Some(s.probabilities), t);
+            let bar = g.height(p);
+            let lo = |se: f64| g.height(p - 2.0 * se);
+            let hi = |se: f64| g.height(p + 2.0 * se);
+            // Errors smaller than a quarter row are below what the chart
+            // can show.
+            let error = s
+                .errors
+                .map(|e| at(Some(e), t))
+                .filter(|&se| se > 0.0 && hi(se) - lo(se) >= 0.25)
+                .map(|se| {
+                    let r = |h: f64| cell_row(h.max(0.5), g.rows);
+                    (r(lo(se)), r(hi(se)))
+                });
+            ColumnRows {
+                t,
+                full: bar.floor() as u16,
+                eighths: ((bar - bar.floor()) * 8.0).round() as usize,
+                error,
+                pinned: s.pinned.map(|v| at(Some(v), t)).and_then(marker),
+                curve: s.curve.map(|v| at(Some(v), t)).and_then(marker),
+            }
+        })
+        .collect()
+}
 /// The histogram panel as a widget: it reads the statistics from the
 /// simulation and the choices (curve, scale, pin, errors) from the view.
 pub struct HistogramPanel<'a> {
@@ -208,62 +296,62 @@ pub struct HistogramPanel<'a> {
 
 impl Widget for HistogramPanel<'_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
-        render(self.sim, self.view, self.theme, area, buf);
+        let (sim, view, theme) = (self.sim, self.view, self.theme);
+        let mut title = if area.width >= 50 {
+            " Time-headway distribution P(t) ".to_string()
+        } else {
+            " Headways P(t) ".to_string()
+        };
+        if view.log_scale {
+            title.push_str("[log] ");
+        }
+        let block = theme.block().title(Span::styled(title, theme.title()));
+        let inner = block.inner(area);
+        block.render(area, buf);
+        if inner.height < 5 || inner.width < LABEL_W + 12 {
+            return;
+        }
+        // Legend on the first row, always visible.
+        let legend = legend(sim, view, theme, inner.width as usize);
+        buf.set_line(inner.x, inner.y, &legend, inner.width);
+        let plot = Rect {
+            x: inner.x + LABEL_W,
+            y: inner.y + 1,
+            width: inner.width - LABEL_W,
+            height: inner.height - 3,
+        };
+        let stats = &sim.stats;
+        let series = Series {
+            probabilities: &stats.probabilities,
+            errors: stats
+                .stderr
+                .as_deref()
+                .filter(|_| view.errors != ErrorStyle::Off),
+            curve: stats.curve.as_deref(),
+            pinned: view.pinned.as_ref().map(|p| p.probabilities.as_slice()),
+        };
+        let g = series.geometry(plot.width, plot.height, view.log_scale);
+        let chart = Chart { plot, g, theme };
+        messages(sim, &chart, buf);
+        let cols = columns(&g, &series);
+        chart.bars(&cols, buf);
+        chart.errors(&cols, view.errors, buf);
+        chart.markers(&cols, buf);
+        chart.y_axis(inner.x, buf);
+        // The ASEP's headways are real: its axis is in time units, bin (t−1, t].
+        let unit = if sim.params.model().is_continuous() {
+            "t units"
+        } else {
+            "t steps"
+        };
+        chart.x_axis(inner.x, unit, buf);
     }
 }
 
-fn render(sim: &Sim, view: &View, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    let stats = &sim.stats;
-    let curve = stats.curve.as_deref();
-    let mut title = if area.width >= 50 {
-        " Time-headway distribution P(t) ".to_string()
-    } else {
-        " Headways P(t) ".to_string()
-    };
-    if view.log_scale {
-        title.push_str("[log] ");
-    }
-    let block = theme.block().title(Span::styled(title, theme.title()));
-    let inner = block.inner(area);
-    block.render(area, buf);
-    if inner.height < 5 || inner.width < LABEL_W + 12 {
-        return;
-    }
-    // Legend on the first row, always visible.
-    buf.set_line(
-        inner.x,
-        inner.y,
-        &legend(sim, view, theme, inner.width as usize),
-        inner.width,
-    );
-    let plot = Rect {
-        x: inner.x + LABEL_W,
-        y: inner.y + 1,
-        width: inner.width - LABEL_W,
-        height: inner.height - 3,
-    };
-    let probs = &stats.probabilities;
-    let g0 = Geometry::new(
-        plot.width,
-        plot.height,
-        t_range(probs, curve),
-        view.log_scale,
-    );
-    let at = |v: Option<&[f64]>, t: usize| v.and_then(|c| c.get(t).copied()).unwrap_or(0.0);
-    let pinned = view.pinned.as_ref().map(|p| p.probabilities.as_slice());
-    let errors = stats
-        .stderr
-        .as_deref()
-        .filter(|_| view.errors != ErrorStyle::Off);
-    let peak = (0..=g0.tmax)
-        .map(|t| {
-            let sim_hi = at(Some(probs), t) + 2.0 * at(errors, t);
-            sim_hi.max(at(curve, t)).max(at(pinned, t))
-        })
-        .fold(0.0f64, f64::max);
-    let g = g0.with_peak(peak);
-
-    if stats.summary.as_ref().is_none_or(|s| s.samples == 0) && sim.warming_up() {
+/// The warm-up's progress and the p = 1 notice, over the plot.
+fn messages(sim: &Sim, chart: &Chart, buf: &mut Buffer) {
+    let (plot, theme) = (chart.plot, chart.theme);
+    if sim.stats.summary.as_ref().is_none_or(|s| s.samples == 0) && sim.warming_up() {
         let unit = if sim.params.model().is_continuous() {
             "time units"
         } else {
@@ -282,65 +370,80 @@ fn render(sim: &Sim, view: &View, theme: &Theme, area: Rect, buf: &mut Buffer) {
         let x = plot.x + plot.width.saturating_sub(msg.chars().count() as u16 + 1);
         buf.set_stringn(x, plot.y + 1, msg, plot.width as usize, theme.alert());
     }
-
-    if sim.params.p() >= 1.0 && !sim.warming_up() {
+    if theory::no_theory(&sim.params) == Some(NoTheory::Frozen) && !sim.warming_up() {
         let msg = fit(
             Line::from(Span::styled(
-                " p = 1: every vehicle stops, no headways to measure ",
+                format!(" {} ", NoTheory::Frozen.reason()),
                 theme.alert(),
             )),
             plot.width as usize,
         );
         buf.set_line(plot.x, plot.y + 1, &msg, plot.width);
     }
+}
 
-    let bottom = plot.y + plot.height - 1;
-    let row_y = |r: u16| bottom - r;
-    let cell_row = |h: f64| (h - 0.5).round().clamp(0.0, plot.height as f64 - 1.0) as u16;
-    for t in 0..=g.tmax {
-        let x0 = plot.x + g.x(t) as u16;
-        let bar = g.height(at(Some(probs), t));
-        let full = bar.floor() as u16;
-        let frac = ((bar - bar.floor()) * 8.0).round() as usize;
-        for dx in 0..g.bar_w as u16 {
-            for r in 0..plot.height {
-                let cell = &mut buf[(x0 + dx, row_y(r))];
-                if r < full {
-                    cell.set_char('█').set_style(theme.bar());
-                } else if r == full && frac > 0 {
-                    cell.set_char(if theme.ascii && frac < 4 {
+/// The plot area with its geometry: the drawing steps, each over the
+/// columns of [`columns`].
+struct Chart<'a> {
+    plot: Rect,
+    g: Geometry,
+    theme: &'a Theme,
+}
+
+impl Chart<'_> {
+    /// Screen row of plot row `r` (counted from the bottom).
+    fn y(&self, r: u16) -> u16 {
+        self.plot.y + self.plot.height - 1 - r
+    }
+
+    /// Screen column of the first cell of headway `t`.
+    fn x0(&self, t: usize) -> u16 {
+        self.plot.x + self.g.x(t) as u16
+    }
+
+    fn bars(&self, cols: &[ColumnRows], buf: &mut Buffer) {
+        let (theme, bar_w) = (self.theme, self.g.bar_w as u16);
+        for c in cols {
+            let x0 = self.x0(c.t);
+            for dx in 0..bar_w {
+                for r in 0..c.full {
+                    buf[(x0 + dx, self.y(r))]
+                        .set_char('█')
+                        .set_style(theme.bar());
+                }
+                if c.eighths > 0 && c.full < self.plot.height {
+                    let ch = if theme.ascii && c.eighths < 4 {
                         '_'
                     } else {
-                        EIGHTHS[frac]
-                    })
-                    .set_style(theme.bar());
+                        EIGHTHS[c.eighths]
+                    };
+                    buf[(x0 + dx, self.y(c.full))]
+                        .set_char(ch)
+                        .set_style(theme.bar());
                 }
             }
         }
-        let p = at(Some(probs), t);
-        // Errors smaller than a quarter row are below what the chart can show.
-        let span = |se: f64| g.height(p + 2.0 * se) - g.height(p - 2.0 * se);
-        if let Some(se) = errors
-            .map(|e| at(Some(e), t))
-            .filter(|&s| s > 0.0 && span(s) >= 0.25)
-        {
-            let (lo, hi) = (g.height(p - 2.0 * se), g.height(p + 2.0 * se));
-            let (r0, r1) = (cell_row(lo.max(0.5)), cell_row(hi.max(0.5)));
-            match view.errors {
+    }
+
+    fn errors(&self, cols: &[ColumnRows], style: ErrorStyle, buf: &mut Buffer) {
+        let (g, theme) = (&self.g, self.theme);
+        for c in cols {
+            let Some((r0, r1)) = c.error else { continue };
+            let x0 = self.x0(c.t);
+            match style {
                 ErrorStyle::Whiskers => {
                     // In the gap beside the bar when there is one; else only
                     // above the bar, never in place of its cells.
                     let gap = g.bar_w < g.col_w;
                     let x = x0 + (g.bar_w.min(g.col_w - 1)) as u16;
-                    let top = full + u16::from(frac > 0);
-                    for r in whisker_rows(r0, r1, top, gap) {
-                        buf[(x, row_y(r))].set_char('│').set_style(theme.error());
+                    for r in whisker_rows(r0, r1, c.top(), gap) {
+                        buf[(x, self.y(r))].set_char('│').set_style(theme.error());
                     }
                 }
                 ErrorStyle::Band => {
                     for dx in 0..g.bar_w as u16 {
                         for r in r0..=r1 {
-                            let cell = &mut buf[(x0 + dx, row_y(r))];
+                            let cell = &mut buf[(x0 + dx, self.y(r))];
                             if cell.symbol() == " " {
                                 cell.set_char(if theme.ascii { ':' } else { '░' });
                             }
@@ -351,68 +454,58 @@ fn render(sim: &Sim, view: &View, theme: &Theme, area: Rect, buf: &mut Buffer) {
                 ErrorStyle::Off => {}
             }
         }
-        let mid = x0 + ((g.bar_w - 1) / 2) as u16;
-        if let Some(v) = pinned.map(|p| at(Some(p), t)).filter(|&v| v > 0.0) {
-            let x = if g.bar_w >= 3 {
-                x0 + g.bar_w as u16 - 1
-            } else {
-                mid
-            };
-            buf[(x, row_y(cell_row(g.height(v))))]
-                .set_char('o')
-                .set_style(theme.pinned());
-        }
-        if let Some(v) = curve.map(|c| at(Some(c), t)).filter(|&v| v > 0.0) {
-            buf[(mid, row_y(cell_row(g.height(v))))]
-                .set_char('•')
-                .set_style(theme.curve());
+    }
+
+    /// The pinned histogram (at the bar's right edge when it is wide) and
+    /// the curve (in its middle, drawn last: on top).
+    fn markers(&self, cols: &[ColumnRows], buf: &mut Buffer) {
+        let (bar_w, theme) = (self.g.bar_w as u16, self.theme);
+        for c in cols {
+            let x0 = self.x0(c.t);
+            let mid = x0 + (bar_w - 1) / 2;
+            if let Some(r) = c.pinned {
+                let x = if bar_w >= 3 { x0 + bar_w - 1 } else { mid };
+                buf[(x, self.y(r))].set_char('o').set_style(theme.pinned());
+            }
+            if let Some(r) = c.curve {
+                buf[(mid, self.y(r))].set_char('•').set_style(theme.curve());
+            }
         }
     }
 
-    // y axis: top, middle and bottom labels; an empty chart says 0 only.
-    let mut labels = vec![(
-        plot.height - 1,
-        if view.log_scale { None } else { Some(0.0) },
-    )];
-    if g.ymax.is_some() {
-        labels.push((0, g.value_at(0)));
-        labels.push((plot.height / 2, g.value_at(plot.height / 2)));
-        if view.log_scale {
-            labels[0].1 = g.value_at(plot.height);
+    /// Top, middle and bottom labels in the `LABEL_W` columns from `x`; an
+    /// empty chart says 0 only.
+    fn y_axis(&self, x: u16, buf: &mut Buffer) {
+        let (g, plot) = (&self.g, self.plot);
+        let mut labels = vec![(plot.height - 1, if g.log { None } else { Some(0.0) })];
+        if g.ymax.is_some() {
+            labels.push((0, g.value_at(0)));
+            labels.push((plot.height / 2, g.value_at(plot.height / 2)));
+            if g.log {
+                labels[0].1 = g.value_at(plot.height);
+            }
+        }
+        for (r, v) in labels {
+            if let Some(v) = v {
+                let label = format!("{:>7}", y_label(v));
+                buf.set_stringn(x, plot.y + r, label, 7, self.theme.dim());
+            }
         }
     }
-    for (r, v) in labels {
-        if let Some(v) = v {
-            buf.set_stringn(
-                inner.x,
-                plot.y + r,
-                format!("{:>7}", y_label(v)),
-                7,
-                theme.dim(),
-            );
+
+    /// The x axis, its ticks, and `unit` below the y labels (from `x`).
+    fn x_axis(&self, x: u16, unit: &str, buf: &mut Buffer) {
+        let (plot, dim) = (self.plot, self.theme.dim());
+        let y = plot.y + plot.height;
+        let axis: String = std::iter::repeat_n('─', plot.width as usize).collect();
+        buf.set_string(plot.x, y, axis, dim);
+        for t in self.g.ticks() {
+            let xt = self.x0(t);
+            let room = (plot.x + plot.width - xt) as usize;
+            buf.set_stringn(xt, y + 1, t.to_string(), room, dim);
         }
+        buf.set_stringn(x, y + 1, unit, LABEL_W as usize - 1, dim);
     }
-    // x axis and its ticks.
-    let y = plot.y + plot.height;
-    let axis: String = std::iter::repeat_n('─', plot.width as usize).collect();
-    buf.set_string(plot.x, y, axis, theme.dim());
-    for t in g.ticks() {
-        let x = plot.x + g.x(t) as u16;
-        buf.set_stringn(
-            x,
-            y + 1,
-            t.to_string(),
-            (plot.x + plot.width - x) as usize,
-            theme.dim(),
-        );
-    }
-    // The ASEP's headways are real: its axis is in time units, bin (t−1, t].
-    let unit = if sim.params.model().is_continuous() {
-        "t units"
-    } else {
-        "t steps"
-    };
-    buf.set_stringn(inner.x, y + 1, unit, LABEL_W as usize - 1, theme.dim());
 }
 
 #[cfg(test)]
@@ -499,5 +592,86 @@ mod tests {
         for t in g.ticks().windows(2) {
             assert!(g.x(t[1]) - g.x(t[0]) > 3);
         }
+    }
+
+    fn text(line: &Line) -> String {
+        line.spans.iter().map(|s| s.content.as_ref()).collect()
+    }
+
+    /// The legend of a fresh explorer at `vmax`, `p` (default curve).
+    fn legend_at(vmax: u64, p: f64) -> String {
+        use crate::params::{Init, SimParams};
+        let params = SimParams::new(vmax, p, 0.25, 100, 1, Init::Random).unwrap();
+        let mut sim = Sim::new(params.clone(), 0);
+        let mut view = View::new(false, false);
+        view.overlay = overlay_cycle(&params)[0];
+        sim.refresh_stats(view.overlay);
+        let theme = Theme {
+            colour: false,
+            ascii: false,
+        };
+        text(&legend(&sim, &view, &theme, 200))
+    }
+
+    /// The legend asks the theory: the ring's exact law by default at
+    /// Vmax 1, the reason otherwise, and p = 1 at Vmax 1 is "nothing
+    /// moves", not "Vmax > 1" (issue 16).
+    #[test]
+    fn the_legend_names_the_curve_or_the_theorys_reason() {
+        assert!(legend_at(1, 0.5).contains("• exact L 100 "));
+        let frozen = legend_at(1, 1.0);
+        assert!(frozen.contains(NoTheory::Frozen.reason()), "{frozen}");
+        assert!(
+            !frozen.contains("Vmax > 1") && !frozen.contains("t: fit"),
+            "{frozen}"
+        );
+        let fast = legend_at(2, 0.5);
+        assert!(fast.contains("no theory for Vmax > 1 (t: fit)"), "{fast}");
+    }
+
+    /// The pure columns: bar cells and eighths from the height, errors only
+    /// when a quarter row tall, markers only where the value is positive.
+    #[test]
+    fn columns_hold_what_each_headway_draws() {
+        let probs = [0.0, 0.25, 0.5, 0.125];
+        let errs = [0.0, 0.001, 0.05, 0.0];
+        let curve = [0.0, 0.2, 0.0, 0.125];
+        let s = Series {
+            probabilities: &probs,
+            errors: Some(&errs),
+            curve: Some(&curve),
+            pinned: None,
+        };
+        // 10 rows; peak 0.5 + 2·0.05 = 0.6, top 0.63.
+        let g = s.geometry(40, 10, false);
+        assert!((g.ymax.unwrap() - 0.63).abs() < 1e-12);
+        let cols = columns(&g, &s);
+        assert_eq!(cols.len(), g.tmax + 1);
+        let h = |p: f64| p / 0.63 * 10.0;
+        assert_eq!(cols[2].full, h(0.5).floor() as u16);
+        assert_eq!(
+            cols[2].eighths,
+            ((h(0.5) - h(0.5).floor()) * 8.0).round() as usize
+        );
+        // ±2·0.05 is 3.2 rows: drawn, from the cell of 0.4 to that of 0.6.
+        let cell = |p: f64| (h(p) - 0.5).round() as u16;
+        assert_eq!(cols[2].error, Some((cell(0.4), cell(0.6))));
+        // ±2·0.001 is 0.06 rows: not drawn; no error at all: none.
+        assert_eq!(cols[1].error, None);
+        assert_eq!(cols[3].error, None);
+        assert_eq!(cols[1].curve, Some(cell(0.2)));
+        assert_eq!(cols[2].curve, None);
+        assert!(cols.iter().all(|c| c.pinned.is_none()));
+        assert_eq!(
+            cols[0],
+            ColumnRows {
+                t: 0,
+                full: 0,
+                eighths: 0,
+                error: None,
+                pinned: None,
+                curve: None
+            }
+        );
     }
 }

@@ -66,12 +66,8 @@ pub fn render(sim: &Sim, view: &View, clock: &Clock, theme: &Theme, area: Rect, 
         DetectorMode::Site(j) => format!("site {j}"),
     };
     let dist_label = match view.overlay {
-        Overlay::Theory(Curve::Eq18) => "vs eq18",
-        Overlay::Theory(Curve::Eq12) => "vs eq12",
-        Overlay::Theory(Curve::AsepExact) => "vs exact",
-        Overlay::Theory(_) => "vs MF",
-        Overlay::Fit => "vs fit",
-        Overlay::None => "",
+        Overlay::None => String::new(),
+        o => format!("vs {}", o.short()),
     };
     let speed = if clock.paused {
         vec![
@@ -192,11 +188,7 @@ pub fn render(sim: &Sim, view: &View, clock: &Clock, theme: &Theme, area: Rect, 
                 ),
                 Span::styled(
                     sim.stats.most_probable_theory.map_or(String::new(), |t| {
-                        let what = if p.model().is_continuous() {
-                            "exact"
-                        } else {
-                            "eq. 18"
-                        };
+                        let what = crate::theory::main_curve(p).map_or("", Curve::short);
                         format!("  {what}: {t}")
                     }),
                     theme.dim(),
