@@ -14,6 +14,7 @@ mod outputs;
 mod papercuts;
 mod reference_engine;
 mod replicas_cli;
+mod report_schema;
 mod screenshot;
 mod signals;
 mod statistics;

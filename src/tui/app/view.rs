@@ -68,7 +68,7 @@ pub struct View {
 impl View {
     pub fn new(ascii: bool, palette: Palette) -> View {
         View {
-            overlay: Overlay::Theory(Curve::Eq18),
+            overlay: Overlay::Theory(Curve::Ring),
             log_scale: false,
             help: false,
             ascii,
