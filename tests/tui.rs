@@ -96,6 +96,39 @@ fn states() -> Vec<(&'static str, App)> {
     let mut ring = fast;
     ring.apply(Action::Compress);
     out.push(("compressed", ring));
+    // A long message, cut before its fix hint where narrow.
+    let mut said = app.clone();
+    said.apply(Action::Mouse);
+    out.push(("message", said));
+    // The prompt with its cursor inside the line, after a history recall.
+    let mut edit = app.clone();
+    for c in ":seed 12345\n:".chars() {
+        handle_event(
+            &mut edit,
+            &key(if c == '\n' {
+                KeyCode::Enter
+            } else {
+                KeyCode::Char(c)
+            }),
+        );
+    }
+    for k in [KeyCode::Up, KeyCode::Left, KeyCode::Left] {
+        handle_event(&mut edit, &key(k));
+    }
+    out.push(("prompt_editing", edit));
+    let params = SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random)
+        .unwrap()
+        .with_model(ns_tui::params::Model::Asep)
+        .unwrap();
+    let mut asep = App::new(Options {
+        params,
+        warmup: 300,
+        export_dir: scratch(),
+        ascii: false,
+        colour: true,
+    });
+    asep.advance(3000);
+    out.push(("asep", asep));
     out
 }
 
@@ -127,7 +160,7 @@ fn no_row_wraps_or_loses_its_legend_at_any_size() {
         for (w, h) in SIZES {
             let text = screen_text(&draw(&app, w, h));
             // The curve's legend and the speed row are always on screen.
-            if !app.view.fundamental {
+            if app.view.chart != ns_tui::tui::app::Chart::Fundamental {
                 assert!(text.contains("█ sim"), "{name} {w}x{h}: no legend\n{text}");
             }
             assert!(
@@ -247,9 +280,9 @@ fn keys_change_parameters_and_restart_with_warmup() {
     app.apply(Action::VmaxDown);
     assert_eq!(app.sim.params.vmax(), 1);
     assert!(
-        app.view.status.as_deref().unwrap().contains("--vmax"),
+        app.last_status().unwrap().contains("--vmax"),
         "{:?}",
-        app.view.status
+        app.last_status()
     );
     // Pause, single step, speed.
     app.apply(Action::Pause);
@@ -276,7 +309,7 @@ fn keys_change_parameters_and_restart_with_warmup() {
     // Help: any key closes it and does nothing else; then q quits.
     app.apply(Action::Help);
     app.apply(Action::Quit);
-    assert!(!app.view.help && !app.quit);
+    assert!(!app.view.help() && !app.quit);
     app.apply(Action::Quit);
     assert!(app.quit);
 }
@@ -302,7 +335,7 @@ fn export_writes_headway_schema_or_reports_the_error() {
     app.export_dir = dir.path().to_path_buf();
     app.advance(1000);
     app.apply(Action::Export);
-    let status = app.view.status.clone().unwrap();
+    let status = app.last_status().unwrap().to_string();
     assert!(status.starts_with("exported"), "{status}");
     let mut names: Vec<String> = std::fs::read_dir(dir.path())
         .unwrap()
@@ -325,7 +358,7 @@ fn export_writes_headway_schema_or_reports_the_error() {
     // An export directory that has gone away: an error in the status line.
     app.export_dir = dir.path().join("gone");
     app.apply(Action::Export);
-    assert!(app.view.status.unwrap().starts_with("export failed"));
+    assert!(app.last_status().unwrap().starts_with("export failed"));
 }
 
 #[test]
@@ -428,17 +461,16 @@ fn wide_rings_pan_and_compress_with_a_visible_scale() {
     assert!(screen_text(&draw(&app, 100, 30)).contains("sites 312–409 of 5000"));
     app.apply(Action::Compress);
     let text = screen_text(&draw(&app, 100, 30));
-    // 52 sites would fit the 98 columns, but 100 divides 5000 and fills
-    // more than half of them: 50 equal columns, none partial.
-    assert!(text.contains("100 sites/column:"), "{text}");
-    // Density glyphs: about 0.3 · 8 of the ramp's steps.
+    // 5000 sites over all 98 columns: 51 or 52 sites each.
+    assert!(text.contains("51–52 sites/column:"), "{text}");
+    // Density glyphs in every column: about 0.3 · 8 of the ramp's steps.
     let row: String = text
         .lines()
         .nth(3)
         .unwrap()
         .chars()
         .skip(1)
-        .take(50)
+        .take(98)
         .collect();
     assert!(row.chars().all(|c| ".:-=+*#%@".contains(c)), "{row}");
 }
@@ -487,9 +519,9 @@ fn prompt_sets_exact_values_through_the_event_loop() {
         ns_tui::measure::DetectorMode::Site(10)
     );
     assert_eq!(app.clock.rate, 500);
-    assert_eq!(app.view.prompt, None, "Esc cancels");
+    assert!(app.view.prompt().is_none(), "Esc cancels");
     // The message of the bad value is the command line's.
-    let status = app.view.status.clone().unwrap();
+    let status = app.last_status().unwrap().to_string();
     assert!(
         status.contains("--length must be at most 100000 sites in the explorer"),
         "{status}"
@@ -500,22 +532,49 @@ fn prompt_sets_exact_values_through_the_event_loop() {
 #[test]
 fn prompt_reports_bad_input_like_the_command_line() {
     let mut app = app_with(1, true);
+    // One wording for every refusal, the command line's message, and the
+    // value echoed as typed.
     for (line, want) in [
         ("p 2", "--p must be a probability in [0, 1], got 2"),
-        ("density 1", "--density must be in (0, 1)"),
-        ("vmax 0", "--vmax must be an integer in [1, 100]"),
+        ("p 2.50", "--p must be a probability in [0, 1], got 2.50"),
+        (
+            "density 1",
+            "--density must be in (0, 1) (vehicles per site), got 1",
+        ),
+        (
+            "vmax 0",
+            "--vmax must be an integer in [1, 100] (sites per step), got 0",
+        ),
+        (
+            "vmax 2.5",
+            "--vmax must be an integer in [1, 100] (sites per step), got 2.5",
+        ),
         (
             "detector 1000",
             "--detector must be 'all' or a site index in [0, 999]",
         ),
-        ("p x", "--p: 'x' is not a number"),
-        ("speed 0", "speed must be an integer in [1, 1000000]"),
+        ("p x", "--p must be a probability in [0, 1], got x"),
+        (
+            "seed -3",
+            "--seed must be an integer in [0, 18446744073709551615], got -3",
+        ),
+        (
+            "speed 0",
+            "speed must be an integer in [1, 1000000] (per second), got 0",
+        ),
         ("warp 9", "unknown command 'warp'"),
         ("p", ":p needs a value"),
+        ("q now", ":q takes no value"),
+        ("p 0.5", "p is already that value"),
     ] {
         app.run_command(line);
-        let s = app.view.status.clone().unwrap();
-        assert!(s.contains(want), "{line}: {s}");
+        let s = app.last_status().unwrap().to_string();
+        assert_eq!(
+            s.strip_prefix("not changed: ").map(|r| r.starts_with(want)),
+            Some(true),
+            "{line}: {s}"
+        );
+        assert!(!s.contains(".0,") && !s.ends_with(".0"), "{line}: {s}");
     }
     assert_eq!(app.sim.params.p(), 0.5);
     app.run_command("L 2000");
@@ -523,9 +582,7 @@ fn prompt_reports_bad_input_like_the_command_line() {
     assert_eq!(app.sim.params.vehicles(), 500, "density kept");
     app.run_command("length 1");
     assert!(
-        app.view
-            .status
-            .clone()
+        app.last_status()
             .unwrap()
             .contains("--length must be an integer in [2,")
     );
@@ -611,7 +668,7 @@ fn help_closes_on_any_key_and_the_footer_follows_the_pause() {
         app.apply(Action::Help);
         let before = (app.clock.paused, app.sim.detector.mode());
         handle_event(&mut app, &key(k));
-        assert!(!app.view.help, "{k:?} closes the help");
+        assert!(!app.view.help(), "{k:?} closes the help");
         assert!(!app.quit, "{k:?} only closes it");
         assert_eq!(
             (app.clock.paused, app.sim.detector.mode()),
@@ -690,7 +747,7 @@ fn only_quitting_acts_while_the_terminal_is_too_small() {
     }
     assert_eq!(app.sim.params.p(), 0.5);
     assert_eq!(app.sim.params.vmax(), 1);
-    assert!(!app.clock.paused && !app.view.help && app.view.prompt.is_none());
+    assert!(!app.clock.paused && !app.view.help() && app.view.prompt().is_none());
     // A resize is seen; q quits.
     assert!(handle_event(&mut app, &Event::Resize(60, 16)));
     handle_event(&mut app, &key(KeyCode::Char('q')));
@@ -705,14 +762,14 @@ fn esc_cancels_and_closes_but_never_quits() {
     }
     assert!(!app.quit, "a second Esc after a cancelled prompt");
     assert_eq!(app.sim.params.p(), 0.5);
-    assert!(app.view.status.clone().unwrap().contains("q quits"));
+    assert!(app.last_status().unwrap().to_string().contains("q quits"));
     app.apply(Action::Help);
     let text = screen_text(&draw(&app, 120, 40));
     let footer = text.lines().last().unwrap();
     assert!(footer.contains("any key closes the help"), "{footer}");
     assert!(!footer.contains("q quit"), "{footer}");
     handle_event(&mut app, &key(KeyCode::Esc));
-    assert!(!app.view.help && !app.quit);
+    assert!(!app.view.help() && !app.quit);
 }
 
 #[test]
@@ -724,17 +781,22 @@ fn prompt_names_in_any_case_values_complete_and_messages_are_exact() {
     assert_eq!(app.sim.params.length(), 2000);
     app.run_command("c 0.3");
     app.run_command("density 0.3");
-    let s = app.view.status.clone().unwrap();
-    assert!(s.contains("unchanged (already that value)"), "{s}");
+    let s = app.last_status().unwrap().to_string();
+    assert_eq!(s, "not changed: density is already that value");
     app.run_command("L 1");
-    let s = app.view.status.clone().unwrap();
+    let s = app.last_status().unwrap().to_string();
     assert!(s.contains("[2, 100000]"), "the explorer's range: {s}");
     // Keys at a limit say so.
     app.run_command("p 1");
-    let s = app.view.status.clone().unwrap();
+    let s = app.last_status().unwrap().to_string();
     assert!(s.contains("p = 1 stops every vehicle"), "{s}");
     app.apply(Action::BrakeUp);
-    assert!(app.view.status.clone().unwrap().contains("at its limit"));
+    assert!(
+        app.last_status()
+            .unwrap()
+            .to_string()
+            .contains("at its limit")
+    );
     // Tab completes `all`.
     for e in typed(":detector a\t\n") {
         handle_event(&mut app, &e);

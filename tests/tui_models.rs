@@ -43,9 +43,9 @@ fn model_key_cycles_ns_vdr_asep_and_p0_keys_act_on_vdr_only() {
     let mut a = app(1, 0.5, 0.25, Model::Ns, dir.path());
     a.apply(Action::RestBrakeUp);
     assert!(
-        a.view.status.as_deref().unwrap().contains("VDR model only"),
+        a.last_status().unwrap().contains("VDR model only"),
         "{:?}",
-        a.view.status
+        a.last_status()
     );
     a.apply(Action::Model);
     assert_eq!(
@@ -77,7 +77,7 @@ fn the_asep_is_skipped_when_vmax_is_above_one() {
     let mut a = app(5, 0.5, 0.25, Model::Vdr { p0: 0.5 }, dir.path());
     a.apply(Action::Model);
     assert_eq!(a.sim.params.model(), Model::Ns);
-    let status = a.view.status.clone().unwrap();
+    let status = a.last_status().unwrap().to_string();
     assert!(
         status.contains("skipped asep") && status.contains("--vmax 1"),
         "{status}"
@@ -157,9 +157,7 @@ fn prompt_sets_the_model_and_p0_with_the_command_line_messages() {
     let mut a = app(1, 0.5, 0.25, Model::Ns, dir.path());
     a.run_command("p0 0.3");
     assert!(
-        a.view
-            .status
-            .as_deref()
+        a.last_status()
             .unwrap()
             .contains("--p0 applies only to --model vdr")
     );
@@ -168,18 +166,14 @@ fn prompt_sets_the_model_and_p0_with_the_command_line_messages() {
     assert_eq!(a.sim.params.model(), Model::Vdr { p0: 0.3 });
     a.run_command("p0 1.5");
     assert!(
-        a.view
-            .status
-            .as_deref()
+        a.last_status()
             .unwrap()
             .contains("--p0 must be a probability in [0, 1]")
     );
     a.run_command("vmax 3");
     a.run_command("model asep");
     assert!(
-        a.view
-            .status
-            .as_deref()
+        a.last_status()
             .unwrap()
             .contains("--model asep needs --vmax 1")
     );
@@ -194,9 +188,7 @@ fn prompt_sets_the_model_and_p0_with_the_command_line_messages() {
     );
     a.run_command("model tasep");
     assert!(
-        a.view
-            .status
-            .as_deref()
+        a.last_status()
             .unwrap()
             .contains("--model must be ns, vdr or asep")
     );

@@ -1,4 +1,5 @@
 use super::ReportParams;
+use super::headway::BlockErrors;
 use super::headway::MIN_EXPECTED_FOR_Z;
 use crate::measure::{ContinuousDetector, ContinuousSummary, Pool, ReplicaStats};
 use crate::params::SimParams;
@@ -41,17 +42,21 @@ pub struct AsepReport {
     pub distribution: Vec<BinRow>,
     /// Each replica's sufficient statistics, so that shards merge exactly.
     pub replica_data: Vec<ReplicaStats>,
+    /// As [`super::HeadwayReport::stderr_source`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stderr_source: Option<String>,
 }
 
 impl AsepReport {
     /// The report of a detector that has been running (the explorer): one
-    /// replica, no errors.
+    /// replica, with the errors it measured from blocks of time.
     pub fn from_parts(
         params: &SimParams,
         warmup: u64,
         duration: u64,
         detector: &ContinuousDetector,
         tmax: u32,
+        errors: &BlockErrors,
     ) -> AsepReport {
         let mut rp = ReportParams::new(params, warmup, duration, detector.mode(), tmax, 1);
         rp.bin = Some(detector.width());
@@ -59,7 +64,22 @@ impl AsepReport {
             vec![ReplicaStats::of_binned(0, detector, warmup, None)],
             params.length(),
         );
-        AsepReport::build(params, rp, &pool)
+        AsepReport::build(params, rp, &pool).with_block_errors(errors)
+    }
+
+    /// The errors of `errors` in place of the (absent) replica ones, and
+    /// `max_abs_z` made again from them as [`Self::build`] makes it.
+    fn with_block_errors(mut self, errors: &BlockErrors) -> AsepReport {
+        let w = self.params.bin.unwrap_or(1.0);
+        if let Some(se) = &errors.probabilities {
+            for r in &mut self.distribution {
+                r.stderr = se.get((r.t / w).round() as usize).copied();
+            }
+        }
+        self.summary.flow_stderr = errors.flow.or(self.summary.flow_stderr);
+        self.summary.max_abs_z = max_abs_z(&self.distribution, self.summary.samples);
+        self.stderr_source = errors.source.clone();
+        self
     }
 
     /// The one builder: everything follows from the parameters (`bin` set)
@@ -100,6 +120,7 @@ impl AsepReport {
             exact_flow,
             distribution,
             replica_data: pool.replicas.clone(),
+            stderr_source: None,
         }
     }
 

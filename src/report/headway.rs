@@ -137,6 +137,30 @@ pub struct HeadwayReport {
     pub distribution: Vec<DistributionRow>,
     /// Each replica's sufficient statistics, so that shards merge exactly.
     pub replica_data: Vec<ReplicaStats>,
+    /// Where the standard errors come from when not from the spread
+    /// between replicas (the explorer's blocks of time); absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stderr_source: Option<String>,
+}
+
+/// Standard errors measured on one running ring from blocks of time (the
+/// explorer's [`crate::measure::Blocks`]), for the reports of one replica.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct BlockErrors {
+    pub flow: Option<f64>,
+    /// Of P(t), index t (for the ASEP's bins `(t − W, t]`: index t / W).
+    pub probabilities: Option<Vec<f64>>,
+    /// How they were measured, written to the report as `stderr_source`.
+    pub source: Option<String>,
+}
+
+/// Whether eq. 18's large-ring law is the right comparison: the ring's exact
+/// flow within the flow's error of the L → ∞ one.
+fn finite_size_ok(ring: Option<f64>, infinite: Option<f64>, se: Option<f64>) -> Option<bool> {
+    match (ring, infinite, se) {
+        (Some(r), Some(i), Some(se)) => Some((r - i).abs() <= se),
+        _ => None,
+    }
 }
 
 impl HeadwayReport {
@@ -161,17 +185,45 @@ impl HeadwayReport {
         HeadwayReport::build(&run.params, params, &pool)
     }
 
-    /// The report of a detector that has been running (the explorer).
+    /// The report of a detector that has been running (the explorer), with
+    /// the standard errors it measured from blocks of time (one replica has
+    /// no spread between replicas to give them).
     pub fn from_parts(
         params: &SimParams,
         warmup: u64,
         steps: u64,
         detector: &crate::measure::Detector,
         tmax: u32,
+        errors: &BlockErrors,
     ) -> HeadwayReport {
         let rp = ReportParams::new(params, warmup, steps, detector.mode(), tmax, 1);
         let pool = Pool::new(vec![ReplicaStats::of(0, detector, None)], params.length());
-        HeadwayReport::build(params, rp, &pool)
+        HeadwayReport::build(params, rp, &pool).with_block_errors(errors)
+    }
+
+    /// The errors of `errors` in place of the (absent) replica ones, and
+    /// the checks that follow from them made again as [`Self::build`] makes
+    /// them.
+    fn with_block_errors(mut self, errors: &BlockErrors) -> HeadwayReport {
+        if let Some(se) = &errors.probabilities {
+            for r in &mut self.distribution {
+                r.stderr = se.get(r.t as usize).copied();
+            }
+        }
+        self.summary.flow_stderr = errors.flow.or(self.summary.flow_stderr);
+        let visible = self
+            .summary
+            .truncation
+            .map_or(u64::MAX, |t| t.longest_visible);
+        let expected = self.replica_data.iter().map(|r| r.crossings()).sum();
+        self.summary.max_abs_z = max_abs_z(&self.distribution, expected, visible);
+        self.finite_size_ok = finite_size_ok(
+            self.exact_flow,
+            self.exact_flow_infinite_ring,
+            self.summary.flow_stderr,
+        );
+        self.stderr_source = errors.source.clone();
+        self
     }
 
     /// The one builder: everything in the report follows from the
@@ -216,10 +268,7 @@ impl HeadwayReport {
         let infinite = has_curve(sim, Curve::Eq18)
             .then(|| exact_flow_for(sim))
             .flatten();
-        let finite_size_ok = match (ring_flow, infinite, summary.flow_stderr) {
-            (Some(r), Some(i), Some(se)) => Some((r - i).abs() <= se),
-            _ => None,
-        };
+        let finite_size_ok = finite_size_ok(ring_flow, infinite, summary.flow_stderr);
         HeadwayReport {
             summary,
             overflow: h.total() - listed,
@@ -228,6 +277,7 @@ impl HeadwayReport {
             finite_size_ok,
             distribution,
             replica_data: pool.replicas.clone(),
+            stderr_source: None,
             params,
         }
     }

@@ -10,7 +10,7 @@ pub mod svg;
 
 pub use atomic::{Output, OutputError, check_writable, write_atomic, write_output, write_set};
 pub use continuous::{AsepReport, BinRow};
-pub use headway::{DistributionRow, HeadwayReport, ReportParams};
+pub use headway::{BlockErrors, DistributionRow, HeadwayReport, MIN_EXPECTED_FOR_Z, ReportParams};
 
 /// Output encodings of the headless commands.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]

@@ -8,8 +8,8 @@
 //! most `fps` times a second and only when something changed. Paused, the
 //! loop blocks on input: no work, no redraws.
 
-use super::app::App;
 use super::app::prompt;
+use super::app::{App, Edit, Mode};
 use super::keymap::{Action, lookup};
 use super::render::layout::Panels;
 use super::render::spacetime::Columns;
@@ -62,20 +62,22 @@ pub fn handle_event(app: &mut App, event: &Event) -> bool {
                 }
                 return false;
             }
-            if app.view.prompt.is_some() {
-                prompt_key(app, k);
-            } else if app.view.help {
+            match app.view.mode {
+                Mode::Prompt(_) => prompt_key(app, k),
                 // Any key closes the popup (Ctrl-C still quits).
-                app.apply(
+                Mode::Help => app.apply(
                     lookup(k)
                         .filter(|a| *a == Action::ForceQuit)
                         .unwrap_or(Action::Help),
-                );
-            } else if let Some(action) = lookup(k) {
-                app.apply(action);
-            } else if k.code == KeyCode::Esc {
-                app.view.status = Some("Esc: nothing to cancel (q quits)".into());
-                app.view.status_at = app.clock.now;
+                ),
+                Mode::Normal => match lookup(k) {
+                    Some(action) => app.apply(action),
+                    None if k.code == KeyCode::Esc => app.say("Esc: nothing to cancel (q quits)"),
+                    None => app.say(format!(
+                        "{} is not bound to anything (? lists the keys)",
+                        key_name(k)
+                    )),
+                },
             }
             true
         }
@@ -90,27 +92,87 @@ fn too_small(screen: Rect) -> bool {
     screen.width > 0 && screen.height > 0 && Panels::of(screen).is_none()
 }
 
-/// A key while the `:` prompt is open: editing, Tab completion, Enter runs,
-/// Esc cancels.
+/// A key as the user would name it: `x`, `Ctrl-X`, `F5`, `Insert`.
+fn key_name(k: &KeyEvent) -> String {
+    let base = match k.code {
+        KeyCode::Char(c) => c.to_string(),
+        KeyCode::F(n) => format!("F{n}"),
+        code => format!("{code:?}"),
+    };
+    let mut name = String::new();
+    if k.modifiers.contains(KeyModifiers::CONTROL) {
+        name.push_str("Ctrl-");
+    }
+    if k.modifiers.contains(KeyModifiers::ALT) {
+        name.push_str("Alt-");
+    }
+    name + &base
+}
+
+/// The edit a key asks of the prompt's line, as in a shell (readline's
+/// emacs keys); `None` for keys the prompt does not know, which do nothing
+/// (a control key must never type its letter).
+pub fn edit_for(k: &KeyEvent) -> Option<Edit> {
+    let ctrl = k.modifiers.contains(KeyModifiers::CONTROL);
+    let plain = (k.modifiers - KeyModifiers::SHIFT).is_empty();
+    Some(match k.code {
+        KeyCode::Char(c) if ctrl && !k.modifiers.contains(KeyModifiers::ALT) => match c {
+            'a' => Edit::Start,
+            'e' => Edit::End,
+            'b' => Edit::Left,
+            'f' => Edit::Right,
+            'h' => Edit::DeleteBack,
+            'd' => Edit::DeleteForward,
+            'u' => Edit::KillToStart,
+            'k' => Edit::KillToEnd,
+            'w' => Edit::KillWord,
+            'p' => Edit::Older,
+            'n' => Edit::Newer,
+            _ => return None,
+        },
+        KeyCode::Char(c) if plain => Edit::Insert(c),
+        KeyCode::Backspace => Edit::DeleteBack,
+        KeyCode::Delete => Edit::DeleteForward,
+        KeyCode::Left => Edit::Left,
+        KeyCode::Right => Edit::Right,
+        KeyCode::Home => Edit::Start,
+        KeyCode::End => Edit::End,
+        KeyCode::Up => Edit::Older,
+        KeyCode::Down => Edit::Newer,
+        _ => return None,
+    })
+}
+
+/// A key while the `:` prompt is open: line editing, history, Tab
+/// completion; Enter runs, Esc cancels, Ctrl-C quits.
 fn prompt_key(app: &mut App, k: &KeyEvent) {
-    let Some(input) = app.view.prompt.as_mut() else {
+    let Mode::Prompt(editor) = &mut app.view.mode else {
         return;
     };
     match k.code {
         KeyCode::Char('c') if k.modifiers.contains(KeyModifiers::CONTROL) => app.quit = true,
-        KeyCode::Esc => app.view.prompt = None,
+        KeyCode::Esc => app.view.mode = Mode::Normal,
         KeyCode::Enter => {
-            let line = app.view.prompt.take().unwrap_or_default();
+            let Mode::Prompt(editor) = std::mem::take(&mut app.view.mode) else {
+                return;
+            };
+            let (line, history) = editor.finish();
+            app.view.history = history;
             if !line.trim().is_empty() {
                 app.run_command(&line);
             }
         }
         // Backspace on an empty line closes the prompt, as in vi.
-        KeyCode::Backspace if input.pop().is_none() => app.view.prompt = None,
-        KeyCode::Backspace => {}
-        KeyCode::Tab => *input = prompt::complete(input),
-        KeyCode::Char(c) if input.len() < prompt::MAX_INPUT => input.push(c),
-        _ => {}
+        KeyCode::Backspace if editor.is_empty() => app.view.mode = Mode::Normal,
+        KeyCode::Tab => {
+            let done = prompt::complete(&editor.text());
+            editor.set_text(&done);
+        }
+        _ => {
+            if let Some(edit) = edit_for(k) {
+                editor.apply(edit);
+            }
+        }
     }
 }
 
@@ -131,11 +193,10 @@ fn mouse(app: &mut App, m: &MouseEvent) -> bool {
             }
             let l = app.sim.params.length();
             let cols = Columns::new(l, inner.width, app.view.offset, app.view.compress);
-            match cols.site_at((m.column - inner.x) as u32, l) {
+            match cols.site_at((m.column - inner.x) as u32) {
                 Some(site) => {
                     let msg = app.set_detector(DetectorMode::Site(site));
-                    app.view.status = Some(msg);
-                    app.view.status_at = app.clock.now;
+                    app.say(msg);
                     true
                 }
                 None => false,
@@ -208,7 +269,7 @@ fn scroll_diagram<B: Backend>(
     let n = app.sim.rows_pushed.saturating_sub(prev.rows_pushed);
     let ok = !resized
         && !prev.popup
-        && !app.view.help
+        && !app.view.help()
         && prev.key == diagram_key(app, area)
         && rows.len() >= 2
         && rows.end <= area.height
@@ -249,6 +310,8 @@ where
     let mut last: Option<LastFrame> = None;
     let mut resized = false;
     let mut mouse = false;
+    // The footer's message as last drawn: its expiry is a change to draw.
+    let mut shown_status: Option<String> = None;
     app.tick(driver.now());
     while !app.quit && !driver.finished() {
         let now = driver.now();
@@ -268,9 +331,10 @@ where
                 key: diagram_key(app, area),
                 buffer: done.buffer.clone(),
                 rows_pushed: app.sim.rows_pushed,
-                popup: app.view.help,
+                popup: app.view.help(),
             });
             app.view.screen = area;
+            shown_status = app.current_status().map(str::to_owned);
             driver.end_frame(term)?;
             dirty = false;
             // Frames on a fixed grid: the simulation's work between frames
@@ -287,14 +351,21 @@ where
         let timeout = if !app.clock.paused || dirty {
             next_frame.saturating_sub(driver.now())
         } else {
-            IDLE
+            // Paused: wake only to take a message off the footer.
+            match (&app.view.status, &shown_status) {
+                (Some(s), Some(_)) => s.deadline().saturating_sub(driver.now()),
+                _ => IDLE,
+            }
         };
         if let Some(event) = driver.poll(timeout)? {
+            // Messages the event gives are stamped with its time, also
+            // while paused (when no tick moves the clock).
+            app.clock.now = driver.now();
             resized |= matches!(event, Event::Resize(..));
             dirty |= handle_event(app, &event);
             continue;
         }
-        if app.tick(driver.now()) > 0 {
+        if app.tick(driver.now()) > 0 || app.current_status() != shown_status.as_deref() {
             dirty = true;
         }
     }

@@ -40,12 +40,13 @@ pub enum Action {
 }
 
 /// One binding: the keys, how the help popup names them, what they do, and
-/// the short label for the footer (if it is shown there).
+/// the short label for the footer (if it is shown there) with its rank: when
+/// the footer is too narrow for every hint, lower ranks stay longest.
 pub struct Binding {
     pub keys: &'static [(KeyCode, KeyModifiers)],
     pub label: &'static str,
     pub help: &'static str,
-    pub hint: Option<&'static str>,
+    pub hint: Option<(&'static str, u8)>,
     pub action: Action,
 }
 
@@ -59,7 +60,7 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[(KeyCode::Char('q'), NONE)],
         label: "q",
         help: "quit (Esc only cancels/closes)",
-        hint: Some("quit"),
+        hint: Some(("quit", 0)),
         action: Action::Quit,
     },
     Binding {
@@ -77,14 +78,14 @@ pub const KEYMAP: &[Binding] = &[
         ],
         label: "? F1",
         help: "this help",
-        hint: Some("help"),
+        hint: Some(("help", 0)),
         action: Action::Help,
     },
     Binding {
         keys: &[(KeyCode::Char(' '), NONE)],
         label: "space",
         help: "pause / resume",
-        hint: Some("pause"),
+        hint: Some(("pause", 0)),
         action: Action::Pause,
     },
     Binding {
@@ -105,7 +106,7 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[(KeyCode::Down, NONE)],
         label: "↓",
         help: "density − 0.05 *",
-        hint: Some("density"),
+        hint: Some(("density", 2)),
         action: Action::DensityDown,
     },
     Binding {
@@ -119,7 +120,7 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[(KeyCode::Char(']'), NONE)],
         label: "]",
         help: "braking probability p + 0.05 *",
-        hint: Some("p"),
+        hint: Some(("p", 2)),
         action: Action::BrakeUp,
     },
     Binding {
@@ -133,7 +134,7 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[(KeyCode::Char('V'), NONE), (KeyCode::Char('V'), SHIFT)],
         label: "V",
         help: "Vmax + 1 *",
-        hint: Some("Vmax"),
+        hint: Some(("Vmax", 2)),
         action: Action::VmaxUp,
     },
     Binding {
@@ -172,21 +173,21 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[(KeyCode::Char('-'), NONE)],
         label: "-",
         help: "slower simulation",
-        hint: Some("speed"),
+        hint: Some(("speed", 3)),
         action: Action::Slower,
     },
     Binding {
         keys: &[(KeyCode::Char('d'), NONE)],
         label: "d",
         help: "one detector / all bonds",
-        hint: Some("det"),
+        hint: Some(("det", 3)),
         action: Action::Detector,
     },
     Binding {
         keys: &[(KeyCode::Char('t'), NONE)],
         label: "t",
         help: "curve: theory/fit/none",
-        hint: Some("curve"),
+        hint: Some(("curve", 3)),
         action: Action::Theory,
     },
     Binding {
@@ -221,7 +222,7 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[(KeyCode::Char('e'), NONE)],
         label: "e",
         help: "export view as CSV + JSON",
-        hint: Some("export"),
+        hint: Some(("export", 1)),
         action: Action::Export,
     },
     Binding {
@@ -249,21 +250,21 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[(KeyCode::Char(':'), NONE), (KeyCode::Char(':'), SHIFT)],
         label: ":",
         help: "command (:p 0.37, :seed 7)",
-        hint: Some("set"),
+        hint: Some(("set", 1)),
         action: Action::Prompt,
     },
     Binding {
         keys: &[(KeyCode::Char('P'), NONE), (KeyCode::Char('P'), SHIFT)],
         label: "P",
         help: "pin histogram to compare/unpin",
-        hint: Some("pin"),
+        hint: Some(("pin", 1)),
         action: Action::Pin,
     },
     Binding {
         keys: &[(KeyCode::Char('f'), NONE)],
         label: "f",
         help: "flow-density diagram / P(t)",
-        hint: Some("J(c)"),
+        hint: Some(("J(c)", 1)),
         action: Action::Fundamental,
     },
     Binding {
@@ -294,13 +295,22 @@ pub fn lookup(key: &KeyEvent) -> Option<Action> {
         .map(|b| b.action)
 }
 
-/// Footer hints, "key label" pairs, in table order. Bindings that come in
-/// pairs (↑/↓, [/]) are shown once, under the entry that carries the hint.
-/// `paused` turns the pause key's hint into "resume".
-pub fn hints(paused: bool) -> Vec<(String, &'static str)> {
+/// One footer hint: the keys, what they do, and its rank (see [`Binding`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Hint {
+    pub keys: String,
+    pub label: &'static str,
+    pub rank: u8,
+    pub action: Action,
+}
+
+/// Footer hints in table order. Bindings that come in pairs (↑/↓, [/]) are
+/// shown once, under the entry that carries the hint. `paused` turns the
+/// pause key's hint into "resume".
+pub fn hints(paused: bool) -> Vec<Hint> {
     let mut out = Vec::new();
     for (i, b) in KEYMAP.iter().enumerate() {
-        if let Some(h) = b.hint {
+        if let Some((h, rank)) = b.hint {
             let keys = match (i.checked_sub(1).map(|j| &KEYMAP[j]), b.action) {
                 (
                     Some(prev),
@@ -310,12 +320,17 @@ pub fn hints(paused: bool) -> Vec<(String, &'static str)> {
                 }
                 _ => b.label.split(' ').next().unwrap_or(b.label).to_string(),
             };
-            let h = if b.action == Action::Pause && paused {
+            let label = if b.action == Action::Pause && paused {
                 "resume"
             } else {
                 h
             };
-            out.push((keys, h));
+            out.push(Hint {
+                keys,
+                label,
+                rank,
+                action: b.action,
+            });
         }
     }
     out

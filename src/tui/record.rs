@@ -111,6 +111,7 @@ fn parse_key(tok: &str) -> Option<KeyEvent> {
         "esc" | "escape" => KeyCode::Esc,
         "tab" => KeyCode::Tab,
         "backspace" => KeyCode::Backspace,
+        "delete" | "del" => KeyCode::Delete,
         "up" => KeyCode::Up,
         "down" => KeyCode::Down,
         "left" => KeyCode::Left,
@@ -252,6 +253,12 @@ mod tests {
         );
         assert_eq!(s.end.as_millis(), 2150 + 100 + 500);
         assert_eq!(parse_script("\u{feff}space\nq\n").unwrap().events.len(), 2);
+        // The prompt's editing keys can be scripted.
+        let s = parse_script("Delete\nCtrl-U\nHome\n").unwrap();
+        assert_eq!(
+            s.events[0].1,
+            Event::Key(KeyEvent::new(KeyCode::Delete, KeyModifiers::NONE))
+        );
         // A lone '#' is the key '#', not a comment.
         assert_eq!(parse_script("#").unwrap().events.len(), 1);
     }

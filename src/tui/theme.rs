@@ -88,6 +88,11 @@ impl Theme {
     pub fn error(&self) -> Style {
         self.fg(Color::Red)
     }
+    /// The character under the prompt's cursor (reverse video, which
+    /// needs no colour).
+    pub fn cursor(&self) -> Style {
+        Style::new().add_modifier(Modifier::REVERSED)
+    }
     pub fn status(&self) -> Style {
         self.fg(Color::Green)
     }

@@ -6,18 +6,22 @@
 //! against a real terminal, a test backend or a recorded script.
 
 pub mod clock;
+pub mod editor;
+mod export;
 pub mod prompt;
 pub mod sim;
 pub mod view;
 
 pub use clock::{Clock, SPEEDS};
+pub use editor::{Edit, LineEditor};
 pub use sim::{EMPTY, FdPoint, HISTORY, Sim, Stats};
-pub use view::{ErrorStyle, Pinned, View};
+pub use view::{Chart, ErrorStyle, Mode, Pinned, STATUS_LIFE, Status, View, WARMING};
 
 use super::keymap::Action;
-use crate::measure::{DetectorMode, Meter};
+use super::render::layout::Panels;
+use super::render::spacetime::Columns;
+use crate::measure::DetectorMode;
 use crate::params::{Model, ModelKind, SimParams};
-use crate::report::{AsepReport, HeadwayReport, write_set};
 use crate::theory::{self, Curve};
 use std::path::PathBuf;
 use std::time::Duration;
@@ -136,36 +140,58 @@ impl App {
         steps
     }
 
-    fn say(&mut self, msg: impl Into<String>) {
-        self.view.status = Some(msg.into());
-        self.view.status_at = self.clock.now;
+    /// Shows `msg` in the footer from now on (until it expires).
+    pub fn say(&mut self, msg: impl Into<String>) {
+        self.view.status = Some(Status {
+            text: msg.into(),
+            at: self.clock.now,
+        });
     }
 
-    /// The status message, while it is fresh.
+    /// The footer's message at the app's time, while it is fresh.
     pub fn current_status(&self) -> Option<&str> {
-        self.view.current_status(self.clock.now)
+        let s = self.view.status.as_ref()?;
+        s.shown(self.clock.now, self.sim.warming_up())
+    }
+
+    /// The last message given, fresh or not (for tests and the log).
+    pub fn last_status(&self) -> Option<&str> {
+        self.view.status.as_ref().map(|s| s.text.as_str())
     }
 
     /// Applies one key action.
     pub fn apply(&mut self, action: Action) {
-        if self.view.help && action != Action::ForceQuit {
+        if self.view.help() && action != Action::ForceQuit {
             // The popup says any key closes it: it does, and does nothing else.
-            self.view.help = false;
+            self.view.mode = Mode::Normal;
             return;
         }
         match action {
             Action::Quit | Action::ForceQuit => self.quit = true,
-            Action::Help => self.view.help = true,
+            Action::Help => self.view.mode = Mode::Help,
+            Action::Prompt => {
+                self.view.mode = Mode::Prompt(LineEditor::with_history(self.view.history.clone()))
+            }
             Action::Pause => {
                 self.clock.toggle_pause();
                 // What is on screen must be the state paused at.
                 self.refresh_stats();
+                self.say(if self.clock.paused {
+                    "paused (n steps once, space resumes)"
+                } else {
+                    "running"
+                });
             }
             Action::Step => {
                 if self.clock.paused {
                     self.advance(1);
+                    let t = self.sim.engine.time();
+                    self.say(format!(
+                        "one {0}: now at {0} {t} (n: another)",
+                        self.sim.time_unit()
+                    ));
                 } else {
-                    self.say("n steps once while paused (space pauses)");
+                    self.say(refusal("n steps only while paused (space pauses)"));
                 }
             }
             Action::DensityUp => {
@@ -184,8 +210,18 @@ impl App {
             Action::VmaxDown => {
                 self.step_param(|p| (Some(p.vmax() as u64 - 1), None, None), "Vmax")
             }
-            Action::Faster => self.clock.step_speed(1),
-            Action::Slower => self.clock.step_speed(-1),
+            Action::Faster | Action::Slower => {
+                let before = self.clock.rate;
+                self.clock
+                    .step_speed(if action == Action::Faster { 1 } else { -1 });
+                let unit = self.sim.time_unit();
+                let msg = if self.clock.rate == before {
+                    refusal(&format!("speed is at its limit, {before} {unit}s/s"))
+                } else {
+                    format!("speed {} {unit}s/s asked (+/- change it)", self.clock.rate)
+                };
+                self.say(msg);
+            }
             Action::Detector => {
                 let mode = match self.sim.detector.mode() {
                     DetectorMode::All => DetectorMode::Site(0),
@@ -194,38 +230,15 @@ impl App {
                 let msg = self.set_detector(mode);
                 self.say(msg);
             }
-            Action::Theory => {
-                let cycle = overlay_cycle(&self.sim.params);
-                let i = cycle.iter().position(|&o| o == self.view.overlay);
-                self.view.overlay = cycle[i.map_or(0, |i| (i + 1) % cycle.len())];
-                self.refresh_stats();
-            }
             Action::Model => {
                 let msg = self.next_model();
                 self.say(msg);
             }
-            Action::RestBrakeUp | Action::RestBrakeDown => {
-                let Some(p0) = self.sim.params.model().p0() else {
-                    self.say("p0 applies to the VDR model only (M cycles the model)");
-                    return;
-                };
-                let d = if action == Action::RestBrakeUp {
-                    0.05
-                } else {
-                    -0.05
-                };
-                let next = round(p0 + d).clamp(0.0, 1.0);
-                if next == p0 {
-                    self.say("p0: unchanged (at its limit)");
-                    return;
-                }
-                let r = self.set_params(|p| p.clone().with_model(Model::Vdr { p0: next }), "p0");
-                self.say(r.unwrap_or_else(|e| e));
-            }
-            Action::LogScale => self.view.log_scale = !self.view.log_scale,
+            Action::RestBrakeUp | Action::RestBrakeDown => self.step_p0(action),
             Action::Clear => {
                 self.sim.clear_measurement();
                 self.refresh_stats();
+                self.say("histogram cleared, the road runs on (r restarts it)");
             }
             Action::Restart => {
                 self.restart();
@@ -237,12 +250,65 @@ impl App {
                 self.say(r.unwrap_or_else(|e| e));
             }
             Action::Export => self.export(),
-            Action::PanLeft => self.pan(-1),
-            Action::PanRight => self.pan(1),
-            Action::Compress => self.view.compress = !self.view.compress,
-            Action::Prompt => self.view.prompt = Some(String::new()),
             Action::Pin => self.pin(),
-            Action::Fundamental => self.view.fundamental = !self.view.fundamental,
+            view @ (Action::Theory
+            | Action::LogScale
+            | Action::PanLeft
+            | Action::PanRight
+            | Action::Compress
+            | Action::Fundamental
+            | Action::Errors
+            | Action::Mouse) => self.apply_view(view),
+        }
+    }
+
+    /// The keys that change what is shown, not what is simulated.
+    fn apply_view(&mut self, action: Action) {
+        match action {
+            Action::Theory => {
+                let cycle = overlay_cycle(&self.sim.params);
+                let i = cycle.iter().position(|&o| o == self.view.overlay);
+                self.view.overlay = cycle[i.map_or(0, |i| (i + 1) % cycle.len())];
+                self.refresh_stats();
+                let names: Vec<&str> = cycle.iter().map(|o| o.short()).collect();
+                self.say(format!(
+                    "curve: {} (t cycles {})",
+                    self.view.overlay.label(),
+                    names.join(" → ")
+                ));
+            }
+            Action::LogScale => {
+                self.view.log_scale = !self.view.log_scale;
+                self.say(if self.view.log_scale {
+                    "P(t) axis: logarithmic (l: linear)"
+                } else {
+                    "P(t) axis: linear (l: logarithmic)"
+                });
+            }
+            Action::PanLeft => self.pan_key(-1),
+            Action::PanRight => self.pan_key(1),
+            Action::Compress => {
+                self.view.compress = !self.view.compress;
+                self.say(if self.view.compress {
+                    "road: the whole ring, several sites per column (z: 1 site per column)"
+                } else {
+                    "road: 1 site per column (←/→ pan, z: whole ring)"
+                });
+            }
+            Action::Fundamental => {
+                self.view.chart = match self.view.chart {
+                    Chart::Histogram => Chart::Fundamental,
+                    Chart::Fundamental => Chart::Histogram,
+                };
+                let n = self.sim.visited.len();
+                self.say(match self.view.chart {
+                    Chart::Fundamental => format!(
+                        "flow J against density c: {n} point{} measured this session (f: back to P(t))",
+                        if n == 1 { "" } else { "s" }
+                    ),
+                    Chart::Histogram => "P(t) histogram (f: flow-density diagram)".to_string(),
+                });
+            }
             Action::Errors => {
                 self.view.errors = self.view.errors.next();
                 self.say(format!("error bars (±2 SE): {}", self.view.errors.label()));
@@ -255,6 +321,8 @@ impl App {
                     "mouse off: the terminal selects text again"
                 });
             }
+            // Simulation keys are `apply`'s (which lists the view keys).
+            _ => {}
         }
     }
 
@@ -265,12 +333,41 @@ impl App {
         what: &str,
     ) {
         let (v, p, c) = f(&self.sim.params);
-        let next = self.sim.params.with(v, p.map(round), c.map(round), None);
+        let (p, c) = (p.map(round), c.map(round));
+        let next = self.sim.params.with(v, p, c, None);
         if next.as_ref() == Ok(&self.sim.params) {
-            self.say(format!("{what}: unchanged (at its limit)"));
+            self.say(refusal(&format!("{what} is at its limit")));
             return;
         }
+        // A refusal names the value the key asked for, as typed would be.
+        let asked = match (v, p, c) {
+            (Some(v), _, _) => v.to_string(),
+            (_, Some(x), _) | (_, _, Some(x)) => x.to_string(),
+            _ => String::new(),
+        };
         let r = self.set_params(|_| next, what);
+        self.say(r.unwrap_or_else(|e| prompt::echo_typed(&e, &asked)));
+    }
+
+    /// `{` / `}`: VDR's p0 by ±0.05.
+    fn step_p0(&mut self, action: Action) {
+        let Some(p0) = self.sim.params.model().p0() else {
+            self.say(refusal(
+                "p0 applies to the VDR model only (M cycles the model)",
+            ));
+            return;
+        };
+        let d = if action == Action::RestBrakeUp {
+            0.05
+        } else {
+            -0.05
+        };
+        let next = round(p0 + d).clamp(0.0, 1.0);
+        if next == p0 {
+            self.say(refusal("p0 is at its limit"));
+            return;
+        }
+        let r = self.set_params(|p| p.clone().with_model(Model::Vdr { p0: next }), "p0");
         self.say(r.unwrap_or_else(|e| e));
     }
 
@@ -283,29 +380,32 @@ impl App {
         what: &str,
     ) -> Result<String, String> {
         match f(&self.sim.params) {
-            Ok(p) if p == self.sim.params => Ok(format!("{what}: unchanged (already that value)")),
+            Ok(p) if p == self.sim.params => Err(refusal(&format!("{what} is already that value"))),
             Ok(p) => {
                 self.sim.params = p;
                 self.view.offset = self.view.offset.min(self.sim.params.length() - 1);
+                let mut moved = String::new();
                 if let DetectorMode::Site(j) = self.sim.detector.mode()
                     && j >= self.sim.params.length()
                 {
                     self.sim.set_detector(DetectorMode::Site(0));
+                    moved = format!(
+                        ", detector moved from site {j} to site 0 (past the end of the new ring)"
+                    );
                 }
                 self.restart();
                 // Allowed, as in `ns-tui headway --p 1`, but say what it means.
                 if self.sim.params.p() >= 1.0 {
                     return Ok(format!(
-                        "{what} changed: p = 1 stops every vehicle, nothing moves (no headways, no theory)"
+                        "{what} changed{moved}: p = 1 stops every vehicle, nothing moves (no headways, no theory)"
                     ));
                 }
-                Ok(format!("{what} changed: warming up again"))
+                Ok(format!("{what} changed{moved}{WARMING}"))
             }
-            Err(e) => Err(format!("not changed: {e}")),
+            Err(e) => Err(refusal(&e.to_string())),
         }
     }
 
-    /// A new detector; the histogram starts again.
     /// ns → vdr → asep → ns; a model the other parameters do not allow (the
     /// ASEP needs Vmax 1) is skipped, and the message says so.
     fn next_model(&mut self) -> String {
@@ -323,15 +423,19 @@ impl App {
                 Ok(_) => {
                     return match skipped {
                         Some(e) => format!("model {}: skipped {e}", next.name()),
-                        None => format!("model {}: warming up again", next.name()),
+                        None => format!("model {}{WARMING}", next.name()),
                     };
                 }
-                Err(e) => skipped = Some(format!("{} ({e})", next.name())),
+                Err(e) => {
+                    let e = e.strip_prefix(REFUSED).unwrap_or(&e).to_string();
+                    skipped = Some(format!("{} ({e})", next.name()));
+                }
             }
         }
-        format!("model: unchanged ({})", skipped.unwrap_or_default())
+        refusal(&format!("model stays ({})", skipped.unwrap_or_default()))
     }
 
+    /// A new detector; the histogram starts again.
     pub fn set_detector(&mut self, mode: DetectorMode) -> String {
         self.sim.set_detector(mode);
         self.refresh_stats();
@@ -354,7 +458,7 @@ impl App {
             return;
         }
         if self.sim.detector.histogram().total() == 0 {
-            self.say("nothing to pin yet: no headways measured");
+            self.say(refusal("nothing to pin yet: no headways measured"));
             return;
         }
         let p = &self.sim.params;
@@ -379,56 +483,37 @@ impl App {
         self.view.offset = (self.view.offset as i64 + dir * step).rem_euclid(l) as u32;
     }
 
-    /// Writes the current histogram, theory and summary as CSV and JSON, in
-    /// the schema of `ns-tui headway`.
-    pub fn export(&mut self) {
-        let sim = &self.sim;
-        let (csv_text, json_text, samples) = match &sim.detector {
-            Meter::Discrete(d) => {
-                let r =
-                    HeadwayReport::from_parts(&sim.params, sim.warmup_total, d.steps(), d, TMAX);
-                (r.to_csv(), r.to_json(), r.summary.samples)
-            }
-            Meter::Continuous { detector, .. } => {
-                let steps = detector.duration() as u64;
-                let r =
-                    AsepReport::from_parts(&sim.params, sim.warmup_total, steps, detector, TMAX);
-                (r.to_csv(), r.to_json(), r.summary.samples)
-            }
-        };
-        let p = &sim.params;
-        // NS keeps its file names; the other models say which they are.
-        let model = match p.model() {
-            Model::Ns => String::new(),
-            Model::Vdr { p0 } => format!("_vdr{p0}"),
-            Model::Asep => "_asep".into(),
-        };
-        let stem = format!(
-            "ns-tui{model}_vmax{}_p{}_c{}_L{}_seed{}_step{}",
-            p.vmax(),
-            p.p(),
-            round(p.realised_density()),
-            p.length(),
-            p.seed(),
-            sim.engine.time()
-        );
-        let csv = self.export_dir.join(format!("{stem}.csv"));
-        let json = self.export_dir.join(format!("{stem}.json"));
-        // Both files or neither: the error says which failed.
-        let result = write_set(&[
-            (csv.clone(), csv_text.into_bytes()),
-            (json, json_text.into_bytes()),
-        ]);
-        let msg = match result {
-            Ok(()) if samples == 0 => format!(
-                "exported {} and .json (no samples yet: warming up)",
-                csv.display()
-            ),
-            Ok(()) => format!("exported {} and .json", csv.display()),
-            Err(e) => format!("export failed: {e}"),
-        };
-        self.say(msg);
+    /// ←/→: pans when part of the ring is hidden, and says what is shown.
+    fn pan_key(&mut self, dir: i64) {
+        let l = self.sim.params.length();
+        // The diagram's width as last drawn (before the first frame: 80).
+        let width = Panels::of(self.view.screen).map_or(78, |p| p.diagram_inner().width);
+        if self.view.compress {
+            self.say(refusal(
+                "the whole ring is in view (z: 1 site per column, then pan)",
+            ));
+            return;
+        }
+        if l <= width as u32 {
+            self.say(refusal("the whole ring is in view: nothing to pan"));
+            return;
+        }
+        self.pan(dir);
+        let cols = Columns::new(l, width, self.view.offset, false);
+        let last = (cols.offset + cols.cols - 1) % l;
+        self.say(format!(
+            "sites {}–{last} of {l} (←/→ pan by 1/16 ring)",
+            cols.offset
+        ));
     }
+}
+
+/// The start of every message that says why nothing changed.
+pub const REFUSED: &str = "not changed: ";
+
+/// The one wording of a refusal: "not changed: " and the reason.
+pub fn refusal(reason: &str) -> String {
+    format!("{REFUSED}{reason}")
 }
 
 /// What the `t` key cycles through for `params`: the analytic curves that

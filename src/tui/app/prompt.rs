@@ -4,7 +4,7 @@
 //! [`ParamError`](crate::params::ParamError) messages), so `:p 2` says what
 //! `--p 2` says. A new option (`:model`, `:p0`) is one more table entry.
 
-use super::{App, TUI_MAX_LENGTH};
+use super::{App, TUI_MAX_LENGTH, refusal};
 use crate::measure::DetectorMode;
 use crate::params::{Model, ModelKind, ParamError, SimParams};
 use crate::tui::app::clock::MAX_SPEED;
@@ -12,60 +12,69 @@ use crate::tui::app::clock::MAX_SPEED;
 pub struct Command {
     /// The first name is the one completion offers; the others are aliases.
     pub names: &'static [&'static str],
-    /// What the argument is, for the hint line.
-    pub arg: &'static str,
+    /// What the argument is, for the hint line; `None`: takes no argument.
+    pub arg: Option<&'static str>,
     /// Words the argument may be, for Tab completion (besides numbers).
     pub values: &'static [&'static str],
+    /// The current value, shown in the hint beside the range.
+    now: fn(&App) -> String,
     run: fn(&mut App, &str) -> Result<String, String>,
 }
 
 pub const COMMANDS: &[Command] = &[
     Command {
         names: &["p"],
-        arg: "braking probability in [0, 1]",
+        arg: Some("braking probability in [0, 1]"),
         values: &[],
+        now: |app| format!("{}", app.sim.params.p()),
         run: |app, v| {
-            let p = number("--p", v)?;
+            let p = number(v);
             app.set_params(|s| s.with(None, Some(p), None, None), "p")
         },
     },
     Command {
         names: &["density", "c"],
-        arg: "vehicles per site in (0, 1)",
+        arg: Some("vehicles per site in (0, 1)"),
         values: &[],
+        now: |app| format!("{}", app.sim.params.density()),
         run: |app, v| {
-            let c = number("--density", v)?;
+            let c = number(v);
             app.set_params(|s| s.with(None, None, Some(c), None), "density")
         },
     },
     Command {
         names: &["vmax"],
-        arg: "maximum speed, integer",
+        arg: Some("maximum speed, integer in [1, 100]"),
         values: &[],
+        now: |app| app.sim.params.vmax().to_string(),
         run: |app, v| {
-            let n = integer("--vmax", v)?;
+            // Not an integer: 0, which the range refuses with its message.
+            let n = v.parse::<u64>().unwrap_or(0);
             app.set_params(|s| s.with(Some(n), None, None, None), "Vmax")
         },
     },
     Command {
         names: &["L", "length"],
-        arg: "ring length in sites",
+        arg: Some("ring length in sites, [2, 100000] here"),
         values: &[],
+        now: |app| app.sim.params.length().to_string(),
         run: |app, v| {
-            let l = integer("--length", v)?;
-            if l > TUI_MAX_LENGTH {
-                return Err(ParamError::ExplorerLength {
-                    got: l,
-                    max: TUI_MAX_LENGTH,
-                }
-                .to_string());
-            }
-            // The explorer's range, not the headless commands' one.
-            if l < 2 {
-                return Err(format!(
-                    "--length must be an integer in [2, {TUI_MAX_LENGTH}] (sites) in the explorer, got {l}"
+            let l = v.parse::<u64>().ok();
+            if let Some(l) = l.filter(|&l| l > TUI_MAX_LENGTH) {
+                return Err(refusal(
+                    &ParamError::ExplorerLength {
+                        got: l,
+                        max: TUI_MAX_LENGTH,
+                    }
+                    .to_string(),
                 ));
             }
+            // The explorer's range, not the headless commands' one.
+            let Some(l) = l.filter(|&l| l >= 2) else {
+                return Err(refusal(&format!(
+                    "--length must be an integer in [2, {TUI_MAX_LENGTH}] (sites) in the explorer, got {v}"
+                )));
+            };
             app.set_params(
                 |s| {
                     SimParams::new(s.vmax() as u64, s.p(), s.density(), l, s.seed(), s.init())?
@@ -77,76 +86,110 @@ pub const COMMANDS: &[Command] = &[
     },
     Command {
         names: &["model"],
-        arg: "ns, vdr or asep",
+        arg: Some("ns, vdr or asep"),
         values: &ModelKind::NAMES,
+        now: |app| app.sim.params.model().name().to_string(),
         run: |app, v| {
             let now = app.sim.params.model();
             let model = ModelKind::parse(v)
-                .map_err(|e| e.to_string())?
+                .map_err(|e| refusal(&e.to_string()))?
                 .with_p0(now.p0().unwrap_or(Model::DEFAULT_P0));
             app.set_params(|s| s.clone().with_model(model), "model")
         },
     },
     Command {
         names: &["p0"],
-        arg: "VDR: braking probability at rest in [0, 1]",
+        arg: Some("VDR: braking probability at rest in [0, 1]"),
         values: &[],
+        now: |app| {
+            app.sim
+                .params
+                .model()
+                .p0()
+                .map_or("– (not VDR)".into(), |p0| format!("{p0}"))
+        },
         run: |app, v| {
-            let p0 = number("--p0", v)?;
+            let p0 = number(v);
             let model = app.sim.params.model();
             if model.p0().is_none() {
-                return Err(ParamError::P0WithoutVdr(model.name()).to_string());
+                return Err(refusal(&ParamError::P0WithoutVdr(model.name()).to_string()));
             }
             app.set_params(|s| s.clone().with_model(Model::Vdr { p0 }), "p0")
         },
     },
     Command {
         names: &["seed"],
-        arg: "random seed, integer",
+        arg: Some("random seed, integer in [0, 2^64 − 1]"),
         values: &[],
+        now: |app| app.sim.params.seed().to_string(),
         run: |app, v| {
-            let seed = integer("--seed", v)?;
+            let seed = v.parse::<u64>().map_err(|_| {
+                refusal(&format!(
+                    "--seed must be an integer in [0, {}], got {v}",
+                    u64::MAX
+                ))
+            })?;
             app.set_params(|s| s.with(None, None, None, Some(seed)), "seed")
         },
     },
     Command {
         names: &["detector"],
-        arg: "'all' or a site index",
+        arg: Some("'all' or a site index"),
         values: &["all"],
+        now: |app| app.sim.detector.mode().arg(),
         run: |app, v| {
-            let mode =
-                DetectorMode::parse(v, app.sim.params.length()).map_err(|e| e.to_string())?;
+            let mode = DetectorMode::parse(v, app.sim.params.length())
+                .map_err(|e| refusal(&e.to_string()))?;
+            if mode == app.sim.detector.mode() {
+                return Err(refusal("the detector is already there"));
+            }
             Ok(app.set_detector(mode))
         },
     },
     Command {
         names: &["speed"],
-        arg: "steps per second",
+        arg: Some("time steps (ASEP: time units) per second"),
         values: &[],
+        now: |app| app.clock.rate.to_string(),
         run: |app, v| match v.parse::<u32>() {
             Ok(r) if (1..=MAX_SPEED).contains(&r) => {
                 app.clock.rate = r;
-                Ok(format!("speed {r} steps/s"))
+                Ok(format!("speed {r} {}s/s asked", app.sim.time_unit()))
             }
-            _ => Err(format!(
-                "speed must be an integer in [1, {MAX_SPEED}] (steps per second), got {v}"
-            )),
+            _ => Err(refusal(&format!(
+                "speed must be an integer in [1, {MAX_SPEED}] (per second), got {v}"
+            ))),
+        },
+    },
+    Command {
+        names: &["quit", "q"],
+        arg: None,
+        values: &[],
+        now: |_| String::new(),
+        run: |app, _| {
+            app.quit = true;
+            Ok("quitting".into())
         },
     },
 ];
 
-fn number(flag: &str, v: &str) -> Result<f64, String> {
-    v.parse::<f64>()
-        .map_err(|_| format!("{flag}: '{v}' is not a number"))
+/// A number as typed, or NaN (which every range refuses, with the range's
+/// message: the value is then echoed as typed by [`run`]).
+fn number(v: &str) -> f64 {
+    v.parse::<f64>().unwrap_or(f64::NAN)
 }
 
-fn integer(flag: &str, v: &str) -> Result<u64, String> {
-    v.parse::<u64>()
-        .map_err(|_| format!("{flag}: '{v}' is not a non-negative integer"))
+/// A range message ("--p must be …, got 2.0") with the value as the user
+/// typed it ("got 2"), so the echo never reformats or invents a value.
+/// Messages about something else (`--model asep needs --vmax 1`) are kept.
+pub fn echo_typed(msg: &str, typed: &str) -> String {
+    match msg.rfind(", got ") {
+        Some(i) if msg.contains(" must be ") && !typed.is_empty() => {
+            format!("{}, got {typed}", &msg[..i])
+        }
+        _ => msg.to_string(),
+    }
 }
-
-/// Longest command line the prompt takes.
-pub const MAX_INPUT: usize = 256;
 
 /// The command called `name`, in any case (`:P 0.3`, `:l 2000`).
 fn find(name: &str) -> Option<&'static Command> {
@@ -189,19 +232,26 @@ pub fn complete(input: &str) -> String {
                 .find(|n| n.starts_with(input))
                 .or_else(|| one.names.iter().find(|n| starts_with(n, input)))
                 .unwrap_or(&one.names[0]);
-            format!("{name} ")
+            if one.arg.is_some() {
+                format!("{name} ")
+            } else {
+                name.to_string()
+            }
         }
         _ => input.to_string(),
     }
 }
 
-/// The hint shown after the input: the argument of the command typed, or
-/// the names that match.
-pub fn hint(input: &str) -> String {
+/// The hint shown after the input: the argument of the command typed and
+/// its current value, or the names that match.
+pub fn hint(app: &App, input: &str) -> String {
     let word = input.split_whitespace().next().unwrap_or("");
-    if input.contains(' ') {
+    if input.contains(' ') || find(word).is_some_and(|c| c.arg.is_none()) {
         return match find(word) {
-            Some(c) => c.arg.to_string(),
+            Some(c) => match c.arg {
+                Some(arg) => format!("{arg}, now {}", (c.now)(app)),
+                None => "Enter quits".to_string(),
+            },
             None => format!("unknown command '{word}'"),
         };
     }
@@ -217,15 +267,22 @@ pub fn hint(input: &str) -> String {
     }
 }
 
-/// Runs one command line; the message says what happened or why not.
+/// Runs one command line; the message says what happened or, in the one
+/// wording of a refusal, why nothing changed.
 pub fn run(app: &mut App, line: &str) -> Result<String, String> {
     let mut words = line.split_whitespace();
     let (Some(name), value, None) = (words.next(), words.next(), words.next()) else {
-        return Err(format!("usage: :NAME VALUE (names: {})", names()));
+        return Err(refusal(&format!("use :NAME VALUE (names: {})", names())));
     };
-    let cmd = find(name).ok_or_else(|| format!("unknown command '{name}' (names: {})", names()))?;
-    let value = value.ok_or_else(|| format!(":{name} needs a value: {}", cmd.arg))?;
-    (cmd.run)(app, value)
+    let cmd = find(name)
+        .ok_or_else(|| refusal(&format!("unknown command '{name}' (names: {})", names())))?;
+    let value = match (cmd.arg, value) {
+        (Some(_), Some(v)) => v,
+        (None, None) => "",
+        (Some(arg), None) => return Err(refusal(&format!(":{name} needs a value: {arg}"))),
+        (None, Some(_)) => return Err(refusal(&format!(":{name} takes no value"))),
+    };
+    (cmd.run)(app, value).map_err(|e| echo_typed(&e, value))
 }
 
 fn names() -> String {
@@ -246,9 +303,7 @@ mod tests {
         assert_eq!(complete("de"), "de", "density and detector both match");
         assert_eq!(complete("det"), "detector ");
         assert_eq!(complete("p 0.3"), "p 0.3");
-        assert_eq!(hint("de"), "density detector");
-        assert_eq!(hint("p "), "braking probability in [0, 1]");
-        assert!(hint("zz").contains("no command"));
+        assert_eq!(complete("qu"), "quit", "no value: no blank after it");
         // Names in any case; values complete too.
         assert_eq!(complete("l"), "length ");
         assert_eq!(complete("Vm"), "vmax ");
@@ -259,6 +314,25 @@ mod tests {
         assert!(find("P").is_some_and(|c| c.names == ["p"]));
         assert!(find("l").is_some_and(|c| c.names.contains(&"length")));
         assert!(find("LENGTH").is_some());
+    }
+
+    #[test]
+    fn values_are_echoed_as_typed_in_range_messages_only() {
+        let m = "--p must be a probability in [0, 1], got 2.0";
+        assert_eq!(
+            echo_typed(m, "2"),
+            "--p must be a probability in [0, 1], got 2"
+        );
+        assert_eq!(
+            echo_typed(m, "x"),
+            "--p must be a probability in [0, 1], got x"
+        );
+        let other = "--model asep needs --vmax 1 (a vehicle hops one site at a time), got --vmax 5";
+        assert_eq!(echo_typed(other, "asep"), other);
+        assert_eq!(
+            echo_typed("not changed: unknown command 'w'", "9"),
+            "not changed: unknown command 'w'"
+        );
     }
 
     #[test]

@@ -77,6 +77,11 @@ pub struct Sim {
     /// The ASEP's exact law integrated over `(t−1, t]`, at `t = 0..=TMAX`.
     pub asep_exact: Option<Vec<f64>>,
     pub stats: Stats,
+    /// Exact flow of this very ring ([`theory::exact_ring_flow_for`]) and
+    /// of the large-ring limit ([`theory::exact_flow_for`]), where known;
+    /// computed at each restart (the ring sum is not for every frame).
+    pub ring_flow: Option<f64>,
+    pub exact_flow: Option<f64>,
     blocks: Blocks,
     /// Detector state at the start of the block being filled.
     block_mark: (u64, f64, Vec<u64>, u64),
@@ -99,6 +104,8 @@ impl Sim {
             theory: None,
             asep_exact: None,
             stats: Stats::default(),
+            ring_flow: None,
+            exact_flow: None,
             blocks: Blocks::new(BLOCK_STEPS, MAX_BLOCKS),
             block_mark: (0, 0.0, Vec::new(), 0),
             visited: Vec::new(),
@@ -135,7 +142,24 @@ impl Sim {
             ));
             v
         });
+        self.exact_flow = theory::exact_flow_for(&self.params);
+        self.ring_flow = theory::exact_ring_flow_for(&self.params);
         self.clear_measurement();
+    }
+
+    /// The blocks of time the errors come from.
+    pub fn blocks(&self) -> &Blocks {
+        &self.blocks
+    }
+
+    /// The model's unit of time, for labels: the parallel updates' step,
+    /// the ASEP's time unit (one mean attempt interval per vehicle).
+    pub fn time_unit(&self) -> &'static str {
+        if self.params.model().is_continuous() {
+            "unit"
+        } else {
+            "step"
+        }
     }
 
     /// Forgets the headways and blocks measured so far (the road runs on).

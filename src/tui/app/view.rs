@@ -1,7 +1,9 @@
-//! What the user has chosen to see: panels, curve, scale, viewport, popups,
-//! the command prompt, the pinned histogram and the footer's message.
+//! What the user has chosen to see: panels, curve, scale, viewport, the
+//! input mode (help popup, command prompt), the pinned histogram and the
+//! footer's message.
 
 use super::Overlay;
+use super::editor::LineEditor;
 use crate::theory::Curve;
 use ratatui::layout::Rect;
 use std::time::Duration;
@@ -38,30 +40,80 @@ pub struct Pinned {
     pub label: String,
 }
 
+/// Where keys go: the explorer's bindings, the help popup (any key closes
+/// it) or the `:` prompt's line editor. One value, so no two can be open at
+/// once.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub enum Mode {
+    #[default]
+    Normal,
+    Help,
+    Prompt(LineEditor),
+}
+
+/// What the chart panel shows (kept while the prompt or help is open).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Chart {
+    #[default]
+    Histogram,
+    /// The flow-density diagram of the densities visited this session.
+    Fundamental,
+}
+
+/// How long a message stays in the footer, in the app's clock (the event
+/// loop's time: virtual in recordings, so they stay deterministic).
+pub const STATUS_LIFE: Duration = Duration::from_secs(4);
+/// The end of a message that is true only while the warm-up runs: it is
+/// dropped from the message once measuring starts.
+pub const WARMING: &str = ": warming up again";
+
+/// A message for the user and when it was given.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Status {
+    pub text: String,
+    pub at: Duration,
+}
+
+impl Status {
+    /// The text to show at `now` (`warming`: the warm-up still runs), or
+    /// `None` once it has expired.
+    pub fn shown(&self, now: Duration, warming: bool) -> Option<&str> {
+        if now.saturating_sub(self.at) >= STATUS_LIFE {
+            return None;
+        }
+        Some(match self.text.strip_suffix(WARMING) {
+            Some(head) if !warming => head,
+            _ => &self.text,
+        })
+    }
+    /// When it expires.
+    pub fn deadline(&self) -> Duration {
+        self.at + STATUS_LIFE
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct View {
     pub overlay: Overlay,
     pub log_scale: bool,
-    pub help: bool,
+    pub mode: Mode,
+    pub chart: Chart,
+    /// The `:` lines run this session, oldest first (Up/Down in the prompt).
+    pub history: Vec<String>,
     pub ascii: bool,
     pub colour: bool,
     /// First site shown when the ring is wider than the panel.
     pub offset: u32,
     /// Whole ring compressed into the panel width.
     pub compress: bool,
-    /// The fundamental-diagram panel instead of the histogram.
-    pub fundamental: bool,
     pub errors: ErrorStyle,
     pub pinned: Option<Pinned>,
-    /// The `:` command line being typed, if open.
-    pub prompt: Option<String>,
     /// Mouse capture asked for (it disables the terminal's text selection).
     pub mouse: bool,
     /// The screen as last drawn (for mouse hits); empty before the first frame.
     pub screen: Rect,
     /// The last message for the user, shown in the footer for a few seconds.
-    pub status: Option<String>,
-    pub status_at: Duration,
+    pub status: Option<Status>,
 }
 
 impl View {
@@ -69,26 +121,57 @@ impl View {
         View {
             overlay: Overlay::Theory(Curve::Eq18),
             log_scale: false,
-            help: false,
+            mode: Mode::Normal,
+            chart: Chart::Histogram,
+            history: Vec::new(),
             ascii,
             colour,
             offset: 0,
             compress: false,
-            fundamental: false,
             errors: ErrorStyle::Whiskers,
             pinned: None,
-            prompt: None,
             mouse: false,
             screen: Rect::default(),
             status: None,
-            status_at: Duration::ZERO,
         }
     }
 
-    /// The status message, while it is fresh (five seconds) at `now`.
-    pub fn current_status(&self, now: Duration) -> Option<&str> {
-        self.status
-            .as_deref()
-            .filter(|_| now.saturating_sub(self.status_at) < Duration::from_secs(5))
+    pub fn help(&self) -> bool {
+        self.mode == Mode::Help
+    }
+
+    /// The prompt's editor, when the prompt is open.
+    pub fn prompt(&self) -> Option<&LineEditor> {
+        match &self.mode {
+            Mode::Prompt(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_expire_and_drop_the_warm_up_note_when_measuring() {
+        let s = Status {
+            text: format!("p changed{WARMING}"),
+            at: Duration::from_secs(10),
+        };
+        let t = |ms| Duration::from_millis(ms);
+        assert_eq!(
+            s.shown(t(10_000), true),
+            Some("p changed: warming up again")
+        );
+        assert_eq!(s.shown(t(11_000), false), Some("p changed"));
+        assert_eq!(s.shown(t(13_999), true).map(str::len), Some(27));
+        assert_eq!(s.shown(t(14_000), true), None);
+        assert_eq!(s.deadline(), t(14_000));
+        let plain = Status {
+            text: "unpinned".into(),
+            at: t(0),
+        };
+        assert_eq!(plain.shown(t(100), false), Some("unpinned"));
     }
 }

@@ -24,16 +24,14 @@ fn grid(n: usize, entry_w: u16, width: u16, rows: u16) -> (u16, u16) {
     (cols, col_w.max(1))
 }
 
-/// The `?` popup: every binding of the keymap, centred over the screen, in
-/// as many columns as the height needs, cut with `…` where the width is too
-/// small, and always with the footnote that explains the `*`.
-pub fn render(theme: &Theme, area: Rect, buf: &mut Buffer) {
+/// The popup's entries, one per binding: the key, then what it does.
+fn entries(theme: &Theme) -> Vec<Line<'static>> {
     let label_w = KEYMAP
         .iter()
         .map(|b| b.label.chars().count())
         .max()
         .unwrap_or(6);
-    let entries: Vec<Line> = KEYMAP
+    KEYMAP
         .iter()
         .map(|b| {
             Line::from(vec![
@@ -41,18 +39,13 @@ pub fn render(theme: &Theme, area: Rect, buf: &mut Buffer) {
                 Span::raw(format!("{} ", b.help)),
             ])
         })
-        .collect();
-    let entry_w = entries.iter().map(|l| l.width()).max().unwrap_or(20) as u16;
-    let inner_w = area.width.saturating_sub(2);
-    let note = if NOTE.chars().count() as u16 <= inner_w {
-        NOTE
-    } else {
-        NOTE_SHORT
-    };
-    let rows = area.height.saturating_sub(3);
-    let (cols, col_w) = grid(entries.len(), entry_w, inner_w, rows);
+        .collect()
+}
+
+/// The entries laid out in `cols` columns of `col_w`, row by row.
+fn grid_lines(entries: &[Line<'static>], cols: u16, col_w: u16) -> Vec<Line<'static>> {
     let per_col = entries.len().div_ceil(cols as usize);
-    let mut lines: Vec<Line> = (0..per_col)
+    (0..per_col)
         .map(|r| {
             let mut spans = Vec::new();
             for c in 0..cols as usize {
@@ -65,34 +58,58 @@ pub fn render(theme: &Theme, area: Rect, buf: &mut Buffer) {
             }
             Line::from(spans)
         })
-        .collect();
-    // The footnote comes first when rows run short.
-    lines.truncate(rows as usize);
-    lines.push(fit(
-        Line::from(Span::styled(note, theme.dim())),
-        inner_w as usize,
-    ));
-    let w = (col_w * cols + 2)
-        .max(note.chars().count() as u16 + 2)
-        .min(area.width);
-    let h = (lines.len() as u16 + 2).min(area.height);
-    let popup = Rect {
-        x: area.x + (area.width - w) / 2,
-        y: area.y + (area.height - h) / 2,
-        width: w,
-        height: h,
-    };
-    Clear.render(popup, buf);
-    let title = if TITLE.len() as u16 + 2 <= w {
-        TITLE
-    } else {
-        TITLE_SHORT
-    };
-    let block = theme.block().title(fit(
-        Line::from(Span::styled(title, theme.title())),
-        w.saturating_sub(2) as usize,
-    ));
-    Paragraph::new(lines).block(block).render(popup, buf);
+        .collect()
+}
+
+/// The `?` popup: every binding of the keymap, centred over the screen, in
+/// as many columns as the height needs, cut with `…` where the width is too
+/// small, and always with the footnote that explains the `*`.
+pub struct HelpPopup<'a> {
+    pub theme: &'a Theme,
+}
+
+impl Widget for HelpPopup<'_> {
+    fn render(self, area: Rect, buf: &mut Buffer) {
+        let theme = self.theme;
+        let entries = entries(theme);
+        let entry_w = entries.iter().map(|l| l.width()).max().unwrap_or(20) as u16;
+        let inner_w = area.width.saturating_sub(2);
+        let note = if NOTE.chars().count() as u16 <= inner_w {
+            NOTE
+        } else {
+            NOTE_SHORT
+        };
+        let rows = area.height.saturating_sub(3);
+        let (cols, col_w) = grid(entries.len(), entry_w, inner_w, rows);
+        let mut lines = grid_lines(&entries, cols, col_w);
+        // The footnote comes first when rows run short.
+        lines.truncate(rows as usize);
+        lines.push(fit(
+            Line::from(Span::styled(note, theme.dim())),
+            inner_w as usize,
+        ));
+        let w = (col_w * cols + 2)
+            .max(note.chars().count() as u16 + 2)
+            .min(area.width);
+        let h = (lines.len() as u16 + 2).min(area.height);
+        let popup = Rect {
+            x: area.x + (area.width - w) / 2,
+            y: area.y + (area.height - h) / 2,
+            width: w,
+            height: h,
+        };
+        Clear.render(popup, buf);
+        let title = if TITLE.len() as u16 + 2 <= w {
+            TITLE
+        } else {
+            TITLE_SHORT
+        };
+        let block = theme.block().title(fit(
+            Line::from(Span::styled(title, theme.title())),
+            w.saturating_sub(2) as usize,
+        ));
+        Paragraph::new(lines).block(block).render(popup, buf);
+    }
 }
 
 #[cfg(test)]
@@ -119,7 +136,7 @@ mod tests {
         for (w, h) in [(60u16, 16u16), (80, 24), (120, 40)] {
             let area = Rect::new(0, 0, w, h);
             let mut buf = Buffer::empty(area);
-            render(&theme, area, &mut buf);
+            HelpPopup { theme: &theme }.render(area, &mut buf);
             let text: String = buf.content.iter().map(|c| c.symbol()).collect();
             assert!(text.contains("* restarts"), "{w}×{h}: footnote missing");
             assert!(text.contains("any key closes"), "{w}×{h}");

@@ -1,5 +1,6 @@
-//! Pure draw functions: each panel reads the parts of the [`App`] it needs
-//! and writes a buffer; [`layout`] says where the panels go.
+//! The panels, each a [`Widget`] over the parts of the [`App`] it shows
+//! (pure row builders beside them, unit-tested); [`layout`] says where the
+//! panels go.
 
 mod footer;
 pub mod fundamental;
@@ -10,7 +11,7 @@ pub mod spacetime;
 mod stats;
 pub mod text;
 
-use super::app::App;
+use super::app::{App, Chart};
 use super::theme::Theme;
 use layout::{MIN_HEIGHT, MIN_WIDTH, Panels};
 use ratatui::buffer::Buffer;
@@ -30,8 +31,11 @@ impl Widget for &App {
     }
 }
 
-fn draw(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    let Some(panels) = Panels::of(area) else {
+/// The notice drawn instead of the panels below the minimum size.
+struct TooSmall;
+
+impl Widget for TooSmall {
+    fn render(self, area: Rect, buf: &mut Buffer) {
         let text = format!(
             "Terminal too small: {}×{}.\nns-tui needs at least {MIN_WIDTH}×{MIN_HEIGHT}.\nEnlarge the window, or press q to quit.",
             area.width, area.height
@@ -49,18 +53,35 @@ fn draw(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
                 },
                 buf,
             );
+    }
+}
+
+/// Every panel where the layout puts it, each a widget over the part of
+/// the app it shows.
+fn draw(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let Some(panels) = Panels::of(area) else {
+        TooSmall.render(area, buf);
         return;
     };
     let (sim, view) = (&app.sim, &app.view);
-    spacetime::render(sim, view, app.clock.paused, theme, panels.diagram, buf);
-    if view.fundamental {
-        fundamental::render(sim, theme, panels.chart, buf);
-    } else {
-        histogram::HistogramPanel { sim, view, theme }.render(panels.chart, buf);
+    let paused = app.clock.paused;
+    spacetime::SpaceTime {
+        sim,
+        view,
+        paused,
+        theme,
     }
-    stats::render(sim, view, &app.clock, theme, panels.side, buf);
-    footer::render(app, theme, panels.foot, buf);
-    if view.help {
-        help::render(theme, area, buf);
+    .render(panels.diagram, buf);
+    match view.chart {
+        Chart::Fundamental => fundamental::render(sim, theme, panels.chart, buf),
+        Chart::Histogram => {
+            histogram::HistogramPanel { sim, view, theme }.render(panels.chart, buf)
+        }
+    }
+    let rows = stats::rows(sim, view, &app.clock, theme.ascii);
+    stats::StatsPanel { rows, theme }.render(panels.side, buf);
+    footer::Footer { app, theme }.render(panels.foot, buf);
+    if view.help() {
+        help::HelpPopup { theme }.render(area, buf);
     }
 }

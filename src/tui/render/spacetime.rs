@@ -1,9 +1,10 @@
-use super::text::{fit_str, words};
+use super::text::{fit, fit_str, words};
 use crate::measure::DetectorMode;
 use crate::tui::app::{EMPTY, Sim, View};
 use crate::tui::theme::Theme;
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
+use ratatui::style::Style;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::Widget;
 
@@ -41,66 +42,98 @@ fn speed_meaning(vmax: u8) -> String {
 const DENSITY_RAMP: [char; 9] = ['.', ':', '-', '=', '+', '*', '#', '%', '@'];
 
 /// Which sites a column shows: one site per column from `offset` (a panned
-/// viewport), or `per_col` sites per column over the whole ring.
+/// viewport), or the whole ring spread over every column of the panel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Columns {
     pub offset: u32,
-    pub per_col: u32,
     pub cols: u32,
-    /// Sites of the last column when it holds fewer than `per_col`.
-    pub partial: Option<u32>,
+    /// Sites of the ring.
+    l: u32,
+    /// Several sites per column (the whole ring in view).
+    compressed: bool,
 }
 
 impl Columns {
     /// The columns for a ring of `l` sites in `width` columns. Compressed,
-    /// every column holds the same number of sites: the smallest count that
-    /// fits and divides `l`, as long as it fills at least half the width (up
-    /// to 2 × the least count that fits); only when no such divisor exists
-    /// does the last column hold fewer, and it is marked.
+    /// the ring fills the whole width: column `c` holds sites
+    /// `⌊c·L/w⌋ .. ⌊(c+1)·L/w⌋`, so columns differ by one site at most (each
+    /// column's glyph is a density, which the count does not bias).
     pub fn new(l: u32, width: u16, offset: u32, compress: bool) -> Columns {
         let w = width.max(1) as u32;
         if l <= w {
             return Columns {
                 offset: 0,
-                per_col: 1,
                 cols: l,
-                partial: None,
+                l,
+                compressed: false,
             };
         }
-        if !compress {
-            return Columns {
-                offset,
-                per_col: 1,
-                cols: w,
-                partial: None,
-            };
-        }
-        let least = l.div_ceil(w);
-        let per_col = (least..=2 * least)
-            .find(|&k| l.is_multiple_of(k))
-            .unwrap_or(least);
         Columns {
-            offset: 0,
-            per_col,
-            cols: l.div_ceil(per_col),
-            partial: (!l.is_multiple_of(per_col)).then_some(l % per_col),
+            offset: if compress { 0 } else { offset },
+            cols: w,
+            l,
+            compressed: compress,
         }
     }
-    /// Sites of column `c`, as a range that may wrap past L.
-    pub fn sites(&self, c: u32, l: u32) -> impl Iterator<Item = u32> {
-        let start = self.offset + c * self.per_col;
-        (start..(start + self.per_col))
-            .filter(move |&s| s < l + self.offset)
-            .map(move |s| s % l)
+    /// Fewest and most sites in a column.
+    pub fn per_col(&self) -> (u32, u32) {
+        if self.compressed {
+            (self.l / self.cols, self.l.div_ceil(self.cols))
+        } else {
+            (1, 1)
+        }
     }
-    pub fn column_of(&self, site: u32, l: u32) -> Option<u32> {
-        let rel = (site + l - self.offset) % l;
-        let c = rel / self.per_col;
-        (c < self.cols).then_some(c)
+    /// The first site of column `c` (compressed), and one past its last.
+    fn bounds(&self, c: u32) -> (u32, u32) {
+        let at = |k: u32| (k as u64 * self.l as u64 / self.cols as u64) as u32;
+        (at(c), at(c + 1))
+    }
+    /// Sites of column `c`.
+    pub fn sites(&self, c: u32) -> impl Iterator<Item = u32> {
+        let (start, end) = if self.compressed {
+            self.bounds(c)
+        } else {
+            let s = (self.offset + c) % self.l;
+            (s, s + 1)
+        };
+        start..end
+    }
+    pub fn column_of(&self, site: u32) -> Option<u32> {
+        if self.compressed {
+            // The largest c with ⌊c·L/w⌋ ≤ site.
+            let c = ((site as u64 + 1) * self.cols as u64 - 1) / self.l as u64;
+            return Some(c as u32);
+        }
+        let rel = (site + self.l - self.offset) % self.l;
+        (rel < self.cols).then_some(rel)
     }
     /// The site under column `c` (the first of a compressed column).
-    pub fn site_at(&self, c: u32, l: u32) -> Option<u32> {
-        (c < self.cols).then(|| (self.offset + c * self.per_col) % l)
+    pub fn site_at(&self, c: u32) -> Option<u32> {
+        (c < self.cols).then(|| self.sites(c).next().unwrap_or(0))
+    }
+    /// What the header says about the scale.
+    fn scale(&self, ascii: bool) -> String {
+        let l = self.l;
+        let (lo, hi) = self.per_col();
+        if self.compressed {
+            let per = if lo == hi {
+                lo.to_string()
+            } else {
+                format!("{lo}–{hi}")
+            };
+            format!(
+                "whole ring, {per} sites/column: glyph = density .:-=+*#%@{}, colour = mean speed (z: 1 site/column)",
+                if ascii { " (blank: none)" } else { "" }
+            )
+        } else if self.cols < l {
+            let last = (self.offset + self.cols - 1) % l;
+            format!(
+                "sites {}–{last} of {l} (←/→ pan, z: whole ring)",
+                self.offset
+            )
+        } else {
+            format!("sites 0–{} (whole ring)", l - 1)
+        }
     }
 }
 
@@ -144,170 +177,196 @@ fn time_word(sim: &Sim) -> &'static str {
 /// bottom; a header row marks the detector and says which sites are shown.
 /// Rows depend on the history row only (never on the time), so the event
 /// loop may scroll them with the terminal.
-pub fn render(sim: &Sim, view: &View, paused: bool, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    let l = sim.params.length();
-    let mut title = vec![
-        Span::styled(" Space-time diagram ", theme.title()),
-        Span::raw(format!("· {} {} ", time_word(sim), sim.engine.time())),
-    ];
-    if paused {
-        title.push(Span::styled(" PAUSED ", theme.alert()));
-        title.push(Span::raw(" "));
-    }
-    let vmax = sim.params.vmax();
-    // Legend: every speed when there are few, else 0, the middle and Vmax.
-    let speeds = legend_speeds(vmax);
-    let mut legend = vec![Span::raw(" speed ")];
-    for (i, &v) in speeds.iter().enumerate() {
-        if i > 0 {
-            legend.push(Span::raw(if vmax <= 3 {
-                " ".to_string()
-            } else {
-                words("…", theme.ascii)
-            }));
-        }
-        legend.push(Span::styled(glyph(v).to_string(), theme.speed(v, vmax)));
-    }
-    let meaning = if sim.params.model().is_continuous() {
-        " = stayed / hopped in the last time unit, ".to_string()
-    } else {
-        speed_meaning(vmax)
-    };
-    legend.push(Span::raw(words(&meaning, theme.ascii)));
-    legend.push(Span::styled("·", theme.empty()));
-    legend.push(Span::raw(" empty "));
-    let block = theme.block().title_bottom(super::text::fit(
-        Line::from(legend),
-        area.width.saturating_sub(2) as usize,
-    ));
-    let inner = block.inner(area);
-    block.render(area, buf);
-    if inner.height < 2 || inner.width < 10 {
-        return;
-    }
-    let view_cols = Columns::new(l, inner.width, view.offset, view.compress);
+pub struct SpaceTime<'a> {
+    pub sim: &'a Sim,
+    pub view: &'a View,
+    pub paused: bool,
+    pub theme: &'a Theme,
+}
 
-    // Header: detector marker and scale.
-    let scale = if view_cols.per_col > 1 {
-        let partial = view_cols
-            .partial
-            .map_or(String::new(), |n| format!(", last column {n} (dim)"));
-        format!(
-            "whole ring, {} sites/column{partial}: glyph = density .:-=+*#%@{}, colour = mean speed (z: 1 site/column)",
-            view_cols.per_col,
-            if theme.ascii { " (blank: none)" } else { "" }
-        )
-    } else if view_cols.cols < l {
-        let last = (view_cols.offset + view_cols.cols - 1) % l;
-        format!(
-            "sites {}–{} of {l} (←/→ pan, z: whole ring)",
-            view_cols.offset, last
-        )
-    } else {
-        format!("sites 0–{} (whole ring)", l - 1)
-    };
-    let mark = "▼";
-    // Pooling all bonds has no one place: no marker then.
-    let (det_text, marker) = match sim.detector.mode() {
-        DetectorMode::Site(j) => (
-            format!("{mark} detector at site {j}"),
-            view_cols.column_of(j, l).map(|c| c as u16),
-        ),
-        DetectorMode::All => (format!("detector: all {l} bonds pooled"), None),
-    };
-    buf.set_string(
-        inner.x,
-        inner.y,
-        fit_str(&format!("{det_text} · {scale}"), inner.width as usize),
-        theme.dim(),
-    );
-    // The marker sits on the border, right above its column; the title
-    // goes where it leaves the marker alone.
-    let title = Line::from(title);
-    let (start, room) = title_slot(inner.width, title.width() as u16, marker);
-    if room > 0 {
-        let r = Rect::new(inner.x + start, area.y, room, 1);
-        super::text::fit(title, room as usize).render(r, buf);
-    }
-    if let Some(c) = marker {
-        buf.set_string(inner.x + c, area.y, mark, theme.detector());
-    }
-
-    // Rows, newest at the bottom.
-    let rows = (inner.height - 1) as usize;
-    let shown = sim.history.len().min(rows);
-    let first_y = inner.y + 1 + (rows - shown) as u16;
-    for (i, row) in sim
-        .history
-        .iter()
-        .skip(sim.history.len() - shown)
-        .enumerate()
-    {
-        let y = first_y + i as u16;
-        for c in 0..view_cols.cols.min(inner.width as u32) {
-            let cell = &mut buf[(inner.x + c as u16, y)];
-            if view_cols.per_col == 1 {
-                let v = row[view_cols.sites(c, l).next().unwrap_or(0) as usize];
-                if v == EMPTY {
-                    cell.set_char('·').set_style(theme.empty());
-                } else {
-                    cell.set_char(glyph(v)).set_style(theme.speed(v, vmax));
-                }
-                continue;
-            }
-            // A compressed column: its density as a glyph, its vehicles'
-            // mean speed as the colour, so jams read as dense and red.
-            let (mut sites, mut cars, mut speed) = (0u32, 0u32, 0u32);
-            for site in view_cols.sites(c, l) {
-                sites += 1;
-                if row[site as usize] != EMPTY {
-                    cars += 1;
-                    speed += row[site as usize] as u32;
-                }
-            }
-            let partial = view_cols.partial.is_some() && c + 1 == view_cols.cols;
-            if cars == 0 {
-                // In ASCII, '·' would become '.', the ramp's first level.
-                cell.set_char(if theme.ascii { ' ' } else { '·' })
-                    .set_style(theme.empty());
-            } else {
-                let level =
-                    ((cars * (DENSITY_RAMP.len() as u32 - 1)).div_ceil(sites.max(1))) as usize;
-                let mean = ((speed + cars / 2) / cars) as u8;
-                cell.set_char(DENSITY_RAMP[level.min(DENSITY_RAMP.len() - 1)])
-                    .set_style(if partial {
-                        theme.empty()
-                    } else {
-                        theme.speed(mean, vmax)
-                    });
-            }
+impl Widget for SpaceTime<'_> {
+    fn render(self, area: Rect, buf: &mut Buffer) {
+        let block = self
+            .theme
+            .block()
+            .title_bottom(fit(self.legend(), area.width.saturating_sub(2) as usize));
+        let inner = block.inner(area);
+        block.render(area, buf);
+        if inner.height < 2 || inner.width < 10 {
+            return;
         }
+        let l = self.sim.params.length();
+        let cols = Columns::new(l, inner.width, self.view.offset, self.view.compress);
+        let marker = self.header(&cols, inner, buf);
+        self.title(inner, area.y, marker, buf);
+        self.rows(&cols, inner, buf);
     }
 }
+
+impl SpaceTime<'_> {
+    /// The bottom border: what the glyphs mean.
+    fn legend(&self) -> Line<'static> {
+        let (theme, vmax) = (self.theme, self.sim.params.vmax());
+        let mut legend = vec![Span::raw(" speed ")];
+        for (i, &v) in legend_speeds(vmax).iter().enumerate() {
+            if i > 0 {
+                legend.push(Span::raw(if vmax <= 3 {
+                    " ".to_string()
+                } else {
+                    words("…", theme.ascii)
+                }));
+            }
+            legend.push(Span::styled(glyph(v).to_string(), theme.speed(v, vmax)));
+        }
+        let meaning = if self.sim.params.model().is_continuous() {
+            " = stayed / hopped in the last time unit, ".to_string()
+        } else {
+            speed_meaning(vmax)
+        };
+        legend.push(Span::raw(words(&meaning, theme.ascii)));
+        legend.push(Span::styled("·", theme.empty()));
+        legend.push(Span::raw(" empty "));
+        Line::from(legend)
+    }
+
+    /// The header row (detector and scale); returns the marker's column.
+    fn header(&self, cols: &Columns, inner: Rect, buf: &mut Buffer) -> Option<u16> {
+        let l = self.sim.params.length();
+        // Pooling all bonds has no one place: no marker then.
+        let (det_text, marker) = match self.sim.detector.mode() {
+            DetectorMode::Site(j) => (
+                format!("{MARK} detector at site {j}"),
+                cols.column_of(j).map(|c| c as u16),
+            ),
+            DetectorMode::All => (format!("detector: all {l} bonds pooled"), None),
+        };
+        let text = format!("{det_text} · {}", cols.scale(self.theme.ascii));
+        buf.set_string(
+            inner.x,
+            inner.y,
+            fit_str(&text, inner.width as usize),
+            self.theme.dim(),
+        );
+        marker
+    }
+
+    /// The title on the top border, where it leaves the marker (which sits
+    /// right above its column) alone.
+    fn title(&self, inner: Rect, top: u16, marker: Option<u16>, buf: &mut Buffer) {
+        let theme = self.theme;
+        let mut title = vec![
+            Span::styled(" Space-time diagram ", theme.title()),
+            Span::raw(format!(
+                "· {} {} ",
+                time_word(self.sim),
+                self.sim.engine.time()
+            )),
+        ];
+        if self.paused {
+            title.push(Span::styled(" PAUSED ", theme.alert()));
+            title.push(Span::raw(" "));
+        }
+        let title = Line::from(title);
+        let (start, room) = title_slot(inner.width, title.width() as u16, marker);
+        if room > 0 {
+            let r = Rect::new(inner.x + start, top, room, 1);
+            fit(title, room as usize).render(r, buf);
+        }
+        if let Some(c) = marker {
+            buf.set_string(inner.x + c, top, MARK, theme.detector());
+        }
+    }
+
+    /// The rows of time steps, newest at the bottom.
+    fn rows(&self, cols: &Columns, inner: Rect, buf: &mut Buffer) {
+        let history = &self.sim.history;
+        let rows = (inner.height - 1) as usize;
+        let shown = history.len().min(rows);
+        let first_y = inner.y + 1 + (rows - shown) as u16;
+        let vmax = self.sim.params.vmax();
+        for (y, row) in (first_y..).zip(history.iter().skip(history.len() - shown)) {
+            for c in 0..cols.cols.min(inner.width as u32) {
+                let (ch, style) = self.cell(cols, c, row, vmax);
+                buf[(inner.x + c as u16, y)].set_char(ch).set_style(style);
+            }
+        }
+    }
+
+    /// One cell: a site's speed glyph, or for a compressed column its
+    /// density as a glyph and its vehicles' mean speed as the colour, so
+    /// jams read as dense and red.
+    fn cell(&self, cols: &Columns, c: u32, row: &[u8], vmax: u8) -> (char, Style) {
+        let theme = self.theme;
+        if cols.per_col() == (1, 1) {
+            let v = row[cols.sites(c).next().unwrap_or(0) as usize];
+            return if v == EMPTY {
+                ('·', theme.empty())
+            } else {
+                (glyph(v), theme.speed(v, vmax))
+            };
+        }
+        let (mut sites, mut cars, mut speed) = (0u32, 0u32, 0u32);
+        for site in cols.sites(c) {
+            sites += 1;
+            if row[site as usize] != EMPTY {
+                cars += 1;
+                speed += row[site as usize] as u32;
+            }
+        }
+        if cars == 0 {
+            // In ASCII, '·' would become '.', the ramp's first level.
+            return (if theme.ascii { ' ' } else { '·' }, theme.empty());
+        }
+        let top = DENSITY_RAMP.len() as u32 - 1;
+        let level = (cars * top).div_ceil(sites.max(1)).min(top) as usize;
+        let mean = ((speed + cars / 2) / cars) as u8;
+        (DENSITY_RAMP[level], theme.speed(mean, vmax))
+    }
+}
+
+/// The detector's marker on the top border.
+const MARK: &str = "▼";
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn compressed_columns_hold_equal_site_counts_when_possible() {
-        // 1000 sites in 118 columns: 9 would leave a 1-site column; 10 divides.
+    fn compressed_columns_fill_the_width_and_hold_every_site_once() {
+        // 1000 sites in 118 columns (120×40): every column used, 8 or 9 sites.
         let c = Columns::new(1000, 118, 0, true);
-        assert_eq!((c.per_col, c.cols, c.partial), (10, 100, None));
-        // 1000 sites in 78 columns (80×24): 13 fits, but 20 divides.
-        let c = Columns::new(1000, 78, 0, true);
-        assert_eq!((c.per_col, c.cols, c.partial), (20, 50, None));
-        // A prime ring has no divisor: the last column is partial and marked.
-        let c = Columns::new(1009, 118, 0, true);
-        assert_eq!((c.per_col, c.cols, c.partial), (9, 113, Some(1)));
-        assert_eq!(c.sites(112, 1009).count(), 1);
-        // Every site is in exactly one column.
-        for (l, w) in [(1000, 118), (1009, 118), (5000, 78), (777, 100)] {
+        assert_eq!((c.cols, c.per_col()), (118, (8, 9)));
+        // Equal columns when the width divides the ring.
+        let c = Columns::new(1000, 100, 0, true);
+        assert_eq!((c.cols, c.per_col()), (100, (10, 10)));
+        assert!(c.scale(false).starts_with("whole ring, 10 sites/column:"));
+        assert!(
+            Columns::new(1000, 118, 0, true)
+                .scale(false)
+                .contains("8–9 sites/column")
+        );
+        for (l, w) in [
+            (1000, 118),
+            (1009, 118),
+            (5000, 78),
+            (777, 100),
+            (100_000, 198),
+            (61, 60),
+        ] {
             let c = Columns::new(l, w, 0, true);
-            assert!(c.cols <= w as u32);
-            let n: usize = (0..c.cols).map(|k| c.sites(k, l).count()).sum();
-            assert_eq!(n, l as usize, "{l} on {w}");
-            assert_eq!(c.column_of(l - 1, l), Some(c.cols - 1));
+            assert_eq!(c.cols, w as u32, "{l} on {w}: the whole width");
+            let mut seen = vec![0u32; l as usize];
+            for k in 0..c.cols {
+                let n = c.sites(k).count() as u32;
+                let (lo, hi) = c.per_col();
+                assert!((lo..=hi).contains(&n), "{l} on {w}: column {k} holds {n}");
+                assert_eq!(c.site_at(k), c.sites(k).next());
+                for s in c.sites(k) {
+                    seen[s as usize] += 1;
+                    assert_eq!(c.column_of(s), Some(k), "{l} on {w}: site {s}");
+                }
+            }
+            assert!(seen.iter().all(|&n| n == 1), "{l} on {w}");
         }
     }
 
@@ -347,12 +406,12 @@ mod tests {
     #[test]
     fn panned_and_small_rings_map_sites_both_ways() {
         let c = Columns::new(5000, 98, 4990, false);
-        assert_eq!(c.site_at(0, 5000), Some(4990));
-        assert_eq!(c.site_at(15, 5000), Some(5));
-        assert_eq!(c.column_of(5, 5000), Some(15));
-        assert_eq!(c.column_of(100, 5000), None);
+        assert_eq!(c.site_at(0), Some(4990));
+        assert_eq!(c.site_at(15), Some(5));
+        assert_eq!(c.column_of(5), Some(15));
+        assert_eq!(c.column_of(100), None);
         let c = Columns::new(50, 98, 7, false);
         assert_eq!((c.offset, c.cols), (0, 50));
-        assert_eq!(c.site_at(50, 50), None);
+        assert_eq!(c.site_at(50), None);
     }
 }

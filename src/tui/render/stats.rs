@@ -1,12 +1,70 @@
+//! The parameters & statistics panel: [`rows`] builds the rows as plain
+//! data (unit-tested without a terminal), [`StatsPanel`] draws them, one
+//! row each, never wrapped: rows are cut with `…`, and when the panel is
+//! short the least important rows go first (a tall panel shows the block
+//! errors, the finite-size check and the fit's details too).
+
 use super::text::{fit, words};
-use crate::measure::DetectorMode;
+use crate::measure::MIN_BLOCKS;
 use crate::theory::Curve;
-use crate::tui::app::{Clock, Overlay, Sim, View};
+use crate::tui::app::{Clock, Overlay, Sim, TMAX, View};
 use crate::tui::theme::Theme;
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
+use ratatui::style::Style;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::Widget;
+
+/// How a part of a row is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Tone {
+    Plain,
+    Dim,
+    /// PAUSED, warm-up: must catch the eye.
+    Alert,
+    /// Measuring.
+    Good,
+}
+
+/// One row: its rank (0 = always kept, higher = dropped first), its key
+/// and the parts of its value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    pub rank: u8,
+    pub key: String,
+    pub parts: Vec<(String, Tone)>,
+}
+
+impl Row {
+    fn new(rank: u8, key: &str) -> Row {
+        Row {
+            rank,
+            key: key.to_string(),
+            parts: Vec::new(),
+        }
+    }
+    fn plain(mut self, s: impl Into<String>) -> Row {
+        self.parts.push((s.into(), Tone::Plain));
+        self
+    }
+    fn dim(mut self, s: impl Into<String>) -> Row {
+        self.parts.push((s.into(), Tone::Dim));
+        self
+    }
+    fn tone(mut self, s: impl Into<String>, t: Tone) -> Row {
+        self.parts.push((s.into(), t));
+        self
+    }
+    /// The row as text (key padded as drawn), for tests.
+    #[cfg(test)]
+    pub fn text(&self) -> String {
+        let mut s = format!("{:<8} ", self.key);
+        for (p, _) in &self.parts {
+            s.push_str(p);
+        }
+        s
+    }
+}
 
 /// A rate in few characters: 950, 12000, 1.2e5.
 fn rate(r: f64) -> String {
@@ -42,226 +100,359 @@ fn count(n: u64) -> String {
     }
 }
 
-/// Parameters, state and the statistics of the running measurement, one
-/// row each, never wrapped: rows are cut with `…`, and when the panel is
-/// short the least important rows go first.
-pub fn render(sim: &Sim, view: &View, clock: &Clock, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    let p = &sim.params;
-    let s = sim.stats.summary.as_ref();
-    let exact = crate::theory::exact_flow_for(p);
-    let k = |t: &str| Span::styled(format!("{t:<8} "), theme.dim());
-    let state = if clock.paused {
-        Span::styled(" PAUSED ", theme.alert())
-    } else if sim.warming_up() {
-        Span::styled(
-            // Steps left, as the histogram's message says.
-            format!(" warm-up {} left ", sim.warmup_left),
-            theme.alert(),
-        )
-    } else {
-        Span::styled("measuring", theme.status())
-    };
-    let detector = match sim.detector.mode() {
-        DetectorMode::All => "all bonds".to_string(),
-        DetectorMode::Site(j) => format!("site {j}"),
-    };
-    let dist_label = match view.overlay {
-        Overlay::Theory(Curve::Eq18) => "vs eq18",
-        Overlay::Theory(Curve::Eq12) => "vs eq12",
-        Overlay::Theory(Curve::AsepExact) => "vs exact",
-        Overlay::Theory(_) => "vs MF",
-        Overlay::Fit => "vs fit",
+/// Values as a row of block glyphs, lowest to highest (equal values: the
+/// middle glyph).
+fn sparkline(values: &[f64]) -> String {
+    const BARS: [char; 8] = ['▁', '▂', '▃', '▄', '▅', '▆', '▇', '█'];
+    let (lo, hi) = values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    values
+        .iter()
+        .map(|&v| {
+            if hi > lo {
+                BARS[(((v - lo) / (hi - lo)) * 7.0).round() as usize]
+            } else {
+                BARS[3]
+            }
+        })
+        .collect()
+}
+
+/// What the distance row compares with, in few characters.
+fn versus(overlay: Overlay) -> &'static str {
+    match overlay {
         Overlay::None => "",
-    };
-    let speed = if clock.paused {
-        vec![
-            k("speed"),
-            Span::raw("paused"),
-            Span::styled(format!("  (set {})", rate(clock.rate as f64)), theme.dim()),
-        ]
+        o => o.short(),
+    }
+}
+
+/// The theory the z row (and the export's `max_abs_z`) compares with.
+fn z_curve(sim: &Sim) -> Option<(&[f64], &'static str)> {
+    match (&sim.theory, &sim.asep_exact) {
+        (Some(t), _) => t.curve(Curve::Eq18).map(|c| (c, "eq18")),
+        (None, Some(e)) => Some((e.as_slice(), "exact")),
+        (None, None) => None,
+    }
+}
+
+/// Largest |simulated − theory| / SE over the bins with at least
+/// [`crate::report::MIN_EXPECTED_FOR_Z`] expected headways, and how many
+/// bins that is: the rule of the report's `max_abs_z`.
+fn max_z(sim: &Sim) -> Option<(f64, usize, &'static str)> {
+    let (curve, name) = z_curve(sim)?;
+    let se = sim.stats.stderr.as_ref()?;
+    let n = sim.stats.summary.as_ref()?.samples as f64;
+    let zs: Vec<f64> = (0..curve.len().min(se.len()))
+        .filter(|&t| curve[t] * n >= crate::report::MIN_EXPECTED_FOR_Z && se[t] > 0.0)
+        .map(|t| (sim.stats.probabilities[t] - curve[t]).abs() / se[t])
+        .collect();
+    let z = zs.iter().copied().reduce(f64::max)?;
+    Some((z, zs.len(), name))
+}
+
+fn state_row(sim: &Sim, clock: &Clock) -> Row {
+    let key = if sim.params.model().is_continuous() {
+        "time"
     } else {
-        vec![
-            k("speed"),
-            Span::raw(format!(
-                "{} steps/s",
-                clock.measured_rate.map_or("–".into(), rate)
-            )),
-            Span::styled(format!("  (set {})", rate(clock.rate as f64)), theme.dim()),
-        ]
+        "step"
     };
+    let row = Row::new(0, key).plain(format!("{} ", sim.engine.time()));
+    if clock.paused {
+        row.tone(" PAUSED ", Tone::Alert)
+    } else if sim.warming_up() {
+        // Steps left, as the histogram's message says.
+        row.tone(format!(" warm-up {} left ", sim.warmup_left), Tone::Alert)
+    } else {
+        row.tone("measuring", Tone::Good)
+    }
+}
+
+fn speed_row(sim: &Sim, clock: &Clock) -> Row {
+    let row = Row::new(1, "speed");
+    let row = if clock.paused {
+        row.plain("paused")
+    } else {
+        // The ASEP's clock runs in time units, not steps.
+        row.plain(format!(
+            "{} {}s/s",
+            clock.measured_rate.map_or("–".into(), rate),
+            sim.time_unit()
+        ))
+    };
+    row.dim(format!("  (set {})", rate(clock.rate as f64)))
+}
+
+fn flow_rows(sim: &Sim, ascii: bool) -> Vec<Row> {
+    let s = sim.stats.summary.as_ref();
     let flow = s.and_then(|s| s.flow);
     let flow_text = match (flow, sim.stats.flow_stderr) {
-        (Some(j), Some(e)) => words(&with_error(j, e), theme.ascii),
+        (Some(j), Some(e)) => words(&with_error(j, e), ascii),
         (j, _) => opt(j, 4),
     };
-    // (importance: 0 = always kept, higher = dropped first; the row)
-    let rows: Vec<(u8, Line)> = vec![
-        (
-            0,
-            Line::from(vec![
-                k("ring"),
-                Span::raw(format!(
-                    "L {}  N {}  c {:.3}",
-                    p.length(),
-                    p.vehicles(),
-                    p.realised_density()
-                )),
-            ]),
-        ),
-        (
-            0,
-            Line::from(vec![
-                k("dynamics"),
-                Span::raw(format!("Vmax {}  p {:.2}", p.vmax(), p.p())),
-            ]),
-        ),
-        (
-            2,
-            Line::from(vec![
-                k("model"),
-                Span::raw(p.model().label()),
-                Span::styled("  M: next", theme.dim()),
-            ]),
-        ),
-        (
-            3,
-            Line::from(vec![k("seed"), Span::raw(p.seed().to_string())]),
-        ),
-        (
-            0,
-            Line::from(vec![
-                k(if p.model().is_continuous() {
-                    "time"
-                } else {
-                    "step"
-                }),
-                Span::raw(format!("{} ", sim.engine.time())),
-                state,
-            ]),
-        ),
-        (
-            1,
-            Line::from(vec![
-                k("detector"),
-                Span::raw(format!(
-                    "{detector} · {} samples",
-                    count(s.map_or(0, |s| s.samples))
-                )),
-            ]),
-        ),
-        (
-            0,
-            Line::from(vec![
-                k("flow J"),
-                Span::raw(flow_text),
-                Span::styled(
-                    exact.map_or(String::new(), |j| format!("  exact {j:.4}")),
-                    theme.dim(),
-                ),
-            ]),
-        ),
-        (
-            2,
-            Line::from(vec![
-                k("mean t"),
-                Span::raw(opt(s.and_then(|s| s.mean_headway), 2)),
-                // Mean headway × J → 1: 1/J of the measurement, then of
-                // the exact flow when there is one.
-                Span::styled(
-                    format!(
-                        "  1/J {}",
-                        opt(flow.filter(|&j| j > 0.0).map(|j| 1.0 / j), 2)
-                    ),
-                    theme.dim(),
-                ),
-                Span::styled(
-                    exact
-                        .filter(|&j| j > 0.0)
-                        .map_or(String::new(), |j| format!(" (ex. {:.2})", 1.0 / j)),
-                    theme.dim(),
-                ),
-            ]),
-        ),
-        (
-            2,
-            Line::from(vec![
-                k("T_mp"),
-                Span::raw(
-                    s.and_then(|s| s.most_probable)
-                        .map_or("–".into(), |t| t.to_string()),
-                ),
-                Span::styled(
-                    sim.stats.most_probable_theory.map_or(String::new(), |t| {
-                        let what = if p.model().is_continuous() {
-                            "exact"
-                        } else {
-                            "eq. 18"
-                        };
-                        format!("  {what}: {t}")
-                    }),
-                    theme.dim(),
-                ),
-            ]),
-        ),
-        (
-            4,
-            Line::from(vec![
-                k(&words("fit λ, μ", theme.ascii)),
-                Span::raw(s.and_then(|s| s.fit).map_or("–".into(), |f| {
-                    words(
-                        &format!("{:.3}, {:.4}  (τ={})", f.lambda, f.mu, f.tau),
-                        theme.ascii,
-                    )
-                })),
-            ]),
-        ),
-        (
-            3,
-            Line::from(vec![
-                k("Δmax"),
-                Span::raw(
-                    sim.stats
-                        .distance
-                        .map_or("–".into(), |d| format!("{d:.1e}")),
-                ),
-                Span::styled(format!("  {dist_label}"), theme.dim()),
-            ]),
-        ),
-        (1, Line::from(speed)),
+    let exact = sim.exact_flow;
+    let mut out = vec![
+        Row::new(0, "flow J")
+            .plain(flow_text)
+            .dim(exact.map_or(String::new(), |j| format!("  exact {j:.4}"))),
+        // Mean headway × J → 1: 1/J of the measurement, then of the exact
+        // flow when there is one.
+        Row::new(2, "mean t")
+            .plain(opt(s.and_then(|s| s.mean_headway), 2))
+            .dim(format!(
+                "  1/J {}",
+                opt(flow.filter(|&j| j > 0.0).map(|j| 1.0 / j), 2)
+            ))
+            .dim(
+                exact
+                    .filter(|&j| j > 0.0)
+                    .map_or(String::new(), |j| format!(" (ex. {:.2})", 1.0 / j)),
+            ),
     ];
-    let block = theme
-        .block()
-        .title(Span::styled(" Parameters & statistics ", theme.title()));
-    let inner = block.inner(area);
-    block.render(area, buf);
-    let keep = keep_rows(
-        &rows.iter().map(|r| r.0).collect::<Vec<_>>(),
-        inner.height as usize,
-    );
-    let mut y = inner.y;
-    for (i, (_, line)) in rows.into_iter().enumerate() {
-        if keep[i] {
-            buf.set_line(inner.x, y, &fit(line, inner.width as usize), inner.width);
-            y += 1;
-        }
+    // The finite-size check of the export (`finite_size_ok`): this ring's
+    // exact flow against eq. 18's large-ring one, measured by the flow's SE.
+    if let (Some(ring), Some(inf), true) = (sim.ring_flow, exact, sim.theory.is_some()) {
+        let verdict = match sim.stats.flow_stderr {
+            Some(se) if (ring - inf).abs() <= se => " within SE",
+            Some(_) => " beyond SE: finite L",
+            None => "",
+        };
+        out.push(
+            Row::new(5, "ring J")
+                .plain(format!("{ring:.5}, L→∞ {inf:.5}"))
+                .dim(verdict),
+        );
     }
+    out
+}
+
+fn distribution_rows(sim: &Sim, view: &View, ascii: bool) -> Vec<Row> {
+    let s = sim.stats.summary.as_ref();
+    let continuous = sim.params.model().is_continuous();
+    let mp = s.and_then(|s| s.most_probable);
+    let mut out = vec![
+        Row::new(2, "T_mp")
+            .plain(mp.map_or("–".into(), |t| t.to_string()))
+            .dim(sim.stats.most_probable_theory.map_or(String::new(), |t| {
+                let what = if continuous { "exact" } else { "eq. 18" };
+                format!("  {what}: {t}")
+            })),
+    ];
+    if let Some(t) = mp {
+        let p = sim.stats.probabilities.get(t).copied().unwrap_or(0.0);
+        let se = sim.stats.stderr.as_ref().and_then(|e| e.get(t).copied());
+        let theory = z_curve(sim).and_then(|(c, name)| c.get(t).map(|v| (v, name)));
+        out.push(
+            Row::new(6, "P(T_mp)")
+                .plain(match se {
+                    Some(e) => words(&with_error(p, e), ascii),
+                    None => format!("{p:.4}"),
+                })
+                .dim(theory.map_or(String::new(), |(v, n)| format!("  {n} {v:.4}"))),
+        );
+    }
+    let fit = s.and_then(|s| s.fit);
+    out.push(Row::new(4, &words("fit λ, μ", ascii)).plain(match fit {
+        Some(f) => words(
+            &format!("{:.3}, {:.4}  (τ={})", f.lambda, f.mu, f.tau),
+            ascii,
+        ),
+        None if continuous => "– (the form is for discrete time)".into(),
+        None => "–".into(),
+    }));
+    if let Some(f) = fit.filter(|f| f.mu > 0.0) {
+        // (t−τ)^λ e^{−μt} peaks at t = τ + λ/μ; its mean is τ + (λ+1)/μ.
+        out.push(
+            Row::new(6, "fit peak")
+                .plain(format!("{:.2}", f.tau + f.lambda / f.mu))
+                .dim(format!("  mean {:.2}", f.tau + (f.lambda + 1.0) / f.mu)),
+        );
+    }
+    out.push(
+        Row::new(3, "Δmax")
+            .plain(
+                sim.stats
+                    .distance
+                    .map_or("–".into(), |d| format!("{d:.1e}")),
+            )
+            .dim(format!("  vs {}", versus(view.overlay))),
+    );
+    if let Some((z, bins, name)) = max_z(sim) {
+        out.push(
+            Row::new(6, "max |z|")
+                .plain(format!("{z:.1}"))
+                .dim(format!("  vs {name} ({bins} bins)")),
+        );
+    }
+    out
+}
+
+/// The block errors: how many blocks, how long, and the blocks' flows.
+fn block_rows(sim: &Sim, ascii: bool) -> Vec<Row> {
+    let blocks = sim.blocks().blocks();
+    let unit = sim.time_unit();
+    if blocks.len() < MIN_BLOCKS {
+        return vec![Row::new(5, "errors").dim(format!(
+            "after {MIN_BLOCKS} blocks of {} {unit}s ({} so far)",
+            sim.blocks().block_steps(),
+            blocks.len()
+        ))];
+    }
+    let flows: Vec<f64> = blocks
+        .iter()
+        .map(|b| b.moves_per_site / b.steps.max(1) as f64)
+        .collect();
+    let (lo, hi) = flows
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    let len = blocks[0].steps;
+    vec![
+        Row::new(5, "errors").plain(words(
+            &format!("±SE of {} blocks × {len} {unit}s", blocks.len()),
+            ascii,
+        )),
+        Row::new(6, "block J")
+            .plain(sparkline(&flows))
+            .dim(format!("  {lo:.4}…{hi:.4}")),
+    ]
+}
+
+/// What the session holds besides the histogram: headways past the table,
+/// the warm-up, and the points of the flow-density diagram.
+fn session_rows(sim: &Sim) -> Vec<Row> {
+    let unit = sim.time_unit();
+    let total = sim.detector.histogram().total();
+    let shown: u64 = (0..=TMAX as usize)
+        .map(|t| sim.detector.histogram().count(t))
+        .sum();
+    let n = sim.visited.len();
+    vec![
+        Row::new(7, &format!("t > {TMAX}"))
+            .plain(format!("{} headways", total - shown))
+            .dim("  (counted, not drawn)"),
+        Row::new(7, "warm-up").plain(format!("{} {unit}s after each change", sim.warmup_total)),
+        Row::new(7, "J(c)")
+            .plain(format!("{n} point{}", if n == 1 { "" } else { "s" }))
+            .dim("  (f draws them)"),
+    ]
+}
+
+/// Every row of the panel, in display order.
+pub fn rows(sim: &Sim, view: &View, clock: &Clock, ascii: bool) -> Vec<Row> {
+    let p = &sim.params;
+    let s = sim.stats.summary.as_ref();
+    let mut out = vec![
+        Row::new(0, "ring").plain(format!(
+            "L {}  N {}  c {:.3}",
+            p.length(),
+            p.vehicles(),
+            p.realised_density()
+        )),
+        Row::new(0, "dynamics").plain(format!("Vmax {}  p {:.2}", p.vmax(), p.p())),
+        Row::new(2, "model")
+            .plain(p.model().label())
+            .dim("  M: next"),
+        Row::new(3, "seed").plain(p.seed().to_string()),
+        state_row(sim, clock),
+        Row::new(1, "detector").plain(format!(
+            "{} · {} samples",
+            sim.detector.mode(),
+            count(s.map_or(0, |s| s.samples))
+        )),
+    ];
+    out.extend(flow_rows(sim, ascii));
+    out.extend(distribution_rows(sim, view, ascii));
+    out.extend(block_rows(sim, ascii));
+    out.push(speed_row(sim, clock));
+    out.extend(session_rows(sim));
+    out
 }
 
 /// Which rows to keep in `height` lines: the most important first, the
 /// later of equally important rows dropped first.
-fn keep_rows(importance: &[u8], height: usize) -> Vec<bool> {
-    let mut order: Vec<usize> = (0..importance.len()).collect();
-    order.sort_by_key(|&i| (importance[i], i));
-    let mut keep = vec![false; importance.len()];
+fn keep_rows(rank: &[u8], height: usize) -> Vec<bool> {
+    let mut order: Vec<usize> = (0..rank.len()).collect();
+    order.sort_by_key(|&i| (rank[i], i));
+    let mut keep = vec![false; rank.len()];
     for &i in order.iter().take(height) {
         keep[i] = true;
     }
     keep
 }
 
+/// The panel: a bordered block with the rows that fit.
+pub struct StatsPanel<'a> {
+    pub rows: Vec<Row>,
+    pub theme: &'a Theme,
+}
+
+impl StatsPanel<'_> {
+    fn style(&self, tone: Tone) -> Style {
+        match tone {
+            Tone::Plain => Style::new(),
+            Tone::Dim => self.theme.dim(),
+            Tone::Alert => self.theme.alert(),
+            Tone::Good => self.theme.status(),
+        }
+    }
+    fn line(&self, row: &Row) -> Line<'static> {
+        let mut spans = vec![Span::styled(format!("{:<8} ", row.key), self.theme.dim())];
+        spans.extend(
+            row.parts
+                .iter()
+                .map(|(s, t)| Span::styled(s.clone(), self.style(*t))),
+        );
+        Line::from(spans)
+    }
+}
+
+impl Widget for StatsPanel<'_> {
+    fn render(self, area: Rect, buf: &mut Buffer) {
+        let block = self.theme.block().title(Span::styled(
+            " Parameters & statistics ",
+            self.theme.title(),
+        ));
+        let inner = block.inner(area);
+        block.render(area, buf);
+        let ranks: Vec<u8> = self.rows.iter().map(|r| r.rank).collect();
+        let keep = keep_rows(&ranks, inner.height as usize);
+        let kept = self.rows.iter().zip(keep).filter(|(_, k)| *k);
+        for (y, (row, _)) in (inner.y..).zip(kept) {
+            let line = fit(self.line(row), inner.width as usize);
+            buf.set_line(inner.x, y, &line, inner.width);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::params::{Init, Model, SimParams};
+    use crate::tui::app::{App, Options};
+
+    fn app(model: Model, steps: u64) -> App {
+        let params = SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random)
+            .unwrap()
+            .with_model(model)
+            .unwrap();
+        let mut app = App::new(Options {
+            params,
+            warmup: 300,
+            export_dir: std::env::temp_dir(),
+            ascii: false,
+            colour: false,
+        });
+        app.advance(steps);
+        app
+    }
+
+    fn find<'a>(rows: &'a [Row], key: &str) -> Option<&'a Row> {
+        rows.iter().find(|r| r.key == key)
+    }
 
     #[test]
     fn errors_keep_a_significant_figure() {
@@ -284,5 +475,63 @@ mod tests {
             ]
         );
         assert_eq!(keep_rows(&imp, 0), vec![false; 11]);
+    }
+
+    #[test]
+    fn the_asep_speed_is_in_time_units_and_ns_in_steps() {
+        let mut a = app(Model::Asep, 10);
+        a.clock.measured_rate = Some(100.0);
+        let r = rows(&a.sim, &a.view, &a.clock, false);
+        assert_eq!(
+            find(&r, "speed").unwrap().text().trim_end(),
+            "speed    100 units/s  (set 100)"
+        );
+        assert!(find(&r, "time").is_some());
+        let mut n = app(Model::Ns, 10);
+        n.clock.measured_rate = Some(100.0);
+        let r = rows(&n.sim, &n.view, &n.clock, false);
+        assert!(find(&r, "speed").unwrap().text().contains("100 steps/s"));
+    }
+
+    #[test]
+    fn a_long_run_shows_block_errors_the_finite_size_check_and_the_fit() {
+        let a = app(Model::Ns, 6000);
+        let r = rows(&a.sim, &a.view, &a.clock, false);
+        let blocks = a.sim.blocks().blocks();
+        assert!(blocks.len() >= MIN_BLOCKS);
+        let e = find(&r, "errors").unwrap().text();
+        assert!(e.contains(&format!("of {} blocks ×", blocks.len())), "{e}");
+        // One glyph per block.
+        let spark = &find(&r, "block J").unwrap().parts[0].0;
+        assert_eq!(spark.chars().count(), blocks.len());
+        let ring = find(&r, "ring J").unwrap().text();
+        assert!(
+            ring.contains("within SE") || ring.contains("beyond SE"),
+            "{ring}"
+        );
+        let f = a.sim.stats.summary.as_ref().unwrap().fit.unwrap();
+        let peak = find(&r, "fit peak").unwrap().text();
+        assert!(
+            peak.contains(&format!("{:.2}", f.tau + f.lambda / f.mu)),
+            "{peak}"
+        );
+        let z = find(&r, "max |z|").unwrap().text();
+        assert!(z.contains("vs eq18"), "{z}");
+        // Early on, the rows say when the errors come.
+        let b = app(Model::Ns, 400);
+        let r = rows(&b.sim, &b.view, &b.clock, false);
+        assert!(
+            find(&r, "errors")
+                .unwrap()
+                .text()
+                .contains("after 8 blocks of 250 steps")
+        );
+        assert!(find(&r, "block J").is_none());
+    }
+
+    #[test]
+    fn sparklines_span_the_glyphs() {
+        assert_eq!(sparkline(&[0.0, 1.0, 0.5]), "▁█▅");
+        assert_eq!(sparkline(&[2.0, 2.0]), "▄▄");
     }
 }

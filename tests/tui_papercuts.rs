@@ -1,0 +1,384 @@
+//! The explorer's papercuts, each through the whole app with injected keys
+//! (the scripted event loop on a test backend): feedback for every key,
+//! messages that expire, the footer at 80×24, the prompt's wording, line
+//! editing and history, the ASEP's units, the space of 200×60 and an export
+//! of exactly what is shown.
+
+use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
+use ns_tui::measure::DetectorMode;
+use ns_tui::params::{Init, Model, SimParams};
+use ns_tui::tui::app::{App, STATUS_LIFE};
+use ns_tui::tui::keymap::{Action, KEYMAP};
+use ns_tui::tui::{Options, ScriptDriver, handle_event, run_loop};
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+use std::time::Duration;
+
+fn app(model: Model, dir: &std::path::Path) -> App {
+    let params = SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random)
+        .unwrap()
+        .with_model(model)
+        .unwrap();
+    App::new(Options {
+        params,
+        warmup: 300,
+        export_dir: dir.to_path_buf(),
+        ascii: false,
+        colour: false,
+    })
+}
+
+fn key(code: KeyCode) -> Event {
+    Event::Key(KeyEvent::new(code, KeyModifiers::NONE))
+}
+
+fn ctrl(c: char) -> Event {
+    Event::Key(KeyEvent::new(KeyCode::Char(c), KeyModifiers::CONTROL))
+}
+
+fn typed(text: &str) -> Vec<Event> {
+    text.chars()
+        .map(|c| match c {
+            '\n' => key(KeyCode::Enter),
+            c => key(KeyCode::Char(c)),
+        })
+        .collect()
+}
+
+fn text_of(t: &Terminal<TestBackend>) -> String {
+    let buf = t.backend().buffer();
+    (0..buf.area.height)
+        .map(|y| {
+            (0..buf.area.width)
+                .map(|x| buf[(x, y)].symbol())
+                .collect::<String>()
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn screen(app: &App, w: u16, h: u16) -> String {
+    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
+    t.draw(|f| f.render_widget(app, f.area())).unwrap();
+    text_of(&t)
+}
+
+fn footer(app: &App, w: u16, h: u16) -> String {
+    screen(app, w, h).lines().last().unwrap().to_string()
+}
+
+/// Runs the event loop on `events` (at their times) until `end`; returns
+/// the terminal as last drawn.
+fn run(app: &mut App, events: Vec<(Duration, Event)>, end: Duration) -> Terminal<TestBackend> {
+    let mut term = Terminal::new(TestBackend::new(120, 40)).unwrap();
+    let mut driver = ScriptDriver::new(events, end);
+    run_loop(&mut term, app, &mut driver, 30).unwrap();
+    term
+}
+
+/// Events `gap` apart from `start`.
+fn timed(events: Vec<Event>, start: Duration, gap: Duration) -> Vec<(Duration, Event)> {
+    (0..)
+        .zip(events)
+        .map(|(i, e)| (start + gap * i, e))
+        .collect()
+}
+
+#[test]
+fn every_key_says_what_it_did_in_the_footer() {
+    let dir = tempfile::tempdir().unwrap();
+    for b in KEYMAP {
+        // These open or end something that is its own feedback.
+        if matches!(
+            b.action,
+            Action::Quit | Action::ForceQuit | Action::Help | Action::Prompt
+        ) {
+            continue;
+        }
+        for model in [Model::Ns, Model::Vdr { p0: 0.5 }] {
+            let mut a = app(model, dir.path());
+            a.advance(400);
+            let (code, mods) = b.keys[0];
+            assert!(handle_event(&mut a, &Event::Key(KeyEvent::new(code, mods))));
+            let msg = a.current_status().map(str::to_string);
+            assert!(msg.is_some(), "{} ({}): no feedback", b.label, b.help);
+            let foot = footer(&a, 120, 40);
+            let head: String = msg.unwrap().chars().take(20).collect();
+            assert!(foot.contains(&head), "{}: {foot}", b.label);
+        }
+    }
+    // Keys bound to nothing say so too.
+    let mut a = app(Model::Ns, dir.path());
+    handle_event(&mut a, &key(KeyCode::Char('x')));
+    assert!(a.current_status().unwrap().contains("x is not bound"));
+}
+
+#[test]
+fn a_warm_up_message_ends_with_the_warm_up_and_every_message_expires() {
+    let dir = tempfile::tempdir().unwrap();
+    let ms = Duration::from_millis;
+    // ']' at 1 s: 300 warm-up steps at 100 steps/s end near 4 s.
+    let events = vec![(ms(1000), key(KeyCode::Char(']')))];
+    let mut a = app(Model::Ns, dir.path());
+    let t = run(&mut a, events.clone(), ms(1500));
+    let foot = text_of(&t).lines().last().unwrap().to_string();
+    assert!(foot.contains("p changed: warming up again"), "{foot}");
+    let mut a = app(Model::Ns, dir.path());
+    let t = run(&mut a, events.clone(), ms(4600));
+    assert!(!a.sim.warming_up());
+    let foot = text_of(&t).lines().last().unwrap().to_string();
+    assert!(
+        foot.contains("p changed") && !foot.contains("warming up"),
+        "measuring, the message no longer says warming up: {foot}"
+    );
+    let mut a = app(Model::Ns, dir.path());
+    let t = run(&mut a, events, ms(1000) + STATUS_LIFE + ms(100));
+    let foot = text_of(&t).lines().last().unwrap().to_string();
+    assert!(foot.contains("q quit"), "expired: {foot}");
+    // Paused, nothing steps, yet the message still goes at its time.
+    let events = vec![
+        (ms(500), key(KeyCode::Char(' '))),
+        (ms(800), key(KeyCode::Char('l'))),
+    ];
+    let mut a = app(Model::Ns, dir.path());
+    let t = run(&mut a, events.clone(), ms(800) + STATUS_LIFE - ms(100));
+    assert!(text_of(&t).contains("P(t) axis: logarithmic"));
+    let mut a = app(Model::Ns, dir.path());
+    let t = run(&mut a, events, ms(800) + STATUS_LIFE + ms(100));
+    let foot = text_of(&t).lines().last().unwrap().to_string();
+    assert!(a.clock.paused && foot.contains("space resume"), "{foot}");
+}
+
+#[test]
+fn the_footer_at_80x24_keeps_the_main_keys_and_ends_in_more() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = app(Model::Ns, dir.path());
+    let foot = footer(&a, 80, 24);
+    assert!(foot.trim_end().ends_with("… ? more"), "{foot}");
+    for k in [
+        " e export",
+        " : set",
+        " P pin",
+        " f J(c)",
+        " q quit",
+        " ? help",
+    ] {
+        assert!(foot.contains(k), "{k}: {foot}");
+    }
+    // Wide enough for all: no "more".
+    assert!(!footer(&a, 200, 60).contains("more"));
+}
+
+#[test]
+fn long_messages_keep_their_fix_hint_at_80x24() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut a = app(Model::Ns, dir.path());
+    a.apply(Action::Mouse);
+    let foot = footer(&a, 80, 24);
+    assert!(
+        foot.contains("… (m: off, restores text selection)"),
+        "{foot}"
+    );
+    a.apply(Action::RestBrakeUp);
+    let foot = footer(&a, 60, 16);
+    assert!(foot.contains("(M cycles the model)"), "{foot}");
+}
+
+#[test]
+fn the_prompt_quits_hints_the_current_value_and_says_when_the_detector_moves() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut a = app(Model::Ns, dir.path());
+    for e in typed(":p ") {
+        handle_event(&mut a, &e);
+    }
+    let foot = footer(&a, 120, 40);
+    assert!(
+        foot.contains("braking probability in [0, 1], now 0.5"),
+        "{foot}"
+    );
+    handle_event(&mut a, &key(KeyCode::Esc));
+    a.run_command("detector 900");
+    a.run_command("L 500");
+    let s = a.last_status().unwrap();
+    assert!(s.contains("detector moved from site 900 to site 0"), "{s}");
+    assert_eq!(a.sim.detector.mode(), DetectorMode::Site(0));
+    // `:q` quits through the event loop; `:quit` too.
+    for line in [":q\n", ":quit\n"] {
+        let mut a = app(Model::Ns, dir.path());
+        let events = timed(
+            typed(line),
+            Duration::from_millis(200),
+            Duration::from_millis(50),
+        );
+        run(&mut a, events, Duration::from_secs(5));
+        assert!(a.quit, "{line}");
+    }
+}
+
+/// Keys that type "density 0.25" by editing, run it, run ":p 0.2", then
+/// open the prompt and walk the history (Up Up Down Up).
+fn editing_keys() -> Vec<Event> {
+    let mut ev = typed(":p 0.3");
+    // Ctrl-U clears the line (and types no 'u'); unknown control and Alt
+    // keys do nothing.
+    ev.extend([ctrl('u'), ctrl('t'), ctrl('g')]);
+    ev.push(Event::Key(KeyEvent::new(
+        KeyCode::Char('x'),
+        KeyModifiers::ALT,
+    )));
+    ev.extend(typed("c 0.5"));
+    ev.extend([key(KeyCode::Left), key(KeyCode::Delete)]);
+    ev.extend(typed("2"));
+    ev.push(key(KeyCode::End));
+    ev.extend(typed("5"));
+    ev.extend([ctrl('a'), key(KeyCode::Delete)]);
+    ev.extend(typed("density"));
+    ev.push(ctrl('e'));
+    ev.extend(typed(" junk"));
+    ev.extend([ctrl('w'), key(KeyCode::Backspace), key(KeyCode::Enter)]);
+    ev.extend(typed(":p 0.2\n:"));
+    ev.extend([
+        key(KeyCode::Up),
+        key(KeyCode::Up),
+        key(KeyCode::Down),
+        key(KeyCode::Up),
+    ]);
+    ev
+}
+
+#[test]
+fn the_prompt_edits_like_a_shell_and_remembers_this_session() {
+    let dir = tempfile::tempdir().unwrap();
+    let ms = Duration::from_millis;
+    let mut ev = editing_keys();
+    ev.push(key(KeyCode::Home));
+    let events = timed(ev, ms(300), ms(20));
+    let end = events.last().unwrap().0 + ms(100);
+    let mut a = app(Model::Ns, dir.path());
+    a.run_command("c 0.1");
+    run(&mut a, events, end);
+    assert_eq!(a.sim.params.density(), 0.25, "{:?}", a.view.history);
+    assert_eq!(a.sim.params.p(), 0.2);
+    assert_eq!(a.view.history, ["density 0.25", "p 0.2"]);
+    let editor = a.view.prompt().expect("the prompt is open");
+    assert_eq!(
+        (editor.text().as_str(), editor.cursor()),
+        ("density 0.25", 0)
+    );
+    // Enter on the recalled line runs it again.
+    let mut ev = editing_keys();
+    ev.push(key(KeyCode::Enter));
+    let events = timed(ev, ms(300), ms(20));
+    let end = events.last().unwrap().0 + ms(100);
+    let mut b = app(Model::Ns, dir.path());
+    b.run_command("c 0.1");
+    run(&mut b, events, end);
+    assert!(b.view.prompt().is_none());
+    assert_eq!(
+        b.last_status(),
+        Some("not changed: density is already that value")
+    );
+}
+
+#[test]
+fn the_asep_speed_reads_units_per_second() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut a = app(Model::Asep, dir.path());
+    let t = run(&mut a, vec![], Duration::from_secs(3));
+    let text = text_of(&t);
+    assert!(text.contains("units/s"), "{text}");
+    assert!(!text.contains("steps/s"), "{text}");
+    a.apply(Action::Faster);
+    assert!(a.last_status().unwrap().contains("200 units/s"));
+}
+
+#[test]
+fn a_200x60_screen_uses_its_rows_and_the_whole_ring_its_columns() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut a = app(Model::Ns, dir.path());
+    a.advance(4000);
+    let text = screen(&a, 200, 60);
+    // The statistics panel: rows with a key on the right of the chart.
+    let used = text
+        .lines()
+        .filter(|l| l.contains("││") && !l.trim_end_matches(['│', ' ']).ends_with('│'))
+        .filter(|l| {
+            let side = l.rsplit("││").next().unwrap();
+            !side.trim_end_matches('│').trim().is_empty()
+        })
+        .count();
+    assert!(used >= 20, "{used} rows used\n{text}");
+    a.apply(Action::Compress);
+    let text = screen(&a, 200, 60);
+    // Every one of the 198 columns of a diagram row shows part of the ring.
+    let row: Vec<char> = text.lines().nth(3).unwrap().chars().collect();
+    assert_eq!(row.len(), 200);
+    assert!(
+        row[1..199].iter().all(|c| ".:-=+*#%@·".contains(*c)),
+        "{}",
+        row.iter().collect::<String>()
+    );
+    assert!(text.contains("5–6 sites/column"), "{text}");
+}
+
+#[test]
+fn export_writes_exactly_what_is_shown() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut a = app(Model::Ns, dir.path());
+    a.advance(5000);
+    let text = screen(&a, 200, 60);
+    let (csv, json, _) = a.export_documents();
+    let json: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let s = &json["summary"];
+    let (flow, se) = (
+        a.sim.stats.summary.as_ref().unwrap().flow.unwrap(),
+        a.sim.stats.flow_stderr.unwrap(),
+    );
+    assert_eq!(s["flow"].as_f64(), Some(flow));
+    assert_eq!(s["flow_stderr"].as_f64(), Some(se));
+    // The screen shows the same flow and error.
+    let shown = text.lines().find(|l| l.contains("flow J")).unwrap();
+    let value = shown
+        .split("flow J")
+        .nth(1)
+        .unwrap()
+        .split_whitespace()
+        .next()
+        .unwrap();
+    let (v, e) = value.split_once('±').unwrap();
+    let (v, e): (f64, f64) = (v.parse().unwrap(), e.parse().unwrap());
+    assert!(
+        (v - flow).abs() < 1e-4 && (e - se).abs() < 0.6 * e.max(1e-4),
+        "{shown}"
+    );
+    // The finite-size check and the z, as on screen.
+    let fs = json["finite_size_ok"].as_bool().expect("finite_size_ok");
+    let ring = text.lines().find(|l| l.contains("ring J")).unwrap();
+    assert_eq!(ring.contains("within SE"), fs, "{ring}");
+    let z = s["max_abs_z"].as_f64().expect("max_abs_z");
+    let zrow = text.lines().find(|l| l.contains("max |z|")).unwrap();
+    assert!(zrow.contains(&format!("{z:.1}")), "{z} vs {zrow}");
+    assert!(json["stderr_source"].as_str().unwrap().contains("blocks"));
+    // Every row's stderr is the block error drawn as the whiskers.
+    let errs = a.sim.stats.stderr.as_ref().unwrap();
+    let mut rows = csv.lines();
+    assert_eq!(rows.next(), Some("t,count,simulated,stderr,eq12,eq18,asep"));
+    for (t, line) in rows.enumerate() {
+        let se: f64 = line.split(',').nth(3).unwrap().parse().unwrap();
+        assert_eq!(se, errs[t], "t = {t}");
+    }
+    // The ASEP's bins get theirs too (bin (t−1, t] at index t).
+    let mut b = app(Model::Asep, dir.path());
+    b.advance(3000);
+    let (csv, json, _) = b.export_documents();
+    let json: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(
+        json["summary"]["flow_stderr"].as_f64(),
+        b.sim.stats.flow_stderr
+    );
+    let errs = b.sim.stats.stderr.as_ref().unwrap();
+    let line = csv.lines().nth(5).unwrap();
+    assert!(line.starts_with("5.0,"), "{line}");
+    let se: f64 = line.split(',').nth(3).unwrap().parse().unwrap();
+    assert_eq!(se, errs[5]);
+}
