@@ -20,3 +20,4 @@ mod signals;
 mod statistics;
 mod tui;
 mod tui_models;
+mod tui_papercuts;

@@ -38,6 +38,10 @@ pub struct AsepReport {
     /// come at rate `exact_flow`); as L → ∞ the law's `1/(qc) + 1/(q(1−c))`.
     pub exact_mean_headway: Option<f64>,
     pub distribution: Vec<BinRow>,
+    /// Where the standard errors come from when not from replicas (the
+    /// explorer's export: blocks of time on one ring).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stderr_source: Option<String>,
     /// Each replica's sufficient statistics, so that shards merge exactly.
     pub replica_data: Vec<ReplicaStats>,
 }
@@ -79,6 +83,7 @@ impl AsepReport {
             exact_mean_headway: exact_flow.filter(|_| exact.is_some()).map(|j| 1.0 / j),
             exact_flow,
             distribution,
+            stderr_source: None,
             replica_data: pool.replicas.clone(),
         };
         report.score();

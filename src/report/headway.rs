@@ -140,6 +140,10 @@ pub struct HeadwayReport {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub exact_flow_infinite_ring: Option<f64>,
     pub distribution: Vec<DistributionRow>,
+    /// Where the standard errors come from when not from replicas (the
+    /// explorer's export: blocks of time on one ring).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stderr_source: Option<String>,
     /// Each replica's sufficient statistics, so that shards merge exactly.
     pub replica_data: Vec<ReplicaStats>,
 }
@@ -197,6 +201,7 @@ impl HeadwayReport {
             exact_flow: exact_ring_flow_for(sim),
             exact_flow_infinite_ring: infinite,
             distribution,
+            stderr_source: None,
             replica_data: pool.replicas.clone(),
             params,
         };

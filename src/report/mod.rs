@@ -36,6 +36,8 @@ pub enum Report {
 pub struct ShownErrors<'a> {
     pub flow: Option<f64>,
     pub probabilities: Option<&'a [f64]>,
+    /// How they were made, recorded as the report's `stderr_source`.
+    pub source: Option<&'a str>,
 }
 
 impl Report {
@@ -77,8 +79,10 @@ impl Report {
     /// rows again.
     fn show_errors(&mut self, errors: ShownErrors) {
         let at = |t: usize| errors.probabilities.and_then(|e| e.get(t).copied());
+        let source = errors.source.map(str::to_string);
         match self {
             Report::Steps(r) => {
+                r.stderr_source = source;
                 r.summary.flow_stderr = errors.flow.or(r.summary.flow_stderr);
                 for row in &mut r.distribution {
                     row.stderr = at(row.t as usize).or(row.stderr);
@@ -86,6 +90,7 @@ impl Report {
                 r.score();
             }
             Report::Binned(r) => {
+                r.stderr_source = source;
                 r.summary.flow_stderr = errors.flow.or(r.summary.flow_stderr);
                 // Whole-unit errors fit unit bins only.
                 if r.params.bin == Some(1.0) {
@@ -196,6 +201,7 @@ mod tests {
         let shown = ShownErrors {
             flow: Some(2e-4),
             probabilities: Some(&errors),
+            source: None,
         };
         let Report::Steps(r) = Report::of_meter(&sim, 200, &m, 30, shown) else {
             panic!("NS reports in steps")

@@ -1,0 +1,75 @@
+//! `e`: the explorer's measurement written in the schema of `ns-tui
+//! headway`, with the numbers the screen shows: the standard errors are the
+//! explorer's blocks of time (one ring has no replicas to spread).
+
+use super::{App, TMAX, round};
+use crate::params::Model;
+use crate::report::{Report, ShownErrors, write_set};
+
+impl App {
+    /// How the errors on screen were made, for the export's `stderr_source`.
+    fn errors_source(&self) -> Option<String> {
+        let stats = &self.sim.stats;
+        let blocks = self.sim.blocks();
+        let n = blocks.blocks().len();
+        let steps: u64 = blocks.blocks().iter().map(|b| b.steps).sum();
+        let unit = self.sim.time_unit();
+        (stats.flow_stderr.is_some() || stats.stderr.is_some()).then(|| {
+            format!(
+                "explorer: spread of {n} consecutive blocks of time ({steps} {unit}s in all) on one ring"
+            )
+        })
+    }
+
+    /// The CSV and JSON documents of the export, and the samples in them.
+    pub fn export_documents(&self) -> (String, String, u64) {
+        let sim = &self.sim;
+        let source = self.errors_source();
+        let errors = ShownErrors {
+            flow: sim.stats.flow_stderr,
+            probabilities: sim.stats.stderr.as_deref(),
+            source: source.as_deref(),
+        };
+        let r = Report::of_meter(&sim.params, sim.warmup_total, &sim.detector, TMAX, errors);
+        (r.to_csv(), r.to_json(), r.samples())
+    }
+
+    /// Writes the current histogram, theory and summary as CSV and JSON, in
+    /// the schema of `ns-tui headway`.
+    pub fn export(&mut self) {
+        let (csv_text, json_text, samples) = self.export_documents();
+        let sim = &self.sim;
+        let p = &sim.params;
+        // NS keeps its file names; the other models say which they are.
+        let model = match p.model() {
+            Model::Ns => String::new(),
+            Model::Vdr { p0 } => format!("_vdr{p0}"),
+            Model::Asep => "_asep".into(),
+        };
+        let stem = format!(
+            "ns-tui{model}_vmax{}_p{}_c{}_L{}_seed{}_step{}",
+            p.vmax(),
+            p.p(),
+            round(p.realised_density()),
+            p.length(),
+            p.seed(),
+            sim.engine.time()
+        );
+        let csv = self.export_dir.join(format!("{stem}.csv"));
+        let json = self.export_dir.join(format!("{stem}.json"));
+        // Both files or neither: the error says which failed.
+        let result = write_set(&[
+            (csv.clone(), csv_text.into_bytes()),
+            (json, json_text.into_bytes()),
+        ]);
+        let msg = match result {
+            Ok(()) if samples == 0 => format!(
+                "exported {} and .json (no samples yet: warming up)",
+                csv.display()
+            ),
+            Ok(()) => format!("exported {} and .json", csv.display()),
+            Err(e) => format!("export failed: {e}"),
+        };
+        self.say(msg);
+    }
+}
