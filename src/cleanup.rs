@@ -1,5 +1,7 @@
-//! Work to undo when the process is told to stop: SIGTERM, SIGINT, SIGHUP
-//! (a dropped SSH connection) and SIGQUIT.
+//! Work to undo when the process is told to stop: every signal whose
+//! default action ends a process and that can be caught (SIGTERM, SIGINT,
+//! SIGHUP for a dropped SSH connection, SIGQUIT, SIGUSR1/2, SIGALRM, …: see
+//! [`EXIT_SIGNALS`]).
 //!
 //! Whoever leaves something behind that must not outlive the process (a
 //! named temporary file, a terminal in raw mode on the alternate screen)
@@ -9,11 +11,21 @@
 //! context); on a signal it runs every registered action, newest first, and
 //! then ends the process the way the signal would have without us (the
 //! default action is re-raised, so a shell sees "killed by SIGTERM",
-//! status 128 + signo).
+//! status 128 + signo; for the few signals signal-hook cannot re-raise,
+//! SIGPWR, SIGSTKFLT and SIGIO, the process exits with status 128 + signo).
 //!
-//! Processes that never register anything keep the default signal actions.
+//! Work that must not be cut in half (committing a set of files) runs under
+//! [`defer_exit_signals`]: a signal that arrives meanwhile is acted on as
+//! soon as the last such section ends.
+//!
+//! Not covered: SIGKILL (cannot be caught), the faults a program raises on
+//! itself (SIGSEGV, SIGBUS, SIGILL, SIGFPE), SIGPIPE (the Rust runtime
+//! ignores it: a closed pipe is an `EPIPE` error, which ends the program
+//! quietly) and the real-time signals. Processes that never register
+//! anything (and never defer) keep the default signal actions.
 
-use std::sync::{Mutex, MutexGuard, Once};
+use std::cell::Cell;
+use std::sync::{Condvar, Mutex, MutexGuard, Once};
 
 type Action = Box<dyn FnMut() + Send>;
 
@@ -21,14 +33,43 @@ static ACTIONS: Mutex<Vec<(u64, Action)>> = Mutex::new(Vec::new());
 static NEXT_ID: Mutex<u64> = Mutex::new(0);
 static START: Once = Once::new();
 
-/// The signals that end the process and run the registered actions.
+/// The signals that end the process and run the registered actions: those
+/// whose default action terminates the process (see the module docs for
+/// the ones left out and why).
 #[cfg(unix)]
-pub const EXIT_SIGNALS: [i32; 4] = [
-    signal_hook::consts::SIGTERM,
-    signal_hook::consts::SIGINT,
-    signal_hook::consts::SIGHUP,
-    signal_hook::consts::SIGQUIT,
-];
+pub const EXIT_SIGNALS: &[i32] = {
+    use signal_hook::consts::*;
+    #[cfg(target_os = "linux")]
+    {
+        use rustix::process::Signal;
+        &[
+            SIGTERM,
+            SIGINT,
+            SIGHUP,
+            SIGQUIT,
+            SIGUSR1,
+            SIGUSR2,
+            SIGALRM,
+            SIGVTALRM,
+            SIGPROF,
+            SIGXCPU,
+            SIGXFSZ,
+            SIGSYS,
+            SIGTRAP,
+            SIGABRT,
+            Signal::POWER.as_raw(),
+            Signal::STKFLT.as_raw(),
+            Signal::IO.as_raw(),
+        ]
+    }
+    #[cfg(not(target_os = "linux"))]
+    {
+        &[
+            SIGTERM, SIGINT, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGALRM, SIGVTALRM, SIGPROF,
+            SIGXCPU, SIGXFSZ, SIGSYS, SIGTRAP, SIGABRT,
+        ]
+    }
+};
 
 /// Keeps an action registered; dropping it unregisters the action (without
 /// running it).
@@ -59,6 +100,76 @@ pub fn on_exit_signal(action: impl FnMut() + Send + 'static) -> Registration {
     Registration(id)
 }
 
+/// Sections during which exit signals wait, over all threads, and whether
+/// the process is ending (a signal came: no new section may start).
+struct Gate {
+    sections: usize,
+    ending: bool,
+}
+
+static GATE: Mutex<Gate> = Mutex::new(Gate {
+    sections: 0,
+    ending: false,
+});
+static GATE_CHANGED: Condvar = Condvar::new();
+
+thread_local! {
+    /// How deep this thread is in deferred sections (they nest).
+    static DEPTH: Cell<usize> = const { Cell::new(0) };
+}
+
+fn gate() -> MutexGuard<'static, Gate> {
+    GATE.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// While the returned guard lives, an exit signal is not acted on: the
+/// process ends (undo actions, then the signal's own ending) when the last
+/// guard is dropped. For work that must be all-or-none, e.g. the renames
+/// that commit a set of files, and that is short (nothing that waits on
+/// another process: the signal must still end the program soon).
+///
+/// Sections nest on a thread. If a signal has already come, a new
+/// section never starts: the calling thread waits for the process to end.
+pub fn defer_exit_signals() -> Deferred {
+    START.call_once(start_watcher);
+    DEPTH.with(|d| {
+        if d.get() == 0 {
+            let mut g = gate();
+            while g.ending {
+                g = GATE_CHANGED.wait(g).unwrap_or_else(|e| e.into_inner());
+            }
+            g.sections += 1;
+        }
+        d.set(d.get() + 1);
+    });
+    Deferred(std::marker::PhantomData)
+}
+
+/// A section started by [`defer_exit_signals`] (tied to its thread).
+#[must_use = "signals are deferred only while this lives"]
+pub struct Deferred(std::marker::PhantomData<*const ()>);
+
+impl Drop for Deferred {
+    fn drop(&mut self) {
+        DEPTH.with(|d| {
+            d.set(d.get() - 1);
+            if d.get() == 0 {
+                gate().sections -= 1;
+                GATE_CHANGED.notify_all();
+            }
+        });
+    }
+}
+
+/// Marks the process as ending and waits for every deferred section.
+fn close_gate() {
+    let mut g = gate();
+    g.ending = true;
+    while g.sections > 0 {
+        g = GATE_CHANGED.wait(g).unwrap_or_else(|e| e.into_inner());
+    }
+}
+
 #[cfg(unix)]
 fn start_watcher() {
     let Ok(mut signals) = signal_hook::iterator::Signals::new(EXIT_SIGNALS) else {
@@ -70,6 +181,7 @@ fn start_watcher() {
         .name("exit-signals".into())
         .spawn(move || {
             if let Some(signal) = signals.forever().next() {
+                close_gate();
                 run_actions();
                 end_by(signal);
             }
@@ -134,5 +246,21 @@ mod tests {
         );
         drop((ra, rb));
         assert!(actions().iter().all(|(id, _)| !mine.contains(id)));
+    }
+
+    #[test]
+    fn deferred_sections_nest_on_a_thread() {
+        let outer = defer_exit_signals();
+        assert_eq!(DEPTH.with(Cell::get), 1);
+        let inner = defer_exit_signals();
+        assert_eq!(DEPTH.with(Cell::get), 2, "nested, not a second wait");
+        drop(inner);
+        assert_eq!(DEPTH.with(Cell::get), 1);
+        assert!(
+            gate().sections >= 1,
+            "the outer section still holds signals"
+        );
+        drop(outer);
+        assert_eq!(DEPTH.with(Cell::get), 0);
     }
 }

@@ -17,6 +17,41 @@ use input::BadInput;
 use std::io::Write;
 use std::process::ExitCode;
 
+/// A standard output that the shell closed (`ns-tui … >&-`) gets, before
+/// the Rust runtime starts, `/dev/null` opened for reading only. (The
+/// runtime would otherwise put `/dev/null` there for reading and writing:
+/// the output would vanish and the program exit 0.) Every write to it then
+/// fails, and the command says so and exits 1, as coreutils do; the number
+/// stays taken, so no file the program opens becomes its stdout.
+#[cfg(target_os = "linux")]
+mod closed_stdout {
+    #[used]
+    #[unsafe(link_section = ".init_array")]
+    static BEFORE_MAIN: extern "C" fn() = occupy_closed_stdout;
+
+    extern "C" fn occupy_closed_stdout() {
+        use rustix::fd::{AsRawFd, BorrowedFd, FromRawFd, OwnedFd};
+        use rustix::fs::{Mode, OFlags};
+        // SAFETY: the number only goes to fcntl, which answers EBADF when no
+        // descriptor has it.
+        let one = unsafe { BorrowedFd::borrow_raw(1) };
+        if rustix::io::fcntl_getfd(one) != Err(rustix::io::Errno::BADF) {
+            return;
+        }
+        let Ok(null) = rustix::fs::open("/dev/null", OFlags::RDONLY, Mode::empty()) else {
+            return;
+        };
+        if null.as_raw_fd() == 1 {
+            std::mem::forget(null);
+            return;
+        }
+        // SAFETY: descriptor 1 is closed (checked above): nothing else owns
+        // the number dup2 fills, and the handle is forgotten, never closed.
+        let mut stdout = std::mem::ManuallyDrop::new(unsafe { OwnedFd::from_raw_fd(1) });
+        let _ = rustix::io::dup2(&null, &mut stdout);
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::command()
         .try_get_matches()
@@ -74,7 +109,11 @@ fn fail(e: &anyhow::Error) -> ExitCode {
     }
     // If stderr itself cannot be written there is nobody left to tell.
     let _ = writeln!(std::io::stderr(), "error: {}", one_line(e));
-    if input::is_bad_input(e) {
+    let refused = e.chain().any(|c| {
+        c.downcast_ref::<ns_tui::report::OutputError>()
+            .is_some_and(|o| o.is_bad_input())
+    });
+    if input::is_bad_input(e) || refused {
         ExitCode::from(2)
     } else {
         ExitCode::FAILURE

@@ -374,3 +374,231 @@ fn a_named_temp_file_is_removed_on_every_exit_signal() {
         assert_eq!(names(dir.path()), ["k"], "SIG{name}: temp file removed");
     }
 }
+
+/// Runs `ns-tui ARGS` through `sh -c`, so a test can use the shell's own
+/// redirections (`3>>log`, `>&-`, `1</dev/null`) exactly as a user would.
+#[cfg(unix)]
+fn sh(script: &str) -> Output {
+    Command::new("sh")
+        .arg("-c")
+        .arg(script)
+        .arg(env!("CARGO_BIN_EXE_ns-tui"))
+        .output()
+        .unwrap()
+}
+
+/// `-o /dev/fd/3 3>>log`: the bytes go through the shell's descriptor, so
+/// they are appended (a reopened path would overwrite the start of `log`).
+#[cfg(target_os = "linux")]
+#[test]
+fn a_descriptor_path_writes_through_the_descriptor_and_appends() {
+    let plain = run(THEORY).stdout;
+    let dir = tempfile::tempdir().unwrap();
+    for path in ["/dev/fd/3", "/proc/self/fd/3"] {
+        let log = dir.path().join("log");
+        std::fs::write(&log, "before\n").unwrap();
+        let o = sh(&format!(
+            "exec \"$0\" theory --tmax 5 -o {path} 3>>'{}'",
+            log.display()
+        ));
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let text = std::fs::read(&log).unwrap();
+        assert_eq!(&text[..7], b"before\n", "-o {path} 3>>log");
+        assert_eq!(&text[7..], &plain[..], "-o {path} 3>>log");
+    }
+    // `3>log` truncates (the shell's doing), then the same bytes go in.
+    let log = dir.path().join("log2");
+    std::fs::write(&log, "x".repeat(10_000)).unwrap();
+    let o = sh(&format!(
+        "exec \"$0\" theory --tmax 5 -o /dev/fd/3 3>'{}'",
+        log.display()
+    ));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read(&log).unwrap(), plain);
+    // A descriptor that is not open: one line naming the path, exit 1.
+    let o = sh("exec \"$0\" theory --tmax 5 -o /dev/fd/7 7>&-");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("/dev/fd/7"), "{err}");
+    // Open for reading only: refused before anything runs.
+    let o = sh("exec \"$0\" headway --steps 10 --length 100 -o /dev/fd/3 3</dev/null");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("/dev/fd/3") && err.contains("not open for writing"),
+        "{err}"
+    );
+}
+
+/// A regular file without write permission (here 0444, in a writable
+/// directory) is refused as the shell's `>` refuses it, with exit 2, and
+/// left as it was: also as root (which the kernel would let write it).
+#[cfg(unix)]
+#[test]
+fn a_write_protected_file_is_refused_and_kept() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let ro = dir.path().join("kept.csv");
+    std::fs::write(&ro, "precious\n").unwrap();
+    std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o444)).unwrap();
+    for cmd in [
+        vec!["theory", "--tmax", "5", "-o"],
+        vec!["headway", "--steps", "10", "--length", "100", "-o"],
+    ] {
+        let mut args = cmd.clone();
+        args.push(ro.to_str().unwrap());
+        let o = run(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(
+            err.contains("kept.csv") && err.contains("write-protected"),
+            "{err}"
+        );
+        assert!(err.contains("0444"), "{err}");
+    }
+    assert_eq!(std::fs::read_to_string(&ro).unwrap(), "precious\n");
+    let mode = std::fs::metadata(&ro).unwrap().permissions().mode();
+    assert_eq!(mode & 0o777, 0o444);
+    // Through a symlink, and as part of a set (figures): refused the same.
+    let link = dir.path().join("link.csv");
+    std::os::unix::fs::symlink("kept.csv", &link).unwrap();
+    let o = run(&["theory", "--tmax", "5", "-o", link.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(std::fs::read_to_string(&ro).unwrap(), "precious\n");
+    assert_eq!(names(dir.path()), ["kept.csv", "link.csv"]);
+    // Writable again: replaced as usual.
+    std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o644)).unwrap();
+    assert!(
+        run(&["theory", "--tmax", "5", "-o", ro.to_str().unwrap()])
+            .status
+            .success()
+    );
+    assert_eq!(std::fs::read(&ro).unwrap(), run(THEORY).stdout);
+}
+
+/// `>&-` and `1</dev/null`: nowhere to put the output, so exit 1 with one
+/// line (as `cat file >&-` does), never exit 0 with the output lost.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_closed_or_read_only_stdout_is_one_line_and_exit_1() {
+    for redirect in [">&-", "1</dev/null"] {
+        for cmd in ["theory --tmax 5", "--version", "completions bash"] {
+            let o = sh(&format!("exec \"$0\" {cmd} {redirect}"));
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(1), "{cmd} {redirect}: {err}");
+            assert_eq!(err.lines().count(), 1, "{cmd} {redirect}: {err}");
+            assert!(err.contains("standard output"), "{cmd} {redirect}: {err}");
+        }
+    }
+    // With -o, stdout is not needed: a closed one is no error.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("t.csv");
+    let o = sh(&format!(
+        "exec \"$0\" theory --tmax 5 -o '{}' >&-",
+        out.display()
+    ));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read(&out).unwrap(), run(THEORY).stdout);
+}
+
+/// A warning that cannot be written (stderr on a full disk, or a pipe
+/// whose reader is gone) costs neither the result file nor exit 0.
+#[cfg(unix)]
+#[test]
+fn a_failing_stderr_costs_neither_the_result_nor_the_status() {
+    // One step at a low density: no headway ends, which is warned about.
+    let warned = |out: &Path| -> Vec<String> {
+        [
+            "headway",
+            "--steps",
+            "1",
+            "--length",
+            "100",
+            "--density",
+            "0.05",
+            "--warmup",
+            "0",
+            "-o",
+            out.to_str().unwrap(),
+        ]
+        .map(String::from)
+        .to_vec()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let reference = dir.path().join("ref.csv");
+    let o = ns().args(warned(&reference)).output().unwrap();
+    assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).starts_with("warning: "));
+    let want = std::fs::read(&reference).unwrap();
+    if let Ok(full) = std::fs::OpenOptions::new().write(true).open("/dev/full") {
+        let out = dir.path().join("full.csv");
+        let o = ns().args(warned(&out)).stderr(full).output().unwrap();
+        assert_eq!(o.status.code(), Some(0), "2>/dev/full");
+        assert_eq!(std::fs::read(&out).unwrap(), want, "2>/dev/full");
+    }
+    let out = dir.path().join("pipe.csv");
+    let mut child = ns()
+        .args(warned(&out))
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stderr.take());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(0), "closed stderr pipe");
+    assert_eq!(std::fs::read(&out).unwrap(), want, "closed stderr pipe");
+    let out = dir.path().join("closed.csv");
+    let o = sh(&format!("exec \"$0\" {} 2>&-", warned(&out).join(" ")));
+    assert_eq!(o.status.code(), Some(0), "2>&-");
+    assert_eq!(std::fs::read(&out).unwrap(), want, "2>&-");
+}
+
+/// SIGTERM while a set of files is being committed (the explorer's `e`:
+/// CSV + JSON) waits for the whole set, then ends the process as SIGTERM
+/// would: never a CSV without its JSON. `NS_TUI_TEST_COMMIT_PAUSE_MS`
+/// (a test hook) pauses after each commit, so the signal lands mid-set.
+#[cfg(unix)]
+#[test]
+fn a_signal_during_the_commit_of_a_set_waits_for_the_whole_set() {
+    use std::os::unix::process::ExitStatusExt;
+    let dir = tempfile::tempdir().unwrap();
+    let export = dir.path().join("export");
+    std::fs::create_dir(&export).unwrap();
+    let keys = dir.path().join("k");
+    std::fs::write(&keys, "e\nsleep 10s\nq\n").unwrap();
+    let child = ns()
+        .args(["record", "--keys", keys.to_str().unwrap(), "--out"])
+        .arg(dir.path().join("o.cast"))
+        .arg("--export-dir")
+        .arg(&export)
+        .args(["--length", "200", "--size", "80x24"])
+        .env("NS_TUI_TEST_COMMIT_PAUSE_MS", "400")
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while names(&export).is_empty() {
+        assert!(start.elapsed() < Duration::from_secs(30), "no export");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    // The first file of the set is in place: the second is still to come.
+    let first = names(&export);
+    assert!(
+        Command::new("kill")
+            .args(["-TERM", &child.id().to_string()])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let o = wait_for(child, Duration::from_secs(20));
+    assert_eq!(o.status.signal(), Some(15), "ended by SIGTERM");
+    let after = names(&export);
+    assert_eq!(first.len(), 1, "{first:?}");
+    assert_eq!(after.len(), 2, "the whole set: {after:?}");
+    assert!(
+        after[0].ends_with(".csv") && after[1].ends_with(".json"),
+        "{after:?}"
+    );
+    assert_eq!(names(dir.path()), ["export", "k"], "no cast, no temp file");
+}

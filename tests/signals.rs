@@ -1,7 +1,8 @@
-//! The explorer on a real pseudo-terminal, ended by each of the signals a
-//! user (or a dropped SSH connection) sends: the tty must be back in
-//! cooked mode (`icanon echo isig opost`), the alternate screen left, the
-//! cursor shown, and the process must end as killed by that signal.
+//! The explorer on a real pseudo-terminal, ended by each signal whose
+//! default action ends a process (other than SIGKILL and the faults):
+//! the tty must be back in cooked mode (`icanon echo isig opost`), the
+//! alternate screen left, the cursor shown, and the process must end as
+//! killed by that signal. Also on a terminal far too large to draw whole.
 
 #![cfg(target_os = "linux")]
 
@@ -19,21 +20,12 @@ struct Pty {
     slave: std::fs::File,
 }
 
-fn open_pty() -> Pty {
+fn open_pty(size: Winsize) -> Pty {
     let master = openpt(OpenptFlags::RDWR | OpenptFlags::NOCTTY | OpenptFlags::CLOEXEC).unwrap();
     grantpt(&master).unwrap();
     unlockpt(&master).unwrap();
     let name = ptsname(&master, Vec::new()).unwrap();
-    tcsetwinsize(
-        &master,
-        Winsize {
-            ws_row: 40,
-            ws_col: 120,
-            ws_xpixel: 0,
-            ws_ypixel: 0,
-        },
-    )
-    .unwrap();
+    tcsetwinsize(&master, size).unwrap();
     let slave = std::fs::OpenOptions::new()
         .read(true)
         .write(true)
@@ -52,9 +44,37 @@ fn find_last(hay: &[u8], needle: &[u8]) -> Option<usize> {
     hay.windows(needle.len()).rposition(|w| w == needle)
 }
 
-/// One explorer session on a fresh pty, ended by `signal`.
-fn session(signal: i32) -> Result<(), String> {
-    let pty = open_pty();
+fn winsize(cols: u16, rows: u16) -> Winsize {
+    Winsize {
+        ws_row: rows,
+        ws_col: cols,
+        ws_xpixel: 0,
+        ws_ypixel: 0,
+    }
+}
+
+/// How a signal ends the process: by the signal itself, or (signals that
+/// signal-hook cannot re-raise: SIGPWR, SIGSTKFLT, SIGIO) by exit status
+/// 128 + signo, which is what a shell's `$?` shows for either.
+fn ended_as_by(status: std::process::ExitStatus, signal: i32) -> bool {
+    let reraised = [
+        rustix::process::Signal::POWER,
+        rustix::process::Signal::STKFLT,
+        rustix::process::Signal::IO,
+    ]
+    .iter()
+    .all(|s| s.as_raw() != signal);
+    if reraised {
+        status.signal() == Some(signal)
+    } else {
+        status.code() == Some(128 + signal)
+    }
+}
+
+/// One explorer session on a fresh pty of `size`, resized to `resize` once
+/// it is drawn (if given), then ended by `signal`.
+fn session(signal: i32, size: Winsize, resize: Option<Winsize>) -> Result<(), String> {
+    let pty = open_pty(size);
     assert!(
         cooked(&tcgetattr(&pty.slave).unwrap()),
         "a new pty is cooked"
@@ -76,6 +96,20 @@ fn session(signal: i32) -> Result<(), String> {
         cmd.pre_exec(|| {
             rustix::process::setsid()?;
             rustix::process::ioctl_tiocsctty(rustix::stdio::stdin())?;
+            // The signals that dump core: no dumps (they take time).
+            let none = rustix::process::Rlimit {
+                current: Some(0),
+                maximum: Some(0),
+            };
+            rustix::process::setrlimit(rustix::process::Resource::Core, none)?;
+            // 2 GiB of address space, far more than the explorer needs: a
+            // frame per cell of a huge terminal must fail here whatever
+            // memory the test machine has (10000 x 10000 cells: ~4 GB).
+            let two_gib = rustix::process::Rlimit {
+                current: Some(2 << 30),
+                maximum: Some(2 << 30),
+            };
+            rustix::process::setrlimit(rustix::process::Resource::As, two_gib)?;
             Ok(())
         });
     }
@@ -118,8 +152,21 @@ fn session(signal: i32) -> Result<(), String> {
         }
         std::thread::sleep(Duration::from_millis(20));
     }
+    if let Some(r) = resize {
+        // The kernel sends SIGWINCH to the explorer (the pty's foreground).
+        tcsetwinsize(&pty.master, r).unwrap();
+        std::thread::sleep(Duration::from_millis(300));
+        if let Some(s) = child.try_wait().unwrap() {
+            return Err(format!(
+                "ended by the resize to {}x{}: {s:?}, tty cooked: {}",
+                r.ws_col,
+                r.ws_row,
+                cooked(&tcgetattr(slave).unwrap())
+            ));
+        }
+    }
     // Let it run a few frames, then send the signal.
-    std::thread::sleep(Duration::from_millis(300));
+    std::thread::sleep(Duration::from_millis(200));
     rustix::process::kill_process(
         rustix::process::Pid::from_child(&child),
         rustix::process::Signal::from_named_raw(signal).unwrap(),
@@ -141,7 +188,7 @@ fn session(signal: i32) -> Result<(), String> {
     drop(pty.master);
     let _ = reader.join();
     let out = seen.lock().unwrap().clone();
-    if status.signal() != Some(signal) {
+    if !ended_as_by(status, signal) {
         return Err(format!("signal {signal}: ended with {status:?}"));
     }
     if !cooked(&modes) {
@@ -159,21 +206,59 @@ fn session(signal: i32) -> Result<(), String> {
     Ok(())
 }
 
-#[test]
-fn the_terminal_is_restored_on_every_exit_signal() {
-    use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM};
-    for signal in [SIGTERM, SIGHUP, SIGINT, SIGQUIT] {
-        // A loaded CI machine may be slow to start the explorer: retry a
-        // start-up failure, never a wrong outcome.
-        let mut result = session(signal);
-        for _ in 0..2 {
-            match &result {
-                Err(e) if e.contains("did not start") => result = session(signal),
-                _ => break,
-            }
-        }
-        if let Err(e) = result {
-            panic!("{e}");
+/// A session, retried on a start-up failure (a loaded CI machine may be
+/// slow to start the explorer), never on a wrong outcome.
+fn checked_session(signal: i32, size: Winsize, resize: Option<Winsize>) {
+    let mut result = session(signal, size, resize);
+    for _ in 0..2 {
+        match &result {
+            Err(e) if e.contains("did not start") => result = session(signal, size, resize),
+            _ => break,
         }
     }
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+}
+
+#[test]
+fn the_terminal_is_restored_on_every_exit_signal() {
+    use rustix::process::Signal;
+    use signal_hook::consts::*;
+    // Every signal whose default action ends the process, except SIGKILL
+    // (cannot be caught), the faults a program raises on itself (SIGSEGV,
+    // SIGBUS, SIGILL, SIGFPE) and SIGPIPE (ignored: a closed pipe is an
+    // EPIPE error, which ends the program quietly).
+    let signals = [
+        SIGTERM,
+        SIGHUP,
+        SIGINT,
+        SIGQUIT,
+        SIGUSR1,
+        SIGUSR2,
+        SIGALRM,
+        SIGVTALRM,
+        SIGPROF,
+        SIGXCPU,
+        SIGXFSZ,
+        SIGSYS,
+        SIGTRAP,
+        SIGABRT,
+        Signal::POWER.as_raw(),
+        Signal::STKFLT.as_raw(),
+        Signal::IO.as_raw(),
+    ];
+    for signal in signals {
+        checked_session(signal, winsize(120, 40), None);
+    }
+}
+
+/// A terminal of 65535 x 65535 cells (or one resized to 10000 x 10000):
+/// the explorer draws a capped area instead of allocating a frame per
+/// cell (tens of gigabytes, an abort that left the tty raw).
+#[test]
+fn a_huge_terminal_is_drawn_capped_and_restored() {
+    use signal_hook::consts::SIGTERM;
+    checked_session(SIGTERM, winsize(65535, 65535), None);
+    checked_session(SIGTERM, winsize(120, 40), Some(winsize(10000, 10000)));
 }

@@ -81,9 +81,9 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
         warn_if_truncated(&report);
         warn_if_finite_size(&report, params.length());
         if report.summary.samples == 0 {
-            eprintln!(
-                "warning: no headway ended in the {steps}-step window at the detector; raise --steps"
-            );
+            ns_tui::report::warn(format_args!(
+                "no headway ended in the {steps}-step window at the detector; raise --steps"
+            ));
         }
         match args.out.format {
             Format::Csv => report.to_csv(),
@@ -99,10 +99,10 @@ pub fn warn_if_drifting(stationarity: Option<Stationarity>) {
     if let Some(s) = stationarity
         && !s.ok
     {
-        eprintln!(
-            "warning: the measuring window is not stationary: flow {:.6} in its first half, {:.6} in its second (z = {:.1}); raise --warmup",
+        ns_tui::report::warn(format_args!(
+            "the measuring window is not stationary: flow {:.6} in its first half, {:.6} in its second (z = {:.1}); raise --warmup",
             s.flow_first_half, s.flow_second_half, s.flow_z,
-        );
+        ));
     }
 }
 
@@ -122,8 +122,8 @@ pub fn warn_if_truncated(report: &HeadwayReport) {
             .map_or(String::new(), |f| {
                 format!(" (1/flow = {:.4} is unbiased)", 1.0 / f)
             });
-        eprintln!(
-            "warning: headways longer than {} steps cannot be seen after --warmup {} + --steps {}: a share {}{} of them is missing; P(t) is unbiased only for t <= {} and mean_headway is biased low{}; raise --warmup",
+        ns_tui::report::warn(format_args!(
+            "headways longer than {} steps cannot be seen after --warmup {} + --steps {}: a share {}{} of them is missing; P(t) is unbiased only for t <= {} and mean_headway is biased low{}; raise --warmup",
             t.longest_visible,
             report.params.warmup,
             report.params.steps,
@@ -131,7 +131,7 @@ pub fn warn_if_truncated(report: &HeadwayReport) {
             err,
             t.longest_visible,
             inv,
-        );
+        ));
     }
 }
 
@@ -145,8 +145,8 @@ pub fn warn_if_finite_size(report: &HeadwayReport, length: u32) {
     if report.finite_size_ok == Some(false)
         && let (Some(r), Some(i)) = (report.exact_flow, report.exact_flow_infinite_ring)
     {
-        eprintln!(
-            "warning: on --length {length} the exact flow is {r:.6}, the infinite ring's {i:.6}: the finite-size correction exceeds the error, so eq. 18 (L -> infinity) and max_abs_z against it show finite-size effects; use a longer --length"
-        );
+        ns_tui::report::warn(format_args!(
+            "on --length {length} the exact flow is {r:.6}, the infinite ring's {i:.6}: the finite-size correction exceeds the error, so eq. 18 (L -> infinity) and max_abs_z against it show finite-size effects; use a longer --length"
+        ));
     }
 }

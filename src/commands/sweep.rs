@@ -227,16 +227,16 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
             let s = Summary::of_pool(&pool, params.vmax());
             let c = show(params.realised_density());
             if let Some(st) = s.stationarity.filter(|st| !st.ok) {
-                eprintln!(
-                    "warning: density {c}: the measuring window is not stationary: flow {:.6} in its first half, {:.6} in its second (z = {:.1}); raise --warmup",
+                ns_tui::report::warn(format_args!(
+                    "density {c}: the measuring window is not stationary: flow {:.6} in its first half, {:.6} in its second (z = {:.1}); raise --warmup",
                     st.flow_first_half, st.flow_second_half, st.flow_z,
-                );
+                ));
             }
             if let Some(t) = s.truncation.filter(|t| !t.ok) {
-                eprintln!(
-                    "warning: density {c}: headways longer than {} steps cannot be seen after --warmup {warmup} + --steps {steps} (a share {:.3e} is missing): mean_headway is biased low; raise --warmup",
+                ns_tui::report::warn(format_args!(
+                    "density {c}: headways longer than {} steps cannot be seen after --warmup {warmup} + --steps {steps} (a share {:.3e} is missing): mean_headway is biased low; raise --warmup",
                     t.longest_visible, t.unseen_share,
-                );
+                ));
             }
             SweepRow {
                 density,

@@ -2,9 +2,12 @@
 //!
 //! What `-o PATH` (and every other file the program writes) does, by what
 //! PATH is:
-//! - `-`, `/dev/stdout`, `/dev/fd/1`, `/proc/self/fd/1`: standard output,
-//!   written in place (so `-o /dev/stdout >> log` appends, as a shell user
-//!   expects). `/dev/stderr` and `/dev/fd/2` likewise go to standard error.
+//! - `-`, `/dev/stdout`, `/dev/stderr`, `/dev/fd/N`, `/proc/self/fd/N`: the
+//!   descriptor the shell opened (1, 2, N), written through, never reopened
+//!   by its path: so its offset and `O_APPEND` are the shell's
+//!   (`-o /dev/fd/3 3>>log` and `-o /dev/stdout >> log` append). A
+//!   descriptor that is not open, is open for reading only, or is one of
+//!   this program's own (close-on-exec, so not inherited) is refused.
 //! - A regular file, or a symlink (chain) to one, or a name that does not
 //!   exist yet: replaced **atomically at its real location** (symlinks are
 //!   followed, so the link stays and its target gets the new content).
@@ -13,20 +16,31 @@
 //!   or the new one, never a part. On Linux the stage is an unnamed
 //!   `O_TMPFILE`, linked into the directory only at commit, so even SIGKILL
 //!   leaves nothing behind; elsewhere (or on file systems without
-//!   `O_TMPFILE`) it is a hidden `.ns-tui-XXXXXX.tmp`, removed on error, on
-//!   drop and on SIGTERM/SIGINT/SIGHUP/SIGQUIT (see [`crate::cleanup`]).
+//!   `O_TMPFILE`) it is a hidden `.ns-tui-XXXXXX.tmp` (a random name,
+//!   created exclusively), removed on error, on drop and on every exit
+//!   signal (see [`crate::cleanup`]). Only names this process created are
+//!   ever removed. SIGKILL cannot be caught: it can leave such a file (for
+//!   the whole write in the named fallback; with `O_TMPFILE` only in the
+//!   instant between linking a replacement and renaming it).
 //!   A replaced file keeps its permission bits and, where permitted, its
 //!   owner and group; a new file gets `0666 & !umask`, like any program's.
 //! - A regular file with more than one hard link is **refused**: replacing it
 //!   would silently split the links (the other names would keep the old
 //!   content), and writing it in place would not be atomic.
+//! - A write-protected regular file (its mode bits give the user no write
+//!   permission) is **refused** as the shell's `>` refuses it, and kept. As
+//!   root, whom the kernel lets write anything, the owner's write bit
+//!   decides: `chmod a-w` protects a file from root too.
 //! - Anything else (a FIFO, a terminal, `/dev/null`, another device): opened
 //!   and written directly, never replaced or created.
 //! - A directory: refused.
 //!
 //! Sets of files that belong together ([`write_set`]: the explorer's CSV +
-//! JSON export, the figures) are staged completely first and committed only
-//! once every one is staged, so a full disk leaves none of them.
+//! JSON export, the figures) are staged and synced completely first and
+//! committed only once every one is staged, so a full disk leaves none of
+//! them; the commits (renames) run with exit signals deferred
+//! ([`crate::cleanup::defer_exit_signals`]), so a SIGTERM in the middle
+//! ends the process only once the whole set is in place.
 
 use std::fs::{File, Metadata};
 use std::io::{self, Write};
@@ -47,6 +61,16 @@ pub enum OutputError {
         "cannot write {path}: it has {links} hard links and replacing it would split them (remove the other links, or write to a new name)"
     )]
     HardLinks { path: PathBuf, links: u64 },
+    #[error(
+        "cannot write {path}: it is write-protected ({why}); make it writable or write to another name"
+    )]
+    WriteProtected { path: PathBuf, why: String },
+    #[error("cannot write {path}: descriptor {fd} {why}")]
+    Descriptor {
+        path: PathBuf,
+        fd: i32,
+        why: &'static str,
+    },
     #[error("cannot write {path}: {source}")]
     Io {
         path: PathBuf,
@@ -63,6 +87,16 @@ pub enum OutputError {
 }
 
 impl OutputError {
+    /// A refusal of what the user named (a write-protected file), which the
+    /// front end reports as bad input (exit 2).
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            OutputError::WriteProtected { .. } => true,
+            OutputError::Set { cause, .. } => cause.is_bad_input(),
+            _ => false,
+        }
+    }
+
     /// The I/O error underneath, if any (e.g. to end quietly on a broken pipe).
     pub fn io_kind(&self) -> Option<io::ErrorKind> {
         match self {
@@ -97,9 +131,9 @@ fn io_err(path: &Path) -> impl Fn(io::Error) -> OutputError + '_ {
 /// Where the bytes for a path go.
 #[derive(Debug)]
 enum Dest {
-    Stdout,
-    Stderr,
-    /// Opened and written in place (FIFO, device, descriptor path).
+    /// An inherited descriptor, written through.
+    Fd(i32),
+    /// Opened and written in place (FIFO, device).
     Direct(PathBuf),
     /// Staged and renamed over `real` (the path with every symlink followed).
     Replace {
@@ -133,13 +167,29 @@ fn parent_dir(path: &Path) -> PathBuf {
     }
 }
 
-fn resolve(path: &Path) -> Result<Dest, OutputError> {
-    let s = path.as_os_str();
-    if s == "-" || s == "/dev/stdout" || s == "/dev/fd/1" || s == "/proc/self/fd/1" {
-        return Ok(Dest::Stdout);
+/// The descriptor a path names: `-` and `/dev/stdout` 1, `/dev/stderr` 2,
+/// `/dev/stdin` 0, `/dev/fd/N` and `/proc/self/fd/N` N.
+fn descriptor(path: &Path) -> Option<i32> {
+    let s = path.to_str()?;
+    match s {
+        "-" | "/dev/stdout" => Some(1),
+        "/dev/stderr" => Some(2),
+        "/dev/stdin" => Some(0),
+        _ => {
+            let n = s
+                .strip_prefix("/dev/fd/")
+                .or_else(|| s.strip_prefix("/proc/self/fd/"))?;
+            if n.is_empty() || !n.bytes().all(|b| b.is_ascii_digit()) {
+                return None;
+            }
+            n.parse().ok()
+        }
     }
-    if s == "/dev/stderr" || s == "/dev/fd/2" || s == "/proc/self/fd/2" {
-        return Ok(Dest::Stderr);
+}
+
+fn resolve(path: &Path) -> Result<Dest, OutputError> {
+    if let Some(fd) = descriptor(path) {
+        return Ok(Dest::Fd(fd));
     }
     if path.starts_with("/dev/fd") || path.starts_with("/proc/self/fd") {
         return Ok(Dest::Direct(path.to_owned()));
@@ -151,6 +201,12 @@ fn resolve(path: &Path) -> Result<Dest, OutputError> {
         Ok(m) if m.is_file() => {
             let real = std::fs::canonicalize(path).map_err(io_err(path))?;
             let links = nlink(&m);
+            if let Some(why) = write_protection(&m) {
+                return Err(OutputError::WriteProtected {
+                    path: path.to_owned(),
+                    why,
+                });
+            }
             if links > 1 {
                 return Err(OutputError::HardLinks {
                     path: path.to_owned(),
@@ -193,6 +249,77 @@ fn resolve(path: &Path) -> Result<Dest, OutputError> {
         }
         Err(e) => Err(io_err(path)(e)),
     }
+}
+
+/// Why the mode bits of `m` keep the user from writing it, if they do:
+/// the owner's, group's or others' write bit, by who the user is, as the
+/// kernel checks it. As root (whom the kernel exempts) the owner's bit.
+#[cfg(unix)]
+fn write_protection(m: &Metadata) -> Option<String> {
+    use std::os::unix::fs::MetadataExt;
+    let uid = rustix::process::geteuid();
+    let root = uid.is_root();
+    let in_group = || {
+        m.gid() == rustix::process::getegid().as_raw()
+            || rustix::process::getgroups().is_ok_and(|g| g.iter().any(|g| g.as_raw() == m.gid()))
+    };
+    let (bit, class) = if root || m.uid() == uid.as_raw() {
+        (0o200, "its owner")
+    } else if in_group() {
+        (0o020, "its group")
+    } else {
+        (0o002, "others")
+    };
+    (m.mode() & bit == 0).then(|| {
+        format!(
+            "mode {:04o} gives {class} no write permission{}",
+            m.mode() & 0o7777,
+            if root { ", honoured even as root" } else { "" }
+        )
+    })
+}
+#[cfg(not(unix))]
+fn write_protection(m: &Metadata) -> Option<String> {
+    m.permissions()
+        .readonly()
+        .then(|| "it is read-only".to_string())
+}
+
+/// Duplicates descriptor `n` (which the shell opened) for writing through.
+/// The duplicate shares the shell's open file: its offset, its `O_APPEND`.
+#[cfg(unix)]
+fn open_fd(n: i32, path: &Path) -> Result<File, OutputError> {
+    use rustix::fd::BorrowedFd;
+    use rustix::fs::OFlags;
+    let refuse = |why| OutputError::Descriptor {
+        path: path.to_owned(),
+        fd: n,
+        why,
+    };
+    // SAFETY: the number only goes to fcntl, which answers EBADF when no
+    // descriptor has it; the descriptor is duplicated, never closed or kept.
+    let fd = unsafe { BorrowedFd::borrow_raw(n) };
+    let flags = rustix::io::fcntl_getfd(fd).map_err(|_| refuse("is not open"))?;
+    // What a shell passes survives exec, so it is not close-on-exec; every
+    // descriptor this program opens is. Writing into one of ours (a signal
+    // pipe, a file being read) would corrupt it.
+    if flags.contains(rustix::io::FdFlags::CLOEXEC) {
+        return Err(refuse("is not one this program inherited"));
+    }
+    let access = rustix::fs::fcntl_getfl(fd).map_err(|e| io_err(path)(e.into()))?;
+    if !access.intersects(OFlags::WRONLY | OFlags::RDWR) {
+        return Err(refuse(
+            "is not open for writing (closed, or open for reading only)",
+        ));
+    }
+    let dup = rustix::io::fcntl_dupfd_cloexec(fd, 3).map_err(|e| io_err(path)(e.into()))?;
+    let file = File::from(dup);
+    if file.metadata().is_ok_and(|m| m.is_dir()) {
+        return Err(OutputError::IsDir {
+            path: path.to_owned(),
+        });
+    }
+    Ok(file)
 }
 
 #[cfg(unix)]
@@ -242,9 +369,18 @@ impl Drop for NamedTemp {
     }
 }
 
-fn named_temp(dir: &Path) -> io::Result<(File, NamedTemp)> {
+/// Hidden temp names: `.ns-tui-` and a random part, tried until one is
+/// free (tempfile's exclusive creation), so no one else's file is touched.
+fn temp_names() -> tempfile::Builder<'static, 'static> {
     let mut b = tempfile::Builder::new();
     b.prefix(".ns-tui-").suffix(".tmp");
+    b
+}
+
+fn named_temp(dir: &Path) -> io::Result<(File, NamedTemp)> {
+    // Created and registered for removal with no exit signal in between.
+    let _deferred = crate::cleanup::defer_exit_signals();
+    let mut b = temp_names();
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
@@ -314,10 +450,12 @@ impl Staged {
         Ok(Staged { file, real, named })
     }
 
-    /// Syncs the content and puts it at its real name.
-    fn commit(self) -> io::Result<()> {
+    /// Puts the (synced) content at its real name. Run with exit signals
+    /// deferred: a stage linked under a temporary name is renamed (or, on an
+    /// error, removed) before any signal can act. Returns the directory to
+    /// sync.
+    fn place(self) -> io::Result<PathBuf> {
         let Staged { file, real, named } = self;
-        file.sync_all()?;
         let dir = parent_dir(&real);
         match named {
             Some(n) => {
@@ -327,39 +465,41 @@ impl Staged {
             None => match link_unnamed(&file, &real) {
                 Ok(()) => {}
                 // The usual case: replacing an existing file. Link under a
-                // hidden name (removed if we are stopped right now), then
+                // fresh hidden name (random, never an existing file's), then
                 // rename, which replaces atomically.
                 Err(e) if e.kind() == io::ErrorKind::AlreadyExists => {
-                    let tmp = dir.join(format!(".ns-tui-{}-{}.tmp", std::process::id(), unique()));
-                    let n = NamedTemp::new(tmp.clone());
-                    match link_unnamed(&file, &tmp) {
-                        Ok(()) => {
-                            std::fs::rename(&tmp, &real)?;
+                    match link_under_temp_name(&file, &dir) {
+                        Ok(n) => {
+                            std::fs::rename(&n.path, &real)?;
                             n.keep();
                         }
-                        Err(_) => {
-                            drop(n);
-                            copy_to_named(&file, &dir, &real)?;
-                        }
+                        Err(_) => copy_to_named(&file, &dir, &real)?,
                     }
                 }
                 // No way to link an unnamed file here: copy it to a named one.
                 Err(_) => copy_to_named(&file, &dir, &real)?,
             },
         }
-        // Make the rename itself durable (best effort: not every file
-        // system lets a directory be synced).
-        if let Ok(d) = File::open(&dir) {
-            let _ = d.sync_all();
-        }
-        Ok(())
+        Ok(dir)
     }
 }
 
-fn unique() -> u64 {
-    use std::sync::atomic::{AtomicU64, Ordering};
-    static N: AtomicU64 = AtomicU64::new(0);
-    N.fetch_add(1, Ordering::Relaxed)
+/// Gives the unnamed `file` a hidden temporary name in `dir`: `linkat`
+/// fails on a name that exists, and then another is tried.
+fn link_under_temp_name(file: &File, dir: &Path) -> io::Result<NamedTemp> {
+    let (_, path) = temp_names()
+        .make_in(dir, |p| link_unnamed(file, p))?
+        .keep()
+        .map_err(|e| e.error)?;
+    Ok(NamedTemp::new(path))
+}
+
+/// Makes a rename in `dir` durable (best effort: not every file system lets
+/// a directory be synced).
+fn sync_dir(dir: &Path) {
+    if let Ok(d) = File::open(dir) {
+        let _ = d.sync_all();
+    }
 }
 
 fn copy_to_named(file: &File, dir: &Path, real: &Path) -> io::Result<()> {
@@ -399,7 +539,14 @@ fn keep_owner_and_mode(file: &File, m: &Metadata) -> io::Result<()> {
 }
 
 enum Sink {
+    /// An inherited descriptor, line-buffered as Rust's stdout is (a cast
+    /// or a benchmark writes many small pieces; each line goes out whole,
+    /// at once).
+    #[cfg(unix)]
+    Fd(io::LineWriter<File>),
+    #[cfg(not(unix))]
     Stdout(io::Stdout),
+    #[cfg(not(unix))]
     Stderr(io::Stderr),
     Direct(File),
     Staged(Staged),
@@ -418,11 +565,11 @@ impl Output {
     /// A FIFO is opened here, which waits for its reader.
     pub fn create(path: Option<&Path>) -> Result<Output, OutputError> {
         let Some(path) = path else {
-            return Ok(Output::stdout());
+            return Output::stdout();
         };
         let sink = match resolve(path)? {
-            Dest::Stdout => return Ok(Output::stdout()),
-            Dest::Stderr => Sink::Stderr(io::stderr()),
+            Dest::Fd(1) if path.as_os_str() == "-" => return Output::stdout(),
+            Dest::Fd(n) => fd_sink(n, path)?,
             Dest::Direct(p) => Sink::Direct(
                 std::fs::OpenOptions::new()
                     .write(true)
@@ -439,11 +586,12 @@ impl Output {
         })
     }
 
-    fn stdout() -> Output {
-        Output {
-            shown: PathBuf::from("standard output"),
-            sink: Sink::Stdout(io::stdout()),
-        }
+    fn stdout() -> Result<Output, OutputError> {
+        let shown = PathBuf::from("standard output");
+        Ok(Output {
+            sink: fd_sink(1, &shown)?,
+            shown,
+        })
     }
 
     /// The path as the user gave it, for messages.
@@ -464,10 +612,32 @@ impl Output {
     /// Flushes, and for a replaced file puts the content at its name.
     pub fn commit(mut self) -> Result<(), OutputError> {
         self.flush().map_err(|e| self.error(e))?;
+        self.sync()?;
+        let dir = {
+            let _deferred = crate::cleanup::defer_exit_signals();
+            self.place()?
+        };
+        if let Some(d) = dir {
+            sync_dir(&d);
+        }
+        Ok(())
+    }
+
+    /// Syncs a staged file's content to disk (nothing for the others).
+    fn sync(&mut self) -> Result<(), OutputError> {
+        match &self.sink {
+            Sink::Staged(s) => s.file.sync_all().map_err(|e| self.error(e)),
+            _ => Ok(()),
+        }
+    }
+
+    /// Puts a staged, synced file at its name (exit signals deferred) and
+    /// returns its directory; nothing for the others.
+    fn place(self) -> Result<Option<PathBuf>, OutputError> {
         let shown = self.shown;
         match self.sink {
-            Sink::Staged(s) => s.commit().map_err(io_err(&shown)),
-            _ => Ok(()),
+            Sink::Staged(s) => s.place().map(Some).map_err(io_err(&shown)),
+            _ => Ok(None),
         }
     }
 }
@@ -475,7 +645,11 @@ impl Output {
 impl Write for Output {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
         match &mut self.sink {
+            #[cfg(unix)]
+            Sink::Fd(f) => f.write(buf),
+            #[cfg(not(unix))]
             Sink::Stdout(s) => s.write(buf),
+            #[cfg(not(unix))]
             Sink::Stderr(s) => s.write(buf),
             Sink::Direct(f) => f.write(buf),
             Sink::Staged(s) => s.file.write(buf),
@@ -483,7 +657,11 @@ impl Write for Output {
     }
     fn flush(&mut self) -> io::Result<()> {
         match &mut self.sink {
+            #[cfg(unix)]
+            Sink::Fd(f) => f.flush(),
+            #[cfg(not(unix))]
             Sink::Stdout(s) => s.flush(),
+            #[cfg(not(unix))]
             Sink::Stderr(s) => s.flush(),
             Sink::Direct(f) => f.flush(),
             Sink::Staged(s) => s.file.flush(),
@@ -491,11 +669,38 @@ impl Write for Output {
     }
 }
 
+/// The sink of descriptor `n`.
+#[cfg(unix)]
+fn fd_sink(n: i32, path: &Path) -> Result<Sink, OutputError> {
+    Ok(Sink::Fd(io::LineWriter::new(open_fd(n, path)?)))
+}
+#[cfg(not(unix))]
+fn fd_sink(n: i32, path: &Path) -> Result<Sink, OutputError> {
+    match n {
+        1 => Ok(Sink::Stdout(io::stdout())),
+        2 => Ok(Sink::Stderr(io::stderr())),
+        _ => Ok(Sink::Direct(
+            std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .map_err(io_err(path))?,
+        )),
+    }
+}
+
+/// Writes `warning: {msg}` as one line on standard error. A diagnostic
+/// that cannot be written (stderr closed, full, or a pipe nobody reads) is
+/// dropped: it must never cost the result, nor panic as `eprintln!` does.
+pub fn warn(msg: impl std::fmt::Display) {
+    let _ = writeln!(io::stderr().lock(), "warning: {msg}");
+}
+
 /// Checks, without touching it, that `path` can be written, so that a long
 /// run fails before it starts rather than after. FIFOs and devices are not
 /// opened (opening a FIFO would wait for, and then disappoint, its reader).
 pub fn check_writable(path: &Path) -> Result<(), OutputError> {
     match resolve(path)? {
+        Dest::Fd(n) => fd_sink(n, path).map(drop),
         Dest::Replace { real, .. } => {
             // A stage that is dropped at once (unnamed, or removed by drop).
             Staged::new(real, None).map(drop).map_err(io_err(path))
@@ -548,17 +753,43 @@ pub fn write_set(files: &[(PathBuf, Vec<u8>)]) -> Result<(), OutputError> {
             _ => direct.push((path, bytes)),
         }
     }
+    for out in &mut staged {
+        out.sync().map_err(|e| fail(e, &[]))?;
+    }
+    // The commit phase: renames only, with exit signals deferred, so a
+    // signal lands before the set or after all of it.
     let mut written = Vec::new();
-    for out in staged {
-        let p = out.path().to_owned();
-        out.commit().map_err(|e| fail(e, &written))?;
-        written.push(p);
+    let mut dirs = Vec::new();
+    {
+        let _deferred = crate::cleanup::defer_exit_signals();
+        for out in staged {
+            let p = out.path().to_owned();
+            dirs.extend(out.place().map_err(|e| fail(e, &written))?);
+            written.push(p);
+            test_pause_after_commit();
+        }
+    }
+    dirs.dedup();
+    for d in dirs {
+        sync_dir(&d);
     }
     for (path, bytes) in direct {
         write_output(Some(path), bytes).map_err(|e| fail(e, &written))?;
         written.push(path.clone());
     }
     Ok(())
+}
+
+/// A test hook: `NS_TUI_TEST_COMMIT_PAUSE_MS=N` pauses N ms after each
+/// commit of a set, so a test can send a signal in the middle of the
+/// commit phase (`tests/outputs.rs`). Unset, it does nothing.
+fn test_pause_after_commit() {
+    if let Some(ms) = std::env::var("NS_TUI_TEST_COMMIT_PAUSE_MS")
+        .ok()
+        .and_then(|v| v.parse::<u64>().ok())
+    {
+        std::thread::sleep(std::time::Duration::from_millis(ms));
+    }
 }
 
 #[cfg(test)]
@@ -639,6 +870,42 @@ mod tests {
         let e = write_atomic(&target, b"x").unwrap_err();
         assert!(matches!(e, OutputError::HardLinks { links: 2, .. }), "{e}");
         assert_eq!(std::fs::read_to_string(&twin).unwrap(), "new");
+    }
+
+    /// Files named like the hidden temp names this process might pick are
+    /// someone else's: replacing a file (which links the stage under a
+    /// temporary name first) never removes or changes one of them.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn never_removes_a_file_it_did_not_create() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("a.csv");
+        std::fs::write(&target, "old").unwrap();
+        let pid = std::process::id();
+        let mut decoys: Vec<String> = (0..2000)
+            .map(|n| format!(".ns-tui-{pid}-{n}.tmp"))
+            .collect();
+        decoys.push(".ns-tui-000000.tmp".into());
+        for d in &decoys {
+            std::fs::write(dir.path().join(d), d).unwrap();
+        }
+        for round in 0..3 {
+            write_atomic(&target, format!("new {round}").as_bytes()).unwrap();
+        }
+        assert_eq!(std::fs::read_to_string(&target).unwrap(), "new 2");
+        for d in &decoys {
+            let p = dir.path().join(d);
+            assert_eq!(
+                std::fs::read_to_string(&p).ok().as_deref(),
+                Some(d.as_str()),
+                "{d}"
+            );
+        }
+        assert_eq!(
+            names(dir.path()).len(),
+            decoys.len() + 1,
+            "no temp file left"
+        );
     }
 
     #[test]

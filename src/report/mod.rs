@@ -8,7 +8,9 @@ pub mod csv;
 mod headway;
 pub mod svg;
 
-pub use atomic::{Output, OutputError, check_writable, write_atomic, write_output, write_set};
+pub use atomic::{
+    Output, OutputError, check_writable, warn, write_atomic, write_output, write_set,
+};
 pub use continuous::{AsepReport, BinRow};
 pub use headway::{DistributionRow, HeadwayReport, ReportParams};
 

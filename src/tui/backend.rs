@@ -234,9 +234,11 @@ impl<W: Write> Backend for LeanBackend<W> {
         };
         queue!(self.buf, terminal::Clear(t))
     }
+    /// The terminal's size, capped (see `terminal::capped`): ratatui
+    /// allocates its frames by this.
     fn size(&self) -> io::Result<Size> {
         let (width, height) = terminal::size()?;
-        Ok(Size { width, height })
+        Ok(super::terminal::capped(Size { width, height }))
     }
     fn window_size(&mut self) -> io::Result<WindowSize> {
         let terminal::WindowSize {
@@ -246,10 +248,10 @@ impl<W: Write> Backend for LeanBackend<W> {
             height,
         } = terminal::window_size()?;
         Ok(WindowSize {
-            columns_rows: Size {
+            columns_rows: super::terminal::capped(Size {
                 width: columns,
                 height: rows,
-            },
+            }),
             pixels: Size { width, height },
         })
     }

@@ -1,6 +1,8 @@
 //! The real terminal: entering the explorer's screen, and leaving it on
 //! every way out — `q`, Ctrl-C, an error, a panic, and the signals that end
-//! a process (SIGTERM, SIGINT, SIGHUP when an SSH connection drops, SIGQUIT).
+//! a process (SIGTERM, SIGINT, SIGHUP when an SSH connection drops, SIGQUIT,
+//! SIGUSR1, SIGALRM, …: [`crate::cleanup::EXIT_SIGNALS`]). Also the largest
+//! screen drawn ([`capped`]): a terminal can claim 65535 x 65535 cells.
 //!
 //! "Leaving" means: raw mode off (the tty gets back `icanon echo isig
 //! opost`), mouse reporting off, the alternate screen left and the cursor
@@ -13,11 +15,31 @@
 use crossterm::event::DisableMouseCapture;
 use crossterm::terminal::{EnterAlternateScreen, LeaveAlternateScreen};
 use crossterm::{cursor, execute};
+use ratatui::layout::Size;
 use std::io::{self, stdout};
 use std::sync::{Mutex, MutexGuard, Once};
 use std::time::{Duration, Instant};
 
 static SCREEN: Mutex<()> = Mutex::new(());
+
+/// The largest screen the explorer draws, in cells (the limit of
+/// `record --size` too). ratatui keeps whole frames of ~40-byte cells (two
+/// buffers, and the event loop a copy of the last frame): 1000 x 1000 is
+/// ~0.2 GB at most, where a terminal of 65535 x 65535 would ask for ~700 GB
+/// and abort the process (leaving the tty raw). A larger terminal shows the
+/// explorer in its top-left 1000 x 1000 cells.
+pub const MAX_SCREEN: Size = Size {
+    width: 1000,
+    height: 1000,
+};
+
+/// The screen size drawn on a terminal of `size` cells.
+pub fn capped(size: Size) -> Size {
+    Size {
+        width: size.width.min(MAX_SCREEN.width),
+        height: size.height.min(MAX_SCREEN.height),
+    }
+}
 
 /// Held while a frame is written to the terminal.
 pub struct ScreenLock(#[allow(dead_code)] MutexGuard<'static, ()>);
@@ -106,4 +128,23 @@ fn install_panic_hook() {
             previous(info);
         }));
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_huge_terminal_is_capped_and_a_normal_one_kept() {
+        let s = |width, height| Size { width, height };
+        assert_eq!(capped(s(120, 40)), s(120, 40));
+        assert_eq!(capped(s(65535, 65535)), MAX_SCREEN);
+        assert_eq!(capped(s(10000, 30)), s(1000, 30));
+        // What ratatui allocates per frame stays bounded: one buffer of the
+        // capped screen, well under the 64 MiB the memory guard sets aside
+        // for fixed needs per copy.
+        let cells = MAX_SCREEN.width as usize * MAX_SCREEN.height as usize;
+        let bytes = cells * std::mem::size_of::<ratatui::buffer::Cell>();
+        assert!(bytes <= 64 << 20, "{bytes} bytes per frame");
+    }
 }
