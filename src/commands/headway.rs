@@ -5,6 +5,7 @@ use ns_tui::measure::{AsepRun, DetectorMode, Pool, Run, Stationarity};
 use ns_tui::params::parse_shard;
 use ns_tui::report::{Format, HeadwayReport, MIN_EXPECTED_FOR_Z, Report, ReportParams};
 use rayon::prelude::*;
+use std::io::Write;
 
 /// Default ring for headless runs: large enough that finite-size effects are
 /// far below the statistical error of a default run.
@@ -75,9 +76,9 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
         warn_if_truncated(r);
         note_finite_size(r);
         if r.summary.samples == 0 {
-            eprintln!(
-                "warning: no headway ended in the {steps}-step window at the detector; raise --steps"
-            );
+            ns_tui::report::warn(format_args!(
+                "no headway ended in the {steps}-step window at the detector; raise --steps"
+            ));
         }
     }
     let text = report.to_text(args.out.format);
@@ -90,10 +91,10 @@ pub fn warn_if_drifting(stationarity: Option<Stationarity>) {
     if let Some(s) = stationarity
         && !s.ok
     {
-        eprintln!(
-            "warning: the measuring window is not stationary: flow {:.6} in its first half, {:.6} in its second (z = {:.1}); raise --warmup",
+        ns_tui::report::warn(format_args!(
+            "the measuring window is not stationary: flow {:.6} in its first half, {:.6} in its second (z = {:.1}); raise --warmup",
             s.flow_first_half, s.flow_second_half, s.flow_z,
-        );
+        ));
     }
 }
 
@@ -113,8 +114,8 @@ pub fn warn_if_truncated(report: &HeadwayReport) {
             .map_or(String::new(), |f| {
                 format!(" (1/flow = {:.4} is unbiased)", 1.0 / f)
             });
-        eprintln!(
-            "warning: headways longer than {} steps cannot be seen after --warmup {} + --steps {}: a share {}{} of them is missing; P(t) is unbiased only for t <= {} and mean_headway is biased low{}; raise --warmup",
+        ns_tui::report::warn(format_args!(
+            "headways longer than {} steps cannot be seen after --warmup {} + --steps {}: a share {}{} of them is missing; P(t) is unbiased only for t <= {} and mean_headway is biased low{}; raise --warmup",
             t.longest_visible,
             report.params.warmup,
             report.params.steps,
@@ -122,7 +123,7 @@ pub fn warn_if_truncated(report: &HeadwayReport) {
             err,
             t.longest_visible,
             inv,
-        );
+        ));
     }
 }
 
@@ -135,7 +136,8 @@ fn short(x: f64) -> String {
 /// typical error of the run, a note on stderr says by how much.
 pub fn note_finite_size(report: &HeadwayReport) {
     if let Some(note) = finite_size_note(report) {
-        eprintln!("{note}");
+        // A diagnostic that cannot be written must not cost the result.
+        let _ = writeln!(std::io::stderr(), "{note}");
     }
 }
 
