@@ -37,6 +37,8 @@ pub enum Command {
     Theory(TheoryArgs),
     /// Simulate and measure the time-headway distribution, with theory beside it.
     Headway(HeadwayArgs),
+    /// Measure the gap (distance-headway) distribution, with its exact law for Vmax = 1.
+    Gaps(GapsArgs),
     /// Measure flow, mean and most probable headway and the fit over a range of densities.
     Sweep(SweepArgs),
     /// Reproduce the paper's Figs. 1a, 1b, 2 and 3 as CSV and SVG.
@@ -112,6 +114,10 @@ pub struct TheoryArgs {
     #[arg(long, default_value_t = 100, allow_hyphen_values = true,
           value_parser = int_in::<u64>(1, MAX_TMAX, "time steps"))]
     pub tmax: u64,
+    /// Also tabulate the exact law of a ring of L sites with N = round(c·L) vehicles (column `ring`).
+    #[arg(long, value_name = "L", allow_hyphen_values = true,
+          value_parser = int_in::<u64>(2, LENGTH_LIMIT, "sites"))]
+    pub length: Option<u64>,
     #[command(flatten)]
     pub out: OutputArgs,
 }
@@ -146,6 +152,26 @@ pub struct HeadwayArgs {
     /// Run only the replicas k with k mod N = K (of --replicas R); combine the JSON of all N shards with `ns-tui merge`.
     #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
     pub shard: Option<String>,
+    #[command(flatten)]
+    pub out: OutputArgs,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct GapsArgs {
+    #[command(flatten)]
+    pub sim: SimArgs,
+    /// Time units measured after the warm-up; every vehicle's gap is counted after each.
+    #[arg(long, default_value_t = 2_000, allow_hyphen_values = true,
+          value_parser = int_in::<u64>(1, MAX_STEPS, "time steps"))]
+    pub steps: u64,
+    /// Largest gap listed, in empty sites (longer ones still count in `samples`).
+    #[arg(long, default_value_t = 100, allow_hyphen_values = true,
+          value_parser = int_in::<u64>(1, MAX_TMAX, "sites"))]
+    pub gmax: u64,
+    /// Independent rings, run in parallel; errors come from the spread between them [default: 16].
+    #[arg(long, value_name = "R", allow_hyphen_values = true,
+          value_parser = int_in::<u64>(1, MAX_REPLICAS, "independent rings"))]
+    pub replicas: Option<u64>,
     #[command(flatten)]
     pub out: OutputArgs,
 }

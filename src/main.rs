@@ -38,6 +38,7 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
     match &cli.command {
         Some(Command::Theory(a)) => commands::theory(a),
         Some(Command::Headway(a)) => commands::headway(a),
+        Some(Command::Gaps(a)) => commands::gaps(a),
         Some(Command::Sweep(a)) => commands::sweep(a),
         Some(Command::Figures(a)) => commands::figures(a),
         Some(Command::Bench(a)) => commands::bench(a),

@@ -38,6 +38,15 @@ const CASES: &[(&[&str], &str)] = &[
     (&["headway", "--warmup", "-1"], "--warmup"),
     (&["headway", "--tmax", "0"], "--tmax"),
     (&["theory", "--tmax", "-3"], "--tmax"),
+    // The exact ring law and the gap distribution.
+    (&["theory", "--length", "1"], "--length"),
+    (
+        &["theory", "--length", "10", "--density", "0.01"],
+        "--length 10",
+    ),
+    (&["gaps", "--gmax", "0"], "--gmax"),
+    (&["gaps", "--p", "1"], "--p must be in [0, 1)"),
+    (&["gaps", "--steps", "0"], "--steps"),
     (
         &["headway", "--detector", "5000", "--length", "100"],
         "--detector",

@@ -4,6 +4,7 @@
 mod bench;
 pub mod explore;
 mod figures;
+mod gaps;
 mod headway;
 pub mod memory;
 mod merge;
@@ -14,6 +15,7 @@ mod theory;
 pub use bench::bench;
 pub use explore::explore;
 pub use figures::figures;
+pub use gaps::gaps;
 pub use headway::headway;
 pub use merge::merge;
 pub use record::record;

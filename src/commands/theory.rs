@@ -1,7 +1,8 @@
 use super::check_tmax;
 use crate::cli::TheoryArgs;
+use ns_tui::params::{Init, SimParams};
 use ns_tui::report::{Format, csv};
-use ns_tui::theory::TheoryTable;
+use ns_tui::theory::{TheoryTable, ns_ring_law};
 
 /// One row of `theory`: the JSON keys in the CSV's column order.
 #[derive(serde::Serialize)]
@@ -11,6 +12,9 @@ struct TheoryRow {
     eq13: f64,
     eq18: f64,
     asep: f64,
+    /// The exact law of the ring given by `--length`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ring: Option<f64>,
 }
 
 /// `theory --format json`, keys in this order (not sorted).
@@ -20,6 +24,9 @@ struct TheoryDoc {
     exact_flow: f64,
     mean_headway: f64,
     most_probable_eq18: u64,
+    /// The exact flow of the `--length` ring, `q·E[m]/L`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    exact_flow_ring: Option<f64>,
     distribution: Vec<TheoryRow>,
 }
 
@@ -28,23 +35,43 @@ struct TheoryParams {
     p: f64,
     density: f64,
     tmax: u32,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    length: Option<u32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    vehicles: Option<u32>,
 }
 
-/// `ns-tui theory`: the analytic curves for Vmax = 1 at one (p, c).
+/// `ns-tui theory`: the analytic curves for Vmax = 1 at one (p, c), and
+/// with `--length` the exact law of that ring.
 pub fn theory(args: &TheoryArgs) -> anyhow::Result<()> {
     let tmax = check_tmax(args.tmax)?;
     let table = TheoryTable::new(args.p, args.density, tmax)?;
+    // The ring is validated as every command validates one (N = round(c·L)).
+    let ring = args
+        .length
+        .map(|l| SimParams::new(1, args.p + 0.0, args.density, l, 1, Init::Random))
+        .transpose()?;
+    let law = ring
+        .as_ref()
+        .map(|r| ns_ring_law(r.p(), r.length(), r.vehicles(), tmax))
+        .transpose()?;
+    let ring_at = |t: usize| law.as_ref().map(|l| l[t]);
     let text = match args.out.format {
         Format::Csv => {
-            let mut s = String::from("t,eq12,eq13,eq18,asep\n");
+            let mut s = String::from("t,eq12,eq13,eq18,asep");
+            s += if law.is_some() { ",ring\n" } else { "\n" };
             for t in 0..=tmax as usize {
-                s += &csv::row(&[
+                let mut cells = vec![
                     t.to_string(),
                     csv::num(table.eq12[t]),
                     csv::num(table.eq13[t]),
                     csv::num(table.eq18[t]),
                     csv::num(table.asep[t]),
-                ]);
+                ];
+                if let Some(x) = ring_at(t) {
+                    cells.push(csv::num(x));
+                }
+                s += &csv::row(&cells);
             }
             s
         }
@@ -56,6 +83,7 @@ pub fn theory(args: &TheoryArgs) -> anyhow::Result<()> {
                     eq13: table.eq13[t],
                     eq18: table.eq18[t],
                     asep: table.asep[t],
+                    ring: ring_at(t),
                 })
                 .collect();
             let doc = TheoryDoc {
@@ -63,6 +91,8 @@ pub fn theory(args: &TheoryArgs) -> anyhow::Result<()> {
                     p: args.p + 0.0,
                     density: args.density,
                     tmax,
+                    length: ring.as_ref().map(|r| r.length()),
+                    vehicles: ring.as_ref().map(|r| r.vehicles()),
                 },
                 exact_flow: table.exact_flow,
                 mean_headway: 1.0 / table.exact_flow,
@@ -70,6 +100,7 @@ pub fn theory(args: &TheoryArgs) -> anyhow::Result<()> {
                     args.p,
                     args.density,
                 )?,
+                exact_flow_ring: ring.as_ref().and_then(ns_tui::theory::exact_ring_flow_for),
                 distribution: rows,
             };
             serde_json::to_string_pretty(&doc)? + "\n"

@@ -6,6 +6,7 @@ mod blocks;
 mod continuous;
 mod detector;
 mod fit;
+mod gaps;
 mod histogram;
 mod meter;
 mod replicas;
@@ -16,6 +17,7 @@ pub use blocks::{Block, Blocks, MIN_BLOCKS};
 pub use continuous::{AsepRun, ContinuousDetector, ContinuousSummary, MAX_BINS};
 pub use detector::{Detector, DetectorMode};
 pub use fit::{Fit, fit_headways, tau_for};
+pub use gaps::{GapStats, count_gaps, gap_probabilities, gap_replica};
 pub use histogram::{HIST_CAP, Histogram};
 pub use meter::Meter;
 pub use replicas::{

@@ -5,11 +5,13 @@
 mod atomic;
 mod continuous;
 pub mod csv;
+mod gaps;
 mod headway;
 pub mod svg;
 
 pub use atomic::{Output, OutputError, check_writable, write_atomic, write_output, write_set};
 pub use continuous::{AsepReport, BinRow};
+pub use gaps::{GapParams, GapReport, GapRow, GapSummary};
 pub use headway::{DistributionRow, HeadwayReport, ReportParams};
 
 /// Output encodings of the headless commands.

@@ -36,8 +36,9 @@
 //!
 //! On a finite ring the steady state is uniform over the `C(L, N)`
 //! configurations, not a product measure; the law above is its `L → ∞` limit
-//! at `c = N/L` (corrections O(1/L)). The ring's flow is known exactly:
-//! `J = q·N(L−N)/(L(L−1))`, see [`ring_flow`].
+//! at `c = N/L` (corrections O(1/L)). The ring's own law is exact too
+//! ([`asep_ring_bins`]), and so is its flow, `J = q·N(L−N)/(L(L−1))`
+//! ([`ring_flow`]).
 
 /// Survival function `P(H > τ)` of the headway, for `q ∈ (0, 1]`,
 /// `c ∈ (0, 1)`, `τ ≥ 0`. Evaluated as
@@ -86,6 +87,203 @@ pub fn bin_probabilities(q: f64, c: f64, width: f64, bins: usize) -> Vec<f64> {
 pub fn ring_flow(q: f64, n: u32, l: u32) -> f64 {
     let (n, l) = (n as f64, l as f64);
     q * n * (l - n) / (l * (l - 1.0))
+}
+
+/// The exact headway law of the TASEP on a ring of `length` sites with
+/// `vehicles` vehicles, hop rate `q`: the probability of each bin
+/// `(kW, (k+1)W]`, `k = 0..bins` (the bins of [`bin_probabilities`]).
+///
+/// **Derivation.** The decomposition of [`crate::theory::ring`] holds in
+/// continuous time too (a vehicle is never influenced by those behind it; a
+/// site just left stays empty until the vehicle behind enters it), with
+/// `Exp(q)` waits: `H = max(A, T₁) + E`, `A` a sum of `D′` waits, `T₁` of
+/// `k + 1`. Seen from a hop across bond 0 the configuration is uniform over
+/// those with site 0 empty and site 1 occupied (the hop's rate depends on
+/// those two sites only), so, with the other `L − 2` sites holding `N − 1`
+/// vehicles uniformly,
+/// `φ(j) = P(D′ > j) = C(L−2−j, N−1)/C(L−2, N−1)` (j sites behind empty),
+/// `ψ(j) = P(k ≥ j) = C(L−2−j, N−1−j)/C(L−2, N−1)` (j sites ahead full) and
+/// `P(D′ > j, k ≥ j′) = C(L−2−j−j′, N−1−j′)/C(L−2, N−1)`. With `u = qτ`,
+/// Poisson counts `X_u` of the two clocks, and Vandermonde's identity
+/// (`Σ_{j+j′=n} C(n, j′) C(L−2−n, N−1−j′) = C(L−2, N−1)` for `n ≤ L−2`),
+/// `P(A > τ, T₁ > τ) = e^(−2u) Σ_{n≤L−2} uⁿ/n!`, and adding `E` gives
+///
+/// `P(H > τ) = e^(−u)[1 − E min(X_u, L−1)] + Σ_{j≥0} (φ(j) + ψ(j)) P(X_u = j+1)`,
+///
+/// whose `L → ∞` limit (`φ(j) = (1−c)^j`, `ψ(j) = c^j`) is [`survival`].
+/// The one exceptional configuration (all vehicles in one block, the FV at
+/// its front, weight `1/C(L−2, N−1)`) has `H = X₁ + max(Γ(M−1), Γ(N−1)) + E`
+/// instead of `max(Γ(M), Γ(N)) + E`; both are evaluated by merging the two
+/// vehicles' clocks into one of rate `2q` with fair labels, which makes `H`
+/// the time of a random number `K` of its events, independent of them:
+/// `P(H > τ) = P(Poisson(2u) < K)`.
+///
+/// Valid parameters: `0 < q ≤ 1`, `1 ≤ vehicles < length`, `width > 0`
+/// (as [`crate::params::SimParams`] guarantees); otherwise all bins are 0.
+pub fn asep_ring_bins(q: f64, length: u32, vehicles: u32, width: f64, bins: usize) -> Vec<f64> {
+    if !(q > 0.0 && q <= 1.0 && width > 0.0) || vehicles == 0 || vehicles >= length {
+        return vec![0.0; bins];
+    }
+    let (l, n) = (length as u64, vehicles as u64);
+    let mm = l - n;
+    let umax = q * width * bins as f64;
+    // Every Poisson window below ends by `top`.
+    let top = poisson_top(2.0 * umax) + 2;
+    let ratio_product = |k: u64| -> Vec<f64> {
+        // Π_{i<j} (k − i)/(L − 2 − i), j = 0..=top, zero from j = k + 1 on.
+        let mut v = Vec::with_capacity(top + 1);
+        let mut x = 1.0f64;
+        for j in 0..=top as u64 {
+            v.push(x);
+            if j >= k {
+                x = 0.0;
+            } else {
+                x *= (k - j) as f64 / (l - 2 - j) as f64;
+            }
+        }
+        v
+    };
+    let (phi, psi) = (ratio_product(mm - 1), ratio_product(n - 1));
+    // The block's weight 1/C(L−2, N−1), when it is not negligible.
+    let small = (n - 1).min(mm - 1);
+    let mut ln_c = 0.0f64;
+    for i in 0..small {
+        ln_c += ((l - 2 - i) as f64 / (i + 1) as f64).ln();
+        if ln_c > 745.0 {
+            break;
+        }
+    }
+    let block = if ln_c > 745.0 {
+        None
+    } else {
+        Some((
+            (-ln_c).exp(),
+            merged_survival(mm - 1, n - 1, 2, top),
+            merged_survival(mm, n, 1, top),
+        ))
+    };
+    let survival_at = |u: f64| -> f64 {
+        if u <= 0.0 {
+            return 1.0;
+        }
+        let mut main = 0.0;
+        let mut mean_min = 0.0;
+        for (k, pk) in poisson_window(u) {
+            mean_min += pk * k.min(l - 1) as f64;
+            if k >= 1 {
+                main += pk * (phi[k as usize - 1] + psi[k as usize - 1]);
+            }
+        }
+        let mut s = (-u).exp() * (1.0 - mean_min) + main;
+        if let Some((w, truth, naive)) = &block {
+            let mut d = 0.0;
+            for (i, pi) in poisson_window(2.0 * u) {
+                d += pi * (truth[i as usize] - naive[i as usize]);
+            }
+            s += w * d;
+        }
+        s
+    };
+    let mut out = Vec::with_capacity(bins);
+    let mut prev = 1.0;
+    for k in 1..=bins {
+        let s = survival_at(q * width * k as f64);
+        out.push(prev - s);
+        prev = s;
+    }
+    out
+}
+
+/// The last count of [`poisson_window`] for mean `u`.
+fn poisson_top(u: f64) -> usize {
+    (u + 40.0 * u.sqrt() + 60.0) as usize
+}
+
+/// `(k, P(X = k))` for `X ~ Poisson(u)` over every `k` whose probability is
+/// above 10⁻³⁰⁰, from the mode outwards (its value from Stirling's series,
+/// written so that nothing cancels: `k ln(1 + (u−k)/k) − (u − k)`).
+fn poisson_window(u: f64) -> Vec<(u64, f64)> {
+    let mode = u.floor() as u64;
+    let ln_mode = if mode == 0 {
+        -u
+    } else if mode < 20 {
+        let ln_fact: f64 = (2..=mode).map(|i| (i as f64).ln()).sum();
+        -u + mode as f64 * u.ln() - ln_fact
+    } else {
+        let k = mode as f64;
+        let x = 1.0 / k;
+        let stirling = x / 12.0 - x.powi(3) / 360.0 + x.powi(5) / 1260.0;
+        k * ((u - k) / k).ln_1p() - (u - k) - 0.5 * (2.0 * std::f64::consts::PI * k).ln() - stirling
+    };
+    let pm = ln_mode.exp();
+    let mut down = Vec::new();
+    let mut x = pm;
+    let mut k = mode;
+    while k > 0 {
+        x *= k as f64 / u;
+        k -= 1;
+        if x < 1e-300 {
+            break;
+        }
+        down.push((k, x));
+    }
+    let mut out: Vec<(u64, f64)> = down.into_iter().rev().collect();
+    out.push((mode, pm));
+    let (mut x, mut k) = (pm, mode);
+    loop {
+        k += 1;
+        x *= u / k as f64;
+        if x < 1e-300 || k as usize > poisson_top(u) {
+            break;
+        }
+        out.push((k, x));
+    }
+    out
+}
+
+/// `P(K > i)`, `i = 0..=top`, for `K = G₁ + … + G_g + K₂` with `G ~
+/// Geom(1/2)` (support ≥ 1) and `K₂` the first count of fair coin flips with
+/// at least `a` heads and `b` tails: `P(K₂ = n) = 2^(−n)[C(n−1, a−1) +
+/// C(n−1, b−1)]` for `n ≥ a + b`.
+fn merged_survival(a: u64, b: u64, geoms: u32, top: usize) -> Vec<f64> {
+    let mut pmf = vec![0.0; top + 1];
+    let start = a + b;
+    if start == 0 {
+        pmf[0] = 1.0;
+    } else if (start as usize) <= top {
+        // ln[2^(−n) C(n−1, r−1)] from n = a + b on, for r = a and r = b.
+        let first = |r: u64| -> Option<f64> {
+            (r >= 1).then(|| {
+                let lc: f64 = (0..(r - 1).min(start - r))
+                    .map(|i| ((start - 1 - i) as f64 / (i + 1) as f64).ln())
+                    .sum();
+                lc - start as f64 * std::f64::consts::LN_2
+            })
+        };
+        for r in [a, b] {
+            if let Some(mut lt) = first(r) {
+                for (nn, x) in pmf.iter_mut().enumerate().skip(start as usize) {
+                    *x += lt.exp();
+                    lt += (nn as f64 / (2.0 * (nn as f64 - r as f64 + 1.0))).ln();
+                }
+            }
+        }
+    }
+    for _ in 0..geoms {
+        // + Geom(1/2): g(n) = (g(n−1) + f(n−1))/2.
+        let mut g = vec![0.0; top + 1];
+        for nn in 1..=top {
+            g[nn] = 0.5 * (g[nn - 1] + pmf[nn - 1]);
+        }
+        pmf = g;
+    }
+    let mut cum = 0.0;
+    pmf.iter()
+        .map(|&x| {
+            cum += x;
+            (1.0 - cum).max(0.0)
+        })
+        .collect()
 }
 
 #[cfg(test)]

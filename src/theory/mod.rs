@@ -12,9 +12,11 @@
 pub mod asep;
 pub mod headway;
 pub mod pairs;
+pub mod ring;
 
 pub use headway::{Curve, TheoryTable};
 pub use pairs::{PairProbs, TheoryError, exact_flow};
+pub use ring::{ns_gap_law, ns_ring_gap_law, ns_ring_law};
 
 use crate::params::{Model, SimParams};
 

@@ -8,6 +8,10 @@ pub enum TheoryError {
     BrakeProbability(f64),
     #[error("--density must be in (0, 1) for the theory, got {0:?}")]
     Density(f64),
+    #[error(
+        "a ring of {length} sites needs between 1 and {length} - 1 vehicles for the exact ring law, got {vehicles}"
+    )]
+    Ring { length: u32, vehicles: u32 },
 }
 
 /// The 2-cluster steady state of the NS model with Vmax = 1 (eqs. 3–7) and the

@@ -1,0 +1,45 @@
+use super::{check_replicas, check_steps, default_warmup, measured_params, memory, progress};
+use crate::cli::{DEFAULT_REPLICAS, GapsArgs};
+use anyhow::Context;
+use ns_tui::measure::{DetectorMode, gap_replica};
+use ns_tui::report::{Format, GapReport};
+use rayon::prelude::*;
+
+/// `ns-tui gaps`: the gap of every vehicle after every time unit, in
+/// `--replicas` independent rings run in parallel, pooled in replica order
+/// (the output does not depend on the number of threads), with the exact
+/// laws beside it for NS with Vmax = 1.
+pub fn gaps(args: &GapsArgs) -> anyhow::Result<()> {
+    let params = measured_params(&args.sim, super::headway::DEFAULT_LENGTH)?;
+    let steps = check_steps(args.steps)?;
+    let gmax = u32::try_from(args.gmax).expect("clap bounds --gmax");
+    let replicas = check_replicas(args.replicas.unwrap_or(DEFAULT_REPLICAS))?;
+    // One ring per thread, as for `headway` (a gap histogram is far smaller
+    // than a detector's).
+    memory::check(
+        &params,
+        DetectorMode::Site(0),
+        memory::rings_at_once(replicas),
+    )?;
+    if let Some(path) = &args.out.output {
+        ns_tui::report::check_writable(path).context("--output")?;
+    }
+    let warmup = args.sim.warmup.unwrap_or_else(|| default_warmup(&params));
+    let bar = progress(replicas, "gaps");
+    let stats: Vec<_> = (0..replicas)
+        .into_par_iter()
+        .map(|k| {
+            let s = gap_replica(&params, k, warmup, steps, gmax);
+            bar.inc(1);
+            s
+        })
+        .collect();
+    bar.finish_and_clear();
+    let report = GapReport::build(&params, warmup, steps, gmax, &stats);
+    let text = match args.out.format {
+        Format::Csv => report.to_csv(),
+        Format::Json => report.to_json(),
+    };
+    super::write_out(args.out.output.as_deref(), text.as_bytes())?;
+    Ok(())
+}

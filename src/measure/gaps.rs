@@ -1,0 +1,109 @@
+//! The distance-headway (gap) distribution: the number of empty sites in
+//! front of each vehicle, counted over every vehicle at every time unit of
+//! the measuring window, per independent replica.
+//!
+//! Gaps of one ring are strongly correlated (neighbouring gaps share a jam,
+//! successive times share a configuration), so errors come from the spread
+//! between replicas, with the ratio estimator of [`super::ratio`] (every
+//! replica has the same number of samples, so it is the replicas' own
+//! standard error).
+
+use super::replicas::{Estimate, ratio};
+use crate::model::Engine;
+use crate::params::SimParams;
+use serde::{Deserialize, Serialize};
+
+/// What one replica contributes: gap counts for `g = 0..counts.len()` and
+/// the gaps beyond.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GapStats {
+    pub replica: u64,
+    /// Time units sampled (one sample of every vehicle each).
+    pub steps: u64,
+    pub counts: Vec<u64>,
+    pub overflow: u64,
+}
+
+impl GapStats {
+    /// Gaps counted.
+    pub fn samples(&self) -> u64 {
+        self.counts.iter().sum::<u64>() + self.overflow
+    }
+}
+
+/// The gaps of `positions` (vehicles in cyclic order on a ring of `length`
+/// sites) added to `counts`; gaps past the last entry go to `overflow`.
+pub fn count_gaps(positions: &[u32], length: u32, counts: &mut [u64], overflow: &mut u64) {
+    let n = positions.len();
+    for i in 0..n {
+        let (x, ahead) = (positions[i], positions[(i + 1) % n]);
+        let gap = if ahead > x {
+            ahead - x - 1
+        } else {
+            ahead + length - x - 1
+        };
+        match counts.get_mut(gap as usize) {
+            Some(c) => *c += 1,
+            None => *overflow += 1,
+        }
+    }
+}
+
+/// Replica `k`: `warmup` time units, then the gaps of every vehicle after
+/// each of `steps` time units, for `g ≤ gmax`.
+pub fn gap_replica(params: &SimParams, k: u64, warmup: u64, steps: u64, gmax: u32) -> GapStats {
+    let mut engine = Engine::replica(params, k);
+    engine.advance(warmup);
+    let mut counts = vec![0u64; gmax as usize + 1];
+    let mut overflow = 0;
+    for _ in 0..steps {
+        engine.advance(1);
+        count_gaps(
+            engine.positions(),
+            params.length(),
+            &mut counts,
+            &mut overflow,
+        );
+    }
+    GapStats {
+        replica: k,
+        steps,
+        counts,
+        overflow,
+    }
+}
+
+/// `P(g)` with its standard error for `g = 0..len`, pooled over replicas.
+pub fn gap_probabilities(replicas: &[GapStats], len: usize) -> Vec<Estimate> {
+    (0..len)
+        .map(|g| {
+            let pairs: Vec<(f64, f64)> = replicas
+                .iter()
+                .map(|r| {
+                    (
+                        r.counts.get(g).copied().unwrap_or(0) as f64,
+                        r.samples() as f64,
+                    )
+                })
+                .collect();
+            ratio(&pairs)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gaps_wrap_around_the_ring_and_sum_to_the_empty_sites() {
+        let mut c = vec![0u64; 4];
+        let mut over = 0;
+        count_gaps(&[1, 2, 5, 9], 10, &mut c, &mut over);
+        // Gaps 0 (1→2), 2 (2→5), 3 (5→9), 1 (9→1 around).
+        assert_eq!(c, vec![1, 1, 1, 1]);
+        let mut c = vec![0u64; 2];
+        count_gaps(&[0, 7], 10, &mut c, &mut over);
+        assert_eq!((c, over), (vec![0, 0], 2));
+    }
+}
