@@ -108,6 +108,13 @@ pub const TMAX: Limit = Limit {
     max: MAX_TMAX,
     unit: "time steps",
 };
+/// `gaps --gmax` (largest gap listed).
+pub const GMAX: Limit = Limit {
+    flag: "--gmax",
+    min: 1,
+    max: MAX_TMAX,
+    unit: "empty sites",
+};
 /// `--replicas`.
 pub const REPLICAS: Limit = Limit {
     flag: "--replicas",
@@ -196,6 +203,10 @@ pub enum ParamError {
         "--vmax {0}: theory is for Vmax 1 only (the paper's closed forms); measure Vmax {0} with `ns-tui headway --vmax {0}`"
     )]
     TheoryVmax(u64),
+    #[error(
+        "a ring of {length} sites needs between 1 and {length} - 1 vehicles for the exact ring law, got {vehicles}"
+    )]
+    Ring { length: u32, vehicles: u32 },
 }
 
 /// `p` if it is a probability: the rule of every braking probability.
@@ -209,7 +220,7 @@ fn brake_probability(p: f64) -> Result<f64, ParamError> {
 
 /// `p` if vehicles move at it (p < 1), which headways need: at p = 1 every
 /// vehicle stops for good after its first step.
-fn moving_probability(p: f64) -> Result<f64, ParamError> {
+pub(crate) fn moving_probability(p: f64) -> Result<f64, ParamError> {
     brake_probability(p)?;
     if p < 1.0 {
         Ok(p)

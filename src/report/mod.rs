@@ -5,6 +5,7 @@
 mod atomic;
 mod continuous;
 pub mod csv;
+mod gaps;
 mod headway;
 pub mod svg;
 
@@ -12,6 +13,7 @@ pub use atomic::{
     Output, OutputError, check_writable, warn, write_atomic, write_output, write_set,
 };
 pub use continuous::{AsepReport, BinRow};
+pub use gaps::{GapParams, GapReport, GapRow, GapSummary};
 pub use headway::{DistributionRow, HeadwayReport, ReportParams};
 
 use crate::measure::{Meter, Pool, ReplicaStats, Stationarity};

@@ -17,7 +17,7 @@ pub mod ring;
 
 pub use headway::{Curve, TheoryTable};
 pub use pairs::{PairProbs, exact_flow};
-pub use ring::ns_ring_law;
+pub use ring::{ns_gap_law, ns_ring_gap_law, ns_ring_law};
 
 use crate::params::{Model, SimParams};
 
