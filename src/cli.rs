@@ -45,7 +45,7 @@ pub enum Command {
     Bench(BenchArgs),
     /// Run the explorer headlessly on a key script and write an asciicast v2 recording.
     Record(RecordArgs),
-    /// Combine the JSON of `headway --shard K/N` runs into the JSON of the whole run.
+    /// Merge `--shard K/N` files (headway, sweep, figures) into the whole run's output.
     Merge(MergeArgs),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
     Completions(CompletionsArgs),
@@ -183,6 +183,9 @@ pub struct SweepArgs {
     #[arg(long, default_value_t = 4, value_name = "R", allow_hyphen_values = true,
           value_parser = int_in::<u64>(1, MAX_REPLICAS, "independent rings"))]
     pub replicas: u64,
+    /// Run only the jobs j with j mod N = K, where job j = i·R + k is replica k of density i; writes their statistics as JSON, which `ns-tui merge` combines into the sweep's output (in --format).
+    #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
+    pub shard: Option<String>,
     #[command(flatten)]
     pub out: OutputArgs,
 }
@@ -203,6 +206,9 @@ pub struct FiguresArgs {
     #[arg(long, value_name = "R", allow_hyphen_values = true,
           value_parser = int_in::<u64>(1, MAX_REPLICAS, "independent rings"))]
     pub replicas: Option<u64>,
+    /// Run only the jobs j with j mod N = K (job j = i·R + k: replica k of point i) and write their statistics to DIR/figures-shard-K-of-N.json; `ns-tui merge … -o DIR` writes the figures.
+    #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
+    pub shard: Option<String>,
 }
 
 #[derive(Debug, Clone, Args)]
@@ -251,10 +257,10 @@ pub struct RecordArgs {
 
 #[derive(Debug, Clone, Args)]
 pub struct MergeArgs {
-    /// JSON files written by `ns-tui headway --shard K/N --format json`, one per shard.
+    /// The N files of a sharded run, one per shard, in any order (`-` reads standard input): the JSON of `headway --shard K/N --format json`, or the files of `sweep --shard K/N` or `figures --shard K/N`.
     #[arg(required = true, value_name = "FILE")]
     pub files: Vec<PathBuf>,
-    /// Write to FILE (atomically) instead of stdout.
+    /// Write to FILE (atomically) instead of stdout; for figures shards, the existing directory to write the figures into.
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
 }

@@ -168,8 +168,14 @@ fn shards_merge_into_exactly_the_unsharded_run() {
         assert_eq!(err.lines().count(), 1, "{err}");
         assert!(err.contains(what), "{args:?}: {err}");
     };
-    refused(&["merge", &shards[0], &shards[1]], "replica 2 of 6");
-    refused(&["merge", &shards[0], &shards[1], &shards[1]], "both");
+    refused(
+        &["merge", &shards[0], &shards[1]],
+        "shard K = 2 of N = 3 missing",
+    );
+    refused(
+        &["merge", &shards[0], &shards[1], &shards[1]],
+        "shard 1/3 is given twice",
+    );
     let other = run(&[
         RUN.iter().map(|s| s.to_string()).collect::<Vec<_>>(),
         vec![

@@ -13,6 +13,7 @@ mod models;
 mod outputs;
 mod reference_engine;
 mod replicas_cli;
+mod shards;
 mod signals;
 mod statistics;
 mod tui;

@@ -1,14 +1,16 @@
-use super::check_replicas;
-use super::progress;
+use super::merge::{Read, bad, complete, parse, same_as_written, same_run};
+use super::shard::{Expect, check_jobs, check_replica};
+use super::{check_replicas, memory, parse_shard, progress};
 use crate::cli::FiguresArgs;
 use crate::input::BadInput;
 use anyhow::Context;
-use ns_tui::measure::{DetectorMode, Histogram, Run};
+use ns_tui::measure::{DetectorMode, HIST_CAP, Histogram, Pool, ReplicaStats, Run};
 use ns_tui::params::{Init, SimParams};
 use ns_tui::report::svg::{Figure, Mark, Series};
-use ns_tui::report::{csv, write_set};
+use ns_tui::report::{FIGURES_SHARD, FORMAT_VERSION, FiguresParamsWire, Shard, csv, write_set};
 use ns_tui::theory::PairProbs;
 use ns_tui::theory::headway::{eq18, most_probable_eq18};
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -48,35 +50,66 @@ fn key(vmax: u8, c: f64) -> Key {
     (vmax, (c * 1e6).round() as i64)
 }
 
-/// `ns-tui figures`: the paper's Figs. 1a, 1b, 2 and 3, as CSV + SVG.
-pub fn figures(args: &FiguresArgs) -> anyhow::Result<()> {
-    let dir = &args.out;
-    if !dir.is_dir() {
-        return Err(BadInput::new(format!(
-            "--out {}: {}",
-            dir.display(),
-            if dir.exists() {
-                "not a directory (figures are written into a directory)"
-            } else {
-                "directory does not exist (create it first)"
-            }
-        ))
-        .into());
+/// A validated `figures` run: the points every figure needs, each run
+/// once, and the shard of their jobs this run does.
+pub struct Plan {
+    quick: bool,
+    seed: u64,
+    size: Size,
+    replicas: u64,
+    /// The simulated densities of Fig. 3.
+    grid: Vec<f64>,
+    points: Vec<(Key, SimParams)>,
+    shard: Option<Shard>,
+}
+
+impl Plan {
+    /// Jobs j = i·R + k: replica k of point i.
+    fn jobs(&self) -> u64 {
+        self.points.len() as u64 * self.replicas
     }
-    ns_tui::report::check_writable(&dir.join("fig1a.csv"))
-        .with_context(|| format!("--out {}", dir.display()))?;
-    let size = if args.quick { QUICK } else { FULL };
-    let replicas = check_replicas(args.replicas.unwrap_or(if args.quick { 2 } else { 4 }))?;
+    fn job(&self, j: u64) -> (usize, u64) {
+        ((j / self.replicas) as usize, j % self.replicas)
+    }
+    fn expect(&self, i: usize) -> Expect<'_> {
+        Expect {
+            sim: &self.points[i].1,
+            warmup: self.size.warmup,
+            steps: self.size.steps,
+            mode: DetectorMode::All,
+            bins: None,
+        }
+    }
+    fn wire(&self) -> FiguresParamsWire {
+        FiguresParamsWire {
+            version: FORMAT_VERSION,
+            quick: self.quick,
+            seed: self.seed,
+            replicas: self.replicas,
+            shard: self.shard.map(|s| s.to_string()).unwrap_or_default(),
+        }
+    }
+}
+
+/// Every check of the options, before anything runs.
+fn plan(
+    quick: bool,
+    seed: u64,
+    replicas: Option<u64>,
+    shard: Option<&str>,
+) -> Result<Plan, BadInput> {
+    let size = if quick { QUICK } else { FULL };
+    let replicas = check_replicas(replicas.unwrap_or(if quick { 2 } else { 4 }))?;
     let grid: Vec<f64> = {
         let n = ((1.0 - 2.0 * size.fig3_step) / size.fig3_step + 1e-9).round() as usize;
         (0..=n)
             .map(|i| ((size.fig3_step * (i + 1) as f64) * 1e9).round() / 1e9)
             .collect()
     };
-    let mut jobs: BTreeMap<Key, SimParams> = BTreeMap::new();
-    let mut want = |vmax: u8, c: f64| -> anyhow::Result<()> {
-        let p = SimParams::new(vmax as u64, P, c, size.length, args.seed, Init::Random)?;
-        jobs.insert(key(vmax, c), p);
+    let mut points: BTreeMap<Key, SimParams> = BTreeMap::new();
+    let mut want = |vmax: u8, c: f64| -> Result<(), BadInput> {
+        let p = SimParams::new(vmax as u64, P, c, size.length, seed, Init::Random)?;
+        points.insert(key(vmax, c), p);
         Ok(())
     };
     for &c in FIG1A.iter().chain(&FIG1B) {
@@ -89,26 +122,244 @@ pub fn figures(args: &FiguresArgs) -> anyhow::Result<()> {
         want(1, c)?;
         want(5, c)?;
     }
-    let jobs: Vec<(Key, SimParams)> = jobs.into_iter().collect();
-    // Every point pools `replicas` independent rings (replica k of --seed).
-    let work: Vec<(usize, u64)> = (0..jobs.len())
-        .flat_map(|i| (0..replicas).map(move |k| (i, k)))
+    let points: Vec<(Key, SimParams)> = points.into_iter().collect();
+    let jobs = points.len() as u64 * replicas;
+    let shard = shard.map(|s| parse_shard(s, jobs)).transpose()?;
+    Ok(Plan {
+        quick,
+        seed,
+        size,
+        replicas,
+        grid,
+        points,
+        shard,
+    })
+}
+
+/// A figures shard's file (`figures --shard K/N`): per point (Vmax,
+/// density), the replica statistics of this shard's jobs.
+#[derive(Serialize, Deserialize)]
+struct ShardFile {
+    kind: String,
+    params: FiguresParamsWire,
+    points: Vec<ShardPoint>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct ShardPoint {
+    vmax: u8,
+    density: f64,
+    replica_data: Vec<ReplicaStats>,
+}
+
+/// `ns-tui figures`: the paper's Figs. 1a, 1b, 2 and 3, as CSV + SVG; with
+/// `--shard K/N`, the statistics of the jobs j ≡ K (mod N) only, for
+/// `merge`.
+pub fn figures(args: &FiguresArgs) -> anyhow::Result<()> {
+    let dir = &args.out;
+    check_dir(dir, "--out")?;
+    let plan = plan(args.quick, args.seed, args.replicas, args.shard.as_deref())?;
+    let shard_path = plan
+        .shard
+        .map(|s| dir.join(format!("figures-shard-{}-of-{}.json", s.k, s.n)));
+    ns_tui::report::check_writable(shard_path.as_deref().unwrap_or(&dir.join("fig1a.csv")))
+        .with_context(|| format!("--out {}", dir.display()))?;
+    let jobs: Vec<u64> = (0..plan.jobs())
+        .filter(|&j| plan.shard.is_none_or(|s| s.holds(j)))
         .collect();
-    let bar = progress(work.len() as u64, "figures");
-    let hists = super::par_map_by_cost(
-        &work,
-        |&(i, _)| jobs[i].1.vehicles() as u64 * jobs[i].1.vmax() as u64,
-        |&(i, k)| {
-            let run = Run::replica(&jobs[i].1, k, size.warmup, size.steps, DetectorMode::All);
+    // Every point's replicas are kept to the end: counts up to the longest
+    // headway watched.
+    let entries = (plan.size.warmup + plan.size.steps).min(HIST_CAP as u64);
+    // The figures' rings are of fixed sizes; what grows is --replicas.
+    let ring = plan
+        .points
+        .iter()
+        .map(|(_, p)| memory::per_ring(p, DetectorMode::All))
+        .max()
+        .unwrap_or(0);
+    let need = ring
+        .saturating_mul(memory::rings_at_once(jobs.len() as u64))
+        .saturating_add((jobs.len() as u64).saturating_mul(memory::replica_bytes(entries)));
+    memory::check_bytes(
+        need,
+        &format!(
+            "figures --replicas {} ({} runs, their statistics kept to the end)",
+            plan.replicas,
+            jobs.len()
+        ),
+        "use fewer --replicas, or shards: --shard K/N",
+    )?;
+    let bar = progress(jobs.len() as u64, "figures");
+    let stats = super::par_map_by_cost(
+        &jobs,
+        |&j| {
+            let p = &plan.points[plan.job(j).0].1;
+            p.vehicles() as u64 * p.vmax() as u64
+        },
+        |&j| {
+            let (i, k) = plan.job(j);
+            let s = Run::replica(
+                &plan.points[i].1,
+                k,
+                plan.size.warmup,
+                plan.size.steps,
+                DetectorMode::All,
+            )
+            .stats();
             bar.inc(1);
-            run.detector.histogram().clone()
+            s
         },
     );
-    let mut results: BTreeMap<Key, Histogram> = BTreeMap::new();
-    for (&(i, _), h) in work.iter().zip(&hists) {
-        results.entry(jobs[i].0).or_default().merge(h);
-    }
     bar.finish_and_clear();
+    let mut per_point: Vec<Vec<ReplicaStats>> = vec![Vec::new(); plan.points.len()];
+    for (&j, s) in jobs.iter().zip(stats) {
+        per_point[plan.job(j).0].push(s);
+    }
+    match shard_path {
+        Some(path) => {
+            let file = ShardFile {
+                kind: FIGURES_SHARD.to_string(),
+                params: plan.wire(),
+                points: plan
+                    .points
+                    .iter()
+                    .zip(per_point)
+                    .map(|(((vmax, _), p), replica_data)| ShardPoint {
+                        vmax: *vmax,
+                        density: p.density(),
+                        replica_data,
+                    })
+                    .collect(),
+            };
+            let text = serde_json::to_string_pretty(&file)? + "\n";
+            ns_tui::report::write_atomic(&path, text.as_bytes())
+                .with_context(|| format!("--out {}", dir.display()))?;
+        }
+        None => write_figures(&plan, per_point, dir)?,
+    }
+    Ok(())
+}
+
+/// Refuses a `dir` that is not an existing directory, naming `option`.
+fn check_dir(dir: &Path, option: &str) -> Result<(), BadInput> {
+    if dir.is_dir() {
+        return Ok(());
+    }
+    Err(BadInput::new(format!(
+        "{option} {}: {}",
+        dir.display(),
+        if dir.exists() {
+            "not a directory (figures are written into a directory)"
+        } else {
+            "directory does not exist (create it first)"
+        }
+    )))
+}
+
+/// `merge` of figures shards: each file's params through [`plan`], every
+/// replica checked against its point's run, all shards once; then the
+/// figures, written into `-o DIR`.
+pub fn merge_shards(reads: &[Read], output: Option<&Path>) -> anyhow::Result<()> {
+    let dir = output.ok_or_else(|| {
+        BadInput::new("merging figures shards writes 8 files: give their directory with -o DIR")
+    })?;
+    check_dir(dir, "-o")?;
+    ns_tui::report::check_writable(&dir.join("fig1a.csv"))
+        .with_context(|| format!("-o {}", dir.display()))?;
+    let mut first: Option<(String, Plan)> = None;
+    let mut parts = Vec::new();
+    let mut per_point: Vec<Vec<ReplicaStats>> = Vec::new();
+    for r in reads {
+        let file: ShardFile = parse(r)?;
+        let w = &file.params;
+        let mut plan = plan(w.quick, w.seed, Some(w.replicas), Some(&w.shard)).map_err(|e| {
+            bad(
+                &r.name,
+                format_args!("params are not a valid figures run: {e}"),
+            )
+        })?;
+        same_as_written(&r.name, w, &plan.wire())?;
+        let shard = plan.shard.expect("parsed from params.shard");
+        if file.points.len() != plan.points.len() {
+            return Err(bad(
+                &r.name,
+                format_args!(
+                    "{} points, not the {} of the figures",
+                    file.points.len(),
+                    plan.points.len()
+                ),
+            )
+            .into());
+        }
+        let mut jobs = Vec::new();
+        for (i, pt) in file.points.iter().enumerate() {
+            let ((vmax, _), p) = &plan.points[i];
+            if pt.vmax != *vmax || pt.density.to_bits() != p.density().to_bits() {
+                return Err(bad(
+                    &r.name,
+                    format_args!(
+                        "point {i} is Vmax {} at density {:?}, not Vmax {vmax} at {:?}",
+                        pt.vmax,
+                        pt.density,
+                        p.density()
+                    ),
+                )
+                .into());
+            }
+            let expect = plan.expect(i);
+            for s in &pt.replica_data {
+                if s.replica >= plan.replicas {
+                    return Err(bad(
+                        &r.name,
+                        format_args!(
+                            "point {i}: replica {} is beyond params.replicas = {}",
+                            s.replica, plan.replicas
+                        ),
+                    )
+                    .into());
+                }
+                check_replica(&expect, s).map_err(|m| {
+                    bad(
+                        &r.name,
+                        format_args!("point {i}, replica {}: {m}", s.replica),
+                    )
+                })?;
+                jobs.push(i as u64 * plan.replicas + s.replica);
+            }
+        }
+        check_jobs(&jobs, plan.jobs(), Some(shard), "job").map_err(|m| bad(&r.name, m))?;
+        plan.shard = None;
+        match &first {
+            None => {
+                per_point = vec![Vec::new(); plan.points.len()];
+                first = Some((r.name.clone(), plan));
+            }
+            Some((f0, p0)) => {
+                let mut a = p0.wire();
+                let mut b = plan.wire();
+                a.shard.clear();
+                b.shard.clear();
+                same_run(&r.name, f0, &a, &b)?;
+            }
+        }
+        parts.push((shard, r.name.clone()));
+        for (i, pt) in file.points.into_iter().enumerate() {
+            per_point[i].extend(pt.replica_data);
+        }
+    }
+    complete(&parts)?;
+    let (_, plan) = first.expect("at least one file");
+    write_figures(&plan, per_point, dir)
+}
+
+/// The eight files of the figures from every point's replicas: one function
+/// for `figures` and `merge`.
+fn write_figures(plan: &Plan, per_point: Vec<Vec<ReplicaStats>>, dir: &Path) -> anyhow::Result<()> {
+    let grid = &plan.grid;
+    let mut results: BTreeMap<Key, Histogram> = BTreeMap::new();
+    for ((key, p), stats) in plan.points.iter().zip(per_point) {
+        results.insert(*key, Pool::new(stats, p.length()).histogram());
+    }
     let hist = |vmax: u8, c: f64| &results[&key(vmax, c)];
 
     // Every figure is drawn first and the eight files are written as one
@@ -159,7 +410,7 @@ pub fn figures(args: &FiguresArgs) -> anyhow::Result<()> {
     let fine: Vec<f64> = (1..200).map(|i| i as f64 / 200.0).collect();
     let mut text = String::from("density,tmp_eq18,tmp_sim_vmax1,tmp_sim_vmax5\n");
     let mut theory_pts = Vec::new();
-    let mut all: Vec<f64> = fine.iter().chain(&grid).copied().collect();
+    let mut all: Vec<f64> = fine.iter().chain(grid).copied().collect();
     all.sort_by(f64::total_cmp);
     all.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
     for &c in &all {

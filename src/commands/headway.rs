@@ -1,10 +1,11 @@
 use super::{
-    check_bin, check_replicas, check_steps, check_tmax, default_warmup, measured_params, memory,
-    parse_shard, progress,
+    check_bin, check_replicas, check_steps, check_tmax, check_warmup, default_warmup,
+    measured_params, memory, parse_shard, progress,
 };
 use crate::cli::{DEFAULT_REPLICAS, HeadwayArgs};
+use crate::input::BadInput;
 use anyhow::Context;
-use ns_tui::measure::{AsepRun, DetectorMode, Pool, Run, Stationarity};
+use ns_tui::measure::{AsepRun, DetectorMode, HIST_CAP, Pool, Run, Stationarity};
 use ns_tui::report::{AsepReport, Format, HeadwayReport, ReportParams};
 use rayon::prelude::*;
 
@@ -12,10 +13,25 @@ use rayon::prelude::*;
 /// far below the statistical error of a default run.
 pub const DEFAULT_LENGTH: u64 = 10_000;
 
-/// `ns-tui headway`: `--replicas` independent runs in parallel, pooled, with
-/// their histogram beside the theory (the ASEP's binned, as time is
-/// continuous).
-pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
+/// A validated headway run: what `headway` runs, and what `merge` holds a
+/// shard's parameters to (they pass through this same function).
+pub struct Plan {
+    pub params: ReportParams,
+    /// ASEP: the bin width and the number of bins up to --tmax.
+    pub bins: Option<(f64, usize)>,
+    pub format: Format,
+}
+
+impl Plan {
+    /// The replicas this run (or shard) simulates.
+    pub fn replicas(&self) -> impl Iterator<Item = u64> + '_ {
+        let shard = self.params.shard;
+        (0..self.params.replicas).filter(move |&k| shard.is_none_or(|s| s.holds(k)))
+    }
+}
+
+/// Every check of `headway`'s options, before anything is allocated.
+pub fn plan(args: &HeadwayArgs) -> Result<Plan, BadInput> {
     let params = measured_params(&args.sim, DEFAULT_LENGTH)?;
     let steps = check_steps(args.steps)?;
     let tmax = check_tmax(args.tmax)?;
@@ -27,25 +43,54 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
         .as_deref()
         .map(|s| parse_shard(s, replicas))
         .transpose()?;
-    // Replicas run one ring per thread: that many rings at once.
-    let n = shard.map_or(replicas, |(i, n)| (replicas + n - 1 - i) / n);
-    memory::check(&params, mode, memory::rings_at_once(n))?;
     // A shard is only useful to `merge`, which reads JSON: a CSV shard
     // would be a partial distribution nothing can combine.
     if shard.is_some() && args.out.format != Format::Json {
-        return Err(crate::input::BadInput::new(
+        return Err(BadInput::new(
             "--shard writes part of a run for `ns-tui merge`, which reads JSON: add --format json",
-        )
-        .into());
+        ));
     }
+    let warmup = match args.sim.warmup {
+        Some(w) => check_warmup(w)?,
+        None => default_warmup(&params),
+    };
+    let mut rp = ReportParams::new(&params, warmup, steps, mode, tmax, replicas);
+    rp.shard = shard;
+    rp.bin = bins.map(|(width, _)| width);
+    Ok(Plan {
+        params: rp,
+        bins,
+        format: args.out.format,
+    })
+}
+
+/// `ns-tui headway`: `--replicas` independent runs in parallel, pooled, with
+/// their histogram beside the theory (the ASEP's binned, as time is
+/// continuous).
+pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
+    let plan = plan(args)?;
+    let rp = &plan.params;
+    let (params, mode) = (&rp.sim, rp.detector);
+    let ks: Vec<u64> = plan.replicas().collect();
+    // Replicas run one ring per thread: that many rings at once; every
+    // replica's statistics are kept to the end (for the ASEP up to one
+    // count per bin, as its detector holds).
+    let entries = match plan.bins {
+        Some((_, bins)) => bins as u64,
+        None => (rp.warmup + rp.steps).min(HIST_CAP as u64),
+    };
+    let extra = memory::Extra {
+        per_ring: plan.bins.map_or(0, |(_, b)| 8 * b as u64),
+        kept: (ks.len() as u64).saturating_mul(memory::replica_bytes(entries)),
+        what: format!("the statistics of {} replicas", ks.len()),
+        options: "fewer --replicas (or shards: --shard K/N), a larger --bin",
+    };
+    memory::check_with(params, mode, memory::rings_at_once(ks.len() as u64), &extra)?;
     // Fail on an unusable output path before a long simulation, not after it.
     if let Some(path) = &args.out.output {
         ns_tui::report::check_writable(path).context("--output")?;
     }
-    let warmup = args.sim.warmup.unwrap_or_else(|| default_warmup(&params));
-    let ks: Vec<u64> = (0..replicas)
-        .filter(|k| shard.is_none_or(|(i, n)| k % n == i))
-        .collect();
+    let (warmup, steps) = (rp.warmup, rp.steps);
     let bar = progress(ks.len() as u64, "headway");
     // Replicas run on all cores; each result depends only on (seed, k) and
     // they are pooled in replica order, so the output is the same for any
@@ -53,30 +98,38 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     let stats: Vec<_> = ks
         .par_iter()
         .map(|&k| {
-            let s = match bins {
+            let s = match plan.bins {
                 Some((width, bins)) => {
-                    AsepRun::replica(&params, k, warmup, steps, mode, width, bins).stats()
+                    AsepRun::replica(params, k, warmup, steps, mode, width, bins).stats()
                 }
-                None => Run::replica(&params, k, warmup, steps, mode).stats(),
+                None => Run::replica(params, k, warmup, steps, mode).stats(),
             };
             bar.inc(1);
             s
         })
         .collect();
     bar.finish_and_clear();
-    let mut rp = ReportParams::new(&params, warmup, steps, mode, tmax, replicas);
-    rp.shard = shard.map(|(i, n)| format!("{i}/{n}"));
-    rp.bin = bins.map(|(width, _)| width);
     let pool = Pool::new(stats, params.length());
-    let text = if rp.bin.is_some() {
-        let report = AsepReport::build(&params, rp, &pool);
+    let text = report(&plan, &pool);
+    super::write_out(args.out.output.as_deref(), text.as_bytes())?;
+    Ok(())
+}
+
+/// The report of a run's replicas in its format, with the warnings on
+/// stderr: one function for `headway` and `merge`, so a merged run is the
+/// unsharded one byte for byte.
+pub fn report(plan: &Plan, pool: &Pool) -> String {
+    let (params, rp) = (&plan.params.sim, plan.params.clone());
+    let steps = rp.steps;
+    if rp.bin.is_some() {
+        let report = AsepReport::build(params, rp, pool);
         warn_if_drifting(report.summary.stationarity);
-        match args.out.format {
+        match plan.format {
             Format::Csv => report.to_csv(),
             Format::Json => report.to_json(),
         }
     } else {
-        let report = HeadwayReport::build(&params, rp, &pool);
+        let report = HeadwayReport::build(params, rp, pool);
         warn_if_drifting(report.summary.stationarity);
         warn_if_truncated(&report);
         warn_if_finite_size(&report, params.length());
@@ -85,13 +138,11 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
                 "warning: no headway ended in the {steps}-step window at the detector; raise --steps"
             );
         }
-        match args.out.format {
+        match plan.format {
             Format::Csv => report.to_csv(),
             Format::Json => report.to_json(),
         }
-    };
-    super::write_out(args.out.output.as_deref(), text.as_bytes())?;
-    Ok(())
+    }
 }
 
 /// The stationarity check's warning, on stderr.

@@ -18,17 +18,35 @@ const PER_SITE_ALL: u64 = 8;
 /// Histograms, tables, the binary itself.
 const FIXED: u64 = 64 << 20;
 
-/// The memory a run of `params` with `mode` needs, in bytes: an upper
-/// estimate. Measured peak RSS for Vmax 8, c 0.5: 112 MB (one detector) and
-/// 440 MB (all bonds) at L = 2^24, where this gives 173 MB and 508 MB.
-pub fn estimate(params: &SimParams, mode: DetectorMode) -> u64 {
+/// Extra bytes per vehicle while `--init stationary` draws the start: the
+/// moving vehicles, the cut points and parts of the gap composition (at most
+/// N each) and the gaps themselves, alive together before the engine's own
+/// arrays (`model/stationary.rs`).
+const PER_VEHICLE_STATIONARY: u64 = 4 + 4 + 8 + 8;
+
+/// The memory of one ring of `params` with `mode`, in bytes, without the
+/// fixed part: an upper estimate. Measured peak RSS for Vmax 8, c 0.5:
+/// 112 MB (one detector) and 440 MB (all bonds) at L = 2^24, where this
+/// plus `FIXED` gives 173 MB and 508 MB.
+pub fn per_ring(params: &SimParams, mode: DetectorMode) -> u64 {
     let n = params.vehicles() as u64;
     let l = params.length() as u64;
     let detector = match mode {
         DetectorMode::All => n * PER_VEHICLE_PER_VMAX_ALL * params.vmax() as u64 + l * PER_SITE_ALL,
         DetectorMode::Site(_) => 0,
     };
-    FIXED + n * PER_VEHICLE + detector
+    let start = match params.init() {
+        ns_tui::params::Init::Stationary => n * PER_VEHICLE_STATIONARY,
+        _ => 0,
+    };
+    n * PER_VEHICLE + detector + start
+}
+
+/// Bytes of one replica's statistics kept until the end of a run
+/// ([`ns_tui::measure::ReplicaStats`]): its counts, at most `entries` of
+/// them, and a fixed part.
+pub fn replica_bytes(entries: u64) -> u64 {
+    256 + 8 * entries
 }
 
 /// `NS_TUI_MAX_MEMORY` (bytes, or with a `K`, `M`, `G` suffix), a cap a user
@@ -82,14 +100,36 @@ fn gb(bytes: u64) -> String {
 /// thread, so a run of R replicas holds `min(R, threads)` rings
 /// ([`rings_at_once`]).
 pub fn check(params: &SimParams, mode: DetectorMode, rings: u64) -> Result<(), BadInput> {
+    check_with(params, mode, rings, &Extra::default())
+}
+
+/// What a run holds besides its rings: per ring (an ASEP detector's bins),
+/// and for the whole run (every replica's statistics, kept to the end), with
+/// what it is and the options that set it, for the message.
+#[derive(Debug, Default)]
+pub struct Extra {
+    pub per_ring: u64,
+    pub kept: u64,
+    pub what: String,
+    pub options: &'static str,
+}
+
+/// As [`check`], with the run's [`Extra`] memory counted too.
+pub fn check_with(
+    params: &SimParams,
+    mode: DetectorMode,
+    rings: u64,
+    extra: &Extra,
+) -> Result<(), BadInput> {
     let rings = rings.max(1);
-    let need = estimate(params, mode)
-        .saturating_sub(FIXED)
+    let need = per_ring(params, mode)
+        .saturating_add(extra.per_ring)
         .saturating_mul(rings)
+        .saturating_add(extra.kept)
         .saturating_add(FIXED);
     match available() {
         Some(have) if need > have => Err(BadInput::new(format!(
-            "--length {} needs about {} of memory for this run ({} vehicles{}{}), more than the {} available: use a smaller --length{} (or --detector J)",
+            "--length {} needs about {} of memory for this run ({} vehicles{}{}{}), more than the {} available: use a smaller --length{}{} (or --detector J)",
             params.length(),
             gb(need),
             params.vehicles(),
@@ -103,12 +143,41 @@ pub fn check(params: &SimParams, mode: DetectorMode, rings: u64) -> Result<(), B
             } else {
                 String::new()
             },
+            if extra.what.is_empty() {
+                String::new()
+            } else {
+                format!(", {}", extra.what)
+            },
             gb(have),
+            if extra.options.is_empty() {
+                String::new()
+            } else {
+                format!(", {}", extra.options)
+            },
             if rings > 1 {
                 " or RAYON_NUM_THREADS"
             } else {
                 ""
             },
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// Refuses to hold `need` bytes (besides the fixed part) when less is
+/// available; `what` says what they are for, `fix` what to change.
+pub fn check_bytes(need: u64, what: &str, fix: &str) -> Result<(), BadInput> {
+    let need = need.saturating_add(FIXED);
+    match available() {
+        Some(have) if need > have => Err(BadInput::new(format!(
+            "{what} needs about {} of memory, more than the {} available{}",
+            gb(need),
+            gb(have),
+            if fix.is_empty() {
+                String::new()
+            } else {
+                format!(": {fix}")
+            }
         ))),
         _ => Ok(()),
     }

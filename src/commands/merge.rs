@@ -1,200 +1,166 @@
-use crate::cli::MergeArgs;
-use crate::input::BadInput;
-use anyhow::Context;
-use ns_tui::measure::{Pool, ReplicaStats};
-use ns_tui::report::{AsepReport, HeadwayReport, ReportParams};
-use serde::Deserialize;
-use std::collections::BTreeMap;
-use thiserror::Error;
+//! `ns-tui merge`: shards back into the output of the whole run.
+//!
+//! Three kinds of file are merged, each into what the unsharded command
+//! writes, byte for byte: the JSON of `headway --shard K/N` (replicas), and
+//! the files of `sweep --shard K/N` and `figures --shard K/N` ((point,
+//! replica) jobs). Nothing in a file is trusted: it is read with a size cap,
+//! its `params` go through the command's own validation (the same functions
+//! as the command line), and every replica's statistics are checked against
+//! them ([`super::shard::check_replica`]). The files must be all N shards of
+//! one run, each once; missing or repeated ones are named by their K.
 
-/// Shards that do not make up one run: refused, naming the file and what
-/// is wrong.
-#[derive(Debug, Error)]
-pub enum MergeError {
-    #[error("{file}: not the JSON of `ns-tui headway --format json` ({reason})")]
-    NotAReport { file: String, reason: String },
-    #[error("{file}: different parameters from {first}: params.{key} is {theirs}, not {ours}")]
-    Params {
-        file: String,
-        first: String,
-        key: String,
-        ours: String,
-        theirs: String,
-    },
-    #[error("replica {replica} is in both {a} and {b} (overlapping shards)")]
-    Overlap { replica: u64, a: String, b: String },
-    #[error("replica {replica} of {total} is in none of the files (missing shard)")]
-    Missing { replica: u64, total: u64 },
-    #[error("{file}: replica {replica} is inconsistent: {what}")]
-    Inconsistent {
-        file: String,
-        replica: u64,
-        what: String,
-    },
-    #[error("replica {replica} is beyond params.replicas = {total} in {file}")]
-    Extra {
-        replica: u64,
-        total: u64,
-        file: String,
-    },
+use super::shard::{self, MAX_SHARD_BYTES, PARSED_PER_TEXT_BYTE};
+use crate::cli::{HeadwayArgs, MergeArgs, OutputArgs, SimArgs};
+use crate::input::{BadInput, printable};
+use ns_tui::measure::{Pool, ReplicaStats};
+use ns_tui::report::{
+    FIGURES_SHARD, FORMAT_VERSION, Format, ReportParamsWire, SWEEP_SHARD, Shard, read_bounded,
+};
+use serde::Deserialize;
+use serde::de::DeserializeOwned;
+
+/// A file's first look: what it is and which version.
+#[derive(Deserialize)]
+struct Head {
+    #[serde(default)]
+    kind: Option<String>,
+    #[serde(default)]
+    params: Option<HeadParams>,
 }
 
-/// What a shard file must hold; everything else in it is recomputed.
 #[derive(Deserialize)]
-struct Shard {
-    params: ReportParams,
+struct HeadParams {
+    #[serde(default)]
+    version: Option<serde_json::Value>,
+}
+
+/// What `merge` reads of a headway report; everything else is recomputed.
+#[derive(Deserialize)]
+struct HeadwayFile {
+    params: ReportParamsWire,
     replica_data: Vec<ReplicaStats>,
 }
 
-impl From<MergeError> for BadInput {
-    fn from(e: MergeError) -> Self {
-        BadInput::new(e.to_string())
+/// A file read and recognised, not yet validated.
+pub struct Read {
+    pub name: String,
+    pub kind: Kind,
+    pub text: Vec<u8>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Headway,
+    Sweep,
+    Figures,
+}
+
+impl Kind {
+    fn name(self) -> &'static str {
+        match self {
+            Kind::Headway => "a headway report (`headway --format json`)",
+            Kind::Sweep => "a sweep shard (`sweep --shard K/N`)",
+            Kind::Figures => "a figures shard (`figures --shard K/N`)",
+        }
     }
 }
 
-/// `ns-tui merge`: the union of the shards' replicas, reported exactly as
-/// the unsharded run reports them. Refusals are bad input (exit 2).
+/// `file: message` as bad input (exit 2).
+pub fn bad(file: &str, msg: impl std::fmt::Display) -> BadInput {
+    BadInput::new(printable(&format!("{file}: {msg}")))
+}
+
+/// The file's typed content, or a message naming the file and the place.
+pub fn parse<T: DeserializeOwned>(r: &Read) -> Result<T, BadInput> {
+    serde_json::from_slice(&r.text)
+        .map_err(|e| bad(&r.name, format_args!("{} ({e})", r.kind.name())))
+}
+
+fn recognise(name: String, text: Vec<u8>) -> Result<Read, BadInput> {
+    let head: Head = serde_json::from_slice(&text).map_err(|e| {
+        bad(
+            &name,
+            format_args!("not the JSON of an ns-tui run or shard ({e})"),
+        )
+    })?;
+    let kind = match head.kind.as_deref() {
+        None => Kind::Headway,
+        Some(SWEEP_SHARD) => Kind::Sweep,
+        Some(FIGURES_SHARD) => Kind::Figures,
+        Some(other) => {
+            return Err(bad(
+                &name,
+                format_args!(
+                    "kind '{}' is not one merge reads ('{SWEEP_SHARD}', '{FIGURES_SHARD}', or a headway report)",
+                    cut(other)
+                ),
+            ));
+        }
+    };
+    let version = head.params.and_then(|p| p.version);
+    match version {
+        Some(v) if v.as_u64() == Some(FORMAT_VERSION) => Ok(Read { name, kind, text }),
+        Some(v) => Err(bad(
+            &name,
+            format_args!(
+                "params.version {} is not {FORMAT_VERSION}, the only format this ns-tui reads (merge with the ns-tui that wrote it)",
+                cut(&v.to_string())
+            ),
+        )),
+        None => Err(bad(
+            &name,
+            "no params.version: not the JSON of an ns-tui run or shard (or written before shards had a version: rerun it)",
+        )),
+    }
+}
+
+/// At most 60 characters of a value shown in a message.
+pub fn cut(s: &str) -> String {
+    match s.char_indices().nth(60) {
+        Some((i, _)) => format!("{}…", &s[..i]),
+        None => s.to_string(),
+    }
+}
+
+/// `ns-tui merge`: the union of the shards, reported exactly as the
+/// unsharded run reports it. Refusals are bad input (exit 2).
 pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
-    merge_files(args).map_err(|e| match e.downcast::<MergeError>() {
-        Ok(m) => BadInput::from(m).into(),
-        Err(other) => other,
-    })
-}
-
-fn merge_files(args: &MergeArgs) -> anyhow::Result<()> {
-    let mut first: Option<(String, ReportParams, serde_json::Value)> = None;
-    let mut owner: BTreeMap<u64, String> = BTreeMap::new();
-    let mut all = Vec::new();
+    let mut reads = Vec::new();
+    let mut parsed = 0u64;
     for path in &args.files {
-        let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {name}"))?;
-        let shard: Shard = serde_json::from_str(&text).map_err(|e| MergeError::NotAReport {
-            file: name.clone(),
-            reason: e.to_string(),
-        })?;
-        let mut params = shard.params;
-        params.shard = None;
-        let value = serde_json::to_value(&params).expect("params serialise");
-        match &first {
-            None => first = Some((name.clone(), params.clone(), value)),
-            Some((first_name, _, first_value)) => {
-                if let Some((key, ours, theirs)) = first_difference(first_value, &value) {
-                    return Err(MergeError::Params {
-                        file: name,
-                        first: first_name.clone(),
-                        key,
-                        ours,
-                        theirs,
-                    }
-                    .into());
-                }
-            }
-        }
-        for r in shard.replica_data {
-            if r.replica >= params.replicas {
-                return Err(MergeError::Extra {
-                    replica: r.replica,
-                    total: params.replicas,
-                    file: name,
-                }
-                .into());
-            }
-            if let Some(what) = inconsistency(&params, &r) {
-                return Err(MergeError::Inconsistent {
-                    file: name,
-                    replica: r.replica,
-                    what,
-                }
-                .into());
-            }
-            if let Some(a) = owner.insert(r.replica, name.clone()) {
-                return Err(MergeError::Overlap {
-                    replica: r.replica,
-                    a,
-                    b: name,
-                }
-                .into());
-            }
-            all.push(r);
-        }
+        let name = match path.to_str() {
+            Some("-") => "standard input".to_string(),
+            _ => path.display().to_string(),
+        };
+        let text = read_bounded(path, MAX_SHARD_BYTES, "shard file")
+            .map_err(|e| BadInput::new(printable(&e.to_string())))?;
+        // Everything parsed stays until the end: count it before parsing.
+        parsed = parsed.saturating_add(text.len() as u64 * PARSED_PER_TEXT_BYTE);
+        super::memory::check_bytes(parsed, &format!("merging the files up to {name}"), "")?;
+        reads.push(recognise(name, text)?);
     }
-    let (_, params, _) = first.expect("clap requires at least one file");
-    if let Some(k) = (0..params.replicas).find(|k| !owner.contains_key(k)) {
-        return Err(MergeError::Missing {
-            replica: k,
-            total: params.replicas,
-        }
+    let first = reads.first().expect("clap requires at least one file");
+    if let Some(other) = reads.iter().find(|r| r.kind != first.kind) {
+        return Err(bad(
+            &other.name,
+            format_args!(
+                "is {}, but {} is {}",
+                other.kind.name(),
+                first.name,
+                first.kind.name()
+            ),
+        )
         .into());
     }
-    let sim = params.sim_params().ok_or_else(|| MergeError::NotAReport {
-        file: args.files[0].display().to_string(),
-        reason: "its params are not a valid run".into(),
-    })?;
-    let pool = Pool::new(all, params.length);
-    let json = if sim.model().is_continuous() {
-        let report = AsepReport::build(&sim, params, &pool);
-        super::headway::warn_if_drifting(report.summary.stationarity);
-        report.to_json()
-    } else {
-        let report = HeadwayReport::build(&sim, params, &pool);
-        super::headway::warn_if_drifting(report.summary.stationarity);
-        report.to_json()
-    };
-    super::write_out(args.output.as_deref(), json.as_bytes())?;
-    Ok(())
-}
-
-/// What makes a replica's statistics impossible for a run of `params`, if
-/// anything: they must be what `ns-tui headway` with these parameters writes.
-fn inconsistency(params: &ReportParams, r: &ReplicaStats) -> Option<String> {
-    let samples: u64 = r.counts.iter().sum::<u64>() + r.overflow;
-    let crossings = samples + r.unseen;
-    let most_moves = r.steps as u128 * params.vehicles as u128 * params.vmax as u128;
-    if r.steps != params.steps {
-        Some(format!(
-            "steps {}, not params.steps {}",
-            r.steps, params.steps
-        ))
-    } else if r.history != params.warmup {
-        Some(format!(
-            "history {}, not params.warmup {}",
-            r.history, params.warmup
-        ))
-    } else if r.binned.is_some() {
-        // Continuous-time bins: (0, W] holds real headways, and hops are
-        // not all counted as headways.
-        (samples > r.moves).then(|| format!("{samples} headways but {} hops", r.moves))
-    } else if r.counts.first().is_some_and(|&c| c > 0) {
-        Some("headways of 0 steps (counts[0] > 0)".into())
-    } else if r.counts.len() as u64 > r.history + r.steps {
-        Some(format!(
-            "a headway of {} steps, longer than the {} steps watched",
-            r.counts.len() - 1,
-            r.history + r.steps
-        ))
-    } else if r.counts.last() == Some(&0) {
-        Some("counts end in a zero (trailing zeros are dropped)".into())
-    } else if r.moves as u128 > most_moves {
-        Some(format!(
-            "{} moves, more than steps × vehicles × vmax = {most_moves}",
-            r.moves
-        ))
-    } else if (params.detector == "all" && crossings != r.moves) || crossings > r.moves {
-        Some(format!(
-            "{crossings} headways (counts, overflow and unseen) but {} moves",
-            r.moves
-        ))
-    } else if let Some(h) = r.halves
-        && (h[0].steps + h[1].steps != r.steps || h[0].moves + h[1].moves != r.moves)
-    {
-        Some("its halves do not add up to its steps and moves".into())
-    } else {
-        None
+    match first.kind {
+        Kind::Headway => merge_headway(&reads, args),
+        Kind::Sweep => super::sweep::merge_shards(&reads, args.output.as_deref()),
+        Kind::Figures => super::figures::merge_shards(&reads, args.output.as_deref()),
     }
 }
 
 /// The first key whose values differ, with both values.
-fn first_difference(
+pub fn first_difference(
     a: &serde_json::Value,
     b: &serde_json::Value,
 ) -> Option<(String, String, String)> {
@@ -208,4 +174,150 @@ fn first_difference(
     b.keys()
         .find(|k| !a.contains_key(*k))
         .map(|k| (k.clone(), "absent".into(), b[k].to_string()))
+}
+
+/// Refuses `given` params (as read) unless they are exactly what the
+/// validated ones write: a value the command would have changed (a vehicle
+/// count the density does not give, a p0 outside VDR) is an edited file.
+pub fn same_as_written<T: serde::Serialize>(
+    file: &str,
+    given: &T,
+    written: &T,
+) -> Result<(), BadInput> {
+    let (g, w) = (
+        serde_json::to_value(given).expect("params serialise"),
+        serde_json::to_value(written).expect("params serialise"),
+    );
+    match first_difference(&w, &g) {
+        Some((key, ours, theirs)) => Err(bad(
+            file,
+            format_args!(
+                "params.{key} is {}, but the other parameters give {} (an edited file?)",
+                cut(&theirs),
+                cut(&ours)
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// Refuses params that differ (apart from `shard`) from the first file's.
+pub fn same_run<T: serde::Serialize>(
+    file: &str,
+    first_file: &str,
+    first: &T,
+    this: &T,
+) -> Result<(), BadInput> {
+    let (a, b) = (
+        serde_json::to_value(first).expect("params serialise"),
+        serde_json::to_value(this).expect("params serialise"),
+    );
+    match first_difference(&a, &b) {
+        Some((key, ours, theirs)) => Err(bad(
+            file,
+            format_args!(
+                "different parameters from {first_file}: params.{key} is {}, not {}",
+                cut(&theirs),
+                cut(&ours)
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// Every file a shard of the same N, every K once.
+pub fn complete(parts: &[(Shard, String)]) -> Result<(), BadInput> {
+    let (s0, f0) = &parts[0];
+    if let Some((s, f)) = parts.iter().find(|(s, _)| s.n != s0.n) {
+        return Err(bad(
+            f,
+            format_args!("shard {s} is not one of the {} shards of {f0} ({s0})", s0.n),
+        ));
+    }
+    match shard::missing_or_twice(s0.n, parts) {
+        Some(msg) => Err(BadInput::new(printable(&msg))),
+        None => Ok(()),
+    }
+}
+
+/// The options a headway report's params stand for: what `merge` sends
+/// through `headway`'s own validation.
+fn headway_args(w: &ReportParamsWire) -> HeadwayArgs {
+    HeadwayArgs {
+        sim: SimArgs {
+            vmax: w.vmax,
+            p: w.p,
+            density: w.density,
+            length: Some(w.length),
+            warmup: Some(w.warmup),
+            seed: w.seed,
+            init: w.init,
+            model: w.model,
+            p0: w.p0,
+        },
+        steps: w.steps,
+        detector: w.detector.clone(),
+        tmax: w.tmax,
+        bin: w.bin,
+        replicas: Some(w.replicas),
+        shard: w.shard.clone(),
+        out: OutputArgs {
+            format: Format::Json,
+            output: None,
+        },
+    }
+}
+
+fn merge_headway(reads: &[Read], args: &MergeArgs) -> anyhow::Result<()> {
+    let mut first: Option<(String, super::headway::Plan)> = None;
+    let mut parts = Vec::new();
+    let mut all = Vec::new();
+    for r in reads {
+        let file: HeadwayFile = parse(r)?;
+        let plan = super::headway::plan(&headway_args(&file.params))
+            .map_err(|e| bad(&r.name, format_args!("params are not a valid run: {e}")))?;
+        same_as_written(&r.name, &file.params, &plan.params.wire())?;
+        let p = &plan.params;
+        let shard = p.shard.unwrap_or(Shard { k: 0, n: 1 });
+        let mut whole = plan.params.clone();
+        whole.shard = None;
+        match &first {
+            None => {
+                first = Some((
+                    r.name.clone(),
+                    super::headway::Plan {
+                        params: whole,
+                        bins: plan.bins,
+                        format: Format::Json,
+                    },
+                ))
+            }
+            Some((f0, p0)) => same_run(&r.name, f0, &p0.params, &whole)?,
+        }
+        let ks: Vec<u64> = file.replica_data.iter().map(|s| s.replica).collect();
+        shard::check_jobs(&ks, p.replicas, p.shard, "replica").map_err(|m| bad(&r.name, m))?;
+        let expect = shard::Expect {
+            sim: &p.sim,
+            warmup: p.warmup,
+            steps: p.steps,
+            mode: p.detector,
+            bins: plan.bins,
+        };
+        for s in &file.replica_data {
+            shard::check_replica(&expect, s).map_err(|m| {
+                bad(
+                    &r.name,
+                    format_args!("replica {} is inconsistent: {m}", s.replica),
+                )
+            })?;
+        }
+        parts.push((shard, r.name.clone()));
+        all.extend(file.replica_data);
+    }
+    complete(&parts)?;
+    let (_, plan) = first.expect("at least one file");
+    let pool = Pool::new(all, plan.params.sim.length());
+    let text = super::headway::report(&plan, &pool);
+    super::write_out(args.output.as_deref(), text.as_bytes())?;
+    Ok(())
 }

@@ -8,6 +8,7 @@ mod headway;
 pub mod memory;
 mod merge;
 mod record;
+mod shard;
 mod sweep;
 mod theory;
 
@@ -23,6 +24,7 @@ pub use theory::theory;
 use crate::cli::SimArgs;
 use ns_tui::measure::MAX_BINS;
 use ns_tui::params::{Model, ParamError, SimParams};
+use ns_tui::report::Shard;
 
 /// Warm-up when `--warmup` is not given: long enough that, at the default
 /// run size, the bias left by the random start is well below the reported
@@ -128,6 +130,18 @@ pub fn check_steps(steps: u64) -> Result<u64, ParamError> {
     }
 }
 
+/// `--warmup` as clap reads it (`merge` reads it from files, where clap
+/// does not check it).
+pub fn check_warmup(warmup: u64) -> Result<u64, crate::input::BadInput> {
+    if warmup <= MAX_STEPS {
+        Ok(warmup)
+    } else {
+        Err(crate::input::BadInput::new(format!(
+            "--warmup must be an integer in [0, {MAX_STEPS}] (time steps), got {warmup}"
+        )))
+    }
+}
+
 pub fn check_tmax(tmax: u64) -> Result<u32, ParamError> {
     if (1..=MAX_TMAX).contains(&tmax) {
         Ok(tmax as u32)
@@ -153,17 +167,19 @@ pub fn check_replicas(r: u64) -> Result<u64, ParamError> {
     }
 }
 
-/// `K/N` with `0 <= K < N <= replicas`.
-pub fn parse_shard(s: &str, replicas: u64) -> Result<(u64, u64), ParamError> {
+/// `K/N` with `0 <= K < N <= jobs`: the jobs j with j mod N = K (for
+/// `headway` the jobs are its replicas; for `sweep` and `figures`, the
+/// (point, replica) pairs).
+pub fn parse_shard(s: &str, jobs: u64) -> Result<Shard, ParamError> {
     let bad = || ParamError::Shard {
         got: s.to_string(),
-        max: replicas,
+        max: jobs,
     };
     let (k, n) = s.split_once('/').ok_or_else(bad)?;
     let k: u64 = k.trim().parse().map_err(|_| bad())?;
     let n: u64 = n.trim().parse().map_err(|_| bad())?;
-    if k < n && n <= replicas {
-        Ok((k, n))
+    if k < n && n <= jobs {
+        Ok(Shard { k, n })
     } else {
         Err(bad())
     }

@@ -1,7 +1,7 @@
 use crate::cli::RecordArgs;
-use crate::input::BadInput;
+use crate::input::{BadInput, printable};
 use anyhow::Context;
-use ns_tui::report::Output;
+use ns_tui::report::{Output, read_text_bounded};
 use ns_tui::tui::record::{parse_script, record_to as record_cast};
 use std::path::Path;
 
@@ -23,20 +23,14 @@ fn parse_size(s: &str) -> Result<(u16, u16), BadInput> {
     Ok((c, r))
 }
 
-/// The key script named by `--keys`: a readable UTF-8 text file.
+/// Largest key script (a script of 100 000 keys is a few hundred KiB).
+pub const MAX_KEYS_BYTES: u64 = 1 << 20;
+
+/// The key script named by `--keys`: a readable UTF-8 text file, of at
+/// most [`MAX_KEYS_BYTES`] (see `report::read_bounded`).
 fn read_keys(path: &Path) -> Result<String, BadInput> {
-    let bad = |why: String| BadInput::new(format!("--keys {}: {why}", path.display()));
-    let bytes = std::fs::read(path).map_err(|e| match e.kind() {
-        std::io::ErrorKind::NotFound => bad("no such file".into()),
-        std::io::ErrorKind::IsADirectory => bad("is a directory, not a key script".into()),
-        _ => bad(e.to_string()),
-    })?;
-    String::from_utf8(bytes).map_err(|e| {
-        bad(format!(
-            "not UTF-8 text (invalid byte at offset {})",
-            e.utf8_error().valid_up_to()
-        ))
-    })
+    read_text_bounded(path, MAX_KEYS_BYTES, "key script")
+        .map_err(|e| BadInput::new(printable(&format!("--keys {e}"))))
 }
 
 /// `ns-tui record`: the explorer on a key script, as an asciicast v2 file
@@ -46,7 +40,7 @@ pub fn record(args: &RecordArgs) -> anyhow::Result<()> {
     let (cols, rows) = parse_size(&args.size)?;
     let text = read_keys(&args.keys)?;
     let script = parse_script(&text)
-        .map_err(|e| BadInput::new(format!("--keys {}: {e}", args.keys.display())))?;
+        .map_err(|e| BadInput::new(printable(&format!("--keys {}: {e}", args.keys.display()))))?;
     let mut out = Output::create(Some(&args.out)).context("--out")?;
     record_cast(opts, &script, cols, rows, args.fps, &mut out)
         .map_err(|e| out.error(e))

@@ -1,15 +1,22 @@
+use super::merge::{Read, bad, complete, parse, same_as_written, same_run};
+use super::shard::{Expect, check_jobs, check_replica};
 use super::{
-    DEFAULT_BIN, check_replicas, check_steps, default_warmup, measured_params, memory, progress,
+    DEFAULT_BIN, check_replicas, check_steps, check_warmup, default_warmup, measured_params,
+    memory, parse_shard, progress,
 };
-use crate::cli::SweepArgs;
+use crate::cli::{OutputArgs, SimArgs, SweepArgs};
 use crate::input::{BadInput, show};
 use anyhow::Context;
-use ns_tui::measure::{AsepRun, ContinuousSummary, DetectorMode, Pool, ReplicaStats, Run, Summary};
-use ns_tui::params::ParamError;
-use ns_tui::report::{Format, csv};
+use ns_tui::measure::{
+    AsepRun, ContinuousSummary, DetectorMode, HIST_CAP, Pool, ReplicaStats, Run, Summary,
+};
+use ns_tui::params::{ParamError, SimParams};
+use ns_tui::report::{Format, SWEEP_SHARD, SweepParams, SweepParamsWire, csv};
 use ns_tui::theory::headway::most_probable_eq18;
 use ns_tui::theory::{Curve, exact_ring_flow_for, has_curve};
+use serde::Deserialize;
 use serde::Serialize;
+use std::path::Path;
 use thiserror::Error;
 
 /// Most densities one sweep runs.
@@ -33,6 +40,8 @@ pub enum DensitySpecError {
     Range(f64),
     #[error("--densities is empty")]
     Empty,
+    #[error("--densities: item {0} of the list is empty (two commas in a row, or one at an end)")]
+    EmptyItem(usize),
 }
 
 /// `A:B:STEP` (B included, up to rounding) or `c1,c2,…`.
@@ -67,10 +76,17 @@ pub fn parse_densities(spec: &str) -> Result<Vec<f64>, DensitySpecError> {
             .map(|i| ((a + i as f64 * step) * 1e12).round() / 1e12)
             .collect()
     } else {
-        spec.split(',')
-            .filter(|s| !s.trim().is_empty())
-            .map(num)
-            .collect::<Result<Vec<_>, _>>()?
+        // An empty item (`0.1,,0.2`, a trailing comma) is a typo, not a
+        // density to skip.
+        let items: Vec<&str> = spec.split(',').collect();
+        if let Some(i) = items.iter().position(|s| s.trim().is_empty()) {
+            return if items.len() == 1 {
+                Err(DensitySpecError::Empty)
+            } else {
+                Err(DensitySpecError::EmptyItem(i + 1))
+            };
+        }
+        items.into_iter().map(num).collect::<Result<Vec<_>, _>>()?
     };
     if out.is_empty() {
         return Err(DensitySpecError::Empty);
@@ -111,44 +127,77 @@ pub struct SweepRow {
     pub stationary: Option<bool>,
 }
 
-/// Everything that defines a sweep, recorded in its JSON (`params`).
-#[derive(Debug, Serialize)]
-pub struct SweepParams {
-    /// `"ns"`, `"vdr"` or `"asep"`.
-    pub model: String,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub p0: Option<f64>,
-    pub vmax: u8,
-    pub p: f64,
-    pub length: u32,
-    pub seed: u64,
-    pub init: ns_tui::params::Init,
-    pub warmup: u64,
-    pub steps: u64,
-    /// `"all"` or the site index.
-    pub detector: String,
-    /// Replicas per density.
-    pub replicas: u64,
-    /// The densities asked for (rows give the realised N/L).
-    pub densities: Vec<f64>,
-}
-
 /// `ns-tui sweep --format json`: the parameters and one row per density.
 #[derive(Debug, Serialize)]
 pub struct SweepReport<'a> {
-    pub params: SweepParams,
+    pub params: &'a SweepParams,
     pub rows: &'a [SweepRow],
 }
 
-/// `ns-tui sweep`: `--replicas` independent runs per density, all in
-/// parallel; each density's replicas use `--seed` (replica k: the rule of
-/// `--replicas`), so a row does not depend on which other densities ran.
-pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
+/// A validated sweep: what `sweep` runs and what `merge` holds a sweep
+/// shard to (its params pass through this same function).
+pub struct Plan {
+    pub params: SweepParams,
+    /// Per density: its parameters and detector.
+    pub runs: Vec<(SimParams, DetectorMode)>,
+    pub format: Format,
+}
+
+impl Plan {
+    /// Jobs of the whole sweep: j = i·R + k for density i, replica k.
+    pub fn jobs(&self) -> u64 {
+        self.runs.len() as u64 * self.params.replicas
+    }
+    /// (density, replica) of job `j`.
+    pub fn job(&self, j: u64) -> (usize, u64) {
+        let r = self.params.replicas;
+        ((j / r) as usize, j % r)
+    }
+    /// The jobs this run (or shard) does, in order.
+    pub fn my_jobs(&self) -> impl Iterator<Item = u64> + '_ {
+        let shard = self.params.shard;
+        (0..self.jobs()).filter(move |&j| shard.is_none_or(|s| s.holds(j)))
+    }
+    /// ASEP: the bins of density `i`'s detector.
+    pub fn bins(&self, i: usize) -> Option<(f64, usize)> {
+        self.runs[i]
+            .0
+            .model()
+            .is_continuous()
+            .then(|| (DEFAULT_BIN, (ASEP_TMAX / DEFAULT_BIN).round() as usize))
+    }
+    /// What one replica of density `i` must look like.
+    pub fn expect(&self, i: usize) -> Expect<'_> {
+        Expect {
+            sim: &self.runs[i].0,
+            warmup: self.params.warmup,
+            steps: self.params.steps,
+            mode: self.runs[i].1,
+            bins: self.bins(i),
+        }
+    }
+    /// Job `j`'s run.
+    fn run(&self, j: u64) -> ReplicaStats {
+        let (i, k) = self.job(j);
+        let (params, mode) = &self.runs[i];
+        let (warmup, steps) = (self.params.warmup, self.params.steps);
+        match self.bins(i) {
+            // Continuous time: flow and mean headway; no integer most
+            // probable headway and no fit of the paper's discrete form.
+            Some((width, bins)) => {
+                AsepRun::replica(params, k, warmup, steps, *mode, width, bins).stats()
+            }
+            None => Run::replica(params, k, warmup, steps, *mode).stats(),
+        }
+    }
+}
+
+/// Every check of `sweep`'s options, before anything runs.
+pub fn plan(args: &SweepArgs) -> Result<Plan, BadInput> {
     let densities = parse_densities(&args.densities).map_err(|e| BadInput::new(e.to_string()))?;
     let steps = check_steps(args.steps)?;
     let replicas = check_replicas(args.replicas)?;
     let length = super::headway::DEFAULT_LENGTH;
-    // Validate every run's parameters before starting any.
     let runs = densities
         .iter()
         .map(|&c| {
@@ -164,46 +213,132 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
                 e => BadInput::from(e),
             })?;
             let mode = DetectorMode::parse(&args.detector, p.length())?;
-            // Densities and replicas run one ring per thread at once.
-            let jobs = densities.len() as u64 * replicas;
-            memory::check(&p, mode, memory::rings_at_once(jobs))?;
             Ok((p, mode))
         })
         .collect::<Result<Vec<_>, BadInput>>()?;
+    let jobs = densities.len() as u64 * replicas;
+    let shard = args
+        .shard
+        .as_deref()
+        .map(|s| parse_shard(s, jobs))
+        .transpose()?;
+    let warmup = match args.sim.warmup {
+        Some(w) => check_warmup(w)?,
+        None => default_warmup(&runs[0].0),
+    };
+    Ok(Plan {
+        params: SweepParams {
+            sim: runs[0].0.clone(),
+            warmup,
+            steps,
+            detector: runs[0].1,
+            replicas,
+            densities,
+            shard,
+        },
+        runs,
+        format: args.out.format,
+    })
+}
+
+/// A sweep shard's file (`sweep --shard K/N`): the sweep's params, the
+/// encoding the merged sweep is written in, and per density the replica
+/// statistics of this shard's jobs.
+#[derive(Serialize, Deserialize)]
+pub struct ShardFile<P> {
+    pub kind: String,
+    pub params: P,
+    pub output: Format,
+    pub points: Vec<ShardPoint>,
+}
+
+#[derive(Serialize, Deserialize)]
+pub struct ShardPoint {
+    /// The density asked for.
+    pub density: f64,
+    pub replica_data: Vec<ReplicaStats>,
+}
+
+/// `ns-tui sweep`: `--replicas` independent runs per density, all in
+/// parallel; each density's replicas use `--seed` (replica k: the rule of
+/// `--replicas`), so a row does not depend on which other densities ran.
+/// With `--shard K/N`, only the jobs j ≡ K (mod N) run and their statistics
+/// are written for `merge`.
+pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
+    let plan = plan(args)?;
+    let mine = plan
+        .params
+        .shard
+        .map_or(plan.jobs(), |s| s.size(plan.jobs()));
+    // Densities and replicas run one ring per thread at once, and every
+    // replica's statistics are kept to the end.
+    let entries = (plan.params.warmup + plan.params.steps).min(HIST_CAP as u64);
+    for (i, (p, mode)) in plan.runs.iter().enumerate() {
+        let bins = plan.bins(i).map_or(0, |(_, b)| b as u64);
+        let extra = memory::Extra {
+            per_ring: 8 * bins,
+            kept: mine.saturating_mul(memory::replica_bytes(entries.max(bins))),
+            what: format!("the statistics of {mine} runs (densities × replicas)"),
+            options: "fewer --densities or --replicas (or shards: --shard K/N)",
+        };
+        memory::check_with(p, *mode, memory::rings_at_once(mine), &extra)?;
+    }
     if let Some(path) = &args.out.output {
         ns_tui::report::check_writable(path).context("--output")?;
     }
-    let warmup = args
-        .sim
-        .warmup
-        .unwrap_or_else(|| default_warmup(&runs[0].0));
-    let jobs: Vec<(usize, u64)> = (0..runs.len())
-        .flat_map(|i| (0..replicas).map(move |k| (i, k)))
-        .collect();
+    let jobs: Vec<u64> = plan.my_jobs().collect();
     let bar = progress(jobs.len() as u64, "sweep");
     let results = super::par_map_by_cost(
         &jobs,
-        |&(i, _)| runs[i].0.vehicles() as u64 * runs[i].0.vmax() as u64,
-        |&(i, k)| {
-            let (params, mode) = &runs[i];
-            let s = if params.model().is_continuous() {
-                // Continuous time: flow and mean headway; no integer most
-                // probable headway and no fit of the paper's discrete form.
-                let bins = (ASEP_TMAX / DEFAULT_BIN).round() as usize;
-                AsepRun::replica(params, k, warmup, steps, *mode, DEFAULT_BIN, bins).stats()
-            } else {
-                Run::replica(params, k, warmup, steps, *mode).stats()
-            };
+        |&j| {
+            let p = &plan.runs[plan.job(j).0].0;
+            p.vehicles() as u64 * p.vmax() as u64
+        },
+        |&j| {
+            let s = plan.run(j);
             bar.inc(1);
             s
         },
     );
     bar.finish_and_clear();
-    let mut results = results.into_iter();
-    let rows: Vec<SweepRow> = runs
+    let mut per_point: Vec<Vec<ReplicaStats>> = vec![Vec::new(); plan.runs.len()];
+    for (&j, s) in jobs.iter().zip(results) {
+        per_point[plan.job(j).0].push(s);
+    }
+    let text = match plan.params.shard {
+        Some(_) => {
+            let file = ShardFile {
+                kind: SWEEP_SHARD.to_string(),
+                params: &plan.params,
+                output: plan.format,
+                points: plan
+                    .params
+                    .densities
+                    .iter()
+                    .zip(per_point)
+                    .map(|(&density, replica_data)| ShardPoint {
+                        density,
+                        replica_data,
+                    })
+                    .collect(),
+            };
+            serde_json::to_string_pretty(&file)? + "\n"
+        }
+        None => report(&plan, per_point)?,
+    };
+    super::write_out(args.out.output.as_deref(), text.as_bytes())?;
+    Ok(())
+}
+
+/// The sweep's output from every replica of every density: one function for
+/// `sweep` and `merge`.
+fn report(plan: &Plan, per_point: Vec<Vec<ReplicaStats>>) -> anyhow::Result<String> {
+    let (warmup, steps) = (plan.params.warmup, plan.params.steps);
+    let rows: Vec<SweepRow> = plan
+        .runs
         .iter()
-        .map(|(params, _)| {
-            let stats: Vec<ReplicaStats> = results.by_ref().take(replicas as usize).collect();
+        .zip(per_point)
+        .map(|((params, _), stats)| {
             let pool = Pool::new(stats, params.length());
             let density = params.realised_density();
             let exact_flow = exact_ring_flow_for(params);
@@ -256,31 +391,136 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
             }
         })
         .collect();
-    let first = &runs[0].0;
-    let params = SweepParams {
-        model: first.model().name().to_string(),
-        p0: first.model().p0(),
-        vmax: first.vmax(),
-        p: first.p(),
-        length: first.length(),
-        seed: first.seed(),
-        init: first.init(),
-        warmup,
-        steps,
-        detector: runs[0].1.arg(),
-        replicas,
-        densities: densities.clone(),
-    };
-    let text = match args.out.format {
+    Ok(match plan.format {
         Format::Csv => csv::rows(&rows),
         Format::Json => {
             serde_json::to_string_pretty(&SweepReport {
-                params,
+                params: &plan.params,
                 rows: &rows,
             })? + "\n"
         }
-    };
-    super::write_out(args.out.output.as_deref(), text.as_bytes())?;
+    })
+}
+
+/// The options a sweep shard's params stand for.
+fn args_of(w: &SweepParamsWire, format: Format) -> SweepArgs {
+    SweepArgs {
+        sim: SimArgs {
+            vmax: w.vmax,
+            p: w.p,
+            density: 0.25,
+            length: Some(w.length),
+            warmup: Some(w.warmup),
+            seed: w.seed,
+            init: w.init,
+            model: w.model,
+            p0: w.p0,
+        },
+        // Rust writes each f64 as the shortest text that reads back as it.
+        densities: w
+            .densities
+            .iter()
+            .map(|c| c.to_string())
+            .collect::<Vec<_>>()
+            .join(","),
+        steps: w.steps,
+        detector: w.detector.clone(),
+        replicas: w.replicas,
+        shard: w.shard.clone(),
+        out: OutputArgs {
+            format,
+            output: None,
+        },
+    }
+}
+
+/// `merge` of sweep shards: every file's params through [`plan`], every
+/// replica checked against its density's run, all shards once; then the
+/// sweep's own output.
+pub fn merge_shards(reads: &[Read], output: Option<&Path>) -> anyhow::Result<()> {
+    let mut first: Option<(String, Plan)> = None;
+    let mut parts = Vec::new();
+    let mut per_point: Vec<Vec<ReplicaStats>> = Vec::new();
+    for r in reads {
+        let file: ShardFile<SweepParamsWire> = parse(r)?;
+        let mut plan = plan(&args_of(&file.params, file.output))
+            .map_err(|e| bad(&r.name, format_args!("params are not a valid sweep: {e}")))?;
+        same_as_written(&r.name, &file.params, &plan.params.wire())?;
+        let shard = plan
+            .params
+            .shard
+            .ok_or_else(|| bad(&r.name, "a sweep shard without params.shard"))?;
+        if file.points.len() != plan.runs.len() {
+            return Err(bad(
+                &r.name,
+                format_args!(
+                    "{} points for {} densities",
+                    file.points.len(),
+                    plan.runs.len()
+                ),
+            )
+            .into());
+        }
+        let mut jobs = Vec::new();
+        for (i, pt) in file.points.iter().enumerate() {
+            if pt.density.to_bits() != plan.params.densities[i].to_bits() {
+                return Err(bad(
+                    &r.name,
+                    format_args!(
+                        "point {i} has density {:?}, not params.densities[{i}] = {:?}",
+                        pt.density, plan.params.densities[i]
+                    ),
+                )
+                .into());
+            }
+            let expect = plan.expect(i);
+            for s in &pt.replica_data {
+                if s.replica >= plan.params.replicas {
+                    return Err(bad(
+                        &r.name,
+                        format_args!(
+                            "density {:?}: replica {} is beyond params.replicas = {}",
+                            pt.density, s.replica, plan.params.replicas
+                        ),
+                    )
+                    .into());
+                }
+                check_replica(&expect, s).map_err(|m| {
+                    bad(
+                        &r.name,
+                        format_args!("density {:?}, replica {}: {m}", pt.density, s.replica),
+                    )
+                })?;
+                jobs.push(i as u64 * plan.params.replicas + s.replica);
+            }
+        }
+        check_jobs(&jobs, plan.jobs(), Some(shard), "job").map_err(|m| bad(&r.name, m))?;
+        plan.params.shard = None;
+        match &first {
+            None => {
+                per_point = vec![Vec::new(); plan.runs.len()];
+                first = Some((r.name.clone(), plan));
+            }
+            Some((f0, p0)) => {
+                same_run(&r.name, f0, &p0.params, &plan.params)?;
+                if p0.format != plan.format {
+                    return Err(bad(
+                        &r.name,
+                        format_args!("output {:?}, not {:?} as in {f0}", plan.format, p0.format),
+                    )
+                    .into());
+                }
+            }
+        }
+        parts.push((shard, r.name.clone()));
+        for (i, pt) in file.points.into_iter().enumerate() {
+            per_point[i].extend(pt.replica_data);
+        }
+    }
+    complete(&parts)?;
+    let (_, plan) = first.expect("at least one file");
+    let text = report(&plan, per_point)?;
+    super::write_out(output, text.as_bytes())?;
     Ok(())
 }
 

@@ -1,94 +1,9 @@
-use crate::measure::{DetectorMode, Pool, ReplicaStats, Run, Summary};
-use crate::params::{Init, ModelKind, SimParams};
+use super::ReportParams;
+use crate::measure::{Pool, ReplicaStats, Run, Summary};
+use crate::params::SimParams;
 use crate::theory::headway::{eq12, eq18};
 use crate::theory::{Curve, PairProbs, exact_flow_for, exact_ring_flow_for, has_curve};
 use serde::{Deserialize, Serialize};
-
-/// The `params` object of a headway report: everything that defines the
-/// measurement (two files with equal `params` and disjoint replicas are
-/// shards of one run).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ReportParams {
-    pub vmax: u8,
-    pub p: f64,
-    pub density: f64,
-    pub length: u32,
-    pub vehicles: u32,
-    pub seed: u64,
-    pub init: Init,
-    /// `"ns"`, `"vdr"` or `"asep"`.
-    pub model: String,
-    /// VDR's braking probability at rest.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub p0: Option<f64>,
-    /// Bin width of continuous-time headways (ASEP).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub bin: Option<f64>,
-    /// Warm-up and measured time, in the model's time unit (steps; for the
-    /// ASEP, mean attempt intervals of one vehicle).
-    pub warmup: u64,
-    pub steps: u64,
-    /// `"all"` or the site index.
-    pub detector: String,
-    pub tmax: u32,
-    /// Replicas of the whole run (a shard holds some of them).
-    pub replicas: u64,
-    /// `K/N` for a shard: the replicas k with k mod N = K.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub shard: Option<String>,
-}
-
-impl ReportParams {
-    pub fn new(
-        params: &SimParams,
-        warmup: u64,
-        steps: u64,
-        mode: DetectorMode,
-        tmax: u32,
-        replicas: u64,
-    ) -> ReportParams {
-        ReportParams {
-            vmax: params.vmax(),
-            p: params.p(),
-            density: params.realised_density(),
-            length: params.length(),
-            vehicles: params.vehicles(),
-            seed: params.seed(),
-            init: params.init(),
-            model: params.model().name().to_string(),
-            p0: params.model().p0(),
-            bin: None,
-            warmup,
-            steps,
-            detector: mode.arg(),
-            tmax,
-            replicas,
-            shard: None,
-        }
-    }
-
-    /// The simulation parameters these describe (the density is the realised
-    /// `N/L`, which gives back the same `N`), or `None` if they are invalid.
-    pub fn sim_params(&self) -> Option<SimParams> {
-        let kind = ModelKind::parse(&self.model).ok()?;
-        let model = match kind {
-            ModelKind::Vdr => kind.with_p0(self.p0?),
-            _ => kind.with_p0(0.0),
-        };
-        let p = SimParams::new(
-            self.vmax as u64,
-            self.p,
-            self.density,
-            self.length as u64,
-            self.seed,
-            self.init,
-        )
-        .ok()?
-        .with_model(model)
-        .ok()?;
-        (p.vehicles() == self.vehicles).then_some(p)
-    }
-}
 
 /// One row of the distribution: simulated `P(t)`, its standard error, and
 /// the analytic values. The CSV columns and the JSON keys are this struct's

@@ -22,6 +22,18 @@ pub const KEY_GAP: Duration = Duration::from_millis(100);
 /// The session goes on this long after the script's last token.
 const TAIL: Duration = Duration::from_millis(500);
 
+/// Longest token a [`ScriptError`] shows (a key script is typed by people:
+/// a longer "token" is a file that is not a key script).
+pub const SHOWN_TOKEN: usize = 40;
+
+/// At most [`SHOWN_TOKEN`] characters of a token, marked when cut.
+fn shown(tok: &str) -> String {
+    match tok.char_indices().nth(SHOWN_TOKEN) {
+        Some((i, _)) => format!("{}… ({} bytes)", &tok[..i], tok.len()),
+        None => tok.to_string(),
+    }
+}
+
 #[derive(Debug, Error, PartialEq)]
 pub enum ScriptError {
     #[error("line {line}: unknown key '{token}' (see the README's key script format)")]
@@ -54,14 +66,14 @@ pub fn parse_script(text: &str) -> Result<Script, ScriptError> {
         if let Some(arg) = tok.strip_prefix("sleep") {
             let d = parse_duration(arg.trim()).ok_or_else(|| ScriptError::BadSleep {
                 line,
-                token: tok.to_string(),
+                token: shown(tok),
             })?;
             t += d;
             continue;
         }
         let key = parse_key(tok).ok_or_else(|| ScriptError::UnknownKey {
             line,
-            token: tok.to_string(),
+            token: shown(tok),
         })?;
         events.push((t, Event::Key(key)));
         t += KEY_GAP;
@@ -280,5 +292,17 @@ mod tests {
             parse_script("Ctrl-CC"),
             Err(ScriptError::UnknownKey { line: 1, .. })
         ));
+    }
+
+    /// A huge token is named by its line and cut, never echoed whole.
+    #[test]
+    fn long_tokens_are_cut_in_messages() {
+        let long = format!("q\n{}\n", "x".repeat(10 << 20));
+        let e = parse_script(&long).unwrap_err().to_string();
+        assert!(e.starts_with("line 2: unknown key 'xxxx"), "{}", &e[..80]);
+        assert!(e.len() < 200, "{} bytes", e.len());
+        assert!(e.contains("(10485760 bytes)"), "{e}");
+        let e = parse_script(&format!("sleep {}", "9".repeat(1000))).unwrap_err();
+        assert!(e.to_string().len() < 200);
     }
 }

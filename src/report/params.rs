@@ -1,0 +1,277 @@
+//! The `params` object of every report that `ns-tui merge` reads back:
+//! typed parameters, written through one wire form per report.
+//!
+//! A report's parameters are held as the validated library types
+//! ([`SimParams`], [`DetectorMode`], [`Shard`]); they become JSON through a
+//! *wire* struct of plain values (`model` as [`ModelKind`]'s name, the
+//! detector as [`DetectorMode::arg`]). Reading is the reverse, and is the
+//! front end's job: it sends every wire value through the same validation as
+//! the command line (see `commands/shard.rs` in the binary), so a file can
+//! hold nothing the command line would refuse.
+//!
+//! **Format version.** Every `params` object starts with `"version"`
+//! ([`FORMAT_VERSION`]); a reader refuses any other version. What a file
+//! holds is named by its top-level `"kind"` ([`SWEEP_SHARD`],
+//! [`FIGURES_SHARD`]); the JSON of `ns-tui headway` has no `kind` (it was
+//! the first shard format) and is recognised by its `replica_data`.
+
+use crate::measure::DetectorMode;
+use crate::params::{Init, ModelKind, SimParams};
+use serde::{Deserialize, Serialize};
+
+/// The version of the files `merge` reads (headway JSON, sweep and figures
+/// shards). Raise it when a reader of the old version would misread a new
+/// file.
+pub const FORMAT_VERSION: u64 = 1;
+
+/// `"kind"` of a file written by `sweep --shard K/N`.
+pub const SWEEP_SHARD: &str = "sweep-shard";
+/// `"kind"` of a file written by `figures --shard K/N`.
+pub const FIGURES_SHARD: &str = "figures-shard";
+
+/// `K/N`: the part of a run with job index j ≡ K (mod N) (replicas for
+/// `headway`, (point, replica) pairs for `sweep` and `figures`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Shard {
+    pub k: u64,
+    pub n: u64,
+}
+
+impl Shard {
+    /// Whether job `j` belongs to this shard.
+    pub fn holds(self, j: u64) -> bool {
+        j % self.n == self.k
+    }
+    /// How many of the jobs `0..jobs` this shard holds.
+    pub fn size(self, jobs: u64) -> u64 {
+        (jobs + self.n - 1 - self.k) / self.n
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.k, self.n)
+    }
+}
+
+/// The `params` object of a headway report: everything that defines the
+/// measurement (two files with equal `params` and disjoint replicas are
+/// shards of one run).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReportParams {
+    /// The simulation (its realised density `N/L` is what is written).
+    pub sim: SimParams,
+    /// Warm-up and measured time, in the model's time unit (steps; for the
+    /// ASEP, mean attempt intervals of one vehicle).
+    pub warmup: u64,
+    pub steps: u64,
+    pub detector: DetectorMode,
+    pub tmax: u32,
+    /// Bin width of continuous-time headways (ASEP).
+    pub bin: Option<f64>,
+    /// Replicas of the whole run (a shard holds some of them).
+    pub replicas: u64,
+    /// The replicas k with k mod N = K, for a shard.
+    pub shard: Option<Shard>,
+}
+
+impl ReportParams {
+    pub fn new(
+        params: &SimParams,
+        warmup: u64,
+        steps: u64,
+        mode: DetectorMode,
+        tmax: u32,
+        replicas: u64,
+    ) -> ReportParams {
+        ReportParams {
+            sim: params.clone(),
+            warmup,
+            steps,
+            detector: mode,
+            tmax,
+            bin: None,
+            replicas,
+            shard: None,
+        }
+    }
+
+    /// The JSON form.
+    pub fn wire(&self) -> ReportParamsWire {
+        let s = &self.sim;
+        ReportParamsWire {
+            version: FORMAT_VERSION,
+            vmax: s.vmax() as u64,
+            p: s.p(),
+            density: s.realised_density(),
+            length: s.length() as u64,
+            vehicles: s.vehicles() as u64,
+            seed: s.seed(),
+            init: s.init(),
+            model: s.model().kind(),
+            p0: s.model().p0(),
+            bin: self.bin,
+            warmup: self.warmup,
+            steps: self.steps,
+            detector: self.detector.arg(),
+            tmax: self.tmax as u64,
+            replicas: self.replicas,
+            shard: self.shard.map(|s| s.to_string()),
+        }
+    }
+}
+
+impl Serialize for ReportParams {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.wire().serialize(s)
+    }
+}
+
+/// [`ReportParams`] as written: the keys of `ns-tui headway --format json`,
+/// in this order. Unknown keys are refused when read.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReportParamsWire {
+    pub version: u64,
+    pub vmax: u64,
+    pub p: f64,
+    /// The realised density `N/L`.
+    pub density: f64,
+    pub length: u64,
+    pub vehicles: u64,
+    pub seed: u64,
+    pub init: Init,
+    pub model: ModelKind,
+    /// VDR's braking probability at rest.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub p0: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bin: Option<f64>,
+    pub warmup: u64,
+    pub steps: u64,
+    /// `"all"` or the site index.
+    pub detector: String,
+    pub tmax: u64,
+    pub replicas: u64,
+    /// `K/N` for a shard.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<String>,
+}
+
+/// Everything that defines a sweep, recorded in its JSON (`params`) and in
+/// its shards.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepParams {
+    /// The simulation at the first density (the others differ only in it).
+    pub sim: SimParams,
+    pub warmup: u64,
+    pub steps: u64,
+    pub detector: DetectorMode,
+    /// Replicas per density.
+    pub replicas: u64,
+    /// The densities asked for (rows give the realised N/L).
+    pub densities: Vec<f64>,
+    /// Jobs j = i·replicas + k (density i, replica k) with j mod N = K.
+    pub shard: Option<Shard>,
+}
+
+impl SweepParams {
+    pub fn wire(&self) -> SweepParamsWire {
+        let s = &self.sim;
+        SweepParamsWire {
+            version: FORMAT_VERSION,
+            model: s.model().kind(),
+            p0: s.model().p0(),
+            vmax: s.vmax() as u64,
+            p: s.p(),
+            length: s.length() as u64,
+            seed: s.seed(),
+            init: s.init(),
+            warmup: self.warmup,
+            steps: self.steps,
+            detector: self.detector.arg(),
+            replicas: self.replicas,
+            densities: self.densities.clone(),
+            shard: self.shard.map(|s| s.to_string()),
+        }
+    }
+}
+
+impl Serialize for SweepParams {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.wire().serialize(s)
+    }
+}
+
+/// [`SweepParams`] as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepParamsWire {
+    pub version: u64,
+    pub model: ModelKind,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub p0: Option<f64>,
+    pub vmax: u64,
+    pub p: f64,
+    pub length: u64,
+    pub seed: u64,
+    pub init: Init,
+    pub warmup: u64,
+    pub steps: u64,
+    pub detector: String,
+    pub replicas: u64,
+    pub densities: Vec<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<String>,
+}
+
+/// Everything that defines a `figures` run (the run sizes follow from
+/// `quick`).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FiguresParamsWire {
+    pub version: u64,
+    pub quick: bool,
+    pub seed: u64,
+    pub replicas: u64,
+    /// Jobs j = i·replicas + k (point i, replica k) with j mod N = K.
+    pub shard: String,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_partition_the_jobs() {
+        let n = 3;
+        for jobs in 0..10u64 {
+            let sizes: u64 = (0..n).map(|k| Shard { k, n }.size(jobs)).sum();
+            assert_eq!(sizes, jobs);
+            for k in 0..n {
+                let s = Shard { k, n };
+                assert_eq!(
+                    s.size(jobs),
+                    (0..jobs).filter(|&j| s.holds(j)).count() as u64
+                );
+            }
+        }
+        assert_eq!(Shard { k: 2, n: 5 }.to_string(), "2/5");
+    }
+
+    /// The typed parameters are written with the keys of the old string
+    /// form, `version` first.
+    #[test]
+    fn params_keep_their_keys() {
+        let sim = SimParams::new(1, 0.5, 0.25, 100, 3, Init::Random).unwrap();
+        let mut rp = ReportParams::new(&sim, 10, 20, DetectorMode::Site(4), 30, 2);
+        rp.shard = Some(Shard { k: 1, n: 2 });
+        let text = serde_json::to_string(&rp).unwrap();
+        assert_eq!(
+            text,
+            r#"{"version":1,"vmax":1,"p":0.5,"density":0.25,"length":100,"vehicles":25,"seed":3,"init":"random","model":"ns","warmup":10,"steps":20,"detector":"4","tmax":30,"replicas":2,"shard":"1/2"}"#
+        );
+        let back: ReportParamsWire = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, rp.wire());
+    }
+}
