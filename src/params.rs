@@ -247,9 +247,34 @@ pub fn explorer_length(length: u64) -> Result<u64, ParamError> {
     }
 }
 
+/// `K/N`: the part of a run with job index j ≡ K (mod N) (replicas for
+/// `headway`, (point, replica) pairs for `sweep` and `figures`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Shard {
+    pub k: u64,
+    pub n: u64,
+}
+
+impl Shard {
+    /// Whether job `j` belongs to this shard.
+    pub fn holds(self, j: u64) -> bool {
+        j % self.n == self.k
+    }
+    /// How many of the jobs `0..jobs` this shard holds.
+    pub fn size(self, jobs: u64) -> u64 {
+        (jobs + self.n - 1 - self.k) / self.n
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.k, self.n)
+    }
+}
+
 /// `K/N` with `0 <= K < N <= replicas`: run the replicas `k` with
 /// `k mod N = K` of a run of `replicas`.
-pub fn parse_shard(s: &str, replicas: u64) -> Result<(u64, u64), ParamError> {
+pub fn parse_shard(s: &str, replicas: u64) -> Result<Shard, ParamError> {
     let bad = || ParamError::Shard {
         got: s.to_string(),
         max: replicas,
@@ -258,7 +283,7 @@ pub fn parse_shard(s: &str, replicas: u64) -> Result<(u64, u64), ParamError> {
     let k: u64 = k.trim().parse().map_err(|_| bad())?;
     let n: u64 = n.trim().parse().map_err(|_| bad())?;
     if k < n && n <= replicas {
-        Ok((k, n))
+        Ok(Shard { k, n })
     } else {
         Err(bad())
     }
@@ -727,7 +752,7 @@ mod tests {
         let asep = ns.with_model(Model::Asep).unwrap();
         assert_eq!(asep.bins(None, 100), Ok(Some((DEFAULT_BIN, 1000))));
         assert!(asep.bins(Some(1e-5), 100).is_err());
-        assert_eq!(parse_shard("1/4", 8), Ok((1, 4)));
+        assert_eq!(parse_shard("1/4", 8), Ok(Shard { k: 1, n: 4 }));
         for bad in ["4/4", "0/9", "-1/2", "1", "a/b"] {
             assert!(parse_shard(bad, 8).is_err(), "{bad}");
         }

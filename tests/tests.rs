@@ -17,6 +17,7 @@ mod reference_engine;
 mod replicas_cli;
 mod report_schema;
 mod screenshot;
+mod shards;
 mod signals;
 mod statistics;
 mod tui;

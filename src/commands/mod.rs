@@ -12,6 +12,7 @@ mod headway;
 pub mod memory;
 mod merge;
 mod record;
+mod shard;
 mod sweep;
 mod theory;
 

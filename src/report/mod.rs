@@ -1,12 +1,15 @@
 //! Everything the front ends write: the headway report (shared by
 //! `ns-tui headway` and the explorer's export), CSV/JSON encoders, SVG
-//! figures, and atomic file output.
+//! figures, atomic file output, and the bounded reader of the files a user
+//! names.
 
 mod atomic;
 mod continuous;
 pub mod csv;
 mod gaps;
 mod headway;
+mod params;
+mod read;
 pub mod svg;
 
 pub use atomic::{
@@ -14,7 +17,12 @@ pub use atomic::{
 };
 pub use continuous::{AsepReport, BinRow};
 pub use gaps::{GapParams, GapReport, GapRow, GapSummary};
-pub use headway::{DistributionRow, HeadwayReport, ReportParams};
+pub use headway::{DistributionRow, HeadwayReport};
+pub use params::{
+    FIGURES_SHARD, FORMAT_VERSION, FiguresParamsWire, ReportParams, ReportParamsWire, SWEEP_SHARD,
+    SweepParams, SweepParamsWire,
+};
+pub use read::{ReadError, read_bounded, read_text_bounded};
 
 use crate::measure::{Meter, Pool, ReplicaStats, Stationarity};
 use crate::params::SimParams;
@@ -164,7 +172,18 @@ fn max_abs_z(
 }
 
 /// Output encodings of the headless commands.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Default,
+    clap::ValueEnum,
+    serde::Serialize,
+    serde::Deserialize,
+)]
+#[serde(rename_all = "lowercase")]
 pub enum Format {
     #[default]
     Csv,
