@@ -7,7 +7,7 @@
 
 mod baseline;
 
-use ns_tui::measure::{Detector, DetectorMode};
+use ns_tui::measure::{Detector, DetectorMode, InterpolatedDetector};
 use ns_tui::model::Road;
 use ns_tui::params::{Init, SimParams};
 use std::process::Command;
@@ -65,6 +65,16 @@ fn main() {
                 let mut d = Detector::new(DetectorMode::All, params.length());
                 d.run(&mut r, STEPS);
                 std::hint::black_box(d.histogram().total());
+            }),
+        ),
+        (
+            "kernel + all-bond interpolated headways",
+            time(|| {
+                let mut r = Road::new(&params);
+                let mut d =
+                    InterpolatedDetector::new(DetectorMode::All, params.length(), 0.1, 1000);
+                d.run(&mut r, STEPS);
+                std::hint::black_box(d.gross().total());
             }),
         ),
         (

@@ -8,6 +8,7 @@
 use crate::commands::{MAX_REPLICAS, MAX_STEPS, MAX_TMAX};
 use crate::input::{int_in, number};
 use clap::{Args, Parser, Subcommand};
+use ns_tui::measure::Crossing;
 use ns_tui::params::{Init, LENGTH_LIMIT, ModelKind, VMAX_LIMIT};
 use ns_tui::report::Format;
 use std::path::PathBuf;
@@ -136,9 +137,12 @@ pub struct HeadwayArgs {
     #[arg(long, default_value_t = 100, allow_hyphen_values = true,
           value_parser = int_in::<u64>(1, MAX_TMAX, "time steps"))]
     pub tmax: u64,
-    /// ASEP only: bin width W of the continuous headways; row t holds (t−W, t] [default: 0.1].
+    /// ASEP and --crossing interpolated only: bin width W of the continuous headways; row t holds (t−W, t] [default: 0.1].
     #[arg(long, value_name = "W", allow_hyphen_values = true, value_parser = number)]
     pub bin: Option<f64>,
+    /// NS and VDR: when a vehicle crosses a bond. `step`: at the end of its step (whole-step headways). `interpolated`: at the time its front passes, moving at constant speed through the step (continuous gross headways, front to front, and net gaps, rear to front, binned by --bin).
+    #[arg(long, value_enum, default_value_t = Crossing::Step)]
+    pub crossing: Crossing,
     /// Independent rings, run in parallel; estimates pool them and their standard errors come from the spread between them. Replica k's streams derive from (--seed, k) [default: 16].
     #[arg(long, value_name = "R", allow_hyphen_values = true,
           value_parser = int_in::<u64>(1, MAX_REPLICAS, "independent rings"))]

@@ -57,7 +57,7 @@ pub enum ParamError {
     #[error("--model asep needs --vmax 1 (a vehicle hops one site at a time), got --vmax {0}")]
     AsepVmax(u64),
     #[error(
-        "--bin applies only to --model asep (continuous time); {0} counts headways in whole time steps"
+        "--bin applies only to --model asep or --crossing interpolated (continuous times); {0} counts headways in whole time steps"
     )]
     BinDiscrete(&'static str),
     #[error(

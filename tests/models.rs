@@ -4,8 +4,8 @@
 //! invariants.
 
 use crate::util::mean_se;
-use ns_tui::measure::{AsepRun, ContinuousDetector, Detector, DetectorMode, Run};
-use ns_tui::model::{Asep, Engine, Road};
+use ns_tui::measure::{AsepRun, ContinuousDetector, Detector, DetectorMode, Run, Simulation};
+use ns_tui::model::{Asep, Road};
 use ns_tui::params::{Init, Model, SimParams};
 use ns_tui::rng::{Rng, SimRng, seeded};
 use ns_tui::theory::asep;
@@ -402,11 +402,11 @@ proptest! {
         };
         let Ok(sp) = SimParams::new(vmax, p, c, l, seed, init) else { return Ok(()) };
         let sp = sp.with_model(model).unwrap();
-        let mut engine = Engine::new(&sp);
+        let mut engine = Simulation::new(&sp, DetectorMode::All);
         let n = sp.vehicles() as usize;
         for _ in 0..50 {
             let before = engine.positions().to_vec();
-            if let Engine::Asep(a) = &mut engine {
+            if let Simulation::Asep { asep: a, .. } = &mut engine {
                 let mut occupied = vec![false; l as usize];
                 for &x in a.positions() { occupied[x as usize] = true; }
                 let end = a.time() + 1.0;
@@ -417,7 +417,7 @@ proptest! {
                     occupied[y] = true;
                 });
             } else {
-                engine.advance(1);
+                engine.warm_up(1);
             }
             let x = engine.positions();
             prop_assert_eq!(x.len(), n);
@@ -429,7 +429,7 @@ proptest! {
             // Cyclic order: the gaps to the next vehicle add up to one lap.
             let laps: u64 = (0..n).map(|i| (x[(i + 1) % n] as u64 + l - x[i] as u64) % l).sum();
             prop_assert_eq!(laps, l);
-            let asep = matches!(engine, Engine::Asep(_));
+            let asep = matches!(engine, Simulation::Asep { .. });
             for (i, (&a, &b)) in before.iter().zip(x).enumerate() {
                 let d = (b as u64 + l - a as u64) % l;
                 let v = engine.speeds()[i] as u64;

@@ -9,6 +9,7 @@ mod cli;
 mod cli_edges;
 mod cli_extras;
 mod cli_models;
+mod crossing;
 mod models;
 mod outputs;
 mod reference_engine;

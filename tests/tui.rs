@@ -233,7 +233,7 @@ fn keys_change_parameters_and_restart_with_warmup() {
         app.sim.warming_up(),
         "a parameter change restarts with a warm-up"
     );
-    assert_eq!(app.sim.detector.histogram().total(), 0);
+    assert_eq!(app.sim.ring.histogram().total(), 0);
     app.apply(Action::BrakeDown);
     assert!((app.sim.params.p() - 0.45).abs() < 1e-12);
     app.apply(Action::VmaxUp);
@@ -253,9 +253,9 @@ fn keys_change_parameters_and_restart_with_warmup() {
     );
     // Pause, single step, speed.
     app.apply(Action::Pause);
-    let t = app.sim.engine.time();
+    let t = app.sim.ring.time();
     app.apply(Action::Step);
-    assert_eq!(app.sim.engine.time(), t + 1.0);
+    assert_eq!(app.sim.ring.time(), t + 1.0);
     let s = app.clock.rate;
     app.apply(Action::Faster);
     assert_eq!(
@@ -285,14 +285,14 @@ fn keys_change_parameters_and_restart_with_warmup() {
 fn restart_same_seed_reproduces_and_new_seed_differs() {
     let mut app = app_with(1, true);
     app.advance(500);
-    let before = app.sim.engine.positions().to_vec();
+    let before = app.sim.ring.positions().to_vec();
     app.apply(Action::Restart);
     app.advance(500);
-    assert_eq!(app.sim.engine.positions(), &before[..]);
+    assert_eq!(app.sim.ring.positions(), &before[..]);
     app.apply(Action::NewSeed);
     assert_ne!(app.sim.params.seed(), 1);
     app.advance(500);
-    assert_ne!(app.sim.engine.positions(), &before[..]);
+    assert_ne!(app.sim.ring.positions(), &before[..]);
 }
 
 #[test]
@@ -320,7 +320,7 @@ fn export_writes_headway_schema_or_reports_the_error() {
             .unwrap();
     assert_eq!(
         json["summary"]["samples"].as_u64(),
-        Some(app.sim.detector.histogram().total())
+        Some(app.sim.ring.histogram().total())
     );
     // An export directory that has gone away: an error in the status line.
     app.export_dir = dir.path().join("gone");
@@ -344,9 +344,9 @@ fn event_loop_runs_scripted_keys_on_a_test_backend() {
     assert!(app.quit && app.clock.paused);
     // 4 s at 100 steps/s before the pause, nothing after it.
     assert!(
-        (395.0..=405.0).contains(&app.sim.engine.time()),
+        (395.0..=405.0).contains(&app.sim.ring.time()),
         "{}",
-        app.sim.engine.time()
+        app.sim.ring.time()
     );
     assert!(screen_text(&term).contains("PAUSED"));
 }
@@ -482,10 +482,7 @@ fn prompt_sets_exact_values_through_the_event_loop() {
     assert_eq!(p.vmax(), 2);
     assert_eq!(p.seed(), 7);
     assert_eq!(p.length(), 1000, "out of range: unchanged");
-    assert_eq!(
-        app.sim.detector.mode(),
-        ns_tui::measure::DetectorMode::Site(10)
-    );
+    assert_eq!(app.sim.ring.mode(), ns_tui::measure::DetectorMode::Site(10));
     assert_eq!(app.clock.rate, 500);
     assert_eq!(app.view.prompt, None, "Esc cancels");
     // The message of the bad value is the command line's.
@@ -530,7 +527,7 @@ fn prompt_reports_bad_input_like_the_command_line() {
             .contains("--length must be an integer in [2,")
     );
     app.run_command("detector all");
-    assert_eq!(app.sim.detector.mode(), ns_tui::measure::DetectorMode::All);
+    assert_eq!(app.sim.ring.mode(), ns_tui::measure::DetectorMode::All);
 }
 
 #[test]
@@ -589,10 +586,7 @@ fn mouse_click_moves_the_detector_and_wheel_pans() {
     ];
     let mut driver = ScriptDriver::new(events, ms(900));
     run_loop(&mut term, &mut app, &mut driver, 30).unwrap();
-    assert_eq!(
-        app.sim.detector.mode(),
-        ns_tui::measure::DetectorMode::Site(30)
-    );
+    assert_eq!(app.sim.ring.mode(), ns_tui::measure::DetectorMode::Site(30));
     assert_eq!(app.view.offset, 1000 / 16, "the wheel pans by 1/16 ring");
     assert!(app.view.mouse);
 }
@@ -609,12 +603,12 @@ fn help_closes_on_any_key_and_the_footer_follows_the_pause() {
         KeyCode::Char('d'),
     ] {
         app.apply(Action::Help);
-        let before = (app.clock.paused, app.sim.detector.mode());
+        let before = (app.clock.paused, app.sim.ring.mode());
         handle_event(&mut app, &key(k));
         assert!(!app.view.help, "{k:?} closes the help");
         assert!(!app.quit, "{k:?} only closes it");
         assert_eq!(
-            (app.clock.paused, app.sim.detector.mode()),
+            (app.clock.paused, app.sim.ring.mode()),
             before,
             "{k:?} does nothing else"
         );
@@ -643,11 +637,7 @@ fn pausing_and_stepping_refresh_the_statistics_at_once() {
     let mut driver = ScriptDriver::new(events, ms(5000));
     run_loop(&mut term, &mut app, &mut driver, 30).unwrap();
     let shown = app.sim.stats.summary.as_ref().unwrap().samples;
-    assert_eq!(
-        shown,
-        app.sim.detector.histogram().total(),
-        "stats are current"
-    );
+    assert_eq!(shown, app.sim.ring.histogram().total(), "stats are current");
     assert!(screen_text(&term).contains(&format!("{shown} samples")));
 }
 
@@ -739,7 +729,7 @@ fn prompt_names_in_any_case_values_complete_and_messages_are_exact() {
     for e in typed(":detector a\t\n") {
         handle_event(&mut app, &e);
     }
-    assert_eq!(app.sim.detector.mode(), ns_tui::measure::DetectorMode::All);
+    assert_eq!(app.sim.ring.mode(), ns_tui::measure::DetectorMode::All);
 }
 
 #[test]
@@ -778,7 +768,7 @@ fn running_statistics_are_those_of_the_step_shown() {
     assert!(text.contains(&format!("step     {title_step} ")), "{text}");
     let mut fresh = app_with(1, true);
     fresh.advance(title_step);
-    let samples = fresh.sim.detector.histogram().total();
+    let samples = fresh.sim.ring.histogram().total();
     assert!(samples > 0);
     assert!(
         text.contains(&format!("{samples} samples")),

@@ -104,7 +104,7 @@ fn asep_histogram_follows_the_exact_curve_and_exports_its_schema() {
     let d = a.sim.stats.distance.unwrap();
     assert!(d < 0.006, "max |sim − exact| = {d}");
     let shifted = (1..TMAX as usize)
-        .map(|t| (a.sim.detector.histogram().probability(t) - curve[t + 1]).abs())
+        .map(|t| (a.sim.ring.histogram().probability(t) - curve[t + 1]).abs())
         .fold(0.0, f64::max);
     assert!(
         shifted > 0.006,

@@ -1,7 +1,7 @@
 use super::{check_steps, sim_params};
 use crate::cli::BenchArgs;
-use ns_tui::measure::{ContinuousDetector, Detector, DetectorMode};
-use ns_tui::model::{Asep, Engine, Road};
+use ns_tui::measure::{ContinuousDetector, Detector, DetectorMode, InterpolatedDetector};
+use ns_tui::model::{Asep, Road};
 use ns_tui::params::{Init, SimParams};
 use ns_tui::report::Output;
 use ns_tui::tui::{App, Options};
@@ -30,8 +30,6 @@ pub fn bench(args: &BenchArgs) -> anyhow::Result<()> {
     let out = std::cell::RefCell::new(Output::create(None)?);
     let say = |line: String| out.borrow_mut().put((line + "\n").as_bytes());
     let warmup = args.sim.warmup.unwrap_or(100);
-    let mut engine = Engine::new(&params);
-    engine.advance(warmup);
     // One vehicle update: a parallel update of one vehicle, or one hop
     // attempt of the ASEP (N per time unit on average).
     let updates = params.vehicles() as f64 * steps as f64;
@@ -62,8 +60,10 @@ pub fn bench(args: &BenchArgs) -> anyhow::Result<()> {
         let (lo, med, hi) = summary(rates);
         say(format!("{name:<36} {lo:>12.3e} {med:>12.3e} {hi:>12.3e}"))
     };
-    match &engine {
-        Engine::Parallel(road) => {
+    if !params.model().is_continuous() {
+        let mut road = Road::new(&params);
+        road.advance(warmup);
+        {
             let rate_row = |name: &str, f: &mut dyn FnMut(&mut Road)| {
                 let rates = (0..runs)
                     .map(|_| {
@@ -82,8 +82,16 @@ pub fn bench(args: &BenchArgs) -> anyhow::Result<()> {
             rate_row("kernel + one detector (site 0)", &mut |r| {
                 Detector::new(DetectorMode::Site(0), params.length()).run(r, steps)
             })?;
+            // `--crossing interpolated`: gross and net times, binned.
+            rate_row("kernel + interpolated, all bonds", &mut |r| {
+                InterpolatedDetector::new(DetectorMode::All, params.length(), 0.1, 1000)
+                    .run(r, steps)
+            })?;
         }
-        Engine::Asep(asep) => {
+    } else {
+        let mut asep = Asep::new(&params);
+        asep.advance(warmup);
+        {
             let rate_row = |name: &str, f: &mut dyn FnMut(&mut Asep)| {
                 let rates = (0..runs)
                     .map(|_| {

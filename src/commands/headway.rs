@@ -4,8 +4,8 @@ use super::{
 };
 use crate::cli::{DEFAULT_REPLICAS, HeadwayArgs};
 use anyhow::Context;
-use ns_tui::measure::{AsepRun, DetectorMode, Pool, Run, Stationarity};
-use ns_tui::report::{AsepReport, Format, HeadwayReport, ReportParams};
+use ns_tui::measure::{Crossing, DetectorMode, Pool, Simulation, Stationarity};
+use ns_tui::report::{AsepReport, Format, HeadwayReport, InterpolatedReport, ReportParams};
 use rayon::prelude::*;
 
 /// Default ring for headless runs: large enough that finite-size effects are
@@ -20,7 +20,13 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     let steps = check_steps(args.steps)?;
     let tmax = check_tmax(args.tmax)?;
     let mode = DetectorMode::parse(&args.detector, params.length())?;
-    let bins = check_bin(args.bin, &params, tmax)?;
+    if args.crossing == Crossing::Interpolated && params.model().is_continuous() {
+        return Err(crate::input::BadInput::new(
+            "--crossing interpolated applies to --model ns and vdr (the ASEP's hops are at real times already)",
+        )
+        .into());
+    }
+    let bins = check_bin(args.bin, &params, tmax, args.crossing)?;
     let replicas = check_replicas(args.replicas.unwrap_or(DEFAULT_REPLICAS))?;
     let shard = args
         .shard
@@ -53,12 +59,8 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     let stats: Vec<_> = ks
         .par_iter()
         .map(|&k| {
-            let s = match bins {
-                Some((width, bins)) => {
-                    AsepRun::replica(&params, k, warmup, steps, mode, width, bins).stats()
-                }
-                None => Run::replica(&params, k, warmup, steps, mode).stats(),
-            };
+            let s = Simulation::replica(&params, k, mode, args.crossing, bins)
+                .measure(k, warmup, steps);
             bar.inc(1);
             s
         })
@@ -68,7 +70,15 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     rp.shard = shard.map(|(i, n)| format!("{i}/{n}"));
     rp.bin = bins.map(|(width, _)| width);
     let pool = Pool::new(stats, params.length());
-    let text = if rp.bin.is_some() {
+    let text = if args.crossing == Crossing::Interpolated {
+        rp.crossing = Some(Crossing::Interpolated);
+        let report = InterpolatedReport::build(rp, &pool);
+        warn_if_drifting(report.summary.stationarity);
+        match args.out.format {
+            Format::Csv => report.to_csv(),
+            Format::Json => report.to_json(),
+        }
+    } else if rp.bin.is_some() {
         let report = AsepReport::build(&params, rp, &pool);
         warn_if_drifting(report.summary.stationarity);
         match args.out.format {

@@ -1,8 +1,8 @@
 use crate::cli::MergeArgs;
 use crate::input::BadInput;
 use anyhow::Context;
-use ns_tui::measure::{Pool, ReplicaStats};
-use ns_tui::report::{AsepReport, HeadwayReport, ReportParams};
+use ns_tui::measure::{Crossing, Pool, ReplicaStats};
+use ns_tui::report::{AsepReport, HeadwayReport, InterpolatedReport, ReportParams};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use thiserror::Error;
@@ -131,7 +131,11 @@ fn merge_files(args: &MergeArgs) -> anyhow::Result<()> {
         reason: "its params are not a valid run".into(),
     })?;
     let pool = Pool::new(all, params.length);
-    let json = if sim.model().is_continuous() {
+    let json = if params.crossing == Some(Crossing::Interpolated) {
+        let report = InterpolatedReport::build(params, &pool);
+        super::headway::warn_if_drifting(report.summary.stationarity);
+        report.to_json()
+    } else if sim.model().is_continuous() {
         let report = AsepReport::build(&sim, params, &pool);
         super::headway::warn_if_drifting(report.summary.stationarity);
         report.to_json()

@@ -21,7 +21,7 @@ pub use sweep::sweep;
 pub use theory::theory;
 
 use crate::cli::SimArgs;
-use ns_tui::measure::MAX_BINS;
+use ns_tui::measure::{Crossing, MAX_BINS};
 use ns_tui::params::{Model, ParamError, SimParams};
 
 /// Warm-up when `--warmup` is not given: long enough that, at the default
@@ -81,14 +81,16 @@ pub fn sim_params(args: &SimArgs, default_length: u64) -> Result<SimParams, Para
 }
 
 /// `--bin` for `params`: the width and the number of bins up to `tmax`.
-/// Continuous-time models only; refused for the others.
+/// Continuous times only (the ASEP, or interpolated crossings); refused for
+/// whole-step headways.
 pub fn check_bin(
     bin: Option<f64>,
     params: &SimParams,
     tmax: u32,
+    crossing: Crossing,
 ) -> Result<Option<(f64, usize)>, ParamError> {
     let model = params.model();
-    if !model.is_continuous() {
+    if !model.is_continuous() && crossing == Crossing::Step {
         return match bin {
             Some(_) => Err(ParamError::BinDiscrete(model.name())),
             None => Ok(None),

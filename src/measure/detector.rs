@@ -1,5 +1,6 @@
 use super::Histogram;
 use crate::model::{PARALLEL_MIN, ParallelUpdate};
+use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
 /// Which bonds are watched. Bond `j` joins site `j` to site `j + 1`; a vehicle
@@ -47,6 +48,31 @@ impl std::fmt::Display for DetectorMode {
         match self {
             DetectorMode::Site(j) => write!(f, "site {j}"),
             DetectorMode::All => write!(f, "all bonds"),
+        }
+    }
+}
+
+/// When a vehicle is taken to cross a bond within the step of its move
+/// (`--crossing`): the one list of these names, for clap, serde and the
+/// reports. The interpolated convention is that of
+/// [`InterpolatedDetector`](super::InterpolatedDetector).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Crossing {
+    /// At the end of the step it moves in: headways in whole steps.
+    #[default]
+    Step,
+    /// When the front passes, at constant speed through the step: gross
+    /// headways and net gaps in continuous time, binned by --bin.
+    Interpolated,
+}
+
+impl Crossing {
+    /// The name on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Crossing::Step => "step",
+            Crossing::Interpolated => "interpolated",
         }
     }
 }
@@ -261,7 +287,7 @@ impl Detector {
 }
 
 /// The vehicle whose site is at or nearest behind `j` (cyclically).
-fn nearest_behind(pos: &[u32], j: u32, l: u32) -> usize {
+pub(super) fn nearest_behind(pos: &[u32], j: u32, l: u32) -> usize {
     (0..pos.len())
         .min_by_key(|&i| (j + l - pos[i]) % l)
         .expect("at least two vehicles")

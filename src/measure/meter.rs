@@ -1,149 +1,328 @@
-//! One measurement for any engine: the discrete detector on a parallel
-//! update, the continuous one on the ASEP. Used by the explorer, which shows
-//! both kinds in one histogram of whole time units.
+//! An engine and the detector that fits it, paired by construction: the
+//! parallel update (NS, VDR) with the step detector or the interpolated
+//! one, the continuous-time ASEP with its continuous detector. The explorer
+//! and `ns-tui headway` run every model through this one type, so a
+//! detector cannot be run on an engine it was not made for.
 
-use super::{ContinuousDetector, Detector, DetectorMode, Histogram, Summary};
-use crate::model::Engine;
+use super::replicas::{Half, ReplicaStats};
+use super::{
+    ContinuousDetector, Crossing, Detector, DetectorMode, Histogram, InterpolatedDetector, Summary,
+};
+use crate::model::{Asep, Road};
+use crate::params::SimParams;
 
-/// Headways of the ASEP tracked in unit bins `(t−1, t]` up to this; longer
-/// ones count in the total (and the mean) only.
-const UNIT_BINS: usize = 1000;
+/// Continuous headways tracked in unit bins `(t−1, t]` up to this when no
+/// binning is asked for (the explorer); longer ones count in the total
+/// (and the mean) only.
+pub const UNIT_BINS: usize = 1000;
 
+/// A ring and its detector.
 #[derive(Debug, Clone)]
-#[allow(clippy::large_enum_variant)] // one per explorer; boxing buys nothing
-pub enum Meter {
-    Discrete(Detector),
-    /// The ASEP's detector with unit bins, and the same counts as a
-    /// [`Histogram`] indexed by the bin's upper edge `t` (refreshed by every
-    /// run), so the front ends draw `(t−1, t]` at `t`.
-    Continuous {
+#[allow(clippy::large_enum_variant)] // one per run; boxing buys nothing
+pub enum Simulation {
+    /// NS or VDR, crossings at the end of the step: whole-step headways.
+    Road { road: Road, detector: Detector },
+    /// NS or VDR, crossings interpolated within the step: binned gross
+    /// headways and net gaps. `units` holds the gross headways in whole
+    /// time units, bin `(t−1, t]` at `t` (refreshed by every run).
+    Interpolated {
+        road: Road,
+        detector: InterpolatedDetector,
+        units: Histogram,
+    },
+    /// The ASEP, hops at real times: binned headways, and the same counts
+    /// in whole time units as for `Interpolated`.
+    Asep {
+        asep: Asep,
         detector: ContinuousDetector,
         units: Histogram,
     },
 }
 
-impl Meter {
-    /// The meter that fits `engine`'s update.
-    pub fn new(mode: DetectorMode, engine: &Engine) -> Meter {
-        let l = engine.params().length();
-        match engine {
-            Engine::Parallel(_) => Meter::Discrete(Detector::new(mode, l)),
-            Engine::Asep(_) => Meter::Continuous {
-                detector: ContinuousDetector::new(mode, l, 1.0, UNIT_BINS),
+impl Simulation {
+    /// The explorer's pairing for `params.model()`: whole-step headways for
+    /// NS and VDR, unit bins for the ASEP.
+    pub fn new(params: &SimParams, mode: DetectorMode) -> Simulation {
+        Simulation::replica(params, 0, mode, Crossing::Step, None)
+    }
+
+    /// Replica `k` (streams of [`crate::rng::replica_state`]) of the model
+    /// of `params`, with a detector in `mode`. `bins` (width, count) bins
+    /// continuous headways (default: [`UNIT_BINS`] of width 1). The ASEP's
+    /// hops happen at real times already, so `crossing` applies to NS and
+    /// VDR only.
+    pub fn replica(
+        params: &SimParams,
+        k: u64,
+        mode: DetectorMode,
+        crossing: Crossing,
+        bins: Option<(f64, usize)>,
+    ) -> Simulation {
+        let l = params.length();
+        let (width, count) = bins.unwrap_or((1.0, UNIT_BINS));
+        if params.model().is_continuous() {
+            return Simulation::Asep {
+                asep: Asep::replica(params, k),
+                detector: ContinuousDetector::new(mode, l, width, count),
+                units: Histogram::new(),
+            };
+        }
+        let road = Road::replica(params, k);
+        match crossing {
+            Crossing::Step => Simulation::Road {
+                road,
+                detector: Detector::new(mode, l),
+            },
+            Crossing::Interpolated => Simulation::Interpolated {
+                detector: InterpolatedDetector::new(mode, l, width, count),
+                road,
                 units: Histogram::new(),
             },
         }
     }
 
+    /// A new detector in `mode` on the same ring (nothing measured yet, and
+    /// no crossing seen: the first headways start after this).
+    pub fn set_mode(&mut self, mode: DetectorMode) {
+        let l = self.params().length();
+        match self {
+            Simulation::Road { detector, .. } => *detector = Detector::new(mode, l),
+            Simulation::Interpolated {
+                detector, units, ..
+            } => {
+                let (w, bins) = (detector.width(), detector.gross().counts.len());
+                *detector = InterpolatedDetector::new(mode, l, w, bins);
+                *units = Histogram::new();
+            }
+            Simulation::Asep {
+                detector, units, ..
+            } => {
+                let (w, bins) = (detector.width(), detector.counts().len());
+                *detector = ContinuousDetector::new(mode, l, w, bins);
+                *units = Histogram::new();
+            }
+        }
+    }
+
+    pub fn params(&self) -> &SimParams {
+        match self {
+            Simulation::Road { road, .. } | Simulation::Interpolated { road, .. } => road.params(),
+            Simulation::Asep { asep, .. } => asep.params(),
+        }
+    }
+
     pub fn mode(&self) -> DetectorMode {
         match self {
-            Meter::Discrete(d) => d.mode(),
-            Meter::Continuous { detector, .. } => detector.mode(),
+            Simulation::Road { detector, .. } => detector.mode(),
+            Simulation::Interpolated { detector, .. } => detector.mode(),
+            Simulation::Asep { detector, .. } => detector.mode(),
         }
     }
 
-    /// The headways in whole time units: exact for NS and VDR; for the ASEP,
-    /// bin `(t−1, t]` counted at `t`.
+    /// Vehicle positions in their cyclic order.
+    pub fn positions(&self) -> &[u32] {
+        match self {
+            Simulation::Road { road, .. } | Simulation::Interpolated { road, .. } => {
+                road.positions()
+            }
+            Simulation::Asep { asep, .. } => asep.positions(),
+        }
+    }
+
+    /// Per vehicle: its speed in the last step (NS, VDR), or for the ASEP 1
+    /// if it hopped during the last advance, else 0.
+    pub fn speeds(&self) -> &[u8] {
+        match self {
+            Simulation::Road { road, .. } | Simulation::Interpolated { road, .. } => road.speeds(),
+            Simulation::Asep { asep, .. } => asep.recent_hops(),
+        }
+    }
+
+    /// Time units simulated so far: update steps for NS and VDR, mean
+    /// intervals between one vehicle's hop attempts for the ASEP.
+    pub fn time(&self) -> f64 {
+        match self {
+            Simulation::Road { road, .. } | Simulation::Interpolated { road, .. } => {
+                road.time() as f64
+            }
+            Simulation::Asep { asep, .. } => asep.time(),
+        }
+    }
+
+    /// The headways in whole time units: exact for step crossings; for
+    /// continuous ones bin `(t−1, t]` counted at `t` (exact for unit bins,
+    /// and for any width `1/m`).
     pub fn histogram(&self) -> &Histogram {
         match self {
-            Meter::Discrete(d) => d.histogram(),
-            Meter::Continuous { units, .. } => units,
+            Simulation::Road { detector, .. } => detector.histogram(),
+            Simulation::Interpolated { units, .. } | Simulation::Asep { units, .. } => units,
         }
     }
 
-    /// Time units measured so far.
+    /// Time units measured since the last [`Self::clear`].
     pub fn steps(&self) -> u64 {
+        self.mark().0
+    }
+
+    /// Measured time units and vehicle moves (hops), since the last clear:
+    /// what cuts a run into halves.
+    pub fn mark(&self) -> (u64, u64) {
         match self {
-            Meter::Discrete(d) => d.steps(),
-            Meter::Continuous { detector, .. } => detector.duration() as u64,
+            Simulation::Road { detector, .. } => (detector.steps(), detector.moves()),
+            Simulation::Interpolated { detector, .. } => (detector.steps(), detector.moves()),
+            Simulation::Asep { detector, .. } => {
+                (detector.duration().round() as u64, detector.hops())
+            }
         }
     }
 
     /// Vehicle moves (hops) per site per time unit over the measured time.
-    pub fn flow(&self, length: u32) -> Option<f64> {
+    pub fn flow(&self) -> Option<f64> {
+        let l = self.params().length();
         match self {
-            Meter::Discrete(d) => d.flow(length),
-            Meter::Continuous { detector, .. } => detector.flow(length),
+            Simulation::Road { detector, .. } => detector.flow(l),
+            Simulation::Interpolated { detector, .. } => detector.flow(l),
+            Simulation::Asep { detector, .. } => detector.flow(l),
         }
     }
 
-    /// Advances the engine without counting headways (warm-up); both meters
-    /// still track the last crossings, so the first headways after the
-    /// warm-up are complete.
-    pub fn warm_up(&mut self, engine: &mut Engine, units: u64) {
+    /// Advances by `units` without counting headways (warm-up); the
+    /// detector still tracks the last crossings, so the first headways
+    /// after the warm-up are complete.
+    pub fn warm_up(&mut self, units: u64) {
         if units == 0 {
             return;
         }
-        match (self, engine) {
-            (Meter::Continuous { detector, .. }, Engine::Asep(a)) => detector.warm_up(a, units),
-            (Meter::Discrete(d), Engine::Parallel(r)) => {
-                d.run(r, units);
-                d.clear();
+        match self {
+            Simulation::Road { road, detector } => {
+                detector.run(road, units);
+                detector.clear();
             }
-            (_, e) => e.advance(units),
+            Simulation::Interpolated { road, detector, .. } => {
+                detector.run(road, units);
+                detector.clear();
+            }
+            Simulation::Asep { asep, detector, .. } => detector.warm_up(asep, units),
         }
     }
 
-    /// Advances the engine by `units`, recording.
-    pub fn run(&mut self, engine: &mut Engine, units: u64) {
-        match (self, engine) {
-            (Meter::Discrete(d), Engine::Parallel(r)) => d.run(r, units),
-            (
-                Meter::Continuous {
-                    detector,
-                    units: hist,
-                },
-                Engine::Asep(a),
-            ) => {
-                detector.run(a, units);
-                *hist = unit_histogram(detector);
+    /// Advances by `units`, recording.
+    pub fn run(&mut self, units: u64) {
+        match self {
+            Simulation::Road { road, detector } => detector.run(road, units),
+            Simulation::Interpolated {
+                road,
+                detector,
+                units: hist,
+            } => {
+                detector.run(road, units);
+                let g = detector.gross();
+                *hist = unit_histogram(&g.counts, g.overflow, detector.width());
             }
-            _ => panic!("a meter runs only on the engine it was made for"),
+            Simulation::Asep {
+                asep,
+                detector,
+                units: hist,
+            } => {
+                detector.run(asep, units);
+                *hist = unit_histogram(detector.counts(), detector.overflow(), detector.width());
+            }
         }
     }
 
-    /// Forgets the headways and the flow.
+    /// Forgets the headways and the flow (the ring runs on, and the last
+    /// crossings are kept).
     pub fn clear(&mut self) {
         match self {
-            Meter::Discrete(d) => d.clear(),
-            Meter::Continuous { detector, units } => {
+            Simulation::Road { detector, .. } => detector.clear(),
+            Simulation::Interpolated {
+                detector, units, ..
+            } => {
+                detector.clear();
+                *units = Histogram::new();
+            }
+            Simulation::Asep {
+                detector, units, ..
+            } => {
                 detector.clear();
                 *units = Histogram::new();
             }
         }
     }
 
-    /// Samples, flow, mean and most probable headway; the fit of the
-    /// paper's discrete form for NS and VDR only.
-    pub fn summary(&self, length: u32, vmax: u8) -> Summary {
-        match self {
-            Meter::Discrete(d) => Summary::of(d, length, vmax),
-            Meter::Continuous { detector, units } => Summary {
-                samples: detector.total(),
-                replicas: 1,
-                flow: detector.flow(length),
-                flow_stderr: None,
-                mean_headway: detector.mean(),
-                mean_headway_stderr: None,
-                most_probable: units.mode(),
-                fit: None,
-                max_abs_z: None,
-                stationarity: None,
-                truncation: None,
-            },
+    /// Samples, flow, mean and most probable headway (gross, in whole time
+    /// units for continuous headways); the fit of the paper's discrete form
+    /// for step crossings only.
+    pub fn summary(&self) -> Summary {
+        let (l, vmax) = (self.params().length(), self.params().vmax());
+        let (samples, mean) = match self {
+            Simulation::Road { detector, .. } => return Summary::of(detector, l, vmax),
+            Simulation::Interpolated { detector, .. } => {
+                let g = detector.gross();
+                let n = g.total();
+                (n, (n > 0).then(|| g.sum / n as f64))
+            }
+            Simulation::Asep { detector, .. } => (detector.total(), detector.mean()),
+        };
+        Summary {
+            samples,
+            replicas: 1,
+            flow: self.flow(),
+            flow_stderr: None,
+            mean_headway: mean,
+            mean_headway_stderr: None,
+            most_probable: self.histogram().mode(),
+            fit: None,
+            max_abs_z: None,
+            stationarity: None,
+            truncation: None,
         }
+    }
+
+    /// What this run contributes to pooled estimates, as replica `replica`
+    /// (with the halves of its window, if recorded).
+    pub fn stats(&self, replica: u64, halves: Option<[Half; 2]>) -> ReplicaStats {
+        match self {
+            Simulation::Road { detector, .. } => ReplicaStats::of(replica, detector, halves),
+            Simulation::Interpolated { detector, .. } => {
+                ReplicaStats::of_interpolated(replica, detector, halves)
+            }
+            Simulation::Asep { asep, detector, .. } => {
+                // Every time unit before the measured ones was watched.
+                let history = (asep.time() - detector.duration()).round() as u64;
+                ReplicaStats::of_binned(replica, detector, history, halves)
+            }
+        }
+    }
+
+    /// One headless measurement: warm up (tracking crossings), then count
+    /// the headways that end in `steps` time units, in two halves for the
+    /// stationarity check. Returns this replica's statistics.
+    pub fn measure(mut self, replica: u64, warmup: u64, steps: u64) -> ReplicaStats {
+        self.warm_up(warmup);
+        let start = self.mark();
+        self.run(steps / 2);
+        let mid = self.mark();
+        self.run(steps - steps / 2);
+        let end = self.mark();
+        self.stats(replica, Some(ReplicaStats::halves_of(&start, &mid, &end)))
     }
 }
 
-fn unit_histogram(d: &ContinuousDetector) -> Histogram {
+/// Bins `(kW, (k+1)W]` gathered into whole time units, bin `(t−1, t]` at
+/// `t`: each bin counts at the unit its upper edge rounds up to, exact when
+/// `1/W` is a whole number. Values past the last bin count one unit beyond
+/// it.
+fn unit_histogram(counts: &[u64], overflow: u64, width: f64) -> Histogram {
     let mut h = Histogram::new();
-    for (k, &n) in d.counts().iter().enumerate() {
+    let unit = |k: usize| ((k + 1) as f64 * width - 1e-9).ceil() as u32;
+    for (k, &n) in counts.iter().enumerate() {
         if n > 0 {
-            h.add_many(k as u32 + 1, n);
+            h.add_many(unit(k).max(1), n);
         }
     }
-    if d.overflow() > 0 {
-        h.add_many(UNIT_BINS as u32 + 1, d.overflow());
+    if overflow > 0 {
+        h.add_many(unit(counts.len()).max(1), overflow);
     }
     h
 }

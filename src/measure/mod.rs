@@ -7,6 +7,7 @@ mod continuous;
 mod detector;
 mod fit;
 mod histogram;
+mod interpolated;
 mod meter;
 mod replicas;
 mod run;
@@ -14,13 +15,14 @@ mod summary;
 
 pub use blocks::{Block, Blocks, MIN_BLOCKS};
 pub use continuous::{AsepRun, ContinuousDetector, ContinuousSummary, MAX_BINS};
-pub use detector::{Detector, DetectorMode};
+pub use detector::{Crossing, Detector, DetectorMode};
 pub use fit::{Fit, fit_headways, tau_for};
 pub use histogram::{HIST_CAP, Histogram};
-pub use meter::Meter;
+pub use interpolated::{Bins, InterpolatedDetector};
+pub use meter::{Simulation, UNIT_BINS};
 pub use replicas::{
-    Estimate, Half, Pool, ReplicaStats, STATIONARITY_Z, Stationarity, TRUNCATION_Z, Truncation,
-    ratio,
+    Binned, Estimate, Half, Pool, ReplicaStats, STATIONARITY_Z, Stationarity, TRUNCATION_Z,
+    Truncation, ratio,
 };
 pub use run::Run;
 pub use summary::Summary;

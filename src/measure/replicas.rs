@@ -27,7 +27,7 @@
 //! The suite's calibration test checks that these errors match the scatter
 //! of estimates between independent runs.
 
-use super::{ContinuousDetector, Detector, HIST_CAP, Histogram};
+use super::{ContinuousDetector, Detector, HIST_CAP, Histogram, InterpolatedDetector};
 use serde::{Deserialize, Serialize};
 
 /// Steps and vehicle moves of one half of a replica's measured steps, for
@@ -80,10 +80,31 @@ pub struct ReplicaStats {
     /// after any usual warm-up; see [`Pool::truncation`].
     #[serde(default, skip_serializing_if = "is_zero")]
     pub unseen: u64,
+    /// Present for interpolated crossings (`--crossing interpolated`): the
+    /// net gaps (rear to front), binned as `counts`, which then hold the
+    /// gross headways (front to front).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub net: Option<NetGaps>,
+}
+
+/// The net gaps of an interpolated replica, binned like its gross headways.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NetGaps {
+    /// Bins `(kW, (k+1)W]` (the first also holds 0), trailing zeros dropped.
+    pub counts: Vec<u64>,
+    /// Gaps past the last bin.
+    pub overflow: u64,
+    /// Sum of every gap (overflow included).
+    pub sum: f64,
 }
 
 fn is_zero(x: &u64) -> bool {
     *x == 0
+}
+
+/// Counts without their trailing zeros.
+fn trimmed(c: &[u64]) -> &[u64] {
+    &c[..c.iter().rposition(|&x| x > 0).map_or(0, |i| i + 1)]
 }
 
 /// What continuous-time headways add to [`ReplicaStats`].
@@ -114,7 +135,58 @@ impl ReplicaStats {
             halves,
             binned: None,
             unseen: det.unseen(),
+            net: None,
         }
+    }
+
+    /// An interpolated-crossing replica (`--crossing interpolated`): the
+    /// gross headways as binned `counts` (the same path as the ASEP's, so
+    /// errors, shards and merge work unchanged) and the net gaps in `net`.
+    /// Headways whose start was never watched are not counted (as for the
+    /// ASEP, the default warm-up makes them none).
+    pub fn of_interpolated(
+        replica: u64,
+        det: &InterpolatedDetector,
+        halves: Option<[Half; 2]>,
+    ) -> ReplicaStats {
+        let (g, n) = (det.gross(), det.net());
+        ReplicaStats {
+            replica,
+            history: det.time() - det.steps(),
+            steps: det.steps(),
+            moves: det.moves(),
+            counts: trimmed(&g.counts).to_vec(),
+            overflow: g.overflow,
+            overflow_sum: 0,
+            halves,
+            binned: Some(Binned {
+                width: det.width(),
+                sum: g.sum,
+            }),
+            unseen: 0,
+            net: Some(NetGaps {
+                counts: trimmed(&n.counts).to_vec(),
+                overflow: n.overflow,
+                sum: n.sum,
+            }),
+        }
+    }
+
+    /// The net gaps of an interpolated replica as a binned replica of their
+    /// own, for the same estimators (`None` for other replicas).
+    pub fn net_view(&self) -> Option<ReplicaStats> {
+        let net = self.net.as_ref()?;
+        Some(ReplicaStats {
+            counts: net.counts.clone(),
+            overflow: net.overflow,
+            binned: Some(Binned {
+                width: self.binned?.width,
+                sum: net.sum,
+            }),
+            net: None,
+            halves: self.halves,
+            ..*self
+        })
     }
 
     /// A continuous-time detector's replica (the ASEP), after `history`
@@ -125,14 +197,12 @@ impl ReplicaStats {
         history: u64,
         halves: Option<[Half; 2]>,
     ) -> ReplicaStats {
-        let c = det.counts();
-        let end = c.iter().rposition(|&x| x > 0).map_or(0, |i| i + 1);
         ReplicaStats {
             replica,
             history,
             steps: det.duration().round() as u64,
             moves: det.hops(),
-            counts: c[..end].to_vec(),
+            counts: trimmed(det.counts()).to_vec(),
             overflow: det.overflow(),
             overflow_sum: 0,
             halves,
@@ -141,6 +211,7 @@ impl ReplicaStats {
                 sum: det.sum(),
             }),
             unseen: 0,
+            net: None,
         }
     }
 
@@ -317,6 +388,17 @@ impl Pool {
             h.merge(&r.histogram());
         }
         h
+    }
+
+    /// The net gaps of interpolated replicas as a pool of their own (`None`
+    /// unless every replica has them).
+    pub fn net(&self) -> Option<Pool> {
+        let replicas = self
+            .replicas
+            .iter()
+            .map(ReplicaStats::net_view)
+            .collect::<Option<Vec<_>>>()?;
+        (!replicas.is_empty()).then(|| Pool::new(replicas, self.length))
     }
 
     /// Whether these are continuous-time (binned) headways.
@@ -527,6 +609,7 @@ mod tests {
             halves: None,
             binned: Some(Binned { width: 0.5, sum }),
             unseen: 0,
+            net: None,
         };
         let pool = Pool::new(
             vec![

@@ -17,8 +17,7 @@
 //! to the next attempt, `−ln(1 − U)/N` with `U = Rng::random::<f64>()`; the
 //! first waiting time is drawn at time 0, before the first attempt.
 
-use super::road::random_sites;
-use crate::params::{Init, SimParams};
+use crate::params::SimParams;
 use crate::rng::{self, Rng, SimRng};
 
 #[derive(Debug, Clone)]
@@ -47,14 +46,10 @@ impl Asep {
     /// Replica `k`: the streams of [`rng::replica_state`] (replica 0 is
     /// [`Asep::new`]).
     pub fn replica(params: &SimParams, k: u64) -> Asep {
-        let mut init = rng::replica_rng(params.seed(), k);
-        let (l, n) = (params.length(), params.vehicles());
-        let pos: Vec<u32> = match params.init() {
-            Init::Jam => (0..n).collect(),
-            // The uniform measure is the exact steady state of the TASEP on
-            // a ring, so a random start is already stationary.
-            Init::Random | Init::Stationary => random_sites(&mut init, l, n),
-        };
+        let n = params.vehicles();
+        // The uniform measure is the exact steady state of the TASEP on a
+        // ring, so a random start is already stationary (see `init`).
+        let pos = super::init::initial_sites(params, k);
         let mut rng = rng::replica_rng(params.seed(), k);
         rng.jump();
         let mut a = Asep {
@@ -130,6 +125,7 @@ impl Asep {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::params::Init;
 
     fn params(p: f64, c: f64, l: u64, seed: u64) -> SimParams {
         SimParams::new(1, p, c, l, seed, Init::Random)

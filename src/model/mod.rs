@@ -1,6 +1,8 @@
 //! The engines: the discrete-time parallel update of the NS model and its
-//! VDR variant ([`Road`]), and the continuous-time ASEP ([`Asep`]), behind
-//! one interface for the front ends ([`Engine`]).
+//! VDR variant ([`Road`]), and the continuous-time ASEP ([`Asep`]), with
+//! their initial conditions in one place ([`initial_sites`]). The front ends
+//! run them paired with their detectors, as
+//! [`measure::Simulation`](crate::measure::Simulation).
 //!
 //! Vehicles never overtake on a single lane, so every engine keeps them as a
 //! struct of arrays in their fixed cyclic order (vehicle `i + 1` is the one in
@@ -25,8 +27,8 @@
 //!   hop's time, reported by [`Asep::run_until`].
 
 mod asep;
+mod init;
 mod road;
-mod stationary;
 
 pub use asep::Asep;
 pub use road::{PARALLEL_MIN, Road, draws_per_step};
@@ -66,67 +68,4 @@ impl ParallelUpdate for Road {
     }
 }
 
-/// The engine a front end runs: chosen by `params.model()`.
-///
-/// Time is counted in the model's unit: update steps for NS and VDR, the
-/// mean time between one vehicle's hop attempts for the ASEP.
-#[derive(Debug, Clone)]
-#[allow(clippy::large_enum_variant)] // one per run; boxing buys nothing
-pub enum Engine {
-    /// NS or VDR.
-    Parallel(Road),
-    /// Continuous-time TASEP.
-    Asep(Asep),
-}
-
-impl Engine {
-    /// The ring at time 0 for `params`, under its model's rule.
-    pub fn new(params: &SimParams) -> Engine {
-        Engine::replica(params, 0)
-    }
-    /// Replica `k` (see [`crate::rng::replica_state`]).
-    pub fn replica(params: &SimParams, k: u64) -> Engine {
-        if params.model().is_continuous() {
-            Engine::Asep(Asep::replica(params, k))
-        } else {
-            Engine::Parallel(Road::replica(params, k))
-        }
-    }
-    pub fn params(&self) -> &SimParams {
-        match self {
-            Engine::Parallel(r) => r.params(),
-            Engine::Asep(a) => a.params(),
-        }
-    }
-    /// Vehicle positions in their cyclic order.
-    pub fn positions(&self) -> &[u32] {
-        match self {
-            Engine::Parallel(r) => r.positions(),
-            Engine::Asep(a) => a.positions(),
-        }
-    }
-    /// Per vehicle: its speed in the last step (NS, VDR), or for the ASEP 1
-    /// if it hopped during the last advance, else 0.
-    pub fn speeds(&self) -> &[u8] {
-        match self {
-            Engine::Parallel(r) => r.speeds(),
-            Engine::Asep(a) => a.recent_hops(),
-        }
-    }
-    /// Time units simulated so far.
-    pub fn time(&self) -> f64 {
-        match self {
-            Engine::Parallel(r) => r.time() as f64,
-            Engine::Asep(a) => a.time(),
-        }
-    }
-    /// Advances by `units` time units without measuring (warm-up).
-    pub fn advance(&mut self, units: u64) {
-        match self {
-            Engine::Parallel(r) => r.advance(units),
-            Engine::Asep(a) => a.advance(units),
-        }
-    }
-}
-
-pub use stationary::{expected_moving, stationary_sites};
+pub use init::{expected_moving, initial_sites, stationary_sites};

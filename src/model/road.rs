@@ -1,5 +1,5 @@
-use crate::params::{Init, Model, SimParams};
-use crate::rng::{self, LANES, LaneRng, SimRng};
+use crate::params::{Model, SimParams};
+use crate::rng::{self, LANES, LaneRng};
 
 /// Number of 32-bit braking draws one time step consumes: one per vehicle,
 /// rounded up to whole blocks of [`LaneRng`](crate::rng::LaneRng) output
@@ -87,14 +87,8 @@ impl Road {
     /// Replica `k` of the run with these parameters: the same ring with the
     /// random streams of [`rng::replica_state`]. Replica 0 is [`Road::new`].
     pub fn replica(params: &SimParams, k: u64) -> Road {
-        let mut rng = rng::replica_rng(params.seed(), k);
         let (l, n) = (params.length(), params.vehicles());
-        let pos: Vec<u32> = match params.init() {
-            Init::Jam => (0..n).collect(),
-            Init::Random => random_sites(&mut rng, l, n),
-            // Valid parameters have Vmax = 1 here (see `SimParams::new`).
-            Init::Stationary => super::stationary::stationary_sites(&mut rng, l, n, params.p()),
-        };
+        let pos = super::init::initial_sites(params, k);
         let moving = Brake::with_probability(params.p());
         let (at_rest, vdr) = match params.model() {
             Model::Vdr { p0 } => (Brake::with_probability(p0), true),
@@ -288,25 +282,10 @@ fn update_body<const VDR: bool>(pos: &[u32], part: Part, r: Rule) {
     }
 }
 
-/// `n` distinct sites of `[0, l)`, uniformly at random, in increasing order
-/// (Knuth's selection sampling, Algorithm S: one bounded draw per site).
-pub(crate) fn random_sites(rng: &mut SimRng, l: u32, n: u32) -> Vec<u32> {
-    let mut out = Vec::with_capacity(n as usize);
-    for site in 0..l {
-        let needed = (n as usize - out.len()) as u64;
-        if needed == 0 {
-            break;
-        }
-        if rng::below(rng, (l - site) as u64) < needed {
-            out.push(site);
-        }
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::params::Init;
 
     fn params(vmax: u64, p: f64, c: f64, l: u64, seed: u64) -> SimParams {
         SimParams::new(vmax, p, c, l, seed, Init::Random).unwrap()

@@ -127,6 +127,6 @@ fn max_abs_z(rows: &[BinRow], samples: u64) -> Option<f64> {
 }
 
 /// `k·W` without the binary noise of the product (0.30000000000000004).
-fn round_edge(t: f64) -> f64 {
+pub(super) fn round_edge(t: f64) -> f64 {
     (t * 1e9).round() / 1e9
 }

@@ -1,4 +1,4 @@
-use crate::measure::{DetectorMode, Pool, ReplicaStats, Run, Summary};
+use crate::measure::{Crossing, DetectorMode, Pool, ReplicaStats, Run, Summary};
 use crate::params::{Init, ModelKind, SimParams};
 use crate::theory::headway::{eq12, eq18};
 use crate::theory::{Curve, PairProbs, exact_flow_for, exact_ring_flow_for, has_curve};
@@ -21,9 +21,12 @@ pub struct ReportParams {
     /// VDR's braking probability at rest.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub p0: Option<f64>,
-    /// Bin width of continuous-time headways (ASEP).
+    /// Bin width of continuous-time headways (ASEP, interpolated crossings).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bin: Option<f64>,
+    /// `"interpolated"` for sub-step crossing times (absent: whole steps).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub crossing: Option<Crossing>,
     /// Warm-up and measured time, in the model's time unit (steps; for the
     /// ASEP, mean attempt intervals of one vehicle).
     pub warmup: u64,
@@ -58,6 +61,7 @@ impl ReportParams {
             model: params.model().name().to_string(),
             p0: params.model().p0(),
             bin: None,
+            crossing: None,
             warmup,
             steps,
             detector: mode.arg(),

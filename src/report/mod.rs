@@ -6,11 +6,13 @@ mod atomic;
 mod continuous;
 pub mod csv;
 mod headway;
+mod interpolated;
 pub mod svg;
 
 pub use atomic::{Output, OutputError, check_writable, write_atomic, write_output, write_set};
 pub use continuous::{AsepReport, BinRow};
 pub use headway::{DistributionRow, HeadwayReport, ReportParams};
+pub use interpolated::{GapRow, InterpolatedReport, InterpolatedSummary};
 
 /// Output encodings of the headless commands.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]

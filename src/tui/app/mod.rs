@@ -15,9 +15,9 @@ pub use sim::{EMPTY, FdPoint, HISTORY, Sim, Stats};
 pub use view::{ErrorStyle, Pinned, View};
 
 use super::keymap::Action;
-use crate::measure::{DetectorMode, Meter};
+use crate::measure::{DetectorMode, Simulation};
 use crate::params::{Model, ModelKind, SimParams};
-use crate::report::{AsepReport, HeadwayReport, write_set};
+use crate::report::{AsepReport, HeadwayReport, InterpolatedReport, write_set};
 use crate::theory::{self, Curve};
 use std::path::PathBuf;
 use std::time::Duration;
@@ -187,7 +187,7 @@ impl App {
             Action::Faster => self.clock.step_speed(1),
             Action::Slower => self.clock.step_speed(-1),
             Action::Detector => {
-                let mode = match self.sim.detector.mode() {
+                let mode = match self.sim.ring.mode() {
                     DetectorMode::All => DetectorMode::Site(0),
                     DetectorMode::Site(_) => DetectorMode::All,
                 };
@@ -287,7 +287,7 @@ impl App {
             Ok(p) => {
                 self.sim.params = p;
                 self.view.offset = self.view.offset.min(self.sim.params.length() - 1);
-                if let DetectorMode::Site(j) = self.sim.detector.mode()
+                if let DetectorMode::Site(j) = self.sim.ring.mode()
                     && j >= self.sim.params.length()
                 {
                     self.sim.set_detector(DetectorMode::Site(0));
@@ -353,7 +353,7 @@ impl App {
             self.say("unpinned");
             return;
         }
-        if self.sim.detector.histogram().total() == 0 {
+        if self.sim.ring.histogram().total() == 0 {
             self.say("nothing to pin yet: no headways measured");
             return;
         }
@@ -383,13 +383,17 @@ impl App {
     /// the schema of `ns-tui headway`.
     pub fn export(&mut self) {
         let sim = &self.sim;
-        let (csv_text, json_text, samples) = match &sim.detector {
-            Meter::Discrete(d) => {
+        let (csv_text, json_text, samples) = match &sim.ring {
+            Simulation::Road { detector: d, .. } => {
                 let r =
                     HeadwayReport::from_parts(&sim.params, sim.warmup_total, d.steps(), d, TMAX);
                 (r.to_csv(), r.to_json(), r.summary.samples)
             }
-            Meter::Continuous { detector, .. } => {
+            Simulation::Interpolated { detector, .. } => {
+                let r = InterpolatedReport::from_parts(&sim.params, detector, TMAX);
+                (r.to_csv(), r.to_json(), r.summary.samples)
+            }
+            Simulation::Asep { detector, .. } => {
                 let steps = detector.duration() as u64;
                 let r =
                     AsepReport::from_parts(&sim.params, sim.warmup_total, steps, detector, TMAX);
@@ -410,7 +414,7 @@ impl App {
             round(p.realised_density()),
             p.length(),
             p.seed(),
-            sim.engine.time()
+            sim.ring.time()
         );
         let csv = self.export_dir.join(format!("{stem}.csv"));
         let json = self.export_dir.join(format!("{stem}.json"));

@@ -1,11 +1,10 @@
 //! The simulation the explorer shows: the ring, its detector, the recent
 //! rows of the space-time diagram and the statistics derived from them. The
-//! one module that owns the engine and the detector, through the engine
-//! interface ([`Engine`], [`Meter`]) that serves every model.
+//! one module that owns the ring and its detector, paired by type
+//! ([`Simulation`]) for every model.
 
 use super::{Overlay, TMAX};
-use crate::measure::{Block, Blocks, DetectorMode, Meter, Summary};
-use crate::model::Engine;
+use crate::measure::{Block, Blocks, DetectorMode, Simulation, Summary};
 use crate::params::{Model, SimParams};
 use crate::theory::{self, Curve, TheoryTable};
 use std::collections::VecDeque;
@@ -59,11 +58,10 @@ impl FdPoint {
 #[derive(Debug, Clone)]
 pub struct Sim {
     pub params: SimParams,
-    /// The model's engine (NS/VDR parallel update, or the ASEP).
-    pub engine: Engine,
-    /// The detector fitting the engine; its histogram is in whole time
-    /// units (the ASEP's bin `(t−1, t]` at `t`).
-    pub detector: Meter,
+    /// The model's engine (NS/VDR parallel update, or the ASEP) with the
+    /// detector that fits it; its histogram is in whole time units (the
+    /// ASEP's bin `(t−1, t]` at `t`).
+    pub ring: Simulation,
     pub warmup_total: u64,
     pub warmup_left: u64,
     /// Recent road states, oldest first: per site, the speed or [`EMPTY`].
@@ -86,10 +84,8 @@ pub struct Sim {
 
 impl Sim {
     pub fn new(params: SimParams, warmup: u64) -> Sim {
-        let engine = Engine::new(&params);
         let mut sim = Sim {
-            detector: Meter::new(DetectorMode::All, &engine),
-            engine,
+            ring: Simulation::new(&params, DetectorMode::All),
             params,
             warmup_total: warmup,
             warmup_left: warmup,
@@ -113,8 +109,7 @@ impl Sim {
 
     /// New road from the initial condition, new detector, new warm-up.
     pub fn restart(&mut self) {
-        self.engine = Engine::new(&self.params);
-        self.detector = Meter::new(self.detector.mode(), &self.engine);
+        self.ring = Simulation::new(&self.params, self.ring.mode());
         self.warmup_left = self.warmup_total;
         self.history.clear();
         self.rows_pushed = 0;
@@ -140,14 +135,14 @@ impl Sim {
 
     /// Forgets the headways and blocks measured so far (the road runs on).
     pub fn clear_measurement(&mut self) {
-        self.detector.clear();
+        self.ring.clear();
         self.blocks = Blocks::new(BLOCK_STEPS, MAX_BLOCKS);
         self.block_mark = (0, 0.0, Vec::new(), 0);
     }
 
     /// A new detector (the histogram starts again).
     pub fn set_detector(&mut self, mode: DetectorMode) {
-        self.detector = Meter::new(mode, &self.engine);
+        self.ring.set_mode(mode);
         self.blocks = Blocks::new(BLOCK_STEPS, MAX_BLOCKS);
         self.block_mark = (0, 0.0, Vec::new(), 0);
     }
@@ -160,7 +155,7 @@ impl Sim {
         };
         row.clear();
         row.resize(self.params.length() as usize, EMPTY);
-        for (&x, &v) in self.engine.positions().iter().zip(self.engine.speeds()) {
+        for (&x, &v) in self.ring.positions().iter().zip(self.ring.speeds()) {
             row[x as usize] = v;
         }
         self.history.push_back(row);
@@ -185,32 +180,32 @@ impl Sim {
     /// boundaries.
     fn run_steps(&mut self, steps: u64) {
         let warm = steps.min(self.warmup_left);
-        self.detector.warm_up(&mut self.engine, warm);
+        self.ring.warm_up(warm);
         self.warmup_left -= warm;
         let mut left = steps - warm;
         while left > 0 {
             let to_block = (self.block_mark.0 + self.blocks.block_steps())
-                .saturating_sub(self.detector.steps())
+                .saturating_sub(self.ring.steps())
                 .max(1);
             let n = left.min(to_block);
-            self.detector.run(&mut self.engine, n);
+            self.ring.run(n);
             left -= n;
-            if self.detector.steps() >= self.block_mark.0 + self.blocks.block_steps() {
+            if self.ring.steps() >= self.block_mark.0 + self.blocks.block_steps() {
                 self.close_block();
             }
         }
     }
 
     fn moves_per_site(&self) -> f64 {
-        self.detector.flow(self.params.length()).unwrap_or(0.0) * self.detector.steps() as f64
+        self.ring.flow().unwrap_or(0.0) * self.ring.steps() as f64
     }
 
     fn close_block(&mut self) {
-        let h = self.detector.histogram();
+        let h = self.ring.histogram();
         let counts: Vec<u64> = (0..=TMAX as usize).map(|t| h.count(t)).collect();
         let (s0, m0, c0, n0) = &self.block_mark;
         let block = Block {
-            steps: self.detector.steps() - s0,
+            steps: self.ring.steps() - s0,
             moves_per_site: self.moves_per_site() - m0,
             counts: counts
                 .iter()
@@ -219,22 +214,15 @@ impl Sim {
                 .collect(),
             total: h.total() - n0,
         };
-        self.block_mark = (
-            self.detector.steps(),
-            self.moves_per_site(),
-            counts,
-            h.total(),
-        );
+        self.block_mark = (self.ring.steps(), self.moves_per_site(), counts, h.total());
         self.blocks.push(block);
     }
 
     /// Summary, fit, errors, the drawn curve and its distance to the
     /// histogram; records the point of the fundamental diagram.
     pub fn refresh_stats(&mut self, overlay: Overlay) {
-        let h = self.detector.histogram();
-        let summary: Summary = self
-            .detector
-            .summary(self.params.length(), self.params.vmax());
+        let h = self.ring.histogram();
+        let summary: Summary = self.ring.summary();
         let curve: Option<Vec<f64>> = match overlay {
             Overlay::Theory(Curve::AsepExact) => self.asep_exact.clone(),
             Overlay::Theory(c) => self

@@ -148,7 +148,7 @@ pub fn render(sim: &Sim, view: &View, paused: bool, theme: &Theme, area: Rect, b
     let l = sim.params.length();
     let mut title = vec![
         Span::styled(" Space-time diagram ", theme.title()),
-        Span::raw(format!("· {} {} ", time_word(sim), sim.engine.time())),
+        Span::raw(format!("· {} {} ", time_word(sim), sim.ring.time())),
     ];
     if paused {
         title.push(Span::styled(" PAUSED ", theme.alert()));
@@ -208,7 +208,7 @@ pub fn render(sim: &Sim, view: &View, paused: bool, theme: &Theme, area: Rect, b
     };
     let mark = "▼";
     // Pooling all bonds has no one place: no marker then.
-    let (det_text, marker) = match sim.detector.mode() {
+    let (det_text, marker) = match sim.ring.mode() {
         DetectorMode::Site(j) => (
             format!("{mark} detector at site {j}"),
             view_cols.column_of(j, l).map(|c| c as u16),

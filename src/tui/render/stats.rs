@@ -61,7 +61,7 @@ pub fn render(sim: &Sim, view: &View, clock: &Clock, theme: &Theme, area: Rect, 
     } else {
         Span::styled("measuring", theme.status())
     };
-    let detector = match sim.detector.mode() {
+    let detector = match sim.ring.mode() {
         DetectorMode::All => "all bonds".to_string(),
         DetectorMode::Site(j) => format!("site {j}"),
     };
@@ -135,7 +135,7 @@ pub fn render(sim: &Sim, view: &View, clock: &Clock, theme: &Theme, area: Rect, 
                 } else {
                     "step"
                 }),
-                Span::raw(format!("{} ", sim.engine.time())),
+                Span::raw(format!("{} ", sim.ring.time())),
                 state,
             ]),
         ),

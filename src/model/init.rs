@@ -1,5 +1,9 @@
-//! An exact sample of the steady state of the NS model with Vmax = 1
-//! (`--init stationary`).
+//! Initial conditions, in one home (`--init random|jam|stationary`): every
+//! engine fills its ring here, from the replica's initial-condition stream
+//! ([`rng::replica_rng`]), so the same seed gives the same sites whatever
+//! the engine.
+//!
+//! # The exact steady state of Vmax = 1 (`--init stationary`)
 //!
 //! **Which variables the measure lives on.** With Vmax = 1, Step 1 sets every
 //! speed to 1 whatever it was, so the state the next step acts on is the
@@ -40,7 +44,42 @@
 //! Every step is exact (no rejection): the sample has exactly the law π.
 //! At p = 0 the law degenerates to its limit, m = min(N, M).
 
+use crate::params::{Init, SimParams};
 use crate::rng::{self, SimRng};
+
+/// The sites of the vehicles at time 0 of replica `k`, in increasing order,
+/// as `params.init()` says: all packed from site 0 (`jam`), uniformly at
+/// random (`random`), or from the exact steady state (`stationary`): for the
+/// parallel update with Vmax = 1 the sampler below; for the ASEP the uniform
+/// measure, its exact steady state on a ring, so the same draw as `random`.
+/// Valid parameters have Vmax = 1 or the ASEP under `stationary` (see
+/// [`SimParams::new`]).
+pub fn initial_sites(params: &SimParams, k: u64) -> Vec<u32> {
+    let mut rng = rng::replica_rng(params.seed(), k);
+    let (l, n) = (params.length(), params.vehicles());
+    match params.init() {
+        Init::Jam => (0..n).collect(),
+        Init::Random => random_sites(&mut rng, l, n),
+        Init::Stationary if params.model().is_continuous() => random_sites(&mut rng, l, n),
+        Init::Stationary => stationary_sites(&mut rng, l, n, params.p()),
+    }
+}
+
+/// `n` distinct sites of `[0, l)`, uniformly at random, in increasing order
+/// (Knuth's selection sampling, Algorithm S: one bounded draw per site).
+pub(crate) fn random_sites(rng: &mut SimRng, l: u32, n: u32) -> Vec<u32> {
+    let mut out = Vec::with_capacity(n as usize);
+    for site in 0..l {
+        let needed = (n as usize - out.len()) as u64;
+        if needed == 0 {
+            break;
+        }
+        if rng::below(rng, (l - site) as u64) < needed {
+            out.push(site);
+        }
+    }
+    out
+}
 
 /// The sites of `n` vehicles on a ring of `l` sites, drawn from the exact
 /// Vmax = 1 steady state for braking probability `p`, in increasing order.
@@ -53,8 +92,8 @@ pub fn stationary_sites(rng: &mut SimRng, l: u32, n: u32, p: f64) -> Vec<u32> {
         sample_moving(rng, nn, mm, p)
     };
     // Which vehicles have a positive gap, and the composition of M.
-    let moving = super::road::random_sites(rng, n, m as u32);
-    let cuts = super::road::random_sites(rng, (mm - 1) as u32, (m - 1) as u32);
+    let moving = random_sites(rng, n, m as u32);
+    let cuts = random_sites(rng, (mm - 1) as u32, (m - 1) as u32);
     let mut parts = Vec::with_capacity(m as usize);
     let mut prev = 0u64;
     for &c in &cuts {

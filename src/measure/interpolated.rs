@@ -1,0 +1,355 @@
+//! Sub-step crossing times of the parallel update (`--crossing interpolated`):
+//! gross headways and net gaps in continuous time, binned.
+//!
+//! # The convention
+//!
+//! A vehicle is one cell long; the vehicle at site `x` fills `[x, x + 1)`,
+//! its front at `x + 1`, its rear at `x`, and the detector of bond `j` sits
+//! at `j + 1`, the edge between sites `j` and `j + 1`. In step `t` (the
+//! interval `(t − 1, t]`) a vehicle moving from `x` to `x + v` is taken to
+//! move at the constant speed `v` through the whole step, as SUMO's
+//! detectors interpolate within a step. So for `k = j − x ∈ [0, v)`:
+//!
+//! - its **front** passes the detector of bond `j` at `t − 1 + k/v`, in
+//!   `[t − 1, t)`;
+//! - its **rear** passes it one cell later, at `t − 1 + (k + 1)/v`, in
+//!   `(t − 1, t]`: the step convention counts this event, the vehicle
+//!   having left site `j`, at the step's end `t`.
+//!
+//! The **gross headway** is front to front (what a loop detector measures):
+//! `front(follower) − front(leader)`. The **net gap** is rear to front:
+//! `front(follower) − rear(leader)`, the gross headway less the leader's own
+//! passing time `1/v` at one cell length (`v` its speed in the step it
+//! crossed). A net gap is at least 0: a follower's front reaches the edge
+//! only after the leader has left the site behind it.
+//!
+//! **Vmax 1.** Every move is a whole cell in a whole step, `k = 0`: fronts
+//! pass at whole times `t − 1`, rears at `t`, so the gross headways are the
+//! step headways exactly (bit for bit: both are differences of integers) and
+//! every net gap is the step headway less 1.
+//!
+//! **Back to whole steps.** A crossing at `t − 1 + k/v` belongs to step `t`,
+//! so at one bond the gross headways add up to the step headways plus
+//! `k/v` of the bond's last crossing less `k/v` of its first (the sums
+//! telescope): over a window, `Σ gross − Σ step = Σ_bonds (s_last − s_first)`
+//! with `s = k/v ∈ [0, 1)`, fewer than one step per bond however long the
+//! window.
+//!
+//! Times are kept exactly: per bond the step and `(k, v)` of its last
+//! crossing, and a headway is `T + (k₂v₁ − k₁v₂)/(v₁v₂)` with `T` the whole
+//! steps between the crossings, one correctly rounded quotient of integers:
+//! a headway of a whole number of steps (or any number a float holds
+//! exactly, such as a multiple of 1/4) is that number exactly, and lands in
+//! the bin whose upper edge it is.
+
+use super::DetectorMode;
+use super::detector::nearest_behind;
+use crate::model::ParallelUpdate;
+
+/// A bond never crossed.
+const NEVER: u64 = u64::MAX;
+
+/// `(step, k, v)` of a crossing in one word: the step in the high bits
+/// (2^48 steps), `k < v ≤ Vmax ≤ 255` in a byte each.
+#[inline(always)]
+fn pack(step: u64, k: u8, v: u8) -> u64 {
+    step << 16 | (k as u64) << 8 | v as u64
+}
+
+/// Bins of real-valued times: bin `i` (0-based) holds `(iW, (i+1)W]`, and
+/// the first also 0 (a net gap can be exactly 0).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bins {
+    pub counts: Vec<u64>,
+    /// Values past the last bin (counted in the sum too).
+    pub overflow: u64,
+    /// Sum of every value added, overflow included.
+    pub sum: f64,
+}
+
+impl Bins {
+    fn new(bins: usize) -> Bins {
+        Bins {
+            counts: vec![0; bins],
+            overflow: 0,
+            sum: 0.0,
+        }
+    }
+
+    #[inline(always)]
+    fn add(&mut self, h: f64, inv_width: f64) {
+        self.sum += h;
+        // Bin ⌈y⌉ − 1 (0 for y = 0) of y = h/W ≥ 0, by truncation: less
+        // than ceil's cost where it is a library call.
+        let y = h * inv_width;
+        let f = y as usize;
+        let i = f - (f != 0 && f as f64 == y) as usize;
+        match self.counts.get_mut(i) {
+            Some(c) => *c += 1,
+            None => self.overflow += 1,
+        }
+    }
+
+    fn clear(&mut self) {
+        self.counts.iter_mut().for_each(|c| *c = 0);
+        self.overflow = 0;
+        self.sum = 0.0;
+    }
+
+    /// Values counted.
+    pub fn total(&self) -> u64 {
+        self.counts.iter().sum::<u64>() + self.overflow
+    }
+}
+
+/// The all-bond or single-site detector of [`super::Detector`], with the
+/// crossing times interpolated within the step (module docs): it bins gross
+/// headways and net gaps in bins of width `W`. Like the step detector it
+/// watches the warm-up too and counts a headway when it ends, so
+/// [`Self::clear`] keeps each bond's last crossing.
+#[derive(Debug, Clone)]
+pub struct InterpolatedDetector {
+    mode: DetectorMode,
+    width: f64,
+    /// Per watched bond, its last crossing packed by [`pack`] ([`NEVER`]:
+    /// none yet).
+    last: Vec<u64>,
+    gross: Bins,
+    net: Bins,
+    /// For a single site: the vehicle nearest behind its bond.
+    behind: Option<usize>,
+    /// Working memory of the all-bond recording: one step's crossings.
+    crossings: Vec<u64>,
+    moves: u64,
+    steps: u64,
+    /// Steps watched in all (the current step's number).
+    time: u64,
+}
+
+impl InterpolatedDetector {
+    /// A detector for a ring of `length` sites, with `bins` bins of
+    /// `width`. A `Site` index is reduced modulo the length.
+    pub fn new(mode: DetectorMode, length: u32, width: f64, bins: usize) -> InterpolatedDetector {
+        let (mode, bonds) = match mode {
+            DetectorMode::Site(j) => (DetectorMode::Site(j % length), 1),
+            DetectorMode::All => (DetectorMode::All, length as usize),
+        };
+        InterpolatedDetector {
+            mode,
+            width,
+            last: vec![NEVER; bonds],
+            gross: Bins::new(bins),
+            net: Bins::new(bins),
+            behind: None,
+            crossings: Vec::new(),
+            moves: 0,
+            steps: 0,
+            time: 0,
+        }
+    }
+
+    pub fn mode(&self) -> DetectorMode {
+        self.mode
+    }
+    pub fn width(&self) -> f64 {
+        self.width
+    }
+    /// Gross headways (front to front), binned.
+    pub fn gross(&self) -> &Bins {
+        &self.gross
+    }
+    /// Net gaps (the leader's rear to the follower's front), binned.
+    pub fn net(&self) -> &Bins {
+        &self.net
+    }
+    /// Steps measured since the last [`Self::clear`].
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    /// Sites advanced, summed over vehicles, since the last clear.
+    pub fn moves(&self) -> u64 {
+        self.moves
+    }
+    /// Steps watched in all, clears included.
+    pub fn time(&self) -> u64 {
+        self.time
+    }
+    /// Vehicle moves per site per step over the measured steps.
+    pub fn flow(&self, length: u32) -> Option<f64> {
+        (self.steps > 0).then(|| self.moves as f64 / (self.steps as f64 * length as f64))
+    }
+
+    /// The front fraction `k/v` of each watched bond's last crossing, `None`
+    /// where it was never crossed (for the tests' end-effect accounting).
+    pub fn last_fractions(&self) -> Vec<Option<f64>> {
+        self.last
+            .iter()
+            .map(|&p| (p != NEVER).then(|| ((p >> 8) as u8) as f64 / (p as u8) as f64))
+            .collect()
+    }
+
+    /// Runs `steps` steps of `road`, recording every crossing of a watched
+    /// bond with its interpolated time (module docs).
+    pub fn run<E: ParallelUpdate>(&mut self, road: &mut E, steps: u64) {
+        let l = road.params().length();
+        let inv = 1.0 / self.width;
+        for _ in 0..steps {
+            self.time += 1;
+            self.steps += 1;
+            let now = self.time;
+            match self.mode {
+                DetectorMode::All => {
+                    road.step();
+                    let (prev, vel) = (road.previous_positions(), road.speeds());
+                    let (last, list) = (&mut self.last[..], &mut self.crossings);
+                    let (gross, net) = (&mut self.gross, &mut self.net);
+                    let ring = (l, road.params().vmax());
+                    self.moves += record_all(prev, vel, last, list, gross, net, now, ring, inv);
+                }
+                DetectorMode::Site(j) => {
+                    // As the step detector: only the nearest vehicle at or
+                    // behind site j can cross bond j in this step.
+                    let n = road.positions().len();
+                    let behind = *self
+                        .behind
+                        .get_or_insert_with(|| nearest_behind(road.positions(), j, l));
+                    road.step();
+                    let (x, v) = (road.previous_positions()[behind], road.speeds()[behind]);
+                    let mut k = j.wrapping_sub(x);
+                    if k >= l {
+                        k = k.wrapping_add(l);
+                    }
+                    if k < v as u32 {
+                        let (slot, gross, net) =
+                            (&mut self.last[0], &mut self.gross, &mut self.net);
+                        cross(slot, gross, net, now, k as u8, v, inv);
+                        self.behind = Some((behind + n - 1) % n);
+                    }
+                    self.moves += road.speeds().iter().map(|&v| v as u64).sum::<u64>();
+                }
+            }
+        }
+    }
+
+    /// Forgets the headways and the flow, keeping each bond's last crossing
+    /// (as [`super::Detector::clear`]).
+    pub fn clear(&mut self) {
+        self.gross.clear();
+        self.net.clear();
+        self.moves = 0;
+        self.steps = 0;
+    }
+}
+
+/// One step of the all-bond recording: every bond each vehicle crosses, in
+/// order; returns the moves.
+#[allow(clippy::too_many_arguments)] // the hot loop's whole state, passed flat
+fn record_all(
+    prev: &[u32],
+    vel: &[u8],
+    last: &mut [u64],
+    list: &mut Vec<u64>,
+    gross: &mut Bins,
+    net: &mut Bins,
+    now: u64,
+    (l, vmax): (u32, u8),
+    inv: f64,
+) -> u64 {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (and so SSE4.1's rounding), checked
+        // just above.
+        return unsafe { record_all_avx2(prev, vel, last, list, gross, net, now, (l, vmax), inv) };
+    }
+    record_all_body(prev, vel, last, list, gross, net, now, (l, vmax), inv)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)] // the hot loop's whole state, passed flat
+fn record_all_avx2(
+    prev: &[u32],
+    vel: &[u8],
+    last: &mut [u64],
+    list: &mut Vec<u64>,
+    gross: &mut Bins,
+    net: &mut Bins,
+    now: u64,
+    (l, vmax): (u32, u8),
+    inv: f64,
+) -> u64 {
+    record_all_body(prev, vel, last, list, gross, net, now, (l, vmax), inv)
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)] // the hot loop's whole state, passed flat
+fn record_all_body(
+    prev: &[u32],
+    vel: &[u8],
+    last: &mut [u64],
+    list: &mut Vec<u64>,
+    gross: &mut Bins,
+    net: &mut Bins,
+    now: u64,
+    (l, vmax): (u32, u8),
+    inv: f64,
+) -> u64 {
+    if vmax as usize > LANES {
+        let mut moves = 0;
+        for (&x, &v) in prev.iter().zip(vel) {
+            moves += v as u64;
+            let mut b = x;
+            for k in 0..v {
+                cross(&mut last[b as usize], gross, net, now, k, v, inv);
+                b += 1;
+                if b == l {
+                    b = 0;
+                }
+            }
+        }
+        return moves;
+    }
+    // As the step detector's compaction: each vehicle writes `LANES`
+    // candidate crossings (bond, k, v) at a cursor and advances it by `v`,
+    // so no branch depends on the speed; then the list is recorded in order.
+    list.resize(prev.len() * vmax as usize + LANES, 0);
+    let mut n = 0usize;
+    for (&x, &v) in prev.iter().zip(vel) {
+        let slot: &mut [u64; LANES] = (&mut list[n..n + LANES]).try_into().unwrap();
+        for (k, s) in slot.iter_mut().enumerate() {
+            let b = x + k as u32;
+            let b = b.min(b.wrapping_sub(l));
+            *s = (b as u64) << 16 | (k as u64) << 8 | v as u64;
+        }
+        n += v as usize;
+    }
+    for &c in &list[..n] {
+        let b = (c >> 16) as usize;
+        cross(&mut last[b], gross, net, now, (c >> 8) as u8, c as u8, inv);
+    }
+    n as u64
+}
+
+/// Vehicles move at most this far in the compaction pass's fixed-width store.
+const LANES: usize = 8;
+
+/// The front of a vehicle at speed `v` passes a watched bond, whose last
+/// crossing is `slot`, at `now − 1 + k/v`: the gross headway and net gap
+/// since the last one. Each is the whole steps between the two crossings
+/// plus one quotient of exact integers, `(k·v' − k'·v)/(v·v')` (net:
+/// `k' + 1` for the leader's rear), correctly rounded: a time that is a
+/// representable number (a bin edge `m/4`, a whole step) comes out exactly
+/// that.
+#[inline(always)]
+fn cross(slot: &mut u64, gross: &mut Bins, net: &mut Bins, now: u64, k: u8, v: u8, inv: f64) {
+    let p = std::mem::replace(slot, pack(now, k, v));
+    if p == NEVER {
+        return;
+    }
+    let (pv, pk) = ((p as u8) as i32, ((p >> 8) as u8) as i32);
+    let (k, v) = (k as i32, v as i32);
+    let whole = (now - (p >> 16)) as f64;
+    let den = (v * pv) as f64;
+    gross.add(whole + (k * pv - pk * v) as f64 / den, inv);
+    net.add(whole + (k * pv - (pk + 1) * v) as f64 / den, inv);
+}
