@@ -182,7 +182,7 @@ pub enum ParamError {
     #[error("--model asep needs --vmax 1 (a vehicle hops one site at a time), got --vmax {0}")]
     AsepVmax(u64),
     #[error(
-        "--bin applies only to --model asep (continuous time); {0} counts headways in whole time steps"
+        "--bin applies only to --model asep or --crossing interpolated (continuous times); {0} counts headways in whole time steps"
     )]
     BinDiscrete(&'static str),
     #[error(
@@ -538,11 +538,17 @@ impl SimParams {
     }
 
     /// `--bin` for these parameters: the width and the number of bins up to
-    /// `tmax` for a continuous-time model (default [`DEFAULT_BIN`], at most
-    /// [`MAX_BINS`] bins); `None` for the discrete ones, which refuse a width.
-    pub fn bins(&self, bin: Option<f64>, tmax: u32) -> Result<Option<(f64, usize)>, ParamError> {
+    /// `tmax` where headways are real numbers — a continuous-time model, or
+    /// `interpolated` crossing times — (default [`DEFAULT_BIN`], at most
+    /// [`MAX_BINS`] bins); `None` for whole-step headways, which refuse a width.
+    pub fn bins(
+        &self,
+        bin: Option<f64>,
+        tmax: u32,
+        interpolated: bool,
+    ) -> Result<Option<(f64, usize)>, ParamError> {
         let model = self.model;
-        if !model.is_continuous() {
+        if !model.is_continuous() && !interpolated {
             return match bin {
                 Some(_) => Err(ParamError::BinDiscrete(model.name())),
                 None => Ok(None),
@@ -747,11 +753,14 @@ mod tests {
             Err(ParamError::P0WithoutVdr("asep"))
         );
         let ns = SimParams::new(1, 0.5, 0.25, 100, 1, Init::Random).unwrap();
-        assert_eq!(ns.bins(None, 100), Ok(None));
-        assert_eq!(ns.bins(Some(0.5), 100), Err(ParamError::BinDiscrete("ns")));
+        assert_eq!(ns.bins(None, 100, false), Ok(None));
+        assert_eq!(
+            ns.bins(Some(0.5), 100, false),
+            Err(ParamError::BinDiscrete("ns"))
+        );
         let asep = ns.with_model(Model::Asep).unwrap();
-        assert_eq!(asep.bins(None, 100), Ok(Some((DEFAULT_BIN, 1000))));
-        assert!(asep.bins(Some(1e-5), 100).is_err());
+        assert_eq!(asep.bins(None, 100, false), Ok(Some((DEFAULT_BIN, 1000))));
+        assert!(asep.bins(Some(1e-5), 100, false).is_err());
         assert_eq!(parse_shard("1/4", 8), Ok(Shard { k: 1, n: 4 }));
         for bad in ["4/4", "0/9", "-1/2", "1", "a/b"] {
             assert!(parse_shard(bad, 8).is_err(), "{bad}");

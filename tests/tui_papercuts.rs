@@ -201,7 +201,7 @@ fn the_prompt_quits_hints_the_current_value_and_says_when_the_detector_moves() {
     a.run_command("L 500");
     let s = a.last_status().unwrap();
     assert!(s.contains("detector moved from site 900 to site 0"), "{s}");
-    assert_eq!(a.sim.detector.mode(), DetectorMode::Site(0));
+    assert_eq!(a.sim.ring.mode(), DetectorMode::Site(0));
     // `:q` quits through the event loop; `:quit` too.
     for line in [":q\n", ":quit\n"] {
         let mut a = app(Model::Ns, dir.path());

@@ -2,7 +2,7 @@ use super::{default_warmup, measured_params, memory, progress};
 use crate::cli::HeadwayArgs;
 use crate::input::BadInput;
 use anyhow::Context;
-use ns_tui::measure::{AsepRun, DetectorMode, HIST_CAP, Pool, Run, Stationarity};
+use ns_tui::measure::{Crossing, DetectorMode, HIST_CAP, Pool, Simulation, Stationarity};
 use ns_tui::params::{REPLICAS, STEPS, TMAX, WARMUP, parse_shard};
 use ns_tui::report::{Format, HeadwayReport, MIN_EXPECTED_FOR_Z, Report, ReportParams};
 use rayon::prelude::*;
@@ -41,7 +41,12 @@ pub fn plan(args: &HeadwayArgs) -> Result<Plan, BadInput> {
     let steps = STEPS.check(args.steps)?;
     let tmax = TMAX.check(args.tmax as u64)? as u32;
     let mode = DetectorMode::parse(&args.detector, params.length())?;
-    let bins = params.bins(args.bin, tmax)?;
+    if args.crossing == Crossing::Interpolated && params.model().is_continuous() {
+        return Err(BadInput::new(
+            "--crossing interpolated applies to --model ns and vdr (the ASEP's hops are at real times already)",
+        ));
+    }
+    let bins = params.bins(args.bin, tmax, args.crossing == Crossing::Interpolated)?;
     let replicas = REPLICAS.check(args.replicas.unwrap_or(DEFAULT_REPLICAS))?;
     let shard = args
         .shard
@@ -63,6 +68,7 @@ pub fn plan(args: &HeadwayArgs) -> Result<Plan, BadInput> {
     let mut rp = ReportParams::new(&params, warmup, steps, mode, tmax, replicas);
     rp.shard = shard;
     rp.bin = bins.map(|(width, _)| width);
+    rp.crossing = (args.crossing == Crossing::Interpolated).then_some(Crossing::Interpolated);
     Ok(Plan {
         params: rp,
         bins,
@@ -97,6 +103,7 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
         ns_tui::report::check_writable(path).context("--output")?;
     }
     let (warmup, steps) = (rp.warmup, rp.steps);
+    let crossing = rp.crossing.unwrap_or(Crossing::Step);
     let bar = progress(ks.len() as u64, "headway");
     // Replicas run on all cores; each result depends only on (seed, k) and
     // they are pooled in replica order, so the output is the same for any
@@ -104,12 +111,8 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     let stats: Vec<_> = ks
         .par_iter()
         .map(|&k| {
-            let s = match plan.bins {
-                Some((width, bins)) => {
-                    AsepRun::replica(params, k, warmup, steps, mode, width, bins).stats()
-                }
-                None => Run::replica(params, k, warmup, steps, mode).stats(),
-            };
+            let s =
+                Simulation::replica(params, k, mode, crossing, plan.bins).measure(k, warmup, steps);
             bar.inc(1);
             s
         })
@@ -222,6 +225,7 @@ fn finite_size_note(report: &HeadwayReport) -> Option<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ns_tui::measure::Run;
     use ns_tui::params::{Init, SimParams};
 
     /// A report of 4 short replicas on 100 sites, whose `ring` column is

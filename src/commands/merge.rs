@@ -12,6 +12,7 @@
 use super::shard::{self, MAX_SHARD_BYTES, PARSED_PER_TEXT_BYTE};
 use crate::cli::{HeadwayArgs, MergeArgs, OutputArgs, SimArgs};
 use crate::input::{BadInput, printable};
+use ns_tui::measure::Crossing;
 use ns_tui::measure::{Pool, ReplicaStats};
 use ns_tui::params::Shard;
 use ns_tui::report::{
@@ -260,6 +261,7 @@ fn headway_args(w: &ReportParamsWire) -> HeadwayArgs {
         detector: w.detector.clone(),
         tmax: w.tmax,
         bin: w.bin,
+        crossing: w.crossing.unwrap_or(Crossing::Step),
         replicas: Some(w.replicas),
         shard: w.shard.clone(),
         out: OutputArgs {

@@ -9,7 +9,7 @@
 //! standard error).
 
 use super::replicas::{Estimate, ratio};
-use crate::model::Engine;
+use super::{Crossing, DetectorMode, Simulation};
 use crate::params::SimParams;
 use serde::{Deserialize, Serialize};
 
@@ -52,14 +52,15 @@ pub fn count_gaps(positions: &[u32], length: u32, counts: &mut [u64], overflow: 
 /// Replica `k`: `warmup` time units, then the gaps of every vehicle after
 /// each of `steps` time units, for `g ≤ gmax`.
 pub fn gap_replica(params: &SimParams, k: u64, warmup: u64, steps: u64, gmax: u32) -> GapStats {
-    let mut engine = Engine::replica(params, k);
-    engine.advance(warmup);
+    // Any model's ring; its detector (one site, nearly free) is not read.
+    let mut ring = Simulation::replica(params, k, DetectorMode::Site(0), Crossing::Step, None);
+    ring.warm_up(warmup);
     let mut counts = vec![0u64; gmax as usize + 1];
     let mut overflow = 0;
     for _ in 0..steps {
-        engine.advance(1);
+        ring.run(1);
         count_gaps(
-            engine.positions(),
+            ring.positions(),
             params.length(),
             &mut counts,
             &mut overflow,

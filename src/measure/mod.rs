@@ -8,6 +8,7 @@ mod detector;
 mod fit;
 mod gaps;
 mod histogram;
+mod interpolated;
 mod meter;
 mod replicas;
 mod run;
@@ -15,14 +16,15 @@ mod summary;
 
 pub use blocks::{Block, Blocks, MIN_BLOCKS};
 pub use continuous::{AsepRun, ContinuousDetector};
-pub use detector::{Detector, DetectorMode};
+pub use detector::{Crossing, Detector, DetectorMode};
 pub use fit::{Fit, fit_headways, tau_for};
 pub use gaps::{GapStats, count_gaps, gap_probabilities, gap_replica};
 pub use histogram::{HIST_CAP, Histogram};
-pub use meter::Meter;
+pub use interpolated::{Bins, InterpolatedDetector};
+pub use meter::{Simulation, UNIT_BINS};
 pub use replicas::{
-    Estimate, Half, Pool, ReplicaStats, STATIONARITY_Z, Stationarity, TRUNCATION_Z, Truncation,
-    ratio,
+    Binned, Estimate, Half, Pool, ReplicaStats, STATIONARITY_Z, Stationarity, TRUNCATION_Z,
+    Truncation, ratio,
 };
 pub use run::Run;
 pub use summary::{ContinuousSummary, Headway, Summary};

@@ -8,6 +8,7 @@ mod continuous;
 pub mod csv;
 mod gaps;
 mod headway;
+mod interpolated;
 mod params;
 mod read;
 pub mod svg;
@@ -18,13 +19,14 @@ pub use atomic::{
 pub use continuous::{AsepReport, BinRow};
 pub use gaps::{GapParams, GapReport, GapRow, GapSummary};
 pub use headway::{DistributionRow, HeadwayReport};
+pub use interpolated::{InterpolatedReport, InterpolatedRow, InterpolatedSummary};
 pub use params::{
     FIGURES_SHARD, FORMAT_VERSION, FiguresParamsWire, ReportParams, ReportParamsWire, SWEEP_SHARD,
     SweepParams, SweepParamsWire,
 };
 pub use read::{ReadError, read_bounded, read_text_bounded};
 
-use crate::measure::{Meter, Pool, ReplicaStats, Stationarity};
+use crate::measure::{Crossing, Pool, Simulation, Stationarity};
 use crate::params::SimParams;
 use serde::Serialize;
 
@@ -39,6 +41,9 @@ pub enum Report {
     Steps(HeadwayReport),
     /// Continuous-time headways in bins (the ASEP).
     Binned(AsepReport),
+    /// Sub-step crossing times in bins, gross and net (NS, VDR with
+    /// `--crossing interpolated`).
+    Interpolated(InterpolatedReport),
 }
 
 /// Errors the explorer shows, from blocks of time rather than replicas:
@@ -56,32 +61,37 @@ impl Report {
     /// The one builder for every model, from the parameters (for the ASEP
     /// with `bin` set) and the replicas' statistics.
     pub fn build(sim: &SimParams, params: ReportParams, pool: &Pool) -> Report {
-        if sim.model().is_continuous() {
+        if params.crossing == Some(Crossing::Interpolated) {
+            Report::Interpolated(InterpolatedReport::build(params, pool))
+        } else if sim.model().is_continuous() {
             Report::Binned(AsepReport::build(sim, params, pool))
         } else {
             Report::Steps(HeadwayReport::build(sim, params, pool))
         }
     }
 
-    /// The explorer's export: its meter as one replica after `warmup`
+    /// The explorer's export: its simulation as one replica after `warmup`
     /// watched time units, with the errors it shows in place of the
     /// replicas' spread (which one replica does not have), so the files say
     /// what the screen does.
-    pub fn of_meter(
-        sim: &SimParams,
+    pub fn of_simulation(
         warmup: u64,
-        meter: &Meter,
+        simulation: &Simulation,
         tmax: u32,
         errors: ShownErrors,
     ) -> Report {
-        let mut params = ReportParams::new(sim, warmup, meter.steps(), meter.mode(), tmax, 1);
-        let stats = match meter {
-            Meter::Discrete(d) => ReplicaStats::of(0, d, None),
-            Meter::Continuous { detector, .. } => {
+        let sim = simulation.params();
+        let mut params =
+            ReportParams::new(sim, warmup, simulation.steps(), simulation.mode(), tmax, 1);
+        match simulation {
+            Simulation::Road { .. } => {}
+            Simulation::Interpolated { detector, .. } => {
                 params.bin = Some(detector.width());
-                ReplicaStats::of_binned(0, detector, warmup, None)
+                params.crossing = Some(Crossing::Interpolated);
             }
-        };
+            Simulation::Asep { detector, .. } => params.bin = Some(detector.width()),
+        }
+        let stats = simulation.stats(0, None);
         let mut report = Report::build(sim, params, &Pool::new(vec![stats], sim.length()));
         report.show_errors(errors);
         report
@@ -112,6 +122,8 @@ impl Report {
                 }
                 r.score();
             }
+            // Gross and net errors are its own; the explorer shows neither.
+            Report::Interpolated(_) => {}
         }
     }
 
@@ -119,6 +131,7 @@ impl Report {
         match self {
             Report::Steps(r) => r.summary.samples,
             Report::Binned(r) => r.summary.samples,
+            Report::Interpolated(r) => r.summary.samples,
         }
     }
 
@@ -126,6 +139,7 @@ impl Report {
         match self {
             Report::Steps(r) => r.summary.stationarity,
             Report::Binned(r) => r.summary.stationarity,
+            Report::Interpolated(r) => r.summary.stationarity,
         }
     }
 
@@ -134,6 +148,7 @@ impl Report {
         match self {
             Report::Steps(r) => csv::rows(&r.distribution),
             Report::Binned(r) => csv::rows(&r.distribution),
+            Report::Interpolated(r) => csv::rows(&r.distribution),
         }
     }
 
@@ -194,14 +209,12 @@ pub enum Format {
 mod tests {
     use super::*;
     use crate::measure::DetectorMode;
-    use crate::model::Engine;
     use crate::params::{Init, Model};
 
-    fn meter(sim: &SimParams) -> Meter {
-        let mut engine = Engine::new(sim);
-        let mut m = Meter::new(DetectorMode::All, &engine);
-        m.warm_up(&mut engine, 200);
-        m.run(&mut engine, 500);
+    fn meter(sim: &SimParams) -> Simulation {
+        let mut m = Simulation::new(sim, DetectorMode::All);
+        m.warm_up(200);
+        m.run(500);
         m
     }
 
@@ -213,8 +226,7 @@ mod tests {
     fn the_export_carries_the_errors_shown() {
         let sim = SimParams::new(1, 0.5, 0.3, 300, 2, Init::Random).unwrap();
         let m = meter(&sim);
-        let Report::Steps(bare) = Report::of_meter(&sim, 200, &m, 30, ShownErrors::default())
-        else {
+        let Report::Steps(bare) = Report::of_simulation(200, &m, 30, ShownErrors::default()) else {
             panic!("NS reports in steps")
         };
         assert_eq!(bare.summary.flow_stderr, None);
@@ -226,7 +238,7 @@ mod tests {
             probabilities: Some(&errors),
             source: None,
         };
-        let Report::Steps(r) = Report::of_meter(&sim, 200, &m, 30, shown) else {
+        let Report::Steps(r) = Report::of_simulation(200, &m, 30, shown) else {
             panic!("NS reports in steps")
         };
         assert_eq!(r.summary.flow_stderr, Some(2e-4));
@@ -257,14 +269,14 @@ mod tests {
         let vdr = ns.clone().with_model(Model::Vdr { p0: 0.5 }).unwrap();
         let shown = ShownErrors::default();
         assert!(matches!(
-            Report::of_meter(&ns, 200, &meter(&ns), 20, shown),
+            Report::of_simulation(200, &meter(&ns), 20, shown),
             Report::Steps(_)
         ));
         assert!(matches!(
-            Report::of_meter(&vdr, 200, &meter(&vdr), 20, shown),
+            Report::of_simulation(200, &meter(&vdr), 20, shown),
             Report::Steps(_)
         ));
-        let r = Report::of_meter(&asep, 200, &meter(&asep), 20, shown);
+        let r = Report::of_simulation(200, &meter(&asep), 20, shown);
         let Report::Binned(b) = &r else {
             panic!("the ASEP reports in bins")
         };

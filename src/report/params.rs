@@ -15,7 +15,7 @@
 //! [`FIGURES_SHARD`]); the JSON of `ns-tui headway` has no `kind` (it was
 //! the first shard format) and is recognised by its `replica_data`.
 
-use crate::measure::DetectorMode;
+use crate::measure::{Crossing, DetectorMode};
 use crate::params::{Init, ModelKind, Shard, SimParams};
 use serde::{Deserialize, Serialize};
 
@@ -42,8 +42,10 @@ pub struct ReportParams {
     pub steps: u64,
     pub detector: DetectorMode,
     pub tmax: u32,
-    /// Bin width of continuous-time headways (ASEP).
+    /// Bin width of continuous-time headways (ASEP, interpolated crossings).
     pub bin: Option<f64>,
+    /// `Some(Interpolated)` for sub-step crossing times (`None`: whole steps).
+    pub crossing: Option<Crossing>,
     /// Replicas of the whole run (a shard holds some of them).
     pub replicas: u64,
     /// The replicas k with k mod N = K, for a shard.
@@ -66,6 +68,7 @@ impl ReportParams {
             detector: mode,
             tmax,
             bin: None,
+            crossing: None,
             replicas,
             shard: None,
         }
@@ -86,6 +89,7 @@ impl ReportParams {
             model: s.model().kind(),
             p0: s.model().p0(),
             bin: self.bin,
+            crossing: self.crossing,
             warmup: self.warmup,
             steps: self.steps,
             detector: self.detector.arg(),
@@ -122,6 +126,9 @@ pub struct ReportParamsWire {
     pub p0: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bin: Option<f64>,
+    /// `"interpolated"` for sub-step crossing times (absent: whole steps).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub crossing: Option<Crossing>,
     pub warmup: u64,
     pub steps: u64,
     /// `"all"` or the site index.

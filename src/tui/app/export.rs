@@ -30,7 +30,7 @@ impl App {
             probabilities: sim.stats.stderr.as_deref(),
             source: source.as_deref(),
         };
-        let r = Report::of_meter(&sim.params, sim.warmup_total, &sim.detector, TMAX, errors);
+        let r = Report::of_simulation(sim.warmup_total, &sim.ring, TMAX, errors);
         (r.to_csv(), r.to_json(), r.samples())
     }
 
@@ -53,7 +53,7 @@ impl App {
             round(p.realised_density()),
             p.length(),
             p.seed(),
-            sim.engine.time()
+            sim.ring.time()
         );
         let csv = self.export_dir.join(format!("{stem}.csv"));
         let json = self.export_dir.join(format!("{stem}.json"));

@@ -188,7 +188,7 @@ impl App {
             Action::Step => {
                 if self.clock.paused {
                     self.advance(1);
-                    let t = self.sim.engine.time();
+                    let t = self.sim.ring.time();
                     self.say(format!(
                         "one {0}: now at {0} {t} (n: another)",
                         self.sim.time_unit()
@@ -226,7 +226,7 @@ impl App {
                 self.say(msg);
             }
             Action::Detector => {
-                let mode = match self.sim.detector.mode() {
+                let mode = match self.sim.ring.mode() {
                     DetectorMode::All => DetectorMode::Site(0),
                     DetectorMode::Site(_) => DetectorMode::All,
                 };
@@ -388,7 +388,7 @@ impl App {
                 self.sim.params = p;
                 self.view.offset = self.view.offset.min(self.sim.params.length() - 1);
                 let mut moved = String::new();
-                if let DetectorMode::Site(j) = self.sim.detector.mode()
+                if let DetectorMode::Site(j) = self.sim.ring.mode()
                     && j >= self.sim.params.length()
                 {
                     self.sim.set_detector(DetectorMode::Site(0));
@@ -460,7 +460,7 @@ impl App {
             self.say("unpinned");
             return;
         }
-        if self.sim.detector.histogram().total() == 0 {
+        if self.sim.ring.histogram().total() == 0 {
             self.say(refusal("nothing to pin yet: no headways measured"));
             return;
         }

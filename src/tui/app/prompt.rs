@@ -124,11 +124,11 @@ pub const COMMANDS: &[Command] = &[
         names: &["detector"],
         arg: Some("'all' or a site index"),
         values: &["all"],
-        now: |app| app.sim.detector.mode().arg(),
+        now: |app| app.sim.ring.mode().arg(),
         run: |app, v| {
             let mode = DetectorMode::parse(v, app.sim.params.length())
                 .map_err(|e| refusal(&e.to_string()))?;
-            if mode == app.sim.detector.mode() {
+            if mode == app.sim.ring.mode() {
                 return Err(refusal("the detector is already there"));
             }
             Ok(app.set_detector(mode))

@@ -233,7 +233,7 @@ impl SpaceTime<'_> {
     fn header(&self, cols: &Columns, inner: Rect, buf: &mut Buffer) -> Option<u16> {
         let l = self.sim.params.length();
         // Pooling all bonds has no one place: no marker then.
-        let (det_text, marker) = match self.sim.detector.mode() {
+        let (det_text, marker) = match self.sim.ring.mode() {
             DetectorMode::Site(j) => (
                 format!("{MARK} detector at site {j}"),
                 cols.column_of(j).map(|c| c as u16),
@@ -259,7 +259,7 @@ impl SpaceTime<'_> {
             Span::raw(format!(
                 "· {} {} ",
                 time_word(self.sim),
-                self.sim.engine.time()
+                self.sim.ring.time()
             )),
         ];
         if self.paused {

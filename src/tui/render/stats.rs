@@ -157,7 +157,7 @@ fn state_row(sim: &Sim, clock: &Clock) -> Row {
     } else {
         "step"
     };
-    let row = Row::new(0, key).plain(format!("{} ", sim.engine.time()));
+    let row = Row::new(0, key).plain(format!("{} ", sim.ring.time()));
     if clock.paused {
         row.tone(" PAUSED ", Tone::Alert)
     } else if sim.warming_up() {
@@ -323,9 +323,9 @@ fn block_rows(sim: &Sim, ascii: bool) -> Vec<Row> {
 /// the warm-up, and the points of the flow-density diagram.
 fn session_rows(sim: &Sim) -> Vec<Row> {
     let unit = sim.time_unit();
-    let total = sim.detector.histogram().total();
+    let total = sim.ring.histogram().total();
     let shown: u64 = (0..=TMAX as usize)
-        .map(|t| sim.detector.histogram().count(t))
+        .map(|t| sim.ring.histogram().count(t))
         .sum();
     let n = sim.visited.len();
     vec![
@@ -358,7 +358,7 @@ pub fn rows(sim: &Sim, view: &View, clock: &Clock, ascii: bool) -> Vec<Row> {
         state_row(sim, clock),
         Row::new(1, "detector").plain(format!(
             "{} · {} samples",
-            sim.detector.mode(),
+            sim.ring.mode(),
             count(s.map_or(0, |s| s.samples))
         )),
     ];
