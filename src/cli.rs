@@ -47,6 +47,8 @@ pub enum Command {
     Record(RecordArgs),
     /// Combine the JSON of `headway --shard K/N` runs into the JSON of the whole run.
     Merge(MergeArgs),
+    /// Fit (p, density) to a file of measured headways, with errors and the goodness of fit (JSON).
+    Calibrate(CalibrateArgs),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
     Completions(CompletionsArgs),
     /// Write the manual page (roff), to stdout or a file.
@@ -147,7 +149,97 @@ pub struct HeadwayArgs {
     #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
     pub shard: Option<String>,
     #[command(flatten)]
+    pub data: DataArgs,
+    #[command(flatten)]
+    pub units: UnitsArgs,
+    #[command(flatten)]
     pub out: OutputArgs,
+}
+
+/// How numbers are shown (issue 17.1): `lattice` or `si`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum UnitSystem {
+    /// Sites and time steps.
+    Lattice,
+    /// Seconds, veh/h, veh/km and km/h, with --cell metres per site and --dt seconds per step.
+    Si,
+}
+
+/// The units options, defined once for every command that takes them.
+#[derive(Debug, Clone, Args)]
+pub struct UnitsArgs {
+    /// Units of the output: lattice (sites, steps) or si (s, veh/h, veh/km, km/h).
+    #[arg(long, value_enum, default_value_t = UnitSystem::Lattice)]
+    pub units: UnitSystem,
+    /// Metres per site, for --units si [default: 7.5].
+    #[arg(long, value_name = "M", allow_hyphen_values = true, value_parser = number)]
+    pub cell: Option<f64>,
+    /// Seconds per time step: converts a --data file in seconds to steps, and the output with --units si [default: 1].
+    #[arg(long, value_name = "S", allow_hyphen_values = true, value_parser = number)]
+    pub dt: Option<f64>,
+}
+
+/// A file of measured headways (issue 17.3), defined once.
+#[derive(Debug, Clone, Args)]
+pub struct DataArgs {
+    /// File of measured headways: one number per line (blank and # lines skipped), or a CSV with a header and --data-column.
+    #[arg(long, value_name = "FILE")]
+    pub data: Option<PathBuf>,
+    /// The CSV column of --data holding the headways (the file then needs a header line).
+    #[arg(long, value_name = "NAME")]
+    pub data_column: Option<String>,
+    /// Unit of the numbers in --data: seconds (converted with --dt) or model time steps.
+    #[arg(long, value_enum, default_value_t = ns_tui::data::DataUnit::S)]
+    pub data_units: ns_tui::data::DataUnit,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct CalibrateArgs {
+    #[command(flatten)]
+    pub data: DataArgs,
+    /// Maximum speed Vmax of the model fitted, in sites per time step.
+    #[arg(long, default_value_t = 1, value_name = "V", allow_hyphen_values = true,
+          value_parser = int_in::<u64>(1, VMAX_LIMIT as u64, "sites per step"))]
+    pub vmax: u64,
+    /// Update rule fitted: ns (Vmax 1: the exact law, eq. 18; above: simulation) or vdr (simulation).
+    #[arg(long, value_enum, default_value_t = ModelKind::Ns)]
+    pub model: ModelKind,
+    /// VDR only: braking probability p0 at rest, held fixed while p and the density are fitted [default: 0.5].
+    #[arg(long, value_name = "P0", allow_hyphen_values = true, value_parser = number)]
+    pub p0: Option<f64>,
+    /// Simulation: ring length L of each replica, in sites (every bond is a detector).
+    #[arg(long, default_value_t = 1000, value_name = "L", allow_hyphen_values = true,
+          value_parser = int_in::<u64>(100, 1_000_000, "sites"))]
+    pub length: u64,
+    /// Simulation: time steps before measuring, per replica and (p, density) point.
+    #[arg(long, default_value_t = 2000, value_name = "STEPS", allow_hyphen_values = true,
+          value_parser = int_in::<u64>(0, MAX_STEPS, "time steps"))]
+    pub warmup: u64,
+    /// Simulation: independent rings per (p, density) point (their spread gives the simulation's share of the errors).
+    #[arg(long, default_value_t = 4, value_name = "R", allow_hyphen_values = true,
+          value_parser = int_in::<u64>(2, 64, "independent rings"))]
+    pub replicas: u64,
+    /// Simulation: total vehicle updates to spend, shared equally by the (p, density) points (each runs as many steps as its share allows).
+    #[arg(long, default_value_t = 2_000_000_000, value_name = "UPDATES", allow_hyphen_values = true,
+          value_parser = int_in::<u64>(1_000_000, 1 << 50, "vehicle updates"))]
+    pub budget: u64,
+    /// Bootstrap resamples of the data for the errors.
+    #[arg(long, default_value_t = 200, value_name = "B", allow_hyphen_values = true,
+          value_parser = int_in::<usize>(20, 100_000, "resamples"))]
+    pub bootstrap: usize,
+    /// Block length of the moving-block bootstrap, in headways [default: cube root of the number of headways].
+    #[arg(long, value_name = "N", allow_hyphen_values = true,
+          value_parser = int_in::<usize>(1, 1 << 30, "headways"))]
+    pub block: Option<usize>,
+    /// Seed of the simulations and of the bootstrap.
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true,
+          value_parser = int_in::<u64>(0, u64::MAX, "any unsigned 64-bit integer"))]
+    pub seed: u64,
+    #[command(flatten)]
+    pub units: UnitsArgs,
+    /// Write to FILE (atomically) instead of stdout.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
 }
 
 /// Default `--replicas` of `headway` (`sweep` defaults to 4 per density):

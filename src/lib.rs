@@ -9,6 +9,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod cleanup;
+pub mod data;
 pub mod measure;
 pub mod model;
 pub mod params;
@@ -16,3 +17,4 @@ pub mod report;
 pub mod rng;
 pub mod theory;
 pub mod tui;
+pub mod units;

@@ -43,6 +43,7 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
         Some(Command::Bench(a)) => commands::bench(a),
         Some(Command::Record(a)) => commands::record(a),
         Some(Command::Merge(a)) => commands::merge(a),
+        Some(Command::Calibrate(a)) => commands::calibrate(a),
         Some(Command::Completions(a)) => {
             let mut script = Vec::new();
             clap_complete::generate(a.shell, &mut Cli::command(), "ns-tui", &mut script);

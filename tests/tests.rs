@@ -17,3 +17,4 @@ mod signals;
 mod statistics;
 mod tui;
 mod tui_models;
+mod user_data;

@@ -42,6 +42,20 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     if let Some(path) = &args.out.output {
         ns_tui::report::check_writable(path).context("--output")?;
     }
+    let (units, dt_s) = super::calibrate::units_of(&args.units)?;
+    if units != ns_tui::units::Units::Lattice {
+        return Err(crate::input::BadInput::new(
+            "--units si is not applied to headway's table yet (its rows are in steps); --dt alone converts a --data file in seconds",
+        )
+        .into());
+    }
+    let data = super::calibrate::read_data(&args.data, dt_s)?;
+    if data.is_some() && (bins.is_some() || shard.is_some()) {
+        return Err(crate::input::BadInput::new(
+            "--data compares whole-step headways of a whole run: it does not apply with --model asep or --shard",
+        )
+        .into());
+    }
     let warmup = args.sim.warmup.unwrap_or_else(|| default_warmup(&params));
     let ks: Vec<u64> = (0..replicas)
         .filter(|k| shard.is_none_or(|(i, n)| k % n == i))
@@ -76,7 +90,11 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
             Format::Json => report.to_json(),
         }
     } else {
-        let report = HeadwayReport::build(&params, rp, &pool);
+        let mut report = HeadwayReport::build(&params, rp, &pool);
+        if let (Some(d), Some(path)) = (&data, &args.data.data) {
+            let file = path.display().to_string();
+            report = report.with_data(&pool, d, file, args.data.data_units, dt_s);
+        }
         warn_if_drifting(report.summary.stationarity);
         warn_if_truncated(&report);
         warn_if_finite_size(&report, params.length());

@@ -2,6 +2,7 @@
 //! command-line values into validated parameters.
 
 mod bench;
+mod calibrate;
 pub mod explore;
 mod figures;
 mod headway;
@@ -12,6 +13,7 @@ mod sweep;
 mod theory;
 
 pub use bench::bench;
+pub use calibrate::calibrate;
 pub use explore::explore;
 pub use figures::figures;
 pub use headway::headway;

@@ -107,6 +107,10 @@ pub struct DistributionRow {
     /// The paper's ASEP formula (eq. 18 with mean-field pair probabilities):
     /// printed by the paper, followed by no simulated process at finite p.
     pub asep: Option<f64>,
+    /// `headway --data`: the share of the data's headways at this whole
+    /// step (the column exists only with data; see `report/data.rs`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub data: Option<f64>,
 }
 
 /// Bins with fewer expected headways than this are left out of `max_abs_z`
@@ -119,6 +123,9 @@ pub const MIN_EXPECTED_FOR_Z: f64 = 100.0;
 pub struct HeadwayReport {
     pub params: ReportParams,
     pub summary: Summary,
+    /// `headway --data`: the data against the model (see `report/data.rs`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub data: Option<crate::data::DataComparison>,
     /// Headways longer than `tmax`, counted in `samples` but not listed.
     pub overflow: u64,
     /// Exact flow of the ring simulated, where it is known
@@ -198,6 +205,7 @@ impl HeadwayReport {
                 eq12: pairs.map(|(ns, _)| eq12(&ns, t)),
                 eq18: pairs.map(|(ns, _)| eq18(&ns, t)),
                 asep: pairs.map(|(_, mf)| eq18(&mf, t)),
+                data: None,
             })
             .collect();
         let listed: u64 = (0..=tmax as usize).map(|t| h.count(t)).sum();
@@ -222,6 +230,7 @@ impl HeadwayReport {
         };
         HeadwayReport {
             summary,
+            data: None,
             overflow: h.total() - listed,
             exact_flow: ring_flow,
             exact_flow_infinite_ring: infinite,

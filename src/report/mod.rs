@@ -5,6 +5,7 @@
 mod atomic;
 mod continuous;
 pub mod csv;
+mod data;
 mod headway;
 pub mod svg;
 

@@ -1,0 +1,255 @@
+//! `ns-tui calibrate`: the (p, density) that best reproduce a file of
+//! measured headways ([`ns_tui::data::calibrate`]), and the shared reading
+//! of the units and data options.
+
+use super::progress;
+use crate::cli::{CalibrateArgs, DataArgs, UnitSystem, UnitsArgs};
+use crate::input::{BadInput, show};
+use anyhow::Context;
+use ns_tui::data::calibrate::{
+    Calibration, ExactVmax1, Law, Options, Simulated, calibrate as fit, plan_points,
+};
+use ns_tui::data::{DataUnit, Fits, Sample, fits};
+use ns_tui::params::{Model, ModelKind, SimParams};
+use ns_tui::units::{DEFAULT_CELL_M, DEFAULT_DT_S, Units, UnitsError, UnitsInfo, check_scale};
+use serde::Serialize;
+
+/// `--units`, `--cell` and `--dt` as a [`Units`] and the seconds per step.
+/// `--cell` only means something in SI units and is refused otherwise;
+/// `--dt` also converts a data file in seconds, so it is accepted with
+/// either.
+pub fn units_of(args: &UnitsArgs) -> Result<(Units, f64), BadInput> {
+    let cell = args.cell.unwrap_or(DEFAULT_CELL_M);
+    let dt = args.dt.unwrap_or(DEFAULT_DT_S);
+    check_scale(cell, dt).map_err(|e| match e {
+        UnitsError::Cell(x) => BadInput::new(format!(
+            "--cell must be a positive, finite number of metres per site, got {}",
+            show(x)
+        )),
+        UnitsError::Dt(x) => BadInput::new(format!(
+            "--dt must be a positive, finite number of seconds per time step, got {}",
+            show(x)
+        )),
+    })?;
+    match args.units {
+        UnitSystem::Si => Ok((
+            Units::Si {
+                cell_m: cell,
+                dt_s: dt,
+            },
+            dt,
+        )),
+        UnitSystem::Lattice if args.cell.is_some() => Err(BadInput::new(
+            "--cell applies only with --units si (lattice units count sites)",
+        )),
+        UnitSystem::Lattice => Ok((Units::Lattice, dt)),
+    }
+}
+
+/// The `--data` file as headways in steps (`None` without `--data`).
+pub fn read_data(args: &DataArgs, dt_s: f64) -> anyhow::Result<Option<Sample>> {
+    let Some(path) = &args.data else {
+        if args.data_column.is_some() {
+            return Err(BadInput::new("--data-column needs --data FILE").into());
+        }
+        return Ok(None);
+    };
+    // Reading errors name the file and line; bad values are the user's.
+    let sample = Sample::read(path, args.data_column.as_deref(), args.data_units, dt_s)
+        .map_err(|e| BadInput::new(format!("--data {e}")))?;
+    Ok(Some(sample))
+}
+
+/// What the JSON records about the run.
+#[derive(Debug, Serialize)]
+struct CalibrateParams {
+    vmax: u64,
+    model: ModelKind,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    p0: Option<f64>,
+    data: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    data_column: Option<String>,
+    data_units: DataUnit,
+    /// Seconds per step used to convert the data (when in seconds).
+    dt_s: f64,
+    seed: u64,
+    bootstrap: usize,
+    block: usize,
+    /// `"exact eq. 18 (infinite ring)"` or `"simulation"`.
+    law: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    simulation: Option<SimulationParams>,
+    evaluations: u64,
+}
+
+#[derive(Debug, Serialize)]
+struct SimulationParams {
+    length: u32,
+    warmup: u64,
+    replicas: u64,
+    budget: u64,
+    updates_per_point: u64,
+    detector: &'static str,
+}
+
+#[derive(Debug, Serialize)]
+struct CalibrateReport {
+    /// Braking probability and its total standard error.
+    p: f64,
+    p_stderr: Option<f64>,
+    /// Density (in `units.density`) and its total standard error.
+    density: f64,
+    density_stderr: Option<f64>,
+    /// Vmax 1: the density with the same headway law (1 − c), in `units.density`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    density_other_branch: Option<f64>,
+    /// The fitted model's flow, in `units.flow`.
+    flow: f64,
+    /// The data's flow, 1 / mean headway, in `units.flow`.
+    data_flow: f64,
+    /// Likelihood-ratio statistic of the binned data against the fitted law.
+    fit_statistic: &'static str,
+    g: Option<f64>,
+    dof: Option<u64>,
+    p_value: Option<f64>,
+    ks_distance: Option<f64>,
+    ks_p_value: Option<f64>,
+    log_likelihood: f64,
+    headways: usize,
+    criterion: &'static str,
+    /// The estimates in lattice units with every error component.
+    lattice: Calibration,
+    /// The data's shifted-lognormal and gamma fits (shift 0), in `units.time`.
+    data_fits: Fits,
+    units: UnitsInfo,
+    params: CalibrateParams,
+}
+
+pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
+    let (units, dt) = units_of(&args.units)?;
+    if args.data.data.is_none() {
+        return Err(BadInput::new("calibrate needs --data FILE (the measured headways)").into());
+    }
+    if args.model == ModelKind::Asep {
+        return Err(BadInput::new(
+            "--model asep cannot be calibrated (its headways are continuous-time); use ns or vdr",
+        )
+        .into());
+    }
+    let model = args
+        .model
+        .with_p0(args.p0.unwrap_or(Model::DEFAULT_P0) + 0.0);
+    if args.p0.is_some() && model.p0().is_none() {
+        return Err(ns_tui::params::ParamError::P0WithoutVdr(model.name()).into());
+    }
+    // Validates --vmax with --model and --p0 on a throwaway ring.
+    SimParams::new(
+        args.vmax,
+        0.5,
+        0.25,
+        args.length,
+        args.seed,
+        ns_tui::params::Init::Random,
+    )?
+    .with_model(model)?;
+    if let Some(path) = &args.output {
+        ns_tui::report::check_writable(path).context("--output")?;
+    }
+    let data = read_data(&args.data, dt)?.expect("checked above");
+    let exact = model == Model::Ns && args.vmax == 1;
+    let sim;
+    let law: &dyn Law = if exact {
+        &ExactVmax1
+    } else {
+        let mut s = Simulated {
+            vmax: args.vmax as u8,
+            model,
+            length: args.length as u32,
+            seed: args.seed,
+            warmup: args.warmup,
+            replicas: args.replicas,
+            updates_per_point: 0,
+        };
+        s.updates_per_point = args.budget / plan_points(&s);
+        sim = s;
+        &sim
+    };
+    let opts = Options {
+        bootstrap: args.bootstrap,
+        block: args.block,
+        seed: args.seed,
+    };
+    let bar = progress(plan_points(law), "calibrate");
+    let cal = fit(&data, law, &opts, &|| bar.inc(1)).map_err(|e| BadInput::new(e.to_string()))?;
+    bar.finish_and_clear();
+    if let Some(g) = &cal.goodness
+        && g.p_value < 1e-3
+    {
+        eprintln!(
+            "warning: the fitted law does not describe the data (G = {:.1} with {} degrees of freedom, p = {:.2e}); see p_value in the output",
+            g.g, g.dof, g.p_value
+        );
+    }
+    let shown: Vec<(f64, f64)> = data
+        .headways
+        .iter()
+        .map(|&h| (units.time(h), 1.0))
+        .collect();
+    let report = CalibrateReport {
+        p: cal.p.value,
+        p_stderr: cal.p.stderr,
+        density: units.density(cal.density.value),
+        density_stderr: cal.density.stderr.map(|s| units.density(s)),
+        density_other_branch: cal.density_mirror.map(|c| units.density(c)),
+        flow: units.flow(cal.flow),
+        data_flow: units.flow(1.0 / data.mean()),
+        fit_statistic: "G (likelihood ratio, chi-square p-value)",
+        g: cal.goodness.as_ref().map(|g| g.g),
+        dof: cal.goodness.as_ref().map(|g| g.dof),
+        p_value: cal.goodness.as_ref().map(|g| g.p_value),
+        ks_distance: cal.goodness.as_ref().and_then(|g| g.ks).map(|k| k.distance),
+        ks_p_value: cal.goodness.as_ref().and_then(|g| g.ks).map(|k| k.p_value),
+        log_likelihood: cal.log_likelihood,
+        headways: data.len(),
+        criterion: "maximum likelihood on the law binned in whole steps",
+        data_fits: fits(&shown, 0.0),
+        units: units.info(),
+        params: CalibrateParams {
+            vmax: args.vmax,
+            model: args.model,
+            p0: model.p0(),
+            data: args
+                .data
+                .data
+                .as_ref()
+                .expect("checked")
+                .display()
+                .to_string(),
+            data_column: args.data.data_column.clone(),
+            data_units: args.data.data_units,
+            dt_s: dt,
+            seed: args.seed,
+            bootstrap: cal.bootstrap,
+            block: cal.block,
+            law: if exact {
+                "exact eq. 18 (infinite ring)"
+            } else {
+                "simulation"
+            },
+            simulation: (!exact).then(|| SimulationParams {
+                length: args.length as u32,
+                warmup: args.warmup,
+                replicas: args.replicas,
+                budget: args.budget,
+                updates_per_point: args.budget / plan_points(law),
+                detector: "all",
+            }),
+            evaluations: cal.evaluations,
+        },
+        lattice: cal,
+    };
+    let mut text = serde_json::to_string_pretty(&report).expect("report serialises");
+    text.push('\n');
+    super::write_out(args.output.as_deref(), text.as_bytes())
+}

@@ -1,0 +1,196 @@
+//! The user's own headway data (issue 17.3–17.5): reading a file of
+//! measured headways, comparing it with the model (Kolmogorov–Smirnov),
+//! the literature's fits (shifted lognormal and gamma), and calibrating the
+//! NS parameters (p, c) to it ([`calibrate`]).
+//!
+//! Data enter as a [`Sample`]: headways in model steps, in the file's order
+//! (which is time order for a detector's log, what the block bootstrap of
+//! [`calibrate`] relies on). No UI here.
+
+pub mod calibrate;
+pub mod fit;
+pub mod ks;
+pub mod read;
+pub mod special;
+
+pub use fit::{Fits, GammaFit, LognormalFit, fit_gamma, fit_lognormal, fits};
+pub use ks::{Ks, ks_counts, ks_law, ks_samples};
+pub use read::{DataError, MAX_DATA_BYTES, parse_headways, read_bounded};
+
+use crate::measure::{HIST_CAP, Histogram};
+use serde::Serialize;
+use std::path::Path;
+
+/// The unit of the numbers in a data file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum DataUnit {
+    /// Seconds (converted to steps with the step length `--dt`).
+    #[default]
+    #[value(name = "s", alias = "seconds")]
+    S,
+    /// Model time steps.
+    Steps,
+}
+
+/// Measured headways in model time steps, in the file's order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sample {
+    pub headways: Vec<f64>,
+}
+
+impl Sample {
+    /// The headways of a file (see [`parse_headways`]), converted to steps:
+    /// seconds are divided by `dt_s`, the seconds per step.
+    pub fn read(
+        path: &Path,
+        column: Option<&str>,
+        unit: DataUnit,
+        dt_s: f64,
+    ) -> Result<Sample, DataError> {
+        let bytes = read_bounded(path, MAX_DATA_BYTES)?;
+        let values = parse_headways(&bytes, &path.display().to_string(), column)?;
+        Ok(Sample::from_values(values, unit, dt_s))
+    }
+
+    pub fn from_values(values: Vec<f64>, unit: DataUnit, dt_s: f64) -> Sample {
+        let headways = match unit {
+            DataUnit::Steps => values,
+            DataUnit::S => values.into_iter().map(|x| x / dt_s).collect(),
+        };
+        Sample { headways }
+    }
+
+    pub fn len(&self) -> usize {
+        self.headways.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.headways.is_empty()
+    }
+
+    /// The whole step a headway of `h` steps is counted at: the nearest,
+    /// i.e. bin `t` holds `[t − ½, t + ½)`.
+    pub fn step_of(h: f64) -> u64 {
+        (h + 0.5).floor() as u64
+    }
+
+    /// The headways on the model's grid of whole steps ([`Self::step_of`]);
+    /// those of `HIST_CAP` steps or more are in the overflow.
+    pub fn histogram(&self) -> Histogram {
+        let mut h = Histogram::new();
+        for &x in &self.headways {
+            h.add(Self::step_of(x).min(u32::MAX as u64) as u32);
+        }
+        h
+    }
+
+    /// Counts per whole step `t = 0..=max` (no overflow: a headway past
+    /// `HIST_CAP` is counted at `HIST_CAP`).
+    pub fn step_counts(&self) -> Vec<u64> {
+        let steps: Vec<usize> = self
+            .headways
+            .iter()
+            .map(|&x| Self::step_of(x).min(HIST_CAP as u64) as usize)
+            .collect();
+        let mut c = vec![0u64; steps.iter().max().map_or(0, |m| m + 1)];
+        for s in steps {
+            c[s] += 1;
+        }
+        c
+    }
+
+    /// The mean headway, in steps.
+    pub fn mean(&self) -> f64 {
+        self.headways.iter().sum::<f64>() / self.len() as f64
+    }
+
+    /// The headways as `(value, 1)` pairs for the fits.
+    pub fn weighted(&self) -> Vec<(f64, f64)> {
+        self.headways.iter().map(|&x| (x, 1.0)).collect()
+    }
+}
+
+/// KS between the model's headways (a histogram of whole steps) and the
+/// data's, both on the grid of whole steps (see [`ks`] for the handling
+/// of discreteness).
+pub fn ks_model_data(model: &Histogram, data: &Sample) -> Option<Ks> {
+    let d = data.histogram();
+    ks_counts(model.counts(), model.overflow(), d.counts(), d.overflow())
+}
+
+/// What `headway --data` adds to the summary: the data against the model.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DataComparison {
+    pub file: String,
+    pub headways: u64,
+    pub data_units: DataUnit,
+    /// Seconds per step used to convert data in seconds.
+    pub dt_s: f64,
+    /// The data's mean headway, in steps (before binning).
+    pub mean_headway: f64,
+    /// Data headways past `tmax`, in no row's `data`.
+    pub overflow: u64,
+    /// Two-sample KS between the model's and the data's headways on the
+    /// grid of whole steps ([`ks_model_data`]).
+    pub ks: Option<Ks>,
+    /// Shifted lognormal and gamma fits of the data (shift 0), in steps.
+    pub data_fits: Fits,
+    /// The same fits of the model's headways (shift τ of the paper's fit).
+    pub model_fits: Fits,
+}
+
+impl DataComparison {
+    /// The comparison of `data` with the model's headway histogram; `tau`
+    /// is the model's shift ([`crate::measure::tau_for`]).
+    pub fn new(
+        model: &Histogram,
+        data: &Sample,
+        file: String,
+        data_units: DataUnit,
+        dt_s: f64,
+        tmax: u32,
+        tau: u32,
+    ) -> DataComparison {
+        let listed = data
+            .headways
+            .iter()
+            .filter(|&&h| Sample::step_of(h) <= tmax as u64)
+            .count() as u64;
+        DataComparison {
+            file,
+            headways: data.len() as u64,
+            data_units,
+            dt_s,
+            mean_headway: data.mean(),
+            overflow: data.len() as u64 - listed,
+            ks: ks_model_data(model, data),
+            data_fits: fits(&data.weighted(), 0.0),
+            model_fits: fits(&fit::weighted_histogram(model), tau as f64),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seconds_become_steps_on_the_nearest_step_grid() {
+        let s = Sample::from_values(vec![0.4, 1.0, 2.6, 3.0, 2.0], DataUnit::S, 2.0);
+        assert_eq!(s.headways, vec![0.2, 0.5, 1.3, 1.5, 1.0]);
+        assert_eq!(s.step_counts(), vec![1, 3, 1]);
+        let h = s.histogram();
+        assert_eq!((h.count(0), h.count(1), h.count(2)), (1, 3, 1));
+        let s = Sample::from_values(vec![3.0], DataUnit::Steps, 2.0);
+        assert_eq!(s.headways, vec![3.0]);
+        // Identical step data: distance 0, p-value 1.
+        let mut m = Histogram::new();
+        m.add_many(1, 3);
+        m.add_many(0, 1);
+        m.add(2);
+        let data = Sample::from_values(vec![0.2, 1.0, 1.3, 0.9, 2.0], DataUnit::Steps, 1.0);
+        let ks = ks_model_data(&m, &data).unwrap();
+        assert_eq!(ks.distance, 0.0);
+        assert_eq!(ks.p_value, 1.0);
+    }
+}

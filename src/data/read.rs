@@ -1,0 +1,231 @@
+//! Reading a file of measured headways, with bounded memory, into validated
+//! numbers.
+
+use std::io::Read;
+use std::path::Path;
+use thiserror::Error;
+
+/// Largest data file read (64 MiB: some 5·10⁶ headways written with a few
+/// decimals, far more than a detector records in a year of one lane).
+pub const MAX_DATA_BYTES: u64 = 64 << 20;
+
+/// A data file that cannot be used. Messages name the file and, for a bad
+/// value, its line; the front end adds the option (`--data`).
+#[derive(Debug, Error)]
+pub enum DataError {
+    #[error("{path}: cannot read it: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}: larger than {max} bytes, the limit of a data file")]
+    TooLarge { path: String, max: u64 },
+    #[error("{path}: no headways in it (empty, or only blank and # lines)")]
+    Empty { path: String },
+    #[error("{path}, line {line}: {what}")]
+    Line {
+        path: String,
+        line: u64,
+        what: String,
+    },
+    #[error("{path}: no column named {name:?} in its header line (columns: {columns})")]
+    Column {
+        path: String,
+        name: String,
+        columns: String,
+    },
+}
+
+/// Reads at most `max` bytes of `path`: an error, not a truncation, when
+/// the file is longer. (The one bounded read of a data file; a shared
+/// `read_bounded` of the input layer can replace it with the same
+/// contract: the whole file or an error, never more than `max` bytes held.)
+pub fn read_bounded(path: &Path, max: u64) -> Result<Vec<u8>, DataError> {
+    let shown = path.display().to_string();
+    let io = |source| DataError::Io {
+        path: shown.clone(),
+        source,
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let mut bytes = Vec::new();
+    file.take(max + 1).read_to_end(&mut bytes).map_err(io)?;
+    if bytes.len() as u64 > max {
+        return Err(DataError::TooLarge { path: shown, max });
+    }
+    Ok(bytes)
+}
+
+/// A token as an error message shows it: at most 40 characters, quoted,
+/// with control characters escaped.
+fn shown_token(s: &str) -> String {
+    let cut: String = s.chars().take(40).collect();
+    if cut.len() < s.len() {
+        format!("{:?}…", cut)
+    } else {
+        format!("{cut:?}")
+    }
+}
+
+/// One headway: a finite, non-negative number.
+fn headway(token: &str) -> Result<f64, String> {
+    let t = token.trim();
+    if t.is_empty() {
+        return Err("an empty value where a headway was expected".into());
+    }
+    match t.parse::<f64>() {
+        Err(_) => Err(format!("{} is not a number", shown_token(t))),
+        Ok(x) if !x.is_finite() => Err(format!(
+            "{} is not a finite number (a headway must be a finite number >= 0)",
+            shown_token(t)
+        )),
+        Ok(x) if x < 0.0 => Err(format!(
+            "{} is negative (a headway must be a finite number >= 0)",
+            shown_token(t)
+        )),
+        Ok(x) => Ok(x + 0.0),
+    }
+}
+
+/// The headways of a data file, in its order, in the file's own unit.
+///
+/// Without `column`: one number per line; blank lines and lines starting
+/// with `#` are skipped. With `column`: a CSV file with a header line,
+/// read with the `csv` crate, and the column of that name (surrounding
+/// spaces ignored). Every value must be a finite number ≥ 0.
+pub fn parse_headways(
+    bytes: &[u8],
+    path: &str,
+    column: Option<&str>,
+) -> Result<Vec<f64>, DataError> {
+    let line_err = |line: u64, what: String| DataError::Line {
+        path: path.to_string(),
+        line,
+        what,
+    };
+    let mut out = Vec::new();
+    match column {
+        None => {
+            for (i, raw) in bytes.split(|&b| b == b'\n').enumerate() {
+                let line = i as u64 + 1;
+                let text = std::str::from_utf8(raw)
+                    .map_err(|_| line_err(line, "not valid UTF-8 text".into()))?;
+                let t = text.trim();
+                if t.is_empty() || t.starts_with('#') {
+                    continue;
+                }
+                out.push(headway(t).map_err(|w| line_err(line, w))?);
+            }
+        }
+        Some(name) => {
+            let mut r = ::csv::ReaderBuilder::new()
+                .has_headers(true)
+                .trim(::csv::Trim::All)
+                .comment(Some(b'#'))
+                .from_reader(bytes);
+            let headers = r
+                .headers()
+                .map_err(|e| line_err(1, format!("unreadable header line: {e}")))?
+                .clone();
+            let Some(idx) = headers.iter().position(|h| h == name.trim()) else {
+                let list: Vec<String> = headers.iter().map(shown_token).collect();
+                return Err(DataError::Column {
+                    path: path.to_string(),
+                    name: name.chars().take(40).collect(),
+                    columns: list.join(", "),
+                });
+            };
+            for rec in r.records() {
+                let rec = rec.map_err(|e| {
+                    let line = e.position().map_or(0, |p| p.line());
+                    line_err(line, format!("not a CSV record: {e}"))
+                })?;
+                let line = rec.position().map_or(0, |p| p.line());
+                let cell = rec.get(idx).unwrap_or("");
+                out.push(headway(cell).map_err(|w| line_err(line, w))?);
+            }
+        }
+    }
+    if out.is_empty() {
+        return Err(DataError::Empty {
+            path: path.to_string(),
+        });
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(s: &str, col: Option<&str>) -> Result<Vec<f64>, String> {
+        parse_headways(s.as_bytes(), "d.txt", col).map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn one_number_per_line_or_a_named_csv_column() {
+        assert_eq!(
+            parse("1.5\n\n# note\n 2 \r\n0\n", None),
+            Ok(vec![1.5, 2.0, 0.0])
+        );
+        let csv = "time, headway\n10.0, 2.5\n12.5,3\n";
+        assert_eq!(parse(csv, Some("headway")), Ok(vec![2.5, 3.0]));
+        assert_eq!(parse("-0\n", None).unwrap()[0].to_bits(), 0f64.to_bits());
+    }
+
+    #[test]
+    fn bad_values_name_the_file_and_line() {
+        let e = parse("1\n2\n-3\n", None).unwrap_err();
+        assert_eq!(
+            e,
+            "d.txt, line 3: \"-3\" is negative (a headway must be a finite number >= 0)"
+        );
+        assert!(
+            parse("1\nNaN\n", None)
+                .unwrap_err()
+                .starts_with("d.txt, line 2: \"NaN\" is not a finite")
+        );
+        assert!(parse("inf\n", None).unwrap_err().contains("line 1"));
+        assert!(
+            parse("1,2\n", None)
+                .unwrap_err()
+                .contains("\"1,2\" is not a number")
+        );
+        let long = "x".repeat(5000);
+        let e = parse(&long, None).unwrap_err();
+        assert!(e.len() < 120 && e.contains('…'), "{e}");
+        assert!(parse("a\u{1b}b\n", None).unwrap_err().contains("\\u{1b}"));
+        assert_eq!(
+            parse("\n# only\n", None).unwrap_err(),
+            "d.txt: no headways in it (empty, or only blank and # lines)"
+        );
+        let e = parse("a,b\n1,2\n", Some("h")).unwrap_err();
+        assert!(
+            e.contains("no column named \"h\"") && e.contains("\"a\", \"b\""),
+            "{e}"
+        );
+        let e = parse("a,h\n1,2\n3,\n", Some("h")).unwrap_err();
+        assert!(e.starts_with("d.txt, line 3: an empty value"), "{e}");
+        let e = parse("a,h\n1,2\n3\n", Some("h")).unwrap_err();
+        assert!(e.starts_with("d.txt, line 3: not a CSV record"), "{e}");
+        assert!(
+            parse("a,h\n1,zz\n", Some("h"))
+                .unwrap_err()
+                .contains("line 2")
+        );
+    }
+
+    #[test]
+    fn reads_are_bounded() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("d.txt");
+        std::fs::write(&p, "1\n2\n3\n").unwrap();
+        assert_eq!(read_bounded(&p, 6).unwrap().len(), 6);
+        let e = read_bounded(&p, 5).unwrap_err().to_string();
+        assert!(
+            e.ends_with("larger than 5 bytes, the limit of a data file"),
+            "{e}"
+        );
+        assert!(read_bounded(&dir.path().join("none"), 5).is_err());
+    }
+}

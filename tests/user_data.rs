@@ -1,0 +1,308 @@
+//! The user's own headway data (issue 17): `headway --data`, `calibrate`
+//! round trips, and bad data files.
+
+use crate::util::{ns, stdout};
+use ns_tui::model::Road;
+use ns_tui::params::{Init, Model, SimParams};
+use std::path::Path;
+
+/// Headways at site `site`, in time order, from a plain re-derivation of
+/// the crossings (vehicle moving from x by v crosses the bonds x..x+v−1):
+/// the reference the detector is not used for, so the data file is made
+/// independently of the code that calibrates.
+fn site_headways(params: &SimParams, warmup: u64, steps: u64, sites: &[u32]) -> Vec<u64> {
+    let l = params.length();
+    let mut road = Road::new(params);
+    road.advance(warmup);
+    let mut last: Vec<Option<u64>> = vec![None; sites.len()];
+    let mut out = vec![Vec::new(); sites.len()];
+    for step in 1..=steps {
+        road.step();
+        for (&x, &v) in road.previous_positions().iter().zip(road.speeds()) {
+            for (k, &j) in sites.iter().enumerate() {
+                if ((j + l - x) % l) < v as u32 {
+                    if let Some(t0) = last[k] {
+                        out[k].push(step - t0);
+                    }
+                    last[k] = Some(step);
+                }
+            }
+        }
+    }
+    out.concat()
+}
+
+fn write_lines(path: &Path, xs: &[f64]) {
+    let text: String = xs.iter().map(|x| format!("{x}\n")).collect();
+    std::fs::write(path, text).unwrap();
+}
+
+fn json(o: &std::process::Output) -> serde_json::Value {
+    serde_json::from_str(&stdout(o)).unwrap()
+}
+
+fn ns_params(vmax: u64, p: f64, c: f64, l: u64, seed: u64) -> SimParams {
+    SimParams::new(vmax, p, c, l, seed, Init::Random).unwrap()
+}
+
+/// Vmax 1 (the exact law): headways simulated at known (p, c), written in
+/// seconds, are recovered within the reported errors (|z| < 3), and the
+/// goodness of fit accepts them; c > ½ is reported on the c ≤ ½ branch.
+#[test]
+fn calibrate_round_trip_vmax1() {
+    let dir = tempfile::tempdir().unwrap();
+    for (k, &(p, c)) in [(0.5, 0.25), (0.25, 0.4), (0.6, 0.75)].iter().enumerate() {
+        let params = ns_params(1, p, c, 4000, 10 + k as u64);
+        // Four sites far apart: four nearly independent detector logs.
+        let h = site_headways(&params, 4000, 6000, &[0, 1000, 2000, 3000]);
+        let file = dir.path().join(format!("h{k}.txt"));
+        // Written in seconds with 0.5 s per step.
+        write_lines(
+            &file,
+            &h.iter().map(|&t| t as f64 * 0.5).collect::<Vec<_>>(),
+        );
+        let o = ns(&[
+            "calibrate",
+            "--data",
+            file.to_str().unwrap(),
+            "--vmax",
+            "1",
+            "--dt",
+            "0.5",
+            "--bootstrap",
+            "100",
+        ]);
+        let v = json(&o);
+        let c_branch = c.min(1.0 - c);
+        for (name, truth) in [("p", p), ("density", c_branch)] {
+            let est = v[name].as_f64().unwrap();
+            let se = v[format!("{name}_stderr")]
+                .as_f64()
+                .unwrap_or_else(|| panic!("{v}"));
+            let z = (est - truth) / se;
+            assert!(z.abs() < 3.0, "({p}, {c}) {name}: {est} ± {se}, z = {z}");
+        }
+        assert!(v["p_value"].as_f64().unwrap() > 1e-3, "{v}");
+        assert_eq!(v["units"]["system"], "lattice");
+        assert_eq!(v["params"]["law"], "exact eq. 18 (infinite ring)");
+        assert_eq!(v["params"]["dt_s"], 0.5);
+        assert!(v["density_other_branch"].as_f64().unwrap() >= 0.5);
+    }
+}
+
+/// The arguments of a small simulated calibration (a few CPU seconds).
+const SMALL_SIM: &[&str] = &[
+    "--length",
+    "2000",
+    "--replicas",
+    "2",
+    "--warmup",
+    "300",
+    "--budget",
+    "200000000",
+    "--bootstrap",
+    "60",
+];
+
+/// Vmax 2 by simulation, at a small budget: recovered within errors, on
+/// the free-flow branch although a congested density has the same flow.
+#[test]
+fn calibrate_round_trip_vmax2() {
+    let dir = tempfile::tempdir().unwrap();
+    for (k, &(p, c)) in [(0.3, 0.12)].iter().enumerate() {
+        let params = ns_params(2, p, c, 4000, 20 + k as u64);
+        let h = site_headways(&params, 8000, 4000, &[0, 1000, 2000, 3000]);
+        let file = dir.path().join(format!("v2_{k}.txt"));
+        write_lines(&file, &h.iter().map(|&t| t as f64).collect::<Vec<_>>());
+        let mut args = vec!["calibrate", "--data", file.to_str().unwrap(), "--vmax", "2"];
+        args.extend_from_slice(SMALL_SIM);
+        let o = ns(&args);
+        let v = json(&o);
+        for (name, truth) in [("p", p), ("density", c)] {
+            let est = v[name].as_f64().unwrap();
+            let se = v[format!("{name}_stderr")]
+                .as_f64()
+                .unwrap_or_else(|| panic!("{v}"));
+            let z = (est - truth) / se;
+            assert!(
+                z.abs() < 3.0,
+                "({p}, {c}) {name}: {est} ± {se}, z = {z}: {v}"
+            );
+            eprintln!("vmax 2 ({p}, {c}) {name}: {est} ± {se}, z = {z:.2}");
+        }
+        assert!(v["p_value"].as_f64().unwrap() > 1e-3, "{v}");
+        assert_eq!(v["params"]["law"], "simulation");
+    }
+}
+
+/// Headways of another model (VDR Vmax 2, strong slow-to-start, in its
+/// phase-separated state) are flagged by the goodness of fit when
+/// calibrated as NS. (At Vmax 1 the same VDR headways are fitted well by
+/// NS with p ≈ 0 at a lower density: the test would not fail there, so the
+/// flag is not claimed for it.)
+#[test]
+fn calibrate_flags_data_from_another_model() {
+    let dir = tempfile::tempdir().unwrap();
+    let params = ns_params(2, 0.05, 0.25, 4000, 31)
+        .with_model(Model::Vdr { p0: 0.8 })
+        .unwrap();
+    let h = site_headways(&params, 8000, 6000, &[0, 1000, 2000, 3000]);
+    let file = dir.path().join("vdr.txt");
+    write_lines(&file, &h.iter().map(|&t| t as f64).collect::<Vec<_>>());
+    let mut args = vec!["calibrate", "--data", file.to_str().unwrap(), "--vmax", "2"];
+    args.extend_from_slice(SMALL_SIM);
+    let o = ns(&args);
+    let v = json(&o);
+    eprintln!(
+        "vdr: p = {}, density = {}, G = {}, dof = {}, p-value = {}",
+        v["p"], v["density"], v["g"], v["dof"], v["p_value"]
+    );
+    assert!(v["p_value"].as_f64().unwrap() < 1e-6, "{v}");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("does not describe the data"));
+}
+
+/// Bad data files and units options: exit 2, one line, naming the option,
+/// the file and the line.
+#[test]
+fn bad_data_and_units_exit_2_naming_the_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let long = format!("1\n{}\n", "9".repeat(3000) + "x");
+    let cases: Vec<(Vec<String>, String)> = vec![
+        (
+            vec![file("neg.txt", "1\n2\n-1\n")],
+            "neg.txt, line 3: \"-1\" is negative".into(),
+        ),
+        (
+            vec![file("nan.txt", "1\nNaN\n")],
+            "nan.txt, line 2: \"NaN\" is not a finite".into(),
+        ),
+        (vec![file("inf.txt", "inf\n")], "inf.txt, line 1".into()),
+        (
+            vec![file("word.txt", "2\nabc\n")],
+            "word.txt, line 2: \"abc\" is not a number".into(),
+        ),
+        (vec![file("empty.txt", "")], "empty.txt: no headways".into()),
+        (vec![file("long.txt", &long)], "long.txt, line 2".into()),
+        (
+            vec![
+                file("c.csv", "a,b\n1,2\n"),
+                "--data-column".into(),
+                "h".into(),
+            ],
+            "no column named \"h\"".into(),
+        ),
+        (
+            vec![dir.path().join("missing").to_str().unwrap().into()],
+            "cannot read it".into(),
+        ),
+    ];
+    for (args, expect) in cases {
+        for cmd in [
+            &["calibrate"][..],
+            &["headway", "--steps", "10", "--length", "100"][..],
+        ] {
+            let mut a: Vec<&str> = cmd.to_vec();
+            a.push("--data");
+            a.extend(args.iter().map(String::as_str));
+            let o = ns(&a);
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{a:?}: {err}");
+            assert_eq!(err.lines().count(), 1, "{err}");
+            assert!(
+                err.contains("--data") && err.contains(&expect),
+                "{a:?}: {err}"
+            );
+            assert!(err.len() < 300, "{err}");
+        }
+    }
+    for (args, expect) in [
+        (&["calibrate"][..], "--data"),
+        (
+            &["calibrate", "--data", "x", "--cell", "-1", "--units", "si"][..],
+            "--cell",
+        ),
+        (&["calibrate", "--data", "x", "--dt", "0"][..], "--dt"),
+        (&["calibrate", "--data", "x", "--dt", "NaN"][..], "--dt"),
+        (
+            &["calibrate", "--data", "x", "--cell", "5"][..],
+            "--cell applies only with --units si",
+        ),
+        (
+            &["calibrate", "--data", "x", "--model", "asep"][..],
+            "--model asep",
+        ),
+        (&["calibrate", "--data", "x", "--p0", "0.3"][..], "--p0"),
+        (
+            &["headway", "--data-column", "h"][..],
+            "--data-column needs --data",
+        ),
+        (&["headway", "--units", "si"][..], "--units si"),
+    ] {
+        let o = ns(args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(expect), "{args:?}: {err}");
+    }
+}
+
+/// `headway --data`: a `data` column that sums to the share of the data
+/// listed, KS and the fits in a `data` block; without --data the output
+/// has neither (the snapshots pin it byte for byte).
+#[test]
+fn headway_data_column_and_comparison() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("d.txt");
+    // Seconds at 2 s per step: 1 → step 1 (0.5 steps rounds up), 4 → 2, ...
+    write_lines(&f, &[1.0, 4.0, 4.4, 6.0, 6.2, 7.0, 40.0]);
+    let base = [
+        "headway",
+        "--init",
+        "stationary",
+        "--length",
+        "500",
+        "--steps",
+        "500",
+        "--replicas",
+        "2",
+        "--tmax",
+        "10",
+    ];
+    let mut a = base.to_vec();
+    a.extend(["--data", f.to_str().unwrap(), "--dt", "2"]);
+    let csv = stdout(&ns(&a));
+    assert!(
+        csv.starts_with("t,count,simulated,stderr,eq12,eq18,asep,data\n"),
+        "{csv}"
+    );
+    let data: Vec<f64> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+        .collect();
+    let n = 7.0;
+    assert_eq!(&data[..5], &[0.0, 1.0 / n, 2.0 / n, 2.0 / n, 1.0 / n]);
+    assert!((data.iter().sum::<f64>() - 6.0 / n).abs() < 1e-12);
+    a.extend(["--format", "json"]);
+    let v = json(&ns(&a));
+    assert_eq!(v["data"]["headways"], 7);
+    assert_eq!(v["data"]["overflow"], 1);
+    assert!(v["data"]["ks"]["distance"].as_f64().unwrap() > 0.0);
+    assert!(v["data"]["data_fits"]["gamma"]["shape"].as_f64().unwrap() > 0.0);
+    assert!(
+        v["data"]["model_fits"]["lognormal"]["sigma"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
+    let plain = stdout(&ns(&base));
+    assert!(plain.starts_with("t,count,simulated,stderr,eq12,eq18,asep\n"));
+    let mut b = base.to_vec();
+    b.extend(["--format", "json"]);
+    assert!(json(&ns(&b)).get("data").is_none());
+}
