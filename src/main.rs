@@ -79,6 +79,7 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
         Some(Command::Bench(a)) => commands::bench(a),
         Some(Command::Record(a)) => commands::record(a),
         Some(Command::Merge(a)) => commands::merge(a),
+        Some(Command::Calibrate(a)) => commands::calibrate(a),
         Some(Command::Completions(a)) => commands::completions(a),
         Some(Command::Man(a)) => man(a),
         None => commands::explore(&cli.explore),

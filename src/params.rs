@@ -143,6 +143,42 @@ pub const SEED: Limit = Limit {
     max: u64::MAX,
     unit: "any unsigned 64-bit integer",
 };
+/// `calibrate --length`: each simulated ring (every bond a detector).
+pub const CALIBRATE_LENGTH: Limit = Limit {
+    flag: "--length",
+    min: 100,
+    max: 1_000_000,
+    unit: "sites",
+};
+/// `calibrate --replicas`: rings per (p, density) point; two at least, for
+/// their spread.
+pub const CALIBRATE_REPLICAS: Limit = Limit {
+    flag: "--replicas",
+    min: 2,
+    max: 64,
+    unit: "independent rings",
+};
+/// `calibrate --budget`.
+pub const BUDGET: Limit = Limit {
+    flag: "--budget",
+    min: 1_000_000,
+    max: 1 << 50,
+    unit: "vehicle updates",
+};
+/// `calibrate --bootstrap`.
+pub const BOOTSTRAP: Limit = Limit {
+    flag: "--bootstrap",
+    min: 20,
+    max: 100_000,
+    unit: "resamples",
+};
+/// `calibrate --block`.
+pub const BLOCK: Limit = Limit {
+    flag: "--block",
+    min: 1,
+    max: 1 << 30,
+    unit: "headways",
+};
 
 /// A parameter outside its valid range. The message names the parameter (as
 /// its command-line flag) and the range, so it can be shown to a user as is.

@@ -24,3 +24,4 @@ mod statistics;
 mod tui;
 mod tui_models;
 mod tui_papercuts;
+mod user_data;

@@ -2,6 +2,7 @@ use super::{default_warmup, measured_params, memory, progress};
 use crate::cli::HeadwayArgs;
 use crate::input::BadInput;
 use anyhow::Context;
+use ns_tui::data::Sample;
 use ns_tui::measure::{Crossing, DetectorMode, HIST_CAP, Pool, Simulation, Stationarity};
 use ns_tui::params::{REPLICAS, STEPS, TMAX, WARMUP, parse_shard};
 use ns_tui::report::{Format, HeadwayReport, MIN_EXPECTED_FOR_Z, Report, ReportParams};
@@ -81,6 +82,20 @@ pub fn plan(args: &HeadwayArgs) -> Result<Plan, BadInput> {
 /// continuous).
 pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     let plan = plan(args)?;
+    let (units, dt_s) = super::calibrate::units_of(&args.units)?;
+    if units != ns_tui::units::Units::Lattice {
+        return Err(BadInput::new(
+            "--units si is not applied to headway's table yet (its rows are in steps); --dt alone converts a --data file in seconds",
+        )
+        .into());
+    }
+    let data = super::calibrate::read_data(&args.data, dt_s)?;
+    if data.is_some() && (plan.bins.is_some() || plan.params.shard.is_some()) {
+        return Err(BadInput::new(
+            "--data compares whole-step headways of a whole run: it does not apply with --model asep, --crossing interpolated or --shard",
+        )
+        .into());
+    }
     let rp = &plan.params;
     let (params, mode) = (&rp.sim, rp.detector);
     let ks: Vec<u64> = plan.replicas().collect();
@@ -119,7 +134,7 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
         .collect();
     bar.finish_and_clear();
     let pool = Pool::new(stats, params.length());
-    let text = report(&plan, &pool);
+    let text = report_with(&plan, &pool, data.as_ref().map(|d| (d, args)));
     super::write_out(args.out.output.as_deref(), text.as_bytes())?;
     Ok(())
 }
@@ -128,7 +143,22 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
 /// stderr: one function for `headway` and `merge`, so a merged run is the
 /// unsharded one byte for byte.
 pub fn report(plan: &Plan, pool: &Pool) -> String {
-    let report = Report::build(&plan.params.sim, plan.params.clone(), pool);
+    report_with(plan, pool, None)
+}
+
+/// [`report`] with the user's measured headways beside the model's (a
+/// `data` column and the KS comparison), as `headway --data` writes it.
+fn report_with(plan: &Plan, pool: &Pool, data: Option<(&Sample, &HeadwayArgs)>) -> String {
+    let mut report = Report::build(&plan.params.sim, plan.params.clone(), pool);
+    if let (Some((sample, args)), Report::Steps(r)) = (data, &mut report)
+        && let Some(path) = &args.data.data
+    {
+        let dt_s = args.units.dt.unwrap_or(ns_tui::units::DEFAULT_DT_S);
+        let file = path.display().to_string();
+        *r = r
+            .clone()
+            .with_data(pool, sample, file, args.data.data_units, dt_s);
+    }
     warn_if_drifting(report.stationarity());
     if let Report::Steps(r) = &report {
         warn_if_truncated(r);

@@ -10,7 +10,7 @@
 //! one run, each once; missing or repeated ones are named by their K.
 
 use super::shard::{self, MAX_SHARD_BYTES, PARSED_PER_TEXT_BYTE};
-use crate::cli::{HeadwayArgs, MergeArgs, OutputArgs, SimArgs};
+use crate::cli::{DataArgs, HeadwayArgs, MergeArgs, OutputArgs, SimArgs, UnitSystem, UnitsArgs};
 use crate::input::{BadInput, printable};
 use ns_tui::measure::Crossing;
 use ns_tui::measure::{Pool, ReplicaStats};
@@ -262,6 +262,17 @@ fn headway_args(w: &ReportParamsWire) -> HeadwayArgs {
         tmax: w.tmax,
         bin: w.bin,
         crossing: w.crossing.unwrap_or(Crossing::Step),
+        // A shard carries no data file and is in lattice units.
+        data: DataArgs {
+            data: None,
+            data_column: None,
+            data_units: ns_tui::data::DataUnit::S,
+        },
+        units: UnitsArgs {
+            units: UnitSystem::Lattice,
+            cell: None,
+            dt: None,
+        },
         replicas: Some(w.replicas),
         shard: w.shard.clone(),
         out: OutputArgs {

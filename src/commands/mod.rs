@@ -4,6 +4,7 @@
 //! library already checks).
 
 mod bench;
+mod calibrate;
 mod completions;
 pub mod explore;
 mod figures;
@@ -17,6 +18,7 @@ mod sweep;
 mod theory;
 
 pub use bench::bench;
+pub use calibrate::calibrate;
 pub use completions::completions;
 pub use explore::explore;
 pub use figures::figures;

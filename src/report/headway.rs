@@ -28,6 +28,10 @@ pub struct DistributionRow {
     /// The paper's ASEP formula (eq. 18 with mean-field pair probabilities):
     /// printed by the paper, followed by no simulated process at finite p.
     pub asep: Option<f64>,
+    /// `headway --data`: the share of the data's headways at this whole
+    /// step (the column exists only with data; see `report/data.rs`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub data: Option<f64>,
 }
 
 impl DistributionRow {
@@ -45,6 +49,9 @@ impl DistributionRow {
 pub struct HeadwayReport {
     pub params: ReportParams,
     pub summary: Summary,
+    /// `headway --data`: the data against the model (see `report/data.rs`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub data: Option<crate::data::DataComparison>,
     /// Headways longer than `tmax`, counted in `samples` but not listed.
     pub overflow: u64,
     /// Exact flow of the ring simulated, where it is known
@@ -91,6 +98,7 @@ impl HeadwayReport {
                 eq18: pairs.map(|(ns, _)| eq18(&ns, t)),
                 ring: ring.as_ref().map(|r| r[t as usize]),
                 asep: pairs.map(|(_, mf)| eq18(&mf, t)),
+                data: None,
             })
             .collect();
         let listed: u64 = (0..=tmax as usize).map(|t| h.count(t)).sum();
@@ -112,6 +120,7 @@ impl HeadwayReport {
             .flatten();
         let mut report = HeadwayReport {
             summary,
+            data: None,
             overflow: h.total() - listed,
             exact_flow: exact_ring_flow_for(sim),
             exact_flow_infinite_ring: infinite,

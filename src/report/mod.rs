@@ -6,6 +6,7 @@
 mod atomic;
 mod continuous;
 pub mod csv;
+mod data;
 mod gaps;
 mod headway;
 mod interpolated;
@@ -36,6 +37,9 @@ use serde::Serialize;
 /// schema of each is its own type's).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
+// One report is built per command and moved once: boxing the large variant
+// would buy nothing.
+#[allow(clippy::large_enum_variant)]
 pub enum Report {
     /// Headways in whole steps (NS, VDR).
     Steps(HeadwayReport),
