@@ -371,6 +371,9 @@ pub struct RecordArgs {
     #[arg(long, default_value_t = 10, value_name = "N", allow_hyphen_values = true,
           value_parser = int_in::<u32>(params::FPS))]
     pub fps: u32,
+    /// Also write the screen at these virtual times, in seconds, as SVG beside the cast (OUT-<T>s.svg): the last frame drawn at or before each.
+    #[arg(long, value_name = "SECS", value_delimiter = ',', allow_hyphen_values = true, value_parser = number)]
+    pub svg_at: Vec<f64>,
     /// Directory the `e` key exports to during the recording.
     #[arg(long, default_value = ".", value_name = "DIR")]
     pub export_dir: PathBuf,

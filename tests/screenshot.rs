@@ -2,6 +2,7 @@
 //! XML with one text row per terminal row, the ANSI text has one line per
 //! row, and the same screen gives the same bytes.
 
+use crate::util::ns;
 use ns_tui::params::{Init, SimParams};
 use ns_tui::tui::screenshot::{Background, ansi, svg};
 use ns_tui::tui::theme::Palette;
@@ -82,4 +83,148 @@ fn themes_at_120x40() {
         let a = ansi(&themed(120, 40, theme));
         insta::assert_snapshot!(format!("theme_{}_120x40", theme.name()), a);
     }
+}
+
+/// The README's picture is what the code draws from the committed script.
+#[test]
+fn committed_readme_screenshot_is_up_to_date() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let dir = tempfile::tempdir().unwrap();
+    let cast = dir.path().join("explorer.cast");
+    let keys = format!("{root}/assets/explorer.keys");
+    let o = ns(&[
+        "record",
+        "--keys",
+        &keys,
+        "--out",
+        cast.to_str().unwrap(),
+        "--size",
+        "120x40",
+        "--fps",
+        "4",
+        "--theme",
+        "dark",
+        "--svg-at",
+        "12",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let fresh = std::fs::read_to_string(dir.path().join("explorer-12s.svg")).unwrap();
+    let committed = std::fs::read_to_string(format!("{root}/assets/explorer.svg")).unwrap();
+    roxmltree::Document::parse(&committed).expect("well-formed XML");
+    assert!(
+        fresh == committed,
+        "assets/explorer.svg is stale: run the command in assets/explorer.keys and copy explorer-12s.svg to assets/explorer.svg"
+    );
+}
+
+/// `S` saves the screen as last drawn, as SVG and ANSI text, and says so;
+/// `record --svg-at` refuses times that are not times.
+#[test]
+fn the_s_key_saves_the_screen_and_bad_times_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let keys = dir.path().join("k");
+    std::fs::write(&keys, "sleep 1s\nS\nsleep 1s\nq\n").unwrap();
+    let cast = dir.path().join("s.cast");
+    let o = ns(&[
+        "record",
+        "--keys",
+        keys.to_str().unwrap(),
+        "--out",
+        cast.to_str().unwrap(),
+        "--export-dir",
+        dir.path().to_str().unwrap(),
+        "--size",
+        "100x30",
+        "--svg-at",
+        "0.5,1.9",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    let svg = names
+        .iter()
+        .find(|n| n.starts_with("ns-tui_") && n.ends_with(".svg"));
+    let ansi = names
+        .iter()
+        .find(|n| n.starts_with("ns-tui_") && n.ends_with(".ansi"));
+    let (svg, ansi) = (svg.expect("an .svg"), ansi.expect("an .ansi"));
+    assert_eq!(svg.trim_end_matches(".svg"), ansi.trim_end_matches(".ansi"));
+    let text = std::fs::read_to_string(dir.path().join(ansi)).unwrap();
+    assert_eq!(text.lines().count(), 30);
+    assert!(text.contains("Space-time diagram"));
+    // The footer said where the files went, in the frames after.
+    let c = std::fs::read_to_string(&cast).unwrap();
+    assert!(c.contains("screenshot "), "no message in the cast");
+    for t in ["0.5", "1.9"] {
+        let f = dir.path().join(format!("s-{t}s.svg"));
+        roxmltree::Document::parse(&std::fs::read_to_string(&f).unwrap()).expect("XML");
+    }
+    for bad in ["-1", "inf", "x"] {
+        let o = ns(&[
+            "record",
+            "--keys",
+            keys.to_str().unwrap(),
+            "--out",
+            cast.to_str().unwrap(),
+            "--svg-at",
+            bad,
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{bad}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains("--svg-at") && err.lines().count() == 1,
+            "{err}"
+        );
+    }
+}
+
+/// `:theme` switches the colours live; a name that is not a theme is
+/// refused in the prompt's one wording and changes nothing.
+#[test]
+fn the_theme_prompt_switches_colours_live() {
+    let params = SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random).unwrap();
+    let mut app = App::new(Options {
+        params,
+        warmup: 300,
+        export_dir: std::env::temp_dir(),
+        ascii: false,
+        theme: Palette::Dark,
+    });
+    app.advance(400);
+    app.run_command("theme light");
+    assert_eq!(app.view.palette, Palette::Light);
+    assert_eq!(app.last_status(), Some("theme light"));
+    let light = {
+        let mut t = Terminal::new(TestBackend::new(120, 40)).unwrap();
+        t.draw(|f| f.render_widget(&app, f.area())).unwrap();
+        ansi(t.backend().buffer())
+    };
+    // The same screen as one started light, but for the footer's message.
+    let fresh = ansi(&themed_after(400, Palette::Light));
+    let body = |a: &str| a.lines().take(39).collect::<Vec<_>>().join("\n");
+    assert!(body(&light) == body(&fresh), "the light theme differs");
+    app.run_command("theme sepia");
+    assert_eq!(app.view.palette, Palette::Light);
+    let s = app.last_status().unwrap();
+    assert!(
+        s.starts_with("not changed: --theme must be dark, light or mono"),
+        "{s}"
+    );
+}
+
+fn themed_after(steps: u64, theme: Palette) -> ratatui::buffer::Buffer {
+    let params = SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random).unwrap();
+    let mut app = App::new(Options {
+        params,
+        warmup: 300,
+        export_dir: std::env::temp_dir(),
+        ascii: false,
+        theme,
+    });
+    app.advance(steps);
+    let mut t = Terminal::new(TestBackend::new(120, 40)).unwrap();
+    t.draw(|f| f.render_widget(&app, f.area())).unwrap();
+    t.backend().buffer().clone()
 }

@@ -1,12 +1,14 @@
 use crate::cli::RecordArgs;
-use crate::input::{BadInput, printable};
+use crate::input::{BadInput, printable, show};
 use anyhow::Context;
 use ns_tui::params::MAX_RECORD_SIDE;
 use ns_tui::report::{Output, read_text_bounded};
 use ns_tui::tui::record::{parse_script, record_to as record_cast};
+use ns_tui::tui::screenshot::{Background, svg};
 use ns_tui::tui::theme::Palette;
 use ns_tui::tui::{MIN_HEIGHT, MIN_WIDTH};
 use std::path::Path;
+use std::time::Duration;
 
 /// `COLSxROWS`, from the explorer's smallest screen (below it every frame
 /// would be the "terminal too small" notice) to [`MAX_RECORD_SIDE`] a side.
@@ -51,10 +53,44 @@ pub fn record(args: &RecordArgs) -> anyhow::Result<()> {
     let text = read_keys(&args.keys)?;
     let script = parse_script(&text)
         .map_err(|e| BadInput::new(printable(&format!("--keys {}: {e}", args.keys.display()))))?;
+    let shots = svg_times(&args.svg_at)?;
+    let background = match opts.theme {
+        Palette::Light => Background::Light,
+        Palette::Dark | Palette::Mono => Background::Dark,
+    };
     let mut out = Output::create(Some(&args.out)).context("--out")?;
-    record_cast(opts, &script, cols, rows, args.fps, &mut out)
+    let screens = record_cast(opts, &script, cols, rows, args.fps, &mut out, &shots)
         .map_err(|e| out.error(e))
         .context("--out")?;
     out.commit().context("--out")?;
+    // The screenshots beside the cast, all or none.
+    let stem = args.out.with_extension("");
+    let files: Vec<_> = args
+        .svg_at
+        .iter()
+        .zip(screens)
+        .map(|(&t, screen)| {
+            let name = format!("{}-{}s.svg", stem.display(), show(t).trim_end_matches(".0"));
+            (name.into(), svg(&screen, background).into_bytes())
+        })
+        .collect();
+    if !files.is_empty() {
+        ns_tui::report::write_set(&files).context("--svg-at")?;
+    }
     Ok(())
+}
+
+/// `--svg-at`: virtual times in seconds, each finite and not negative.
+fn svg_times(times: &[f64]) -> Result<Vec<Duration>, BadInput> {
+    times
+        .iter()
+        .map(|&t| {
+            Duration::try_from_secs_f64(t).map_err(|_| {
+                BadInput::new(format!(
+                    "--svg-at takes times in seconds of the recording, each a number >= 0, got {}",
+                    show(t)
+                ))
+            })
+        })
+        .collect()
 }

@@ -49,6 +49,8 @@ pub trait Driver<B: Backend> {
     fn finished(&self) -> bool {
         false
     }
+    /// Sees every frame as drawn (`record` keeps some as screenshots).
+    fn frame_drawn(&mut self, _screen: &Buffer) {}
 }
 
 /// Applies one input event; returns whether the screen must be redrawn.
@@ -335,9 +337,18 @@ where
                 popup: app.view.help(),
             });
             app.view.screen = area;
+            let mut saved = false;
+            if let Some(l) = &last {
+                driver.frame_drawn(&l.buffer);
+                if std::mem::take(&mut app.screenshot_pending) {
+                    app.save_screenshot(&l.buffer);
+                    saved = true;
+                }
+            }
             shown_status = app.current_status().map(str::to_owned);
             driver.end_frame(term)?;
-            dirty = false;
+            // After a screenshot the footer says where it went.
+            dirty = saved;
             // Frames on a fixed grid: the simulation's work between frames
             // comes out of the wait, not on top of it.
             next_frame = (next_frame + frame).max(now);

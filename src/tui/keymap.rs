@@ -29,6 +29,7 @@ pub enum Action {
     Restart,
     NewSeed,
     Export,
+    Screenshot,
     PanLeft,
     PanRight,
     Compress,
@@ -224,6 +225,13 @@ pub const KEYMAP: &[Binding] = &[
         help: "export view as CSV + JSON",
         hint: Some(("export", 1)),
         action: Action::Export,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('S'), NONE), (KeyCode::Char('S'), SHIFT)],
+        label: "S",
+        help: "save the screen as SVG + ANSI text",
+        hint: None,
+        action: Action::Screenshot,
     },
     Binding {
         keys: &[(KeyCode::Left, NONE)],

@@ -9,6 +9,7 @@
 use super::app::{App, Options};
 use super::event_loop::{Driver, ScriptDriver, run_loop};
 use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
+use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
 use ratatui::{Terminal, TerminalOptions, Viewport};
 use std::cell::RefCell;
@@ -159,6 +160,23 @@ struct Recorder<'a> {
     script: ScriptDriver,
     buf: SharedBuf,
     out: &'a mut dyn Write,
+    /// Virtual times whose screen is kept, ascending, and the screens kept
+    /// so far: each is the last frame drawn at or before its time.
+    shots: Vec<Duration>,
+    taken: Vec<Buffer>,
+    last: Option<Buffer>,
+}
+
+impl Recorder<'_> {
+    /// Gives the screen shown until `now` to every shot before `now`.
+    fn take_until(&mut self, now: Option<Duration>) {
+        while let (Some(&t), Some(last)) = (self.shots.get(self.taken.len()), &self.last) {
+            if now.is_some_and(|n| t >= n) {
+                break;
+            }
+            self.taken.push(last.clone());
+        }
+    }
 }
 
 type Backend = super::backend::LeanBackend<SharedBuf>;
@@ -172,6 +190,10 @@ impl Driver<Backend> for Recorder<'_> {
     }
     fn finished(&self) -> bool {
         <ScriptDriver as Driver<Backend>>::finished(&self.script)
+    }
+    fn frame_drawn(&mut self, screen: &Buffer) {
+        self.take_until(Some(self.now()));
+        self.last = Some(screen.clone());
     }
     fn begin_frame(&mut self, term: &mut Terminal<Backend>) -> io::Result<()> {
         crossterm::queue!(
@@ -206,11 +228,13 @@ pub fn record(
     fps: u32,
 ) -> io::Result<String> {
     let mut out = Vec::new();
-    record_to(opts, script, cols, rows, fps, &mut out)?;
+    record_to(opts, script, cols, rows, fps, &mut out, &[])?;
     String::from_utf8(out).map_err(io::Error::other)
 }
 
-/// As [`record`], writing the document to `out` frame by frame.
+/// As [`record`], writing the document to `out` frame by frame; returns the
+/// screen shown at each of the virtual times `shots` (the last frame drawn
+/// at or before it; ascending times).
 pub fn record_to(
     opts: Options,
     script: &Script,
@@ -218,7 +242,8 @@ pub fn record_to(
     rows: u16,
     fps: u32,
     out: &mut dyn Write,
-) -> io::Result<()> {
+    shots: &[Duration],
+) -> io::Result<Vec<Buffer>> {
     let buf = SharedBuf::default();
     let backend = Backend::new(buf.clone());
     let mut term = Terminal::with_options(
@@ -235,14 +260,21 @@ pub fn record_to(
     )?;
     // What the real explorer sends first: alternate screen, no cursor, clear.
     write_event(out, Duration::ZERO, "\x1b[?1049h\x1b[?25l\x1b[2J\x1b[H")?;
+    let mut shots = shots.to_vec();
+    shots.sort();
     let mut rec = Recorder {
         script: ScriptDriver::new(script.events.clone(), script.end),
         buf,
         out,
+        shots,
+        taken: Vec::new(),
+        last: None,
     };
     run_loop(&mut term, &mut app, &mut rec, fps)?;
     let end = <Recorder as Driver<Backend>>::now(&rec);
-    write_event(rec.out, end, "\x1b[?25h\x1b[?1049l")
+    write_event(rec.out, end, "\x1b[?25h\x1b[?1049l")?;
+    rec.take_until(None);
+    Ok(rec.taken)
 }
 
 #[cfg(test)]

@@ -30,12 +30,11 @@ impl Palette {
     /// Every palette, in the order `:theme` completes them.
     pub const ALL: [Palette; 3] = [Palette::Dark, Palette::Light, Palette::Mono];
 
+    /// Their names (as clap and serde spell them), in the order of [`Self::ALL`].
+    pub const NAMES: [&'static str; 3] = ["dark", "light", "mono"];
+
     pub fn name(self) -> &'static str {
-        match self {
-            Palette::Dark => "dark",
-            Palette::Light => "light",
-            Palette::Mono => "mono",
-        }
+        Self::NAMES[self as usize]
     }
 
     /// The palette named `s` (any case).

@@ -34,27 +34,54 @@ impl App {
         (r.to_csv(), r.to_json(), r.samples())
     }
 
-    /// Writes the current histogram, theory and summary as CSV and JSON, in
-    /// the schema of `ns-tui headway`.
-    pub fn export(&mut self) {
-        let (csv_text, json_text, samples) = self.export_documents();
-        let sim = &self.sim;
-        let p = &sim.params;
+    /// The name of this moment's files: every parameter, the seed and the
+    /// step, so two exports never collide and each says what it holds.
+    fn file_stem(&self) -> String {
+        let p = &self.sim.params;
         // NS keeps its file names; the other models say which they are.
         let model = match p.model() {
             Model::Ns => String::new(),
             Model::Vdr { p0 } => format!("_vdr{p0}"),
             Model::Asep => "_asep".into(),
         };
-        let stem = format!(
+        format!(
             "ns-tui{model}_vmax{}_p{}_c{}_L{}_seed{}_step{}",
             p.vmax(),
             p.p(),
             round(p.realised_density()),
             p.length(),
             p.seed(),
-            sim.ring.time()
-        );
+            self.sim.ring.time()
+        )
+    }
+
+    /// `S`: the screen as last drawn, as SVG (the theme's colours on its
+    /// background) and ANSI text, both or neither, in the export directory.
+    pub fn save_screenshot(&mut self, screen: &ratatui::buffer::Buffer) {
+        use crate::tui::screenshot::{Background, ansi, svg};
+        use crate::tui::theme::Palette;
+        let bg = match self.view.palette {
+            Palette::Light => Background::Light,
+            Palette::Dark | Palette::Mono => Background::Dark,
+        };
+        let stem = self.file_stem();
+        let svg_path = self.export_dir.join(format!("{stem}.svg"));
+        let ansi_path = self.export_dir.join(format!("{stem}.ansi"));
+        let result = write_set(&[
+            (svg_path.clone(), svg(screen, bg).into_bytes()),
+            (ansi_path, ansi(screen).into_bytes()),
+        ]);
+        self.say(match result {
+            Ok(()) => format!("screenshot {} and .ansi", svg_path.display()),
+            Err(e) => format!("screenshot failed: {e}"),
+        });
+    }
+
+    /// Writes the current histogram, theory and summary as CSV and JSON, in
+    /// the schema of `ns-tui headway`.
+    pub fn export(&mut self) {
+        let (csv_text, json_text, samples) = self.export_documents();
+        let stem = self.file_stem();
         let csv = self.export_dir.join(format!("{stem}.csv"));
         let json = self.export_dir.join(format!("{stem}.json"));
         // Both files or neither: the error says which failed.

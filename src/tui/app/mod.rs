@@ -86,6 +86,8 @@ pub struct App {
     pub clock: Clock,
     pub quit: bool,
     pub export_dir: PathBuf,
+    /// `S` was pressed: the next frame drawn is saved as a screenshot.
+    pub screenshot_pending: bool,
 }
 
 impl App {
@@ -95,6 +97,7 @@ impl App {
             view: View::new(opts.ascii, opts.theme),
             clock: Clock::default(),
             quit: false,
+            screenshot_pending: false,
             export_dir: opts.export_dir,
         };
         app.restart();
@@ -253,6 +256,11 @@ impl App {
                 self.say(r.unwrap_or_else(|e| e));
             }
             Action::Export => self.export(),
+            // Taken by the event loop from the next frame it draws.
+            Action::Screenshot => {
+                self.screenshot_pending = true;
+                self.say("screenshot of the next frame…");
+            }
             Action::Pin => self.pin(),
             view @ (Action::Theory
             | Action::LogScale

@@ -8,6 +8,7 @@ use super::{App, refusal};
 use crate::measure::DetectorMode;
 use crate::params::{Model, ModelKind, ParamError, SimParams, explorer_length};
 use crate::tui::app::clock::MAX_SPEED;
+use crate::tui::theme::Palette;
 
 pub struct Command {
     /// The first name is the one completion offers; the others are aliases.
@@ -103,6 +104,19 @@ pub const COMMANDS: &[Command] = &[
                 return Err(refusal(&ParamError::P0WithoutVdr(model.name()).to_string()));
             }
             app.set_params(|s| s.clone().with_model(Model::Vdr { p0 }), "p0")
+        },
+    },
+    Command {
+        names: &["theme"],
+        arg: Some("colours: dark, light (for white backgrounds) or mono"),
+        values: &Palette::NAMES,
+        now: |app| app.view.palette.name().to_string(),
+        run: |app, v| {
+            let palette = Palette::parse(v).ok_or_else(|| {
+                refusal(&format!("--theme must be dark, light or mono, got '{v}'"))
+            })?;
+            app.view.palette = palette;
+            Ok(format!("theme {}", palette.name()))
         },
     },
     Command {
