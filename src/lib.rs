@@ -13,6 +13,7 @@ pub mod data;
 pub mod measure;
 pub mod model;
 pub mod params;
+pub mod read;
 pub mod report;
 pub mod rng;
 pub mod theory;

@@ -1,5 +1,5 @@
-use super::merge::{Read, bad, complete, parse, same_as_written, same_run};
 use super::shard::{Expect, check_jobs, check_replica};
+use super::shard::{Read, bad, complete, parse, same_as_written, same_run};
 use super::{memory, progress};
 use crate::cli::FiguresArgs;
 use crate::input::BadInput;

@@ -2,7 +2,8 @@ use crate::cli::RecordArgs;
 use crate::input::{BadInput, printable, show};
 use anyhow::Context;
 use ns_tui::params::MAX_RECORD_SIDE;
-use ns_tui::report::{Output, read_text_bounded};
+use ns_tui::read::read_text_bounded;
+use ns_tui::report::Output;
 use ns_tui::tui::record::{parse_script, record_to as record_cast};
 use ns_tui::tui::screenshot::{Background, svg};
 use ns_tui::tui::theme::Palette;
@@ -33,7 +34,7 @@ fn parse_size(s: &str) -> Result<(u16, u16), BadInput> {
 pub const MAX_KEYS_BYTES: u64 = 1 << 20;
 
 /// The key script named by `--keys`: a readable UTF-8 text file, of at
-/// most [`MAX_KEYS_BYTES`] (see `report::read_bounded`).
+/// most [`MAX_KEYS_BYTES`] (see `ns_tui::read`).
 fn read_keys(path: &Path) -> Result<String, BadInput> {
     read_text_bounded(path, MAX_KEYS_BYTES, "key script")
         .map_err(|e| BadInput::new(printable(&format!("--keys {e}"))))

@@ -2,11 +2,15 @@
 //! run would have produced them. `merge` trusts nothing it reads: every
 //! count and sum must be one that a run of the file's (validated)
 //! parameters can write, with checked arithmetic, so no file can make the
-//! pooled estimates wrap, divide by zero or allocate without bound.
+//! pooled estimates wrap, divide by zero or allocate without bound. Also the
+//! helpers every kind of merge shares: reading a file (bounded), one-line
+//! errors naming it, and the completeness of a set of shards.
 
+use crate::input::{BadInput, printable};
 use ns_tui::measure::{DetectorMode, HIST_CAP, ReplicaStats};
 use ns_tui::params::Shard;
 use ns_tui::params::SimParams;
+use serde::de::DeserializeOwned;
 use std::collections::{BTreeMap, BTreeSet};
 
 /// Largest shard file `merge` reads (a run of the largest size the options
@@ -225,4 +229,128 @@ pub fn missing_or_twice(n: u64, have: &[(Shard, String)]) -> Option<String> {
         if count > 1 { "s" } else { "" },
         if count > 1 { "each" } else { "it" },
     ))
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Headway,
+    Sweep,
+    Figures,
+}
+
+impl Kind {
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Headway => "a headway report (`headway --format json`)",
+            Kind::Sweep => "a sweep shard (`sweep --shard K/N`)",
+            Kind::Figures => "a figures shard (`figures --shard K/N`)",
+        }
+    }
+}
+
+/// A file read and recognised, not yet validated.
+pub struct Read {
+    pub name: String,
+    pub kind: Kind,
+    pub text: Vec<u8>,
+}
+
+/// `file: message` as bad input (exit 2).
+pub fn bad(file: &str, msg: impl std::fmt::Display) -> BadInput {
+    BadInput::new(printable(&format!("{file}: {msg}")))
+}
+
+/// The file's typed content, or a message naming the file and the place.
+pub fn parse<T: DeserializeOwned>(r: &Read) -> Result<T, BadInput> {
+    serde_json::from_slice(&r.text)
+        .map_err(|e| bad(&r.name, format_args!("{} ({e})", r.kind.name())))
+}
+
+/// At most 60 characters of a value shown in a message.
+pub fn cut(s: &str) -> String {
+    match s.char_indices().nth(60) {
+        Some((i, _)) => format!("{}…", &s[..i]),
+        None => s.to_string(),
+    }
+}
+
+/// The first key whose values differ, with both values.
+pub fn first_difference(
+    a: &serde_json::Value,
+    b: &serde_json::Value,
+) -> Option<(String, String, String)> {
+    let (a, b) = (a.as_object()?, b.as_object()?);
+    for (k, va) in a {
+        let vb = b.get(k).unwrap_or(&serde_json::Value::Null);
+        if va != vb {
+            return Some((k.clone(), va.to_string(), vb.to_string()));
+        }
+    }
+    b.keys()
+        .find(|k| !a.contains_key(*k))
+        .map(|k| (k.clone(), "absent".into(), b[k].to_string()))
+}
+
+/// Refuses `given` params (as read) unless they are exactly what the
+/// validated ones write: a value the command would have changed (a vehicle
+/// count the density does not give, a p0 outside VDR) is an edited file.
+pub fn same_as_written<T: serde::Serialize>(
+    file: &str,
+    given: &T,
+    written: &T,
+) -> Result<(), BadInput> {
+    let (g, w) = (
+        serde_json::to_value(given).expect("params serialise"),
+        serde_json::to_value(written).expect("params serialise"),
+    );
+    match first_difference(&w, &g) {
+        Some((key, ours, theirs)) => Err(bad(
+            file,
+            format_args!(
+                "params.{key} is {}, but the other parameters give {} (an edited file?)",
+                cut(&theirs),
+                cut(&ours)
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// Refuses params that differ (apart from `shard`) from the first file's.
+pub fn same_run<T: serde::Serialize>(
+    file: &str,
+    first_file: &str,
+    first: &T,
+    this: &T,
+) -> Result<(), BadInput> {
+    let (a, b) = (
+        serde_json::to_value(first).expect("params serialise"),
+        serde_json::to_value(this).expect("params serialise"),
+    );
+    match first_difference(&a, &b) {
+        Some((key, ours, theirs)) => Err(bad(
+            file,
+            format_args!(
+                "different parameters from {first_file}: params.{key} is {}, not {}",
+                cut(&theirs),
+                cut(&ours)
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// Every file a shard of the same N, every K once.
+pub fn complete(parts: &[(Shard, String)]) -> Result<(), BadInput> {
+    let (s0, f0) = &parts[0];
+    if let Some((s, f)) = parts.iter().find(|(s, _)| s.n != s0.n) {
+        return Err(bad(
+            f,
+            format_args!("shard {s} is not one of the {} shards of {f0} ({s0})", s0.n),
+        ));
+    }
+    match missing_or_twice(s0.n, parts) {
+        Some(msg) => Err(BadInput::new(printable(&msg))),
+        None => Ok(()),
+    }
 }

@@ -1,5 +1,5 @@
-use super::merge::{Read, bad, complete, parse, same_as_written, same_run};
 use super::shard::{Expect, check_jobs, check_replica};
+use super::shard::{Read, bad, complete, parse, same_as_written, same_run};
 use super::{default_warmup, measured_params, memory, progress};
 use crate::cli::{OutputArgs, SimArgs, SweepArgs};
 use crate::input::{BadInput, show};

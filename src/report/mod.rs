@@ -11,7 +11,7 @@ mod gaps;
 mod headway;
 mod interpolated;
 mod params;
-mod read;
+
 pub mod svg;
 
 pub use atomic::{
@@ -25,7 +25,6 @@ pub use params::{
     FIGURES_SHARD, FORMAT_VERSION, FiguresParamsWire, ReportParams, ReportParamsWire, SWEEP_SHARD,
     SweepParams, SweepParamsWire,
 };
-pub use read::{ReadError, read_bounded, read_text_bounded};
 
 use crate::measure::{Crossing, Pool, Simulation, Stationarity};
 use crate::params::SimParams;

@@ -8,11 +8,11 @@
 //! most `fps` times a second and only when something changed. Paused, the
 //! loop blocks on input: no work, no redraws.
 
+use super::app::Columns;
 use super::app::prompt;
 use super::app::{App, Edit, Mode};
 use super::keymap::{Action, lookup};
 use super::render::layout::Panels;
-use super::render::spacetime::Columns;
 use super::theme::Palette;
 use crate::measure::DetectorMode;
 use crossterm::event::{

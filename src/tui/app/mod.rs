@@ -6,6 +6,7 @@
 //! against a real terminal, a test backend or a recorded script.
 
 pub mod clock;
+mod columns;
 pub mod editor;
 mod export;
 pub mod prompt;
@@ -13,13 +14,13 @@ pub mod sim;
 pub mod view;
 
 pub use clock::{Clock, SPEEDS};
+pub use columns::Columns;
 pub use editor::{Edit, LineEditor};
 pub use sim::{EMPTY, FdPoint, HISTORY, RingCurve, Sim, Stats};
 pub use view::{Chart, ErrorStyle, Mode, Pinned, STATUS_LIFE, Status, View, WARMING};
 
 use super::keymap::Action;
 use super::render::layout::Panels;
-use super::render::spacetime::Columns;
 use crate::measure::DetectorMode;
 use crate::params::{Model, ModelKind, SimParams};
 use crate::theory::{self, Curve};

@@ -1,6 +1,6 @@
 use super::text::{fit, fit_str, words};
 use crate::measure::DetectorMode;
-use crate::tui::app::{EMPTY, Sim, View};
+use crate::tui::app::{Columns, EMPTY, Sim, View};
 use crate::tui::theme::Theme;
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
@@ -40,102 +40,6 @@ fn speed_meaning(vmax: u8) -> String {
 
 /// Density of a compressed column, from few vehicles to full (ASCII only).
 const DENSITY_RAMP: [char; 9] = ['.', ':', '-', '=', '+', '*', '#', '%', '@'];
-
-/// Which sites a column shows: one site per column from `offset` (a panned
-/// viewport), or the whole ring spread over every column of the panel.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Columns {
-    pub offset: u32,
-    pub cols: u32,
-    /// Sites of the ring.
-    l: u32,
-    /// Several sites per column (the whole ring in view).
-    compressed: bool,
-}
-
-impl Columns {
-    /// The columns for a ring of `l` sites in `width` columns. Compressed,
-    /// the ring fills the whole width: column `c` holds sites
-    /// `⌊c·L/w⌋ .. ⌊(c+1)·L/w⌋`, so columns differ by one site at most (each
-    /// column's glyph is a density, which the count does not bias).
-    pub fn new(l: u32, width: u16, offset: u32, compress: bool) -> Columns {
-        let w = width.max(1) as u32;
-        if l <= w {
-            return Columns {
-                offset: 0,
-                cols: l,
-                l,
-                compressed: false,
-            };
-        }
-        Columns {
-            offset: if compress { 0 } else { offset },
-            cols: w,
-            l,
-            compressed: compress,
-        }
-    }
-    /// Fewest and most sites in a column.
-    pub fn per_col(&self) -> (u32, u32) {
-        if self.compressed {
-            (self.l / self.cols, self.l.div_ceil(self.cols))
-        } else {
-            (1, 1)
-        }
-    }
-    /// The first site of column `c` (compressed), and one past its last.
-    fn bounds(&self, c: u32) -> (u32, u32) {
-        let at = |k: u32| (k as u64 * self.l as u64 / self.cols as u64) as u32;
-        (at(c), at(c + 1))
-    }
-    /// Sites of column `c`.
-    pub fn sites(&self, c: u32) -> impl Iterator<Item = u32> {
-        let (start, end) = if self.compressed {
-            self.bounds(c)
-        } else {
-            let s = (self.offset + c) % self.l;
-            (s, s + 1)
-        };
-        start..end
-    }
-    pub fn column_of(&self, site: u32) -> Option<u32> {
-        if self.compressed {
-            // The largest c with ⌊c·L/w⌋ ≤ site.
-            let c = ((site as u64 + 1) * self.cols as u64 - 1) / self.l as u64;
-            return Some(c as u32);
-        }
-        let rel = (site + self.l - self.offset) % self.l;
-        (rel < self.cols).then_some(rel)
-    }
-    /// The site under column `c` (the first of a compressed column).
-    pub fn site_at(&self, c: u32) -> Option<u32> {
-        (c < self.cols).then(|| self.sites(c).next().unwrap_or(0))
-    }
-    /// What the header says about the scale.
-    fn scale(&self, ascii: bool) -> String {
-        let l = self.l;
-        let (lo, hi) = self.per_col();
-        if self.compressed {
-            let per = if lo == hi {
-                lo.to_string()
-            } else {
-                format!("{lo}–{hi}")
-            };
-            format!(
-                "whole ring, {per} sites/column: glyph = density .:-=+*#%@{}, colour = mean speed (z: 1 site/column)",
-                if ascii { " (blank: none)" } else { "" }
-            )
-        } else if self.cols < l {
-            let last = (self.offset + self.cols - 1) % l;
-            format!(
-                "sites {}–{last} of {l} (←/→ pan, z: whole ring)",
-                self.offset
-            )
-        } else {
-            format!("sites 0–{} (whole ring)", l - 1)
-        }
-    }
-}
 
 /// Where a title `title_w` columns wide goes on a top border with `inner_w`
 /// columns between the corners, as (first column, columns for it): at the
