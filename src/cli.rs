@@ -280,6 +280,9 @@ pub struct CalibrateArgs {
 }
 
 #[derive(Debug, Clone, Args)]
+// The densities come from --densities: the shared --density is hidden here
+// (and so from completions), though still refused with a message if given.
+#[command(mut_arg("density", |a| a.hide(true)))]
 pub struct SweepArgs {
     #[command(flatten)]
     pub sim: SimArgs,

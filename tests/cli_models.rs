@@ -23,7 +23,7 @@ fn asep_headway_schema_bins_and_exact_column() {
         "40",
     ]));
     let mut lines = out.lines();
-    assert_eq!(lines.next(), Some("t,count,simulated,stderr,exact"));
+    assert_eq!(lines.next(), Some("t,count,simulated,stderr,exact,ring"));
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
         .collect();

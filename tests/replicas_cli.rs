@@ -258,7 +258,7 @@ fn asep_replicas_threads_shards_and_sweep() {
     let csv = run(&with(&[]));
     let whole = run(&with(&["--format", "json"]));
     let keys = keys_in_order(&whole, "\"distribution\"");
-    assert_eq!(keys, ["t", "count", "simulated", "stderr", "exact"]);
+    assert_eq!(keys, ["t", "count", "simulated", "stderr", "exact", "ring"]);
     assert_eq!(csv.lines().next().unwrap(), keys.join(","));
     let json: serde_json::Value = serde_json::from_str(&whole).unwrap();
     let s = &json["summary"];

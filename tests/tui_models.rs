@@ -90,13 +90,16 @@ fn asep_histogram_follows_the_exact_curve_and_exports_its_schema() {
     let (p, c) = (0.5, 0.25);
     let mut a = app(1, p, c, Model::Asep, dir.path());
     a.advance(4000);
-    // The curve at t is the exact law over (t−1, t].
+    // The curve at t is the exact law of this ring over (t−1, t].
     let curve = a.sim.stats.curve.clone().unwrap();
     assert_eq!(curve.len(), TMAX as usize + 1);
+    let (l, n) = (a.sim.params.length(), a.sim.params.vehicles());
+    let ring = asep::asep_ring_bins(1.0 - p, l, n, 1.0, TMAX as usize);
     for t in [1usize, 5, 20] {
-        let want =
-            asep::survival(1.0 - p, c, t as f64 - 1.0) - asep::survival(1.0 - p, c, t as f64);
-        assert!((curve[t] - want).abs() < 1e-15);
+        assert_eq!(curve[t], ring[t - 1]);
+        // Within 1/L of the infinite ring's law.
+        let inf = asep::survival(1.0 - p, c, t as f64 - 1.0) - asep::survival(1.0 - p, c, t as f64);
+        assert!((curve[t] - inf).abs() < 1.0 / l as f64, "{t}");
     }
     // The bars: ~3·10⁵ headways; P(t) ≤ 0.05 per bin, so even with
     // correlations (errors a few times the multinomial 4·10⁻⁴) the largest
@@ -130,7 +133,7 @@ fn asep_histogram_follows_the_exact_curve_and_exports_its_schema() {
     );
     let body = std::fs::read_to_string(&csv).unwrap();
     assert!(
-        body.starts_with("t,count,simulated,stderr,exact\n1.0,"),
+        body.starts_with("t,count,simulated,stderr,exact,ring\n1.0,"),
         "{}",
         &body[..60]
     );

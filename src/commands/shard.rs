@@ -224,10 +224,14 @@ pub fn missing_or_twice(n: u64, have: &[(Shard, String)]) -> Option<String> {
     } else {
         first.join(", ")
     };
+    let rerun = if count == 1 {
+        format!("rerun it with `--shard {}/{n}`", first[0])
+    } else {
+        format!("rerun each with `--shard K/{n}`")
+    };
     Some(format!(
-        "shard{} K = {list} of N = {n} missing: rerun `--shard K/{n}` for {}",
+        "shard{} K = {list} of N = {n} missing: {rerun}",
         if count > 1 { "s" } else { "" },
-        if count > 1 { "each" } else { "it" },
     ))
 }
 

@@ -493,7 +493,11 @@ pub fn merge_shards(reads: &[Read], output: Option<&Path>) -> anyhow::Result<()>
                 if p0.format != plan.format {
                     return Err(bad(
                         &r.name,
-                        format_args!("output {:?}, not {:?} as in {f0}", plan.format, p0.format),
+                        format_args!(
+                            "output {}, not {} as in {f0}",
+                            plan.format.name(),
+                            p0.format.name()
+                        ),
                     )
                     .into());
                 }

@@ -371,8 +371,10 @@ pub struct Truncation {
     pub ok: bool,
 }
 
-/// An unseen share above this many standard errors is flagged.
-pub const TRUNCATION_Z: f64 = 2.0;
+/// An unseen share above this many standard errors is flagged: 4, as for
+/// stationarity, so that a run that saw every headway cries wolf about once
+/// in 30 000 runs, not once in 40 (a one-sided 2σ test did: 1 of 60 seeds).
+pub const TRUNCATION_Z: f64 = 4.0;
 
 /// With many replicas, halves differing by more than this many combined
 /// standard errors are flagged.

@@ -19,8 +19,12 @@ pub struct BinRow {
     pub stderr: Option<f64>,
     /// The exact law `max(X, Y) + E` integrated over the bin (the law of
     /// the infinite ring at density `N/L`: a ring of L sites differs from it
-    /// at order 1/L, see the README).
+    /// at order 1/L, see docs/physics.md).
     pub exact: Option<f64>,
+    /// The exact law of the ring simulated, L sites and N vehicles
+    /// ([`crate::theory::asep::asep_ring_bins`]): what `max_abs_z` compares
+    /// with.
+    pub ring: Option<f64>,
 }
 
 /// The schema of `ns-tui headway --model asep` (CSV and JSON) and of the
@@ -62,6 +66,9 @@ impl AsepReport {
         let bins = ((tmax as f64 / w + 1e-9).floor() as usize).max(1);
         let exact =
             has_curve(sim, Curve::AsepExact).then(|| asep::bin_probabilities(q, c, w, bins));
+        let ring = exact
+            .is_some()
+            .then(|| asep::asep_ring_bins(q, sim.length(), sim.vehicles(), w, bins));
         let (counts, _) = pool.counts();
         let est = pool.probabilities(bins);
         let distribution: Vec<BinRow> = (0..bins)
@@ -71,6 +78,7 @@ impl AsepReport {
                 simulated: est[k].value.unwrap_or(0.0),
                 stderr: est[k].stderr,
                 exact: exact.as_ref().map(|e| e[k]),
+                ring: ring.as_ref().map(|e| e[k]),
             })
             .collect();
         let exact_flow = exact_flow_for(sim);
@@ -90,12 +98,12 @@ impl AsepReport {
         report
     }
 
-    /// Sets `max_abs_z` from the rows, against the exact law.
+    /// Sets `max_abs_z` from the rows, against the exact law of this ring.
     pub(super) fn score(&mut self) {
         self.summary.max_abs_z = super::max_abs_z(
             self.distribution
                 .iter()
-                .map(|r| (r.simulated, r.stderr, r.exact)),
+                .map(|r| (r.simulated, r.stderr, r.ring)),
             self.summary.samples,
         );
     }

@@ -208,6 +208,16 @@ pub enum Format {
     Json,
 }
 
+impl Format {
+    /// The name as `--format` takes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Csv => "csv",
+            Format::Json => "json",
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -285,6 +295,9 @@ mod tests {
         };
         assert_eq!(b.params.bin, Some(1.0));
         assert_eq!(r.samples(), b.summary.samples);
-        assert!(r.to_csv().starts_with("t,count,simulated,stderr,exact\n"));
+        assert!(
+            r.to_csv()
+                .starts_with("t,count,simulated,stderr,exact,ring\n")
+        );
     }
 }

@@ -155,11 +155,14 @@ impl Sim {
             self.ring_law =
                 theory::ring_law_for(&self.params, TMAX).map(|curve| RingCurve { key, curve });
         }
+        // The ASEP's exact law of this very ring (its L → ∞ limit is
+        // `asep::bin_probabilities`), in unit bins at t = 1, 2, ….
         self.asep_exact = theory::has_curve(&self.params, Curve::AsepExact).then(|| {
             let mut v = vec![0.0];
-            v.extend(theory::asep::bin_probabilities(
+            v.extend(theory::asep::asep_ring_bins(
                 1.0 - p,
-                c,
+                self.params.length(),
+                self.params.vehicles(),
                 1.0,
                 TMAX as usize,
             ));

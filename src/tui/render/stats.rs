@@ -190,7 +190,9 @@ fn flow_rows(sim: &Sim, ascii: bool) -> Vec<Row> {
         (Some(j), Some(e)) => words(&with_error(j, e), ascii),
         (j, _) => opt(j, 4),
     };
-    let exact = sim.exact_flow;
+    // This ring's exact flow where it is known (what the run estimates),
+    // else the large-ring one.
+    let exact = sim.ring_flow.or(sim.exact_flow);
     let mut out = vec![
         Row::new(0, "flow J")
             .plain(flow_text)
@@ -211,7 +213,7 @@ fn flow_rows(sim: &Sim, ascii: bool) -> Vec<Row> {
     ];
     // The finite-size effect on the flow: this ring's exact flow against
     // eq. 18's large-ring one, measured by the flow's SE.
-    if let (Some(ring), Some(inf), true) = (sim.ring_flow, exact, sim.theory.is_some()) {
+    if let (Some(ring), Some(inf), true) = (sim.ring_flow, sim.exact_flow, sim.theory.is_some()) {
         let verdict = match sim.stats.flow_stderr {
             Some(se) if (ring - inf).abs() <= se => " within SE",
             Some(_) => " beyond SE: finite L",
@@ -275,7 +277,10 @@ fn distribution_rows(sim: &Sim, view: &View, ascii: bool) -> Vec<Row> {
                     .distance
                     .map_or("–".into(), |d| format!("{d:.1e}")),
             )
-            .dim(format!("  vs {}", versus(view.overlay))),
+            .dim(match versus(view.overlay) {
+                "" => "  (no curve: t)".to_string(),
+                v => format!("  vs {v}"),
+            }),
     );
     if let Some((z, bins, name)) = max_z(sim) {
         out.push(
