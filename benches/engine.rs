@@ -54,6 +54,8 @@ fn frame(c: &mut Criterion) {
         export_dir: ".".into(),
         ascii: false,
         theme: ns_tui::tui::theme::Palette::Dark,
+        units: Default::default(),
+        data: None,
     });
     app.advance(3000);
     let mut term = Terminal::new(TestBackend::new(120, 40)).unwrap();

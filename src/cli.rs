@@ -129,6 +129,8 @@ pub struct TheoryArgs {
           value_parser = int_in::<u64>(params::LENGTH))]
     pub length: Option<u64>,
     #[command(flatten)]
+    pub units: UnitsArgs,
+    #[command(flatten)]
     pub out: OutputArgs,
 }
 
@@ -189,6 +191,8 @@ pub struct GapsArgs {
     #[arg(long, value_name = "R", allow_hyphen_values = true,
           value_parser = int_in::<u64>(params::REPLICAS))]
     pub replicas: Option<u64>,
+    #[command(flatten)]
+    pub units: UnitsArgs,
     #[command(flatten)]
     pub out: OutputArgs,
 }
@@ -311,6 +315,8 @@ pub struct SweepArgs {
     #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
     pub shard: Option<String>,
     #[command(flatten)]
+    pub units: UnitsArgs,
+    #[command(flatten)]
     pub out: OutputArgs,
 }
 
@@ -376,6 +382,10 @@ pub struct RecordArgs {
     pub export_dir: PathBuf,
     #[command(flatten)]
     pub display: DisplayArgs,
+    #[command(flatten)]
+    pub units: UnitsArgs,
+    #[command(flatten)]
+    pub data: DataArgs,
 }
 
 #[derive(Debug, Clone, Args)]
@@ -427,4 +437,8 @@ pub struct ExploreArgs {
     pub export_dir: PathBuf,
     #[command(flatten)]
     pub display: DisplayArgs,
+    #[command(flatten)]
+    pub units: UnitsArgs,
+    #[command(flatten)]
+    pub data: DataArgs,
 }

@@ -44,16 +44,63 @@ pub enum Quantity {
     Flow,
     Density,
     Speed,
+    /// A distance along the road (a gap): sites or metres.
+    Length,
+    /// A rate per unit time (the paper's fit's μ in `e^{−μt}`).
+    Rate,
 }
 
 impl Quantity {
-    pub const ALL: [Quantity; 4] = [
+    pub const ALL: [Quantity; 6] = [
         Quantity::Time,
         Quantity::Flow,
         Quantity::Density,
         Quantity::Speed,
+        Quantity::Length,
+        Quantity::Rate,
     ];
+
+    /// The quantity a report key (JSON key, CSV column) holds: the one
+    /// table of which numbers of the reports carry a unit. Keys not listed
+    /// are probabilities, counts, z-scores or flags, which have none.
+    pub fn of_key(key: &str) -> Option<Quantity> {
+        Some(match key {
+            "t"
+            | "tau"
+            | "mean_headway"
+            | "mean_headway_stderr"
+            | "most_probable"
+            | "most_probable_eq18"
+            | "exact_mean_headway"
+            | "longest_visible"
+            | "mean_gross_headway"
+            | "mean_gross_headway_stderr"
+            | "mean_net_gap"
+            | "mean_net_gap_stderr"
+            | "most_probable_gross"
+            | "most_probable_net" => Quantity::Time,
+            "flow"
+            | "flow_stderr"
+            | "exact_flow"
+            | "exact_flow_ring"
+            | "exact_flow_infinite_ring"
+            | "flow_first_half"
+            | "flow_second_half" => Quantity::Flow,
+            "density" | "density_stderr" => Quantity::Density,
+            "speed" | "mean_speed" => Quantity::Speed,
+            "g" => Quantity::Length,
+            "mu" => Quantity::Rate,
+            _ => return None,
+        })
+    }
 }
+
+/// Parts of a JSON report left in the model's units by
+/// [`Units::convert_json`]: the run's parameters and the replicas'
+/// statistics (they re-run and merge the run, so they must stay exact), and
+/// the lognormal and gamma fits (their parameters are not linear in the
+/// time unit). The report's `units.unconverted` lists them.
+pub const UNCONVERTED: [&str; 4] = ["params", "replica_data", "data_fits", "model_fits"];
 
 impl Units {
     /// Road units for a cell of `cell_m` metres and a step of `dt_s`
@@ -84,6 +131,9 @@ impl Units {
             Quantity::Density => 1000.0 / cell_m,
             // sites/step → m/s → km/h
             Quantity::Speed => 3.6 * cell_m / dt_s,
+            Quantity::Length => cell_m,
+            // per step → per second
+            Quantity::Rate => 1.0 / dt_s,
         }
     }
 
@@ -121,6 +171,10 @@ impl Units {
             (Units::Lattice, Quantity::Flow) => "veh/step",
             (Units::Lattice, Quantity::Density) => "veh/site",
             (Units::Lattice, Quantity::Speed) => "sites/step",
+            (Units::Lattice, Quantity::Length) => "sites",
+            (Units::Lattice, Quantity::Rate) => "1/step",
+            (Units::Si { .. }, Quantity::Length) => "m",
+            (Units::Si { .. }, Quantity::Rate) => "1/s",
             (Units::Si { .. }, Quantity::Time) => "s",
             (Units::Si { .. }, Quantity::Flow) => "veh/h",
             (Units::Si { .. }, Quantity::Density) => "veh/km",
@@ -138,6 +192,8 @@ impl Units {
             (Units::Si { .. }, Quantity::Flow) => "_veh_per_h",
             (Units::Si { .. }, Quantity::Density) => "_veh_per_km",
             (Units::Si { .. }, Quantity::Speed) => "_km_per_h",
+            (Units::Si { .. }, Quantity::Length) => "_m",
+            (Units::Si { .. }, Quantity::Rate) => "_per_s",
         }
     }
 
@@ -160,6 +216,139 @@ impl Units {
             flow: self.symbol(Quantity::Flow),
             density: self.symbol(Quantity::Density),
             speed: self.symbol(Quantity::Speed),
+            length: self.symbol(Quantity::Length),
+        }
+    }
+
+    /// A JSON report (as the lattice-unit writer made it) in these units:
+    /// every number under a key of [`Quantity::of_key`] converted, outside
+    /// the [`UNCONVERTED`] parts, and a `units` object after `params` (or
+    /// first). Lattice units return the text unchanged, byte for byte.
+    pub fn convert_json(self, text: &str) -> Result<String, serde_json::Error> {
+        if self == Units::Lattice {
+            return Ok(text.to_string());
+        }
+        let serde_json::Value::Object(doc) = serde_json::from_str(text)? else {
+            return Ok(text.to_string());
+        };
+        let mut info = serde_json::to_value(self.info())?;
+        info["unconverted"] = serde_json::to_value(UNCONVERTED)?;
+        let mut out = serde_json::Map::new();
+        let at_front = !doc.contains_key("params");
+        if at_front {
+            out.insert("units".into(), info.clone());
+        }
+        for (k, mut v) in doc {
+            let keep = UNCONVERTED.contains(&k.as_str());
+            if !keep {
+                self.convert_value(&k, &mut v);
+            }
+            out.insert(k.clone(), v);
+            if k == "params" {
+                out.insert("units".into(), info.clone());
+            }
+        }
+        let mut s = serde_json::to_string_pretty(&serde_json::Value::Object(out))?;
+        s.push('\n');
+        Ok(s)
+    }
+
+    fn convert_value(self, key: &str, v: &mut serde_json::Value) {
+        use serde_json::Value;
+        match v {
+            Value::Number(n) => {
+                if let (Some(q), Some(x)) = (Quantity::of_key(key), n.as_f64()) {
+                    *v = serde_json::Number::from_f64(self.show(q, x))
+                        .map_or(Value::Null, Value::Number);
+                }
+            }
+            Value::Array(items) => items.iter_mut().for_each(|x| self.convert_value(key, x)),
+            Value::Object(map) => {
+                for (k, x) in map.iter_mut() {
+                    if !UNCONVERTED.contains(&k.as_str()) {
+                        self.convert_value(k, x);
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// A CSV table (header line, then numbers or empty cells) in these
+    /// units: the columns of [`Quantity::of_key`] renamed with their unit
+    /// ([`Units::column`]) and converted. Lattice units return it unchanged.
+    pub fn convert_csv(self, text: &str) -> Result<String, ::csv::Error> {
+        if self == Units::Lattice {
+            return Ok(text.to_string());
+        }
+        let mut r = ::csv::ReaderBuilder::new().from_reader(text.as_bytes());
+        let quantities: Vec<Option<Quantity>> = r.headers()?.iter().map(Quantity::of_key).collect();
+        let header: Vec<String> = r
+            .headers()?
+            .iter()
+            .zip(&quantities)
+            .map(|(h, q)| q.map_or(h.to_string(), |q| self.column(h, q)))
+            .collect();
+        let mut w = ::csv::Writer::from_writer(Vec::new());
+        w.write_record(&header)?;
+        for record in r.records() {
+            let record = record?;
+            let cells: Vec<String> = record
+                .iter()
+                .zip(&quantities)
+                .map(|(cell, q)| match (q, cell.parse::<f64>()) {
+                    (Some(q), Ok(x)) => show_number(self.show(*q, x)),
+                    _ => cell.to_string(),
+                })
+                .collect();
+            w.write_record(&cells)?;
+        }
+        let bytes = w.into_inner().map_err(|e| e.into_error())?;
+        Ok(String::from_utf8(bytes).expect("CSV of numbers is UTF-8"))
+    }
+}
+
+/// A converted CSV cell: Rust's shortest round-trip form (as every CSV of
+/// the project writes floats), empty if not finite.
+fn show_number(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x}")
+    } else {
+        String::new()
+    }
+}
+
+/// A live choice of units with the road scale it switches to: the
+/// explorer's `u` key and `:units` toggle between lattice and SI units
+/// without losing `--cell`/`--dt`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UnitsChoice {
+    pub si: bool,
+    pub cell_m: f64,
+    pub dt_s: f64,
+}
+
+impl Default for UnitsChoice {
+    /// Lattice units, with the usual NS scale to switch to.
+    fn default() -> UnitsChoice {
+        UnitsChoice {
+            si: false,
+            cell_m: DEFAULT_CELL_M,
+            dt_s: DEFAULT_DT_S,
+        }
+    }
+}
+
+impl UnitsChoice {
+    /// The units shown.
+    pub fn units(self) -> Units {
+        if self.si {
+            Units::Si {
+                cell_m: self.cell_m,
+                dt_s: self.dt_s,
+            }
+        } else {
+            Units::Lattice
         }
     }
 }
@@ -188,6 +377,7 @@ pub struct UnitsInfo {
     pub flow: &'static str,
     pub density: &'static str,
     pub speed: &'static str,
+    pub length: &'static str,
 }
 
 #[cfg(test)]
@@ -233,13 +423,40 @@ mod tests {
         let j = serde_json::to_string(&u.info()).unwrap();
         assert_eq!(
             j,
-            r#"{"system":"si","cell_m":7.5,"dt_s":1.0,"time":"s","flow":"veh/h","density":"veh/km","speed":"km/h"}"#
+            r#"{"system":"si","cell_m":7.5,"dt_s":1.0,"time":"s","flow":"veh/h","density":"veh/km","speed":"km/h","length":"m"}"#
         );
         assert!(
             serde_json::to_string(&Units::Lattice.info())
                 .unwrap()
                 .contains("\"steps\"")
         );
+    }
+
+    /// The converters: lattice returns the text itself; SI converts the
+    /// keys of [`Quantity::of_key`] and leaves the [`UNCONVERTED`] parts
+    /// and unitless keys alone, keeping the key order.
+    #[test]
+    fn documents_convert_by_key_outside_the_exact_parts() {
+        let csv = "t,count,flow,g\n2,5,0.25,3\n3,,,\n";
+        assert_eq!(Units::Lattice.convert_csv(csv).unwrap(), csv);
+        let u = Units::si(5.0, 0.5).unwrap();
+        assert_eq!(
+            u.convert_csv(csv).unwrap(),
+            "t_s,count,flow_veh_per_h,g_m\n1,5,1800,15\n1.5,,,\n"
+        );
+        let json = r#"{"params":{"steps":10,"density":0.3},"summary":{"flow":0.25,"samples":4,"fit":{"tau":1,"lambda":2.0,"mu":0.5}},"replica_data":[{"t":3}]}"#;
+        assert_eq!(Units::Lattice.convert_json(json).unwrap(), json);
+        let v: serde_json::Value = serde_json::from_str(&u.convert_json(json).unwrap()).unwrap();
+        let keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+        assert_eq!(keys, ["params", "units", "summary", "replica_data"]);
+        assert_eq!(v["params"]["density"], 0.3);
+        assert_eq!(v["replica_data"][0]["t"], 3);
+        assert_eq!(v["summary"]["flow"], 1800.0);
+        assert_eq!(v["summary"]["samples"], 4);
+        assert_eq!(v["summary"]["fit"]["tau"], 0.5);
+        assert_eq!(v["summary"]["fit"]["lambda"], 2.0);
+        assert_eq!(v["summary"]["fit"]["mu"], 1.0);
+        assert_eq!(v["units"]["unconverted"][0], "params");
     }
 
     #[test]

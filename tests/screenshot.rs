@@ -21,6 +21,8 @@ fn themed(w: u16, h: u16, theme: Palette) -> ratatui::buffer::Buffer {
         export_dir: std::env::temp_dir(),
         ascii: false,
         theme,
+        units: Default::default(),
+        data: None,
     });
     app.advance(400);
     let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();

@@ -24,4 +24,5 @@ mod statistics;
 mod tui;
 mod tui_models;
 mod tui_papercuts;
+mod units;
 mod user_data;

@@ -31,6 +31,8 @@ fn app_with(vmax: u64, colour: bool) -> App {
         export_dir: scratch(),
         ascii: false,
         theme: if colour { Palette::Dark } else { Palette::Mono },
+        units: Default::default(),
+        data: None,
     })
 }
 
@@ -128,6 +130,8 @@ fn states() -> Vec<(&'static str, App)> {
         export_dir: scratch(),
         ascii: false,
         theme: Palette::Dark,
+        units: Default::default(),
+        data: None,
     });
     asep.advance(3000);
     out.push(("asep", asep));
@@ -298,18 +302,23 @@ fn keys_change_parameters_and_restart_with_warmup() {
         SPEEDS[SPEEDS.iter().position(|&r| r == s).unwrap() + 1]
     );
     // Curve cycle for Vmax = 1: the exact ring law first, then eq. 18,
-    // eq. 12, the paper's mean-field curve, the fit and none.
+    // eq. 12, the paper's mean-field curve, the paper's fit, the lognormal
+    // and gamma fits, and none.
     let mut seen = vec![app.view.overlay];
-    for _ in 0..6 {
+    for _ in 0..8 {
         app.apply(Action::Theory);
         seen.push(app.view.overlay);
     }
     assert_eq!(seen[0], Overlay::Theory(Curve::Ring));
     assert_eq!(seen[1], Overlay::Theory(Curve::Eq18));
-    assert_eq!(seen[0], seen[6]);
+    assert_eq!(
+        seen[4..7],
+        [Overlay::Fit, Overlay::Lognormal, Overlay::Gamma]
+    );
+    assert_eq!(seen[0], seen[8]);
     assert_eq!(
         seen.iter().collect::<std::collections::HashSet<_>>().len(),
-        6
+        8
     );
     // Help: any key closes it and does nothing else; then q quits.
     app.apply(Action::Help);
@@ -458,6 +467,8 @@ fn wide_rings_pan_and_compress_with_a_visible_scale() {
         export_dir: scratch(),
         ascii: false,
         theme: Palette::Dark,
+        units: Default::default(),
+        data: None,
     });
     app.advance(200);
     let text = screen_text(&draw(&app, 100, 30));

@@ -20,6 +20,8 @@ fn app(vmax: u64, p: f64, c: f64, model: Model, dir: &std::path::Path) -> App {
         export_dir: dir.to_path_buf(),
         ascii: false,
         theme: ns_tui::tui::theme::Palette::Dark,
+        units: Default::default(),
+        data: None,
     })
 }
 

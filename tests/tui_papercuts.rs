@@ -25,6 +25,8 @@ fn app(model: Model, dir: &std::path::Path) -> App {
         export_dir: dir.to_path_buf(),
         ascii: false,
         theme: ns_tui::tui::theme::Palette::Mono,
+        units: Default::default(),
+        data: None,
     })
 }
 

@@ -242,7 +242,21 @@ fn bad_data_and_units_exit_2_naming_the_line() {
             &["headway", "--data-column", "h"][..],
             "--data-column needs --data",
         ),
-        (&["headway", "--units", "si"][..], "--units si"),
+        (
+            &[
+                "headway", "--units", "si", "--shard", "0/2", "--format", "json",
+            ][..],
+            "--units si applies to a whole run's output",
+        ),
+        (
+            &["sweep", "--units", "si", "--shard", "0/2"][..],
+            "--units si",
+        ),
+        (
+            &["theory", "--cell", "5"][..],
+            "--cell applies only with --units si",
+        ),
+        (&["gaps", "--units", "si", "--dt", "-1"][..], "--dt"),
     ] {
         let o = ns(args);
         let err = String::from_utf8_lossy(&o.stderr);

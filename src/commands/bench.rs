@@ -123,6 +123,8 @@ pub fn bench(args: &BenchArgs) -> anyhow::Result<()> {
         export_dir: ".".into(),
         ascii: false,
         theme: ns_tui::tui::theme::Palette::Dark,
+        units: Default::default(),
+        data: None,
     });
     app.advance(2000);
     let mut term = Terminal::new(TestBackend::new(120, 40))?;

@@ -1,10 +1,11 @@
 use super::sim_params;
-use crate::cli::{DisplayArgs, ExploreArgs, SimArgs};
+use crate::cli::{DataArgs, DisplayArgs, ExploreArgs, SimArgs, UnitsArgs};
 use crate::input::BadInput;
 use ns_tui::params::explorer_length;
-use ns_tui::tui::app::DEFAULT_WARMUP;
+use ns_tui::tui::app::{DEFAULT_WARMUP, DataOverlay};
 use ns_tui::tui::theme::Palette;
 use ns_tui::tui::{Options, run};
+use ns_tui::units::{DEFAULT_CELL_M, Units, UnitsChoice};
 use std::path::Path;
 
 /// The explorer's default ring: a few panel widths, so the histogram fills
@@ -12,8 +13,27 @@ use std::path::Path;
 pub const DEFAULT_LENGTH: u64 = 1_000;
 
 /// Validated explorer options, for the explorer and for `record`.
-pub fn options(sim: &SimArgs, export_dir: &Path, display: &DisplayArgs) -> anyhow::Result<Options> {
+pub fn options(
+    sim: &SimArgs,
+    export_dir: &Path,
+    display: &DisplayArgs,
+    units: &UnitsArgs,
+    data: &DataArgs,
+) -> anyhow::Result<Options> {
     let params = sim_params(sim, DEFAULT_LENGTH)?;
+    let (shown, dt_s) = super::calibrate::units_of(units)?;
+    let units = UnitsChoice {
+        si: shown != Units::Lattice,
+        cell_m: units.cell.unwrap_or(DEFAULT_CELL_M),
+        dt_s,
+    };
+    let data = super::calibrate::read_data(data, dt_s)?;
+    if data.is_some() && params.model().is_continuous() {
+        return Err(BadInput::new(
+            "--data is drawn on the whole-step grid of --model ns and vdr, not the ASEP's continuous time",
+        )
+        .into());
+    }
     explorer_length(params.length() as u64)?;
     if !export_dir.is_dir() {
         return Err(BadInput::new(format!(
@@ -33,12 +53,20 @@ pub fn options(sim: &SimArgs, export_dir: &Path, display: &DisplayArgs) -> anyho
         export_dir: export_dir.to_path_buf(),
         ascii: display.ascii,
         theme: display.theme.unwrap_or_else(Palette::from_process_env),
+        units,
+        data: data.map(DataOverlay::new),
     })
 }
 
 /// `ns-tui` with no subcommand: the interactive explorer.
 pub fn explore(args: &ExploreArgs) -> anyhow::Result<()> {
-    let opts = options(&args.sim, &args.export_dir, &args.display)?;
+    let opts = options(
+        &args.sim,
+        &args.export_dir,
+        &args.display,
+        &args.units,
+        &args.data,
+    )?;
     if !std::io::IsTerminal::is_terminal(&std::io::stdout()) {
         anyhow::bail!(
             "the explorer needs a terminal on stdout (use a subcommand, e.g. `ns-tui headway`, for scripts)"

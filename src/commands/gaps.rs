@@ -12,6 +12,7 @@ use rayon::prelude::*;
 /// laws beside it for NS with Vmax = 1.
 pub fn gaps(args: &GapsArgs) -> anyhow::Result<()> {
     let params = measured_params(&args.sim, super::headway::DEFAULT_LENGTH)?;
+    let (units, _) = super::calibrate::units_of(&args.units)?;
     let steps = args.steps;
     let gmax = u32::try_from(args.gmax).expect("clap bounds --gmax");
     let replicas = args.replicas.unwrap_or(DEFAULT_REPLICAS);
@@ -41,6 +42,7 @@ pub fn gaps(args: &GapsArgs) -> anyhow::Result<()> {
         Format::Csv => report.to_csv(),
         Format::Json => report.to_json(),
     };
+    let text = super::in_units(units, args.out.format, text)?;
     super::write_out(args.out.output.as_deref(), text.as_bytes())?;
     Ok(())
 }

@@ -83,9 +83,12 @@ pub fn plan(args: &HeadwayArgs) -> Result<Plan, BadInput> {
 pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     let plan = plan(args)?;
     let (units, dt_s) = super::calibrate::units_of(&args.units)?;
-    if units != ns_tui::units::Units::Lattice {
+    // Shards are written in the model's units, which `merge` combines
+    // exactly (and checks against a re-plan); road units are a view of a
+    // whole run's output, not of its parts.
+    if units != ns_tui::units::Units::Lattice && plan.params.shard.is_some() {
         return Err(BadInput::new(
-            "--units si is not applied to headway's table yet (its rows are in steps); --dt alone converts a --data file in seconds",
+            "--units si applies to a whole run's output: --shard files are written in lattice units for `ns-tui merge`",
         )
         .into());
     }
@@ -135,6 +138,7 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let pool = Pool::new(stats, params.length());
     let text = report_with(&plan, &pool, data.as_ref().map(|d| (d, args)));
+    let text = super::in_units(units, plan.format, text)?;
     super::write_out(args.out.output.as_deref(), text.as_bytes())?;
     Ok(())
 }

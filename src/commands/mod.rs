@@ -139,3 +139,20 @@ pub fn par_map_by_cost<J: Sync, R: Send>(
         })
         .collect()
 }
+
+/// A command's output (CSV or JSON, as written in lattice units) in
+/// `units`: the one edge where road units are applied
+/// ([`ns_tui::units::Units::convert_csv`], [`ns_tui::units::Units::convert_json`]).
+pub fn in_units(
+    units: ns_tui::units::Units,
+    format: ns_tui::report::Format,
+    text: String,
+) -> anyhow::Result<String> {
+    if units == ns_tui::units::Units::Lattice {
+        return Ok(text);
+    }
+    Ok(match format {
+        ns_tui::report::Format::Csv => units.convert_csv(&text)?,
+        ns_tui::report::Format::Json => units.convert_json(&text)?,
+    })
+}

@@ -264,6 +264,14 @@ pub struct ShardPoint {
 /// are written for `merge`.
 pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let plan = plan(args)?;
+    let (units, _) = super::calibrate::units_of(&args.units)?;
+    // As for `headway`: shards hold exact statistics in the model's units.
+    if units != ns_tui::units::Units::Lattice && plan.params.shard.is_some() {
+        return Err(crate::input::BadInput::new(
+            "--units si applies to a whole sweep's output: --shard files are written in lattice units for `ns-tui merge`",
+        )
+        .into());
+    }
     let mine = plan
         .params
         .shard
@@ -322,7 +330,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
             };
             serde_json::to_string_pretty(&file)? + "\n"
         }
-        None => report(&plan, per_point)?,
+        None => super::in_units(units, plan.format, report(&plan, per_point)?)?,
     };
     super::write_out(args.out.output.as_deref(), text.as_bytes())?;
     Ok(())
@@ -414,6 +422,12 @@ fn args_of(w: &SweepParamsWire, format: Format) -> SweepArgs {
         detector: w.detector.clone(),
         replicas: w.replicas,
         shard: w.shard.clone(),
+        // Shards are in lattice units (see `sweep`).
+        units: crate::cli::UnitsArgs {
+            units: crate::cli::UnitSystem::Lattice,
+            cell: None,
+            dt: None,
+        },
         out: OutputArgs {
             format,
             output: None,

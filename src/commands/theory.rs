@@ -44,6 +44,7 @@ struct TheoryParams {
 /// with `--length` the exact law of that ring.
 pub fn theory(args: &TheoryArgs) -> anyhow::Result<()> {
     let tmax = args.tmax;
+    let (units, _) = super::calibrate::units_of(&args.units)?;
     // `+ 0.0` turns a typed `-0` into 0, so no output records "p": -0.0.
     let point = TheoryPoint::new(args.vmax, args.p + 0.0, args.density)?;
     let (p, density) = (point.p(), point.density());
@@ -105,6 +106,7 @@ pub fn theory(args: &TheoryArgs) -> anyhow::Result<()> {
             serde_json::to_string_pretty(&doc)? + "\n"
         }
     };
+    let text = super::in_units(units, args.out.format, text)?;
     super::write_out(args.out.output.as_deref(), text.as_bytes())?;
     Ok(())
 }

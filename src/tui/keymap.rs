@@ -37,6 +37,7 @@ pub enum Action {
     Fundamental,
     Errors,
     Mouse,
+    Units,
 }
 
 /// One binding: the keys, how the help popup names them, what they do, and
@@ -280,6 +281,13 @@ pub const KEYMAP: &[Binding] = &[
         help: "mouse (click: detector, pan)",
         hint: None,
         action: Action::Mouse,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('u'), NONE)],
+        label: "u",
+        help: "units: lattice / si (s, veh/h)",
+        hint: None,
+        action: Action::Units,
     },
 ];
 

@@ -31,7 +31,16 @@ impl App {
             source: source.as_deref(),
         };
         let r = Report::of_simulation(sim.warmup_total, &sim.ring, TMAX, errors);
-        (r.to_csv(), r.to_json(), r.samples())
+        // The files say what the screen does, in its units (the one
+        // conversion of `ns-tui headway --units`).
+        let units = self.view.units.units();
+        let csv = units
+            .convert_csv(&r.to_csv())
+            .expect("the report's own CSV reads back");
+        let json = units
+            .convert_json(&r.to_json())
+            .expect("the report's own JSON reads back");
+        (csv, json, r.samples())
     }
 
     /// Writes the current histogram, theory and summary as CSV and JSON, in

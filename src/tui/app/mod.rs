@@ -14,7 +14,7 @@ pub mod view;
 
 pub use clock::{Clock, SPEEDS};
 pub use editor::{Edit, LineEditor};
-pub use sim::{EMPTY, FdPoint, HISTORY, RingCurve, Sim, Stats};
+pub use sim::{DataOverlay, EMPTY, FdPoint, HISTORY, RingCurve, Sim, Stats};
 pub use view::{Chart, ErrorStyle, Mode, Pinned, STATUS_LIFE, Status, View, WARMING};
 
 use super::keymap::Action;
@@ -24,6 +24,7 @@ use crate::measure::DetectorMode;
 use crate::params::{Model, ModelKind, SimParams};
 use crate::theory::{self, Curve};
 use crate::tui::theme::Palette;
+use crate::units::UnitsChoice;
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -41,6 +42,11 @@ pub const TMAX: u32 = 200;
 pub enum Overlay {
     Theory(Curve),
     Fit,
+    /// Maximum-likelihood shifted lognormal of the model's headways
+    /// ([`crate::data::fit_lognormal`], shift τ of the paper's fit).
+    Lognormal,
+    /// Maximum-likelihood shifted gamma of the model's headways.
+    Gamma,
     None,
 }
 
@@ -49,6 +55,8 @@ impl Overlay {
         match self {
             Overlay::Theory(c) => c.label(),
             Overlay::Fit => "fit (t−τ)^λ e^(−μ t)",
+            Overlay::Lognormal => "lognormal fit (ML)",
+            Overlay::Gamma => "gamma fit (ML)",
             Overlay::None => "none",
         }
     }
@@ -64,6 +72,8 @@ impl Overlay {
         match self {
             Overlay::Theory(c) => c.short(),
             Overlay::Fit => "fit",
+            Overlay::Lognormal => "logn",
+            Overlay::Gamma => "gamma",
             Overlay::None => "none",
         }
     }
@@ -77,6 +87,10 @@ pub struct Options {
     pub export_dir: PathBuf,
     pub ascii: bool,
     pub theme: Palette,
+    /// Units shown at the start, and the road scale `u` switches to.
+    pub units: UnitsChoice,
+    /// The user's measured headways, drawn over the histogram (`--data`).
+    pub data: Option<DataOverlay>,
 }
 
 #[derive(Debug, Clone)]
@@ -91,8 +105,8 @@ pub struct App {
 impl App {
     pub fn new(opts: Options) -> App {
         let mut app = App {
-            sim: Sim::new(opts.params, opts.warmup),
-            view: View::new(opts.ascii, opts.theme),
+            sim: Sim::new(opts.params, opts.warmup).with_data(opts.data),
+            view: View::new(opts.ascii, opts.theme).with_units(opts.units),
             clock: Clock::default(),
             quit: false,
             export_dir: opts.export_dir,
@@ -107,7 +121,11 @@ impl App {
         // Keep the overlay if it still exists, else the first curve there is
         // (the fit gives way to a theory curve when one appears).
         let cycle = overlay_cycle(&self.sim.params);
-        if !cycle.contains(&self.view.overlay) || self.view.overlay == Overlay::Fit {
+        let fitted = matches!(
+            self.view.overlay,
+            Overlay::Fit | Overlay::Lognormal | Overlay::Gamma
+        );
+        if !cycle.contains(&self.view.overlay) || fitted {
             self.view.overlay = cycle[0];
         }
         self.refresh_stats();
@@ -253,6 +271,10 @@ impl App {
                 self.say(r.unwrap_or_else(|e| e));
             }
             Action::Export => self.export(),
+            Action::Units => {
+                let msg = self.set_units(!self.view.units.si);
+                self.say(msg);
+            }
             Action::Pin => self.pin(),
             view @ (Action::Theory
             | Action::LogScale
@@ -438,6 +460,22 @@ impl App {
         refusal(&format!("model stays ({})", skipped.unwrap_or_default()))
     }
 
+    /// Shows lattice (`si` false) or road units from now on; the message
+    /// names the units and the scale.
+    pub fn set_units(&mut self, si: bool) -> String {
+        self.view.units.si = si;
+        let u = self.view.units;
+        if si {
+            format!(
+                "units: si, headways in s, flow in veh/h, density in veh/km (cell {} m, step {} s; u: lattice)",
+                u.cell_m, u.dt_s
+            )
+        } else {
+            "units: lattice, headways in steps, flow in vehicles per step, density per site (u: si)"
+                .into()
+        }
+    }
+
     /// A new detector; the histogram starts again.
     pub fn set_detector(&mut self, mode: DetectorMode) -> String {
         self.sim.set_detector(mode);
@@ -530,7 +568,7 @@ pub fn overlay_cycle(params: &SimParams) -> Vec<Overlay> {
         .map(|&c| Overlay::Theory(c))
         .collect();
     if !params.model().is_continuous() {
-        out.push(Overlay::Fit);
+        out.extend([Overlay::Fit, Overlay::Lognormal, Overlay::Gamma]);
     }
     out.push(Overlay::None);
     out

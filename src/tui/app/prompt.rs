@@ -150,6 +150,25 @@ pub const COMMANDS: &[Command] = &[
         },
     },
     Command {
+        names: &["units"],
+        arg: Some("lattice (sites, steps) or si (s, veh/h, veh/km)"),
+        values: &["lattice", "si"],
+        now: |app| app.view.units.units().name().to_string(),
+        run: |app, v| {
+            let si = match v.to_ascii_lowercase().as_str() {
+                "si" => true,
+                "lattice" => false,
+                _ => {
+                    return Err(refusal(&format!("--units must be lattice or si, got {v}")));
+                }
+            };
+            if si == app.view.units.si {
+                return Err(refusal("the units are already those"));
+            }
+            Ok(app.set_units(si))
+        },
+    },
+    Command {
         names: &["quit", "q"],
         arg: None,
         values: &[],

@@ -4,7 +4,9 @@
 //! ([`Simulation`]) for every model.
 
 use super::{Overlay, TMAX};
-use crate::measure::{Block, Blocks, DetectorMode, Simulation, Summary};
+use crate::data::fit::weighted_histogram;
+use crate::data::{Ks, Sample, fit_gamma, fit_lognormal, ks_model_data};
+use crate::measure::{Block, Blocks, DetectorMode, Simulation, Summary, tau_for};
 use crate::params::{Model, SimParams};
 use crate::theory::{self, Curve, TheoryTable};
 use std::collections::VecDeque;
@@ -35,6 +37,32 @@ pub struct Stats {
     /// max_t |simulated − curve| for the drawn curve.
     pub distance: Option<f64>,
     pub most_probable_theory: Option<usize>,
+    /// Two-sample KS between the model's headways and the user's data on
+    /// the grid of whole steps ([`crate::data::ks_model_data`]).
+    pub ks: Option<Ks>,
+}
+
+/// The user's measured headways (`--data`) as the explorer draws them.
+#[derive(Debug, Clone)]
+pub struct DataOverlay {
+    /// The headways, in steps.
+    pub sample: Sample,
+    /// The share of them at each whole step `t = 0..=TMAX`
+    /// ([`Sample::step_of`]: the nearest step), of all of them, as the
+    /// `data` column of `headway --data`.
+    pub probabilities: Vec<f64>,
+}
+
+impl DataOverlay {
+    pub fn new(sample: Sample) -> DataOverlay {
+        let h = sample.histogram();
+        let n = sample.len().max(1) as f64;
+        let probabilities = (0..=TMAX as usize).map(|t| h.count(t) as f64 / n).collect();
+        DataOverlay {
+            sample,
+            probabilities,
+        }
+    }
 }
 
 /// The exact ring law tabulated for one (p, L, N), so that it is computed
@@ -104,6 +132,8 @@ pub struct Sim {
     block_mark: (u64, f64, Vec<u64>, u64),
     /// Every density measured this session (one point per parameter set).
     pub visited: Vec<FdPoint>,
+    /// The user's data over the histogram, if any.
+    pub data: Option<DataOverlay>,
 }
 
 impl Sim {
@@ -125,9 +155,25 @@ impl Sim {
             blocks: Blocks::new(BLOCK_STEPS, MAX_BLOCKS),
             block_mark: (0, 0.0, Vec::new(), 0),
             visited: Vec::new(),
+            data: None,
         };
         sim.restart();
         sim
+    }
+
+    /// The same simulation with the user's data to compare with.
+    pub fn with_data(mut self, data: Option<DataOverlay>) -> Sim {
+        self.data = data;
+        self.refresh_stats(Overlay::None);
+        self
+    }
+
+    /// The data as drawn: on the whole-step grid, so for the models in
+    /// steps only (the ASEP's bins are `(t−1, t]` in continuous time).
+    pub fn data_shown(&self) -> Option<&DataOverlay> {
+        self.data
+            .as_ref()
+            .filter(|_| !self.params.model().is_continuous())
     }
 
     pub fn warming_up(&self) -> bool {
@@ -295,8 +341,22 @@ impl Sim {
             Overlay::Fit => summary
                 .fit
                 .map(|f| (0..=TMAX as usize).map(|t| f.probability(t)).collect()),
+            Overlay::Lognormal | Overlay::Gamma => {
+                // ML fits of the model's own headways, with the paper's shift
+                // τ, as whole-step probabilities (`step_probability`).
+                let values = weighted_histogram(h);
+                let tau = tau_for(self.params.vmax()) as f64;
+                let grid =
+                    |f: &dyn Fn(f64) -> f64| (0..=TMAX as usize).map(|t| f(t as f64)).collect();
+                if overlay == Overlay::Lognormal {
+                    fit_lognormal(&values, tau).map(|f| grid(&|t| f.step_probability(t)))
+                } else {
+                    fit_gamma(&values, tau).map(|f| grid(&|t| f.step_probability(t)))
+                }
+            }
             Overlay::None => None,
         };
+        let ks = self.data_shown().and_then(|d| ks_model_data(h, &d.sample));
         let sim = h.probabilities(TMAX as usize + 1);
         let distance = curve.as_ref().filter(|_| h.total() > 0).map(|c| {
             c.iter()
@@ -339,6 +399,7 @@ impl Sim {
             curve,
             distance,
             most_probable_theory,
+            ks,
         };
     }
 }

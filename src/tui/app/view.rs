@@ -6,6 +6,7 @@ use super::Overlay;
 use super::editor::LineEditor;
 use crate::theory::Curve;
 use crate::tui::theme::Palette;
+use crate::units::UnitsChoice;
 use ratatui::layout::Rect;
 use std::time::Duration;
 
@@ -115,6 +116,8 @@ pub struct View {
     pub screen: Rect,
     /// The last message for the user, shown in the footer for a few seconds.
     pub status: Option<Status>,
+    /// Lattice or road units on the axes and in the stats (`u`, `:units`).
+    pub units: UnitsChoice,
 }
 
 impl View {
@@ -134,7 +137,14 @@ impl View {
             mouse: false,
             screen: Rect::default(),
             status: None,
+            units: UnitsChoice::default(),
         }
+    }
+
+    /// The same view in `units`.
+    pub fn with_units(mut self, units: UnitsChoice) -> View {
+        self.units = units;
+        self
     }
 
     pub fn help(&self) -> bool {

@@ -9,6 +9,7 @@ use crate::params::Model;
 use crate::theory;
 use crate::tui::app::{FdPoint, Sim};
 use crate::tui::theme::Theme;
+use crate::units::{Quantity, Units};
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
@@ -51,10 +52,15 @@ pub fn bar_rows(se: f64, jmax: f64, rows: u16) -> u16 {
 /// The density labels of the x axis in a plot `width` wide, as (column,
 /// text): 0 and 1 first, then 0.5, then the quarters, each only if it
 /// leaves a blank column to its neighbours (narrow plots show fewer).
-pub fn x_labels(width: u16) -> Vec<(u16, String)> {
+///
+/// In SI units the densities are in veh/km, whole numbers.
+pub fn x_labels_in(width: u16, units: Units) -> Vec<(u16, String)> {
     let mut kept: Vec<(u16, String)> = Vec::new();
     for c in [0.0, 1.0, 0.5, 0.25, 0.75] {
-        let label = format!("{c}");
+        let label = match units {
+            Units::Lattice => format!("{c}"),
+            _ => format!("{:.0}", units.density(c)),
+        };
         let n = label.len() as u16;
         if n > width {
             continue;
@@ -75,11 +81,13 @@ pub fn x_labels(width: u16) -> Vec<(u16, String)> {
 pub struct FundamentalPanel<'a> {
     pub sim: &'a Sim,
     pub theme: &'a Theme,
+    /// The units of the axes' labels (the plot itself is the same).
+    pub units: Units,
 }
 
 /// Draws the panel (see [`FundamentalPanel`]).
-pub fn render(sim: &Sim, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    FundamentalPanel { sim, theme }.render(area, buf);
+pub fn render(sim: &Sim, theme: &Theme, units: Units, area: Rect, buf: &mut Buffer) {
+    FundamentalPanel { sim, theme, units }.render(area, buf);
 }
 
 /// The legend: what is drawn, and which exact curve ([`theory::flow_curve`]
@@ -137,8 +145,16 @@ pub fn flow_max(curve: &[Option<f64>], pts: &[&FdPoint]) -> f64 {
 impl Widget for FundamentalPanel<'_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
         let (sim, theme) = (self.sim, self.theme);
+        let title = match self.units {
+            Units::Lattice => " Fundamental diagram J(c) ".to_string(),
+            u => format!(
+                " Fundamental diagram J(c), {} against {} ",
+                u.symbol(Quantity::Flow),
+                u.symbol(Quantity::Density)
+            ),
+        };
         let block = theme.block().title(fit(
-            Line::from(Span::styled(" Fundamental diagram J(c) ", theme.title())),
+            Line::from(Span::styled(title, theme.title())),
             area.width.saturating_sub(2) as usize,
         ));
         let inner = block.inner(area);
@@ -166,7 +182,7 @@ impl Widget for FundamentalPanel<'_> {
             }
         }
         draw_points(sim, theme, plot, jmax, &pts, buf);
-        draw_axes(theme, inner, plot, jmax, buf);
+        draw_axes(theme, inner, plot, jmax, self.units, buf);
     }
 }
 
@@ -200,18 +216,26 @@ fn draw_points(
 }
 
 /// The flow labels (top, middle, 0) and the density axis.
-fn draw_axes(theme: &Theme, inner: Rect, plot: Rect, jmax: f64, buf: &mut Buffer) {
+fn draw_axes(theme: &Theme, inner: Rect, plot: Rect, jmax: f64, units: Units, buf: &mut Buffer) {
     let mid = plot.height / 2;
     let mid_j = jmax * (1.0 - mid as f64 / (plot.height - 1) as f64);
     for (r, v) in [(0, jmax), (mid, mid_j), (plot.height - 1, 0.0)] {
-        buf.set_stringn(inner.x, plot.y + r, format!("{v:>6.3}"), 6, theme.dim());
+        let label = match units {
+            Units::Lattice => format!("{v:>6.3}"),
+            u => format!("{:>6.0}", u.flow(v)),
+        };
+        buf.set_stringn(inner.x, plot.y + r, label, 6, theme.dim());
     }
     let y = plot.y + plot.height;
     buf.set_string(plot.x, y, "─".repeat(plot.width as usize), theme.dim());
-    for (x, label) in x_labels(plot.width) {
+    for (x, label) in x_labels_in(plot.width, units) {
         buf.set_string(plot.x + x, y + 1, label, theme.dim());
     }
-    buf.set_stringn(inner.x, y + 1, "c", LABEL_W as usize - 1, theme.dim());
+    let c = match units {
+        Units::Lattice => "c",
+        _ => "c /km",
+    };
+    buf.set_stringn(inner.x, y + 1, c, LABEL_W as usize - 1, theme.dim());
 }
 
 #[cfg(test)]
@@ -241,7 +265,7 @@ mod tests {
     #[test]
     fn axis_labels_never_touch_at_any_width() {
         for w in 3..200u16 {
-            let labels = x_labels(w);
+            let labels = x_labels_in(w, Units::Lattice);
             for pair in labels.windows(2) {
                 let (a, b) = (&pair[0], &pair[1]);
                 assert!(a.0 + (a.1.len() as u16) < b.0, "{w}: {labels:?}");
@@ -249,8 +273,11 @@ mod tests {
             assert!(labels.iter().all(|(x, t)| x + t.len() as u16 <= w));
         }
         // Wide: all five; a 14-column plot (60×16): no collision.
-        assert_eq!(x_labels(101).len(), 5);
-        let narrow: Vec<String> = x_labels(14).into_iter().map(|(_, t)| t).collect();
+        assert_eq!(x_labels_in(101, Units::Lattice).len(), 5);
+        let narrow: Vec<String> = x_labels_in(14, Units::Lattice)
+            .into_iter()
+            .map(|(_, t)| t)
+            .collect();
         assert_eq!(narrow, ["0", "0.5", "1"]);
     }
 }

@@ -7,6 +7,7 @@ use super::text::{fit, words};
 use crate::theory::{self, NoTheory};
 use crate::tui::app::{ErrorStyle, Overlay, Sim, View, overlay_cycle};
 use crate::tui::theme::Theme;
+use crate::units::{Quantity, Units};
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
@@ -133,6 +134,22 @@ pub fn whisker_rows(r0: u16, r1: u16, top: u16, gap: bool) -> std::ops::RangeInc
     if gap { r0..=r1 } else { r0.max(top)..=r1 }
 }
 
+/// The data's marker (`--data`), and its ASCII form.
+const DATA: char = '○';
+const DATA_ASCII: char = 'x';
+
+/// The label of the tick at headway `t` steps: `t` itself in lattice
+/// units, else `t·dt` in the shown unit with at most two decimals.
+pub fn tick_label(units: Units, t: usize) -> String {
+    let v = units.time(t as f64);
+    if v.fract() == 0.0 {
+        format!("{v:.0}")
+    } else {
+        let s = format!("{v:.2}");
+        s.trim_end_matches('0').to_string()
+    }
+}
+
 /// A y label in at most 7 characters.
 fn y_label(p: f64) -> String {
     if p == 0.0 || p >= 0.01 {
@@ -177,6 +194,11 @@ fn legend(sim: &Sim, view: &View, theme: &Theme, width: usize) -> Line<'static> 
             };
             l.push(Span::raw(format!(" {label} ")));
         }
+        if sim.data_shown().is_some() {
+            let ch = if theme.ascii { DATA_ASCII } else { DATA };
+            l.push(Span::styled(ch.to_string(), theme.status()));
+            l.push(Span::raw(" data "));
+        }
         if stats.stderr.is_some() && view.errors != ErrorStyle::Off {
             l.push(Span::styled(
                 match (view.errors, theme.ascii) {
@@ -208,6 +230,8 @@ pub struct Series<'a> {
     pub curve: Option<&'a [f64]>,
     /// The pinned histogram: circles.
     pub pinned: Option<&'a [f64]>,
+    /// The user's data (`--data`) on the step grid: its own marker.
+    pub data: Option<&'a [f64]>,
 }
 
 fn at(v: Option<&[f64]>, t: usize) -> f64 {
@@ -222,7 +246,9 @@ impl Series<'_> {
         let peak = (0..=g.tmax)
             .map(|t| {
                 let hi = at(Some(self.probabilities), t) + 2.0 * at(self.errors, t);
-                hi.max(at(self.curve, t)).max(at(self.pinned, t))
+                hi.max(at(self.curve, t))
+                    .max(at(self.pinned, t))
+                    .max(at(self.data, t))
             })
             .fold(0.0f64, f64::max);
         g.with_peak(peak)
@@ -242,6 +268,8 @@ pub struct ColumnRows {
     /// where the value is 0).
     pub pinned: Option<u16>,
     pub curve: Option<u16>,
+    /// Row of the data's marker.
+    pub data: Option<u16>,
 }
 
 impl ColumnRows {
@@ -282,6 +310,7 @@ pub fn columns(g: &Geometry, s: &Series) -> Vec<ColumnRows> {
                 error,
                 pinned: s.pinned.map(|v| at(Some(v), t)).and_then(marker),
                 curve: s.curve.map(|v| at(Some(v), t)).and_then(marker),
+                data: s.data.map(|v| at(Some(v), t)).and_then(marker),
             }
         })
         .collect()
@@ -329,6 +358,7 @@ impl Widget for HistogramPanel<'_> {
                 .filter(|_| view.errors != ErrorStyle::Off),
             curve: stats.curve.as_deref(),
             pinned: view.pinned.as_ref().map(|p| p.probabilities.as_slice()),
+            data: sim.data_shown().map(|d| d.probabilities.as_slice()),
         };
         let g = series.geometry(plot.width, plot.height, view.log_scale);
         let chart = Chart { plot, g, theme };
@@ -339,12 +369,15 @@ impl Widget for HistogramPanel<'_> {
         chart.markers(&cols, buf);
         chart.y_axis(inner.x, buf);
         // The ASEP's headways are real: its axis is in time units, bin (t−1, t].
-        let unit = if sim.params.model().is_continuous() {
-            "t units"
+        let units = view.units.units();
+        let unit = if units != Units::Lattice {
+            format!("t {}", units.symbol(Quantity::Time))
+        } else if sim.params.model().is_continuous() {
+            "t units".to_string()
         } else {
-            "t steps"
+            "t steps".to_string()
         };
-        chart.x_axis(inner.x, unit, buf);
+        chart.x_axis(inner.x, &unit, units, buf);
     }
 }
 
@@ -467,6 +500,11 @@ impl Chart<'_> {
                 let x = if bar_w >= 3 { x0 + bar_w - 1 } else { mid };
                 buf[(x, self.y(r))].set_char('o').set_style(theme.pinned());
             }
+            if let Some(r) = c.data {
+                let x = if bar_w >= 3 { x0 } else { mid };
+                let ch = if self.theme.ascii { DATA_ASCII } else { DATA };
+                buf[(x, self.y(r))].set_char(ch).set_style(theme.status());
+            }
             if let Some(r) = c.curve {
                 buf[(mid, self.y(r))].set_char('•').set_style(theme.curve());
             }
@@ -493,8 +531,9 @@ impl Chart<'_> {
         }
     }
 
-    /// The x axis, its ticks, and `unit` below the y labels (from `x`).
-    fn x_axis(&self, x: u16, unit: &str, buf: &mut Buffer) {
+    /// The x axis, its ticks (headway `t` labelled in `units`), and `unit`
+    /// below the y labels (from `x`).
+    fn x_axis(&self, x: u16, unit: &str, units: Units, buf: &mut Buffer) {
         let (plot, dim) = (self.plot, self.theme.dim());
         let y = plot.y + plot.height;
         let axis: String = std::iter::repeat_n('─', plot.width as usize).collect();
@@ -502,7 +541,7 @@ impl Chart<'_> {
         for t in self.g.ticks() {
             let xt = self.x0(t);
             let room = (plot.x + plot.width - xt) as usize;
-            buf.set_stringn(xt, y + 1, t.to_string(), room, dim);
+            buf.set_stringn(xt, y + 1, tick_label(units, t), room, dim);
         }
         buf.set_stringn(x, y + 1, unit, LABEL_W as usize - 1, dim);
     }
@@ -642,6 +681,7 @@ mod tests {
             errors: Some(&errs),
             curve: Some(&curve),
             pinned: None,
+            data: None,
         };
         // 10 rows; peak 0.5 + 2·0.05 = 0.6, top 0.63.
         let g = s.geometry(40, 10, false);
@@ -671,7 +711,8 @@ mod tests {
                 eighths: 0,
                 error: None,
                 pinned: None,
-                curve: None
+                curve: None,
+                data: None
             }
         );
     }

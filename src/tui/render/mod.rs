@@ -73,7 +73,9 @@ fn draw(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     }
     .render(panels.diagram, buf);
     match view.chart {
-        Chart::Fundamental => fundamental::render(sim, theme, panels.chart, buf),
+        Chart::Fundamental => {
+            fundamental::render(sim, theme, app.view.units.units(), panels.chart, buf)
+        }
         Chart::Histogram => {
             histogram::HistogramPanel { sim, view, theme }.render(panels.chart, buf)
         }

@@ -4,11 +4,13 @@
 //! short the least important rows go first (a tall panel shows the block
 //! errors, the finite-size check and the fit's details too).
 
+use super::histogram::tick_label;
 use super::text::{fit, words};
 use crate::measure::MIN_BLOCKS;
 use crate::theory::Curve;
 use crate::tui::app::{Clock, Overlay, Sim, TMAX, View};
 use crate::tui::theme::Theme;
+use crate::units::{Quantity, Units};
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
 use ratatui::style::Style;
@@ -89,6 +91,17 @@ fn with_error(v: f64, e: f64) -> String {
     // Rounding may carry the error up a decade (0.00096 → 0.001): fine.
     let decimals = (-(e.log10().floor() as i32)).clamp(4, 9) as usize;
     format!("{v:.decimals$}±{e:.decimals$}")
+}
+
+/// A p-value in few characters: 0.42, 3e-5, <1e-9 (never a bare 0.00).
+fn p_value(p: f64) -> String {
+    if p >= 0.01 {
+        format!("{p:.2}")
+    } else if p >= 1e-9 {
+        format!("{p:.0e}")
+    } else {
+        "<1e-9".into()
+    }
 }
 
 /// A count in few characters: 950, 13557, 1.36e7.
@@ -183,7 +196,57 @@ fn speed_row(sim: &Sim, clock: &Clock) -> Row {
     row.dim(format!("  (set {})", rate(clock.rate as f64)))
 }
 
-fn flow_rows(sim: &Sim, ascii: bool) -> Vec<Row> {
+/// The flow and mean-headway rows in road units: J in veh/h (whole
+/// vehicles: the error is far above a hundredth), headways in s.
+fn flow_rows_si(sim: &Sim, ascii: bool, u: Units) -> Vec<Row> {
+    let s = sim.stats.summary.as_ref();
+    let flow = s.and_then(|s| s.flow);
+    let (fu, tu) = (u.symbol(Quantity::Flow), u.symbol(Quantity::Time));
+    let flow_text = match (flow, sim.stats.flow_stderr) {
+        (Some(j), Some(e)) => words(&format!("{:.0}±{:.0} {fu}", u.flow(j), u.flow(e)), ascii),
+        (Some(j), None) => format!("{:.0} {fu}", u.flow(j)),
+        (None, _) => "–".into(),
+    };
+    let exact = sim.exact_flow;
+    let inverse = |j: f64| u.time(1.0 / j);
+    let mut out = vec![
+        Row::new(0, "flow J")
+            .plain(flow_text)
+            .dim(exact.map_or(String::new(), |j| format!("  exact {:.0}", u.flow(j)))),
+        Row::new(2, "mean t")
+            .plain(
+                s.and_then(|s| s.mean_headway)
+                    .map_or("–".into(), |t| format!("{:.2} {tu}", u.time(t))),
+            )
+            .dim(format!(
+                "  1/J {}",
+                opt(flow.filter(|&j| j > 0.0).map(inverse), 2)
+            ))
+            .dim(
+                exact
+                    .filter(|&j| j > 0.0)
+                    .map_or(String::new(), |j| format!(" (ex. {:.2})", inverse(j))),
+            ),
+    ];
+    if let (Some(ring), Some(inf), true) = (sim.ring_flow, exact, sim.theory.is_some()) {
+        let verdict = match sim.stats.flow_stderr {
+            Some(se) if (ring - inf).abs() <= se => " within SE",
+            Some(_) => " beyond SE: finite L",
+            None => "",
+        };
+        out.push(
+            Row::new(5, "ring J")
+                .plain(format!("{:.1}, L→∞ {:.1}", u.flow(ring), u.flow(inf)))
+                .dim(verdict),
+        );
+    }
+    out
+}
+
+fn flow_rows(sim: &Sim, ascii: bool, u: Units) -> Vec<Row> {
+    if u != Units::Lattice {
+        return flow_rows_si(sim, ascii, u);
+    }
     let s = sim.stats.summary.as_ref();
     let flow = s.and_then(|s| s.flow);
     let flow_text = match (flow, sim.stats.flow_stderr) {
@@ -230,14 +293,18 @@ fn distribution_rows(sim: &Sim, view: &View, ascii: bool) -> Vec<Row> {
     let s = sim.stats.summary.as_ref();
     let continuous = sim.params.model().is_continuous();
     let mp = s.and_then(|s| s.most_probable);
-    let mut out = vec![
-        Row::new(2, "T_mp")
-            .plain(mp.map_or("–".into(), |t| t.to_string()))
-            .dim(sim.stats.most_probable_theory.map_or(String::new(), |t| {
-                let what = crate::theory::main_curve(&sim.params).map_or("", Curve::short);
-                format!("  {what}: {t}")
-            })),
-    ];
+    let u = view.units.units();
+    // A headway in steps as shown: the integer itself in lattice units.
+    let time = |t: usize| match u {
+        Units::Lattice => t.to_string(),
+        _ => format!("{} {}", tick_label(u, t), u.symbol(Quantity::Time)),
+    };
+    let mut out = vec![Row::new(2, "T_mp").plain(mp.map_or("–".into(), time)).dim(
+        sim.stats.most_probable_theory.map_or(String::new(), |t| {
+            let what = crate::theory::main_curve(&sim.params).map_or("", Curve::short);
+            format!("  {what}: {}", time(t))
+        }),
+    )];
     if let Some(t) = mp {
         let p = sim.stats.probabilities.get(t).copied().unwrap_or(0.0);
         let se = sim.stats.stderr.as_ref().and_then(|e| e.get(t).copied());
@@ -253,6 +320,17 @@ fn distribution_rows(sim: &Sim, view: &View, ascii: bool) -> Vec<Row> {
     }
     let fit = s.and_then(|s| s.fit);
     out.push(Row::new(4, &words("fit λ, μ", ascii)).plain(match fit {
+        // μ is a rate and τ a time: both follow the time unit.
+        Some(f) if u != Units::Lattice => words(
+            &format!(
+                "{:.3}, {:.4}/{t}  (τ={}{t})",
+                f.lambda,
+                u.show(Quantity::Rate, f.mu),
+                u.time(f.tau),
+                t = u.symbol(Quantity::Time)
+            ),
+            ascii,
+        ),
         Some(f) => words(
             &format!("{:.3}, {:.4}  (τ={})", f.lambda, f.mu, f.tau),
             ascii,
@@ -260,12 +338,20 @@ fn distribution_rows(sim: &Sim, view: &View, ascii: bool) -> Vec<Row> {
         None if continuous => "– (the form is for discrete time)".into(),
         None => "–".into(),
     }));
+    let suffix = match u {
+        Units::Lattice => String::new(),
+        _ => format!(" {}", u.symbol(Quantity::Time)),
+    };
     if let Some(f) = fit.filter(|f| f.mu > 0.0) {
         // (t−τ)^λ e^{−μt} peaks at t = τ + λ/μ; its mean is τ + (λ+1)/μ.
         out.push(
             Row::new(6, "fit peak")
-                .plain(format!("{:.2}", f.tau + f.lambda / f.mu))
-                .dim(format!("  mean {:.2}", f.tau + (f.lambda + 1.0) / f.mu)),
+                .plain(format!("{:.2}{}", u.time(f.tau + f.lambda / f.mu), suffix))
+                .dim(format!(
+                    "  mean {:.2}{}",
+                    u.time(f.tau + (f.lambda + 1.0) / f.mu),
+                    suffix
+                )),
         );
     }
     out.push(
@@ -277,6 +363,17 @@ fn distribution_rows(sim: &Sim, view: &View, ascii: bool) -> Vec<Row> {
             )
             .dim(format!("  vs {}", versus(view.overlay))),
     );
+    if let Some(d) = sim.data_shown() {
+        let n = count(d.sample.len() as u64);
+        out.push(match sim.stats.ks {
+            Some(ks) => Row::new(1, "data KS")
+                .plain(format!("D {:.3}  p {}", ks.distance, p_value(ks.p_value)))
+                .dim(format!("  (n {n})")),
+            None => Row::new(1, "data KS")
+                .plain("–")
+                .dim(format!("  ({n} headways, no model ones yet)")),
+        });
+    }
     if let Some((z, bins, name)) = max_z(sim) {
         out.push(
             Row::new(6, "max |z|")
@@ -288,7 +385,7 @@ fn distribution_rows(sim: &Sim, view: &View, ascii: bool) -> Vec<Row> {
 }
 
 /// The block errors: how many blocks, how long, and the blocks' flows.
-fn block_rows(sim: &Sim, ascii: bool) -> Vec<Row> {
+fn block_rows(sim: &Sim, ascii: bool, u: Units) -> Vec<Row> {
     let blocks = sim.blocks().blocks();
     let unit = sim.time_unit();
     if blocks.len() < MIN_BLOCKS {
@@ -300,7 +397,7 @@ fn block_rows(sim: &Sim, ascii: bool) -> Vec<Row> {
     }
     let flows: Vec<f64> = blocks
         .iter()
-        .map(|b| b.moves_per_site / b.steps.max(1) as f64)
+        .map(|b| u.flow(b.moves_per_site / b.steps.max(1) as f64))
         .collect();
     let (lo, hi) = flows
         .iter()
@@ -315,7 +412,10 @@ fn block_rows(sim: &Sim, ascii: bool) -> Vec<Row> {
         )),
         Row::new(6, "block J")
             .plain(sparkline(&flows))
-            .dim(format!("  {lo:.4}…{hi:.4}")),
+            .dim(match u {
+                Units::Lattice => format!("  {lo:.4}…{hi:.4}"),
+                _ => format!("  {lo:.0}…{hi:.0} {}", u.symbol(Quantity::Flow)),
+            }),
     ]
 }
 
@@ -343,14 +443,36 @@ fn session_rows(sim: &Sim) -> Vec<Row> {
 pub fn rows(sim: &Sim, view: &View, clock: &Clock, ascii: bool) -> Vec<Row> {
     let p = &sim.params;
     let s = sim.stats.summary.as_ref();
+    let u = view.units.units();
+    let (ring, dynamics) = match u {
+        Units::Lattice => (
+            format!(
+                "L {}  N {}  c {:.3}",
+                p.length(),
+                p.vehicles(),
+                p.realised_density()
+            ),
+            format!("Vmax {}  p {:.2}", p.vmax(), p.p()),
+        ),
+        // The ring in km, the density per km, Vmax in km/h.
+        _ => (
+            format!(
+                "L {:.2} km  N {}  c {:.1}/km",
+                u.show(Quantity::Length, p.length() as f64) / 1000.0,
+                p.vehicles(),
+                u.density(p.realised_density()),
+            ),
+            format!(
+                "Vmax {:.0} {}  p {:.2}",
+                u.speed(p.vmax() as f64),
+                u.symbol(Quantity::Speed),
+                p.p()
+            ),
+        ),
+    };
     let mut out = vec![
-        Row::new(0, "ring").plain(format!(
-            "L {}  N {}  c {:.3}",
-            p.length(),
-            p.vehicles(),
-            p.realised_density()
-        )),
-        Row::new(0, "dynamics").plain(format!("Vmax {}  p {:.2}", p.vmax(), p.p())),
+        Row::new(0, "ring").plain(ring),
+        Row::new(0, "dynamics").plain(dynamics),
         Row::new(2, "model")
             .plain(p.model().label())
             .dim("  M: next"),
@@ -362,9 +484,9 @@ pub fn rows(sim: &Sim, view: &View, clock: &Clock, ascii: bool) -> Vec<Row> {
             count(s.map_or(0, |s| s.samples))
         )),
     ];
-    out.extend(flow_rows(sim, ascii));
+    out.extend(flow_rows(sim, ascii, view.units.units()));
     out.extend(distribution_rows(sim, view, ascii));
-    out.extend(block_rows(sim, ascii));
+    out.extend(block_rows(sim, ascii, u));
     out.push(speed_row(sim, clock));
     out.extend(session_rows(sim));
     out
@@ -443,6 +565,8 @@ mod tests {
             export_dir: std::env::temp_dir(),
             ascii: false,
             theme: crate::tui::theme::Palette::Mono,
+            units: Default::default(),
+            data: None,
         });
         app.advance(steps);
         app

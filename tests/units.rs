@@ -1,0 +1,441 @@
+//! Road units (issue 17.1) and the user's data in the explorer (17.3, 17.4):
+//! every SI output is the lattice output of the same seed, converted by the
+//! usual reading (t·dt, J·3600/dt veh/h, c·1000/cell veh/km, g·cell m); the
+//! explorer's `u` key and `:units` switch its axes and stats live.
+
+use crate::util::{ns, stdout};
+use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
+use ns_tui::data::{DataUnit, Sample};
+use ns_tui::params::{Init, SimParams};
+use ns_tui::tui::app::{App, DataOverlay, Overlay, TMAX};
+use ns_tui::tui::theme::Palette;
+use ns_tui::tui::{Options, handle_event};
+use ns_tui::units::UnitsChoice;
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+use serde_json::Value;
+
+/// A small run of `cmd` with `extra` options, the same seed every time.
+fn run(cmd: &[&str], extra: &[&str]) -> String {
+    let mut args = cmd.to_vec();
+    args.extend_from_slice(extra);
+    stdout(&ns(&args))
+}
+
+/// The CSV as a header and rows of cells.
+fn table(text: &str) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+fn num(s: &str) -> f64 {
+    s.parse().unwrap()
+}
+
+/// Relative closeness for converted values (one multiplication apart).
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(1.0)
+}
+
+const HEADWAY: [&str; 11] = [
+    "headway",
+    "--vmax",
+    "2",
+    "--length",
+    "400",
+    "--warmup",
+    "300",
+    "--steps",
+    "800",
+    "--replicas",
+    "2",
+];
+
+#[test]
+fn headway_si_csv_is_the_lattice_table_converted() {
+    let lattice = run(&HEADWAY, &["--tmax", "12"]);
+    // `--units lattice` is the default, byte for byte.
+    assert_eq!(
+        run(&HEADWAY, &["--tmax", "12", "--units", "lattice"]),
+        lattice
+    );
+    let si = run(
+        &HEADWAY,
+        &[
+            "--tmax", "12", "--units", "si", "--dt", "0.5", "--cell", "5",
+        ],
+    );
+    let ((lh, lr), (sh, sr)) = (table(&lattice), table(&si));
+    assert_eq!(lh[0], "t");
+    assert_eq!(sh[0], "t_s");
+    // Every other column is a count or a probability: unchanged.
+    assert_eq!(lh[1..], sh[1..]);
+    assert_eq!(lr.len(), sr.len());
+    for (l, s) in lr.iter().zip(&sr) {
+        assert!(close(num(&s[0]), num(&l[0]) * 0.5), "{l:?} {s:?}");
+        assert_eq!(l[1..], s[1..]);
+    }
+}
+
+#[test]
+fn headway_si_json_converts_the_summary_and_records_the_units() {
+    let lattice: Value = serde_json::from_str(&run(&HEADWAY, &["--format", "json"])).unwrap();
+    let si: Value = serde_json::from_str(&run(
+        &HEADWAY,
+        &["--format", "json", "--units", "si", "--dt", "0.5"],
+    ))
+    .unwrap();
+    let u = &si["units"];
+    assert_eq!(u["system"], "si");
+    assert_eq!(u["cell_m"], 7.5);
+    assert_eq!(u["dt_s"], 0.5);
+    assert_eq!(u["flow"], "veh/h");
+    assert!(lattice.get("units").is_none());
+    let (ls, ss) = (&lattice["summary"], &si["summary"]);
+    let f = |v: &Value, k: &str| v[k].as_f64().unwrap();
+    // flow veh/h = J·3600/dt; mean headway s = steps·dt; μ per s = μ/dt.
+    assert!(close(f(ss, "flow"), f(ls, "flow") * 3600.0 / 0.5));
+    assert!(close(f(ss, "flow_stderr"), f(ls, "flow_stderr") * 7200.0));
+    assert!(close(f(ss, "mean_headway"), f(ls, "mean_headway") * 0.5));
+    assert!(close(f(ss, "most_probable"), f(ls, "most_probable") * 0.5));
+    assert!(close(f(&ss["fit"], "mu"), f(&ls["fit"], "mu") / 0.5));
+    assert!(close(
+        f(&ss["stationarity"], "flow_first_half"),
+        f(&ls["stationarity"], "flow_first_half") * 7200.0
+    ));
+    // The run's parameters and the replicas' statistics stay exact.
+    assert_eq!(si["params"], lattice["params"]);
+    assert_eq!(si["replica_data"], lattice["replica_data"]);
+    assert_eq!(
+        si["distribution"][3]["simulated"],
+        lattice["distribution"][3]["simulated"]
+    );
+    assert!(close(si["distribution"][3]["t"].as_f64().unwrap(), 1.5));
+}
+
+#[test]
+fn interpolated_sweep_theory_and_gaps_convert_too() {
+    // --crossing interpolated: bin edges in s, mean gross headway in s.
+    let cmd = [&HEADWAY[..], &["--crossing", "interpolated", "--tmax", "5"]].concat();
+    let l: Value = serde_json::from_str(&run(&cmd, &["--format", "json"])).unwrap();
+    let s: Value = serde_json::from_str(&run(
+        &cmd,
+        &["--format", "json", "--units", "si", "--dt", "2"],
+    ))
+    .unwrap();
+    let g = |v: &Value| v["summary"]["mean_gross_headway"].as_f64().unwrap();
+    assert!(close(g(&s), 2.0 * g(&l)));
+    let (lh, lr) = table(&run(&cmd, &[]));
+    let (sh, sr) = table(&run(&cmd, &["--units", "si", "--dt", "2"]));
+    assert_eq!((lh[0].as_str(), sh[0].as_str()), ("t", "t_s"));
+    assert!(close(num(&sr[4][0]), 2.0 * num(&lr[4][0])));
+
+    // sweep: density veh/km, flow veh/h, headways s.
+    let sweep = [
+        "sweep",
+        "--densities",
+        "0.2,0.4",
+        "--length",
+        "300",
+        "--warmup",
+        "200",
+        "--steps",
+        "400",
+        "--replicas",
+        "2",
+    ];
+    let (lh, lr) = table(&run(&sweep, &[]));
+    let (sh, sr) = table(&run(&sweep, &["--units", "si", "--cell", "5"]));
+    let col = |h: &[String], name: &str| h.iter().position(|c| c == name).unwrap();
+    for (lname, sname, factor) in [
+        ("density", "density_veh_per_km", 1000.0 / 5.0),
+        ("flow", "flow_veh_per_h", 3600.0),
+        ("mean_headway", "mean_headway_s", 1.0),
+    ] {
+        let (i, j) = (col(&lh, lname), col(&sh, sname));
+        for (a, b) in lr.iter().zip(&sr) {
+            assert!(
+                close(num(&b[j]), num(&a[i]) * factor),
+                "{sname}: {a:?} {b:?}"
+            );
+        }
+    }
+
+    // theory: t in s, exact flow in veh/h.
+    let th = ["theory", "--tmax", "6"];
+    let (_, lr) = table(&run(&th, &[]));
+    let (sh, sr) = table(&run(&th, &["--units", "si", "--dt", "0.25"]));
+    assert_eq!(sh, ["t_s", "eq12", "eq13", "eq18", "asep"]);
+    assert_eq!(num(&sr[6][0]), 1.5);
+    assert_eq!(lr[6][1..], sr[6][1..]);
+    let lj: Value = serde_json::from_str(&run(&th, &["--format", "json"])).unwrap();
+    let sj: Value = serde_json::from_str(&run(
+        &th,
+        &["--format", "json", "--units", "si", "--dt", "0.25"],
+    ))
+    .unwrap();
+    assert!(close(
+        sj["exact_flow"].as_f64().unwrap(),
+        lj["exact_flow"].as_f64().unwrap() * 3600.0 / 0.25
+    ));
+
+    // gaps: the gap in metres.
+    let gaps = [
+        "gaps",
+        "--length",
+        "200",
+        "--warmup",
+        "100",
+        "--steps",
+        "200",
+        "--replicas",
+        "2",
+        "--gmax",
+        "8",
+    ];
+    let (lh, lr) = table(&run(&gaps, &[]));
+    let (sh, sr) = table(&run(&gaps, &["--units", "si"]));
+    assert_eq!((lh[0].as_str(), sh[0].as_str()), ("g", "g_m"));
+    for (a, b) in lr.iter().zip(&sr) {
+        assert!(close(num(&b[0]), num(&a[0]) * 7.5));
+        assert_eq!(a[1..], b[1..]);
+    }
+}
+
+fn explorer(units: UnitsChoice, data: Option<DataOverlay>, dir: &std::path::Path) -> App {
+    let params = SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random).unwrap();
+    App::new(Options {
+        params,
+        warmup: 300,
+        export_dir: dir.to_path_buf(),
+        ascii: false,
+        theme: Palette::Mono,
+        units,
+        data,
+    })
+}
+
+fn screen(app: &App, w: u16, h: u16) -> String {
+    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
+    t.draw(|f| f.render_widget(app, f.area())).unwrap();
+    let buf = t.backend().buffer().clone();
+    (0..h)
+        .map(|y| (0..w).map(|x| buf[(x, y)].symbol()).collect::<String>())
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn press(app: &mut App, c: char) {
+    handle_event(
+        app,
+        &Event::Key(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE)),
+    );
+}
+
+const SI: UnitsChoice = UnitsChoice {
+    si: true,
+    cell_m: 7.5,
+    dt_s: 1.0,
+};
+
+#[test]
+fn the_explorer_in_si_units() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut app = explorer(SI, None, dir.path());
+    app.advance(3000);
+    insta::assert_snapshot!("si_120x40", screen(&app, 120, 40));
+    let mut fd = app.clone();
+    fd.apply(ns_tui::tui::keymap::Action::Fundamental);
+    let text = screen(&fd, 120, 40);
+    assert!(text.contains("veh/h against veh/km"), "{text}");
+    assert!(text.contains("c /km"), "{text}");
+}
+
+#[test]
+fn the_u_key_and_units_command_toggle_the_units_live() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut app = explorer(UnitsChoice::default(), None, dir.path());
+    app.advance(3000);
+    let lattice = screen(&app, 120, 40);
+    assert!(lattice.contains("t steps") && !lattice.contains("veh/h"));
+    press(&mut app, 'u');
+    assert!(app.view.units.si);
+    assert!(app.last_status().unwrap().starts_with("units: si"));
+    let si = screen(&app, 120, 40);
+    assert!(
+        si.contains("t s ") && si.contains("veh/h") && si.contains("veh/km"),
+        "{si}"
+    );
+    // The stats panel's flow is the lattice flow × 3600 (1 s steps).
+    let j = app.sim.stats.summary.as_ref().unwrap().flow.unwrap();
+    assert!(si.contains(&format!("{:.0}±", j * 3600.0)), "{si}");
+    // Back: the screen is the lattice one again, except the footer's message.
+    press(&mut app, 'u');
+    let back = screen(&app, 120, 40);
+    let body = |s: &str| s.lines().take(38).collect::<Vec<_>>().join("\n");
+    assert_eq!(body(&back), body(&lattice));
+    // The prompt command does the same, and refuses a bad value.
+    app.run_command("units si");
+    assert!(app.view.units.si);
+    app.run_command("units km");
+    assert!(app.last_status().unwrap().contains("lattice or si"));
+    assert!(app.view.units.si);
+    app.run_command("units lattice");
+    assert!(!app.view.units.si);
+}
+
+#[test]
+fn export_in_si_has_the_units_object_and_converted_columns() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut app = explorer(SI, None, dir.path());
+    app.advance(2000);
+    let (csv, json, _) = app.export_documents();
+    assert!(csv.starts_with("t_s,count,simulated"), "{csv}");
+    let doc: Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(doc["units"]["system"], "si");
+    assert_eq!(doc["units"]["time"], "s");
+    let j = app.sim.stats.summary.as_ref().unwrap().flow.unwrap();
+    assert!(close(doc["summary"]["flow"].as_f64().unwrap(), j * 3600.0));
+    // The `e` key writes those files.
+    app.apply(ns_tui::tui::keymap::Action::Export);
+    let files: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+    assert_eq!(files.len(), 2);
+    for f in files {
+        let text = std::fs::read_to_string(f.unwrap().path()).unwrap();
+        assert!(text.starts_with("t_s,") || text.contains("\"units\""));
+    }
+}
+
+/// Headways of another run of the same model at a higher density, in
+/// steps: data the explorer must tell from its own.
+fn data() -> DataOverlay {
+    let params = SimParams::new(1, 0.5, 0.5, 400, 9, Init::Random).unwrap();
+    let mut sim = ns_tui::measure::Simulation::new(&params, ns_tui::measure::DetectorMode::All);
+    sim.warm_up(300);
+    sim.run(300);
+    let h = sim.histogram();
+    let values: Vec<f64> = (0..=TMAX as usize)
+        .flat_map(|t| std::iter::repeat_n(t as f64, h.count(t) as usize))
+        .collect();
+    DataOverlay::new(Sample::from_values(values, DataUnit::Steps, 1.0))
+}
+
+#[test]
+fn the_data_overlay_has_its_marker_legend_and_ks() {
+    let dir = tempfile::tempdir().unwrap();
+    let overlay = data();
+    let total: f64 = overlay.probabilities.iter().sum();
+    assert!((total - 1.0).abs() < 1e-12, "{total}");
+    let mut app = explorer(UnitsChoice::default(), Some(overlay), dir.path());
+    app.advance(3000);
+    let text = screen(&app, 120, 40);
+    insta::assert_snapshot!("data_overlay_120x40", text);
+    assert!(text.contains("○ data"), "{text}");
+    assert!(text.contains('○'));
+    // KS is that of the library on the same histograms: the data (c = 0.5)
+    // differ from the model (c = 0.25) beyond doubt.
+    let ks = app.sim.stats.ks.expect("a KS comparison");
+    let expect = ns_tui::data::ks_model_data(
+        app.sim.ring.histogram(),
+        &app.sim.data.as_ref().unwrap().sample,
+    )
+    .unwrap();
+    assert_eq!(ks, expect);
+    assert!(ks.p_value < 1e-6, "{ks:?}");
+    assert!(text.contains(&format!("D {:.3}", ks.distance)), "{text}");
+    // The same model's own headways as data: not told apart.
+    let own: Vec<f64> = (0..=TMAX as usize)
+        .flat_map(|t| std::iter::repeat_n(t as f64, app.sim.ring.histogram().count(t) as usize))
+        .collect();
+    let mut same = explorer(
+        UnitsChoice::default(),
+        Some(DataOverlay::new(Sample::from_values(
+            own,
+            DataUnit::Steps,
+            1.0,
+        ))),
+        dir.path(),
+    );
+    same.advance(3000);
+    assert_eq!(same.sim.stats.ks.unwrap().distance, 0.0);
+}
+
+#[test]
+fn t_cycles_the_lognormal_and_gamma_fits_with_their_legends() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut app = explorer(UnitsChoice::default(), None, dir.path());
+    app.advance(3000);
+    let h = app.sim.ring.histogram().clone();
+    let values = ns_tui::data::fit::weighted_histogram(&h);
+    for (overlay, legend) in [
+        (Overlay::Lognormal, "lognormal fit (ML)"),
+        (Overlay::Gamma, "gamma fit (ML)"),
+    ] {
+        while app.view.overlay != overlay {
+            app.apply(ns_tui::tui::keymap::Action::Theory);
+        }
+        let curve = app.sim.stats.curve.clone().expect("a fitted curve");
+        // The fit of the model's headways with the paper's shift τ = 1,
+        // on whole steps: what the library fits, and normalised.
+        let (expect, below): (Vec<f64>, f64) = match overlay {
+            Overlay::Lognormal => {
+                let f = ns_tui::data::fit_lognormal(&values, 1.0).unwrap();
+                let v = (0..=TMAX as usize)
+                    .map(|t| f.step_probability(t as f64))
+                    .collect();
+                (v, f.cdf(TMAX as f64 + 0.5))
+            }
+            _ => {
+                let f = ns_tui::data::fit_gamma(&values, 1.0).unwrap();
+                let v = (0..=TMAX as usize)
+                    .map(|t| f.step_probability(t as f64))
+                    .collect();
+                (v, f.cdf(TMAX as f64 + 0.5))
+            }
+        };
+        assert_eq!(curve, expect);
+        // Normalised: the whole-step bins add up to the law's mass below
+        // TMAX + ½ (nothing below the shift), which is nearly all of it.
+        let total: f64 = curve.iter().sum();
+        assert!(
+            (total - below).abs() < 1e-12,
+            "{overlay:?}: {total} {below}"
+        );
+        assert!(below > 0.999, "{overlay:?}: {below}");
+        let text = screen(&app, 120, 40);
+        assert!(text.contains(legend), "{text}");
+    }
+}
+
+#[test]
+fn explorer_flags_are_validated() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("h.txt");
+    std::fs::write(&file, "2.1\n3\n").unwrap();
+    let file = file.to_str().unwrap();
+    for (args, expect) in [
+        (&["--units", "si", "--cell", "0"][..], "--cell"),
+        (&["--cell", "5"][..], "--cell applies only with --units si"),
+        (&["--data", "/nonexistent/h.txt"][..], "--data"),
+        (
+            &[
+                "record", "--keys", file, "--out", "x.cast", "--units", "si", "--dt", "NaN",
+            ][..],
+            "--dt",
+        ),
+        (
+            &["--model", "asep", "--data", file][..],
+            "--data is drawn on the whole-step grid",
+        ),
+    ] {
+        let o = ns(args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(expect), "{args:?}: {err}");
+    }
+}
