@@ -22,6 +22,8 @@ fn themed(w: u16, h: u16, theme: Palette) -> ratatui::buffer::Buffer {
         export_dir: std::env::temp_dir(),
         ascii: false,
         theme,
+        units: Default::default(),
+        data: None,
     });
     app.advance(400);
     let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
@@ -191,6 +193,8 @@ fn the_theme_prompt_switches_colours_live() {
         export_dir: std::env::temp_dir(),
         ascii: false,
         theme: Palette::Dark,
+        units: Default::default(),
+        data: None,
     });
     app.advance(400);
     app.run_command("theme light");
@@ -222,6 +226,8 @@ fn themed_after(steps: u64, theme: Palette) -> ratatui::buffer::Buffer {
         export_dir: std::env::temp_dir(),
         ascii: false,
         theme,
+        units: Default::default(),
+        data: None,
     });
     app.advance(steps);
     let mut t = Terminal::new(TestBackend::new(120, 40)).unwrap();
