@@ -22,6 +22,7 @@ mod shards;
 mod signals;
 mod statistics;
 mod tui;
+mod tui_gaps;
 mod tui_models;
 mod tui_papercuts;
 mod user_data;

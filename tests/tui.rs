@@ -64,6 +64,10 @@ fn states() -> Vec<(&'static str, App)> {
     let mut app = app_with(1, true);
     app.advance(3000);
     out.push(("default", app.clone()));
+    // The gap distribution of the same run, with the exact ring law.
+    let mut gaps = app.clone();
+    gaps.apply(Action::Gaps);
+    out.push(("gaps", gaps));
     let mut help = app.clone();
     help.apply(Action::Help);
     out.push(("help", help));

@@ -184,6 +184,18 @@ impl Detector {
     /// step vehicle `i` crosses bonds `x..x+v` (no bond twice), and a
     /// follower never crosses a bond its leader crosses in the same step.
     pub fn run<E: ParallelUpdate>(&mut self, road: &mut E, steps: u64) {
+        self.run_observed(road, steps, |_| {});
+    }
+
+    /// [`Self::run`], calling `each` with the road after every step (the
+    /// explorer's gap counts). One loop for both: `run`'s empty observer
+    /// compiles away, and the per-call flush is paid once, not per step.
+    pub fn run_observed<E: ParallelUpdate>(
+        &mut self,
+        road: &mut E,
+        steps: u64,
+        mut each: impl FnMut(&E),
+    ) {
         let l = road.params().length();
         for _ in 0..steps {
             if self.clock == MAX_CLOCK {
@@ -243,6 +255,7 @@ impl Detector {
                     self.moves += road.speeds().iter().map(|&v| v as u64).sum::<u64>();
                 }
             }
+            each(road);
         }
         for s in &mut self.scratch {
             s.flush();

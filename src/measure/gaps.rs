@@ -34,9 +34,12 @@ impl GapStats {
 /// The gaps of `positions` (vehicles in cyclic order on a ring of `length`
 /// sites) added to `counts`; gaps past the last entry go to `overflow`.
 pub fn count_gaps(positions: &[u32], length: u32, counts: &mut [u64], overflow: &mut u64) {
-    let n = positions.len();
-    for i in 0..n {
-        let (x, ahead) = (positions[i], positions[(i + 1) % n]);
+    let (Some(&first), Some(&last)) = (positions.first(), positions.last()) else {
+        return;
+    };
+    let mut add = |x: u32, ahead: u32| {
+        // Only the pair across site 0 wraps. No `%`: a division per vehicle
+        // costs more than the engine's whole update of it.
         let gap = if ahead > x {
             ahead - x - 1
         } else {
@@ -46,7 +49,12 @@ pub fn count_gaps(positions: &[u32], length: u32, counts: &mut [u64], overflow: 
             Some(c) => *c += 1,
             None => *overflow += 1,
         }
+    };
+    for w in positions.windows(2) {
+        add(w[0], w[1]);
     }
+    // The last vehicle's leader is the first (itself when it is alone).
+    add(last, first);
 }
 
 /// Replica `k`: `warmup` time units, then the gaps of every vehicle after
@@ -106,5 +114,11 @@ mod tests {
         let mut c = vec![0u64; 2];
         count_gaps(&[0, 7], 10, &mut c, &mut over);
         assert_eq!((c, over), (vec![0, 0], 2));
+        // Alone on the ring: the other L − 1 sites.
+        let mut c = vec![0u64; 10];
+        count_gaps(&[4], 10, &mut c, &mut over);
+        assert_eq!(c[9], 1);
+        count_gaps(&[], 10, &mut c, &mut over);
+        assert_eq!(c.iter().sum::<u64>(), 1);
     }
 }

@@ -231,6 +231,41 @@ impl Simulation {
         }
     }
 
+    /// [`Self::run`] one time unit at a time, calling `each` with the
+    /// positions after every unit (the explorer's gap counts); the same
+    /// ring and headways as one `run(units)`. The unit histogram of the
+    /// continuous detectors is rebuilt once, at the end.
+    pub fn run_observed(&mut self, units: u64, mut each: impl FnMut(&[u32])) {
+        match self {
+            Simulation::Road { road, detector } => {
+                detector.run_observed(road, units, |r| each(r.positions()))
+            }
+            Simulation::Interpolated {
+                road,
+                detector,
+                units: hist,
+            } => {
+                for _ in 0..units {
+                    detector.run(road, 1);
+                    each(road.positions());
+                }
+                let g = detector.gross();
+                *hist = unit_histogram(&g.counts, g.overflow, detector.width());
+            }
+            Simulation::Asep {
+                asep,
+                detector,
+                units: hist,
+            } => {
+                for _ in 0..units {
+                    detector.run(asep, 1);
+                    each(asep.positions());
+                }
+                *hist = unit_histogram(detector.counts(), detector.overflow(), detector.width());
+            }
+        }
+    }
+
     /// Forgets the headways and the flow (the ring runs on, and the last
     /// crossings are kept).
     pub fn clear(&mut self) {
@@ -333,4 +368,36 @@ fn unit_histogram(counts: &[u64], overflow: u64, width: f64) -> Histogram {
         h.add_many(unit(counts.len()).max(1), overflow);
     }
     h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::{Init, Model};
+
+    /// Observing every unit changes nothing: the same ring and headways as
+    /// one run, for every pairing, and `each` sees every unit's positions.
+    #[test]
+    fn run_observed_is_run_one_unit_at_a_time() {
+        let ns = SimParams::new(1, 0.3, 0.3, 60, 5, Init::Random).unwrap();
+        let asep = ns.clone().with_model(Model::Asep).unwrap();
+        for (params, crossing) in [
+            (&ns, Crossing::Step),
+            (&ns, Crossing::Interpolated),
+            (&asep, Crossing::Step),
+        ] {
+            let make = || Simulation::replica(params, 2, DetectorMode::All, crossing, None);
+            let (mut a, mut b, mut c) = (make(), make(), make());
+            a.run(40);
+            let mut seen = Vec::new();
+            b.run_observed(40, |x| seen.push(x.to_vec()));
+            assert_eq!(a.positions(), b.positions());
+            assert_eq!(a.histogram(), b.histogram());
+            assert_eq!(seen.len(), 40);
+            for (k, x) in seen.iter().enumerate() {
+                c.run(1);
+                assert_eq!(c.positions(), &x[..], "unit {k}");
+            }
+        }
+    }
 }

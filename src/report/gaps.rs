@@ -3,7 +3,7 @@
 
 use crate::measure::{GapStats, gap_probabilities};
 use crate::params::{Init, SimParams};
-use crate::theory::{Curve, has_curve, ns_gap_law, ns_ring_gap_law};
+use crate::theory::{Curve, gap_law_for, has_curve, ns_gap_law};
 use serde::{Deserialize, Serialize};
 
 /// One row: measured `P(g)` with its error, and the exact laws where they
@@ -71,9 +71,7 @@ impl GapReport {
     ) -> GapReport {
         let exact = has_curve(sim, Curve::Eq18);
         let (p, c) = (sim.p(), sim.realised_density());
-        let ring = exact
-            .then(|| ns_ring_gap_law(p, sim.length(), sim.vehicles(), gmax).ok())
-            .flatten();
+        let ring = gap_law_for(sim, gmax);
         let eq2 = exact.then(|| ns_gap_law(p, c, gmax).ok()).flatten();
         let est = gap_probabilities(replicas, gmax as usize + 1);
         let distribution: Vec<GapRow> = (0..=gmax)

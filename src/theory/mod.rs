@@ -111,6 +111,34 @@ pub fn ring_law_for(params: &SimParams, tmax: u32) -> Option<Vec<f64>> {
         .flatten()
 }
 
+/// The exact gap law of the ring simulated, `P_L(g)` at `g = 0..=gmax`
+/// ([`ns_ring_gap_law`], from the canonical stationary measure): NS with
+/// Vmax = 1 and p < 1, the models for which eq. (18) exists. The one rule
+/// for `ns-tui gaps` and the explorer's gaps panel.
+pub fn gap_law_for(params: &SimParams, gmax: u32) -> Option<Vec<f64>> {
+    has_curve(params, Curve::Eq18)
+        .then(|| ns_ring_gap_law(params.p(), params.length(), params.vehicles(), gmax).ok())
+        .flatten()
+}
+
+/// Why [`gap_law_for`] has no law for `params` (`None` when it has one),
+/// as the front ends show it.
+pub fn no_gap_law_reason(params: &SimParams) -> Option<&'static str> {
+    if has_curve(params, Curve::Eq18) {
+        return None;
+    }
+    Some(match (params.model(), no_theory(params)) {
+        // The road is frozen in its initial configuration: its gaps are
+        // those of the start, not of a stationary state.
+        (_, Some(NoTheory::Frozen)) => "nothing moves at p = 1, the gaps stay as they started",
+        (Model::Vdr { .. }, _) => "no exact gap law for vdr",
+        // The ASEP's stationary measure on the ring is uniform, so its gap
+        // law is known in closed form, but no front end tabulates it yet.
+        (Model::Asep, _) => "no gap law tabulated for the ASEP",
+        _ => "no exact gap law for Vmax > 1",
+    })
+}
+
 /// The exact fundamental diagram J(c) at the model's p, where it is known.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum FlowCurve {

@@ -35,6 +35,7 @@ pub enum Action {
     Prompt,
     Pin,
     Fundamental,
+    Gaps,
     Errors,
     Mouse,
 }
@@ -266,6 +267,13 @@ pub const KEYMAP: &[Binding] = &[
         help: "flow-density diagram / P(t)",
         hint: Some(("J(c)", 1)),
         action: Action::Fundamental,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('g'), NONE)],
+        label: "g",
+        help: "gap distribution / P(t)",
+        hint: Some(("gaps", 2)),
+        action: Action::Gaps,
     },
     Binding {
         keys: &[(KeyCode::Char('w'), NONE)],

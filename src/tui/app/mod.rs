@@ -14,7 +14,7 @@ pub mod view;
 
 pub use clock::{Clock, SPEEDS};
 pub use editor::{Edit, LineEditor};
-pub use sim::{EMPTY, FdPoint, HISTORY, RingCurve, Sim, Stats};
+pub use sim::{EMPTY, FdPoint, GapView, HISTORY, RingCurve, Sim, Stats};
 pub use view::{Chart, ErrorStyle, Mode, Pinned, STATUS_LIFE, Status, View, WARMING};
 
 use super::keymap::Action;
@@ -35,6 +35,9 @@ const UPDATES_PER_FRAME: u64 = 6_000_000;
 pub const DEFAULT_WARMUP: u64 = 300;
 /// Headways tabulated for theory, distance and export.
 pub const TMAX: u32 = 200;
+/// Gaps (empty sites in front of a vehicle) counted one by one; longer
+/// ones are counted together (the gaps panel's tail past its range).
+pub const GMAX: u32 = 200;
 
 /// Which curve is drawn over the histogram.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -260,6 +263,7 @@ impl App {
             | Action::PanRight
             | Action::Compress
             | Action::Fundamental
+            | Action::Gaps
             | Action::Errors
             | Action::Mouse) => self.apply_view(view),
         }
@@ -300,8 +304,8 @@ impl App {
             }
             Action::Fundamental => {
                 self.view.chart = match self.view.chart {
-                    Chart::Histogram => Chart::Fundamental,
                     Chart::Fundamental => Chart::Histogram,
+                    Chart::Histogram | Chart::Gaps => Chart::Fundamental,
                 };
                 let n = self.sim.visited.len();
                 self.say(match self.view.chart {
@@ -309,7 +313,20 @@ impl App {
                         "flow J against density c: {n} point{} measured this session (f: back to P(t))",
                         if n == 1 { "" } else { "s" }
                     ),
-                    Chart::Histogram => "P(t) histogram (f: flow-density diagram)".to_string(),
+                    _ => "P(t) histogram (f: flow-density diagram)".to_string(),
+                });
+            }
+            Action::Gaps => {
+                self.view.chart = match self.view.chart {
+                    Chart::Gaps => Chart::Histogram,
+                    Chart::Histogram | Chart::Fundamental => Chart::Gaps,
+                };
+                self.say(match self.view.chart {
+                    Chart::Gaps => format!(
+                        "gaps: empty sites in front of each vehicle, counted every {} steps (g: back to P(t))",
+                        sim::GAP_EVERY
+                    ),
+                    _ => "P(t) histogram (g: gap distribution)".to_string(),
                 });
             }
             Action::Errors => {

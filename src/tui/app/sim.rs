@@ -3,8 +3,11 @@
 //! one module that owns the ring and its detector, paired by type
 //! ([`Simulation`]) for every model.
 
-use super::{Overlay, TMAX};
-use crate::measure::{Block, Blocks, DetectorMode, Simulation, Summary};
+use super::{GMAX, Overlay, TMAX};
+use crate::measure::{
+    Block, Blocks, DetectorMode, GapStats, MIN_BLOCKS, Simulation, Summary, count_gaps,
+    gap_probabilities,
+};
 use crate::params::{Model, SimParams};
 use crate::theory::{self, Curve, TheoryTable};
 use std::collections::VecDeque;
@@ -18,6 +21,13 @@ pub const EMPTY: u8 = u8::MAX;
 const BLOCK_STEPS: u64 = 250;
 /// Blocks kept before pairs are merged (see [`Blocks`]).
 const MAX_BLOCKS: usize = 32;
+/// Gaps are counted after every `GAP_EVERY`-th measured step. Counting all
+/// N gaps costs about what the NS update of N vehicles does (measured at
+/// L 1000, c 0.25: +20–50 % per step counting every step, +5–10 % at 4), and
+/// configurations a few steps apart are nearly the same (a gap changes by
+/// at most Vmax per step), so every 4th step loses little information; the
+/// errors come from blocks of time either way.
+pub const GAP_EVERY: u64 = 4;
 
 /// Statistics derived from the detector, refreshed after the simulation
 /// advances (never while drawing).
@@ -35,15 +45,33 @@ pub struct Stats {
     /// max_t |simulated − curve| for the drawn curve.
     pub distance: Option<f64>,
     pub most_probable_theory: Option<usize>,
+    /// The gap distribution: measured P(g), its errors from the same blocks
+    /// of time, and the exact law of the ring where there is one.
+    pub gaps: GapView,
 }
 
-/// The exact ring law tabulated for one (p, L, N), so that it is computed
-/// once per change of parameters, not every frame.
+/// What the gaps panel draws, at `g = 0..=GMAX` empty sites.
+#[derive(Debug, Clone, Default)]
+pub struct GapView {
+    /// Gaps counted (vehicles × measured steps).
+    pub samples: u64,
+    /// Gaps longer than [`GMAX`], in `samples` but not in `probabilities`.
+    pub overflow: u64,
+    pub probabilities: Vec<f64>,
+    pub stderr: Option<Vec<f64>>,
+    /// The exact ring law ([`theory::gap_law_for`]).
+    pub law: Option<Vec<f64>>,
+    /// max_g |measured − law|.
+    pub distance: Option<f64>,
+}
+
+/// An exact ring law (of headways, or of gaps) tabulated for one (p, L, N),
+/// so that it is computed once per change of parameters, not every frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RingCurve {
     /// `p` (as bits, exactly), L and N.
     pub key: (u64, u32, u32),
-    /// `P_L(t)` at `t = 0..=TMAX`.
+    /// `P_L(t)` at `t = 0..=TMAX` (gaps: `P_L(g)`, `g = 0..=GMAX`).
     pub curve: Vec<f64>,
 }
 
@@ -104,6 +132,25 @@ pub struct Sim {
     block_mark: (u64, f64, Vec<u64>, u64),
     /// Every density measured this session (one point per parameter set).
     pub visited: Vec<FdPoint>,
+    /// The exact gap law of the ring, kept while (p, L, N) stay.
+    pub gap_law: Option<RingCurve>,
+    /// Gap counts of the finished blocks of time (merged in step with
+    /// `blocks`), and of the block being filled: every vehicle's gap after
+    /// every measured step.
+    gap_blocks: Vec<GapStats>,
+    gap_block: GapStats,
+    /// Measured steps since the gaps were last cleared.
+    gap_clock: u64,
+}
+
+/// No gaps counted yet.
+fn no_gaps() -> GapStats {
+    GapStats {
+        replica: 0,
+        steps: 0,
+        counts: vec![0; GMAX as usize + 1],
+        overflow: 0,
+    }
 }
 
 impl Sim {
@@ -125,6 +172,10 @@ impl Sim {
             blocks: Blocks::new(BLOCK_STEPS, MAX_BLOCKS),
             block_mark: (0, 0.0, Vec::new(), 0),
             visited: Vec::new(),
+            gap_law: None,
+            gap_blocks: Vec::new(),
+            gap_block: no_gaps(),
+            gap_clock: 0,
         };
         sim.restart();
         sim
@@ -154,6 +205,10 @@ impl Sim {
         {
             self.ring_law =
                 theory::ring_law_for(&self.params, TMAX).map(|curve| RingCurve { key, curve });
+        }
+        if self.gap_law.as_ref().is_none_or(|r| r.key != key) {
+            self.gap_law =
+                theory::gap_law_for(&self.params, GMAX).map(|curve| RingCurve { key, curve });
         }
         self.asep_exact = theory::has_curve(&self.params, Curve::AsepExact).then(|| {
             let mut v = vec![0.0];
@@ -185,18 +240,35 @@ impl Sim {
         }
     }
 
-    /// Forgets the headways and blocks measured so far (the road runs on).
+    /// Forgets the headways, gaps and blocks measured so far (the road
+    /// runs on).
     pub fn clear_measurement(&mut self) {
         self.ring.clear();
-        self.blocks = Blocks::new(BLOCK_STEPS, MAX_BLOCKS);
-        self.block_mark = (0, 0.0, Vec::new(), 0);
+        self.clear_blocks();
     }
 
-    /// A new detector (the histogram starts again).
+    /// A new detector (the histogram and the gaps start again, in new
+    /// blocks).
     pub fn set_detector(&mut self, mode: DetectorMode) {
         self.ring.set_mode(mode);
+        self.clear_blocks();
+    }
+
+    fn clear_blocks(&mut self) {
         self.blocks = Blocks::new(BLOCK_STEPS, MAX_BLOCKS);
         self.block_mark = (0, 0.0, Vec::new(), 0);
+        self.gap_blocks.clear();
+        self.gap_block = no_gaps();
+        self.gap_clock = 0;
+    }
+
+    /// The gaps counted since the last clear, all blocks together.
+    pub fn gap_counts(&self) -> GapStats {
+        let mut all = self.gap_block.clone();
+        for b in &self.gap_blocks {
+            add_gaps(&mut all, b);
+        }
+        all
     }
 
     fn snapshot(&mut self) {
@@ -240,7 +312,20 @@ impl Sim {
                 .saturating_sub(self.ring.steps())
                 .max(1);
             let n = left.min(to_block);
-            self.ring.run(n);
+            // Every vehicle's gap after every GAP_EVERY-th measured step,
+            // counted from the clear, so frames and blocks cut nothing.
+            let (length, gaps, clock) = (
+                self.params.length(),
+                &mut self.gap_block,
+                &mut self.gap_clock,
+            );
+            self.ring.run_observed(n, |x| {
+                *clock += 1;
+                if (*clock).is_multiple_of(GAP_EVERY) {
+                    count_gaps(x, length, &mut gaps.counts, &mut gaps.overflow);
+                    gaps.steps += 1;
+                }
+            });
             left -= n;
             if self.ring.steps() >= self.block_mark.0 + self.blocks.block_steps() {
                 self.close_block();
@@ -268,6 +353,66 @@ impl Sim {
         };
         self.block_mark = (self.ring.steps(), self.moves_per_site(), counts, h.total());
         self.blocks.push(block);
+        self.gap_blocks
+            .push(std::mem::replace(&mut self.gap_block, no_gaps()));
+        // The gap blocks stay the headway blocks' twins: merged in pairs
+        // when those are.
+        if self.gap_blocks.len() > self.blocks.blocks().len() {
+            let old = std::mem::take(&mut self.gap_blocks);
+            for pair in old.chunks(2) {
+                let mut a = pair[0].clone();
+                if let Some(b) = pair.get(1) {
+                    add_gaps(&mut a, b);
+                }
+                self.gap_blocks.push(a);
+            }
+            debug_assert_eq!(self.gap_blocks.len(), self.blocks.blocks().len());
+        }
+    }
+
+    /// The gap view: measured P(g), errors from the blocks of time (the
+    /// ratio estimator, as for P(t)), the exact law and the distance.
+    fn gap_view(&self) -> GapView {
+        let all = self.gap_counts();
+        let samples = all.samples();
+        let len = GMAX as usize + 1;
+        let probabilities: Vec<f64> = all
+            .counts
+            .iter()
+            .map(|&n| {
+                if samples > 0 {
+                    n as f64 / samples as f64
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let stderr = (self.gap_blocks.len() >= MIN_BLOCKS).then(|| {
+            gap_probabilities(&self.gap_blocks, len)
+                .iter()
+                .map(|e| e.stderr.unwrap_or(0.0))
+                .collect()
+        });
+        let law = self
+            .gap_law
+            .as_ref()
+            .filter(|r| r.key == RingCurve::key(&self.params))
+            .filter(|_| theory::no_gap_law_reason(&self.params).is_none())
+            .map(|r| r.curve.clone());
+        let distance = law.as_ref().filter(|_| samples > 0).map(|l| {
+            l.iter()
+                .zip(&probabilities)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
+        });
+        GapView {
+            samples,
+            overflow: all.overflow,
+            probabilities,
+            stderr,
+            law,
+            distance,
+        }
     }
 
     /// The tabulated values of `curve` at `t = 0..=TMAX`, if it exists for
@@ -339,7 +484,17 @@ impl Sim {
             curve,
             distance,
             most_probable_theory,
+            gaps: self.gap_view(),
         };
+    }
+}
+
+/// Adds the counts of `b` to `a`.
+fn add_gaps(a: &mut GapStats, b: &GapStats) {
+    a.steps += b.steps;
+    a.overflow += b.overflow;
+    for (x, y) in a.counts.iter_mut().zip(&b.counts) {
+        *x += y;
     }
 }
 

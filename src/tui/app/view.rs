@@ -59,6 +59,8 @@ pub enum Chart {
     Histogram,
     /// The flow-density diagram of the densities visited this session.
     Fundamental,
+    /// The distance-headway (gap) distribution of the running ring.
+    Gaps,
 }
 
 /// How long a message stays in the footer, in the app's clock (the event

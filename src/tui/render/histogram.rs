@@ -22,7 +22,7 @@ const MIN_T: usize = 10;
 /// Widest column per headway (wider bars say nothing more).
 const MAX_COL: usize = 8;
 /// Columns of the y labels.
-const LABEL_W: u16 = 8;
+pub(super) const LABEL_W: u16 = 8;
 
 /// The smallest t with at least [`QUANTILE`] of `probs` at or below it (of
 /// the simulated histogram; with no samples, of the curve), at least
@@ -383,11 +383,11 @@ fn messages(sim: &Sim, chart: &Chart, buf: &mut Buffer) {
 }
 
 /// The plot area with its geometry: the drawing steps, each over the
-/// columns of [`columns`].
-struct Chart<'a> {
-    plot: Rect,
-    g: Geometry,
-    theme: &'a Theme,
+/// columns of [`columns`] (the gaps panel draws with them too).
+pub(super) struct Chart<'a> {
+    pub(super) plot: Rect,
+    pub(super) g: Geometry,
+    pub(super) theme: &'a Theme,
 }
 
 impl Chart<'_> {
@@ -401,7 +401,7 @@ impl Chart<'_> {
         self.plot.x + self.g.x(t) as u16
     }
 
-    fn bars(&self, cols: &[ColumnRows], buf: &mut Buffer) {
+    pub(super) fn bars(&self, cols: &[ColumnRows], buf: &mut Buffer) {
         let (theme, bar_w) = (self.theme, self.g.bar_w as u16);
         for c in cols {
             let x0 = self.x0(c.t);
@@ -425,7 +425,7 @@ impl Chart<'_> {
         }
     }
 
-    fn errors(&self, cols: &[ColumnRows], style: ErrorStyle, buf: &mut Buffer) {
+    pub(super) fn errors(&self, cols: &[ColumnRows], style: ErrorStyle, buf: &mut Buffer) {
         let (g, theme) = (&self.g, self.theme);
         for c in cols {
             let Some((r0, r1)) = c.error else { continue };
@@ -458,7 +458,7 @@ impl Chart<'_> {
 
     /// The pinned histogram (at the bar's right edge when it is wide) and
     /// the curve (in its middle, drawn last: on top).
-    fn markers(&self, cols: &[ColumnRows], buf: &mut Buffer) {
+    pub(super) fn markers(&self, cols: &[ColumnRows], buf: &mut Buffer) {
         let (bar_w, theme) = (self.g.bar_w as u16, self.theme);
         for c in cols {
             let x0 = self.x0(c.t);
@@ -475,7 +475,7 @@ impl Chart<'_> {
 
     /// Top, middle and bottom labels in the `LABEL_W` columns from `x`; an
     /// empty chart says 0 only.
-    fn y_axis(&self, x: u16, buf: &mut Buffer) {
+    pub(super) fn y_axis(&self, x: u16, buf: &mut Buffer) {
         let (g, plot) = (&self.g, self.plot);
         let mut labels = vec![(plot.height - 1, if g.log { None } else { Some(0.0) })];
         if g.ymax.is_some() {
@@ -494,7 +494,7 @@ impl Chart<'_> {
     }
 
     /// The x axis, its ticks, and `unit` below the y labels (from `x`).
-    fn x_axis(&self, x: u16, unit: &str, buf: &mut Buffer) {
+    pub(super) fn x_axis(&self, x: u16, unit: &str, buf: &mut Buffer) {
         let (plot, dim) = (self.plot, self.theme.dim());
         let y = plot.y + plot.height;
         let axis: String = std::iter::repeat_n('─', plot.width as usize).collect();

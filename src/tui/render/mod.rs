@@ -4,6 +4,7 @@
 
 mod footer;
 pub mod fundamental;
+pub mod gaps;
 mod help;
 pub mod histogram;
 pub mod layout;
@@ -77,6 +78,7 @@ fn draw(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
         Chart::Histogram => {
             histogram::HistogramPanel { sim, view, theme }.render(panels.chart, buf)
         }
+        Chart::Gaps => gaps::GapsPanel { sim, view, theme }.render(panels.chart, buf),
     }
     let rows = stats::rows(sim, view, &app.clock, theme.ascii);
     stats::StatsPanel { rows, theme }.render(panels.side, buf);
