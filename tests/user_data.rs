@@ -321,3 +321,23 @@ fn headway_data_column_and_comparison() {
     b.extend(["--format", "json"]);
     assert!(json(&ns(&b)).get("data").is_none());
 }
+
+/// Data the model cannot describe are not calibrated silently: an estimate
+/// on the edge of the range, no goodness of fit, or errors of zero from a
+/// degenerate bootstrap each say so on stderr (the JSON is still written).
+#[test]
+fn degenerate_data_are_calibrated_with_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, text, says) in [
+        ("ones.txt", "1\n".repeat(30), "at the edge of the range"),
+        ("fives.txt", "5\n".repeat(30), "errors are not meaningful"),
+    ] {
+        let f = dir.path().join(name);
+        std::fs::write(&f, text).unwrap();
+        let o = crate::util::ns(&["calibrate", "--data", f.to_str().unwrap(), "--vmax", "1"]);
+        assert!(o.status.success(), "{name}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(says), "{name}: {err}");
+        assert!(err.contains("no goodness of fit"), "{name}: {err}");
+    }
+}

@@ -183,12 +183,28 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
     let bar = progress(plan_points(law), "calibrate");
     let cal = fit(&data, law, &opts, &|| bar.inc(1)).map_err(|e| BadInput::new(e.to_string()))?;
     bar.finish_and_clear();
-    if let Some(g) = &cal.goodness
-        && g.p_value < 1e-3
-    {
-        eprintln!(
-            "warning: the fitted law does not describe the data (G = {:.1} with {} degrees of freedom, p = {:.2e}); see p_value in the output",
+    use ns_tui::report::warn;
+    match &cal.goodness {
+        Some(g) if g.p_value < 1e-3 => warn(format_args!(
+            "the fitted law does not describe the data (G = {:.1} with {} degrees of freedom, p = {:.2e}); see p_value in the output",
             g.g, g.dof, g.p_value
+        )),
+        Some(_) => {}
+        None => warn(
+            "the data fill too few bins to test the fit (no goodness of fit): the estimate says little",
+        ),
+    }
+    // An estimate on the edge of the searched range, or with no spread
+    // between resamples, is not an estimate with an error.
+    if cal.p.value <= 1e-9 || cal.p.value >= 0.995 - 1e-9 {
+        warn(format_args!(
+            "p = {} is at the edge of the range searched, [0, 0.995]: these headways are not described by the model inside it",
+            cal.p.value
+        ));
+    }
+    if cal.p.stderr == Some(0.0) || cal.density.stderr == Some(0.0) {
+        warn(
+            "the bootstrap resamples all give the same estimate (degenerate data, e.g. one repeated value): the errors are not meaningful",
         );
     }
     let shown: Vec<(f64, f64)> = data
