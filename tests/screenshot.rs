@@ -14,7 +14,8 @@ fn screen(w: u16, h: u16) -> ratatui::buffer::Buffer {
     themed(w, h, Palette::Dark)
 }
 
-fn themed(w: u16, h: u16, theme: Palette) -> ratatui::buffer::Buffer {
+/// The default explorer in `theme`, 100 steps into measuring.
+fn app(theme: Palette) -> App {
     let params = SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random).unwrap();
     let mut app = App::new(Options {
         params,
@@ -26,9 +27,17 @@ fn themed(w: u16, h: u16, theme: Palette) -> ratatui::buffer::Buffer {
         data: None,
     });
     app.advance(400);
+    app
+}
+
+fn drawn(app: &App, w: u16, h: u16) -> ratatui::buffer::Buffer {
     let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
-    t.draw(|f| f.render_widget(&app, f.area())).unwrap();
+    t.draw(|f| f.render_widget(app, f.area())).unwrap();
     t.backend().buffer().clone()
+}
+
+fn themed(w: u16, h: u16, theme: Palette) -> ratatui::buffer::Buffer {
+    drawn(&app(theme), w, h)
 }
 
 #[test]
@@ -186,27 +195,13 @@ fn the_s_key_saves_the_screen_and_bad_times_are_refused() {
 /// refused in the prompt's one wording and changes nothing.
 #[test]
 fn the_theme_prompt_switches_colours_live() {
-    let params = SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random).unwrap();
-    let mut app = App::new(Options {
-        params,
-        warmup: 300,
-        export_dir: std::env::temp_dir(),
-        ascii: false,
-        theme: Palette::Dark,
-        units: Default::default(),
-        data: None,
-    });
-    app.advance(400);
+    let mut app = app(Palette::Dark);
     app.run_command("theme light");
     assert_eq!(app.view.palette, Palette::Light);
     assert_eq!(app.last_status(), Some("theme light"));
-    let light = {
-        let mut t = Terminal::new(TestBackend::new(120, 40)).unwrap();
-        t.draw(|f| f.render_widget(&app, f.area())).unwrap();
-        ansi(t.backend().buffer())
-    };
+    let light = ansi(&drawn(&app, 120, 40));
     // The same screen as one started light, but for the footer's message.
-    let fresh = ansi(&themed_after(400, Palette::Light));
+    let fresh = ansi(&themed(120, 40, Palette::Light));
     let body = |a: &str| a.lines().take(39).collect::<Vec<_>>().join("\n");
     assert!(body(&light) == body(&fresh), "the light theme differs");
     app.run_command("theme sepia");
@@ -216,21 +211,4 @@ fn the_theme_prompt_switches_colours_live() {
         s.starts_with("not changed: --theme must be dark, light or mono"),
         "{s}"
     );
-}
-
-fn themed_after(steps: u64, theme: Palette) -> ratatui::buffer::Buffer {
-    let params = SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random).unwrap();
-    let mut app = App::new(Options {
-        params,
-        warmup: 300,
-        export_dir: std::env::temp_dir(),
-        ascii: false,
-        theme,
-        units: Default::default(),
-        data: None,
-    });
-    app.advance(steps);
-    let mut t = Terminal::new(TestBackend::new(120, 40)).unwrap();
-    t.draw(|f| f.render_widget(&app, f.area())).unwrap();
-    t.backend().buffer().clone()
 }
