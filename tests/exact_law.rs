@@ -564,3 +564,40 @@ fn simulated_headways_are_symmetric_under_c_to_one_minus_c() {
     let z_other = max_z(&lo, &other);
     assert!(z_other > Z_BOUND, "0.3 and 0.35 not told apart: {z_other}");
 }
+
+/// At p = 0 the rule is deterministic: from the exact stationary start (the
+/// p → 0 limit of the canonical measure) a run follows the ring law, while
+/// from a random start it keeps its own gaps and no theory is claimed.
+#[test]
+fn p_zero_follows_the_ring_law_only_from_the_stationary_start() {
+    let run = |init: &str| -> serde_json::Value {
+        let o = crate::util::ns(&[
+            "headway",
+            "--p",
+            "0",
+            "--init",
+            init,
+            "--length",
+            "2000",
+            "--steps",
+            "500",
+            "--replicas",
+            "8",
+            "--tmax",
+            "12",
+            "--format",
+            "json",
+        ]);
+        serde_json::from_slice(&o.stdout).expect("JSON")
+    };
+    let s = run("stationary");
+    let z = s["summary"]["max_abs_z"]
+        .as_f64()
+        .expect("scored against the ring");
+    // Student t with 7 degrees of freedom, two-sided, Bonferroni over the
+    // 11 bins t = 2..=12 at an overall 10⁻³: 8.0.
+    assert!(z < 8.0, "max |z| {z}");
+    let r = run("random");
+    assert!(r["summary"]["max_abs_z"].is_null());
+    assert!(r["distribution"][3]["ring"].is_null());
+}

@@ -19,7 +19,7 @@ pub use headway::{Curve, TheoryTable};
 pub use pairs::{PairProbs, exact_flow};
 pub use ring::{ns_gap_law, ns_ring_gap_law, ns_ring_law};
 
-use crate::params::{Model, SimParams};
+use crate::params::{Init, Model, SimParams};
 
 /// Rings longer than this have no [`Curve::Ring`]: there the exact law
 /// differs from eq. (18) by O(1/L) < 10⁻⁷, far below any measurable error,
@@ -76,6 +76,11 @@ pub enum NoTheory {
     Vmax,
     /// VDR (slow-to-start): no closed form is known.
     Vdr,
+    /// NS with p = 0 from a start other than the stationary one: the rule
+    /// is deterministic, a run keeps (up to its jams' dissolving) the gaps
+    /// it starts with, and the theory, the p → 0 limit of the stationary
+    /// law, is not the law of the run (from `--init stationary` it is).
+    Deterministic,
 }
 
 impl NoTheory {
@@ -85,6 +90,9 @@ impl NoTheory {
             NoTheory::Frozen => "p = 1: no vehicle ever moves, no headways",
             NoTheory::Vmax => "no theory for Vmax > 1",
             NoTheory::Vdr => "no theory for vdr",
+            NoTheory::Deterministic => {
+                "p = 0 is deterministic: a run keeps its start's gaps (theory: use --init stationary)"
+            }
         }
     }
 }
@@ -94,6 +102,9 @@ pub fn no_theory(params: &SimParams) -> Option<NoTheory> {
     match params.model() {
         Model::Vdr { .. } => Some(NoTheory::Vdr),
         Model::Ns if params.vmax() > 1 => Some(NoTheory::Vmax),
+        Model::Ns if params.p() == 0.0 && params.init() != Init::Stationary => {
+            Some(NoTheory::Deterministic)
+        }
         Model::Ns | Model::Asep => (!(params.p() < 1.0)).then_some(NoTheory::Frozen),
     }
 }
@@ -284,6 +295,15 @@ mod tests {
         assert_eq!(no_theory(&at(2, 1.0)), Some(NoTheory::Vmax));
         assert_eq!(no_theory(&at(3, 0.5)), Some(NoTheory::Vmax));
         assert_eq!(no_theory_reason(&at(1, 0.5)), None);
+        // p = 0 is deterministic: from a random start a run keeps its gaps
+        // (the trial measured max |z| 13.7 against the ring law), from the
+        // stationary start the p → 0 limit holds (max |z| 0.9).
+        assert_eq!(no_theory(&at(1, 0.0)), Some(NoTheory::Deterministic));
+        let stationary = SimParams::new(1, 0.0, 0.3, 100, 1, Init::Stationary).unwrap();
+        assert_eq!(no_theory(&stationary), None);
+        assert_eq!(curves_for(&stationary)[0], Curve::Ring);
+        let asep0 = at(1, 0.0).with_model(Model::Asep).unwrap();
+        assert_eq!(no_theory(&asep0), None, "the ASEP stays random at p = 0");
         let vdr = at(1, 0.5).with_model(Model::Vdr { p0: 0.2 }).unwrap();
         assert_eq!(no_theory(&vdr), Some(NoTheory::Vdr));
         let asep = at(1, 1.0).with_model(Model::Asep).unwrap();
