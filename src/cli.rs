@@ -383,15 +383,8 @@ pub struct RecordArgs {
     /// Also write the screen at these virtual times, in seconds, as SVG beside the cast (OUT-<T>s.svg): the last frame drawn at or before each.
     #[arg(long, value_name = "SECS", value_delimiter = ',', allow_hyphen_values = true, value_parser = number)]
     pub svg_at: Vec<f64>,
-    /// Directory the `e` key exports to during the recording.
-    #[arg(long, default_value = ".", value_name = "DIR")]
-    pub export_dir: PathBuf,
     #[command(flatten)]
-    pub display: DisplayArgs,
-    #[command(flatten)]
-    pub units: UnitsArgs,
-    #[command(flatten)]
-    pub data: DataArgs,
+    pub view: ViewArgs,
 }
 
 #[derive(Debug, Clone, Args)]
@@ -438,6 +431,14 @@ pub struct ExploreArgs {
     #[arg(long, default_value_t = 30, value_name = "N", allow_hyphen_values = true,
           value_parser = int_in::<u32>(params::FPS))]
     pub fps: u32,
+    #[command(flatten)]
+    pub view: ViewArgs,
+}
+
+/// What the explorer shows and where it exports, defined once for the
+/// explorer and `record`.
+#[derive(Debug, Clone, Args)]
+pub struct ViewArgs {
     /// Directory the `e` key exports to.
     #[arg(long, default_value = ".", value_name = "DIR")]
     pub export_dir: PathBuf,

@@ -51,6 +51,16 @@ pub struct Limit {
 }
 
 impl Limit {
+    /// The range `[min, max]` of the option `flag`, counting `unit`.
+    pub const fn new(flag: &'static str, min: u64, max: u64, unit: &'static str) -> Limit {
+        Limit {
+            flag,
+            min,
+            max,
+            unit,
+        }
+    }
+
     /// "must be an integer in [1, 100] (sites per step)": the range as a
     /// message shows it after the option's name.
     pub fn expected(&self) -> String {
@@ -74,111 +84,36 @@ impl Limit {
 }
 
 /// `--vmax`.
-pub const VMAX: Limit = Limit {
-    flag: "--vmax",
-    min: 1,
-    max: VMAX_LIMIT as u64,
-    unit: "sites per step",
-};
+pub const VMAX: Limit = Limit::new("--vmax", 1, VMAX_LIMIT as u64, "sites per step");
 /// `--length` of the headless commands.
-pub const LENGTH: Limit = Limit {
-    flag: "--length",
-    min: 2,
-    max: LENGTH_LIMIT,
-    unit: "sites",
-};
+pub const LENGTH: Limit = Limit::new("--length", 2, LENGTH_LIMIT, "sites");
 /// `--steps` (time steps measured).
-pub const STEPS: Limit = Limit {
-    flag: "--steps",
-    min: 1,
-    max: MAX_STEPS,
-    unit: "time steps",
-};
+pub const STEPS: Limit = Limit::new("--steps", 1, MAX_STEPS, "time steps");
 /// `--warmup` (time steps before measuring; 0 is allowed).
-pub const WARMUP: Limit = Limit {
-    flag: "--warmup",
-    min: 0,
-    max: MAX_STEPS,
-    unit: "time steps",
-};
+pub const WARMUP: Limit = Limit::new("--warmup", 0, MAX_STEPS, "time steps");
 /// `--tmax` (largest headway listed).
-pub const TMAX: Limit = Limit {
-    flag: "--tmax",
-    min: 1,
-    max: MAX_TMAX,
-    unit: "time steps",
-};
+pub const TMAX: Limit = Limit::new("--tmax", 1, MAX_TMAX, "time steps");
 /// `gaps --gmax` (largest gap listed).
-pub const GMAX: Limit = Limit {
-    flag: "--gmax",
-    min: 1,
-    max: MAX_TMAX,
-    unit: "empty sites",
-};
+pub const GMAX: Limit = Limit::new("--gmax", 1, MAX_TMAX, "empty sites");
 /// `--replicas`.
-pub const REPLICAS: Limit = Limit {
-    flag: "--replicas",
-    min: 1,
-    max: MAX_REPLICAS,
-    unit: "independent rings",
-};
+pub const REPLICAS: Limit = Limit::new("--replicas", 1, MAX_REPLICAS, "independent rings");
 /// `--fps`.
-pub const FPS: Limit = Limit {
-    flag: "--fps",
-    min: 1,
-    max: MAX_FPS,
-    unit: "frames per second",
-};
+pub const FPS: Limit = Limit::new("--fps", 1, MAX_FPS, "frames per second");
 /// `bench --runs`.
-pub const RUNS: Limit = Limit {
-    flag: "--runs",
-    min: 1,
-    max: MAX_RUNS,
-    unit: "repetitions",
-};
+pub const RUNS: Limit = Limit::new("--runs", 1, MAX_RUNS, "repetitions");
 /// `--seed`: any unsigned 64-bit integer.
-pub const SEED: Limit = Limit {
-    flag: "--seed",
-    min: 0,
-    max: u64::MAX,
-    unit: "any unsigned 64-bit integer",
-};
+pub const SEED: Limit = Limit::new("--seed", 0, u64::MAX, "any unsigned 64-bit integer");
 /// `calibrate --length`: each simulated ring (every bond a detector).
-pub const CALIBRATE_LENGTH: Limit = Limit {
-    flag: "--length",
-    min: 100,
-    max: 1_000_000,
-    unit: "sites",
-};
+pub const CALIBRATE_LENGTH: Limit = Limit::new("--length", 100, 1_000_000, "sites");
 /// `calibrate --replicas`: rings per (p, density) point; two at least, for
 /// their spread.
-pub const CALIBRATE_REPLICAS: Limit = Limit {
-    flag: "--replicas",
-    min: 2,
-    max: 64,
-    unit: "independent rings",
-};
+pub const CALIBRATE_REPLICAS: Limit = Limit::new("--replicas", 2, 64, "independent rings");
 /// `calibrate --budget`.
-pub const BUDGET: Limit = Limit {
-    flag: "--budget",
-    min: 1_000_000,
-    max: 1 << 50,
-    unit: "vehicle updates",
-};
+pub const BUDGET: Limit = Limit::new("--budget", 1_000_000, 1 << 50, "vehicle updates");
 /// `calibrate --bootstrap`.
-pub const BOOTSTRAP: Limit = Limit {
-    flag: "--bootstrap",
-    min: 20,
-    max: 100_000,
-    unit: "resamples",
-};
+pub const BOOTSTRAP: Limit = Limit::new("--bootstrap", 20, 100_000, "resamples");
 /// `calibrate --block`.
-pub const BLOCK: Limit = Limit {
-    flag: "--block",
-    min: 1,
-    max: 1 << 30,
-    unit: "headways",
-};
+pub const BLOCK: Limit = Limit::new("--block", 1, 1 << 30, "headways");
 
 /// A parameter outside its valid range. The message names the parameter (as
 /// its command-line flag) and the range, so it can be shown to a user as is.

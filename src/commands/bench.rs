@@ -18,6 +18,20 @@ fn summary(mut xs: Vec<f64>) -> (f64, f64, f64) {
     (xs[0], xs[xs.len() / 2], xs[xs.len() - 1])
 }
 
+/// The seconds `f` takes, `runs` times, each on a fresh copy of `start`
+/// (so every run does the same work; the copy is made before the clock
+/// starts).
+fn timed_runs<E: Clone>(start: &E, runs: usize, f: &mut dyn FnMut(&mut E)) -> Vec<f64> {
+    (0..runs)
+        .map(|_| {
+            let mut e = start.clone();
+            let t = Instant::now();
+            f(&mut e);
+            t.elapsed().as_secs_f64()
+        })
+        .collect()
+}
+
 /// `ns-tui bench`: this machine's throughput for the given parameters.
 pub fn bench(args: &BenchArgs) -> anyhow::Result<()> {
     let params = sim_params(&args.sim, DEFAULT_LENGTH)?;
@@ -56,62 +70,40 @@ pub fn bench(args: &BenchArgs) -> anyhow::Result<()> {
         "{:<36} {:>12} {:>12} {:>12}",
         "vehicle-updates per second", "min", "median", "max"
     ))?;
-    let row = |name: &str, rates: Vec<f64>| {
-        let (lo, med, hi) = summary(rates);
+    // A row of rates from the seconds each run took.
+    let row = |name: &str, secs: Vec<f64>| {
+        let (lo, med, hi) = summary(secs.iter().map(|s| updates / s).collect());
         say(format!("{name:<36} {lo:>12.3e} {med:>12.3e} {hi:>12.3e}"))
     };
     if !params.model().is_continuous() {
         let mut road = Road::new(&params);
         road.advance(warmup);
-        {
-            let rate_row = |name: &str, f: &mut dyn FnMut(&mut Road)| {
-                let rates = (0..runs)
-                    .map(|_| {
-                        let mut r = road.clone();
-                        let t = Instant::now();
-                        f(&mut r);
-                        updates / t.elapsed().as_secs_f64()
-                    })
-                    .collect();
-                row(name, rates)
-            };
-            rate_row("kernel (stepping only)", &mut |r| r.advance(steps))?;
-            rate_row("kernel + headways at all bonds", &mut |r| {
-                Detector::new(DetectorMode::All, params.length()).run(r, steps)
-            })?;
-            rate_row("kernel + one detector (site 0)", &mut |r| {
-                Detector::new(DetectorMode::Site(0), params.length()).run(r, steps)
-            })?;
-            // `--crossing interpolated`: gross and net times, binned.
-            rate_row("kernel + interpolated, all bonds", &mut |r| {
-                InterpolatedDetector::new(DetectorMode::All, params.length(), 0.1, 1000)
-                    .run(r, steps)
-            })?;
-        }
+        let rate_row =
+            |name: &str, f: &mut dyn FnMut(&mut Road)| row(name, timed_runs(&road, runs, f));
+        rate_row("kernel (stepping only)", &mut |r| r.advance(steps))?;
+        rate_row("kernel + headways at all bonds", &mut |r| {
+            Detector::new(DetectorMode::All, params.length()).run(r, steps)
+        })?;
+        rate_row("kernel + one detector (site 0)", &mut |r| {
+            Detector::new(DetectorMode::Site(0), params.length()).run(r, steps)
+        })?;
+        // `--crossing interpolated`: gross and net times, binned.
+        rate_row("kernel + interpolated, all bonds", &mut |r| {
+            InterpolatedDetector::new(DetectorMode::All, params.length(), 0.1, 1000).run(r, steps)
+        })?;
     } else {
         let mut asep = Asep::new(&params);
         asep.advance(warmup);
-        {
-            let rate_row = |name: &str, f: &mut dyn FnMut(&mut Asep)| {
-                let rates = (0..runs)
-                    .map(|_| {
-                        let mut a = asep.clone();
-                        let t = Instant::now();
-                        f(&mut a);
-                        updates / t.elapsed().as_secs_f64()
-                    })
-                    .collect();
-                row(name, rates)
-            };
-            let detector = |mode| ContinuousDetector::new(mode, params.length(), 0.1, 1000);
-            rate_row("hop attempts only", &mut |a| a.advance(steps))?;
-            rate_row("attempts + headways at all bonds", &mut |a| {
-                detector(DetectorMode::All).run(a, steps)
-            })?;
-            rate_row("attempts + one detector (site 0)", &mut |a| {
-                detector(DetectorMode::Site(0)).run(a, steps)
-            })?;
-        }
+        let rate_row =
+            |name: &str, f: &mut dyn FnMut(&mut Asep)| row(name, timed_runs(&asep, runs, f));
+        let detector = |mode| ContinuousDetector::new(mode, params.length(), 0.1, 1000);
+        rate_row("hop attempts only", &mut |a| a.advance(steps))?;
+        rate_row("attempts + headways at all bonds", &mut |a| {
+            detector(DetectorMode::All).run(a, steps)
+        })?;
+        rate_row("attempts + one detector (site 0)", &mut |a| {
+            detector(DetectorMode::Site(0)).run(a, steps)
+        })?;
     }
 
     // One explorer frame at 120×40 at its defaults: a step, the statistics

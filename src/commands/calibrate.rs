@@ -265,7 +265,6 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
         },
         lattice: cal,
     };
-    let mut text = serde_json::to_string_pretty(&report).expect("report serialises");
-    text.push('\n');
+    let text = ns_tui::report::json(&report);
     super::write_out(args.output.as_deref(), text.as_bytes())
 }

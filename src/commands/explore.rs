@@ -1,25 +1,24 @@
 use super::sim_params;
-use crate::cli::{DataArgs, DisplayArgs, ExploreArgs, SimArgs, UnitsArgs};
+use crate::cli::{ExploreArgs, SimArgs, ViewArgs};
 use crate::input::BadInput;
 use ns_tui::params::explorer_length;
 use ns_tui::tui::app::{DEFAULT_WARMUP, DataOverlay};
 use ns_tui::tui::theme::Palette;
 use ns_tui::tui::{Options, run};
 use ns_tui::units::{DEFAULT_CELL_M, Units, UnitsChoice};
-use std::path::Path;
 
 /// The explorer's default ring: a few panel widths, so the histogram fills
 /// within seconds and the whole ring can still be panned through.
 pub const DEFAULT_LENGTH: u64 = 1_000;
 
 /// Validated explorer options, for the explorer and for `record`.
-pub fn options(
-    sim: &SimArgs,
-    export_dir: &Path,
-    display: &DisplayArgs,
-    units: &UnitsArgs,
-    data: &DataArgs,
-) -> anyhow::Result<Options> {
+pub fn options(sim: &SimArgs, view: &ViewArgs) -> anyhow::Result<Options> {
+    let ViewArgs {
+        export_dir,
+        display,
+        units,
+        data,
+    } = view;
     let params = sim_params(sim, DEFAULT_LENGTH)?;
     let (shown, dt_s) = super::calibrate::units_of(units)?;
     let units = UnitsChoice {
@@ -60,13 +59,7 @@ pub fn options(
 
 /// `ns-tui` with no subcommand: the interactive explorer.
 pub fn explore(args: &ExploreArgs) -> anyhow::Result<()> {
-    let opts = options(
-        &args.sim,
-        &args.export_dir,
-        &args.display,
-        &args.units,
-        &args.data,
-    )?;
+    let opts = options(&args.sim, &args.view)?;
     if !std::io::IsTerminal::is_terminal(&std::io::stdout()) {
         anyhow::bail!(
             "the explorer needs a terminal on stdout (use a subcommand, e.g. `ns-tui headway`, for scripts)"

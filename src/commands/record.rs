@@ -43,17 +43,11 @@ fn read_keys(path: &Path) -> Result<String, BadInput> {
 /// `ns-tui record`: the explorer on a key script, as an asciicast v2 file
 /// written to `--out` as it is produced (atomically, see `report::Output`).
 pub fn record(args: &RecordArgs) -> anyhow::Result<()> {
-    let mut opts = super::explore::options(
-        &args.sim,
-        &args.export_dir,
-        &args.display,
-        &args.units,
-        &args.data,
-    )?;
+    let mut opts = super::explore::options(&args.sim, &args.view)?;
     // A recording is played back on other terminals: its colours follow
     // --theme or NO_COLOR, never the recording terminal's COLORFGBG, so the
     // same script gives the same cast everywhere.
-    if args.display.theme.is_none() {
+    if args.view.display.theme.is_none() {
         opts.theme = Palette::from_env(std::env::var("NO_COLOR").ok().as_deref(), None);
     }
     let (cols, rows) = parse_size(&args.size)?;

@@ -278,21 +278,35 @@ pub fn cut(s: &str) -> String {
     }
 }
 
-/// The first key whose values differ, with both values.
-pub fn first_difference(
-    a: &serde_json::Value,
-    b: &serde_json::Value,
-) -> Option<(String, String, String)> {
-    let (a, b) = (a.as_object()?, b.as_object()?);
-    for (k, va) in a {
-        let vb = b.get(k).unwrap_or(&serde_json::Value::Null);
-        if va != vb {
-            return Some((k.clone(), va.to_string(), vb.to_string()));
-        }
+/// Refuses `theirs` unless its JSON equals that of `ours`: at the first key
+/// whose values differ, the error of `file` is `say(key, our value, their
+/// value)` (values shown cut; a key only one side has is "absent" on the
+/// other, a missing value of ours `null`).
+fn refuse_difference<T: serde::Serialize>(
+    file: &str,
+    ours: &T,
+    theirs: &T,
+    say: impl FnOnce(&str, &str, &str) -> String,
+) -> Result<(), BadInput> {
+    let a = serde_json::to_value(ours).expect("params serialise");
+    let b = serde_json::to_value(theirs).expect("params serialise");
+    let (Some(a), Some(b)) = (a.as_object(), b.as_object()) else {
+        return Ok(());
+    };
+    let null = serde_json::Value::Null;
+    let difference = a
+        .iter()
+        .map(|(k, va)| (k, va, b.get(k).unwrap_or(&null)))
+        .find(|(_, va, vb)| va != vb)
+        .map(|(k, va, vb)| (k, va.to_string(), vb.to_string()))
+        .or_else(|| {
+            let k = b.keys().find(|k| !a.contains_key(*k))?;
+            Some((k, "absent".into(), b[k].to_string()))
+        });
+    match difference {
+        Some((key, va, vb)) => Err(bad(file, say(key, &cut(&va), &cut(&vb)))),
+        None => Ok(()),
     }
-    b.keys()
-        .find(|k| !a.contains_key(*k))
-        .map(|k| (k.clone(), "absent".into(), b[k].to_string()))
 }
 
 /// Refuses `given` params (as read) unless they are exactly what the
@@ -303,21 +317,9 @@ pub fn same_as_written<T: serde::Serialize>(
     given: &T,
     written: &T,
 ) -> Result<(), BadInput> {
-    let (g, w) = (
-        serde_json::to_value(given).expect("params serialise"),
-        serde_json::to_value(written).expect("params serialise"),
-    );
-    match first_difference(&w, &g) {
-        Some((key, ours, theirs)) => Err(bad(
-            file,
-            format_args!(
-                "params.{key} is {}, but the other parameters give {} (an edited file?)",
-                cut(&theirs),
-                cut(&ours)
-            ),
-        )),
-        None => Ok(()),
-    }
+    refuse_difference(file, written, given, |key, ours, theirs| {
+        format!("params.{key} is {theirs}, but the other parameters give {ours} (an edited file?)")
+    })
 }
 
 /// Refuses params that differ (apart from `shard`) from the first file's.
@@ -327,21 +329,9 @@ pub fn same_run<T: serde::Serialize>(
     first: &T,
     this: &T,
 ) -> Result<(), BadInput> {
-    let (a, b) = (
-        serde_json::to_value(first).expect("params serialise"),
-        serde_json::to_value(this).expect("params serialise"),
-    );
-    match first_difference(&a, &b) {
-        Some((key, ours, theirs)) => Err(bad(
-            file,
-            format_args!(
-                "different parameters from {first_file}: params.{key} is {}, not {}",
-                cut(&theirs),
-                cut(&ours)
-            ),
-        )),
-        None => Ok(()),
-    }
+    refuse_difference(file, first, this, |key, ours, theirs| {
+        format!("different parameters from {first_file}: params.{key} is {theirs}, not {ours}")
+    })
 }
 
 /// Every file a shard of the same N, every K once.
@@ -356,5 +346,41 @@ pub fn complete(parts: &[(Shard, String)]) -> Result<(), BadInput> {
     match missing_or_twice(s0.n, parts) {
         Some(msg) => Err(BadInput::new(printable(&msg))),
         None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    fn message(r: Result<(), BadInput>) -> String {
+        r.expect_err("refused").to_string()
+    }
+
+    /// The first differing key is named with the file's value ("theirs")
+    /// and the one expected ("ours"), a key on one side only is "absent" on
+    /// the other, and equal params pass.
+    #[test]
+    fn differences_name_the_key_and_both_values() {
+        let (ours, theirs) = (json!({"a": 1, "b": 2}), json!({"a": 1, "b": 3}));
+        assert!(same_run("f", "g", &ours, &ours).is_ok());
+        assert_eq!(
+            message(same_run("f", "g", &ours, &theirs)),
+            "f: different parameters from g: params.b is 3, not 2"
+        );
+        assert_eq!(
+            message(same_as_written("f", &theirs, &ours)),
+            "f: params.b is 3, but the other parameters give 2 (an edited file?)"
+        );
+        let extra = json!({"a": 1, "b": 2, "c": "x"});
+        assert_eq!(
+            message(same_run("f", "g", &ours, &extra)),
+            "f: different parameters from g: params.c is \"x\", not absent"
+        );
+        assert_eq!(
+            message(same_run("f", "g", &extra, &ours)),
+            "f: different parameters from g: params.c is null, not \"x\""
+        );
     }
 }

@@ -128,8 +128,6 @@ impl GapReport {
     }
 
     pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self).expect("report serialises");
-        s.push('\n');
-        s
+        super::json(self)
     }
 }

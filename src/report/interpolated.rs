@@ -143,8 +143,6 @@ impl InterpolatedReport {
     }
 
     pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self).expect("report serialises");
-        s.push('\n');
-        s
+        super::json(self)
     }
 }

@@ -49,6 +49,14 @@ pub enum Report {
     Interpolated(InterpolatedReport),
 }
 
+/// A report as written: pretty-printed JSON ending in a newline (every
+/// report type is plain data, so serialising cannot fail).
+pub fn json<T: Serialize + ?Sized>(report: &T) -> String {
+    let mut s = serde_json::to_string_pretty(report).expect("report serialises");
+    s.push('\n');
+    s
+}
+
 /// Errors the explorer shows, from blocks of time rather than replicas:
 /// the flow's, and `P(t)`'s per whole time unit `t` (the ASEP's unit bin
 /// `(t−1, t]` at `t`).
@@ -157,9 +165,7 @@ impl Report {
 
     /// The whole report, pretty-printed, ending in a newline.
     pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self).expect("report serialises");
-        s.push('\n');
-        s
+        json(self)
     }
 
     pub fn to_text(&self, format: Format) -> String {

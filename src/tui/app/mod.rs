@@ -169,6 +169,14 @@ impl App {
     }
 
     /// Shows `msg` in the footer from now on (until it expires).
+    /// Flips a switch of the view and says its new state (`on` or `off`).
+    fn toggle(&mut self, flag: fn(&mut View) -> &mut bool, on: &'static str, off: &'static str) {
+        let flag = flag(&mut self.view);
+        *flag = !*flag;
+        let now = *flag;
+        self.say(if now { on } else { off });
+    }
+
     pub fn say(&mut self, msg: impl Into<String>) {
         self.view.status = Some(Status {
             text: msg.into(),
@@ -316,22 +324,20 @@ impl App {
                 ));
             }
             Action::LogScale => {
-                self.view.log_scale = !self.view.log_scale;
-                self.say(if self.view.log_scale {
-                    "P(t) axis: logarithmic (l: linear)"
-                } else {
-                    "P(t) axis: linear (l: logarithmic)"
-                });
+                self.toggle(
+                    |v| &mut v.log_scale,
+                    "P(t) axis: logarithmic (l: linear)",
+                    "P(t) axis: linear (l: logarithmic)",
+                );
             }
             Action::PanLeft => self.pan_key(-1),
             Action::PanRight => self.pan_key(1),
             Action::Compress => {
-                self.view.compress = !self.view.compress;
-                self.say(if self.view.compress {
-                    "road: the whole ring, several sites per column (z: 1 site per column)"
-                } else {
-                    "road: 1 site per column (←/→ pan, z: whole ring)"
-                });
+                self.toggle(
+                    |v| &mut v.compress,
+                    "road: the whole ring, several sites per column (z: 1 site per column)",
+                    "road: 1 site per column (←/→ pan, z: whole ring)",
+                );
             }
             Action::Fundamental => {
                 self.view.chart = match self.view.chart {
@@ -365,12 +371,7 @@ impl App {
                 self.say(format!("error bars (±2 SE): {}", self.view.errors.label()));
             }
             Action::Mouse => {
-                self.view.mouse = !self.view.mouse;
-                self.say(if self.view.mouse {
-                    "mouse on: click the diagram to move the detector, wheel pans (m: off, restores text selection)"
-                } else {
-                    "mouse off: the terminal selects text again"
-                });
+                self.toggle(|v| &mut v.mouse, "mouse on: click the diagram to move the detector, wheel pans (m: off, restores text selection)", "mouse off: the terminal selects text again");
             }
             // Simulation keys are `apply`'s (which lists the view keys).
             _ => {}
