@@ -1,6 +1,6 @@
 //! The documentation cannot rot: every fenced block marked ```` ```sh runnable ````
 //! in README.md and docs/ runs as shown (with the built binary first on
-//! PATH, in a scratch directory), and every relative link resolves, to a
+//! PATH, in a scratch directory with the repository's `assets/` in it), and every relative link resolves, to a
 //! file and, with `#anchor`, to a heading in it.
 
 use std::path::{Path, PathBuf};
@@ -155,6 +155,9 @@ fn runnable_shell_blocks_run_as_shown() {
                 continue;
             }
             let scratch = tempfile::tempdir().unwrap();
+            // As from the repository's root: `assets/` is there (read only).
+            std::os::unix::fs::symlink(root().join("assets"), scratch.path().join("assets"))
+                .unwrap();
             let out = Command::new("bash")
                 .args(["-euo", "pipefail", "-c", &body])
                 .current_dir(scratch.path())

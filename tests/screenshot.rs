@@ -96,36 +96,59 @@ fn themes_at_120x40() {
     }
 }
 
-/// The README's picture is what the code draws from the committed script.
+/// The README's pictures are what the code draws from the committed
+/// scripts: each `assets/NAME.keys` says how it makes `assets/NAME.svg`.
 #[test]
-fn committed_readme_screenshot_is_up_to_date() {
+fn committed_readme_screenshots_are_up_to_date() {
     let root = env!("CARGO_MANIFEST_DIR");
-    let dir = tempfile::tempdir().unwrap();
-    let cast = dir.path().join("explorer.cast");
-    let keys = format!("{root}/assets/explorer.keys");
-    let o = ns(&[
-        "record",
-        "--keys",
-        &keys,
-        "--out",
-        cast.to_str().unwrap(),
-        "--size",
-        "120x40",
-        "--fps",
-        "4",
-        "--theme",
-        "dark",
-        "--svg-at",
-        "12",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let fresh = std::fs::read_to_string(dir.path().join("explorer-12s.svg")).unwrap();
-    let committed = std::fs::read_to_string(format!("{root}/assets/explorer.svg")).unwrap();
-    roxmltree::Document::parse(&committed).expect("well-formed XML");
-    assert!(
-        fresh == committed,
-        "assets/explorer.svg is stale: run the command in assets/explorer.keys and copy explorer-12s.svg to assets/explorer.svg"
-    );
+    let data = format!("{root}/assets/headways.txt");
+    // The data picture's arguments, as its script's comment gives them.
+    let data_args = "--p 0.499 --density 0.253 --dt 1.2 --units si";
+    let pictures = [
+        ("explorer", vec![]),
+        (
+            "data",
+            data_args.split(' ').chain(["--data", &data]).collect(),
+        ),
+    ];
+    for (name, extra) in pictures {
+        let dir = tempfile::tempdir().unwrap();
+        let cast = dir.path().join(format!("{name}.cast"));
+        let keys = format!("{root}/assets/{name}.keys");
+        let mut args = vec![
+            "record",
+            "--keys",
+            &keys,
+            "--out",
+            cast.to_str().unwrap(),
+            "--size",
+            "120x40",
+            "--fps",
+            "4",
+            "--theme",
+            "dark",
+            "--svg-at",
+            "12",
+        ];
+        args.extend_from_slice(&extra);
+        let o = ns(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let fresh = std::fs::read_to_string(dir.path().join(format!("{name}-12s.svg"))).unwrap();
+        let committed = std::fs::read_to_string(format!("{root}/assets/{name}.svg")).unwrap();
+        roxmltree::Document::parse(&committed).expect("well-formed XML");
+        assert!(
+            fresh == committed,
+            "assets/{name}.svg is stale: run the command in assets/{name}.keys and copy {name}-12s.svg to assets/{name}.svg"
+        );
+        // The script's comment names the arguments the test uses.
+        let script = std::fs::read_to_string(&keys).unwrap();
+        if name == "data" {
+            assert!(
+                script.contains(data_args),
+                "assets/data.keys does not say {data_args}"
+            );
+        }
+    }
 }
 
 /// `S` saves the screen as last drawn, as SVG and ANSI text, and says so;
