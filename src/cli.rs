@@ -339,9 +339,11 @@ pub struct FiguresArgs {
     #[arg(long, value_name = "R", allow_hyphen_values = true,
           value_parser = int_in::<u64>(params::REPLICAS))]
     pub replicas: Option<u64>,
-    /// Run only the jobs j with j mod N = K (job j = i·R + k: replica k of point i) and write their statistics to DIR/figures-shard-K-of-N.json; `ns-tui merge … -o DIR` writes the figures.
+    /// Run only the jobs j with j mod N = K (job j = i·R + k: replica k of point i) and write their statistics to DIR/figures-shard-K-of-N.json; `ns-tui merge … -o DIR` writes the figures (give --units to merge).
     #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
     pub shard: Option<String>,
+    #[command(flatten)]
+    pub units: UnitsArgs,
 }
 
 #[derive(Debug, Clone, Args)]
@@ -402,6 +404,13 @@ pub struct MergeArgs {
     /// Write to FILE (atomically) instead of stdout; for figures shards, the existing directory to write the figures into.
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
+    /// Encoding of a merged headway run [default: json]; sweep shards are merged in the --format they were run with (this must match it), figures are CSV and SVG.
+    #[arg(long, value_enum)]
+    pub format: Option<Format>,
+    // Units are chosen here, as the unsharded command's --units: shards are
+    // always in lattice units.
+    #[command(flatten)]
+    pub units: UnitsArgs,
 }
 
 #[derive(Debug, Clone, Args)]

@@ -78,7 +78,11 @@ impl Quantity {
             | "mean_net_gap"
             | "mean_net_gap_stderr"
             | "most_probable_gross"
-            | "most_probable_net" => Quantity::Time,
+            | "most_probable_net"
+            // Fig. 3's most probable headways.
+            | "tmp_eq18"
+            | "tmp_sim_vmax1"
+            | "tmp_sim_vmax5" => Quantity::Time,
             "flow"
             | "flow_stderr"
             | "exact_flow"

@@ -174,6 +174,27 @@ const CASES: &[(&[&str], &str)] = &[
     (&["figures", "--out", "/nonexistent/dir"], "--out"),
     (&["figures", "--out", "@file"], "not a directory"),
     (&["figures", "--out", ".", "--seed", "-1"], "--seed"),
+    // Issue 17: the units of figures and merge, checked before any run or read.
+    (
+        &["figures", "--out", ".", "--units", "si", "--cell", "0"],
+        "--cell must be a positive",
+    ),
+    (
+        &["figures", "--out", ".", "--units", "si", "--dt", "-inf"],
+        "--dt must be a positive",
+    ),
+    (
+        &["figures", "--out", ".", "--cell", "5"],
+        "--cell applies only with --units si",
+    ),
+    (
+        &["merge", "@file", "--units", "si", "--cell", "NaN"],
+        "--cell must be a positive",
+    ),
+    (
+        &["merge", "@file", "--units", "si", "--dt", "0"],
+        "--dt must be a positive",
+    ),
     // Review #10: clap's errors keep what names the option.
     (&["completions"], "not provided: <SHELL>"),
     (&["merge"], "not provided: <FILE>"),

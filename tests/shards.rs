@@ -627,7 +627,8 @@ fn sh(script: &str) {
 
 /// N shards as N separate processes at once (`xargs -P`, as a batch
 /// system would run them), merged: byte for byte the unsharded output, for
-/// headway, sweep (CSV and JSON) and the figures' eight files.
+/// headway, sweep (CSV and JSON) and the figures' eight files; and the
+/// figures' shards merged with `--units si` are the unsharded SI figures.
 #[test]
 fn concurrent_shard_processes_merge_into_the_unsharded_run() {
     let dir = tempfile::tempdir().unwrap();
@@ -636,12 +637,14 @@ fn concurrent_shard_processes_merge_into_the_unsharded_run() {
     let sweep =
         "sweep --vmax 2 --densities 0.1:0.5:0.2 --length 300 --steps 100 --warmup 50 --replicas 3";
     let figures = "figures --quick --replicas 1";
+    let si = crate::units::SI_ARGS.join(" ");
     sh(&format!(
-        "set -e; cd {d}; mkdir whole parts merged
+        "set -e; cd {d}; mkdir whole parts merged whole-si merged-si
         {BIN} {headway} > whole/h.json
         {BIN} {sweep} > whole/s.csv
         {BIN} {sweep} --format json > whole/s.json
         {BIN} {figures} --out whole
+        {BIN} {figures} {si} --out whole-si
         seq 0 2 | xargs -P 3 -I K {BIN} {headway} --shard K/3 -o parts/h-K.json
         seq 0 3 | xargs -P 4 -I K {BIN} {sweep} --shard K/4 -o parts/s-K.json
         seq 0 3 | xargs -P 4 -I K {BIN} {sweep} --format json --shard K/4 -o parts/sj-K.json
@@ -649,7 +652,8 @@ fn concurrent_shard_processes_merge_into_the_unsharded_run() {
         {BIN} merge parts/h-*.json > merged/h.json
         {BIN} merge parts/s-*.json -o merged/s.csv
         {BIN} merge parts/sj-*.json -o merged/s.json
-        {BIN} merge parts/figures-shard-*-of-3.json -o merged"
+        {BIN} merge parts/figures-shard-*-of-3.json -o merged
+        {BIN} merge parts/figures-shard-*-of-3.json {si} -o merged-si"
     ));
     let read = |p: &str| std::fs::read(dir.path().join(p)).unwrap();
     for f in [
@@ -669,7 +673,14 @@ fn concurrent_shard_processes_merge_into_the_unsharded_run() {
             read(&format!("whole/{f}")) == read(&format!("merged/{f}")),
             "{f} differs"
         );
+        if f.starts_with("fig") {
+            assert!(
+                read(&format!("whole-si/{f}")) == read(&format!("merged-si/{f}")),
+                "{f} in SI units differs"
+            );
+        }
     }
+    crate::units::check_si_figures(&dir.path().join("whole"), &dir.path().join("whole-si"));
     // And the files really are shards: each holds part of the data.
     let part: Value = serde_json::from_slice(&read("parts/s-1.json")).unwrap();
     assert_eq!(part["kind"], "sweep-shard");

@@ -206,6 +206,155 @@ fn interpolated_sweep_theory_and_gaps_convert_too() {
     }
 }
 
+/// `--units si --cell 5 --dt 0.5`: a scale where every factor differs from
+/// the usual one (t·0.5 s, c·200 veh/km, v·36 km/h, J·7200 veh/h).
+pub const SI_ARGS: [&str; 6] = ["--units", "si", "--cell", "5", "--dt", "0.5"];
+
+/// The arguments `a` then `b`.
+fn with<'a>(a: &[&'a str], b: &[&'a str]) -> Vec<&'a str> {
+    [a, b].concat()
+}
+
+/// Units are chosen when merging (shards are in lattice units): the shards
+/// of headway and sweep merged with `--units si` are the unsharded SI run,
+/// byte for byte (the figures' are in the shards test, which runs them
+/// anyway, with [`check_si_figures`]).
+#[test]
+fn shards_merge_into_the_unsharded_si_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    let merge = |files: &[String], extra: &[&str]| {
+        let mut args = vec!["merge".to_string()];
+        args.extend(files.iter().cloned());
+        args.extend(extra.iter().map(|s| s.to_string()));
+        ns(&args.iter().map(String::as_str).collect::<Vec<_>>())
+    };
+    let shards = |cmd: &[&str], name: &str| -> Vec<String> {
+        (0..2)
+            .map(|k| {
+                let file = path(&format!("{name}-{k}.json"));
+                let shard = format!("{k}/2");
+                stdout(&ns(&with(cmd, &["--shard", &shard, "-o", &file])));
+                file
+            })
+            .collect()
+    };
+
+    // headway: JSON shards, merged in SI as JSON and (with --format) CSV.
+    let headway = with(&HEADWAY, &["--tmax", "12", "--format", "json"]);
+    let parts = shards(&headway, "h");
+    for format in ["json", "csv"] {
+        let whole = run(
+            &HEADWAY,
+            &with(&SI_ARGS, &["--tmax", "12", "--format", format]),
+        );
+        let merged = stdout(&merge(&parts, &with(&SI_ARGS, &["--format", format])));
+        assert!(merged == whole, "headway --format {format} differs");
+    }
+    assert!(stdout(&merge(&parts, &SI_ARGS)).contains("\"units\""));
+
+    // sweep: shards of a CSV and of a JSON sweep.
+    let sweep = [
+        "sweep",
+        "--densities",
+        "0.2,0.4",
+        "--length",
+        "300",
+        "--warmup",
+        "200",
+        "--steps",
+        "400",
+        "--replicas",
+        "2",
+    ];
+    for format in ["csv", "json"] {
+        let cmd = with(&sweep, &["--format", format]);
+        let parts = shards(&cmd, &format!("s{format}"));
+        let whole = run(&cmd, &SI_ARGS);
+        assert!(stdout(&merge(&parts, &SI_ARGS)) == whole, "sweep {format}");
+        // --format given to merge must be the one the shards were run for.
+        let other = if format == "csv" { "json" } else { "csv" };
+        let o = merge(&parts, &["--format", other]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(&format!("--format {other}")), "{err}");
+    }
+
+    // Figures shards are lattice only; merge takes the units (and no
+    // --format). Both are refused before anything runs or is parsed.
+    let head = path("figures-head.json");
+    std::fs::write(&head, r#"{"kind":"figures-shard","params":{"version":1}}"#).unwrap();
+    let out = path("");
+    let cases: [(Vec<&str>, &str); 2] = [
+        (
+            with(
+                &["figures", "--quick", "--out", &out, "--shard", "0/2"],
+                &SI_ARGS,
+            ),
+            "--shard files are written in lattice units",
+        ),
+        (
+            vec!["merge", &head, "--format", "csv", "-o", &out],
+            "--format applies to merging headway and sweep shards",
+        ),
+    ];
+    for (args, expect) in cases {
+        let o = ns(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(expect), "{args:?}: {err}");
+    }
+}
+
+/// The figures in `si` (written with [`SI_ARGS`]) are those in `lattice`
+/// converted: CSV columns carrying their units (times ×0.5 s, densities
+/// ×200 veh/km, probabilities per step unchanged), SVG axes in s and
+/// veh/km, Vmax in km/h. Called by the shards test, which makes both.
+pub fn check_si_figures(lattice: &std::path::Path, si: &std::path::Path) {
+    let read = |d: &std::path::Path, f: &str| std::fs::read_to_string(d.join(f)).unwrap();
+    for (f, lattice_header, si_header) in [
+        (
+            "fig1a.csv",
+            "density,t,simulated,eq18",
+            "density_veh_per_km,t_s,simulated,eq18",
+        ),
+        (
+            "fig2.csv",
+            "density,t,simulated",
+            "density_veh_per_km,t_s,simulated",
+        ),
+        (
+            "fig3.csv",
+            "density,tmp_eq18,tmp_sim_vmax1,tmp_sim_vmax5",
+            "density_veh_per_km,tmp_eq18_s,tmp_sim_vmax1_s,tmp_sim_vmax5_s",
+        ),
+    ] {
+        let ((lh, lr), (sh, sr)) = (table(&read(lattice, f)), table(&read(si, f)));
+        assert_eq!(lh.join(","), lattice_header);
+        assert_eq!(sh.join(","), si_header);
+        assert_eq!(lr.len(), sr.len(), "{f}");
+        for (l, s) in lr.iter().zip(&sr) {
+            assert!(close(num(&s[0]), num(&l[0]) * 200.0), "{f}: {l:?} {s:?}");
+            for i in 1..l.len() {
+                let time = i == 1 || f == "fig3.csv";
+                match (l[i].as_str(), time) {
+                    ("", _) => assert_eq!(s[i], "", "{f}: {l:?} {s:?}"),
+                    (x, true) => assert!(close(num(&s[i]), num(x) * 0.5), "{f}: {l:?} {s:?}"),
+                    (x, false) => assert_eq!(s[i], x, "{f}: probabilities are per step"),
+                }
+            }
+        }
+    }
+    let (l1, s1) = (read(lattice, "fig1a.svg"), read(si, "fig1a.svg"));
+    let (l3, s3) = (read(lattice, "fig3.svg"), read(si, "fig3.svg"));
+    assert!(l1.contains("time headway t (steps)") && s1.contains("time headway t (s)"));
+    assert!(s1.contains("Vmax = 1 (36 km/h)") && s1.contains("c = 0.1 (20 veh/km)"));
+    assert!(l3.contains("T_mp (steps)") && s3.contains("T_mp (s)"));
+    assert!(s3.contains("density c (veh/km)") && !l3.contains("veh/km"));
+}
+
 fn explorer(units: UnitsChoice, data: Option<DataOverlay>, dir: &std::path::Path) -> App {
     let params = SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random).unwrap();
     App::new(Options {

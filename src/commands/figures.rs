@@ -11,6 +11,7 @@ use ns_tui::report::svg::{Figure, Mark, Series};
 use ns_tui::report::{FIGURES_SHARD, FORMAT_VERSION, FiguresParamsWire, csv, write_set};
 use ns_tui::theory::PairProbs;
 use ns_tui::theory::headway::{eq18, most_probable_eq18};
+use ns_tui::units::{Quantity, Units};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -160,6 +161,15 @@ pub fn figures(args: &FiguresArgs) -> anyhow::Result<()> {
     let dir = &args.out;
     check_dir(dir, "--out")?;
     let plan = plan(args.quick, args.seed, args.replicas, args.shard.as_deref())?;
+    let (units, _) = super::calibrate::units_of(&args.units)?;
+    // As for `headway` and `sweep`: a shard holds exact statistics in the
+    // model's units, and the units are chosen when merging.
+    if units != Units::Lattice && plan.shard.is_some() {
+        return Err(BadInput::new(
+            "--units si applies to the figures themselves: --shard files are written in lattice units (give --units si to `ns-tui merge … -o DIR`)",
+        )
+        .into());
+    }
     let shard_path = plan
         .shard
         .map(|s| dir.join(format!("figures-shard-{}-of-{}.json", s.k, s.n)));
@@ -236,7 +246,7 @@ pub fn figures(args: &FiguresArgs) -> anyhow::Result<()> {
             ns_tui::report::write_atomic(&path, text.as_bytes())
                 .with_context(|| format!("--out {}", dir.display()))?;
         }
-        None => write_figures(&plan, per_point, dir)?,
+        None => write_figures(&plan, per_point, dir, units)?,
     }
     Ok(())
 }
@@ -259,8 +269,8 @@ fn check_dir(dir: &Path, option: &str) -> Result<(), BadInput> {
 
 /// `merge` of figures shards: each file's params through [`plan`], every
 /// replica checked against its point's run, all shards once; then the
-/// figures, written into `-o DIR`.
-pub fn merge_shards(reads: &[Read], output: Option<&Path>) -> anyhow::Result<()> {
+/// figures, written into `-o DIR` in `units`.
+pub fn merge_shards(reads: &[Read], output: Option<&Path>, units: Units) -> anyhow::Result<()> {
     let dir = output.ok_or_else(|| {
         BadInput::new("merging figures shards writes 8 files: give their directory with -o DIR")
     })?;
@@ -350,12 +360,78 @@ pub fn merge_shards(reads: &[Read], output: Option<&Path>) -> anyhow::Result<()>
     }
     complete(&parts)?;
     let (_, plan) = first.expect("at least one file");
-    write_figures(&plan, per_point, dir)
+    write_figures(&plan, per_point, dir, units)
+}
+
+/// How a figure shows the model's numbers: its axes, legends and CSV
+/// columns in [`Units`]. The CSV is written in lattice units and converted
+/// by [`Units::convert_csv`]; the plotted points go through
+/// [`Units::show`], the same factors. Probabilities P(t) are per whole
+/// step (a bin `dt` wide in SI) and are not converted, as in `headway`.
+#[derive(Clone, Copy)]
+struct View {
+    units: Units,
+}
+
+impl View {
+    fn t(self, steps: f64) -> f64 {
+        self.units.time(steps)
+    }
+    fn c(self, per_site: f64) -> f64 {
+        self.units.density(per_site)
+    }
+    /// `"time headway t (steps)"`, `"… (s)"`.
+    fn time_axis(self, what: &str) -> String {
+        format!("{what} ({})", self.units.symbol(Quantity::Time))
+    }
+    /// The density axis: the paper's c (per site), or veh/km.
+    fn density_axis(self) -> String {
+        match self.units {
+            Units::Lattice => "density c".into(),
+            Units::Si { .. } => format!("density c ({})", self.units.symbol(Quantity::Density)),
+        }
+    }
+    /// A density in a legend: the paper's c, with veh/km beside it in SI.
+    fn density(self, c: f64) -> String {
+        match self.units {
+            Units::Lattice => format!("c = {c}"),
+            Units::Si { .. } => format!(
+                "c = {c} ({} {})",
+                short(self.c(c)),
+                self.units.symbol(Quantity::Density)
+            ),
+        }
+    }
+    /// Vmax in a title or legend, with km/h beside it in SI.
+    fn vmax(self, v: u8) -> String {
+        match self.units {
+            Units::Lattice => format!("Vmax = {v}"),
+            Units::Si { .. } => format!(
+                "Vmax = {v} ({} {})",
+                short(self.units.speed(v as f64)),
+                self.units.symbol(Quantity::Speed)
+            ),
+        }
+    }
+    fn csv(self, lattice: &str) -> anyhow::Result<String> {
+        Ok(self.units.convert_csv(lattice)?)
+    }
+}
+
+/// A number for a label: at most two decimals, no trailing zeros.
+fn short(x: f64) -> String {
+    format!("{}", (x * 100.0).round() / 100.0)
 }
 
 /// The eight files of the figures from every point's replicas: one function
 /// for `figures` and `merge`.
-fn write_figures(plan: &Plan, per_point: Vec<Vec<ReplicaStats>>, dir: &Path) -> anyhow::Result<()> {
+fn write_figures(
+    plan: &Plan,
+    per_point: Vec<Vec<ReplicaStats>>,
+    dir: &Path,
+    units: Units,
+) -> anyhow::Result<()> {
+    let view = View { units };
     let grid = &plan.grid;
     let mut results: BTreeMap<Key, Histogram> = BTreeMap::new();
     for ((key, p), stats) in plan.points.iter().zip(per_point) {
@@ -366,22 +442,10 @@ fn write_figures(plan: &Plan, per_point: Vec<Vec<ReplicaStats>>, dir: &Path) -> 
     // Every figure is drawn first and the eight files are written as one
     // set: all of them appear, or none.
     let mut files = Vec::new();
-    fig1(
-        &mut files,
-        dir,
-        "fig1a",
-        "Fig. 1a: Vmax = 1, p = 0.5",
-        &FIG1A,
-        &hist,
-    )?;
-    fig1(
-        &mut files,
-        dir,
-        "fig1b",
-        "Fig. 1b: Vmax = 1, p = 0.5",
-        &FIG1B,
-        &hist,
-    )?;
+    for (name, cs) in [("fig1a", &FIG1A), ("fig1b", &FIG1B)] {
+        let title = format!("Fig. {}: {}, p = 0.5", &name[3..], view.vmax(1));
+        fig1(&mut files, dir, name, &title, cs, &hist, view)?;
+    }
 
     // Fig. 2: Vmax = 5, simulation only, points joined as a guide to the eye.
     let mut text = String::from("density,t,simulated\n");
@@ -392,20 +456,20 @@ fn write_figures(plan: &Plan, per_point: Vec<Vec<ReplicaStats>>, dir: &Path) -> 
             text += &csv::row(&[csv::num(c), t.to_string(), csv::num(h.probability(t))]);
         }
         series.push(Series {
-            label: format!("c = {c}"),
-            points: simulated_points(h),
+            label: view.density(c),
+            points: simulated_points(h, view),
             mark: Mark::PointsJoined,
             colour: i,
         });
     }
     let fig = Figure {
-        title: "Fig. 2: Vmax = 5, p = 0.5".into(),
-        x_label: "time headway t (steps)".into(),
+        title: format!("Fig. 2: {}, p = 0.5", view.vmax(5)),
+        x_label: view.time_axis("time headway t"),
         y_label: "P(t)".into(),
         series,
         legend_low: false,
     };
-    add_pair(&mut files, dir, "fig2", &text, &fig)?;
+    add_pair(&mut files, dir, "fig2", &view.csv(&text)?, &fig)?;
 
     // Fig. 3: most probable headway against density.
     let fine: Vec<f64> = (1..200).map(|i| i as f64 / 200.0).collect();
@@ -416,7 +480,7 @@ fn write_figures(plan: &Plan, per_point: Vec<Vec<ReplicaStats>>, dir: &Path) -> 
     all.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
     for &c in &all {
         let tmp = most_probable_eq18(P, c)?;
-        theory_pts.push((c, tmp as f64));
+        theory_pts.push((view.c(c), view.t(tmp as f64)));
         let sim = |v: u8| {
             results
                 .get(&key(v, c))
@@ -432,36 +496,36 @@ fn write_figures(plan: &Plan, per_point: Vec<Vec<ReplicaStats>>, dir: &Path) -> 
     }
     let sim_pts = |v: u8| {
         grid.iter()
-            .filter_map(|&c| hist(v, c).mode().map(|t| (c, t as f64)))
+            .filter_map(|&c| hist(v, c).mode().map(|t| (view.c(c), view.t(t as f64))))
             .collect::<Vec<_>>()
     };
     let fig = Figure {
         title: "Fig. 3: most probable time headway, p = 0.5".into(),
-        x_label: "density c".into(),
-        y_label: "T_mp (steps)".into(),
+        x_label: view.density_axis(),
+        y_label: view.time_axis("T_mp"),
         legend_low: true,
         series: vec![
             Series {
-                label: "Vmax = 1, eq. 18".into(),
+                label: format!("{}, eq. 18", view.vmax(1)),
                 points: theory_pts,
                 mark: Mark::Line,
                 colour: 0,
             },
             Series {
-                label: "Vmax = 1, simulation".into(),
+                label: format!("{}, simulation", view.vmax(1)),
                 points: sim_pts(1),
                 mark: Mark::Points,
                 colour: 0,
             },
             Series {
-                label: "Vmax = 5, simulation".into(),
+                label: format!("{}, simulation", view.vmax(5)),
                 points: sim_pts(5),
                 mark: Mark::PointsJoined,
                 colour: 1,
             },
         ],
     };
-    add_pair(&mut files, dir, "fig3", &text, &fig)?;
+    add_pair(&mut files, dir, "fig3", &view.csv(&text)?, &fig)?;
     write_set(&files)?;
     Ok(())
 }
@@ -475,6 +539,7 @@ fn fig1<'a>(
     title: &str,
     cs: &[f64],
     hist: &dyn Fn(u8, f64) -> &'a Histogram,
+    view: View,
 ) -> anyhow::Result<()> {
     let mut text = String::from("density,t,simulated,eq18\n");
     let mut series = Vec::new();
@@ -490,15 +555,15 @@ fn fig1<'a>(
             ]);
         }
         series.push(Series {
-            label: format!("c = {c}, simulation"),
-            points: simulated_points(h),
+            label: format!("{}, simulation", view.density(c)),
+            points: simulated_points(h, view),
             mark: Mark::Points,
             colour: i,
         });
         series.push(Series {
-            label: format!("c = {c}, eq. 18"),
+            label: format!("{}, eq. 18", view.density(c)),
             points: (0..=T_SHOWN)
-                .map(|t| (t as f64, eq18(&pp, t as u32)))
+                .map(|t| (view.t(t as f64), eq18(&pp, t as u32)))
                 .collect(),
             mark: Mark::Line,
             colour: i,
@@ -506,20 +571,20 @@ fn fig1<'a>(
     }
     let fig = Figure {
         title: title.into(),
-        x_label: "time headway t (steps)".into(),
+        x_label: view.time_axis("time headway t"),
         y_label: "P(t)".into(),
         series,
         legend_low: false,
     };
-    add_pair(files, dir, name, &text, &fig)
+    add_pair(files, dir, name, &view.csv(&text)?, &fig)
 }
 
 /// The simulated P(t) of a histogram at the headways the figures show.
-fn simulated_points(h: &Histogram) -> Vec<(f64, f64)> {
+fn simulated_points(h: &Histogram, view: View) -> Vec<(f64, f64)> {
     h.probabilities(T_SHOWN + 1)
         .into_iter()
         .enumerate()
-        .map(|(t, p)| (t as f64, p))
+        .map(|(t, p)| (view.t(t as f64), p))
         .collect()
 }
 

@@ -8,6 +8,8 @@
 //! as the command line), and every replica's statistics are checked against
 //! them ([`super::shard::check_replica`]). The files must be all N shards of
 //! one run, each once; missing or repeated ones are named by their K.
+//! Shards are in lattice units; `--units si` converts the merged output
+//! exactly as the unsharded command converts its own.
 
 use super::shard::{
     self, Kind, MAX_SHARD_BYTES, PARSED_PER_TEXT_BYTE, Read, bad, complete, cut, parse,
@@ -20,6 +22,7 @@ use ns_tui::measure::{Pool, ReplicaStats};
 use ns_tui::params::Shard;
 use ns_tui::read::read_bounded;
 use ns_tui::report::{FIGURES_SHARD, FORMAT_VERSION, Format, ReportParamsWire, SWEEP_SHARD};
+use ns_tui::units::Units;
 use serde::Deserialize;
 
 /// A file's first look: what it is and which version.
@@ -85,6 +88,10 @@ fn recognise(name: String, text: Vec<u8>) -> Result<Read, BadInput> {
 /// `ns-tui merge`: the union of the shards, reported exactly as the
 /// unsharded run reports it. Refusals are bad input (exit 2).
 pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
+    // Units are an output choice, made here: every shard is in lattice
+    // units (its command refuses --units si with --shard), so the merged
+    // statistics are exact and converted once, as the unsharded run's are.
+    let (units, _) = super::calibrate::units_of(&args.units)?;
     let mut reads = Vec::new();
     let mut parsed = 0u64;
     for path in &args.files {
@@ -112,10 +119,15 @@ pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
         )
         .into());
     }
+    let output = args.output.as_deref();
     match first.kind {
-        Kind::Headway => merge_headway(&reads, args),
-        Kind::Sweep => super::sweep::merge_shards(&reads, args.output.as_deref()),
-        Kind::Figures => super::figures::merge_shards(&reads, args.output.as_deref()),
+        Kind::Headway => merge_headway(&reads, args, units),
+        Kind::Sweep => super::sweep::merge_shards(&reads, output, args.format, units),
+        Kind::Figures if args.format.is_some() => Err(BadInput::new(
+            "--format applies to merging headway and sweep shards: the figures are written as CSV and SVG",
+        )
+        .into()),
+        Kind::Figures => super::figures::merge_shards(&reads, output, units),
     }
 }
 
@@ -159,7 +171,10 @@ fn headway_args(w: &ReportParamsWire) -> HeadwayArgs {
     }
 }
 
-fn merge_headway(reads: &[Read], args: &MergeArgs) -> anyhow::Result<()> {
+/// `merge` of headway reports: written in `--format` (JSON by default, as
+/// the shards are) and `--units`, as `headway` writes the unsharded run.
+fn merge_headway(reads: &[Read], args: &MergeArgs, units: Units) -> anyhow::Result<()> {
+    let format = args.format.unwrap_or(Format::Json);
     let mut first: Option<(String, super::headway::Plan)> = None;
     let mut parts = Vec::new();
     let mut all = Vec::new();
@@ -179,7 +194,7 @@ fn merge_headway(reads: &[Read], args: &MergeArgs) -> anyhow::Result<()> {
                     super::headway::Plan {
                         params: whole,
                         bins: plan.bins,
-                        format: Format::Json,
+                        format,
                     },
                 ))
             }
@@ -208,7 +223,7 @@ fn merge_headway(reads: &[Read], args: &MergeArgs) -> anyhow::Result<()> {
     complete(&parts)?;
     let (_, plan) = first.expect("at least one file");
     let pool = Pool::new(all, plan.params.sim.length());
-    let text = super::headway::report(&plan, &pool);
+    let text = super::in_units(units, format, super::headway::report(&plan, &pool))?;
     super::write_out(args.output.as_deref(), text.as_bytes())?;
     Ok(())
 }

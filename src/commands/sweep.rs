@@ -438,7 +438,15 @@ fn args_of(w: &SweepParamsWire, format: Format) -> SweepArgs {
 /// `merge` of sweep shards: every file's params through [`plan`], every
 /// replica checked against its density's run, all shards once; then the
 /// sweep's own output.
-pub fn merge_shards(reads: &[Read], output: Option<&Path>) -> anyhow::Result<()> {
+/// The encoding is the one the shards recorded (a `--format` given to
+/// `merge` must be it); `units` are applied to the merged output as
+/// `sweep --units` applies them.
+pub fn merge_shards(
+    reads: &[Read],
+    output: Option<&Path>,
+    format: Option<Format>,
+    units: ns_tui::units::Units,
+) -> anyhow::Result<()> {
     let mut first: Option<(String, Plan)> = None;
     let mut parts = Vec::new();
     let mut per_point: Vec<Vec<ReplicaStats>> = Vec::new();
@@ -523,8 +531,16 @@ pub fn merge_shards(reads: &[Read], output: Option<&Path>) -> anyhow::Result<()>
         }
     }
     complete(&parts)?;
-    let (_, plan) = first.expect("at least one file");
-    let text = report(&plan, per_point)?;
+    let (f0, plan) = first.expect("at least one file");
+    if let Some(f) = format.filter(|&f| f != plan.format) {
+        return Err(crate::input::BadInput::new(format!(
+            "--format {}: the sweep shards ({f0}, …) were run for --format {}, the encoding they merge into (rerun the shards to change it)",
+            f.name(),
+            plan.format.name()
+        ))
+        .into());
+    }
+    let text = super::in_units(units, plan.format, report(&plan, per_point)?)?;
     super::write_out(output, text.as_bytes())?;
     Ok(())
 }
