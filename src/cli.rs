@@ -97,15 +97,34 @@ pub struct SimArgs {
     pub p0: Option<f64>,
 }
 
-/// Where and how a command writes its result.
+/// Where and how a command writes its result: in which units, which
+/// encoding, to which file.
 #[derive(Debug, Clone, Args)]
 pub struct OutputArgs {
+    #[command(flatten)]
+    pub units: UnitsArgs,
     /// Output encoding.
     #[arg(long, value_enum, default_value_t = Format::Csv)]
     pub format: Format,
     /// Write to FILE (atomically: all or nothing) instead of stdout.
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
+}
+
+impl OutputArgs {
+    /// What a shard's params stand for when `merge` re-validates them: the
+    /// shard was written in lattice units, in `format`, to no file.
+    pub fn of_shard(format: Format) -> OutputArgs {
+        OutputArgs {
+            units: UnitsArgs {
+                units: UnitSystem::Lattice,
+                cell: None,
+                dt: None,
+            },
+            format,
+            output: None,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Args)]
@@ -128,8 +147,6 @@ pub struct TheoryArgs {
     #[arg(long, value_name = "L", allow_hyphen_values = true,
           value_parser = int_in::<u64>(params::LENGTH))]
     pub length: Option<u64>,
-    #[command(flatten)]
-    pub units: UnitsArgs,
     #[command(flatten)]
     pub out: OutputArgs,
 }
@@ -170,8 +187,6 @@ pub struct HeadwayArgs {
     #[command(flatten)]
     pub data: DataArgs,
     #[command(flatten)]
-    pub units: UnitsArgs,
-    #[command(flatten)]
     pub out: OutputArgs,
 }
 
@@ -191,8 +206,6 @@ pub struct GapsArgs {
     #[arg(long, value_name = "R", allow_hyphen_values = true,
           value_parser = int_in::<u64>(params::REPLICAS))]
     pub replicas: Option<u64>,
-    #[command(flatten)]
-    pub units: UnitsArgs,
     #[command(flatten)]
     pub out: OutputArgs,
 }
@@ -317,8 +330,6 @@ pub struct SweepArgs {
     /// Run only the jobs j with j mod N = K, where job j = i·R + k is replica k of density i; writes their statistics as JSON, which `ns-tui merge` combines into the sweep's output (in --format).
     #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
     pub shard: Option<String>,
-    #[command(flatten)]
-    pub units: UnitsArgs,
     #[command(flatten)]
     pub out: OutputArgs,
 }

@@ -12,7 +12,7 @@ use rayon::prelude::*;
 /// laws beside it for NS with Vmax = 1.
 pub fn gaps(args: &GapsArgs) -> anyhow::Result<()> {
     let params = measured_params(&args.sim, super::headway::DEFAULT_LENGTH)?;
-    let (units, _) = super::calibrate::units_of(&args.units)?;
+    let (units, _) = super::calibrate::units_of(&args.out.units)?;
     let steps = args.steps;
     let gmax = u32::try_from(args.gmax).expect("clap bounds --gmax");
     let replicas = args.replicas.unwrap_or(DEFAULT_REPLICAS);

@@ -82,7 +82,7 @@ pub fn plan(args: &HeadwayArgs) -> Result<Plan, BadInput> {
 /// continuous).
 pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     let plan = plan(args)?;
-    let (units, dt_s) = super::calibrate::units_of(&args.units)?;
+    let (units, dt_s) = super::calibrate::units_of(&args.out.units)?;
     // Shards are written in the model's units, which `merge` combines
     // exactly (and checks against a re-plan); road units are a view of a
     // whole run's output, not of its parts.
@@ -157,7 +157,7 @@ fn report_with(plan: &Plan, pool: &Pool, data: Option<(&Sample, &HeadwayArgs)>) 
     if let (Some((sample, args)), Report::Steps(r)) = (data, &mut report)
         && let Some(path) = &args.data.data
     {
-        let dt_s = args.units.dt.unwrap_or(ns_tui::units::DEFAULT_DT_S);
+        let dt_s = args.out.units.dt.unwrap_or(ns_tui::units::DEFAULT_DT_S);
         let file = path.display().to_string();
         *r = r
             .clone()

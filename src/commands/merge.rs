@@ -15,7 +15,7 @@ use super::shard::{
     self, Kind, MAX_SHARD_BYTES, PARSED_PER_TEXT_BYTE, Read, bad, complete, cut, parse,
     same_as_written, same_run,
 };
-use crate::cli::{DataArgs, HeadwayArgs, MergeArgs, OutputArgs, SimArgs, UnitSystem, UnitsArgs};
+use crate::cli::{DataArgs, HeadwayArgs, MergeArgs, OutputArgs, SimArgs};
 use crate::input::{BadInput, printable};
 use ns_tui::measure::Crossing;
 use ns_tui::measure::{Pool, ReplicaStats};
@@ -151,23 +151,15 @@ fn headway_args(w: &ReportParamsWire) -> HeadwayArgs {
         tmax: w.tmax,
         bin: w.bin,
         crossing: w.crossing.unwrap_or(Crossing::Step),
-        // A shard carries no data file and is in lattice units.
+        // A shard carries no data file.
         data: DataArgs {
             data: None,
             data_column: None,
             data_units: ns_tui::data::DataUnit::S,
         },
-        units: UnitsArgs {
-            units: UnitSystem::Lattice,
-            cell: None,
-            dt: None,
-        },
         replicas: Some(w.replicas),
         shard: w.shard.clone(),
-        out: OutputArgs {
-            format: Format::Json,
-            output: None,
-        },
+        out: OutputArgs::of_shard(Format::Json),
     }
 }
 

@@ -264,7 +264,7 @@ pub struct ShardPoint {
 /// are written for `merge`.
 pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let plan = plan(args)?;
-    let (units, _) = super::calibrate::units_of(&args.units)?;
+    let (units, _) = super::calibrate::units_of(&args.out.units)?;
     // As for `headway`: shards hold exact statistics in the model's units.
     if units != ns_tui::units::Units::Lattice && plan.params.shard.is_some() {
         return Err(crate::input::BadInput::new(
@@ -423,15 +423,7 @@ fn args_of(w: &SweepParamsWire, format: Format) -> SweepArgs {
         replicas: w.replicas,
         shard: w.shard.clone(),
         // Shards are in lattice units (see `sweep`).
-        units: crate::cli::UnitsArgs {
-            units: crate::cli::UnitSystem::Lattice,
-            cell: None,
-            dt: None,
-        },
-        out: OutputArgs {
-            format,
-            output: None,
-        },
+        out: OutputArgs::of_shard(format),
     }
 }
 

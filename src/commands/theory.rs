@@ -44,7 +44,7 @@ struct TheoryParams {
 /// with `--length` the exact law of that ring.
 pub fn theory(args: &TheoryArgs) -> anyhow::Result<()> {
     let tmax = args.tmax;
-    let (units, _) = super::calibrate::units_of(&args.units)?;
+    let (units, _) = super::calibrate::units_of(&args.out.units)?;
     // `+ 0.0` turns a typed `-0` into 0, so no output records "p": -0.0.
     let point = TheoryPoint::new(args.vmax, args.p + 0.0, args.density)?;
     let (p, density) = (point.p(), point.density());
