@@ -114,6 +114,18 @@ fn from_state(s: [u64; 4]) -> SimRng {
     SimRng::from_seed(bytes)
 }
 
+/// An auxiliary stream of replica `k` (a bootstrap's resampling, say):
+/// [`replica_rng`]'s state advanced by 16 jumps of 2^128, past the eight
+/// lanes' (jumps 1..=8, see [`replica_state`]), so it overlaps no stream of
+/// any replica of the same seed.
+pub fn aux_rng(seed: u64, k: u64) -> SimRng {
+    let mut r = replica_rng(seed, k);
+    for _ in 0..16 {
+        r.jump();
+    }
+    r
+}
+
 /// A uniform double in `[0, 1)` with 53 random bits.
 pub fn uniform(rng: &mut SimRng) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)

@@ -10,6 +10,7 @@ mod cli_edges;
 mod cli_extras;
 mod cli_models;
 mod crossing;
+mod data_export;
 mod docs;
 mod exact_law;
 mod models;

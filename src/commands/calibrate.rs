@@ -114,7 +114,14 @@ struct CalibrateReport {
     dof: Option<u64>,
     p_value: Option<f64>,
     ks_distance: Option<f64>,
+    /// KS p-value of the data against the fitted law, computed as
+    /// `ks_p_value_method` says: `parametric_bootstrap` (NS Vmax 1: every
+    /// replicate refitted, so the fit is accounted for) or `exact_discrete`
+    /// (the fitted law taken as known, `ks_accounts_for_fit` false: not a
+    /// calibrated p-value; the G test's `p_value` is then the verdict).
     ks_p_value: Option<f64>,
+    ks_p_value_method: Option<ns_tui::data::ks::PValueMethod>,
+    ks_accounts_for_fit: Option<bool>,
     log_likelihood: f64,
     headways: usize,
     criterion: &'static str,
@@ -226,6 +233,8 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
         p_value: cal.goodness.as_ref().map(|g| g.p_value),
         ks_distance: cal.goodness.as_ref().and_then(|g| g.ks).map(|k| k.distance),
         ks_p_value: cal.goodness.as_ref().and_then(|g| g.ks).map(|k| k.p_value),
+        ks_p_value_method: cal.goodness.as_ref().and_then(|g| g.ks).map(|k| k.method),
+        ks_accounts_for_fit: cal.goodness.as_ref().map(|g| g.ks_accounts_for_fit),
         log_likelihood: cal.log_likelihood,
         headways: data.len(),
         criterion: "maximum likelihood on the law binned in whole steps",

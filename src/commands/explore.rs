@@ -27,6 +27,8 @@ pub fn options(
         cell_m: units.cell.unwrap_or(DEFAULT_CELL_M),
         dt_s,
     };
+    let file = data.data.as_ref().map(|p| p.display().to_string());
+    let unit = data.data_units;
     let data = super::calibrate::read_data(data, dt_s)?;
     if data.is_some() && params.model().is_continuous() {
         return Err(BadInput::new(
@@ -54,7 +56,7 @@ pub fn options(
         ascii: display.ascii,
         theme: display.theme.unwrap_or_else(Palette::from_process_env),
         units,
-        data: data.map(DataOverlay::new),
+        data: data.map(|d| DataOverlay::new(d).with_source(file.unwrap_or_default(), unit, dt_s)),
     })
 }
 

@@ -39,16 +39,34 @@
 //! data against the fitted law, bins merged from the left until each
 //! expects at least five headways (the last takes the whole tail), with
 //! `bins − 1 − 2` degrees of freedom (two parameters fitted), and its χ²
-//! p-value; also the one-sample KS distance to the fitted law (its p-value
-//! is conservative, the parameters having been fitted to the same data).
-//! Both assume independent headways: correlated ones make them too small.
+//! p-value; also the one-sample KS distance to the fitted law. A KS p-value
+//! against a law fitted to the same data is too large if the law is taken
+//! as known, so where refitting is cheap (an exact law: NS with Vmax 1) it
+//! is a parametric bootstrap: `B` (`--bootstrap`) samples of the data's
+//! size drawn from the fitted law, each refitted by the one-step estimator
+//! on the final grid (the estimator of the data's own fit, see
+//! [`linear_step`]), `p = (1 + #{D_b ≥ D})/(B + 1)` (Stute, Gonzáles
+//! Manteiga & Presedo Quindimil 1993; Davison & Hinkley 1997 §4.2), drawn
+//! from [`crate::rng::aux_rng`] of the seed, so the same seed gives the same
+//! p on any machine and thread count. Where refitting means simulating
+//! (Vmax ≥ 2, VDR) the KS p-value is the exact one of the fitted law taken
+//! as known ([`super::ks::exact_law_p_value`]) and does **not** account for
+//! the fit (`ks_accounts_for_fit: false`): for an estimate at the data's own
+//! best law it is too large, for an estimate off it (the search's own error,
+//! see below) too small, and the G test, whose degrees of freedom account
+//! for the two fitted parameters, is the verdict. (With few headways the
+//! search's estimate can have a lower likelihood than the true law: at 100
+//! headways of eq. 18, taking the fitted law as known gave p ≤ 0.1 for 47%
+//! of samples; the bootstrap, refitting with the same search, reproduces
+//! that error and gave 6%.) Both tests assume independent headways: correlated ones
+//! make them too small.
 
 use super::Sample;
-use super::ks::{Ks, ks_law};
+use super::ks::{Ks, PValueMethod, ks_law, law_distance};
 use super::special::chi2_sf;
 use crate::measure::{DetectorMode, Run};
 use crate::params::{Init, Model, SimParams};
-use crate::rng::{below, replica_rng};
+use crate::rng::{aux_rng, below, replica_rng, uniform};
 use crate::theory::{PairProbs, exact_flow, headway::eq18};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -119,6 +137,11 @@ pub trait Law: Sync {
     fn symmetric(&self) -> bool;
     /// The coarse grid's `p` and `c` values.
     fn coarse(&self) -> (Vec<f64>, Vec<f64>);
+    /// Whether the law is exact (cheap to evaluate anywhere), so the KS
+    /// p-value can refit every bootstrap replicate.
+    fn exact(&self) -> bool {
+        false
+    }
 }
 
 fn steps_between(lo: f64, hi: f64, n: usize) -> Vec<f64> {
@@ -152,6 +175,9 @@ impl Law for ExactVmax1 {
     }
     fn coarse(&self) -> (Vec<f64>, Vec<f64>) {
         (steps_between(0.0, 0.95, 20), steps_between(0.025, 0.5, 20))
+    }
+    fn exact(&self) -> bool {
+        true
     }
 }
 
@@ -281,8 +307,13 @@ pub struct Goodness {
     pub g: f64,
     pub dof: u64,
     pub p_value: f64,
-    /// One-sample KS against the fitted law (conservative p-value).
+    /// One-sample KS against the fitted law; `ks.method` says how its
+    /// p-value was computed (see the module documentation).
     pub ks: Option<Ks>,
+    /// Whether the KS p-value accounts for the two parameters having been
+    /// fitted to the same data (parametric bootstrap with refits); when
+    /// false it takes the fitted law as known and is too large.
+    pub ks_accounts_for_fit: bool,
 }
 
 /// The result of [`calibrate`].
@@ -525,6 +556,18 @@ pub fn calibrate(
     opts: &Options,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Calibration, CalibrateError> {
+    fit(data, law, opts, progress, true)
+}
+
+/// [`calibrate`], with or without the goodness of fit (a bootstrap
+/// replicate's refit needs only the estimate).
+fn fit(
+    data: &Sample,
+    law: &dyn Law,
+    opts: &Options,
+    progress: &(dyn Fn() + Sync),
+    judge: bool,
+) -> Result<Calibration, CalibrateError> {
     let n = data.len();
     if n < 20 {
         return Err(CalibrateError::TooFewHeadways(n));
@@ -658,9 +701,9 @@ pub fn calibrate(
         .block
         .unwrap_or_else(|| (n as f64).cbrt().ceil() as usize)
         .clamp(1, n);
-    let (raw, errors) = match kept {
+    let (raw, errors) = match &kept {
         Some(k) => {
-            let (raw, e) = errors(&k, &counts, &steps, len, block, symmetric, opts);
+            let (raw, e) = errors(k, &counts, &steps, len, block, symmetric, opts);
             (raw, Some(e))
         }
         None => (best, None),
@@ -669,12 +712,29 @@ pub fn calibrate(
     let (p_hat, c_hat) = fold(raw, symmetric);
 
     // The law at the estimate: flow, likelihood and goodness of fit.
-    let at = law.table(raw.0, raw.1, len);
+    // The law on the whole of its support, not just up to the longest
+    // headway seen: the KS distance is a supremum over every step, and
+    // a sample from the law can reach past the data's longest headway.
+    let ext = if judge {
+        support_len(law, raw, len)
+    } else {
+        len
+    };
+    let at = law.table(raw.0, raw.1, ext);
     progress();
     evaluations += 1;
     let pmf = at.pmf(None);
     let log_likelihood = loglik(&counts, &pmf);
-    let goodness = goodness(&counts, &pmf);
+    let mut goodness = if judge { goodness(&counts, &pmf) } else { None };
+    // Refitting needs an estimate with errors to be comparable (a data set
+    // without a quadratic maximum keeps the known-law p-value, and says so).
+    if let (Some(g), true, true) = (goodness.as_mut(), kept.is_some(), law.exact())
+        && let Some(ks) = g.ks.as_mut()
+    {
+        ks.p_value = ks_bootstrap(law, n, ext, &pmf, ks.distance, opts);
+        ks.method = PValueMethod::ParametricBootstrap;
+        g.ks_accounts_for_fit = true;
+    }
     let density = if symmetric { c_hat } else { at.density };
     let none = Estimate {
         value: 0.0,
@@ -780,6 +840,61 @@ fn errors(
     (q.max, (est(bp, jp, q.cov[0][0]), est(bc, jc, q.cov[1][1])))
 }
 
+/// A grid long enough to hold a law at `x` whole: for an exact law, until
+/// less than 10⁻¹² of it lies past (doubling from `len`); a simulated law's
+/// histogram ends at `HIST_CAP`.
+fn support_len(law: &dyn Law, x: (f64, f64), len: usize) -> usize {
+    let cap = crate::measure::HIST_CAP;
+    if !law.exact() {
+        return cap.max(len);
+    }
+    let mut ext = len.max(64);
+    while ext < cap && law.table(x.0, x.1, ext).pmf(None).iter().sum::<f64>() < 1.0 - 1e-12 {
+        ext = (2 * ext).min(cap);
+    }
+    ext
+}
+
+/// The parametric-bootstrap KS p-value of the fitted law `pmf` (on
+/// `t < ext`, its whole support) against data at distance `d` from it: see
+/// the module documentation. Replicate `b` draws the data's number of
+/// headways from [`aux_rng`]`(seed, b)` and is refitted by the same search
+/// as the data (without its errors), so the estimator's own bias is
+/// reproduced.
+fn ks_bootstrap(law: &dyn Law, n: usize, ext: usize, pmf: &[f64], d: f64, opts: &Options) -> f64 {
+    let cdf: Vec<f64> = pmf
+        .iter()
+        .scan(0.0, |s, &p| {
+            *s += p.max(0.0);
+            Some(*s)
+        })
+        .collect();
+    let refit = Options {
+        bootstrap: 0,
+        ..*opts
+    };
+    let reached: Vec<bool> = (0..opts.bootstrap as u64)
+        .into_par_iter()
+        .filter_map(|b| {
+            let mut rng = aux_rng(opts.seed, b);
+            // Past the support (under 1e-12 of the law): the last step.
+            let headways = (0..n)
+                .map(|_| {
+                    let u = uniform(&mut rng);
+                    cdf.partition_point(|&f| f <= u).min(ext - 1) as f64
+                })
+                .collect();
+            let sample = Sample { headways };
+            let cal = fit(&sample, law, &refit, &|| {}, false).ok()?;
+            let at = law.table(cal.p.value, cal.density.value, ext);
+            let c = sample.step_counts();
+            Some(law_distance(&c, 0, &at.pmf(None)) >= d - 1e-12)
+        })
+        .collect();
+    let hits = reached.iter().filter(|&&r| r).count();
+    (1 + hits) as f64 / (reached.len() + 1) as f64
+}
+
 fn lls_of(tables: &[Table], counts: &[u64]) -> Vec<f64> {
     tables
         .iter()
@@ -830,6 +945,7 @@ pub fn goodness(counts: &[u64], pmf: &[f64]) -> Option<Goodness> {
         dof,
         p_value: chi2_sf(g.max(0.0), dof as f64),
         ks: ks_law(counts, 0, pmf),
+        ks_accounts_for_fit: false,
     })
 }
 
@@ -936,5 +1052,58 @@ mod tests {
         let (a, b, d) = (2.0 / 0.0004, 100.0, 2.0 / 0.0025);
         let det = a * d - b * b;
         assert!((q.cov[0][0] - d / det).abs() < 1e-9 * d / det);
+    }
+    /// The KS p-value of a fit to the same data, under the null (100
+    /// headways drawn from eq. 18, 120 seeds): the parametric bootstrap with
+    /// refits gives `p ≤ 0.1` for 10% of the seeds (within 3.5 binomial
+    /// standard errors; 19 replicates, so 0.1 = 2/20 is a level it takes);
+    /// the exact p-value of the fitted law taken as known, blind to the
+    /// fit, fails this. Data from another law get a small p-value.
+    #[test]
+    fn the_bootstrap_ks_p_value_accounts_for_the_fit() {
+        let opts = Options {
+            bootstrap: 19,
+            block: None,
+            seed: 5,
+        };
+        let seeds = 120;
+        let (mut boot, mut known, mut fitted) = (0, 0, 0);
+        for s in 0..seeds {
+            let data = draw_eq18(0.5, 0.25, 100, 1000 + s);
+            let cal = calibrate(&data, &ExactVmax1, &opts, &|| {}).unwrap();
+            let Some(g) = cal.goodness else { continue };
+            let ks = g.ks.unwrap();
+            // No quadratic with a maximum (no errors either): the fitted
+            // law is taken as known, and says so.
+            if ks.method != PValueMethod::ParametricBootstrap {
+                assert_eq!(ks.method, PValueMethod::ExactDiscrete);
+                assert!(!g.ks_accounts_for_fit && cal.p.stderr.is_none());
+                continue;
+            }
+            assert!(g.ks_accounts_for_fit);
+            fitted += 1;
+            boot += (ks.p_value <= 0.1 + 1e-12) as u32;
+            let counts = data.step_counts();
+            let pmf = ExactVmax1
+                .table(cal.p.value, cal.density.value, 2000)
+                .pmf(None);
+            let as_known = ks_law(&counts, 0, &pmf).unwrap();
+            assert!((as_known.distance - ks.distance).abs() < 1e-12);
+            known += (as_known.p_value <= 0.1) as u32;
+        }
+        assert!(fitted > seeds * 8 / 10, "{fitted}");
+        let se = (0.1 * 0.9 / fitted as f64).sqrt();
+        let within = |k: u32| ((k as f64 / fitted as f64) - 0.1).abs() < 3.5 * se;
+        assert!(within(boot), "bootstrap: {boot} of {fitted}");
+        assert!(!within(known), "known law: {known} of {fitted}");
+        // A mixture of two eq. 18 laws is no eq. 18 law: at most 2 of the
+        // 19 refitted replicates are as far from their fit as the data.
+        let mut other = draw_eq18(0.05, 0.45, 150, 77);
+        other
+            .headways
+            .extend(draw_eq18(0.9, 0.05, 150, 78).headways);
+        let cal = calibrate(&other, &ExactVmax1, &opts, &|| {}).unwrap();
+        let ks = cal.goodness.unwrap().ks.unwrap();
+        assert!(ks.p_value <= 3.0 / 20.0 + 1e-12, "{ks:?}");
     }
 }

@@ -5,15 +5,19 @@
 
 use super::HeadwayReport;
 use crate::data::{DataComparison, DataUnit, Sample};
-use crate::measure::{Pool, tau_for};
+use crate::measure::{Histogram, tau_for};
 
 impl HeadwayReport {
     /// Adds the data: each row's `data` is the share of the data's
     /// headways at that whole step ([`Sample::step_of`]), and the summary
-    /// gets the KS comparison and the fits ([`DataComparison`]).
+    /// gets the KS comparison and the fits ([`DataComparison`]) against
+    /// `model`, the histogram of the model's headways the report describes
+    /// (`headway`: the pooled replicas; the explorer: its ring). The one
+    /// attachment of data to a report, for `headway --data` and the
+    /// explorer's `e`.
     pub fn with_data(
         mut self,
-        pool: &Pool,
+        model: &Histogram,
         data: &Sample,
         file: String,
         unit: DataUnit,
@@ -26,7 +30,7 @@ impl HeadwayReport {
         }
         let tau = tau_for(self.params.sim.vmax());
         self.data = Some(DataComparison::new(
-            &pool.histogram(),
+            model,
             data,
             file,
             unit,

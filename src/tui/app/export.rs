@@ -1,8 +1,11 @@
 //! `e`: the explorer's measurement written in the schema of `ns-tui
 //! headway`, with the numbers the screen shows: the standard errors are the
-//! explorer's blocks of time (one ring has no replicas to spread).
+//! explorer's blocks of time (one ring has no replicas to spread), and with
+//! `--data` the `data` column and block of `headway --data`, attached by the
+//! report's own [`crate::report::HeadwayReport::with_data`].
 
 use super::{App, TMAX, round};
+use crate::data::Ks;
 use crate::params::Model;
 use crate::report::{Report, ShownErrors, write_set};
 
@@ -23,6 +26,12 @@ impl App {
 
     /// The CSV and JSON documents of the export, and the samples in them.
     pub fn export_documents(&self) -> (String, String, u64) {
+        let (csv, json, samples, _) = self.export_report();
+        (csv, json, samples)
+    }
+
+    /// [`Self::export_documents`] and the data's KS in them, if any.
+    fn export_report(&self) -> (String, String, u64, Option<Ks>) {
         let sim = &self.sim;
         let source = self.errors_source();
         let errors = ShownErrors {
@@ -30,7 +39,17 @@ impl App {
             probabilities: sim.stats.stderr.as_deref(),
             source: source.as_deref(),
         };
-        let r = Report::of_simulation(sim.warmup_total, &sim.ring, TMAX, errors);
+        let mut r = Report::of_simulation(sim.warmup_total, &sim.ring, TMAX, errors);
+        // The user's data against the ring's histogram, as the screen
+        // compares them (whole-step models only, like the overlay).
+        let mut ks = None;
+        if let (Some(d), Report::Steps(steps)) = (sim.data_shown(), &mut r) {
+            let h = sim.ring.histogram();
+            *steps = steps
+                .clone()
+                .with_data(h, &d.sample, d.file.clone(), d.unit, d.dt_s);
+            ks = steps.data.as_ref().and_then(|c| c.ks);
+        }
         // The files say what the screen does, in its units (the one
         // conversion of `ns-tui headway --units`).
         let units = self.view.units.units();
@@ -40,7 +59,7 @@ impl App {
         let json = units
             .convert_json(&r.to_json())
             .expect("the report's own JSON reads back");
-        (csv, json, r.samples())
+        (csv, json, r.samples(), ks)
     }
 
     /// The name of this moment's files: every parameter, the seed and the
@@ -89,7 +108,13 @@ impl App {
     /// Writes the current histogram, theory and summary as CSV and JSON, in
     /// the schema of `ns-tui headway`.
     pub fn export(&mut self) {
-        let (csv_text, json_text, samples) = self.export_documents();
+        let (csv_text, json_text, samples, ks) = self.export_report();
+        // The screen shows the KS the files hold (it may have been computed
+        // on a slightly smaller histogram, see `Stats::ks`).
+        if ks.is_some() {
+            self.sim.stats.ks = ks;
+            self.sim.ks_basis = Some((self.sim.epoch, self.sim.ring.histogram().total()));
+        }
         let stem = self.file_stem();
         let csv = self.export_dir.join(format!("{stem}.csv"));
         let json = self.export_dir.join(format!("{stem}.json"));

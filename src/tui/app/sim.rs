@@ -5,7 +5,7 @@
 
 use super::{GMAX, Overlay, TMAX};
 use crate::data::fit::weighted_histogram;
-use crate::data::{Ks, Sample, fit_gamma, fit_lognormal, ks_model_data};
+use crate::data::{DataUnit, Ks, Sample, fit_gamma, fit_lognormal, ks_model_data};
 use crate::measure::{
     Block, Blocks, DetectorMode, GapStats, MIN_BLOCKS, Simulation, Summary, count_gaps,
     gap_probabilities, tau_for,
@@ -48,18 +48,32 @@ pub struct Stats {
     pub distance: Option<f64>,
     pub most_probable_theory: Option<usize>,
     /// Two-sample KS between the model's headways and the user's data on
-    /// the grid of whole steps ([`crate::data::ks_model_data`]).
+    /// the grid of whole steps ([`crate::data::ks_model_data`]), with its
+    /// exact permutation p-value. Its cost grows with the data's size
+    /// (tens of milliseconds for thousands of headways), so it is computed
+    /// again only when the model's histogram has grown by
+    /// [`KS_REFRESH`] since, or the ring restarted ([`Sim::ks_basis`]);
+    /// `e` exports, and shows, the KS of the histogram at that moment.
     pub ks: Option<Ks>,
     /// The gap distribution: measured P(g), its errors from the same blocks
     /// of time, and the exact law of the ring where there is one.
     pub gaps: GapView,
 }
 
+/// The model's headways must grow by this factor before the data's KS is
+/// computed again (see [`Stats::ks`]).
+pub const KS_REFRESH: f64 = 1.05;
+
 /// The user's measured headways (`--data`) as the explorer draws them.
 #[derive(Debug, Clone)]
 pub struct DataOverlay {
     /// The headways, in steps.
     pub sample: Sample,
+    /// Where they came from, as `headway --data` records it in its `data`
+    /// block: the file, the unit of its numbers and the seconds per step.
+    pub file: String,
+    pub unit: DataUnit,
+    pub dt_s: f64,
     /// The share of them at each whole step `t = 0..=TMAX`
     /// ([`Sample::step_of`]: the nearest step), of all of them, as the
     /// `data` column of `headway --data`.
@@ -74,7 +88,19 @@ impl DataOverlay {
         DataOverlay {
             sample,
             probabilities,
+            file: String::new(),
+            unit: DataUnit::Steps,
+            dt_s: 1.0,
         }
+    }
+
+    /// The same data, read from `file` in `unit` with `dt_s` seconds per
+    /// step (what the export records).
+    pub fn with_source(mut self, file: String, unit: DataUnit, dt_s: f64) -> DataOverlay {
+        self.file = file;
+        self.unit = unit;
+        self.dt_s = dt_s;
+        self
     }
 }
 
@@ -143,6 +169,8 @@ pub struct Sim {
     pub rows_pushed: u64,
     /// Counts history clears (restarts).
     pub epoch: u64,
+    /// `(epoch, model headways)` when [`Stats::ks`] was last computed.
+    pub ks_basis: Option<(u64, u64)>,
     pub theory: Option<TheoryTable>,
     /// The exact law of the ring simulated (NS, Vmax 1), kept while its
     /// (p, L, N) stay the same.
@@ -193,6 +221,7 @@ impl Sim {
             history: VecDeque::with_capacity(HISTORY),
             rows_pushed: 0,
             epoch: 0,
+            ks_basis: None,
             theory: None,
             ring_law: None,
             asep_exact: None,
@@ -215,6 +244,7 @@ impl Sim {
     /// The same simulation with the user's data to compare with.
     pub fn with_data(mut self, data: Option<DataOverlay>) -> Sim {
         self.data = data;
+        self.ks_basis = None;
         self.refresh_stats(Overlay::None);
         self
     }
@@ -504,7 +534,16 @@ impl Sim {
             }
             Overlay::None => None,
         };
-        let ks = self.data_shown().and_then(|d| ks_model_data(h, &d.sample));
+        let basis = (self.epoch, h.total());
+        let stale = self.ks_basis.is_none_or(|(epoch, total)| {
+            epoch != basis.0 || basis.1 < total || basis.1 as f64 >= total as f64 * KS_REFRESH
+        });
+        let ks = if stale {
+            self.ks_basis = Some(basis);
+            self.data_shown().and_then(|d| ks_model_data(h, &d.sample))
+        } else {
+            self.stats.ks
+        };
         let sim = h.probabilities(TMAX as usize + 1);
         let distance = curve.as_ref().filter(|_| h.total() > 0).map(|c| {
             c.iter()
