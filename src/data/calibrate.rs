@@ -14,9 +14,13 @@
 //! points at half the spacing each time, from the best coarse point of each
 //! branch of the fundamental diagram), then a least-squares quadratic of
 //! `ℓ` on a 5 × 5 grid laid along the likelihood's principal axes, 1.5
-//! standard errors apart (twice), whose maximum is the estimate. The quadratic smooths the simulated law's noise, and the
-//! same grid of laws serves the error analysis, so its cost is fixed in
-//! advance ([`plan_points`]).
+//! //! standard errors apart (twice), whose maximum is the estimate for a
+//! simulated law: the quadratic smooths its noise, and the same grid of laws
+//! serves the error analysis, so its cost is fixed in advance
+//! ([`plan_points`]). For an exact law (NS with Vmax 1) the likelihood itself
+//! is maximised from there by Nelder–Mead ([`super::simplex`]): over ±3
+//! standard errors ℓ is not quite quadratic, and with few headways the
+//! quadratic's maximum lay up to about a standard error from ℓ's.
 //!
 //! **Errors.** (i) Data: a moving-block bootstrap of the data in file
 //! (time) order, re-maximising the quadratic for each resample; blocks
@@ -43,9 +47,8 @@
 //! against a law fitted to the same data is too large if the law is taken
 //! as known, so where refitting is cheap (an exact law: NS with Vmax 1) it
 //! is a parametric bootstrap: `B` (`--bootstrap`) samples of the data's
-//! size drawn from the fitted law, each refitted by the one-step estimator
-//! on the final grid (the estimator of the data's own fit, see
-//! [`linear_step`]), `p = (1 + #{D_b ≥ D})/(B + 1)` (Stute, Gonzáles
+//! size drawn from the fitted law, each refitted by the whole search the
+//! data went through (its errors aside), `p = (1 + #{D_b ≥ D})/(B + 1)` (Stute, Gonzáles
 //! Manteiga & Presedo Quindimil 1993; Davison & Hinkley 1997 §4.2), drawn
 //! from [`crate::rng::aux_rng`] of the seed, so the same seed gives the same
 //! p on any machine and thread count. Where refitting means simulating
@@ -53,16 +56,14 @@
 //! as known ([`super::ks::exact_law_p_value`]) and does **not** account for
 //! the fit (`ks_accounts_for_fit: false`): for an estimate at the data's own
 //! best law it is too large, for an estimate off it (the search's own error,
-//! see below) too small, and the G test, whose degrees of freedom account
-//! for the two fitted parameters, is the verdict. (With few headways the
-//! search's estimate can have a lower likelihood than the true law: at 100
-//! headways of eq. 18, taking the fitted law as known gave p ≤ 0.1 for 47%
-//! of samples; the bootstrap, refitting with the same search, reproduces
-//! that error and gave 6%.) Both tests assume independent headways: correlated ones
-//! make them too small.
+//! the quadratic's smoothing of the simulated law) too small, and the G
+//! test, whose degrees of freedom account for the two fitted parameters, is
+//! the verdict. Both tests assume independent headways: correlated ones make
+//! them too small.
 
 use super::Sample;
 use super::ks::{Ks, PValueMethod, ks_law, law_distance};
+use super::simplex::{Bounds, maximise};
 use super::special::chi2_sf;
 use crate::measure::{DetectorMode, Run};
 use crate::params::{Init, Model, SimParams};
@@ -709,6 +710,34 @@ fn fit(
         None => (best, None),
     };
     let raw = (raw.0.clamp(0.0, 0.995), raw.1.clamp(c_range.0, c_range.1));
+    // An exact law is smooth and cheap: its likelihood's own maximum is the
+    // estimate. The quadratic through the last grid spans ±3 standard
+    // errors, where ℓ is not quite quadratic: at 100 headways its maximum
+    // lay about 0.9 standard errors (2 in ℓ) from ℓ's.
+    let raw = if law.exact() {
+        let ll = |x: [f64; 2]| loglik(&counts, &law.table(x[0], x[1], len).pmf(None));
+        let start = [raw, best]
+            .into_iter()
+            .max_by(|a, b| ll([a.0, a.1]).total_cmp(&ll([b.0, b.1])))
+            .expect("two starts");
+        let (res_p, res_c) = law.resolution();
+        let scale = match &errors {
+            Some((ep, ec)) => [
+                ep.stderr_iid.unwrap_or(h.0).max(res_p),
+                ec.stderr_iid.unwrap_or(h.1).max(res_c),
+            ],
+            None => [h.0.max(res_p), h.1.max(res_c)],
+        };
+        let bounds = Bounds {
+            lo: [0.0, c_range.0],
+            hi: [0.995, c_range.1],
+        };
+        let m = maximise(&ll, [start.0, start.1], scale, bounds, 1e-4, 400);
+        evaluations += m.evaluations + 2;
+        (m.x[0], m.x[1])
+    } else {
+        raw
+    };
     let (p_hat, c_hat) = fold(raw, symmetric);
 
     // The law at the estimate: flow, likelihood and goodness of fit.
@@ -997,6 +1026,43 @@ mod tests {
             assert!(cal.density.value <= 0.5 && cal.density_mirror.is_some());
             let g = cal.goodness.unwrap();
             assert!(g.p_value > 1e-3, "{g:?}");
+        }
+    }
+
+    /// Against an exact law the estimate is the likelihood's maximum: no
+    /// better than the truth or than any point near it. (The quadratic
+    /// through the last grid alone missed it at 100 headways by about 0.9
+    /// standard errors, below the truth's likelihood in 3 of 5 samples.)
+    #[test]
+    fn the_exact_law_estimate_is_the_likelihood_maximum() {
+        let opts = Options {
+            bootstrap: 20,
+            block: None,
+            seed: 5,
+        };
+        let ll = |counts: &[u64], p: f64, c: f64| {
+            loglik(counts, &ExactVmax1.table(p, c, counts.len()).pmf(None))
+        };
+        for seed in 0..5 {
+            let data = draw_eq18(0.5, 0.25, 100, 70 + seed);
+            let counts = data.step_counts();
+            let cal = calibrate(&data, &ExactVmax1, &opts, &|| {}).unwrap();
+            let (p, c) = (cal.p.value, cal.density.value);
+            let top = ll(&counts, p, c);
+            assert!((top - cal.log_likelihood).abs() < 1e-9 * top.abs());
+            assert!(
+                top >= ll(&counts, 0.5, 0.25),
+                "seed {seed}: below the truth"
+            );
+            for (dp, dc) in [(1.0, 0.0), (0.0, 1.0), (1.0, 1.0), (1.0, -1.0)] {
+                for s in [-1e-3, 1e-3] {
+                    let near = ll(&counts, p + s * dp, c + s * dc);
+                    assert!(
+                        top >= near - 1e-9,
+                        "seed {seed}: {near} beats {top} near ({p}, {c})"
+                    );
+                }
+            }
         }
     }
 

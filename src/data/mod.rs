@@ -11,6 +11,7 @@ pub mod calibrate;
 pub mod fit;
 pub mod ks;
 pub mod read;
+pub mod simplex;
 pub mod special;
 
 pub use fit::{Fits, GammaFit, LognormalFit, fit_gamma, fit_lognormal, fits};
