@@ -35,31 +35,17 @@ static START: Once = Once::new();
 
 /// The signals that end the process and run the registered actions: those
 /// whose default action terminates the process (see the module docs for
-/// the ones left out and why).
+/// the ones left out and why). The one list: the signal tests end the
+/// explorer by each of these.
 #[cfg(unix)]
 pub const EXIT_SIGNALS: &[i32] = {
     use signal_hook::consts::*;
     #[cfg(target_os = "linux")]
     {
-        use rustix::process::Signal;
+        let [power, stkflt, io] = NOT_RERAISED;
         &[
-            SIGTERM,
-            SIGINT,
-            SIGHUP,
-            SIGQUIT,
-            SIGUSR1,
-            SIGUSR2,
-            SIGALRM,
-            SIGVTALRM,
-            SIGPROF,
-            SIGXCPU,
-            SIGXFSZ,
-            SIGSYS,
-            SIGTRAP,
-            SIGABRT,
-            Signal::POWER.as_raw(),
-            Signal::STKFLT.as_raw(),
-            Signal::IO.as_raw(),
+            SIGTERM, SIGINT, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGALRM, SIGVTALRM, SIGPROF,
+            SIGXCPU, SIGXFSZ, SIGSYS, SIGTRAP, SIGABRT, power, stkflt, io,
         ]
     }
     #[cfg(not(target_os = "linux"))]
@@ -69,6 +55,19 @@ pub const EXIT_SIGNALS: &[i32] = {
             SIGXCPU, SIGXFSZ, SIGSYS, SIGTRAP, SIGABRT,
         ]
     }
+};
+
+/// The exit signals signal-hook cannot re-raise (SIGPWR, SIGSTKFLT, SIGIO):
+/// on these the process exits with status 128 + signo instead, which is
+/// what a shell's `$?` shows for either ending.
+#[cfg(target_os = "linux")]
+pub const NOT_RERAISED: [i32; 3] = {
+    use rustix::process::Signal;
+    [
+        Signal::POWER.as_raw(),
+        Signal::STKFLT.as_raw(),
+        Signal::IO.as_raw(),
+    ]
 };
 
 /// Keeps an action registered; dropping it unregisters the action (without
@@ -224,6 +223,26 @@ mod tests {
     use super::*;
     use std::sync::Arc;
     use std::sync::atomic::{AtomicUsize, Ordering};
+
+    /// [`EXIT_SIGNALS`] is every standard signal whose default action ends
+    /// the process (signal(7): all but these eight), less the ones the
+    /// module docs leave out.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn exit_signals_are_every_catchable_ending_signal() {
+        use signal_hook::consts::*;
+        let not_ending = [
+            SIGCHLD, SIGCONT, SIGSTOP, SIGTSTP, SIGTTIN, SIGTTOU, SIGURG, SIGWINCH,
+        ];
+        let left_out = [SIGKILL, SIGSEGV, SIGBUS, SIGILL, SIGFPE, SIGPIPE];
+        let want: Vec<i32> = (1..32)
+            .filter(|s| !not_ending.contains(s) && !left_out.contains(s))
+            .collect();
+        let mut got = EXIT_SIGNALS.to_vec();
+        got.sort_unstable();
+        assert_eq!(got, want);
+        assert!(NOT_RERAISED.iter().all(|s| EXIT_SIGNALS.contains(s)));
+    }
 
     #[test]
     fn actions_run_newest_first_and_unregister_on_drop() {

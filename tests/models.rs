@@ -255,8 +255,9 @@ const PINNED: [(&str, u32); 4] = [
 fn asep_replicas(p: f64, c: f64, k: u64, width: f64, bins: usize) -> Vec<ContinuousDetector> {
     (1..=k)
         .map(|s| {
-            AsepRun::execute(
+            AsepRun::replica(
                 &params(Model::Asep, 1, p, c, 5000, 100 + s),
+                0,
                 50,
                 800,
                 DetectorMode::All,
@@ -333,8 +334,9 @@ fn asep_mean_headway_times_flow_is_one() {
     // per bond, measured here from the replicas' spread.
     let products: Vec<f64> = (1..=8)
         .map(|s| {
-            let r = AsepRun::execute(
+            let r = AsepRun::replica(
                 &params(Model::Asep, 1, 0.4, 0.3, 2000, s),
+                0,
                 100,
                 2000,
                 DetectorMode::All,

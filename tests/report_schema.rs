@@ -129,3 +129,17 @@ fn csv_headers() {
     .join("\n");
     insta::assert_snapshot!(headers);
 }
+
+/// `--crossing interpolated`: gross headways and net gaps, both summaries
+/// in one object (the schema its `InterpolatedSummary` writes).
+#[test]
+fn interpolated_json() {
+    insta::assert_snapshot!(json(&[
+        "--vmax",
+        "3",
+        "--crossing",
+        "interpolated",
+        "--bin",
+        "0.5"
+    ]));
+}

@@ -6,6 +6,7 @@
 
 #![cfg(target_os = "linux")]
 
+use ns_tui::cleanup::{EXIT_SIGNALS, NOT_RERAISED};
 use rustix::fd::OwnedFd;
 use rustix::pty::{OpenptFlags, grantpt, openpt, ptsname, unlockpt};
 use rustix::termios::{LocalModes, OutputModes, Winsize, tcgetattr, tcsetwinsize};
@@ -54,20 +55,13 @@ fn winsize(cols: u16, rows: u16) -> Winsize {
 }
 
 /// How a signal ends the process: by the signal itself, or (signals that
-/// signal-hook cannot re-raise: SIGPWR, SIGSTKFLT, SIGIO) by exit status
+/// signal-hook cannot re-raise: [`NOT_RERAISED`]) by exit status
 /// 128 + signo, which is what a shell's `$?` shows for either.
 fn ended_as_by(status: std::process::ExitStatus, signal: i32) -> bool {
-    let reraised = [
-        rustix::process::Signal::POWER,
-        rustix::process::Signal::STKFLT,
-        rustix::process::Signal::IO,
-    ]
-    .iter()
-    .all(|s| s.as_raw() != signal);
-    if reraised {
-        status.signal() == Some(signal)
-    } else {
+    if NOT_RERAISED.contains(&signal) {
         status.code() == Some(128 + signal)
+    } else {
+        status.signal() == Some(signal)
     }
 }
 
@@ -223,32 +217,7 @@ fn checked_session(signal: i32, size: Winsize, resize: Option<Winsize>) {
 
 #[test]
 fn the_terminal_is_restored_on_every_exit_signal() {
-    use rustix::process::Signal;
-    use signal_hook::consts::*;
-    // Every signal whose default action ends the process, except SIGKILL
-    // (cannot be caught), the faults a program raises on itself (SIGSEGV,
-    // SIGBUS, SIGILL, SIGFPE) and SIGPIPE (ignored: a closed pipe is an
-    // EPIPE error, which ends the program quietly).
-    let signals = [
-        SIGTERM,
-        SIGHUP,
-        SIGINT,
-        SIGQUIT,
-        SIGUSR1,
-        SIGUSR2,
-        SIGALRM,
-        SIGVTALRM,
-        SIGPROF,
-        SIGXCPU,
-        SIGXFSZ,
-        SIGSYS,
-        SIGTRAP,
-        SIGABRT,
-        Signal::POWER.as_raw(),
-        Signal::STKFLT.as_raw(),
-        Signal::IO.as_raw(),
-    ];
-    for signal in signals {
+    for &signal in EXIT_SIGNALS {
         checked_session(signal, winsize(120, 40), None);
     }
 }

@@ -1,8 +1,7 @@
 //! Headways in continuous time (the ASEP): real-valued, binned.
 
-use super::ContinuousSummary;
-use super::DetectorMode;
 use super::replicas::{Half, Pool, ReplicaStats};
+use super::{Bins, ContinuousSummary, DetectorMode, Histogram, Simulation};
 use crate::model::Asep;
 use crate::params::SimParams;
 
@@ -20,11 +19,9 @@ pub struct ContinuousDetector {
     width: f64,
     /// Time of the last crossing per watched bond (NaN: none yet).
     last: Vec<f64>,
-    counts: Vec<u64>,
-    /// Headways longer than the last bin.
-    overflow: u64,
-    /// Sum of all counted headways (overflow included), for the mean.
-    sum: f64,
+    /// The counted headways: bin `k` (1-based) at index `k − 1`, the
+    /// overflow, and their sum for the mean.
+    bins: Bins,
     hops: u64,
     duration: f64,
 }
@@ -33,17 +30,12 @@ impl ContinuousDetector {
     /// A detector for a ring of `length` sites, with bins of `width` up to
     /// `bins · width`.
     pub fn new(mode: DetectorMode, length: u32, width: f64, bins: usize) -> ContinuousDetector {
-        let (mode, bonds) = match mode {
-            DetectorMode::Site(j) => (DetectorMode::Site(j % length), 1),
-            DetectorMode::All => (DetectorMode::All, length as usize),
-        };
+        let (mode, bonds) = mode.on_ring(length);
         ContinuousDetector {
             mode,
             width,
             last: vec![f64::NAN; bonds],
-            counts: vec![0; bins],
-            overflow: 0,
-            sum: 0.0,
+            bins: Bins::new(bins),
             hops: 0,
             duration: 0.0,
         }
@@ -57,14 +49,15 @@ impl ContinuousDetector {
     }
     /// Counts of bins `1..=bins` (index `k − 1`).
     pub fn counts(&self) -> &[u64] {
-        &self.counts
+        &self.bins.counts
     }
+    /// Headways longer than the last bin.
     pub fn overflow(&self) -> u64 {
-        self.overflow
+        self.bins.overflow
     }
     /// Headways counted.
     pub fn total(&self) -> u64 {
-        self.counts.iter().sum::<u64>() + self.overflow
+        self.bins.total()
     }
     /// Hops counted (every bond), for the flow.
     pub fn hops(&self) -> u64 {
@@ -72,7 +65,7 @@ impl ContinuousDetector {
     }
     /// Sum of the counted headways (overflow included).
     pub fn sum(&self) -> f64 {
-        self.sum
+        self.bins.sum
     }
     /// Time measured so far.
     pub fn duration(&self) -> f64 {
@@ -85,7 +78,7 @@ impl ContinuousDetector {
     /// Mean of the counted headways (exact, not from the bins).
     pub fn mean(&self) -> Option<f64> {
         let n = self.total();
-        (n > 0).then(|| self.sum / n as f64)
+        (n > 0).then(|| self.bins.sum / n as f64)
     }
 
     /// Runs the engine for `units` time units, tracking crossings without
@@ -108,23 +101,14 @@ impl ContinuousDetector {
             mode,
             width,
             last,
-            counts,
-            overflow,
-            sum,
+            bins,
             ..
         } = self;
         let inv = 1.0 / *width;
         let mut record = |slot: &mut f64, t: f64| {
             let prev = std::mem::replace(slot, t);
             if !prev.is_nan() {
-                let h = t - prev;
-                *sum += h;
-                // Bin k holds ((k−1)W, kW]: index ⌈h/W⌉ − 1.
-                let k = ((h * inv).ceil() as usize).max(1) - 1;
-                match counts.get_mut(k) {
-                    Some(c) => *c += 1,
-                    None => *overflow += 1,
-                }
+                bins.add(t - prev, inv);
             }
         };
         let mode = *mode;
@@ -138,9 +122,7 @@ impl ContinuousDetector {
 
     /// Forgets the headways and the flow, keeping the last crossings.
     pub fn clear(&mut self) {
-        self.counts.iter_mut().for_each(|c| *c = 0);
-        self.overflow = 0;
-        self.sum = 0.0;
+        self.bins.clear();
         self.hops = 0;
         self.duration = 0.0;
     }
@@ -148,7 +130,8 @@ impl ContinuousDetector {
     /// Fraction of the headways in each bin (zeros before any).
     pub fn probabilities(&self) -> Vec<f64> {
         let n = self.total();
-        self.counts
+        self.bins
+            .counts
             .iter()
             .map(|&c| if n > 0 { c as f64 / n as f64 } else { 0.0 })
             .collect()
@@ -170,19 +153,9 @@ pub struct AsepRun {
 }
 
 impl AsepRun {
-    /// Replica 0: the run of `params.seed()` itself.
-    pub fn execute(
-        params: &SimParams,
-        warmup: u64,
-        duration: u64,
-        mode: DetectorMode,
-        width: f64,
-        bins: usize,
-    ) -> AsepRun {
-        AsepRun::replica(params, 0, warmup, duration, mode, width, bins)
-    }
-
-    /// Replica `k` of the measurement ([`Asep::replica`]).
+    /// Replica `k` of the measurement ([`Asep::replica`]; replica 0 is the
+    /// run of `params.seed()` itself), by the protocol of
+    /// [`Simulation::window`].
     pub fn replica(
         params: &SimParams,
         k: u64,
@@ -192,22 +165,22 @@ impl AsepRun {
         width: f64,
         bins: usize,
     ) -> AsepRun {
-        let mut asep = Asep::replica(params, k);
-        let mut detector = ContinuousDetector::new(mode, params.length(), width, bins);
-        detector.warm_up(&mut asep, warmup);
-        let mark = |d: &ContinuousDetector| (d.duration().round() as u64, d.hops());
-        let start = mark(&detector);
-        detector.run(&mut asep, duration / 2);
-        let mid = mark(&detector);
-        detector.run(&mut asep, duration - duration / 2);
-        let end = mark(&detector);
+        let mut sim = Simulation::Asep {
+            asep: Asep::replica(params, k),
+            detector: ContinuousDetector::new(mode, params.length(), width, bins),
+            units: Histogram::new(),
+        };
+        let halves = sim.window(warmup, duration);
+        let Simulation::Asep { detector, .. } = sim else {
+            unreachable!("built as the ASEP")
+        };
         AsepRun {
             params: params.clone(),
             replica: k,
             warmup,
             duration,
             detector,
-            halves: ReplicaStats::halves_of(&start, &mid, &end),
+            halves,
         }
     }
 

@@ -1,4 +1,5 @@
 use super::Histogram;
+use super::bonds::{Crossings, record_step, step_site};
 use crate::model::{PARALLEL_MIN, ParallelUpdate};
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
@@ -39,6 +40,16 @@ impl DetectorMode {
         match s.parse::<u64>() {
             Ok(j) if j < length as u64 => Ok(DetectorMode::Site(j as u32)),
             _ => Err(bad()),
+        }
+    }
+
+    /// The mode on a ring of `length` sites (a site index reduced modulo
+    /// the length) and the number of bonds it watches: every detector's
+    /// one reading of a mode.
+    pub(super) fn on_ring(self, length: u32) -> (DetectorMode, usize) {
+        match self {
+            DetectorMode::Site(j) => (DetectorMode::Site(j % length), 1),
+            DetectorMode::All => (DetectorMode::All, length as usize),
         }
     }
 }
@@ -117,10 +128,7 @@ impl Detector {
     /// A detector for a ring of `length` sites. A `Site` index beyond the
     /// ring is reduced modulo the length.
     pub fn new(mode: DetectorMode, length: u32) -> Detector {
-        let (mode, bonds) = match mode {
-            DetectorMode::Site(j) => (DetectorMode::Site(j % length), 1),
-            DetectorMode::All => (DetectorMode::All, length as usize),
-        };
+        let (mode, bonds) = mode.on_ring(length);
         Detector {
             mode,
             last: LastCrossings((0..bonds).map(|_| AtomicU32::new(NEVER)).collect()),
@@ -219,40 +227,40 @@ impl Detector {
                         let mid = n / 2;
                         let [a, b] = &mut self.scratch;
                         let (ma, mb) = rayon::join(
-                            || record_all(&prev[..mid], &vel[..mid], last, a, now, l, vmax),
-                            || record_all(&prev[mid..], &vel[mid..], last, b, now, l, vmax),
+                            || {
+                                record_step(
+                                    &mut WholeSteps::new(last, a, now),
+                                    &prev[..mid],
+                                    &vel[..mid],
+                                    l,
+                                    vmax,
+                                )
+                            },
+                            || {
+                                record_step(
+                                    &mut WholeSteps::new(last, b, now),
+                                    &prev[mid..],
+                                    &vel[mid..],
+                                    l,
+                                    vmax,
+                                )
+                            },
                         );
                         self.moves += ma + mb;
                     } else {
-                        self.moves +=
-                            record_all(prev, vel, last, &mut self.scratch[0], now, l, vmax);
+                        let rec = &mut WholeSteps::new(last, &mut self.scratch[0], now);
+                        self.moves += record_step(rec, prev, vel, l, vmax);
                     }
                 }
                 DetectorMode::Site(j) => {
-                    // Only the nearest vehicle at or behind site j can cross
-                    // bond j this step (a follower stops short of its old
-                    // leader), so one vehicle is watched, not all.
-                    let n = road.positions().len();
-                    let behind = *self
-                        .behind
-                        .get_or_insert_with(|| nearest_behind(road.positions(), j, l));
-                    road.step();
-                    let (x, v) = (
-                        road.previous_positions()[behind],
-                        road.speeds()[behind] as u32,
-                    );
-                    let mut k = j.wrapping_sub(x);
-                    if k >= l {
-                        k = k.wrapping_add(l);
-                    }
-                    if k < v {
+                    let (crossed, moves) = step_site(road, j, &mut self.behind);
+                    if crossed.is_some() {
                         let prev = self.last.0[0].swap(now, Relaxed);
                         if prev != NEVER {
                             self.hist.add(now - prev);
                         }
-                        self.behind = Some((behind + n - 1) % n);
                     }
-                    self.moves += road.speeds().iter().map(|&v| v as u64).sum::<u64>();
+                    self.moves += moves;
                 }
             }
             each(road);
@@ -299,13 +307,6 @@ impl Detector {
     }
 }
 
-/// The vehicle whose site is at or nearest behind `j` (cyclically).
-pub(super) fn nearest_behind(pos: &[u32], j: u32, l: u32) -> usize {
-    (0..pos.len())
-        .min_by_key(|&i| (j + l - pos[i]) % l)
-        .expect("at least two vehicles")
-}
-
 /// Step of the last crossing per bond. Atomics (used only with relaxed loads
 /// and stores, i.e. plain moves) let two threads record disjoint bonds.
 #[derive(Debug)]
@@ -338,117 +339,69 @@ const FAST_BINS: usize = 1024;
 /// (common: a vehicle crossing several bonds its leader crossed together)
 /// do not serialise on one memory counter.
 const COPIES: usize = 4;
-/// Vehicles move at most this far in the compaction pass's fixed-width store.
-const LANES: usize = 8;
-
-/// Per-bond recording for a whole step; returns the moves. The hot path of
-/// `--detector all`, in two branch-free passes:
-/// 1. compaction: every vehicle writes the bonds `x..x+LANES` at a cursor
-///    and advances it by its speed `v`, so the list ends up holding exactly
-///    the crossed bonds (the surplus is overwritten by the next vehicle);
-/// 2. each crossed bond turns into a headway `now − last[b]`.
-///
-/// Speeds vary from vehicle to vehicle, so a loop over `0..v` would
-/// mispredict its exit about once per vehicle; here no branch depends on `v`.
-#[allow(clippy::too_many_arguments)] // the hot loop's whole state, passed flat
-fn record_all(
-    prev: &[u32],
-    vel: &[u8],
-    last: &[AtomicU32],
-    scratch: &mut Scratch,
+/// The all-bond recording of one step (or of one half of the vehicles) in
+/// whole steps: each crossed bond turns into a headway `now − last[b]`.
+struct WholeSteps<'a> {
+    last: &'a [AtomicU32],
+    scratch: &'a mut Scratch,
     now: u32,
-    l: u32,
-    vmax: u8,
-) -> u64 {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2, checked just above.
-        return unsafe { record_all_avx2(prev, vel, last, scratch, now, l, vmax) };
+}
+
+impl<'a> WholeSteps<'a> {
+    fn new(last: &'a [AtomicU32], scratch: &'a mut Scratch, now: u32) -> WholeSteps<'a> {
+        WholeSteps { last, scratch, now }
     }
-    record_all_body(prev, vel, last, scratch, now, l, vmax)
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)] // the hot loop's whole state, passed flat
-fn record_all_avx2(
-    prev: &[u32],
-    vel: &[u8],
-    last: &[AtomicU32],
-    scratch: &mut Scratch,
-    now: u32,
-    l: u32,
-    vmax: u8,
-) -> u64 {
-    record_all_body(prev, vel, last, scratch, now, l, vmax)
-}
+impl Crossings for WholeSteps<'_> {
+    type Entry = u32;
 
-#[inline(always)]
-#[allow(clippy::too_many_arguments)] // the hot loop's whole state, passed flat
-fn record_all_body(
-    prev: &[u32],
-    vel: &[u8],
-    last: &[AtomicU32],
-    scratch: &mut Scratch,
-    now: u32,
-    l: u32,
-    vmax: u8,
-) -> u64 {
-    if vmax as usize > LANES {
-        let mut moves = 0;
-        for (&x, &v) in prev.iter().zip(vel) {
-            moves += v as u64;
-            let mut b = x;
-            for _ in 0..v {
-                let p = last[b as usize].load(Relaxed);
-                last[b as usize].store(now, Relaxed);
-                if p != NEVER {
-                    scratch.long.add(now - p);
-                    scratch.long_used = true;
-                }
-                b += 1;
-                if b == l {
-                    b = 0;
-                }
+    #[inline(always)]
+    fn entry(bond: u32, _: u8, _: u8) -> u32 {
+        bond
+    }
+
+    #[inline(always)]
+    fn list(&mut self) -> &mut Vec<u32> {
+        &mut self.scratch.crossings
+    }
+
+    #[inline(always)]
+    fn record_list(&mut self, n: usize) {
+        let (last, now, scratch) = (self.last, self.now, &mut *self.scratch);
+        let bins: &mut [u32; COPIES * FAST_BINS] = (&mut scratch.bins[..]).try_into().unwrap();
+        for (i, &b) in scratch.crossings[..n].iter().enumerate() {
+            // Plain loads and stores (relaxed atomics compile to `mov`): the
+            // atomics only make the two halves' disjoint writes safe Rust.
+            let p = last[b as usize].load(Relaxed);
+            last[b as usize].store(now, Relaxed);
+            let h = now.wrapping_sub(p);
+            // Bin 0 (a headway of 0 steps cannot occur) takes long headways, which
+            // are counted exactly below, and first crossings (h ≥ 2^31), which
+            // are not headways.
+            let fast = (h as usize) < FAST_BINS;
+            bins[(i % COPIES) * FAST_BINS + if fast { h as usize } else { 0 }] += 1;
+            if !fast && h < NEVER {
+                scratch.long.add(h);
+                scratch.long_used = true;
             }
         }
-        return moves;
-    }
-    let list = &mut scratch.crossings;
-    list.resize(prev.len() * vmax as usize + LANES, 0);
-    let mut n = 0usize;
-    for (&x, &v) in prev.iter().zip(vel) {
-        let slot: &mut [u32; LANES] = (&mut list[n..n + LANES]).try_into().unwrap();
-        for (k, s) in slot.iter_mut().enumerate() {
-            // Bond x + k mod L: if x + k < L, x + k − L wraps to a huge value
-            // and the min keeps x + k; otherwise it picks x + k − L.
-            let b = x + k as u32;
-            *s = b.min(b.wrapping_sub(l));
-        }
-        n += v as usize;
-    }
-    let bins: &mut [u32; COPIES * FAST_BINS] = (&mut scratch.bins[..]).try_into().unwrap();
-    for (i, &b) in list[..n].iter().enumerate() {
-        // Plain loads and stores (relaxed atomics compile to `mov`): the
-        // atomics only make the two halves' disjoint writes safe Rust.
-        let p = last[b as usize].load(Relaxed);
-        last[b as usize].store(now, Relaxed);
-        let h = now.wrapping_sub(p);
-        // Bin 0 (a headway of 0 steps cannot occur) takes long headways, which
-        // are counted exactly below, and first crossings (h ≥ 2^31), which
-        // are not headways.
-        let fast = (h as usize) < FAST_BINS;
-        bins[(i % COPIES) * FAST_BINS + if fast { h as usize } else { 0 }] += 1;
-        if !fast && h < NEVER {
-            scratch.long.add(h);
-            scratch.long_used = true;
+        scratch.pending += n as u64;
+        if scratch.pending > u32::MAX as u64 / 2 {
+            scratch.flush();
         }
     }
-    scratch.pending += n as u64;
-    if scratch.pending > u32::MAX as u64 / 2 {
-        scratch.flush();
+
+    #[inline(always)]
+    fn record(&mut self, bond: u32, _: u8, _: u8) {
+        let (b, now) = (bond as usize, self.now);
+        let p = self.last[b].load(Relaxed);
+        self.last[b].store(now, Relaxed);
+        if p != NEVER {
+            self.scratch.long.add(now - p);
+            self.scratch.long_used = true;
+        }
     }
-    n as u64
 }
 
 /// Working memory of the all-bonds recording.

@@ -43,7 +43,7 @@
 //! the bin whose upper edge it is.
 
 use super::DetectorMode;
-use super::detector::nearest_behind;
+use super::bonds::{Crossings, record_step, step_site};
 use crate::model::ParallelUpdate;
 
 /// A bond never crossed.
@@ -57,7 +57,8 @@ fn pack(step: u64, k: u8, v: u8) -> u64 {
 }
 
 /// Bins of real-valued times: bin `i` (0-based) holds `(iW, (i+1)W]`, and
-/// the first also 0 (a net gap can be exactly 0).
+/// the first also 0 (a net gap can be exactly 0). The interpolated
+/// detector's gross headways and net gaps, and the ASEP's headways.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Bins {
     pub counts: Vec<u64>,
@@ -68,7 +69,7 @@ pub struct Bins {
 }
 
 impl Bins {
-    fn new(bins: usize) -> Bins {
+    pub(super) fn new(bins: usize) -> Bins {
         Bins {
             counts: vec![0; bins],
             overflow: 0,
@@ -76,8 +77,9 @@ impl Bins {
         }
     }
 
+    /// Counts a value `h ≥ 0`, given `1/W`.
     #[inline(always)]
-    fn add(&mut self, h: f64, inv_width: f64) {
+    pub(super) fn add(&mut self, h: f64, inv_width: f64) {
         self.sum += h;
         // Bin ⌈y⌉ − 1 (0 for y = 0) of y = h/W ≥ 0, by truncation: less
         // than ceil's cost where it is a library call.
@@ -90,7 +92,7 @@ impl Bins {
         }
     }
 
-    fn clear(&mut self) {
+    pub(super) fn clear(&mut self) {
         self.counts.iter_mut().for_each(|c| *c = 0);
         self.overflow = 0;
         self.sum = 0.0;
@@ -130,10 +132,7 @@ impl InterpolatedDetector {
     /// A detector for a ring of `length` sites, with `bins` bins of
     /// `width`. A `Site` index is reduced modulo the length.
     pub fn new(mode: DetectorMode, length: u32, width: f64, bins: usize) -> InterpolatedDetector {
-        let (mode, bonds) = match mode {
-            DetectorMode::Site(j) => (DetectorMode::Site(j % length), 1),
-            DetectorMode::All => (DetectorMode::All, length as usize),
-        };
+        let (mode, bonds) = mode.on_ring(length);
         InterpolatedDetector {
             mode,
             width,
@@ -201,31 +200,24 @@ impl InterpolatedDetector {
                 DetectorMode::All => {
                     road.step();
                     let (prev, vel) = (road.previous_positions(), road.speeds());
-                    let (last, list) = (&mut self.last[..], &mut self.crossings);
-                    let (gross, net) = (&mut self.gross, &mut self.net);
-                    let ring = (l, road.params().vmax());
-                    self.moves += record_all(prev, vel, last, list, gross, net, now, ring, inv);
+                    let rec = &mut SubSteps {
+                        last: &mut self.last[..],
+                        list: &mut self.crossings,
+                        gross: &mut self.gross,
+                        net: &mut self.net,
+                        now,
+                        inv,
+                    };
+                    self.moves += record_step(rec, prev, vel, l, road.params().vmax());
                 }
                 DetectorMode::Site(j) => {
-                    // As the step detector: only the nearest vehicle at or
-                    // behind site j can cross bond j in this step.
-                    let n = road.positions().len();
-                    let behind = *self
-                        .behind
-                        .get_or_insert_with(|| nearest_behind(road.positions(), j, l));
-                    road.step();
-                    let (x, v) = (road.previous_positions()[behind], road.speeds()[behind]);
-                    let mut k = j.wrapping_sub(x);
-                    if k >= l {
-                        k = k.wrapping_add(l);
-                    }
-                    if k < v as u32 {
+                    let (crossed, moves) = step_site(road, j, &mut self.behind);
+                    if let Some((k, v)) = crossed {
                         let (slot, gross, net) =
                             (&mut self.last[0], &mut self.gross, &mut self.net);
-                        cross(slot, gross, net, now, k as u8, v, inv);
-                        self.behind = Some((behind + n - 1) % n);
+                        cross(slot, gross, net, now, k, v, inv);
                     }
-                    self.moves += road.speeds().iter().map(|&v| v as u64).sum::<u64>();
+                    self.moves += moves;
                 }
             }
         }
@@ -241,97 +233,62 @@ impl InterpolatedDetector {
     }
 }
 
-/// One step of the all-bond recording: every bond each vehicle crosses, in
-/// order; returns the moves.
-#[allow(clippy::too_many_arguments)] // the hot loop's whole state, passed flat
-fn record_all(
-    prev: &[u32],
-    vel: &[u8],
-    last: &mut [u64],
-    list: &mut Vec<u64>,
-    gross: &mut Bins,
-    net: &mut Bins,
+/// The all-bond recording of one step with interpolated times: each
+/// crossed bond, in order, turns into a gross headway and a net gap
+/// ([`cross`]). A list entry is packed as [`pack`] packs a last crossing,
+/// with the bond in place of the step.
+struct SubSteps<'a> {
+    last: &'a mut [u64],
+    list: &'a mut Vec<u64>,
+    gross: &'a mut Bins,
+    net: &'a mut Bins,
     now: u64,
-    (l, vmax): (u32, u8),
     inv: f64,
-) -> u64 {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2 (and so SSE4.1's rounding), checked
-        // just above.
-        return unsafe { record_all_avx2(prev, vel, last, list, gross, net, now, (l, vmax), inv) };
+}
+
+impl Crossings for SubSteps<'_> {
+    type Entry = u64;
+
+    #[inline(always)]
+    fn entry(bond: u32, k: u8, v: u8) -> u64 {
+        pack(bond as u64, k, v)
     }
-    record_all_body(prev, vel, last, list, gross, net, now, (l, vmax), inv)
-}
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)] // the hot loop's whole state, passed flat
-fn record_all_avx2(
-    prev: &[u32],
-    vel: &[u8],
-    last: &mut [u64],
-    list: &mut Vec<u64>,
-    gross: &mut Bins,
-    net: &mut Bins,
-    now: u64,
-    (l, vmax): (u32, u8),
-    inv: f64,
-) -> u64 {
-    record_all_body(prev, vel, last, list, gross, net, now, (l, vmax), inv)
-}
+    #[inline(always)]
+    fn list(&mut self) -> &mut Vec<u64> {
+        self.list
+    }
 
-#[inline(always)]
-#[allow(clippy::too_many_arguments)] // the hot loop's whole state, passed flat
-fn record_all_body(
-    prev: &[u32],
-    vel: &[u8],
-    last: &mut [u64],
-    list: &mut Vec<u64>,
-    gross: &mut Bins,
-    net: &mut Bins,
-    now: u64,
-    (l, vmax): (u32, u8),
-    inv: f64,
-) -> u64 {
-    if vmax as usize > LANES {
-        let mut moves = 0;
-        for (&x, &v) in prev.iter().zip(vel) {
-            moves += v as u64;
-            let mut b = x;
-            for k in 0..v {
-                cross(&mut last[b as usize], gross, net, now, k, v, inv);
-                b += 1;
-                if b == l {
-                    b = 0;
-                }
-            }
+    #[inline(always)]
+    fn record_list(&mut self, n: usize) {
+        let SubSteps {
+            last,
+            list,
+            gross,
+            net,
+            now,
+            inv,
+        } = self;
+        for &c in &list[..n] {
+            let b = (c >> 16) as usize;
+            cross(
+                &mut last[b],
+                gross,
+                net,
+                *now,
+                (c >> 8) as u8,
+                c as u8,
+                *inv,
+            );
         }
-        return moves;
     }
-    // As the step detector's compaction: each vehicle writes `LANES`
-    // candidate crossings (bond, k, v) at a cursor and advances it by `v`,
-    // so no branch depends on the speed; then the list is recorded in order.
-    list.resize(prev.len() * vmax as usize + LANES, 0);
-    let mut n = 0usize;
-    for (&x, &v) in prev.iter().zip(vel) {
-        let slot: &mut [u64; LANES] = (&mut list[n..n + LANES]).try_into().unwrap();
-        for (k, s) in slot.iter_mut().enumerate() {
-            let b = x + k as u32;
-            let b = b.min(b.wrapping_sub(l));
-            *s = (b as u64) << 16 | (k as u64) << 8 | v as u64;
-        }
-        n += v as usize;
-    }
-    for &c in &list[..n] {
-        let b = (c >> 16) as usize;
-        cross(&mut last[b], gross, net, now, (c >> 8) as u8, c as u8, inv);
-    }
-    n as u64
-}
 
-/// Vehicles move at most this far in the compaction pass's fixed-width store.
-const LANES: usize = 8;
+    #[inline(always)]
+    fn record(&mut self, bond: u32, k: u8, v: u8) {
+        let slot = &mut self.last[bond as usize];
+        cross(slot, self.gross, self.net, self.now, k, v, self.inv);
+    }
+}
 
 /// The front of a vehicle at speed `v` passes a watched bond, whose last
 /// crossing is `slot`, at `now − 1 + k/v`: the gross headway and net gap

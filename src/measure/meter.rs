@@ -211,24 +211,10 @@ impl Simulation {
     pub fn run(&mut self, units: u64) {
         match self {
             Simulation::Road { road, detector } => detector.run(road, units),
-            Simulation::Interpolated {
-                road,
-                detector,
-                units: hist,
-            } => {
-                detector.run(road, units);
-                let g = detector.gross();
-                *hist = unit_histogram(&g.counts, g.overflow, detector.width());
-            }
-            Simulation::Asep {
-                asep,
-                detector,
-                units: hist,
-            } => {
-                detector.run(asep, units);
-                *hist = unit_histogram(detector.counts(), detector.overflow(), detector.width());
-            }
+            Simulation::Interpolated { road, detector, .. } => detector.run(road, units),
+            Simulation::Asep { asep, detector, .. } => detector.run(asep, units),
         }
+        self.refresh_units();
     }
 
     /// [`Self::run`] one time unit at a time, calling `each` with the
@@ -240,28 +226,37 @@ impl Simulation {
             Simulation::Road { road, detector } => {
                 detector.run_observed(road, units, |r| each(r.positions()))
             }
-            Simulation::Interpolated {
-                road,
-                detector,
-                units: hist,
-            } => {
+            Simulation::Interpolated { road, detector, .. } => {
                 for _ in 0..units {
                     detector.run(road, 1);
                     each(road.positions());
                 }
-                let g = detector.gross();
-                *hist = unit_histogram(&g.counts, g.overflow, detector.width());
             }
-            Simulation::Asep {
-                asep,
-                detector,
-                units: hist,
-            } => {
+            Simulation::Asep { asep, detector, .. } => {
                 for _ in 0..units {
                     detector.run(asep, 1);
                     each(asep.positions());
                 }
-                *hist = unit_histogram(detector.counts(), detector.overflow(), detector.width());
+            }
+        }
+        self.refresh_units();
+    }
+
+    /// Rebuilds the whole-unit histogram of a continuous detector from its
+    /// bins (nothing to do for step crossings: theirs is the detector's).
+    fn refresh_units(&mut self) {
+        match self {
+            Simulation::Road { .. } => {}
+            Simulation::Interpolated {
+                detector, units, ..
+            } => {
+                let g = detector.gross();
+                *units = unit_histogram(&g.counts, g.overflow, detector.width());
+            }
+            Simulation::Asep {
+                detector, units, ..
+            } => {
+                *units = unit_histogram(detector.counts(), detector.overflow(), detector.width());
             }
         }
     }
@@ -338,17 +333,24 @@ impl Simulation {
         }
     }
 
-    /// One headless measurement: warm up (tracking crossings), then count
-    /// the headways that end in `steps` time units, in two halves for the
-    /// stationarity check. Returns this replica's statistics.
+    /// One headless measurement: [`Self::window`], then this replica's
+    /// statistics.
     pub fn measure(mut self, replica: u64, warmup: u64, steps: u64) -> ReplicaStats {
+        let halves = self.window(warmup, steps);
+        self.stats(replica, Some(halves))
+    }
+
+    /// The measuring protocol of every headless run: warm up (tracking
+    /// crossings), then count the headways that end in `steps` time units,
+    /// in two halves for the stationarity check. Returns the halves.
+    pub fn window(&mut self, warmup: u64, steps: u64) -> [Half; 2] {
         self.warm_up(warmup);
         let start = self.mark();
         self.run(steps / 2);
         let mid = self.mark();
         self.run(steps - steps / 2);
         let end = self.mark();
-        self.stats(replica, Some(ReplicaStats::halves_of(&start, &mid, &end)))
+        ReplicaStats::halves_of(&start, &mid, &end)
     }
 }
 

@@ -3,6 +3,7 @@
 //! for the continuous-time ASEP, a detector of real-valued, binned headways.
 
 mod blocks;
+mod bonds;
 mod continuous;
 mod detector;
 mod fit;

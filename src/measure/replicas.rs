@@ -116,11 +116,6 @@ pub struct Binned {
     pub sum: f64,
 }
 
-/// Detector state used to cut a run into halves.
-pub(super) fn mark(det: &Detector) -> (u64, u64) {
-    (det.steps(), det.moves())
-}
-
 impl ReplicaStats {
     pub fn of(replica: u64, det: &Detector, halves: Option<[Half; 2]>) -> ReplicaStats {
         let h = det.histogram();

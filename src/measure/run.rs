@@ -1,5 +1,5 @@
-use super::replicas::{Half, ReplicaStats, mark};
-use super::{Detector, DetectorMode, Summary};
+use super::replicas::{Half, ReplicaStats};
+use super::{Detector, DetectorMode, Simulation, Summary};
 use crate::model::Road;
 use crate::params::SimParams;
 
@@ -26,28 +26,28 @@ impl Run {
         Run::replica(params, 0, warmup, steps, mode)
     }
 
-    /// Replica `k` of the measurement.
+    /// Replica `k` of the measurement, by the protocol of
+    /// [`Simulation::window`].
     pub fn replica(params: &SimParams, k: u64, warmup: u64, steps: u64, mode: DetectorMode) -> Run {
         debug_assert!(
             !params.model().is_continuous(),
             "the ASEP runs as an AsepRun"
         );
-        let mut road = Road::replica(params, k);
-        let mut detector = Detector::new(mode, params.length());
-        detector.run(&mut road, warmup);
-        detector.clear();
-        let start = mark(&detector);
-        detector.run(&mut road, steps / 2);
-        let mid = mark(&detector);
-        detector.run(&mut road, steps - steps / 2);
-        let end = mark(&detector);
+        let mut sim = Simulation::Road {
+            road: Road::replica(params, k),
+            detector: Detector::new(mode, params.length()),
+        };
+        let halves = sim.window(warmup, steps);
+        let Simulation::Road { detector, .. } = sim else {
+            unreachable!("built as a road")
+        };
         Run {
             params: params.clone(),
             replica: k,
             warmup,
             steps,
             detector,
-            halves: ReplicaStats::halves_of(&start, &mid, &end),
+            halves,
         }
     }
 

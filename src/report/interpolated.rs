@@ -4,10 +4,9 @@
 
 use super::ReportParams;
 use super::continuous::round_edge;
-use crate::measure::{
-    ContinuousSummary, Crossing, InterpolatedDetector, Pool, ReplicaStats, Stationarity,
-};
+use crate::measure::{ContinuousSummary, Crossing, InterpolatedDetector, Pool, ReplicaStats};
 use crate::params::SimParams;
+use serde::ser::{SerializeStruct, Serializer};
 use serde::{Deserialize, Serialize};
 
 /// One bin `(t − W, t]` (the first also holds 0) of both laws: `gross` is
@@ -28,28 +27,44 @@ pub struct InterpolatedRow {
     pub net_stderr: Option<f64>,
 }
 
-/// The summary of both laws, errors from the spread between replicas.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// The summary of both laws, errors from the spread between replicas: the
+/// one [`Summary`](crate::measure::Summary) of each law.
+#[derive(Debug, Clone, PartialEq)]
 pub struct InterpolatedSummary {
-    /// Headways recorded (as many gross headways as net gaps), all replicas.
-    pub samples: u64,
-    pub replicas: u64,
-    /// Vehicle moves per site per step.
-    pub flow: Option<f64>,
-    pub flow_stderr: Option<f64>,
-    /// Mean gross headway, front to front (from the exact values, not the
-    /// bins): `1/flow` up to end effects, as the step headways' mean.
-    pub mean_gross_headway: Option<f64>,
-    pub mean_gross_headway_stderr: Option<f64>,
-    /// Mean net gap, rear to front: the mean gross headway less the
-    /// leaders' mean passing time at one cell length.
-    pub mean_net_gap: Option<f64>,
-    pub mean_net_gap_stderr: Option<f64>,
-    /// Upper edges of the fullest bins.
-    pub most_probable_gross: Option<f64>,
-    pub most_probable_net: Option<f64>,
-    /// First half of the measuring window against the second (the flow).
-    pub stationarity: Option<Stationarity>,
+    /// Gross headways, front to front.
+    pub gross: ContinuousSummary,
+    /// Net gaps, the leader's rear to the follower's front.
+    pub net: ContinuousSummary,
+}
+
+/// Both summaries as one object, these keys in this order: the counts, the
+/// flow and its stationarity are the gross law's (a net gap ends at every
+/// gross headway's end, so the net law has the same ones); each law adds
+/// its mean and its most probable value (the upper edge of its fullest
+/// bin).
+impl Serialize for InterpolatedSummary {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let (g, n) = (&self.gross, &self.net);
+        let mut m = s.serialize_struct("InterpolatedSummary", 11)?;
+        m.serialize_field("samples", &g.samples)?;
+        m.serialize_field("replicas", &g.replicas)?;
+        // Vehicle moves per site per step.
+        m.serialize_field("flow", &g.flow)?;
+        m.serialize_field("flow_stderr", &g.flow_stderr)?;
+        // From the exact values, not the bins: `1/flow` up to end effects,
+        // as the step headways' mean.
+        m.serialize_field("mean_gross_headway", &g.mean_headway)?;
+        m.serialize_field("mean_gross_headway_stderr", &g.mean_headway_stderr)?;
+        // The mean gross headway less the leaders' mean passing time at
+        // one cell length.
+        m.serialize_field("mean_net_gap", &n.mean_headway)?;
+        m.serialize_field("mean_net_gap_stderr", &n.mean_headway_stderr)?;
+        m.serialize_field("most_probable_gross", &g.most_probable)?;
+        m.serialize_field("most_probable_net", &n.most_probable)?;
+        // First half of the measuring window against the second (the flow).
+        m.serialize_field("stationarity", &g.stationarity)?;
+        m.end()
+    }
 }
 
 /// The schema of `ns-tui headway --crossing interpolated` (CSV: the
@@ -120,19 +135,7 @@ impl InterpolatedReport {
             params,
             overflow_gross: g.samples - listed(|r| r.gross_count),
             overflow_net: n.samples - listed(|r| r.net_count),
-            summary: InterpolatedSummary {
-                samples: g.samples,
-                replicas: g.replicas,
-                flow: g.flow,
-                flow_stderr: g.flow_stderr,
-                mean_gross_headway: g.mean_headway,
-                mean_gross_headway_stderr: g.mean_headway_stderr,
-                mean_net_gap: n.mean_headway,
-                mean_net_gap_stderr: n.mean_headway_stderr,
-                most_probable_gross: g.most_probable,
-                most_probable_net: n.most_probable,
-                stationarity: g.stationarity,
-            },
+            summary: InterpolatedSummary { gross: g, net: n },
             distribution,
             replica_data: pool.replicas.clone(),
         }

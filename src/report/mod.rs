@@ -134,7 +134,7 @@ impl Report {
         match self {
             Report::Steps(r) => r.summary.samples,
             Report::Binned(r) => r.summary.samples,
-            Report::Interpolated(r) => r.summary.samples,
+            Report::Interpolated(r) => r.summary.gross.samples,
         }
     }
 
@@ -142,7 +142,7 @@ impl Report {
         match self {
             Report::Steps(r) => r.summary.stationarity,
             Report::Binned(r) => r.summary.stationarity,
-            Report::Interpolated(r) => r.summary.stationarity,
+            Report::Interpolated(r) => r.summary.gross.stationarity,
         }
     }
 

@@ -153,22 +153,10 @@ impl Widget for FundamentalPanel<'_> {
                 u.symbol(Quantity::Density)
             ),
         };
-        let block = theme.block().title(fit(
-            Line::from(Span::styled(title, theme.title())),
-            area.width.saturating_sub(2) as usize,
-        ));
-        let inner = block.inner(area);
-        block.render(area, buf);
-        if inner.height < 6 || inner.width < LABEL_W + 12 {
+        let legend = |width| fit(legend(sim, theme), width);
+        let frame = super::chart_frame(theme, title, (LABEL_W, 6), legend, area, buf);
+        let Some(super::ChartArea { inner, plot }) = frame else {
             return;
-        }
-        let legend = fit(legend(sim, theme), inner.width as usize);
-        buf.set_line(inner.x, inner.y, &legend, inner.width);
-        let plot = Rect {
-            x: inner.x + LABEL_W,
-            y: inner.y + 1,
-            width: inner.width - LABEL_W,
-            height: inner.height - 3,
         };
         let curve = curve_rows(sim, plot.width);
         let pts: Vec<&FdPoint> = points(sim).collect();

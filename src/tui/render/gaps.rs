@@ -6,7 +6,7 @@
 //! axes are the histogram's ([`super::histogram`]); what is drawn is pure
 //! ([`series`], [`legend_parts`]) and tested on its own.
 
-use super::histogram::{Chart, ColumnRows, Geometry, LABEL_W, Series, columns};
+use super::histogram::{Chart, ColumnRows, Geometry, LABEL_W, Series, columns, error_glyph};
 use super::text::{fit, words};
 use crate::theory;
 use crate::tui::app::{ErrorStyle, GapView, Sim, View};
@@ -71,12 +71,7 @@ pub fn legend_parts(sim: &Sim, view: &View, long: bool, count: bool) -> Vec<(Str
         out.push((format!("measured only: {why} "), Part::Dim));
     }
     if gaps.stderr.is_some() && view.errors != ErrorStyle::Off {
-        let glyph = match (view.errors, ascii) {
-            (ErrorStyle::Band, true) => ":",
-            (ErrorStyle::Band, false) => "░",
-            _ => "│",
-        };
-        out.push((glyph.to_string(), Part::Error));
+        out.push((error_glyph(view.errors, ascii).to_string(), Part::Error));
         out.push((words(" ±2 SE ", ascii), Part::Plain));
     }
     if count && gaps.samples > 0 {
@@ -128,30 +123,16 @@ pub struct GapsPanel<'a> {
 impl Widget for GapsPanel<'_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
         let (sim, view, theme) = (self.sim, self.view, self.theme);
-        let mut title = if area.width >= 50 {
-            " Gap distribution P(g), g empty sites ahead ".to_string()
-        } else {
-            " Gaps P(g) ".to_string()
-        };
-        if view.log_scale {
-            title.push_str("[log] ");
-        }
-        let block = theme.block().title(fit(
-            Line::from(Span::styled(title, theme.title())),
-            area.width.saturating_sub(2) as usize,
-        ));
-        let inner = block.inner(area);
-        block.render(area, buf);
-        if inner.height < 5 || inner.width < LABEL_W + 12 {
+        let title = super::chart_title(
+            area.width,
+            " Gap distribution P(g), g empty sites ahead ",
+            " Gaps P(g) ",
+            view.log_scale,
+        );
+        let legend = |width| legend(sim, view, theme, width);
+        let frame = super::chart_frame(theme, title, (LABEL_W, 5), legend, area, buf);
+        let Some(super::ChartArea { inner, plot }) = frame else {
             return;
-        }
-        let legend = legend(sim, view, theme, inner.width as usize);
-        buf.set_line(inner.x, inner.y, &legend, inner.width);
-        let plot = Rect {
-            x: inner.x + LABEL_W,
-            y: inner.y + 1,
-            width: inner.width - LABEL_W,
-            height: inner.height - 3,
         };
         let s = series(&sim.stats.gaps, view.errors != ErrorStyle::Off);
         let (g, cols) = plot_rows(&s, plot.width, plot.height, view.log_scale);
@@ -161,12 +142,9 @@ impl Widget for GapsPanel<'_> {
             let x = plot.x + plot.width.saturating_sub(msg.chars().count() as u16 + 1);
             buf.set_stringn(x, plot.y + 1, msg, plot.width as usize, theme.alert());
         }
-        chart.bars(&cols, buf);
-        chart.errors(&cols, view.errors, buf);
-        chart.markers(&cols, buf);
-        chart.y_axis(inner.x, buf);
         // Gaps are counted in sites whatever the time unit.
-        chart.x_axis(inner.x, "g sites", crate::units::Units::Lattice, buf);
+        let sites = ("g sites", crate::units::Units::Lattice);
+        chart.draw(&cols, view.errors, inner.x, sites, buf);
     }
 }
 

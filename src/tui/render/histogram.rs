@@ -134,6 +134,16 @@ pub fn whisker_rows(r0: u16, r1: u16, top: u16, gap: bool) -> std::ops::RangeInc
     if gap { r0..=r1 } else { r0.max(top)..=r1 }
 }
 
+/// The glyph of ±2 SE drawn in `style`: a whisker, or the band's shade
+/// (`:` in ASCII).
+pub(super) fn error_glyph(style: ErrorStyle, ascii: bool) -> char {
+    match (style, ascii) {
+        (ErrorStyle::Band, true) => ':',
+        (ErrorStyle::Band, false) => '░',
+        _ => '│',
+    }
+}
+
 /// The data's marker (`--data`), and its ASCII form.
 const DATA: char = '○';
 const DATA_ASCII: char = 'x';
@@ -201,11 +211,7 @@ fn legend(sim: &Sim, view: &View, theme: &Theme, width: usize) -> Line<'static> 
         }
         if stats.stderr.is_some() && view.errors != ErrorStyle::Off {
             l.push(Span::styled(
-                match (view.errors, theme.ascii) {
-                    (ErrorStyle::Band, true) => ":",
-                    (ErrorStyle::Band, false) => "░",
-                    _ => "│",
-                },
+                error_glyph(view.errors, theme.ascii).to_string(),
                 theme.error(),
             ));
             l.push(Span::raw(words(" ±2 SE ", theme.ascii)));
@@ -326,28 +332,17 @@ pub struct HistogramPanel<'a> {
 impl Widget for HistogramPanel<'_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
         let (sim, view, theme) = (self.sim, self.view, self.theme);
-        let mut title = if area.width >= 50 {
-            " Time-headway distribution P(t) ".to_string()
-        } else {
-            " Headways P(t) ".to_string()
-        };
-        if view.log_scale {
-            title.push_str("[log] ");
-        }
-        let block = theme.block().title(Span::styled(title, theme.title()));
-        let inner = block.inner(area);
-        block.render(area, buf);
-        if inner.height < 5 || inner.width < LABEL_W + 12 {
+        let title = super::chart_title(
+            area.width,
+            " Time-headway distribution P(t) ",
+            " Headways P(t) ",
+            view.log_scale,
+        );
+        // The legend on the first row, always visible.
+        let legend = |width| legend(sim, view, theme, width);
+        let frame = super::chart_frame(theme, title, (LABEL_W, 5), legend, area, buf);
+        let Some(super::ChartArea { inner, plot }) = frame else {
             return;
-        }
-        // Legend on the first row, always visible.
-        let legend = legend(sim, view, theme, inner.width as usize);
-        buf.set_line(inner.x, inner.y, &legend, inner.width);
-        let plot = Rect {
-            x: inner.x + LABEL_W,
-            y: inner.y + 1,
-            width: inner.width - LABEL_W,
-            height: inner.height - 3,
         };
         let stats = &sim.stats;
         let series = Series {
@@ -364,10 +359,6 @@ impl Widget for HistogramPanel<'_> {
         let chart = Chart { plot, g, theme };
         messages(sim, &chart, buf);
         let cols = columns(&g, &series);
-        chart.bars(&cols, buf);
-        chart.errors(&cols, view.errors, buf);
-        chart.markers(&cols, buf);
-        chart.y_axis(inner.x, buf);
         // The ASEP's headways are real: its axis is in time units, bin (t−1, t].
         let units = view.units.units();
         let unit = if units != Units::Lattice {
@@ -377,7 +368,7 @@ impl Widget for HistogramPanel<'_> {
         } else {
             "t steps".to_string()
         };
-        chart.x_axis(inner.x, &unit, units, buf);
+        chart.draw(&cols, view.errors, inner.x, (&unit, units), buf);
     }
 }
 
@@ -424,6 +415,24 @@ pub(super) struct Chart<'a> {
 }
 
 impl Chart<'_> {
+    /// Every drawing step over the columns, in order: the bars, ±2 SE in
+    /// `style`, the markers, then the axes, their labels from column `x`
+    /// and the x axis named `unit` with ticks in `units`.
+    pub(super) fn draw(
+        &self,
+        cols: &[ColumnRows],
+        style: ErrorStyle,
+        x: u16,
+        (unit, units): (&str, Units),
+        buf: &mut Buffer,
+    ) {
+        self.bars(cols, buf);
+        self.errors(cols, style, buf);
+        self.markers(cols, buf);
+        self.y_axis(x, buf);
+        self.x_axis(x, unit, units, buf);
+    }
+
     /// Screen row of plot row `r` (counted from the bottom).
     fn y(&self, r: u16) -> u16 {
         self.plot.y + self.plot.height - 1 - r
@@ -434,7 +443,7 @@ impl Chart<'_> {
         self.plot.x + self.g.x(t) as u16
     }
 
-    pub(super) fn bars(&self, cols: &[ColumnRows], buf: &mut Buffer) {
+    fn bars(&self, cols: &[ColumnRows], buf: &mut Buffer) {
         let (theme, bar_w) = (self.theme, self.g.bar_w as u16);
         for c in cols {
             let x0 = self.x0(c.t);
@@ -458,7 +467,7 @@ impl Chart<'_> {
         }
     }
 
-    pub(super) fn errors(&self, cols: &[ColumnRows], style: ErrorStyle, buf: &mut Buffer) {
+    fn errors(&self, cols: &[ColumnRows], style: ErrorStyle, buf: &mut Buffer) {
         let (g, theme) = (&self.g, self.theme);
         for c in cols {
             let Some((r0, r1)) = c.error else { continue };
@@ -470,7 +479,9 @@ impl Chart<'_> {
                     let gap = g.bar_w < g.col_w;
                     let x = x0 + (g.bar_w.min(g.col_w - 1)) as u16;
                     for r in whisker_rows(r0, r1, c.top(), gap) {
-                        buf[(x, self.y(r))].set_char('│').set_style(theme.error());
+                        buf[(x, self.y(r))]
+                            .set_char(error_glyph(style, theme.ascii))
+                            .set_style(theme.error());
                     }
                 }
                 ErrorStyle::Band => {
@@ -478,7 +489,7 @@ impl Chart<'_> {
                         for r in r0..=r1 {
                             let cell = &mut buf[(x0 + dx, self.y(r))];
                             if cell.symbol() == " " {
-                                cell.set_char(if theme.ascii { ':' } else { '░' });
+                                cell.set_char(error_glyph(ErrorStyle::Band, theme.ascii));
                             }
                             cell.set_style(theme.error());
                         }
@@ -491,7 +502,7 @@ impl Chart<'_> {
 
     /// The pinned histogram (at the bar's right edge when it is wide) and
     /// the curve (in its middle, drawn last: on top).
-    pub(super) fn markers(&self, cols: &[ColumnRows], buf: &mut Buffer) {
+    fn markers(&self, cols: &[ColumnRows], buf: &mut Buffer) {
         let (bar_w, theme) = (self.g.bar_w as u16, self.theme);
         for c in cols {
             let x0 = self.x0(c.t);
@@ -513,7 +524,7 @@ impl Chart<'_> {
 
     /// Top, middle and bottom labels in the `LABEL_W` columns from `x`; an
     /// empty chart says 0 only.
-    pub(super) fn y_axis(&self, x: u16, buf: &mut Buffer) {
+    fn y_axis(&self, x: u16, buf: &mut Buffer) {
         let (g, plot) = (&self.g, self.plot);
         let mut labels = vec![(plot.height - 1, if g.log { None } else { Some(0.0) })];
         if g.ymax.is_some() {
@@ -533,7 +544,7 @@ impl Chart<'_> {
 
     /// The x axis, its ticks (headway `t` labelled in `units`), and `unit`
     /// below the y labels (from `x`).
-    pub(super) fn x_axis(&self, x: u16, unit: &str, units: Units, buf: &mut Buffer) {
+    fn x_axis(&self, x: u16, unit: &str, units: Units, buf: &mut Buffer) {
         let (plot, dim) = (self.plot, self.theme.dim());
         let y = plot.y + plot.height;
         let axis: String = std::iter::repeat_n('─', plot.width as usize).collect();

@@ -17,6 +17,7 @@ use super::theme::Theme;
 use layout::{MIN_HEIGHT, MIN_WIDTH, Panels};
 use ratatui::buffer::Buffer;
 use ratatui::layout::{Alignment, Rect};
+use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Widget, Wrap};
 
 impl Widget for &App {
@@ -88,4 +89,55 @@ fn draw(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     if view.help() {
         help::HelpPopup { theme }.render(area, buf);
     }
+}
+
+/// The title of a chart over a probability scale: the long form in a panel
+/// at least 50 columns wide, the short one below, and `[log]` on the
+/// logarithmic scale.
+fn chart_title(width: u16, long: &str, short: &str, log: bool) -> String {
+    let mut title = if width >= 50 { long } else { short }.to_string();
+    if log {
+        title.push_str("[log] ");
+    }
+    title
+}
+
+/// Where a chart panel draws, inside its frame.
+struct ChartArea {
+    /// Inside the border: the legend's row on top, the y labels on the left.
+    inner: Rect,
+    /// The plot: right of the y labels, between the legend and the two rows
+    /// of the x axis.
+    plot: Rect,
+}
+
+/// Draws a chart panel's frame: the bordered block with `title` cut to fit,
+/// and the legend (`legend` of the inside's width) on the first row inside.
+/// `None`, the frame alone drawn, when the inside is under `min_rows` rows
+/// or `label_w + 12` columns (no room for a plot).
+fn chart_frame(
+    theme: &Theme,
+    title: String,
+    (label_w, min_rows): (u16, u16),
+    legend: impl FnOnce(usize) -> Line<'static>,
+    area: Rect,
+    buf: &mut Buffer,
+) -> Option<ChartArea> {
+    let block = theme.block().title(text::fit(
+        Line::from(Span::styled(title, theme.title())),
+        area.width.saturating_sub(2) as usize,
+    ));
+    let inner = block.inner(area);
+    block.render(area, buf);
+    if inner.height < min_rows || inner.width < label_w + 12 {
+        return None;
+    }
+    buf.set_line(inner.x, inner.y, &legend(inner.width as usize), inner.width);
+    let plot = Rect {
+        x: inner.x + label_w,
+        y: inner.y + 1,
+        width: inner.width - label_w,
+        height: inner.height - 3,
+    };
+    Some(ChartArea { inner, plot })
 }

@@ -196,28 +196,53 @@ fn speed_row(sim: &Sim, clock: &Clock) -> Row {
     row.dim(format!("  (set {})", rate(clock.rate as f64)))
 }
 
-/// The flow and mean-headway rows in road units: J in veh/h (whole
-/// vehicles: the error is far above a hundredth), headways in s.
-fn flow_rows_si(sim: &Sim, ascii: bool, u: Units) -> Vec<Row> {
+/// The flow and mean-headway rows, and the finite-size row where both this
+/// ring's exact flow and the large ring's are known, in the shown units:
+/// in lattice units J to 4 decimals with its error to one significant
+/// figure ([`with_error`]); in road units J in veh/h (whole vehicles: the
+/// error is far above a hundredth) and headways in s.
+fn flow_rows(sim: &Sim, ascii: bool, u: Units) -> Vec<Row> {
+    let lattice = u == Units::Lattice;
+    // Decimals of a flow, and of the finite-size row's two flows.
+    let (dj, dring) = if lattice { (4, 5) } else { (0, 1) };
+    // The unit after a value: none in lattice units.
+    let unit = |q: Quantity| {
+        if lattice {
+            String::new()
+        } else {
+            format!(" {}", u.symbol(q))
+        }
+    };
     let s = sim.stats.summary.as_ref();
     let flow = s.and_then(|s| s.flow);
-    let (fu, tu) = (u.symbol(Quantity::Flow), u.symbol(Quantity::Time));
     let flow_text = match (flow, sim.stats.flow_stderr) {
-        (Some(j), Some(e)) => words(&format!("{:.0}±{:.0} {fu}", u.flow(j), u.flow(e)), ascii),
-        (Some(j), None) => format!("{:.0} {fu}", u.flow(j)),
+        (Some(j), Some(e)) if lattice => words(&with_error(j, e), ascii),
+        (Some(j), Some(e)) => {
+            let (j, e, fu) = (u.flow(j), u.flow(e), unit(Quantity::Flow));
+            words(&format!("{j:.0}±{e:.0}{fu}"), ascii)
+        }
+        (Some(j), None) => format!("{:.dj$}{}", u.flow(j), unit(Quantity::Flow)),
         (None, _) => "–".into(),
     };
-    let exact = sim.exact_flow;
+    // This ring's exact flow where it is known (what the run estimates),
+    // else the large-ring one; the road-unit rows show the large ring's.
+    let exact = if lattice {
+        sim.ring_flow.or(sim.exact_flow)
+    } else {
+        sim.exact_flow
+    };
     let inverse = |j: f64| u.time(1.0 / j);
+    let mean = s.and_then(|s| s.mean_headway);
     let mut out = vec![
         Row::new(0, "flow J")
             .plain(flow_text)
-            .dim(exact.map_or(String::new(), |j| format!("  exact {:.0}", u.flow(j)))),
+            .dim(exact.map_or(String::new(), |j| format!("  exact {:.dj$}", u.flow(j)))),
+        // Mean headway × J → 1: 1/J of the measurement, then of the exact
+        // flow when there is one.
         Row::new(2, "mean t")
-            .plain(
-                s.and_then(|s| s.mean_headway)
-                    .map_or("–".into(), |t| format!("{:.2} {tu}", u.time(t))),
-            )
+            .plain(mean.map_or("–".into(), |t| {
+                format!("{:.2}{}", u.time(t), unit(Quantity::Time))
+            }))
             .dim(format!(
                 "  1/J {}",
                 opt(flow.filter(|&j| j > 0.0).map(inverse), 2)
@@ -228,52 +253,6 @@ fn flow_rows_si(sim: &Sim, ascii: bool, u: Units) -> Vec<Row> {
                     .map_or(String::new(), |j| format!(" (ex. {:.2})", inverse(j))),
             ),
     ];
-    if let (Some(ring), Some(inf), true) = (sim.ring_flow, exact, sim.theory.is_some()) {
-        let verdict = match sim.stats.flow_stderr {
-            Some(se) if (ring - inf).abs() <= se => " within SE",
-            Some(_) => " beyond SE: finite L",
-            None => "",
-        };
-        out.push(
-            Row::new(5, "ring J")
-                .plain(format!("{:.1}, L→∞ {:.1}", u.flow(ring), u.flow(inf)))
-                .dim(verdict),
-        );
-    }
-    out
-}
-
-fn flow_rows(sim: &Sim, ascii: bool, u: Units) -> Vec<Row> {
-    if u != Units::Lattice {
-        return flow_rows_si(sim, ascii, u);
-    }
-    let s = sim.stats.summary.as_ref();
-    let flow = s.and_then(|s| s.flow);
-    let flow_text = match (flow, sim.stats.flow_stderr) {
-        (Some(j), Some(e)) => words(&with_error(j, e), ascii),
-        (j, _) => opt(j, 4),
-    };
-    // This ring's exact flow where it is known (what the run estimates),
-    // else the large-ring one.
-    let exact = sim.ring_flow.or(sim.exact_flow);
-    let mut out = vec![
-        Row::new(0, "flow J")
-            .plain(flow_text)
-            .dim(exact.map_or(String::new(), |j| format!("  exact {j:.4}"))),
-        // Mean headway × J → 1: 1/J of the measurement, then of the exact
-        // flow when there is one.
-        Row::new(2, "mean t")
-            .plain(opt(s.and_then(|s| s.mean_headway), 2))
-            .dim(format!(
-                "  1/J {}",
-                opt(flow.filter(|&j| j > 0.0).map(|j| 1.0 / j), 2)
-            ))
-            .dim(
-                exact
-                    .filter(|&j| j > 0.0)
-                    .map_or(String::new(), |j| format!(" (ex. {:.2})", 1.0 / j)),
-            ),
-    ];
     // The finite-size effect on the flow: this ring's exact flow against
     // eq. 18's large-ring one, measured by the flow's SE.
     if let (Some(ring), Some(inf), true) = (sim.ring_flow, sim.exact_flow, sim.theory.is_some()) {
@@ -282,9 +261,10 @@ fn flow_rows(sim: &Sim, ascii: bool, u: Units) -> Vec<Row> {
             Some(_) => " beyond SE: finite L",
             None => "",
         };
+        let (ring, inf) = (u.flow(ring), u.flow(inf));
         out.push(
             Row::new(5, "ring J")
-                .plain(format!("{ring:.5}, L→∞ {inf:.5}"))
+                .plain(format!("{ring:.dring$}, L→∞ {inf:.dring$}"))
                 .dim(verdict),
         );
     }

@@ -1,0 +1,136 @@
+//! The bonds one step of the parallel update crosses, as both step-time
+//! detectors watch them: the whole-step [`super::Detector`] and the
+//! sub-step [`super::InterpolatedDetector`] differ only in what they do
+//! with a crossing ([`Crossings`]), not in how the crossings are found.
+//!
+//! Both rely on the crossing contract of
+//! [`ParallelUpdate`](crate::model#what-a-detector-may-rely-on): in one step
+//! vehicle `i` crosses bonds `x..x+v` (no bond twice), and a follower never
+//! crosses a bond its leader crosses in the same step.
+
+use crate::model::ParallelUpdate;
+
+/// Vehicles move at most this far in the compaction pass's fixed-width store.
+pub(super) const LANES: usize = 8;
+
+/// What a detector does with the bonds crossed in a step.
+pub(super) trait Crossings {
+    /// One candidate crossing in the compaction list.
+    type Entry: Copy + Default;
+    /// The entry of a vehicle at speed `v` crossing `bond` as the `k`-th
+    /// bond (from 0) of its move.
+    fn entry(bond: u32, k: u8, v: u8) -> Self::Entry;
+    /// The compaction list (working memory, kept between steps).
+    fn list(&mut self) -> &mut Vec<Self::Entry>;
+    /// Records the step's crossings, the first `n` entries of the list, in
+    /// order.
+    fn record_list(&mut self, n: usize);
+    /// Records one crossing at once (speeds above [`LANES`]).
+    fn record(&mut self, bond: u32, k: u8, v: u8);
+}
+
+/// Records every bond crossed by the vehicles that were at `prev` and moved
+/// at `vel` in the last step on a ring of `l` sites; returns the moves. The
+/// hot path of `--detector all`, in two branch-free passes:
+/// 1. compaction: every vehicle writes the entries of the bonds
+///    `x..x+LANES` at a cursor and advances it by its speed `v`, so the list
+///    ends up holding exactly the crossed bonds (the surplus is overwritten
+///    by the next vehicle);
+/// 2. [`Crossings::record_list`] turns each into a headway.
+///
+/// Speeds vary from vehicle to vehicle, so a loop over `0..v` would
+/// mispredict its exit about once per vehicle; here no branch depends on
+/// `v`. Above `vmax` [`LANES`] the plain loop is used.
+pub(super) fn record_step<C: Crossings>(
+    c: &mut C,
+    prev: &[u32],
+    vel: &[u8],
+    l: u32,
+    vmax: u8,
+) -> u64 {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (and so SSE4.1's rounding, which the
+        // interpolated times use), checked just above.
+        return unsafe { record_step_avx2(c, prev, vel, l, vmax) };
+    }
+    record_step_body(c, prev, vel, l, vmax)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn record_step_avx2<C: Crossings>(c: &mut C, prev: &[u32], vel: &[u8], l: u32, vmax: u8) -> u64 {
+    record_step_body(c, prev, vel, l, vmax)
+}
+
+#[inline(always)]
+fn record_step_body<C: Crossings>(c: &mut C, prev: &[u32], vel: &[u8], l: u32, vmax: u8) -> u64 {
+    if vmax as usize > LANES {
+        let mut moves = 0;
+        for (&x, &v) in prev.iter().zip(vel) {
+            moves += v as u64;
+            let mut b = x;
+            for k in 0..v {
+                c.record(b, k, v);
+                b += 1;
+                if b == l {
+                    b = 0;
+                }
+            }
+        }
+        return moves;
+    }
+    let list = c.list();
+    list.resize(prev.len() * vmax as usize + LANES, C::Entry::default());
+    // A slice held here: the list's pointer and length stay in registers
+    // (through `c` the compiler cannot tell the entries from the `Vec`).
+    let list = &mut list[..];
+    let mut n = 0usize;
+    for (&x, &v) in prev.iter().zip(vel) {
+        let slot: &mut [C::Entry; LANES] = (&mut list[n..n + LANES]).try_into().unwrap();
+        for (k, s) in slot.iter_mut().enumerate() {
+            // Bond x + k mod L: if x + k < L, x + k − L wraps to a huge value
+            // and the min keeps x + k; otherwise it picks x + k − L.
+            let b = x + k as u32;
+            *s = C::entry(b.min(b.wrapping_sub(l)), k as u8, v);
+        }
+        n += v as usize;
+    }
+    c.record_list(n);
+    n as u64
+}
+
+/// One step of `road` watched at bond `j` alone. Only the nearest vehicle
+/// at or behind site `j` can cross bond `j` in a step (a follower stops
+/// short of its old leader), so one vehicle is watched, not all: `behind`
+/// (found on the first call), then the one behind it once it has crossed.
+/// Returns the crossing, `(k, v)` of a vehicle that moved from `j − k` at
+/// speed `v`, if there was one, and the step's moves.
+#[inline]
+pub(super) fn step_site<E: ParallelUpdate>(
+    road: &mut E,
+    j: u32,
+    behind: &mut Option<usize>,
+) -> (Option<(u8, u8)>, u64) {
+    let l = road.params().length();
+    let n = road.positions().len();
+    let b = *behind.get_or_insert_with(|| nearest_behind(road.positions(), j, l));
+    road.step();
+    let (x, v) = (road.previous_positions()[b], road.speeds()[b]);
+    let mut k = j.wrapping_sub(x);
+    if k >= l {
+        k = k.wrapping_add(l);
+    }
+    let crossed = (k < v as u32).then(|| {
+        *behind = Some((b + n - 1) % n);
+        (k as u8, v)
+    });
+    (crossed, road.speeds().iter().map(|&v| v as u64).sum())
+}
+
+/// The vehicle whose site is at or nearest behind `j` (cyclically).
+fn nearest_behind(pos: &[u32], j: u32, l: u32) -> usize {
+    (0..pos.len())
+        .min_by_key(|&i| (j + l - pos[i]) % l)
+        .expect("at least two vehicles")
+}
