@@ -103,7 +103,7 @@ fn committed_readme_screenshots_are_up_to_date() {
     let root = env!("CARGO_MANIFEST_DIR");
     let data = format!("{root}/assets/headways.txt");
     // The data picture's arguments, as its script's comment gives them.
-    let data_args = "--p 0.499 --density 0.253 --dt 1.2 --units si";
+    let data_args = "--p 0.500 --density 0.252 --dt 1.2 --units si";
     let pictures = [
         ("explorer", vec![]),
         (

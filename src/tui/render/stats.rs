@@ -225,12 +225,8 @@ fn flow_rows(sim: &Sim, ascii: bool, u: Units) -> Vec<Row> {
         (None, _) => "–".into(),
     };
     // This ring's exact flow where it is known (what the run estimates),
-    // else the large-ring one; the road-unit rows show the large ring's.
-    let exact = if lattice {
-        sim.ring_flow.or(sim.exact_flow)
-    } else {
-        sim.exact_flow
-    };
+    // else the large-ring one, in either units.
+    let exact = sim.ring_flow.or(sim.exact_flow);
     let inverse = |j: f64| u.time(1.0 / j);
     let mean = s.and_then(|s| s.mean_headway);
     let mut out = vec![
