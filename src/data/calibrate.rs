@@ -702,41 +702,67 @@ fn fit(
         .block
         .unwrap_or_else(|| (n as f64).cbrt().ceil() as usize)
         .clamp(1, n);
-    let (raw, errors) = match &kept {
-        Some(k) => {
-            let (raw, e) = errors(k, &counts, &steps, len, block, symmetric, opts);
-            (raw, Some(e))
-        }
-        None => (best, None),
-    };
-    let raw = (raw.0.clamp(0.0, 0.995), raw.1.clamp(c_range.0, c_range.1));
+    let clamp = |x: (f64, f64)| (x.0.clamp(0.0, 0.995), x.1.clamp(c_range.0, c_range.1));
     // An exact law is smooth and cheap: its likelihood's own maximum is the
-    // estimate. The quadratic through the last grid spans ±3 standard
-    // errors, where ℓ is not quite quadratic: at 100 headways its maximum
-    // lay about 0.9 standard errors (2 in ℓ) from ℓ's.
-    let raw = if law.exact() {
-        let ll = |x: [f64; 2]| loglik(&counts, &law.table(x[0], x[1], len).pmf(None));
-        let start = [raw, best]
+    // estimate, for the data and for each bootstrap resample. The quadratic
+    // through the last grid spans ±3 standard errors, where ℓ is not quite
+    // quadratic: at 100 headways its maximum lay about 0.9 standard errors
+    // (2 in ℓ) from ℓ's. And near c = ½ the symmetric law's ℓ is symmetric
+    // about ½ on a grid that straddles it, so every resample's quadratic
+    // peaks at ½ exactly and the bootstrap spread would vanish.
+    let bounds = Bounds {
+        lo: [0.0, c_range.0],
+        hi: [0.995, c_range.1],
+    };
+    let exact_max = |counts: &[u64], start: (f64, f64), scale: [f64; 2]| {
+        let ll = |x: [f64; 2]| loglik(counts, &law.table(x[0], x[1], len).pmf(None));
+        maximise(&ll, [start.0, start.1], scale, bounds, 1e-4, 400)
+    };
+    let (res_p, res_c) = law.resolution();
+    let quadratic_max = kept
+        .as_ref()
+        .and_then(|(g, t, centre, scale)| quadratic(g, &lls_of(t, &counts), *centre, *scale));
+    let (raw, errors) = if law.exact() {
+        let ll = |x: (f64, f64)| loglik(&counts, &law.table(x.0, x.1, len).pmf(None));
+        let start = quadratic_max
+            .map(|q| clamp(q.max))
             .into_iter()
-            .max_by(|a, b| ll([a.0, a.1]).total_cmp(&ll([b.0, b.1])))
-            .expect("two starts");
-        let (res_p, res_c) = law.resolution();
-        let scale = match &errors {
-            Some((ep, ec)) => [
-                ep.stderr_iid.unwrap_or(h.0).max(res_p),
-                ec.stderr_iid.unwrap_or(h.1).max(res_c),
-            ],
+            .chain([best])
+            .max_by(|a, b| ll(*a).total_cmp(&ll(*b)))
+            .expect("the best point at least");
+        let scale = match &quadratic_max {
+            Some(q) => [q.cov[0][0].sqrt().max(res_p), q.cov[1][1].sqrt().max(res_c)],
             None => [h.0.max(res_p), h.1.max(res_c)],
         };
-        let bounds = Bounds {
-            lo: [0.0, c_range.0],
-            hi: [0.995, c_range.1],
+        let m = exact_max(&counts, start, scale);
+        evaluations += m.evaluations;
+        let mle = (m.x[0], m.x[1]);
+        let refit = |c: &[u64]| {
+            let r = exact_max(c, mle, scale);
+            Some((r.x[0], r.x[1]))
         };
-        let m = maximise(&ll, [start.0, start.1], scale, bounds, 1e-4, 400);
-        evaluations += m.evaluations + 2;
-        (m.x[0], m.x[1])
+        let e = kept.as_ref().map(|k| {
+            errors(
+                k,
+                &counts,
+                &steps,
+                len,
+                block,
+                symmetric,
+                opts,
+                Some(&refit),
+            )
+            .1
+        });
+        (mle, e)
     } else {
-        raw
+        match &kept {
+            Some(k) => {
+                let (raw, e) = errors(k, &counts, &steps, len, block, symmetric, opts, None);
+                (clamp(raw), Some(e))
+            }
+            None => (best, None),
+        }
     };
     let (p_hat, c_hat) = fold(raw, symmetric);
 
@@ -790,12 +816,16 @@ fn fit(
     })
 }
 
+/// A resample's estimate from its step counts.
+type Refit<'a> = dyn Fn(&[u64]) -> Option<(f64, f64)> + Sync + 'a;
+
 /// A final grid: points (realised densities), their laws, the quadratic's
 /// centre and scale.
 type Kept = (Vec<(f64, f64)>, Vec<Table>, (f64, f64), (f64, f64));
 
 /// The estimate from the final grid and its errors: block bootstrap of the
 /// data, jackknife over the simulated replicas, curvature (iid).
+#[allow(clippy::too_many_arguments)]
 fn errors(
     kept: &Kept,
     counts: &[u64],
@@ -804,11 +834,17 @@ fn errors(
     block: usize,
     symmetric: bool,
     opts: &Options,
+    refit: Option<&Refit<'_>>,
 ) -> ((f64, f64), (Estimate, Estimate)) {
     let (g, ft, gcentre, hf) = kept;
     let n = steps.len();
     let q = quadratic(g, &lls_of(ft, counts), *gcentre, *hf).expect("kept grids have a maximum");
+    // A resample's estimate: the exact law's own maximum where given, else
+    // the one-step estimator on the final grid.
     let fit = |counts: &[u64], out: Option<usize>| -> Option<(f64, f64)> {
+        if let (Some(refit), None) = (refit, out) {
+            return refit(counts);
+        }
         let ll: Vec<f64> = ft.iter().map(|t| loglik(counts, &t.pmf(out))).collect();
         linear_step(&q, g, &ll)
     };
@@ -832,9 +868,12 @@ fn errors(
         })
         .collect();
     let enough = boots.len() * 10 >= opts.bootstrap * 9 && boots.len() >= 2;
+    // Exact refits are true maxima, so a far one is real and counts; a
+    // one-step refit far away is a flat quadratic's artefact.
+    let spread = if refit.is_some() { sd } else { robust_sd };
     let boot_sd = |f: fn(&(f64, f64)) -> f64| {
         enough
-            .then(|| robust_sd(&boots.iter().map(f).collect::<Vec<_>>()))
+            .then(|| spread(&boots.iter().map(f).collect::<Vec<_>>()))
             .flatten()
     };
     let (bp, bc) = (boot_sd(|x| x.0), boot_sd(|x| x.1));
@@ -1062,6 +1101,29 @@ mod tests {
                         "seed {seed}: {near} beats {top} near ({p}, {c})"
                     );
                 }
+            }
+        }
+    }
+
+    /// Near c = ½ the symmetric law cannot tell c from 1 − c, and the
+    /// estimate often sits at ½ itself: the bootstrap still spreads (every
+    /// resample's quadratic on a grid straddling ½ peaked at ½ exactly, and
+    /// the error came out 2·10⁻¹⁵), and the truth is within its errors.
+    #[test]
+    fn near_half_density_the_errors_do_not_vanish() {
+        let opts = Options {
+            bootstrap: 100,
+            block: None,
+            seed: 2,
+        };
+        for seed in [3, 4] {
+            let data = draw_eq18(0.5, 0.47, 2000, seed);
+            let cal = calibrate(&data, &ExactVmax1, &opts, &|| {}).unwrap();
+            for (est, truth) in [(cal.p, 0.5), (cal.density, 0.47)] {
+                let se = est.stderr.unwrap();
+                assert!(se > 0.3 * est.stderr_iid.unwrap(), "seed {seed}: {est:?}");
+                let z = (est.value - truth) / se;
+                assert!(z.abs() < 3.0, "seed {seed}: {est:?} z = {z}");
             }
         }
     }
