@@ -20,11 +20,18 @@ pub const DEFAULT_DT_S: f64 = 1.0;
 /// A physical scale that cannot be used (the front end names the flag).
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum UnitsError {
-    #[error("the cell length must be a positive, finite number of metres, got {0:?}")]
+    #[error("the cell length must be in [{lo}, {hi}] metres, got {0:?}", lo = CELL_M_RANGE.0, hi = CELL_M_RANGE.1)]
     Cell(f64),
-    #[error("the time step must be a positive, finite number of seconds, got {0:?}")]
+    #[error("the time step must be in [{lo}, {hi}] seconds, got {0:?}", lo = DT_S_RANGE.0, hi = DT_S_RANGE.1)]
     Dt(f64),
 }
+
+/// The cell lengths accepted, in metres: a millimetre to ten kilometres
+/// (beyond, conversions lose their digits or overflow, and no road is
+/// read so).
+pub const CELL_M_RANGE: (f64, f64) = (1e-3, 1e4);
+/// The time steps accepted, in seconds: a microsecond to a million seconds.
+pub const DT_S_RANGE: (f64, f64) = (1e-6, 1e6);
 
 /// How numbers are shown: in the model's own units or in road units.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -262,7 +269,7 @@ impl Units {
         match v {
             Value::Number(n) => {
                 if let (Some(q), Some(x)) = (Quantity::of_key(key), n.as_f64()) {
-                    *v = serde_json::Number::from_f64(self.show(q, x))
+                    *v = serde_json::Number::from_f64(tidy(self.show(q, x)))
                         .map_or(Value::Null, Value::Number);
                 }
             }
@@ -301,7 +308,7 @@ impl Units {
                 .iter()
                 .zip(&quantities)
                 .map(|(cell, q)| match (q, cell.parse::<f64>()) {
-                    (Some(q), Ok(x)) => show_number(self.show(*q, x)),
+                    (Some(q), Ok(x)) => show_number(tidy(self.show(*q, x))),
                     _ => cell.to_string(),
                 })
                 .collect();
@@ -309,6 +316,17 @@ impl Units {
         }
         let bytes = w.into_inner().map_err(|e| e.into_error())?;
         Ok(String::from_utf8(bytes).expect("CSV of numbers is UTF-8"))
+    }
+}
+
+/// A converted value to 12 significant digits: the conversion's rounding
+/// noise (3 steps of 1.2 s as 3.5999999999999996 s) is not a digit of the
+/// result, and the 12 digits kept are more than any measured quantity has.
+fn tidy(x: f64) -> f64 {
+    if x.is_finite() && x != 0.0 {
+        format!("{x:.11e}").parse().unwrap_or(x)
+    } else {
+        x
     }
 }
 
@@ -359,10 +377,11 @@ impl UnitsChoice {
 
 /// Checks a physical scale (cell in metres, step in seconds).
 pub fn check_scale(cell_m: f64, dt_s: f64) -> Result<(), UnitsError> {
-    if !(cell_m > 0.0 && cell_m.is_finite()) {
+    let inside = |x: f64, (lo, hi): (f64, f64)| x >= lo && x <= hi;
+    if !inside(cell_m, CELL_M_RANGE) {
         return Err(UnitsError::Cell(cell_m));
     }
-    if !(dt_s > 0.0 && dt_s.is_finite()) {
+    if !inside(dt_s, DT_S_RANGE) {
         return Err(UnitsError::Dt(dt_s));
     }
     Ok(())
@@ -387,6 +406,19 @@ pub struct UnitsInfo {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Converted values keep 12 significant digits: no rounding noise.
+    #[test]
+    fn conversions_carry_no_rounding_noise() {
+        let u = Units::si(7.5, 1.2).unwrap();
+        assert_eq!(u.time(3.0), 3.5999999999999996);
+        assert_eq!(
+            u.convert_csv("t,count\n3,7\n").unwrap(),
+            "t_s,count\n3.6,7\n"
+        );
+        let json = u.convert_json("{\"mean_headway\": 3}").unwrap();
+        assert!(json.contains("\"mean_headway\": 3.6"), "{json}");
+    }
 
     /// The usual reading: one site per step at 7.5 m and 1 s is 27 km/h;
     /// Vmax 5 is 135 km/h; a full lane (c = 1) is 133.3 veh/km; one vehicle

@@ -177,11 +177,11 @@ const CASES: &[(&[&str], &str)] = &[
     // Issue 17: the units of figures and merge, checked before any run or read.
     (
         &["figures", "--out", ".", "--units", "si", "--cell", "0"],
-        "--cell must be a positive",
+        "--cell must be in [0.001, 10000] metres",
     ),
     (
         &["figures", "--out", ".", "--units", "si", "--dt", "-inf"],
-        "--dt must be a positive",
+        "--dt must be in [0.000001, 1000000] seconds",
     ),
     (
         &["figures", "--out", ".", "--cell", "5"],
@@ -189,11 +189,20 @@ const CASES: &[(&[&str], &str)] = &[
     ),
     (
         &["merge", "@file", "--units", "si", "--cell", "NaN"],
-        "--cell must be a positive",
+        "--cell must be in [0.001, 10000] metres",
     ),
     (
         &["merge", "@file", "--units", "si", "--dt", "0"],
-        "--dt must be a positive",
+        "--dt must be in [0.000001, 1000000] seconds",
+    ),
+    // A subnormal step passed as positive and gave a 330-digit headway.
+    (
+        &["theory", "--units", "si", "--dt", "1e-320"],
+        "--dt must be in [0.000001, 1000000] seconds",
+    ),
+    (
+        &["theory", "--units", "si", "--cell", "1e300"],
+        "--cell must be in [0.001, 10000] metres",
     ),
     // Review #10: clap's errors keep what names the option.
     (&["completions"], "not provided: <SHELL>"),

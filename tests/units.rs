@@ -36,9 +36,9 @@ fn num(s: &str) -> f64 {
     s.parse().unwrap()
 }
 
-/// Relative closeness for converted values (one multiplication apart).
+/// Equal to the 12 significant digits a conversion keeps.
 fn close(a: f64, b: f64) -> bool {
-    (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(1.0)
+    (a - b).abs() <= 1e-11 * a.abs().max(b.abs()).max(1.0)
 }
 
 const HEADWAY: [&str; 11] = [

@@ -341,3 +341,41 @@ fn degenerate_data_are_calibrated_with_a_warning() {
         assert!(err.contains("no goodness of fit"), "{name}: {err}");
     }
 }
+
+/// Headways the fitted law never gives (0 s, shorter than any NS headway)
+/// are named, and a moving block longer than half the data is refused.
+#[test]
+fn impossible_headways_are_named_and_blocks_bounded() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("zeros.txt");
+    let root = env!("CARGO_MANIFEST_DIR");
+    let mut text = std::fs::read_to_string(format!("{root}/assets/headways.txt")).unwrap();
+    text.push_str("0\n0.3\n");
+    std::fs::write(&f, text).unwrap();
+    let file = f.to_str().unwrap();
+    let o = crate::util::ns(&["calibrate", "--data", file, "--vmax", "1", "--dt", "1.2"]);
+    assert!(o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("2 of 2002 headways fall on steps the fitted law almost never gives"),
+        "{err}"
+    );
+    let o = crate::util::ns(&[
+        "calibrate",
+        "--data",
+        file,
+        "--vmax",
+        "1",
+        "--block",
+        "1002",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains(
+            "--block must be at most half the number of headways (1001 of 2002), got 1002"
+        ),
+        "{err}"
+    );
+}

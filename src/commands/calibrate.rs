@@ -11,7 +11,10 @@ use ns_tui::data::calibrate::{
 };
 use ns_tui::data::{DataUnit, Fits, Sample, fits};
 use ns_tui::params::{Model, ModelKind, SimParams};
-use ns_tui::units::{DEFAULT_CELL_M, DEFAULT_DT_S, Units, UnitsError, UnitsInfo, check_scale};
+use ns_tui::units::{
+    CELL_M_RANGE, DEFAULT_CELL_M, DEFAULT_DT_S, DT_S_RANGE, Units, UnitsError, UnitsInfo,
+    check_scale,
+};
 use serde::Serialize;
 
 /// `--units`, `--cell` and `--dt` as a [`Units`] and the seconds per step.
@@ -23,11 +26,15 @@ pub fn units_of(args: &UnitsArgs) -> Result<(Units, f64), BadInput> {
     let dt = args.dt.unwrap_or(DEFAULT_DT_S);
     check_scale(cell, dt).map_err(|e| match e {
         UnitsError::Cell(x) => BadInput::new(format!(
-            "--cell must be a positive, finite number of metres per site, got {}",
+            "--cell must be in [{}, {}] metres per site, got {}",
+            CELL_M_RANGE.0,
+            CELL_M_RANGE.1,
             show(x)
         )),
         UnitsError::Dt(x) => BadInput::new(format!(
-            "--dt must be a positive, finite number of seconds per time step, got {}",
+            "--dt must be in [{}, {}] seconds per time step, got {}",
+            DT_S_RANGE.0,
+            DT_S_RANGE.1,
             show(x)
         )),
     })?;
@@ -164,6 +171,17 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
         ns_tui::report::check_writable(path).context("--output")?;
     }
     let data = read_data(&args.data, dt)?.expect("checked above");
+    // A moving block as long as the data resamples the data themselves.
+    if let Some(b) = args.block
+        && b > data.len() / 2
+    {
+        return Err(BadInput::new(format!(
+            "--block must be at most half the number of headways ({} of {}), got {b}",
+            data.len() / 2,
+            data.len()
+        ))
+        .into());
+    }
     let exact = model == Model::Ns && args.vmax == 1;
     let sim;
     let law: &dyn Law = if exact {
@@ -207,6 +225,27 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
         warn(format_args!(
             "p = {} is at the edge of the range searched, [0, 0.995]: these headways are not described by the model inside it",
             cal.p.value
+        ));
+    }
+    if cal.p.stderr.is_none() || cal.density.stderr.is_none() {
+        warn(if exact {
+            "no errors: the likelihood has no maximum on the final grid (too few headways?); the estimate is the best point found".to_string()
+        } else {
+            format!(
+                "no errors: the simulated likelihood has no maximum on the final grid (its noise is larger than its curvature); the estimate is the best point found: raise --budget (now {:.1e})",
+                args.budget as f64
+            )
+        });
+    }
+    // Headways the law (almost) never gives, e.g. shorter than the model's
+    // shortest: each costs ln FLOOR in the likelihood.
+    let impossible = cal.headways_off_law;
+    if impossible > 0 {
+        warn(format_args!(
+            "{impossible} of {} headways fall on steps the fitted law almost never gives (probability below {:.0e}, e.g. shorter than its shortest headway): each costs ln {:.0e} in the likelihood, so check the data and --dt",
+            data.len(),
+            ns_tui::data::calibrate::FLOOR,
+            ns_tui::data::calibrate::FLOOR
         ));
     }
     if cal.p.stderr == Some(0.0) || cal.density.stderr == Some(0.0) {

@@ -334,6 +334,9 @@ pub struct Calibration {
     pub bootstrap: usize,
     pub block: usize,
     pub headways: usize,
+    /// Headways on steps where the fitted law is below [`FLOOR`] (e.g.
+    /// shorter than the model's shortest): each costs `ln FLOOR` in `ℓ`.
+    pub headways_off_law: u64,
 }
 
 fn argmax_index(xs: &[f64]) -> usize {
@@ -542,6 +545,10 @@ fn robust_sd(xs: &[f64]) -> Option<f64> {
 fn sd(xs: &[f64]) -> Option<f64> {
     if xs.len() < 2 {
         return None;
+    }
+    // Equal values have no spread (their mean's rounding would give some).
+    if xs.iter().all(|&x| x == xs[0]) {
+        return Some(0.0);
     }
     let n = xs.len() as f64;
     let m = xs.iter().sum::<f64>() / n;
@@ -780,6 +787,12 @@ fn fit(
     evaluations += 1;
     let pmf = at.pmf(None);
     let log_likelihood = loglik(&counts, &pmf);
+    let headways_off_law = counts
+        .iter()
+        .zip(&pmf)
+        .filter(|&(_, &p)| p < FLOOR)
+        .map(|(&n, _)| n)
+        .sum();
     let mut goodness = if judge { goodness(&counts, &pmf) } else { None };
     // Refitting needs an estimate with errors to be comparable (a data set
     // without a quadratic maximum keeps the known-law p-value, and says so).
@@ -813,6 +826,7 @@ fn fit(
         bootstrap: opts.bootstrap,
         block,
         headways: n,
+        headways_off_law,
     })
 }
 

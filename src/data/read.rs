@@ -84,6 +84,9 @@ pub fn parse_headways(
         line,
         what,
     };
+    // A UTF-8 byte-order mark (spreadsheets write one) is not part of the
+    // first value; the csv crate drops it itself.
+    let bytes = bytes.strip_prefix("\u{feff}".as_bytes()).unwrap_or(bytes);
     let mut out = Vec::new();
     match column {
         None => {
@@ -152,6 +155,9 @@ mod tests {
         let csv = "time, headway\n10.0, 2.5\n12.5,3\n";
         assert_eq!(parse(csv, Some("headway")), Ok(vec![2.5, 3.0]));
         assert_eq!(parse("-0\n", None).unwrap()[0].to_bits(), 0f64.to_bits());
+        // A byte-order mark, in a list as in a CSV file.
+        assert_eq!(parse("\u{feff}9.97\n1\n", None), Ok(vec![9.97, 1.0]));
+        assert_eq!(parse("\u{feff}h\n2\n", Some("h")), Ok(vec![2.0]));
     }
 
     #[test]
