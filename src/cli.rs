@@ -171,7 +171,7 @@ pub struct HeadwayArgs {
     #[arg(long, default_value_t = 100, allow_hyphen_values = true,
           value_parser = int_in::<u32>(params::TMAX))]
     pub tmax: u32,
-    /// ASEP and --crossing interpolated only: bin width W of the continuous headways; row t holds (t−W, t] [default: 0.1].
+    /// ASEP and --crossing interpolated only: bin width W of the continuous headways, in the time unit shown (steps, or s with --units si); row t holds (t−W, t] [default: 0.1 steps].
     #[arg(long, value_name = "W", allow_hyphen_values = true, value_parser = number)]
     pub bin: Option<f64>,
     /// NS and VDR: when a vehicle crosses a bond. `step`: at the end of its step (whole-step headways). `interpolated`: at the time its front passes, moving at constant speed through the step (continuous gross headways, front to front, and net gaps, rear to front, binned by --bin).

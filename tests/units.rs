@@ -588,3 +588,37 @@ fn explorer_flags_are_validated() {
         assert!(err.contains(expect), "{args:?}: {err}");
     }
 }
+
+/// `--bin` is a time in the shown unit: 0.5 s at 0.5 s a step is the
+/// lattice run's one-step bin, row for row (it was read as 0.5 steps).
+#[test]
+fn bin_width_is_in_the_shown_time_unit() {
+    let cmd = [
+        "headway",
+        "--vmax",
+        "3",
+        "--length",
+        "200",
+        "--steps",
+        "300",
+        "--replicas",
+        "2",
+        "--detector",
+        "all",
+        "--crossing",
+        "interpolated",
+        "--tmax",
+        "20",
+    ];
+    let (_, lattice) = table(&run(&cmd, &["--bin", "1"]));
+    let (header, si) = table(&run(
+        &cmd,
+        &["--bin", "0.5", "--units", "si", "--dt", "0.5"],
+    ));
+    assert_eq!(header[0], "t_s");
+    assert_eq!(lattice.len(), si.len());
+    for (k, (a, b)) in lattice.iter().zip(&si).enumerate() {
+        assert!(close(num(&b[0]), 0.5 * (k + 1) as f64), "{b:?}");
+        assert_eq!(a[1..], b[1..], "row {k}");
+    }
+}

@@ -4,8 +4,9 @@ use crate::input::BadInput;
 use anyhow::Context;
 use ns_tui::data::Sample;
 use ns_tui::measure::{Crossing, DetectorMode, HIST_CAP, Pool, Simulation, Stationarity};
-use ns_tui::params::{REPLICAS, STEPS, TMAX, WARMUP, parse_shard};
+use ns_tui::params::{ParamError, REPLICAS, STEPS, TMAX, WARMUP, parse_shard};
 use ns_tui::report::{Format, HeadwayReport, MIN_EXPECTED_FOR_Z, Report, ReportParams};
+use ns_tui::units::{Quantity, Units};
 use rayon::prelude::*;
 use std::io::Write;
 
@@ -47,7 +48,20 @@ pub fn plan(args: &HeadwayArgs) -> Result<Plan, BadInput> {
             "--crossing interpolated applies to --model ns and vdr (the ASEP's hops are at real times already)",
         ));
     }
-    let bins = params.bins(args.bin, tmax, args.crossing == Crossing::Interpolated)?;
+    // --bin is a time in the shown unit (seconds with --units si); the
+    // params and shards hold it in steps, as --tmax is.
+    let (units, _) = super::calibrate::units_of(&args.out.units)?;
+    let bin = args.bin.map(|w| units.to_model(Quantity::Time, w));
+    let bins = params
+        .bins(bin, tmax, args.crossing == Crossing::Interpolated)
+        .map_err(|e| match (e, units) {
+            (ParamError::Bin { min, max_bins, .. }, Units::Si { dt_s, .. }) => BadInput::new(format!(
+                "--bin must be a width in [{:?}, --tmax × {dt_s}] s ({max_bins} bins at most up to --tmax {tmax} steps), got {}",
+                units.time(min),
+                args.bin.map_or(String::new(), crate::input::show),
+            )),
+            (e, _) => e.into(),
+        })?;
     let replicas = REPLICAS.check(args.replicas.unwrap_or(DEFAULT_REPLICAS))?;
     let shard = args
         .shard
