@@ -296,42 +296,7 @@ fn distribution_rows(sim: &Sim, view: &View, ascii: bool) -> Vec<Row> {
                 .dim(theory.map_or(String::new(), |(v, n)| format!("  {n} {v:.4}"))),
         );
     }
-    let fit = s.and_then(|s| s.fit);
-    out.push(Row::new(4, &words("fit λ, μ", ascii)).plain(match fit {
-        // μ is a rate and τ a time: both follow the time unit.
-        Some(f) if u != Units::Lattice => words(
-            &format!(
-                "{:.3}, {:.4}/{t}  (τ={}{t})",
-                f.lambda,
-                u.show(Quantity::Rate, f.mu),
-                u.time(f.tau),
-                t = u.symbol(Quantity::Time)
-            ),
-            ascii,
-        ),
-        Some(f) => words(
-            &format!("{:.3}, {:.4}  (τ={})", f.lambda, f.mu, f.tau),
-            ascii,
-        ),
-        None if continuous => "– (the form is for discrete time)".into(),
-        None => "–".into(),
-    }));
-    let suffix = match u {
-        Units::Lattice => String::new(),
-        _ => format!(" {}", u.symbol(Quantity::Time)),
-    };
-    if let Some(f) = fit.filter(|f| f.mu > 0.0) {
-        // (t−τ)^λ e^{−μt} peaks at t = τ + λ/μ; its mean is τ + (λ+1)/μ.
-        out.push(
-            Row::new(6, "fit peak")
-                .plain(format!("{:.2}{}", u.time(f.tau + f.lambda / f.mu), suffix))
-                .dim(format!(
-                    "  mean {:.2}{}",
-                    u.time(f.tau + (f.lambda + 1.0) / f.mu),
-                    suffix
-                )),
-        );
-    }
+    out.extend(fit_rows(s.and_then(|s| s.fit), continuous, u, ascii));
     out.push(
         Row::new(3, "Δmax")
             .plain(
@@ -363,6 +328,48 @@ fn distribution_rows(sim: &Sim, view: &View, ascii: bool) -> Vec<Row> {
         );
     }
     out
+}
+
+/// The paper's `(t−τ)^λ e^(−μt)` fit of the measured law: its parameters,
+/// then its peak and mean where it has them.
+fn fit_rows(fit: Option<crate::measure::Fit>, continuous: bool, u: Units, ascii: bool) -> Vec<Row> {
+    let mut rows = Vec::new();
+    rows.push(Row::new(4, &words("fit λ, μ", ascii)).plain(match fit {
+        // μ is a rate and τ a time: both follow the time unit.
+        Some(f) if u != Units::Lattice => words(
+            &format!(
+                "{:.3}, {:.4}/{t}  (τ={}{t})",
+                f.lambda,
+                u.show(Quantity::Rate, f.mu),
+                u.time(f.tau),
+                t = u.symbol(Quantity::Time)
+            ),
+            ascii,
+        ),
+        Some(f) => words(
+            &format!("{:.3}, {:.4}  (τ={})", f.lambda, f.mu, f.tau),
+            ascii,
+        ),
+        None if continuous => "– (the form is for discrete time)".into(),
+        None => "–".into(),
+    }));
+    let suffix = match u {
+        Units::Lattice => String::new(),
+        _ => format!(" {}", u.symbol(Quantity::Time)),
+    };
+    if let Some(f) = fit.filter(|f| f.mu > 0.0) {
+        // (t−τ)^λ e^{−μt} peaks at t = τ + λ/μ; its mean is τ + (λ+1)/μ.
+        rows.push(
+            Row::new(6, "fit peak")
+                .plain(format!("{:.2}{}", u.time(f.tau + f.lambda / f.mu), suffix))
+                .dim(format!(
+                    "  mean {:.2}{}",
+                    u.time(f.tau + (f.lambda + 1.0) / f.mu),
+                    suffix
+                )),
+        );
+    }
+    rows
 }
 
 /// The block errors: how many blocks, how long, and the blocks' flows.
