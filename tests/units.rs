@@ -41,6 +41,21 @@ fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-11 * a.abs().max(b.abs()).max(1.0)
 }
 
+/// A small sweep, run in lattice and SI units and in shards.
+const SWEEP: [&str; 11] = [
+    "sweep",
+    "--densities",
+    "0.2,0.4",
+    "--length",
+    "300",
+    "--warmup",
+    "200",
+    "--steps",
+    "400",
+    "--replicas",
+    "2",
+];
+
 const HEADWAY: [&str; 11] = [
     "headway",
     "--vmax",
@@ -135,19 +150,7 @@ fn interpolated_sweep_theory_and_gaps_convert_too() {
     assert!(close(num(&sr[4][0]), 2.0 * num(&lr[4][0])));
 
     // sweep: density veh/km, flow veh/h, headways s.
-    let sweep = [
-        "sweep",
-        "--densities",
-        "0.2,0.4",
-        "--length",
-        "300",
-        "--warmup",
-        "200",
-        "--steps",
-        "400",
-        "--replicas",
-        "2",
-    ];
+    let sweep = SWEEP;
     let (lh, lr) = table(&run(&sweep, &[]));
     let (sh, sr) = table(&run(&sweep, &["--units", "si", "--cell", "5"]));
     let col = |h: &[String], name: &str| h.iter().position(|c| c == name).unwrap();
@@ -254,19 +257,7 @@ fn shards_merge_into_the_unsharded_si_output() {
     assert!(stdout(&merge(&parts, &SI_ARGS)).contains("\"units\""));
 
     // sweep: shards of a CSV and of a JSON sweep.
-    let sweep = [
-        "sweep",
-        "--densities",
-        "0.2,0.4",
-        "--length",
-        "300",
-        "--warmup",
-        "200",
-        "--steps",
-        "400",
-        "--replicas",
-        "2",
-    ];
+    let sweep = SWEEP;
     for format in ["csv", "json"] {
         let cmd = with(&sweep, &["--format", format]);
         let parts = shards(&cmd, &format!("s{format}"));
