@@ -4,6 +4,7 @@
 mod util;
 
 mod bad_input;
+mod binned_data;
 mod calibration;
 mod cli;
 mod cli_edges;

@@ -107,9 +107,11 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
         .into());
     }
     let data = super::calibrate::read_data(&args.data, dt_s)?;
-    if data.is_some() && (plan.bins.is_some() || plan.params.shard.is_some()) {
+    // A shard is part of a run: its data comparison would be against part
+    // of the model's headways, which `merge` could not combine.
+    if data.is_some() && plan.params.shard.is_some() {
         return Err(BadInput::new(
-            "--data compares whole-step headways of a whole run: it does not apply with --model asep, --crossing interpolated or --shard",
+            "--data compares the data with a whole run's headways: it does not apply with --shard",
         )
         .into());
     }
@@ -168,14 +170,12 @@ pub fn report(plan: &Plan, pool: &Pool) -> String {
 /// `data` column and the KS comparison), as `headway --data` writes it.
 fn report_with(plan: &Plan, pool: &Pool, data: Option<(&Sample, &HeadwayArgs)>) -> String {
     let mut report = Report::build(&plan.params.sim, plan.params.clone(), pool);
-    if let (Some((sample, args)), Report::Steps(r)) = (data, &mut report)
+    if let Some((sample, args)) = data
         && let Some(path) = &args.data.data
     {
         let dt_s = args.out.units.dt.unwrap_or(ns_tui::units::DEFAULT_DT_S);
         let file = path.display().to_string();
-        *r = r
-            .clone()
-            .with_data(&pool.histogram(), sample, file, args.data.data_units, dt_s);
+        report = report.with_data(pool, sample, file, args.data.data_units, dt_s);
     }
     warn_if_drifting(report.stationarity());
     if let Report::Steps(r) = &report {

@@ -18,7 +18,7 @@ pub use fit::{Fits, GammaFit, LognormalFit, fit_gamma, fit_lognormal, fits};
 pub use ks::{Ks, ks_counts, ks_law, ks_samples};
 pub use read::{DataError, MAX_DATA_BYTES, parse_headways, read_bounded};
 
-use crate::measure::{HIST_CAP, Histogram};
+use crate::measure::{Bins, HIST_CAP, Histogram};
 use serde::Serialize;
 use std::path::Path;
 
@@ -100,6 +100,19 @@ impl Sample {
         c
     }
 
+    /// The headways in the bins of a binned model (the ASEP, `--crossing
+    /// interpolated`): bin `k` holds `(kW, (k+1)W]` steps, the first also 0,
+    /// those past the last bin in the overflow. The very rule that bins the
+    /// model's headways ([`Bins::add`]), so both fill the same bins.
+    pub fn bins(&self, width: f64, bins: usize) -> Bins {
+        let mut b = Bins::new(bins);
+        let inv = 1.0 / width;
+        for &h in &self.headways {
+            b.add(h, inv);
+        }
+        b
+    }
+
     /// The mean headway, in steps.
     pub fn mean(&self) -> f64 {
         self.headways.iter().sum::<f64>() / self.len() as f64
@@ -129,10 +142,12 @@ pub struct DataComparison {
     pub dt_s: f64,
     /// The data's mean headway, in steps (before binning).
     pub mean_headway: f64,
-    /// Data headways past `tmax`, in no row's `data`.
+    /// Data headways past `tmax` (binned: past the last bin), in no row's
+    /// `data`.
     pub overflow: u64,
     /// Two-sample KS between the model's and the data's headways on the
-    /// grid of whole steps ([`ks_model_data`]).
+    /// model's grid: whole steps ([`ks_model_data`]) or the bins of a binned
+    /// model ([`DataComparison::binned`]).
     pub ks: Option<Ks>,
     /// Shifted lognormal and gamma fits of the data (shift 0), in steps.
     pub data_fits: Fits,
@@ -158,15 +173,57 @@ impl DataComparison {
             .filter(|&&h| Sample::step_of(h) <= tmax as u64)
             .count() as u64;
         DataComparison {
+            overflow: data.len() as u64 - listed,
+            ks: ks_model_data(model, data),
+            model_fits: fits(&fit::weighted_histogram(model), tau as f64),
+            ..DataComparison::of_data(data, file, data_units, dt_s)
+        }
+    }
+
+    /// The comparison of `data` with a binned model's headways (the ASEP,
+    /// `--crossing interpolated`): `model[k]` headways in bin `k` of width
+    /// `width` steps ([`Sample::bins`]), `model_beyond` past the last bin.
+    /// The data are binned on the same bins, so KS compares two samples on
+    /// one grid, exactly as for whole steps ([`ks_counts`]; the data past
+    /// the last bin are in neither's grid, as the model's). The model's fits
+    /// take each bin's headways at its midpoint, unshifted (a gross headway
+    /// of the interpolated crossing can be shorter than a step).
+    pub fn binned(
+        model: &[u64],
+        model_beyond: u64,
+        width: f64,
+        data: &Sample,
+        file: String,
+        data_units: DataUnit,
+        dt_s: f64,
+    ) -> DataComparison {
+        let d = data.bins(width, model.len());
+        let midpoints: Vec<(f64, f64)> = model
+            .iter()
+            .enumerate()
+            .filter(|&(_, &c)| c > 0)
+            .map(|(k, &c)| ((k as f64 + 0.5) * width, c as f64))
+            .collect();
+        DataComparison {
+            overflow: d.overflow,
+            ks: ks_counts(model, model_beyond, &d.counts, d.overflow),
+            model_fits: fits(&midpoints, 0.0),
+            ..DataComparison::of_data(data, file, data_units, dt_s)
+        }
+    }
+
+    /// What depends on the data alone (the model's parts empty).
+    fn of_data(data: &Sample, file: String, data_units: DataUnit, dt_s: f64) -> DataComparison {
+        DataComparison {
             file,
             headways: data.len() as u64,
             data_units,
             dt_s,
             mean_headway: data.mean(),
-            overflow: data.len() as u64 - listed,
-            ks: ks_model_data(model, data),
+            overflow: 0,
+            ks: None,
             data_fits: fits(&data.weighted(), 0.0),
-            model_fits: fits(&fit::weighted_histogram(model), tau as f64),
+            model_fits: fits(&[], 0.0),
         }
     }
 }

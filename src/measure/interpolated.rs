@@ -69,7 +69,7 @@ pub struct Bins {
 }
 
 impl Bins {
-    pub(super) fn new(bins: usize) -> Bins {
+    pub fn new(bins: usize) -> Bins {
         Bins {
             counts: vec![0; bins],
             overflow: 0,
@@ -77,9 +77,10 @@ impl Bins {
         }
     }
 
-    /// Counts a value `h ≥ 0`, given `1/W`.
+    /// Counts a value `h ≥ 0`, given `1/W` (also the user's data binned
+    /// like the model's headways: [`crate::data::Sample::bins`]).
     #[inline(always)]
-    pub(super) fn add(&mut self, h: f64, inv_width: f64) {
+    pub fn add(&mut self, h: f64, inv_width: f64) {
         self.sum += h;
         // Bin ⌈y⌉ − 1 (0 for y = 0) of y = h/W ≥ 0, by truncation: less
         // than ceil's cost where it is a library call.

@@ -25,6 +25,10 @@ pub struct BinRow {
     /// ([`crate::theory::asep::asep_ring_bins`]): what `max_abs_z` compares
     /// with.
     pub ring: Option<f64>,
+    /// `headway --data`: the share of the data's headways in this bin
+    /// (the column exists only with data; see `report/data.rs`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub data: Option<f64>,
 }
 
 /// The schema of `ns-tui headway --model asep` (CSV and JSON) and of the
@@ -34,6 +38,9 @@ pub struct BinRow {
 pub struct AsepReport {
     pub params: ReportParams,
     pub summary: ContinuousSummary,
+    /// `headway --data`: the data against the model (see `report/data.rs`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub data: Option<crate::data::DataComparison>,
     /// Headways longer than the last listed bin, counted in `samples`.
     pub overflow: u64,
     /// Exact flow of the ring, `q·N(L−N)/(L(L−1))`.
@@ -79,6 +86,7 @@ impl AsepReport {
                 stderr: est[k].stderr,
                 exact: exact.as_ref().map(|e| e[k]),
                 ring: ring.as_ref().map(|e| e[k]),
+                data: None,
             })
             .collect();
         let exact_flow = exact_flow_for(sim);
@@ -88,6 +96,7 @@ impl AsepReport {
             params,
             overflow: summary.samples - listed,
             summary,
+            data: None,
             exact_mean_headway: exact_flow.filter(|_| exact.is_some()).map(|j| 1.0 / j),
             exact_flow,
             distribution,

@@ -1,11 +1,13 @@
 //! `headway --data` (issue 17.3): the user's headways beside the model's in
 //! the headway report, as one optional column (`data`) and one optional
 //! block beside the summary (`data`). Without data neither appears, so the
-//! report is byte-identical to one without this feature.
+//! report is byte-identical to one without this feature. Binned reports
+//! (the ASEP, `--crossing interpolated`) bin the data like the model's
+//! headways and compare them on those bins.
 
-use super::HeadwayReport;
+use super::{AsepReport, HeadwayReport, InterpolatedReport, Report};
 use crate::data::{DataComparison, DataUnit, Sample};
-use crate::measure::{Histogram, tau_for};
+use crate::measure::{Histogram, Pool, tau_for};
 
 impl HeadwayReport {
     /// Adds the data: each row's `data` is the share of the data's
@@ -39,5 +41,82 @@ impl HeadwayReport {
             tau,
         ));
         self
+    }
+}
+
+/// The binned reports' `data` column: the share of all the data's headways
+/// in each of the model's bins ([`Sample::bins`], so `(kW, (k+1)W]` as the
+/// model's), and the comparison on those bins. `model` and `beyond` are
+/// the model's counts in the listed bins and past them.
+fn binned_data(
+    model: &[u64],
+    beyond: u64,
+    width: f64,
+    data: &Sample,
+    file: String,
+    unit: DataUnit,
+    dt_s: f64,
+) -> (Vec<f64>, DataComparison) {
+    let n = data.len() as f64;
+    let shares = data
+        .bins(width, model.len())
+        .counts
+        .iter()
+        .map(|&c| c as f64 / n)
+        .collect();
+    let comparison = DataComparison::binned(model, beyond, width, data, file, unit, dt_s);
+    (shares, comparison)
+}
+
+impl AsepReport {
+    /// [`HeadwayReport::with_data`] for the ASEP's bins: the model is the
+    /// report's own counts.
+    pub fn with_data(mut self, data: &Sample, file: String, unit: DataUnit, dt_s: f64) -> Self {
+        let model: Vec<u64> = self.distribution.iter().map(|r| r.count).collect();
+        let width = self.params.bin.expect("a binned report has a bin width");
+        let (shares, c) = binned_data(&model, self.overflow, width, data, file, unit, dt_s);
+        for (row, s) in self.distribution.iter_mut().zip(shares) {
+            row.data = Some(s);
+        }
+        self.data = Some(c);
+        self
+    }
+}
+
+impl InterpolatedReport {
+    /// [`HeadwayReport::with_data`] for sub-step crossing times: the data
+    /// are gross headways (front to front, what a detector measures), so
+    /// they are compared with the report's gross counts.
+    pub fn with_data(mut self, data: &Sample, file: String, unit: DataUnit, dt_s: f64) -> Self {
+        let model: Vec<u64> = self.distribution.iter().map(|r| r.gross_count).collect();
+        let width = self.params.bin.expect("a binned report has a bin width");
+        let (shares, c) = binned_data(&model, self.overflow_gross, width, data, file, unit, dt_s);
+        for (row, s) in self.distribution.iter_mut().zip(shares) {
+            row.data = Some(s);
+        }
+        self.data = Some(c);
+        self
+    }
+}
+
+impl Report {
+    /// The user's data beside any report of `pool` (the replicas it was
+    /// built from): the one attachment for `headway --data`, whatever the
+    /// model and crossing.
+    pub fn with_data(
+        self,
+        pool: &Pool,
+        data: &Sample,
+        file: String,
+        unit: DataUnit,
+        dt_s: f64,
+    ) -> Report {
+        match self {
+            Report::Steps(r) => {
+                Report::Steps(r.with_data(&pool.histogram(), data, file, unit, dt_s))
+            }
+            Report::Binned(r) => Report::Binned(r.with_data(data, file, unit, dt_s)),
+            Report::Interpolated(r) => Report::Interpolated(r.with_data(data, file, unit, dt_s)),
+        }
     }
 }

@@ -25,6 +25,10 @@ pub struct InterpolatedRow {
     pub net_count: u64,
     pub net: f64,
     pub net_stderr: Option<f64>,
+    /// `headway --data`: the share of the data's (gross) headways in this
+    /// bin (the column exists only with data; see `report/data.rs`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub data: Option<f64>,
 }
 
 /// The summary of both laws, errors from the spread between replicas: the
@@ -74,6 +78,10 @@ impl Serialize for InterpolatedSummary {
 pub struct InterpolatedReport {
     pub params: ReportParams,
     pub summary: InterpolatedSummary,
+    /// `headway --data`: the data against the gross headways (see
+    /// `report/data.rs`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub data: Option<crate::data::DataComparison>,
     /// Gross headways and net gaps past the last listed bin (counted in
     /// `samples`).
     pub overflow_gross: u64,
@@ -124,6 +132,7 @@ impl InterpolatedReport {
                 net_count: nc.get(k).copied().unwrap_or(0),
                 net: ne[k].value.unwrap_or(0.0),
                 net_stderr: ne[k].stderr,
+                data: None,
             })
             .collect();
         let (g, n) = (
@@ -136,6 +145,7 @@ impl InterpolatedReport {
             overflow_gross: g.samples - listed(|r| r.gross_count),
             overflow_net: n.samples - listed(|r| r.net_count),
             summary: InterpolatedSummary { gross: g, net: n },
+            data: None,
             distribution,
             replica_data: pool.replicas.clone(),
         }
