@@ -228,7 +228,7 @@ pub struct UnitsArgs {
     /// Metres per site, for --units si [default: 7.5].
     #[arg(long, value_name = "M", allow_hyphen_values = true, value_parser = number)]
     pub cell: Option<f64>,
-    /// Seconds per time step: converts a --data file in seconds to steps, and the output with --units si [default: 1].
+    /// Seconds per time step, for --units si [default: 1].
     #[arg(long, value_name = "S", allow_hyphen_values = true, value_parser = number)]
     pub dt: Option<f64>,
 }
@@ -242,9 +242,16 @@ pub struct DataArgs {
     /// The CSV column of --data holding the headways (the file then needs a header line).
     #[arg(long, value_name = "NAME")]
     pub data_column: Option<String>,
-    /// Unit of the numbers in --data: seconds (converted with --dt) or model time steps.
-    #[arg(long, value_enum, default_value_t = ns_tui::data::DataUnit::S)]
-    pub data_units: ns_tui::data::DataUnit,
+    /// Unit of the numbers in --data: seconds (converted to steps with --dt, also without --units si) or model time steps [default: s].
+    #[arg(long, value_enum)]
+    pub data_units: Option<ns_tui::data::DataUnit>,
+}
+
+impl DataArgs {
+    /// The unit of the `--data` numbers: as given, else seconds.
+    pub fn unit(&self) -> ns_tui::data::DataUnit {
+        self.data_units.unwrap_or(ns_tui::data::DataUnit::S)
+    }
 }
 
 #[derive(Debug, Clone, Args)]

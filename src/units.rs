@@ -9,6 +9,7 @@
 //! `v·cell/dt`, flow `J/dt`, then scaled to the customary veh/km, km/h and
 //! veh/h.
 
+use crate::data::fit::Fits;
 use serde::Serialize;
 use thiserror::Error;
 
@@ -108,10 +109,14 @@ impl Quantity {
 
 /// Parts of a JSON report left in the model's units by
 /// [`Units::convert_json`]: the run's parameters and the replicas'
-/// statistics (they re-run and merge the run, so they must stay exact), and
-/// the lognormal and gamma fits (their parameters are not linear in the
-/// time unit). The report's `units.unconverted` lists them.
-pub const UNCONVERTED: [&str; 4] = ["params", "replica_data", "data_fits", "model_fits"];
+/// statistics (they re-run and merge the run, so they must stay exact).
+/// The report's `units.unconverted` lists those it has.
+pub const UNCONVERTED: [&str; 2] = ["params", "replica_data"];
+
+/// Keys holding a [`Fits`] (lognormal and gamma fits of headways): their
+/// parameters are not all linear in the time unit (μ is a mean of ln t),
+/// so they convert as a whole ([`Units::fits`]), not key by key.
+pub const FIT_KEYS: [&str; 2] = ["data_fits", "model_fits"];
 
 impl Units {
     /// Road units for a cell of `cell_m` metres and a step of `dt_s`
@@ -175,6 +180,14 @@ impl Units {
         self.show(Quantity::Speed, sites_per_step)
     }
 
+    /// A speed of `sites_per_step` as a screen shows it: to one decimal,
+    /// without a trailing `.0` (Vmax 1 at 7.5 m and 1.2 s is `22.5` km/h,
+    /// at 1 s `27`; lattice speeds are whole sites per step).
+    pub fn speed_text(self, sites_per_step: f64) -> String {
+        let s = format!("{:.1}", self.speed(sites_per_step));
+        s.strip_suffix(".0").map_or(s.clone(), str::to_string)
+    }
+
     /// The unit's symbol: `"steps"`, `"s"`, `"veh/h"`, …
     pub fn symbol(self, q: Quantity) -> &'static str {
         match (self, q) {
@@ -228,6 +241,25 @@ impl Units {
             density: self.symbol(Quantity::Density),
             speed: self.symbol(Quantity::Speed),
             length: self.symbol(Quantity::Length),
+            unconverted: None,
+        }
+    }
+
+    /// The `units` object of a report whose parts `unconverted` stay in the
+    /// model's units: SI lists them, lattice (where nothing converts) not.
+    pub fn info_keeping(self, unconverted: &[&'static str]) -> UnitsInfo {
+        UnitsInfo {
+            unconverted: (self != Units::Lattice).then(|| unconverted.to_vec()),
+            ..self.info()
+        }
+    }
+
+    /// Headway fits (made on headways in steps) in the shown time unit:
+    /// what fitting the headways in that unit gives ([`Fits::scaled`]).
+    pub fn fits(self, f: &Fits) -> Fits {
+        match self {
+            Units::Lattice => f.clone(),
+            Units::Si { .. } => f.scaled(self.factor(Quantity::Time)),
         }
     }
 
@@ -242,8 +274,11 @@ impl Units {
         let serde_json::Value::Object(doc) = serde_json::from_str(text)? else {
             return Ok(text.to_string());
         };
-        let mut info = serde_json::to_value(self.info())?;
-        info["unconverted"] = serde_json::to_value(UNCONVERTED)?;
+        let kept: Vec<&'static str> = UNCONVERTED
+            .into_iter()
+            .filter(|k| holds_key(&doc, k))
+            .collect();
+        let info = serde_json::to_value(self.info_keeping(&kept))?;
         let mut out = serde_json::Map::new();
         let at_front = !doc.contains_key("params");
         if at_front {
@@ -266,6 +301,13 @@ impl Units {
 
     fn convert_value(self, key: &str, v: &mut serde_json::Value) {
         use serde_json::Value;
+        if FIT_KEYS.contains(&key)
+            && let Ok(f) = serde_json::from_value::<Fits>(v.clone())
+            && let Ok(shown) = serde_json::to_value(self.fits(&f))
+        {
+            *v = shown;
+            return;
+        }
         match v {
             Value::Number(n) => {
                 if let (Some(q), Some(x)) = (Quantity::of_key(key), n.as_f64()) {
@@ -317,6 +359,19 @@ impl Units {
         let bytes = w.into_inner().map_err(|e| e.into_error())?;
         Ok(String::from_utf8(bytes).expect("CSV of numbers is UTF-8"))
     }
+}
+
+/// Whether `key` names a member of `doc` at any depth.
+fn holds_key(doc: &serde_json::Map<String, serde_json::Value>, key: &str) -> bool {
+    use serde_json::Value;
+    fn walk(v: &Value, key: &str) -> bool {
+        match v {
+            Value::Object(m) => holds_key(m, key),
+            Value::Array(items) => items.iter().any(|x| walk(x, key)),
+            _ => false,
+        }
+    }
+    doc.iter().any(|(k, v)| k == key || walk(v, key))
 }
 
 /// A converted value to 12 significant digits: the conversion's rounding
@@ -401,6 +456,9 @@ pub struct UnitsInfo {
     pub density: &'static str,
     pub speed: &'static str,
     pub length: &'static str,
+    /// The parts of the report left in the model's units (SI only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub unconverted: Option<Vec<&'static str>>,
 }
 
 #[cfg(test)]
@@ -431,6 +489,10 @@ mod tests {
         assert!((u.density(1.0) - 1000.0 / 7.5).abs() < 1e-12);
         assert!((u.flow(1.0) - 3600.0).abs() < 1e-12);
         assert_eq!(u.time(3.0), 3.0);
+        assert_eq!(u.speed_text(1.0), "27");
+        assert_eq!(u.speed_text(5.0), "135");
+        assert_eq!(Units::si(7.5, 1.2).unwrap().speed_text(1.0), "22.5");
+        assert_eq!(Units::Lattice.speed_text(5.0), "5");
         let u = Units::si(5.0, 0.5).unwrap();
         assert_eq!(u.time(3.0), 1.5);
         assert!((u.flow(0.25) - 1800.0).abs() < 1e-9);

@@ -117,6 +117,94 @@ fn headway_si_json_converts_the_summary_and_records_the_units() {
     assert!(close(si["distribution"][3]["t"].as_f64().unwrap(), 1.5));
 }
 
+/// Issue 17 (trial M2): the lognormal and gamma fits of the user's data are
+/// one block with one unit: `headway` and `calibrate` in SI give the same
+/// `data_fits` (the fit of the headways in seconds: μ moves by ln dt, the
+/// gamma rate divides by dt), and `units.unconverted` names exactly the
+/// parts of each document left in steps.
+#[test]
+fn data_fits_are_in_the_shown_unit_in_headway_and_calibrate_alike() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("h.txt");
+    std::fs::write(
+        &f,
+        "1.2\n2.4\n2.4\n3.6\n6\n8.4\n2.4\n4.8\n3.6\n12\n".repeat(3),
+    )
+    .unwrap();
+    let f = f.to_str().unwrap();
+    let head = |extra: &[&str]| -> Value {
+        let mut a = vec![
+            "headway",
+            "--length",
+            "100",
+            "--steps",
+            "100",
+            "--replicas",
+            "2",
+            "--data",
+            f,
+            "--dt",
+            "1.2",
+            "--format",
+            "json",
+        ];
+        a.extend_from_slice(extra);
+        serde_json::from_str(&stdout(&ns(&a))).unwrap()
+    };
+    let (lattice, si) = (head(&[]), head(&["--units", "si"]));
+    let cal: Value = serde_json::from_str(&stdout(&ns(&[
+        "calibrate",
+        "--data",
+        f,
+        "--dt",
+        "1.2",
+        "--units",
+        "si",
+        "--bootstrap",
+        "20",
+    ])))
+    .unwrap();
+    let k = 1.2f64;
+    let f = |v: &Value, fit: &str, key: &str| v[fit][key].as_f64().unwrap();
+    let (l, s, c) = (
+        &lattice["data"]["data_fits"],
+        &si["data"]["data_fits"],
+        &cal["data_fits"],
+    );
+    assert!(close(
+        f(s, "lognormal", "mu"),
+        f(l, "lognormal", "mu") + k.ln()
+    ));
+    assert_eq!(f(s, "lognormal", "sigma"), f(l, "lognormal", "sigma"));
+    assert!(close(f(s, "gamma", "rate"), f(l, "gamma", "rate") / k));
+    assert_eq!(f(s, "gamma", "shape"), f(l, "gamma", "shape"));
+    // The model's fits too: shift τ = 1 step is 1.2 s.
+    assert!(close(
+        f(&si["data"]["model_fits"], "gamma", "shift"),
+        f(&lattice["data"]["model_fits"], "gamma", "shift") * k
+    ));
+    for fit in ["lognormal", "gamma"] {
+        for (key, x) in s[fit].as_object().unwrap() {
+            let y = c[fit][key].as_f64().unwrap();
+            assert!(close(x.as_f64().unwrap(), y), "{fit}.{key}: {x} vs {y}");
+        }
+    }
+    assert_eq!(
+        si["units"]["unconverted"],
+        serde_json::json!(["params", "replica_data"])
+    );
+    assert_eq!(
+        cal["units"]["unconverted"],
+        serde_json::json!(["lattice", "params"])
+    );
+    let theory: Value =
+        serde_json::from_str(&run(&["theory"], &["--format", "json", "--units", "si"])).unwrap();
+    assert_eq!(
+        theory["units"]["unconverted"],
+        serde_json::json!(["params"])
+    );
+}
+
 #[test]
 fn interpolated_sweep_theory_and_gaps_convert_too() {
     // --crossing interpolated: bin edges in s, mean gross headway in s.

@@ -242,6 +242,12 @@ fn bad_data_and_units_exit_2_naming_the_line() {
             &["headway", "--data-column", "h"][..],
             "--data-column needs --data",
         ),
+        // Issue 17 (trial L6): --data-units alone is refused like --data-column.
+        (
+            &["headway", "--data-units", "steps"][..],
+            "--data-units needs --data",
+        ),
+        (&["--data-units", "s"][..], "--data-units needs --data"),
         (
             &[
                 "headway", "--units", "si", "--shard", "0/2", "--format", "json",
@@ -378,4 +384,13 @@ fn impossible_headways_are_named_and_blocks_bounded() {
         ),
         "{err}"
     );
+}
+
+/// Issue 17 (trial L6): the shared --dt text speaks of no option a command
+/// lacks: `merge` reads no --data.
+#[test]
+fn merge_help_names_no_data_option() {
+    let help = stdout(&ns(&["merge", "--help"]));
+    assert!(help.contains("--dt"), "{help}");
+    assert!(!help.contains("--data"), "{help}");
 }

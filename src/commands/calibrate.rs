@@ -56,13 +56,17 @@ pub fn units_of(args: &UnitsArgs) -> Result<(Units, f64), BadInput> {
 /// The `--data` file as headways in steps (`None` without `--data`).
 pub fn read_data(args: &DataArgs, dt_s: f64) -> anyhow::Result<Option<Sample>> {
     let Some(path) = &args.data else {
+        // Options about the file, without a file, are a mistake.
         if args.data_column.is_some() {
             return Err(BadInput::new("--data-column needs --data FILE").into());
+        }
+        if args.data_units.is_some() {
+            return Err(BadInput::new("--data-units needs --data FILE").into());
         }
         return Ok(None);
     };
     // Reading errors name the file and line; bad values are the user's.
-    let sample = Sample::read(path, args.data_column.as_deref(), args.data_units, dt_s)
+    let sample = Sample::read(path, args.data_column.as_deref(), args.unit(), dt_s)
         .map_err(|e| BadInput::new(format!("--data {e}")))?;
     Ok(Some(sample))
 }
@@ -134,7 +138,8 @@ struct CalibrateReport {
     criterion: &'static str,
     /// The estimates in lattice units with every error component.
     lattice: Calibration,
-    /// The data's shifted-lognormal and gamma fits (shift 0), in `units.time`.
+    /// The data's shifted-lognormal and gamma fits (shift 0), in `units.time`
+    /// (the one conversion of fits, [`Units::fits`], as `headway` does).
     data_fits: Fits,
     units: UnitsInfo,
     params: CalibrateParams,
@@ -253,11 +258,6 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
             "the bootstrap resamples all give the same estimate (degenerate data, e.g. one repeated value): the errors are not meaningful",
         );
     }
-    let shown: Vec<(f64, f64)> = data
-        .headways
-        .iter()
-        .map(|&h| (units.time(h), 1.0))
-        .collect();
     let report = CalibrateReport {
         p: cal.p.value,
         p_stderr: cal.p.stderr,
@@ -277,8 +277,8 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
         log_likelihood: cal.log_likelihood,
         headways: data.len(),
         criterion: "maximum likelihood on the law binned in whole steps",
-        data_fits: fits(&shown, 0.0),
-        units: units.info(),
+        data_fits: units.fits(&fits(&data.weighted(), 0.0)),
+        units: units.info_keeping(&["lattice", "params"]),
         params: CalibrateParams {
             vmax: args.vmax,
             model: args.model,
@@ -291,7 +291,7 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
                 .display()
                 .to_string(),
             data_column: args.data.data_column.clone(),
-            data_units: args.data.data_units,
+            data_units: args.data.unit(),
             dt_s: dt,
             seed: args.seed,
             bootstrap: cal.bootstrap,

@@ -27,7 +27,7 @@ pub fn options(sim: &SimArgs, view: &ViewArgs) -> anyhow::Result<Options> {
         dt_s,
     };
     let file = data.data.as_ref().map(|p| p.display().to_string());
-    let unit = data.data_units;
+    let unit = data.unit();
     let data = super::calibrate::read_data(data, dt_s)?;
     if data.is_some() && params.model().is_continuous() {
         return Err(BadInput::new(

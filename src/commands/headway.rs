@@ -161,7 +161,7 @@ fn report_with(plan: &Plan, pool: &Pool, data: Option<(&Sample, &HeadwayArgs)>) 
         let file = path.display().to_string();
         *r = r
             .clone()
-            .with_data(&pool.histogram(), sample, file, args.data.data_units, dt_s);
+            .with_data(&pool.histogram(), sample, file, args.data.unit(), dt_s);
     }
     warn_if_drifting(report.stationarity());
     if let Report::Steps(r) = &report {

@@ -155,7 +155,7 @@ fn headway_args(w: &ReportParamsWire) -> HeadwayArgs {
         data: DataArgs {
             data: None,
             data_column: None,
-            data_units: ns_tui::data::DataUnit::S,
+            data_units: None,
         },
         replicas: Some(w.replicas),
         shard: w.shard.clone(),

@@ -19,11 +19,11 @@
 //! are correlated, so for them they are lower bounds.
 
 use super::special::{digamma, gamma_q, ln_gamma, normal_cdf, trigamma};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// `x − τ ~ LogNormal(μ, σ²)`: `ln(x − τ)` is normal with mean `μ` and
 /// standard deviation `σ`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LognormalFit {
     pub shift: f64,
     pub mu: f64,
@@ -36,7 +36,7 @@ pub struct LognormalFit {
 }
 
 /// `x − τ ~ Gamma(k, β)`: density `β^k z^{k−1} e^{−βz}/Γ(k)`, mean `k/β`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct GammaFit {
     pub shift: f64,
     pub shape: f64,
@@ -172,6 +172,19 @@ impl LognormalFit {
     pub fn mean(&self) -> f64 {
         self.shift + (self.mu + 0.5 * self.sigma * self.sigma).exp()
     }
+    /// The fit of the same values measured in a unit `1/k` as large (`x`
+    /// becomes `k·x`, e.g. steps to seconds with `k = dt`). Maximum
+    /// likelihood is equivariant under scaling: `ln(k z) = ln z + ln k`
+    /// moves μ by `ln k` and leaves σ and both errors; the density gains a
+    /// Jacobian `1/k` per value, so the log-likelihood drops by `n ln k`.
+    pub fn scaled(&self, k: f64) -> LognormalFit {
+        LognormalFit {
+            shift: self.shift * k,
+            mu: self.mu + k.ln(),
+            log_likelihood: self.log_likelihood - self.n * k.ln(),
+            ..*self
+        }
+    }
 }
 
 impl GammaFit {
@@ -197,6 +210,18 @@ impl GammaFit {
     pub fn mean(&self) -> f64 {
         self.shift + self.shape / self.rate
     }
+    /// The fit of the same values measured in a unit `1/k` as large: the
+    /// shape is scale-free, the rate (and its error) is per unit of `x`, so
+    /// it divides by `k`; the log-likelihood drops by `n ln k` (Jacobian).
+    pub fn scaled(&self, k: f64) -> GammaFit {
+        GammaFit {
+            shift: self.shift * k,
+            rate: self.rate / k,
+            rate_stderr: self.rate_stderr / k,
+            log_likelihood: self.log_likelihood - self.n * k.ln(),
+            ..*self
+        }
+    }
 }
 
 /// A histogram's headways as `(t, count)` pairs (the overflow, far beyond
@@ -212,10 +237,21 @@ pub fn weighted_histogram(h: &crate::measure::Histogram) -> Vec<(f64, f64)> {
 
 /// Every fit the literature uses, of one set of headways (absent where a
 /// fit does not exist): the front ends' one call.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Fits {
     pub lognormal: Option<LognormalFit>,
     pub gamma: Option<GammaFit>,
+}
+
+impl Fits {
+    /// Both fits with `x` scaled by `k` ([`LognormalFit::scaled`],
+    /// [`GammaFit::scaled`]): what fitting `k·x` gives.
+    pub fn scaled(&self, k: f64) -> Fits {
+        Fits {
+            lognormal: self.lognormal.map(|f| f.scaled(k)),
+            gamma: self.gamma.map(|f| f.scaled(k)),
+        }
+    }
 }
 
 /// The shifted lognormal and gamma fits of `values`, with shift `shift`.
@@ -356,5 +392,35 @@ pub(crate) mod tests {
         assert!((g.cdf(1e6) - 1.0).abs() < 1e-12 && (ln.cdf(1e9) - 1.0).abs() < 1e-9);
         assert!(fit_gamma(&[(3.0, 5.0)], 0.0).is_none());
         assert!(fit_lognormal(&[(0.5, 1.0), (0.7, 1.0)], 1.0).is_none());
+    }
+
+    /// Rescaling a fit (steps to seconds) is refitting the rescaled values:
+    /// the cross-check of [`Fits::scaled`] against a direct refit.
+    #[test]
+    fn a_scaled_fit_is_the_fit_of_the_scaled_values() {
+        let xs = [(2.0, 1.0), (3.0, 2.0), (4.0, 1.0), (7.0, 1.0), (2.5, 3.0)];
+        for k in [1.2, 0.7, 3.0] {
+            let scaled: Vec<(f64, f64)> = xs.iter().map(|&(x, w)| (x * k, w)).collect();
+            let (a, b) = (fits(&xs, 1.0).scaled(k), fits(&scaled, k));
+            let (la, lb) = (a.lognormal.unwrap(), b.lognormal.unwrap());
+            let (ga, gb) = (a.gamma.unwrap(), b.gamma.unwrap());
+            let close = |x: f64, y: f64| (x - y).abs() <= 1e-9 * (1.0 + y.abs());
+            for (x, y) in [
+                (la.shift, lb.shift),
+                (la.mu, lb.mu),
+                (la.mu_stderr, lb.mu_stderr),
+                (la.sigma, lb.sigma),
+                (la.sigma_stderr, lb.sigma_stderr),
+                (la.log_likelihood, lb.log_likelihood),
+                (ga.shift, gb.shift),
+                (ga.shape, gb.shape),
+                (ga.shape_stderr, gb.shape_stderr),
+                (ga.rate, gb.rate),
+                (ga.rate_stderr, gb.rate_stderr),
+                (ga.log_likelihood, gb.log_likelihood),
+            ] {
+                assert!(close(x, y), "k = {k}: {x} vs {y}");
+            }
+        }
     }
 }

@@ -134,7 +134,8 @@ pub struct DataComparison {
     /// Two-sample KS between the model's and the data's headways on the
     /// grid of whole steps ([`ks_model_data`]).
     pub ks: Option<Ks>,
-    /// Shifted lognormal and gamma fits of the data (shift 0), in steps.
+    /// Shifted lognormal and gamma fits of the data (shift 0), in steps
+    /// (converted as a whole by [`crate::units::Units::fits`]).
     pub data_fits: Fits,
     /// The same fits of the model's headways (shift τ of the paper's fit).
     pub model_fits: Fits,

@@ -109,14 +109,22 @@ impl Geometry {
         })
     }
 
-    /// Headways that get an x label: every 1, 2, 5, 10, … so that labels
-    /// are at least their own width plus one apart.
-    pub fn ticks(&self) -> Vec<usize> {
-        let digits = (self.tmax.max(1) as f64).log10().floor() as usize + 1;
-        let every = [1, 2, 5, 10, 20, 50, 100, 200]
+    /// Headways that get an x label: every 1, 2, 5, 10, … steps, the
+    /// first spacing at which the widest label shown in `units` (`t·dt`
+    /// with decimals in SI, [`tick_label`]) fits with at least one blank
+    /// before the next one (and never closer than 4 columns).
+    pub fn ticks(&self, units: Units) -> Vec<usize> {
+        let every = [1, 2, 5, 10, 20, 50, 100, 200, 500, 1000]
             .into_iter()
-            .find(|e| e * self.col_w > digits.max(3))
-            .unwrap_or(500);
+            .find(|&e| {
+                let widest = (0..=self.tmax)
+                    .step_by(e)
+                    .map(|t| tick_label(units, t).chars().count())
+                    .max()
+                    .unwrap_or(1);
+                e * self.col_w > widest.max(3)
+            })
+            .unwrap_or(2000);
         (0..=self.tmax).step_by(every).collect()
     }
 
@@ -549,7 +557,7 @@ impl Chart<'_> {
         let y = plot.y + plot.height;
         let axis: String = std::iter::repeat_n('─', plot.width as usize).collect();
         buf.set_string(plot.x, y, axis, dim);
-        for t in self.g.ticks() {
+        for t in self.g.ticks(units) {
             let xt = self.x0(t);
             let room = (plot.x + plot.width - xt) as usize;
             buf.set_stringn(xt, y + 1, tick_label(units, t), room, dim);
@@ -632,15 +640,53 @@ mod tests {
     fn ticks_are_spaced_for_their_labels() {
         let g = Geometry::new(118, 10, 30, false); // col 3, tmax 38
         assert_eq!(
-            g.ticks(),
+            g.ticks(Units::Lattice),
             vec![
                 0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30, 32, 34, 36, 38
             ]
         );
         let g = Geometry::new(150, 10, 200, false); // col 1, tmax 149
-        assert_eq!(g.ticks(), (0..=149).step_by(5).collect::<Vec<_>>());
-        for t in g.ticks().windows(2) {
+        assert_eq!(
+            g.ticks(Units::Lattice),
+            (0..=149).step_by(5).collect::<Vec<_>>()
+        );
+        for t in g.ticks(Units::Lattice).windows(2) {
             assert!(g.x(t[1]) - g.x(t[0]) > 3);
+        }
+    }
+
+    /// Issue 17 (trial L2): SI labels with decimals (`14.4`, `16.8` at
+    /// dt 1.2) never touch: the axis as drawn (each label at its tick's
+    /// column) has a blank between any two, at the explorer's widths.
+    #[test]
+    fn si_tick_labels_never_touch() {
+        for dt in [1.2, 0.7, 1.0, 0.25] {
+            let units = Units::si(7.5, dt).unwrap();
+            for width in [80u16, 120, 200] {
+                // The histogram's plot is the panel less the y labels.
+                for plot_w in [width - 10, width / 2, width - 2] {
+                    for t_end in [12, 20, 30, 45, 60, 100] {
+                        let g = Geometry::new(plot_w, 10, t_end, false);
+                        let mut line = vec![' '; plot_w as usize + 20];
+                        let mut last_end = None;
+                        for t in g.ticks(units) {
+                            let label = tick_label(units, t);
+                            let x = g.x(t);
+                            if let Some(end) = last_end {
+                                assert!(
+                                    x > end,
+                                    "dt {dt}, {plot_w} columns, t_end {t_end}: {:?}",
+                                    line.iter().collect::<String>()
+                                );
+                            }
+                            for (i, c) in label.chars().enumerate() {
+                                line[x + i] = c;
+                            }
+                            last_end = Some(x + label.chars().count());
+                        }
+                    }
+                }
+            }
         }
     }
 

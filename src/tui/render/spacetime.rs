@@ -2,6 +2,7 @@ use super::text::{fit, fit_str, words};
 use crate::measure::DetectorMode;
 use crate::tui::app::{Columns, EMPTY, Sim, View};
 use crate::tui::theme::Theme;
+use crate::units::{Quantity, Units};
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
 use ratatui::style::Style;
@@ -29,12 +30,30 @@ fn legend_speeds(vmax: u8) -> Vec<u8> {
     }
 }
 
-/// What the legend's glyphs mean: speeds past 9 are letters, past 35 `+`.
-fn speed_meaning(vmax: u8) -> String {
+/// What the legend's glyphs mean: speeds past 9 are letters, past 35 `+`;
+/// the speeds in `units` (km/h in SI, [`Units::speed_text`]).
+fn speed_meaning(vmax: u8, units: Units) -> String {
+    let v = |x: u8| units.speed_text(x as f64);
+    let unit = units.symbol(Quantity::Speed);
     match vmax {
-        0..=9 => format!(" = 0…{vmax} sites/step, "),
-        10..=35 => format!(" = 0…9, a…{} = 10…{vmax} sites/step, ", glyph(vmax)),
-        _ => format!(" = 0…9, a…z = 10…35, + = 36…{vmax} sites/step, "),
+        0..=9 => format!(" = 0…{} {unit}, ", v(vmax)),
+        10..=35 => format!(
+            " = {}…{}, a…{} = {}…{} {unit}, ",
+            v(0),
+            v(9),
+            glyph(vmax),
+            v(10),
+            v(vmax)
+        ),
+        _ => format!(
+            " = {}…{}, a…z = {}…{}, + = {}…{} {unit}, ",
+            v(0),
+            v(9),
+            v(10),
+            v(35),
+            v(36),
+            v(vmax)
+        ),
     }
 }
 
@@ -125,7 +144,7 @@ impl SpaceTime<'_> {
         let meaning = if self.sim.params.model().is_continuous() {
             " = stayed / hopped in the last time unit, ".to_string()
         } else {
-            speed_meaning(vmax)
+            speed_meaning(vmax, self.view.units.units())
         };
         legend.push(Span::raw(words(&meaning, theme.ascii)));
         legend.push(Span::styled("·", theme.empty()));
@@ -302,9 +321,21 @@ mod tests {
         assert_eq!(legend_speeds(5), [0, 2, 5]);
         let g: String = legend_speeds(100).into_iter().map(glyph).collect();
         assert_eq!(g, "09z+");
-        assert_eq!(speed_meaning(5), " = 0…5 sites/step, ");
-        assert!(speed_meaning(20).contains("a…k = 10…20"));
-        assert!(speed_meaning(100).contains("+ = 36…100"));
+        let lattice = Units::Lattice;
+        assert_eq!(speed_meaning(5, lattice), " = 0…5 sites/step, ");
+        assert_eq!(
+            speed_meaning(20, lattice),
+            " = 0…9, a…k = 10…20 sites/step, "
+        );
+        assert!(speed_meaning(100, lattice).contains("+ = 36…100"));
+        // Issue 17 (trial L3): in SI the legend's speeds are in km/h, with
+        // a decimal where the speed is not whole.
+        let si = Units::si(7.5, 1.2).unwrap();
+        assert_eq!(speed_meaning(1, si), " = 0…22.5 km/h, ");
+        assert_eq!(speed_meaning(5, si), " = 0…112.5 km/h, ");
+        let si = Units::si(7.5, 1.0).unwrap();
+        assert_eq!(speed_meaning(5, si), " = 0…135 km/h, ");
+        assert_eq!(speed_meaning(20, si), " = 0…243, a…k = 270…540 km/h, ");
     }
 
     #[test]

@@ -444,8 +444,8 @@ pub fn rows(sim: &Sim, view: &View, clock: &Clock, ascii: bool) -> Vec<Row> {
                 u.density(p.realised_density()),
             ),
             format!(
-                "Vmax {:.0} {}  p {:.2}",
-                u.speed(p.vmax() as f64),
+                "Vmax {} {}  p {:.2}",
+                u.speed_text(p.vmax() as f64),
                 u.symbol(Quantity::Speed),
                 p.p()
             ),
