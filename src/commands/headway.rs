@@ -175,7 +175,7 @@ fn report_with(plan: &Plan, pool: &Pool, data: Option<(&Sample, &HeadwayArgs)>) 
     {
         let dt_s = args.out.units.dt.unwrap_or(ns_tui::units::DEFAULT_DT_S);
         let file = path.display().to_string();
-        report = report.with_data(pool, sample, file, args.data.data_units, dt_s);
+        report = report.with_data(pool, sample, file, args.data.unit(), dt_s);
     }
     warn_if_drifting(report.stationarity());
     if let Report::Steps(r) = &report {

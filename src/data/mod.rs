@@ -149,7 +149,8 @@ pub struct DataComparison {
     /// model's grid: whole steps ([`ks_model_data`]) or the bins of a binned
     /// model ([`DataComparison::binned`]).
     pub ks: Option<Ks>,
-    /// Shifted lognormal and gamma fits of the data (shift 0), in steps.
+    /// Shifted lognormal and gamma fits of the data (shift 0), in steps
+    /// (converted as a whole by [`crate::units::Units::fits`]).
     pub data_fits: Fits,
     /// The same fits of the model's headways (shift τ of the paper's fit).
     pub model_fits: Fits,
