@@ -14,7 +14,7 @@
 //! points at half the spacing each time, from the best coarse point of each
 //! branch of the fundamental diagram), then a least-squares quadratic of
 //! `ℓ` on a 5 × 5 grid laid along the likelihood's principal axes, 1.5
-//! //! standard errors apart (twice), whose maximum is the estimate for a
+//! standard errors apart (twice), whose maximum is the estimate for a
 //! simulated law: the quadratic smooths its noise, and the same grid of laws
 //! serves the error analysis, so its cost is fixed in advance
 //! ([`plan_points`]). For an exact law (NS with Vmax 1) the likelihood itself
@@ -23,7 +23,10 @@
 //! quadratic's maximum lay up to about a standard error from ℓ's.
 //!
 //! **Errors.** (i) Data: a moving-block bootstrap of the data in file
-//! (time) order, re-maximising the quadratic for each resample; blocks
+//! (time) order, each resample refitted (an exact law: to its likelihood's
+//! own maximum by Nelder–Mead, the spread then the plain standard
+//! deviation; a simulated law: the one-step estimator on the final grid,
+//! the spread then robust to a flat quadratic's far-off maxima); blocks
 //! keep the correlation of successive headways, which a plain bootstrap or
 //! the Fisher information would ignore. (ii) Simulation: a jackknife over
 //! the replicas of every simulated law. The two are independent and add in
@@ -329,7 +332,8 @@ pub struct Calibration {
     /// `ℓ` at the estimate.
     pub log_likelihood: f64,
     pub goodness: Option<Goodness>,
-    /// Laws evaluated.
+    /// Laws evaluated by the data's own search (the bootstrap's refits are
+    /// not counted).
     pub evaluations: u64,
     pub bootstrap: usize,
     pub block: usize,
@@ -957,7 +961,7 @@ fn ks_bootstrap(law: &dyn Law, n: usize, ext: usize, pmf: &[f64], d: f64, opts: 
     };
     let reached: Vec<bool> = (0..opts.bootstrap as u64)
         .into_par_iter()
-        .filter_map(|b| {
+        .map(|b| {
             let mut rng = aux_rng(opts.seed, b);
             // Past the support (under 1e-12 of the law): the last step.
             let headways = (0..n)
@@ -967,10 +971,15 @@ fn ks_bootstrap(law: &dyn Law, n: usize, ext: usize, pmf: &[f64], d: f64, opts: 
                 })
                 .collect();
             let sample = Sample { headways };
-            let cal = fit(&sample, law, &refit, &|| {}, false).ok()?;
+            // A replicate that cannot be refitted (fewer than 20 headways
+            // cannot happen here; any other failure is a sample far from
+            // the law) counts as at least as far as the data: conservative.
+            let Ok(cal) = fit(&sample, law, &refit, &|| {}, false) else {
+                return true;
+            };
             let at = law.table(cal.p.value, cal.density.value, ext);
             let c = sample.step_counts();
-            Some(law_distance(&c, 0, &at.pmf(None)) >= d - 1e-12)
+            law_distance(&c, 0, &at.pmf(None)) >= d - 1e-12
         })
         .collect();
     let hits = reached.iter().filter(|&&r| r).count();
