@@ -61,15 +61,7 @@ fn export(
     events.push((Duration::from_millis(5100), key('q')));
     let mut driver = ScriptDriver::new(events, Duration::from_secs(6));
     run_loop(&mut term, &mut app, &mut driver, 30).unwrap();
-    let buf = term.backend().buffer();
-    let text: String = (0..buf.area.height)
-        .map(|y| {
-            (0..buf.area.width)
-                .map(|x| buf[(x, y)].symbol())
-                .collect::<String>()
-                + "\n"
-        })
-        .collect();
+    let text = crate::util::buffer_text(term.backend().buffer());
     let mut files: Vec<_> = std::fs::read_dir(&out)
         .unwrap()
         .map(|f| f.unwrap().path())

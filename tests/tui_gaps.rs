@@ -16,15 +16,7 @@ use ratatui::backend::TestBackend;
 use std::time::Duration;
 
 fn text_of(t: &Terminal<TestBackend>) -> String {
-    let buf = t.backend().buffer();
-    (0..buf.area.height)
-        .map(|y| {
-            (0..buf.area.width)
-                .map(|x| buf[(x, y)].symbol())
-                .collect::<String>()
-        })
-        .collect::<Vec<_>>()
-        .join("\n")
+    crate::util::buffer_text(t.backend().buffer())
 }
 
 fn key(c: char) -> Event {

@@ -48,15 +48,7 @@ fn typed(text: &str) -> Vec<Event> {
 }
 
 fn text_of(t: &Terminal<TestBackend>) -> String {
-    let buf = t.backend().buffer();
-    (0..buf.area.height)
-        .map(|y| {
-            (0..buf.area.width)
-                .map(|x| buf[(x, y)].symbol())
-                .collect::<String>()
-        })
-        .collect::<Vec<_>>()
-        .join("\n")
+    crate::util::buffer_text(t.backend().buffer())
 }
 
 fn screen(app: &App, w: u16, h: u16) -> String {

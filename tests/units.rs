@@ -450,11 +450,7 @@ fn explorer(units: UnitsChoice, data: Option<DataOverlay>, dir: &std::path::Path
 fn screen(app: &App, w: u16, h: u16) -> String {
     let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
     t.draw(|f| f.render_widget(app, f.area())).unwrap();
-    let buf = t.backend().buffer().clone();
-    (0..h)
-        .map(|y| (0..w).map(|x| buf[(x, y)].symbol()).collect::<String>())
-        .collect::<Vec<_>>()
-        .join("\n")
+    crate::util::buffer_text(t.backend().buffer())
 }
 
 fn press(app: &mut App, c: char) {
