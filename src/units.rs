@@ -58,6 +58,16 @@ pub enum Quantity {
     Rate,
 }
 
+/// How a [`Quantity`]'s units are written.
+struct UnitNames {
+    /// The symbol in lattice units.
+    lattice: &'static str,
+    /// The symbol in SI.
+    si: &'static str,
+    /// What an SI column name gets appended.
+    si_suffix: &'static str,
+}
+
 impl Quantity {
     pub const ALL: [Quantity; 6] = [
         Quantity::Time,
@@ -67,6 +77,23 @@ impl Quantity {
         Quantity::Length,
         Quantity::Rate,
     ];
+
+    /// The names of the quantity's units: the one table of them.
+    const fn names(self) -> UnitNames {
+        let (lattice, si, si_suffix) = match self {
+            Quantity::Time => ("steps", "s", "_s"),
+            Quantity::Flow => ("veh/step", "veh/h", "_veh_per_h"),
+            Quantity::Density => ("veh/site", "veh/km", "_veh_per_km"),
+            Quantity::Speed => ("sites/step", "km/h", "_km_per_h"),
+            Quantity::Length => ("sites", "m", "_m"),
+            Quantity::Rate => ("1/step", "1/s", "_per_s"),
+        };
+        UnitNames {
+            lattice,
+            si,
+            si_suffix,
+        }
+    }
 
     /// The quantity a report key (JSON key, CSV column) holds: the one
     /// table of which numbers of the reports carry a unit. Keys not listed
@@ -190,19 +217,10 @@ impl Units {
 
     /// The unit's symbol: `"steps"`, `"s"`, `"veh/h"`, …
     pub fn symbol(self, q: Quantity) -> &'static str {
-        match (self, q) {
-            (Units::Lattice, Quantity::Time) => "steps",
-            (Units::Lattice, Quantity::Flow) => "veh/step",
-            (Units::Lattice, Quantity::Density) => "veh/site",
-            (Units::Lattice, Quantity::Speed) => "sites/step",
-            (Units::Lattice, Quantity::Length) => "sites",
-            (Units::Lattice, Quantity::Rate) => "1/step",
-            (Units::Si { .. }, Quantity::Length) => "m",
-            (Units::Si { .. }, Quantity::Rate) => "1/s",
-            (Units::Si { .. }, Quantity::Time) => "s",
-            (Units::Si { .. }, Quantity::Flow) => "veh/h",
-            (Units::Si { .. }, Quantity::Density) => "veh/km",
-            (Units::Si { .. }, Quantity::Speed) => "km/h",
+        let names = q.names();
+        match self {
+            Units::Lattice => names.lattice,
+            Units::Si { .. } => names.si,
         }
     }
 
@@ -210,14 +228,9 @@ impl Units {
     /// the lattice outputs keep their names), `_s`, `_veh_per_h`,
     /// `_veh_per_km`, `_km_per_h` in SI.
     pub fn suffix(self, q: Quantity) -> &'static str {
-        match (self, q) {
-            (Units::Lattice, _) => "",
-            (Units::Si { .. }, Quantity::Time) => "_s",
-            (Units::Si { .. }, Quantity::Flow) => "_veh_per_h",
-            (Units::Si { .. }, Quantity::Density) => "_veh_per_km",
-            (Units::Si { .. }, Quantity::Speed) => "_km_per_h",
-            (Units::Si { .. }, Quantity::Length) => "_m",
-            (Units::Si { .. }, Quantity::Rate) => "_per_s",
+        match self {
+            Units::Lattice => "",
+            Units::Si { .. } => q.names().si_suffix,
         }
     }
 

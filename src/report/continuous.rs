@@ -63,40 +63,34 @@ impl AsepReport {
     /// where [`crate::theory::curves_for`] lists [`Curve::AsepExact`], at
     /// the realised density `N/L`.
     pub fn build(sim: &SimParams, params: ReportParams, pool: &Pool) -> AsepReport {
-        let tmax = params.tmax;
-        let w = params
-            .bin
-            .expect("a continuous-time report has a bin width");
+        let bins = Bins::of(&params);
         let (q, c) = (1.0 - sim.p(), sim.realised_density());
-        // Whole bins ending at or before --tmax only (a partial last bin
-        // would be listed at an edge beyond --tmax); at least one.
-        let bins = ((tmax as f64 / w + 1e-9).floor() as usize).max(1);
-        let exact =
-            has_curve(sim, Curve::AsepExact).then(|| asep::bin_probabilities(q, c, w, bins));
+        let exact = has_curve(sim, Curve::AsepExact)
+            .then(|| asep::bin_probabilities(q, c, bins.width, bins.count));
         let ring = exact
             .is_some()
-            .then(|| asep::asep_ring_bins(q, sim.length(), sim.vehicles(), w, bins));
-        let (counts, _) = pool.counts();
-        let est = pool.probabilities(bins);
-        let distribution: Vec<BinRow> = (0..bins)
-            .map(|k| BinRow {
-                t: round_edge((k + 1) as f64 * w),
-                count: counts.get(k).copied().unwrap_or(0),
-                simulated: est[k].value.unwrap_or(0.0),
-                stderr: est[k].stderr,
+            .then(|| asep::asep_ring_bins(q, sim.length(), sim.vehicles(), bins.width, bins.count));
+        let law = BinnedLaw::of(pool, bins);
+        let distribution: Vec<BinRow> = law
+            .bins
+            .iter()
+            .enumerate()
+            .map(|(k, b)| BinRow {
+                t: b.t,
+                count: b.count,
+                simulated: b.p,
+                stderr: b.stderr,
                 exact: exact.as_ref().map(|e| e[k]),
                 ring: ring.as_ref().map(|e| e[k]),
                 data: None,
             })
             .collect();
         let exact_flow = exact_flow_for(sim);
-        let summary = ContinuousSummary::of_bins(pool);
-        let listed: u64 = distribution.iter().map(|r| r.count).sum();
         let mut report = AsepReport {
             params,
-            overflow: summary.samples - listed,
-            summary,
+            summary: law.summary,
             data: None,
+            overflow: law.overflow,
             exact_mean_headway: exact_flow.filter(|_| exact.is_some()).map(|j| 1.0 / j),
             exact_flow,
             distribution,
@@ -118,7 +112,67 @@ impl AsepReport {
     }
 }
 
+/// The bins a binned report lists (the ASEP's, `--crossing interpolated`'s):
+/// `count` bins `width` wide, the k-th `(kW, (k+1)W]` (the first also holds
+/// 0). Whole bins ending at or before `--tmax` only (a partial last bin
+/// would be listed at an edge beyond it); at least one.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Bins {
+    pub width: f64,
+    pub count: usize,
+}
+
+impl Bins {
+    pub fn of(params: &ReportParams) -> Bins {
+        let width = params.bin.expect("a binned report has a bin width");
+        let count = ((params.tmax as f64 / width + 1e-9).floor() as usize).max(1);
+        Bins { width, count }
+    }
+}
+
+/// One listed bin of a law: its upper edge, its headways (all replicas),
+/// its estimated probability (window-weighted, as the discrete models'
+/// `P(t)`) and that estimate's error (absent with one replica).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Bin {
+    pub t: f64,
+    pub count: u64,
+    pub p: f64,
+    pub stderr: Option<f64>,
+}
+
+/// One law of a binned report, from the pool of its replicas: the listed
+/// bins, the summary, and the headways past the last listed bin (counted in
+/// the summary's `samples`).
+pub(super) struct BinnedLaw {
+    pub bins: Vec<Bin>,
+    pub summary: ContinuousSummary,
+    pub overflow: u64,
+}
+
+impl BinnedLaw {
+    pub fn of(pool: &Pool, bins: Bins) -> BinnedLaw {
+        let (counts, _) = pool.counts();
+        let est = pool.probabilities(bins.count);
+        let bins: Vec<Bin> = (0..bins.count)
+            .map(|k| Bin {
+                t: round_edge((k + 1) as f64 * bins.width),
+                count: counts.get(k).copied().unwrap_or(0),
+                p: est[k].value.unwrap_or(0.0),
+                stderr: est[k].stderr,
+            })
+            .collect();
+        let summary = ContinuousSummary::of_bins(pool);
+        let listed: u64 = bins.iter().map(|b| b.count).sum();
+        BinnedLaw {
+            overflow: summary.samples - listed,
+            bins,
+            summary,
+        }
+    }
+}
+
 /// `k·W` without the binary noise of the product (0.30000000000000004).
-pub(super) fn round_edge(t: f64) -> f64 {
+fn round_edge(t: f64) -> f64 {
     (t * 1e9).round() / 1e9
 }

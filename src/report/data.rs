@@ -46,38 +46,33 @@ impl HeadwayReport {
 
 /// The binned reports' `data` column: the share of all the data's headways
 /// in each of the model's bins ([`Sample::bins`], so `(kW, (k+1)W]` as the
-/// model's), and the comparison on those bins. `model` and `beyond` are
-/// the model's counts in the listed bins and past them.
-fn binned_data(
-    model: &[u64],
+/// model's), and the comparison on those bins. `rows` are the listed bins'
+/// model counts with their `data` cells, `beyond` the model's count past
+/// them, `width` the report's `bin`.
+fn binned_data<'a>(
+    rows: impl Iterator<Item = (u64, &'a mut Option<f64>)>,
     beyond: u64,
-    width: f64,
+    width: Option<f64>,
     data: &Sample,
     file: String,
     unit: DataUnit,
     dt_s: f64,
-) -> (Vec<f64>, DataComparison) {
+) -> DataComparison {
+    let (model, cells): (Vec<u64>, Vec<_>) = rows.unzip();
+    let width = width.expect("a binned report has a bin width");
     let n = data.len() as f64;
-    let shares = data
-        .bins(width, model.len())
-        .counts
-        .iter()
-        .map(|&c| c as f64 / n)
-        .collect();
-    let comparison = DataComparison::binned(model, beyond, width, data, file, unit, dt_s);
-    (shares, comparison)
+    for (cell, &c) in cells.into_iter().zip(&data.bins(width, model.len()).counts) {
+        *cell = Some(c as f64 / n);
+    }
+    DataComparison::binned(&model, beyond, width, data, file, unit, dt_s)
 }
 
 impl AsepReport {
     /// [`HeadwayReport::with_data`] for the ASEP's bins: the model is the
     /// report's own counts.
     pub fn with_data(mut self, data: &Sample, file: String, unit: DataUnit, dt_s: f64) -> Self {
-        let model: Vec<u64> = self.distribution.iter().map(|r| r.count).collect();
-        let width = self.params.bin.expect("a binned report has a bin width");
-        let (shares, c) = binned_data(&model, self.overflow, width, data, file, unit, dt_s);
-        for (row, s) in self.distribution.iter_mut().zip(shares) {
-            row.data = Some(s);
-        }
+        let rows = self.distribution.iter_mut().map(|r| (r.count, &mut r.data));
+        let c = binned_data(rows, self.overflow, self.params.bin, data, file, unit, dt_s);
         self.data = Some(c);
         self
     }
@@ -88,12 +83,19 @@ impl InterpolatedReport {
     /// are gross headways (front to front, what a detector measures), so
     /// they are compared with the report's gross counts.
     pub fn with_data(mut self, data: &Sample, file: String, unit: DataUnit, dt_s: f64) -> Self {
-        let model: Vec<u64> = self.distribution.iter().map(|r| r.gross_count).collect();
-        let width = self.params.bin.expect("a binned report has a bin width");
-        let (shares, c) = binned_data(&model, self.overflow_gross, width, data, file, unit, dt_s);
-        for (row, s) in self.distribution.iter_mut().zip(shares) {
-            row.data = Some(s);
-        }
+        let rows = self
+            .distribution
+            .iter_mut()
+            .map(|r| (r.gross_count, &mut r.data));
+        let c = binned_data(
+            rows,
+            self.overflow_gross,
+            self.params.bin,
+            data,
+            file,
+            unit,
+            dt_s,
+        );
         self.data = Some(c);
         self
     }

@@ -3,7 +3,7 @@
 //! crossing convention: [`crate::measure::InterpolatedDetector`]).
 
 use super::ReportParams;
-use super::continuous::round_edge;
+use super::continuous::{BinnedLaw, Bins};
 use crate::measure::{ContinuousSummary, Crossing, InterpolatedDetector, Pool, ReplicaStats};
 use crate::params::SimParams;
 use serde::ser::{SerializeStruct, Serializer};
@@ -114,37 +114,34 @@ impl InterpolatedReport {
     /// The one builder, from the parameters (`bin` set) and the replicas'
     /// statistics (every one with its net gaps).
     pub fn build(params: ReportParams, pool: &Pool) -> InterpolatedReport {
-        let w = params.bin.expect("an interpolated report has a bin width");
-        // Whole bins ending at or before --tmax (as the ASEP's report).
-        let bins = ((params.tmax as f64 / w + 1e-9).floor() as usize).max(1);
+        let bins = Bins::of(&params);
         let net_pool = pool
             .net()
             .unwrap_or_else(|| Pool::new(Vec::new(), pool.length));
-        let (gc, _) = pool.counts();
-        let (nc, _) = net_pool.counts();
-        let (ge, ne) = (pool.probabilities(bins), net_pool.probabilities(bins));
-        let distribution: Vec<InterpolatedRow> = (0..bins)
-            .map(|k| InterpolatedRow {
-                t: round_edge((k + 1) as f64 * w),
-                gross_count: gc.get(k).copied().unwrap_or(0),
-                gross: ge[k].value.unwrap_or(0.0),
-                gross_stderr: ge[k].stderr,
-                net_count: nc.get(k).copied().unwrap_or(0),
-                net: ne[k].value.unwrap_or(0.0),
-                net_stderr: ne[k].stderr,
+        let (gross, net) = (BinnedLaw::of(pool, bins), BinnedLaw::of(&net_pool, bins));
+        let distribution: Vec<InterpolatedRow> = gross
+            .bins
+            .iter()
+            .zip(&net.bins)
+            .map(|(g, n)| InterpolatedRow {
+                t: g.t,
+                gross_count: g.count,
+                gross: g.p,
+                gross_stderr: g.stderr,
+                net_count: n.count,
+                net: n.p,
+                net_stderr: n.stderr,
                 data: None,
             })
             .collect();
-        let (g, n) = (
-            ContinuousSummary::of_bins(pool),
-            ContinuousSummary::of_bins(&net_pool),
-        );
-        let listed = |f: fn(&InterpolatedRow) -> u64| distribution.iter().map(f).sum::<u64>();
         InterpolatedReport {
             params,
-            overflow_gross: g.samples - listed(|r| r.gross_count),
-            overflow_net: n.samples - listed(|r| r.net_count),
-            summary: InterpolatedSummary { gross: g, net: n },
+            overflow_gross: gross.overflow,
+            overflow_net: net.overflow,
+            summary: InterpolatedSummary {
+                gross: gross.summary,
+                net: net.summary,
+            },
             data: None,
             distribution,
             replica_data: pool.replicas.clone(),

@@ -32,7 +32,8 @@ pub const FIGURES_SHARD: &str = "figures-shard";
 /// The `params` object of a headway report: everything that defines the
 /// measurement (two files with equal `params` and disjoint replicas are
 /// shards of one run).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(into = "ReportParamsWire")]
 pub struct ReportParams {
     /// The simulation (its realised density `N/L` is what is written).
     pub sim: SimParams,
@@ -76,7 +77,13 @@ impl ReportParams {
 
     /// The JSON form.
     pub fn wire(&self) -> ReportParamsWire {
-        let s = &self.sim;
+        self.clone().into()
+    }
+}
+
+impl From<ReportParams> for ReportParamsWire {
+    fn from(p: ReportParams) -> ReportParamsWire {
+        let s = &p.sim;
         ReportParamsWire {
             version: FORMAT_VERSION,
             vmax: s.vmax() as u64,
@@ -88,21 +95,15 @@ impl ReportParams {
             init: s.init(),
             model: s.model().kind(),
             p0: s.model().p0(),
-            bin: self.bin,
-            crossing: self.crossing,
-            warmup: self.warmup,
-            steps: self.steps,
-            detector: self.detector.arg(),
-            tmax: self.tmax,
-            replicas: self.replicas,
-            shard: self.shard.map(|s| s.to_string()),
+            bin: p.bin,
+            crossing: p.crossing,
+            warmup: p.warmup,
+            steps: p.steps,
+            detector: p.detector.arg(),
+            tmax: p.tmax,
+            replicas: p.replicas,
+            shard: p.shard.map(|s| s.to_string()),
         }
-    }
-}
-
-impl Serialize for ReportParams {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        self.wire().serialize(s)
     }
 }
 
@@ -142,7 +143,8 @@ pub struct ReportParamsWire {
 
 /// Everything that defines a sweep, recorded in its JSON (`params`) and in
 /// its shards.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(into = "SweepParamsWire")]
 pub struct SweepParams {
     /// The simulation at the first density (the others differ only in it).
     pub sim: SimParams,
@@ -158,8 +160,15 @@ pub struct SweepParams {
 }
 
 impl SweepParams {
+    /// The JSON form.
     pub fn wire(&self) -> SweepParamsWire {
-        let s = &self.sim;
+        self.clone().into()
+    }
+}
+
+impl From<SweepParams> for SweepParamsWire {
+    fn from(p: SweepParams) -> SweepParamsWire {
+        let s = &p.sim;
         SweepParamsWire {
             version: FORMAT_VERSION,
             model: s.model().kind(),
@@ -169,19 +178,13 @@ impl SweepParams {
             length: s.length() as u64,
             seed: s.seed(),
             init: s.init(),
-            warmup: self.warmup,
-            steps: self.steps,
-            detector: self.detector.arg(),
-            replicas: self.replicas,
-            densities: self.densities.clone(),
-            shard: self.shard.map(|s| s.to_string()),
+            warmup: p.warmup,
+            steps: p.steps,
+            detector: p.detector.arg(),
+            replicas: p.replicas,
+            densities: p.densities,
+            shard: p.shard.map(|s| s.to_string()),
         }
-    }
-}
-
-impl Serialize for SweepParams {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        self.wire().serialize(s)
     }
 }
 
