@@ -292,46 +292,74 @@ impl TheoryPoint {
     }
 }
 
-/// The name of an update rule, without its parameters: the one list of
-/// models, in the order the explorer cycles them. Its names are those of the
-/// command line, the reports and the prompt; clap reads it directly.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum ModelKind {
-    /// Nagel–Schreckenberg, parallel update.
-    Ns,
-    /// Velocity-dependent randomisation (slow-to-start): p0 at rest, p otherwise.
-    Vdr,
-    /// Continuous-time random-sequential TASEP (Vmax 1): hop attempts at rate 1, success q = 1 − p; time in mean attempt intervals.
-    Asep,
+/// Declares a fieldless enum whose variants are known by name on the
+/// command line, in reports and at the prompt, each written `Variant =
+/// "name"` (as serde and clap spell it: the enum's tests check), with its
+/// table of names and the look-ups on it.
+macro_rules! named_enum {
+    (
+        $(#[$meta:meta])*
+        $vis:vis enum $name:ident {
+            $($(#[$variant_meta:meta])* $variant:ident = $text:literal,)+
+        }
+    ) => {
+        $(#[$meta])*
+        $vis enum $name {
+            $($(#[$variant_meta])* $variant,)+
+        }
+
+        impl $name {
+            /// Every variant, in the order declared.
+            pub const ALL: [$name; $name::NAMES.len()] = [$($name::$variant),+];
+
+            /// Their names, in the order of [`Self::ALL`].
+            pub const NAMES: [&'static str; [$($text),+].len()] = [$($text),+];
+
+            pub fn name(self) -> &'static str {
+                Self::NAMES[self as usize]
+            }
+
+            /// The names as a list for messages: "ns, vdr or asep".
+            pub fn names() -> String {
+                match Self::NAMES.split_last() {
+                    Some((last, rest)) if !rest.is_empty() => {
+                        format!("{} or {last}", rest.join(", "))
+                    }
+                    _ => Self::NAMES.join(""),
+                }
+            }
+
+            /// The variant named `s`, in any case, blanks around it ignored.
+            pub fn find(s: &str) -> Option<$name> {
+                Self::ALL
+                    .into_iter()
+                    .find(|v| v.name().eq_ignore_ascii_case(s.trim()))
+            }
+        }
+    };
+}
+pub(crate) use named_enum;
+
+named_enum! {
+    /// The name of an update rule, without its parameters: the one list of
+    /// models, in the order the explorer cycles them. Its names are those of
+    /// the command line, the reports and the prompt; clap reads it directly.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+    #[serde(rename_all = "lowercase")]
+    pub enum ModelKind {
+        /// Nagel–Schreckenberg, parallel update.
+        Ns = "ns",
+        /// Velocity-dependent randomisation (slow-to-start): p0 at rest, p otherwise.
+        Vdr = "vdr",
+        /// Continuous-time random-sequential TASEP (Vmax 1): hop attempts at rate 1, success q = 1 − p; time in mean attempt intervals.
+        Asep = "asep",
+    }
 }
 
 impl ModelKind {
-    /// Every model, in cycling order.
-    pub const ALL: [ModelKind; 3] = [ModelKind::Ns, ModelKind::Vdr, ModelKind::Asep];
-
-    /// Their names on the command line, in reports and at the prompt (as
-    /// serde and clap spell them), in the order of [`Self::ALL`].
-    pub const NAMES: [&'static str; 3] = ["ns", "vdr", "asep"];
-
-    pub fn name(self) -> &'static str {
-        Self::NAMES[self as usize]
-    }
-
-    /// The names as a list for messages: "ns, vdr or asep".
-    pub fn names() -> String {
-        match Self::NAMES.split_last() {
-            Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
-            _ => Self::NAMES.join(""),
-        }
-    }
-
     /// The model named `s` (any case), or an error naming `--model`.
     pub fn parse(s: &str) -> Result<ModelKind, ParamError> {
-        Self::ALL
-            .into_iter()
-            .find(|k| k.name().eq_ignore_ascii_case(s.trim()))
-            .ok_or_else(|| ParamError::ModelName(s.to_string()))
+        Self::find(s).ok_or_else(|| ParamError::ModelName(s.to_string()))
     }
 
     /// The model of this kind with the `p0` a user gave, if any: VDR takes

@@ -363,15 +363,11 @@ pub fn hints(paused: bool) -> Vec<Hint> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::tui::test_support::assert_unique;
 
     #[test]
     fn no_key_is_bound_twice() {
-        let mut seen = std::collections::HashSet::new();
-        for b in KEYMAP {
-            for k in b.keys {
-                assert!(seen.insert(*k), "{k:?} bound twice");
-            }
-        }
+        assert_unique(KEYMAP.iter().flat_map(|b| b.keys), "bound twice");
     }
 
     #[test]

@@ -10,6 +10,8 @@ pub mod record;
 mod render;
 pub mod screenshot;
 pub mod terminal;
+#[cfg(test)]
+mod test_support;
 pub mod theme;
 
 pub use app::{App, Options};

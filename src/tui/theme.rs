@@ -13,37 +13,23 @@ use ratatui::symbols::border;
 use ratatui::widgets::Block;
 use serde::{Deserialize, Serialize};
 
-/// The colour set: `--theme`, and `:theme` in the explorer.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum Palette {
-    /// Colours for a dark terminal background.
-    #[default]
-    Dark,
-    /// Colours readable on a white background.
-    Light,
-    /// No colour: plain text, bold and reverse only.
-    Mono,
+crate::params::named_enum! {
+    /// The colour set: `--theme`, and `:theme` in the explorer (which
+    /// completes the names in this order).
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+    #[serde(rename_all = "lowercase")]
+    pub enum Palette {
+        /// Colours for a dark terminal background.
+        #[default]
+        Dark = "dark",
+        /// Colours readable on a white background.
+        Light = "light",
+        /// No colour: plain text, bold and reverse only.
+        Mono = "mono",
+    }
 }
 
 impl Palette {
-    /// Every palette, in the order `:theme` completes them.
-    pub const ALL: [Palette; 3] = [Palette::Dark, Palette::Light, Palette::Mono];
-
-    /// Their names (as clap and serde spell them), in the order of [`Self::ALL`].
-    pub const NAMES: [&'static str; 3] = ["dark", "light", "mono"];
-
-    pub fn name(self) -> &'static str {
-        Self::NAMES[self as usize]
-    }
-
-    /// The palette named `s` (any case).
-    pub fn parse(s: &str) -> Option<Palette> {
-        Self::ALL
-            .into_iter()
-            .find(|p| p.name().eq_ignore_ascii_case(s.trim()))
-    }
-
     /// The palette when `--theme` is not given: mono when `NO_COLOR` is set
     /// and not empty (<https://no-color.org>); else light or dark from the
     /// background colour in `COLORFGBG` ("fg;bg" or "fg;default;bg", set by
@@ -193,9 +179,11 @@ mod tests {
         assert_eq!(f(None, Some("0;8")), Palette::Dark);
         assert_eq!(f(None, Some("junk")), Palette::Dark);
         for p in Palette::ALL {
-            assert_eq!(Palette::parse(&p.name().to_uppercase()), Some(p));
+            assert_eq!(Palette::find(&p.name().to_uppercase()), Some(p));
             let name = clap::ValueEnum::to_possible_value(&p).unwrap();
             assert_eq!(name.get_name(), p.name());
+            let serde_name = serde_json::to_string(&p).unwrap();
+            assert_eq!(serde_name, format!("\"{}\"", p.name()));
         }
     }
 

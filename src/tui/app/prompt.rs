@@ -112,8 +112,8 @@ pub const COMMANDS: &[Command] = &[
         values: &Palette::NAMES,
         now: |app| app.view.palette.name().to_string(),
         run: |app, v| {
-            let palette = Palette::parse(v).ok_or_else(|| {
-                refusal(&format!("--theme must be dark, light or mono, got '{v}'"))
+            let palette = Palette::find(v).ok_or_else(|| {
+                refusal(&format!("--theme must be {}, got '{v}'", Palette::names()))
             })?;
             app.view.palette = palette;
             Ok(format!("theme {}", palette.name()))
@@ -317,6 +317,7 @@ fn names() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::tui::test_support::assert_unique;
 
     #[test]
     fn completes_unique_prefixes_and_hints_the_rest() {
@@ -358,11 +359,6 @@ mod tests {
 
     #[test]
     fn every_name_is_unique() {
-        let mut seen = std::collections::HashSet::new();
-        for c in COMMANDS {
-            for n in c.names {
-                assert!(seen.insert(*n), "{n} twice");
-            }
-        }
+        assert_unique(COMMANDS.iter().flat_map(|c| c.names), "named twice");
     }
 }

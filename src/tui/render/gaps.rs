@@ -6,7 +6,7 @@
 //! axes are the histogram's ([`super::histogram`]); what is drawn is pure
 //! ([`series`], [`legend_parts`]) and tested on its own.
 
-use super::histogram::{Chart, ColumnRows, Geometry, LABEL_W, Series, columns, error_glyph};
+use super::histogram::{Chart, ColumnRows, Geometry, Series, columns, error_glyph};
 use super::text::{fit, words};
 use crate::theory;
 use crate::tui::app::{ErrorStyle, GapView, Sim, View};
@@ -15,7 +15,6 @@ use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
 use ratatui::style::Style;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::Widget;
 
 /// The values drawn at `g = 0, 1, …`: measured bars, their errors when
 /// shown, the exact law as the curve; nothing pinned.
@@ -112,40 +111,28 @@ fn legend(sim: &Sim, view: &View, theme: &Theme, width: usize) -> Line<'static> 
     fit(line(false, false), width)
 }
 
-/// The gaps panel as a widget: the gap view of the simulation's statistics,
-/// the scale and error style of the view.
-pub struct GapsPanel<'a> {
-    pub sim: &'a Sim,
-    pub view: &'a View,
-    pub theme: &'a Theme,
-}
-
-impl Widget for GapsPanel<'_> {
-    fn render(self, area: Rect, buf: &mut Buffer) {
-        let (sim, view, theme) = (self.sim, self.view, self.theme);
-        let title = super::chart_title(
-            area.width,
-            " Gap distribution P(g), g empty sites ahead ",
-            " Gaps P(g) ",
-            view.log_scale,
-        );
-        let legend = |width| legend(sim, view, theme, width);
-        let frame = super::chart_frame(theme, title, (LABEL_W, 5), legend, area, buf);
-        let Some(super::ChartArea { inner, plot }) = frame else {
-            return;
-        };
-        let s = series(&sim.stats.gaps, view.errors != ErrorStyle::Off);
-        let (g, cols) = plot_rows(&s, plot.width, plot.height, view.log_scale);
-        let chart = Chart { plot, g, theme };
-        if sim.stats.gaps.samples == 0 && sim.warming_up() {
-            let msg = format!(" warm-up {} left ", sim.warmup_left);
-            let x = plot.x + plot.width.saturating_sub(msg.chars().count() as u16 + 1);
-            buf.set_stringn(x, plot.y + 1, msg, plot.width as usize, theme.alert());
-        }
-        // Gaps are counted in sites whatever the time unit.
-        let sites = ("g sites", crate::units::Units::Lattice);
-        chart.draw(&cols, view.errors, inner.x, sites, buf);
+/// Draws the gaps panel: the gap view of the simulation's statistics, the
+/// scale and error style of the view.
+pub(super) fn render(sim: &Sim, view: &View, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let titles = (
+        " Gap distribution P(g), g empty sites ahead ",
+        " Gaps P(g) ",
+    );
+    let frame = super::probability_frame(sim, view, theme, titles, legend, area, buf);
+    let Some(super::ChartArea { inner, plot }) = frame else {
+        return;
+    };
+    let s = series(&sim.stats.gaps, view.errors != ErrorStyle::Off);
+    let (g, cols) = plot_rows(&s, plot.width, plot.height, view.log_scale);
+    let chart = Chart { plot, g, theme };
+    if sim.stats.gaps.samples == 0 && sim.warming_up() {
+        let msg = format!(" warm-up {} left ", sim.warmup_left);
+        let x = plot.x + plot.width.saturating_sub(msg.chars().count() as u16 + 1);
+        buf.set_stringn(x, plot.y + 1, msg, plot.width as usize, theme.alert());
     }
+    // Gaps are counted in sites whatever the time unit.
+    let sites = ("g sites", crate::units::Units::Lattice);
+    chart.draw(&cols, view.errors, inner.x, sites, buf);
 }
 
 #[cfg(test)]

@@ -11,7 +11,6 @@ use crate::units::{Quantity, Units};
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::Widget;
 
 const EIGHTHS: [char; 9] = [' ', '▁', '▂', '▃', '▄', '▅', '▆', '▇', '█'];
 /// Decades shown on the logarithmic axis.
@@ -329,55 +328,40 @@ pub fn columns(g: &Geometry, s: &Series) -> Vec<ColumnRows> {
         })
         .collect()
 }
-/// The histogram panel as a widget: it reads the statistics from the
-/// simulation and the choices (curve, scale, pin, errors) from the view.
-pub struct HistogramPanel<'a> {
-    pub sim: &'a Sim,
-    pub view: &'a View,
-    pub theme: &'a Theme,
-}
 
-impl Widget for HistogramPanel<'_> {
-    fn render(self, area: Rect, buf: &mut Buffer) {
-        let (sim, view, theme) = (self.sim, self.view, self.theme);
-        let title = super::chart_title(
-            area.width,
-            " Time-headway distribution P(t) ",
-            " Headways P(t) ",
-            view.log_scale,
-        );
-        // The legend on the first row, always visible.
-        let legend = |width| legend(sim, view, theme, width);
-        let frame = super::chart_frame(theme, title, (LABEL_W, 5), legend, area, buf);
-        let Some(super::ChartArea { inner, plot }) = frame else {
-            return;
-        };
-        let stats = &sim.stats;
-        let series = Series {
-            probabilities: &stats.probabilities,
-            errors: stats
-                .stderr
-                .as_deref()
-                .filter(|_| view.errors != ErrorStyle::Off),
-            curve: stats.curve.as_deref(),
-            pinned: view.pinned.as_ref().map(|p| p.probabilities.as_slice()),
-            data: sim.data_shown().map(|d| d.probabilities.as_slice()),
-        };
-        let g = series.geometry(plot.width, plot.height, view.log_scale);
-        let chart = Chart { plot, g, theme };
-        messages(sim, &chart, buf);
-        let cols = columns(&g, &series);
-        // The ASEP's headways are real: its axis is in time units, bin (t−1, t].
-        let units = view.units.units();
-        let unit = if units != Units::Lattice {
-            format!("t {}", units.symbol(Quantity::Time))
-        } else if sim.params.model().is_continuous() {
-            "t units".to_string()
-        } else {
-            "t steps".to_string()
-        };
-        chart.draw(&cols, view.errors, inner.x, (&unit, units), buf);
-    }
+/// Draws the histogram panel: the statistics from the simulation, the
+/// choices (curve, scale, pin, errors) from the view.
+pub(super) fn render(sim: &Sim, view: &View, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let titles = (" Time-headway distribution P(t) ", " Headways P(t) ");
+    let frame = super::probability_frame(sim, view, theme, titles, legend, area, buf);
+    let Some(super::ChartArea { inner, plot }) = frame else {
+        return;
+    };
+    let stats = &sim.stats;
+    let series = Series {
+        probabilities: &stats.probabilities,
+        errors: stats
+            .stderr
+            .as_deref()
+            .filter(|_| view.errors != ErrorStyle::Off),
+        curve: stats.curve.as_deref(),
+        pinned: view.pinned.as_ref().map(|p| p.probabilities.as_slice()),
+        data: sim.data_shown().map(|d| d.probabilities.as_slice()),
+    };
+    let g = series.geometry(plot.width, plot.height, view.log_scale);
+    let chart = Chart { plot, g, theme };
+    messages(sim, &chart, buf);
+    let cols = columns(&g, &series);
+    // The ASEP's headways are real: its axis is in time units, bin (t−1, t].
+    let units = view.units.units();
+    let unit = if units != Units::Lattice {
+        format!("t {}", units.symbol(Quantity::Time))
+    } else if sim.params.model().is_continuous() {
+        "t units".to_string()
+    } else {
+        "t steps".to_string()
+    };
+    chart.draw(&cols, view.errors, inner.x, (&unit, units), buf);
 }
 
 /// The warm-up's progress and the p = 1 notice, over the plot.

@@ -1,6 +1,6 @@
-//! The panels, each a [`Widget`] over the parts of the [`App`] it shows
-//! (pure row builders beside them, unit-tested); [`layout`] says where the
-//! panels go.
+//! The panels, each drawn (a [`Widget`] or a `render` function) over the
+//! parts of the [`App`] it shows (pure row builders beside them,
+//! unit-tested); [`layout`] says where the panels go.
 
 mod footer;
 pub mod fundamental;
@@ -12,7 +12,7 @@ pub mod spacetime;
 mod stats;
 pub mod text;
 
-use super::app::{App, Chart};
+use super::app::{App, Chart, Sim, View};
 use super::theme::Theme;
 use layout::{MIN_HEIGHT, MIN_WIDTH, Panels};
 use ratatui::buffer::Buffer;
@@ -78,10 +78,8 @@ fn draw(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
         Chart::Fundamental => {
             fundamental::render(sim, theme, app.view.units.units(), panels.chart, buf)
         }
-        Chart::Histogram => {
-            histogram::HistogramPanel { sim, view, theme }.render(panels.chart, buf)
-        }
-        Chart::Gaps => gaps::GapsPanel { sim, view, theme }.render(panels.chart, buf),
+        Chart::Histogram => histogram::render(sim, view, theme, panels.chart, buf),
+        Chart::Gaps => gaps::render(sim, view, theme, panels.chart, buf),
     }
     let rows = stats::rows(sim, view, &app.clock, theme.ascii);
     stats::StatsPanel { rows, theme }.render(panels.side, buf);
@@ -91,15 +89,25 @@ fn draw(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     }
 }
 
-/// The title of a chart over a probability scale: the long form in a panel
-/// at least 50 columns wide, the short one below, and `[log]` on the
-/// logarithmic scale.
-fn chart_title(width: u16, long: &str, short: &str, log: bool) -> String {
-    let mut title = if width >= 50 { long } else { short }.to_string();
-    if log {
+/// Draws the frame of a chart over a probability scale, the headways' or
+/// the gaps' (see [`chart_frame`]): the title `long` in a panel at least 50
+/// columns wide, `short` below, and `[log]` on the logarithmic scale; the
+/// legend (`legend` of the simulation and view) on the first row.
+fn probability_frame(
+    sim: &Sim,
+    view: &View,
+    theme: &Theme,
+    (long, short): (&str, &str),
+    legend: fn(&Sim, &View, &Theme, usize) -> Line<'static>,
+    area: Rect,
+    buf: &mut Buffer,
+) -> Option<ChartArea> {
+    let mut title = if area.width >= 50 { long } else { short }.to_string();
+    if view.log_scale {
         title.push_str("[log] ");
     }
-    title
+    let legend = |width| legend(sim, view, theme, width);
+    chart_frame(theme, title, (histogram::LABEL_W, 5), legend, area, buf)
 }
 
 /// Where a chart panel draws, inside its frame.
