@@ -85,11 +85,6 @@ pub struct FundamentalPanel<'a> {
     pub units: Units,
 }
 
-/// Draws the panel (see [`FundamentalPanel`]).
-pub fn render(sim: &Sim, theme: &Theme, units: Units, area: Rect, buf: &mut Buffer) {
-    FundamentalPanel { sim, theme, units }.render(area, buf);
-}
-
 /// The legend: what is drawn, and which exact curve ([`theory::flow_curve`]
 /// decides whether there is one).
 fn legend(sim: &Sim, theme: &Theme) -> Line<'static> {

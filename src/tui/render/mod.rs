@@ -1,6 +1,6 @@
-//! The panels, each drawn (a [`Widget`] or a `render` function) over the
-//! parts of the [`App`] it shows (pure row builders beside them,
-//! unit-tested); [`layout`] says where the panels go.
+//! The panels, each a [`Widget`] over the parts of the [`App`] it shows
+//! (pure row builders beside them, unit-tested); [`layout`] says where the
+//! panels go.
 
 mod footer;
 pub mod fundamental;
@@ -74,18 +74,35 @@ fn draw(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
         theme,
     }
     .render(panels.diagram, buf);
-    match view.chart {
-        Chart::Fundamental => {
-            fundamental::render(sim, theme, app.view.units.units(), panels.chart, buf)
-        }
-        Chart::Histogram => histogram::render(sim, view, theme, panels.chart, buf),
-        Chart::Gaps => gaps::render(sim, view, theme, panels.chart, buf),
-    }
+    ChartPanel { sim, view, theme }.render(panels.chart, buf);
     let rows = stats::rows(sim, view, &app.clock, theme.ascii);
     stats::StatsPanel { rows, theme }.render(panels.side, buf);
     footer::Footer { app, theme }.render(panels.foot, buf);
     if view.help() {
         help::HelpPopup { theme }.render(area, buf);
+    }
+}
+
+/// The chart panel: the chart the view shows, P(t), P(g) or J(c).
+struct ChartPanel<'a> {
+    sim: &'a Sim,
+    view: &'a View,
+    theme: &'a Theme,
+}
+
+impl Widget for ChartPanel<'_> {
+    fn render(self, area: Rect, buf: &mut Buffer) {
+        let (sim, view, theme) = (self.sim, self.view, self.theme);
+        match view.chart {
+            Chart::Fundamental => fundamental::FundamentalPanel {
+                sim,
+                theme,
+                units: view.units.units(),
+            }
+            .render(area, buf),
+            Chart::Histogram => histogram::render(sim, view, theme, area, buf),
+            Chart::Gaps => gaps::render(sim, view, theme, area, buf),
+        }
     }
 }
 
