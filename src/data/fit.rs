@@ -310,40 +310,61 @@ pub(crate) mod tests {
         assert!(worst < 6.0, "{what}: |z| = {worst}");
     }
 
-    #[test]
-    fn lognormal_recovers_its_parameters_within_the_reported_errors() {
-        let mut rng = seeded(21);
-        let (mut zm, mut zs) = (vec![], vec![]);
-        for &(shift, mu, sigma) in &[(1.0, 0.8, 0.5), (0.0, 1.5, 0.9), (0.5, -0.3, 0.2)] {
+    /// Fits 150 samples of `n` values `shift + draw(rng, a, b)` for each law
+    /// `(shift, a, b)`, and checks the coverage of both parameters' reported
+    /// errors: `estimates` gives the fit's estimates of `a` and `b`, each
+    /// with its standard error.
+    fn check_recovery<F>(
+        seed: u64,
+        laws: &[(f64, f64, f64)],
+        n: usize,
+        draw: impl Fn(&mut SimRng, f64, f64) -> f64,
+        fit: impl Fn(&[(f64, f64)], f64) -> Option<F>,
+        estimates: impl Fn(&F) -> [(f64, f64); 2],
+        names: [&str; 2],
+    ) {
+        let mut rng = seeded(seed);
+        let mut zs = [vec![], vec![]];
+        for &(shift, a, b) in laws {
             for _ in 0..150 {
-                let xs: Vec<(f64, f64)> = (0..300)
-                    .map(|_| (shift + (mu + sigma * normal(&mut rng)).exp(), 1.0))
+                let xs: Vec<(f64, f64)> = (0..n)
+                    .map(|_| (shift + draw(&mut rng, a, b), 1.0))
                     .collect();
-                let f = fit_lognormal(&xs, shift).unwrap();
-                zm.push((f.mu - mu) / f.mu_stderr);
-                zs.push((f.sigma - sigma) / f.sigma_stderr);
+                let f = fit(&xs, shift).unwrap();
+                for ((z, (value, stderr)), truth) in zs.iter_mut().zip(estimates(&f)).zip([a, b]) {
+                    z.push((value - truth) / stderr);
+                }
             }
         }
-        check_coverage(&zm, "lognormal mu");
-        check_coverage(&zs, "lognormal sigma");
+        for (z, name) in zs.iter().zip(names) {
+            check_coverage(z, name);
+        }
+    }
+
+    #[test]
+    fn lognormal_recovers_its_parameters_within_the_reported_errors() {
+        check_recovery(
+            21,
+            &[(1.0, 0.8, 0.5), (0.0, 1.5, 0.9), (0.5, -0.3, 0.2)],
+            300,
+            |rng, mu, sigma| (mu + sigma * normal(rng)).exp(),
+            fit_lognormal,
+            |f| [(f.mu, f.mu_stderr), (f.sigma, f.sigma_stderr)],
+            ["lognormal mu", "lognormal sigma"],
+        );
     }
 
     #[test]
     fn gamma_recovers_its_parameters_within_the_reported_errors() {
-        let mut rng = seeded(22);
-        let (mut zk, mut zb) = (vec![], vec![]);
-        for &(shift, k, rate) in &[(1.0, 2.5, 0.4), (0.0, 0.7, 2.0), (0.5, 6.0, 1.5)] {
-            for _ in 0..150 {
-                let xs: Vec<(f64, f64)> = (0..400)
-                    .map(|_| (shift + gamma(&mut rng, k) / rate, 1.0))
-                    .collect();
-                let f = fit_gamma(&xs, shift).unwrap();
-                zk.push((f.shape - k) / f.shape_stderr);
-                zb.push((f.rate - rate) / f.rate_stderr);
-            }
-        }
-        check_coverage(&zk, "gamma shape");
-        check_coverage(&zb, "gamma rate");
+        check_recovery(
+            22,
+            &[(1.0, 2.5, 0.4), (0.0, 0.7, 2.0), (0.5, 6.0, 1.5)],
+            400,
+            |rng, k, rate| gamma(rng, k) / rate,
+            fit_gamma,
+            |f| [(f.shape, f.shape_stderr), (f.rate, f.rate_stderr)],
+            ["gamma shape", "gamma rate"],
+        );
     }
 
     /// The maximum is a maximum: the log-likelihood at the fit equals the

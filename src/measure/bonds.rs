@@ -1,14 +1,67 @@
 //! The bonds one step of the parallel update crosses, as both step-time
 //! detectors watch them: the whole-step [`super::Detector`] and the
 //! sub-step [`super::InterpolatedDetector`] differ only in what they do
-//! with a crossing ([`Crossings`]), not in how the crossings are found.
+//! with a crossing ([`StepDetector`], [`Crossings`]), not in how the steps
+//! are run ([`watch`]) or the crossings found.
 //!
 //! Both rely on the crossing contract of
 //! [`ParallelUpdate`](crate::model#what-a-detector-may-rely-on): in one step
 //! vehicle `i` crosses bonds `x..x+v` (no bond twice), and a follower never
 //! crosses a bond its leader crosses in the same step.
 
+use super::DetectorMode;
 use crate::model::ParallelUpdate;
+
+/// What a step-time detector does in each step that [`watch`] runs, with
+/// its own clock and its own record of crossings.
+pub(super) trait StepDetector {
+    /// Starts the next step: its clock, and the steps measured.
+    fn tick(&mut self);
+    /// Records every watched bond crossed in the step just made by the
+    /// vehicles that were at `prev` and moved at `vel` on a ring of `l`
+    /// sites (every bond is watched); returns the moves.
+    fn record_all(&mut self, prev: &[u32], vel: &[u8], l: u32, vmax: u8) -> u64;
+    /// Records a crossing of the one watched bond by a vehicle at speed
+    /// `v`, as the `k`-th bond (from 0) of its move.
+    fn record_site(&mut self, k: u8, v: u8);
+    /// For a single site: the vehicle nearest behind its bond
+    /// ([`step_site`]).
+    fn behind(&mut self) -> &mut Option<usize>;
+}
+
+/// Runs `steps` steps of `road`, `detector` recording every crossing of
+/// the bonds `mode` watches, and calls `each` with the road after every
+/// step; returns the moves. Generic: each detector gets a loop of its
+/// own, with no dynamic dispatch.
+pub(super) fn watch<D: StepDetector, E: ParallelUpdate>(
+    mode: DetectorMode,
+    detector: &mut D,
+    road: &mut E,
+    steps: u64,
+    mut each: impl FnMut(&E),
+) -> u64 {
+    let l = road.params().length();
+    let mut moves = 0;
+    for _ in 0..steps {
+        detector.tick();
+        moves += match mode {
+            DetectorMode::All => {
+                road.step();
+                let (prev, vel) = (road.previous_positions(), road.speeds());
+                detector.record_all(prev, vel, l, road.params().vmax())
+            }
+            DetectorMode::Site(j) => {
+                let (crossed, moves) = step_site(road, j, detector.behind());
+                if let Some((k, v)) = crossed {
+                    detector.record_site(k, v);
+                }
+                moves
+            }
+        };
+        each(road);
+    }
+    moves
+}
 
 /// Vehicles move at most this far in the compaction pass's fixed-width store.
 pub(super) const LANES: usize = 8;

@@ -1,9 +1,7 @@
 //! Headways in continuous time (the ASEP): real-valued, binned.
 
-use super::replicas::{Half, Pool, ReplicaStats};
-use super::{Bins, ContinuousSummary, DetectorMode, Histogram, Simulation};
+use super::{Bins, DetectorMode};
 use crate::model::Asep;
-use crate::params::SimParams;
 
 /// Records, per watched bond, the time of its last crossing, and bins the
 /// time since then at every new crossing: bin `k` (1-based) holds the
@@ -135,61 +133,5 @@ impl ContinuousDetector {
             .iter()
             .map(|&c| if n > 0 { c as f64 / n as f64 } else { 0.0 })
             .collect()
-    }
-}
-
-/// One headless continuous-time measurement: warm up (tracking crossings),
-/// then count headways for `duration` time units, in two halves.
-#[derive(Debug, Clone)]
-pub struct AsepRun {
-    pub params: SimParams,
-    /// Replica index (its random streams: [`crate::rng::replica_state`]).
-    pub replica: u64,
-    pub warmup: u64,
-    pub duration: u64,
-    pub detector: ContinuousDetector,
-    /// Time and hops of the first and second halves of the window.
-    pub halves: [Half; 2],
-}
-
-impl AsepRun {
-    /// Replica `k` of the measurement ([`Asep::replica`]; replica 0 is the
-    /// run of `params.seed()` itself), by the protocol of
-    /// [`Simulation::window`].
-    pub fn replica(
-        params: &SimParams,
-        k: u64,
-        warmup: u64,
-        duration: u64,
-        mode: DetectorMode,
-        width: f64,
-        bins: usize,
-    ) -> AsepRun {
-        let mut sim = Simulation::Asep {
-            asep: Asep::replica(params, k),
-            detector: ContinuousDetector::new(mode, params.length(), width, bins),
-            units: Histogram::new(),
-        };
-        let halves = sim.window(warmup, duration);
-        let Simulation::Asep { detector, .. } = sim else {
-            unreachable!("built as the ASEP")
-        };
-        AsepRun {
-            params: params.clone(),
-            replica: k,
-            warmup,
-            duration,
-            detector,
-            halves,
-        }
-    }
-
-    /// What this replica contributes to pooled estimates.
-    pub fn stats(&self) -> ReplicaStats {
-        ReplicaStats::of_binned(self.replica, &self.detector, self.warmup, Some(self.halves))
-    }
-
-    pub fn summary(&self) -> ContinuousSummary {
-        ContinuousSummary::of_bins(&Pool::new(vec![self.stats()], self.params.length()))
     }
 }

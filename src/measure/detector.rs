@@ -1,5 +1,5 @@
 use super::Histogram;
-use super::bonds::{Crossings, record_step, step_site};
+use super::bonds::{Crossings, StepDetector, record_step, watch};
 use crate::model::{PARALLEL_MIN, ParallelUpdate};
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
@@ -202,69 +202,9 @@ impl Detector {
         &mut self,
         road: &mut E,
         steps: u64,
-        mut each: impl FnMut(&E),
+        each: impl FnMut(&E),
     ) {
-        let l = road.params().length();
-        for _ in 0..steps {
-            if self.clock == MAX_CLOCK {
-                self.rebase();
-            }
-            self.clock += 1;
-            self.steps += 1;
-            let now = self.clock;
-            match self.mode {
-                DetectorMode::All => {
-                    road.step();
-                    let vmax = road.params().vmax();
-                    let (prev, vel) = (road.previous_positions(), road.speeds());
-                    let last = &self.last.0[..];
-                    let n = prev.len();
-                    if n >= PARALLEL_MIN {
-                        // Two halves of the vehicles on two threads. Vehicles
-                        // never pass each other, so in one step the bonds
-                        // crossed by the two halves are disjoint: each bond's
-                        // `last` is written by one thread only.
-                        let mid = n / 2;
-                        let [a, b] = &mut self.scratch;
-                        let (ma, mb) = rayon::join(
-                            || {
-                                record_step(
-                                    &mut WholeSteps::new(last, a, now),
-                                    &prev[..mid],
-                                    &vel[..mid],
-                                    l,
-                                    vmax,
-                                )
-                            },
-                            || {
-                                record_step(
-                                    &mut WholeSteps::new(last, b, now),
-                                    &prev[mid..],
-                                    &vel[mid..],
-                                    l,
-                                    vmax,
-                                )
-                            },
-                        );
-                        self.moves += ma + mb;
-                    } else {
-                        let rec = &mut WholeSteps::new(last, &mut self.scratch[0], now);
-                        self.moves += record_step(rec, prev, vel, l, vmax);
-                    }
-                }
-                DetectorMode::Site(j) => {
-                    let (crossed, moves) = step_site(road, j, &mut self.behind);
-                    if crossed.is_some() {
-                        let prev = self.last.0[0].swap(now, Relaxed);
-                        if prev != NEVER {
-                            self.hist.add(now - prev);
-                        }
-                    }
-                    self.moves += moves;
-                }
-            }
-            each(road);
-        }
+        self.moves += watch(self.mode, self, road, steps, each);
         for s in &mut self.scratch {
             s.flush();
             if s.long_used {
@@ -304,6 +244,63 @@ impl Detector {
         }
         self.clock -= REBASE;
         self.epoch += REBASE as u64;
+    }
+}
+
+impl StepDetector for Detector {
+    fn tick(&mut self) {
+        if self.clock == MAX_CLOCK {
+            self.rebase();
+        }
+        self.clock += 1;
+        self.steps += 1;
+    }
+
+    fn record_all(&mut self, prev: &[u32], vel: &[u8], l: u32, vmax: u8) -> u64 {
+        let (last, now) = (&self.last.0[..], self.clock);
+        let n = prev.len();
+        if n < PARALLEL_MIN {
+            let rec = &mut WholeSteps::new(last, &mut self.scratch[0], now);
+            return record_step(rec, prev, vel, l, vmax);
+        }
+        // Two halves of the vehicles on two threads. Vehicles never pass
+        // each other, so in one step the bonds crossed by the two halves are
+        // disjoint: each bond's `last` is written by one thread only.
+        let mid = n / 2;
+        let [a, b] = &mut self.scratch;
+        let (ma, mb) = rayon::join(
+            || {
+                record_step(
+                    &mut WholeSteps::new(last, a, now),
+                    &prev[..mid],
+                    &vel[..mid],
+                    l,
+                    vmax,
+                )
+            },
+            || {
+                record_step(
+                    &mut WholeSteps::new(last, b, now),
+                    &prev[mid..],
+                    &vel[mid..],
+                    l,
+                    vmax,
+                )
+            },
+        );
+        ma + mb
+    }
+
+    fn record_site(&mut self, _: u8, _: u8) {
+        let now = self.clock;
+        let prev = self.last.0[0].swap(now, Relaxed);
+        if prev != NEVER {
+            self.hist.add(now - prev);
+        }
+    }
+
+    fn behind(&mut self) -> &mut Option<usize> {
+        &mut self.behind
     }
 }
 

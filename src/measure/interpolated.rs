@@ -43,7 +43,7 @@
 //! the bin whose upper edge it is.
 
 use super::DetectorMode;
-use super::bonds::{Crossings, record_step, step_site};
+use super::bonds::{Crossings, StepDetector, record_step, watch};
 use crate::model::ParallelUpdate;
 
 /// A bond never crossed.
@@ -191,37 +191,7 @@ impl InterpolatedDetector {
     /// Runs `steps` steps of `road`, recording every crossing of a watched
     /// bond with its interpolated time (module docs).
     pub fn run<E: ParallelUpdate>(&mut self, road: &mut E, steps: u64) {
-        let l = road.params().length();
-        let inv = 1.0 / self.width;
-        for _ in 0..steps {
-            self.time += 1;
-            self.steps += 1;
-            let now = self.time;
-            match self.mode {
-                DetectorMode::All => {
-                    road.step();
-                    let (prev, vel) = (road.previous_positions(), road.speeds());
-                    let rec = &mut SubSteps {
-                        last: &mut self.last[..],
-                        list: &mut self.crossings,
-                        gross: &mut self.gross,
-                        net: &mut self.net,
-                        now,
-                        inv,
-                    };
-                    self.moves += record_step(rec, prev, vel, l, road.params().vmax());
-                }
-                DetectorMode::Site(j) => {
-                    let (crossed, moves) = step_site(road, j, &mut self.behind);
-                    if let Some((k, v)) = crossed {
-                        let (slot, gross, net) =
-                            (&mut self.last[0], &mut self.gross, &mut self.net);
-                        cross(slot, gross, net, now, k, v, inv);
-                    }
-                    self.moves += moves;
-                }
-            }
-        }
+        self.moves += watch(self.mode, self, road, steps, |_| {});
     }
 
     /// Forgets the headways and the flow, keeping each bond's last crossing
@@ -231,6 +201,34 @@ impl InterpolatedDetector {
         self.net.clear();
         self.moves = 0;
         self.steps = 0;
+    }
+}
+
+impl StepDetector for InterpolatedDetector {
+    fn tick(&mut self) {
+        self.time += 1;
+        self.steps += 1;
+    }
+
+    fn record_all(&mut self, prev: &[u32], vel: &[u8], l: u32, vmax: u8) -> u64 {
+        let rec = &mut SubSteps {
+            last: &mut self.last[..],
+            list: &mut self.crossings,
+            gross: &mut self.gross,
+            net: &mut self.net,
+            now: self.time,
+            inv: 1.0 / self.width,
+        };
+        record_step(rec, prev, vel, l, vmax)
+    }
+
+    fn record_site(&mut self, k: u8, v: u8) {
+        let (slot, gross, net) = (&mut self.last[0], &mut self.gross, &mut self.net);
+        cross(slot, gross, net, self.time, k, v, 1.0 / self.width);
+    }
+
+    fn behind(&mut self) -> &mut Option<usize> {
+        &mut self.behind
     }
 }
 

@@ -354,6 +354,31 @@ impl Simulation {
     }
 }
 
+/// The detector of one kind of [`Simulation`], taken back out of a
+/// simulation (`None` if it is of another kind): what a typed
+/// [`Measurement`](super::Measurement) keeps.
+pub(super) trait SimulationDetector: Sized {
+    fn take(sim: Simulation) -> Option<Self>;
+}
+
+impl SimulationDetector for Detector {
+    fn take(sim: Simulation) -> Option<Detector> {
+        match sim {
+            Simulation::Road { detector, .. } => Some(detector),
+            _ => None,
+        }
+    }
+}
+
+impl SimulationDetector for ContinuousDetector {
+    fn take(sim: Simulation) -> Option<ContinuousDetector> {
+        match sim {
+            Simulation::Asep { detector, .. } => Some(detector),
+            _ => None,
+        }
+    }
+}
+
 /// Bins `(kW, (k+1)W]` gathered into whole time units, bin `(t−1, t]` at
 /// `t`: each bin counts at the unit its upper edge rounds up to, exact when
 /// `1/W` is a whole number. Values past the last bin count one unit beyond

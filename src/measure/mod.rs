@@ -16,7 +16,7 @@ mod run;
 mod summary;
 
 pub use blocks::{Block, Blocks, MIN_BLOCKS};
-pub use continuous::{AsepRun, ContinuousDetector};
+pub use continuous::ContinuousDetector;
 pub use detector::{Crossing, Detector, DetectorMode};
 pub use fit::{Fit, fit_headways, tau_for};
 pub use gaps::{GapStats, count_gaps, gap_probabilities, gap_replica};
@@ -27,5 +27,5 @@ pub use replicas::{
     Binned, Estimate, Half, Pool, ReplicaStats, STATIONARITY_Z, Stationarity, TRUNCATION_Z,
     Truncation, ratio,
 };
-pub use run::Run;
+pub use run::{AsepRun, Measurement, Run};
 pub use summary::{ContinuousSummary, Headway, Summary};

@@ -1,23 +1,57 @@
-use super::replicas::{Half, ReplicaStats};
-use super::{Detector, DetectorMode, Simulation, Summary};
-use crate::model::Road;
+use super::meter::SimulationDetector;
+use super::replicas::{Half, Pool, ReplicaStats};
+use super::{
+    ContinuousDetector, ContinuousSummary, Crossing, Detector, DetectorMode, Simulation, Summary,
+};
 use crate::params::SimParams;
 
-/// One headless measurement: warm up, then record headways for `steps` steps.
+/// One headless measurement: warm up, then record headways for `steps`
+/// time units (steps of NS and VDR, the ASEP's time units), by the protocol
+/// of [`Simulation::window`]; the detector is kept, typed.
 ///
 /// The detector watches the warm-up too, so every bond's last crossing is
 /// known when measuring starts and each headway that ends in the window is
 /// counted (see [`Detector`]).
 #[derive(Debug, Clone)]
-pub struct Run {
+pub struct Measurement<D> {
     pub params: SimParams,
     /// Replica index (its random streams: [`crate::rng::replica_state`]).
     pub replica: u64,
     pub warmup: u64,
     pub steps: u64,
-    pub detector: Detector,
-    /// Moves and headways of the first and second halves of the window.
+    pub detector: D,
+    /// Time units and moves (hops) of the first and second halves of the
+    /// window.
     pub halves: [Half; 2],
+}
+
+/// NS or VDR, crossings at the end of the step: whole-step headways.
+pub type Run = Measurement<Detector>;
+
+/// The ASEP: binned continuous-time headways.
+pub type AsepRun = Measurement<ContinuousDetector>;
+
+/// Replica `k` of the model of `params` with a detector in `mode` (`bins`
+/// as for [`Simulation::replica`]), measured.
+fn measure<D: SimulationDetector>(
+    params: &SimParams,
+    k: u64,
+    warmup: u64,
+    steps: u64,
+    mode: DetectorMode,
+    bins: Option<(f64, usize)>,
+) -> Measurement<D> {
+    let mut sim = Simulation::replica(params, k, mode, Crossing::Step, bins);
+    let halves = sim.window(warmup, steps);
+    let detector = D::take(sim).expect("NS and VDR run as a Run, the ASEP as an AsepRun");
+    Measurement {
+        params: params.clone(),
+        replica: k,
+        warmup,
+        steps,
+        detector,
+        halves,
+    }
 }
 
 impl Run {
@@ -26,29 +60,9 @@ impl Run {
         Run::replica(params, 0, warmup, steps, mode)
     }
 
-    /// Replica `k` of the measurement, by the protocol of
-    /// [`Simulation::window`].
+    /// Replica `k` of the measurement.
     pub fn replica(params: &SimParams, k: u64, warmup: u64, steps: u64, mode: DetectorMode) -> Run {
-        debug_assert!(
-            !params.model().is_continuous(),
-            "the ASEP runs as an AsepRun"
-        );
-        let mut sim = Simulation::Road {
-            road: Road::replica(params, k),
-            detector: Detector::new(mode, params.length()),
-        };
-        let halves = sim.window(warmup, steps);
-        let Simulation::Road { detector, .. } = sim else {
-            unreachable!("built as a road")
-        };
-        Run {
-            params: params.clone(),
-            replica: k,
-            warmup,
-            steps,
-            detector,
-            halves,
-        }
+        measure(params, k, warmup, steps, mode, None)
     }
 
     /// What this replica contributes to pooled estimates.
@@ -58,5 +72,31 @@ impl Run {
 
     pub fn summary(&self) -> Summary {
         Summary::of(&self.detector, self.params.length(), self.params.vmax())
+    }
+}
+
+impl AsepRun {
+    /// Replica `k` of the measurement ([`crate::model::Asep::replica`];
+    /// replica 0 is the run of `params.seed()` itself), in `bins` bins of
+    /// `width`.
+    pub fn replica(
+        params: &SimParams,
+        k: u64,
+        warmup: u64,
+        duration: u64,
+        mode: DetectorMode,
+        width: f64,
+        bins: usize,
+    ) -> AsepRun {
+        measure(params, k, warmup, duration, mode, Some((width, bins)))
+    }
+
+    /// What this replica contributes to pooled estimates.
+    pub fn stats(&self) -> ReplicaStats {
+        ReplicaStats::of_binned(self.replica, &self.detector, self.warmup, Some(self.halves))
+    }
+
+    pub fn summary(&self) -> ContinuousSummary {
+        ContinuousSummary::of_bins(&Pool::new(vec![self.stats()], self.params.length()))
     }
 }

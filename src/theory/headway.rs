@@ -350,6 +350,16 @@ mod tests {
     const GRID_C: [f64; 9] = [0.05, 0.1, 0.25, 0.4, 0.5, 0.6, 0.75, 0.9, 0.95];
     const GRID_P: [f64; 6] = [0.0, 0.01, 0.25, 0.5, 0.75, 0.9];
 
+    /// Calls `check(p, c, pp)` at every point of `GRID_C × GRID_P`, with
+    /// the NS pair probabilities `pp` there.
+    fn for_each_grid_point(mut check: impl FnMut(f64, f64, &PairProbs)) {
+        for &c in &GRID_C {
+            for &p in &GRID_P {
+                check(p, c, &PairProbs::ns(p, c).unwrap());
+            }
+        }
+    }
+
     fn binom(n: u32, k: u32) -> f64 {
         (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
     }
@@ -379,57 +389,49 @@ mod tests {
 
     #[test]
     fn eq9_and_eq11_are_the_binomial_sums_of_eqs_8_and_10() {
-        for &c in &GRID_C {
-            for &p in &GRID_P {
-                let pp = PairProbs::ns(p, c).unwrap();
-                for t in 1..40u32 {
-                    // Eq. (8) with Π(n) of eq. (2).
-                    let e8: f64 = (1..=t)
-                        .map(|n| {
-                            pp.c10
-                                * pp.c00.powi(n as i32 - 1)
-                                * pp.q.powi(n as i32)
-                                * p.powi((t - n) as i32)
-                                * binom(t - 1, n - 1)
-                        })
-                        .sum();
-                    // The Q sum above eq. (11), with Π'(m) of eq. (10).
-                    let e10: f64 = (1..=t)
-                        .map(|m| {
-                            pp.c11.powi(m as i32 - 1)
-                                * pp.c01
-                                * pp.q.powi(m as i32)
-                                * p.powi((t - m) as i32)
-                                * binom(t - 1, m - 1)
-                        })
-                        .sum();
-                    assert!((eq9(&pp, t) - e8).abs() < 1e-13, "c={c} p={p} t={t}");
-                    assert!((eq11(&pp, t) - e10).abs() < 1e-13, "c={c} p={p} t={t}");
-                }
+        for_each_grid_point(|p, c, pp| {
+            for t in 1..40u32 {
+                // Eq. (8) with Π(n) of eq. (2).
+                let e8: f64 = (1..=t)
+                    .map(|n| {
+                        pp.c10
+                            * pp.c00.powi(n as i32 - 1)
+                            * pp.q.powi(n as i32)
+                            * p.powi((t - n) as i32)
+                            * binom(t - 1, n - 1)
+                    })
+                    .sum();
+                // The Q sum above eq. (11), with Π'(m) of eq. (10).
+                let e10: f64 = (1..=t)
+                    .map(|m| {
+                        pp.c11.powi(m as i32 - 1)
+                            * pp.c01
+                            * pp.q.powi(m as i32)
+                            * p.powi((t - m) as i32)
+                            * binom(t - 1, m - 1)
+                    })
+                    .sum();
+                assert!((eq9(pp, t) - e8).abs() < 1e-13, "c={c} p={p} t={t}");
+                assert!((eq11(pp, t) - e10).abs() < 1e-13, "c={c} p={p} t={t}");
             }
-        }
+        });
     }
 
     #[test]
     fn eq12_is_the_convolution_of_eq1_and_matches_printed_form_off_half() {
-        for &c in &GRID_C {
-            for &p in &GRID_P {
-                let pp = PairProbs::ns(p, c).unwrap();
-                for t in 0..120u32 {
-                    let conv: f64 = (1..t.max(1))
-                        .map(|t1| eq9(&pp, t1) * eq11(&pp, t - t1))
-                        .sum();
-                    assert!((eq12(&pp, t) - conv).abs() < 1e-14, "c={c} p={p} t={t}");
-                    if (c - 0.5f64).abs() > 0.05 && t >= 1 {
-                        let (y, q, d) = (pp.y, pp.q, 1.0 - c);
-                        let printed = y * q / (c - d)
-                            * ((1.0 - y * q / c).powi(t as i32 - 1)
-                                - (1.0 - y * q / d).powi(t as i32 - 1));
-                        assert!((eq12(&pp, t) - printed).abs() < 1e-12, "c={c} p={p} t={t}");
-                    }
+        for_each_grid_point(|p, c, pp| {
+            for t in 0..120u32 {
+                let conv: f64 = (1..t.max(1)).map(|t1| eq9(pp, t1) * eq11(pp, t - t1)).sum();
+                assert!((eq12(pp, t) - conv).abs() < 1e-14, "c={c} p={p} t={t}");
+                if (c - 0.5f64).abs() > 0.05 && t >= 1 {
+                    let (y, q, d) = (pp.y, pp.q, 1.0 - c);
+                    let printed = y * q / (c - d)
+                        * ((1.0 - y * q / c).powi(t as i32 - 1)
+                            - (1.0 - y * q / d).powi(t as i32 - 1));
+                    assert!((eq12(pp, t) - printed).abs() < 1e-12, "c={c} p={p} t={t}");
                 }
             }
-        }
+        });
     }
 
     #[test]
@@ -466,16 +468,13 @@ mod tests {
 
     #[test]
     fn eq18_equals_the_eq13_direct_sum_to_1e_12() {
-        for &c in &GRID_C {
-            for &p in &GRID_P {
-                let pp = PairProbs::ns(p, c).unwrap();
-                let direct = eq13_table(&pp, 200);
-                for t in 0..=200u32 {
-                    let d = (eq18(&pp, t) - direct[t as usize]).abs();
-                    assert!(d < 1e-12, "c={c} p={p} t={t}: |Δ| = {d:e}");
-                }
+        for_each_grid_point(|p, c, pp| {
+            let direct = eq13_table(pp, 200);
+            for t in 0..=200u32 {
+                let d = (eq18(pp, t) - direct[t as usize]).abs();
+                assert!(d < 1e-12, "c={c} p={p} t={t}: |Δ| = {d:e}");
             }
-        }
+        });
     }
 
     #[test]
