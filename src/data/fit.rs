@@ -423,25 +423,38 @@ pub(crate) mod tests {
         for k in [1.2, 0.7, 3.0] {
             let scaled: Vec<(f64, f64)> = xs.iter().map(|&(x, w)| (x * k, w)).collect();
             let (a, b) = (fits(&xs, 1.0).scaled(k), fits(&scaled, k));
-            let (la, lb) = (a.lognormal.unwrap(), b.lognormal.unwrap());
-            let (ga, gb) = (a.gamma.unwrap(), b.gamma.unwrap());
+            assert!(a.lognormal.is_some() && a.gamma.is_some());
             let close = |x: f64, y: f64| (x - y).abs() <= 1e-9 * (1.0 + y.abs());
-            for (x, y) in [
-                (la.shift, lb.shift),
-                (la.mu, lb.mu),
-                (la.mu_stderr, lb.mu_stderr),
-                (la.sigma, lb.sigma),
-                (la.sigma_stderr, lb.sigma_stderr),
-                (la.log_likelihood, lb.log_likelihood),
-                (ga.shift, gb.shift),
-                (ga.shape, gb.shape),
-                (ga.shape_stderr, gb.shape_stderr),
-                (ga.rate, gb.rate),
-                (ga.rate_stderr, gb.rate_stderr),
-                (ga.log_likelihood, gb.log_likelihood),
-            ] {
-                assert!(close(x, y), "k = {k}: {x} vs {y}");
+            // Every number of both fits, by key, so a field added later is
+            // checked too.
+            let (na, nb) = (numbers(&a), numbers(&b));
+            assert!(na.len() >= 12 && na.len() == nb.len(), "{na:?} vs {nb:?}");
+            for ((key, x), (key_b, y)) in na.into_iter().zip(nb) {
+                assert_eq!(key, key_b);
+                assert!(close(x, y), "k = {k}, {key}: {x} vs {y}");
             }
         }
+    }
+
+    /// The numbers of `fits` as serialised, each with its key path.
+    fn numbers(fits: &Fits) -> Vec<(String, f64)> {
+        fn walk(v: &serde_json::Value, key: String, out: &mut Vec<(String, f64)>) {
+            match v {
+                serde_json::Value::Number(x) => out.push((key, x.as_f64().unwrap())),
+                serde_json::Value::Object(m) => {
+                    for (k, v) in m {
+                        walk(v, format!("{key}.{k}"), out);
+                    }
+                }
+                _ => {}
+            }
+        }
+        let mut out = Vec::new();
+        walk(
+            &serde_json::to_value(fits).unwrap(),
+            String::new(),
+            &mut out,
+        );
+        out
     }
 }
