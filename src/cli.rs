@@ -5,10 +5,11 @@
 
 //
 // Every numeric option follows the pattern documented in `input.rs`:
-// `allow_hyphen_values` plus a parser that names the range, which is a
-// `params::Limit` (the one definition of the range, shared with the library).
+// `number = PARSER`, a parser that names the range and gets negative values
+// too. An integer's parser is its `params::Limit` (the one definition of the
+// range and of the type it is read as, shared with the library).
 
-use crate::input::{int_in, number};
+use crate::input::{NumberArg, real};
 use clap::{Args, Parser, Subcommand};
 use ns_tui::measure::Crossing;
 use ns_tui::params::{self, Init, ModelKind};
@@ -65,26 +66,22 @@ pub enum Command {
 #[derive(Debug, Clone, Args)]
 pub struct SimArgs {
     /// Maximum speed Vmax, in sites per time step.
-    #[arg(long, default_value_t = 1, value_name = "V", allow_hyphen_values = true,
-          value_parser = int_in::<u64>(params::VMAX))]
+    #[arg(long, default_value_t = 1, value_name = "V", number = params::VMAX)]
     pub vmax: u64,
     /// Random-braking probability p in [0, 1]: in each step a moving vehicle slows by one with probability p.
-    #[arg(long, default_value_t = 0.5, value_name = "P", allow_hyphen_values = true, value_parser = number)]
+    #[arg(long, default_value_t = 0.5, value_name = "P", number = real)]
     pub p: f64,
     /// Density c in (0, 1), vehicles per site: the ring holds N = round(c·L) vehicles.
-    #[arg(long, default_value_t = 0.25, value_name = "C", allow_hyphen_values = true, value_parser = number)]
+    #[arg(long, default_value_t = 0.25, value_name = "C", number = real)]
     pub density: f64,
     /// Ring length L, in sites [default: 10000 for commands, 1000 in the explorer, 1000000 for bench].
-    #[arg(long, value_name = "L", allow_hyphen_values = true,
-          value_parser = int_in::<u64>(params::LENGTH))]
+    #[arg(long, value_name = "L", number = params::LENGTH)]
     pub length: Option<u64>,
     /// Time steps simulated before measuring, to reach the steady state (crossings are tracked through them) [default: 10000 for Vmax 1, 20000 above, 0 with --init stationary, 2000 time units for the ASEP; explorer: 300; bench: 100].
-    #[arg(long, value_name = "STEPS", allow_hyphen_values = true,
-          value_parser = int_in::<u64>(params::WARMUP))]
+    #[arg(long, value_name = "STEPS", number = params::WARMUP)]
     pub warmup: Option<u64>,
     /// Seed of the random stream (Xoshiro256++): the same seed gives the same output everywhere.
-    #[arg(long, default_value_t = 1, allow_hyphen_values = true,
-          value_parser = int_in::<u64>(params::SEED))]
+    #[arg(long, default_value_t = 1, number = params::SEED)]
     pub seed: u64,
     /// Initial condition: N random distinct sites or one compact jam (all at rest), or an exact sample of the steady state (Vmax = 1 only; then --warmup 0 gives P(t) unbiased for every headway shorter than the window).
     #[arg(long, value_enum, default_value_t = Init::Random)]
@@ -93,7 +90,7 @@ pub struct SimArgs {
     #[arg(long, value_enum, default_value_t = ModelKind::Ns)]
     pub model: ModelKind,
     /// VDR only: braking probability p0 in [0, 1] of a vehicle at rest at the start of the step [default: 0.5].
-    #[arg(long, value_name = "P0", allow_hyphen_values = true, value_parser = number)]
+    #[arg(long, value_name = "P0", number = real)]
     pub p0: Option<f64>,
 }
 
@@ -130,22 +127,19 @@ impl OutputArgs {
 #[derive(Debug, Clone, Args)]
 pub struct TheoryArgs {
     /// Maximum speed: the closed forms are those of Vmax = 1 only (for larger Vmax, measure with `headway`).
-    #[arg(long, default_value_t = 1, value_name = "V", allow_hyphen_values = true,
-          value_parser = int_in::<u64>(params::VMAX))]
+    #[arg(long, default_value_t = 1, value_name = "V", number = params::VMAX)]
     pub vmax: u64,
     /// Random-braking probability p, in [0, 1).
-    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true, value_parser = number)]
+    #[arg(long, default_value_t = 0.5, number = real)]
     pub p: f64,
     /// Density c, in (0, 1).
-    #[arg(long, default_value_t = 0.25, allow_hyphen_values = true, value_parser = number)]
+    #[arg(long, default_value_t = 0.25, number = real)]
     pub density: f64,
     /// Largest headway tabulated, in time steps.
-    #[arg(long, default_value_t = 100, allow_hyphen_values = true,
-          value_parser = int_in::<u32>(params::TMAX))]
+    #[arg(long, default_value_t = 100, number = params::TMAX)]
     pub tmax: u32,
     /// Also tabulate the exact law of a ring of L sites with N = round(c·L) vehicles (column `ring`).
-    #[arg(long, value_name = "L", allow_hyphen_values = true,
-          value_parser = int_in::<u64>(params::LENGTH))]
+    #[arg(long, value_name = "L", number = params::LENGTH)]
     pub length: Option<u64>,
     #[command(flatten)]
     pub out: OutputArgs,
@@ -156,8 +150,7 @@ pub struct HeadwayArgs {
     #[command(flatten)]
     pub sim: SimArgs,
     /// Time steps measured after the warm-up.
-    #[arg(long, default_value_t = 10_000, allow_hyphen_values = true,
-          value_parser = int_in::<u64>(params::STEPS))]
+    #[arg(long, default_value_t = 10_000, number = params::STEPS)]
     pub steps: u64,
     /// Detector site J (headways of bond J → J+1), or `all` to pool every bond.
     #[arg(
@@ -168,18 +161,16 @@ pub struct HeadwayArgs {
     )]
     pub detector: String,
     /// Largest headway listed, in time steps (longer ones still count in `samples`).
-    #[arg(long, default_value_t = 100, allow_hyphen_values = true,
-          value_parser = int_in::<u32>(params::TMAX))]
+    #[arg(long, default_value_t = 100, number = params::TMAX)]
     pub tmax: u32,
     /// ASEP and --crossing interpolated only: bin width W of the continuous headways, in the time unit shown (steps, or s with --units si); row t holds (t−W, t] [default: 0.1 steps].
-    #[arg(long, value_name = "W", allow_hyphen_values = true, value_parser = number)]
+    #[arg(long, value_name = "W", number = real)]
     pub bin: Option<f64>,
     /// NS and VDR: when a vehicle crosses a bond. `step`: at the end of its step (whole-step headways). `interpolated`: at the time its front passes, moving at constant speed through the step (continuous gross headways, front to front, and net gaps, rear to front, binned by --bin).
     #[arg(long, value_enum, default_value_t = Crossing::Step)]
     pub crossing: Crossing,
     /// Independent rings, run in parallel; estimates pool them and their standard errors come from the spread between them. Replica k's streams derive from (--seed, k) [default: 16].
-    #[arg(long, value_name = "R", allow_hyphen_values = true,
-          value_parser = int_in::<u64>(params::REPLICAS))]
+    #[arg(long, value_name = "R", number = params::REPLICAS)]
     pub replicas: Option<u64>,
     /// Run only the replicas k with k mod N = K (of --replicas R); combine the JSON of all N shards with `ns-tui merge`.
     #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
@@ -195,16 +186,13 @@ pub struct GapsArgs {
     #[command(flatten)]
     pub sim: SimArgs,
     /// Time units measured after the warm-up; every vehicle's gap is counted after each.
-    #[arg(long, default_value_t = 2_000, allow_hyphen_values = true,
-          value_parser = int_in::<u64>(params::STEPS))]
+    #[arg(long, default_value_t = 2_000, number = params::STEPS)]
     pub steps: u64,
     /// Largest gap listed, in empty sites (longer ones still count in `samples`).
-    #[arg(long, default_value_t = 100, allow_hyphen_values = true,
-          value_parser = int_in::<u64>(params::GMAX))]
+    #[arg(long, default_value_t = 100, number = params::GMAX)]
     pub gmax: u64,
     /// Independent rings, run in parallel; errors come from the spread between them [default: 16].
-    #[arg(long, value_name = "R", allow_hyphen_values = true,
-          value_parser = int_in::<u64>(params::REPLICAS))]
+    #[arg(long, value_name = "R", number = params::REPLICAS)]
     pub replicas: Option<u64>,
     #[command(flatten)]
     pub out: OutputArgs,
@@ -226,10 +214,10 @@ pub struct UnitsArgs {
     #[arg(long, value_enum, default_value_t = UnitSystem::Lattice)]
     pub units: UnitSystem,
     /// Metres per site, for --units si [default: 7.5].
-    #[arg(long, value_name = "M", allow_hyphen_values = true, value_parser = number)]
+    #[arg(long, value_name = "M", number = real)]
     pub cell: Option<f64>,
     /// Seconds per time step, for --units si [default: 1].
-    #[arg(long, value_name = "S", allow_hyphen_values = true, value_parser = number)]
+    #[arg(long, value_name = "S", number = real)]
     pub dt: Option<f64>,
 }
 
@@ -259,42 +247,34 @@ pub struct CalibrateArgs {
     #[command(flatten)]
     pub data: DataArgs,
     /// Maximum speed Vmax of the model fitted, in sites per time step.
-    #[arg(long, default_value_t = 1, value_name = "V", allow_hyphen_values = true,
-          value_parser = int_in::<u64>(params::VMAX))]
+    #[arg(long, default_value_t = 1, value_name = "V", number = params::VMAX)]
     pub vmax: u64,
     /// Update rule fitted: ns (Vmax 1: the exact law, eq. 18; above: simulation) or vdr (simulation).
     #[arg(long, value_enum, default_value_t = ModelKind::Ns)]
     pub model: ModelKind,
     /// VDR only: braking probability p0 at rest, held fixed while p and the density are fitted [default: 0.5].
-    #[arg(long, value_name = "P0", allow_hyphen_values = true, value_parser = number)]
+    #[arg(long, value_name = "P0", number = real)]
     pub p0: Option<f64>,
     /// Simulation: ring length L of each replica, in sites (every bond is a detector).
-    #[arg(long, default_value_t = 1000, value_name = "L", allow_hyphen_values = true,
-          value_parser = int_in::<u64>(params::CALIBRATE_LENGTH))]
+    #[arg(long, default_value_t = 1000, value_name = "L", number = params::CALIBRATE_LENGTH)]
     pub length: u64,
     /// Simulation: time steps before measuring, per replica and (p, density) point.
-    #[arg(long, default_value_t = 2000, value_name = "STEPS", allow_hyphen_values = true,
-          value_parser = int_in::<u64>(params::WARMUP))]
+    #[arg(long, default_value_t = 2000, value_name = "STEPS", number = params::WARMUP)]
     pub warmup: u64,
     /// Simulation: independent rings per (p, density) point (their spread gives the simulation's share of the errors).
-    #[arg(long, default_value_t = 4, value_name = "R", allow_hyphen_values = true,
-          value_parser = int_in::<u64>(params::CALIBRATE_REPLICAS))]
+    #[arg(long, default_value_t = 4, value_name = "R", number = params::CALIBRATE_REPLICAS)]
     pub replicas: u64,
     /// Simulation: total vehicle updates to spend, shared equally by the (p, density) points (each runs as many steps as its share allows).
-    #[arg(long, default_value_t = 2_000_000_000, value_name = "UPDATES", allow_hyphen_values = true,
-          value_parser = int_in::<u64>(params::BUDGET))]
+    #[arg(long, default_value_t = 2_000_000_000, value_name = "UPDATES", number = params::BUDGET)]
     pub budget: u64,
     /// Bootstrap resamples of the data for the errors.
-    #[arg(long, default_value_t = 200, value_name = "B", allow_hyphen_values = true,
-          value_parser = int_in::<usize>(params::BOOTSTRAP))]
+    #[arg(long, default_value_t = 200, value_name = "B", number = params::BOOTSTRAP)]
     pub bootstrap: usize,
     /// Block length of the moving-block bootstrap, in headways [default: cube root of the number of headways].
-    #[arg(long, value_name = "N", allow_hyphen_values = true,
-          value_parser = int_in::<usize>(params::BLOCK))]
+    #[arg(long, value_name = "N", number = params::BLOCK)]
     pub block: Option<usize>,
     /// Seed of the simulations and of the bootstrap.
-    #[arg(long, default_value_t = 1, allow_hyphen_values = true,
-          value_parser = int_in::<u64>(params::SEED))]
+    #[arg(long, default_value_t = 1, number = params::SEED)]
     pub seed: u64,
     #[command(flatten)]
     pub units: UnitsArgs,
@@ -319,8 +299,7 @@ pub struct SweepArgs {
     )]
     pub densities: String,
     /// Time steps measured per density after the warm-up.
-    #[arg(long, default_value_t = 10_000, allow_hyphen_values = true,
-          value_parser = int_in::<u64>(params::STEPS))]
+    #[arg(long, default_value_t = 10_000, number = params::STEPS)]
     pub steps: u64,
     /// Detector site J, or `all` to pool every bond.
     #[arg(
@@ -331,8 +310,7 @@ pub struct SweepArgs {
     )]
     pub detector: String,
     /// Independent rings per density (each of --steps steps), run in parallel; standard errors come from their spread.
-    #[arg(long, default_value_t = 4, value_name = "R", allow_hyphen_values = true,
-          value_parser = int_in::<u64>(params::REPLICAS))]
+    #[arg(long, default_value_t = 4, value_name = "R", number = params::REPLICAS)]
     pub replicas: u64,
     /// Run only the jobs j with j mod N = K, where job j = i·R + k is replica k of density i; writes their statistics as JSON, which `ns-tui merge` combines into the sweep's output (in --format).
     #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
@@ -350,12 +328,10 @@ pub struct FiguresArgs {
     #[arg(long)]
     pub quick: bool,
     /// Seed of every run.
-    #[arg(long, default_value_t = 1, allow_hyphen_values = true,
-          value_parser = int_in::<u64>(params::SEED))]
+    #[arg(long, default_value_t = 1, number = params::SEED)]
     pub seed: u64,
     /// Independent rings pooled per point [default: 4; --quick: 2].
-    #[arg(long, value_name = "R", allow_hyphen_values = true,
-          value_parser = int_in::<u64>(params::REPLICAS))]
+    #[arg(long, value_name = "R", number = params::REPLICAS)]
     pub replicas: Option<u64>,
     /// Run only the jobs j with j mod N = K (job j = i·R + k: replica k of point i) and write their statistics to DIR/figures-shard-K-of-N.json; `ns-tui merge … -o DIR` writes the figures (give --units to merge).
     #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
@@ -369,12 +345,10 @@ pub struct BenchArgs {
     #[command(flatten)]
     pub sim: SimArgs,
     /// Time steps per measurement.
-    #[arg(long, default_value_t = 300, allow_hyphen_values = true,
-          value_parser = int_in::<u64>(params::STEPS))]
+    #[arg(long, default_value_t = 300, number = params::STEPS)]
     pub steps: u64,
     /// Repetitions; min, median and max are printed.
-    #[arg(long, default_value_t = 5, allow_hyphen_values = true,
-          value_parser = int_in::<u32>(params::RUNS))]
+    #[arg(long, default_value_t = 5, number = params::RUNS)]
     pub runs: u32,
 }
 
@@ -397,11 +371,10 @@ pub struct RecordArgs {
     )]
     pub size: String,
     /// Frame-rate cap of the recording, in frames per second.
-    #[arg(long, default_value_t = 10, value_name = "N", allow_hyphen_values = true,
-          value_parser = int_in::<u32>(params::FPS))]
+    #[arg(long, default_value_t = 10, value_name = "N", number = params::FPS)]
     pub fps: u32,
     /// Also write the screen at these virtual times, in seconds, as SVG beside the cast (OUT-<T>s.svg): the last frame drawn at or before each.
-    #[arg(long, value_name = "SECS", value_delimiter = ',', allow_hyphen_values = true, value_parser = number)]
+    #[arg(long, value_name = "SECS", value_delimiter = ',', number = real)]
     pub svg_at: Vec<f64>,
     #[command(flatten)]
     pub view: ViewArgs,
@@ -455,8 +428,7 @@ pub struct ExploreArgs {
     #[command(flatten)]
     pub sim: SimArgs,
     /// Frame-rate cap of the display, in frames per second.
-    #[arg(long, default_value_t = 30, value_name = "N", allow_hyphen_values = true,
-          value_parser = int_in::<u32>(params::FPS))]
+    #[arg(long, default_value_t = 30, value_name = "N", number = params::FPS)]
     pub fps: u32,
     #[command(flatten)]
     pub view: ViewArgs,

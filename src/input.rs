@@ -3,19 +3,20 @@
 //!
 //! # Adding an option (the pattern every option follows)
 //!
-//! 1. **One definition, in `cli.rs`.** A numeric option gets
-//!    `allow_hyphen_values = true` and a parser from this module, so that
-//!    `-1` or `-inf` reach a parser that names the option and its range
-//!    instead of clap's "unexpected argument '-1' found". An integer's range
-//!    is a [`ns_tui::params::Limit`] in `params.rs` (every limit lives
-//!    there), and clap's check is the only one: commands do not check again.
+//! 1. **One definition, in `cli.rs`.** A numeric option is declared with
+//!    `number = PARSER` ([`NumberArg::number`]): its parser, and a leading
+//!    `-` let through to it, so that `-1` or `-inf` reach a parser that
+//!    names the option and its range instead of clap's "unexpected argument
+//!    '-1' found". An integer's parser is its [`ns_tui::params::Limit`] in
+//!    `params.rs` (every limit lives there, with the integer type it is read
+//!    as), and clap's check is the only one: commands do not check again. A
+//!    real number's is [`real`].
 //!    ```ignore
 //!    /// Independent replicas.
-//!    #[arg(long, default_value_t = 8, allow_hyphen_values = true,
-//!          value_parser = int_in::<u64>(params::REPLICAS))]
+//!    #[arg(long, default_value_t = 8, number = params::REPLICAS)]
 //!    pub replicas: u64,
 //!    /// Braking probability of a vehicle at rest.
-//!    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true, value_parser = number)]
+//!    #[arg(long, default_value_t = 0.5, number = real)]
 //!    pub p0: f64,
 //!    ```
 //!    clap then reports e.g. `invalid value '-1' for '--replicas <R>': must be
@@ -32,7 +33,7 @@
 //! 4. **A case in `tests/bad_input.rs`**: one line with the arguments and
 //!    the option the message must name.
 
-use ns_tui::params::Limit;
+use clap::builder::{IntoResettable, ValueParser};
 use std::fmt;
 
 /// A value given on the command line (or in a file named there) that cannot
@@ -68,26 +69,24 @@ pub fn is_bad_input(e: &anyhow::Error) -> bool {
         .any(|c| c.is::<BadInput>() || c.is::<ns_tui::params::ParamError>())
 }
 
-/// A clap value parser for an integer option with a fixed range, its
-/// [`Limit`]; any other text (negative, fractional, too large) is refused
-/// with the range.
-pub fn int_in<T>(limit: Limit) -> impl Fn(&str) -> Result<T, String> + Clone + Send + Sync + 'static
-where
-    T: TryFrom<u64> + Clone + Send + Sync + 'static,
-{
-    move |s: &str| {
-        s.trim()
-            .parse::<u64>()
-            .ok()
-            .and_then(|v| limit.check(v).ok())
-            .and_then(|v| T::try_from(v).ok())
-            .ok_or_else(|| limit.expected())
+/// `#[arg(number = PARSER)]`, the declaration of every numeric option (a
+/// clap derive attribute calls the `Arg` method of its name).
+pub trait NumberArg {
+    /// Values parsed by `parser` (a [`ns_tui::params::Limit`] or [`real`]),
+    /// negative ones included: `--p -1` reaches the parser, whose message
+    /// names the option and what it accepts.
+    fn number(self, parser: impl IntoResettable<ValueParser>) -> Self;
+}
+
+impl NumberArg for clap::Arg {
+    fn number(self, parser: impl IntoResettable<ValueParser>) -> Self {
+        self.value_parser(parser).allow_hyphen_values(true)
     }
 }
 
-/// A clap value parser for a real-valued option whose range the library
+/// The clap value parser of a real-valued option whose range the library
 /// checks: any number, including `-1`, `inf` and `NaN`, gets through.
-pub fn number(s: &str) -> Result<f64, String> {
+pub fn real(s: &str) -> Result<f64, String> {
     s.trim()
         .parse::<f64>()
         .map_err(|_| "must be a number (e.g. 0.25)".to_string())
@@ -116,20 +115,28 @@ pub fn printable(s: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ns_tui::params::FPS;
 
+    /// A numeric option takes negative text to its parser, whose message
+    /// names the range.
     #[test]
-    fn integer_ranges_are_named_in_the_message() {
-        let p = int_in::<u32>(ns_tui::params::FPS);
-        assert_eq!(p("30"), Ok(30));
+    fn number_options_name_their_range() {
+        let cmd = clap::Command::new("t")
+            .arg(clap::Arg::new("fps").long("fps").number(FPS))
+            .arg(clap::Arg::new("p").long("p").number(real));
+        let parse = |args: &[&str]| cmd.clone().try_get_matches_from([&["t"], args].concat());
+        let m = parse(&["--fps", "30", "--p", "-inf"]).unwrap();
+        assert_eq!(m.get_one::<u32>("fps"), Some(&30));
+        assert!(m.get_one::<f64>("p").unwrap().is_infinite());
         for bad in ["-1", "0", "241", "1.5", "", "99999999999999999999"] {
-            assert_eq!(
-                p(bad),
-                Err("must be an integer in [1, 240] (frames per second)".into()),
-                "{bad}"
+            let e = parse(&["--fps", bad]).unwrap_err().to_string();
+            assert!(
+                e.contains("must be an integer in [1, 240] (frames per second)"),
+                "{bad}: {e}"
             );
         }
-        assert!(number("-inf").unwrap().is_infinite());
-        assert!(number("x").is_err());
+        let e = parse(&["--p", "-x"]).unwrap_err().to_string();
+        assert!(e.contains("must be a number"), "{e}");
     }
 
     #[test]

@@ -4,10 +4,11 @@
 //! [`TheoryPoint`]), which cannot hold a value outside its documented range,
 //! so the engine, the measurements and the theory never need to re-check (or
 //! panic on) their inputs. Every limit of an option lives here too: the
-//! command line's parsers take their ranges from the [`Limit`]s below, so a
-//! range is written once and clap's message and the library's agree.
+//! command line's integer parsers are the [`Limit`]s below, so a range is
+//! written once and clap's message and the library's agree.
 
 use serde::{Deserialize, Serialize};
+use std::marker::PhantomData;
 use thiserror::Error;
 
 /// Largest supported maximum speed (sites per time step).
@@ -37,27 +38,31 @@ pub const DEFAULT_BIN: f64 = 0.1;
 /// Largest side of `record --size` (columns or rows).
 pub const MAX_RECORD_SIDE: u16 = 1000;
 
-/// The range of an integer option and its unit: one definition, shared by
-/// the command line's parser (`input::int_in`) and by the library's checks
+/// The range of an integer option, its unit, and the integer type `T` it is
+/// read as: one definition, shared by the command line (a `Limit` is the
+/// option's clap value parser) and by the library's checks
 /// ([`Limit::check`]), so both say the same.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Limit {
+pub struct Limit<T = u64> {
     /// The option, as the command line spells it.
     pub flag: &'static str,
     pub min: u64,
     pub max: u64,
     /// What the value counts, for messages ("time steps").
     pub unit: &'static str,
+    read_as: PhantomData<fn() -> T>,
 }
 
-impl Limit {
-    /// The range `[min, max]` of the option `flag`, counting `unit`.
-    pub const fn new(flag: &'static str, min: u64, max: u64, unit: &'static str) -> Limit {
+impl<T> Limit<T> {
+    /// The range `[min, max]` of the option `flag`, counting `unit` (`max`
+    /// fits in `T`).
+    pub const fn new(flag: &'static str, min: u64, max: u64, unit: &'static str) -> Limit<T> {
         Limit {
             flag,
             min,
             max,
             unit,
+            read_as: PhantomData,
         }
     }
 
@@ -70,16 +75,47 @@ impl Limit {
         )
     }
 
-    /// `v` if it is in range, else an error naming the option and the range.
-    pub fn check(self, v: u64) -> Result<u64, ParamError> {
-        if (self.min..=self.max).contains(&v) {
-            Ok(v)
-        } else {
-            Err(ParamError::Integer {
-                limit: self,
+    /// `v` as a `T` if it is in range, else an error naming the option and
+    /// the range.
+    pub fn check(self, v: u64) -> Result<T, ParamError>
+    where
+        T: TryFrom<u64>,
+    {
+        match T::try_from(v) {
+            Ok(t) if (self.min..=self.max).contains(&v) => Ok(t),
+            _ => Err(ParamError::Integer {
+                limit: Limit::new(self.flag, self.min, self.max, self.unit),
                 got: v,
-            })
+            }),
         }
+    }
+}
+
+/// A `Limit` parses its option's text: any text that is not an integer in
+/// range (negative, fractional, too large) is refused with the range, as
+/// `invalid value '-1' for '--replicas <R>': must be an integer in
+/// [1, 100000] (independent rings)`.
+impl<T> clap::builder::TypedValueParser for Limit<T>
+where
+    T: TryFrom<u64> + Copy + Send + Sync + 'static,
+{
+    type Value = T;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<T, clap::Error> {
+        let limit = *self;
+        let parse = move |s: &str| {
+            s.trim()
+                .parse::<u64>()
+                .ok()
+                .and_then(|v| limit.check(v).ok())
+                .ok_or_else(|| limit.expected())
+        };
+        parse.parse_ref(cmd, arg, value)
     }
 }
 
@@ -92,15 +128,15 @@ pub const STEPS: Limit = Limit::new("--steps", 1, MAX_STEPS, "time steps");
 /// `--warmup` (time steps before measuring; 0 is allowed).
 pub const WARMUP: Limit = Limit::new("--warmup", 0, MAX_STEPS, "time steps");
 /// `--tmax` (largest headway listed).
-pub const TMAX: Limit = Limit::new("--tmax", 1, MAX_TMAX, "time steps");
+pub const TMAX: Limit<u32> = Limit::new("--tmax", 1, MAX_TMAX, "time steps");
 /// `gaps --gmax` (largest gap listed).
 pub const GMAX: Limit = Limit::new("--gmax", 1, MAX_TMAX, "empty sites");
 /// `--replicas`.
 pub const REPLICAS: Limit = Limit::new("--replicas", 1, MAX_REPLICAS, "independent rings");
 /// `--fps`.
-pub const FPS: Limit = Limit::new("--fps", 1, MAX_FPS, "frames per second");
+pub const FPS: Limit<u32> = Limit::new("--fps", 1, MAX_FPS, "frames per second");
 /// `bench --runs`.
-pub const RUNS: Limit = Limit::new("--runs", 1, MAX_RUNS, "repetitions");
+pub const RUNS: Limit<u32> = Limit::new("--runs", 1, MAX_RUNS, "repetitions");
 /// `--seed`: any unsigned 64-bit integer.
 pub const SEED: Limit = Limit::new("--seed", 0, u64::MAX, "any unsigned 64-bit integer");
 /// `calibrate --length`: each simulated ring (every bond a detector).
@@ -111,9 +147,9 @@ pub const CALIBRATE_REPLICAS: Limit = Limit::new("--replicas", 2, 64, "independe
 /// `calibrate --budget`.
 pub const BUDGET: Limit = Limit::new("--budget", 1_000_000, 1 << 50, "vehicle updates");
 /// `calibrate --bootstrap`.
-pub const BOOTSTRAP: Limit = Limit::new("--bootstrap", 20, 100_000, "resamples");
+pub const BOOTSTRAP: Limit<usize> = Limit::new("--bootstrap", 20, 100_000, "resamples");
 /// `calibrate --block`.
-pub const BLOCK: Limit = Limit::new("--block", 1, 1 << 30, "headways");
+pub const BLOCK: Limit<usize> = Limit::new("--block", 1, 1 << 30, "headways");
 
 /// A parameter outside its valid range. The message names the parameter (as
 /// its command-line flag) and the range, so it can be shown to a user as is.
@@ -670,6 +706,12 @@ mod tests {
         assert_eq!(STEPS.check(MAX_STEPS), Ok(MAX_STEPS));
         assert!(STEPS.check(MAX_STEPS + 1).is_err() && STEPS.check(0).is_err());
         assert_eq!(WARMUP.check(0), Ok(0));
+        // The options read as narrower integers take their whole range.
+        assert_eq!(TMAX.check(MAX_TMAX), Ok(MAX_TMAX as u32));
+        assert_eq!(FPS.check(MAX_FPS), Ok(MAX_FPS as u32));
+        assert_eq!(RUNS.check(MAX_RUNS), Ok(MAX_RUNS as u32));
+        assert_eq!(BOOTSTRAP.check(BOOTSTRAP.max), Ok(BOOTSTRAP.max as usize));
+        assert_eq!(BLOCK.check(BLOCK.max), Ok(BLOCK.max as usize));
         let e = SimParams::new(1, 0.5, 0.5, LENGTH_LIMIT + 1, 1, Init::Random).unwrap_err();
         assert_eq!(
             e,

@@ -1,6 +1,6 @@
-use super::shard::{Expect, check_jobs, check_replica};
-use super::shard::{Read, bad, complete, parse, same_as_written, same_run};
-use super::{memory, progress};
+use super::memory;
+use super::shard::{Expect, PointJobs, PointShards, Read, bad, ensure, parse};
+use super::shard::{same_as_written, same_run};
 use crate::cli::FiguresArgs;
 use crate::input::BadInput;
 use anyhow::Context;
@@ -66,12 +66,27 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// Jobs j = i·R + k: replica k of point i.
-    fn jobs(&self) -> u64 {
-        self.points.len() as u64 * self.replicas
+    fn wire(&self) -> FiguresParamsWire {
+        FiguresParamsWire {
+            version: FORMAT_VERSION,
+            quick: self.quick,
+            seed: self.seed,
+            replicas: self.replicas,
+            shard: self.shard.map(|s| s.to_string()).unwrap_or_default(),
+        }
     }
-    fn job(&self, j: u64) -> (usize, u64) {
-        ((j / self.replicas) as usize, j % self.replicas)
+}
+
+/// A point per (Vmax, density), every bond a detector.
+impl PointJobs for Plan {
+    fn replicas(&self) -> u64 {
+        self.replicas
+    }
+    fn points(&self) -> usize {
+        self.points.len()
+    }
+    fn shard(&self) -> Option<Shard> {
+        self.shard
     }
     fn expect(&self, i: usize) -> Expect<'_> {
         Expect {
@@ -82,14 +97,9 @@ impl Plan {
             bins: None,
         }
     }
-    fn wire(&self) -> FiguresParamsWire {
-        FiguresParamsWire {
-            version: FORMAT_VERSION,
-            quick: self.quick,
-            seed: self.seed,
-            replicas: self.replicas,
-            shard: self.shard.map(|s| s.to_string()).unwrap_or_default(),
-        }
+    fn run(&self, i: usize, k: u64) -> ReplicaStats {
+        let (warmup, steps) = (self.size.warmup, self.size.steps);
+        Run::replica(&self.points[i].1, k, warmup, steps, DetectorMode::All).stats()
     }
 }
 
@@ -175,9 +185,7 @@ pub fn figures(args: &FiguresArgs) -> anyhow::Result<()> {
         .map(|s| dir.join(format!("figures-shard-{}-of-{}.json", s.k, s.n)));
     ns_tui::report::check_writable(shard_path.as_deref().unwrap_or(&dir.join("fig1a.csv")))
         .with_context(|| format!("--out {}", dir.display()))?;
-    let jobs: Vec<u64> = (0..plan.jobs())
-        .filter(|&j| plan.shard.is_none_or(|s| s.holds(j)))
-        .collect();
+    let jobs = plan.my_jobs();
     // Every point's replicas are kept to the end: counts up to the longest
     // headway watched.
     let entries = (plan.size.warmup + plan.size.steps).min(HIST_CAP as u64);
@@ -200,32 +208,7 @@ pub fn figures(args: &FiguresArgs) -> anyhow::Result<()> {
         ),
         "use fewer --replicas, or shards: --shard K/N",
     )?;
-    let bar = progress(jobs.len() as u64, "figures");
-    let stats = super::par_map_by_cost(
-        &jobs,
-        |&j| {
-            let p = &plan.points[plan.job(j).0].1;
-            p.vehicles() as u64 * p.vmax() as u64
-        },
-        |&j| {
-            let (i, k) = plan.job(j);
-            let s = Run::replica(
-                &plan.points[i].1,
-                k,
-                plan.size.warmup,
-                plan.size.steps,
-                DetectorMode::All,
-            )
-            .stats();
-            bar.inc(1);
-            s
-        },
-    );
-    bar.finish_and_clear();
-    let mut per_point: Vec<Vec<ReplicaStats>> = vec![Vec::new(); plan.points.len()];
-    for (&j, s) in jobs.iter().zip(stats) {
-        per_point[plan.job(j).0].push(s);
-    }
+    let per_point = plan.run_jobs(&jobs, "figures");
     match shard_path {
         Some(path) => {
             let file = ShardFile {
@@ -277,9 +260,7 @@ pub fn merge_shards(reads: &[Read], output: Option<&Path>, units: Units) -> anyh
     check_dir(dir, "-o")?;
     ns_tui::report::check_writable(&dir.join("fig1a.csv"))
         .with_context(|| format!("-o {}", dir.display()))?;
-    let mut first: Option<(String, Plan)> = None;
-    let mut parts = Vec::new();
-    let mut per_point: Vec<Vec<ReplicaStats>> = Vec::new();
+    let mut shards = PointShards::new();
     for r in reads {
         let file: ShardFile = parse(r)?;
         let w = &file.params;
@@ -291,75 +272,38 @@ pub fn merge_shards(reads: &[Read], output: Option<&Path>, units: Units) -> anyh
         })?;
         same_as_written(&r.name, w, &plan.wire())?;
         let shard = plan.shard.expect("parsed from params.shard");
-        if file.points.len() != plan.points.len() {
-            return Err(bad(
-                &r.name,
-                format_args!(
-                    "{} points, not the {} of the figures",
-                    file.points.len(),
-                    plan.points.len()
-                ),
+        let points = &file.points;
+        ensure(&r.name, points.len() == plan.points.len(), || {
+            format!(
+                "{} points, not the {} of the figures",
+                points.len(),
+                plan.points.len()
             )
-            .into());
-        }
-        let mut jobs = Vec::new();
-        for (i, pt) in file.points.iter().enumerate() {
+        })?;
+        let planned = |i: usize, pt: &ShardPoint| {
             let ((vmax, _), p) = &plan.points[i];
-            if pt.vmax != *vmax || pt.density.to_bits() != p.density().to_bits() {
-                return Err(bad(
-                    &r.name,
-                    format_args!(
-                        "point {i} is Vmax {} at density {:?}, not Vmax {vmax} at {:?}",
-                        pt.vmax,
-                        pt.density,
-                        p.density()
-                    ),
+            let same = pt.vmax == *vmax && pt.density.to_bits() == p.density().to_bits();
+            ensure(&r.name, same, || {
+                format!(
+                    "point {i} is Vmax {} at density {:?}, not Vmax {vmax} at {:?}",
+                    pt.vmax,
+                    pt.density,
+                    p.density()
                 )
-                .into());
-            }
-            let expect = plan.expect(i);
-            for s in &pt.replica_data {
-                if s.replica >= plan.replicas {
-                    return Err(bad(
-                        &r.name,
-                        format_args!(
-                            "point {i}: replica {} is beyond params.replicas = {}",
-                            s.replica, plan.replicas
-                        ),
-                    )
-                    .into());
-                }
-                check_replica(&expect, s).map_err(|m| {
-                    bad(
-                        &r.name,
-                        format_args!("point {i}, replica {}: {m}", s.replica),
-                    )
-                })?;
-                jobs.push(i as u64 * plan.replicas + s.replica);
-            }
-        }
-        check_jobs(&jobs, plan.jobs(), Some(shard), "job").map_err(|m| bad(&r.name, m))?;
+            })
+        };
+        let replicas = points.iter().enumerate().map(|(i, pt)| {
+            planned(i, pt)?;
+            Ok((format!("point {i}"), &pt.replica_data[..]))
+        });
+        plan.check_replicas(&r.name, replicas, shard)?;
         plan.shard = None;
-        match &first {
-            None => {
-                per_point = vec![Vec::new(); plan.points.len()];
-                first = Some((r.name.clone(), plan));
-            }
-            Some((f0, p0)) => {
-                let mut a = p0.wire();
-                let mut b = plan.wire();
-                a.shard.clear();
-                b.shard.clear();
-                same_run(&r.name, f0, &a, &b)?;
-            }
-        }
-        parts.push((shard, r.name.clone()));
-        for (i, pt) in file.points.into_iter().enumerate() {
-            per_point[i].extend(pt.replica_data);
-        }
+        let per_point = file.points.into_iter().map(|pt| pt.replica_data);
+        shards.add(&r.name, plan, shard, per_point, |f0, p0, plan| {
+            same_run(&r.name, f0, &p0.wire(), &plan.wire())
+        })?;
     }
-    complete(&parts)?;
-    let (_, plan) = first.expect("at least one file");
+    let (_, plan, per_point) = shards.finish()?;
     write_figures(&plan, per_point, dir, units)
 }
 

@@ -41,7 +41,7 @@ pub fn plan(args: &HeadwayArgs) -> Result<Plan, BadInput> {
     // clap checks these on the command line; `merge` builds the arguments
     // from a file's params, so the ranges are checked here as well.
     let steps = STEPS.check(args.steps)?;
-    let tmax = TMAX.check(args.tmax as u64)? as u32;
+    let tmax = TMAX.check(args.tmax.into())?;
     let mode = DetectorMode::parse(&args.detector, params.length())?;
     if args.crossing == Crossing::Interpolated && params.model().is_continuous() {
         return Err(BadInput::new(

@@ -4,7 +4,9 @@
 //! parameters can write, with checked arithmetic, so no file can make the
 //! pooled estimates wrap, divide by zero or allocate without bound. Also the
 //! helpers every kind of merge shares: reading a file (bounded), one-line
-//! errors naming it, and the completeness of a set of shards.
+//! errors naming it, and the completeness of a set of shards; and the
+//! (point, replica) jobs of `sweep` and `figures` ([`PointJobs`]), which
+//! their shards split: running them, checking a file's, adding files up.
 
 use crate::input::{BadInput, printable};
 use ns_tui::measure::{DetectorMode, HIST_CAP, ReplicaStats};
@@ -200,6 +202,153 @@ pub fn check_jobs(
     Ok(())
 }
 
+/// A run of (point, replica) jobs j = i·R + k, replica k of point i: what
+/// `sweep` (a point per density) and `figures` (a point per (Vmax,
+/// density)) run, split into shards and merge.
+pub trait PointJobs: Sync {
+    /// Replicas R of every point.
+    fn replicas(&self) -> u64;
+    /// How many points.
+    fn points(&self) -> usize;
+    /// The jobs this run does: all of them, or a shard's.
+    fn shard(&self) -> Option<Shard>;
+    /// The run that point `i`'s replicas come from.
+    fn expect(&self, i: usize) -> Expect<'_>;
+    /// Runs replica `k` of point `i`.
+    fn run(&self, i: usize, k: u64) -> ReplicaStats;
+
+    /// Jobs of the whole run.
+    fn jobs(&self) -> u64 {
+        self.points() as u64 * self.replicas()
+    }
+
+    /// (point, replica) of job `j`.
+    fn job(&self, j: u64) -> (usize, u64) {
+        let r = self.replicas();
+        ((j / r) as usize, j % r)
+    }
+
+    /// The jobs this run (or shard) does, in order.
+    fn my_jobs(&self) -> Vec<u64> {
+        let shard = self.shard();
+        (0..self.jobs())
+            .filter(|&j| shard.is_none_or(|s| s.holds(j)))
+            .collect()
+    }
+
+    /// Runs `jobs` in parallel, the costliest (vehicles × Vmax) first, with
+    /// a progress bar named `what`: per point, its jobs' statistics in job
+    /// order.
+    fn run_jobs(&self, jobs: &[u64], what: &str) -> Vec<Vec<ReplicaStats>> {
+        let bar = super::progress(jobs.len() as u64, what);
+        let stats = super::par_map_by_cost(
+            jobs,
+            |&j| {
+                let p = self.expect(self.job(j).0).sim;
+                p.vehicles() as u64 * p.vmax() as u64
+            },
+            |&j| {
+                let (i, k) = self.job(j);
+                let s = self.run(i, k);
+                bar.inc(1);
+                s
+            },
+        );
+        bar.finish_and_clear();
+        let mut per_point = vec![Vec::new(); self.points()];
+        for (&j, s) in jobs.iter().zip(stats) {
+            per_point[self.job(j).0].push(s);
+        }
+        per_point
+    }
+
+    /// Refuses a shard file of this run unless its replicas are right:
+    /// `points` gives per point how messages name it and its replicas, or
+    /// why the file's point is not the run's (checked in turn, point by
+    /// point). Each replica is one of the R of its point and consistent
+    /// with its run, and together they are exactly the jobs of `shard`.
+    fn check_replicas<'a>(
+        &self,
+        file: &str,
+        points: impl IntoIterator<Item = Result<(String, &'a [ReplicaStats]), BadInput>>,
+        shard: Shard,
+    ) -> Result<(), BadInput> {
+        let replicas = self.replicas();
+        let mut held = Vec::new();
+        for (i, point) in points.into_iter().enumerate() {
+            let (point, data) = point?;
+            let expect = self.expect(i);
+            for s in data {
+                ensure(file, s.replica < replicas, || {
+                    format!(
+                        "{point}: replica {} is beyond params.replicas = {replicas}",
+                        s.replica
+                    )
+                })?;
+                check_replica(&expect, s)
+                    .map_err(|m| bad(file, format_args!("{point}, replica {}: {m}", s.replica)))?;
+                held.push(i as u64 * replicas + s.replica);
+            }
+        }
+        check_jobs(&held, self.jobs(), Some(shard), "job").map_err(|m| bad(file, m))
+    }
+}
+
+/// The shard files of one (point, replica) run, added one by one once each
+/// is checked: the first file's plan, which every other must match, each
+/// file's shard, and per point the replicas of all files.
+pub struct PointShards<P> {
+    first: Option<(String, P)>,
+    parts: Vec<(Shard, String)>,
+    per_point: Vec<Vec<ReplicaStats>>,
+}
+
+impl<P> PointShards<P> {
+    pub fn new() -> Self {
+        PointShards {
+            first: None,
+            parts: Vec::new(),
+            per_point: Vec::new(),
+        }
+    }
+
+    /// Adds `file`, shard `shard` of the run `plan` (its shard unset), with
+    /// per point its replicas; `same(first file, its plan, plan)` refuses a
+    /// plan that is not the first file's.
+    pub fn add(
+        &mut self,
+        file: &str,
+        plan: P,
+        shard: Shard,
+        per_point: impl IntoIterator<Item = Vec<ReplicaStats>>,
+        same: impl FnOnce(&str, &P, &P) -> Result<(), BadInput>,
+    ) -> Result<(), BadInput> {
+        match &self.first {
+            None => {
+                self.per_point = per_point.into_iter().collect();
+                self.first = Some((file.to_string(), plan));
+            }
+            Some((f0, p0)) => {
+                same(f0, p0, &plan)?;
+                // Equal plans have equal points.
+                for (all, these) in self.per_point.iter_mut().zip(per_point) {
+                    all.extend(these);
+                }
+            }
+        }
+        self.parts.push((shard, file.to_string()));
+        Ok(())
+    }
+
+    /// The whole run, if every shard is there once: the first file, its
+    /// plan, and per point the replicas of all files.
+    pub fn finish(self) -> Result<(String, P, Vec<Vec<ReplicaStats>>), BadInput> {
+        complete(&self.parts)?;
+        let (f0, plan) = self.first.expect("at least one file");
+        Ok((f0, plan, self.per_point))
+    }
+}
+
 /// Shards `0..n` not among `have` (by K), and those given twice, as a
 /// message naming them, or `None` when every shard is there once.
 pub fn missing_or_twice(n: u64, have: &[(Shard, String)]) -> Option<String> {
@@ -262,6 +411,15 @@ pub struct Read {
 /// `file: message` as bad input (exit 2).
 pub fn bad(file: &str, msg: impl std::fmt::Display) -> BadInput {
     BadInput::new(printable(&format!("{file}: {msg}")))
+}
+
+/// Refuses `file` with `message()` unless `ok`.
+pub fn ensure(file: &str, ok: bool, message: impl FnOnce() -> String) -> Result<(), BadInput> {
+    if ok {
+        Ok(())
+    } else {
+        Err(bad(file, message()))
+    }
 }
 
 /// The file's typed content, or a message naming the file and the place.

@@ -1,13 +1,14 @@
-use super::shard::{Expect, check_jobs, check_replica};
-use super::shard::{Read, bad, complete, parse, same_as_written, same_run};
-use super::{default_warmup, measured_params, memory, progress};
+use super::shard::{Expect, PointJobs, PointShards, Read, bad, ensure, parse};
+use super::shard::{same_as_written, same_run};
+use super::{default_warmup, measured_params, memory};
 use crate::cli::{OutputArgs, SimArgs, SweepArgs};
 use crate::input::{BadInput, show};
 use anyhow::Context;
 use ns_tui::measure::{
     AsepRun, ContinuousSummary, DetectorMode, HIST_CAP, Pool, ReplicaStats, Run, Summary,
 };
-use ns_tui::params::{DEFAULT_BIN, ParamError, REPLICAS, STEPS, SimParams, WARMUP, parse_shard};
+use ns_tui::params::parse_shard;
+use ns_tui::params::{DEFAULT_BIN, ParamError, REPLICAS, STEPS, Shard, SimParams, WARMUP};
 use ns_tui::report::{Format, SWEEP_SHARD, SweepParams, SweepParamsWire, csv};
 use ns_tui::theory::headway::most_probable_eq18;
 use ns_tui::theory::{Curve, exact_ring_flow_for, has_curve};
@@ -141,20 +142,6 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// Jobs of the whole sweep: j = i·R + k for density i, replica k.
-    pub fn jobs(&self) -> u64 {
-        self.runs.len() as u64 * self.params.replicas
-    }
-    /// (density, replica) of job `j`.
-    pub fn job(&self, j: u64) -> (usize, u64) {
-        let r = self.params.replicas;
-        ((j / r) as usize, j % r)
-    }
-    /// The jobs this run (or shard) does, in order.
-    pub fn my_jobs(&self) -> impl Iterator<Item = u64> + '_ {
-        let shard = self.params.shard;
-        (0..self.jobs()).filter(move |&j| shard.is_none_or(|s| s.holds(j)))
-    }
     /// ASEP: the bins of density `i`'s detector.
     pub fn bins(&self, i: usize) -> Option<(f64, usize)> {
         self.runs[i]
@@ -163,8 +150,20 @@ impl Plan {
             .is_continuous()
             .then(|| (DEFAULT_BIN, (ASEP_TMAX / DEFAULT_BIN).round() as usize))
     }
-    /// What one replica of density `i` must look like.
-    pub fn expect(&self, i: usize) -> Expect<'_> {
+}
+
+/// A point per density.
+impl PointJobs for Plan {
+    fn replicas(&self) -> u64 {
+        self.params.replicas
+    }
+    fn points(&self) -> usize {
+        self.runs.len()
+    }
+    fn shard(&self) -> Option<Shard> {
+        self.params.shard
+    }
+    fn expect(&self, i: usize) -> Expect<'_> {
         Expect {
             sim: &self.runs[i].0,
             warmup: self.params.warmup,
@@ -173,9 +172,7 @@ impl Plan {
             bins: self.bins(i),
         }
     }
-    /// Job `j`'s run.
-    fn run(&self, j: u64) -> ReplicaStats {
-        let (i, k) = self.job(j);
+    fn run(&self, i: usize, k: u64) -> ReplicaStats {
         let (params, mode) = &self.runs[i];
         let (warmup, steps) = (self.params.warmup, self.params.steps);
         match self.bins(i) {
@@ -292,25 +289,8 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     if let Some(path) = &args.out.output {
         ns_tui::report::check_writable(path).context("--output")?;
     }
-    let jobs: Vec<u64> = plan.my_jobs().collect();
-    let bar = progress(jobs.len() as u64, "sweep");
-    let results = super::par_map_by_cost(
-        &jobs,
-        |&j| {
-            let p = &plan.runs[plan.job(j).0].0;
-            p.vehicles() as u64 * p.vmax() as u64
-        },
-        |&j| {
-            let s = plan.run(j);
-            bar.inc(1);
-            s
-        },
-    );
-    bar.finish_and_clear();
-    let mut per_point: Vec<Vec<ReplicaStats>> = vec![Vec::new(); plan.runs.len()];
-    for (&j, s) in jobs.iter().zip(results) {
-        per_point[plan.job(j).0].push(s);
-    }
+    let jobs = plan.my_jobs();
+    let per_point = plan.run_jobs(&jobs, "sweep");
     let text = match plan.params.shard {
         Some(_) => {
             let file = ShardFile {
@@ -439,9 +419,7 @@ pub fn merge_shards(
     format: Option<Format>,
     units: ns_tui::units::Units,
 ) -> anyhow::Result<()> {
-    let mut first: Option<(String, Plan)> = None;
-    let mut parts = Vec::new();
-    let mut per_point: Vec<Vec<ReplicaStats>> = Vec::new();
+    let mut shards = PointShards::new();
     for r in reads {
         let file: ShardFile<SweepParamsWire> = parse(r)?;
         let mut plan = plan(&args_of(&file.params, file.output))
@@ -451,79 +429,38 @@ pub fn merge_shards(
             .params
             .shard
             .ok_or_else(|| bad(&r.name, "a sweep shard without params.shard"))?;
-        if file.points.len() != plan.runs.len() {
-            return Err(bad(
-                &r.name,
-                format_args!(
-                    "{} points for {} densities",
-                    file.points.len(),
-                    plan.runs.len()
-                ),
-            )
-            .into());
-        }
-        let mut jobs = Vec::new();
-        for (i, pt) in file.points.iter().enumerate() {
-            if pt.density.to_bits() != plan.params.densities[i].to_bits() {
-                return Err(bad(
-                    &r.name,
-                    format_args!(
-                        "point {i} has density {:?}, not params.densities[{i}] = {:?}",
-                        pt.density, plan.params.densities[i]
-                    ),
-                )
-                .into());
-            }
-            let expect = plan.expect(i);
-            for s in &pt.replica_data {
-                if s.replica >= plan.params.replicas {
-                    return Err(bad(
-                        &r.name,
-                        format_args!(
-                            "density {:?}: replica {} is beyond params.replicas = {}",
-                            pt.density, s.replica, plan.params.replicas
-                        ),
-                    )
-                    .into());
-                }
-                check_replica(&expect, s).map_err(|m| {
-                    bad(
-                        &r.name,
-                        format_args!("density {:?}, replica {}: {m}", pt.density, s.replica),
+        let (points, densities) = (&file.points, &plan.params.densities);
+        ensure(&r.name, points.len() == densities.len(), || {
+            format!("{} points for {} densities", points.len(), densities.len())
+        })?;
+        let replicas = points
+            .iter()
+            .zip(densities)
+            .enumerate()
+            .map(|(i, (pt, c))| {
+                ensure(&r.name, pt.density.to_bits() == c.to_bits(), || {
+                    format!(
+                        "point {i} has density {:?}, not params.densities[{i}] = {c:?}",
+                        pt.density
                     )
                 })?;
-                jobs.push(i as u64 * plan.params.replicas + s.replica);
-            }
-        }
-        check_jobs(&jobs, plan.jobs(), Some(shard), "job").map_err(|m| bad(&r.name, m))?;
+                Ok((format!("density {:?}", pt.density), &pt.replica_data[..]))
+            });
+        plan.check_replicas(&r.name, replicas, shard)?;
         plan.params.shard = None;
-        match &first {
-            None => {
-                per_point = vec![Vec::new(); plan.runs.len()];
-                first = Some((r.name.clone(), plan));
-            }
-            Some((f0, p0)) => {
-                same_run(&r.name, f0, &p0.params, &plan.params)?;
-                if p0.format != plan.format {
-                    return Err(bad(
-                        &r.name,
-                        format_args!(
-                            "output {}, not {} as in {f0}",
-                            plan.format.name(),
-                            p0.format.name()
-                        ),
-                    )
-                    .into());
-                }
-            }
-        }
-        parts.push((shard, r.name.clone()));
-        for (i, pt) in file.points.into_iter().enumerate() {
-            per_point[i].extend(pt.replica_data);
-        }
+        let per_point = file.points.into_iter().map(|pt| pt.replica_data);
+        shards.add(&r.name, plan, shard, per_point, |f0, p0, plan| {
+            same_run(&r.name, f0, &p0.params, &plan.params)?;
+            ensure(&r.name, p0.format == plan.format, || {
+                format!(
+                    "output {}, not {} as in {f0}",
+                    plan.format.name(),
+                    p0.format.name()
+                )
+            })
+        })?;
     }
-    complete(&parts)?;
-    let (f0, plan) = first.expect("at least one file");
+    let (f0, plan, per_point) = shards.finish()?;
     if let Some(f) = format.filter(|&f| f != plan.format) {
         return Err(crate::input::BadInput::new(format!(
             "--format {}: the sweep shards ({f0}, …) were run for --format {}, the encoding they merge into (rerun the shards to change it)",
