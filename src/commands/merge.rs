@@ -15,7 +15,7 @@ use super::shard::{
     self, Kind, MAX_SHARD_BYTES, PARSED_PER_TEXT_BYTE, Read, bad, complete, cut, parse,
     same_as_written, same_run,
 };
-use crate::cli::{DataArgs, HeadwayArgs, MergeArgs, OutputArgs, SimArgs};
+use crate::cli::{DataArgs, HeadwayArgs, MergeArgs, OutputArgs};
 use crate::input::{BadInput, printable};
 use ns_tui::measure::Crossing;
 use ns_tui::measure::{Pool, ReplicaStats};
@@ -135,17 +135,7 @@ pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
 /// through `headway`'s own validation.
 fn headway_args(w: &ReportParamsWire) -> HeadwayArgs {
     HeadwayArgs {
-        sim: SimArgs {
-            vmax: w.vmax,
-            p: w.p,
-            density: w.density,
-            length: Some(w.length),
-            warmup: Some(w.warmup),
-            seed: w.seed,
-            init: w.init,
-            model: w.model,
-            p0: w.p0,
-        },
+        sim: super::shard::sim_args_of!(w, density: w.density),
         steps: w.steps,
         detector: w.detector.clone(),
         tmax: w.tmax,

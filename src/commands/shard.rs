@@ -507,6 +507,27 @@ pub fn complete(parts: &[(Shard, String)]) -> Result<(), BadInput> {
     }
 }
 
+/// The [`SimArgs`](crate::cli::SimArgs) a shard's wire params stand for
+/// (`ReportParamsWire`, `SweepParamsWire`: both name the simulation's keys
+/// alike), with the density given (a sweep's params have a list instead).
+/// What `merge` sends back through the command's own validation.
+macro_rules! sim_args_of {
+    ($w:expr, density: $density:expr) => {
+        crate::cli::SimArgs {
+            vmax: $w.vmax,
+            p: $w.p,
+            density: $density,
+            length: Some($w.length),
+            warmup: Some($w.warmup),
+            seed: $w.seed,
+            init: $w.init,
+            model: $w.model,
+            p0: $w.p0,
+        }
+    };
+}
+pub(crate) use sim_args_of;
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,7 +1,7 @@
 use super::shard::{Expect, PointJobs, PointShards, Read, bad, ensure, parse};
 use super::shard::{same_as_written, same_run};
 use super::{default_warmup, measured_params, memory};
-use crate::cli::{OutputArgs, SimArgs, SweepArgs};
+use crate::cli::{OutputArgs, SweepArgs};
 use crate::input::{BadInput, show};
 use anyhow::Context;
 use ns_tui::measure::{
@@ -380,17 +380,8 @@ fn report(plan: &Plan, per_point: Vec<Vec<ReplicaStats>>) -> anyhow::Result<Stri
 /// The options a sweep shard's params stand for.
 fn args_of(w: &SweepParamsWire, format: Format) -> SweepArgs {
     SweepArgs {
-        sim: SimArgs {
-            vmax: w.vmax,
-            p: w.p,
-            density: 0.25,
-            length: Some(w.length),
-            warmup: Some(w.warmup),
-            seed: w.seed,
-            init: w.init,
-            model: w.model,
-            p0: w.p0,
-        },
+        // The shared --density is unused by a sweep: its densities follow.
+        sim: super::shard::sim_args_of!(w, density: 0.25),
         // Rust writes each f64 as the shortest text that reads back as it.
         densities: w
             .densities
