@@ -81,29 +81,41 @@ impl ReportParams {
     }
 }
 
-impl From<ReportParams> for ReportParamsWire {
-    fn from(p: ReportParams) -> ReportParamsWire {
-        let s = &p.sim;
-        ReportParamsWire {
+/// A wire form of the parameters `$p` of a measurement (a
+/// [`ReportParams`] or a [`SweepParams`]): the keys both have, from its
+/// simulation, protocol and shard, and the keys `$rest` of its own. The
+/// keys are written in the order of the wire struct, not of this literal.
+macro_rules! wire {
+    ($wire:ident of $p:expr, { $($rest:tt)* }) => {{
+        let (p, s) = (&$p, &$p.sim);
+        $wire {
             version: FORMAT_VERSION,
             vmax: s.vmax() as u64,
             p: s.p(),
-            density: s.realised_density(),
             length: s.length() as u64,
-            vehicles: s.vehicles() as u64,
             seed: s.seed(),
             init: s.init(),
             model: s.model().kind(),
             p0: s.model().p0(),
-            bin: p.bin,
-            crossing: p.crossing,
             warmup: p.warmup,
             steps: p.steps,
             detector: p.detector.arg(),
-            tmax: p.tmax,
             replicas: p.replicas,
-            shard: p.shard.map(|s| s.to_string()),
+            shard: p.shard.map(|k| k.to_string()),
+            $($rest)*
         }
+    }};
+}
+
+impl From<ReportParams> for ReportParamsWire {
+    fn from(p: ReportParams) -> ReportParamsWire {
+        wire!(ReportParamsWire of p, {
+            density: p.sim.realised_density(),
+            vehicles: p.sim.vehicles() as u64,
+            bin: p.bin,
+            crossing: p.crossing,
+            tmax: p.tmax,
+        })
     }
 }
 
@@ -168,23 +180,9 @@ impl SweepParams {
 
 impl From<SweepParams> for SweepParamsWire {
     fn from(p: SweepParams) -> SweepParamsWire {
-        let s = &p.sim;
-        SweepParamsWire {
-            version: FORMAT_VERSION,
-            model: s.model().kind(),
-            p0: s.model().p0(),
-            vmax: s.vmax() as u64,
-            p: s.p(),
-            length: s.length() as u64,
-            seed: s.seed(),
-            init: s.init(),
-            warmup: p.warmup,
-            steps: p.steps,
-            detector: p.detector.arg(),
-            replicas: p.replicas,
+        wire!(SweepParamsWire of p, {
             densities: p.densities,
-            shard: p.shard.map(|s| s.to_string()),
-        }
+        })
     }
 }
 
