@@ -12,8 +12,8 @@
 //! exactly as the unsharded command converts its own.
 
 use super::shard::{
-    self, Kind, MAX_SHARD_BYTES, PARSED_PER_TEXT_BYTE, Read, bad, complete, cut, parse,
-    same_as_written, same_run,
+    self, Kind, MAX_SHARD_BYTES, PARSED_PER_TEXT_BYTE, Read, bad, cut, parse, same_as_written,
+    same_run,
 };
 use crate::cli::{DataArgs, HeadwayArgs, MergeArgs, OutputArgs};
 use crate::input::{BadInput, printable};
@@ -157,9 +157,8 @@ fn headway_args(w: &ReportParamsWire) -> HeadwayArgs {
 /// the shards are) and `--units`, as `headway` writes the unsharded run.
 fn merge_headway(reads: &[Read], args: &MergeArgs, units: Units) -> anyhow::Result<()> {
     let format = args.format.unwrap_or(Format::Json);
-    let mut first: Option<(String, super::headway::Plan)> = None;
-    let mut parts = Vec::new();
-    let mut all = Vec::new();
+    // One point: the run's replicas.
+    let mut shards = shard::PointShards::new();
     for r in reads {
         let file: HeadwayFile = parse(r)?;
         let plan = super::headway::plan(&headway_args(&file.params))
@@ -169,19 +168,19 @@ fn merge_headway(reads: &[Read], args: &MergeArgs, units: Units) -> anyhow::Resu
         let shard = p.shard.unwrap_or(Shard { k: 0, n: 1 });
         let mut whole = plan.params.clone();
         whole.shard = None;
-        match &first {
-            None => {
-                first = Some((
-                    r.name.clone(),
-                    super::headway::Plan {
-                        params: whole,
-                        bins: plan.bins,
-                        format,
-                    },
-                ))
-            }
-            Some((f0, p0)) => same_run(&r.name, f0, &p0.params, &whole)?,
-        }
+        let run = super::headway::Plan {
+            params: whole,
+            bins: plan.bins,
+            format,
+        };
+        // The same run as the first file's before its replicas are checked.
+        shards.add(
+            &r.name,
+            run,
+            shard,
+            [file.replica_data.clone()],
+            |f0, p0, run| same_run(&r.name, f0, &p0.params, &run.params),
+        )?;
         let ks: Vec<u64> = file.replica_data.iter().map(|s| s.replica).collect();
         shard::check_jobs(&ks, p.replicas, p.shard, "replica").map_err(|m| bad(&r.name, m))?;
         let expect = shard::Expect {
@@ -199,11 +198,9 @@ fn merge_headway(reads: &[Read], args: &MergeArgs, units: Units) -> anyhow::Resu
                 )
             })?;
         }
-        parts.push((shard, r.name.clone()));
-        all.extend(file.replica_data);
     }
-    complete(&parts)?;
-    let (_, plan) = first.expect("at least one file");
+    let (_, plan, mut points) = shards.finish()?;
+    let all = points.pop().expect("one point");
     let pool = Pool::new(all, plan.params.sim.length());
     let text = super::in_units(units, format, super::headway::report(&plan, &pool))?;
     super::write_out(args.output.as_deref(), text.as_bytes())?;

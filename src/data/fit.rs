@@ -424,11 +424,14 @@ pub(crate) mod tests {
             let scaled: Vec<(f64, f64)> = xs.iter().map(|&(x, w)| (x * k, w)).collect();
             let (a, b) = (fits(&xs, 1.0).scaled(k), fits(&scaled, k));
             assert!(a.lognormal.is_some() && a.gamma.is_some());
+            assert!(b.lognormal.is_some() && b.gamma.is_some());
             let close = |x: f64, y: f64| (x - y).abs() <= 1e-9 * (1.0 + y.abs());
             // Every number of both fits, by key, so a field added later is
             // checked too.
             let (na, nb) = (numbers(&a), numbers(&b));
-            assert!(na.len() >= 12 && na.len() == nb.len(), "{na:?} vs {nb:?}");
+            // Both fits' seven numbers each (serde writes NaN as null, so
+            // a NaN would be missing here).
+            assert!(na.len() == 14 && nb.len() == 14, "{na:?} vs {nb:?}");
             for ((key, x), (key_b, y)) in na.into_iter().zip(nb) {
                 assert_eq!(key, key_b);
                 assert!(close(x, y), "k = {k}, {key}: {x} vs {y}");

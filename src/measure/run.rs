@@ -61,6 +61,9 @@ impl Run {
     }
 
     /// Replica `k` of the measurement.
+    ///
+    /// # Panics
+    /// If `params` are the ASEP's (measure it with [`AsepRun`]).
     pub fn replica(params: &SimParams, k: u64, warmup: u64, steps: u64, mode: DetectorMode) -> Run {
         measure(params, k, warmup, steps, mode, None)
     }
@@ -78,17 +81,20 @@ impl Run {
 impl AsepRun {
     /// Replica `k` of the measurement ([`crate::model::Asep::replica`];
     /// replica 0 is the run of `params.seed()` itself), in `bins` bins of
-    /// `width`.
+    /// `width`, for `steps` time units.
+    ///
+    /// # Panics
+    /// If `params` are not the ASEP's (measure NS and VDR with [`Run`]).
     pub fn replica(
         params: &SimParams,
         k: u64,
         warmup: u64,
-        duration: u64,
+        steps: u64,
         mode: DetectorMode,
         width: f64,
         bins: usize,
     ) -> AsepRun {
-        measure(params, k, warmup, duration, mode, Some((width, bins)))
+        measure(params, k, warmup, steps, mode, Some((width, bins)))
     }
 
     /// What this replica contributes to pooled estimates.

@@ -124,7 +124,7 @@ pub(super) struct Bins {
 
 impl Bins {
     pub fn of(params: &ReportParams) -> Bins {
-        let width = params.bin.expect("a binned report has a bin width");
+        let width = params.bin_width();
         let count = ((params.tmax as f64 / width + 1e-9).floor() as usize).max(1);
         Bins { width, count }
     }

@@ -52,14 +52,13 @@ impl HeadwayReport {
 fn binned_data<'a>(
     rows: impl Iterator<Item = (u64, &'a mut Option<f64>)>,
     beyond: u64,
-    width: Option<f64>,
+    width: f64,
     data: &Sample,
     file: String,
     unit: DataUnit,
     dt_s: f64,
 ) -> DataComparison {
     let (model, cells): (Vec<u64>, Vec<_>) = rows.unzip();
-    let width = width.expect("a binned report has a bin width");
     let n = data.len() as f64;
     for (cell, &c) in cells.into_iter().zip(&data.bins(width, model.len()).counts) {
         *cell = Some(c as f64 / n);
@@ -72,7 +71,15 @@ impl AsepReport {
     /// report's own counts.
     pub fn with_data(mut self, data: &Sample, file: String, unit: DataUnit, dt_s: f64) -> Self {
         let rows = self.distribution.iter_mut().map(|r| (r.count, &mut r.data));
-        let c = binned_data(rows, self.overflow, self.params.bin, data, file, unit, dt_s);
+        let c = binned_data(
+            rows,
+            self.overflow,
+            self.params.bin_width(),
+            data,
+            file,
+            unit,
+            dt_s,
+        );
         self.data = Some(c);
         self
     }
@@ -90,7 +97,7 @@ impl InterpolatedReport {
         let c = binned_data(
             rows,
             self.overflow_gross,
-            self.params.bin,
+            self.params.bin_width(),
             data,
             file,
             unit,

@@ -75,6 +75,15 @@ impl ReportParams {
         }
     }
 
+    /// The bin width of a binned report (the ASEP's, `--crossing
+    /// interpolated`'s), in the model's time unit (steps; the ASEP's units).
+    ///
+    /// # Panics
+    /// If the report is not binned (whole-step headways have no `bin`).
+    pub fn bin_width(&self) -> f64 {
+        self.bin.expect("a binned report has a bin width")
+    }
+
     /// The JSON form.
     pub fn wire(&self) -> ReportParamsWire {
         self.clone().into()
@@ -86,8 +95,8 @@ impl ReportParams {
 /// simulation, protocol and shard, and the keys `$rest` of its own. The
 /// keys are written in the order of the wire struct, not of this literal.
 macro_rules! wire {
-    ($wire:ident of $p:expr, { $($rest:tt)* }) => {{
-        let (p, s) = (&$p, &$p.sim);
+    ($wire:ident of $p:ident, { $($rest:tt)* }) => {{
+        let s = &$p.sim;
         $wire {
             version: FORMAT_VERSION,
             vmax: s.vmax() as u64,
@@ -97,11 +106,11 @@ macro_rules! wire {
             init: s.init(),
             model: s.model().kind(),
             p0: s.model().p0(),
-            warmup: p.warmup,
-            steps: p.steps,
-            detector: p.detector.arg(),
-            replicas: p.replicas,
-            shard: p.shard.map(|k| k.to_string()),
+            warmup: $p.warmup,
+            steps: $p.steps,
+            detector: $p.detector.arg(),
+            replicas: $p.replicas,
+            shard: $p.shard.map(|k| k.to_string()),
             $($rest)*
         }
     }};

@@ -1,6 +1,8 @@
 //! The panels, each a [`Widget`] over the parts of the [`App`] it shows
 //! (pure row builders beside them, unit-tested); [`layout`] says where the
-//! panels go.
+//! panels go. The chart panel ([`ChartPanel`]) draws the chart the view
+//! shows: P(t) and P(g) by a function each over one frame
+//! ([`probability_frame`]), J(c) by its own widget.
 
 mod footer;
 pub mod fundamental;
