@@ -173,9 +173,12 @@ fn report_with(plan: &Plan, pool: &Pool, data: Option<(&Sample, &HeadwayArgs)>) 
     if let Some((sample, args)) = data
         && let Some(path) = &args.data.data
     {
-        let dt_s = args.out.units.dt.unwrap_or(ns_tui::units::DEFAULT_DT_S);
-        let file = path.display().to_string();
-        report = report.with_data(pool, sample, file, args.data.unit(), dt_s);
+        let source = ns_tui::data::Source {
+            file: path.display().to_string(),
+            unit: args.data.unit(),
+            dt_s: args.out.units.dt.unwrap_or(ns_tui::units::DEFAULT_DT_S),
+        };
+        report = report.with_data(pool, sample, source);
     }
     warn_if_drifting(report.stationarity());
     if let Report::Steps(r) = &report {

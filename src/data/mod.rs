@@ -132,6 +132,16 @@ pub fn ks_model_data(model: &Histogram, data: &Sample) -> Option<Ks> {
     ks_counts(model.counts(), model.overflow(), d.counts(), d.overflow())
 }
 
+/// Where a [`Sample`] came from, as every comparison records it beside its
+/// statistics: the file, the unit of its numbers, and the seconds per step
+/// that converted them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Source {
+    pub file: String,
+    pub unit: DataUnit,
+    pub dt_s: f64,
+}
+
 /// What `headway --data` adds to the summary: the data against the model.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DataComparison {
@@ -162,9 +172,7 @@ impl DataComparison {
     pub fn new(
         model: &Histogram,
         data: &Sample,
-        file: String,
-        data_units: DataUnit,
-        dt_s: f64,
+        source: Source,
         tmax: u32,
         tau: u32,
     ) -> DataComparison {
@@ -177,7 +185,7 @@ impl DataComparison {
             overflow: data.len() as u64 - listed,
             ks: ks_model_data(model, data),
             model_fits: fits(&fit::weighted_histogram(model), tau as f64),
-            ..DataComparison::of_data(data, file, data_units, dt_s)
+            ..DataComparison::of_data(data, source)
         }
     }
 
@@ -194,9 +202,7 @@ impl DataComparison {
         model_beyond: u64,
         width: f64,
         data: &Sample,
-        file: String,
-        data_units: DataUnit,
-        dt_s: f64,
+        source: Source,
     ) -> DataComparison {
         let d = data.bins(width, model.len());
         let midpoints: Vec<(f64, f64)> = model
@@ -209,17 +215,17 @@ impl DataComparison {
             overflow: d.overflow,
             ks: ks_counts(model, model_beyond, &d.counts, d.overflow),
             model_fits: fits(&midpoints, 0.0),
-            ..DataComparison::of_data(data, file, data_units, dt_s)
+            ..DataComparison::of_data(data, source)
         }
     }
 
     /// What depends on the data alone (the model's parts empty).
-    fn of_data(data: &Sample, file: String, data_units: DataUnit, dt_s: f64) -> DataComparison {
+    fn of_data(data: &Sample, source: Source) -> DataComparison {
         DataComparison {
-            file,
+            file: source.file,
             headways: data.len() as u64,
-            data_units,
-            dt_s,
+            data_units: source.unit,
+            dt_s: source.dt_s,
             mean_headway: data.mean(),
             overflow: 0,
             ks: None,

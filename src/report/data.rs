@@ -6,7 +6,7 @@
 //! headways and compare them on those bins.
 
 use super::{AsepReport, HeadwayReport, InterpolatedReport, Report};
-use crate::data::{DataComparison, DataUnit, Sample};
+use crate::data::{DataComparison, Sample, Source};
 use crate::measure::{Histogram, Pool, tau_for};
 
 impl HeadwayReport {
@@ -17,14 +17,7 @@ impl HeadwayReport {
     /// (`headway`: the pooled replicas; the explorer: its ring). The one
     /// attachment of data to a report, for `headway --data` and the
     /// explorer's `e`.
-    pub fn with_data(
-        mut self,
-        model: &Histogram,
-        data: &Sample,
-        file: String,
-        unit: DataUnit,
-        dt_s: f64,
-    ) -> HeadwayReport {
+    pub fn with_data(mut self, model: &Histogram, data: &Sample, source: Source) -> HeadwayReport {
         let h = data.histogram();
         let n = data.len() as f64;
         for row in &mut self.distribution {
@@ -34,9 +27,7 @@ impl HeadwayReport {
         self.data = Some(DataComparison::new(
             model,
             data,
-            file,
-            unit,
-            dt_s,
+            source,
             self.params.tmax,
             tau,
         ));
@@ -54,32 +45,22 @@ fn binned_data<'a>(
     beyond: u64,
     width: f64,
     data: &Sample,
-    file: String,
-    unit: DataUnit,
-    dt_s: f64,
+    source: Source,
 ) -> DataComparison {
     let (model, cells): (Vec<u64>, Vec<_>) = rows.unzip();
     let n = data.len() as f64;
     for (cell, &c) in cells.into_iter().zip(&data.bins(width, model.len()).counts) {
         *cell = Some(c as f64 / n);
     }
-    DataComparison::binned(&model, beyond, width, data, file, unit, dt_s)
+    DataComparison::binned(&model, beyond, width, data, source)
 }
 
 impl AsepReport {
     /// [`HeadwayReport::with_data`] for the ASEP's bins: the model is the
     /// report's own counts.
-    pub fn with_data(mut self, data: &Sample, file: String, unit: DataUnit, dt_s: f64) -> Self {
+    pub fn with_data(mut self, data: &Sample, source: Source) -> Self {
         let rows = self.distribution.iter_mut().map(|r| (r.count, &mut r.data));
-        let c = binned_data(
-            rows,
-            self.overflow,
-            self.params.bin_width(),
-            data,
-            file,
-            unit,
-            dt_s,
-        );
+        let c = binned_data(rows, self.overflow, self.params.bin_width(), data, source);
         self.data = Some(c);
         self
     }
@@ -89,7 +70,7 @@ impl InterpolatedReport {
     /// [`HeadwayReport::with_data`] for sub-step crossing times: the data
     /// are gross headways (front to front, what a detector measures), so
     /// they are compared with the report's gross counts.
-    pub fn with_data(mut self, data: &Sample, file: String, unit: DataUnit, dt_s: f64) -> Self {
+    pub fn with_data(mut self, data: &Sample, source: Source) -> Self {
         let rows = self
             .distribution
             .iter_mut()
@@ -99,9 +80,7 @@ impl InterpolatedReport {
             self.overflow_gross,
             self.params.bin_width(),
             data,
-            file,
-            unit,
-            dt_s,
+            source,
         );
         self.data = Some(c);
         self
@@ -112,20 +91,11 @@ impl Report {
     /// The user's data beside any report of `pool` (the replicas it was
     /// built from): the one attachment for `headway --data`, whatever the
     /// model and crossing.
-    pub fn with_data(
-        self,
-        pool: &Pool,
-        data: &Sample,
-        file: String,
-        unit: DataUnit,
-        dt_s: f64,
-    ) -> Report {
+    pub fn with_data(self, pool: &Pool, data: &Sample, source: Source) -> Report {
         match self {
-            Report::Steps(r) => {
-                Report::Steps(r.with_data(&pool.histogram(), data, file, unit, dt_s))
-            }
-            Report::Binned(r) => Report::Binned(r.with_data(data, file, unit, dt_s)),
-            Report::Interpolated(r) => Report::Interpolated(r.with_data(data, file, unit, dt_s)),
+            Report::Steps(r) => Report::Steps(r.with_data(&pool.histogram(), data, source)),
+            Report::Binned(r) => Report::Binned(r.with_data(data, source)),
+            Report::Interpolated(r) => Report::Interpolated(r.with_data(data, source)),
         }
     }
 }

@@ -45,9 +45,7 @@ impl App {
         let mut ks = None;
         if let (Some(d), Report::Steps(steps)) = (sim.data_shown(), &mut r) {
             let h = sim.ring.histogram();
-            *steps = steps
-                .clone()
-                .with_data(h, &d.sample, d.file.clone(), d.unit, d.dt_s);
+            *steps = steps.clone().with_data(h, &d.sample, d.source.clone());
             ks = steps.data.as_ref().and_then(|c| c.ks);
         }
         // The files say what the screen does, in its units (the one

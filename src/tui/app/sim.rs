@@ -5,7 +5,7 @@
 
 use super::{GMAX, Overlay, TMAX};
 use crate::data::fit::weighted_histogram;
-use crate::data::{DataUnit, Ks, Sample, fit_gamma, fit_lognormal, ks_model_data};
+use crate::data::{DataUnit, Ks, Sample, Source, fit_gamma, fit_lognormal, ks_model_data};
 use crate::measure::{
     Block, Blocks, DetectorMode, GapStats, MIN_BLOCKS, Simulation, Summary, count_gaps,
     gap_probabilities, tau_for,
@@ -70,10 +70,8 @@ pub struct DataOverlay {
     /// The headways, in steps.
     pub sample: Sample,
     /// Where they came from, as `headway --data` records it in its `data`
-    /// block: the file, the unit of its numbers and the seconds per step.
-    pub file: String,
-    pub unit: DataUnit,
-    pub dt_s: f64,
+    /// block.
+    pub source: Source,
     /// The share of them at each whole step `t = 0..=TMAX`
     /// ([`Sample::step_of`]: the nearest step), of all of them, as the
     /// `data` column of `headway --data`.
@@ -88,18 +86,18 @@ impl DataOverlay {
         DataOverlay {
             sample,
             probabilities,
-            file: String::new(),
-            unit: DataUnit::Steps,
-            dt_s: 1.0,
+            source: Source {
+                file: String::new(),
+                unit: DataUnit::Steps,
+                dt_s: 1.0,
+            },
         }
     }
 
     /// The same data, read from `file` in `unit` with `dt_s` seconds per
     /// step (what the export records).
     pub fn with_source(mut self, file: String, unit: DataUnit, dt_s: f64) -> DataOverlay {
-        self.file = file;
-        self.unit = unit;
-        self.dt_s = dt_s;
+        self.source = Source { file, unit, dt_s };
         self
     }
 }
