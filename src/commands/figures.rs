@@ -299,9 +299,10 @@ pub fn merge_shards(reads: &[Read], output: Option<&Path>, units: Units) -> anyh
         plan.check_replicas(&r.name, replicas, shard)?;
         plan.shard = None;
         let per_point = file.points.into_iter().map(|pt| pt.replica_data);
-        shards.add(&r.name, plan, shard, per_point, |f0, p0, plan| {
+        shards.same_as_first(&plan, |f0, p0, plan| {
             same_run(&r.name, f0, &p0.wire(), &plan.wire())
         })?;
+        shards.add(&r.name, plan, shard, per_point);
     }
     let (_, plan, per_point) = shards.finish()?;
     write_figures(&plan, per_point, dir, units)

@@ -174,13 +174,9 @@ fn merge_headway(reads: &[Read], args: &MergeArgs, units: Units) -> anyhow::Resu
             format,
         };
         // The same run as the first file's before its replicas are checked.
-        shards.add(
-            &r.name,
-            run,
-            shard,
-            [file.replica_data.clone()],
-            |f0, p0, run| same_run(&r.name, f0, &p0.params, &run.params),
-        )?;
+        shards.same_as_first(&run, |f0, p0, run| {
+            same_run(&r.name, f0, &p0.params, &run.params)
+        })?;
         let ks: Vec<u64> = file.replica_data.iter().map(|s| s.replica).collect();
         shard::check_jobs(&ks, p.replicas, p.shard, "replica").map_err(|m| bad(&r.name, m))?;
         let expect = shard::Expect {
@@ -198,6 +194,7 @@ fn merge_headway(reads: &[Read], args: &MergeArgs, units: Units) -> anyhow::Resu
                 )
             })?;
         }
+        shards.add(&r.name, run, shard, [file.replica_data]);
     }
     let (_, plan, mut points) = shards.finish()?;
     let all = points.pop().expect("one point");

@@ -312,32 +312,41 @@ impl<P> PointShards<P> {
         }
     }
 
-    /// Adds `file`, shard `shard` of the run `plan` (its shard unset), with
-    /// per point its replicas; `same(first file, its plan, plan)` refuses a
-    /// plan that is not the first file's.
+    /// Refuses `plan` (its shard unset) unless it is the first file's run:
+    /// `same(first file, its plan, plan)`; the first file has none to match.
+    pub fn same_as_first(
+        &self,
+        plan: &P,
+        same: impl FnOnce(&str, &P, &P) -> Result<(), BadInput>,
+    ) -> Result<(), BadInput> {
+        match &self.first {
+            Some((f0, p0)) => same(f0, p0, plan),
+            None => Ok(()),
+        }
+    }
+
+    /// Adds `file`, shard `shard` of the run `plan`, with per point its
+    /// replicas; `plan` has passed [`Self::same_as_first`].
     pub fn add(
         &mut self,
         file: &str,
         plan: P,
         shard: Shard,
         per_point: impl IntoIterator<Item = Vec<ReplicaStats>>,
-        same: impl FnOnce(&str, &P, &P) -> Result<(), BadInput>,
-    ) -> Result<(), BadInput> {
+    ) {
         match &self.first {
             None => {
                 self.per_point = per_point.into_iter().collect();
                 self.first = Some((file.to_string(), plan));
             }
-            Some((f0, p0)) => {
-                same(f0, p0, &plan)?;
-                // Equal plans have equal points.
+            // Equal plans have equal points.
+            Some(_) => {
                 for (all, these) in self.per_point.iter_mut().zip(per_point) {
                     all.extend(these);
                 }
             }
         }
         self.parts.push((shard, file.to_string()));
-        Ok(())
     }
 
     /// The whole run, if every shard is there once: the first file, its

@@ -440,7 +440,7 @@ pub fn merge_shards(
         plan.check_replicas(&r.name, replicas, shard)?;
         plan.params.shard = None;
         let per_point = file.points.into_iter().map(|pt| pt.replica_data);
-        shards.add(&r.name, plan, shard, per_point, |f0, p0, plan| {
+        shards.same_as_first(&plan, |f0, p0, plan| {
             same_run(&r.name, f0, &p0.params, &plan.params)?;
             ensure(&r.name, p0.format == plan.format, || {
                 format!(
@@ -450,6 +450,7 @@ pub fn merge_shards(
                 )
             })
         })?;
+        shards.add(&r.name, plan, shard, per_point);
     }
     let (f0, plan, per_point) = shards.finish()?;
     if let Some(f) = format.filter(|&f| f != plan.format) {

@@ -114,6 +114,8 @@ impl Bins {
 pub struct InterpolatedDetector {
     mode: DetectorMode,
     width: f64,
+    /// `1 / width`, for binning (a product where a division would be).
+    inv_width: f64,
     /// Per watched bond, its last crossing packed by [`pack`] ([`NEVER`]:
     /// none yet).
     last: Vec<u64>,
@@ -137,6 +139,7 @@ impl InterpolatedDetector {
         InterpolatedDetector {
             mode,
             width,
+            inv_width: 1.0 / width,
             last: vec![NEVER; bonds],
             gross: Bins::new(bins),
             net: Bins::new(bins),
@@ -217,14 +220,14 @@ impl StepDetector for InterpolatedDetector {
             gross: &mut self.gross,
             net: &mut self.net,
             now: self.time,
-            inv: 1.0 / self.width,
+            inv: self.inv_width,
         };
         record_step(rec, prev, vel, l, vmax)
     }
 
     fn record_site(&mut self, k: u8, v: u8) {
         let (slot, gross, net) = (&mut self.last[0], &mut self.gross, &mut self.net);
-        cross(slot, gross, net, self.time, k, v, 1.0 / self.width);
+        cross(slot, gross, net, self.time, k, v, self.inv_width);
     }
 
     fn behind(&mut self) -> &mut Option<usize> {
