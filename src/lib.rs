@@ -8,14 +8,14 @@
 // `!(x > 0.0)` is deliberate throughout: unlike `x <= 0.0` it is true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod cleanup;
 pub mod data;
+pub mod io;
 pub mod measure;
 pub mod model;
 pub mod params;
-pub mod read;
 pub mod report;
 pub mod rng;
+pub mod stats;
 pub mod theory;
 pub mod tui;
 pub mod units;

@@ -107,7 +107,7 @@ fn fail(e: &anyhow::Error) -> ExitCode {
     // If stderr itself cannot be written there is nobody left to tell.
     let _ = writeln!(std::io::stderr(), "error: {}", one_line(e));
     let refused = e.chain().any(|c| {
-        c.downcast_ref::<ns_tui::report::OutputError>()
+        c.downcast_ref::<ns_tui::io::OutputError>()
             .is_some_and(|o| o.is_bad_input())
     });
     if input::is_bad_input(e) || refused {
@@ -124,7 +124,7 @@ fn reader_went_away(e: &anyhow::Error) -> bool {
         c.downcast_ref::<std::io::Error>()
             .map(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
             .or_else(|| {
-                c.downcast_ref::<ns_tui::report::OutputError>()
+                c.downcast_ref::<ns_tui::io::OutputError>()
                     .map(|e| e.io_kind() == Some(std::io::ErrorKind::BrokenPipe))
             })
             .unwrap_or(false)
@@ -159,7 +159,7 @@ fn man(args: &cli::ManArgs) -> anyhow::Result<()> {
             .replace(".SH OPTIONS", ".SS Options");
         page.extend_from_slice(part.as_bytes());
     }
-    ns_tui::report::write_output(args.output.as_deref(), &page)?;
+    ns_tui::io::write_output(args.output.as_deref(), &page)?;
     Ok(())
 }
 
@@ -175,7 +175,7 @@ fn clap_exit(e: clap::Error) -> ExitCode {
             } else {
                 e.render().to_string()
             };
-            match ns_tui::report::write_output(None, text.as_bytes()) {
+            match ns_tui::io::write_output(None, text.as_bytes()) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(err) => fail(&err.into()),
             }

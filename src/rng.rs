@@ -1,6 +1,6 @@
 //! The one random generator of the crate, and the draws made from it.
 //!
-//! Every stream is a [`Xoshiro256PlusPlus`] seeded through `seed_from_u64`
+//! Every stream is a [`Xoshiro256PlusPlus`](rand_xoshiro::Xoshiro256PlusPlus) seeded through `seed_from_u64`
 //! (SplitMix64 expansion), both fully specified algorithms with no platform-
 //! or version-dependent parts, so a seed gives the same trajectory on any
 //! machine. The traits are `rand`'s ([`SeedableRng`] for seeding, [`Rng`] for

@@ -9,7 +9,7 @@
 //! `v·cell/dt`, flow `J/dt`, then scaled to the customary veh/km, km/h and
 //! veh/h.
 
-use crate::data::fit::Fits;
+use crate::stats::Fits;
 use serde::Serialize;
 use thiserror::Error;
 

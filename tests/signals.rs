@@ -6,7 +6,7 @@
 
 #![cfg(target_os = "linux")]
 
-use ns_tui::cleanup::{EXIT_SIGNALS, NOT_RERAISED};
+use ns_tui::io::cleanup::{EXIT_SIGNALS, NOT_RERAISED};
 use rustix::fd::OwnedFd;
 use rustix::pty::{OpenptFlags, grantpt, openpt, ptsname, unlockpt};
 use rustix::termios::{LocalModes, OutputModes, Winsize, tcgetattr, tcsetwinsize};

@@ -594,7 +594,7 @@ fn t_cycles_the_lognormal_and_gamma_fits_with_their_legends() {
     let mut app = explorer(UnitsChoice::default(), None, dir.path());
     app.advance(3000);
     let h = app.sim.ring.histogram().clone();
-    let values = ns_tui::data::fit::weighted_histogram(&h);
+    let values = h.weighted_counts();
     for (overlay, legend) in [
         (Overlay::Lognormal, "lognormal fit (ML)"),
         (Overlay::Gamma, "gamma fit (ML)"),
@@ -607,14 +607,14 @@ fn t_cycles_the_lognormal_and_gamma_fits_with_their_legends() {
         // on whole steps: what the library fits, and normalised.
         let (expect, below): (Vec<f64>, f64) = match overlay {
             Overlay::Lognormal => {
-                let f = ns_tui::data::fit_lognormal(&values, 1.0).unwrap();
+                let f = ns_tui::stats::fit_lognormal(&values, 1.0).unwrap();
                 let v = (0..=TMAX as usize)
                     .map(|t| f.step_probability(t as f64))
                     .collect();
                 (v, f.cdf(TMAX as f64 + 0.5))
             }
             _ => {
-                let f = ns_tui::data::fit_gamma(&values, 1.0).unwrap();
+                let f = ns_tui::stats::fit_gamma(&values, 1.0).unwrap();
                 let v = (0..=TMAX as usize)
                     .map(|t| f.step_probability(t as f64))
                     .collect();

@@ -1,9 +1,9 @@
 use super::sim_params;
 use crate::cli::BenchArgs;
+use ns_tui::io::Output;
 use ns_tui::measure::{ContinuousDetector, Detector, DetectorMode, InterpolatedDetector};
 use ns_tui::model::{Asep, Road};
 use ns_tui::params::{Init, SimParams};
-use ns_tui::report::Output;
 use ns_tui::tui::{App, Options};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;

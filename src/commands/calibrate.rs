@@ -9,8 +9,9 @@ use anyhow::Context;
 use ns_tui::data::calibrate::{
     Calibration, ExactVmax1, Law, Options, Simulated, calibrate as fit, plan_points,
 };
-use ns_tui::data::{DataUnit, Fits, Sample, fits};
+use ns_tui::data::{DataUnit, Sample};
 use ns_tui::params::{Model, ModelKind, SimParams};
+use ns_tui::stats::{Fits, fits};
 use ns_tui::units::{
     CELL_M_RANGE, DEFAULT_CELL_M, DEFAULT_DT_S, DT_S_RANGE, Units, UnitsError, UnitsInfo,
     check_scale,
@@ -131,7 +132,7 @@ struct CalibrateReport {
     /// (the fitted law taken as known, `ks_accounts_for_fit` false: not a
     /// calibrated p-value; the G test's `p_value` is then the verdict).
     ks_p_value: Option<f64>,
-    ks_p_value_method: Option<ns_tui::data::ks::PValueMethod>,
+    ks_p_value_method: Option<ns_tui::stats::PValueMethod>,
     ks_accounts_for_fit: Option<bool>,
     log_likelihood: f64,
     headways: usize,
@@ -173,7 +174,7 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
     )?
     .with_model(model)?;
     if let Some(path) = &args.output {
-        ns_tui::report::check_writable(path).context("--output")?;
+        ns_tui::io::check_writable(path).context("--output")?;
     }
     let data = read_data(&args.data, dt)?.expect("checked above");
     // A moving block as long as the data resamples the data themselves.
@@ -213,7 +214,7 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
     let bar = progress(plan_points(law), "calibrate");
     let cal = fit(&data, law, &opts, &|| bar.inc(1)).map_err(|e| BadInput::new(e.to_string()))?;
     bar.finish_and_clear();
-    use ns_tui::report::warn;
+    use ns_tui::io::warn;
     match &cal.goodness {
         Some(g) if g.p_value < 1e-3 => warn(format_args!(
             "the fitted law does not describe the data (G = {:.1} with {} degrees of freedom, p = {:.2e}); see p_value in the output",

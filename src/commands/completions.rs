@@ -8,7 +8,7 @@ const BIN: &str = "ns-tui";
 /// `ns-tui completions SHELL`: the completion script on stdout.
 pub fn completions(args: &CompletionsArgs) -> anyhow::Result<()> {
     let script = script(args.shell);
-    ns_tui::report::write_output(None, script.as_bytes())?;
+    ns_tui::io::write_output(None, script.as_bytes())?;
     Ok(())
 }
 

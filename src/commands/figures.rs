@@ -4,11 +4,12 @@ use super::shard::{same_as_written, same_run};
 use crate::cli::FiguresArgs;
 use crate::input::BadInput;
 use anyhow::Context;
+use ns_tui::io::write_set;
 use ns_tui::measure::{DetectorMode, HIST_CAP, Histogram, Pool, ReplicaStats, Run};
 use ns_tui::params::{Init, SimParams};
 use ns_tui::params::{REPLICAS, Shard, parse_shard};
 use ns_tui::report::svg::{Figure, Mark, Series};
-use ns_tui::report::{FIGURES_SHARD, FORMAT_VERSION, FiguresParamsWire, csv, write_set};
+use ns_tui::report::{FIGURES_SHARD, FORMAT_VERSION, FiguresParamsWire, csv};
 use ns_tui::theory::PairProbs;
 use ns_tui::theory::headway::{eq18, most_probable_eq18};
 use ns_tui::units::{Quantity, Units};
@@ -183,7 +184,7 @@ pub fn figures(args: &FiguresArgs) -> anyhow::Result<()> {
     let shard_path = plan
         .shard
         .map(|s| dir.join(format!("figures-shard-{}-of-{}.json", s.k, s.n)));
-    ns_tui::report::check_writable(shard_path.as_deref().unwrap_or(&dir.join("fig1a.csv")))
+    ns_tui::io::check_writable(shard_path.as_deref().unwrap_or(&dir.join("fig1a.csv")))
         .with_context(|| format!("--out {}", dir.display()))?;
     let jobs = plan.my_jobs();
     // Every point's replicas are kept to the end: counts up to the longest
@@ -226,7 +227,7 @@ pub fn figures(args: &FiguresArgs) -> anyhow::Result<()> {
                     .collect(),
             };
             let text = serde_json::to_string_pretty(&file)? + "\n";
-            ns_tui::report::write_atomic(&path, text.as_bytes())
+            ns_tui::io::write_atomic(&path, text.as_bytes())
                 .with_context(|| format!("--out {}", dir.display()))?;
         }
         None => write_figures(&plan, per_point, dir, units)?,
@@ -258,7 +259,7 @@ pub fn merge_shards(reads: &[Read], output: Option<&Path>, units: Units) -> anyh
         BadInput::new("merging figures shards writes 8 files: give their directory with -o DIR")
     })?;
     check_dir(dir, "-o")?;
-    ns_tui::report::check_writable(&dir.join("fig1a.csv"))
+    ns_tui::io::check_writable(&dir.join("fig1a.csv"))
         .with_context(|| format!("-o {}", dir.display()))?;
     let mut shards = PointShards::new();
     for r in reads {

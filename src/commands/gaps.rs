@@ -24,7 +24,7 @@ pub fn gaps(args: &GapsArgs) -> anyhow::Result<()> {
         memory::rings_at_once(replicas),
     )?;
     if let Some(path) = &args.out.output {
-        ns_tui::report::check_writable(path).context("--output")?;
+        ns_tui::io::check_writable(path).context("--output")?;
     }
     let warmup = args.sim.warmup.unwrap_or_else(|| default_warmup(&params));
     let bar = progress(replicas, "gaps");

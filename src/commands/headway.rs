@@ -134,7 +134,7 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     memory::check_with(params, mode, memory::rings_at_once(ks.len() as u64), &extra)?;
     // Fail on an unusable output path before a long simulation, not after it.
     if let Some(path) = &args.out.output {
-        ns_tui::report::check_writable(path).context("--output")?;
+        ns_tui::io::check_writable(path).context("--output")?;
     }
     let (warmup, steps) = (rp.warmup, rp.steps);
     let crossing = rp.crossing.unwrap_or(Crossing::Step);
@@ -185,7 +185,7 @@ fn report_with(plan: &Plan, pool: &Pool, data: Option<(&Sample, &HeadwayArgs)>) 
         warn_if_truncated(r);
         note_finite_size(r);
         if r.summary.samples == 0 {
-            ns_tui::report::warn(format_args!(
+            ns_tui::io::warn(format_args!(
                 "no headway ended in the {}-step window at the detector; raise --steps",
                 plan.params.steps
             ));
@@ -199,7 +199,7 @@ pub fn warn_if_drifting(stationarity: Option<Stationarity>) {
     if let Some(s) = stationarity
         && !s.ok
     {
-        ns_tui::report::warn(format_args!(
+        ns_tui::io::warn(format_args!(
             "the measuring window is not stationary: flow {:.6} in its first half, {:.6} in its second (z = {:.1}); raise --warmup",
             s.flow_first_half, s.flow_second_half, s.flow_z,
         ));
@@ -222,7 +222,7 @@ pub fn warn_if_truncated(report: &HeadwayReport) {
             .map_or(String::new(), |f| {
                 format!(" (1/flow = {:.4} is unbiased)", 1.0 / f)
             });
-        ns_tui::report::warn(format_args!(
+        ns_tui::io::warn(format_args!(
             "headways longer than {} steps cannot be seen after --warmup {} + --steps {}: a share {}{} of them is missing; P(t) is unbiased only for t <= {} and mean_headway is biased low{}; raise --warmup",
             t.longest_visible,
             report.params.warmup,

@@ -17,10 +17,10 @@ use super::shard::{
 };
 use crate::cli::{DataArgs, HeadwayArgs, MergeArgs, OutputArgs};
 use crate::input::{BadInput, printable};
+use ns_tui::io::read::read_bounded;
 use ns_tui::measure::Crossing;
 use ns_tui::measure::{Pool, ReplicaStats};
 use ns_tui::params::Shard;
-use ns_tui::read::read_bounded;
 use ns_tui::report::{FIGURES_SHARD, FORMAT_VERSION, Format, ReportParamsWire, SWEEP_SHARD};
 use ns_tui::units::Units;
 use serde::Deserialize;

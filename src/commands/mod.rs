@@ -55,7 +55,7 @@ pub fn default_warmup(params: &SimParams) -> u64 {
 /// user gave it (standard output by default is named by the error itself).
 pub fn write_out(path: Option<&std::path::Path>, bytes: &[u8]) -> anyhow::Result<()> {
     use anyhow::Context;
-    let r = ns_tui::report::write_output(path, bytes);
+    let r = ns_tui::io::write_output(path, bytes);
     match path {
         Some(_) => r.context("--output"),
         None => Ok(r?),

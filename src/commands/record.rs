@@ -1,9 +1,9 @@
 use crate::cli::RecordArgs;
 use crate::input::{BadInput, printable, show};
 use anyhow::Context;
+use ns_tui::io::Output;
+use ns_tui::io::read::read_text_bounded;
 use ns_tui::params::MAX_RECORD_SIDE;
-use ns_tui::read::read_text_bounded;
-use ns_tui::report::Output;
 use ns_tui::tui::record::{parse_script, record_to as record_cast};
 use ns_tui::tui::screenshot::{Background, svg};
 use ns_tui::tui::theme::Palette;
@@ -41,7 +41,7 @@ fn read_keys(path: &Path) -> Result<String, BadInput> {
 }
 
 /// `ns-tui record`: the explorer on a key script, as an asciicast v2 file
-/// written to `--out` as it is produced (atomically, see `report::Output`).
+/// written to `--out` as it is produced (atomically, see `io::Output`).
 pub fn record(args: &RecordArgs) -> anyhow::Result<()> {
     let mut opts = super::explore::options(&args.sim, &args.view)?;
     // A recording is played back on other terminals: its colours follow
@@ -76,7 +76,7 @@ pub fn record(args: &RecordArgs) -> anyhow::Result<()> {
         })
         .collect();
     if !files.is_empty() {
-        ns_tui::report::write_set(&files).context("--svg-at")?;
+        ns_tui::io::write_set(&files).context("--svg-at")?;
     }
     Ok(())
 }

@@ -287,7 +287,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         memory::check_with(p, *mode, memory::rings_at_once(mine), &extra)?;
     }
     if let Some(path) = &args.out.output {
-        ns_tui::report::check_writable(path).context("--output")?;
+        ns_tui::io::check_writable(path).context("--output")?;
     }
     let jobs = plan.my_jobs();
     let per_point = plan.run_jobs(&jobs, "sweep");
@@ -337,13 +337,13 @@ fn report(plan: &Plan, per_point: Vec<Vec<ReplicaStats>>) -> anyhow::Result<Stri
             };
             let c = show(params.realised_density());
             if let Some(st) = s.stationarity.filter(|st| !st.ok) {
-                ns_tui::report::warn(format_args!(
+                ns_tui::io::warn(format_args!(
                     "density {c}: the measuring window is not stationary: flow {:.6} in its first half, {:.6} in its second (z = {:.1}); raise --warmup",
                     st.flow_first_half, st.flow_second_half, st.flow_z,
                 ));
             }
             if let Some(t) = s.truncation.filter(|t| !t.ok) {
-                ns_tui::report::warn(format_args!(
+                ns_tui::io::warn(format_args!(
                     "density {c}: headways longer than {} steps cannot be seen after --warmup {warmup} + --steps {steps} (a share {:.3e} is missing): mean_headway is biased low; raise --warmup",
                     t.longest_visible, t.unseen_share,
                 ));

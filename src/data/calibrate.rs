@@ -18,7 +18,7 @@
 //! simulated law: the quadratic smooths its noise, and the same grid of laws
 //! serves the error analysis, so its cost is fixed in advance
 //! ([`plan_points`]). For an exact law (NS with Vmax 1) the likelihood itself
-//! is maximised from there by Nelder–Mead ([`super::simplex`]): over ±3
+//! is maximised from there by Nelder–Mead ([`crate::stats::simplex`]): over ±3
 //! standard errors ℓ is not quite quadratic, and with few headways the
 //! quadratic's maximum lay up to about a standard error from ℓ's.
 //!
@@ -56,7 +56,7 @@
 //! from [`crate::rng::aux_rng`] of the seed, so the same seed gives the same
 //! p on any machine and thread count. Where refitting means simulating
 //! (Vmax ≥ 2, VDR) the KS p-value is the exact one of the fitted law taken
-//! as known ([`super::ks::exact_law_p_value`]) and does **not** account for
+//! as known ([`crate::stats::ks::exact_law_p_value`]) and does **not** account for
 //! the fit (`ks_accounts_for_fit: false`): for an estimate at the data's own
 //! best law it is too large, for an estimate off it (the search's own error,
 //! the quadratic's smoothing of the simulated law) too small, and the G
@@ -65,12 +65,12 @@
 //! them too small.
 
 use super::Sample;
-use super::ks::{Ks, PValueMethod, ks_law, law_distance};
-use super::simplex::{Bounds, maximise};
-use super::special::chi2_sf;
 use crate::measure::{DetectorMode, Run};
 use crate::params::{Init, Model, SimParams};
 use crate::rng::{aux_rng, below, replica_rng, uniform};
+use crate::stats::ks::{Ks, PValueMethod, ks_law, law_distance};
+use crate::stats::simplex::{Bounds, maximise};
+use crate::stats::special::chi2_sf;
 use crate::theory::{PairProbs, exact_flow, headway::eq18};
 use rayon::prelude::*;
 use serde::Serialize;

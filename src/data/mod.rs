@@ -8,17 +8,12 @@
 //! [`calibrate`] relies on). No UI here.
 
 pub mod calibrate;
-pub mod fit;
-pub mod ks;
 pub mod read;
-pub mod simplex;
-pub mod special;
 
-pub use fit::{Fits, GammaFit, LognormalFit, fit_gamma, fit_lognormal, fits};
-pub use ks::{Ks, ks_counts, ks_law, ks_samples};
 pub use read::{DataError, MAX_DATA_BYTES, parse_headways, read_bounded};
 
 use crate::measure::{Bins, HIST_CAP, Histogram};
+use crate::stats::{Fits, Ks, fits, ks_counts};
 use serde::Serialize;
 use std::path::Path;
 
@@ -125,7 +120,7 @@ impl Sample {
 }
 
 /// KS between the model's headways (a histogram of whole steps) and the
-/// data's, both on the grid of whole steps (see [`ks`] for the handling
+/// data's, both on the grid of whole steps (see [`crate::stats::ks`] for the handling
 /// of discreteness).
 pub fn ks_model_data(model: &Histogram, data: &Sample) -> Option<Ks> {
     let d = data.histogram();
@@ -184,7 +179,7 @@ impl DataComparison {
         DataComparison {
             overflow: data.len() as u64 - listed,
             ks: ks_model_data(model, data),
-            model_fits: fits(&fit::weighted_histogram(model), tau as f64),
+            model_fits: fits(&model.weighted_counts(), tau as f64),
             ..DataComparison::of_data(data, source)
         }
     }

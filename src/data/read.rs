@@ -13,7 +13,7 @@ pub const MAX_DATA_BYTES: u64 = 64 << 20;
 #[derive(Debug, Error)]
 pub enum DataError {
     #[error(transparent)]
-    Read(crate::read::ReadError),
+    Read(crate::io::read::ReadError),
     #[error("{path}: no headways in it (empty, or only blank and # lines)")]
     Empty { path: String },
     #[error("{path}, line {line}: {what}")]
@@ -31,10 +31,10 @@ pub enum DataError {
 }
 
 /// Reads at most `max` bytes of `path` through the program's one bounded
-/// reader ([`crate::read::read_bounded`]: `-` is stdin; directories and
+/// reader ([`crate::io::read::read_bounded`]: `-` is stdin; directories and
 /// devices are refused): the whole file or an error.
 pub fn read_bounded(path: &Path, max: u64) -> Result<Vec<u8>, DataError> {
-    crate::read::read_bounded(path, max, "file of headways").map_err(DataError::Read)
+    crate::io::read::read_bounded(path, max, "file of headways").map_err(DataError::Read)
 }
 
 /// A token as an error message shows it: at most 40 characters, quoted,

@@ -122,6 +122,18 @@ impl Histogram {
             .map_or(0, |i| i + 1);
         &self.counts[..end]
     }
+
+    /// The headways as `(t, count)` pairs, the weighted sample the
+    /// lognormal and gamma fits take (the overflow, far beyond any physical
+    /// headway, is left out).
+    pub fn weighted_counts(&self) -> Vec<(f64, f64)> {
+        self.counts
+            .iter()
+            .enumerate()
+            .filter(|&(_, &c)| c > 0)
+            .map(|(t, &c)| (t as f64, c as f64))
+            .collect()
+    }
     /// Mean headway, or `None` without samples.
     pub fn mean(&self) -> Option<f64> {
         let total = self.total();

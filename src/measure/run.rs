@@ -1,5 +1,5 @@
-use super::meter::SimulationDetector;
 use super::replicas::{Half, Pool, ReplicaStats};
+use super::simulation::SimulationDetector;
 use super::{
     ContinuousDetector, ContinuousSummary, Crossing, Detector, DetectorMode, Simulation, Summary,
 };

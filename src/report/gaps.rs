@@ -48,7 +48,7 @@ pub struct GapSummary {
     /// Gaps longer than `gmax`, counted in `samples` but not listed.
     pub overflow: u64,
     /// Largest |simulated − ring| / stderr over the rows with at least
-    /// [`super::headway::MIN_EXPECTED_FOR_Z`] expected gaps.
+    /// [`crate::report::MIN_EXPECTED_FOR_Z`] expected gaps.
     pub max_abs_z_ring: Option<f64>,
     /// The same against the infinite ring's law.
     pub max_abs_z_eq2: Option<f64>,

@@ -1,9 +1,7 @@
 //! Everything the front ends write: the headway report (shared by
-//! `ns-tui headway` and the explorer's export), CSV/JSON encoders, SVG
-//! figures, atomic file output, and the bounded reader of the files a user
-//! names.
+//! `ns-tui headway` and the explorer's export), CSV/JSON encoders and SVG
+//! figures. How the bytes reach a file is [`crate::io`]'s.
 
-mod atomic;
 mod continuous;
 pub mod csv;
 mod data;
@@ -14,9 +12,6 @@ mod params;
 
 pub mod svg;
 
-pub use atomic::{
-    Output, OutputError, check_writable, warn, write_atomic, write_output, write_set,
-};
 pub use continuous::{AsepReport, BinRow};
 pub use gaps::{GapParams, GapReport, GapRow, GapSummary};
 pub use headway::{DistributionRow, HeadwayReport};

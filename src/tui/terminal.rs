@@ -1,12 +1,12 @@
 //! The real terminal: entering the explorer's screen, and leaving it on
 //! every way out — `q`, Ctrl-C, an error, a panic, and the signals that end
 //! a process (SIGTERM, SIGINT, SIGHUP when an SSH connection drops, SIGQUIT,
-//! SIGUSR1, SIGALRM, …: [`crate::cleanup::EXIT_SIGNALS`]). Also the largest
+//! SIGUSR1, SIGALRM, …: [`crate::io::cleanup::EXIT_SIGNALS`]). Also the largest
 //! screen drawn ([`capped`]): a terminal can claim 65535 x 65535 cells.
 //!
 //! "Leaving" means: raw mode off (the tty gets back `icanon echo isig
 //! opost`), mouse reporting off, the alternate screen left and the cursor
-//! shown. On a signal this runs on [`crate::cleanup`]'s watcher thread,
+//! shown. On a signal this runs on [`crate::io::cleanup`]'s watcher thread,
 //! after which the process ends as the signal would have ended it (status
 //! 128 + signo). Frames are drawn holding [`ScreenLock`], which the signal
 //! path takes before restoring, so a half-written frame never lands on the
@@ -66,7 +66,7 @@ pub fn restore() {
 /// alternate screen in raw mode; dropping the session (or a panic, or an
 /// exit signal) restores the terminal.
 pub struct Session {
-    _on_signal: crate::cleanup::Registration,
+    _on_signal: crate::io::cleanup::Registration,
 }
 
 impl Session {
@@ -74,7 +74,7 @@ impl Session {
         install_panic_hook();
         // Registered before the terminal changes, so there is no moment
         // where a signal would leave it raw.
-        let on_signal = crate::cleanup::on_exit_signal(|| {
+        let on_signal = crate::io::cleanup::on_exit_signal(|| {
             // Wait (briefly: a stalled terminal must not stop the exit) for
             // the frame being written, then keep the screen for good.
             let start = Instant::now();

@@ -5,9 +5,10 @@
 //! report's own [`crate::report::HeadwayReport::with_data`].
 
 use super::{App, TMAX, round};
-use crate::data::Ks;
+use crate::io::write_set;
 use crate::params::Model;
-use crate::report::{Report, ShownErrors, write_set};
+use crate::report::{Report, ShownErrors};
+use crate::stats::Ks;
 
 impl App {
     /// How the errors on screen were made, for the export's `stderr_source`.

@@ -47,7 +47,7 @@ pub enum Overlay {
     Theory(Curve),
     Fit,
     /// Maximum-likelihood shifted lognormal of the model's headways
-    /// ([`crate::data::fit_lognormal`], shift τ of the paper's fit).
+    /// ([`crate::stats::fit_lognormal`], shift τ of the paper's fit).
     Lognormal,
     /// Maximum-likelihood shifted gamma of the model's headways.
     Gamma,

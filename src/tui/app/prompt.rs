@@ -1,7 +1,7 @@
 //! The `:` command line: one table of commands, each a name (and aliases),
 //! the argument it takes and a function that applies it. Values are
 //! validated by the same code as the command line ([`SimParams`] and its
-//! [`ParamError`](crate::params::ParamError) messages), so `:p 2` says what
+//! [`ParamError`] messages), so `:p 2` says what
 //! `--p 2` says. A new option (`:model`, `:p0`) is one more table entry.
 
 use super::{App, refusal};

@@ -4,13 +4,13 @@
 //! ([`Simulation`]) for every model.
 
 use super::{GMAX, Overlay, TMAX};
-use crate::data::fit::weighted_histogram;
-use crate::data::{DataUnit, Ks, Sample, Source, fit_gamma, fit_lognormal, ks_model_data};
+use crate::data::{DataUnit, Sample, Source, ks_model_data};
 use crate::measure::{
     Block, Blocks, DetectorMode, GapStats, MIN_BLOCKS, Simulation, Summary, count_gaps,
     gap_probabilities, tau_for,
 };
 use crate::params::{Model, SimParams};
+use crate::stats::{Ks, fit_gamma, fit_lognormal};
 use crate::theory::{self, Curve, TheoryTable};
 use std::collections::VecDeque;
 
@@ -520,7 +520,7 @@ impl Sim {
             Overlay::Lognormal | Overlay::Gamma => {
                 // ML fits of the model's own headways, with the paper's shift
                 // τ, as whole-step probabilities (`step_probability`).
-                let values = weighted_histogram(h);
+                let values = h.weighted_counts();
                 let tau = tau_for(self.params.vmax()) as f64;
                 let grid =
                     |f: &dyn Fn(f64) -> f64| (0..=TMAX as usize).map(|t| f(t as f64)).collect();

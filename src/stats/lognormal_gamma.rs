@@ -224,17 +224,6 @@ impl GammaFit {
     }
 }
 
-/// A histogram's headways as `(t, count)` pairs (the overflow, far beyond
-/// any physical headway, is left out).
-pub fn weighted_histogram(h: &crate::measure::Histogram) -> Vec<(f64, f64)> {
-    h.counts()
-        .iter()
-        .enumerate()
-        .filter(|&(_, &c)| c > 0)
-        .map(|(t, &c)| (t as f64, c as f64))
-        .collect()
-}
-
 /// Every fit the literature uses, of one set of headways (absent where a
 /// fit does not exist): the front ends' one call.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -7,7 +7,7 @@
 //! the data's smooth one would differ by about half of each `P(t)` inside
 //! every step however good the model: a discretisation artefact, not a
 //! misfit. So the data are first put on the model's grid, each headway at its
-//! nearest whole step ([`super::Sample::histogram`]: bin `t` is
+//! nearest whole step ([`crate::data::Sample::histogram`]: bin `t` is
 //! `[t − ½, t + ½)` steps), and both samples are compared as distributions
 //! on the integers. Tied values are handled exactly: the distance is taken
 //! after *all* values equal to `x` of both samples (the distribution
@@ -53,7 +53,7 @@
 //! corrected for (it makes the p-value too small). When the law's
 //! parameters were fitted to the same data the known-law p-value is too
 //! large; `calibrate` replaces it by a parametric bootstrap where refitting
-//! is cheap ([`super::calibrate`]).
+//! is cheap ([`crate::data::calibrate`]).
 
 use serde::Serialize;
 

@@ -18,7 +18,7 @@
 //!   leaves nothing behind; elsewhere (or on file systems without
 //!   `O_TMPFILE`) it is a hidden `.ns-tui-XXXXXX.tmp` (a random name,
 //!   created exclusively), removed on error, on drop and on every exit
-//!   signal (see [`crate::cleanup`]). Only names this process created are
+//!   signal (see [`crate::io::cleanup`]). Only names this process created are
 //!   ever removed. SIGKILL cannot be caught: it can leave such a file (for
 //!   the whole write in the named fallback; with `O_TMPFILE` only in the
 //!   instant between linking a replacement and renaming it).
@@ -39,7 +39,7 @@
 //! JSON export, the figures) are staged and synced completely first and
 //! committed only once every one is staged, so a full disk leaves none of
 //! them; the commits (renames) run with exit signals deferred
-//! ([`crate::cleanup::defer_exit_signals`]), so a SIGTERM in the middle
+//! ([`crate::io::cleanup::defer_exit_signals`]), so a SIGTERM in the middle
 //! ends the process only once the whole set is in place.
 
 use std::fs::{File, Metadata};
@@ -342,7 +342,7 @@ struct Staged {
 /// A named temp file: removed on drop and on an exit signal unless kept.
 struct NamedTemp {
     path: PathBuf,
-    _on_signal: crate::cleanup::Registration,
+    _on_signal: crate::io::cleanup::Registration,
 }
 
 impl NamedTemp {
@@ -350,7 +350,7 @@ impl NamedTemp {
         let p = path.clone();
         NamedTemp {
             path,
-            _on_signal: crate::cleanup::on_exit_signal(move || {
+            _on_signal: crate::io::cleanup::on_exit_signal(move || {
                 let _ = std::fs::remove_file(&p);
             }),
         }
@@ -379,7 +379,7 @@ fn temp_names() -> tempfile::Builder<'static, 'static> {
 
 fn named_temp(dir: &Path) -> io::Result<(File, NamedTemp)> {
     // Created and registered for removal with no exit signal in between.
-    let _deferred = crate::cleanup::defer_exit_signals();
+    let _deferred = crate::io::cleanup::defer_exit_signals();
     let mut b = temp_names();
     #[cfg(unix)]
     {
@@ -614,7 +614,7 @@ impl Output {
         self.flush().map_err(|e| self.error(e))?;
         self.sync()?;
         let dir = {
-            let _deferred = crate::cleanup::defer_exit_signals();
+            let _deferred = crate::io::cleanup::defer_exit_signals();
             self.place()?
         };
         if let Some(d) = dir {
@@ -688,13 +688,6 @@ fn fd_sink(n: i32, path: &Path) -> Result<Sink, OutputError> {
     }
 }
 
-/// Writes `warning: {msg}` as one line on standard error. A diagnostic
-/// that cannot be written (stderr closed, full, or a pipe nobody reads) is
-/// dropped: it must never cost the result, nor panic as `eprintln!` does.
-pub fn warn(msg: impl std::fmt::Display) {
-    let _ = writeln!(io::stderr().lock(), "warning: {msg}");
-}
-
 /// Checks, without touching it, that `path` can be written, so that a long
 /// run fails before it starts rather than after. FIFOs and devices are not
 /// opened (opening a FIFO would wait for, and then disappoint, its reader).
@@ -761,7 +754,7 @@ pub fn write_set(files: &[(PathBuf, Vec<u8>)]) -> Result<(), OutputError> {
     let mut written = Vec::new();
     let mut dirs = Vec::new();
     {
-        let _deferred = crate::cleanup::defer_exit_signals();
+        let _deferred = crate::io::cleanup::defer_exit_signals();
         for out in staged {
             let p = out.path().to_owned();
             dirs.extend(out.place().map_err(|e| fail(e, &written))?);
