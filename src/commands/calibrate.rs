@@ -7,7 +7,7 @@ use crate::cli::{CalibrateArgs, DataArgs, UnitSystem, UnitsArgs};
 use crate::input::{BadInput, show};
 use anyhow::Context;
 use ns_tui::data::calibrate::{
-    Calibration, ExactVmax1, Law, Options, Simulated, calibrate as fit, plan_points,
+    BootstrapOptions, Calibration, ExactVmax1, Law, Simulated, calibrate as fit, plan_points,
 };
 use ns_tui::data::{DataUnit, Sample};
 use ns_tui::params::{Model, ModelKind, SimParams};
@@ -206,7 +206,7 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
         sim = s;
         &sim
     };
-    let opts = Options {
+    let opts = BootstrapOptions {
         bootstrap: args.bootstrap,
         block: args.block,
         seed: args.seed,
