@@ -12,7 +12,7 @@ use super::app::Columns;
 use super::app::prompt;
 use super::app::{App, Edit, Mode};
 use super::keymap::{Action, lookup};
-use super::render::layout::Panels;
+use super::layout::Panels;
 use super::theme::Palette;
 use crate::measure::DetectorMode;
 use crossterm::event::{
@@ -24,7 +24,7 @@ use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
 use std::collections::VecDeque;
 use std::io;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// How long to wait for input while nothing needs doing.
 const IDLE: Duration = Duration::from_secs(3600);
@@ -385,65 +385,6 @@ where
         driver.set_mouse(term, false)?;
     }
     Ok(())
-}
-
-/// The real terminal: crossterm input, wall-clock time, and every frame
-/// wrapped in a synchronized update so terminals (and tmux, SSH) show whole
-/// frames only.
-pub struct TerminalDriver {
-    start: Instant,
-    /// Held from the start to the end of a frame (see `terminal`).
-    frame: Option<super::terminal::ScreenLock>,
-}
-
-impl TerminalDriver {
-    pub fn new() -> Self {
-        TerminalDriver {
-            start: Instant::now(),
-            frame: None,
-        }
-    }
-}
-
-impl Default for TerminalDriver {
-    fn default() -> Self {
-        Self::new()
-    }
-}
-
-impl<B: Backend + io::Write> Driver<B> for TerminalDriver {
-    fn now(&self) -> Duration {
-        self.start.elapsed()
-    }
-    fn poll(&mut self, timeout: Duration) -> io::Result<Option<Event>> {
-        if crossterm::event::poll(timeout)? {
-            crossterm::event::read().map(Some)
-        } else {
-            Ok(None)
-        }
-    }
-    fn begin_frame(&mut self, term: &mut Terminal<B>) -> io::Result<()> {
-        self.frame = Some(super::terminal::lock_screen());
-        crossterm::queue!(
-            term.backend_mut(),
-            crossterm::terminal::BeginSynchronizedUpdate
-        )
-    }
-    fn end_frame(&mut self, term: &mut Terminal<B>) -> io::Result<()> {
-        let done = crossterm::execute!(
-            term.backend_mut(),
-            crossterm::terminal::EndSynchronizedUpdate
-        );
-        self.frame = None;
-        done
-    }
-    fn set_mouse(&mut self, term: &mut Terminal<B>, on: bool) -> io::Result<()> {
-        if on {
-            crossterm::queue!(term.backend_mut(), crossterm::event::EnableMouseCapture)
-        } else {
-            crossterm::queue!(term.backend_mut(), crossterm::event::DisableMouseCapture)
-        }
-    }
 }
 
 /// Virtual time and a fixed list of timed events: the loop runs exactly as

@@ -4,7 +4,9 @@
 //! `--data` the `data` column and block of `headway --data`, attached by the
 //! report's own [`crate::report::HeadwayReport::with_data`].
 
-use super::{App, TMAX, round};
+use super::actions::round;
+use super::sim::TMAX;
+use super::state::App;
 use crate::io::write_set;
 use crate::params::Model;
 use crate::report::{Report, ShownErrors};

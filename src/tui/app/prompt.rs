@@ -4,10 +4,11 @@
 //! [`ParamError`] messages), so `:p 2` says what
 //! `--p 2` says. A new option (`:model`, `:p0`) is one more table entry.
 
-use super::{App, refusal};
+use super::clock::MAX_SPEED;
+use super::state::App;
+use super::status::{echo_typed, refusal};
 use crate::measure::DetectorMode;
 use crate::params::{Model, ModelKind, ParamError, SimParams, explorer_length};
-use crate::tui::app::clock::MAX_SPEED;
 use crate::tui::theme::Palette;
 
 pub struct Command {
@@ -200,18 +201,6 @@ fn number(v: &str) -> f64 {
     v.parse::<f64>().unwrap_or(f64::NAN)
 }
 
-/// A range message ("--p must be …, got 2.0") with the value as the user
-/// typed it ("got 2"), so the echo never reformats or invents a value.
-/// Messages about something else (`--model asep needs --vmax 1`) are kept.
-pub fn echo_typed(msg: &str, typed: &str) -> String {
-    match msg.rfind(", got ") {
-        Some(i) if msg.contains(" must be ") && !typed.is_empty() => {
-            format!("{}, got {typed}", &msg[..i])
-        }
-        _ => msg.to_string(),
-    }
-}
-
 /// The command called `name`, in any case (`:P 0.3`, `:l 2000`).
 fn find(name: &str) -> Option<&'static Command> {
     COMMANDS
@@ -288,6 +277,17 @@ pub fn hint(app: &App, input: &str) -> String {
     }
 }
 
+impl App {
+    /// Runs a `:` command line and shows its message.
+    pub fn run_command(&mut self, line: &str) {
+        let msg = match run(self, line) {
+            Ok(m) => m,
+            Err(e) => e,
+        };
+        self.say(msg);
+    }
+}
+
 /// Runs one command line; the message says what happened or, in the one
 /// wording of a refusal, why nothing changed.
 pub fn run(app: &mut App, line: &str) -> Result<String, String> {
@@ -336,25 +336,6 @@ mod tests {
         assert!(find("P").is_some_and(|c| c.names == ["p"]));
         assert!(find("l").is_some_and(|c| c.names.contains(&"length")));
         assert!(find("LENGTH").is_some());
-    }
-
-    #[test]
-    fn values_are_echoed_as_typed_in_range_messages_only() {
-        let m = "--p must be a probability in [0, 1], got 2.0";
-        assert_eq!(
-            echo_typed(m, "2"),
-            "--p must be a probability in [0, 1], got 2"
-        );
-        assert_eq!(
-            echo_typed(m, "x"),
-            "--p must be a probability in [0, 1], got x"
-        );
-        let other = "--model asep needs --vmax 1 (a vehicle hops one site at a time), got --vmax 5";
-        assert_eq!(echo_typed(other, "asep"), other);
-        assert_eq!(
-            echo_typed("not changed: unknown command 'w'", "9"),
-            "not changed: unknown command 'w'"
-        );
     }
 
     #[test]

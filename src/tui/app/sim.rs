@@ -3,7 +3,7 @@
 //! one module that owns the ring and its detector, paired by type
 //! ([`Simulation`]) for every model.
 
-use super::{GMAX, Overlay, TMAX};
+use super::overlay::Overlay;
 use crate::data::{DataUnit, Sample, Source, ks_model_data};
 use crate::measure::{
     Block, Blocks, DetectorMode, GapStats, MIN_BLOCKS, Simulation, Summary, count_gaps,
@@ -13,6 +13,12 @@ use crate::params::{Model, SimParams};
 use crate::stats::{Ks, fit_gamma, fit_lognormal};
 use crate::theory::{self, Curve, TheoryTable};
 use std::collections::VecDeque;
+
+/// Headways tabulated for theory, distance and export.
+pub const TMAX: u32 = 200;
+/// Gaps (empty sites in front of a vehicle) counted one by one; longer
+/// ones are counted together (the gaps panel's tail past its range).
+pub const GMAX: u32 = 200;
 
 /// Rows of the space-time diagram kept; taller panels show what there is.
 pub const HISTORY: usize = 128;

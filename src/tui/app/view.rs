@@ -2,13 +2,13 @@
 //! input mode (help popup, command prompt), the pinned histogram and the
 //! footer's message.
 
-use super::Overlay;
 use super::editor::LineEditor;
+use super::overlay::Overlay;
+use super::status::Status;
 use crate::theory::Curve;
 use crate::tui::theme::Palette;
 use crate::units::UnitsChoice;
 use ratatui::layout::Rect;
-use std::time::Duration;
 
 /// How the ±2 SE band of the histogram is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -62,38 +62,6 @@ pub enum Chart {
     Fundamental,
     /// The distance-headway (gap) distribution of the running ring.
     Gaps,
-}
-
-/// How long a message stays in the footer, in the app's clock (the event
-/// loop's time: virtual in recordings, so they stay deterministic).
-pub const STATUS_LIFE: Duration = Duration::from_secs(4);
-/// The end of a message that is true only while the warm-up runs: it is
-/// dropped from the message once measuring starts.
-pub const WARMING: &str = ": warming up again";
-
-/// A message for the user and when it was given.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Status {
-    pub text: String,
-    pub at: Duration,
-}
-
-impl Status {
-    /// The text to show at `now` (`warming`: the warm-up still runs), or
-    /// `None` once it has expired.
-    pub fn shown(&self, now: Duration, warming: bool) -> Option<&str> {
-        if now.saturating_sub(self.at) >= STATUS_LIFE {
-            return None;
-        }
-        Some(match self.text.strip_suffix(WARMING) {
-            Some(head) if !warming => head,
-            _ => &self.text,
-        })
-    }
-    /// When it expires.
-    pub fn deadline(&self) -> Duration {
-        self.at + STATUS_LIFE
-    }
 }
 
 #[derive(Debug, Clone)]
@@ -159,32 +127,5 @@ impl View {
             Mode::Prompt(e) => Some(e),
             _ => None,
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn messages_expire_and_drop_the_warm_up_note_when_measuring() {
-        let s = Status {
-            text: format!("p changed{WARMING}"),
-            at: Duration::from_secs(10),
-        };
-        let t = |ms| Duration::from_millis(ms);
-        assert_eq!(
-            s.shown(t(10_000), true),
-            Some("p changed: warming up again")
-        );
-        assert_eq!(s.shown(t(11_000), false), Some("p changed"));
-        assert_eq!(s.shown(t(13_999), true).map(str::len), Some(27));
-        assert_eq!(s.shown(t(14_000), true), None);
-        assert_eq!(s.deadline(), t(14_000));
-        let plain = Status {
-            text: "unpinned".into(),
-            at: t(0),
-        };
-        assert_eq!(plain.shown(t(100), false), Some("unpinned"));
     }
 }

@@ -4,6 +4,7 @@
 //! the exact J(c) ([`theory::flow_curve`]: NS with Vmax = 1, the ASEP) it
 //! is drawn as a curve.
 
+use super::frame::{ChartArea, chart_frame};
 use super::text::fit;
 use crate::params::Model;
 use crate::theory;
@@ -149,8 +150,8 @@ impl Widget for FundamentalPanel<'_> {
             ),
         };
         let legend = |width| fit(legend(sim, theme), width);
-        let frame = super::chart_frame(theme, title, (LABEL_W, 6), legend, area, buf);
-        let Some(super::ChartArea { inner, plot }) = frame else {
+        let frame = chart_frame(theme, title, (LABEL_W, 6), legend, area, buf);
+        let Some(ChartArea { inner, plot }) = frame else {
             return;
         };
         let curve = curve_rows(sim, plot.width);

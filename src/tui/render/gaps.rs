@@ -6,6 +6,7 @@
 //! axes are the histogram's ([`super::histogram`]); what is drawn is pure
 //! ([`series`], [`legend_parts`]) and tested on its own.
 
+use super::frame::{ChartArea, probability_frame};
 use super::histogram::{Chart, ColumnRows, Geometry, Series, columns, error_glyph};
 use super::text::{fit, words};
 use crate::theory;
@@ -118,8 +119,8 @@ pub(super) fn render(sim: &Sim, view: &View, theme: &Theme, area: Rect, buf: &mu
         " Gap distribution P(g), g empty sites ahead ",
         " Gaps P(g) ",
     );
-    let frame = super::probability_frame(sim, view, theme, titles, legend, area, buf);
-    let Some(super::ChartArea { inner, plot }) = frame else {
+    let frame = probability_frame(sim, view, theme, titles, legend, area, buf);
+    let Some(ChartArea { inner, plot }) = frame else {
         return;
     };
     let s = series(&sim.stats.gaps, view.errors != ErrorStyle::Off);

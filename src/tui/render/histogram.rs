@@ -3,6 +3,7 @@
 //! with its scale and an x axis in time steps. The geometry (t range, column
 //! width, height mapping, ticks) is pure and tested on its own.
 
+use super::frame::{ChartArea, LABEL_W, probability_frame};
 use super::text::{fit, words};
 use crate::theory::{self, NoTheory};
 use crate::tui::app::{ErrorStyle, Overlay, Sim, View, overlay_cycle};
@@ -21,8 +22,6 @@ const QUANTILE: f64 = 0.995;
 const MIN_T: usize = 10;
 /// Widest column per headway (wider bars say nothing more).
 const MAX_COL: usize = 8;
-/// Columns of the y labels.
-pub(super) const LABEL_W: u16 = 8;
 
 /// The smallest t with at least [`QUANTILE`] of `probs` at or below it (of
 /// the simulated histogram; with no samples, of the curve), at least
@@ -333,8 +332,8 @@ pub fn columns(g: &Geometry, s: &Series) -> Vec<ColumnRows> {
 /// choices (curve, scale, pin, errors) from the view.
 pub(super) fn render(sim: &Sim, view: &View, theme: &Theme, area: Rect, buf: &mut Buffer) {
     let titles = (" Time-headway distribution P(t) ", " Headways P(t) ");
-    let frame = super::probability_frame(sim, view, theme, titles, legend, area, buf);
-    let Some(super::ChartArea { inner, plot }) = frame else {
+    let frame = probability_frame(sim, view, theme, titles, legend, area, buf);
+    let Some(ChartArea { inner, plot }) = frame else {
         return;
     };
     let stats = &sim.stats;
