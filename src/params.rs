@@ -18,6 +18,11 @@ pub const LENGTH_LIMIT: u64 = 1 << 30;
 /// Largest ring the explorer draws (headless commands take up to
 /// [`LENGTH_LIMIT`]).
 pub const EXPLORER_LENGTH_LIMIT: u64 = 100_000;
+/// The range of a probability (`--p`, `--p0`), as messages write it.
+pub const PROBABILITY_RANGE: &str = "[0, 1]";
+/// The range of a density (`--density`, vehicles per site), as messages
+/// write it: strictly between an empty and a full road.
+pub const DENSITY_RANGE: &str = "(0, 1)";
 /// Largest `--steps` and `--warmup` (about 2·10^9: far beyond any run that
 /// finishes; crossing times are stored as `u32`).
 pub const MAX_STEPS: u64 = (1 << 31) - 2;
@@ -123,6 +128,8 @@ where
 pub const VMAX: Limit = Limit::new("--vmax", 1, VMAX_LIMIT as u64, "sites per step");
 /// `--length` of the headless commands.
 pub const LENGTH: Limit = Limit::new("--length", 2, LENGTH_LIMIT, "sites");
+/// `--length` in the explorer ([`explorer_length`]).
+pub const EXPLORER_LENGTH: Limit = Limit::new("--length", 2, EXPLORER_LENGTH_LIMIT, "sites");
 /// `--steps` (time steps measured).
 pub const STEPS: Limit = Limit::new("--steps", 1, MAX_STEPS, "time steps");
 /// `--warmup` (time steps before measuring; 0 is allowed).
@@ -155,13 +162,13 @@ pub const BLOCK: Limit<usize> = Limit::new("--block", 1, 1 << 30, "headways");
 /// its command-line flag) and the range, so it can be shown to a user as is.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ParamError {
-    #[error("--p must be a probability in [0, 1], got {0:?}")]
+    #[error("--p must be a probability in {PROBABILITY_RANGE}, got {0:?}")]
     BrakeProbability(f64),
     #[error(
         "--p must be in [0, 1) to measure or tabulate headways: at p = 1 no vehicle ever moves, so there are none; got {0:?}"
     )]
     NoMotion(f64),
-    #[error("--density must be in (0, 1) (vehicles per site), got {0:?}")]
+    #[error("--density must be in {DENSITY_RANGE} (vehicles per site), got {0:?}")]
     Density(f64),
     /// An integer option outside its [`Limit`].
     #[error("{flag} {expected}, got {got}", flag = .limit.flag, expected = .limit.expected())]
@@ -177,12 +184,15 @@ pub enum ParamError {
     #[error("--detector must be 'all' or a site index in [0, {max}] (length - 1), got {got}")]
     Detector { got: String, max: u64 },
     #[error(
-        "--length must be an integer in [2, {EXPLORER_LENGTH_LIMIT}] (sites) in the explorer (headless commands take up to {LENGTH_LIMIT}), got {0}"
+        "--length must be an integer in [{min}, {max}] ({unit}) in the explorer (headless commands take up to {LENGTH_LIMIT}), got {0}",
+        min = EXPLORER_LENGTH.min,
+        max = EXPLORER_LENGTH.max,
+        unit = EXPLORER_LENGTH.unit
     )]
     ExplorerLength(u64),
     #[error("--model must be {names}, got '{0}'", names = ModelKind::names())]
     ModelName(String),
-    #[error("--p0 must be a probability in [0, 1], got {0}")]
+    #[error("--p0 must be a probability in {PROBABILITY_RANGE}, got {0}")]
     RestBrakeProbability(f64),
     #[error("--p0 applies only to --model vdr (got --model {0})")]
     P0WithoutVdr(&'static str),
@@ -245,9 +255,9 @@ fn density(c: f64) -> Result<f64, ParamError> {
     }
 }
 
-/// A ring length the explorer can draw: [2, [`EXPLORER_LENGTH_LIMIT`]].
+/// A ring length the explorer can draw: [`EXPLORER_LENGTH`].
 pub fn explorer_length(length: u64) -> Result<u64, ParamError> {
-    if (2..=EXPLORER_LENGTH_LIMIT).contains(&length) {
+    if (EXPLORER_LENGTH.min..=EXPLORER_LENGTH.max).contains(&length) {
         Ok(length)
     } else {
         Err(ParamError::ExplorerLength(length))

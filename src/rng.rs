@@ -167,6 +167,30 @@ mod tests {
         assert_eq!(seeded(0).next_u64(), 0x53175d61490b23df);
     }
 
+    /// SplitMix64 gives the outputs of Vigna's reference `splitmix64.c`
+    /// for seed 1234567, and Xoshiro is seeded from its first four.
+    #[test]
+    fn splitmix64_matches_the_reference() {
+        let mut x = 1234567;
+        let out: Vec<u64> = (0..5).map(|_| splitmix64(&mut x)).collect();
+        assert_eq!(
+            out,
+            [
+                6457827717110365317,
+                3203168211198807973,
+                9817491932198370423,
+                4593380528125082431,
+                16408922859458223821
+            ]
+        );
+        assert_eq!(splitmix64(&mut 0), 0xe220_a839_7b1d_cdaf);
+        let mut a = from_state(splitmix_state(42));
+        let mut b = seeded(42);
+        for _ in 0..4 {
+            assert_eq!(a.next_u64(), b.next_u64());
+        }
+    }
+
     #[test]
     fn below_is_in_range_and_roughly_uniform() {
         let mut r = seeded(3);
@@ -324,16 +348,22 @@ impl LaneRng {
     }
 }
 
+/// One step of SplitMix64 (Steele, Lea & Flood 2014; Vigna's reference
+/// `splitmix64.c`): advances `state` by the golden-ratio increment and
+/// returns its mixed value. It expands a seed into Xoshiro's state, and
+/// gives the explorer's next seed (`R`).
+pub fn splitmix64(state: &mut u64) -> u64 {
+    *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
 /// The state `SimRng::seed_from_u64(seed)` starts from: SplitMix64 outputs.
 fn splitmix_state(seed: u64) -> [u64; 4] {
     let mut x = seed;
-    let mut next = || {
-        x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = x;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    };
+    let mut next = || splitmix64(&mut x);
     [next(), next(), next(), next()]
 }
 

@@ -18,6 +18,7 @@
 //! synchronized updates (tmux 3.3) would otherwise show a scrolled diagram
 //! with blank rows until the body arrives.
 
+use super::sgr::{self, MODIFIERS};
 use crossterm::{cursor, queue, terminal};
 use ratatui::backend::{Backend, ClearType, WindowSize};
 use ratatui::buffer::Cell;
@@ -78,45 +79,6 @@ fn scroll(buf: &mut Vec<u8>, region: std::ops::Range<u16>, n: u16, dir: char) ->
     )
 }
 
-/// The SGR parameter of a colour as foreground (`base` 30) or background (40).
-fn colour(c: Color, base: u8, out: &mut String) {
-    use std::fmt::Write as _;
-    let named = |i: u8| if i < 8 { base + i } else { base + 60 + i - 8 };
-    let _ = match c {
-        Color::Reset => write!(out, "{}", base + 9),
-        Color::Black => write!(out, "{}", named(0)),
-        Color::Red => write!(out, "{}", named(1)),
-        Color::Green => write!(out, "{}", named(2)),
-        Color::Yellow => write!(out, "{}", named(3)),
-        Color::Blue => write!(out, "{}", named(4)),
-        Color::Magenta => write!(out, "{}", named(5)),
-        Color::Cyan => write!(out, "{}", named(6)),
-        Color::Gray => write!(out, "{}", named(7)),
-        Color::DarkGray => write!(out, "{}", named(8)),
-        Color::LightRed => write!(out, "{}", named(9)),
-        Color::LightGreen => write!(out, "{}", named(10)),
-        Color::LightYellow => write!(out, "{}", named(11)),
-        Color::LightBlue => write!(out, "{}", named(12)),
-        Color::LightMagenta => write!(out, "{}", named(13)),
-        Color::LightCyan => write!(out, "{}", named(14)),
-        Color::White => write!(out, "{}", named(15)),
-        Color::Indexed(i) => write!(out, "{};5;{i}", base + 8),
-        Color::Rgb(r, g, b) => write!(out, "{};2;{r};{g};{b}", base + 8),
-    };
-}
-
-const MODIFIERS: [(Modifier, &str); 9] = [
-    (Modifier::BOLD, "1"),
-    (Modifier::DIM, "2"),
-    (Modifier::ITALIC, "3"),
-    (Modifier::UNDERLINED, "4"),
-    (Modifier::SLOW_BLINK, "5"),
-    (Modifier::RAPID_BLINK, "6"),
-    (Modifier::REVERSED, "7"),
-    (Modifier::HIDDEN, "8"),
-    (Modifier::CROSSED_OUT, "9"),
-];
-
 /// The bytes that draw `content` on a terminal whose attributes are reset.
 pub fn encode<'a>(content: impl Iterator<Item = (u16, u16, &'a Cell)>) -> String {
     use std::fmt::Write as _;
@@ -139,42 +101,42 @@ pub fn encode<'a>(content: impl Iterator<Item = (u16, u16, &'a Cell)>) -> String
                 let _ = write!(out, "\x1b[{};{}H", y + 1, x + 1);
             }
         }
-        let mut sgr = String::new();
+        let mut params = String::new();
         if cell.modifier != modifier {
             // Removing an attribute has no one short code for all of them:
             // reset, then set what the cell has (colours included).
             if !(modifier - cell.modifier).is_empty() {
-                sgr.push('0');
+                params.push('0');
                 fg = Color::Reset;
                 bg = Color::Reset;
                 modifier = Modifier::empty();
             }
             for (m, code) in MODIFIERS {
                 if cell.modifier.contains(m) && !modifier.contains(m) {
-                    if !sgr.is_empty() {
-                        sgr.push(';');
+                    if !params.is_empty() {
+                        params.push(';');
                     }
-                    sgr.push_str(code);
+                    params.push_str(code);
                 }
             }
             modifier = cell.modifier;
         }
         if cell.fg != fg {
-            if !sgr.is_empty() {
-                sgr.push(';');
+            if !params.is_empty() {
+                params.push(';');
             }
-            colour(cell.fg, 30, &mut sgr);
+            sgr::colour(cell.fg, 30, &mut params);
             fg = cell.fg;
         }
         if cell.bg != bg {
-            if !sgr.is_empty() {
-                sgr.push(';');
+            if !params.is_empty() {
+                params.push(';');
             }
-            colour(cell.bg, 40, &mut sgr);
+            sgr::colour(cell.bg, 40, &mut params);
             bg = cell.bg;
         }
-        if !sgr.is_empty() {
-            let _ = write!(out, "\x1b[{sgr}m");
+        if !params.is_empty() {
+            let _ = write!(out, "\x1b[{params}m");
         }
         let sym = cell.symbol();
         out.push_str(sym);

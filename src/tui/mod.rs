@@ -16,6 +16,7 @@ mod live;
 pub mod record;
 mod render;
 pub mod screenshot;
+mod sgr;
 pub mod terminal;
 #[cfg(test)]
 mod test_support;

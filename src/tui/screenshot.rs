@@ -8,6 +8,7 @@
 //! screen was drawn for. Every glyph the explorer draws is one cell wide
 //! (ASCII, box drawing, blocks, braille), so a cell is a column.
 
+use super::sgr::{self, MODIFIERS, named};
 use ratatui::buffer::{Buffer, Cell};
 use ratatui::style::{Color, Modifier};
 use std::fmt::Write;
@@ -40,29 +41,6 @@ const XTERM: [Rgb; 16] = [
     (0, 255, 255),
     (255, 255, 255),
 ];
-
-/// Index in the 16-colour palette of a named colour.
-fn named(c: Color) -> Option<u8> {
-    Some(match c {
-        Color::Black => 0,
-        Color::Red => 1,
-        Color::Green => 2,
-        Color::Yellow => 3,
-        Color::Blue => 4,
-        Color::Magenta => 5,
-        Color::Cyan => 6,
-        Color::Gray => 7,
-        Color::DarkGray => 8,
-        Color::LightRed => 9,
-        Color::LightGreen => 10,
-        Color::LightYellow => 11,
-        Color::LightBlue => 12,
-        Color::LightMagenta => 13,
-        Color::LightCyan => 14,
-        Color::White => 15,
-        _ => return None,
-    })
-}
 
 /// The 256-colour palette: 16 named, a 6×6×6 cube, 24 greys (xterm's values).
 fn indexed(i: u8) -> Rgb {
@@ -291,24 +269,6 @@ pub fn svg(buf: &Buffer, bg: Background) -> String {
     s
 }
 
-/// SGR parameters of a colour as foreground (`base` 30) or background (40).
-fn sgr_colour(c: Color, base: u8, out: &mut String) {
-    match c {
-        Color::Reset => {}
-        Color::Rgb(r, g, b) => {
-            let _ = write!(out, ";{};2;{r};{g};{b}", base + 8);
-        }
-        Color::Indexed(i) => {
-            let _ = write!(out, ";{};5;{i}", base + 8);
-        }
-        _ => {
-            let i = named(c).unwrap_or(7);
-            let code = if i < 8 { base + i } else { base + 60 + i - 8 };
-            let _ = write!(out, ";{code}");
-        }
-    }
-}
-
 /// The buffer as text with ANSI escape codes: each row ends in a reset and a
 /// newline, trailing unstyled blanks are dropped, so `cat` shows the screen in
 /// any terminal at least as wide.
@@ -327,20 +287,21 @@ pub fn ansi(buf: &Buffer) -> String {
         for c in &cells[..end] {
             let style = (c.fg, c.bg, c.modifier);
             if current != Some(style) {
+                // A reset first, then what the cell has: each row reads
+                // the same on its own.
                 s.push_str("\x1b[0");
-                for (flag, code) in [
-                    (Modifier::BOLD, 1),
-                    (Modifier::DIM, 2),
-                    (Modifier::ITALIC, 3),
-                    (Modifier::UNDERLINED, 4),
-                    (Modifier::REVERSED, 7),
-                ] {
+                for (flag, code) in MODIFIERS {
                     if c.modifier.contains(flag) {
-                        let _ = write!(s, ";{code}");
+                        s.push(';');
+                        s.push_str(code);
                     }
                 }
-                sgr_colour(c.fg, 30, &mut s);
-                sgr_colour(c.bg, 40, &mut s);
+                for (colour, base) in [(c.fg, 30), (c.bg, 40)] {
+                    if colour != Color::Reset {
+                        s.push(';');
+                        sgr::colour(colour, base, &mut s);
+                    }
+                }
                 s.push('m');
                 current = Some(style);
             }

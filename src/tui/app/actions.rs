@@ -10,6 +10,7 @@ use super::status::{REFUSED, WARMING, echo_typed, refusal};
 use super::view::{Chart, Mode, Pinned, View};
 use crate::measure::DetectorMode;
 use crate::params::{Model, ModelKind, SimParams};
+use crate::rng::splitmix64;
 use crate::tui::keymap::Action;
 use crate::tui::layout::Panels;
 
@@ -334,10 +335,8 @@ pub(super) fn round(x: f64) -> f64 {
 }
 
 /// The seed after `seed` for `R`: a SplitMix64 step, so successive seeds are
-/// unrelated but the sequence is reproducible.
+/// unrelated but the sequence is reproducible; six digits, to read and type.
 fn next_seed(seed: u64) -> u64 {
-    let mut z = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    (z ^ (z >> 31)) % 1_000_000
+    let mut state = seed;
+    splitmix64(&mut state) % 1_000_000
 }

@@ -1,21 +1,25 @@
 //! The `:` command line: one table of commands, each a name (and aliases),
 //! the argument it takes and a function that applies it. Values are
 //! validated by the same code as the command line ([`SimParams`] and its
-//! [`ParamError`] messages), so `:p 2` says what
-//! `--p 2` says. A new option (`:model`, `:p0`) is one more table entry.
+//! [`ParamError`] messages), so `:p 2` says what `--p 2` says, and the
+//! ranges the hints show are those of [`crate::params`]. A new option
+//! (`:model`, `:p0`) is one more table entry.
 
 use super::clock::MAX_SPEED;
 use super::state::App;
 use super::status::{echo_typed, refusal};
 use crate::measure::DetectorMode;
-use crate::params::{Model, ModelKind, ParamError, SimParams, explorer_length};
+use crate::params::{
+    DENSITY_RANGE, EXPLORER_LENGTH, Limit, Model, ModelKind, PROBABILITY_RANGE, ParamError, SEED,
+    SimParams, VMAX, explorer_length,
+};
 use crate::tui::theme::Palette;
 
 pub struct Command {
     /// The first name is the one completion offers; the others are aliases.
     pub names: &'static [&'static str],
     /// What the argument is, for the hint line; `None`: takes no argument.
-    pub arg: Option<&'static str>,
+    pub arg: Option<fn() -> String>,
     /// Words the argument may be, for Tab completion (besides numbers).
     pub values: &'static [&'static str],
     /// The current value, shown in the hint beside the range.
@@ -26,7 +30,7 @@ pub struct Command {
 pub const COMMANDS: &[Command] = &[
     Command {
         names: &["p"],
-        arg: Some("braking probability in [0, 1]"),
+        arg: Some(|| format!("braking probability in {PROBABILITY_RANGE}")),
         values: &[],
         now: |app| format!("{}", app.sim.params.p()),
         run: |app, v| {
@@ -36,7 +40,7 @@ pub const COMMANDS: &[Command] = &[
     },
     Command {
         names: &["density", "c"],
-        arg: Some("vehicles per site in (0, 1)"),
+        arg: Some(|| format!("vehicles per site in {DENSITY_RANGE}")),
         values: &[],
         now: |app| format!("{}", app.sim.params.density()),
         run: |app, v| {
@@ -46,7 +50,7 @@ pub const COMMANDS: &[Command] = &[
     },
     Command {
         names: &["vmax"],
-        arg: Some("maximum speed, integer in [1, 100]"),
+        arg: Some(|| format!("maximum speed, integer in {}", range(VMAX))),
         values: &[],
         now: |app| app.sim.params.vmax().to_string(),
         run: |app, v| {
@@ -57,7 +61,10 @@ pub const COMMANDS: &[Command] = &[
     },
     Command {
         names: &["L", "length"],
-        arg: Some("ring length in sites, [2, 100000] here"),
+        arg: Some(|| {
+            let l = EXPLORER_LENGTH;
+            format!("ring length in {}, {} here", l.unit, range(l))
+        }),
         values: &[],
         now: |app| app.sim.params.length().to_string(),
         run: |app, v| {
@@ -76,7 +83,7 @@ pub const COMMANDS: &[Command] = &[
     },
     Command {
         names: &["model"],
-        arg: Some("ns, vdr or asep"),
+        arg: Some(ModelKind::names),
         values: &ModelKind::NAMES,
         now: |app| app.sim.params.model().name().to_string(),
         run: |app, v| {
@@ -89,7 +96,7 @@ pub const COMMANDS: &[Command] = &[
     },
     Command {
         names: &["p0"],
-        arg: Some("VDR: braking probability at rest in [0, 1]"),
+        arg: Some(|| format!("VDR: braking probability at rest in {PROBABILITY_RANGE}")),
         values: &[],
         now: |app| {
             app.sim
@@ -109,7 +116,7 @@ pub const COMMANDS: &[Command] = &[
     },
     Command {
         names: &["theme"],
-        arg: Some("colours: dark, light (for white backgrounds) or mono"),
+        arg: Some(|| "colours: dark, light (for white backgrounds) or mono".into()),
         values: &Palette::NAMES,
         now: |app| app.view.palette.name().to_string(),
         run: |app, v| {
@@ -122,14 +129,14 @@ pub const COMMANDS: &[Command] = &[
     },
     Command {
         names: &["seed"],
-        arg: Some("random seed, integer in [0, 2^64 − 1]"),
+        arg: Some(|| format!("random seed, integer in {}", range(SEED))),
         values: &[],
         now: |app| app.sim.params.seed().to_string(),
         run: |app, v| {
             let seed = v.parse::<u64>().map_err(|_| {
+                let (flag, min, max) = (SEED.flag, SEED.min, SEED.max);
                 refusal(&format!(
-                    "--seed must be an integer in [0, {}], got {v}",
-                    u64::MAX
+                    "{flag} must be an integer in [{min}, {max}], got {v}"
                 ))
             })?;
             app.set_params(|s| s.with(None, None, None, Some(seed)), "seed")
@@ -137,7 +144,7 @@ pub const COMMANDS: &[Command] = &[
     },
     Command {
         names: &["detector"],
-        arg: Some("'all' or a site index"),
+        arg: Some(|| "'all' or a site index".into()),
         values: &["all"],
         now: |app| app.sim.ring.mode().arg(),
         run: |app, v| {
@@ -151,7 +158,7 @@ pub const COMMANDS: &[Command] = &[
     },
     Command {
         names: &["speed"],
-        arg: Some("time steps (ASEP: time units) per second"),
+        arg: Some(|| "time steps (ASEP: time units) per second".into()),
         values: &[],
         now: |app| app.clock.rate.to_string(),
         run: |app, v| match v.parse::<u32>() {
@@ -166,7 +173,7 @@ pub const COMMANDS: &[Command] = &[
     },
     Command {
         names: &["units"],
-        arg: Some("lattice (sites, steps) or si (s, veh/h, veh/km)"),
+        arg: Some(|| "lattice (sites, steps) or si (s, veh/h, veh/km)".into()),
         values: &["lattice", "si"],
         now: |app| app.view.units.units().name().to_string(),
         run: |app, v| {
@@ -194,6 +201,16 @@ pub const COMMANDS: &[Command] = &[
         },
     },
 ];
+
+/// An integer range as a hint shows it, `[1, 100]`; the largest `u64` as
+/// people write it, `2^64 − 1`.
+fn range(limit: Limit) -> String {
+    let max = match limit.max {
+        u64::MAX => "2^64 − 1".to_string(),
+        m => m.to_string(),
+    };
+    format!("[{}, {max}]", limit.min)
+}
 
 /// A number as typed, or NaN (which every range refuses, with the range's
 /// message: the value is then echoed as typed by [`run`]).
@@ -259,7 +276,7 @@ pub fn hint(app: &App, input: &str) -> String {
     if input.contains(' ') || find(word).is_some_and(|c| c.arg.is_none()) {
         return match find(word) {
             Some(c) => match c.arg {
-                Some(arg) => format!("{arg}, now {}", (c.now)(app)),
+                Some(arg) => format!("{}, now {}", arg(), (c.now)(app)),
                 None => "Enter quits".to_string(),
             },
             None => format!("unknown command '{word}'"),
@@ -300,7 +317,7 @@ pub fn run(app: &mut App, line: &str) -> Result<String, String> {
     let value = match (cmd.arg, value) {
         (Some(_), Some(v)) => v,
         (None, None) => "",
-        (Some(arg), None) => return Err(refusal(&format!(":{name} needs a value: {arg}"))),
+        (Some(arg), None) => return Err(refusal(&format!(":{name} needs a value: {}", arg()))),
         (None, Some(_)) => return Err(refusal(&format!(":{name} takes no value"))),
     };
     (cmd.run)(app, value).map_err(|e| echo_typed(&e, value))
@@ -336,6 +353,29 @@ mod tests {
         assert!(find("P").is_some_and(|c| c.names == ["p"]));
         assert!(find("l").is_some_and(|c| c.names.contains(&"length")));
         assert!(find("LENGTH").is_some());
+    }
+
+    /// The integer ranges the hints show are the ones the values are
+    /// checked against: both bounds pass, one past either is refused.
+    #[test]
+    fn hinted_ranges_are_the_checked_ones() {
+        let hinted = |name: &str| -> String { (find(name).unwrap().arg.unwrap())() };
+        let bounds = |name: &str| -> (u64, u64) {
+            let text = hinted(name);
+            let (lo, hi) = text[text.find('[').unwrap() + 1..text.find(']').unwrap()]
+                .split_once(", ")
+                .unwrap();
+            (lo.parse().unwrap(), hi.parse().unwrap())
+        };
+        let (lo, hi) = bounds("vmax");
+        assert!(VMAX.check(lo).is_ok() && VMAX.check(hi).is_ok());
+        assert!(VMAX.check(lo - 1).is_err() && VMAX.check(hi + 1).is_err());
+        let (lo, hi) = bounds("L");
+        assert!(explorer_length(lo).is_ok() && explorer_length(hi).is_ok());
+        assert!(explorer_length(lo - 1).is_err() && explorer_length(hi + 1).is_err());
+        assert_eq!(SEED.max, u64::MAX);
+        assert_eq!(hinted("seed"), "random seed, integer in [0, 2^64 − 1]");
+        assert_eq!(hinted("model"), "ns, vdr or asep");
     }
 
     #[test]
