@@ -60,7 +60,8 @@ pub fn record(args: &RecordArgs) -> anyhow::Result<()> {
         Palette::Dark | Palette::Mono => Background::Dark,
     };
     let mut out = Output::create(Some(&args.out)).context("--out")?;
-    let screens = record_cast(opts, &script, cols, rows, args.fps, &mut out, &shots)
+    let size = ratatui::layout::Size::new(cols, rows);
+    let screens = record_cast(opts, &script, size, args.fps, &mut out, &shots)
         .map_err(|e| out.error(e))
         .context("--out")?;
     out.commit().context("--out")?;

@@ -297,6 +297,104 @@ fn scroll_diagram<B: Backend>(
     Ok(true)
 }
 
+/// What the loop keeps from one frame to the next.
+struct Frames {
+    /// Time between two frames.
+    period: Duration,
+    /// The earliest time of the next frame: frames keep to a fixed grid.
+    next: Duration,
+    /// Something changed that the screen does not show yet.
+    dirty: bool,
+    last: Option<LastFrame>,
+    /// The terminal was resized since the last frame.
+    resized: bool,
+    /// Mouse reporting as last set on the terminal.
+    mouse: bool,
+    /// The footer's message as last drawn: its expiry is a change to draw.
+    shown_status: Option<String>,
+}
+
+impl Frames {
+    /// At most `fps` frames a second, the first one due at `now`.
+    fn new(fps: u32, now: Duration) -> Frames {
+        Frames {
+            period: Duration::from_secs_f64(1.0 / fps.clamp(1, 1000) as f64),
+            next: now,
+            dirty: true,
+            last: None,
+            resized: false,
+            mouse: false,
+            shown_status: None,
+        }
+    }
+
+    /// Draws the frame due at `now`: the mouse mode the view asks for, the
+    /// diagram scrolled by the terminal where it can be, the screen, and a
+    /// screenshot of it if one was asked for.
+    fn draw<B: Backend, D: Driver<B>>(
+        &mut self,
+        term: &mut Terminal<B>,
+        app: &mut App,
+        driver: &mut D,
+        now: Duration,
+    ) -> io::Result<()>
+    where
+        B::Error: Send + Sync + 'static,
+    {
+        driver.begin_frame(term)?;
+        if app.view.mouse != self.mouse {
+            self.mouse = app.view.mouse;
+            driver.set_mouse(term, self.mouse)?;
+        }
+        scroll_diagram(term, app, &mut self.last, self.resized).map_err(io::Error::other)?;
+        self.resized = false;
+        let done = term
+            .draw(|f| f.render_widget(&*app, f.area()))
+            .map_err(io::Error::other)?;
+        let area = done.area;
+        let last = self.last.insert(LastFrame {
+            key: diagram_key(app, area),
+            buffer: done.buffer.clone(),
+            rows_pushed: app.sim.rows_pushed,
+            popup: app.view.help(),
+        });
+        app.view.screen = area;
+        driver.frame_drawn(&last.buffer);
+        let saved = std::mem::take(&mut app.screenshot_pending);
+        if saved {
+            app.save_screenshot(&last.buffer);
+        }
+        self.shown_status = app.current_status().map(str::to_owned);
+        driver.end_frame(term)?;
+        // After a screenshot the footer says where it went.
+        self.dirty = saved;
+        // Frames on a fixed grid: the simulation's work between frames
+        // comes out of the wait, not on top of it.
+        self.next = (self.next + self.period).max(now);
+        Ok(())
+    }
+
+    /// How long to wait for input at `now`: until the next frame while
+    /// running or while a change waits to be drawn; paused, until the
+    /// footer's message expires, if it shows one.
+    fn timeout(&mut self, app: &App, now: Duration) -> Duration {
+        if !app.clock.paused && !self.dirty && self.next <= now {
+            // Running, but the last tick had no step to show (a slow speed):
+            // wait for the next frame instead of polling with a zero timeout,
+            // which spins (and, with virtual time, never ends).
+            self.next = now + self.period;
+        }
+        if !app.clock.paused || self.dirty {
+            self.next.saturating_sub(now)
+        } else {
+            match (&app.view.status, &self.shown_status) {
+                (Some(s), Some(_)) => s.deadline().saturating_sub(now),
+                _ => IDLE,
+            }
+        }
+    }
+}
+
 /// Runs the explorer until it quits (or the driver's script ends).
 pub fn run_loop<B: Backend, D: Driver<B>>(
     term: &mut Terminal<B>,
@@ -307,81 +405,28 @@ pub fn run_loop<B: Backend, D: Driver<B>>(
 where
     B::Error: Send + Sync + 'static,
 {
-    let frame = Duration::from_secs_f64(1.0 / fps.clamp(1, 1000) as f64);
-    let mut dirty = true;
-    let mut next_frame = driver.now();
-    let mut last: Option<LastFrame> = None;
-    let mut resized = false;
-    let mut mouse = false;
-    // The footer's message as last drawn: its expiry is a change to draw.
-    let mut shown_status: Option<String> = None;
+    let mut frames = Frames::new(fps, driver.now());
     app.tick(driver.now());
     while !app.quit && !driver.finished() {
         let now = driver.now();
-        if dirty && now >= next_frame {
-            driver.begin_frame(term)?;
-            if app.view.mouse != mouse {
-                mouse = app.view.mouse;
-                driver.set_mouse(term, mouse)?;
-            }
-            scroll_diagram(term, app, &mut last, resized).map_err(io::Error::other)?;
-            resized = false;
-            let done = term
-                .draw(|f| f.render_widget(&*app, f.area()))
-                .map_err(io::Error::other)?;
-            let area = done.area;
-            last = Some(LastFrame {
-                key: diagram_key(app, area),
-                buffer: done.buffer.clone(),
-                rows_pushed: app.sim.rows_pushed,
-                popup: app.view.help(),
-            });
-            app.view.screen = area;
-            let mut saved = false;
-            if let Some(l) = &last {
-                driver.frame_drawn(&l.buffer);
-                if std::mem::take(&mut app.screenshot_pending) {
-                    app.save_screenshot(&l.buffer);
-                    saved = true;
-                }
-            }
-            shown_status = app.current_status().map(str::to_owned);
-            driver.end_frame(term)?;
-            // After a screenshot the footer says where it went.
-            dirty = saved;
-            // Frames on a fixed grid: the simulation's work between frames
-            // comes out of the wait, not on top of it.
-            next_frame = (next_frame + frame).max(now);
+        if frames.dirty && now >= frames.next {
+            frames.draw(term, app, driver, now)?;
         }
-        let now = driver.now();
-        if !app.clock.paused && !dirty && next_frame <= now {
-            // Running, but the last tick had no step to show (a slow speed):
-            // wait for the next frame instead of polling with a zero timeout,
-            // which spins (and, with virtual time, never ends).
-            next_frame = now + frame;
-        }
-        let timeout = if !app.clock.paused || dirty {
-            next_frame.saturating_sub(driver.now())
-        } else {
-            // Paused: wake only to take a message off the footer.
-            match (&app.view.status, &shown_status) {
-                (Some(s), Some(_)) => s.deadline().saturating_sub(driver.now()),
-                _ => IDLE,
-            }
-        };
+        let timeout = frames.timeout(app, driver.now());
         if let Some(event) = driver.poll(timeout)? {
             // Messages the event gives are stamped with its time, also
             // while paused (when no tick moves the clock).
             app.clock.now = driver.now();
-            resized |= matches!(event, Event::Resize(..));
-            dirty |= handle_event(app, &event);
+            frames.resized |= matches!(event, Event::Resize(..));
+            frames.dirty |= handle_event(app, &event);
             continue;
         }
-        if app.tick(driver.now()) > 0 || app.current_status() != shown_status.as_deref() {
-            dirty = true;
+        // The tick first: it moves the app's clock, which expires messages.
+        if app.tick(driver.now()) > 0 || app.current_status() != frames.shown_status.as_deref() {
+            frames.dirty = true;
         }
     }
-    if mouse {
+    if frames.mouse {
         driver.set_mouse(term, false)?;
     }
     Ok(())

@@ -10,7 +10,7 @@ use super::app::{App, Options};
 use super::event_loop::{Driver, ScriptDriver, run_loop};
 use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
 use ratatui::buffer::Buffer;
-use ratatui::layout::Rect;
+use ratatui::layout::{Rect, Size};
 use ratatui::{Terminal, TerminalOptions, Viewport};
 use std::cell::RefCell;
 use std::io::{self, Write};
@@ -218,32 +218,22 @@ fn write_event(out: &mut dyn Write, t: Duration, data: &str) -> io::Result<()> {
     writeln!(out, "[{:.6}, \"o\", {data}]", t.as_secs_f64())
 }
 
-/// Runs the explorer on `script` in a `cols × rows` terminal at `fps` and
-/// returns the asciicast v2 document.
-pub fn record(
-    opts: Options,
-    script: &Script,
-    cols: u16,
-    rows: u16,
-    fps: u32,
-) -> io::Result<String> {
-    let mut out = Vec::new();
-    record_to(opts, script, cols, rows, fps, &mut out, &[])?;
-    String::from_utf8(out).map_err(io::Error::other)
-}
-
-/// As [`record`], writing the document to `out` frame by frame; returns the
-/// screen shown at each of the virtual times `shots` (the last frame drawn
-/// at or before it; ascending times).
+/// Runs the explorer on `script` in a terminal of `size` (columns × rows)
+/// at `fps` and writes the asciicast v2 document to `out`, frame by frame;
+/// returns the screen shown at each of the virtual times `shots` (the last
+/// frame drawn at or before it; ascending times).
 pub fn record_to(
     opts: Options,
     script: &Script,
-    cols: u16,
-    rows: u16,
+    size: Size,
     fps: u32,
     out: &mut dyn Write,
     shots: &[Duration],
 ) -> io::Result<Vec<Buffer>> {
+    let Size {
+        width: cols,
+        height: rows,
+    } = size;
     let buf = SharedBuf::default();
     let backend = Backend::new(buf.clone());
     let mut term = Terminal::with_options(

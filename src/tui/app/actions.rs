@@ -15,7 +15,8 @@ use crate::tui::keymap::Action;
 use crate::tui::layout::Panels;
 
 impl App {
-    /// Applies one key action.
+    /// Applies one key action: the clock's keys, the simulation's, the
+    /// view's, or one of the rest (quit, help, prompt, export, pin).
     pub fn apply(&mut self, action: Action) {
         if self.view.help() && action != Action::ForceQuit {
             // The popup says any key closes it: it does, and does nothing else.
@@ -28,6 +29,45 @@ impl App {
             Action::Prompt => {
                 self.view.mode = Mode::Prompt(LineEditor::with_history(self.view.history.clone()))
             }
+            Action::Export => self.export(),
+            // Taken by the event loop from the next frame it draws.
+            Action::Screenshot => {
+                self.screenshot_pending = true;
+                self.say("screenshot of the next frame…");
+            }
+            Action::Pin => self.pin(),
+            clock @ (Action::Pause | Action::Step | Action::Faster | Action::Slower) => {
+                self.apply_clock(clock)
+            }
+            simulation @ (Action::DensityUp
+            | Action::DensityDown
+            | Action::BrakeUp
+            | Action::BrakeDown
+            | Action::VmaxUp
+            | Action::VmaxDown
+            | Action::Model
+            | Action::RestBrakeUp
+            | Action::RestBrakeDown
+            | Action::Detector
+            | Action::Clear
+            | Action::Restart
+            | Action::NewSeed) => self.apply_simulation(simulation),
+            view @ (Action::Theory
+            | Action::LogScale
+            | Action::PanLeft
+            | Action::PanRight
+            | Action::Compress
+            | Action::Fundamental
+            | Action::Gaps
+            | Action::Errors
+            | Action::Mouse
+            | Action::Units) => self.apply_view(view),
+        }
+    }
+
+    /// The keys of the clock: pause, one step while paused, the speed.
+    fn apply_clock(&mut self, action: Action) {
+        match action {
             Action::Pause => {
                 self.clock.toggle_pause();
                 // What is on screen must be the state paused at.
@@ -50,6 +90,27 @@ impl App {
                     self.say(refusal("n steps only while paused (space pauses)"));
                 }
             }
+            Action::Faster | Action::Slower => {
+                let before = self.clock.rate;
+                self.clock
+                    .step_speed(if action == Action::Faster { 1 } else { -1 });
+                let unit = self.sim.time_unit();
+                let msg = if self.clock.rate == before {
+                    refusal(&format!("speed is at its limit, {before} {unit}s/s"))
+                } else {
+                    format!("speed {} {unit}s/s asked (+/- change it)", self.clock.rate)
+                };
+                self.say(msg);
+            }
+            // The other keys are `apply`'s (which lists the clock's).
+            _ => {}
+        }
+    }
+
+    /// The keys that change what is simulated: a parameter, the model, the
+    /// detector, the seed, or the measurement (cleared, restarted).
+    fn apply_simulation(&mut self, action: Action) {
+        match action {
             Action::DensityUp => {
                 self.step_param(|p| (None, None, Some(p.density() + 0.05)), "density")
             }
@@ -66,18 +127,11 @@ impl App {
             Action::VmaxDown => {
                 self.step_param(|p| (Some(p.vmax() as u64 - 1), None, None), "Vmax")
             }
-            Action::Faster | Action::Slower => {
-                let before = self.clock.rate;
-                self.clock
-                    .step_speed(if action == Action::Faster { 1 } else { -1 });
-                let unit = self.sim.time_unit();
-                let msg = if self.clock.rate == before {
-                    refusal(&format!("speed is at its limit, {before} {unit}s/s"))
-                } else {
-                    format!("speed {} {unit}s/s asked (+/- change it)", self.clock.rate)
-                };
+            Action::Model => {
+                let msg = self.next_model();
                 self.say(msg);
             }
+            Action::RestBrakeUp | Action::RestBrakeDown => self.step_p0(action),
             Action::Detector => {
                 let mode = match self.sim.ring.mode() {
                     DetectorMode::All => DetectorMode::Site(0),
@@ -86,11 +140,6 @@ impl App {
                 let msg = self.set_detector(mode);
                 self.say(msg);
             }
-            Action::Model => {
-                let msg = self.next_model();
-                self.say(msg);
-            }
-            Action::RestBrakeUp | Action::RestBrakeDown => self.step_p0(action),
             Action::Clear => {
                 self.sim.clear_measurement();
                 self.refresh_stats();
@@ -105,26 +154,8 @@ impl App {
                 let r = self.set_params(|p| p.with(None, None, None, Some(seed)), "seed");
                 self.say(r.unwrap_or_else(|e| e));
             }
-            Action::Export => self.export(),
-            // Taken by the event loop from the next frame it draws.
-            Action::Screenshot => {
-                self.screenshot_pending = true;
-                self.say("screenshot of the next frame…");
-            }
-            Action::Units => {
-                let msg = self.set_units(!self.view.units.si);
-                self.say(msg);
-            }
-            Action::Pin => self.pin(),
-            view @ (Action::Theory
-            | Action::LogScale
-            | Action::PanLeft
-            | Action::PanRight
-            | Action::Compress
-            | Action::Fundamental
-            | Action::Gaps
-            | Action::Errors
-            | Action::Mouse) => self.apply_view(view),
+            // The other keys are `apply`'s (which lists the simulation's).
+            _ => {}
         }
     }
 
@@ -190,10 +221,14 @@ impl App {
                 self.view.errors = self.view.errors.next();
                 self.say(format!("error bars (±2 SE): {}", self.view.errors.label()));
             }
+            Action::Units => {
+                let msg = self.set_units(!self.view.units.si);
+                self.say(msg);
+            }
             Action::Mouse => {
                 self.toggle(|v| &mut v.mouse, "mouse on: click the diagram to move the detector, wheel pans (m: off, restores text selection)", "mouse off: the terminal selects text again");
             }
-            // Simulation keys are `apply`'s (which lists the view keys).
+            // The other keys are `apply`'s (which lists the view's).
             _ => {}
         }
     }
