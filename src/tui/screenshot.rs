@@ -144,7 +144,7 @@ fn block(sym: &str) -> Option<(f64, f64, f64, f64)> {
 }
 
 /// A run of cells on one row with the same drawing attributes.
-struct Run {
+struct CellRun {
     x: u16,
     width: u16,
     text: String,
@@ -155,9 +155,9 @@ struct Run {
     underline: bool,
 }
 
-fn runs(buf: &Buffer, y: u16, bg: Background) -> Vec<Run> {
+fn runs(buf: &Buffer, y: u16, bg: Background) -> Vec<CellRun> {
     let area = buf.area;
-    let mut out: Vec<Run> = Vec::new();
+    let mut out: Vec<CellRun> = Vec::new();
     for x in area.left()..area.right() {
         let cell = &buf[(x, y)];
         let (fg, back) = cell_colours(cell, bg);
@@ -182,7 +182,7 @@ fn runs(buf: &Buffer, y: u16, bg: Background) -> Vec<Run> {
                 r.width += 1;
                 r.text.push_str(sym);
             }
-            _ => out.push(Run {
+            _ => out.push(CellRun {
                 x,
                 width: 1,
                 text: sym.to_string(),

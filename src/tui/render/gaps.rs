@@ -4,10 +4,10 @@
 //! dots where there is one ([`crate::theory::gap_law_for`]), the reason
 //! where there is none; ±2 SE from the blocks of time. The bars, scale and
 //! axes are the histogram's ([`super::histogram`]); what is drawn is pure
-//! ([`series`], [`legend_parts`]) and tested on its own.
+//! ([`layers`], [`legend_parts`]) and tested on its own.
 
 use super::frame::{ChartArea, probability_frame};
-use super::histogram::{Chart, ColumnRows, Geometry, Series, columns, error_glyph};
+use super::histogram::{ColumnRows, Geometry, Layers, Plot, columns, error_glyph};
 use super::text::{fit, words};
 use crate::theory;
 use crate::tui::app::{ErrorStyle, GapView, Sim, View};
@@ -19,8 +19,8 @@ use ratatui::text::{Line, Span};
 
 /// The values drawn at `g = 0, 1, …`: measured bars, their errors when
 /// shown, the exact law as the curve; nothing pinned.
-pub fn series(gaps: &GapView, errors: bool) -> Series<'_> {
-    Series {
+pub fn layers(gaps: &GapView, errors: bool) -> Layers<'_> {
+    Layers {
         probabilities: &gaps.probabilities,
         errors: gaps.stderr.as_deref().filter(|_| errors),
         curve: gaps.law.as_deref(),
@@ -30,7 +30,7 @@ pub fn series(gaps: &GapView, errors: bool) -> Series<'_> {
 }
 
 /// The geometry and the columns of a plot `width × rows` cells.
-pub fn plot_rows(s: &Series, width: u16, rows: u16, log: bool) -> (Geometry, Vec<ColumnRows>) {
+pub fn plot_rows(s: &Layers, width: u16, rows: u16, log: bool) -> (Geometry, Vec<ColumnRows>) {
     let g = s.geometry(width, rows, log);
     let cols = columns(&g, s);
     (g, cols)
@@ -123,17 +123,21 @@ pub(super) fn render(sim: &Sim, view: &View, theme: &Theme, area: Rect, buf: &mu
     let Some(ChartArea { inner, plot }) = frame else {
         return;
     };
-    let s = series(&sim.stats.gaps, view.errors != ErrorStyle::Off);
+    let s = layers(&sim.stats.gaps, view.errors != ErrorStyle::Off);
     let (g, cols) = plot_rows(&s, plot.width, plot.height, view.log_scale);
-    let chart = Chart { plot, g, theme };
     if sim.stats.gaps.samples == 0 && sim.warming_up() {
         let msg = format!(" warm-up {} left ", sim.warmup_left);
         let x = plot.x + plot.width.saturating_sub(msg.chars().count() as u16 + 1);
         buf.set_stringn(x, plot.y + 1, msg, plot.width as usize, theme.alert());
     }
+    let plot = Plot {
+        area: plot,
+        g,
+        theme,
+    };
     // Gaps are counted in sites whatever the time unit.
     let sites = ("g sites", crate::units::Units::Lattice);
-    chart.draw(&cols, view.errors, inner.x, sites, buf);
+    plot.draw(&cols, view.errors, inner.x, sites, buf);
 }
 
 #[cfg(test)]
@@ -210,7 +214,7 @@ mod tests {
             &theory::ns_ring_gap_law(0.5, 100, 25, GMAX).unwrap(),
             "the law of this ring"
         );
-        let s = series(gaps, true);
+        let s = layers(gaps, true);
         let (g, cols) = plot_rows(&s, 60, 12, false);
         assert_eq!(cols.len(), g.tmax + 1);
         for c in &cols {

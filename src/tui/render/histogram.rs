@@ -231,9 +231,10 @@ fn legend(sim: &Sim, view: &View, theme: &Theme, width: usize) -> Line<'static> 
     fit(build(false), width)
 }
 
-/// The values the chart draws, each at `t = 0, 1, …`.
+/// What a probability chart draws, layer over layer, each a value at
+/// `t = 0, 1, …`.
 #[derive(Debug, Clone, Copy)]
-pub struct Series<'a> {
+pub struct Layers<'a> {
     /// Simulated P(t): the bars.
     pub probabilities: &'a [f64],
     /// Standard errors of P(t), when shown (±2 SE).
@@ -250,7 +251,7 @@ fn at(v: Option<&[f64]>, t: usize) -> f64 {
     v.and_then(|c| c.get(t).copied()).unwrap_or(0.0)
 }
 
-impl Series<'_> {
+impl Layers<'_> {
     /// The plot's geometry for `width × rows` cells: the t range of
     /// [`t_range`], scaled to the highest thing drawn in it.
     pub fn geometry(&self, width: u16, rows: u16, log: bool) -> Geometry {
@@ -297,7 +298,7 @@ fn cell_row(h: f64, rows: u16) -> u16 {
 }
 
 /// Every column of the chart as rows: the pure part of the drawing.
-pub fn columns(g: &Geometry, s: &Series) -> Vec<ColumnRows> {
+pub fn columns(g: &Geometry, s: &Layers) -> Vec<ColumnRows> {
     let marker = |v: f64| (v > 0.0).then(|| cell_row(g.height(v), g.rows));
     (0..=g.tmax)
         .map(|t| {
@@ -337,7 +338,7 @@ pub(super) fn render(sim: &Sim, view: &View, theme: &Theme, area: Rect, buf: &mu
         return;
     };
     let stats = &sim.stats;
-    let series = Series {
+    let layers = Layers {
         probabilities: &stats.probabilities,
         errors: stats
             .stderr
@@ -347,10 +348,14 @@ pub(super) fn render(sim: &Sim, view: &View, theme: &Theme, area: Rect, buf: &mu
         pinned: view.pinned.as_ref().map(|p| p.probabilities.as_slice()),
         data: sim.data_shown().map(|d| d.probabilities.as_slice()),
     };
-    let g = series.geometry(plot.width, plot.height, view.log_scale);
-    let chart = Chart { plot, g, theme };
-    messages(sim, &chart, buf);
-    let cols = columns(&g, &series);
+    let g = layers.geometry(plot.width, plot.height, view.log_scale);
+    let plot = Plot {
+        area: plot,
+        g,
+        theme,
+    };
+    messages(sim, &plot, buf);
+    let cols = columns(&g, &layers);
     // The ASEP's headways are real: its axis is in time units, bin (t−1, t].
     let units = view.units.units();
     let unit = if units != Units::Lattice {
@@ -360,12 +365,12 @@ pub(super) fn render(sim: &Sim, view: &View, theme: &Theme, area: Rect, buf: &mu
     } else {
         "t steps".to_string()
     };
-    chart.draw(&cols, view.errors, inner.x, (&unit, units), buf);
+    plot.draw(&cols, view.errors, inner.x, (&unit, units), buf);
 }
 
 /// The warm-up's progress and the p = 1 notice, over the plot.
-fn messages(sim: &Sim, chart: &Chart, buf: &mut Buffer) {
-    let (plot, theme) = (chart.plot, chart.theme);
+fn messages(sim: &Sim, plot: &Plot, buf: &mut Buffer) {
+    let (area, theme) = (plot.area, plot.theme);
     if sim.stats.summary.as_ref().is_none_or(|s| s.samples == 0) && sim.warming_up() {
         let unit = if sim.params.model().is_continuous() {
             "time units"
@@ -377,13 +382,13 @@ fn messages(sim: &Sim, chart: &Chart, buf: &mut Buffer) {
             sim.warmup_left, sim.warmup_total
         );
         // Narrow panels get the short form, so the curve stays readable.
-        let msg = if long.chars().count() + 12 <= plot.width as usize {
+        let msg = if long.chars().count() + 12 <= area.width as usize {
             long
         } else {
             format!(" warm-up {} left ", sim.warmup_left)
         };
-        let x = plot.x + plot.width.saturating_sub(msg.chars().count() as u16 + 1);
-        buf.set_stringn(x, plot.y + 1, msg, plot.width as usize, theme.alert());
+        let x = area.x + area.width.saturating_sub(msg.chars().count() as u16 + 1);
+        buf.set_stringn(x, area.y + 1, msg, area.width as usize, theme.alert());
     }
     if theory::no_theory(&sim.params) == Some(NoTheory::Frozen) && !sim.warming_up() {
         let msg = fit(
@@ -391,21 +396,21 @@ fn messages(sim: &Sim, chart: &Chart, buf: &mut Buffer) {
                 format!(" {} ", NoTheory::Frozen.reason()),
                 theme.alert(),
             )),
-            plot.width as usize,
+            area.width as usize,
         );
-        buf.set_line(plot.x, plot.y + 1, &msg, plot.width);
+        buf.set_line(area.x, area.y + 1, &msg, area.width);
     }
 }
 
-/// The plot area with its geometry: the drawing steps, each over the
+/// A plot: its area and geometry, and the drawing steps, each over the
 /// columns of [`columns`] (the gaps panel draws with them too).
-pub(super) struct Chart<'a> {
-    pub(super) plot: Rect,
+pub(super) struct Plot<'a> {
+    pub(super) area: Rect,
     pub(super) g: Geometry,
     pub(super) theme: &'a Theme,
 }
 
-impl Chart<'_> {
+impl Plot<'_> {
     /// Every drawing step over the columns, in order: the bars, ±2 SE in
     /// `style`, the markers, then the axes, their labels from column `x`
     /// and the x axis named `unit` with ticks in `units`.
@@ -426,12 +431,12 @@ impl Chart<'_> {
 
     /// Screen row of plot row `r` (counted from the bottom).
     fn y(&self, r: u16) -> u16 {
-        self.plot.y + self.plot.height - 1 - r
+        self.area.y + self.area.height - 1 - r
     }
 
     /// Screen column of the first cell of headway `t`.
     fn x0(&self, t: usize) -> u16 {
-        self.plot.x + self.g.x(t) as u16
+        self.area.x + self.g.x(t) as u16
     }
 
     fn bars(&self, cols: &[ColumnRows], buf: &mut Buffer) {
@@ -444,7 +449,7 @@ impl Chart<'_> {
                         .set_char('█')
                         .set_style(theme.bar());
                 }
-                if c.eighths > 0 && c.full < self.plot.height {
+                if c.eighths > 0 && c.full < self.area.height {
                     let ch = if theme.ascii && c.eighths < 4 {
                         '_'
                     } else {
@@ -516,19 +521,19 @@ impl Chart<'_> {
     /// Top, middle and bottom labels in the `LABEL_W` columns from `x`; an
     /// empty chart says 0 only.
     fn y_axis(&self, x: u16, buf: &mut Buffer) {
-        let (g, plot) = (&self.g, self.plot);
-        let mut labels = vec![(plot.height - 1, if g.log { None } else { Some(0.0) })];
+        let (g, area) = (&self.g, self.area);
+        let mut labels = vec![(area.height - 1, if g.log { None } else { Some(0.0) })];
         if g.ymax.is_some() {
             labels.push((0, g.value_at(0)));
-            labels.push((plot.height / 2, g.value_at(plot.height / 2)));
+            labels.push((area.height / 2, g.value_at(area.height / 2)));
             if g.log {
-                labels[0].1 = g.value_at(plot.height);
+                labels[0].1 = g.value_at(area.height);
             }
         }
         for (r, v) in labels {
             if let Some(v) = v {
                 let label = format!("{:>7}", y_label(v));
-                buf.set_stringn(x, plot.y + r, label, 7, self.theme.dim());
+                buf.set_stringn(x, area.y + r, label, 7, self.theme.dim());
             }
         }
     }
@@ -536,13 +541,13 @@ impl Chart<'_> {
     /// The x axis, its ticks (headway `t` labelled in `units`), and `unit`
     /// below the y labels (from `x`).
     fn x_axis(&self, x: u16, unit: &str, units: Units, buf: &mut Buffer) {
-        let (plot, dim) = (self.plot, self.theme.dim());
-        let y = plot.y + plot.height;
-        let axis: String = std::iter::repeat_n('─', plot.width as usize).collect();
-        buf.set_string(plot.x, y, axis, dim);
+        let (area, dim) = (self.area, self.theme.dim());
+        let y = area.y + area.height;
+        let axis: String = std::iter::repeat_n('─', area.width as usize).collect();
+        buf.set_string(area.x, y, axis, dim);
         for t in self.g.ticks(units) {
             let xt = self.x0(t);
-            let room = (plot.x + plot.width - xt) as usize;
+            let room = (area.x + area.width - xt) as usize;
             buf.set_stringn(xt, y + 1, tick_label(units, t), room, dim);
         }
         buf.set_stringn(x, y + 1, unit, LABEL_W as usize - 1, dim);
@@ -716,7 +721,7 @@ mod tests {
         let probs = [0.0, 0.25, 0.5, 0.125];
         let errs = [0.0, 0.001, 0.05, 0.0];
         let curve = [0.0, 0.2, 0.0, 0.125];
-        let s = Series {
+        let s = Layers {
             probabilities: &probs,
             errors: Some(&errs),
             curve: Some(&curve),
