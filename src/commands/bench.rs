@@ -1,6 +1,6 @@
-use super::sim_params;
+use super::options::sim_params;
 use crate::cli::BenchArgs;
-use ns_tui::io::Output;
+use ns_tui::io::{Output, OutputError};
 use ns_tui::measure::{ContinuousDetector, Detector, DetectorMode, InterpolatedDetector};
 use ns_tui::model::{Asep, Road};
 use ns_tui::params::{Init, SimParams};
@@ -35,51 +35,92 @@ fn timed_runs<E: Clone>(start: &E, runs: usize, f: &mut dyn FnMut(&mut E)) -> Ve
 /// `ns-tui bench`: this machine's throughput for the given parameters.
 pub fn bench(args: &BenchArgs) -> anyhow::Result<()> {
     let params = sim_params(&args.sim, DEFAULT_LENGTH)?;
-    let steps = args.steps;
-    // --runs is range-checked by its parser (cli.rs).
-    let runs = args.runs as usize;
+    let bench = Bench {
+        params: &params,
+        steps: args.steps,
+        // --runs is range-checked by its parser (cli.rs).
+        runs: args.runs as usize,
+        warmup: args.sim.warmup.unwrap_or(100),
+    };
     super::memory::check(&params, DetectorMode::All, 1)?;
     // Lines go out as they are measured; a closed pipe or a full disk ends
     // the bench with the usual one line (or quietly), never a panic.
     let out = std::cell::RefCell::new(Output::create(None)?);
     let say = |line: String| out.borrow_mut().put((line + "\n").as_bytes());
-    let warmup = args.sim.warmup.unwrap_or(100);
-    // One vehicle update: a parallel update of one vehicle, or one hop
-    // attempt of the ASEP (N per time unit on average).
-    let updates = params.vehicles() as f64 * steps as f64;
-    say(format!(
-        "ns-tui bench: model {}{}, Vmax {}, p {}, c {}, L {} (N {}), {steps} {} after {warmup} warm-up, {runs} runs",
-        params.model().name(),
-        params
-            .model()
-            .p0()
-            .map(|p0| format!(" (p0 {p0})"))
-            .unwrap_or_default(),
-        params.vmax(),
-        params.p(),
-        params.realised_density(),
-        params.length(),
-        params.vehicles(),
-        if params.model().is_continuous() {
-            "time units"
-        } else {
-            "steps"
-        },
-    ))?;
+    say(bench.title())?;
     say(format!(
         "{:<36} {:>12} {:>12} {:>12}",
         "vehicle-updates per second", "min", "median", "max"
     ))?;
-    // A row of rates from the seconds each run took.
-    let row = |name: &str, secs: Vec<f64>| {
+    if params.model().is_continuous() {
+        bench.asep(&say)?;
+    } else {
+        bench.road(&say)?;
+    }
+    let (lo, med, hi) = summary(explorer_frames(bench.runs)?);
+    say(format!(
+        "{:<36} {lo:>12.3} {med:>12.3} {hi:>12.3}",
+        "explorer frame 120x40, milliseconds"
+    ))?;
+    out.into_inner().commit()?;
+    Ok(())
+}
+
+/// What one bench measures: `runs` runs of `steps` steps of `params` after
+/// `warmup`.
+struct Bench<'a> {
+    params: &'a SimParams,
+    steps: u64,
+    runs: usize,
+    warmup: u64,
+}
+
+/// Where the bench's lines go.
+type Say<'a> = dyn Fn(String) -> Result<(), OutputError> + 'a;
+
+impl Bench<'_> {
+    /// The first line: the model, its parameters and the work of a run.
+    fn title(&self) -> String {
+        let (params, steps, warmup, runs) = (self.params, self.steps, self.warmup, self.runs);
+        format!(
+            "ns-tui bench: model {}{}, Vmax {}, p {}, c {}, L {} (N {}), {steps} {} after {warmup} warm-up, {runs} runs",
+            params.model().name(),
+            params
+                .model()
+                .p0()
+                .map(|p0| format!(" (p0 {p0})"))
+                .unwrap_or_default(),
+            params.vmax(),
+            params.p(),
+            params.realised_density(),
+            params.length(),
+            params.vehicles(),
+            if params.model().is_continuous() {
+                "time units"
+            } else {
+                "steps"
+            },
+        )
+    }
+
+    /// A row of rates, in vehicle updates per second, from the seconds
+    /// each run took. One vehicle update: a parallel update of one vehicle,
+    /// or one hop attempt of the ASEP (N per time unit on average).
+    fn row(&self, say: &Say, name: &str, secs: Vec<f64>) -> Result<(), OutputError> {
+        let updates = self.params.vehicles() as f64 * self.steps as f64;
         let (lo, med, hi) = summary(secs.iter().map(|s| updates / s).collect());
         say(format!("{name:<36} {lo:>12.3e} {med:>12.3e} {hi:>12.3e}"))
-    };
-    if !params.model().is_continuous() {
-        let mut road = Road::new(&params);
-        road.advance(warmup);
-        let rate_row =
-            |name: &str, f: &mut dyn FnMut(&mut Road)| row(name, timed_runs(&road, runs, f));
+    }
+
+    /// The parallel updates (NS, VDR): the kernel alone and with each
+    /// detector.
+    fn road(&self, say: &Say) -> Result<(), OutputError> {
+        let (params, steps) = (self.params, self.steps);
+        let mut road = Road::new(params);
+        road.advance(self.warmup);
+        let rate_row = |name: &str, f: &mut dyn FnMut(&mut Road)| {
+            self.row(say, name, timed_runs(&road, self.runs, f))
+        };
         rate_row("kernel (stepping only)", &mut |r| r.advance(steps))?;
         rate_row("kernel + headways at all bonds", &mut |r| {
             Detector::new(DetectorMode::All, params.length()).run(r, steps)
@@ -90,12 +131,17 @@ pub fn bench(args: &BenchArgs) -> anyhow::Result<()> {
         // `--crossing interpolated`: gross and net times, binned.
         rate_row("kernel + interpolated, all bonds", &mut |r| {
             InterpolatedDetector::new(DetectorMode::All, params.length(), 0.1, 1000).run(r, steps)
-        })?;
-    } else {
-        let mut asep = Asep::new(&params);
-        asep.advance(warmup);
-        let rate_row =
-            |name: &str, f: &mut dyn FnMut(&mut Asep)| row(name, timed_runs(&asep, runs, f));
+        })
+    }
+
+    /// The ASEP's random-sequential hops, alone and with each detector.
+    fn asep(&self, say: &Say) -> Result<(), OutputError> {
+        let (params, steps) = (self.params, self.steps);
+        let mut asep = Asep::new(params);
+        asep.advance(self.warmup);
+        let rate_row = |name: &str, f: &mut dyn FnMut(&mut Asep)| {
+            self.row(say, name, timed_runs(&asep, self.runs, f))
+        };
         let detector = |mode| ContinuousDetector::new(mode, params.length(), 0.1, 1000);
         rate_row("hop attempts only", &mut |a| a.advance(steps))?;
         rate_row("attempts + headways at all bonds", &mut |a| {
@@ -103,11 +149,13 @@ pub fn bench(args: &BenchArgs) -> anyhow::Result<()> {
         })?;
         rate_row("attempts + one detector (site 0)", &mut |a| {
             detector(DetectorMode::Site(0)).run(a, steps)
-        })?;
+        })
     }
+}
 
-    // One explorer frame at 120×40 at its defaults: a step, the statistics
-    // and fit, drawing and diffing.
+/// Milliseconds of each of at least 200 explorer frames at 120×40 at its
+/// defaults: a step, the statistics and fit, drawing and diffing.
+fn explorer_frames(runs: usize) -> anyhow::Result<Vec<f64>> {
     let tui = SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random)?;
     let mut app = App::new(Options {
         params: tui,
@@ -120,7 +168,7 @@ pub fn bench(args: &BenchArgs) -> anyhow::Result<()> {
     });
     app.advance(2000);
     let mut term = Terminal::new(TestBackend::new(120, 40))?;
-    let times: Vec<f64> = (0..200.max(runs))
+    Ok((0..200.max(runs))
         .map(|_| {
             let t = Instant::now();
             app.advance(1);
@@ -129,12 +177,5 @@ pub fn bench(args: &BenchArgs) -> anyhow::Result<()> {
                 .expect("test backend draws");
             t.elapsed().as_secs_f64() * 1e3
         })
-        .collect();
-    let (lo, med, hi) = summary(times);
-    say(format!(
-        "{:<36} {lo:>12.3} {med:>12.3} {hi:>12.3}",
-        "explorer frame 120x40, milliseconds"
-    ))?;
-    out.into_inner().commit()?;
-    Ok(())
+        .collect())
 }

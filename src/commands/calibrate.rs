@@ -1,153 +1,62 @@
 //! `ns-tui calibrate`: the (p, density) that best reproduce a file of
-//! measured headways ([`ns_tui::data::calibrate`]), and the shared reading
-//! of the units and data options.
+//! measured headways ([`ns_tui::data::calibrate`]).
 
-use super::progress;
-use crate::cli::{CalibrateArgs, DataArgs, UnitSystem, UnitsArgs};
-use crate::input::{BadInput, show};
+use super::options::{read_data, units_of, write_out};
+use super::parallel::progress;
+use crate::cli::CalibrateArgs;
+use crate::input::BadInput;
 use anyhow::Context;
+use ns_tui::data::Sample;
 use ns_tui::data::calibrate::{
-    BootstrapOptions, Calibration, ExactVmax1, Law, Simulated, calibrate as fit, plan_points,
+    BootstrapOptions, Calibration, ExactVmax1, FLOOR, Law, Simulated, calibrate as fit, plan_points,
 };
-use ns_tui::data::{DataUnit, Sample};
+use ns_tui::io::warn;
 use ns_tui::params::{Model, ModelKind, SimParams};
-use ns_tui::stats::{Fits, fits};
-use ns_tui::units::{
-    CELL_M_RANGE, DEFAULT_CELL_M, DEFAULT_DT_S, DT_S_RANGE, Units, UnitsError, UnitsInfo,
-    check_scale,
-};
-use serde::Serialize;
+use ns_tui::report::{CalibrateParams, CalibrateReport, SimulationParams};
 
-/// `--units`, `--cell` and `--dt` as a [`Units`] and the seconds per step.
-/// `--cell` only means something in SI units and is refused otherwise;
-/// `--dt` also converts a data file in seconds, so it is accepted with
-/// either.
-pub fn units_of(args: &UnitsArgs) -> Result<(Units, f64), BadInput> {
-    let cell = args.cell.unwrap_or(DEFAULT_CELL_M);
-    let dt = args.dt.unwrap_or(DEFAULT_DT_S);
-    check_scale(cell, dt).map_err(|e| match e {
-        UnitsError::Cell(x) => BadInput::new(format!(
-            "--cell must be in [{}, {}] metres per site, got {}",
-            CELL_M_RANGE.0,
-            CELL_M_RANGE.1,
-            show(x)
-        )),
-        UnitsError::Dt(x) => BadInput::new(format!(
-            "--dt must be in [{}, {}] seconds per time step, got {}",
-            DT_S_RANGE.0,
-            DT_S_RANGE.1,
-            show(x)
-        )),
-    })?;
-    match args.units {
-        UnitSystem::Si => Ok((
-            Units::Si {
-                cell_m: cell,
-                dt_s: dt,
-            },
-            dt,
-        )),
-        UnitSystem::Lattice if args.cell.is_some() => Err(BadInput::new(
-            "--cell applies only with --units si (lattice units count sites)",
-        )),
-        UnitSystem::Lattice => Ok((Units::Lattice, dt)),
-    }
-}
-
-/// The `--data` file as headways in steps (`None` without `--data`).
-pub fn read_data(args: &DataArgs, dt_s: f64) -> anyhow::Result<Option<Sample>> {
-    let Some(path) = &args.data else {
-        // Options about the file, without a file, are a mistake.
-        if args.data_column.is_some() {
-            return Err(BadInput::new("--data-column needs --data FILE").into());
-        }
-        if args.data_units.is_some() {
-            return Err(BadInput::new("--data-units needs --data FILE").into());
-        }
-        return Ok(None);
-    };
-    // Reading errors name the file and line; bad values are the user's.
-    let sample = Sample::read(path, args.data_column.as_deref(), args.unit(), dt_s)
-        .map_err(|e| BadInput::new(format!("--data {e}")))?;
-    Ok(Some(sample))
-}
-
-/// What the JSON records about the run.
-#[derive(Debug, Serialize)]
-struct CalibrateParams {
-    vmax: u64,
-    model: ModelKind,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    p0: Option<f64>,
-    data: String,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    data_column: Option<String>,
-    data_units: DataUnit,
-    /// Seconds per step used to convert the data (when in seconds).
-    dt_s: f64,
-    seed: u64,
-    bootstrap: usize,
-    block: usize,
-    /// `"exact eq. 18 (infinite ring)"` or `"simulation"`.
-    law: &'static str,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    simulation: Option<SimulationParams>,
-    evaluations: u64,
-}
-
-#[derive(Debug, Serialize)]
-struct SimulationParams {
-    length: u32,
-    warmup: u64,
-    replicas: u64,
-    budget: u64,
-    updates_per_point: u64,
-    detector: &'static str,
-}
-
-#[derive(Debug, Serialize)]
-struct CalibrateReport {
-    /// Braking probability and its total standard error.
-    p: f64,
-    p_stderr: Option<f64>,
-    /// Density (in `units.density`) and its total standard error.
-    density: f64,
-    density_stderr: Option<f64>,
-    /// Vmax 1: the density with the same headway law (1 − c), in `units.density`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    density_other_branch: Option<f64>,
-    /// The fitted model's flow, in `units.flow`.
-    flow: f64,
-    /// The data's flow, 1 / mean headway, in `units.flow`.
-    data_flow: f64,
-    /// Likelihood-ratio statistic of the binned data against the fitted law.
-    fit_statistic: &'static str,
-    g: Option<f64>,
-    dof: Option<u64>,
-    p_value: Option<f64>,
-    ks_distance: Option<f64>,
-    /// KS p-value of the data against the fitted law, computed as
-    /// `ks_p_value_method` says: `parametric_bootstrap` (NS Vmax 1: every
-    /// replicate refitted, so the fit is accounted for) or `exact_discrete`
-    /// (the fitted law taken as known, `ks_accounts_for_fit` false: not a
-    /// calibrated p-value; the G test's `p_value` is then the verdict).
-    ks_p_value: Option<f64>,
-    ks_p_value_method: Option<ns_tui::stats::PValueMethod>,
-    ks_accounts_for_fit: Option<bool>,
-    log_likelihood: f64,
-    headways: usize,
-    criterion: &'static str,
-    /// The estimates in lattice units with every error component.
-    lattice: Calibration,
-    /// The data's shifted-lognormal and gamma fits (shift 0), in `units.time`
-    /// (the one conversion of fits, [`Units::fits`], as `headway` does).
-    data_fits: Fits,
-    units: UnitsInfo,
-    params: CalibrateParams,
-}
-
+/// `ns-tui calibrate`: every option checked and the data read before the
+/// fit; the warnings on stderr, the report as JSON.
 pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
     let (units, dt) = units_of(&args.units)?;
+    let model = checked_model(args)?;
+    if let Some(path) = &args.output {
+        ns_tui::io::check_writable(path).context("--output")?;
+    }
+    let data = read_data(&args.data, dt)?.expect("checked above");
+    // A moving block as long as the data resamples the data themselves.
+    if let Some(b) = args.block
+        && b > data.len() / 2
+    {
+        return Err(BadInput::new(format!(
+            "--block must be at most half the number of headways ({} of {}), got {b}",
+            data.len() / 2,
+            data.len()
+        ))
+        .into());
+    }
+    let exact = model == Model::Ns && args.vmax == 1;
+    let sim = (!exact).then(|| simulated(args, model));
+    let law: &dyn Law = match &sim {
+        None => &ExactVmax1,
+        Some(s) => s,
+    };
+    let opts = BootstrapOptions {
+        bootstrap: args.bootstrap,
+        block: args.block,
+        seed: args.seed,
+    };
+    let bar = progress(plan_points(law), "calibrate");
+    let cal = fit(&data, law, &opts, &|| bar.inc(1)).map_err(|e| BadInput::new(e.to_string()))?;
+    bar.finish_and_clear();
+    warn_about(&cal, &data, args, exact);
+    let params = params_of(args, model, dt, &cal, sim.as_ref());
+    let text = ns_tui::report::json(&CalibrateReport::new(cal, &data, units, params));
+    write_out(args.output.as_deref(), text.as_bytes())
+}
+
+/// The model to calibrate, once `--data`, `--model`, `--p0` and `--vmax`
+/// are known to make sense together.
+fn checked_model(args: &CalibrateArgs) -> anyhow::Result<Model> {
     if args.data.data.is_none() {
         return Err(BadInput::new("calibrate needs --data FILE (the measured headways)").into());
     }
@@ -173,48 +82,29 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
         ns_tui::params::Init::Random,
     )?
     .with_model(model)?;
-    if let Some(path) = &args.output {
-        ns_tui::io::check_writable(path).context("--output")?;
-    }
-    let data = read_data(&args.data, dt)?.expect("checked above");
-    // A moving block as long as the data resamples the data themselves.
-    if let Some(b) = args.block
-        && b > data.len() / 2
-    {
-        return Err(BadInput::new(format!(
-            "--block must be at most half the number of headways ({} of {}), got {b}",
-            data.len() / 2,
-            data.len()
-        ))
-        .into());
-    }
-    let exact = model == Model::Ns && args.vmax == 1;
-    let sim;
-    let law: &dyn Law = if exact {
-        &ExactVmax1
-    } else {
-        let mut s = Simulated {
-            vmax: args.vmax as u8,
-            model,
-            length: args.length as u32,
-            seed: args.seed,
-            warmup: args.warmup,
-            replicas: args.replicas,
-            updates_per_point: 0,
-        };
-        s.updates_per_point = args.budget / plan_points(&s);
-        sim = s;
-        &sim
-    };
-    let opts = BootstrapOptions {
-        bootstrap: args.bootstrap,
-        block: args.block,
+    Ok(model)
+}
+
+/// The simulated law of a model without a closed form, `--budget` vehicle
+/// updates shared among the points of its search.
+fn simulated(args: &CalibrateArgs, model: Model) -> Simulated {
+    let mut s = Simulated {
+        vmax: args.vmax as u8,
+        model,
+        length: args.length as u32,
         seed: args.seed,
+        warmup: args.warmup,
+        replicas: args.replicas,
+        updates_per_point: 0,
     };
-    let bar = progress(plan_points(law), "calibrate");
-    let cal = fit(&data, law, &opts, &|| bar.inc(1)).map_err(|e| BadInput::new(e.to_string()))?;
-    bar.finish_and_clear();
-    use ns_tui::io::warn;
+    s.updates_per_point = args.budget / plan_points(&s);
+    s
+}
+
+/// The warnings of a calibration that says less than it seems to: a law
+/// that does not fit, an estimate on the edge of the range searched or
+/// without errors, headways the law never gives, degenerate resamples.
+fn warn_about(cal: &Calibration, data: &Sample, args: &CalibrateArgs, exact: bool) {
     match &cal.goodness {
         Some(g) if g.p_value < 1e-3 => warn(format_args!(
             "the fitted law does not describe the data (G = {:.1} with {} degrees of freedom, p = {:.2e}); see p_value in the output",
@@ -248,10 +138,8 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
     let impossible = cal.headways_off_law;
     if impossible > 0 {
         warn(format_args!(
-            "{impossible} of {} headways fall on steps the fitted law almost never gives (probability below {:.0e}, e.g. shorter than its shortest headway): each costs ln {:.0e} in the likelihood, so check the data and --dt",
+            "{impossible} of {} headways fall on steps the fitted law almost never gives (probability below {FLOOR:.0e}, e.g. shorter than its shortest headway): each costs ln {FLOOR:.0e} in the likelihood, so check the data and --dt",
             data.len(),
-            ns_tui::data::calibrate::FLOOR,
-            ns_tui::data::calibrate::FLOOR
         ));
     }
     if cal.p.stderr == Some(0.0) || cal.density.stderr == Some(0.0) {
@@ -259,61 +147,46 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
             "the bootstrap resamples all give the same estimate (degenerate data, e.g. one repeated value): the errors are not meaningful",
         );
     }
-    let report = CalibrateReport {
-        p: cal.p.value,
-        p_stderr: cal.p.stderr,
-        density: units.density(cal.density.value),
-        density_stderr: cal.density.stderr.map(|s| units.density(s)),
-        density_other_branch: cal.density_mirror.map(|c| units.density(c)),
-        flow: units.flow(cal.flow),
-        data_flow: units.flow(1.0 / data.mean()),
-        fit_statistic: "G (likelihood ratio, chi-square p-value)",
-        g: cal.goodness.as_ref().map(|g| g.g),
-        dof: cal.goodness.as_ref().map(|g| g.dof),
-        p_value: cal.goodness.as_ref().map(|g| g.p_value),
-        ks_distance: cal.goodness.as_ref().and_then(|g| g.ks).map(|k| k.distance),
-        ks_p_value: cal.goodness.as_ref().and_then(|g| g.ks).map(|k| k.p_value),
-        ks_p_value_method: cal.goodness.as_ref().and_then(|g| g.ks).map(|k| k.method),
-        ks_accounts_for_fit: cal.goodness.as_ref().map(|g| g.ks_accounts_for_fit),
-        log_likelihood: cal.log_likelihood,
-        headways: data.len(),
-        criterion: "maximum likelihood on the law binned in whole steps",
-        data_fits: units.fits(&fits(&data.weighted(), 0.0)),
-        units: units.info_keeping(&["lattice", "params"]),
-        params: CalibrateParams {
-            vmax: args.vmax,
-            model: args.model,
-            p0: model.p0(),
-            data: args
-                .data
-                .data
-                .as_ref()
-                .expect("checked")
-                .display()
-                .to_string(),
-            data_column: args.data.data_column.clone(),
-            data_units: args.data.unit(),
-            dt_s: dt,
-            seed: args.seed,
-            bootstrap: cal.bootstrap,
-            block: cal.block,
-            law: if exact {
-                "exact eq. 18 (infinite ring)"
-            } else {
-                "simulation"
-            },
-            simulation: (!exact).then(|| SimulationParams {
-                length: args.length as u32,
-                warmup: args.warmup,
-                replicas: args.replicas,
-                budget: args.budget,
-                updates_per_point: args.budget / plan_points(law),
-                detector: "all",
-            }),
-            evaluations: cal.evaluations,
+}
+
+/// What the report records about the run: the options, the fit's own
+/// counts, and for a simulated law its simulations.
+fn params_of(
+    args: &CalibrateArgs,
+    model: Model,
+    dt_s: f64,
+    cal: &Calibration,
+    sim: Option<&Simulated>,
+) -> CalibrateParams {
+    CalibrateParams {
+        vmax: args.vmax,
+        model: args.model,
+        p0: model.p0(),
+        data: args
+            .data
+            .data
+            .as_ref()
+            .expect("checked")
+            .display()
+            .to_string(),
+        data_column: args.data.data_column.clone(),
+        data_units: args.data.unit(),
+        dt_s,
+        seed: args.seed,
+        bootstrap: cal.bootstrap,
+        block: cal.block,
+        law: match sim {
+            None => "exact eq. 18 (infinite ring)",
+            Some(_) => "simulation",
         },
-        lattice: cal,
-    };
-    let text = ns_tui::report::json(&report);
-    super::write_out(args.output.as_deref(), text.as_bytes())
+        simulation: sim.map(|s| SimulationParams {
+            length: args.length as u32,
+            warmup: args.warmup,
+            replicas: args.replicas,
+            budget: args.budget,
+            updates_per_point: args.budget / plan_points(s),
+            detector: "all",
+        }),
+        evaluations: cal.evaluations,
+    }
 }

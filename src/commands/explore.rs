@@ -1,4 +1,4 @@
-use super::sim_params;
+use super::options::{read_data, sim_params, units_of};
 use crate::cli::{ExploreArgs, SimArgs, ViewArgs};
 use crate::input::BadInput;
 use ns_tui::params::explorer_length;
@@ -20,7 +20,7 @@ pub fn options(sim: &SimArgs, view: &ViewArgs) -> anyhow::Result<Options> {
         data,
     } = view;
     let params = sim_params(sim, DEFAULT_LENGTH)?;
-    let (shown, dt_s) = super::calibrate::units_of(units)?;
+    let (shown, dt_s) = units_of(units)?;
     let units = UnitsChoice {
         si: shown != Units::Lattice,
         cell_m: units.cell.unwrap_or(DEFAULT_CELL_M),
@@ -28,7 +28,7 @@ pub fn options(sim: &SimArgs, view: &ViewArgs) -> anyhow::Result<Options> {
     };
     let file = data.data.as_ref().map(|p| p.display().to_string());
     let unit = data.unit();
-    let data = super::calibrate::read_data(data, dt_s)?;
+    let data = read_data(data, dt_s)?;
     if data.is_some() && params.model().is_continuous() {
         return Err(BadInput::new(
             "--data is drawn on the whole-step grid of --model ns and vdr, not the ASEP's continuous time",

@@ -1,5 +1,7 @@
 use super::headway::DEFAULT_REPLICAS;
-use super::{default_warmup, measured_params, memory, progress};
+use super::memory;
+use super::options::{default_warmup, in_units, measured_params, units_of, write_out};
+use super::parallel::progress;
 use crate::cli::GapsArgs;
 use anyhow::Context;
 use ns_tui::measure::{DetectorMode, gap_replica};
@@ -12,7 +14,7 @@ use rayon::prelude::*;
 /// laws beside it for NS with Vmax = 1.
 pub fn gaps(args: &GapsArgs) -> anyhow::Result<()> {
     let params = measured_params(&args.sim, super::headway::DEFAULT_LENGTH)?;
-    let (units, _) = super::calibrate::units_of(&args.out.units)?;
+    let (units, _) = units_of(&args.out.units)?;
     let steps = args.steps;
     let gmax = u32::try_from(args.gmax).expect("clap bounds --gmax");
     let replicas = args.replicas.unwrap_or(DEFAULT_REPLICAS);
@@ -42,7 +44,7 @@ pub fn gaps(args: &GapsArgs) -> anyhow::Result<()> {
         Format::Csv => report.to_csv(),
         Format::Json => report.to_json(),
     };
-    let text = super::in_units(units, args.out.format, text)?;
-    super::write_out(args.out.output.as_deref(), text.as_bytes())?;
+    let text = in_units(units, args.out.format, text)?;
+    write_out(args.out.output.as_deref(), text.as_bytes())?;
     Ok(())
 }

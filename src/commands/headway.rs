@@ -1,4 +1,6 @@
-use super::{default_warmup, measured_params, memory, progress};
+use super::memory;
+use super::options::{default_warmup, in_units, measured_params, read_data, units_of, write_out};
+use super::parallel::progress;
 use crate::cli::HeadwayArgs;
 use crate::input::BadInput;
 use anyhow::Context;
@@ -50,7 +52,7 @@ pub fn plan(args: &HeadwayArgs) -> Result<Plan, BadInput> {
     }
     // --bin is a time in the shown unit (seconds with --units si); the
     // params and shards hold it in steps, as --tmax is.
-    let (units, _) = super::calibrate::units_of(&args.out.units)?;
+    let (units, _) = units_of(&args.out.units)?;
     let bin = args.bin.map(|w| units.to_model(Quantity::Time, w));
     let bins = params
         .bins(bin, tmax, args.crossing == Crossing::Interpolated)
@@ -96,7 +98,7 @@ pub fn plan(args: &HeadwayArgs) -> Result<Plan, BadInput> {
 /// continuous).
 pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     let plan = plan(args)?;
-    let (units, dt_s) = super::calibrate::units_of(&args.out.units)?;
+    let (units, dt_s) = units_of(&args.out.units)?;
     // Shards are written in the model's units, which `merge` combines
     // exactly (and checks against a re-plan); road units are a view of a
     // whole run's output, not of its parts.
@@ -106,7 +108,7 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
         )
         .into());
     }
-    let data = super::calibrate::read_data(&args.data, dt_s)?;
+    let data = read_data(&args.data, dt_s)?;
     // A shard is part of a run: its data comparison would be against part
     // of the model's headways, which `merge` could not combine.
     if data.is_some() && plan.params.shard.is_some() {
@@ -154,8 +156,8 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let pool = Pool::new(stats, params.length());
     let text = report_with(&plan, &pool, data.as_ref().map(|d| (d, args)));
-    let text = super::in_units(units, plan.format, text)?;
-    super::write_out(args.out.output.as_deref(), text.as_bytes())?;
+    let text = in_units(units, plan.format, text)?;
+    write_out(args.out.output.as_deref(), text.as_bytes())?;
     Ok(())
 }
 

@@ -11,6 +11,7 @@
 //! Shards are in lattice units; `--units si` converts the merged output
 //! exactly as the unsharded command converts its own.
 
+use super::options::{in_units, units_of, write_out};
 use super::shard::{
     self, Kind, MAX_SHARD_BYTES, PARSED_PER_TEXT_BYTE, Read, bad, cut, parse, same_as_written,
     same_run,
@@ -19,33 +20,12 @@ use crate::cli::{DataArgs, HeadwayArgs, MergeArgs, OutputArgs};
 use crate::input::{BadInput, printable};
 use ns_tui::io::read::read_bounded;
 use ns_tui::measure::Crossing;
-use ns_tui::measure::{Pool, ReplicaStats};
+use ns_tui::measure::Pool;
 use ns_tui::params::Shard;
-use ns_tui::report::{FIGURES_SHARD, FORMAT_VERSION, Format, ReportParamsWire, SWEEP_SHARD};
+use ns_tui::report::{
+    FIGURES_SHARD, FORMAT_VERSION, Format, Head, HeadwayFile, ReportParamsWire, SWEEP_SHARD,
+};
 use ns_tui::units::Units;
-use serde::Deserialize;
-
-/// A file's first look: what it is and which version.
-#[derive(Deserialize)]
-struct Head {
-    #[serde(default)]
-    kind: Option<String>,
-    #[serde(default)]
-    params: Option<HeadParams>,
-}
-
-#[derive(Deserialize)]
-struct HeadParams {
-    #[serde(default)]
-    version: Option<serde_json::Value>,
-}
-
-/// What `merge` reads of a headway report; everything else is recomputed.
-#[derive(Deserialize)]
-struct HeadwayFile {
-    params: ReportParamsWire,
-    replica_data: Vec<ReplicaStats>,
-}
 
 fn recognise(name: String, text: Vec<u8>) -> Result<Read, BadInput> {
     let head: Head = serde_json::from_slice(&text).map_err(|e| {
@@ -91,7 +71,7 @@ pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
     // Units are an output choice, made here: every shard is in lattice
     // units (its command refuses --units si with --shard), so the merged
     // statistics are exact and converted once, as the unsharded run's are.
-    let (units, _) = super::calibrate::units_of(&args.units)?;
+    let (units, _) = units_of(&args.units)?;
     let mut reads = Vec::new();
     let mut parsed = 0u64;
     for path in &args.files {
@@ -199,7 +179,7 @@ fn merge_headway(reads: &[Read], args: &MergeArgs, units: Units) -> anyhow::Resu
     let (_, plan, mut points) = shards.finish()?;
     let all = points.pop().expect("one point");
     let pool = Pool::new(all, plan.params.sim.length());
-    let text = super::in_units(units, format, super::headway::report(&plan, &pool))?;
-    super::write_out(args.output.as_deref(), text.as_bytes())?;
+    let text = in_units(units, format, super::headway::report(&plan, &pool))?;
+    write_out(args.output.as_deref(), text.as_bytes())?;
     Ok(())
 }

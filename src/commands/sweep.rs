@@ -1,19 +1,17 @@
+use super::memory;
+use super::options::{default_warmup, in_units, measured_params, units_of, write_out};
 use super::shard::{Expect, PointJobs, PointShards, Read, bad, ensure, parse};
 use super::shard::{same_as_written, same_run};
-use super::{default_warmup, measured_params, memory};
 use crate::cli::{OutputArgs, SweepArgs};
 use crate::input::{BadInput, show};
 use anyhow::Context;
-use ns_tui::measure::{
-    AsepRun, ContinuousSummary, DetectorMode, HIST_CAP, Pool, ReplicaStats, Run, Summary,
-};
+use ns_tui::measure::{AsepRun, DetectorMode, HIST_CAP, Pool, ReplicaStats, Run};
 use ns_tui::params::parse_shard;
 use ns_tui::params::{DEFAULT_BIN, ParamError, REPLICAS, STEPS, Shard, SimParams, WARMUP};
-use ns_tui::report::{Format, SWEEP_SHARD, SweepParams, SweepParamsWire, csv};
-use ns_tui::theory::headway::most_probable_eq18;
-use ns_tui::theory::{Curve, exact_ring_flow_for, has_curve};
-use serde::Deserialize;
-use serde::Serialize;
+use ns_tui::report::{
+    Format, SWEEP_SHARD, SweepParams, SweepParamsWire, SweepReport, SweepRow, SweepShard,
+    SweepShardPoint,
+};
 use std::path::Path;
 use thiserror::Error;
 
@@ -100,37 +98,6 @@ pub fn parse_densities(spec: &str) -> Result<Vec<f64>, DensitySpecError> {
 
 /// Headways binned by the ASEP's sweep (the mean uses the exact values).
 const ASEP_TMAX: f64 = 1000.0;
-
-/// One density of a sweep: the CSV columns and the JSON keys are these
-/// fields, in this order.
-#[derive(Debug, Serialize)]
-pub struct SweepRow {
-    pub density: f64,
-    pub samples: u64,
-    pub flow: Option<f64>,
-    pub mean_headway: Option<f64>,
-    pub most_probable: Option<usize>,
-    pub most_probable_eq18: Option<u64>,
-    pub lambda: Option<f64>,
-    pub mu: Option<f64>,
-    pub flow_stderr: Option<f64>,
-    pub mean_headway_stderr: Option<f64>,
-    /// The exact flow of the ring where it is known
-    /// ([`exact_ring_flow_for`]: NS with Vmax = 1, the ASEP's
-    /// `q·N(L−N)/(L(L−1))`).
-    pub exact_flow: Option<f64>,
-    /// The stationarity check of `headway` (first half of the window against
-    /// the second): false when the flow drifted, i.e. --warmup was too
-    /// short; empty with one replica.
-    pub stationary: Option<bool>,
-}
-
-/// `ns-tui sweep --format json`: the parameters and one row per density.
-#[derive(Debug, Serialize)]
-pub struct SweepReport<'a> {
-    pub params: &'a SweepParams,
-    pub rows: &'a [SweepRow],
-}
 
 /// A validated sweep: what `sweep` runs and what `merge` holds a sweep
 /// shard to (its params pass through this same function).
@@ -236,24 +203,6 @@ pub fn plan(args: &SweepArgs) -> Result<Plan, BadInput> {
     })
 }
 
-/// A sweep shard's file (`sweep --shard K/N`): the sweep's params, the
-/// encoding the merged sweep is written in, and per density the replica
-/// statistics of this shard's jobs.
-#[derive(Serialize, Deserialize)]
-pub struct ShardFile<P> {
-    pub kind: String,
-    pub params: P,
-    pub output: Format,
-    pub points: Vec<ShardPoint>,
-}
-
-#[derive(Serialize, Deserialize)]
-pub struct ShardPoint {
-    /// The density asked for.
-    pub density: f64,
-    pub replica_data: Vec<ReplicaStats>,
-}
-
 /// `ns-tui sweep`: `--replicas` independent runs per density, all in
 /// parallel; each density's replicas use `--seed` (replica k: the rule of
 /// `--replicas`), so a row does not depend on which other densities ran.
@@ -261,7 +210,7 @@ pub struct ShardPoint {
 /// are written for `merge`.
 pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let plan = plan(args)?;
-    let (units, _) = super::calibrate::units_of(&args.out.units)?;
+    let (units, _) = units_of(&args.out.units)?;
     // As for `headway`: shards hold exact statistics in the model's units.
     if units != ns_tui::units::Units::Lattice && plan.params.shard.is_some() {
         return Err(crate::input::BadInput::new(
@@ -293,7 +242,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let per_point = plan.run_jobs(&jobs, "sweep");
     let text = match plan.params.shard {
         Some(_) => {
-            let file = ShardFile {
+            let file = SweepShard {
                 kind: SWEEP_SHARD.to_string(),
                 params: &plan.params,
                 output: plan.format,
@@ -302,7 +251,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
                     .densities
                     .iter()
                     .zip(per_point)
-                    .map(|(&density, replica_data)| ShardPoint {
+                    .map(|(&density, replica_data)| SweepShardPoint {
                         density,
                         replica_data,
                     })
@@ -310,31 +259,22 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
             };
             serde_json::to_string_pretty(&file)? + "\n"
         }
-        None => super::in_units(units, plan.format, report(&plan, per_point)?)?,
+        None => in_units(units, plan.format, report(&plan, per_point))?,
     };
-    super::write_out(args.out.output.as_deref(), text.as_bytes())?;
+    write_out(args.out.output.as_deref(), text.as_bytes())?;
     Ok(())
 }
 
-/// The sweep's output from every replica of every density: one function for
-/// `sweep` and `merge`.
-fn report(plan: &Plan, per_point: Vec<Vec<ReplicaStats>>) -> anyhow::Result<String> {
+/// The sweep's output from every replica of every density, with the
+/// warnings on stderr: one function for `sweep` and `merge`.
+fn report(plan: &Plan, per_point: Vec<Vec<ReplicaStats>>) -> String {
     let (warmup, steps) = (plan.params.warmup, plan.params.steps);
     let rows: Vec<SweepRow> = plan
         .runs
         .iter()
         .zip(per_point)
         .map(|((params, _), stats)| {
-            let pool = Pool::new(stats, params.length());
-            let density = params.realised_density();
-            let exact_flow = exact_ring_flow_for(params);
-            // Continuous time: flow and mean headway; no integer most
-            // probable headway and no fit of the paper's discrete form.
-            let s = if params.model().is_continuous() {
-                ContinuousSummary::of_bins(&pool).with_most_probable(None)
-            } else {
-                Summary::of_pool(&pool, params.vmax())
-            };
+            let s = SweepRow::summary(params, &Pool::new(stats, params.length()));
             let c = show(params.realised_density());
             if let Some(st) = s.stationarity.filter(|st| !st.ok) {
                 ns_tui::io::warn(format_args!(
@@ -348,33 +288,14 @@ fn report(plan: &Plan, per_point: Vec<Vec<ReplicaStats>>) -> anyhow::Result<Stri
                     t.longest_visible, t.unseen_share,
                 ));
             }
-            SweepRow {
-                density,
-                samples: s.samples,
-                flow: s.flow,
-                mean_headway: s.mean_headway,
-                most_probable: s.most_probable,
-                most_probable_eq18: has_curve(params, Curve::Eq18)
-                    .then(|| most_probable_eq18(params.p(), density).ok())
-                    .flatten(),
-                lambda: s.fit.map(|f| f.lambda),
-                mu: s.fit.map(|f| f.mu),
-                flow_stderr: s.flow_stderr,
-                mean_headway_stderr: s.mean_headway_stderr,
-                exact_flow,
-                stationary: s.stationarity.map(|st| st.ok),
-            }
+            SweepRow::new(params, &s)
         })
         .collect();
-    Ok(match plan.format {
-        Format::Csv => csv::rows(&rows),
-        Format::Json => {
-            serde_json::to_string_pretty(&SweepReport {
-                params: &plan.params,
-                rows: &rows,
-            })? + "\n"
-        }
-    })
+    SweepReport {
+        params: &plan.params,
+        rows: &rows,
+    }
+    .to_text(plan.format)
 }
 
 /// The options a sweep shard's params stand for.
@@ -412,7 +333,7 @@ pub fn merge_shards(
 ) -> anyhow::Result<()> {
     let mut shards = PointShards::new();
     for r in reads {
-        let file: ShardFile<SweepParamsWire> = parse(r)?;
+        let file: SweepShard<SweepParamsWire> = parse(r)?;
         let mut plan = plan(&args_of(&file.params, file.output))
             .map_err(|e| bad(&r.name, format_args!("params are not a valid sweep: {e}")))?;
         same_as_written(&r.name, &file.params, &plan.params.wire())?;
@@ -461,8 +382,8 @@ pub fn merge_shards(
         ))
         .into());
     }
-    let text = super::in_units(units, plan.format, report(&plan, per_point)?)?;
-    super::write_out(output, text.as_bytes())?;
+    let text = in_units(units, plan.format, report(&plan, per_point))?;
+    write_out(output, text.as_bytes())?;
     Ok(())
 }
 

@@ -1,3 +1,4 @@
+use super::options::{in_units, units_of, write_out};
 use crate::cli::TheoryArgs;
 use ns_tui::params::{Init, SimParams, TheoryPoint};
 use ns_tui::report::{Format, csv};
@@ -44,7 +45,7 @@ struct TheoryParams {
 /// with `--length` the exact law of that ring.
 pub fn theory(args: &TheoryArgs) -> anyhow::Result<()> {
     let tmax = args.tmax;
-    let (units, _) = super::calibrate::units_of(&args.out.units)?;
+    let (units, _) = units_of(&args.out.units)?;
     // `+ 0.0` turns a typed `-0` into 0, so no output records "p": -0.0.
     let point = TheoryPoint::new(args.vmax, args.p + 0.0, args.density)?;
     let (p, density) = (point.p(), point.density());
@@ -106,7 +107,7 @@ pub fn theory(args: &TheoryArgs) -> anyhow::Result<()> {
             serde_json::to_string_pretty(&doc)? + "\n"
         }
     };
-    let text = super::in_units(units, args.out.format, text)?;
-    super::write_out(args.out.output.as_deref(), text.as_bytes())?;
+    let text = in_units(units, args.out.format, text)?;
+    write_out(args.out.output.as_deref(), text.as_bytes())?;
     Ok(())
 }

@@ -2,16 +2,20 @@
 //! `ns-tui headway` and the explorer's export), CSV/JSON encoders and SVG
 //! figures. How the bytes reach a file is [`crate::io`]'s.
 
+mod calibrate;
 mod continuous;
 pub mod csv;
 mod data;
+pub mod figures;
 mod gaps;
 mod headway;
 mod interpolated;
 mod params;
-
+mod shard;
 pub mod svg;
+mod sweep;
 
+pub use calibrate::{CalibrateParams, CalibrateReport, SimulationParams};
 pub use continuous::{AsepReport, BinRow};
 pub use gaps::{GapParams, GapReport, GapRow, GapSummary};
 pub use headway::{DistributionRow, HeadwayReport};
@@ -20,6 +24,10 @@ pub use params::{
     FIGURES_SHARD, FORMAT_VERSION, FiguresParamsWire, ReportParams, ReportParamsWire, SWEEP_SHARD,
     SweepParams, SweepParamsWire,
 };
+pub use shard::{
+    FiguresShard, FiguresShardPoint, Head, HeadParams, HeadwayFile, SweepShard, SweepShardPoint,
+};
+pub use sweep::{SweepReport, SweepRow};
 
 use crate::measure::{Crossing, Pool, Simulation, Stationarity};
 use crate::params::SimParams;

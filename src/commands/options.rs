@@ -1,0 +1,135 @@
+//! What the commands share: the mapping of the shared option groups
+//! (simulation, units, data, output) onto the validated types of the
+//! library, and the one way a command's output reaches its file.
+
+use crate::cli::{DataArgs, SimArgs, UnitSystem, UnitsArgs};
+use crate::input::{BadInput, show};
+use ns_tui::data::Sample;
+use ns_tui::params::{ParamError, SimParams};
+use ns_tui::units::{
+    CELL_M_RANGE, DEFAULT_CELL_M, DEFAULT_DT_S, DT_S_RANGE, Units, UnitsError, check_scale,
+};
+
+/// The run `args` describe, on `default_length` sites unless `--length`
+/// is given; every check is [`SimParams`]'s.
+pub fn sim_params(args: &SimArgs, default_length: u64) -> Result<SimParams, ParamError> {
+    // `+ 0.0` turns a typed `-0` into 0, so no output records "p": -0.0.
+    let model = args.model.with_given_p0(args.p0.map(|p0| p0 + 0.0))?;
+    SimParams::new(
+        args.vmax,
+        args.p + 0.0,
+        args.density,
+        args.length.unwrap_or(default_length),
+        args.seed,
+        args.init,
+    )?
+    .with_model(model)
+}
+
+/// Parameters of a run whose headways are measured (`headway`, `sweep`):
+/// as [`sim_params`], and p < 1 ([`SimParams::measurable`]; the explorer
+/// and `bench` accept p = 1).
+pub fn measured_params(args: &SimArgs, default_length: u64) -> Result<SimParams, ParamError> {
+    sim_params(args, default_length)?.measurable()
+}
+
+/// Warm-up when `--warmup` is not given: long enough that, at the default
+/// run size, the bias left by the random start is well below the reported
+/// error (the study behind these numbers is in the README, "Warm-up").
+/// Slow, long-wavelength density relaxation makes Vmax > 1 need more. From
+/// `--init stationary` nothing is needed.
+pub fn default_warmup(params: &SimParams) -> u64 {
+    use ns_tui::params::Init;
+    match (params.init(), params.model(), params.vmax()) {
+        // Continuous time, in mean attempt intervals. The uniform start is
+        // already stationary; the warm-up lets the detector see every
+        // headway's start (binned headways are window-weighted only
+        // approximately, at the bins' centres).
+        (_, ns_tui::params::Model::Asep, _) => 2_000,
+        (Init::Stationary, _, _) => 0,
+        (_, _, 1) => 10_000,
+        _ => 20_000,
+    }
+}
+
+/// `--units`, `--cell` and `--dt` as a [`Units`] and the seconds per step.
+/// `--cell` only means something in SI units and is refused otherwise;
+/// `--dt` also converts a data file in seconds, so it is accepted with
+/// either.
+pub fn units_of(args: &UnitsArgs) -> Result<(Units, f64), BadInput> {
+    let cell = args.cell.unwrap_or(DEFAULT_CELL_M);
+    let dt = args.dt.unwrap_or(DEFAULT_DT_S);
+    check_scale(cell, dt).map_err(|e| match e {
+        UnitsError::Cell(x) => BadInput::new(format!(
+            "--cell must be in [{}, {}] metres per site, got {}",
+            CELL_M_RANGE.0,
+            CELL_M_RANGE.1,
+            show(x)
+        )),
+        UnitsError::Dt(x) => BadInput::new(format!(
+            "--dt must be in [{}, {}] seconds per time step, got {}",
+            DT_S_RANGE.0,
+            DT_S_RANGE.1,
+            show(x)
+        )),
+    })?;
+    match args.units {
+        UnitSystem::Si => Ok((
+            Units::Si {
+                cell_m: cell,
+                dt_s: dt,
+            },
+            dt,
+        )),
+        UnitSystem::Lattice if args.cell.is_some() => Err(BadInput::new(
+            "--cell applies only with --units si (lattice units count sites)",
+        )),
+        UnitSystem::Lattice => Ok((Units::Lattice, dt)),
+    }
+}
+
+/// The `--data` file as headways in steps (`None` without `--data`).
+pub fn read_data(args: &DataArgs, dt_s: f64) -> anyhow::Result<Option<Sample>> {
+    let Some(path) = &args.data else {
+        // Options about the file, without a file, are a mistake.
+        if args.data_column.is_some() {
+            return Err(BadInput::new("--data-column needs --data FILE").into());
+        }
+        if args.data_units.is_some() {
+            return Err(BadInput::new("--data-units needs --data FILE").into());
+        }
+        return Ok(None);
+    };
+    // Reading errors name the file and line; bad values are the user's.
+    let sample = Sample::read(path, args.data_column.as_deref(), args.unit(), dt_s)
+        .map_err(|e| BadInput::new(format!("--data {e}")))?;
+    Ok(Some(sample))
+}
+
+/// Writes a command's output; a failure names `--output` only when the
+/// user gave it (standard output by default is named by the error itself).
+pub fn write_out(path: Option<&std::path::Path>, bytes: &[u8]) -> anyhow::Result<()> {
+    use anyhow::Context;
+    let r = ns_tui::io::write_output(path, bytes);
+    match path {
+        Some(_) => r.context("--output"),
+        None => Ok(r?),
+    }
+}
+
+/// A command's output (CSV or JSON, as written in lattice units) in
+/// `units`: the one edge where road units are applied
+/// ([`ns_tui::units::Units::convert_csv`], [`ns_tui::units::Units::convert_json`]).
+pub fn in_units(
+    units: ns_tui::units::Units,
+    format: ns_tui::report::Format,
+    text: String,
+) -> anyhow::Result<String> {
+    if units == ns_tui::units::Units::Lattice {
+        return Ok(text);
+    }
+    Ok(match format {
+        ns_tui::report::Format::Csv => units.convert_csv(&text)?,
+        ns_tui::report::Format::Json => units.convert_json(&text)?,
+    })
+}

@@ -1,0 +1,125 @@
+//! The output of `ns-tui calibrate`: the fitted (p, density) with their
+//! errors, how well the fitted law describes the data, and what was run.
+
+use crate::data::calibrate::Calibration;
+use crate::data::{DataUnit, Sample};
+use crate::params::ModelKind;
+use crate::stats::{Fits, PValueMethod, fits};
+use crate::units::{Units, UnitsInfo};
+use serde::Serialize;
+
+/// What the JSON records about the run.
+#[derive(Debug, Serialize)]
+pub struct CalibrateParams {
+    pub vmax: u64,
+    pub model: ModelKind,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub p0: Option<f64>,
+    pub data: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub data_column: Option<String>,
+    pub data_units: DataUnit,
+    /// Seconds per step used to convert the data (when in seconds).
+    pub dt_s: f64,
+    pub seed: u64,
+    pub bootstrap: usize,
+    pub block: usize,
+    /// `"exact eq. 18 (infinite ring)"` or `"simulation"`.
+    pub law: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub simulation: Option<SimulationParams>,
+    pub evaluations: u64,
+}
+
+/// What the JSON records about the simulations of a law that is not
+/// known in closed form.
+#[derive(Debug, Serialize)]
+pub struct SimulationParams {
+    pub length: u32,
+    pub warmup: u64,
+    pub replicas: u64,
+    pub budget: u64,
+    pub updates_per_point: u64,
+    pub detector: &'static str,
+}
+
+/// `ns-tui calibrate`'s JSON: the estimates in the units asked for, the
+/// goodness of fit, the estimates in lattice units with every error
+/// component, and the run's parameters.
+#[derive(Debug, Serialize)]
+pub struct CalibrateReport {
+    /// Braking probability and its total standard error.
+    pub p: f64,
+    pub p_stderr: Option<f64>,
+    /// Density (in `units.density`) and its total standard error.
+    pub density: f64,
+    pub density_stderr: Option<f64>,
+    /// Vmax 1: the density with the same headway law (1 − c), in `units.density`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub density_other_branch: Option<f64>,
+    /// The fitted model's flow, in `units.flow`.
+    pub flow: f64,
+    /// The data's flow, 1 / mean headway, in `units.flow`.
+    pub data_flow: f64,
+    /// Likelihood-ratio statistic of the binned data against the fitted law.
+    pub fit_statistic: &'static str,
+    pub g: Option<f64>,
+    pub dof: Option<u64>,
+    pub p_value: Option<f64>,
+    pub ks_distance: Option<f64>,
+    /// KS p-value of the data against the fitted law, computed as
+    /// `ks_p_value_method` says: `parametric_bootstrap` (NS Vmax 1: every
+    /// replicate refitted, so the fit is accounted for) or `exact_discrete`
+    /// (the fitted law taken as known, `ks_accounts_for_fit` false: not a
+    /// calibrated p-value; the G test's `p_value` is then the verdict).
+    pub ks_p_value: Option<f64>,
+    pub ks_p_value_method: Option<PValueMethod>,
+    pub ks_accounts_for_fit: Option<bool>,
+    pub log_likelihood: f64,
+    pub headways: usize,
+    pub criterion: &'static str,
+    /// The estimates in lattice units with every error component.
+    pub lattice: Calibration,
+    /// The data's shifted-lognormal and gamma fits (shift 0), in `units.time`
+    /// (the one conversion of fits, [`Units::fits`], as `headway` does).
+    pub data_fits: Fits,
+    pub units: UnitsInfo,
+    pub params: CalibrateParams,
+}
+
+impl CalibrateReport {
+    /// The report of the calibration `cal` of `data`, shown in `units`.
+    pub fn new(
+        cal: Calibration,
+        data: &Sample,
+        units: Units,
+        params: CalibrateParams,
+    ) -> CalibrateReport {
+        let goodness = cal.goodness.as_ref();
+        let ks = goodness.and_then(|g| g.ks);
+        CalibrateReport {
+            p: cal.p.value,
+            p_stderr: cal.p.stderr,
+            density: units.density(cal.density.value),
+            density_stderr: cal.density.stderr.map(|s| units.density(s)),
+            density_other_branch: cal.density_mirror.map(|c| units.density(c)),
+            flow: units.flow(cal.flow),
+            data_flow: units.flow(1.0 / data.mean()),
+            fit_statistic: "G (likelihood ratio, chi-square p-value)",
+            g: goodness.map(|g| g.g),
+            dof: goodness.map(|g| g.dof),
+            p_value: goodness.map(|g| g.p_value),
+            ks_distance: ks.map(|k| k.distance),
+            ks_p_value: ks.map(|k| k.p_value),
+            ks_p_value_method: ks.map(|k| k.method),
+            ks_accounts_for_fit: goodness.map(|g| g.ks_accounts_for_fit),
+            log_likelihood: cal.log_likelihood,
+            headways: data.len(),
+            criterion: "maximum likelihood on the law binned in whole steps",
+            data_fits: units.fits(&fits(&data.weighted(), 0.0)),
+            units: units.info_keeping(&["lattice", "params"]),
+            params,
+            lattice: cal,
+        }
+    }
+}

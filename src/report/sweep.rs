@@ -1,0 +1,84 @@
+//! The output of `ns-tui sweep` (and of `merge` of its shards): one row
+//! per density, as CSV rows or, with the sweep's parameters, as JSON.
+
+use super::{Format, SweepParams, csv};
+use crate::measure::{ContinuousSummary, Pool, Summary};
+use crate::params::SimParams;
+use crate::theory::headway::most_probable_eq18;
+use crate::theory::{Curve, exact_ring_flow_for, has_curve};
+use serde::Serialize;
+
+/// One density of a sweep: the CSV columns and the JSON keys are these
+/// fields, in this order.
+#[derive(Debug, Serialize)]
+pub struct SweepRow {
+    pub density: f64,
+    pub samples: u64,
+    pub flow: Option<f64>,
+    pub mean_headway: Option<f64>,
+    pub most_probable: Option<usize>,
+    pub most_probable_eq18: Option<u64>,
+    pub lambda: Option<f64>,
+    pub mu: Option<f64>,
+    pub flow_stderr: Option<f64>,
+    pub mean_headway_stderr: Option<f64>,
+    /// The exact flow of the ring where it is known
+    /// ([`exact_ring_flow_for`]: NS with Vmax = 1, the ASEP's
+    /// `q·N(L−N)/(L(L−1))`).
+    pub exact_flow: Option<f64>,
+    /// The stationarity check of `headway` (first half of the window against
+    /// the second): false when the flow drifted, i.e. --warmup was too
+    /// short; empty with one replica.
+    pub stationary: Option<bool>,
+}
+
+/// `ns-tui sweep --format json`: the parameters and one row per density.
+#[derive(Debug, Serialize)]
+pub struct SweepReport<'a> {
+    pub params: &'a SweepParams,
+    pub rows: &'a [SweepRow],
+}
+
+impl SweepRow {
+    /// What a sweep reports of the pooled replicas of one density's run.
+    /// Continuous time: flow and mean headway; no integer most probable
+    /// headway and no fit of the paper's discrete form.
+    pub fn summary(params: &SimParams, pool: &Pool) -> Summary {
+        if params.model().is_continuous() {
+            ContinuousSummary::of_bins(pool).with_most_probable(None)
+        } else {
+            Summary::of_pool(pool, params.vmax())
+        }
+    }
+
+    /// The row of one density's run from its [`SweepRow::summary`].
+    pub fn new(params: &SimParams, s: &Summary) -> SweepRow {
+        let density = params.realised_density();
+        SweepRow {
+            density,
+            samples: s.samples,
+            flow: s.flow,
+            mean_headway: s.mean_headway,
+            most_probable: s.most_probable,
+            most_probable_eq18: has_curve(params, Curve::Eq18)
+                .then(|| most_probable_eq18(params.p(), density).ok())
+                .flatten(),
+            lambda: s.fit.map(|f| f.lambda),
+            mu: s.fit.map(|f| f.mu),
+            flow_stderr: s.flow_stderr,
+            mean_headway_stderr: s.mean_headway_stderr,
+            exact_flow: exact_ring_flow_for(params),
+            stationary: s.stationarity.map(|st| st.ok),
+        }
+    }
+}
+
+impl SweepReport<'_> {
+    /// The rows as CSV, or the whole report as JSON (in lattice units).
+    pub fn to_text(&self, format: Format) -> String {
+        match format {
+            Format::Csv => csv::rows(self.rows),
+            Format::Json => super::json(self),
+        }
+    }
+}
