@@ -1,10 +1,12 @@
-//! The units view (issue 17.1): the model lives in sites and steps; a front
+//! The units view: the model lives in sites and steps; a front
 //! end shows its numbers either so ([`Units::Lattice`]) or in SI-style road
 //! units ([`Units::Si`]) under the usual NS reading of one site as one car
 //! length plus spacing (7.5 m, Nagel & Schreckenberg 1992) and one step as
 //! one second (a driver's reaction time).
 //!
-//! This module only converts and names; it never enters the engine. Every
+//! This module only converts and names; it never enters the engine (what
+//! each number of an output is, and the conversion of whole outputs, are
+//! `report::quantities` and `report::convert`'s). Every
 //! conversion is linear: time `t·dt`, density `c/cell` (per metre), speed
 //! `v·cell/dt`, flow `J/dt`, then scaled to the customary veh/km, km/h and
 //! veh/h.
@@ -94,56 +96,7 @@ impl Quantity {
             si_suffix,
         }
     }
-
-    /// The quantity a report key (JSON key, CSV column) holds: the one
-    /// table of which numbers of the reports carry a unit. Keys not listed
-    /// are probabilities, counts, z-scores or flags, which have none.
-    pub fn of_key(key: &str) -> Option<Quantity> {
-        Some(match key {
-            "t"
-            | "tau"
-            | "mean_headway"
-            | "mean_headway_stderr"
-            | "most_probable"
-            | "most_probable_eq18"
-            | "exact_mean_headway"
-            | "longest_visible"
-            | "mean_gross_headway"
-            | "mean_gross_headway_stderr"
-            | "mean_net_gap"
-            | "mean_net_gap_stderr"
-            | "most_probable_gross"
-            | "most_probable_net"
-            // Fig. 3's most probable headways.
-            | "tmp_eq18"
-            | "tmp_sim_vmax1"
-            | "tmp_sim_vmax5" => Quantity::Time,
-            "flow"
-            | "flow_stderr"
-            | "exact_flow"
-            | "exact_flow_ring"
-            | "exact_flow_infinite_ring"
-            | "flow_first_half"
-            | "flow_second_half" => Quantity::Flow,
-            "density" | "density_stderr" => Quantity::Density,
-            "speed" | "mean_speed" => Quantity::Speed,
-            "g" => Quantity::Length,
-            "mu" => Quantity::Rate,
-            _ => return None,
-        })
-    }
 }
-
-/// Parts of a JSON report left in the model's units by
-/// [`Units::convert_json`]: the run's parameters and the replicas'
-/// statistics (they re-run and merge the run, so they must stay exact).
-/// The report's `units.unconverted` lists those it has.
-pub const UNCONVERTED: [&str; 2] = ["params", "replica_data"];
-
-/// Keys holding a [`Fits`] (lognormal and gamma fits of headways): their
-/// parameters are not all linear in the time unit (μ is a mean of ln t),
-/// so they convert as a whole ([`Units::fits`]), not key by key.
-pub const FIT_KEYS: [&str; 2] = ["data_fits", "model_fits"];
 
 impl Units {
     /// Road units for a cell of `cell_m` metres and a step of `dt_s`
@@ -275,137 +228,6 @@ impl Units {
             Units::Si { .. } => f.scaled(self.factor(Quantity::Time)),
         }
     }
-
-    /// A JSON report (as the lattice-unit writer made it) in these units:
-    /// every number under a key of [`Quantity::of_key`] converted, outside
-    /// the [`UNCONVERTED`] parts, and a `units` object after `params` (or
-    /// first). Lattice units return the text unchanged, byte for byte.
-    pub fn convert_json(self, text: &str) -> Result<String, serde_json::Error> {
-        if self == Units::Lattice {
-            return Ok(text.to_string());
-        }
-        let serde_json::Value::Object(doc) = serde_json::from_str(text)? else {
-            return Ok(text.to_string());
-        };
-        let kept: Vec<&'static str> = UNCONVERTED
-            .into_iter()
-            .filter(|k| holds_key(&doc, k))
-            .collect();
-        let info = serde_json::to_value(self.info_keeping(&kept))?;
-        let mut out = serde_json::Map::new();
-        let at_front = !doc.contains_key("params");
-        if at_front {
-            out.insert("units".into(), info.clone());
-        }
-        for (k, mut v) in doc {
-            let keep = UNCONVERTED.contains(&k.as_str());
-            if !keep {
-                self.convert_value(&k, &mut v);
-            }
-            out.insert(k.clone(), v);
-            if k == "params" {
-                out.insert("units".into(), info.clone());
-            }
-        }
-        let mut s = serde_json::to_string_pretty(&serde_json::Value::Object(out))?;
-        s.push('\n');
-        Ok(s)
-    }
-
-    fn convert_value(self, key: &str, v: &mut serde_json::Value) {
-        use serde_json::Value;
-        if FIT_KEYS.contains(&key)
-            && let Ok(f) = serde_json::from_value::<Fits>(v.clone())
-            && let Ok(shown) = serde_json::to_value(self.fits(&f))
-        {
-            *v = shown;
-            return;
-        }
-        match v {
-            Value::Number(n) => {
-                if let (Some(q), Some(x)) = (Quantity::of_key(key), n.as_f64()) {
-                    *v = serde_json::Number::from_f64(tidy(self.show(q, x)))
-                        .map_or(Value::Null, Value::Number);
-                }
-            }
-            Value::Array(items) => items.iter_mut().for_each(|x| self.convert_value(key, x)),
-            Value::Object(map) => {
-                for (k, x) in map.iter_mut() {
-                    if !UNCONVERTED.contains(&k.as_str()) {
-                        self.convert_value(k, x);
-                    }
-                }
-            }
-            _ => {}
-        }
-    }
-
-    /// A CSV table (header line, then numbers or empty cells) in these
-    /// units: the columns of [`Quantity::of_key`] renamed with their unit
-    /// ([`Units::column`]) and converted. Lattice units return it unchanged.
-    pub fn convert_csv(self, text: &str) -> Result<String, ::csv::Error> {
-        if self == Units::Lattice {
-            return Ok(text.to_string());
-        }
-        let mut r = ::csv::ReaderBuilder::new().from_reader(text.as_bytes());
-        let quantities: Vec<Option<Quantity>> = r.headers()?.iter().map(Quantity::of_key).collect();
-        let header: Vec<String> = r
-            .headers()?
-            .iter()
-            .zip(&quantities)
-            .map(|(h, q)| q.map_or(h.to_string(), |q| self.column(h, q)))
-            .collect();
-        let mut w = ::csv::Writer::from_writer(Vec::new());
-        w.write_record(&header)?;
-        for record in r.records() {
-            let record = record?;
-            let cells: Vec<String> = record
-                .iter()
-                .zip(&quantities)
-                .map(|(cell, q)| match (q, cell.parse::<f64>()) {
-                    (Some(q), Ok(x)) => show_number(tidy(self.show(*q, x))),
-                    _ => cell.to_string(),
-                })
-                .collect();
-            w.write_record(&cells)?;
-        }
-        let bytes = w.into_inner().map_err(|e| e.into_error())?;
-        Ok(String::from_utf8(bytes).expect("CSV of numbers is UTF-8"))
-    }
-}
-
-/// Whether `key` names a member of `doc` at any depth.
-fn holds_key(doc: &serde_json::Map<String, serde_json::Value>, key: &str) -> bool {
-    use serde_json::Value;
-    fn walk(v: &Value, key: &str) -> bool {
-        match v {
-            Value::Object(m) => holds_key(m, key),
-            Value::Array(items) => items.iter().any(|x| walk(x, key)),
-            _ => false,
-        }
-    }
-    doc.iter().any(|(k, v)| k == key || walk(v, key))
-}
-
-/// A converted value to 12 significant digits: the conversion's rounding
-/// noise (3 steps of 1.2 s as 3.5999999999999996 s) is not a digit of the
-/// result, and the 12 digits kept are more than any measured quantity has.
-fn tidy(x: f64) -> f64 {
-    if x.is_finite() && x != 0.0 {
-        format!("{x:.11e}").parse().unwrap_or(x)
-    } else {
-        x
-    }
-}
-
-/// A converted CSV cell: Rust's shortest round-trip form (as every CSV of
-/// the project writes floats), empty if not finite.
-fn show_number(x: f64) -> String {
-    if x.is_finite() {
-        format!("{x}")
-    } else {
-        String::new()
-    }
 }
 
 /// A live choice of units with the road scale it switches to: the
@@ -478,19 +300,6 @@ pub struct UnitsInfo {
 mod tests {
     use super::*;
 
-    /// Converted values keep 12 significant digits: no rounding noise.
-    #[test]
-    fn conversions_carry_no_rounding_noise() {
-        let u = Units::si(7.5, 1.2).unwrap();
-        assert_eq!(u.time(3.0), 3.5999999999999996);
-        assert_eq!(
-            u.convert_csv("t,count\n3,7\n").unwrap(),
-            "t_s,count\n3.6,7\n"
-        );
-        let json = u.convert_json("{\"mean_headway\": 3}").unwrap();
-        assert!(json.contains("\"mean_headway\": 3.6"), "{json}");
-    }
-
     /// The usual reading: one site per step at 7.5 m and 1 s is 27 km/h;
     /// Vmax 5 is 135 km/h; a full lane (c = 1) is 133.3 veh/km; one vehicle
     /// per step is 3600 veh/h.
@@ -541,33 +350,6 @@ mod tests {
                 .unwrap()
                 .contains("\"steps\"")
         );
-    }
-
-    /// The converters: lattice returns the text itself; SI converts the
-    /// keys of [`Quantity::of_key`] and leaves the [`UNCONVERTED`] parts
-    /// and unitless keys alone, keeping the key order.
-    #[test]
-    fn documents_convert_by_key_outside_the_exact_parts() {
-        let csv = "t,count,flow,g\n2,5,0.25,3\n3,,,\n";
-        assert_eq!(Units::Lattice.convert_csv(csv).unwrap(), csv);
-        let u = Units::si(5.0, 0.5).unwrap();
-        assert_eq!(
-            u.convert_csv(csv).unwrap(),
-            "t_s,count,flow_veh_per_h,g_m\n1,5,1800,15\n1.5,,,\n"
-        );
-        let json = r#"{"params":{"steps":10,"density":0.3},"summary":{"flow":0.25,"samples":4,"fit":{"tau":1,"lambda":2.0,"mu":0.5}},"replica_data":[{"t":3}]}"#;
-        assert_eq!(Units::Lattice.convert_json(json).unwrap(), json);
-        let v: serde_json::Value = serde_json::from_str(&u.convert_json(json).unwrap()).unwrap();
-        let keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
-        assert_eq!(keys, ["params", "units", "summary", "replica_data"]);
-        assert_eq!(v["params"]["density"], 0.3);
-        assert_eq!(v["replica_data"][0]["t"], 3);
-        assert_eq!(v["summary"]["flow"], 1800.0);
-        assert_eq!(v["summary"]["samples"], 4);
-        assert_eq!(v["summary"]["fit"]["tau"], 0.5);
-        assert_eq!(v["summary"]["fit"]["lambda"], 2.0);
-        assert_eq!(v["summary"]["fit"]["mu"], 1.0);
-        assert_eq!(v["units"]["unconverted"][0], "params");
     }
 
     #[test]

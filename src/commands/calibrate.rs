@@ -50,7 +50,7 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     warn_about(&cal, &data, args, exact);
     let params = params_of(args, model, dt, &cal, sim.as_ref());
-    let text = ns_tui::report::json(&CalibrateReport::new(cal, &data, units, params));
+    let text = CalibrateReport::new(cal, &data, units, params).text_in(units)?;
     write_out(args.output.as_deref(), text.as_bytes())
 }
 

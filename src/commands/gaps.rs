@@ -1,11 +1,11 @@
 use super::headway::DEFAULT_REPLICAS;
 use super::memory;
-use super::options::{default_warmup, in_units, measured_params, units_of, write_out};
+use super::options::{default_warmup, measured_params, units_of, write_out};
 use super::parallel::progress;
 use crate::cli::GapsArgs;
 use anyhow::Context;
 use ns_tui::measure::{DetectorMode, gap_replica};
-use ns_tui::report::{Format, GapReport};
+use ns_tui::report::{Document, GapReport};
 use rayon::prelude::*;
 
 /// `ns-tui gaps`: the gap of every vehicle after every time unit, in
@@ -40,11 +40,7 @@ pub fn gaps(args: &GapsArgs) -> anyhow::Result<()> {
         .collect();
     bar.finish_and_clear();
     let report = GapReport::build(&params, warmup, steps, gmax, &stats);
-    let text = match args.out.format {
-        Format::Csv => report.to_csv(),
-        Format::Json => report.to_json(),
-    };
-    let text = in_units(units, args.out.format, text)?;
+    let text = report.text_in(args.out.format, units)?;
     write_out(args.out.output.as_deref(), text.as_bytes())?;
     Ok(())
 }

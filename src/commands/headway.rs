@@ -1,5 +1,5 @@
 use super::memory;
-use super::options::{default_warmup, in_units, measured_params, read_data, units_of, write_out};
+use super::options::{default_warmup, measured_params, read_data, units_of, write_out};
 use super::parallel::progress;
 use crate::cli::HeadwayArgs;
 use crate::input::BadInput;
@@ -7,7 +7,7 @@ use anyhow::Context;
 use ns_tui::data::Sample;
 use ns_tui::measure::{Crossing, DetectorMode, HIST_CAP, Pool, Simulation, Stationarity};
 use ns_tui::params::{ParamError, REPLICAS, STEPS, TMAX, WARMUP, parse_shard};
-use ns_tui::report::{Format, HeadwayReport, MIN_EXPECTED_FOR_Z, Report, ReportParams};
+use ns_tui::report::{Document, Format, HeadwayReport, MIN_EXPECTED_FOR_Z, Report, ReportParams};
 use ns_tui::units::{Quantity, Units};
 use rayon::prelude::*;
 use std::io::Write;
@@ -155,22 +155,22 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
         .collect();
     bar.finish_and_clear();
     let pool = Pool::new(stats, params.length());
-    let text = report_with(&plan, &pool, data.as_ref().map(|d| (d, args)));
-    let text = in_units(units, plan.format, text)?;
+    let report = report_with(&plan, &pool, data.as_ref().map(|d| (d, args)));
+    let text = report.text_in(plan.format, units)?;
     write_out(args.out.output.as_deref(), text.as_bytes())?;
     Ok(())
 }
 
-/// The report of a run's replicas in its format, with the warnings on
-/// stderr: one function for `headway` and `merge`, so a merged run is the
-/// unsharded one byte for byte.
-pub fn report(plan: &Plan, pool: &Pool) -> String {
+/// The report of a run's replicas, with the warnings on stderr: one
+/// function for `headway` and `merge`, so a merged run is the unsharded one
+/// byte for byte.
+pub fn report(plan: &Plan, pool: &Pool) -> Report {
     report_with(plan, pool, None)
 }
 
 /// [`report`] with the user's measured headways beside the model's (a
 /// `data` column and the KS comparison), as `headway --data` writes it.
-fn report_with(plan: &Plan, pool: &Pool, data: Option<(&Sample, &HeadwayArgs)>) -> String {
+fn report_with(plan: &Plan, pool: &Pool, data: Option<(&Sample, &HeadwayArgs)>) -> Report {
     let mut report = Report::build(&plan.params.sim, plan.params.clone(), pool);
     if let Some((sample, args)) = data
         && let Some(path) = &args.data.data
@@ -193,7 +193,7 @@ fn report_with(plan: &Plan, pool: &Pool, data: Option<(&Sample, &HeadwayArgs)>) 
             ));
         }
     }
-    report.to_text(plan.format)
+    report
 }
 
 /// The stationarity check's warning, on stderr.

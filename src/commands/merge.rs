@@ -11,7 +11,7 @@
 //! Shards are in lattice units; `--units si` converts the merged output
 //! exactly as the unsharded command converts its own.
 
-use super::options::{in_units, units_of, write_out};
+use super::options::{units_of, write_out};
 use super::shard::{
     self, Kind, MAX_SHARD_BYTES, PARSED_PER_TEXT_BYTE, Read, bad, cut, parse, same_as_written,
     same_run,
@@ -23,7 +23,8 @@ use ns_tui::measure::Crossing;
 use ns_tui::measure::Pool;
 use ns_tui::params::Shard;
 use ns_tui::report::{
-    FIGURES_SHARD, FORMAT_VERSION, Format, Head, HeadwayFile, ReportParamsWire, SWEEP_SHARD,
+    Document, FIGURES_SHARD, FORMAT_VERSION, Format, Head, HeadwayFile, ReportParamsWire,
+    SWEEP_SHARD,
 };
 use ns_tui::units::Units;
 
@@ -179,7 +180,7 @@ fn merge_headway(reads: &[Read], args: &MergeArgs, units: Units) -> anyhow::Resu
     let (_, plan, mut points) = shards.finish()?;
     let all = points.pop().expect("one point");
     let pool = Pool::new(all, plan.params.sim.length());
-    let text = in_units(units, format, super::headway::report(&plan, &pool))?;
+    let text = super::headway::report(&plan, &pool).text_in(format, units)?;
     write_out(args.output.as_deref(), text.as_bytes())?;
     Ok(())
 }

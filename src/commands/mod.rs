@@ -12,6 +12,8 @@
 mod bench;
 mod calibrate;
 mod completions;
+#[cfg(test)]
+mod every_output;
 pub mod explore;
 mod figures;
 mod gaps;

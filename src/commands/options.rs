@@ -116,20 +116,3 @@ pub fn write_out(path: Option<&std::path::Path>, bytes: &[u8]) -> anyhow::Result
         None => Ok(r?),
     }
 }
-
-/// A command's output (CSV or JSON, as written in lattice units) in
-/// `units`: the one edge where road units are applied
-/// ([`ns_tui::units::Units::convert_csv`], [`ns_tui::units::Units::convert_json`]).
-pub fn in_units(
-    units: ns_tui::units::Units,
-    format: ns_tui::report::Format,
-    text: String,
-) -> anyhow::Result<String> {
-    if units == ns_tui::units::Units::Lattice {
-        return Ok(text);
-    }
-    Ok(match format {
-        ns_tui::report::Format::Csv => units.convert_csv(&text)?,
-        ns_tui::report::Format::Json => units.convert_json(&text)?,
-    })
-}

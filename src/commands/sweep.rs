@@ -1,5 +1,5 @@
 use super::memory;
-use super::options::{default_warmup, in_units, measured_params, units_of, write_out};
+use super::options::{default_warmup, measured_params, units_of, write_out};
 use super::shard::{Expect, PointJobs, PointShards, Read, bad, ensure, parse};
 use super::shard::{same_as_written, same_run};
 use crate::cli::{OutputArgs, SweepArgs};
@@ -9,7 +9,7 @@ use ns_tui::measure::{AsepRun, DetectorMode, HIST_CAP, Pool, ReplicaStats, Run};
 use ns_tui::params::parse_shard;
 use ns_tui::params::{DEFAULT_BIN, ParamError, REPLICAS, STEPS, Shard, SimParams, WARMUP};
 use ns_tui::report::{
-    Format, SWEEP_SHARD, SweepParams, SweepParamsWire, SweepReport, SweepRow, SweepShard,
+    Document, Format, SWEEP_SHARD, SweepParams, SweepParamsWire, SweepReport, SweepRow, SweepShard,
     SweepShardPoint,
 };
 use std::path::Path;
@@ -259,18 +259,31 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
             };
             serde_json::to_string_pretty(&file)? + "\n"
         }
-        None => in_units(units, plan.format, report(&plan, per_point))?,
+        None => text(&plan, per_point, units)?,
     };
     write_out(args.out.output.as_deref(), text.as_bytes())?;
     Ok(())
 }
 
-/// The sweep's output from every replica of every density, with the
+/// The sweep's output in `units` from every replica of every density.
+fn text(
+    plan: &Plan,
+    per_point: Vec<Vec<ReplicaStats>>,
+    units: ns_tui::units::Units,
+) -> anyhow::Result<String> {
+    let rows = rows(plan, per_point);
+    let report = SweepReport {
+        params: &plan.params,
+        rows: &rows,
+    };
+    Ok(report.text_in(plan.format, units)?)
+}
+
+/// The sweep's rows from every replica of every density, with the
 /// warnings on stderr: one function for `sweep` and `merge`.
-fn report(plan: &Plan, per_point: Vec<Vec<ReplicaStats>>) -> String {
+fn rows(plan: &Plan, per_point: Vec<Vec<ReplicaStats>>) -> Vec<SweepRow> {
     let (warmup, steps) = (plan.params.warmup, plan.params.steps);
-    let rows: Vec<SweepRow> = plan
-        .runs
+    plan.runs
         .iter()
         .zip(per_point)
         .map(|((params, _), stats)| {
@@ -290,12 +303,7 @@ fn report(plan: &Plan, per_point: Vec<Vec<ReplicaStats>>) -> String {
             }
             SweepRow::new(params, &s)
         })
-        .collect();
-    SweepReport {
-        params: &plan.params,
-        rows: &rows,
-    }
-    .to_text(plan.format)
+        .collect()
 }
 
 /// The options a sweep shard's params stand for.
@@ -382,7 +390,7 @@ pub fn merge_shards(
         ))
         .into());
     }
-    let text = in_units(units, plan.format, report(&plan, per_point))?;
+    let text = text(&plan, per_point, units)?;
     write_out(output, text.as_bytes())?;
     Ok(())
 }

@@ -1,8 +1,10 @@
-use super::options::{in_units, units_of, write_out};
+use super::options::{units_of, write_out};
 use crate::cli::TheoryArgs;
 use ns_tui::params::{Init, SimParams, TheoryPoint};
-use ns_tui::report::{Format, csv};
+use ns_tui::report::quantities::{Field::*, Quantities, Table};
+use ns_tui::report::{Format, csv, text_in};
 use ns_tui::theory::{TheoryTable, ns_ring_law};
+use ns_tui::units::Quantity::{Flow, Time};
 
 /// One row of `theory`: the JSON keys in the CSV's column order.
 #[derive(serde::Serialize)]
@@ -17,6 +19,18 @@ struct TheoryRow {
     ring: Option<f64>,
 }
 
+/// `t` is a time; the laws are probabilities per whole step.
+impl Quantities for TheoryRow {
+    const FIELDS: &'static Table = &[
+        ("t", Of(Time)),
+        ("eq12", Probability),
+        ("eq13", Probability),
+        ("eq18", Probability),
+        ("asep", Probability),
+        ("ring", Probability),
+    ];
+}
+
 /// `theory --format json`, keys in this order (not sorted).
 #[derive(serde::Serialize)]
 struct TheoryDoc {
@@ -29,6 +43,21 @@ struct TheoryDoc {
     exact_flow_ring: Option<f64>,
     distribution: Vec<TheoryRow>,
 }
+
+impl Quantities for TheoryDoc {
+    const FIELDS: &'static Table = &[
+        ("params", Exact),
+        ("exact_flow", Of(Flow)),
+        ("mean_headway", Of(Time)),
+        ("most_probable_eq18", Of(Time)),
+        ("exact_flow_ring", Of(Flow)),
+        ("distribution", Nested(TheoryRow::FIELDS)),
+    ];
+}
+
+/// The tables of `theory`'s JSON document and CSV rows.
+#[cfg(test)]
+pub(super) const TABLES: (&Table, &Table) = (TheoryDoc::FIELDS, TheoryRow::FIELDS);
 
 #[derive(serde::Serialize)]
 struct TheoryParams {
@@ -107,7 +136,8 @@ pub fn theory(args: &TheoryArgs) -> anyhow::Result<()> {
             serde_json::to_string_pretty(&doc)? + "\n"
         }
     };
-    let text = in_units(units, args.out.format, text)?;
+    let tables = (TheoryDoc::FIELDS, TheoryRow::FIELDS);
+    let text = text_in(units, args.out.format, tables, text)?;
     write_out(args.out.output.as_deref(), text.as_bytes())?;
     Ok(())
 }

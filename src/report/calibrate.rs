@@ -1,10 +1,14 @@
 //! The output of `ns-tui calibrate`: the fitted (p, density) with their
 //! errors, how well the fitted law describes the data, and what was run.
 
+use super::convert::{self, ConvertError, Digits};
+use super::document::json;
+use super::quantities::{Field::*, Quantities, Table};
 use crate::data::calibrate::Calibration;
 use crate::data::{DataUnit, Sample};
 use crate::params::ModelKind;
 use crate::stats::{Fits, PValueMethod, fits};
+use crate::units::Quantity::{Density, Flow};
 use crate::units::{Units, UnitsInfo};
 use serde::Serialize;
 
@@ -87,8 +91,39 @@ pub struct CalibrateReport {
     pub params: CalibrateParams,
 }
 
+impl Quantities for CalibrateReport {
+    const FIELDS: &'static Table = &[
+        // The braking probability.
+        ("p", Probability),
+        ("p_stderr", Probability),
+        ("density", Of(Density)),
+        ("density_stderr", Of(Density)),
+        ("density_other_branch", Of(Density)),
+        ("flow", Of(Flow)),
+        ("data_flow", Of(Flow)),
+        ("fit_statistic", Label),
+        // The G statistic, not a gap.
+        ("g", Score),
+        ("dof", Count),
+        ("p_value", Score),
+        ("ks_distance", Score),
+        ("ks_p_value", Score),
+        ("ks_p_value_method", Label),
+        ("ks_accounts_for_fit", Label),
+        ("log_likelihood", Score),
+        ("headways", Count),
+        ("criterion", Label),
+        ("lattice", Exact),
+        ("data_fits", Fits),
+        ("units", UnitsObject),
+        ("params", Exact),
+    ];
+}
+
 impl CalibrateReport {
-    /// The report of the calibration `cal` of `data`, shown in `units`.
+    /// The report of the calibration `cal` of `data`, in lattice units with
+    /// the `units` object of `units`: [`CalibrateReport::text_in`] shows it
+    /// in them.
     pub fn new(
         cal: Calibration,
         data: &Sample,
@@ -100,11 +135,11 @@ impl CalibrateReport {
         CalibrateReport {
             p: cal.p.value,
             p_stderr: cal.p.stderr,
-            density: units.density(cal.density.value),
-            density_stderr: cal.density.stderr.map(|s| units.density(s)),
-            density_other_branch: cal.density_mirror.map(|c| units.density(c)),
-            flow: units.flow(cal.flow),
-            data_flow: units.flow(1.0 / data.mean()),
+            density: cal.density.value,
+            density_stderr: cal.density.stderr,
+            density_other_branch: cal.density_mirror,
+            flow: cal.flow,
+            data_flow: 1.0 / data.mean(),
             fit_statistic: "G (likelihood ratio, chi-square p-value)",
             g: goodness.map(|g| g.g),
             dof: goodness.map(|g| g.dof),
@@ -116,10 +151,16 @@ impl CalibrateReport {
             log_likelihood: cal.log_likelihood,
             headways: data.len(),
             criterion: "maximum likelihood on the law binned in whole steps",
-            data_fits: units.fits(&fits(&data.weighted(), 0.0)),
+            data_fits: fits(&data.weighted(), 0.0),
             units: units.info_keeping(&["lattice", "params"]),
             params,
             lattice: cal,
         }
+    }
+
+    /// The JSON in `units`, every digit of each conversion kept (as
+    /// `calibrate` has always written its estimates).
+    pub fn text_in(&self, units: Units) -> Result<String, ConvertError> {
+        convert::json_in(units, Self::FIELDS, &json(self), Digits::All)
     }
 }

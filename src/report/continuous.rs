@@ -1,7 +1,10 @@
-use super::ReportParams;
+use super::params::ReportParams;
+use super::quantities::{Field::*, Quantities, Table};
+use super::score::max_abs_z;
 use crate::measure::{ContinuousSummary, Pool, ReplicaStats};
 use crate::params::SimParams;
 use crate::theory::{Curve, asep, exact_flow_for, has_curve};
+use crate::units::Quantity::{Flow, Time};
 use serde::{Deserialize, Serialize};
 
 /// One bin of a continuous-time distribution: row `t` is the bin's upper
@@ -31,6 +34,20 @@ pub struct BinRow {
     pub data: Option<f64>,
 }
 
+/// `t`, a bin's upper edge, is a time; every other column a count or a
+/// probability per bin.
+impl Quantities for BinRow {
+    const FIELDS: &'static Table = &[
+        ("t", Of(Time)),
+        ("count", Count),
+        ("simulated", Probability),
+        ("stderr", Probability),
+        ("exact", Probability),
+        ("ring", Probability),
+        ("data", Probability),
+    ];
+}
+
 /// The schema of `ns-tui headway --model asep` (CSV and JSON) and of the
 /// explorer's export for the ASEP: one builder from the replicas'
 /// statistics, so shards merge exactly and CSV and JSON cannot drift.
@@ -55,6 +72,20 @@ pub struct AsepReport {
     pub stderr_source: Option<String>,
     /// Each replica's sufficient statistics, so that shards merge exactly.
     pub replica_data: Vec<ReplicaStats>,
+}
+
+impl Quantities for AsepReport {
+    const FIELDS: &'static Table = &[
+        ("params", Exact),
+        ("summary", Nested(ContinuousSummary::FIELDS)),
+        ("data", Nested(crate::data::DataComparison::FIELDS)),
+        ("overflow", Count),
+        ("exact_flow", Of(Flow)),
+        ("exact_mean_headway", Of(Time)),
+        ("distribution", Nested(BinRow::FIELDS)),
+        ("stderr_source", Label),
+        ("replica_data", Exact),
+    ];
 }
 
 impl AsepReport {
@@ -103,7 +134,7 @@ impl AsepReport {
 
     /// Sets `max_abs_z` from the rows, against the exact law of this ring.
     pub(super) fn score(&mut self) {
-        self.summary.max_abs_z = super::max_abs_z(
+        self.summary.max_abs_z = max_abs_z(
             self.distribution
                 .iter()
                 .map(|r| (r.simulated, r.stderr, r.ring)),

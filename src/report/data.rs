@@ -1,11 +1,14 @@
-//! `headway --data` (issue 17.3): the user's headways beside the model's in
+//! `headway --data`: the user's headways beside the model's in
 //! the headway report, as one optional column (`data`) and one optional
 //! block beside the summary (`data`). Without data neither appears, so the
 //! report is byte-identical to one without this feature. Binned reports
 //! (the ASEP, `--crossing interpolated`) bin the data like the model's
 //! headways and compare them on those bins.
 
-use super::{AsepReport, HeadwayReport, InterpolatedReport, Report};
+use super::continuous::AsepReport;
+use super::headway::HeadwayReport;
+use super::interpolated::InterpolatedReport;
+use super::measurement::Report;
 use crate::data::{DataComparison, Sample, Source};
 use crate::measure::{Histogram, Pool, tau_for};
 

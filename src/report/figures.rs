@@ -2,13 +2,16 @@
 //! shards): which runs they show, and their CSV tables and SVG drawings
 //! from the measured histograms, in the units asked for.
 
+use super::convert::{self, ConvertError, header};
 use super::csv;
+use super::quantities::{Field::*, Table};
 use super::svg::{Figure, Mark, Series};
 use crate::measure::Histogram;
 use crate::params::ParamError;
 use crate::theory::PairProbs;
 use crate::theory::headway::{eq18, most_probable_eq18};
-use crate::units::{Quantity, Units};
+use crate::units::Quantity::{self, Density, Time};
+use crate::units::Units;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
@@ -23,6 +26,35 @@ pub const FIG1B: [f64; 3] = [0.9, 0.75, 0.5];
 pub const FIG2: [f64; 5] = [0.1, 0.25, 0.5, 0.75, 0.9];
 /// Headways shown in Figs. 1 and 2.
 const T_SHOWN: usize = 60;
+
+/// The columns of Figs. 1a and 1b: simulated P(t) beside eq. 18's.
+const FIG1_COLUMNS: &Table = &[
+    ("density", Of(Density)),
+    ("t", Of(Time)),
+    ("simulated", Probability),
+    ("eq18", Probability),
+];
+/// The columns of Fig. 2: simulated P(t).
+const FIG2_COLUMNS: &Table = &[
+    ("density", Of(Density)),
+    ("t", Of(Time)),
+    ("simulated", Probability),
+];
+/// The columns of Fig. 3: most probable headways, eq. 18's and simulated.
+const FIG3_COLUMNS: &Table = &[
+    ("density", Of(Density)),
+    ("tmp_eq18", Of(Time)),
+    ("tmp_sim_vmax1", Of(Time)),
+    ("tmp_sim_vmax5", Of(Time)),
+];
+
+/// Each figure's CSV file and its columns.
+pub const COLUMNS: [(&str, &Table); 4] = [
+    ("fig1a", FIG1_COLUMNS),
+    ("fig1b", FIG1_COLUMNS),
+    ("fig2", FIG2_COLUMNS),
+    ("fig3", FIG3_COLUMNS),
+];
 
 /// A run is identified by Vmax and density in millionths, so runs needed by
 /// several figures are done once.
@@ -41,7 +73,7 @@ pub enum FigureError {
     #[error("{0}")]
     Theory(#[from] ParamError),
     #[error(transparent)]
-    Csv(#[from] ::csv::Error),
+    Convert(#[from] ConvertError),
     #[error("drawing {name}: {message}")]
     Svg { name: String, message: String },
 }
@@ -90,7 +122,7 @@ fn fig1(
     cs: &[f64],
     view: View,
 ) -> Result<(String, Figure), FigureError> {
-    let mut text = String::from("density,t,simulated,eq18\n");
+    let mut text = header(FIG1_COLUMNS);
     let mut series = Vec::new();
     for (i, &c) in cs.iter().enumerate() {
         let pp = PairProbs::ns(P, c)?;
@@ -125,7 +157,7 @@ fn fig1(
         series,
         legend_low: false,
     };
-    Ok((view.csv(&text)?, fig))
+    Ok((view.csv(FIG1_COLUMNS, &text)?, fig))
 }
 
 /// The simulated P(t) of a histogram at the headways the figures show.
@@ -139,7 +171,7 @@ fn simulated_points(h: &Histogram, view: View) -> Vec<(f64, f64)> {
 
 /// Fig. 2: Vmax = 5, simulation only, points joined as a guide to the eye.
 fn fig2(m: &Measured, view: View) -> Result<(String, Figure), FigureError> {
-    let mut text = String::from("density,t,simulated\n");
+    let mut text = header(FIG2_COLUMNS);
     let mut series = Vec::new();
     for (i, &c) in FIG2.iter().enumerate() {
         let h = m.histogram(5, c);
@@ -160,7 +192,7 @@ fn fig2(m: &Measured, view: View) -> Result<(String, Figure), FigureError> {
         series,
         legend_low: false,
     };
-    Ok((view.csv(&text)?, fig))
+    Ok((view.csv(FIG2_COLUMNS, &text)?, fig))
 }
 
 /// Fig. 3: the most probable headway against density, eq. 18's for Vmax =
@@ -168,7 +200,7 @@ fn fig2(m: &Measured, view: View) -> Result<(String, Figure), FigureError> {
 fn fig3(m: &Measured, view: View) -> Result<(String, Figure), FigureError> {
     let grid = &m.grid;
     let fine: Vec<f64> = (1..200).map(|i| i as f64 / 200.0).collect();
-    let mut text = String::from("density,tmp_eq18,tmp_sim_vmax1,tmp_sim_vmax5\n");
+    let mut text = header(FIG3_COLUMNS);
     let mut theory_pts = Vec::new();
     let mut all: Vec<f64> = fine.iter().chain(grid).copied().collect();
     all.sort_by(f64::total_cmp);
@@ -219,12 +251,12 @@ fn fig3(m: &Measured, view: View) -> Result<(String, Figure), FigureError> {
             },
         ],
     };
-    Ok((view.csv(&text)?, fig))
+    Ok((view.csv(FIG3_COLUMNS, &text)?, fig))
 }
 
 /// How a figure shows the model's numbers: its axes, legends and CSV
 /// columns in [`Units`]. The CSV is written in lattice units and converted
-/// by [`Units::convert_csv`]; the plotted points go through
+/// by its table ([`convert::csv_in`]); the plotted points go through
 /// [`Units::show`], the same factors. Probabilities P(t) are per whole
 /// step (a bin `dt` wide in SI) and are not converted, as in `headway`.
 #[derive(Clone, Copy)]
@@ -272,8 +304,9 @@ impl View {
             ),
         }
     }
-    fn csv(self, lattice: &str) -> Result<String, FigureError> {
-        Ok(self.units.convert_csv(lattice)?)
+    /// A figure's table of `columns`, written in lattice units.
+    fn csv(self, columns: &'static Table, lattice: &str) -> Result<String, FigureError> {
+        Ok(convert::csv_in(self.units, columns, lattice)?)
     }
 }
 

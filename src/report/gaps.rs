@@ -1,9 +1,14 @@
 //! The schema of `ns-tui gaps`: the measured gap distribution beside its
 //! exact laws (CSV rows and JSON, from one row type).
 
+use super::csv;
+use super::document::{Document, Format, json};
+use super::quantities::{Field::*, Quantities, Table};
+use super::score::max_abs_z;
 use crate::measure::{GapStats, gap_probabilities};
 use crate::params::{Init, SimParams};
 use crate::theory::{Curve, gap_law_for, has_curve, ns_gap_law};
+use crate::units::Quantity::Length;
 use serde::{Deserialize, Serialize};
 
 /// One row: measured `P(g)` with its error, and the exact laws where they
@@ -20,6 +25,19 @@ pub struct GapRow {
     pub stderr: Option<f64>,
     pub ring: Option<f64>,
     pub eq2: Option<f64>,
+}
+
+/// `g`, a number of empty sites, is a length; the rest counts and
+/// probabilities per whole site.
+impl Quantities for GapRow {
+    const FIELDS: &'static Table = &[
+        ("g", Of(Length)),
+        ("count", Count),
+        ("simulated", Probability),
+        ("stderr", Probability),
+        ("ring", Probability),
+        ("eq2", Probability),
+    ];
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -54,11 +72,44 @@ pub struct GapSummary {
     pub max_abs_z_eq2: Option<f64>,
 }
 
+impl Quantities for GapSummary {
+    const FIELDS: &'static Table = &[
+        ("samples", Count),
+        ("replicas", Count),
+        ("overflow", Count),
+        ("max_abs_z_ring", Score),
+        ("max_abs_z_eq2", Score),
+    ];
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GapReport {
     pub params: GapParams,
     pub summary: GapSummary,
     pub distribution: Vec<GapRow>,
+}
+
+impl Quantities for GapReport {
+    const FIELDS: &'static Table = &[
+        ("params", Exact),
+        ("summary", Nested(GapSummary::FIELDS)),
+        ("distribution", Nested(GapRow::FIELDS)),
+    ];
+}
+
+impl Document for GapReport {
+    fn fields(&self) -> &'static Table {
+        GapReport::FIELDS
+    }
+    fn columns(&self) -> &'static Table {
+        GapRow::FIELDS
+    }
+    fn to_text(&self, format: Format) -> String {
+        match format {
+            Format::Csv => self.to_csv(),
+            Format::Json => self.to_json(),
+        }
+    }
 }
 
 impl GapReport {
@@ -89,7 +140,7 @@ impl GapReport {
             .collect();
         let samples: u64 = replicas.iter().map(|r| r.samples()).sum();
         let max_z = |theory: fn(&GapRow) -> Option<f64>| {
-            super::max_abs_z(
+            max_abs_z(
                 distribution
                     .iter()
                     .map(|r| (r.simulated, r.stderr, theory(r))),
@@ -124,10 +175,10 @@ impl GapReport {
     }
 
     pub fn to_csv(&self) -> String {
-        super::csv::rows(&self.distribution)
+        csv::rows(&self.distribution)
     }
 
     pub fn to_json(&self) -> String {
-        super::json(self)
+        json(self)
     }
 }

@@ -1,10 +1,13 @@
-use super::ReportParams;
+use super::params::ReportParams;
+use super::quantities::{Field::*, Quantities, Table};
+use super::score::max_abs_z;
 use crate::measure::{Pool, ReplicaStats, Summary};
 use crate::params::SimParams;
 use crate::theory::headway::{eq12, eq18};
 use crate::theory::{
     Curve, PairProbs, exact_flow_for, exact_ring_flow_for, has_curve, ring_law_for,
 };
+use crate::units::Quantity::{Flow, Time};
 use serde::{Deserialize, Serialize};
 
 /// One row of the distribution: simulated `P(t)`, its standard error, and
@@ -32,6 +35,22 @@ pub struct DistributionRow {
     /// step (the column exists only with data; see `report/data.rs`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub data: Option<f64>,
+}
+
+/// `t` is a time; every other column a count or a probability per whole
+/// step.
+impl Quantities for DistributionRow {
+    const FIELDS: &'static Table = &[
+        ("t", Of(Time)),
+        ("count", Count),
+        ("simulated", Probability),
+        ("stderr", Probability),
+        ("eq12", Probability),
+        ("eq18", Probability),
+        ("ring", Probability),
+        ("asep", Probability),
+        ("data", Probability),
+    ];
 }
 
 impl DistributionRow {
@@ -68,6 +87,20 @@ pub struct HeadwayReport {
     pub stderr_source: Option<String>,
     /// Each replica's sufficient statistics, so that shards merge exactly.
     pub replica_data: Vec<ReplicaStats>,
+}
+
+impl Quantities for HeadwayReport {
+    const FIELDS: &'static Table = &[
+        ("params", Exact),
+        ("summary", Nested(Summary::<usize>::FIELDS)),
+        ("data", Nested(crate::data::DataComparison::FIELDS)),
+        ("overflow", Count),
+        ("exact_flow", Of(Flow)),
+        ("exact_flow_infinite_ring", Of(Flow)),
+        ("distribution", Nested(DistributionRow::FIELDS)),
+        ("stderr_source", Label),
+        ("replica_data", Exact),
+    ];
 }
 
 impl HeadwayReport {
@@ -146,7 +179,7 @@ impl HeadwayReport {
         self.max_abs_z_of(|r| r.eq18)
     }
 
-    /// [`super::max_abs_z`] of the curve `theory` over the bins the window
+    /// [`max_abs_z`] of the curve `theory` over the bins the window
     /// can show (t ≤ the longest visible headway).
     fn max_abs_z_of(&self, theory: impl Fn(&DistributionRow) -> Option<f64>) -> Option<f64> {
         let visible = self
@@ -154,7 +187,7 @@ impl HeadwayReport {
             .truncation
             .map_or(u64::MAX, |t| t.longest_visible);
         let expected = self.replica_data.iter().map(|r| r.crossings()).sum();
-        super::max_abs_z(
+        max_abs_z(
             self.distribution
                 .iter()
                 .filter(|r| r.t as u64 <= visible)

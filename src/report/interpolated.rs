@@ -2,10 +2,14 @@
 //! and net gaps of the parallel update in continuous time, binned (the
 //! crossing convention: [`crate::measure::InterpolatedDetector`]).
 
-use super::ReportParams;
 use super::continuous::{BinnedLaw, Bins};
+use super::csv;
+use super::document::json;
+use super::params::ReportParams;
+use super::quantities::{Field::*, Quantities, Table};
 use crate::measure::{ContinuousSummary, Crossing, InterpolatedDetector, Pool, ReplicaStats};
 use crate::params::SimParams;
+use crate::units::Quantity::{Flow, Time};
 use serde::ser::{SerializeStruct, Serializer};
 use serde::{Deserialize, Serialize};
 
@@ -29,6 +33,19 @@ pub struct InterpolatedRow {
     /// bin (the column exists only with data; see `report/data.rs`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub data: Option<f64>,
+}
+
+impl Quantities for InterpolatedRow {
+    const FIELDS: &'static Table = &[
+        ("t", Of(Time)),
+        ("gross_count", Count),
+        ("gross", Probability),
+        ("gross_stderr", Probability),
+        ("net_count", Count),
+        ("net", Probability),
+        ("net_stderr", Probability),
+        ("data", Probability),
+    ];
 }
 
 /// The summary of both laws, errors from the spread between replicas: the
@@ -71,6 +88,23 @@ impl Serialize for InterpolatedSummary {
     }
 }
 
+/// The keys its `Serialize` writes.
+impl Quantities for InterpolatedSummary {
+    const FIELDS: &'static Table = &[
+        ("samples", Count),
+        ("replicas", Count),
+        ("flow", Of(Flow)),
+        ("flow_stderr", Of(Flow)),
+        ("mean_gross_headway", Of(Time)),
+        ("mean_gross_headway_stderr", Of(Time)),
+        ("mean_net_gap", Of(Time)),
+        ("mean_net_gap_stderr", Of(Time)),
+        ("most_probable_gross", Of(Time)),
+        ("most_probable_net", Of(Time)),
+        ("stationarity", Nested(crate::measure::Stationarity::FIELDS)),
+    ];
+}
+
 /// The schema of `ns-tui headway --crossing interpolated` (CSV: the
 /// `distribution` rows; JSON: all of it), built from the replicas'
 /// statistics alone, so shards merge to the unsharded bytes.
@@ -90,6 +124,18 @@ pub struct InterpolatedReport {
     /// Each replica's sufficient statistics (gross as the binned counts,
     /// net under `net`), so that shards merge exactly.
     pub replica_data: Vec<ReplicaStats>,
+}
+
+impl Quantities for InterpolatedReport {
+    const FIELDS: &'static Table = &[
+        ("params", Exact),
+        ("summary", Nested(InterpolatedSummary::FIELDS)),
+        ("data", Nested(crate::data::DataComparison::FIELDS)),
+        ("overflow_gross", Count),
+        ("overflow_net", Count),
+        ("distribution", Nested(InterpolatedRow::FIELDS)),
+        ("replica_data", Exact),
+    ];
 }
 
 impl InterpolatedReport {
@@ -149,10 +195,10 @@ impl InterpolatedReport {
     }
 
     pub fn to_csv(&self) -> String {
-        super::csv::rows(&self.distribution)
+        csv::rows(&self.distribution)
     }
 
     pub fn to_json(&self) -> String {
-        super::json(self)
+        json(self)
     }
 }

@@ -3,7 +3,8 @@
 //! any file (its kind and version) and of a headway report (its params and
 //! replicas; everything else is recomputed).
 
-use super::{FiguresParamsWire, Format, ReportParamsWire};
+use super::document::Format;
+use super::params::{FiguresParamsWire, ReportParamsWire};
 use crate::measure::ReplicaStats;
 use serde::{Deserialize, Serialize};
 

@@ -1,11 +1,15 @@
 //! The output of `ns-tui sweep` (and of `merge` of its shards): one row
 //! per density, as CSV rows or, with the sweep's parameters, as JSON.
 
-use super::{Format, SweepParams, csv};
+use super::csv;
+use super::document::{Document, Format, json};
+use super::params::SweepParams;
+use super::quantities::{Field::*, Quantities, Table};
 use crate::measure::{ContinuousSummary, Pool, Summary};
 use crate::params::SimParams;
 use crate::theory::headway::most_probable_eq18;
 use crate::theory::{Curve, exact_ring_flow_for, has_curve};
+use crate::units::Quantity::{Density, Flow, Rate, Time};
 use serde::Serialize;
 
 /// One density of a sweep: the CSV columns and the JSON keys are these
@@ -37,6 +41,28 @@ pub struct SweepRow {
 pub struct SweepReport<'a> {
     pub params: &'a SweepParams,
     pub rows: &'a [SweepRow],
+}
+
+impl Quantities for SweepRow {
+    const FIELDS: &'static Table = &[
+        ("density", Of(Density)),
+        ("samples", Count),
+        ("flow", Of(Flow)),
+        ("mean_headway", Of(Time)),
+        ("most_probable", Of(Time)),
+        ("most_probable_eq18", Of(Time)),
+        // The paper's fit: λ a pure exponent, μ a rate.
+        ("lambda", Score),
+        ("mu", Of(Rate)),
+        ("flow_stderr", Of(Flow)),
+        ("mean_headway_stderr", Of(Time)),
+        ("exact_flow", Of(Flow)),
+        ("stationary", Label),
+    ];
+}
+
+impl Quantities for SweepReport<'_> {
+    const FIELDS: &'static Table = &[("params", Exact), ("rows", Nested(SweepRow::FIELDS))];
 }
 
 impl SweepRow {
@@ -73,12 +99,18 @@ impl SweepRow {
     }
 }
 
-impl SweepReport<'_> {
-    /// The rows as CSV, or the whole report as JSON (in lattice units).
-    pub fn to_text(&self, format: Format) -> String {
+impl Document for SweepReport<'_> {
+    fn fields(&self) -> &'static Table {
+        SweepReport::FIELDS
+    }
+    fn columns(&self) -> &'static Table {
+        SweepRow::FIELDS
+    }
+    /// The rows as CSV, or the whole report as JSON.
+    fn to_text(&self, format: Format) -> String {
         match format {
             Format::Csv => csv::rows(self.rows),
-            Format::Json => super::json(self),
+            Format::Json => json(self),
         }
     }
 }

@@ -9,7 +9,7 @@ use super::sim::TMAX;
 use super::state::App;
 use crate::io::write_set;
 use crate::params::Model;
-use crate::report::{Report, ShownErrors};
+use crate::report::{Document, Format, Report, ShownErrors};
 use crate::stats::Ks;
 
 impl App {
@@ -54,11 +54,11 @@ impl App {
         // The files say what the screen does, in its units (the one
         // conversion of `ns-tui headway --units`).
         let units = self.view.units.units();
-        let csv = units
-            .convert_csv(&r.to_csv())
+        let csv = r
+            .text_in(Format::Csv, units)
             .expect("the report's own CSV reads back");
-        let json = units
-            .convert_json(&r.to_json())
+        let json = r
+            .text_in(Format::Json, units)
             .expect("the report's own JSON reads back");
         (csv, json, r.samples(), ks)
     }

@@ -1,0 +1,137 @@
+//! What every number of an output is: each output type's table of its
+//! serialised fields, each with its [`Field`] (a [`Quantity`] that the
+//! units convert, or none: a count, a probability, a statistic). The
+//! converters ([`super::convert`]) read the tables, so a field converts
+//! because its row definition says what it holds, never because of its
+//! name; a field missing from its table is refused by the converters and
+//! fails the test that walks every field of every output.
+//!
+//! The tables of the report types are beside their definitions; those of
+//! the library types the reports embed (a run's [`Summary`], the paper's
+//! [`Fit`], the data's [`DataComparison`], …) are here.
+
+use crate::data::DataComparison;
+use crate::measure::{Fit, Headway, Stationarity, Summary, Truncation};
+use crate::stats::Ks;
+use crate::units::Quantity;
+
+/// What one serialised field holds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Field {
+    /// A number in a quantity's unit: converted, and in CSV its column
+    /// named with the unit.
+    Of(Quantity),
+    /// How many of something (headways, replicas, degrees of freedom).
+    Count,
+    /// A probability or a share, or the error of one: per whole step or
+    /// bin, never per unit of time.
+    Probability,
+    /// A dimensionless statistic: a z-score, a p-value, a KS distance, a
+    /// log-likelihood, an exponent of a fit.
+    Score,
+    /// Text, a flag or the name of a method.
+    Label,
+    /// A number in the unit its name says, whatever the units shown
+    /// (`dt_s`: seconds per step).
+    Fixed,
+    /// An object, or a list of objects, with fields of its own.
+    Nested(&'static Table),
+    /// A part kept exact in the model's units (the run's parameters, the
+    /// replicas' statistics, which `merge` reads back): listed in the
+    /// `units` object's `unconverted`.
+    Exact,
+    /// Lognormal and gamma fits of headways: their parameters are not all
+    /// linear in the time unit, so they convert as a whole
+    /// ([`crate::units::Units::fits`]).
+    Fits,
+    /// The output's own `units` object (an output that writes one gets no
+    /// other).
+    UnitsObject,
+}
+
+/// The fields of one serialised type: each key with what it holds.
+pub type Table = [(&'static str, Field)];
+
+/// A type written into an output, with the table of its fields.
+pub trait Quantities {
+    /// Every key the type serialises, in any order.
+    const FIELDS: &'static Table;
+}
+
+/// What `key` holds in `table`, if the table has it.
+pub fn field_of(table: &Table, key: &str) -> Option<Field> {
+    table.iter().find(|(k, _)| *k == key).map(|&(_, f)| f)
+}
+
+use Field::*;
+
+const TIME: Field = Of(Quantity::Time);
+const FLOW: Field = Of(Quantity::Flow);
+
+impl<T: Headway> Quantities for Summary<T> {
+    const FIELDS: &'static Table = &[
+        ("samples", Count),
+        ("replicas", Count),
+        ("flow", FLOW),
+        ("flow_stderr", FLOW),
+        ("mean_headway", TIME),
+        ("mean_headway_stderr", TIME),
+        ("most_probable", TIME),
+        ("fit", Nested(Fit::FIELDS)),
+        ("max_abs_z", Score),
+        // A difference of two laws' probabilities.
+        ("ring_vs_eq18", Probability),
+        ("stationarity", Nested(Stationarity::FIELDS)),
+        ("truncation", Nested(Truncation::FIELDS)),
+    ];
+}
+
+/// The paper's form `(t − τ)^λ e^{−μt}`: τ is a time, μ a rate, λ a pure
+/// exponent.
+impl Quantities for Fit {
+    const FIELDS: &'static Table = &[("tau", TIME), ("lambda", Score), ("mu", Of(Quantity::Rate))];
+}
+
+impl Quantities for Stationarity {
+    const FIELDS: &'static Table = &[
+        ("flow_first_half", FLOW),
+        ("flow_second_half", FLOW),
+        ("flow_z", Score),
+        ("ok", Label),
+    ];
+}
+
+impl Quantities for Truncation {
+    const FIELDS: &'static Table = &[
+        ("longest_visible", TIME),
+        ("unseen_share", Probability),
+        ("unseen_share_stderr", Probability),
+        // A bound on how far the mean headway is low: a time.
+        ("mean_headway_bias_min", TIME),
+        ("ok", Label),
+    ];
+}
+
+impl Quantities for DataComparison {
+    const FIELDS: &'static Table = &[
+        ("file", Label),
+        ("headways", Count),
+        ("data_units", Label),
+        ("dt_s", Fixed),
+        ("mean_headway", TIME),
+        ("overflow", Count),
+        ("ks", Nested(Ks::FIELDS)),
+        ("data_fits", Fits),
+        ("model_fits", Fits),
+    ];
+}
+
+impl Quantities for Ks {
+    const FIELDS: &'static Table = &[
+        ("distance", Score),
+        ("p_value", Score),
+        // The effective number of headways compared.
+        ("n_eff", Count),
+        ("method", Label),
+    ];
+}
