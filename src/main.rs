@@ -62,7 +62,9 @@ fn main() -> ExitCode {
     };
     match unused_options(&matches)
         .map_err(anyhow::Error::from)
-        .and_then(|()| run(&cli))
+        .and_then(|()| commands::memory::check_env().map_err(anyhow::Error::from))
+        .and_then(|()| commands::start_pool())
+        .and_then(|_| run(&cli))
     {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => fail(&e),

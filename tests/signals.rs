@@ -65,10 +65,17 @@ fn ended_as_by(status: std::process::ExitStatus, signal: i32) -> bool {
     }
 }
 
-/// One explorer session on a fresh pty of `size`, resized to `resize` once
-/// it is drawn (if given), then ended by `signal`.
-fn session(signal: i32, size: Winsize, resize: Option<Winsize>) -> Result<(), String> {
-    let pty = open_pty(size);
+/// An explorer running on a pty, with what it has written so far.
+struct Running {
+    child: std::process::Child,
+    seen: Arc<Mutex<Vec<u8>>>,
+    reader: std::thread::JoinHandle<()>,
+}
+
+/// Starts the explorer on `pty` (its controlling terminal, in a session of
+/// its own) with `ignored` set to SIG_IGN at exec, as `nohup` or `sh … &`
+/// leave them, and waits until it is drawn in raw mode.
+fn start_explorer(pty: &Pty, ignored: &[i32]) -> Result<Running, String> {
     assert!(
         cooked(&tcgetattr(&pty.slave).unwrap()),
         "a new pty is cooked"
@@ -85,9 +92,10 @@ fn session(signal: i32, size: Winsize, resize: Option<Winsize>) -> Result<(), St
         .stderr(Stdio::from(slave.try_clone().unwrap()))
         .env("TERM", "xterm-256color")
         .env_remove("NO_COLOR");
+    let ignored = ignored.to_vec();
     // SAFETY: only async-signal-safe system calls between fork and exec.
     unsafe {
-        cmd.pre_exec(|| {
+        cmd.pre_exec(move || {
             rustix::process::setsid()?;
             rustix::process::ioctl_tiocsctty(rustix::stdio::stdin())?;
             // The signals that dump core: no dumps (they take time).
@@ -104,6 +112,9 @@ fn session(signal: i32, size: Winsize, resize: Option<Winsize>) -> Result<(), St
                 maximum: Some(2 << 30),
             };
             rustix::process::setrlimit(rustix::process::Resource::As, two_gib)?;
+            for &s in &ignored {
+                libc::signal(s, libc::SIG_IGN);
+            }
             Ok(())
         });
     }
@@ -116,6 +127,7 @@ fn session(signal: i32, size: Winsize, resize: Option<Winsize>) -> Result<(), St
         let seen = seen.clone();
         let mut master = std::fs::File::from(pty.master.try_clone().unwrap());
         std::thread::spawn(move || {
+            let _cwd = cwd;
             let mut buf = [0u8; 65536];
             // Ends with EIO once every slave descriptor is closed.
             while let Ok(n) = master.read(&mut buf) {
@@ -146,6 +158,61 @@ fn session(signal: i32, size: Winsize, resize: Option<Winsize>) -> Result<(), St
         }
         std::thread::sleep(Duration::from_millis(20));
     }
+    Ok(Running {
+        child,
+        seen,
+        reader,
+    })
+}
+
+fn send(child: &std::process::Child, signal: i32) {
+    rustix::process::kill_process(
+        rustix::process::Pid::from_child(child),
+        rustix::process::Signal::from_named_raw(signal).unwrap(),
+    )
+    .unwrap();
+}
+
+/// Waits (at most 20 s) for the child to end.
+fn wait_end(child: &mut std::process::Child) -> Result<std::process::ExitStatus, String> {
+    let start = Instant::now();
+    loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            return Ok(s);
+        }
+        if start.elapsed() > Duration::from_secs(20) {
+            let _ = child.kill();
+            return Err("still running 20 s after the signal".into());
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+/// Whether `out` ends with the terminal given back: the alternate screen
+/// left and the cursor shown after they were last entered and hidden.
+fn screen_left(out: &[u8]) -> Result<(), String> {
+    let entered = find_last(out, b"\x1b[?1049h").unwrap();
+    let left = find_last(out, b"\x1b[?1049l");
+    if left.is_none_or(|l| l <= entered) {
+        return Err("alternate screen not left".into());
+    }
+    let hidden = find_last(out, b"\x1b[?25l").unwrap_or(0);
+    if find_last(out, b"\x1b[?25h").is_none_or(|s| s <= hidden) {
+        return Err("cursor not shown again".into());
+    }
+    Ok(())
+}
+
+/// One explorer session on a fresh pty of `size`, resized to `resize` once
+/// it is drawn (if given), then ended by `signal`.
+fn session(signal: i32, size: Winsize, resize: Option<Winsize>) -> Result<(), String> {
+    let pty = open_pty(size);
+    let slave = &pty.slave;
+    let Running {
+        mut child,
+        seen,
+        reader,
+    } = start_explorer(&pty, &[])?;
     if let Some(r) = resize {
         // The kernel sends SIGWINCH to the explorer (the pty's foreground).
         tcsetwinsize(&pty.master, r).unwrap();
@@ -161,22 +228,8 @@ fn session(signal: i32, size: Winsize, resize: Option<Winsize>) -> Result<(), St
     }
     // Let it run a few frames, then send the signal.
     std::thread::sleep(Duration::from_millis(200));
-    rustix::process::kill_process(
-        rustix::process::Pid::from_child(&child),
-        rustix::process::Signal::from_named_raw(signal).unwrap(),
-    )
-    .unwrap();
-    let start = Instant::now();
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        if start.elapsed() > Duration::from_secs(20) {
-            let _ = child.kill();
-            return Err(format!("still running 20 s after signal {signal}"));
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    };
+    send(&child, signal);
+    let status = wait_end(&mut child).map_err(|e| format!("signal {signal}: {e}"))?;
     let modes = tcgetattr(slave).unwrap();
     drop(pty.slave);
     drop(pty.master);
@@ -188,16 +241,7 @@ fn session(signal: i32, size: Winsize, resize: Option<Winsize>) -> Result<(), St
     if !cooked(&modes) {
         return Err(format!("signal {signal}: tty left raw: {modes:?}"));
     }
-    let entered = find_last(&out, b"\x1b[?1049h").unwrap();
-    let left = find_last(&out, b"\x1b[?1049l");
-    if left.is_none_or(|l| l <= entered) {
-        return Err(format!("signal {signal}: alternate screen not left"));
-    }
-    let hidden = find_last(&out, b"\x1b[?25l").unwrap_or(0);
-    if find_last(&out, b"\x1b[?25h").is_none_or(|s| s <= hidden) {
-        return Err(format!("signal {signal}: cursor not shown again"));
-    }
-    Ok(())
+    screen_left(&out).map_err(|e| format!("signal {signal}: {e}"))
 }
 
 /// A session, retried on a start-up failure (a loaded CI machine may be
@@ -230,4 +274,30 @@ fn a_huge_terminal_is_drawn_capped_and_restored() {
     use signal_hook::consts::SIGTERM;
     checked_session(SIGTERM, winsize(65535, 65535), None);
     checked_session(SIGTERM, winsize(120, 40), Some(winsize(10000, 10000)));
+}
+
+/// Signals ignored when the explorer starts (`nohup`, `sh … &`) stay
+/// ignored: the explorer keeps running through them, and still restores the
+/// terminal on a signal it was not told to ignore.
+#[test]
+fn signals_ignored_at_start_stay_ignored_in_the_explorer() {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM};
+    let pty = open_pty(winsize(120, 40));
+    let ignored = [SIGHUP, SIGINT, SIGQUIT];
+    let mut run = start_explorer(&pty, &ignored)
+        .or_else(|_| start_explorer(&pty, &ignored))
+        .unwrap();
+    for s in ignored {
+        send(&run.child, s);
+    }
+    std::thread::sleep(Duration::from_millis(500));
+    let early = run.child.try_wait().unwrap();
+    assert_eq!(early, None, "ended by a signal it was started ignoring");
+    send(&run.child, SIGTERM);
+    let status = wait_end(&mut run.child).unwrap();
+    assert!(ended_as_by(status, SIGTERM), "{status:?}");
+    assert!(cooked(&tcgetattr(&pty.slave).unwrap()), "tty left raw");
+    drop(pty);
+    let _ = run.reader.join();
+    screen_left(&run.seen.lock().unwrap()).unwrap();
 }

@@ -14,6 +14,7 @@ mod crossing;
 mod data_export;
 mod docs;
 mod exact_law;
+mod hostile;
 mod models;
 mod outputs;
 mod papercuts;

@@ -49,18 +49,44 @@ pub fn replica_bytes(entries: u64) -> u64 {
     256 + 8 * entries
 }
 
-/// `NS_TUI_MAX_MEMORY` (bytes, or with a `K`, `M`, `G` suffix), a cap a user
-/// can set on a shared machine (and the tests use).
-fn user_cap() -> Option<u64> {
-    let v = std::env::var("NS_TUI_MAX_MEMORY").ok()?;
-    let v = v.trim();
-    let (num, scale) = match v.chars().last()?.to_ascii_uppercase() {
-        'K' => (&v[..v.len() - 1], 1u64 << 10),
-        'M' => (&v[..v.len() - 1], 1 << 20),
-        'G' => (&v[..v.len() - 1], 1 << 30),
+/// `NS_TUI_MAX_MEMORY` (a whole number of bytes, or of KiB, MiB, GiB with
+/// a `K`, `M`, `G` suffix: `8G`, `512M`), a cap a user can set on a shared
+/// machine (and the tests use). Unset or empty: no cap.
+fn user_cap() -> Result<Option<u64>, BadInput> {
+    let Some(raw) = std::env::var_os("NS_TUI_MAX_MEMORY") else {
+        return Ok(None);
+    };
+    let v = raw.to_string_lossy();
+    if v.is_empty() {
+        return Ok(None);
+    }
+    parse_cap(&v).map(Some).ok_or_else(|| {
+        BadInput::new(format!(
+            "NS_TUI_MAX_MEMORY must be a whole number of bytes, optionally with K, M or G (powers of 1024, e.g. 8G or 512M), got '{}'",
+            v
+        ))
+    })
+}
+
+/// `8G`, `512m`, `1048576`: the bytes, if the text is one of the accepted
+/// forms and fits in 64 bits.
+fn parse_cap(v: &str) -> Option<u64> {
+    let (num, scale) = match v.as_bytes().last()?.to_ascii_uppercase() {
+        b'K' => (&v[..v.len() - 1], 1u64 << 10),
+        b'M' => (&v[..v.len() - 1], 1 << 20),
+        b'G' => (&v[..v.len() - 1], 1 << 30),
         _ => (v, 1),
     };
-    num.trim().parse::<u64>().ok()?.checked_mul(scale)
+    if num.is_empty() || !num.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    num.parse::<u64>().ok()?.checked_mul(scale)
+}
+
+/// Refuses a malformed `NS_TUI_MAX_MEMORY` before any command runs (a cap
+/// silently dropped would let a run take the memory the user meant to keep).
+pub fn check_env() -> Result<(), BadInput> {
+    user_cap().map(drop)
 }
 
 /// Memory this process may still use: the kernel's estimate of what is
@@ -87,7 +113,10 @@ pub fn available() -> Option<u64> {
             .ok()?;
         Some(max.saturating_sub(used))
     })();
-    [meminfo, cgroup, user_cap()].into_iter().flatten().min()
+    [meminfo, cgroup, user_cap().ok().flatten()]
+        .into_iter()
+        .flatten()
+        .min()
 }
 
 fn gb(bytes: u64) -> String {

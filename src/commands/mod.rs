@@ -35,6 +35,7 @@ pub use figures::figures;
 pub use gaps::gaps;
 pub use headway::headway;
 pub use merge::merge;
+pub use parallel::start_pool;
 pub use record::record;
 pub use sweep::sweep;
 pub use theory::theory;

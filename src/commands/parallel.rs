@@ -55,3 +55,110 @@ pub fn par_map_by_cost<J: Sync, R: Send>(
         })
         .collect()
 }
+
+/// Starts rayon's global thread pool with as many of the wanted threads
+/// (`RAYON_NUM_THREADS`, else one per core) as the process can afford,
+/// down to no worker thread at all (the calling thread does the work).
+/// Without this, rayon starts its pool on first use and panics when a
+/// thread cannot be created (exit 101: `RAYON_NUM_THREADS=100000` under an
+/// address-space limit, or a process limit of `ulimit -u`).
+///
+/// Under an address-space limit (`ulimit -v`) the threads' stacks may take
+/// at most a quarter of what the limit leaves ([`affordable`]): threads
+/// that start but leave no memory to work in end the process in an
+/// allocation failure (exit 134) instead. Then, where threads cannot be
+/// created (a process limit), the number is halved until a pool starts.
+/// Results do not depend on the number of threads: every run draws from
+/// its own seeded stream. Returns the number of threads.
+pub fn start_pool() -> anyhow::Result<usize> {
+    let mut n = wanted_threads().min(affordable());
+    while n > 1 && !startable(n) {
+        n /= 2;
+    }
+    if n > 1 || startable(1) {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .map_err(|e| {
+                anyhow::anyhow!(
+                    "cannot start {n} worker threads: {e} (set RAYON_NUM_THREADS lower)"
+                )
+            })?;
+        return Ok(n);
+    }
+    // No thread can start: the calling thread is the pool.
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .use_current_thread()
+        .build_global()
+        .map_err(|e| anyhow::anyhow!("cannot start even one worker thread: {e}"))?;
+    Ok(1)
+}
+
+/// How many threads' stacks fit in a quarter of the address space the
+/// limit (`ulimit -v`) leaves to this process; unbounded without a limit.
+fn affordable() -> usize {
+    #[cfg(target_os = "linux")]
+    {
+        // SAFETY: getrlimit only writes the plain struct it is given.
+        let limit = unsafe {
+            let mut r: libc::rlimit = std::mem::zeroed();
+            (libc::getrlimit(libc::RLIMIT_AS, &mut r) == 0 && r.rlim_cur != libc::RLIM_INFINITY)
+                .then_some(r.rlim_cur)
+        };
+        let Some(limit) = limit else {
+            return usize::MAX;
+        };
+        let used = std::fs::read_to_string("/proc/self/status")
+            .ok()
+            .and_then(|s| {
+                s.lines()
+                    .find_map(|l| l.strip_prefix("VmSize:"))
+                    .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
+            })
+            .map_or(0, |kb| kb * 1024);
+        // A thread's stack (the runtime's default, or RUST_MIN_STACK), its
+        // guard page and signal stack.
+        let stack = std::env::var("RUST_MIN_STACK")
+            .ok()
+            .and_then(|v| v.parse::<u64>().ok())
+            .unwrap_or(2 << 20)
+            + (64 << 10);
+        let threads = limit.saturating_sub(used) / 4 / stack;
+        usize::try_from(threads).unwrap_or(usize::MAX)
+    }
+    #[cfg(not(target_os = "linux"))]
+    usize::MAX
+}
+
+/// The number of threads rayon would start by default.
+fn wanted_threads() -> usize {
+    std::env::var("RAYON_NUM_THREADS")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok())
+        .filter(|&n| n > 0)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
+/// Whether a pool of `n` threads starts (rayon caps the size at its own
+/// limit). Its threads are all gone when this returns (joined), so the
+/// global pool then finds their resources free.
+fn startable(n: usize) -> bool {
+    use std::sync::{Arc, Mutex};
+    let handles = Arc::new(Mutex::new(Vec::new()));
+    let spawned = handles.clone();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .spawn_handler(move |thread| {
+            let h = std::thread::Builder::new().spawn(|| thread.run())?;
+            spawned.lock().unwrap_or_else(|e| e.into_inner()).push(h);
+            Ok(())
+        })
+        .build();
+    let ok = pool.is_ok();
+    drop(pool);
+    for h in std::mem::take(&mut *handles.lock().unwrap_or_else(|e| e.into_inner())) {
+        let _ = h.join();
+    }
+    ok
+}

@@ -23,6 +23,12 @@
 //! ignores it: a closed pipe is an `EPIPE` error, which ends the program
 //! quietly) and the real-time signals. Processes that never register
 //! anything (and never defer) keep the default signal actions.
+//!
+//! A signal that was ignored when the process started stays ignored: `nohup`
+//! ignores SIGHUP, and `sh` ignores SIGINT and SIGQUIT for a command it
+//! starts with `&`. Installing a handler would undo what the user asked for
+//! (a `nohup` job would die when the terminal closes), so the watcher only
+//! takes the signals whose action it finds is not "ignore" ([`ignored`]).
 
 use std::cell::Cell;
 use std::sync::{Condvar, Mutex, MutexGuard, Once};
@@ -169,23 +175,54 @@ fn close_gate() {
     }
 }
 
+/// Whether `signal`'s action is "ignore" now: before this module (or the
+/// explorer's job control) installs a handler, that is how the process was
+/// started (an ignored signal stays ignored across `exec`).
+#[cfg(unix)]
+pub fn ignored(signal: i32) -> bool {
+    // SAFETY: with a null new action, sigaction only writes the current
+    // action into `old`, a plain C struct that all zeroes makes valid.
+    unsafe {
+        let mut old: libc::sigaction = std::mem::zeroed();
+        libc::sigaction(signal, std::ptr::null(), &mut old) == 0
+            && old.sa_sigaction == libc::SIG_IGN
+    }
+}
+
+/// The exit signals the watcher takes: those not ignored at start.
+#[cfg(unix)]
+fn watched() -> Vec<i32> {
+    EXIT_SIGNALS
+        .iter()
+        .copied()
+        .filter(|&s| !ignored(s))
+        .collect()
+}
+
 #[cfg(unix)]
 fn start_watcher() {
-    let Ok(mut signals) = signal_hook::iterator::Signals::new(EXIT_SIGNALS) else {
-        // Without a watcher the default actions stay in place: the process
-        // still ends on these signals, it just cannot clean up.
-        return;
-    };
+    let wanted = watched();
+    // The handlers are installed by the watcher thread itself, and this
+    // waits until they are: a thread that cannot be started (a process
+    // limit) then leaves the default actions in place (the process still
+    // ends on these signals, it just cannot clean up), where handlers
+    // without a thread to act on them would swallow every signal.
+    let (ready, installed) = std::sync::mpsc::channel();
     let spawned = std::thread::Builder::new()
         .name("exit-signals".into())
         .spawn(move || {
+            let signals = signal_hook::iterator::Signals::new(&wanted);
+            let _ = ready.send(());
+            let Ok(mut signals) = signals else { return };
             if let Some(signal) = signals.forever().next() {
                 close_gate();
                 run_actions();
                 end_by(signal);
             }
         });
-    drop(spawned);
+    if spawned.is_ok() {
+        let _ = installed.recv();
+    }
 }
 
 #[cfg(not(unix))]
