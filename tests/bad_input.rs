@@ -1,7 +1,7 @@
 //! Every bad input: exit status 2, exactly one line on stderr, naming the
 //! option, never a panic. A new case is one line in `CASES`.
 
-use std::process::Command;
+use crate::util::{names, ns};
 
 /// (arguments, text the one-line message must contain)
 const CASES: &[(&[&str], &str)] = &[
@@ -23,7 +23,7 @@ const CASES: &[(&[&str], &str)] = &[
     (&["headway", "--density", "0"], "--density"),
     (&["headway", "--density", "5e-324"], "--density 5e-324 "),
     (&["theory", "--density", "-0.1"], "--density"),
-    // Issue 16: the closed forms are those of Vmax = 1.
+    // The closed forms are those of Vmax = 1.
     (&["theory", "--vmax", "2"], "theory is for Vmax 1 only"),
     (&["theory", "--vmax", "0"], "[1, 100]"),
     (
@@ -63,10 +63,12 @@ const CASES: &[(&[&str], &str)] = &[
     (&["headway", "--replicas", "4", "--shard", "4/4"], "--shard"),
     (&["headway", "--replicas", "4", "--shard", "0/5"], "--shard"),
     (&["headway", "--shard", "-1/2"], "--shard"),
+    (&["headway", "--shard", "x"], "--shard"),
     (
         &["headway", "--vmax", "2", "--init", "stationary"],
         "--init",
     ),
+    (&["sweep", "--vmax", "3", "--init", "stationary"], "--init"),
     (
         &["headway", "--init", "stationary", "--model", "vdr"],
         "--init",
@@ -133,7 +135,7 @@ const CASES: &[(&[&str], &str)] = &[
         ],
         "--size",
     ),
-    // Issue 16: below the explorer's 60x16 every frame would say "too small".
+    // Below the explorer's 60x16 every frame would say "too small".
     (
         &[
             "record", "--keys", "@q", "--out", "x.cast", "--size", "59x16",
@@ -174,7 +176,7 @@ const CASES: &[(&[&str], &str)] = &[
     (&["figures", "--out", "/nonexistent/dir"], "--out"),
     (&["figures", "--out", "@file"], "not a directory"),
     (&["figures", "--out", ".", "--seed", "-1"], "--seed"),
-    // Issue 17: the units of figures and merge, checked before any run or read.
+    // The units of figures and merge, checked before any run or read.
     (
         &["figures", "--out", ".", "--units", "si", "--cell", "0"],
         "--cell must be in [0.001, 10000] metres",
@@ -204,14 +206,14 @@ const CASES: &[(&[&str], &str)] = &[
         &["theory", "--units", "si", "--cell", "1e300"],
         "--cell must be in [0.001, 10000] metres",
     ),
-    // Review #10: clap's errors keep what names the option.
+    // clap's own errors keep what names the option.
     (&["completions"], "not provided: <SHELL>"),
     (&["merge"], "not provided: <FILE>"),
     (
         &["headway", "--tmx", "3"],
         "a similar argument exists: '--tmax'",
     ),
-    // Review #11: --bin is shown short, as typed.
+    // A value is quoted short, as typed, not as its 300-digit expansion.
     (
         &["headway", "--model", "asep", "--bin", "1e-300"],
         "got 1e-300",
@@ -220,12 +222,12 @@ const CASES: &[(&[&str], &str)] = &[
         &["headway", "--model", "asep", "--bin", "1e300"],
         "got 1e300",
     ),
-    // Review #13: a CSV shard would be a partial file `merge` cannot read.
+    // A CSV shard would be a partial file `merge` cannot read.
     (
         &["headway", "--replicas", "4", "--shard", "1/2"],
         "--shard writes part of a run",
     ),
-    // Review #7: the message names the --length given, not the default.
+    // The message names the --length given, not the default.
     (
         &["sweep", "--length", "100", "--densities", "0.01"],
         "on --length 100 gives 1 vehicle",
@@ -320,32 +322,36 @@ fn every_bad_input_exits_2_with_one_line_naming_the_option() {
                 None => a.to_string(),
             })
             .collect();
-        let o = Command::new(env!("CARGO_BIN_EXE_ns-tui"))
-            .args(&args)
-            .current_dir(dir.path())
-            .output()
-            .expect("runs");
-        let err = String::from_utf8_lossy(&o.stderr);
         let want = want.replace("/ :", "/:");
-        let ok = o.status.code() == Some(2)
-            && err.lines().count() == 1
-            && err.starts_with("error: ")
-            && err.contains(&want)
-            && !err.contains("panicked")
-            && o.stdout.is_empty();
-        if !ok {
-            failures.push(format!(
-                "{args:?}: status {:?}, stderr {err:?}",
-                o.status.code()
-            ));
+        if let Err(e) = ns(&args).current_dir(dir.path()).run().refusal(2, &want) {
+            failures.push(format!("{args:?}: {e}"));
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
     // Nothing was written by any of them.
-    let mut left: Vec<_> = std::fs::read_dir(dir.path())
-        .unwrap()
-        .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .collect();
-    left.sort();
-    assert_eq!(left, ["bad-utf8", "file", "nul", "q", "warp"]);
+    assert_eq!(names(dir.path()), ["bad-utf8", "file", "nul", "q", "warp"]);
+}
+
+/// A value that is not UTF-8 is named by its option, in both spellings.
+#[test]
+fn invalid_utf8_names_the_option() {
+    use std::ffi::OsString;
+    use std::os::unix::ffi::OsStringExt;
+    for args in [
+        vec![
+            OsString::from("headway"),
+            OsString::from("--p"),
+            OsString::from_vec(vec![0xff]),
+        ],
+        vec![
+            OsString::from("headway"),
+            OsString::from_vec(b"--p=\xff".to_vec()),
+        ],
+    ] {
+        let err = ns(&args).one_line_error(2);
+        assert!(
+            err.starts_with("error: --p: the value is not valid UTF-8"),
+            "{err}"
+        );
+    }
 }

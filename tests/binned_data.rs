@@ -1,8 +1,8 @@
-//! `headway --data` against binned headways (issue 17.2–17.3): with
-//! `--crossing interpolated` and with the ASEP the data are binned like the
-//! model's, `(kW, (k+1)W]`, and compared with it on those bins.
+//! `headway --data` against binned headways: with `--crossing interpolated`
+//! and with the ASEP the data are binned like the model's, `(kW, (k+1)W]`,
+//! and compared with it on those bins.
 
-use crate::util::{ns, stdout};
+use crate::util::ns;
 use ns_tui::rng::{seeded, uniform};
 use std::path::Path;
 
@@ -31,7 +31,7 @@ const NS3: &[&str] = &[
 fn run(base: &[&str], extra: &[&str]) -> String {
     let mut a = base.to_vec();
     a.extend_from_slice(extra);
-    stdout(&ns(&a))
+    ns(&a).stdout()
 }
 
 /// The column `name` of a CSV of numbers.
@@ -76,15 +76,11 @@ fn write_lines(path: &Path, xs: &[f64]) -> String {
     path.to_str().unwrap().to_string()
 }
 
-fn json(text: &str) -> serde_json::Value {
-    serde_json::from_str(text).unwrap()
-}
-
 /// The KS p-value of `headway --data` in JSON.
 fn p_value(base: &[&str], extra: &[&str], file: &str) -> f64 {
     let mut e = extra.to_vec();
     e.extend(["--data", file, "--data-units", "steps", "--format", "json"]);
-    let v = json(&run(base, &e));
+    let v: serde_json::Value = serde_json::from_str(&run(base, &e)).unwrap();
     v["data"]["ks"]["p_value"].as_f64().unwrap()
 }
 
@@ -145,7 +141,7 @@ fn ks_tells_the_asep_law_from_a_shifted_one() {
         "--bin",
         "0.5",
     ];
-    let law = stdout(&ns(&base));
+    let law = ns(base).stdout();
     let (t, ring) = (column(&law, "t"), column(&law, "ring"));
     let lo: Vec<f64> = t.iter().map(|t| t - 0.5).collect();
     let xs = draw(&lo, &ring, 0.5, 1000, 9);
@@ -198,7 +194,7 @@ fn data_bins_edges_headers_and_shards() {
     assert_eq!(data, expect);
     assert!((data.iter().sum::<f64>() - 5.0 / n).abs() < 1e-12);
     e.extend(["--format", "json"]);
-    let v = json(&run(&small, &e));
+    let v: serde_json::Value = serde_json::from_str(&run(&small, &e)).unwrap();
     assert_eq!(v["data"]["headways"], 7);
     assert_eq!(v["data"]["overflow"], 2);
     assert_eq!(v["data"]["ks"]["method"], "exact_permutation");
@@ -243,7 +239,7 @@ fn data_bins_edges_headers_and_shards() {
         "--data-units",
         "steps",
     ];
-    let csv = stdout(&ns(&asep));
+    let csv = ns(asep).stdout();
     assert!(
         csv.starts_with("t,count,simulated,stderr,exact,ring,data\n"),
         "{csv}"
@@ -253,9 +249,6 @@ fn data_bins_edges_headers_and_shards() {
     let mut a = small.to_vec();
     a.extend(interp);
     a.extend(["--shard", "0/2", "--format", "json"]);
-    let o = ns(&a);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert_eq!(err.lines().count(), 1, "{err}");
+    let err = ns(&a).one_line_error(2);
     assert!(err.contains("--data") && err.contains("--shard"), "{err}");
 }

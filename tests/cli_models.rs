@@ -1,11 +1,11 @@
 //! `--model`, `--p0` and `--bin` on the command line: validation (exit 2,
 //! one line naming the option), the schemas, and the recorded parameters.
 
-use crate::util::{ns, stdout};
+use crate::util::ns;
 
 #[test]
 fn asep_headway_schema_bins_and_exact_column() {
-    let out = stdout(&ns(&[
+    let out = ns([
         "headway",
         "--model",
         "asep",
@@ -21,7 +21,8 @@ fn asep_headway_schema_bins_and_exact_column() {
         "0.5",
         "--tmax",
         "40",
-    ]));
+    ])
+    .stdout();
     let mut lines = out.lines();
     assert_eq!(lines.next(), Some("t,count,simulated,stderr,exact,ring"));
     let rows: Vec<Vec<f64>> = lines
@@ -64,7 +65,7 @@ fn every_model_is_recorded_in_the_json_params() {
             "headway", "--length", "500", "--warmup", "10", "--steps", "50", "--format", "json",
         ];
         a.extend(args);
-        let v: serde_json::Value = serde_json::from_str(&stdout(&ns(&a))).unwrap();
+        let v = ns(&a).json();
         let p = &v["params"];
         assert_eq!(p["model"], model, "{a:?}");
         assert_eq!(p["p0"].as_f64(), p0, "{a:?}");
@@ -77,7 +78,7 @@ fn every_model_is_recorded_in_the_json_params() {
 #[test]
 fn sweep_and_bench_run_every_model() {
     for m in ["ns", "vdr", "asep"] {
-        let out = stdout(&ns(&[
+        let out = ns([
             "sweep",
             "--model",
             m,
@@ -89,7 +90,8 @@ fn sweep_and_bench_run_every_model() {
             "20",
             "--steps",
             "100",
-        ]));
+        ])
+        .stdout();
         let rows: Vec<&str> = out.lines().collect();
         assert_eq!(rows.len(), 3, "{m}: {out}");
         let flow: f64 = rows[1].split(',').nth(2).unwrap().parse().unwrap();
@@ -97,9 +99,37 @@ fn sweep_and_bench_run_every_model() {
         // Theory column (most_probable_eq18) only where eq. 18 exists.
         let eq18 = rows[1].split(',').nth(5).unwrap();
         assert_eq!(eq18.is_empty(), m != "ns", "{m}: {out}");
-        let out = stdout(&ns(&[
+        let out = ns([
             "bench", "--model", m, "--length", "2000", "--steps", "20", "--runs", "1",
-        ]));
+        ])
+        .stdout();
         assert!(out.contains(&format!("model {m}")), "{out}");
     }
+}
+
+/// An ASEP bin that would end past --tmax is not listed.
+#[test]
+fn asep_rows_stay_within_tmax() {
+    let v = ns([
+        "headway",
+        "--model",
+        "asep",
+        "--bin",
+        "3",
+        "--tmax",
+        "5",
+        "--steps",
+        "20",
+        "--replicas",
+        "2",
+        "--format",
+        "json",
+    ])
+    .json();
+    let rows = v["distribution"].as_array().unwrap();
+    assert!(!rows.is_empty());
+    assert!(
+        rows.iter().all(|r| r["t"].as_f64().unwrap() <= 5.0),
+        "{rows:?}"
+    );
 }

@@ -4,7 +4,7 @@
 //! detector on the same trajectory, and through the CLI (schema, shards and
 //! merge, refusals).
 
-use crate::util::{ns, stdout};
+use crate::util::ns;
 use ns_tui::measure::{
     Crossing, Detector, DetectorMode, InterpolatedDetector, ReplicaStats, Simulation,
 };
@@ -258,13 +258,13 @@ fn args<'a>(extra: &[&'a str]) -> Vec<&'a str> {
 /// run merges to the unsharded bytes; the summary has replica errors.
 #[test]
 fn interpolated_reports_shard_and_merge() {
-    let csv = stdout(&ns(&args(&[])));
+    let csv = ns(args(&[])).stdout();
     assert_eq!(
         csv.lines().next().unwrap(),
         "t,gross_count,gross,gross_stderr,net_count,net,net_stderr"
     );
     assert_eq!(csv.lines().count(), 41);
-    let whole = stdout(&ns(&args(&["--format", "json"])));
+    let whole = ns(args(&["--format", "json"])).stdout();
     let json: serde_json::Value = serde_json::from_str(&whole).unwrap();
     assert_eq!(json["params"]["crossing"], "interpolated");
     let s = &json["summary"];
@@ -291,13 +291,13 @@ fn interpolated_reports_shard_and_merge() {
     let shards: Vec<String> = (0..3)
         .map(|k| {
             let shard = format!("{k}/3");
-            let text = stdout(&ns(&args(&["--format", "json", "--shard", &shard])));
+            let text = ns(args(&["--format", "json", "--shard", &shard])).stdout();
             let p = dir.path().join(format!("i{k}.json"));
             std::fs::write(&p, text).unwrap();
             p.display().to_string()
         })
         .collect();
-    let merged = stdout(&ns(&["merge", &shards[2], &shards[0], &shards[1]]));
+    let merged = ns(["merge", &shards[2], &shards[0], &shards[1]]).stdout();
     assert_eq!(merged, whole);
 }
 
@@ -324,10 +324,10 @@ fn vmax_one_reports_agree() {
         "--format",
         "json",
     ];
-    let step: serde_json::Value = serde_json::from_str(&stdout(&ns(&base))).unwrap();
+    let step = ns(base).json();
     let mut a = base.to_vec();
     a.extend(["--crossing", "interpolated", "--bin", "1"]);
-    let interp: serde_json::Value = serde_json::from_str(&stdout(&ns(&a))).unwrap();
+    let interp = ns(&a).json();
     let rows = |v: &serde_json::Value, key: &str| -> Vec<(f64, serde_json::Value)> {
         v["distribution"]
             .as_array()
@@ -357,9 +357,7 @@ fn crossing_refusals() {
         (vec!["headway", "--bin", "0.5"], "--bin applies only to"),
         (vec!["headway", "--crossing", "sideways"], "--crossing"),
     ] {
-        let o = ns(&a);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{a:?}: {err}");
-        assert!(err.contains(needle), "{a:?}: {err}");
+        let o = ns(&a).assert_exit(2);
+        assert!(o.stderr.contains(needle), "{a:?}: {}", o.stderr);
     }
 }

@@ -448,8 +448,7 @@ fn asep_ring_law_tends_to_the_infinite_ring_law() {
 
 /// Rows of a JSON report's `distribution`.
 fn report(args: &[&str]) -> (serde_json::Value, Vec<serde_json::Value>) {
-    let doc: serde_json::Value =
-        serde_json::from_str(&crate::util::stdout(&crate::util::ns(args))).unwrap();
+    let doc: serde_json::Value = serde_json::from_str(&crate::util::ns(args).stdout()).unwrap();
     let rows = doc["distribution"].as_array().unwrap().clone();
     (doc, rows)
 }
@@ -571,7 +570,7 @@ fn simulated_headways_are_symmetric_under_c_to_one_minus_c() {
 #[test]
 fn p_zero_follows_the_ring_law_only_from_the_stationary_start() {
     let run = |init: &str| -> serde_json::Value {
-        let o = crate::util::ns(&[
+        let o = crate::util::ns([
             "headway",
             "--p",
             "0",
@@ -587,7 +586,8 @@ fn p_zero_follows_the_ring_law_only_from_the_stationary_start() {
             "12",
             "--format",
             "json",
-        ]);
+        ])
+        .run();
         serde_json::from_slice(&o.stdout).expect("JSON")
     };
     let s = run("stationary");

@@ -2,22 +2,8 @@
 //! and JSON, the same bytes for any number of threads, shards that merge
 //! into exactly the unsharded run, and merges that are refused.
 
-use crate::util::stdout;
+use crate::util::ns;
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn ns_env(args: &[&str], threads: Option<&str>) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_ns-tui"));
-    c.args(args);
-    if let Some(t) = threads {
-        c.env("RAYON_NUM_THREADS", t);
-    }
-    c.output().expect("runs")
-}
-
-fn ns(args: &[&str]) -> Output {
-    ns_env(args, None)
-}
 
 const RUN: [&str; 14] = [
     "headway",
@@ -41,7 +27,12 @@ fn with(extra: &[&str]) -> Vec<String> {
 }
 
 fn run(args: &[String]) -> String {
-    stdout(&ns(&args.iter().map(String::as_str).collect::<Vec<_>>()))
+    ns(args).stdout()
+}
+
+/// Standard output of `args` run on `threads` threads.
+fn on_threads(args: &[&str], threads: &str) -> String {
+    ns(args).env("RAYON_NUM_THREADS", threads).stdout()
 }
 
 /// The keys of the first object after `after` in a JSON text, in the order
@@ -101,10 +92,10 @@ fn csv_header_is_the_json_row_keys() {
         "--steps",
         "300",
     ];
-    let csv = stdout(&ns(&sweep));
+    let csv = ns(sweep).stdout();
     let mut args = sweep.to_vec();
     args.extend(["--format", "json"]);
-    let text = stdout(&ns(&args));
+    let text = ns(&args).stdout();
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
     let keys = keys_in_order(&text, "\"rows\"");
     assert_eq!(csv.lines().next().unwrap(), keys.join(","));
@@ -115,9 +106,7 @@ fn csv_header_is_the_json_row_keys() {
 fn output_does_not_depend_on_the_number_of_threads() {
     let args = with(&["--format", "json"]);
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
-    let one = stdout(&ns_env(&args, Some("1")));
-    let two = stdout(&ns_env(&args, Some("2")));
-    assert_eq!(one, two);
+    assert_eq!(on_threads(&args, "1"), on_threads(&args, "2"));
     let sweep = [
         "sweep",
         "--vmax",
@@ -133,10 +122,7 @@ fn output_does_not_depend_on_the_number_of_threads() {
         "--format",
         "json",
     ];
-    assert_eq!(
-        stdout(&ns_env(&sweep, Some("1"))),
-        stdout(&ns_env(&sweep, Some("2")))
-    );
+    assert_eq!(on_threads(&sweep, "1"), on_threads(&sweep, "2"));
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> String {
@@ -157,24 +143,22 @@ fn shards_merge_into_exactly_the_unsharded_run() {
         })
         .collect();
     // In any order.
-    let merged = stdout(&ns(&["merge", &shards[2], &shards[0], &shards[1]]));
+    let merged = ns(["merge", &shards[2], &shards[0], &shards[1]]).stdout();
     assert_eq!(merged, whole);
     let out = dir.path().join("merged.json");
-    stdout(&ns(&[
+    ns([
         "merge",
         &shards[0],
         &shards[1],
         &shards[2],
         "-o",
         out.to_str().unwrap(),
-    ]));
+    ])
+    .stdout();
     assert_eq!(std::fs::read_to_string(&out).unwrap(), whole);
 
     let refused = |args: &[&str], what: &str| {
-        let o = ns(args);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-        assert_eq!(err.lines().count(), 1, "{err}");
+        let err = ns(args).one_line_error(2);
         assert!(err.contains(what), "{args:?}: {err}");
     };
     refused(
@@ -204,7 +188,7 @@ fn shards_merge_into_exactly_the_unsharded_run() {
 
 #[test]
 fn stationary_start_runs_for_vmax_one_and_is_refused_beyond() {
-    let out = stdout(&ns(&[
+    let out = ns([
         "headway",
         "--init",
         "stationary",
@@ -218,13 +202,12 @@ fn stationary_start_runs_for_vmax_one_and_is_refused_beyond() {
         "2",
         "--format",
         "json",
-    ]));
+    ])
+    .stdout();
     let json: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(json["params"]["init"], "stationary");
-    let o = ns(&["headway", "--vmax", "5", "--init", "stationary"]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(err.contains("--init") && err.lines().count() == 1, "{err}");
+    let err = ns(["headway", "--vmax", "5", "--init", "stationary"]).one_line_error(2);
+    assert!(err.contains("--init"), "{err}");
 }
 
 /// `--model asep` uses the same replicas, shards and merge: CSV header =
@@ -271,8 +254,8 @@ fn asep_replicas_threads_shards_and_sweep() {
 
     let args = with(&["--format", "json"]);
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
-    assert_eq!(stdout(&ns_env(&args, Some("1"))), whole);
-    assert_eq!(stdout(&ns_env(&args, Some("2"))), whole);
+    assert_eq!(on_threads(&args, "1"), whole);
+    assert_eq!(on_threads(&args, "2"), whole);
 
     let dir = tempfile::tempdir().unwrap();
     let shards: Vec<String> = (0..2)
@@ -282,7 +265,7 @@ fn asep_replicas_threads_shards_and_sweep() {
             write(dir.path(), &format!("a{k}.json"), &text)
         })
         .collect();
-    assert_eq!(stdout(&ns(&["merge", &shards[1], &shards[0]])), whole);
+    assert_eq!(ns(["merge", &shards[1], &shards[0]]).stdout(), whole);
 
     let sweep = [
         "sweep",
@@ -299,7 +282,7 @@ fn asep_replicas_threads_shards_and_sweep() {
         "--format",
         "json",
     ];
-    let text = stdout(&ns(&sweep));
+    let text = ns(sweep).stdout();
     let row = &serde_json::from_str::<serde_json::Value>(&text).unwrap()["rows"][0];
     let (flow, se, exact) = (
         row["flow"].as_f64().unwrap(),

@@ -7,7 +7,7 @@
 //! any change of a key, a type or a value does (except the values that
 //! follow the exact ring law: [`RING_KEYS`]).
 
-use crate::util::{ns, stdout};
+use crate::util::ns;
 
 /// A small, fast run of `model` (its extra options in `extra`).
 fn run(extra: &[&str], format: &str) -> String {
@@ -33,7 +33,7 @@ fn run(extra: &[&str], format: &str) -> String {
         format,
     ];
     args.extend_from_slice(extra);
-    stdout(&ns(&args))
+    ns(&args).stdout()
 }
 
 /// `text` with every floating-point literal rounded to 9 significant

@@ -131,8 +131,7 @@ fn committed_readme_screenshots_are_up_to_date() {
             "12",
         ];
         args.extend_from_slice(&extra);
-        let o = ns(&args);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        ns(&args).stdout();
         let fresh = std::fs::read_to_string(dir.path().join(format!("{name}-12s.svg"))).unwrap();
         let committed = std::fs::read_to_string(format!("{root}/assets/{name}.svg")).unwrap();
         roxmltree::Document::parse(&committed).expect("well-formed XML");
@@ -159,7 +158,7 @@ fn the_s_key_saves_the_screen_and_bad_times_are_refused() {
     let keys = dir.path().join("k");
     std::fs::write(&keys, "sleep 1s\nS\nsleep 1s\nq\n").unwrap();
     let cast = dir.path().join("s.cast");
-    let o = ns(&[
+    ns([
         "record",
         "--keys",
         keys.to_str().unwrap(),
@@ -171,8 +170,8 @@ fn the_s_key_saves_the_screen_and_bad_times_are_refused() {
         "100x30",
         "--svg-at",
         "0.5,1.9",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    ])
+    .stdout();
     let names: Vec<String> = std::fs::read_dir(dir.path())
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -196,7 +195,7 @@ fn the_s_key_saves_the_screen_and_bad_times_are_refused() {
         roxmltree::Document::parse(&std::fs::read_to_string(&f).unwrap()).expect("XML");
     }
     for bad in ["-1", "inf", "x"] {
-        let o = ns(&[
+        let err = ns([
             "record",
             "--keys",
             keys.to_str().unwrap(),
@@ -204,13 +203,9 @@ fn the_s_key_saves_the_screen_and_bad_times_are_refused() {
             cast.to_str().unwrap(),
             "--svg-at",
             bad,
-        ]);
-        assert_eq!(o.status.code(), Some(2), "{bad}");
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert!(
-            err.contains("--svg-at") && err.lines().count() == 1,
-            "{err}"
-        );
+        ])
+        .one_line_error(2);
+        assert!(err.contains("--svg-at"), "{bad}: {err}");
     }
 }
 

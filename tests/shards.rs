@@ -4,12 +4,9 @@
 //! shards run as separate concurrent processes merging byte for byte into
 //! the unsharded run.
 
-use crate::util::{ns, stdout};
+use crate::util::{BIN, Outcome, TestCommand, ns};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-const BIN: &str = env!("CARGO_BIN_EXE_ns-tui");
 
 /// A small NS run with every bond detected (so headways, moves and
 /// crossings must agree exactly).
@@ -55,7 +52,7 @@ fn shard(run: &[&str], k: u64, n: u64) -> Value {
     let s = format!("{k}/{n}");
     let mut args = run.to_vec();
     args.extend(["--shard", &s]);
-    serde_json::from_str(&stdout(&ns(&args))).unwrap()
+    ns(&args).json()
 }
 
 fn write(dir: &Path, name: &str, v: &Value) -> PathBuf {
@@ -64,29 +61,13 @@ fn write(dir: &Path, name: &str, v: &Value) -> PathBuf {
     p
 }
 
-fn merge(files: &[&Path]) -> Output {
-    let mut args = vec!["merge".to_string()];
-    args.extend(files.iter().map(|p| p.display().to_string()));
-    Command::new(BIN).args(&args).output().unwrap()
+fn merge(files: &[&Path]) -> Outcome {
+    ns(["merge"]).args(files).run()
 }
 
 /// Exit 2, one line, naming `what`; never a panic or an abort.
-fn refused(o: &Output, what: &str) -> Result<(), String> {
-    let err = String::from_utf8_lossy(&o.stderr);
-    if o.status.code() == Some(2)
-        && err.lines().count() == 1
-        && err.starts_with("error: ")
-        && err.contains(what)
-        && o.stdout.is_empty()
-    {
-        Ok(())
-    } else {
-        Err(format!(
-            "status {:?}, stderr {:?} (wanted {what:?})",
-            o.status.code(),
-            err.chars().take(300).collect::<String>()
-        ))
-    }
+fn refused(o: &Outcome, what: &str) -> Result<(), String> {
+    o.refusal(2, what).map(|_| ())
 }
 
 /// One edit of a valid shard: (model, JSON pointer, new value or `None` to
@@ -98,7 +79,9 @@ type Edit = (
     &'static str,
 );
 
-/// Every edit of issue 15 item 9, and more: each must be refused.
+/// Edits of a valid shard, each of which must be refused: the format
+/// version, every parameter the command line checks, counts that do not
+/// add up or wrap u64, and data of another model.
 const EDITS: &[Edit] = &[
     // The format version.
     ("ns", "/params/version", Some("2"), "params.version 2"),
@@ -328,16 +311,14 @@ fn files_that_are_not_shards_are_refused() {
     for (files, what) in cases {
         let mut args = vec!["merge"];
         args.extend(*files);
-        if let Err(e) = refused(&ns(&args), what) {
+        if let Err(e) = refused(&ns(&args).run(), what) {
             failures.push(format!("{files:?}: {e}"));
         }
     }
     // `-` is standard input.
-    let o = Command::new(BIN)
-        .args(["merge", "-"])
-        .stdin(std::fs::File::open(&junk).unwrap())
-        .output()
-        .unwrap();
+    let o = ns(["merge", "-"])
+        .stdin(std::fs::read(&junk).unwrap())
+        .run();
     if let Err(e) = refused(&o, "standard input: not the JSON") {
         failures.push(format!("stdin: {e}"));
     }
@@ -352,27 +333,23 @@ fn reads_are_bounded() {
     let big = dir.path().join("big.json");
     let f = std::fs::File::create(&big).unwrap();
     f.set_len(257 << 20).unwrap();
-    let o = ns(&["merge", big.to_str().unwrap()]);
+    let o = ns(["merge", big.to_str().unwrap()]).run();
     refused(
         &o,
         "big.json: larger than 256 MiB, the most a shard file may be",
     )
     .unwrap();
     // An endless pipe on stdin.
-    let mut child = Command::new(BIN)
-        .args(["merge", "-"])
-        .stdin(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = ns(["merge", "-"])
+        .stdin_from(std::process::Stdio::piped())
+        .spawn();
     let mut stdin = child.stdin.take().unwrap();
     let writer = std::thread::spawn(move || {
         use std::io::Write;
         let block = vec![b' '; 1 << 20];
         while stdin.write_all(&block).is_ok() {}
     });
-    let o = child.wait_with_output().unwrap();
+    let o = crate::util::wait_for(child, std::time::Duration::from_secs(60));
     writer.join().unwrap();
     refused(&o, "larger than 256 MiB").unwrap();
 
@@ -380,7 +357,7 @@ fn reads_are_bounded() {
     let keys = dir.path().join("k");
     let out = dir.path().join("o.cast");
     let rec = |keys: &str| {
-        ns(&[
+        ns([
             "record",
             "--keys",
             keys,
@@ -389,6 +366,7 @@ fn reads_are_bounded() {
             "--length",
             "100",
         ])
+        .run()
     };
     refused(&rec("/dev/zero"), "--keys /dev/zero: is a character device").unwrap();
     std::fs::write(&keys, format!("q\n{}\n", "x".repeat(2 << 20))).unwrap();
@@ -434,6 +412,71 @@ fn missing_and_repeated_shards_are_named_by_k() {
     refused(&merge(&[&files[0], &two]), "not one of the 4 shards").unwrap();
 }
 
+/// `merge` refuses replica data that no run of the recorded parameters
+/// could have written (steps, counts, moves, a histogram longer than the
+/// window), and takes what one did (here with unseen headways from a
+/// stationary start).
+#[test]
+fn merge_refuses_inconsistent_replica_data() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = ns([
+        "headway",
+        "--init",
+        "stationary",
+        "--warmup",
+        "0",
+        "--steps",
+        "50",
+        "--length",
+        "300",
+        "--detector",
+        "all",
+        "--replicas",
+        "2",
+        "--format",
+        "json",
+    ])
+    .run();
+    let good = o.json();
+    assert!(good["replica_data"][0]["unseen"].as_u64().unwrap() > 0);
+    let path = dir.path().join("good.json");
+    std::fs::write(&path, &o.stdout).unwrap();
+    let merged = ns(["merge", path.to_str().unwrap()]).run();
+    assert_eq!(merged.stdout, o.stdout, "{}", merged.stderr);
+    let tamper = |name: &str, f: &dyn Fn(&mut Value), want: &str| {
+        let mut v = good.clone();
+        f(&mut v["replica_data"][1]);
+        let p = dir.path().join(name);
+        std::fs::write(&p, v.to_string()).unwrap();
+        let o = ns(["merge", p.to_str().unwrap()]).run();
+        let err = o.one_line_error(2);
+        assert!(
+            err.contains("replica 1 is inconsistent") && err.contains(want),
+            "{name}: {err}"
+        );
+    };
+    tamper(
+        "steps.json",
+        &|r| r["steps"] = 7.into(),
+        "steps 7, not params.steps 50",
+    );
+    tamper(
+        "zero.json",
+        &|r| r["counts"] = serde_json::json!([5, 3]),
+        "counts[0]",
+    );
+    tamper("moves.json", &|r| r["moves"] = 1.into(), "but 1 moves");
+    tamper(
+        "long.json",
+        &|r| {
+            let c = r["counts"].as_array_mut().unwrap();
+            c.resize(60, 0.into());
+            c.push(1.into());
+        },
+        "longer than",
+    );
+}
+
 /// Sweep and figures shards, edited: refused like headway shards.
 #[test]
 fn edited_sweep_and_figures_shards_are_refused() {
@@ -455,7 +498,7 @@ fn edited_sweep_and_figures_shards_are_refused() {
         let s = format!("{k}/2");
         let mut a = sweep.to_vec();
         a.extend(["--shard", &s]);
-        serde_json::from_str(&stdout(&ns(&a))).unwrap()
+        ns(&a).json()
     };
     let (a, b) = (part(0), part(1));
     let other = write(dir.path(), "b.json", &b);
@@ -520,7 +563,7 @@ fn edited_sweep_and_figures_shards_are_refused() {
         (vec!["merge", p.to_str().unwrap()], "-o DIR"),
         (vec!["merge", p.to_str().unwrap(), "-o", &d], "0 points"),
     ] {
-        if let Err(e) = refused(&ns(&args), what) {
+        if let Err(e) = refused(&ns(&args).run(), what) {
             failures.push(format!("{args:?}: {e}"));
         }
     }
@@ -602,7 +645,7 @@ fn mutated_shards_never_crash_merge() {
                 let text = edited(base, pointer, Some(HOSTILE[h]));
                 let p = write_text(dir.path(), &format!("m{}.json", case.get()), &text);
                 let o = merge(&[&p, other]);
-                let err = String::from_utf8_lossy(&o.stderr);
+                let err = &o.stderr;
                 prop_assert!(
                     o.status.code() == Some(0)
                         || (o.status.code() == Some(2) && err.lines().count() == 1),
@@ -617,12 +660,7 @@ fn mutated_shards_never_crash_merge() {
 }
 
 fn sh(script: &str) {
-    let o = Command::new("sh").args(["-c", script]).output().unwrap();
-    assert!(
-        o.status.success(),
-        "{script}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    TestCommand::shell(script).stdout();
 }
 
 /// N shards as N separate processes at once (`xargs -P`, as a batch
@@ -695,18 +733,16 @@ fn concurrent_shard_processes_merge_into_the_unsharded_run() {
     assert_eq!(held, 2);
 }
 
-/// The memory guard counts what grows with the input (issue 15 item 12):
-/// the exact start's work arrays, the ASEP's bins per replica, a sweep's
-/// densities × replicas. Each is refused at once with one line.
+/// The memory guard counts what grows with the input: the exact start's
+/// work arrays, the ASEP's bins per replica, a sweep's densities ×
+/// replicas. Each is refused at once with one line.
 #[test]
 fn the_memory_guard_counts_what_grows_with_the_input() {
     let run = |args: &[&str], cap: &str| {
-        Command::new(BIN)
-            .args(args)
+        ns(args)
             .env("NS_TUI_MAX_MEMORY", cap)
             .env("RAYON_NUM_THREADS", "2")
-            .output()
-            .unwrap()
+            .run()
     };
     let stationary = [
         "headway",
@@ -783,6 +819,6 @@ fn the_memory_guard_counts_what_grows_with_the_input() {
 #[test]
 fn an_empty_density_item_is_refused() {
     for spec in ["0.1,,0.2", "0.1,", ",0.1", ","] {
-        refused(&ns(&["sweep", "--densities", spec]), "--densities").unwrap();
+        refused(&ns(["sweep", "--densities", spec]).run(), "--densities").unwrap();
     }
 }

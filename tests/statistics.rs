@@ -319,10 +319,10 @@ fn stationarity_check_flags_a_relaxing_window() {
     assert!(steady.ok, "{steady:?}");
 }
 
-/// Issue 16: with 2 replicas the error of the difference rests on one
-/// degree of freedom, so |z| > 4 happened in 3 of 20 stationary runs. From
-/// the exact steady state (`--init stationary`: every alarm is false) no
-/// seed of 20 may warn. (The z values still spread like Cauchy's: the old
+/// With 2 replicas the error of the difference rests on one degree of
+/// freedom, so |z| > 4 happened in 3 of 20 stationary runs. From the exact
+/// steady state (`--init stationary`: every alarm is false) no seed of 20
+/// may warn. (The z values still spread like Cauchy's: the old
 /// fixed |z| ≤ 4 flags one of these 20.)
 #[test]
 fn stationarity_check_does_not_cry_wolf_with_two_replicas() {

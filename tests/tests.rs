@@ -1,32 +1,33 @@
 //! The integration tests: one crate (one binary to build and link), one
-//! module per feature, shared helpers in `util`.
+//! module per feature, shared helpers in `util`. docs/testing.md says what
+//! each module checks.
 
 mod util;
 
 mod bad_input;
 mod binned_data;
 mod calibration;
-mod cli;
-mod cli_edges;
-mod cli_extras;
 mod cli_models;
 mod crossing;
-mod data_export;
 mod docs;
 mod exact_law;
+mod help;
 mod models;
 mod outputs;
-mod papercuts;
+mod recording;
 mod reference_engine;
 mod replicas_cli;
 mod report_schema;
+mod reports;
 mod screenshot;
 mod shards;
+mod short_windows;
 mod signals;
 mod statistics;
 mod tui;
+mod tui_data;
 mod tui_gaps;
+mod tui_messages;
 mod tui_models;
-mod tui_papercuts;
 mod units;
 mod user_data;

@@ -3,9 +3,9 @@
 //! test over random key sequences.
 
 use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
-use ns_tui::params::{Init, SimParams};
+use ns_tui::params::{Init, Model, SimParams};
 use ns_tui::theory::Curve;
-use ns_tui::tui::app::{App, Overlay, SPEEDS};
+use ns_tui::tui::app::{App, Overlay, SPEEDS, TMAX};
 use ns_tui::tui::keymap::{Action, KEYMAP};
 use ns_tui::tui::theme::Palette;
 use ns_tui::tui::{Options, ScriptDriver, handle_event, run_loop};
@@ -31,6 +31,23 @@ fn app_with(vmax: u64, colour: bool) -> App {
         export_dir: scratch(),
         ascii: false,
         theme: if colour { Palette::Dark } else { Palette::Mono },
+        units: Default::default(),
+        data: None,
+    })
+}
+
+/// The default explorer running `model`.
+fn app_of(model: Model) -> App {
+    let params = SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random)
+        .unwrap()
+        .with_model(model)
+        .unwrap();
+    App::new(Options {
+        params,
+        warmup: 300,
+        export_dir: scratch(),
+        ascii: false,
+        theme: Palette::Mono,
         units: Default::default(),
         data: None,
     })
@@ -369,6 +386,160 @@ fn export_writes_headway_schema_or_reports_the_error() {
     app.export_dir = dir.path().join("gone");
     app.apply(Action::Export);
     assert!(app.last_status().unwrap().starts_with("export failed"));
+}
+
+/// At 200×60 the statistics panel uses its rows, and the compressed
+/// diagram shows part of the ring in every column.
+#[test]
+fn a_200x60_screen_uses_its_rows_and_the_whole_ring_its_columns() {
+    let mut a = app_with(1, false);
+    a.advance(4000);
+    let text = crate::util::screen(&a, 200, 60);
+    // The statistics panel: rows with a key on the right of the chart.
+    let used = text
+        .lines()
+        .filter(|l| l.contains("││") && !l.trim_end_matches(['│', ' ']).ends_with('│'))
+        .filter(|l| {
+            let side = l.rsplit("││").next().unwrap();
+            !side.trim_end_matches('│').trim().is_empty()
+        })
+        .count();
+    assert!(used >= 20, "{used} rows used\n{text}");
+    a.apply(Action::Compress);
+    let text = crate::util::screen(&a, 200, 60);
+    // Every one of the 198 columns of a diagram row shows part of the ring.
+    let row: Vec<char> = text.lines().nth(3).unwrap().chars().collect();
+    assert_eq!(row.len(), 200);
+    assert!(
+        row[1..199].iter().all(|c| ".:-=+*#%@·".contains(*c)),
+        "{}",
+        row.iter().collect::<String>()
+    );
+    assert!(text.contains("5–6 sites/column"), "{text}");
+}
+
+/// `e` exports what the screen shows: the flow and its error, the
+/// finite-size effect and max |z|, and each row's block error, for NS and
+/// the ASEP.
+#[test]
+fn export_writes_exactly_what_is_shown() {
+    let mut a = app_with(1, false);
+    a.advance(5000);
+    let text = crate::util::screen(&a, 200, 60);
+    let (csv, json, _) = a.export_documents();
+    let json: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let s = &json["summary"];
+    let (flow, se) = (
+        a.sim.stats.summary.as_ref().unwrap().flow.unwrap(),
+        a.sim.stats.flow_stderr.unwrap(),
+    );
+    assert_eq!(s["flow"].as_f64(), Some(flow));
+    assert_eq!(s["flow_stderr"].as_f64(), Some(se));
+    // The screen shows the same flow and error.
+    let shown = text.lines().find(|l| l.contains("flow J")).unwrap();
+    let value = shown
+        .split("flow J")
+        .nth(1)
+        .unwrap()
+        .split_whitespace()
+        .next()
+        .unwrap();
+    let (v, e) = value.split_once('±').unwrap();
+    let (v, e): (f64, f64) = (v.parse().unwrap(), e.parse().unwrap());
+    assert!(
+        (v - flow).abs() < 1e-4 && (e - se).abs() < 0.6 * e.max(1e-4),
+        "{shown}"
+    );
+    // The finite-size effect on the flow and the z, as on screen.
+    let (ring_j, inf_j) = (
+        json["exact_flow"].as_f64().unwrap(),
+        json["exact_flow_infinite_ring"].as_f64().unwrap(),
+    );
+    let ring = text.lines().find(|l| l.contains("ring J")).unwrap();
+    assert_eq!(
+        ring.contains("within SE"),
+        (ring_j - inf_j).abs() <= se,
+        "{ring}"
+    );
+    assert!(s["ring_vs_eq18"].as_f64().is_some());
+    let z = s["max_abs_z"].as_f64().expect("max_abs_z");
+    let zrow = text.lines().find(|l| l.contains("max |z|")).unwrap();
+    assert!(zrow.contains(&format!("{z:.1}")), "{z} vs {zrow}");
+    assert!(json["stderr_source"].as_str().unwrap().contains("blocks"));
+    // Every row's stderr is the block error drawn as the whiskers.
+    let errs = a.sim.stats.stderr.as_ref().unwrap();
+    let mut rows = csv.lines();
+    assert_eq!(
+        rows.next(),
+        Some("t,count,simulated,stderr,eq12,eq18,ring,asep")
+    );
+    for (t, line) in rows.enumerate() {
+        let se: f64 = line.split(',').nth(3).unwrap().parse().unwrap();
+        assert_eq!(se, errs[t], "t = {t}");
+    }
+    // The ASEP's bins get theirs too (bin (t−1, t] at index t).
+    let mut b = app_of(Model::Asep);
+    b.advance(3000);
+    let (csv, json, _) = b.export_documents();
+    let json: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(
+        json["summary"]["flow_stderr"].as_f64(),
+        b.sim.stats.flow_stderr
+    );
+    let errs = b.sim.stats.stderr.as_ref().unwrap();
+    let line = csv.lines().nth(5).unwrap();
+    assert!(line.starts_with("5.0,"), "{line}");
+    let se: f64 = line.split(',').nth(3).unwrap().parse().unwrap();
+    assert_eq!(se, errs[5]);
+}
+
+/// `t` cycles to the lognormal and gamma fits of the model's headways:
+/// the library's maximum-likelihood fits with the paper's shift τ = 1,
+/// normalised on whole steps, each with its legend.
+#[test]
+fn t_cycles_the_lognormal_and_gamma_fits_with_their_legends() {
+    let mut app = app_with(1, false);
+    app.advance(3000);
+    let h = app.sim.ring.histogram().clone();
+    let values = h.weighted_counts();
+    for (overlay, legend) in [
+        (Overlay::Lognormal, "lognormal fit (ML)"),
+        (Overlay::Gamma, "gamma fit (ML)"),
+    ] {
+        while app.view.overlay != overlay {
+            app.apply(ns_tui::tui::keymap::Action::Theory);
+        }
+        let curve = app.sim.stats.curve.clone().expect("a fitted curve");
+        // The fit of the model's headways with the paper's shift τ = 1,
+        // on whole steps: what the library fits, and normalised.
+        let (expect, below): (Vec<f64>, f64) = match overlay {
+            Overlay::Lognormal => {
+                let f = ns_tui::stats::fit_lognormal(&values, 1.0).unwrap();
+                let v = (0..=TMAX as usize)
+                    .map(|t| f.step_probability(t as f64))
+                    .collect();
+                (v, f.cdf(TMAX as f64 + 0.5))
+            }
+            _ => {
+                let f = ns_tui::stats::fit_gamma(&values, 1.0).unwrap();
+                let v = (0..=TMAX as usize)
+                    .map(|t| f.step_probability(t as f64))
+                    .collect();
+                (v, f.cdf(TMAX as f64 + 0.5))
+            }
+        };
+        assert_eq!(curve, expect);
+        // Normalised: the whole-step bins add up to the law's mass below
+        // TMAX + ½ (nothing below the shift), which is nearly all of it.
+        let total: f64 = curve.iter().sum();
+        assert!(
+            (total - below).abs() < 1e-12,
+            "{overlay:?}: {total} {below}"
+        );
+        assert!(below > 0.999, "{overlay:?}: {below}");
+        let text = crate::util::screen(&app, 120, 40);
+        assert!(text.contains(legend), "{text}");
+    }
 }
 
 #[test]

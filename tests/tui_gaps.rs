@@ -1,7 +1,6 @@
-//! The explorer's gap distribution (issue 14 item 5): the `g` key through
-//! the scripted event loop, and the gaps it counts against the exact law of
-//! the ring ([`ns_tui::theory::ns_ring_gap_law`]) with errors from
-//! independent seeds.
+//! The explorer's gap distribution: the `g` key through the scripted event
+//! loop, and the gaps it counts against the exact law of the ring
+//! ([`ns_tui::theory::ns_ring_gap_law`]) with errors from independent seeds.
 
 use crate::util::mean_se;
 use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};

@@ -1,13 +1,13 @@
 //! The explorer with the three models: the model key, VDR's p0 keys, the
-//! ASEP's exact curve, export and the screens.
+//! ASEP's exact curve, its speed in time units, export and the screens.
 
+use crate::util::{screen, scripted, terminal_text};
 use ns_tui::params::{Init, Model, SimParams};
 use ns_tui::theory::{Curve, asep};
 use ns_tui::tui::Options;
 use ns_tui::tui::app::{App, Overlay, TMAX};
 use ns_tui::tui::keymap::Action;
-use ratatui::Terminal;
-use ratatui::backend::TestBackend;
+use std::time::Duration;
 
 fn app(vmax: u64, p: f64, c: f64, model: Model, dir: &std::path::Path) -> App {
     let params = SimParams::new(vmax, p, c, 1000, 1, Init::Random)
@@ -23,12 +23,6 @@ fn app(vmax: u64, p: f64, c: f64, model: Model, dir: &std::path::Path) -> App {
         units: Default::default(),
         data: None,
     })
-}
-
-fn screen(app: &App, w: u16, h: u16) -> String {
-    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
-    t.draw(|f| f.render_widget(app, f.area())).unwrap();
-    crate::util::buffer_text(t.backend().buffer())
 }
 
 #[test]
@@ -134,6 +128,20 @@ fn asep_histogram_follows_the_exact_curve_and_exports_its_schema() {
     assert_eq!(body.lines().count(), TMAX as usize + 1);
     let json = std::fs::read_to_string(csv.with_extension("json")).unwrap();
     assert!(json.contains("\"model\": \"asep\"") && json.contains("\"bin\": 1.0"));
+}
+
+/// The ASEP runs in continuous time: its speed reads time units per
+/// second, in the panel and in the message of a speed key.
+#[test]
+fn the_asep_speed_reads_units_per_second() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut a = app(1, 0.5, 0.25, Model::Asep, dir.path());
+    let t = scripted(&mut a, vec![], Duration::from_secs(3));
+    let text = terminal_text(&t);
+    assert!(text.contains("units/s"), "{text}");
+    assert!(!text.contains("steps/s"), "{text}");
+    a.apply(Action::Faster);
+    assert!(a.last_status().unwrap().contains("200 units/s"));
 }
 
 #[test]

@@ -1,25 +1,23 @@
-//! Road units (issue 17.1) and the user's data in the explorer (17.3, 17.4):
-//! every SI output is the lattice output of the same seed, converted by the
-//! usual reading (t·dt, J·3600/dt veh/h, c·1000/cell veh/km, g·cell m); the
-//! explorer's `u` key and `:units` switch its axes and stats live.
+//! Road units: every SI output is the lattice output of the same seed,
+//! converted by the usual reading (t·dt, J·3600/dt veh/h, c·1000/cell
+//! veh/km, g·cell m), the fits of the user's data and `--bin` included; the
+//! explorer's `u` key and `:units` switch its axes and stats live, and its
+//! export and flags follow.
 
-use crate::util::{ns, stdout};
+use crate::util::{ns, screen};
 use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
-use ns_tui::data::{DataUnit, Sample};
 use ns_tui::params::{Init, SimParams};
-use ns_tui::tui::app::{App, DataOverlay, Overlay, TMAX};
+use ns_tui::tui::app::App;
 use ns_tui::tui::theme::Palette;
 use ns_tui::tui::{Options, handle_event};
 use ns_tui::units::UnitsChoice;
-use ratatui::Terminal;
-use ratatui::backend::TestBackend;
 use serde_json::Value;
 
 /// A small run of `cmd` with `extra` options, the same seed every time.
 fn run(cmd: &[&str], extra: &[&str]) -> String {
     let mut args = cmd.to_vec();
     args.extend_from_slice(extra);
-    stdout(&ns(&args))
+    ns(&args).stdout()
 }
 
 /// The CSV as a header and rows of cells.
@@ -132,11 +130,11 @@ fn headway_si_json_converts_the_summary_and_records_the_units() {
     assert!(close(si["distribution"][3]["t"].as_f64().unwrap(), 1.5));
 }
 
-/// Issue 17 (trial M2): the lognormal and gamma fits of the user's data are
-/// one block with one unit: `headway` and `calibrate` in SI give the same
-/// `data_fits` (the fit of the headways in seconds: μ moves by ln dt, the
-/// gamma rate divides by dt), and `units.unconverted` names exactly the
-/// parts of each document left in steps.
+/// The lognormal and gamma fits of the user's data are one block with one
+/// unit: `headway` and `calibrate` in SI give the same `data_fits` (the fit
+/// of the headways in seconds: μ moves by ln dt, the gamma rate divides by
+/// dt), and `units.unconverted` names exactly the parts of each document
+/// left in steps.
 #[test]
 fn data_fits_are_in_the_shown_unit_in_headway_and_calibrate_alike() {
     let dir = tempfile::tempdir().unwrap();
@@ -164,10 +162,10 @@ fn data_fits_are_in_the_shown_unit_in_headway_and_calibrate_alike() {
             "json",
         ];
         a.extend_from_slice(extra);
-        serde_json::from_str(&stdout(&ns(&a))).unwrap()
+        ns(&a).json()
     };
     let (lattice, si) = (head(&[]), head(&["--units", "si"]));
-    let cal: Value = serde_json::from_str(&stdout(&ns(&[
+    let cal = ns([
         "calibrate",
         "--data",
         f,
@@ -177,8 +175,8 @@ fn data_fits_are_in_the_shown_unit_in_headway_and_calibrate_alike() {
         "si",
         "--bootstrap",
         "20",
-    ])))
-    .unwrap();
+    ])
+    .json();
     let k = 1.2f64;
     let f = |v: &Value, fit: &str, key: &str| v[fit][key].as_f64().unwrap();
     let (l, s, c) = (
@@ -318,14 +316,14 @@ fn shards_merge_into_the_unsharded_si_output() {
         let mut args = vec!["merge".to_string()];
         args.extend(files.iter().cloned());
         args.extend(extra.iter().map(|s| s.to_string()));
-        ns(&args.iter().map(String::as_str).collect::<Vec<_>>())
+        ns(&args).run()
     };
     let shards = |cmd: &[&str], name: &str| -> Vec<String> {
         (0..2)
             .map(|k| {
                 let file = path(&format!("{name}-{k}.json"));
                 let shard = format!("{k}/2");
-                stdout(&ns(&with(cmd, &["--shard", &shard, "-o", &file])));
+                ns(with(cmd, &["--shard", &shard, "-o", &file])).stdout();
                 file
             })
             .collect()
@@ -339,10 +337,10 @@ fn shards_merge_into_the_unsharded_si_output() {
             &HEADWAY,
             &with(&SI_ARGS, &["--tmax", "12", "--format", format]),
         );
-        let merged = stdout(&merge(&parts, &with(&SI_ARGS, &["--format", format])));
+        let merged = merge(&parts, &with(&SI_ARGS, &["--format", format])).stdout();
         assert!(merged == whole, "headway --format {format} differs");
     }
-    assert!(stdout(&merge(&parts, &SI_ARGS)).contains("\"units\""));
+    assert!(merge(&parts, &SI_ARGS).stdout().contains("\"units\""));
 
     // sweep: shards of a CSV and of a JSON sweep.
     let sweep = SWEEP;
@@ -350,13 +348,12 @@ fn shards_merge_into_the_unsharded_si_output() {
         let cmd = with(&sweep, &["--format", format]);
         let parts = shards(&cmd, &format!("s{format}"));
         let whole = run(&cmd, &SI_ARGS);
-        assert!(stdout(&merge(&parts, &SI_ARGS)) == whole, "sweep {format}");
+        assert!(merge(&parts, &SI_ARGS).stdout() == whole, "sweep {format}");
         // --format given to merge must be the one the shards were run for.
         let other = if format == "csv" { "json" } else { "csv" };
-        let o = merge(&parts, &["--format", other]);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{err}");
-        assert_eq!(err.lines().count(), 1, "{err}");
+        let err = merge(&parts, &["--format", other])
+            .one_line_error(2)
+            .to_string();
         assert!(err.contains(&format!("--format {other}")), "{err}");
     }
 
@@ -379,10 +376,7 @@ fn shards_merge_into_the_unsharded_si_output() {
         ),
     ];
     for (args, expect) in cases {
-        let o = ns(&args);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-        assert_eq!(err.lines().count(), 1, "{err}");
+        let err = ns(&args).one_line_error(2);
         assert!(err.contains(expect), "{args:?}: {err}");
     }
 }
@@ -434,7 +428,7 @@ pub fn check_si_figures(lattice: &std::path::Path, si: &std::path::Path) {
     assert!(s3.contains("density c (veh/km)") && !l3.contains("veh/km"));
 }
 
-fn explorer(units: UnitsChoice, data: Option<DataOverlay>, dir: &std::path::Path) -> App {
+fn explorer(units: UnitsChoice, dir: &std::path::Path) -> App {
     let params = SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random).unwrap();
     App::new(Options {
         params,
@@ -443,14 +437,8 @@ fn explorer(units: UnitsChoice, data: Option<DataOverlay>, dir: &std::path::Path
         ascii: false,
         theme: Palette::Mono,
         units,
-        data,
+        data: None,
     })
-}
-
-fn screen(app: &App, w: u16, h: u16) -> String {
-    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
-    t.draw(|f| f.render_widget(app, f.area())).unwrap();
-    crate::util::buffer_text(t.backend().buffer())
 }
 
 fn press(app: &mut App, c: char) {
@@ -469,7 +457,7 @@ const SI: UnitsChoice = UnitsChoice {
 #[test]
 fn the_explorer_in_si_units() {
     let dir = tempfile::tempdir().unwrap();
-    let mut app = explorer(SI, None, dir.path());
+    let mut app = explorer(SI, dir.path());
     app.advance(3000);
     insta::assert_snapshot!("si_120x40", screen(&app, 120, 40));
     let mut fd = app.clone();
@@ -482,7 +470,7 @@ fn the_explorer_in_si_units() {
 #[test]
 fn the_u_key_and_units_command_toggle_the_units_live() {
     let dir = tempfile::tempdir().unwrap();
-    let mut app = explorer(UnitsChoice::default(), None, dir.path());
+    let mut app = explorer(UnitsChoice::default(), dir.path());
     app.advance(3000);
     let lattice = screen(&app, 120, 40);
     assert!(lattice.contains("t steps") && !lattice.contains("veh/h"));
@@ -515,7 +503,7 @@ fn the_u_key_and_units_command_toggle_the_units_live() {
 #[test]
 fn export_in_si_has_the_units_object_and_converted_columns() {
     let dir = tempfile::tempdir().unwrap();
-    let mut app = explorer(SI, None, dir.path());
+    let mut app = explorer(SI, dir.path());
     app.advance(2000);
     let (csv, json, _) = app.export_documents();
     assert!(csv.starts_with("t_s,count,simulated"), "{csv}");
@@ -531,107 +519,6 @@ fn export_in_si_has_the_units_object_and_converted_columns() {
     for f in files {
         let text = std::fs::read_to_string(f.unwrap().path()).unwrap();
         assert!(text.starts_with("t_s,") || text.contains("\"units\""));
-    }
-}
-
-/// Headways of another run of the same model at a higher density, in
-/// steps: data the explorer must tell from its own.
-fn data() -> DataOverlay {
-    let params = SimParams::new(1, 0.5, 0.5, 400, 9, Init::Random).unwrap();
-    let mut sim = ns_tui::measure::Simulation::new(&params, ns_tui::measure::DetectorMode::All);
-    sim.warm_up(300);
-    sim.run(300);
-    let h = sim.histogram();
-    let values: Vec<f64> = (0..=TMAX as usize)
-        .flat_map(|t| std::iter::repeat_n(t as f64, h.count(t) as usize))
-        .collect();
-    DataOverlay::new(Sample::from_values(values, DataUnit::Steps, 1.0))
-}
-
-#[test]
-fn the_data_overlay_has_its_marker_legend_and_ks() {
-    let dir = tempfile::tempdir().unwrap();
-    let overlay = data();
-    let total: f64 = overlay.probabilities.iter().sum();
-    assert!((total - 1.0).abs() < 1e-12, "{total}");
-    let mut app = explorer(UnitsChoice::default(), Some(overlay), dir.path());
-    app.advance(3000);
-    let text = screen(&app, 120, 40);
-    insta::assert_snapshot!("data_overlay_120x40", text);
-    assert!(text.contains("○ data"), "{text}");
-    assert!(text.contains('○'));
-    // KS is that of the library on the same histograms: the data (c = 0.5)
-    // differ from the model (c = 0.25) beyond doubt.
-    let ks = app.sim.stats.ks.expect("a KS comparison");
-    let expect = ns_tui::data::ks_model_data(
-        app.sim.ring.histogram(),
-        &app.sim.data.as_ref().unwrap().sample,
-    )
-    .unwrap();
-    assert_eq!(ks, expect);
-    assert!(ks.p_value < 1e-6, "{ks:?}");
-    assert!(text.contains(&format!("D {:.3}", ks.distance)), "{text}");
-    // The same model's own headways as data: not told apart.
-    let own: Vec<f64> = (0..=TMAX as usize)
-        .flat_map(|t| std::iter::repeat_n(t as f64, app.sim.ring.histogram().count(t) as usize))
-        .collect();
-    let mut same = explorer(
-        UnitsChoice::default(),
-        Some(DataOverlay::new(Sample::from_values(
-            own,
-            DataUnit::Steps,
-            1.0,
-        ))),
-        dir.path(),
-    );
-    same.advance(3000);
-    assert_eq!(same.sim.stats.ks.unwrap().distance, 0.0);
-}
-
-#[test]
-fn t_cycles_the_lognormal_and_gamma_fits_with_their_legends() {
-    let dir = tempfile::tempdir().unwrap();
-    let mut app = explorer(UnitsChoice::default(), None, dir.path());
-    app.advance(3000);
-    let h = app.sim.ring.histogram().clone();
-    let values = h.weighted_counts();
-    for (overlay, legend) in [
-        (Overlay::Lognormal, "lognormal fit (ML)"),
-        (Overlay::Gamma, "gamma fit (ML)"),
-    ] {
-        while app.view.overlay != overlay {
-            app.apply(ns_tui::tui::keymap::Action::Theory);
-        }
-        let curve = app.sim.stats.curve.clone().expect("a fitted curve");
-        // The fit of the model's headways with the paper's shift τ = 1,
-        // on whole steps: what the library fits, and normalised.
-        let (expect, below): (Vec<f64>, f64) = match overlay {
-            Overlay::Lognormal => {
-                let f = ns_tui::stats::fit_lognormal(&values, 1.0).unwrap();
-                let v = (0..=TMAX as usize)
-                    .map(|t| f.step_probability(t as f64))
-                    .collect();
-                (v, f.cdf(TMAX as f64 + 0.5))
-            }
-            _ => {
-                let f = ns_tui::stats::fit_gamma(&values, 1.0).unwrap();
-                let v = (0..=TMAX as usize)
-                    .map(|t| f.step_probability(t as f64))
-                    .collect();
-                (v, f.cdf(TMAX as f64 + 0.5))
-            }
-        };
-        assert_eq!(curve, expect);
-        // Normalised: the whole-step bins add up to the law's mass below
-        // TMAX + ½ (nothing below the shift), which is nearly all of it.
-        let total: f64 = curve.iter().sum();
-        assert!(
-            (total - below).abs() < 1e-12,
-            "{overlay:?}: {total} {below}"
-        );
-        assert!(below > 0.999, "{overlay:?}: {below}");
-        let text = screen(&app, 120, 40);
-        assert!(text.contains(legend), "{text}");
     }
 }
 
@@ -656,10 +543,7 @@ fn explorer_flags_are_validated() {
             "--data is drawn on the whole-step grid",
         ),
     ] {
-        let o = ns(args);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-        assert_eq!(err.lines().count(), 1, "{err}");
+        let err = ns(args).one_line_error(2);
         assert!(err.contains(expect), "{args:?}: {err}");
     }
 }

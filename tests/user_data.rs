@@ -1,7 +1,9 @@
-//! The user's own headway data (issue 17): `headway --data`, `calibrate`
-//! round trips, and bad data files.
+//! The user's own headway data: `headway --data` (the data column and the
+//! comparison), `calibrate` round trips at Vmax 1 and 2 with their errors
+//! and goodness of fit, data no model describes, and bad data files and
+//! options, each refused with the file and the line.
 
-use crate::util::{ns, stdout};
+use crate::util::ns;
 use ns_tui::model::Road;
 use ns_tui::params::{Init, Model, SimParams};
 use std::path::Path;
@@ -37,10 +39,6 @@ fn write_lines(path: &Path, xs: &[f64]) {
     std::fs::write(path, text).unwrap();
 }
 
-fn json(o: &std::process::Output) -> serde_json::Value {
-    serde_json::from_str(&stdout(o)).unwrap()
-}
-
 fn ns_params(vmax: u64, p: f64, c: f64, l: u64, seed: u64) -> SimParams {
     SimParams::new(vmax, p, c, l, seed, Init::Random).unwrap()
 }
@@ -61,7 +59,7 @@ fn calibrate_round_trip_vmax1() {
             &file,
             &h.iter().map(|&t| t as f64 * 0.5).collect::<Vec<_>>(),
         );
-        let o = ns(&[
+        let v = ns([
             "calibrate",
             "--data",
             file.to_str().unwrap(),
@@ -71,8 +69,8 @@ fn calibrate_round_trip_vmax1() {
             "0.5",
             "--bootstrap",
             "100",
-        ]);
-        let v = json(&o);
+        ])
+        .json();
         let c_branch = c.min(1.0 - c);
         for (name, truth) in [("p", p), ("density", c_branch)] {
             let est = v[name].as_f64().unwrap();
@@ -116,8 +114,7 @@ fn calibrate_round_trip_vmax2() {
         write_lines(&file, &h.iter().map(|&t| t as f64).collect::<Vec<_>>());
         let mut args = vec!["calibrate", "--data", file.to_str().unwrap(), "--vmax", "2"];
         args.extend_from_slice(SMALL_SIM);
-        let o = ns(&args);
-        let v = json(&o);
+        let v = ns(&args).json();
         for (name, truth) in [("p", p), ("density", c)] {
             let est = v[name].as_f64().unwrap();
             let se = v[format!("{name}_stderr")]
@@ -151,14 +148,14 @@ fn calibrate_flags_data_from_another_model() {
     write_lines(&file, &h.iter().map(|&t| t as f64).collect::<Vec<_>>());
     let mut args = vec!["calibrate", "--data", file.to_str().unwrap(), "--vmax", "2"];
     args.extend_from_slice(SMALL_SIM);
-    let o = ns(&args);
-    let v = json(&o);
+    let o = ns(&args).run();
+    let v = o.json();
     eprintln!(
         "vdr: p = {}, density = {}, G = {}, dof = {}, p-value = {}",
         v["p"], v["density"], v["g"], v["dof"], v["p_value"]
     );
     assert!(v["p_value"].as_f64().unwrap() < 1e-6, "{v}");
-    assert!(String::from_utf8_lossy(&o.stderr).contains("does not describe the data"));
+    assert!(o.stderr.contains("does not describe the data"));
 }
 
 /// Bad data files and units options: exit 2, one line, naming the option,
@@ -210,10 +207,7 @@ fn bad_data_and_units_exit_2_naming_the_line() {
             let mut a: Vec<&str> = cmd.to_vec();
             a.push("--data");
             a.extend(args.iter().map(String::as_str));
-            let o = ns(&a);
-            let err = String::from_utf8_lossy(&o.stderr);
-            assert_eq!(o.status.code(), Some(2), "{a:?}: {err}");
-            assert_eq!(err.lines().count(), 1, "{err}");
+            let err = ns(&a).one_line_error(2);
             assert!(
                 err.contains("--data") && err.contains(&expect),
                 "{a:?}: {err}"
@@ -242,7 +236,7 @@ fn bad_data_and_units_exit_2_naming_the_line() {
             &["headway", "--data-column", "h"][..],
             "--data-column needs --data",
         ),
-        // Issue 17 (trial L6): --data-units alone is refused like --data-column.
+        // --data-units alone is refused like --data-column.
         (
             &["headway", "--data-units", "steps"][..],
             "--data-units needs --data",
@@ -264,10 +258,7 @@ fn bad_data_and_units_exit_2_naming_the_line() {
         ),
         (&["gaps", "--units", "si", "--dt", "-1"][..], "--dt"),
     ] {
-        let o = ns(args);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-        assert_eq!(err.lines().count(), 1, "{err}");
+        let err = ns(args).one_line_error(2);
         assert!(err.contains(expect), "{args:?}: {err}");
     }
 }
@@ -296,7 +287,7 @@ fn headway_data_column_and_comparison() {
     ];
     let mut a = base.to_vec();
     a.extend(["--data", f.to_str().unwrap(), "--dt", "2"]);
-    let csv = stdout(&ns(&a));
+    let csv = ns(&a).stdout();
     assert!(
         csv.starts_with("t,count,simulated,stderr,eq12,eq18,ring,asep,data\n"),
         "{csv}"
@@ -310,7 +301,7 @@ fn headway_data_column_and_comparison() {
     assert_eq!(&data[..5], &[0.0, 1.0 / n, 2.0 / n, 2.0 / n, 1.0 / n]);
     assert!((data.iter().sum::<f64>() - 6.0 / n).abs() < 1e-12);
     a.extend(["--format", "json"]);
-    let v = json(&ns(&a));
+    let v = ns(&a).json();
     assert_eq!(v["data"]["headways"], 7);
     assert_eq!(v["data"]["overflow"], 1);
     assert!(v["data"]["ks"]["distance"].as_f64().unwrap() > 0.0);
@@ -321,11 +312,11 @@ fn headway_data_column_and_comparison() {
             .unwrap()
             > 0.0
     );
-    let plain = stdout(&ns(&base));
+    let plain = ns(base).stdout();
     assert!(plain.starts_with("t,count,simulated,stderr,eq12,eq18,ring,asep\n"));
     let mut b = base.to_vec();
     b.extend(["--format", "json"]);
-    assert!(json(&ns(&b)).get("data").is_none());
+    assert!(ns(&b).json().get("data").is_none());
 }
 
 /// Data the model cannot describe are not calibrated silently: an estimate
@@ -340,9 +331,8 @@ fn degenerate_data_are_calibrated_with_a_warning() {
     ] {
         let f = dir.path().join(name);
         std::fs::write(&f, text).unwrap();
-        let o = crate::util::ns(&["calibrate", "--data", f.to_str().unwrap(), "--vmax", "1"]);
-        assert!(o.status.success(), "{name}");
-        let err = String::from_utf8_lossy(&o.stderr);
+        let o = ns(["calibrate", "--data", f.to_str().unwrap(), "--vmax", "1"]).assert_exit(0);
+        let err = &o.stderr;
         assert!(err.contains(says), "{name}: {err}");
         assert!(err.contains("no goodness of fit"), "{name}: {err}");
     }
@@ -359,14 +349,13 @@ fn impossible_headways_are_named_and_blocks_bounded() {
     text.push_str("0\n0.3\n");
     std::fs::write(&f, text).unwrap();
     let file = f.to_str().unwrap();
-    let o = crate::util::ns(&["calibrate", "--data", file, "--vmax", "1", "--dt", "1.2"]);
-    assert!(o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
+    let o = ns(["calibrate", "--data", file, "--vmax", "1", "--dt", "1.2"]).assert_exit(0);
+    let err = &o.stderr;
     assert!(
         err.contains("2 of 2002 headways fall on steps the fitted law almost never gives"),
         "{err}"
     );
-    let o = crate::util::ns(&[
+    let err = ns([
         "calibrate",
         "--data",
         file,
@@ -374,23 +363,12 @@ fn impossible_headways_are_named_and_blocks_bounded() {
         "1",
         "--block",
         "1002",
-    ]);
-    assert_eq!(o.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(err.lines().count(), 1, "{err}");
+    ])
+    .one_line_error(2);
     assert!(
         err.contains(
             "--block must be at most half the number of headways (1001 of 2002), got 1002"
         ),
         "{err}"
     );
-}
-
-/// Issue 17 (trial L6): the shared --dt text speaks of no option a command
-/// lacks: `merge` reads no --data.
-#[test]
-fn merge_help_names_no_data_option() {
-    let help = stdout(&ns(&["merge", "--help"]));
-    assert!(help.contains("--dt"), "{help}");
-    assert!(!help.contains("--data"), "{help}");
 }

@@ -1,22 +1,13 @@
-//! Recording, completions, the man page, help texts and the version.
+//! `record`: a key script played on the explorer, written as an asciicast
+//! v2 file: valid, deterministic, up to date in `assets/`, refused with the
+//! line of a bad script, at the explorer's smallest size, never hanging,
+//! and sending few bytes per second.
 
-use std::process::Command;
+use crate::util::{Outcome, ns, wait_for};
+use std::time::Duration;
 
-fn ns(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_ns-tui"))
-        .args(args)
-        .env("COLUMNS", "100")
-        .env_remove("NO_COLOR")
-        .output()
-        .expect("runs")
-}
-
-fn ok(o: &std::process::Output) -> String {
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8(o.stdout.clone()).unwrap()
-}
-
-fn record(keys: &str, out: &std::path::Path, extra: &[&str]) -> std::process::Output {
+/// `record` of the script `keys` into `out`, with `extra` options.
+fn record(keys: &str, out: &std::path::Path, extra: &[&str]) -> Outcome {
     let dir = out.parent().unwrap();
     let k = dir.join("keys.txt");
     std::fs::write(&k, keys).unwrap();
@@ -28,7 +19,7 @@ fn record(keys: &str, out: &std::path::Path, extra: &[&str]) -> std::process::Ou
         out.to_str().unwrap(),
     ];
     args.extend_from_slice(extra);
-    ns(&args)
+    ns(&args).run()
 }
 
 /// Checks asciicast v2: a header object with version 2 and the size, then
@@ -58,8 +49,8 @@ fn record_writes_a_valid_deterministic_cast() {
     let dir = tempfile::tempdir().unwrap();
     let (a, b) = (dir.path().join("a.cast"), dir.path().join("b.cast"));
     let keys = "sleep 2s\n]\nsleep 1s\n?\nsleep 500ms\nEsc\nspace\nsleep 1s\nq\n";
-    ok(&record(keys, &a, &["--size", "90x28", "--fps", "12"]));
-    ok(&record(keys, &b, &["--size", "90x28", "--fps", "12"]));
+    record(keys, &a, &["--size", "90x28", "--fps", "12"]).stdout();
+    record(keys, &b, &["--size", "90x28", "--fps", "12"]).stdout();
     let text = std::fs::read_to_string(&a).unwrap();
     assert_eq!(
         text,
@@ -72,11 +63,7 @@ fn record_writes_a_valid_deterministic_cast() {
     assert!(text.contains("Keys (any key closes this popup)") && text.contains("PAUSED"));
     // Another seed, another recording.
     let c = dir.path().join("c.cast");
-    ok(&record(
-        keys,
-        &c,
-        &["--size", "90x28", "--fps", "12", "--seed", "2"],
-    ));
+    record(keys, &c, &["--size", "90x28", "--fps", "12", "--seed", "2"]).stdout();
     assert_ne!(text, std::fs::read_to_string(&c).unwrap());
 }
 
@@ -85,14 +72,70 @@ fn record_reports_bad_scripts_with_line_numbers() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("x.cast");
     for (keys, needle) in [("space\n\nwarp\n", "line 3"), ("sleep forever\n", "line 1")] {
-        let o = record(keys, &out, &[]);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{err}");
-        assert!(err.contains(needle) && err.lines().count() == 1, "{err}");
+        let err = record(keys, &out, &[]).one_line_error(2).to_string();
+        assert!(err.contains(needle), "{err}");
         assert!(!out.exists(), "no cast is written for a bad script");
     }
     let o = record("q\n", &out, &["--size", "80by24"]);
-    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("--size"));
+    assert!(!o.status.success() && o.stderr.contains("--size"));
+}
+
+/// `record --size 60x16`, the explorer's smallest screen, records the
+/// explorer, not the "terminal too small" notice.
+#[test]
+fn record_at_the_smallest_size_shows_the_explorer() {
+    let dir = tempfile::tempdir().unwrap();
+    let (keys, cast) = (dir.path().join("k"), dir.path().join("x.cast"));
+    std::fs::write(&keys, "space\nsleep 200ms\nq\n").unwrap();
+    ns([
+        "record",
+        "--keys",
+        keys.to_str().unwrap(),
+        "--out",
+        cast.to_str().unwrap(),
+        "--size",
+        "60x16",
+        "--length",
+        "200",
+        "--warmup",
+        "0",
+    ])
+    .stdout();
+    let text = std::fs::read_to_string(&cast).unwrap();
+    let header: serde_json::Value = serde_json::from_str(text.lines().next().unwrap()).unwrap();
+    assert_eq!(
+        (header["width"].as_u64(), header["height"].as_u64()),
+        (Some(60), Some(16))
+    );
+    assert!(!text.contains("too small"), "{text}");
+}
+
+/// Pausing and resuming (`space` twice) does not stop the recording's
+/// clock: the script ends, on a small ring and on a slow large one.
+#[test]
+fn record_does_not_hang_after_pause_and_resume() {
+    let dir = tempfile::tempdir().unwrap();
+    let keys = dir.path().join("k");
+    let out = dir.path().join("o.cast");
+    std::fs::write(&keys, "space\nspace\nsleep 200ms\nq\n").unwrap();
+    for speed in [[].as_slice(), &["--length", "100000"]] {
+        let child = ns([
+            "record",
+            "--keys",
+            keys.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .args(speed)
+        .spawn();
+        wait_for(child, Duration::from_secs(60)).stdout();
+        let cast = std::fs::read_to_string(&out).unwrap();
+        assert!(cast.lines().count() > 3, "{cast}");
+        assert!(
+            cast.lines().last().unwrap().contains("1049l"),
+            "ends leaving the screen"
+        );
+    }
 }
 
 /// The committed demo is what the code produces from the committed script.
@@ -102,7 +145,7 @@ fn committed_demo_cast_is_up_to_date() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("demo.cast");
     let keys = format!("{root}/assets/demo.keys");
-    ok(&ns(&[
+    ns([
         "record",
         "--keys",
         &keys,
@@ -112,7 +155,8 @@ fn committed_demo_cast_is_up_to_date() {
         "80x24",
         "--fps",
         "8",
-    ]));
+    ])
+    .stdout();
     let fresh = std::fs::read_to_string(&out).unwrap();
     let committed = std::fs::read_to_string(format!("{root}/assets/demo.cast")).unwrap();
     check_cast(&committed, 80, 24);
@@ -120,62 +164,6 @@ fn committed_demo_cast_is_up_to_date() {
         fresh == committed,
         "assets/demo.cast is stale: run `cargo run --release -- record --keys assets/demo.keys --out assets/demo.cast --size 80x24 --fps 8`"
     );
-}
-
-#[test]
-fn completions_for_every_shell() {
-    for shell in ["bash", "zsh", "fish", "elvish", "powershell"] {
-        let text = ok(&ns(&["completions", shell]));
-        assert!(
-            text.len() > 500
-                && text.contains("headway")
-                && text.contains("density")
-                && text.contains("record"),
-            "{shell}"
-        );
-    }
-    assert!(!ns(&["completions", "tcsh"]).status.success());
-}
-
-#[test]
-fn man_page_renders() {
-    let dir = tempfile::tempdir().unwrap();
-    let page = dir.path().join("ns-tui.1");
-    ok(&ns(&["man", "-o", page.to_str().unwrap()]));
-    let roff = std::fs::read_to_string(&page).unwrap();
-    assert!(
-        roff.starts_with(".ie") || roff.contains(".TH"),
-        "not roff: {}",
-        &roff[..200.min(roff.len())]
-    );
-    assert!(roff.contains(".TH ns-tui") && roff.contains("headway"));
-    // Every subcommand's options are on the page (review #13).
-    for section in ["HEADWAY", "SWEEP", "MERGE", "THEORY"] {
-        assert!(
-            roff.contains(&format!(".SH \"NS\\-TUI {section}\"")),
-            "{section}"
-        );
-    }
-    assert!(roff.contains("\\-\\-replicas") && roff.contains("\\-\\-densities"));
-    // Render it with man(1) where the machine has it.
-    if let Ok(o) = Command::new("man")
-        .args(["-l", page.to_str().unwrap()])
-        .env("MANPAGER", "cat")
-        .env("COLUMNS", "80")
-        .output()
-        && o.status.success()
-    {
-        let text = String::from_utf8_lossy(&o.stdout);
-        assert!(text.contains("ns-tui") && text.contains("Nagel"), "{text}");
-    }
-}
-
-#[test]
-fn help_texts_and_version() {
-    insta::assert_snapshot!("help_main", ok(&ns(&["--help"])));
-    insta::assert_snapshot!("help_headway", ok(&ns(&["headway", "--help"])));
-    let v = ok(&ns(&["--version"]));
-    assert_eq!(v.trim(), format!("ns-tui {}", env!("CARGO_PKG_VERSION")));
 }
 
 /// Bytes per second a recording sends between 1 s and its end: what a
@@ -217,7 +205,7 @@ fn recorded_bandwidth_stays_low() {
         let out = dir.path().join("bw.cast");
         let mut args = vec!["--size", "120x40", "--fps", "30"];
         args.extend_from_slice(extra);
-        ok(&record("sleep 10s\nq\n", &out, &args));
+        record("sleep 10s\nq\n", &out, &args).stdout();
         let rate = cast_rate(&std::fs::read_to_string(&out).unwrap());
         eprintln!("{extra:?}: {:.1} KB/s", rate / 1000.0);
         assert!(

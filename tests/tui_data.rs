@@ -1,8 +1,9 @@
-//! The explorer's `e` with `--data` (issue 17.3): through the whole app
-//! with injected keys, the exported CSV and JSON carry the `data` column and
-//! the KS block of `ns-tui headway --data`, with the KS the screen shows.
+//! The user's headway data in the explorer: the overlay with its marker,
+//! legend and KS comparison, and `e` through the whole app with injected
+//! keys, whose CSV and JSON carry the `data` column and the KS block of
+//! `ns-tui headway --data`, with the KS the screen shows.
 
-use crate::util::{ns, stdout};
+use crate::util::ns;
 use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
 use ns_tui::data::{DataUnit, Sample};
 use ns_tui::params::{Init, SimParams};
@@ -80,6 +81,71 @@ fn keys(v: &serde_json::Value) -> Vec<String> {
     k
 }
 
+/// Headways of another run of the same model at a higher density, in
+/// steps: data the explorer must tell from its own.
+fn data() -> DataOverlay {
+    let params = SimParams::new(1, 0.5, 0.5, 400, 9, Init::Random).unwrap();
+    let mut sim = ns_tui::measure::Simulation::new(&params, ns_tui::measure::DetectorMode::All);
+    sim.warm_up(300);
+    sim.run(300);
+    let h = sim.histogram();
+    let values: Vec<f64> = (0..=TMAX as usize)
+        .flat_map(|t| std::iter::repeat_n(t as f64, h.count(t) as usize))
+        .collect();
+    DataOverlay::new(Sample::from_values(values, DataUnit::Steps, 1.0))
+}
+
+/// The default explorer with the user's data drawn over it.
+fn explorer(data: DataOverlay, dir: &std::path::Path) -> App {
+    App::new(Options {
+        params: SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random).unwrap(),
+        warmup: 300,
+        export_dir: dir.to_path_buf(),
+        ascii: false,
+        theme: ns_tui::tui::theme::Palette::Mono,
+        units: UnitsChoice::default(),
+        data: Some(data),
+    })
+}
+
+/// The overlay of the user's data: its marker and legend on the chart,
+/// and the KS comparison the library computes, which tells data of
+/// another density from the model and the model's own headways not.
+#[test]
+fn the_data_overlay_has_its_marker_legend_and_ks() {
+    let dir = tempfile::tempdir().unwrap();
+    let overlay = data();
+    let total: f64 = overlay.probabilities.iter().sum();
+    assert!((total - 1.0).abs() < 1e-12, "{total}");
+    let mut app = explorer(overlay, dir.path());
+    app.advance(3000);
+    let text = crate::util::screen(&app, 120, 40);
+    insta::assert_snapshot!("data_overlay_120x40", text);
+    assert!(text.contains("○ data"), "{text}");
+    assert!(text.contains('○'));
+    // KS is that of the library on the same histograms: the data (c = 0.5)
+    // differ from the model (c = 0.25) beyond doubt.
+    let ks = app.sim.stats.ks.expect("a KS comparison");
+    let expect = ns_tui::data::ks_model_data(
+        app.sim.ring.histogram(),
+        &app.sim.data.as_ref().unwrap().sample,
+    )
+    .unwrap();
+    assert_eq!(ks, expect);
+    assert!(ks.p_value < 1e-6, "{ks:?}");
+    assert!(text.contains(&format!("D {:.3}", ks.distance)), "{text}");
+    // The same model's own headways as data: not told apart.
+    let own: Vec<f64> = (0..=TMAX as usize)
+        .flat_map(|t| std::iter::repeat_n(t as f64, app.sim.ring.histogram().count(t) as usize))
+        .collect();
+    let mut same = explorer(
+        DataOverlay::new(Sample::from_values(own, DataUnit::Steps, 1.0)),
+        dir.path(),
+    );
+    same.advance(3000);
+    assert_eq!(same.sim.stats.ks.unwrap().distance, 0.0);
+}
+
 #[test]
 fn e_exports_the_data_column_and_the_ks_the_screen_shows() {
     let dir = tempfile::tempdir().unwrap();
@@ -120,9 +186,9 @@ fn e_exports_the_data_column_and_the_ks_the_screen_shows() {
         if si {
             args.extend(["--units", "si"]);
         }
-        let reference_csv = stdout(&ns(&args));
+        let reference_csv = ns(&args).stdout();
         args.extend(["--format", "json"]);
-        let reference: serde_json::Value = serde_json::from_str(&stdout(&ns(&args))).unwrap();
+        let reference = ns(&args).json();
         assert_eq!(keys(&v["data"]), keys(&reference["data"]));
         assert_eq!(keys(&v["data"]["ks"]), keys(&reference["data"]["ks"]));
         assert_eq!(reference["data"]["ks"]["method"], "exact_permutation");

@@ -1,17 +1,17 @@
-//! The explorer's papercuts, each through the whole app with injected keys
-//! (the scripted event loop on a test backend): feedback for every key,
-//! messages that expire, the footer at 80×24, the prompt's wording, line
-//! editing and history, the ASEP's units, the space of 200×60 and an export
-//! of exactly what is shown.
+//! What the explorer tells its user, through the whole app with injected
+//! keys (the scripted event loop on a test backend): feedback in the footer
+//! for every key, messages that expire, the footer at 80×24 and at the
+//! smallest size, the prompt's hints and wording, and its line editing and
+//! history.
 
+use crate::util::{screen, scripted, terminal_text};
 use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
 use ns_tui::measure::DetectorMode;
 use ns_tui::params::{Init, Model, SimParams};
+use ns_tui::tui::Options;
 use ns_tui::tui::app::{App, STATUS_LIFE};
+use ns_tui::tui::handle_event;
 use ns_tui::tui::keymap::{Action, KEYMAP};
-use ns_tui::tui::{Options, ScriptDriver, handle_event, run_loop};
-use ratatui::Terminal;
-use ratatui::backend::TestBackend;
 use std::time::Duration;
 
 fn app(model: Model, dir: &std::path::Path) -> App {
@@ -47,27 +47,8 @@ fn typed(text: &str) -> Vec<Event> {
         .collect()
 }
 
-fn text_of(t: &Terminal<TestBackend>) -> String {
-    crate::util::buffer_text(t.backend().buffer())
-}
-
-fn screen(app: &App, w: u16, h: u16) -> String {
-    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
-    t.draw(|f| f.render_widget(app, f.area())).unwrap();
-    text_of(&t)
-}
-
 fn footer(app: &App, w: u16, h: u16) -> String {
     screen(app, w, h).lines().last().unwrap().to_string()
-}
-
-/// Runs the event loop on `events` (at their times) until `end`; returns
-/// the terminal as last drawn.
-fn run(app: &mut App, events: Vec<(Duration, Event)>, end: Duration) -> Terminal<TestBackend> {
-    let mut term = Terminal::new(TestBackend::new(120, 40)).unwrap();
-    let mut driver = ScriptDriver::new(events, end);
-    run_loop(&mut term, app, &mut driver, 30).unwrap();
-    term
 }
 
 /// Events `gap` apart from `start`.
@@ -114,20 +95,20 @@ fn a_warm_up_message_ends_with_the_warm_up_and_every_message_expires() {
     // ']' at 1 s: 300 warm-up steps at 100 steps/s end near 4 s.
     let events = vec![(ms(1000), key(KeyCode::Char(']')))];
     let mut a = app(Model::Ns, dir.path());
-    let t = run(&mut a, events.clone(), ms(1500));
-    let foot = text_of(&t).lines().last().unwrap().to_string();
+    let t = scripted(&mut a, events.clone(), ms(1500));
+    let foot = terminal_text(&t).lines().last().unwrap().to_string();
     assert!(foot.contains("p changed: warming up again"), "{foot}");
     let mut a = app(Model::Ns, dir.path());
-    let t = run(&mut a, events.clone(), ms(4600));
+    let t = scripted(&mut a, events.clone(), ms(4600));
     assert!(!a.sim.warming_up());
-    let foot = text_of(&t).lines().last().unwrap().to_string();
+    let foot = terminal_text(&t).lines().last().unwrap().to_string();
     assert!(
         foot.contains("p changed") && !foot.contains("warming up"),
         "measuring, the message no longer says warming up: {foot}"
     );
     let mut a = app(Model::Ns, dir.path());
-    let t = run(&mut a, events, ms(1000) + STATUS_LIFE + ms(100));
-    let foot = text_of(&t).lines().last().unwrap().to_string();
+    let t = scripted(&mut a, events, ms(1000) + STATUS_LIFE + ms(100));
+    let foot = terminal_text(&t).lines().last().unwrap().to_string();
     assert!(foot.contains("q quit"), "expired: {foot}");
     // Paused, nothing steps, yet the message still goes at its time.
     let events = vec![
@@ -135,11 +116,11 @@ fn a_warm_up_message_ends_with_the_warm_up_and_every_message_expires() {
         (ms(800), key(KeyCode::Char('l'))),
     ];
     let mut a = app(Model::Ns, dir.path());
-    let t = run(&mut a, events.clone(), ms(800) + STATUS_LIFE - ms(100));
-    assert!(text_of(&t).contains("P(t) axis: logarithmic"));
+    let t = scripted(&mut a, events.clone(), ms(800) + STATUS_LIFE - ms(100));
+    assert!(terminal_text(&t).contains("P(t) axis: logarithmic"));
     let mut a = app(Model::Ns, dir.path());
-    let t = run(&mut a, events, ms(800) + STATUS_LIFE + ms(100));
-    let foot = text_of(&t).lines().last().unwrap().to_string();
+    let t = scripted(&mut a, events, ms(800) + STATUS_LIFE + ms(100));
+    let foot = terminal_text(&t).lines().last().unwrap().to_string();
     assert!(a.clock.paused && foot.contains("space resume"), "{foot}");
 }
 
@@ -204,7 +185,7 @@ fn the_prompt_quits_hints_the_current_value_and_says_when_the_detector_moves() {
             Duration::from_millis(200),
             Duration::from_millis(50),
         );
-        run(&mut a, events, Duration::from_secs(5));
+        scripted(&mut a, events, Duration::from_secs(5));
         assert!(a.quit, "{line}");
     }
 }
@@ -250,7 +231,7 @@ fn the_prompt_edits_like_a_shell_and_remembers_this_session() {
     let end = events.last().unwrap().0 + ms(100);
     let mut a = app(Model::Ns, dir.path());
     a.run_command("c 0.1");
-    run(&mut a, events, end);
+    scripted(&mut a, events, end);
     assert_eq!(a.sim.params.density(), 0.25, "{:?}", a.view.history);
     assert_eq!(a.sim.params.p(), 0.2);
     assert_eq!(a.view.history, ["density 0.25", "p 0.2"]);
@@ -266,124 +247,10 @@ fn the_prompt_edits_like_a_shell_and_remembers_this_session() {
     let end = events.last().unwrap().0 + ms(100);
     let mut b = app(Model::Ns, dir.path());
     b.run_command("c 0.1");
-    run(&mut b, events, end);
+    scripted(&mut b, events, end);
     assert!(b.view.prompt().is_none());
     assert_eq!(
         b.last_status(),
         Some("not changed: density is already that value")
     );
-}
-
-#[test]
-fn the_asep_speed_reads_units_per_second() {
-    let dir = tempfile::tempdir().unwrap();
-    let mut a = app(Model::Asep, dir.path());
-    let t = run(&mut a, vec![], Duration::from_secs(3));
-    let text = text_of(&t);
-    assert!(text.contains("units/s"), "{text}");
-    assert!(!text.contains("steps/s"), "{text}");
-    a.apply(Action::Faster);
-    assert!(a.last_status().unwrap().contains("200 units/s"));
-}
-
-#[test]
-fn a_200x60_screen_uses_its_rows_and_the_whole_ring_its_columns() {
-    let dir = tempfile::tempdir().unwrap();
-    let mut a = app(Model::Ns, dir.path());
-    a.advance(4000);
-    let text = screen(&a, 200, 60);
-    // The statistics panel: rows with a key on the right of the chart.
-    let used = text
-        .lines()
-        .filter(|l| l.contains("││") && !l.trim_end_matches(['│', ' ']).ends_with('│'))
-        .filter(|l| {
-            let side = l.rsplit("││").next().unwrap();
-            !side.trim_end_matches('│').trim().is_empty()
-        })
-        .count();
-    assert!(used >= 20, "{used} rows used\n{text}");
-    a.apply(Action::Compress);
-    let text = screen(&a, 200, 60);
-    // Every one of the 198 columns of a diagram row shows part of the ring.
-    let row: Vec<char> = text.lines().nth(3).unwrap().chars().collect();
-    assert_eq!(row.len(), 200);
-    assert!(
-        row[1..199].iter().all(|c| ".:-=+*#%@·".contains(*c)),
-        "{}",
-        row.iter().collect::<String>()
-    );
-    assert!(text.contains("5–6 sites/column"), "{text}");
-}
-
-#[test]
-fn export_writes_exactly_what_is_shown() {
-    let dir = tempfile::tempdir().unwrap();
-    let mut a = app(Model::Ns, dir.path());
-    a.advance(5000);
-    let text = screen(&a, 200, 60);
-    let (csv, json, _) = a.export_documents();
-    let json: serde_json::Value = serde_json::from_str(&json).unwrap();
-    let s = &json["summary"];
-    let (flow, se) = (
-        a.sim.stats.summary.as_ref().unwrap().flow.unwrap(),
-        a.sim.stats.flow_stderr.unwrap(),
-    );
-    assert_eq!(s["flow"].as_f64(), Some(flow));
-    assert_eq!(s["flow_stderr"].as_f64(), Some(se));
-    // The screen shows the same flow and error.
-    let shown = text.lines().find(|l| l.contains("flow J")).unwrap();
-    let value = shown
-        .split("flow J")
-        .nth(1)
-        .unwrap()
-        .split_whitespace()
-        .next()
-        .unwrap();
-    let (v, e) = value.split_once('±').unwrap();
-    let (v, e): (f64, f64) = (v.parse().unwrap(), e.parse().unwrap());
-    assert!(
-        (v - flow).abs() < 1e-4 && (e - se).abs() < 0.6 * e.max(1e-4),
-        "{shown}"
-    );
-    // The finite-size effect on the flow and the z, as on screen.
-    let (ring_j, inf_j) = (
-        json["exact_flow"].as_f64().unwrap(),
-        json["exact_flow_infinite_ring"].as_f64().unwrap(),
-    );
-    let ring = text.lines().find(|l| l.contains("ring J")).unwrap();
-    assert_eq!(
-        ring.contains("within SE"),
-        (ring_j - inf_j).abs() <= se,
-        "{ring}"
-    );
-    assert!(s["ring_vs_eq18"].as_f64().is_some());
-    let z = s["max_abs_z"].as_f64().expect("max_abs_z");
-    let zrow = text.lines().find(|l| l.contains("max |z|")).unwrap();
-    assert!(zrow.contains(&format!("{z:.1}")), "{z} vs {zrow}");
-    assert!(json["stderr_source"].as_str().unwrap().contains("blocks"));
-    // Every row's stderr is the block error drawn as the whiskers.
-    let errs = a.sim.stats.stderr.as_ref().unwrap();
-    let mut rows = csv.lines();
-    assert_eq!(
-        rows.next(),
-        Some("t,count,simulated,stderr,eq12,eq18,ring,asep")
-    );
-    for (t, line) in rows.enumerate() {
-        let se: f64 = line.split(',').nth(3).unwrap().parse().unwrap();
-        assert_eq!(se, errs[t], "t = {t}");
-    }
-    // The ASEP's bins get theirs too (bin (t−1, t] at index t).
-    let mut b = app(Model::Asep, dir.path());
-    b.advance(3000);
-    let (csv, json, _) = b.export_documents();
-    let json: serde_json::Value = serde_json::from_str(&json).unwrap();
-    assert_eq!(
-        json["summary"]["flow_stderr"].as_f64(),
-        b.sim.stats.flow_stderr
-    );
-    let errs = b.sim.stats.stderr.as_ref().unwrap();
-    let line = csv.lines().nth(5).unwrap();
-    assert!(line.starts_with("5.0,"), "{line}");
-    let se: f64 = line.split(',').nth(3).unwrap().parse().unwrap();
-    assert_eq!(se, errs[5]);
 }
