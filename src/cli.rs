@@ -198,7 +198,7 @@ pub struct GapsArgs {
     pub out: OutputArgs,
 }
 
-/// How numbers are shown (issue 17.1): `lattice` or `si`.
+/// How numbers are shown: `lattice` or `si`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum UnitSystem {
     /// Sites and time steps.
@@ -221,7 +221,7 @@ pub struct UnitsArgs {
     pub dt: Option<f64>,
 }
 
-/// A file of measured headways (issue 17.3), defined once.
+/// A file of measured headways, defined once.
 #[derive(Debug, Clone, Args)]
 pub struct DataArgs {
     /// File of measured headways: one number per line (blank and # lines skipped), or a CSV with a header and --data-column.

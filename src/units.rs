@@ -1,4 +1,4 @@
-//! The units view (issue 17.1): the model lives in sites and steps; a front
+//! The units view: the model lives in sites and steps; a front
 //! end shows its numbers either so ([`Units::Lattice`]) or in SI-style road
 //! units ([`Units::Si`]) under the usual NS reading of one site as one car
 //! length plus spacing (7.5 m, Nagel & Schreckenberg 1992) and one step as

@@ -1,4 +1,4 @@
-//! Calibration (issue 17.5): the `(p, c)` whose headway law best explains a
+//! Calibration: the `(p, c)` whose headway law best explains a
 //! sample of measured headways.
 //!
 //! **Criterion: maximum likelihood on the binned law.** The data are put on

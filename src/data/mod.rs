@@ -1,4 +1,4 @@
-//! The user's own headway data (issue 17.3–17.5): reading a file of
+//! The user's own headway data: reading a file of
 //! measured headways, comparing it with the model (Kolmogorov–Smirnov),
 //! the literature's fits (shifted lognormal and gamma), and calibrating the
 //! NS parameters (p, c) to it ([`calibrate`]).

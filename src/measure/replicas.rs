@@ -670,8 +670,8 @@ mod tests {
     /// The false-alarm probability is the Gaussian tail beyond ±4 (a direct
     /// integral of the density), which Student's t approaches as the
     /// replicas grow; at R = 2 a |z| of 4 is common (16% of stationary runs)
-    /// and the shard's z = 15.9 of the issue is not an alarm, while many
-    /// replicas still flag z = 4.5.
+    /// and even the z = 15.9 of a 2-replica shard whose whole run gives 2.8
+    /// is not an alarm, while many replicas still flag z = 4.5.
     #[test]
     fn stationarity_threshold_is_the_gaussian_tail_at_four() {
         let phi = |x: f64| (-x * x / 2.0).exp() / (2.0 * std::f64::consts::PI).sqrt();

@@ -1,4 +1,4 @@
-//! `headway --data` (issue 17.3): the user's headways beside the model's in
+//! `headway --data`: the user's headways beside the model's in
 //! the headway report, as one optional column (`data`) and one optional
 //! block beside the summary (`data`). Without data neither appears, so the
 //! report is byte-identical to one without this feature. Binned reports

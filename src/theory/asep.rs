@@ -20,9 +20,9 @@
 //! is `H = max(X, Y) + E`. With `τ' = qτ`, `E_a = e^{aτ'} − 1` and `d = 1−c`:
 //!
 //! - density `f(τ) = q e^{−τ'} [c/d·E_d + d/c·E_c − τ']`, which is the
-//!   issue's `q[c/(1−c)(e^{−cτ'} − e^{−τ'}) + (1−c)/c(e^{−(1−c)τ'} − e^{−τ'})
-//!   − τ'e^{−τ'}]` written with `expm1` (no cancellation at small `τ'` or
-//!   near `c → 0, 1`);
+//!   printed form `q[c/(1−c)(e^{−cτ'} − e^{−τ'}) + (1−c)/c(e^{−(1−c)τ'} −
+//!   e^{−τ'}) − τ'e^{−τ'}]` written with `expm1` (no cancellation at small
+//!   `τ'` or near `c → 0, 1`);
 //! - survival `S(τ) = P(H > τ) = e^{−τ'} [1 − τ' + E_c/c + E_d/d]`, whose
 //!   derivative is `−f` and `S(0) = 1` (normalisation);
 //! - mean `1/(qc) + 1/(qd) = 1/J` with the flow `J = qc(1−c)`.

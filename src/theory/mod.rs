@@ -266,7 +266,8 @@ mod tests {
     }
 
     /// `no_theory` answers exactly when `curves_for` is empty, and p = 1 at
-    /// Vmax 1 is "nothing moves", not "Vmax > 1" (issue 16's legend bug).
+    /// Vmax 1 is "nothing moves", not "Vmax > 1" (which the legend once
+    /// said).
     #[test]
     fn every_missing_theory_has_its_reason() {
         for model in [Model::Ns, Model::Vdr { p0: 0.5 }, Model::Asep] {

@@ -639,9 +639,9 @@ mod tests {
         }
     }
 
-    /// Issue 17 (trial L2): SI labels with decimals (`14.4`, `16.8` at
-    /// dt 1.2) never touch: the axis as drawn (each label at its tick's
-    /// column) has a blank between any two, at the explorer's widths.
+    /// SI labels with decimals (`14.4`, `16.8` at dt 1.2) never touch: the
+    /// axis as drawn (each label at its tick's column) has a blank between
+    /// any two, at the explorer's widths.
     #[test]
     fn si_tick_labels_never_touch() {
         for dt in [1.2, 0.7, 1.0, 0.25] {
@@ -696,7 +696,7 @@ mod tests {
 
     /// The legend asks the theory: the ring's exact law by default at
     /// Vmax 1, the reason otherwise, and p = 1 at Vmax 1 is "nothing
-    /// moves", not "Vmax > 1" (issue 16).
+    /// moves", not "Vmax > 1".
     #[test]
     fn the_legend_names_the_curve_or_the_theorys_reason() {
         assert!(legend_at(1, 0.5).contains("• exact L 100 "));

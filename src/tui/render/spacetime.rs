@@ -328,8 +328,8 @@ mod tests {
             " = 0…9, a…k = 10…20 sites/step, "
         );
         assert!(speed_meaning(100, lattice).contains("+ = 36…100"));
-        // Issue 17 (trial L3): in SI the legend's speeds are in km/h, with
-        // a decimal where the speed is not whole.
+        // In SI the legend's speeds are in km/h, with a decimal where the
+        // speed is not whole.
         let si = Units::si(7.5, 1.2).unwrap();
         assert_eq!(speed_meaning(1, si), " = 0…22.5 km/h, ");
         assert_eq!(speed_meaning(5, si), " = 0…112.5 km/h, ");
