@@ -228,12 +228,6 @@ impl Simulated {
         let total = self.updates_per_point / (self.replicas * n);
         total.saturating_sub(self.warmup).max(MIN_MEASURED_STEPS)
     }
-
-    /// Vehicle updates of one point at density `c`.
-    pub fn updates_at(&self, c: f64) -> u64 {
-        let n = self.params(0.5, c).vehicles() as u64;
-        self.replicas * n * (self.warmup + self.steps_at(c))
-    }
 }
 
 impl Law for Simulated {

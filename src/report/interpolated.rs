@@ -4,8 +4,7 @@
 
 use super::ReportParams;
 use super::continuous::{BinnedLaw, Bins};
-use crate::measure::{ContinuousSummary, Crossing, InterpolatedDetector, Pool, ReplicaStats};
-use crate::params::SimParams;
+use crate::measure::{ContinuousSummary, Pool, ReplicaStats};
 use serde::ser::{SerializeStruct, Serializer};
 use serde::{Deserialize, Serialize};
 
@@ -93,24 +92,6 @@ pub struct InterpolatedReport {
 }
 
 impl InterpolatedReport {
-    /// The report of a detector that has been running: one replica, no
-    /// errors.
-    pub fn from_parts(
-        params: &SimParams,
-        detector: &InterpolatedDetector,
-        tmax: u32,
-    ) -> InterpolatedReport {
-        let warmup = detector.time() - detector.steps();
-        let mut rp = ReportParams::new(params, warmup, detector.steps(), detector.mode(), tmax, 1);
-        rp.bin = Some(detector.width());
-        rp.crossing = Some(Crossing::Interpolated);
-        let pool = Pool::new(
-            vec![ReplicaStats::of_interpolated(0, detector, None)],
-            params.length(),
-        );
-        InterpolatedReport::build(rp, &pool)
-    }
-
     /// The one builder, from the parameters (`bin` set) and the replicas'
     /// statistics (every one with its net gaps).
     pub fn build(params: ReportParams, pool: &Pool) -> InterpolatedReport {
