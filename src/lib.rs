@@ -5,9 +5,6 @@
 //! (`tui`) and headless commands (`commands`) are two front ends over it.
 //! `model`, `measure` and `theory` have no UI dependency.
 
-// `!(x > 0.0)` is deliberate throughout: unlike `x <= 0.0` it is true for NaN.
-#![allow(clippy::neg_cmp_op_on_partial_ord)]
-
 pub mod data;
 pub mod io;
 pub mod measure;

@@ -3,9 +3,6 @@
 //! `input.rs`), 1 for anything else, 0 when the reader of stdout went away
 //! (a closed pipe ends the program quietly, as in ripgrep).
 
-// `!(x > 0.0)` is deliberate: unlike `x <= 0.0` it is true for NaN.
-#![allow(clippy::neg_cmp_op_on_partial_ord)]
-
 mod cli;
 mod commands;
 mod input;

@@ -213,7 +213,10 @@ impl LaneRng {
     }
 
     /// The lanes of replica `k` (see [`replica_state`]).
-    #[allow(clippy::needless_range_loop)] // lanes index several arrays at once
+    #[expect(
+        clippy::needless_range_loop,
+        reason = "lanes index several arrays at once"
+    )]
     pub fn for_replica(seed: u64, k: u64) -> LaneRng {
         let mut state = replica_state(seed, k);
         let mut s = [[0u64; LANES]; 4];
@@ -245,7 +248,10 @@ impl LaneRng {
     /// portable loop on its own.)
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    #[allow(clippy::needless_range_loop)] // lanes index several arrays at once
+    #[expect(
+        clippy::needless_range_loop,
+        reason = "lanes index several arrays at once"
+    )]
     fn fill_avx2(&mut self, out: &mut [u32]) {
         use std::arch::x86_64::*;
         #[inline]
@@ -297,7 +303,6 @@ impl LaneRng {
     }
 
     #[inline(always)]
-    #[allow(clippy::needless_range_loop)] // lanes index several arrays at once
     fn fill_body(&mut self, out: &mut [u32]) {
         let [mut s0, mut s1, mut s2, mut s3] = self.s;
         for block in out.chunks_exact_mut(2 * LANES) {

@@ -31,7 +31,7 @@ impl Reference {
         let mut rng = seeded(p.seed());
         let mut cells = vec![None; l];
         let mut placed = 0;
-        #[allow(clippy::needless_range_loop)] // the site index is the point
+        #[expect(clippy::needless_range_loop, reason = "the site index is the point")]
         for site in 0..l {
             let take = match p.init() {
                 Init::Jam => site < n,
@@ -177,7 +177,7 @@ fn check_same_trajectory(vmax: u64, p: f64, c: f64, l: u64, seed: u64, init: Ini
     check_same_trajectory_of(Model::Ns, vmax, p, c, l, seed, init, steps);
 }
 
-#[allow(clippy::too_many_arguments)] // a test's parameter list
+#[expect(clippy::too_many_arguments, reason = "a test's parameter list")]
 fn check_same_trajectory_of(
     model: Model,
     vmax: u64,

@@ -367,7 +367,10 @@ struct Quadratic {
 }
 
 // Gaussian elimination reads best with indices.
-#[allow(clippy::needless_range_loop)]
+#[expect(
+    clippy::needless_range_loop,
+    reason = "elimination indexes rows and columns together"
+)]
 fn solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
     let n = b.len();
     for i in 0..n {
@@ -837,7 +840,10 @@ type Kept = (Vec<(f64, f64)>, Vec<Table>, (f64, f64), (f64, f64));
 
 /// The estimate from the final grid and its errors: block bootstrap of the
 /// data, jackknife over the simulated replicas, curvature (iid).
-#[allow(clippy::too_many_arguments)]
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the three error estimates share the grid, the data and the simulation"
+)]
 fn errors(
     kept: &Kept,
     counts: &[u64],

@@ -759,6 +759,7 @@ pub fn write_set(files: &[(PathBuf, Vec<u8>)]) -> Result<(), OutputError> {
             let p = out.path().to_owned();
             dirs.extend(out.place().map_err(|e| fail(e, &written))?);
             written.push(p);
+            #[cfg(feature = "test-hooks")]
             test_pause_after_commit();
         }
     }
@@ -775,7 +776,9 @@ pub fn write_set(files: &[(PathBuf, Vec<u8>)]) -> Result<(), OutputError> {
 
 /// A test hook: `NS_TUI_TEST_COMMIT_PAUSE_MS=N` pauses N ms after each
 /// commit of a set, so a test can send a signal in the middle of the
-/// commit phase (`tests/outputs.rs`). Unset, it does nothing.
+/// commit phase (`tests/outputs.rs`). Unset, it does nothing. Built only
+/// with the `test-hooks` feature, which only the test build turns on.
+#[cfg(feature = "test-hooks")]
 fn test_pause_after_commit() {
     if let Some(ms) = std::env::var("NS_TUI_TEST_COMMIT_PAUSE_MS")
         .ok()

@@ -19,7 +19,6 @@ pub const UNIT_BINS: usize = 1000;
 
 /// A ring and its detector.
 #[derive(Debug, Clone)]
-#[allow(clippy::large_enum_variant)] // one per run; boxing buys nothing
 pub enum Simulation {
     /// NS or VDR, crossings at the end of the step: whole-step headways.
     Road { road: Road, detector: Detector },

@@ -31,9 +31,6 @@ use serde::Serialize;
 /// schema of each is its own type's).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
-// One report is built per command and moved once: boxing the large variant
-// would buy nothing.
-#[allow(clippy::large_enum_variant)]
 pub enum Report {
     /// Headways in whole steps (NS, VDR).
     Steps(HeadwayReport),

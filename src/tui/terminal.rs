@@ -42,7 +42,10 @@ pub fn capped(size: Size) -> Size {
 }
 
 /// Held while a frame is written to the terminal.
-pub struct ScreenLock(#[allow(dead_code)] MutexGuard<'static, ()>);
+pub struct ScreenLock(
+    #[expect(dead_code, reason = "held, never read: dropping it frees the screen")]
+    MutexGuard<'static, ()>,
+);
 
 /// Takes the screen for one frame.
 pub fn lock_screen() -> ScreenLock {
