@@ -1,9 +1,17 @@
 //! ns-tui: the Nagel–Schreckenberg traffic model and its time-headway
 //! distribution (Ghosh, Majumdar & Chowdhury, cond-mat/9707334).
 //!
-//! The library holds the physics and the measurements; the binary's explorer
-//! (`tui`) and headless commands (`commands`) are two front ends over it.
-//! `model`, `measure` and `theory` have no UI dependency.
+//! The library holds all but the command line: validated parameters
+//! ([`params`]) and random streams ([`rng`]), statistics that know nothing
+//! of traffic ([`stats`]), file and process plumbing ([`io`]), the engines
+//! ([`model`]), the measurements on them ([`measure`]), the analytic laws
+//! ([`theory`]), the user's data ([`data`]), the units view ([`units`]),
+//! the outputs ([`report`]) and the explorer ([`tui`]). The binary's
+//! headless commands and the explorer are two front ends over it. Only
+//! `tui` draws (ratatui, crossterm); the other rooms know no front end, and
+//! clap appears in them only to parse values (`ValueEnum` derives, the
+//! `Limit` parser), so that an option's names and range are written once.
+//! `docs/architecture.md` maps the rooms and the way the imports go.
 
 pub mod data;
 pub mod io;

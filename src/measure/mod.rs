@@ -1,6 +1,10 @@
 //! Measurements on a running road: detectors that turn bond crossings into
-//! time headways, the headway histogram, and its summary statistics and fit;
-//! for the continuous-time ASEP, a detector of real-valued, binned headways.
+//! time headways (whole steps, sub-step interpolated, and real-valued and
+//! binned for the continuous-time ASEP), the headway histogram with its
+//! summary and fit, independent replicas pooled into estimates with errors
+//! (and block errors on one ring), the gap distribution, and the
+//! stationarity and truncation checks. [`Simulation`] pairs an engine with
+//! the detector that fits it.
 
 mod blocks;
 mod bonds;

@@ -1,6 +1,8 @@
 //! The interactive explorer: a front end over the library's model, detector
 //! and theory. State and actions in [`app`], key table in [`keymap`], the
-//! backend-generic loop in [`event_loop`], pure draw functions in `render`.
+//! backend-generic loop in [`event_loop`], pure draw functions in `render`;
+//! the real terminal ([`terminal`], [`backend`]), headless recordings
+//! ([`record`]), screenshots ([`screenshot`]) and colours ([`theme`]).
 
 pub mod app;
 pub mod backend;
