@@ -9,6 +9,7 @@ use ns_tui::params::{Init, SimParams};
 use ns_tui::theory::asep::{asep_ring_bins, bin_probabilities};
 use ns_tui::theory::headway::eq18;
 use ns_tui::theory::{PairProbs, exact_ring_flow_for, ns_gap_law, ns_ring_gap_law, ns_ring_law};
+use std::collections::HashMap;
 
 /// Every configuration of `n` vehicles on `l` sites (bit i = site i).
 fn configurations(l: u32, n: u32) -> Vec<u32> {
@@ -187,6 +188,66 @@ fn ring_law_equals_the_brute_force_chain_on_every_small_ring() {
         }
     }
     eprintln!("largest |exact − chain| over L ≤ 16: {worst:e}");
+}
+
+/// The time reversal behind the measure seen from a crossing (docs/physics.md,
+/// "Why eq. 18 is exact"): with R the mirror image x → −x,
+/// π(η)T(η→η′) = π(Rη′)T(Rη′→Rη) for every pair of configurations (both
+/// sides q^a p^(−a), a the number of cars that moved; a transition exists
+/// exactly when its mirrored reverse does), and so, for every configuration
+/// with site 0 empty and site 1 occupied, the probability that the step into
+/// it crossed bond 0 → 1 is q. Checked on every filling of every ring up to
+/// 10 sites, to 1e-14.
+#[test]
+fn time_reversal_makes_the_last_step_a_crossing_with_probability_q() {
+    for l in 2..=10u32 {
+        for n in 1..l {
+            let (cs, chain) = (configurations(l, n), Chain::new(l, n));
+            let index = |c: u32| cs.binary_search(&c).unwrap();
+            let mirror = |c: u32| {
+                (0..l)
+                    .filter(|&i| c >> i & 1 == 1)
+                    .fold(0, |m, i| m | 1 << ((l - i) % l))
+            };
+            for &p in &[0.2f64, 0.7] {
+                let q = 1.0 - p;
+                let pi: Vec<f64> = chain.movers.iter().map(|&m| p.powi(-m)).collect();
+                let z: f64 = pi.iter().sum();
+                let mut t: HashMap<(usize, usize), f64> = HashMap::new();
+                for (i, ms) in chain.moves.iter().enumerate() {
+                    for mv in ms {
+                        *t.entry((i, mv.to)).or_default() += q.powi(mv.moved) * p.powi(mv.stayed);
+                    }
+                }
+                for (&(i, j), &w) in &t {
+                    let (ri, rj) = (index(mirror(cs[i])), index(mirror(cs[j])));
+                    let back = t.get(&(rj, ri)).copied().unwrap_or(0.0);
+                    let (lhs, rhs) = (pi[i] / z * w, pi[rj] / z * back);
+                    assert!(
+                        (lhs - rhs).abs() <= 1e-14 * lhs.max(rhs),
+                        "L={l} N={n} p={p}: {lhs} vs {rhs}"
+                    );
+                }
+                let mut crossed = vec![0.0; cs.len()];
+                for (i, ms) in chain.moves.iter().enumerate() {
+                    for mv in ms.iter().filter(|mv| mv.crossing) {
+                        crossed[mv.to] += pi[i] * q.powi(mv.moved) * p.powi(mv.stayed);
+                    }
+                }
+                for (j, _) in cs
+                    .iter()
+                    .enumerate()
+                    .filter(|&(j, _)| chain.just_crossed[j])
+                {
+                    let last = crossed[j] / pi[j];
+                    assert!(
+                        (last - q).abs() < 1e-14,
+                        "L={l} N={n} p={p}: {last} vs q = {q}"
+                    );
+                }
+            }
+        }
+    }
 }
 
 /// Normalised, with mean 1/J_L (the ring's exact flow, q·E[m]/L), across

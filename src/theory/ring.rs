@@ -14,21 +14,32 @@
 //!   empties front first, one step after the vehicle ahead at the earliest);
 //! - `G ~ Geom(q)`: the FV's own hop across the bond.
 //!
-//! `A` uses the FV's braking draws, `T₁` those of the queue, so given
-//! `(D′, k)` the three are independent, except in one configuration: all N
-//! vehicles in one block with the FV at its front (`k = N − 1`). There the
-//! FV *is* the queue's front, its first hop starts both runs, and
-//! `τ = X₁ + max(NB(M − 1), NB(N − 1)) + G` with `M = L − N` and `NB(n)` a
-//! sum of n waits.
+//! `A` uses the FV's braking draws and `T₁` those of the queue; `G` uses the
+//! FV's draws too, like `A`, but only those after the stopping time
+//! `max(A, T₁)` (the FV cannot hop across the bond before it is on site 0
+//! with site 1 empty), and the draws after a stopping time are independent
+//! of everything before it. So given `(D′, k)` the three are independent,
+//! except in one configuration: all N vehicles in one block with the FV at
+//! its front (`k = N − 1`). There the FV *is* the queue's front, its first
+//! hop starts both runs, and `τ = X₁ + max(NB(M − 1), NB(N − 1)) + G` with
+//! `M = L − N` and `NB(n)` a sum of n waits.
 //!
 //! **The measure seen from a crossing.** The stationary state is
 //! `π ∝ p^(−m)` over configurations, `m` the number of vehicles with an
 //! empty site ahead (gap weights `w(0) = 1`, `w(g ≥ 1) = 1/p`; see
 //! [`crate::model::stationary_sites`]). Just after a crossing of bond 0 the
 //! configuration has the law of `π` conditioned on site 0 empty and site 1
-//! occupied (the test suite checks this against the exact chain, as it
-//! checks the whole law). In gaps read from the LV, that is the gap vector
-//! `(g₀ … g_{N−1})` with `g_{N−1} = D′ ≥ 1`, weighted by `p^(−m)`.
+//! occupied. The proof is a time reversal (docs/physics.md, "Why eq. 18 is
+//! exact"): with `R` the mirror image `x → −x`, `π(η)T(η→η′) =
+//! π(Rη′)T(Rη′→Rη)`, both sides `q^a p^(−a)` for `a` cars moved, so the
+//! chain run backwards is the mirrored one, in which the car on site 1 of
+//! such a configuration goes back across bond 0 with probability `q`
+//! whatever the rest: a crossing ended the last step with probability `q`
+//! in each of them. The test suite checks the identity on small rings to
+//! 10⁻¹⁴, and the whole law against the exact chain.
+//!
+//! In gaps read from the LV, that is the gap vector `(g₀ … g_{N−1})` with
+//! `g_{N−1} = D′ ≥ 1`, weighted by `p^(−m)`.
 //! Conditioned on `m`, the `m − 1` other positive gaps sit on a uniform
 //! subset of the other `N − 1` vehicles and the gap sizes form a uniform
 //! composition of `M` into `m` positive parts, independently. So given `m`,
