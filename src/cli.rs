@@ -38,7 +38,7 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Tabulate the paper's headway distributions for NS, Vmax = 1 (eqs. 12, 13, 18; its ASEP formula).
+    /// Tabulate the paper's headway distributions for NS, Vmax = 1 (eqs. 12, 13, 18; its ASEP formula), or the exact law of a tiny ring at any Vmax and for VDR.
     Theory(TheoryArgs),
     /// Simulate and measure the time-headway distribution, with theory beside it.
     Headway(HeadwayArgs),
@@ -126,21 +126,30 @@ impl OutputArgs {
 
 #[derive(Debug, Clone, Args)]
 pub struct TheoryArgs {
-    /// Maximum speed: the closed forms are those of Vmax = 1 only (for larger Vmax, measure with `headway`).
+    /// Maximum speed. The paper's closed forms are those of Vmax = 1; for larger Vmax (and for VDR) give --length for the exact law of a tiny ring.
     #[arg(long, default_value_t = 1, value_name = "V", number = params::VMAX)]
     pub vmax: u64,
-    /// Random-braking probability p, in [0, 1).
+    /// Random-braking probability p, in [0, 1) (in (0, 1) for the exact chain of Vmax ≥ 2 or VDR).
     #[arg(long, default_value_t = 0.5, number = real)]
     pub p: f64,
     /// Density c, in (0, 1).
     #[arg(long, default_value_t = 0.25, number = real)]
     pub density: f64,
+    /// The ring of --length L holds N vehicles instead of round(c·L).
+    #[arg(long, value_name = "N", conflicts_with = "density", requires = "length", number = params::VEHICLES)]
+    pub vehicles: Option<u64>,
     /// Largest headway tabulated, in time steps.
     #[arg(long, default_value_t = 100, number = params::TMAX)]
     pub tmax: u32,
-    /// Also tabulate the exact law of a ring of L sites with N = round(c·L) vehicles (column `ring`).
+    /// Also tabulate the exact law of a ring of L sites with N = round(c·L) vehicles (column `ring`). For Vmax ≥ 2 and VDR, the only column: the stationary law of the ring's Markov chain, for rings whose chain has at most 1000000 states (the largest take under 8 s and 70 MB for --tmax 100; L 12 with 4 vehicles at Vmax 5 has 17865 and takes 0.05 s); larger rings are refused with their count.
     #[arg(long, value_name = "L", number = params::LENGTH)]
     pub length: Option<u64>,
+    /// Update rule: ns, or vdr (slow-to-start, with --p0; exact law with --length only).
+    #[arg(long, value_enum, default_value_t = ModelKind::Ns)]
+    pub model: ModelKind,
+    /// VDR only: braking probability p0 in [0, 1) of a vehicle at rest at the start of the step [default: 0.5].
+    #[arg(long, value_name = "P0", number = real)]
+    pub p0: Option<f64>,
     #[command(flatten)]
     pub out: OutputArgs,
 }

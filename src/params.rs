@@ -138,6 +138,8 @@ pub const WARMUP: Limit = Limit::new("--warmup", 0, MAX_STEPS, "time steps");
 pub const TMAX: Limit<u32> = Limit::new("--tmax", 1, MAX_TMAX, "time steps");
 /// `gaps --gmax` (largest gap listed).
 pub const GMAX: Limit = Limit::new("--gmax", 1, MAX_TMAX, "empty sites");
+/// `theory --vehicles` (below `--length`, checked with it).
+pub const VEHICLES: Limit = Limit::new("--vehicles", 2, LENGTH_LIMIT - 1, "vehicles");
 /// `--replicas`.
 pub const REPLICAS: Limit = Limit::new("--replicas", 1, MAX_REPLICAS, "independent rings");
 /// `--fps`.
@@ -217,7 +219,7 @@ pub enum ParamError {
     )]
     InitStationaryVdr,
     #[error(
-        "--vmax {0}: theory is for Vmax 1 only (the paper's closed forms); measure Vmax {0} with `ns-tui headway --vmax {0}`"
+        "--vmax {0}: the paper's closed forms are for Vmax 1 only; give --length L (and --vehicles N or --density C) for the exact law of a tiny ring, or measure Vmax {0} with `ns-tui headway --vmax {0}`"
     )]
     TheoryVmax(u64),
     #[error(
@@ -788,7 +790,7 @@ mod tests {
         }
         assert_eq!(TheoryPoint::new(1, 0.5, 0.0), Err(ParamError::Density(0.0)));
         let e = TheoryPoint::new(2, 0.5, 0.25).unwrap_err().to_string();
-        assert!(e.contains("theory is for Vmax 1 only"), "{e}");
+        assert!(e.contains("closed forms are for Vmax 1 only"), "{e}");
         let t = TheoryPoint::new(1, 0.5, 0.25).unwrap();
         assert_eq!((t.p(), t.density()), (0.5, 0.25));
     }

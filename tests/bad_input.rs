@@ -24,7 +24,10 @@ const CASES: &[(&[&str], &str)] = &[
     (&["headway", "--density", "5e-324"], "--density 5e-324 "),
     (&["theory", "--density", "-0.1"], "--density"),
     // Issue 16: the closed forms are those of Vmax = 1.
-    (&["theory", "--vmax", "2"], "theory is for Vmax 1 only"),
+    (
+        &["theory", "--vmax", "2"],
+        "closed forms are for Vmax 1 only",
+    ),
     (&["theory", "--vmax", "0"], "[1, 100]"),
     (
         &["headway", "--density", "0.001", "--length", "100"],
@@ -46,6 +49,54 @@ const CASES: &[(&[&str], &str)] = &[
     (
         &["theory", "--length", "10", "--density", "0.01"],
         "--length 10",
+    ),
+    // The exact chain of tiny rings (Vmax ≥ 2, VDR).
+    (
+        &[
+            "theory",
+            "--vmax",
+            "5",
+            "--length",
+            "30",
+            "--vehicles",
+            "10",
+        ],
+        "above the limit of 1000000",
+    ),
+    (
+        &["theory", "--vmax", "3", "--length", "10", "--p", "0"],
+        "--p 0",
+    ),
+    (
+        &["theory", "--model", "vdr", "--p0", "1", "--length", "10"],
+        "--p0 1",
+    ),
+    (&["theory", "--model", "vdr"], "give --length"),
+    (&["theory", "--model", "asep"], "--model asep"),
+    (
+        &["theory", "--p0", "0.3"],
+        "--p0 applies only to --model vdr",
+    ),
+    (&["theory", "--vehicles", "3"], "--length"),
+    (
+        &[
+            "theory",
+            "--length",
+            "10",
+            "--vehicles",
+            "3",
+            "--density",
+            "0.3",
+        ],
+        "--density",
+    ),
+    (
+        &["theory", "--length", "10", "--vehicles", "10"],
+        "--vehicles",
+    ),
+    (
+        &["theory", "--length", "10", "--vehicles", "1"],
+        "--vehicles",
     ),
     (&["gaps", "--gmax", "0"], "--gmax"),
     (&["gaps", "--p", "1"], "--p must be in [0, 1)"),

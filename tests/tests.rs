@@ -6,6 +6,7 @@ mod util;
 mod bad_input;
 mod binned_data;
 mod calibration;
+mod chain;
 mod cli;
 mod cli_edges;
 mod cli_extras;

@@ -190,3 +190,47 @@ fn prompt_sets_the_model_and_p0_with_the_command_line_messages() {
             .contains("--model must be ns, vdr or asep")
     );
 }
+
+/// On a tiny ring at Vmax 3 the explorer draws the exact law of the ring's
+/// chain, labelled as the Vmax 1 ring law is, scores the histogram against
+/// it and shows the ring's exact flow; VDR too. A tiny ring whose chain is
+/// too large to solve between two frames says so instead.
+#[test]
+fn a_tiny_ring_at_vmax_3_gets_its_exact_law() {
+    let dir = tempfile::tempdir().unwrap();
+    let tiny = |vmax, c, model| {
+        let params = SimParams::new(vmax, 0.5, c, 12, 1, Init::Random)
+            .unwrap()
+            .with_model(model)
+            .unwrap();
+        App::new(Options {
+            params,
+            warmup: 300,
+            export_dir: dir.path().to_path_buf(),
+            ascii: false,
+            theme: ns_tui::tui::theme::Palette::Dark,
+            units: Default::default(),
+            data: None,
+        })
+    };
+    let mut a = tiny(3, 0.25, Model::Ns);
+    assert_eq!(a.view.overlay, Overlay::Theory(Curve::Ring));
+    let rule = ns_tui::theory::chain::ChainRule::new(12, 3, 3, 0.5, Model::Ns).unwrap();
+    let law = ns_tui::theory::chain::Chain::solve(&rule)
+        .unwrap()
+        .headway_law(TMAX)
+        .unwrap();
+    assert_eq!(a.sim.curve(Curve::Ring), Some(&law[..]));
+    a.sim.advance(3000);
+    a.sim.refresh_stats(a.view.overlay);
+    assert!(a.sim.ring_flow.is_some());
+    let text = screen(&a, 120, 40);
+    assert!(text.contains("exact L 12"), "{text}");
+    let vdr = tiny(2, 0.25, Model::Vdr { p0: 0.6 });
+    assert_eq!(vdr.view.overlay, Overlay::Theory(Curve::Ring));
+    // 6 vehicles at Vmax 5: 24 608 states, for `ns-tui theory`, not here.
+    let big = tiny(5, 0.5, Model::Ns);
+    assert_eq!(big.sim.curve(Curve::Ring), None);
+    let text = screen(&big, 120, 40);
+    assert!(text.contains("exact chain too large here"), "{text}");
+}

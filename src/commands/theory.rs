@@ -1,6 +1,8 @@
 use crate::cli::TheoryArgs;
-use ns_tui::params::{Init, SimParams, TheoryPoint};
+use crate::input::BadInput;
+use ns_tui::params::{Init, Model, ModelKind, SimParams, TheoryPoint};
 use ns_tui::report::{Format, csv};
+use ns_tui::theory::chain::{Chain, ChainError, ChainRule, ChainSize};
 use ns_tui::theory::{TheoryTable, ns_ring_law};
 
 /// One row of `theory`: the JSON keys in the CSV's column order.
@@ -40,20 +42,70 @@ struct TheoryParams {
     vehicles: Option<u32>,
 }
 
+/// One row of `theory` at Vmax ≥ 2 or for VDR: the exact law of the ring,
+/// the only curve there is (CSV `t,ring`).
+#[derive(serde::Serialize)]
+struct ChainRow {
+    t: usize,
+    ring: f64,
+}
+
+/// `theory --format json` at Vmax ≥ 2 or for VDR.
+#[derive(serde::Serialize)]
+struct ChainDoc {
+    params: ChainParams,
+    /// The chain solved: its size and how well.
+    chain: ChainSize,
+    /// The ring's exact flow (crossings of a bond per step).
+    exact_flow_ring: f64,
+    /// `1/J`, the mean of the exact law (its tail beyond `tmax` included).
+    mean_headway: f64,
+    /// The most probable headway of the exact law, within `tmax`.
+    most_probable: usize,
+    distribution: Vec<ChainRow>,
+}
+
+#[derive(serde::Serialize)]
+struct ChainParams {
+    model: ModelKind,
+    vmax: u8,
+    p: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    p0: Option<f64>,
+    length: u32,
+    vehicles: u32,
+    density: f64,
+    tmax: u32,
+}
+
 /// `ns-tui theory`: the analytic curves for Vmax = 1 at one (p, c), and
-/// with `--length` the exact law of that ring.
+/// with `--length` the exact law of that ring; at Vmax ≥ 2 and for VDR the
+/// exact law of the `--length` ring only, from its Markov chain.
 pub fn theory(args: &TheoryArgs) -> anyhow::Result<()> {
+    let model = match args.model {
+        ModelKind::Asep => {
+            return Err(BadInput::new(
+                "--model asep: theory tabulates ns and vdr; the ASEP's exact laws are the `exact` and `ring` columns of `ns-tui headway --model asep`",
+            )
+            .into());
+        }
+        kind => kind.with_given_p0(args.p0)?,
+    };
+    if args.vmax > 1 || model != Model::Ns {
+        return chain_theory(args, model);
+    }
     let tmax = args.tmax;
     let (units, _) = super::calibrate::units_of(&args.out.units)?;
     // `+ 0.0` turns a typed `-0` into 0, so no output records "p": -0.0.
-    let point = TheoryPoint::new(args.vmax, args.p + 0.0, args.density)?;
+    let ring = ring_of(args, Model::Ns)?;
+    // With --vehicles N the closed forms are at N/L; with --density, at it.
+    let density = match (&ring, args.vehicles) {
+        (Some(r), Some(_)) => r.realised_density(),
+        _ => args.density,
+    };
+    let point = TheoryPoint::new(args.vmax, args.p + 0.0, density)?;
     let (p, density) = (point.p(), point.density());
     let table = TheoryTable::new(p, density, tmax)?;
-    // The ring is validated as every command validates one (N = round(c·L)).
-    let ring = args
-        .length
-        .map(|l| SimParams::new(1, p, density, l, 1, Init::Random))
-        .transpose()?;
     let law = ring
         .as_ref()
         .map(|r| ns_ring_law(r.p(), r.length(), r.vehicles(), tmax))
@@ -109,4 +161,114 @@ pub fn theory(args: &TheoryArgs) -> anyhow::Result<()> {
     let text = super::in_units(units, args.out.format, text)?;
     super::write_out(args.out.output.as_deref(), text.as_bytes())?;
     Ok(())
+}
+
+/// The `--length` ring, validated as every command validates one: N =
+/// round(c·L), or `--vehicles N`.
+fn ring_of(args: &TheoryArgs, model: Model) -> anyhow::Result<Option<SimParams>> {
+    let Some(l) = args.length else {
+        return Ok(None);
+    };
+    let density = match args.vehicles {
+        Some(n) if n >= l => {
+            return Err(BadInput::new(format!(
+                "--vehicles must be an integer in [2, {}] (--length {l} less one empty site), got {n}",
+                l - 1
+            ))
+            .into());
+        }
+        // N/L in f64 rounds back to N exactly (N < L ≤ 2³⁰).
+        Some(n) => n as f64 / l as f64,
+        None => args.density,
+    };
+    let ring = SimParams::new(args.vmax, args.p + 0.0, density, l, 1, Init::Random)?;
+    Ok(Some(ring.with_model(model)?))
+}
+
+/// `theory` at Vmax ≥ 2 or for VDR: the exact law of the `--length` ring.
+fn chain_theory(args: &TheoryArgs, model: Model) -> anyhow::Result<()> {
+    let (units, _) = super::calibrate::units_of(&args.out.units)?;
+    let Some(ring) = ring_of(args, model)?
+        .map(SimParams::measurable)
+        .transpose()?
+    else {
+        return Err(match model {
+            Model::Ns => ns_tui::params::ParamError::TheoryVmax(args.vmax).into(),
+            _ => BadInput::new(
+                "--model vdr: no closed form is known; give --length L (and --vehicles N or --density C) for the exact law of a tiny ring",
+            )
+            .into(),
+        });
+    };
+    let rule = ChainRule::new(ring.length(), ring.vehicles(), ring.vmax(), ring.p(), model)
+        .and_then(|rule| ns_tui::theory::chain::solved(&rule))
+        .map_err(|e| chain_refusal(&ring, e))?;
+    let law = rule
+        .headway_law(args.tmax)
+        .map_err(|e| chain_refusal(&ring, e))?;
+    let text = chain_text(&ring, &rule, &law, args)?;
+    let text = super::in_units(units, args.out.format, text)?;
+    super::write_out(args.out.output.as_deref(), text.as_bytes())?;
+    Ok(())
+}
+
+/// The output of [`chain_theory`] in `args`' format.
+fn chain_text(
+    ring: &SimParams,
+    chain: &Chain,
+    law: &[f64],
+    args: &TheoryArgs,
+) -> anyhow::Result<String> {
+    let rows: Vec<ChainRow> = law
+        .iter()
+        .enumerate()
+        .map(|(t, &ring)| ChainRow { t, ring })
+        .collect();
+    Ok(match args.out.format {
+        Format::Csv => csv::rows(&rows),
+        Format::Json => {
+            let most_probable = (1..law.len())
+                .reduce(|a, b| if law[b] > law[a] { b } else { a })
+                .unwrap_or(0);
+            let doc = ChainDoc {
+                params: ChainParams {
+                    model: ring.model().kind(),
+                    vmax: ring.vmax(),
+                    p: ring.p(),
+                    p0: ring.model().p0(),
+                    length: ring.length(),
+                    vehicles: ring.vehicles(),
+                    density: ring.realised_density(),
+                    tmax: args.tmax,
+                },
+                chain: chain.size(),
+                exact_flow_ring: chain.flow(),
+                mean_headway: 1.0 / chain.flow(),
+                most_probable,
+                distribution: rows,
+            };
+            serde_json::to_string_pretty(&doc)? + "\n"
+        }
+    })
+}
+
+/// A chain the front end cannot answer for, as one line naming the
+/// options that chose it (exit 2).
+fn chain_refusal(ring: &SimParams, e: ChainError) -> anyhow::Error {
+    let what = format!(
+        "--length {} with {} vehicles at --vmax {}",
+        ring.length(),
+        ring.vehicles(),
+        ring.vmax()
+    );
+    BadInput::new(match e {
+        ChainError::TooLarge { .. } => {
+            format!("{what}: {e} (a smaller ring, fewer vehicles or a lower --vmax)")
+        }
+        ChainError::NoUniqueLaw { p, p_rest, .. } if p > 0.0 => format!("--p0 {p_rest}: {e}"),
+        ChainError::NoUniqueLaw { p, .. } => format!("--p {p}: {e}"),
+        ChainError::LongTail { tmax, .. } => format!("--tmax {tmax}: {e}"),
+        e => format!("{what}: {e}"),
+    })
+    .into()
 }

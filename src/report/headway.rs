@@ -2,9 +2,7 @@ use super::ReportParams;
 use crate::measure::{Pool, ReplicaStats, Summary};
 use crate::params::SimParams;
 use crate::theory::headway::{eq12, eq18};
-use crate::theory::{
-    Curve, PairProbs, exact_flow_for, exact_ring_flow_for, has_curve, ring_law_for,
-};
+use crate::theory::{Curve, PairProbs, Scope, exact_flow_for, has_curve};
 use serde::{Deserialize, Serialize};
 
 /// One row of the distribution: simulated `P(t)`, its standard error, and
@@ -23,7 +21,9 @@ pub struct DistributionRow {
     /// Eq. (18): the law of the infinite ring (L → ∞).
     pub eq18: Option<f64>,
     /// The exact law of the ring simulated, at its L and N
-    /// ([`crate::theory::ns_ring_law`]): what `max_abs_z` compares with.
+    /// ([`crate::theory::ns_ring_law`]; for Vmax > 1 and VDR on a tiny ring
+    /// the exact chain's, [`crate::theory::chain`]): what `max_abs_z`
+    /// compares with.
     pub ring: Option<f64>,
     /// The paper's ASEP formula (eq. 18 with mean-field pair probabilities):
     /// printed by the paper, followed by no simulated process at finite p.
@@ -76,8 +76,19 @@ impl HeadwayReport {
     /// shards exact). Theory columns are filled where
     /// [`crate::theory::curves_for`] says the curve exists (NS with Vmax = 1);
     /// eqs. (12), (18) and the ASEP formula use the realised density `N/L`,
-    /// the `ring` column the ring's L and N.
+    /// the `ring` column the ring's L and N (for Vmax > 1 and VDR on a tiny
+    /// ring, the exact chain's law).
     pub fn build(sim: &SimParams, params: ReportParams, pool: &Pool) -> HeadwayReport {
+        HeadwayReport::build_in(Scope::COMMAND, sim, params, pool)
+    }
+
+    /// [`HeadwayReport::build`] with the exact chains `scope` solves.
+    pub fn build_in(
+        scope: Scope,
+        sim: &SimParams,
+        params: ReportParams,
+        pool: &Pool,
+    ) -> HeadwayReport {
         let h = pool.histogram();
         let tmax = params.tmax;
         // Eqs. (12), (18) and the ASEP curve, evaluated in closed form (eq. 13's
@@ -86,7 +97,7 @@ impl HeadwayReport {
         let pairs = has_curve(sim, Curve::Eq18)
             .then(|| PairProbs::ns(p, c).ok().zip(PairProbs::asep(p, c).ok()))
             .flatten();
-        let ring = ring_law_for(sim, tmax);
+        let ring = scope.ring_law_for(sim, tmax);
         let est = pool.probabilities(tmax as usize + 1);
         let distribution: Vec<DistributionRow> = (0..=tmax)
             .map(|t| DistributionRow {
@@ -122,7 +133,7 @@ impl HeadwayReport {
             summary,
             data: None,
             overflow: h.total() - listed,
-            exact_flow: exact_ring_flow_for(sim),
+            exact_flow: scope.exact_ring_flow_for(sim),
             exact_flow_infinite_ring: infinite,
             distribution,
             stderr_source: None,

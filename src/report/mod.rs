@@ -23,6 +23,7 @@ pub use params::{
 
 use crate::measure::{Crossing, Pool, Simulation, Stationarity};
 use crate::params::SimParams;
+use crate::theory::Scope;
 use serde::Serialize;
 
 /// The report of one measurement, whatever the model: `ns-tui headway`,
@@ -67,12 +68,18 @@ impl Report {
     /// The one builder for every model, from the parameters (for the ASEP
     /// with `bin` set) and the replicas' statistics.
     pub fn build(sim: &SimParams, params: ReportParams, pool: &Pool) -> Report {
+        Report::build_in(Scope::COMMAND, sim, params, pool)
+    }
+
+    /// [`Report::build`] with the theory of `scope` (the explorer's solves
+    /// only the exact chains it can between two frames).
+    fn build_in(scope: Scope, sim: &SimParams, params: ReportParams, pool: &Pool) -> Report {
         if params.crossing == Some(Crossing::Interpolated) {
             Report::Interpolated(InterpolatedReport::build(params, pool))
         } else if sim.model().is_continuous() {
             Report::Binned(AsepReport::build(sim, params, pool))
         } else {
-            Report::Steps(HeadwayReport::build(sim, params, pool))
+            Report::Steps(HeadwayReport::build_in(scope, sim, params, pool))
         }
     }
 
@@ -98,7 +105,8 @@ impl Report {
             Simulation::Asep { detector, .. } => params.bin = Some(detector.width()),
         }
         let stats = simulation.stats(0, None);
-        let mut report = Report::build(sim, params, &Pool::new(vec![stats], sim.length()));
+        let pool = Pool::new(vec![stats], sim.length());
+        let mut report = Report::build_in(Scope::EXPLORER, sim, params, &pool);
         report.show_errors(errors);
         report
     }

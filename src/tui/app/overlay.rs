@@ -2,7 +2,7 @@
 //! through for given parameters (the theory says which exist).
 
 use crate::params::SimParams;
-use crate::theory::{self, Curve};
+use crate::theory::{Curve, Scope};
 
 /// Which curve is drawn over the histogram.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -47,11 +47,12 @@ impl Overlay {
 }
 
 /// What the `t` key cycles through for `params`: the analytic curves that
-/// exist ([`theory::curves_for`]; eq. 13 is left out, it equals eq. 18 to
+/// exist in the explorer ([`Scope::curves_for`]; eq. 13 is left out, it equals eq. 18 to
 /// 10⁻¹² and is tabulated by `ns-tui theory`), the fit of the paper's
 /// discrete form (not for the continuous-time ASEP), and none.
 pub fn overlay_cycle(params: &SimParams) -> Vec<Overlay> {
-    let mut out: Vec<Overlay> = theory::curves_for(params)
+    let mut out: Vec<Overlay> = Scope::EXPLORER
+        .curves_for(params)
         .iter()
         .filter(|&&c| c != Curve::Eq13)
         .map(|&c| Overlay::Theory(c))

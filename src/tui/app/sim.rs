@@ -11,7 +11,7 @@ use crate::measure::{
 };
 use crate::params::{Model, SimParams};
 use crate::stats::{Ks, fit_gamma, fit_lognormal};
-use crate::theory::{self, Curve, TheoryTable};
+use crate::theory::{self, Curve, Scope, TheoryTable};
 use std::collections::VecDeque;
 
 /// Headways tabulated for theory, distance and export.
@@ -117,25 +117,32 @@ pub struct GapView {
     pub overflow: u64,
     pub probabilities: Vec<f64>,
     pub stderr: Option<Vec<f64>>,
-    /// The exact ring law ([`theory::gap_law_for`]).
+    /// The exact ring law ([`Scope::gap_law_for`]).
     pub law: Option<Vec<f64>>,
     /// max_g |measured − law|.
     pub distance: Option<f64>,
 }
 
-/// An exact ring law (of headways, or of gaps) tabulated for one (p, L, N),
-/// so that it is computed once per change of parameters, not every frame.
+/// An exact ring law (of headways, or of gaps) tabulated for one (p, L, N)
+/// (and, for the exact chain, Vmax and VDR's p0), so that it is computed
+/// once per change of parameters, not every frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RingCurve {
-    /// `p` (as bits, exactly), L and N.
-    pub key: (u64, u32, u32),
+    /// `p` (as bits, exactly), L, N, Vmax and p0 (bits; NS: none).
+    pub key: (u64, u32, u32, u8, Option<u64>),
     /// `P_L(t)` at `t = 0..=TMAX` (gaps: `P_L(g)`, `g = 0..=GMAX`).
     pub curve: Vec<f64>,
 }
 
 impl RingCurve {
-    pub fn key(params: &SimParams) -> (u64, u32, u32) {
-        (params.p().to_bits(), params.length(), params.vehicles())
+    pub fn key(params: &SimParams) -> (u64, u32, u32, u8, Option<u64>) {
+        (
+            params.p().to_bits(),
+            params.length(),
+            params.vehicles(),
+            params.vmax(),
+            params.model().p0().map(f64::to_bits),
+        )
     }
 }
 
@@ -176,13 +183,14 @@ pub struct Sim {
     /// `(epoch, model headways)` when [`Stats::ks`] was last computed.
     pub ks_basis: Option<(u64, u64)>,
     pub theory: Option<TheoryTable>,
-    /// The exact law of the ring simulated (NS, Vmax 1), kept while its
-    /// (p, L, N) stay the same.
+    /// The exact law of the ring simulated (NS, Vmax 1; the exact chain of
+    /// a tiny ring at Vmax > 1 or for VDR), kept while its parameters stay
+    /// the same.
     pub ring_law: Option<RingCurve>,
     /// The ASEP's exact law integrated over `(t−1, t]`, at `t = 0..=TMAX`.
     pub asep_exact: Option<Vec<f64>>,
     pub stats: Stats,
-    /// Exact flow of this very ring ([`theory::exact_ring_flow_for`]) and
+    /// Exact flow of this very ring ([`Scope::exact_ring_flow_for`]) and
     /// of the large-ring limit ([`theory::exact_flow_for`]), where known;
     /// computed at each restart (the ring sum is not for every frame).
     pub ring_flow: Option<f64>,
@@ -278,17 +286,21 @@ impl Sim {
         self.theory = theory::has_curve(&self.params, Curve::Eq18)
             .then(|| TheoryTable::new(p, c, TMAX).ok())
             .flatten();
-        // The ring law is kept while (p, L, N) stay, whatever else changes.
-        let key = RingCurve::key(&self.params);
-        if theory::has_curve(&self.params, Curve::Ring)
+        // The ring law is kept while its parameters stay, whatever else
+        // changes. The exact chain of a tiny ring is solved here, between
+        // frames, only as far as the explorer's scope allows (a few ms).
+        let (key, scope) = (RingCurve::key(&self.params), Scope::EXPLORER);
+        if scope.has_curve(&self.params, Curve::Ring)
             && self.ring_law.as_ref().is_none_or(|r| r.key != key)
         {
-            self.ring_law =
-                theory::ring_law_for(&self.params, TMAX).map(|curve| RingCurve { key, curve });
+            self.ring_law = scope
+                .ring_law_for(&self.params, TMAX)
+                .map(|curve| RingCurve { key, curve });
         }
         if self.gap_law.as_ref().is_none_or(|r| r.key != key) {
-            self.gap_law =
-                theory::gap_law_for(&self.params, GMAX).map(|curve| RingCurve { key, curve });
+            self.gap_law = scope
+                .gap_law_for(&self.params, GMAX)
+                .map(|curve| RingCurve { key, curve });
         }
         // The ASEP's exact law of this very ring (its L → ∞ limit is
         // `asep::bin_probabilities`), in unit bins at t = 1, 2, ….
@@ -304,7 +316,7 @@ impl Sim {
             v
         });
         self.exact_flow = theory::exact_flow_for(&self.params);
-        self.ring_flow = theory::exact_ring_flow_for(&self.params);
+        self.ring_flow = scope.exact_ring_flow_for(&self.params);
         self.clear_measurement();
     }
 
@@ -480,7 +492,7 @@ impl Sim {
             .gap_law
             .as_ref()
             .filter(|r| r.key == RingCurve::key(&self.params))
-            .filter(|_| theory::no_gap_law_reason(&self.params).is_none())
+            .filter(|_| Scope::EXPLORER.no_gap_law_reason(&self.params).is_none())
             .map(|r| r.curve.clone());
         let distance = law.as_ref().filter(|_| samples > 0).map(|l| {
             l.iter()
@@ -506,7 +518,7 @@ impl Sim {
                 .ring_law
                 .as_ref()
                 .filter(|r| r.key == RingCurve::key(&self.params))
-                .filter(|_| theory::has_curve(&self.params, Curve::Ring))
+                .filter(|_| Scope::EXPLORER.has_curve(&self.params, Curve::Ring))
                 .map(|r| r.curve.as_slice()),
             Curve::AsepExact => self.asep_exact.as_deref(),
             c => self.theory.as_ref().and_then(|t| t.curve(c)),
@@ -555,7 +567,9 @@ impl Sim {
                 .map(|(a, b)| (a - b).abs())
                 .fold(0.0, f64::max)
         });
-        let main_curve = theory::main_curve(&self.params).and_then(|c| self.curve(c));
+        let main_curve = Scope::EXPLORER
+            .main_curve(&self.params)
+            .and_then(|c| self.curve(c));
         let most_probable_theory = main_curve.map(|c| {
             (0..c.len())
                 .max_by(|&a, &b| c[a].total_cmp(&c[b]).then(b.cmp(&a)))

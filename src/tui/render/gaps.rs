@@ -67,7 +67,10 @@ pub fn legend_parts(sim: &Sim, view: &View, long: bool, count: bool) -> Vec<(Str
         };
         out.push(("•".to_string(), Part::Curve));
         out.push((format!(" {label} "), Part::Plain));
-    } else if let Some(why) = theory::no_gap_law_reason(&sim.params).filter(|_| long) {
+    } else if let Some(why) = theory::Scope::EXPLORER
+        .no_gap_law_reason(&sim.params)
+        .filter(|_| long)
+    {
         out.push((format!("measured only: {why} "), Part::Dim));
     }
     if gaps.stderr.is_some() && view.errors != ErrorStyle::Off {

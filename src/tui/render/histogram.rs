@@ -5,7 +5,7 @@
 
 use super::frame::{ChartArea, LABEL_W, probability_frame};
 use super::text::{fit, words};
-use crate::theory::{self, NoTheory};
+use crate::theory::{NoTheory, Scope};
 use crate::tui::app::{ErrorStyle, Overlay, Sim, View, overlay_cycle};
 use crate::tui::theme::Theme;
 use crate::units::{Quantity, Units};
@@ -192,7 +192,7 @@ fn legend(sim: &Sim, view: &View, theme: &Theme, width: usize) -> Line<'static> 
             };
             l.push(Span::styled("•", theme.curve()));
             l.push(Span::raw(format!(" {} ", words(&label, theme.ascii))));
-        } else if let Some(why) = theory::no_theory(&sim.params).filter(|_| long) {
+        } else if let Some(why) = Scope::EXPLORER.no_theory(&sim.params).filter(|_| long) {
             // Nothing moves at p = 1: there is nothing to fit either.
             let fit = why != NoTheory::Frozen && overlay_cycle(&sim.params).contains(&Overlay::Fit);
             let hint = if fit { " (t: fit)" } else { "" };
@@ -390,7 +390,7 @@ fn messages(sim: &Sim, plot: &Plot, buf: &mut Buffer) {
         let x = area.x + area.width.saturating_sub(msg.chars().count() as u16 + 1);
         buf.set_stringn(x, area.y + 1, msg, area.width as usize, theme.alert());
     }
-    if theory::no_theory(&sim.params) == Some(NoTheory::Frozen) && !sim.warming_up() {
+    if Scope::EXPLORER.no_theory(&sim.params) == Some(NoTheory::Frozen) && !sim.warming_up() {
         let msg = fit(
             Line::from(Span::styled(
                 format!(" {} ", NoTheory::Frozen.reason()),

@@ -7,7 +7,7 @@
 use super::histogram::tick_label;
 use super::text::{fit, words};
 use crate::measure::MIN_BLOCKS;
-use crate::theory::Curve;
+use crate::theory::{Curve, Scope};
 use crate::tui::app::{Clock, Overlay, Sim, TMAX, View};
 use crate::tui::theme::Theme;
 use crate::units::{Quantity, Units};
@@ -145,7 +145,7 @@ fn versus(overlay: Overlay) -> &'static str {
 /// The theory the z row (and the export's `max_abs_z`) compares with: the
 /// main curve, the exact law of this ring where there is one.
 fn z_curve(sim: &Sim) -> Option<(&[f64], &'static str)> {
-    let c = crate::theory::main_curve(&sim.params)?;
+    let c = Scope::EXPLORER.main_curve(&sim.params)?;
     sim.curve(c).map(|v| (v, c.short()))
 }
 
@@ -279,7 +279,9 @@ fn distribution_rows(sim: &Sim, view: &View, ascii: bool) -> Vec<Row> {
     };
     let mut out = vec![Row::new(2, "T_mp").plain(mp.map_or("–".into(), time)).dim(
         sim.stats.most_probable_theory.map_or(String::new(), |t| {
-            let what = crate::theory::main_curve(&sim.params).map_or("", Curve::short);
+            let what = Scope::EXPLORER
+                .main_curve(&sim.params)
+                .map_or("", Curve::short);
             format!("  {what}: {}", time(t))
         }),
     )];
