@@ -7,6 +7,7 @@ mod util;
 mod bad_input;
 mod binned_data;
 mod calibration;
+mod chain;
 mod cli_models;
 mod crossing;
 mod docs;

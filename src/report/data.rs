@@ -5,7 +5,10 @@
 //! (the ASEP, `--crossing interpolated`) bin the data like the model's
 //! headways and compare them on those bins.
 
-use super::{AsepReport, HeadwayReport, InterpolatedReport, Report};
+use super::continuous::AsepReport;
+use super::headway::HeadwayReport;
+use super::interpolated::InterpolatedReport;
+use super::measurement::Report;
 use crate::data::{DataComparison, Sample, Source};
 use crate::measure::{Histogram, Pool, tau_for};
 

@@ -43,7 +43,10 @@ pub fn capped(size: Size) -> Size {
 
 /// Held while a frame is written to the terminal.
 pub struct ScreenLock(
-    #[expect(dead_code, reason = "held, never read: dropping it frees the screen")]
+    #[expect(
+        dead_code,
+        reason = "held, never read: dropping it releases the screen"
+    )]
     MutexGuard<'static, ()>,
 );
 
