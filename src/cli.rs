@@ -222,7 +222,7 @@ pub struct UnitsArgs {
 }
 
 /// A file of measured headways, defined once.
-#[derive(Debug, Clone, Args)]
+#[derive(Debug, Clone, Default, Args)]
 pub struct DataArgs {
     /// File of measured headways: one number per line (blank and # lines skipped), or a CSV with a header and --data-column.
     #[arg(long, value_name = "FILE")]
@@ -230,9 +230,27 @@ pub struct DataArgs {
     /// The CSV column of --data holding the headways (the file then needs a header line).
     #[arg(long, value_name = "NAME")]
     pub data_column: Option<String>,
-    /// Unit of the numbers in --data: seconds (converted to steps with --dt, also without --units si) or model time steps [default: s].
+    /// Unit of the numbers in --data: seconds (converted to steps with --dt, also without --units si) or model time steps [default: s]; trajectories: metres and seconds, or sites and steps.
     #[arg(long, value_enum)]
     pub data_units: Option<ns_tui::data::DataUnit>,
+    /// Format of --data: list, csv (with --data-column), sumo (an instantInductionLoop's XML output) or trajectories [default: detected from the content].
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    pub data_format: Option<ns_tui::data::formats::DataFormat>,
+    /// SUMO: the loop ids to read; trajectories: the lanes [default: all, each separately, then pooled].
+    #[arg(long, value_name = "ID,...", value_delimiter = ',')]
+    pub data_detector: Option<Vec<String>>,
+    /// Trajectories: the columns, `ngsim`, `highd` or `id=NAME,t=NAME,x=NAME[,lane=NAME][,length=NAME]` [default: from the header].
+    #[arg(long, value_name = "SPEC")]
+    pub data_columns: Option<String>,
+    /// Trajectories: the position of the virtual detector along the road, in metres (sites with --data-units steps).
+    #[arg(long, value_name = "X", number = real)]
+    pub data_at: Option<f64>,
+    /// Trajectories on a ring road: its length, at which positions wrap, in metres (sites with --data-units steps).
+    #[arg(long, value_name = "M", number = real)]
+    pub data_ring: Option<f64>,
+    /// Trajectories: frames per second of a time column that counts frames [highD: 25].
+    #[arg(long, value_name = "F", number = real)]
+    pub data_fps: Option<f64>,
 }
 
 impl DataArgs {

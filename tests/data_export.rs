@@ -4,7 +4,8 @@
 
 use crate::util::{ns, stdout};
 use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
-use ns_tui::data::{DataUnit, Sample};
+use ns_tui::data::DataUnit;
+use ns_tui::data::formats::Spec;
 use ns_tui::params::{Init, SimParams};
 use ns_tui::tui::app::{App, DataOverlay, TMAX};
 use ns_tui::tui::{Options, ScriptDriver, run_loop};
@@ -35,9 +36,11 @@ fn export(
     dir: &std::path::Path,
     file: &std::path::Path,
 ) -> (App, String, String, String) {
-    let sample = Sample::read(file, None, DataUnit::S, 1.0).unwrap();
-    let overlay =
-        DataOverlay::new(sample).with_source(file.display().to_string(), DataUnit::S, 1.0);
+    // As the explorer reads `--data` (what the file held goes into the export).
+    let read = ns_tui::data::formats::read(file, &Spec::list(DataUnit::S, 1.0)).unwrap();
+    let overlay = DataOverlay::new(read.sample)
+        .with_source(file.display().to_string(), DataUnit::S, 1.0)
+        .with_read(read.summary, read.segments, 1);
     let out = dir.join(if si { "si" } else { "lattice" });
     std::fs::create_dir(&out).unwrap();
     let mut app = App::new(Options {

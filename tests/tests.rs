@@ -24,6 +24,7 @@ mod screenshot;
 mod shards;
 mod signals;
 mod statistics;
+mod sumo_data;
 mod tui;
 mod tui_gaps;
 mod tui_models;

@@ -10,6 +10,7 @@ use ns_tui::data::Sample;
 use ns_tui::data::calibrate::{
     BootstrapOptions, Calibration, ExactVmax1, FLOOR, Law, Simulated, calibrate as fit, plan_points,
 };
+use ns_tui::data::formats::Timing;
 use ns_tui::io::warn;
 use ns_tui::params::{Model, ModelKind, SimParams};
 use ns_tui::report::{CalibrateParams, CalibrateReport, SimulationParams};
@@ -22,7 +23,8 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
     if let Some(path) = &args.output {
         ns_tui::io::check_writable(path).context("--output")?;
     }
-    let data = read_data(&args.data, dt)?.expect("checked above");
+    let file = read_data(&args.data, dt, Timing::WholeSteps)?.expect("checked above");
+    let data = &file.sample;
     // A moving block as long as the data resamples the data themselves.
     if let Some(b) = args.block
         && b > data.len() / 2
@@ -46,11 +48,11 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
         seed: args.seed,
     };
     let bar = progress(plan_points(law), "calibrate");
-    let cal = fit(&data, law, &opts, &|| bar.inc(1)).map_err(|e| BadInput::new(e.to_string()))?;
+    let cal = fit(data, law, &opts, &|| bar.inc(1)).map_err(|e| BadInput::new(e.to_string()))?;
     bar.finish_and_clear();
-    warn_about(&cal, &data, args, exact);
+    warn_about(&cal, data, args, exact);
     let params = params_of(args, model, dt, &cal, sim.as_ref());
-    let text = CalibrateReport::new(cal, &data, units, params).text_in(units)?;
+    let text = CalibrateReport::new(cal, &file, units, params).text_in(units)?;
     write_out(args.output.as_deref(), text.as_bytes())
 }
 

@@ -32,6 +32,9 @@ struct Case {
 }
 
 const DATA: &str = "assets/headways.txt";
+const LOOPS: &str = "assets/sumo/loop.xml";
+const LOOPS_VMAX5: &str = "assets/sumo/loop-vmax5.xml";
+const TRAJECTORIES: &str = "assets/sumo/trajectories.csv";
 
 // One command a line.
 #[rustfmt::skip]
@@ -93,6 +96,28 @@ fn cases() -> Vec<Case> {
             fields: CalibrateReport::FIELDS,
             columns: None,
             dt: Some(1.2),
+        },
+        // A SUMO loop file and trajectories: the `read` and `dependence`
+        // blocks, and the block bootstrap of correlated headways.
+        Case {
+            dt: Some(1.0),
+            ..headway(&["headway", "--length", "400", "--steps", "300", "--replicas", "3", "--detector", "all", "--data", LOOPS, "--dt", "1"])
+        },
+        Case {
+            args: &["headway", "--crossing", "interpolated", "--vmax", "5", "--p", "0.3", "--density", "0.15", "--length", "300", "--steps", "200", "--replicas", "3", "--detector", "all", "--data", LOOPS_VMAX5, "--dt", "1"],
+            fields: InterpolatedReport::FIELDS,
+            columns: Some(InterpolatedRow::FIELDS),
+            dt: Some(1.0),
+        },
+        Case {
+            dt: Some(1.0),
+            ..headway(&["headway", "--length", "400", "--steps", "300", "--replicas", "3", "--detector", "all", "--data", TRAJECTORIES, "--data-at", "7.5", "--data-ring", "7500", "--dt", "1"])
+        },
+        Case {
+            args: &["calibrate", "--data", LOOPS, "--vmax", "1", "--dt", "1", "--bootstrap", "20"],
+            fields: CalibrateReport::FIELDS,
+            columns: None,
+            dt: Some(1.0),
         },
     ]
 }

@@ -1,6 +1,7 @@
 use super::options::{read_data, sim_params, units_of};
 use crate::cli::{ExploreArgs, SimArgs, ViewArgs};
 use crate::input::BadInput;
+use ns_tui::data::formats::Timing;
 use ns_tui::params::explorer_length;
 use ns_tui::tui::app::{DEFAULT_WARMUP, DataOverlay};
 use ns_tui::tui::theme::Palette;
@@ -28,7 +29,7 @@ pub fn options(sim: &SimArgs, view: &ViewArgs) -> anyhow::Result<Options> {
     };
     let file = data.data.as_ref().map(|p| p.display().to_string());
     let unit = data.unit();
-    let data = read_data(data, dt_s)?;
+    let data = read_data(data, dt_s, Timing::WholeSteps)?;
     if data.is_some() && params.model().is_continuous() {
         return Err(BadInput::new(
             "--data is drawn on the whole-step grid of --model ns and vdr, not the ASEP's continuous time",
@@ -36,6 +37,7 @@ pub fn options(sim: &SimArgs, view: &ViewArgs) -> anyhow::Result<Options> {
         .into());
     }
     explorer_length(params.length() as u64)?;
+    let seed = params.seed();
     if !export_dir.is_dir() {
         return Err(BadInput::new(format!(
             "--export-dir {}: {}",
@@ -55,7 +57,11 @@ pub fn options(sim: &SimArgs, view: &ViewArgs) -> anyhow::Result<Options> {
         ascii: display.ascii,
         theme: display.theme.unwrap_or_else(Palette::from_process_env),
         units,
-        data: data.map(|d| DataOverlay::new(d).with_source(file.unwrap_or_default(), unit, dt_s)),
+        data: data.map(|d| {
+            DataOverlay::new(d.sample)
+                .with_source(file.unwrap_or_default(), unit, dt_s)
+                .with_read(d.summary, d.segments, seed)
+        }),
     })
 }
 

@@ -4,7 +4,7 @@ use super::parallel::progress;
 use crate::cli::HeadwayArgs;
 use crate::input::BadInput;
 use anyhow::Context;
-use ns_tui::data::Sample;
+use ns_tui::data::formats::{DataFile, Timing};
 use ns_tui::measure::{Crossing, DetectorMode, HIST_CAP, Pool, Simulation, Stationarity};
 use ns_tui::params::{ParamError, REPLICAS, STEPS, TMAX, WARMUP, parse_shard};
 use ns_tui::report::{Document, Format, HeadwayReport, MIN_EXPECTED_FOR_Z, Report, ReportParams};
@@ -108,7 +108,14 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
         )
         .into());
     }
-    let data = read_data(&args.data, dt_s)?;
+    // Loop and trajectory times on the run's crossing convention (the
+    // ASEP's time is continuous).
+    let timing = if args.crossing == Crossing::Interpolated || plan.bins.is_some() {
+        Timing::Interpolated
+    } else {
+        Timing::WholeSteps
+    };
+    let data = read_data(&args.data, dt_s, timing)?;
     // A shard is part of a run: its data comparison would be against part
     // of the model's headways, which `merge` could not combine.
     if data.is_some() && plan.params.shard.is_some() {
@@ -170,17 +177,20 @@ pub fn report(plan: &Plan, pool: &Pool) -> Report {
 
 /// [`report`] with the user's measured headways beside the model's (a
 /// `data` column and the KS comparison), as `headway --data` writes it.
-fn report_with(plan: &Plan, pool: &Pool, data: Option<(&Sample, &HeadwayArgs)>) -> Report {
+fn report_with(plan: &Plan, pool: &Pool, data: Option<(&DataFile, &HeadwayArgs)>) -> Report {
     let mut report = Report::build(&plan.params.sim, plan.params.clone(), pool);
-    if let Some((sample, args)) = data
+    if let Some((data, args)) = data
         && let Some(path) = &args.data.data
     {
         let source = ns_tui::data::Source {
             file: path.display().to_string(),
             unit: args.data.unit(),
             dt_s: args.out.units.dt.unwrap_or(ns_tui::units::DEFAULT_DT_S),
+            read: Some(data.summary.clone()),
+            segments: data.segments.clone(),
+            seed: plan.params.sim.seed(),
         };
-        report = report.with_data(pool, sample, source);
+        report = report.with_data(pool, &data.sample, source);
     }
     warn_if_drifting(report.stationarity());
     if let Report::Steps(r) = &report {

@@ -123,11 +123,7 @@ fn headway_args(w: &ReportParamsWire) -> HeadwayArgs {
         bin: w.bin,
         crossing: w.crossing.unwrap_or(Crossing::Step),
         // A shard carries no data file.
-        data: DataArgs {
-            data: None,
-            data_column: None,
-            data_units: None,
-        },
+        data: DataArgs::default(),
         replicas: Some(w.replicas),
         shard: w.shard.clone(),
         out: OutputArgs::of_shard(Format::Json),

@@ -4,7 +4,10 @@
 
 use crate::cli::{DataArgs, SimArgs, UnitSystem, UnitsArgs};
 use crate::input::{BadInput, show};
-use ns_tui::data::Sample;
+use ns_tui::data::DataError;
+use ns_tui::data::formats::{
+    self, Columns, DataFile, DataFormat, FormatError, Place, Spec, Timing,
+};
 use ns_tui::params::{ParamError, SimParams};
 use ns_tui::units::{
     CELL_M_RANGE, DEFAULT_CELL_M, DEFAULT_DT_S, DT_S_RANGE, Units, UnitsError, check_scale,
@@ -88,22 +91,127 @@ pub fn units_of(args: &UnitsArgs) -> Result<(Units, f64), BadInput> {
     }
 }
 
-/// The `--data` file as headways in steps (`None` without `--data`).
-pub fn read_data(args: &DataArgs, dt_s: f64) -> anyhow::Result<Option<Sample>> {
+/// The `--data` file as headways in steps (`None` without `--data`),
+/// crossing times of loops and trajectories put on `timing`.
+pub fn read_data(args: &DataArgs, dt_s: f64, timing: Timing) -> anyhow::Result<Option<DataFile>> {
     let Some(path) = &args.data else {
         // Options about the file, without a file, are a mistake.
-        if args.data_column.is_some() {
-            return Err(BadInput::new("--data-column needs --data FILE").into());
-        }
-        if args.data_units.is_some() {
-            return Err(BadInput::new("--data-units needs --data FILE").into());
+        if let Some(flag) = data_flags(args).first() {
+            return Err(BadInput::new(format!("{flag} needs --data FILE")).into());
         }
         return Ok(None);
     };
+    let spec = data_spec(args, dt_s, timing)?;
     // Reading errors name the file and line; bad values are the user's.
-    let sample = Sample::read(path, args.data_column.as_deref(), args.unit(), dt_s)
-        .map_err(|e| BadInput::new(format!("--data {e}")))?;
-    Ok(Some(sample))
+    let file = formats::read(path, &spec).map_err(|e| match e {
+        DataError::Format { what, .. } if what == FormatError::NoPlace.to_string() => {
+            BadInput::new(format!(
+                "--data {}: a trajectory file: --data-at X gives the position of its virtual detector",
+                path.display()
+            ))
+        }
+        e => BadInput::new(format!("--data {e}")),
+    })?;
+    // Options of another format than the file's are a mistake.
+    let list = matches!(file.summary.format, DataFormat::List | DataFormat::Csv);
+    let misplaced = if list {
+        data_flags(args)
+            .into_iter()
+            .find(|f| !LIST_FLAGS.contains(f))
+    } else {
+        args.data_column.is_some().then_some("--data-column")
+    };
+    if let Some(flag) = misplaced {
+        return Err(BadInput::new(format!(
+            "{flag} does not apply to --data {}, read as {}",
+            path.display(),
+            format_name(file.summary.format)
+        ))
+        .into());
+    }
+    Ok(Some(file))
+}
+
+/// The `--data-*` options of a list file.
+const LIST_FLAGS: [&str; 3] = ["--data-column", "--data-units", "--data-format"];
+
+/// The `--data-*` options given.
+fn data_flags(args: &DataArgs) -> Vec<&'static str> {
+    [
+        ("--data-column", args.data_column.is_some()),
+        ("--data-units", args.data_units.is_some()),
+        ("--data-format", args.data_format.is_some()),
+        ("--data-detector", args.data_detector.is_some()),
+        ("--data-columns", args.data_columns.is_some()),
+        ("--data-at", args.data_at.is_some()),
+        ("--data-ring", args.data_ring.is_some()),
+        ("--data-fps", args.data_fps.is_some()),
+    ]
+    .into_iter()
+    .filter(|(_, given)| *given)
+    .map(|(f, _)| f)
+    .collect()
+}
+
+fn format_name(f: DataFormat) -> &'static str {
+    match f {
+        DataFormat::List => "a list of headways",
+        DataFormat::Csv => "a CSV list of headways",
+        DataFormat::Sumo => "a SUMO loop file",
+        DataFormat::Trajectories => "trajectories",
+    }
+}
+
+/// The validated `--data-*` options as a reading [`Spec`].
+fn data_spec(args: &DataArgs, dt_s: f64, timing: Timing) -> Result<Spec, BadInput> {
+    let finite = |flag: &str, x: Option<f64>, positive: bool| match x {
+        Some(v) if !v.is_finite() || (positive && v <= 0.0) => Err(BadInput::new(format!(
+            "{flag} must be a finite number{}, got {}",
+            if positive { " > 0" } else { "" },
+            show(v)
+        ))),
+        _ => Ok(x.map(|v| v + 0.0)),
+    };
+    let at = finite("--data-at", args.data_at, false)?;
+    let ring = finite("--data-ring", args.data_ring, true)?;
+    let fps = finite("--data-fps", args.data_fps, true)?;
+    if let (Some(a), Some(r)) = (at, ring)
+        && !(0.0..r).contains(&a)
+    {
+        return Err(BadInput::new(format!(
+            "--data-at must be in [0, {}) on a ring of --data-ring {}, got {}",
+            show(r),
+            show(r),
+            show(a)
+        )));
+    }
+    let columns = match &args.data_columns {
+        Some(c) => Some(
+            Columns::parse(c, fps).map_err(|e| BadInput::new(format!("--data-columns: {e}")))?,
+        ),
+        None => None,
+    };
+    if args.data_format == Some(DataFormat::Csv) && args.data_column.is_none() {
+        return Err(BadInput::new(
+            "--data-format csv needs --data-column NAME (the column of headways)",
+        ));
+    }
+    let detectors = args.data_detector.clone();
+    if let Some(ids) = &detectors
+        && ids.iter().any(|i| i.trim().is_empty())
+    {
+        return Err(BadInput::new("--data-detector: an empty id in the list"));
+    }
+    Ok(Spec {
+        format: args.data_format,
+        column: args.data_column.clone(),
+        detectors,
+        columns,
+        place: Place { at, ring },
+        unit: args.unit(),
+        dt_s,
+        timing,
+    })
 }
 
 /// Writes a command's output; a failure names `--output` only when the

@@ -8,11 +8,14 @@
 //! [`calibrate`] relies on). No UI here.
 
 pub mod calibrate;
+pub mod formats;
+pub mod independence;
 pub mod read;
 
 pub use read::{DataError, MAX_DATA_BYTES, parse_headways, read_bounded};
 
 use crate::measure::{Bins, HIST_CAP, Histogram};
+use crate::stats::dependence::Dependence;
 use crate::stats::{Fits, Ks, fits, ks_counts};
 use serde::Serialize;
 use std::path::Path;
@@ -129,12 +132,32 @@ pub fn ks_model_data(model: &Histogram, data: &Sample) -> Option<Ks> {
 
 /// Where a [`Sample`] came from, as every comparison records it beside its
 /// statistics: the file, the unit of its numbers, and the seconds per step
-/// that converted them.
-#[derive(Debug, Clone, PartialEq)]
+/// that converted them; what was read from it (format, loops or lanes), its
+/// runs of successive headways, and the seed of the block bootstrap.
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Source {
     pub file: String,
     pub unit: DataUnit,
     pub dt_s: f64,
+    pub read: Option<formats::ReadSummary>,
+    /// The sample's runs of successive headways (one per loop or lane;
+    /// empty: the whole sample is one).
+    pub segments: Vec<std::ops::Range<usize>>,
+    pub seed: u64,
+}
+
+impl Source {
+    /// The runs of `data` this source describes.
+    pub fn segments_of<'a>(&self, data: &'a Sample) -> Vec<&'a [f64]> {
+        if self.segments.is_empty() {
+            vec![&data.headways[..]]
+        } else {
+            self.segments
+                .iter()
+                .map(|r| &data.headways[r.clone()])
+                .collect()
+        }
+    }
 }
 
 /// What `headway --data` adds to the summary: the data against the model.
@@ -145,6 +168,9 @@ pub struct DataComparison {
     pub data_units: DataUnit,
     /// Seconds per step used to convert data in seconds.
     pub dt_s: f64,
+    /// The seed of the block bootstrap's resamples.
+    #[serde(skip)]
+    pub seed: u64,
     /// The data's mean headway, in steps (before binning).
     pub mean_headway: f64,
     /// Data headways past `tmax` (binned: past the last bin), in no row's
@@ -159,6 +185,16 @@ pub struct DataComparison {
     pub data_fits: Fits,
     /// The same fits of the model's headways (shift τ of the paper's fit).
     pub model_fits: Fits,
+    /// What the file held: its format, loops or lanes and their headways.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub read: Option<formats::ReadSummary>,
+    /// The data's autocorrelation and variance–time curve.
+    pub dependence: Dependence,
+    /// With a significant lag-1 correlation: the KS p-value of a block
+    /// bootstrap, which does not assume independent headways (`ks.p_value`
+    /// does).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub block_bootstrap: Option<independence::BlockBootstrap>,
 }
 
 impl DataComparison {
@@ -176,12 +212,18 @@ impl DataComparison {
             .iter()
             .filter(|&&h| Sample::step_of(h) <= tmax as u64)
             .count() as u64;
+        let cells: Vec<usize> = data
+            .headways
+            .iter()
+            .map(|&h| Sample::step_of(h).min(HIST_CAP as u64) as usize)
+            .collect();
         DataComparison {
             overflow: data.len() as u64 - listed,
             ks: ks_model_data(model, data),
             model_fits: fits(&model.weighted_counts(), tau as f64),
             ..DataComparison::of_data(data, source)
         }
+        .with_block_bootstrap(&cells)
     }
 
     /// The comparison of `data` with a binned model's headways (the ASEP,
@@ -206,17 +248,49 @@ impl DataComparison {
             .filter(|&(_, &c)| c > 0)
             .map(|(k, &c)| ((k as f64 + 0.5) * width, c as f64))
             .collect();
+        let inv = 1.0 / width;
+        let cells: Vec<usize> = data
+            .headways
+            .iter()
+            .map(|&h| Bins::index(h, inv).min(model.len()))
+            .collect();
         DataComparison {
             overflow: d.overflow,
             ks: ks_counts(model, model_beyond, &d.counts, d.overflow),
             model_fits: fits(&midpoints, 0.0),
             ..DataComparison::of_data(data, source)
         }
+        .with_block_bootstrap(&cells)
+    }
+
+    /// The block bootstrap's KS p-value beside the independent one when the
+    /// data's lag-1 correlation is significant; `cells` are the data's
+    /// cells on the KS grid, in time order.
+    fn with_block_bootstrap(mut self, cells: &[usize]) -> DataComparison {
+        if let Some(ks) = self.ks
+            && self.dependence.lag1_significant
+        {
+            let block = independence::default_block(cells.len());
+            let scale = (cells.len() as f64 / ks.n_eff.max(1.0)).sqrt();
+            self.block_bootstrap = Some(independence::block_bootstrap(
+                cells,
+                Some((ks.distance, scale)),
+                None,
+                block,
+                self.seed,
+            ));
+        }
+        self
     }
 
     /// What depends on the data alone (the model's parts empty).
     fn of_data(data: &Sample, source: Source) -> DataComparison {
+        let dependence = Dependence::of(&source.segments_of(data));
         DataComparison {
+            seed: source.seed,
+            read: source.read,
+            dependence,
+            block_bootstrap: None,
             file: source.file,
             headways: data.len() as u64,
             data_units: source.unit,

@@ -22,6 +22,8 @@ pub enum DataError {
         line: u64,
         what: String,
     },
+    #[error("{path}: {what}")]
+    Format { path: String, what: String },
     #[error("{path}: no column named {name:?} in its header line (columns: {columns})")]
     Column {
         path: String,

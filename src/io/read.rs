@@ -70,22 +70,44 @@ fn refused_kind(t: &FileType) -> Option<&'static str> {
 /// The whole content of `path` (`-`: standard input), at most `cap` bytes.
 /// `what` names the kind of file expected, for the messages.
 pub fn read_bounded(path: &Path, cap: u64, what: &str) -> Result<Vec<u8>, ReadError> {
-    let name = || path.to_path_buf();
-    let io_err = |source: io::Error| match source.kind() {
-        io::ErrorKind::NotFound => ReadError::NotFound { path: name() },
-        io::ErrorKind::IsADirectory => ReadError::IsDir {
-            path: name(),
-            what: what.to_string(),
-        },
-        _ => ReadError::Io {
-            path: name(),
-            source,
-        },
+    let Opened { reader, len } = open(path, what)?;
+    let too_large = || ReadError::TooLarge {
+        path: path.to_path_buf(),
+        cap,
+        what: what.to_string(),
     };
-    let stdin;
-    let file;
+    if len.is_some_and(|n| n > cap) {
+        return Err(too_large());
+    }
+    // One byte past the cap tells a file of exactly `cap` bytes from a
+    // longer one (a regular file may grow while it is read, a pipe has no
+    // length at all).
+    let mut buf = Vec::with_capacity(len.unwrap_or(0) as usize);
+    reader
+        .take(cap.saturating_add(1))
+        .read_to_end(&mut buf)
+        .map_err(|e| io_error(path, what, e))?;
+    if buf.len() as u64 > cap {
+        return Err(too_large());
+    }
+    Ok(buf)
+}
+
+/// A file opened by [`open`]: its reader, and its length if it is a
+/// regular file.
+pub struct Opened {
+    pub reader: Box<dyn Read>,
+    pub len: Option<u64>,
+}
+
+/// `path` (`-`: standard input) opened for reading, with the refusals of
+/// [`read_bounded`] (directories, devices) made before anything is read;
+/// the caller bounds what it reads.
+pub fn open(path: &Path, what: &str) -> Result<Opened, ReadError> {
+    let name = || path.to_path_buf();
+    let io_err = |source: io::Error| io_error(path, what, source);
     let (meta, reader): (_, Box<dyn Read>) = if path.as_os_str() == "-" {
-        stdin = io::stdin();
+        let stdin = io::stdin();
         #[cfg(unix)]
         let meta = {
             use std::os::fd::AsFd;
@@ -100,8 +122,8 @@ pub fn read_bounded(path: &Path, cap: u64, what: &str) -> Result<Vec<u8>, ReadEr
         let meta = std::fs::metadata("-").map_err(io_err)?;
         (meta, Box::new(stdin.lock()))
     } else {
-        file = File::open(path).map_err(io_err)?;
-        (file.metadata().map_err(io_err)?, Box::new(&file))
+        let file = File::open(path).map_err(io_err)?;
+        (file.metadata().map_err(io_err)?, Box::new(file))
     };
     let ft = meta.file_type();
     if ft.is_dir() {
@@ -117,26 +139,27 @@ pub fn read_bounded(path: &Path, cap: u64, what: &str) -> Result<Vec<u8>, ReadEr
             what: what.to_string(),
         });
     }
-    let too_large = || ReadError::TooLarge {
-        path: name(),
-        cap,
-        what: what.to_string(),
-    };
-    if ft.is_file() && meta.len() > cap {
-        return Err(too_large());
+    Ok(Opened {
+        reader,
+        len: ft.is_file().then_some(meta.len()),
+    })
+}
+
+/// An I/O error of `path` as a [`ReadError`].
+pub fn io_error(path: &Path, what: &str, source: io::Error) -> ReadError {
+    match source.kind() {
+        io::ErrorKind::NotFound => ReadError::NotFound {
+            path: path.to_path_buf(),
+        },
+        io::ErrorKind::IsADirectory => ReadError::IsDir {
+            path: path.to_path_buf(),
+            what: what.to_string(),
+        },
+        _ => ReadError::Io {
+            path: path.to_path_buf(),
+            source,
+        },
     }
-    // One byte past the cap tells a file of exactly `cap` bytes from a
-    // longer one (a regular file may grow while it is read, a pipe has no
-    // length at all).
-    let mut buf = Vec::with_capacity(if ft.is_file() { meta.len() as usize } else { 0 });
-    reader
-        .take(cap.saturating_add(1))
-        .read_to_end(&mut buf)
-        .map_err(io_err)?;
-    if buf.len() as u64 > cap {
-        return Err(too_large());
-    }
-    Ok(buf)
 }
 
 /// As [`read_bounded`], as UTF-8 text (a byte-order mark is kept; the

@@ -82,15 +82,20 @@ impl Bins {
     #[inline(always)]
     pub fn add(&mut self, h: f64, inv_width: f64) {
         self.sum += h;
-        // Bin ⌈y⌉ − 1 (0 for y = 0) of y = h/W ≥ 0, by truncation: less
-        // than ceil's cost where it is a library call.
-        let y = h * inv_width;
-        let f = y as usize;
-        let i = f - (f != 0 && f as f64 == y) as usize;
-        match self.counts.get_mut(i) {
+        match self.counts.get_mut(Bins::index(h, inv_width)) {
             Some(c) => *c += 1,
             None => self.overflow += 1,
         }
+    }
+
+    /// The bin of a value `h ≥ 0` given `1/W` (past the last bin: the
+    /// overflow): bin `⌈y⌉ − 1` (0 for `y = 0`) of `y = h/W`, by
+    /// truncation, less than ceil's cost where it is a library call.
+    #[inline(always)]
+    pub fn index(h: f64, inv_width: f64) -> usize {
+        let y = h * inv_width;
+        let f = y as usize;
+        f - (f != 0 && f as f64 == y) as usize
     }
 
     pub(super) fn clear(&mut self) {

@@ -4,9 +4,13 @@
 use super::convert::{self, ConvertError, Digits};
 use super::document::json;
 use super::quantities::{Field::*, Quantities, Table};
-use crate::data::calibrate::Calibration;
+use crate::data::calibrate::{Calibration, Goodness};
+use crate::data::formats::{DataFile, ReadSummary};
+use crate::data::independence::{BlockBootstrap, block_bootstrap};
 use crate::data::{DataUnit, Sample};
+use crate::measure::HIST_CAP;
 use crate::params::ModelKind;
+use crate::stats::dependence::Dependence;
 use crate::stats::{Fits, PValueMethod, fits};
 use crate::units::Quantity::{Density, Flow};
 use crate::units::{Units, UnitsInfo};
@@ -87,8 +91,57 @@ pub struct CalibrateReport {
     /// The data's shifted-lognormal and gamma fits (shift 0), in `units.time`
     /// (the one conversion of fits, [`Units::fits`], as `headway` does).
     pub data_fits: Fits,
+    /// What the file held, the data's dependence and, when its lag-1
+    /// correlation is significant, the p-values without independence.
+    pub data: DataBlock,
     pub units: UnitsInfo,
     pub params: CalibrateParams,
+}
+
+/// `calibrate`'s `data` block: what was read, how far successive headways
+/// are from independent, and what that does to the fit's p-values.
+#[derive(Debug, Serialize)]
+pub struct DataBlock {
+    pub read: ReadSummary,
+    pub dependence: Dependence,
+    /// The G and KS p-values (which assume independent headways) redone by
+    /// a block bootstrap of the data: `g_p_value` divides G by the
+    /// dependence's inflation `g_inflation`; the KS one is centred on the
+    /// data and does not account for the fit.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub block_bootstrap: Option<BlockBootstrap>,
+}
+
+impl DataBlock {
+    /// The block of `file` fitted with goodness `goodness`; the bootstrap
+    /// (blocks of `block` headways, streams of `seed`) only when the lag-1
+    /// correlation is significant and there is a fit to test.
+    pub fn new(file: &DataFile, goodness: Option<&Goodness>, block: usize, seed: u64) -> Self {
+        let dependence = Dependence::of(&file.segment_slices());
+        let block_bootstrap = goodness.filter(|_| dependence.lag1_significant).map(|g| {
+            let cells: Vec<usize> = file
+                .sample
+                .headways
+                .iter()
+                .map(|&h| Sample::step_of(h).min(HIST_CAP as u64) as usize)
+                .collect();
+            let ks = g.ks.map(|k| (k.distance, 1.0));
+            block_bootstrap(&cells, ks, Some((g.g, g.dof)), block, seed)
+        });
+        DataBlock {
+            read: file.summary.clone(),
+            dependence,
+            block_bootstrap,
+        }
+    }
+}
+
+impl Quantities for DataBlock {
+    const FIELDS: &'static Table = &[
+        ("read", Nested(ReadSummary::FIELDS)),
+        ("dependence", Nested(Dependence::FIELDS)),
+        ("block_bootstrap", Nested(BlockBootstrap::FIELDS)),
+    ];
 }
 
 impl Quantities for CalibrateReport {
@@ -115,21 +168,23 @@ impl Quantities for CalibrateReport {
         ("criterion", Label),
         ("lattice", Exact),
         ("data_fits", Fits),
+        ("data", Nested(DataBlock::FIELDS)),
         ("units", UnitsObject),
         ("params", Exact),
     ];
 }
 
 impl CalibrateReport {
-    /// The report of the calibration `cal` of `data`, in lattice units with
-    /// the `units` object of `units`: [`CalibrateReport::text_in`] shows it
-    /// in them.
+    /// The report of the calibration `cal` of the headways of `file`, in
+    /// lattice units with the `units` object of `units`:
+    /// [`CalibrateReport::text_in`] shows it in them.
     pub fn new(
         cal: Calibration,
-        data: &Sample,
+        file: &DataFile,
         units: Units,
         params: CalibrateParams,
     ) -> CalibrateReport {
+        let data = &file.sample;
         let goodness = cal.goodness.as_ref();
         let ks = goodness.and_then(|g| g.ks);
         CalibrateReport {
@@ -152,6 +207,7 @@ impl CalibrateReport {
             headways: data.len(),
             criterion: "maximum likelihood on the law binned in whole steps",
             data_fits: fits(&data.weighted(), 0.0),
+            data: DataBlock::new(file, goodness, cal.block, params.seed),
             units: units.info_keeping(&["lattice", "params"]),
             params,
             lattice: cal,

@@ -11,8 +11,11 @@
 //! [`Fit`], the data's [`DataComparison`], …) are here.
 
 use crate::data::DataComparison;
+use crate::data::formats::{DetectorSummary, ReadSummary, reason};
+use crate::data::independence::BlockBootstrap;
 use crate::measure::{Fit, Headway, Stationarity, Summary, Truncation};
 use crate::stats::Ks;
+use crate::stats::dependence::{Dependence, Lag, Window};
 use crate::units::Quantity;
 
 /// What one serialised field holds.
@@ -123,6 +126,88 @@ impl Quantities for DataComparison {
         ("ks", Nested(Ks::FIELDS)),
         ("data_fits", Fits),
         ("model_fits", Fits),
+        ("read", Nested(ReadSummary::FIELDS)),
+        ("dependence", Nested(Dependence::FIELDS)),
+        ("block_bootstrap", Nested(BlockBootstrap::FIELDS)),
+    ];
+}
+
+impl Quantities for ReadSummary {
+    const FIELDS: &'static Table = &[
+        ("format", Label),
+        ("timing", Label),
+        ("detectors", Nested(DetectorSummary::FIELDS)),
+        ("set_aside", Nested(SET_ASIDE)),
+    ];
+}
+
+/// The counts of records or rows set aside, by reason.
+const SET_ASIDE: &Table = &[
+    (reason::STAYS, Count),
+    (reason::DUPLICATE_ENTERS, Count),
+    (reason::LEAVES_WITHOUT_ENTER, Count),
+    (reason::DUPLICATE_ROWS, Count),
+    (reason::LANE_CHANGES, Count),
+    (reason::BACKWARD_MOVES, Count),
+    (reason::UPSTREAM_ONLY, Count),
+    (reason::DOWNSTREAM_ONLY, Count),
+    (reason::NEGATIVE_NET_GAPS, Count),
+];
+
+impl Quantities for DetectorSummary {
+    const FIELDS: &'static Table = &[
+        ("name", Label),
+        ("headways", Count),
+        ("mean_gross_headway", TIME),
+        ("net_gaps", Count),
+        ("mean_net_gap", TIME),
+    ];
+}
+
+impl Quantities for Dependence {
+    const FIELDS: &'static Table = &[
+        ("headways", Count),
+        // A squared coefficient of variation: no unit.
+        ("cv2", Score),
+        ("autocorrelation", Nested(Lag::FIELDS)),
+        ("lag1_significant", Label),
+        ("variance_time", Nested(Window::FIELDS)),
+    ];
+}
+
+impl Quantities for Lag {
+    const FIELDS: &'static Table = &[
+        // In successive headways, not in time.
+        ("lag", Count),
+        ("r", Score),
+        ("stderr", Score),
+        ("pairs", Count),
+    ];
+}
+
+impl Quantities for Window {
+    const FIELDS: &'static Table = &[
+        ("window", TIME),
+        ("windows", Count),
+        // Counts of crossings per window and their spread: no unit.
+        ("mean", Count),
+        ("variance", Score),
+        ("variance_stderr", Score),
+        ("dispersion", Score),
+        ("dispersion_stderr", Score),
+    ];
+}
+
+impl Quantities for BlockBootstrap {
+    const FIELDS: &'static Table = &[
+        // In successive headways.
+        ("block", Count),
+        ("resamples", Count),
+        ("seed", Label),
+        ("ks_p_value", Score),
+        // A ratio of two G statistics.
+        ("g_inflation", Score),
+        ("g_p_value", Score),
     ];
 }
 

@@ -3,10 +3,12 @@
 //! ([`ks`]), the literature's shifted lognormal and gamma fits
 //! ([`lognormal_gamma`]), Nelder–Mead ([`simplex`]), least-squares
 //! quadratics in two variables ([`quadratic`]) and the linear systems they
-//! solve ([`linear`]), a sample's spread ([`spread`]) and Student's t
-//! ([`student`]). The model, the measurements and the user's data build on
+//! solve ([`linear`]), a sample's spread ([`spread`]), Student's t
+//! ([`student`]) and the dependence of successive intervals
+//! ([`dependence`]: autocorrelation, variance–time curve). The model, the measurements and the user's data build on
 //! them.
 
+pub mod dependence;
 pub mod ks;
 pub mod linear;
 pub mod lognormal_gamma;

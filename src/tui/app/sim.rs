@@ -96,14 +96,35 @@ impl DataOverlay {
                 file: String::new(),
                 unit: DataUnit::Steps,
                 dt_s: 1.0,
+                ..Source::default()
             },
         }
     }
 
     /// The same data, read from `file` in `unit` with `dt_s` seconds per
     /// step (what the export records).
+    /// The same data with what their file held (format, loops or lanes),
+    /// their runs of successive headways and the seed of their block
+    /// bootstrap, as the export records them.
+    pub fn with_read(
+        mut self,
+        read: crate::data::formats::ReadSummary,
+        segments: Vec<std::ops::Range<usize>>,
+        seed: u64,
+    ) -> DataOverlay {
+        self.source.read = Some(read);
+        self.source.segments = segments;
+        self.source.seed = seed;
+        self
+    }
+
     pub fn with_source(mut self, file: String, unit: DataUnit, dt_s: f64) -> DataOverlay {
-        self.source = Source { file, unit, dt_s };
+        self.source = Source {
+            file,
+            unit,
+            dt_s,
+            ..self.source
+        };
         self
     }
 }
