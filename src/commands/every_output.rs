@@ -46,6 +46,7 @@ fn cases() -> Vec<Case> {
         dt: None,
     };
     let (theory_doc, theory_rows) = super::theory::TABLES;
+    let (chain_doc, chain_rows) = super::theory::CHAIN_TABLES;
     vec![
         headway(&["headway", "--init", "stationary", "--detector", "all", "--length", "400", "--steps", "300", "--replicas", "3"]),
         headway(&["headway", "--vmax", "5", "--density", "0.3", "--length", "400", "--steps", "300", "--replicas", "3"]),
@@ -89,6 +90,12 @@ fn cases() -> Vec<Case> {
             args: &["theory", "--p", "0.5", "--density", "0.25", "--length", "100", "--tmax", "30"],
             fields: theory_doc,
             columns: Some(theory_rows),
+            dt: None,
+        },
+        Case {
+            args: &["theory", "--vmax", "3", "--p", "0.45", "--length", "11", "--vehicles", "3", "--tmax", "30"],
+            fields: chain_doc,
+            columns: Some(chain_rows),
             dt: None,
         },
         Case {
