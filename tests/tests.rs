@@ -25,6 +25,7 @@ mod shards;
 mod short_windows;
 mod signals;
 mod statistics;
+mod sumo_data;
 mod tui;
 mod tui_data;
 mod tui_gaps;
