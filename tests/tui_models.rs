@@ -1,13 +1,13 @@
 //! The explorer with the three models: the model key, VDR's p0 keys, the
-//! ASEP's exact curve, export and the screens.
+//! ASEP's exact curve, its speed in time units, export and the screens.
 
+use crate::util::{screen, scripted, terminal_text};
 use ns_tui::params::{Init, Model, SimParams};
 use ns_tui::theory::{Curve, asep};
 use ns_tui::tui::Options;
 use ns_tui::tui::app::{App, Overlay, TMAX};
 use ns_tui::tui::keymap::Action;
-use ratatui::Terminal;
-use ratatui::backend::TestBackend;
+use std::time::Duration;
 
 fn app(vmax: u64, p: f64, c: f64, model: Model, dir: &std::path::Path) -> App {
     let params = SimParams::new(vmax, p, c, 1000, 1, Init::Random)
@@ -23,12 +23,6 @@ fn app(vmax: u64, p: f64, c: f64, model: Model, dir: &std::path::Path) -> App {
         units: Default::default(),
         data: None,
     })
-}
-
-fn screen(app: &App, w: u16, h: u16) -> String {
-    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
-    t.draw(|f| f.render_widget(app, f.area())).unwrap();
-    crate::util::buffer_text(t.backend().buffer())
 }
 
 #[test]
@@ -136,6 +130,20 @@ fn asep_histogram_follows_the_exact_curve_and_exports_its_schema() {
     assert!(json.contains("\"model\": \"asep\"") && json.contains("\"bin\": 1.0"));
 }
 
+/// The ASEP runs in continuous time: its speed reads time units per
+/// second, in the panel and in the message of a speed key.
+#[test]
+fn the_asep_speed_reads_units_per_second() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut a = app(1, 0.5, 0.25, Model::Asep, dir.path());
+    let t = scripted(&mut a, vec![], Duration::from_secs(3));
+    let text = terminal_text(&t);
+    assert!(text.contains("units/s"), "{text}");
+    assert!(!text.contains("steps/s"), "{text}");
+    a.apply(Action::Faster);
+    assert!(a.last_status().unwrap().contains("200 units/s"));
+}
+
 #[test]
 fn screens_of_vdr_and_asep() {
     let dir = tempfile::tempdir().unwrap();
@@ -189,4 +197,48 @@ fn prompt_sets_the_model_and_p0_with_the_command_line_messages() {
             .unwrap()
             .contains("--model must be ns, vdr or asep")
     );
+}
+
+/// On a tiny ring at Vmax 3 the explorer draws the exact law of the ring's
+/// chain, labelled as the Vmax 1 ring law is, scores the histogram against
+/// it and shows the ring's exact flow; VDR too. A tiny ring whose chain is
+/// too large to solve between two frames says so instead.
+#[test]
+fn a_tiny_ring_at_vmax_3_gets_its_exact_law() {
+    let dir = tempfile::tempdir().unwrap();
+    let tiny = |vmax, c, model| {
+        let params = SimParams::new(vmax, 0.5, c, 12, 1, Init::Random)
+            .unwrap()
+            .with_model(model)
+            .unwrap();
+        App::new(Options {
+            params,
+            warmup: 300,
+            export_dir: dir.path().to_path_buf(),
+            ascii: false,
+            theme: ns_tui::tui::theme::Palette::Dark,
+            units: Default::default(),
+            data: None,
+        })
+    };
+    let mut a = tiny(3, 0.25, Model::Ns);
+    assert_eq!(a.view.overlay, Overlay::Theory(Curve::Ring));
+    let rule = ns_tui::theory::chain::ChainRule::new(12, 3, 3, 0.5, Model::Ns).unwrap();
+    let law = ns_tui::theory::chain::Chain::solve(&rule)
+        .unwrap()
+        .headway_law(TMAX)
+        .unwrap();
+    assert_eq!(a.sim.curve(Curve::Ring), Some(&law[..]));
+    a.sim.advance(3000);
+    a.sim.refresh_stats(a.view.overlay);
+    assert!(a.sim.ring_flow.is_some());
+    let text = screen(&a, 120, 40);
+    assert!(text.contains("exact L 12"), "{text}");
+    let vdr = tiny(2, 0.25, Model::Vdr { p0: 0.6 });
+    assert_eq!(vdr.view.overlay, Overlay::Theory(Curve::Ring));
+    // 6 vehicles at Vmax 5: 24 608 states, for `ns-tui theory`, not here.
+    let big = tiny(5, 0.5, Model::Ns);
+    assert_eq!(big.sim.curve(Curve::Ring), None);
+    let text = screen(&big, 120, 40);
+    assert!(text.contains("exact chain too large here"), "{text}");
 }

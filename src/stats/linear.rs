@@ -5,7 +5,10 @@
 /// (`a` square, `n × n`); `None` when a pivot vanishes (a singular or
 /// numerically singular system).
 // Gaussian elimination reads best with indices.
-#[allow(clippy::needless_range_loop)]
+#[expect(
+    clippy::needless_range_loop,
+    reason = "elimination indexes rows and columns together"
+)]
 pub fn solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
     let n = b.len();
     for i in 0..n {

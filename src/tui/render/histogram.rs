@@ -5,7 +5,7 @@
 
 use super::frame::{ChartArea, LABEL_W, probability_frame};
 use super::text::{fit, words};
-use crate::theory::{self, NoTheory};
+use crate::theory::{NoTheory, Scope};
 use crate::tui::app::{ErrorStyle, Overlay, Sim, View, overlay_cycle};
 use crate::tui::theme::Theme;
 use crate::units::{Quantity, Units};
@@ -192,7 +192,7 @@ fn legend(sim: &Sim, view: &View, theme: &Theme, width: usize) -> Line<'static> 
             };
             l.push(Span::styled("•", theme.curve()));
             l.push(Span::raw(format!(" {} ", words(&label, theme.ascii))));
-        } else if let Some(why) = theory::no_theory(&sim.params).filter(|_| long) {
+        } else if let Some(why) = Scope::EXPLORER.no_theory(&sim.params).filter(|_| long) {
             // Nothing moves at p = 1: there is nothing to fit either.
             let fit = why != NoTheory::Frozen && overlay_cycle(&sim.params).contains(&Overlay::Fit);
             let hint = if fit { " (t: fit)" } else { "" };
@@ -390,7 +390,7 @@ fn messages(sim: &Sim, plot: &Plot, buf: &mut Buffer) {
         let x = area.x + area.width.saturating_sub(msg.chars().count() as u16 + 1);
         buf.set_stringn(x, area.y + 1, msg, area.width as usize, theme.alert());
     }
-    if theory::no_theory(&sim.params) == Some(NoTheory::Frozen) && !sim.warming_up() {
+    if Scope::EXPLORER.no_theory(&sim.params) == Some(NoTheory::Frozen) && !sim.warming_up() {
         let msg = fit(
             Line::from(Span::styled(
                 format!(" {} ", NoTheory::Frozen.reason()),
@@ -643,9 +643,9 @@ mod tests {
         }
     }
 
-    /// Issue 17 (trial L2): SI labels with decimals (`14.4`, `16.8` at
-    /// dt 1.2) never touch: the axis as drawn (each label at its tick's
-    /// column) has a blank between any two, at the explorer's widths.
+    /// SI labels with decimals (`14.4`, `16.8` at dt 1.2) never touch: the
+    /// axis as drawn (each label at its tick's column) has a blank between
+    /// any two, at the explorer's widths.
     #[test]
     fn si_tick_labels_never_touch() {
         for dt in [1.2, 0.7, 1.0, 0.25] {
@@ -700,7 +700,7 @@ mod tests {
 
     /// The legend asks the theory: the ring's exact law by default at
     /// Vmax 1, the reason otherwise, and p = 1 at Vmax 1 is "nothing
-    /// moves", not "Vmax > 1" (issue 16).
+    /// moves", not "Vmax > 1".
     #[test]
     fn the_legend_names_the_curve_or_the_theorys_reason() {
         assert!(legend_at(1, 0.5).contains("• exact L 100 "));
