@@ -12,7 +12,7 @@
 use crate::input::{NumberArg, real};
 use clap::{Args, Parser, Subcommand};
 use ns_tui::measure::Crossing;
-use ns_tui::params::{self, Init, ModelKind};
+use ns_tui::params::{self, BoundaryKind, Init, ModelKind};
 use ns_tui::report::Format;
 use ns_tui::tui::theme::Palette;
 use std::path::PathBuf;
@@ -94,6 +94,24 @@ pub struct SimArgs {
     pub p0: Option<f64>,
 }
 
+/// The road's geometry and its bottleneck, defined once for the commands
+/// that run open roads.
+#[derive(Debug, Clone, Args)]
+pub struct RoadArgs {
+    /// Geometry: `ring` (periodic, N vehicles go round) or `open` (vehicles enter at site 0 with probability --alpha and leave past site L − 1 with probability --beta; --density and --init then give the vehicles at time 0, and the default warm-up is at least 20·L steps).
+    #[arg(long, value_enum, default_value_t = BoundaryKind::Ring)]
+    pub boundary: BoundaryKind,
+    /// Open road: probability in [0, 1] that a vehicle enters in a step that starts with site 0 empty.
+    #[arg(long, value_name = "A", number = real)]
+    pub alpha: Option<f64>,
+    /// Open road: probability in [0, 1] that the exit is open in a step (at Vmax 1: that the vehicle on the last site leaves).
+    #[arg(long, value_name = "B", number = real)]
+    pub beta: Option<f64>,
+    /// A bottleneck: the sites SITES (one site `J` or a stretch `A-B`, inclusive) where a vehicle brakes with probability P instead of --p, e.g. `400-499:0.8`.
+    #[arg(long, value_name = "SITES:P", allow_hyphen_values = true)]
+    pub defect: Option<String>,
+}
+
 /// Where and how a command writes its result: in which units, which
 /// encoding, to which file.
 #[derive(Debug, Clone, Args)]
@@ -141,6 +159,15 @@ pub struct TheoryArgs {
     /// Also tabulate the exact law of a ring of L sites with N = round(c·L) vehicles (column `ring`).
     #[arg(long, value_name = "L", number = params::LENGTH)]
     pub length: Option<u64>,
+    /// `open`: instead of the ring's headway laws, the exact steady state of an open road (Evans, Rajewsky & Speer 1999): its phase, current and bulk density at --p, --alpha and --beta, as L → ∞.
+    #[arg(long, value_enum, default_value_t = BoundaryKind::Ring)]
+    pub boundary: BoundaryKind,
+    /// Open road: entry probability per step, in [0, 1].
+    #[arg(long, value_name = "A", number = real)]
+    pub alpha: Option<f64>,
+    /// Open road: exit probability per step, in [0, 1].
+    #[arg(long, value_name = "B", number = real)]
+    pub beta: Option<f64>,
     #[command(flatten)]
     pub out: OutputArgs,
 }
@@ -149,6 +176,8 @@ pub struct TheoryArgs {
 pub struct HeadwayArgs {
     #[command(flatten)]
     pub sim: SimArgs,
+    #[command(flatten)]
+    pub road: RoadArgs,
     /// Time steps measured after the warm-up.
     #[arg(long, default_value_t = 10_000, number = params::STEPS)]
     pub steps: u64,
@@ -344,6 +373,8 @@ pub struct FiguresArgs {
 pub struct BenchArgs {
     #[command(flatten)]
     pub sim: SimArgs,
+    #[command(flatten)]
+    pub road: RoadArgs,
     /// Time steps per measurement.
     #[arg(long, default_value_t = 300, number = params::STEPS)]
     pub steps: u64,

@@ -224,6 +224,30 @@ pub enum ParamError {
         "a ring of {length} sites needs between 1 and {length} - 1 vehicles for the exact ring law, got {vehicles}"
     )]
     Ring { length: u32, vehicles: u32 },
+    #[error("--alpha must be a probability in [0, 1] (entry per step), got {0:?}")]
+    Alpha(f64),
+    #[error("--beta must be a probability in [0, 1] (exit per step), got {0:?}")]
+    Beta(f64),
+    #[error(
+        "--alpha and --beta cannot both be 0: with no entry and no exit the road keeps the vehicles it starts with and has no steady state of its own"
+    )]
+    ClosedEnds,
+    #[error(
+        "--boundary open applies to --model ns and vdr (the ASEP runs on a ring), got --model {0}"
+    )]
+    OpenModel(&'static str),
+    #[error(
+        "--init stationary is the exact steady state of a ring; an open road starts from --init random or jam (and a warm-up)"
+    )]
+    OpenStationary,
+    #[error(
+        "--defect must be SITES:P, SITES a site A or a stretch A-B of sites in [0, {max}] (length - 1) with A <= B, P a braking probability in [0, 1]; got '{got}'"
+    )]
+    Defect { got: String, max: u64 },
+    #[error(
+        "--defect applies to --model ns and vdr (the ASEP has no braking step), got --model {0}"
+    )]
+    DefectModel(&'static str),
 }
 
 /// `p` if it is a probability: the rule of every braking probability.
@@ -335,6 +359,47 @@ impl TheoryPoint {
     /// Density, in (0, 1).
     pub fn density(&self) -> f64 {
         self.density
+    }
+}
+
+/// The point `(p, α, β)` of the exact open-road results
+/// ([`crate::theory::open`]): NS with Vmax = 1 between an entrance and an
+/// exit, validated as a measurement's parameters are (p < 1: at p = 1
+/// nothing moves), with at least one open end (with neither, the road keeps
+/// the vehicles it starts with and its steady state is not unique).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct OpenPoint {
+    p: f64,
+    alpha: f64,
+    beta: f64,
+}
+
+impl OpenPoint {
+    /// `vmax` is asked for so that `--vmax 2` hears that the exact results
+    /// are for Vmax = 1 only.
+    pub fn new(vmax: u64, p: f64, alpha: f64, beta: f64) -> Result<OpenPoint, ParamError> {
+        if vmax != 1 {
+            return Err(ParamError::TheoryVmax(vmax));
+        }
+        let p = moving_probability(p)?;
+        Boundary::open(alpha, beta)?;
+        if alpha == 0.0 && beta == 0.0 {
+            return Err(ParamError::ClosedEnds);
+        }
+        Ok(OpenPoint { p, alpha, beta })
+    }
+    /// Random-braking probability, in [0, 1): a vehicle with the site in
+    /// front empty moves with probability q = 1 − p.
+    pub fn p(&self) -> f64 {
+        self.p
+    }
+    /// Entry probability per step.
+    pub fn alpha(&self) -> f64 {
+        self.alpha
+    }
+    /// Exit probability per step.
+    pub fn beta(&self) -> f64 {
+        self.beta
     }
 }
 
@@ -505,7 +570,109 @@ pub enum Init {
     Stationary,
 }
 
-/// Parameters of one Nagel–Schreckenberg run on a ring.
+named_enum! {
+    /// The road's geometry, by name (`--boundary`).
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+    #[serde(rename_all = "lowercase")]
+    pub enum BoundaryKind {
+        /// A ring of L sites: the vehicles go round, their number is fixed.
+        Ring = "ring",
+        /// An open road: vehicles enter at site 0 with probability --alpha and leave past site L − 1 with probability --beta.
+        Open = "open",
+    }
+}
+
+/// The ends of the road: a ring, or an open road with entry and exit
+/// probabilities per step (the rules are [`crate::model::Road`]'s; for
+/// Vmax = 1 they are exactly those of Evans, Rajewsky & Speer 1999).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub enum Boundary {
+    /// Periodic: site L − 1 is followed by site 0.
+    #[default]
+    Ring,
+    /// Vehicles enter at the left end with probability `alpha` in a step
+    /// that starts with site 0 empty, and leave past site L − 1, the exit
+    /// being open with probability `beta` in each step.
+    Open { alpha: f64, beta: f64 },
+}
+
+impl Boundary {
+    /// An open road, if `alpha` and `beta` are probabilities.
+    pub fn open(alpha: f64, beta: f64) -> Result<Boundary, ParamError> {
+        if !(0.0..=1.0).contains(&alpha) {
+            return Err(ParamError::Alpha(alpha));
+        }
+        if !(0.0..=1.0).contains(&beta) {
+            return Err(ParamError::Beta(beta));
+        }
+        Ok(Boundary::Open { alpha, beta })
+    }
+
+    pub fn kind(self) -> BoundaryKind {
+        match self {
+            Boundary::Ring => BoundaryKind::Ring,
+            Boundary::Open { .. } => BoundaryKind::Open,
+        }
+    }
+
+    /// `(alpha, beta)` of an open road.
+    pub fn rates(self) -> Option<(f64, f64)> {
+        match self {
+            Boundary::Ring => None,
+            Boundary::Open { alpha, beta } => Some((alpha, beta)),
+        }
+    }
+}
+
+/// A bottleneck: the sites `first..=last`, where a vehicle brakes with
+/// probability `p` instead of the road's (the hindrance of Chowdhury,
+/// Pasupathy & Sinha, Eur. Phys. J. B 5, 781 (1998)). A vehicle brakes by
+/// the site it is on at the start of the step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Defect {
+    pub first: u32,
+    pub last: u32,
+    pub p: f64,
+}
+
+impl Defect {
+    /// Reads `SITES:P` (`A:P` or `A-B:P`, sites inclusive) on a road of
+    /// `length` sites: the one parser of the command line and the files
+    /// read back.
+    pub fn parse(s: &str, length: u32) -> Result<Defect, ParamError> {
+        let bad = || ParamError::Defect {
+            got: s.to_string(),
+            max: length as u64 - 1,
+        };
+        let (sites, p) = s.trim().rsplit_once(':').ok_or_else(bad)?;
+        let site = |x: &str| x.trim().parse::<u32>().ok().filter(|&x| x < length);
+        let (first, last) = match sites.split_once('-') {
+            Some((a, b)) => (site(a), site(b)),
+            None => (site(sites), site(sites)),
+        };
+        let (Some(first), Some(last)) = (first, last) else {
+            return Err(bad());
+        };
+        // `+ 0.0`: a typed -0 is recorded as 0.
+        let p = p.trim().parse::<f64>().map_err(|_| bad())? + 0.0;
+        if first > last || !(0.0..=1.0).contains(&p) {
+            return Err(bad());
+        }
+        Ok(Defect { first, last, p })
+    }
+
+    /// Whether site `x` is in the stretch.
+    pub fn contains(&self, x: u32) -> bool {
+        (self.first..=self.last).contains(&x)
+    }
+
+    /// The defect written as `--defect` takes it (`A-B:P`).
+    pub fn arg(&self) -> String {
+        format!("{}-{}:{}", self.first, self.last, self.p)
+    }
+}
+
+/// Parameters of one Nagel–Schreckenberg run on a ring or an open road.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SimParams {
     vmax: u8,
@@ -517,6 +684,14 @@ pub struct SimParams {
     init: Init,
     #[serde(flatten)]
     model: Model,
+    #[serde(skip_serializing_if = "is_ring")]
+    boundary: Boundary,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    defect: Option<Defect>,
+}
+
+fn is_ring(b: &Boundary) -> bool {
+    *b == Boundary::Ring
 }
 
 impl SimParams {
@@ -554,6 +729,8 @@ impl SimParams {
             seed,
             init,
             model: Model::Ns,
+            boundary: Boundary::Ring,
+            defect: None,
         })
     }
 
@@ -571,6 +748,44 @@ impl SimParams {
             _ => {}
         }
         self.model = model;
+        let (boundary, defect) = (self.boundary, self.defect);
+        self.with_boundary(boundary)?.with_defect(defect)
+    }
+
+    /// The same parameters on another road, validated against the rest: an
+    /// open road runs NS or VDR (the ASEP's engine is a ring's) from a
+    /// random or jammed start (`stationary` is a ring's steady state). The
+    /// initial vehicles of an open road are placed as on a ring.
+    pub fn with_boundary(mut self, boundary: Boundary) -> Result<Self, ParamError> {
+        if let Boundary::Open { alpha, beta } = boundary {
+            Boundary::open(alpha, beta)?;
+            if self.model.is_continuous() {
+                return Err(ParamError::OpenModel(self.model.name()));
+            }
+            if self.init == Init::Stationary {
+                return Err(ParamError::OpenStationary);
+            }
+        }
+        self.boundary = boundary;
+        Ok(self)
+    }
+
+    /// The same parameters with a bottleneck (or none), validated: inside
+    /// the road, a probability, and a model with a braking step.
+    pub fn with_defect(mut self, defect: Option<Defect>) -> Result<Self, ParamError> {
+        if let Some(d) = defect {
+            let bad = || ParamError::Defect {
+                got: d.arg(),
+                max: self.length as u64 - 1,
+            };
+            if d.first > d.last || d.last >= self.length || !(0.0..=1.0).contains(&d.p) {
+                return Err(bad());
+            }
+            if self.model.is_continuous() {
+                return Err(ParamError::DefectModel(self.model.name()));
+            }
+        }
+        self.defect = defect;
         Ok(self)
     }
 
@@ -641,6 +856,16 @@ impl SimParams {
     pub fn model(&self) -> Model {
         self.model
     }
+    pub fn boundary(&self) -> Boundary {
+        self.boundary
+    }
+    /// Whether vehicles enter and leave (an open road), rather than go round.
+    pub fn is_open(&self) -> bool {
+        self.boundary != Boundary::Ring
+    }
+    pub fn defect(&self) -> Option<Defect> {
+        self.defect
+    }
 
     /// A copy with another value of one field, re-validated. Used by the
     /// explorer, whose keys change one parameter at a time.
@@ -659,7 +884,9 @@ impl SimParams {
             seed.unwrap_or(self.seed),
             self.init,
         )?
-        .with_model(self.model)
+        .with_model(self.model)?
+        .with_boundary(self.boundary)?
+        .with_defect(self.defect)
     }
 }
 
@@ -816,6 +1043,90 @@ mod tests {
         for bad in ["4/4", "0/9", "-1/2", "1", "a/b"] {
             assert!(parse_shard(bad, 8).is_err(), "{bad}");
         }
+    }
+
+    /// The road's options: probabilities, a defect inside the road, and
+    /// the models and starts an open road can run; `with` keeps them.
+    #[test]
+    fn open_roads_and_defects_are_validated() {
+        assert_eq!(
+            Boundary::open(0.3, 0.7),
+            Ok(Boundary::Open {
+                alpha: 0.3,
+                beta: 0.7
+            })
+        );
+        assert_eq!(Boundary::open(1.2, 0.5), Err(ParamError::Alpha(1.2)));
+        assert!(matches!(
+            Boundary::open(0.5, f64::NAN),
+            Err(ParamError::Beta(_))
+        ));
+        let d = Defect::parse(" 10-19 : 0.8 ", 100).unwrap();
+        assert_eq!((d.first, d.last, d.p), (10, 19, 0.8));
+        assert!(d.contains(10) && d.contains(19) && !d.contains(20) && !d.contains(9));
+        assert_eq!(Defect::parse(&d.arg(), 100), Ok(d));
+        assert_eq!(
+            Defect::parse("7:1", 100).map(|d| (d.first, d.last)),
+            Ok((7, 7))
+        );
+        for bad in [
+            "19-10:0.5",
+            "0-100:0.5",
+            "5:1.5",
+            "5",
+            "a-b:0.5",
+            "5:-0",
+            "-1:0.5",
+            "5:x",
+        ] {
+            let e = Defect::parse(bad, 100);
+            if bad == "5:-0" {
+                assert!(e.is_ok(), "{bad}: -0 is a probability");
+                continue;
+            }
+            assert!(
+                e.as_ref().is_err_and(|e| e.to_string().contains("[0, 99]")),
+                "{bad}: {e:?}"
+            );
+        }
+        let base = SimParams::new(1, 0.5, 0.3, 100, 1, Init::Random).unwrap();
+        let open = Boundary::open(0.5, 0.5).unwrap();
+        let road = base
+            .clone()
+            .with_boundary(open)
+            .unwrap()
+            .with_defect(Some(d))
+            .unwrap();
+        assert!(road.is_open() && road.defect() == Some(d));
+        let moved = road.with(None, Some(0.2), None, None).unwrap();
+        assert_eq!((moved.boundary(), moved.defect()), (open, Some(d)));
+        assert_eq!(
+            base.clone()
+                .with_model(Model::Asep)
+                .unwrap()
+                .with_boundary(open),
+            Err(ParamError::OpenModel("asep"))
+        );
+        assert_eq!(
+            road.clone().with_model(Model::Asep),
+            Err(ParamError::OpenModel("asep"))
+        );
+        let stationary = SimParams::new(1, 0.5, 0.3, 100, 1, Init::Stationary).unwrap();
+        assert_eq!(
+            stationary.with_boundary(open),
+            Err(ParamError::OpenStationary)
+        );
+        let outside = Defect {
+            first: 90,
+            last: 100,
+            p: 0.5,
+        };
+        assert!(base.clone().with_defect(Some(outside)).is_err());
+        assert_eq!(
+            OpenPoint::new(1, 0.5, 0.0, 0.0),
+            Err(ParamError::ClosedEnds)
+        );
+        assert!(OpenPoint::new(1, 0.5, 0.0, 0.3).is_ok());
     }
 
     #[test]

@@ -1,4 +1,4 @@
-use super::options::sim_params;
+use super::options::{on_road, sim_params};
 use crate::cli::BenchArgs;
 use ns_tui::io::{Output, OutputError};
 use ns_tui::measure::{ContinuousDetector, Detector, DetectorMode, InterpolatedDetector};
@@ -34,13 +34,15 @@ fn timed_runs<E: Clone>(start: &E, runs: usize, f: &mut dyn FnMut(&mut E)) -> Ve
 
 /// `ns-tui bench`: this machine's throughput for the given parameters.
 pub fn bench(args: &BenchArgs) -> anyhow::Result<()> {
-    let params = sim_params(&args.sim, DEFAULT_LENGTH)?;
+    let params = on_road(sim_params(&args.sim, DEFAULT_LENGTH)?, &args.road)?;
+    let warmup = args.sim.warmup.unwrap_or(100);
     let bench = Bench {
         params: &params,
         steps: args.steps,
         // --runs is range-checked by its parser (cli.rs).
         runs: args.runs as usize,
-        warmup: args.sim.warmup.unwrap_or(100),
+        warmup,
+        updates: vehicle_updates(&params, warmup, args.steps),
     };
     super::memory::check(&params, DetectorMode::All, 1)?;
     // Lines go out as they are measured; a closed pipe or a full disk ends
@@ -73,6 +75,27 @@ struct Bench<'a> {
     steps: u64,
     runs: usize,
     warmup: u64,
+    /// The vehicle updates of one run ([`vehicle_updates`]).
+    updates: f64,
+}
+
+/// The vehicle updates of `steps` steps after `warmup`: one update is a
+/// parallel update of one vehicle, or one hop attempt of the ASEP (N per
+/// time unit on average). An open road's count changes from step to step:
+/// it is counted on the run every timed one repeats.
+fn vehicle_updates(params: &SimParams, warmup: u64, steps: u64) -> f64 {
+    if !params.is_open() {
+        return params.vehicles() as f64 * steps as f64;
+    }
+    let mut road = Road::new(params);
+    road.advance(warmup);
+    (0..steps)
+        .map(|_| {
+            let n = road.positions().len();
+            road.step();
+            n as f64
+        })
+        .sum()
 }
 
 /// Where the bench's lines go.
@@ -82,8 +105,20 @@ impl Bench<'_> {
     /// The first line: the model, its parameters and the work of a run.
     fn title(&self) -> String {
         let (params, steps, warmup, runs) = (self.params, self.steps, self.warmup, self.runs);
+        let road = match params.boundary().rates() {
+            None => format!("L {} (N {})", params.length(), params.vehicles()),
+            Some((a, b)) => format!(
+                "open road L {}, alpha {a}, beta {b} (N {:.1} on average)",
+                params.length(),
+                self.updates / steps as f64
+            ),
+        };
+        let defect = params
+            .defect()
+            .map(|d| format!(", defect {}", d.arg()))
+            .unwrap_or_default();
         format!(
-            "ns-tui bench: model {}{}, Vmax {}, p {}, c {}, L {} (N {}), {steps} {} after {warmup} warm-up, {runs} runs",
+            "ns-tui bench: model {}{}, Vmax {}, p {}, c {}, {road}{defect}, {steps} {} after {warmup} warm-up, {runs} runs",
             params.model().name(),
             params
                 .model()
@@ -93,8 +128,6 @@ impl Bench<'_> {
             params.vmax(),
             params.p(),
             params.realised_density(),
-            params.length(),
-            params.vehicles(),
             if params.model().is_continuous() {
                 "time units"
             } else {
@@ -107,8 +140,7 @@ impl Bench<'_> {
     /// each run took. One vehicle update: a parallel update of one vehicle,
     /// or one hop attempt of the ASEP (N per time unit on average).
     fn row(&self, say: &Say, name: &str, secs: Vec<f64>) -> Result<(), OutputError> {
-        let updates = self.params.vehicles() as f64 * self.steps as f64;
-        let (lo, med, hi) = summary(secs.iter().map(|s| updates / s).collect());
+        let (lo, med, hi) = summary(secs.iter().map(|s| self.updates / s).collect());
         say(format!("{name:<36} {lo:>12.3e} {med:>12.3e} {hi:>12.3e}"))
     }
 

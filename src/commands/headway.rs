@@ -39,7 +39,7 @@ impl Plan {
 
 /// Every check of `headway`'s options, before anything is allocated.
 pub fn plan(args: &HeadwayArgs) -> Result<Plan, BadInput> {
-    let params = measured_params(&args.sim, DEFAULT_LENGTH)?;
+    let params = super::options::on_road(measured_params(&args.sim, DEFAULT_LENGTH)?, &args.road)?;
     // clap checks these on the command line; `merge` builds the arguments
     // from a file's params, so the ranges are checked here as well.
     let steps = STEPS.check(args.steps)?;

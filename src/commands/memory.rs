@@ -39,7 +39,9 @@ pub fn per_ring(params: &SimParams, mode: DetectorMode) -> u64 {
         ns_tui::params::Init::Stationary => n * PER_VEHICLE_STATIONARY,
         _ => 0,
     };
-    n * PER_VEHICLE + detector + start
+    // An open road's buffers have room for 2L + 2 vehicles (`model::Road`).
+    let slots = if params.is_open() { 2 * l + 2 } else { n };
+    slots * PER_VEHICLE + detector + start
 }
 
 /// Bytes of one replica's statistics kept until the end of a run

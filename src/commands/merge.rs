@@ -16,12 +16,12 @@ use super::shard::{
     self, Kind, MAX_SHARD_BYTES, PARSED_PER_TEXT_BYTE, Read, bad, cut, parse, same_as_written,
     same_run,
 };
-use crate::cli::{DataArgs, HeadwayArgs, MergeArgs, OutputArgs};
+use crate::cli::{DataArgs, HeadwayArgs, MergeArgs, OutputArgs, RoadArgs};
 use crate::input::{BadInput, printable};
 use ns_tui::io::read::read_bounded;
 use ns_tui::measure::Crossing;
 use ns_tui::measure::Pool;
-use ns_tui::params::Shard;
+use ns_tui::params::{BoundaryKind, Shard};
 use ns_tui::report::{
     Document, FIGURES_SHARD, FORMAT_VERSION, Format, Head, HeadwayFile, ReportParamsWire,
     SWEEP_SHARD,
@@ -117,6 +117,12 @@ pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
 fn headway_args(w: &ReportParamsWire) -> HeadwayArgs {
     HeadwayArgs {
         sim: super::shard::sim_args_of!(w, density: w.density),
+        road: RoadArgs {
+            boundary: w.boundary.unwrap_or(BoundaryKind::Ring),
+            alpha: w.alpha,
+            beta: w.beta,
+            defect: w.defect.clone(),
+        },
         steps: w.steps,
         detector: w.detector.clone(),
         tmax: w.tmax,

@@ -2,7 +2,7 @@
 //! (simulation, units, data, output) onto the validated types of the
 //! library, and the one way a command's output reaches its file.
 
-use crate::cli::{DataArgs, SimArgs, UnitSystem, UnitsArgs};
+use crate::cli::{DataArgs, RoadArgs, SimArgs, UnitSystem, UnitsArgs};
 use crate::input::{BadInput, show};
 use ns_tui::data::Sample;
 use ns_tui::params::{ParamError, SimParams};
@@ -37,10 +37,10 @@ pub fn measured_params(args: &SimArgs, default_length: u64) -> Result<SimParams,
 /// run size, the bias left by the random start is well below the reported
 /// error (the study behind these numbers is in the README, "Warm-up").
 /// Slow, long-wavelength density relaxation makes Vmax > 1 need more. From
-/// `--init stationary` nothing is needed.
+/// `--init stationary` nothing is needed. An open road needs time to fill.
 pub fn default_warmup(params: &SimParams) -> u64 {
     use ns_tui::params::Init;
-    match (params.init(), params.model(), params.vmax()) {
+    let ring = match (params.init(), params.model(), params.vmax()) {
         // Continuous time, in mean attempt intervals. The uniform start is
         // already stationary; the warm-up lets the detector see every
         // headway's start (binned headways are window-weighted only
@@ -49,6 +49,53 @@ pub fn default_warmup(params: &SimParams) -> u64 {
         (Init::Stationary, _, _) => 0,
         (_, _, 1) => 10_000,
         _ => 20_000,
+    };
+    // An open road relaxes by density waves and shocks running through it
+    // from its ends: 20 L steps lets a wave of speed 0.05 sites per step
+    // cross it (a shock between nearly equal currents is slower still; the
+    // stationarity check then warns).
+    if params.is_open() {
+        ring.max(20 * params.length() as u64)
+    } else {
+        ring
+    }
+}
+
+/// `params` on the road `road` describes: a ring, or an open road with its
+/// `--alpha` and `--beta` (both needed, refused on a ring), and the
+/// `--defect`, if given; every range is [`SimParams`]'s.
+pub fn on_road(params: SimParams, road: &RoadArgs) -> Result<SimParams, BadInput> {
+    use ns_tui::params::{Boundary, BoundaryKind, Defect};
+    let boundary = match (road.boundary, road.alpha, road.beta) {
+        (BoundaryKind::Open, Some(a), Some(b)) => Boundary::open(a + 0.0, b + 0.0)?,
+        (BoundaryKind::Open, _, _) => {
+            return Err(BadInput::new(
+                "--boundary open needs --alpha A and --beta B (the entry and exit probabilities per step, in [0, 1])",
+            ));
+        }
+        (BoundaryKind::Ring, a, b) => {
+            ring_has_no_ends(a, b)?;
+            Boundary::Ring
+        }
+    };
+    let defect = road
+        .defect
+        .as_deref()
+        .map(|d| Defect::parse(d, params.length()))
+        .transpose()?;
+    Ok(params.with_boundary(boundary)?.with_defect(defect)?)
+}
+
+/// `--alpha` and `--beta`, given on a ring, refused naming the first.
+pub fn ring_has_no_ends(alpha: Option<f64>, beta: Option<f64>) -> Result<(), BadInput> {
+    match [("--alpha", alpha), ("--beta", beta)]
+        .into_iter()
+        .find_map(|(f, x)| x.map(|_| f))
+    {
+        Some(flag) => Err(BadInput::new(format!(
+            "{flag} applies only to --boundary open (a ring has no entrance or exit)"
+        ))),
+        None => Ok(()),
     }
 }
 

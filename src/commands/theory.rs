@@ -1,10 +1,11 @@
 use super::options::{units_of, write_out};
 use crate::cli::TheoryArgs;
-use ns_tui::params::{Init, SimParams, TheoryPoint};
+use crate::input::BadInput;
+use ns_tui::params::{BoundaryKind, Init, OpenPoint, SimParams, TheoryPoint};
 use ns_tui::report::quantities::{Field::*, Quantities, Table};
 use ns_tui::report::{Format, csv, text_in};
 use ns_tui::theory::{TheoryTable, ns_ring_law};
-use ns_tui::units::Quantity::{Flow, Time};
+use ns_tui::units::Quantity::{Density, Flow, Time};
 
 /// One row of `theory`: the JSON keys in the CSV's column order.
 #[derive(serde::Serialize)]
@@ -70,9 +71,84 @@ struct TheoryParams {
     vehicles: Option<u32>,
 }
 
+/// `theory --boundary open`: one row, the same in CSV and JSON.
+#[derive(serde::Serialize)]
+struct OpenTheoryRow {
+    p: f64,
+    alpha: f64,
+    beta: f64,
+    phase: ns_tui::theory::open::Phase,
+    /// Vehicles per step through any bond, as L → ∞.
+    current: f64,
+    bulk_density: f64,
+    /// `α_c = β_c = 1 − √p`.
+    critical_rate: f64,
+    /// On the line (1 − α)(1 − β) = p the two numbers above hold on every
+    /// finite road too.
+    exact_at_every_length: bool,
+}
+
+/// The rates and the phase are probabilities and labels; the current and
+/// the density carry their units.
+impl Quantities for OpenTheoryRow {
+    const FIELDS: &'static Table = &[
+        ("p", Probability),
+        ("alpha", Probability),
+        ("beta", Probability),
+        ("phase", Label),
+        ("current", Of(Flow)),
+        ("bulk_density", Of(Density)),
+        ("critical_rate", Probability),
+        ("exact_at_every_length", Label),
+    ];
+}
+
+/// `ns-tui theory --boundary open`: the exact steady state of the open
+/// road at (p, α, β).
+fn open_theory(args: &TheoryArgs) -> anyhow::Result<()> {
+    if args.length.is_some() {
+        return Err(BadInput::new(
+            "--length tabulates a ring's exact law; --boundary open gives the L -> infinity results (drop --length)",
+        )
+        .into());
+    }
+    let (Some(alpha), Some(beta)) = (args.alpha, args.beta) else {
+        return Err(BadInput::new(
+            "--boundary open needs --alpha A and --beta B (the entry and exit probabilities per step, in [0, 1])",
+        )
+        .into());
+    };
+    let point = OpenPoint::new(args.vmax, args.p + 0.0, alpha + 0.0, beta + 0.0)?;
+    let law = ns_tui::theory::open::open_law(&point);
+    let row = OpenTheoryRow {
+        p: point.p(),
+        alpha: point.alpha(),
+        beta: point.beta(),
+        phase: law.phase,
+        current: law.current,
+        bulk_density: law.bulk_density,
+        critical_rate: law.critical_rate,
+        exact_at_every_length: ns_tui::theory::open::exact_at_every_length(&point),
+    };
+    let text = match args.out.format {
+        Format::Csv => csv::rows(&[row]),
+        Format::Json => ns_tui::report::json(&row),
+    };
+    let (units, _) = units_of(&args.out.units)?;
+    let tables = (OpenTheoryRow::FIELDS, OpenTheoryRow::FIELDS);
+    let text = text_in(units, args.out.format, tables, text)?;
+    write_out(args.out.output.as_deref(), text.as_bytes())?;
+    Ok(())
+}
+
 /// `ns-tui theory`: the analytic curves for Vmax = 1 at one (p, c), and
-/// with `--length` the exact law of that ring.
+/// with `--length` the exact law of that ring; with `--boundary open`, the
+/// open road's phase, current and bulk density instead.
 pub fn theory(args: &TheoryArgs) -> anyhow::Result<()> {
+    if args.boundary == BoundaryKind::Open {
+        return open_theory(args);
+    }
+    super::options::ring_has_no_ends(args.alpha, args.beta)?;
     let tmax = args.tmax;
     let (units, _) = units_of(&args.out.units)?;
     // `+ 0.0` turns a typed `-0` into 0, so no output records "p": -0.0.

@@ -21,6 +21,11 @@ pub(super) trait StepDetector {
     /// vehicles that were at `prev` and moved at `vel` on a ring of `l`
     /// sites (every bond is watched); returns the moves.
     fn record_all(&mut self, prev: &[u32], vel: &[u8], l: u32, vmax: u8) -> u64;
+    /// Records every bond of an open road of `l` sites crossed in the step
+    /// just made: by the vehicles that were at `prev` and moved at `vel`,
+    /// and by the entrant, if one came in at speed `v` (see
+    /// [`record_open_step`]); every bond is watched.
+    fn record_open(&mut self, prev: &[u32], vel: &[u8], entrant: Option<u8>, l: u32);
     /// Records a crossing of the one watched bond by a vehicle at speed
     /// `v`, as the `k`-th bond (from 0) of its move.
     fn record_site(&mut self, k: u8, v: u8);
@@ -40,6 +45,9 @@ pub(super) fn watch<D: StepDetector, E: ParallelUpdate>(
     steps: u64,
     mut each: impl FnMut(&E),
 ) -> u64 {
+    if road.params().is_open() {
+        return watch_open(mode, detector, road, steps, each);
+    }
     let l = road.params().length();
     let mut moves = 0;
     for _ in 0..steps {
@@ -61,6 +69,95 @@ pub(super) fn watch<D: StepDetector, E: ParallelUpdate>(
         each(road);
     }
     moves
+}
+
+/// [`watch`] on an open road: vehicles enter and leave, so none is followed
+/// from step to step; each step's crossing of a watched bond is found among
+/// the vehicles that moved ([`open_crossing`]).
+fn watch_open<D: StepDetector, E: ParallelUpdate>(
+    mode: DetectorMode,
+    detector: &mut D,
+    road: &mut E,
+    steps: u64,
+    mut each: impl FnMut(&E),
+) -> u64 {
+    let l = road.params().length();
+    let mut moves = 0;
+    for _ in 0..steps {
+        detector.tick();
+        road.step();
+        let (prev, vel) = road.moved();
+        match mode {
+            DetectorMode::All => detector.record_open(prev, vel, road.entrant(), l),
+            DetectorMode::Site(j) => {
+                if let Some((k, v)) = open_crossing(road, j) {
+                    detector.record_site(k, v);
+                }
+            }
+        }
+        moves += open_moves(road);
+        each(road);
+    }
+    moves
+}
+
+/// The bonds of an open road crossed in the last step, summed over the
+/// vehicles: what the flow counts (the entrant's way from site −1 and the
+/// departing vehicle's beyond the exit are off the road).
+pub(super) fn open_moves<E: ParallelUpdate>(road: &E) -> u64 {
+    let l = road.params().length();
+    let mut moves: u64 = road.moved().1.iter().map(|&v| v as u64).sum();
+    if let Some(d) = road.departed() {
+        moves -= d.speed as u64 - (l - d.site) as u64;
+    }
+    if let Some(v) = road.entrant() {
+        moves += v as u64 - 1;
+    }
+    moves
+}
+
+/// The crossing of bond `j` of an open road in the last step, `(k, v)` of
+/// a vehicle that moved from `j − k` at speed `v`, if there was one. Only
+/// the vehicle nearest behind site `j` at the start of the step can cross
+/// it (a follower stops short of its leader's old site); if none was, the
+/// entrant can, from site −1 (k = j + 1).
+pub(super) fn open_crossing<E: ParallelUpdate>(road: &E, j: u32) -> Option<(u8, u8)> {
+    let (prev, vel) = road.moved();
+    let i = prev.partition_point(|&x| x <= j);
+    if i > 0 {
+        let (x, v) = (prev[i - 1], vel[i - 1]);
+        return (j - x < v as u32).then(|| ((j - x) as u8, v));
+    }
+    let v = road.entrant()?;
+    (j + 1 < v as u32).then(|| ((j + 1) as u8, v))
+}
+
+/// Records every bond of an open road of `l` sites crossed in the last
+/// step, one at a time in the order of the vehicles ([`Crossings::record`]):
+/// the entrant's (speed `v`, from site −1: bonds `0..v−1`, the `k = b + 1`-th
+/// of its move), then each vehicle's from `x` at `v`, up to the exit (bond
+/// `L − 1`).
+pub(super) fn record_open_step<C: Crossings>(
+    c: &mut C,
+    prev: &[u32],
+    vel: &[u8],
+    entrant: Option<u8>,
+    l: u32,
+) {
+    if let Some(v) = entrant {
+        for b in 0..v.saturating_sub(1) {
+            c.record(b as u32, b + 1, v);
+        }
+    }
+    for (&x, &v) in prev.iter().zip(vel) {
+        for k in 0..v {
+            let b = x + k as u32;
+            if b >= l {
+                break;
+            }
+            c.record(b, k, v);
+        }
+    }
 }
 
 /// Vehicles move at most this far in the compaction pass's fixed-width store.
@@ -182,7 +279,7 @@ pub(super) fn step_site<E: ParallelUpdate>(
 }
 
 /// The vehicle whose site is at or nearest behind `j` (cyclically).
-fn nearest_behind(pos: &[u32], j: u32, l: u32) -> usize {
+pub(super) fn nearest_behind(pos: &[u32], j: u32, l: u32) -> usize {
     (0..pos.len())
         .min_by_key(|&i| (j + l - pos[i]) % l)
         .expect("at least two vehicles")

@@ -1,5 +1,5 @@
 use super::Histogram;
-use super::bonds::{Crossings, StepDetector, record_step, watch};
+use super::bonds::{Crossings, StepDetector, record_open_step, record_step, watch};
 use crate::model::{PARALLEL_MIN, ParallelUpdate};
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
@@ -157,6 +157,11 @@ impl Detector {
     pub fn moves(&self) -> u64 {
         self.moves
     }
+    /// Counts `moves` more vehicle moves (a detector run by another loop:
+    /// [`super::Sites`]).
+    pub(super) fn count_moves(&mut self, moves: u64) {
+        self.moves += moves;
+    }
     /// Steps the detector has watched in all, clears included.
     pub fn time(&self) -> u64 {
         self.epoch + self.clock as u64
@@ -289,6 +294,12 @@ impl StepDetector for Detector {
             },
         );
         ma + mb
+    }
+
+    fn record_open(&mut self, prev: &[u32], vel: &[u8], entrant: Option<u8>, l: u32) {
+        let (last, now) = (&self.last.0[..], self.clock);
+        let rec = &mut WholeSteps::new(last, &mut self.scratch[0], now);
+        record_open_step(rec, prev, vel, entrant, l);
     }
 
     fn record_site(&mut self, _: u8, _: u8) {

@@ -43,7 +43,7 @@
 //! the bin whose upper edge it is.
 
 use super::DetectorMode;
-use super::bonds::{Crossings, StepDetector, record_step, watch};
+use super::bonds::{Crossings, StepDetector, record_open_step, record_step, watch};
 use crate::model::ParallelUpdate;
 
 /// A bond never crossed.
@@ -223,6 +223,18 @@ impl StepDetector for InterpolatedDetector {
             inv: self.inv_width,
         };
         record_step(rec, prev, vel, l, vmax)
+    }
+
+    fn record_open(&mut self, prev: &[u32], vel: &[u8], entrant: Option<u8>, l: u32) {
+        let rec = &mut SubSteps {
+            last: &mut self.last[..],
+            list: &mut self.crossings,
+            gross: &mut self.gross,
+            net: &mut self.net,
+            now: self.time,
+            inv: self.inv_width,
+        };
+        record_open_step(rec, prev, vel, entrant, l);
     }
 
     fn record_site(&mut self, k: u8, v: u8) {

@@ -1,5 +1,6 @@
 //! Measurements on a running road: detectors that turn bond crossings into
-//! time headways, the headway histogram, and its summary statistics and fit;
+//! time headways (at one site, at every bond, at a list of sites), the
+//! headway histogram, and its summary statistics and fit;
 //! for the continuous-time ASEP, a detector of real-valued, binned headways.
 
 mod blocks;
@@ -13,6 +14,7 @@ mod paper_fit;
 mod replicas;
 mod run;
 mod simulation;
+mod sites;
 mod summary;
 
 pub use blocks::{Block, Blocks, MIN_BLOCKS};
@@ -28,4 +30,5 @@ pub use replicas::{
 };
 pub use run::{AsepRun, Measurement, Run};
 pub use simulation::{Simulation, UNIT_BINS};
+pub use sites::Sites;
 pub use summary::{ContinuousSummary, Headway, Summary};

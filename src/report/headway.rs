@@ -5,7 +5,8 @@ use crate::measure::{Pool, ReplicaStats, Summary};
 use crate::params::SimParams;
 use crate::theory::headway::{eq12, eq18};
 use crate::theory::{
-    Curve, PairProbs, exact_flow_for, exact_ring_flow_for, has_curve, ring_law_for,
+    Curve, PairProbs, exact_flow_for, exact_open_current_for, exact_ring_flow_for, has_curve,
+    ring_law_for,
 };
 use crate::units::Quantity::{Flow, Time};
 use serde::{Deserialize, Serialize};
@@ -74,7 +75,8 @@ pub struct HeadwayReport {
     /// Headways longer than `tmax`, counted in `samples` but not listed.
     pub overflow: u64,
     /// Exact flow of the ring simulated, where it is known
-    /// ([`crate::theory::exact_ring_flow_for`]).
+    /// ([`crate::theory::exact_ring_flow_for`]); on an open road, its exact
+    /// current as L → ∞ ([`crate::theory::exact_open_current_for`]).
     pub exact_flow: Option<f64>,
     /// The large-ring (L → ∞) flow of eq. 18's theory, for the NS model with
     /// Vmax = 1: the flow of the `eq18` column.
@@ -155,7 +157,7 @@ impl HeadwayReport {
             summary,
             data: None,
             overflow: h.total() - listed,
-            exact_flow: exact_ring_flow_for(sim),
+            exact_flow: exact_ring_flow_for(sim).or_else(|| exact_open_current_for(sim)),
             exact_flow_infinite_ring: infinite,
             distribution,
             stderr_source: None,

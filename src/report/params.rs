@@ -16,7 +16,7 @@
 //! the first shard format) and is recognised by its `replica_data`.
 
 use crate::measure::{Crossing, DetectorMode};
-use crate::params::{Init, ModelKind, Shard, SimParams};
+use crate::params::{BoundaryKind, Init, ModelKind, Shard, SimParams};
 use serde::{Deserialize, Serialize};
 
 /// The version of the files `merge` reads (headway JSON, sweep and figures
@@ -118,9 +118,14 @@ macro_rules! wire {
 
 impl From<ReportParams> for ReportParamsWire {
     fn from(p: ReportParams) -> ReportParamsWire {
+        let rates = p.sim.boundary().rates();
         wire!(ReportParamsWire of p, {
             density: p.sim.realised_density(),
             vehicles: p.sim.vehicles() as u64,
+            boundary: rates.map(|_| BoundaryKind::Open),
+            alpha: rates.map(|(a, _)| a),
+            beta: rates.map(|(_, b)| b),
+            defect: p.sim.defect().map(|d| d.arg()),
             bin: p.bin,
             crossing: p.crossing,
             tmax: p.tmax,
@@ -146,6 +151,18 @@ pub struct ReportParamsWire {
     /// VDR's braking probability at rest.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub p0: Option<f64>,
+    /// `"open"` for an open road, with its entry and exit probabilities
+    /// (all absent: a ring); `density` and `vehicles` are then those of
+    /// time 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub boundary: Option<BoundaryKind>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alpha: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub beta: Option<f64>,
+    /// The bottleneck, as `--defect` takes it (`A-B:P`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub defect: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bin: Option<f64>,
     /// `"interpolated"` for sub-step crossing times (absent: whole steps).

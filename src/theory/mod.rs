@@ -12,6 +12,7 @@
 
 pub mod asep;
 pub mod headway;
+pub mod open;
 pub mod pairs;
 pub mod ring;
 
@@ -76,6 +77,11 @@ pub enum NoTheory {
     Vmax,
     /// VDR (slow-to-start): no closed form is known.
     Vdr,
+    /// An open road: its headway law is not known in closed form (its
+    /// current and bulk density are: [`open`]).
+    OpenRoad,
+    /// A bottleneck breaks the translation invariance the ring laws rest on.
+    Defect,
     /// NS with p = 0 from a start other than the stationary one: the rule
     /// is deterministic, a run keeps (up to its jams' dissolving) the gaps
     /// it starts with, and the theory, the p → 0 limit of the stationary
@@ -90,6 +96,10 @@ impl NoTheory {
             NoTheory::Frozen => "p = 1: no vehicle ever moves, no headways",
             NoTheory::Vmax => "no theory for Vmax > 1",
             NoTheory::Vdr => "no theory for vdr",
+            NoTheory::OpenRoad => {
+                "no headway law for an open road (its exact current: ns-tui theory --boundary open)"
+            }
+            NoTheory::Defect => "no theory with a bottleneck",
             NoTheory::Deterministic => {
                 "p = 0 is deterministic: a run keeps its start's gaps (theory: use --init stationary)"
             }
@@ -99,6 +109,12 @@ impl NoTheory {
 
 /// Why [`curves_for`] is empty for `params`, or `None` when it is not.
 pub fn no_theory(params: &SimParams) -> Option<NoTheory> {
+    if params.is_open() {
+        return Some(NoTheory::OpenRoad);
+    }
+    if params.defect().is_some() {
+        return Some(NoTheory::Defect);
+    }
     match params.model() {
         Model::Vdr { .. } => Some(NoTheory::Vdr),
         Model::Ns if params.vmax() > 1 => Some(NoTheory::Vmax),
@@ -142,6 +158,8 @@ pub fn no_gap_law_reason(params: &SimParams) -> Option<&'static str> {
         // The road is frozen in its initial configuration: its gaps are
         // those of the start, not of a stationary state.
         (_, Some(NoTheory::Frozen)) => "nothing moves at p = 1, the gaps stay as they started",
+        (_, Some(NoTheory::OpenRoad)) => "no exact gap law for an open road",
+        (_, Some(NoTheory::Defect)) => "no exact gap law with a bottleneck",
         (Model::Vdr { .. }, _) => "no exact gap law for vdr",
         // The ASEP's stationary measure on the ring is uniform, so its gap
         // law is known in closed form, but no front end tabulates it yet.
@@ -200,6 +218,20 @@ pub fn exact_flow_for(params: &SimParams) -> Option<f64> {
     } else {
         None
     }
+}
+
+/// The exact current of an open road simulated, where it is known: NS with
+/// Vmax = 1, p < 1 and no bottleneck, in the limit L → ∞
+/// ([`open::open_law`]; on a finite road exact only on the line of
+/// [`open::exact_at_every_length`], elsewhere the road's current is larger
+/// by an amount that vanishes as L grows).
+pub fn exact_open_current_for(params: &SimParams) -> Option<f64> {
+    let (alpha, beta) = params.boundary().rates()?;
+    if params.model() != Model::Ns || params.vmax() != 1 || params.defect().is_some() {
+        return None;
+    }
+    let point = crate::params::OpenPoint::new(1, params.p(), alpha, beta).ok()?;
+    Some(open::open_law(&point).current)
 }
 
 /// Rings with more movers possible than this use the large-ring flow in

@@ -1,0 +1,201 @@
+//! The open-road engine against the exact results: the current of short
+//! roads against the brute-force chain's exact value at that length
+//! (`open_exact.rs`), and of long roads, through `ns-tui headway`, against
+//! the L → ∞ closed forms of each phase. Every tolerance is 3 standard
+//! errors from the spread of 32 (library) or 16 (command line) independent
+//! replicas: Student's t with 31 or 15 degrees of freedom exceeds 3 with
+//! probability 0.005 or 0.009; the seeds are fixed, so each check is
+//! reproducible.
+
+use crate::open_exact::{OpenChain, observe};
+use crate::util::{ns, stdout};
+use ns_tui::measure::{DetectorMode, Pool, Run};
+use ns_tui::params::{Boundary, Init, OpenPoint, SimParams};
+use ns_tui::theory::open::{Phase, open_law};
+
+const Z: f64 = 3.0;
+
+/// An open road of `l` sites at p, α, β, starting from `density`.
+fn road(p: f64, (alpha, beta): (f64, f64), l: u64, density: f64) -> SimParams {
+    SimParams::new(1, p, density, l, 3, Init::Random)
+        .unwrap()
+        .with_boundary(Boundary::open(alpha, beta).unwrap())
+        .unwrap()
+}
+
+/// The current over `steps` after `warmup`, pooled over `replicas`, with
+/// its standard error.
+fn current(sp: &SimParams, replicas: u64, warmup: u64, steps: u64) -> (f64, f64) {
+    let mode = DetectorMode::Site(sp.length() / 2);
+    let stats = (0..replicas)
+        .map(|k| Run::replica(sp, k, warmup, steps, mode).stats())
+        .collect();
+    let flow = Pool::new(stats, sp.length()).flow();
+    (flow.value.unwrap(), flow.stderr.unwrap())
+}
+
+/// On a road of 10 sites the engine carries the chain's exact current in
+/// every phase and on the exact line; the same runs reject the L → ∞
+/// value, which differs there by many errors (the test's power).
+#[test]
+fn short_roads_carry_the_exact_current_of_their_length() {
+    let (p, l) = (0.5, 10);
+    let mut rejected_limit = 0;
+    for (alpha, beta) in [(0.2, 0.6), (0.6, 0.2), (0.6, 0.7), (0.2, 0.2), (0.2, 0.375)] {
+        let chain = OpenChain::new(l as u32, p, alpha, beta);
+        let exact = observe(&chain, &chain.stationary(1e-14)).leaving;
+        let (j, se) = current(&road(p, (alpha, beta), l, 0.3), 32, 1000, 30_000);
+        assert!(
+            (j - exact).abs() <= Z * se,
+            "α {alpha} β {beta}: J {j} ± {se:.1e}, exact J_10 {exact}"
+        );
+        let limit = open_law(&OpenPoint::new(1, p, alpha, beta).unwrap()).current;
+        rejected_limit += ((j - limit).abs() > Z * se) as u32;
+    }
+    // Off the exact line all four differ from their limit by 7e-4 (the
+    // low- and high-density phases) to 2e-2 (maximal current).
+    assert!(rejected_limit >= 3, "{rejected_limit}");
+}
+
+/// `ns-tui headway --boundary open` as JSON: (flow, its error, exact_flow).
+fn headway(alpha: f64, beta: f64, l: u64, density: f64) -> (f64, f64, f64) {
+    let (a, b, l, c) = (
+        alpha.to_string(),
+        beta.to_string(),
+        l.to_string(),
+        density.to_string(),
+    );
+    let j = (l.parse::<u64>().unwrap() / 2).to_string();
+    let args = [
+        "headway",
+        "--boundary",
+        "open",
+        "--p",
+        "0.5",
+        "--alpha",
+        &a,
+        "--beta",
+        &b,
+        "--length",
+        &l,
+        "--density",
+        &c,
+        "--warmup",
+        "20000",
+        "--steps",
+        "40000",
+        "--replicas",
+        "16",
+        "--detector",
+        &j,
+        "--format",
+        "json",
+    ];
+    let v: serde_json::Value = serde_json::from_str(&stdout(&ns(&args))).unwrap();
+    assert_eq!(v["params"]["boundary"], "open");
+    let s = &v["summary"];
+    let f = |x: &serde_json::Value| x.as_f64().unwrap();
+    (f(&s["flow"]), f(&s["flow_stderr"]), f(&v["exact_flow"]))
+}
+
+/// One point in each phase at L = 1000, each run starting near its bulk
+/// density: `headway` prints the exact current beside the measured one, and
+/// the two agree. In the low- and high-density phases the finite-road
+/// correction is negligible (it falls geometrically with L); at maximal
+/// current it is about 1.4 J/L (the chain's, L ≤ 14), 2e-4 at L = 1000,
+/// several errors: there the current at L = ∞ is extrapolated from L = 250
+/// and 1000 by the 1/L law, `(4 J_1000 − J_250)/3`.
+#[test]
+fn headway_on_an_open_road_carries_the_exact_current_of_each_phase() {
+    for (alpha, beta, density, phase) in [
+        (0.2, 0.6, 0.35, Phase::LowDensity),
+        (0.6, 0.2, 0.65, Phase::HighDensity),
+    ] {
+        assert_eq!(
+            open_law(&OpenPoint::new(1, 0.5, alpha, beta).unwrap()).phase,
+            phase
+        );
+        let (j, se, exact) = headway(alpha, beta, 1000, density);
+        assert!(
+            (j - exact).abs() <= Z * se,
+            "{phase:?}: J {j} ± {se:.1e}, exact {exact}"
+        );
+    }
+    let (alpha, beta) = (0.6, 0.7);
+    assert_eq!(
+        open_law(&OpenPoint::new(1, 0.5, alpha, beta).unwrap()).phase,
+        Phase::MaximalCurrent
+    );
+    let (j1, se1, exact) = headway(alpha, beta, 1000, 0.5);
+    let (j0, se0, _) = headway(alpha, beta, 250, 0.5);
+    let (j, se) = (
+        (4.0 * j1 - j0) / 3.0,
+        (16.0 * se1 * se1 + se0 * se0).sqrt() / 3.0,
+    );
+    assert!(
+        (j - exact).abs() <= Z * se,
+        "maximal current: J∞ {j} ± {se:.1e}, exact {exact}"
+    );
+    // The correction itself: the shorter road carries more.
+    assert!(j0 - j1 > Z * (se0 * se0 + se1 * se1).sqrt(), "{j0} vs {j1}");
+}
+
+/// Shards of an open road with a bottleneck merge into the unsharded run
+/// byte for byte, and an edited open-road parameter is refused naming it.
+#[test]
+fn open_road_shards_merge_into_the_whole_run() {
+    let run = [
+        "headway",
+        "--boundary",
+        "open",
+        "--alpha",
+        "0.4",
+        "--beta",
+        "0.7",
+        "--vmax",
+        "3",
+        "--defect",
+        "20-29:0.9",
+        "--length",
+        "60",
+        "--warmup",
+        "300",
+        "--steps",
+        "200",
+        "--replicas",
+        "3",
+        "--detector",
+        "35",
+        "--tmax",
+        "20",
+        "--format",
+        "json",
+    ];
+    let whole = stdout(&ns(&run));
+    let dir = tempfile::tempdir().unwrap();
+    let mut files = Vec::new();
+    for k in 0..3 {
+        let s = format!("{k}/3");
+        let mut args = run.to_vec();
+        args.extend(["--shard", &s]);
+        let path = dir.path().join(format!("s{k}.json"));
+        std::fs::write(&path, stdout(&ns(&args))).unwrap();
+        files.push(path.display().to_string());
+    }
+    let mut merge = vec!["merge"];
+    merge.extend(files.iter().map(String::as_str));
+    assert_eq!(stdout(&ns(&merge)), whole);
+    let v: serde_json::Value = serde_json::from_str(&whole).unwrap();
+    assert_eq!(v["params"]["defect"], "20-29:0.9");
+    assert_eq!(v["params"]["alpha"], 0.4);
+    let edited = std::fs::read_to_string(&files[0])
+        .unwrap()
+        .replace("\"alpha\": 0.4", "\"alpha\": 1.4");
+    std::fs::write(&files[0], edited).unwrap();
+    let o = ns(&merge);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("--alpha"),
+        "{o:?}"
+    );
+}
