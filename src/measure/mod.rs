@@ -1,10 +1,10 @@
 //! Measurements on a running road: detectors that turn bond crossings into
 //! time headways (whole steps, sub-step interpolated, and real-valued and
-//! binned for the continuous-time ASEP), the headway histogram with its
-//! summary and fit, independent replicas pooled into estimates with errors
-//! (and block errors on one ring), the gap distribution, and the
-//! stationarity and truncation checks. [`Simulation`] pairs an engine with
-//! the detector that fits it.
+//! binned for the continuous-time ASEP; at one site, at every bond, or at a
+//! list of sites), the headway histogram with its summary and fit,
+//! independent replicas pooled into estimates with errors (and block errors
+//! on one ring), the gap distribution, and the stationarity and truncation
+//! checks. [`Simulation`] pairs an engine with the detector that fits it.
 
 mod blocks;
 mod bonds;
@@ -17,6 +17,7 @@ mod paper_fit;
 mod replicas;
 mod run;
 mod simulation;
+mod sites;
 mod summary;
 
 pub use blocks::{Block, Blocks, MIN_BLOCKS};
@@ -32,4 +33,5 @@ pub use replicas::{
 };
 pub use run::{AsepRun, Measurement, Run};
 pub use simulation::{Simulation, UNIT_BINS};
+pub use sites::Sites;
 pub use summary::{ContinuousSummary, Headway, Summary};
