@@ -8,7 +8,7 @@
 //! reproducible.
 
 use crate::open_exact::{OpenChain, observe};
-use crate::util::{ns, stdout};
+use crate::util::ns;
 use ns_tui::measure::{DetectorMode, Pool, Run};
 use ns_tui::params::{Boundary, Init, OpenPoint, SimParams};
 use ns_tui::theory::open::{Phase, open_law};
@@ -91,7 +91,7 @@ fn headway(alpha: f64, beta: f64, l: u64, density: f64) -> (f64, f64, f64) {
         "--format",
         "json",
     ];
-    let v: serde_json::Value = serde_json::from_str(&stdout(&ns(&args))).unwrap();
+    let v = ns(args).json();
     assert_eq!(v["params"]["boundary"], "open");
     let s = &v["summary"];
     let f = |x: &serde_json::Value| x.as_f64().unwrap();
@@ -171,7 +171,7 @@ fn open_road_shards_merge_into_the_whole_run() {
         "--format",
         "json",
     ];
-    let whole = stdout(&ns(&run));
+    let whole = ns(run).stdout();
     let dir = tempfile::tempdir().unwrap();
     let mut files = Vec::new();
     for k in 0..3 {
@@ -179,12 +179,12 @@ fn open_road_shards_merge_into_the_whole_run() {
         let mut args = run.to_vec();
         args.extend(["--shard", &s]);
         let path = dir.path().join(format!("s{k}.json"));
-        std::fs::write(&path, stdout(&ns(&args))).unwrap();
+        std::fs::write(&path, ns(&args).stdout()).unwrap();
         files.push(path.display().to_string());
     }
     let mut merge = vec!["merge"];
     merge.extend(files.iter().map(String::as_str));
-    assert_eq!(stdout(&ns(&merge)), whole);
+    assert_eq!(ns(&merge).stdout(), whole);
     let v: serde_json::Value = serde_json::from_str(&whole).unwrap();
     assert_eq!(v["params"]["defect"], "20-29:0.9");
     assert_eq!(v["params"]["alpha"], 0.4);
@@ -192,10 +192,6 @@ fn open_road_shards_merge_into_the_whole_run() {
         .unwrap()
         .replace("\"alpha\": 0.4", "\"alpha\": 1.4");
     std::fs::write(&files[0], edited).unwrap();
-    let o = ns(&merge);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        String::from_utf8_lossy(&o.stderr).contains("--alpha"),
-        "{o:?}"
-    );
+    let line = ns(&merge).one_line_error(2);
+    assert!(line.contains("--alpha"), "{line}");
 }
