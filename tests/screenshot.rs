@@ -188,6 +188,10 @@ fn the_s_key_saves_the_screen_and_bad_times_are_refused() {
     let text = std::fs::read_to_string(dir.path().join(ansi)).unwrap();
     assert_eq!(text.lines().count(), 30);
     assert!(text.contains("Space-time diagram"));
+    assert!(
+        !text.contains("screenshot"),
+        "the saved frame is not about itself"
+    );
     // The footer said where the files went, in the frames after.
     let c = std::fs::read_to_string(&cast).unwrap();
     assert!(c.contains("screenshot "), "no message in the cast");

@@ -281,10 +281,10 @@ fn keys_change_parameters_and_restart_with_warmup() {
     app.apply(Action::VmaxDown);
     app.apply(Action::VmaxDown);
     assert_eq!(app.sim.params.vmax(), 1);
-    assert!(
-        app.last_status().unwrap().contains("--vmax"),
-        "{:?}",
-        app.last_status()
+    assert_eq!(
+        app.last_status(),
+        Some("not changed: Vmax is already at its minimum, 1"),
+        "the explorer's words, not a flag's"
     );
     // Pause, single step, speed.
     app.apply(Action::Pause);
@@ -474,7 +474,11 @@ fn wide_rings_pan_and_compress_with_a_visible_scale() {
     app.apply(Action::Compress);
     let text = screen_text(&draw(&app, 100, 30));
     // 5000 sites over all 98 columns: 51 or 52 sites each.
-    assert!(text.contains("51–52 sites/column:"), "{text}");
+    assert!(text.contains("whole ring, 51–52 sites/column"), "{text}");
+    assert!(
+        text.contains("density · .:-=+*#%@ (few…full)"),
+        "the glyph key: {text}"
+    );
     // Density glyphs in every column: about 0.3 · 8 of the ramp's steps.
     let row: String = text
         .lines()
@@ -513,9 +517,8 @@ fn prompt_sets_exact_values_through_the_event_loop() {
     let mut term = Terminal::new(TestBackend::new(120, 40)).unwrap();
     let ms = Duration::from_millis;
     // Exact p, density by its alias, Vmax completed with Tab, a seed, a
-    // detector site, a speed, then a bad value and a cancelled line.
-    let script =
-        ":p 0.37\n:c 0.3\n:vm\t2\n:seed 7\n:detector 10\n:speed 500\n:L 999999999\n:p 0.9\x1b";
+    // detector site, a speed, then a bad value (a cancelled line below).
+    let script = ":p 0.37\n:c 0.3\n:vm\t2\n:seed 7\n:detector 10\n:speed 500\n:L 999999999\n";
     let events = timed(typed(script), ms(500), ms(50));
     let end = events.last().unwrap().0 + ms(200);
     let mut driver = ScriptDriver::new(events, end);
@@ -528,14 +531,26 @@ fn prompt_sets_exact_values_through_the_event_loop() {
     assert_eq!(p.length(), 1000, "out of range: unchanged");
     assert_eq!(app.sim.ring.mode(), ns_tui::measure::DetectorMode::Site(10));
     assert_eq!(app.clock.rate, 500);
-    assert!(app.view.prompt().is_none(), "Esc cancels");
     // The message of the bad value is the command line's.
     let status = app.last_status().unwrap().to_string();
     assert!(
         status.contains("--length must be an integer in [2, 100000] (sites) in the explorer"),
         "{status}"
     );
-    assert!(screen_text(&term).contains("--length must be an integer in [2, 100000]"));
+    // The footer, narrower than the message, says it in the explorer's words.
+    assert!(
+        screen_text(&term).contains("L must be in [2, 100000] here, got 999999999"),
+        "{}",
+        screen_text(&term)
+    );
+    // A line cancelled with Esc changes nothing and takes the old error
+    // down with it.
+    for e in typed(":p 0.9\x1b") {
+        handle_event(&mut app, &e);
+    }
+    assert!(app.view.prompt().is_none(), "Esc cancels");
+    assert_eq!(app.sim.params.p(), 0.37);
+    assert_eq!(app.last_status(), None);
 }
 
 #[test]
@@ -793,12 +808,8 @@ fn prompt_names_in_any_case_values_complete_and_messages_are_exact() {
     let s = app.last_status().unwrap().to_string();
     assert!(s.contains("p = 1 stops every vehicle"), "{s}");
     app.apply(Action::BrakeUp);
-    assert!(
-        app.last_status()
-            .unwrap()
-            .to_string()
-            .contains("at its limit")
-    );
+    let s = app.last_status().unwrap();
+    assert!(s.contains("p is already at its maximum"), "{s}");
     // Tab completes `all`.
     for e in typed(":detector a\t\n") {
         handle_event(&mut app, &e);

@@ -86,6 +86,10 @@ fn every_key_says_what_it_did_in_the_footer() {
         if matches!(
             b.action,
             Action::Quit | Action::ForceQuit | Action::Help | Action::Prompt
+        // Says where the files went once the next frame is saved (the
+        // frame saved must not hold a message about itself): see
+        // screenshot::the_s_key_saves_the_screen_and_bad_times_are_refused.
+            | Action::Screenshot
         ) {
             continue;
         }
@@ -94,6 +98,12 @@ fn every_key_says_what_it_did_in_the_footer() {
             a.advance(400);
             let (code, mods) = b.keys[0];
             assert!(handle_event(&mut a, &Event::Key(KeyEvent::new(code, mods))));
+            if matches!(b.action, Action::CursorLeft | Action::CursorRight) {
+                // The readout on the chart is what it did.
+                assert!(a.view.cursor.is_some(), "{}: no readout", b.label);
+                assert!(screen(&a, 120, 40).contains('┴'), "{}: no cursor", b.label);
+                continue;
+            }
             let msg = a.current_status().map(str::to_string);
             assert!(msg.is_some(), "{} ({}): no feedback", b.label, b.help);
             let foot = footer(&a, 120, 40);
@@ -103,8 +113,8 @@ fn every_key_says_what_it_did_in_the_footer() {
     }
     // Keys bound to nothing say so too.
     let mut a = app(Model::Ns, dir.path());
-    handle_event(&mut a, &key(KeyCode::Char('x')));
-    assert!(a.current_status().unwrap().contains("x is not bound"));
+    handle_event(&mut a, &key(KeyCode::Char('y')));
+    assert!(a.current_status().unwrap().contains("y is not bound"));
 }
 
 #[test]
@@ -170,7 +180,7 @@ fn long_messages_keep_their_fix_hint_at_80x24() {
     a.apply(Action::Mouse);
     let foot = footer(&a, 80, 24);
     assert!(
-        foot.contains("… (m: off, restores text selection)"),
+        foot.contains("mouse on: click moves the detector (m: off, text selection back)"),
         "{foot}"
     );
     a.apply(Action::RestBrakeUp);
@@ -351,8 +361,9 @@ fn export_writes_exactly_what_is_shown() {
         json["exact_flow_infinite_ring"].as_f64().unwrap(),
     );
     let ring = text.lines().find(|l| l.contains("ring J")).unwrap();
+    // Whole or in its short form, as the panel's width allows.
     assert_eq!(
-        ring.contains("within SE"),
+        ring.contains("within SE") || ring.contains("≤ SE"),
         (ring_j - inf_j).abs() <= se,
         "{ring}"
     );

@@ -25,6 +25,9 @@ pub struct Block {
     pub moves_per_site: f64,
     pub counts: Vec<u64>,
     pub total: u64,
+    /// The sum of the lengths of its headways (all of them, those beyond
+    /// the table too), for the mean headway.
+    pub sum: f64,
 }
 
 impl Block {
@@ -32,6 +35,7 @@ impl Block {
         self.steps += other.steps;
         self.moves_per_site += other.moves_per_site;
         self.total += other.total;
+        self.sum += other.sum;
         if self.counts.len() < other.counts.len() {
             self.counts.resize(other.counts.len(), 0);
         }
@@ -114,6 +118,26 @@ impl Blocks {
         Some(var.sqrt())
     }
 
+    /// Standard error of the mean headway (the ratio of the headways'
+    /// summed lengths to their number, the ratio estimator as for P(t)),
+    /// if there are enough blocks with headways.
+    pub fn mean_headway_stderr(&self) -> Option<f64> {
+        let used: Vec<&Block> = self.blocks.iter().filter(|k| k.total > 0).collect();
+        let b = used.len();
+        if b < MIN_BLOCKS {
+            return None;
+        }
+        let n: u64 = used.iter().map(|k| k.total).sum();
+        let mean = used.iter().map(|k| k.sum).sum::<f64>() / n as f64;
+        let n_bar = n as f64 / b as f64;
+        let var = used
+            .iter()
+            .map(|k| (k.total as f64 / n_bar).powi(2) * (k.sum / k.total as f64 - mean).powi(2))
+            .sum::<f64>()
+            / (b * (b - 1)) as f64;
+        Some(var.sqrt())
+    }
+
     /// Standard error of P(t) for t in `0..len`, if there are enough blocks
     /// with headways.
     pub fn probability_stderr(&self, len: usize) -> Option<Vec<f64>> {
@@ -154,7 +178,41 @@ mod tests {
             moves_per_site: moves,
             counts: counts.to_vec(),
             total: counts.iter().sum(),
+            sum: counts
+                .iter()
+                .enumerate()
+                .map(|(t, &c)| (t as u64 * c) as f64)
+                .sum(),
         }
+    }
+
+    /// The mean headway's error is the ratio estimator's over the blocks'
+    /// mean headways: with equal totals, the textbook sd / √B of the block
+    /// means, computed here directly from the counts.
+    #[test]
+    fn the_mean_headway_error_is_the_spread_of_the_block_means() {
+        let mut b = Blocks::new(10, 16);
+        let blocks = [
+            [2, 8],
+            [5, 5],
+            [3, 7],
+            [6, 4],
+            [1, 9],
+            [4, 6],
+            [7, 3],
+            [5, 5],
+        ];
+        for c in blocks {
+            b.push(block(10, 1.0, &c));
+        }
+        assert_eq!(Blocks::new(10, 16).mean_headway_stderr(), None);
+        // Block means of t over {0, 1}: the share of t = 1.
+        let means: Vec<f64> = blocks.iter().map(|c| c[1] as f64 / 10.0).collect();
+        let m = means.iter().sum::<f64>() / 8.0;
+        let var = means.iter().map(|x| (x - m).powi(2)).sum::<f64>() / 7.0;
+        let se = (var / 8.0).sqrt();
+        let got = b.mean_headway_stderr().unwrap();
+        assert!((got - se).abs() < 1e-12, "{got} vs {se}");
     }
 
     #[test]
@@ -198,7 +256,9 @@ mod tests {
         }
         assert_eq!(b.blocks().len(), 8);
         assert_eq!(b.block_steps(), 10);
-        assert_eq!(b.blocks()[0], block(10, 1.0, &[1, 2]));
+        let mut merged = block(10, 1.0, &[1, 2]);
+        merged.sum = 2.0;
+        assert_eq!(b.blocks()[0], merged);
         let total: u64 = b.blocks().iter().map(|k| k.total).sum();
         assert_eq!(total, (0..16).sum::<u64>() + 16);
     }

@@ -37,6 +37,7 @@ pub enum Report {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ShownErrors<'a> {
     pub flow: Option<f64>,
+    pub mean_headway: Option<f64>,
     pub probabilities: Option<&'a [f64]>,
     /// How they were made, recorded as the report's `stderr_source`.
     pub source: Option<&'a str>,
@@ -91,6 +92,8 @@ impl Report {
             Report::Steps(r) => {
                 r.stderr_source = source;
                 r.summary.flow_stderr = errors.flow.or(r.summary.flow_stderr);
+                r.summary.mean_headway_stderr =
+                    errors.mean_headway.or(r.summary.mean_headway_stderr);
                 for row in &mut r.distribution {
                     row.stderr = at(row.t as usize).or(row.stderr);
                 }
@@ -99,6 +102,8 @@ impl Report {
             Report::Binned(r) => {
                 r.stderr_source = source;
                 r.summary.flow_stderr = errors.flow.or(r.summary.flow_stderr);
+                r.summary.mean_headway_stderr =
+                    errors.mean_headway.or(r.summary.mean_headway_stderr);
                 // Whole-unit errors fit unit bins only.
                 if r.params.bin == Some(1.0) {
                     for row in &mut r.distribution {
@@ -200,6 +205,7 @@ mod tests {
         let errors: Vec<f64> = (0..=30).map(|t| 1e-3 * (1.0 + t as f64)).collect();
         let shown = ShownErrors {
             flow: Some(2e-4),
+            mean_headway: Some(0.03),
             probabilities: Some(&errors),
             source: None,
         };
@@ -207,6 +213,8 @@ mod tests {
             panic!("NS reports in steps")
         };
         assert_eq!(r.summary.flow_stderr, Some(2e-4));
+        assert_eq!(bare.summary.mean_headway_stderr, None);
+        assert_eq!(r.summary.mean_headway_stderr, Some(0.03));
         assert!(
             r.distribution
                 .iter()

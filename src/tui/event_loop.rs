@@ -10,9 +10,10 @@
 
 use super::app::Columns;
 use super::app::prompt;
-use super::app::{App, Edit, Mode};
-use super::keymap::{Action, lookup};
+use super::app::{App, Edit, Mode, Msg};
+use super::keymap::{Action, key_name};
 use super::layout::Panels;
+use super::render::screen;
 use super::theme::Palette;
 use crate::measure::DetectorMode;
 use crossterm::event::{
@@ -60,7 +61,10 @@ pub fn handle_event(app: &mut App, event: &Event) -> bool {
             if too_small(app.view.screen) {
                 // Nothing of the explorer is on screen: only quitting acts
                 // (a resize comes as its own event).
-                if matches!(lookup(k), Some(Action::Quit | Action::ForceQuit)) {
+                if matches!(
+                    app.view.keys.lookup(k),
+                    Some(Action::Quit | Action::ForceQuit)
+                ) {
                     app.quit = true;
                 }
                 return false;
@@ -69,17 +73,20 @@ pub fn handle_event(app: &mut App, event: &Event) -> bool {
                 Mode::Prompt(_) => prompt_key(app, k),
                 // Any key closes the popup (Ctrl-C still quits).
                 Mode::Help => app.apply(
-                    lookup(k)
+                    app.view
+                        .keys
+                        .lookup(k)
                         .filter(|a| *a == Action::ForceQuit)
                         .unwrap_or(Action::Help),
                 ),
-                Mode::Normal => match lookup(k) {
+                Mode::Normal => match app.view.keys.lookup(k) {
                     Some(action) => app.apply(action),
-                    None if k.code == KeyCode::Esc => app.say("Esc: nothing to cancel (q quits)"),
-                    None => app.say(format!(
-                        "{} is not bound to anything (? lists the keys)",
-                        key_name(k)
-                    )),
+                    // Esc hides the readout, else has nothing to cancel.
+                    None if k.code == KeyCode::Esc && app.view.cursor.is_some() => {
+                        app.view.cursor = None
+                    }
+                    None if k.code == KeyCode::Esc => app.say(Msg::NothingToCancel),
+                    None => app.say(Msg::Unbound(key_name((k.code, k.modifiers)))),
                 },
             }
             true
@@ -95,21 +102,9 @@ fn too_small(screen: Rect) -> bool {
     screen.width > 0 && screen.height > 0 && Panels::of(screen).is_none()
 }
 
-/// A key as the user would name it: `x`, `Ctrl-X`, `F5`, `Insert`.
-fn key_name(k: &KeyEvent) -> String {
-    let base = match k.code {
-        KeyCode::Char(c) => c.to_string(),
-        KeyCode::F(n) => format!("F{n}"),
-        code => format!("{code:?}"),
-    };
-    let mut name = String::new();
-    if k.modifiers.contains(KeyModifiers::CONTROL) {
-        name.push_str("Ctrl-");
-    }
-    if k.modifiers.contains(KeyModifiers::ALT) {
-        name.push_str("Alt-");
-    }
-    name + &base
+/// The panels as last drawn (before the first frame: none).
+fn drawn_panels(app: &App) -> Option<Panels> {
+    app.view.layout
 }
 
 /// The edit a key asks of the prompt's line, as in a shell (readline's
@@ -154,7 +149,11 @@ fn prompt_key(app: &mut App, k: &KeyEvent) {
     };
     match k.code {
         KeyCode::Char('c') if k.modifiers.contains(KeyModifiers::CONTROL) => app.quit = true,
-        KeyCode::Esc => app.view.mode = Mode::Normal,
+        // A cancelled prompt takes its line's message down with it.
+        KeyCode::Esc => {
+            app.view.mode = Mode::Normal;
+            app.hush();
+        }
         KeyCode::Enter => {
             let Mode::Prompt(editor) = std::mem::take(&mut app.view.mode) else {
                 return;
@@ -166,7 +165,10 @@ fn prompt_key(app: &mut App, k: &KeyEvent) {
             }
         }
         // Backspace on an empty line closes the prompt, as in vi.
-        KeyCode::Backspace if editor.is_empty() => app.view.mode = Mode::Normal,
+        KeyCode::Backspace if editor.is_empty() => {
+            app.view.mode = Mode::Normal;
+            app.hush();
+        }
         KeyCode::Tab => {
             let done = prompt::complete(&editor.text());
             editor.set_text(&done);
@@ -182,7 +184,7 @@ fn prompt_key(app: &mut App, k: &KeyEvent) {
 /// Mouse (when captured): a click on the diagram's rows puts the detector
 /// under the pointer; the wheel pans a ring wider than the panel.
 fn mouse(app: &mut App, m: &MouseEvent) -> bool {
-    let Some(panels) = Panels::of(app.view.screen) else {
+    let Some(panels) = drawn_panels(app) else {
         return false;
     };
     let inner = panels.diagram_inner();
@@ -223,6 +225,8 @@ fn mouse(app: &mut App, m: &MouseEvent) -> bool {
 #[derive(Debug, Clone, PartialEq)]
 struct DiagramKey {
     area: Rect,
+    /// The diagram's panel (the layout follows the view).
+    diagram: Option<Rect>,
     epoch: u64,
     view: (u32, bool, bool, Palette, u8, u32),
 }
@@ -231,6 +235,7 @@ fn diagram_key(app: &App, area: Rect) -> DiagramKey {
     let v = &app.view;
     DiagramKey {
         area,
+        diagram: screen::panels(app, area).map(|p| p.diagram),
         epoch: app.sim.epoch,
         view: (
             v.offset,
@@ -265,7 +270,7 @@ fn scroll_diagram<B: Backend>(
         return Ok(false);
     };
     let area = prev.buffer.area;
-    let Some(panels) = Panels::of(area) else {
+    let Some(panels) = screen::panels(app, area) else {
         return Ok(false);
     };
     let rows = panels.scroll_rows();
@@ -359,6 +364,7 @@ impl Frames {
             popup: app.view.help(),
         });
         app.view.screen = area;
+        app.view.layout = screen::panels(app, area);
         driver.frame_drawn(&last.buffer);
         let saved = std::mem::take(&mut app.screenshot_pending);
         if saved {

@@ -1,10 +1,13 @@
-//! The one table of key bindings: key handling, the footer hints and the
-//! help popup are all generated from [`KEYMAP`], so they cannot disagree.
+//! The one table of key bindings: key handling, the footer hints, the help
+//! popup and the man page's KEYS are all generated from [`KEYMAP`] (the
+//! defaults) through a [`Keymap`] (the bindings in force: the defaults with
+//! the user's config file applied), so they cannot disagree.
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use thiserror::Error;
 
 /// Everything a key can ask the explorer to do.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Action {
     Quit,
     ForceQuit,
@@ -40,6 +43,54 @@ pub enum Action {
     Errors,
     Mouse,
     Units,
+    Maximise,
+    CursorLeft,
+    CursorRight,
+}
+
+impl Action {
+    /// The action's name in a config file's `[keys]` table.
+    pub fn name(self) -> &'static str {
+        match self {
+            Action::Quit => "quit",
+            Action::ForceQuit => "force_quit",
+            Action::Help => "help",
+            Action::Pause => "pause",
+            Action::Step => "step",
+            Action::DensityUp => "density_up",
+            Action::DensityDown => "density_down",
+            Action::BrakeUp => "p_up",
+            Action::BrakeDown => "p_down",
+            Action::VmaxUp => "vmax_up",
+            Action::VmaxDown => "vmax_down",
+            Action::Model => "model",
+            Action::RestBrakeUp => "p0_up",
+            Action::RestBrakeDown => "p0_down",
+            Action::Faster => "faster",
+            Action::Slower => "slower",
+            Action::Detector => "detector",
+            Action::Theory => "curve",
+            Action::LogScale => "log_scale",
+            Action::Clear => "clear",
+            Action::Restart => "restart",
+            Action::NewSeed => "new_seed",
+            Action::Export => "export",
+            Action::Screenshot => "screenshot",
+            Action::PanLeft => "pan_left",
+            Action::PanRight => "pan_right",
+            Action::Compress => "whole_ring",
+            Action::Prompt => "command",
+            Action::Pin => "pin",
+            Action::Fundamental => "flow_density",
+            Action::Gaps => "gaps",
+            Action::Errors => "error_bars",
+            Action::Mouse => "mouse",
+            Action::Units => "units",
+            Action::Maximise => "maximise",
+            Action::CursorLeft => "cursor_left",
+            Action::CursorRight => "cursor_right",
+        }
+    }
 }
 
 /// One binding: the keys, how the help popup names them, what they do, and
@@ -189,7 +240,7 @@ pub const KEYMAP: &[Binding] = &[
     Binding {
         keys: &[(KeyCode::Char('t'), NONE)],
         label: "t",
-        help: "curve: theory/fit/none",
+        help: "curve: theories, fits, none",
         hint: Some(("curve", 3)),
         action: Action::Theory,
     },
@@ -231,7 +282,7 @@ pub const KEYMAP: &[Binding] = &[
     Binding {
         keys: &[(KeyCode::Char('S'), NONE), (KeyCode::Char('S'), SHIFT)],
         label: "S",
-        help: "save the screen as SVG + ANSI text",
+        help: "save screen as SVG + ANSI",
         hint: None,
         action: Action::Screenshot,
     },
@@ -305,18 +356,292 @@ pub const KEYMAP: &[Binding] = &[
         hint: None,
         action: Action::Units,
     },
+    Binding {
+        keys: &[(KeyCode::Char('x'), NONE)],
+        label: "x",
+        help: "maximise chart / road / none",
+        hint: Some(("max", 3)),
+        action: Action::Maximise,
+    },
+    Binding {
+        keys: &[(KeyCode::Char(','), NONE)],
+        label: ",",
+        help: "readout at t − 1",
+        hint: None,
+        action: Action::CursorLeft,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('.'), NONE)],
+        label: ".",
+        help: "readout at t + 1 (Esc hides)",
+        hint: Some(("read", 3)),
+        action: Action::CursorRight,
+    },
 ];
 
-/// The action bound to `key`, if any.
-pub fn lookup(key: &KeyEvent) -> Option<Action> {
+/// A key: its code and modifiers, as crossterm reports them.
+pub type Key = (KeyCode, KeyModifiers);
+
+/// The bindings in force: for each entry of [`KEYMAP`] (same order) its
+/// keys and how help, footer and man page name them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Keymap {
+    keys: Vec<Vec<Key>>,
+    labels: Vec<String>,
+}
+
+impl Default for Keymap {
+    fn default() -> Self {
+        Keymap {
+            keys: KEYMAP.iter().map(|b| b.keys.to_vec()).collect(),
+            labels: KEYMAP.iter().map(|b| b.label.to_string()).collect(),
+        }
+    }
+}
+
+/// Why a binding of the config file's `[keys]` was refused: the message
+/// names the action and the key as the file spells them.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+pub enum KeymapError {
+    #[error("unknown action '{0}' (actions: {names})", names = action_names())]
+    UnknownAction(String),
+    #[error("'{key}' is not a key (e.g. \"q\", \"Q\", \"space\", \"Up\", \"F5\", \"Ctrl-x\")")]
+    BadKey { key: String },
+    #[error(
+        "'{key}' is kept for the prompt and the popups (Esc cancels, Enter runs, Tab completes)"
+    )]
+    Reserved { key: String },
+    #[error("{action} needs at least one key")]
+    NoKey { action: String },
+    #[error("'{key}' is bound to both {first} and {second}: give one of them another key")]
+    Conflict {
+        key: String,
+        first: &'static str,
+        second: &'static str,
+    },
+}
+
+/// Every action's config name, in table order.
+pub fn action_names() -> String {
     KEYMAP
         .iter()
-        .find(|b| {
-            b.keys
+        .map(|b| b.action.name())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The action called `name` in a config file.
+pub fn action_named(name: &str) -> Option<Action> {
+    KEYMAP.iter().map(|b| b.action).find(|a| a.name() == name)
+}
+
+/// A key as a config file writes it: a character (`q`, `Q`, `?`), `space`,
+/// `Up`/`Down`/`Left`/`Right`, `Home`, `End`, `PageUp`, `PageDown`,
+/// `Insert`, `Delete`, `F1`…`F12`, or `Ctrl-` and a letter. A character
+/// other than a lowercase letter or a digit also matches with Shift held,
+/// as terminals differ in reporting it.
+pub fn parse_key(text: &str) -> Result<Vec<Key>, KeymapError> {
+    let bad = || KeymapError::BadKey { key: text.into() };
+    let reserved = || KeymapError::Reserved { key: text.into() };
+    let lower = text.to_ascii_lowercase();
+    if let Some(rest) = lower.strip_prefix("ctrl-") {
+        let mut chars = rest.chars();
+        return match (chars.next(), chars.next()) {
+            (Some(c), None) if c.is_ascii_lowercase() => {
+                Ok(vec![(KeyCode::Char(c), KeyModifiers::CONTROL)])
+            }
+            _ => Err(bad()),
+        };
+    }
+    let named = match lower.as_str() {
+        "space" => Some(KeyCode::Char(' ')),
+        "up" => Some(KeyCode::Up),
+        "down" => Some(KeyCode::Down),
+        "left" => Some(KeyCode::Left),
+        "right" => Some(KeyCode::Right),
+        "home" => Some(KeyCode::Home),
+        "end" => Some(KeyCode::End),
+        "pageup" => Some(KeyCode::PageUp),
+        "pagedown" => Some(KeyCode::PageDown),
+        "insert" => Some(KeyCode::Insert),
+        "delete" => Some(KeyCode::Delete),
+        "esc" | "escape" | "enter" | "return" | "tab" | "backspace" => return Err(reserved()),
+        f if f.len() > 1 && f.starts_with('f') => f[1..]
+            .parse::<u8>()
+            .ok()
+            .filter(|n| (1..=12).contains(n))
+            .map(KeyCode::F),
+        _ => None,
+    };
+    if let Some(code) = named {
+        return Ok(vec![(code, NONE)]);
+    }
+    let mut chars = text.chars();
+    match (chars.next(), chars.next()) {
+        (Some(c), None) if c.is_ascii_graphic() => {
+            let code = KeyCode::Char(c);
+            Ok(if c.is_ascii_lowercase() || c.is_ascii_digit() {
+                vec![(code, NONE)]
+            } else {
+                vec![(code, NONE), (code, SHIFT)]
+            })
+        }
+        _ => Err(bad()),
+    }
+}
+
+/// How help and footer name a key given as `text` in a config file.
+fn key_label(text: &str) -> String {
+    match text.to_ascii_lowercase().as_str() {
+        "up" => "↑".into(),
+        "down" => "↓".into(),
+        "left" => "←".into(),
+        "right" => "→".into(),
+        "space" => "space".into(),
+        l if l.starts_with("ctrl-") => format!("Ctrl-{}", &text[5..].to_ascii_uppercase()),
+        _ => text.to_string(),
+    }
+}
+
+impl Keymap {
+    /// The defaults with `bindings` (action name, its keys as written)
+    /// applied: each action named gets exactly the keys given, the others
+    /// keep their defaults, and no key may then act twice.
+    pub fn with_bindings(bindings: &[(String, Vec<String>)]) -> Result<Keymap, KeymapError> {
+        let mut map = Keymap::default();
+        for (name, keys) in bindings {
+            let action =
+                action_named(name).ok_or_else(|| KeymapError::UnknownAction(name.clone()))?;
+            if keys.is_empty() {
+                return Err(KeymapError::NoKey {
+                    action: name.clone(),
+                });
+            }
+            let i = KEYMAP.iter().position(|b| b.action == action).unwrap_or(0);
+            let mut parsed = Vec::new();
+            for k in keys {
+                parsed.extend(parse_key(k)?);
+            }
+            map.keys[i] = parsed;
+            map.labels[i] = keys
                 .iter()
-                .any(|&(code, mods)| code == key.code && mods == key.modifiers)
-        })
-        .map(|b| b.action)
+                .map(|k| key_label(k))
+                .collect::<Vec<_>>()
+                .join(" ");
+        }
+        map.check()?;
+        Ok(map)
+    }
+
+    /// No key acts twice.
+    fn check(&self) -> Result<(), KeymapError> {
+        let mut seen: Vec<(Key, usize)> = Vec::new();
+        for (i, keys) in self.keys.iter().enumerate() {
+            for &k in keys {
+                if let Some(&(_, j)) = seen.iter().find(|(s, j)| *s == k && *j != i) {
+                    return Err(KeymapError::Conflict {
+                        key: key_name(k),
+                        first: KEYMAP[j].action.name(),
+                        second: KEYMAP[i].action.name(),
+                    });
+                }
+                seen.push((k, i));
+            }
+        }
+        Ok(())
+    }
+
+    /// The action bound to `key`, if any.
+    pub fn lookup(&self, key: &KeyEvent) -> Option<Action> {
+        self.keys
+            .iter()
+            .position(|keys| {
+                keys.iter()
+                    .any(|&(code, mods)| code == key.code && mods == key.modifiers)
+            })
+            .map(|i| KEYMAP[i].action)
+    }
+
+    /// How the keys of table entry `i` are named (`"? F1"`).
+    pub fn label(&self, i: usize) -> &str {
+        &self.labels[i]
+    }
+
+    /// How the keys of `action` are named.
+    pub fn label_of(&self, action: Action) -> &str {
+        KEYMAP
+            .iter()
+            .position(|b| b.action == action)
+            .map_or("", |i| self.label(i))
+    }
+
+    /// The keys bound to table entry `i`.
+    pub fn keys(&self, i: usize) -> &[Key] {
+        &self.keys[i]
+    }
+
+    /// Footer hints in table order. Bindings that come in pairs (↑/↓, [/])
+    /// are shown once, under the entry that carries the hint. `paused`
+    /// turns the pause key's hint into "resume".
+    pub fn hints(&self, paused: bool) -> Vec<Hint> {
+        let first = |i: usize| {
+            let l = self.label(i);
+            l.split(' ').next().unwrap_or(l).to_string()
+        };
+        let mut out = Vec::new();
+        for (i, b) in KEYMAP.iter().enumerate() {
+            if let Some((h, rank)) = b.hint {
+                let keys = match b.action {
+                    Action::DensityDown | Action::BrakeUp | Action::VmaxUp | Action::Slower
+                        if i > 0 =>
+                    {
+                        format!("{}{}", first(i - 1), first(i))
+                    }
+                    _ => first(i),
+                };
+                let label = if b.action == Action::Pause && paused {
+                    "resume"
+                } else {
+                    h
+                };
+                out.push(Hint {
+                    keys,
+                    label,
+                    rank,
+                    action: b.action,
+                });
+            }
+        }
+        out
+    }
+}
+
+/// A key as a person names it: `x`, `Ctrl-X`, `F5`, `space`, `↑`.
+pub fn key_name((code, mods): Key) -> String {
+    let base = match code {
+        KeyCode::Char(' ') => "space".to_string(),
+        KeyCode::Char(c) => c.to_string(),
+        KeyCode::F(n) => format!("F{n}"),
+        KeyCode::Up => "↑".into(),
+        KeyCode::Down => "↓".into(),
+        KeyCode::Left => "←".into(),
+        KeyCode::Right => "→".into(),
+        code => format!("{code:?}"),
+    };
+    let mut name = String::new();
+    if mods.contains(KeyModifiers::CONTROL) {
+        name.push_str("Ctrl-");
+        return name + &base.to_uppercase();
+    }
+    if mods.contains(KeyModifiers::ALT) {
+        name.push_str("Alt-");
+    }
+    name + &base
+}
+
+/// The action bound to `key` by default, if any.
+pub fn lookup(key: &KeyEvent) -> Option<Action> {
+    Keymap::default().lookup(key)
 }
 
 /// One footer hint: the keys, what they do, and its rank (see [`Binding`]).
@@ -328,36 +653,9 @@ pub struct Hint {
     pub action: Action,
 }
 
-/// Footer hints in table order. Bindings that come in pairs (↑/↓, [/]) are
-/// shown once, under the entry that carries the hint. `paused` turns the
-/// pause key's hint into "resume".
+/// The default footer hints (see [`Keymap::hints`]).
 pub fn hints(paused: bool) -> Vec<Hint> {
-    let mut out = Vec::new();
-    for (i, b) in KEYMAP.iter().enumerate() {
-        if let Some((h, rank)) = b.hint {
-            let keys = match (i.checked_sub(1).map(|j| &KEYMAP[j]), b.action) {
-                (
-                    Some(prev),
-                    Action::DensityDown | Action::BrakeUp | Action::VmaxUp | Action::Slower,
-                ) => {
-                    format!("{}{}", prev.label, b.label)
-                }
-                _ => b.label.split(' ').next().unwrap_or(b.label).to_string(),
-            };
-            let label = if b.action == Action::Pause && paused {
-                "resume"
-            } else {
-                h
-            };
-            out.push(Hint {
-                keys,
-                label,
-                rank,
-                action: b.action,
-            });
-        }
-    }
-    out
+    Keymap::default().hints(paused)
 }
 
 #[cfg(test)]
@@ -384,6 +682,61 @@ mod tests {
             lookup(&KeyEvent::new(KeyCode::Char('R'), SHIFT)),
             Some(Action::NewSeed)
         );
-        assert_eq!(lookup(&KeyEvent::new(KeyCode::Char('x'), NONE)), None);
+        assert_eq!(lookup(&KeyEvent::new(KeyCode::Char('y'), NONE)), None);
+    }
+
+    #[test]
+    fn every_action_has_a_unique_name_that_finds_it() {
+        assert_unique(KEYMAP.iter().map(|b| b.action.name()), "named twice");
+        assert_unique(KEYMAP.iter().map(|b| b.action), "listed twice");
+        for b in KEYMAP {
+            assert_eq!(action_named(b.action.name()), Some(b.action));
+        }
+    }
+
+    #[test]
+    fn a_config_rebinds_keys_and_refuses_conflicts() {
+        let b = |a: &str, k: &[&str]| (a.to_string(), k.iter().map(|s| s.to_string()).collect());
+        let map = Keymap::with_bindings(&[b("pause", &["p"]), b("step", &["N", "F5"])]).unwrap();
+        let ev = |c, m| KeyEvent::new(c, m);
+        assert_eq!(
+            map.lookup(&ev(KeyCode::Char('p'), NONE)),
+            Some(Action::Pause)
+        );
+        assert_eq!(
+            map.lookup(&ev(KeyCode::Char(' '), NONE)),
+            None,
+            "the default is gone"
+        );
+        assert_eq!(
+            map.lookup(&ev(KeyCode::Char('N'), SHIFT)),
+            Some(Action::Step)
+        );
+        assert_eq!(map.lookup(&ev(KeyCode::F(5), NONE)), Some(Action::Step));
+        assert_eq!(map.label_of(Action::Step), "N F5");
+        assert!(
+            map.hints(false)
+                .iter()
+                .any(|h| h.keys == "p" && h.label == "pause")
+        );
+        let e = Keymap::with_bindings(&[b("help", &["q"])]).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "'q' is bound to both quit and help: give one of them another key"
+        );
+        for (bad, want) in [
+            (b("jump", &["j"]), "unknown action 'jump'"),
+            (b("pause", &["spacebar"]), "'spacebar' is not a key"),
+            (b("pause", &["Esc"]), "kept for the prompt"),
+            (b("pause", &[]), "pause needs at least one key"),
+        ] {
+            let e = Keymap::with_bindings(&[bad]).unwrap_err().to_string();
+            assert!(e.contains(want), "{e}");
+        }
+        assert_eq!(
+            parse_key("Ctrl-x").unwrap(),
+            vec![(KeyCode::Char('x'), KeyModifiers::CONTROL)]
+        );
+        assert_eq!(Keymap::with_bindings(&[]).unwrap(), Keymap::default());
     }
 }

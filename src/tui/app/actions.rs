@@ -3,16 +3,18 @@
 
 use super::columns::Columns;
 use super::editor::LineEditor;
+use super::messages::{Msg, at_limit};
 use super::overlay::overlay_cycle;
 use super::sim::GAP_EVERY;
 use super::state::App;
-use super::status::{REFUSED, WARMING, echo_typed, refusal};
+use super::state::ParamRefusal;
 use super::view::{Chart, Mode, Pinned, View};
 use crate::measure::DetectorMode;
-use crate::params::{Model, ModelKind, SimParams};
+use crate::params::{Model, ModelKind, ParamError, SimParams};
 use crate::rng::splitmix64;
 use crate::tui::keymap::Action;
 use crate::tui::layout::Panels;
+use crate::units::{Quantity, Units};
 
 impl App {
     /// Applies one key action: the clock's keys, the simulation's, the
@@ -27,14 +29,13 @@ impl App {
             Action::Quit | Action::ForceQuit => self.quit = true,
             Action::Help => self.view.mode = Mode::Help,
             Action::Prompt => {
+                self.hush();
                 self.view.mode = Mode::Prompt(LineEditor::with_history(self.view.history.clone()))
             }
             Action::Export => self.export(),
             // Taken by the event loop from the next frame it draws.
-            Action::Screenshot => {
-                self.screenshot_pending = true;
-                self.say("screenshot of the next frame…");
-            }
+            // No message first: the file holds the screen as it was.
+            Action::Screenshot => self.screenshot_pending = true,
             Action::Pin => self.pin(),
             clock @ (Action::Pause | Action::Step | Action::Faster | Action::Slower) => {
                 self.apply_clock(clock)
@@ -61,7 +62,10 @@ impl App {
             | Action::Gaps
             | Action::Errors
             | Action::Mouse
-            | Action::Units) => self.apply_view(view),
+            | Action::Units
+            | Action::Maximise
+            | Action::CursorLeft
+            | Action::CursorRight) => self.apply_view(view),
         }
     }
 
@@ -73,21 +77,22 @@ impl App {
                 // What is on screen must be the state paused at.
                 self.refresh_stats();
                 self.say(if self.clock.paused {
-                    "paused (n steps once, space resumes)"
+                    Msg::Paused
                 } else {
-                    "running"
+                    Msg::Running
                 });
             }
             Action::Step => {
                 if self.clock.paused {
-                    self.advance(1);
-                    let t = self.sim.ring.time();
-                    self.say(format!(
-                        "one {0}: now at {0} {t} (n: another)",
-                        self.sim.time_unit()
-                    ));
+                    // Each step a row: what `n` is for.
+                    self.sim.advance_by(1, 1);
+                    self.clock.ran(1);
+                    self.refresh_stats();
+                    let time = self.sim.ring.time();
+                    let unit = self.sim.time_unit();
+                    self.say(Msg::Stepped { unit, time });
                 } else {
-                    self.say(refusal("n steps only while paused (space pauses)"));
+                    self.say(Msg::StepOnlyPaused);
                 }
             }
             Action::Faster | Action::Slower => {
@@ -96,9 +101,12 @@ impl App {
                     .step_speed(if action == Action::Faster { 1 } else { -1 });
                 let unit = self.sim.time_unit();
                 let msg = if self.clock.rate == before {
-                    refusal(&format!("speed is at its limit, {before} {unit}s/s"))
+                    Msg::SpeedLimit { rate: before, unit }
                 } else {
-                    format!("speed {} {unit}s/s asked (+/- change it)", self.clock.rate)
+                    Msg::Speed {
+                        rate: self.clock.rate,
+                        unit,
+                    }
                 };
                 self.say(msg);
             }
@@ -143,16 +151,16 @@ impl App {
             Action::Clear => {
                 self.sim.clear_measurement();
                 self.refresh_stats();
-                self.say("histogram cleared, the road runs on (r restarts it)");
+                self.say(Msg::Cleared);
             }
             Action::Restart => {
                 self.restart();
-                self.say(format!("restarted, seed {}", self.sim.params.seed()));
+                self.say(Msg::Restarted(self.sim.params.seed()));
             }
             Action::NewSeed => {
                 let seed = next_seed(self.sim.params.seed());
                 let r = self.set_params(|p| p.with(None, None, None, Some(seed)), "seed");
-                self.say(r.unwrap_or_else(|e| e));
+                self.say(r.unwrap_or_else(|e| e.msg(None)));
             }
             // The other keys are `apply`'s (which lists the simulation's).
             _ => {}
@@ -168,40 +176,24 @@ impl App {
                 self.view.overlay = cycle[i.map_or(0, |i| (i + 1) % cycle.len())];
                 self.refresh_stats();
                 let names: Vec<&str> = cycle.iter().map(|o| o.short()).collect();
-                self.say(format!(
-                    "curve: {} (t cycles {})",
-                    self.view.overlay.label(),
-                    names.join(" → ")
-                ));
+                self.say(Msg::Curve {
+                    label: self.view.overlay.label().to_string(),
+                    cycle: names.join(" → "),
+                });
             }
-            Action::LogScale => {
-                self.toggle(
-                    |v| &mut v.log_scale,
-                    "P(t) axis: logarithmic (l: linear)",
-                    "P(t) axis: linear (l: logarithmic)",
-                );
-            }
+            Action::LogScale => self.toggle(|v| &mut v.log_scale, Msg::LogScale),
             Action::PanLeft => self.pan_key(-1),
             Action::PanRight => self.pan_key(1),
-            Action::Compress => {
-                self.toggle(
-                    |v| &mut v.compress,
-                    "road: the whole ring, several sites per column (z: 1 site per column)",
-                    "road: 1 site per column (←/→ pan, z: whole ring)",
-                );
-            }
+            Action::Compress => self.toggle(|v| &mut v.compress, Msg::WholeRing),
             Action::Fundamental => {
                 self.view.chart = match self.view.chart {
                     Chart::Fundamental => Chart::Histogram,
                     Chart::Histogram | Chart::Gaps => Chart::Fundamental,
                 };
-                let n = self.sim.visited.len();
+                let n = self.sim.fd_points().count();
                 self.say(match self.view.chart {
-                    Chart::Fundamental => format!(
-                        "flow J against density c: {n} point{} measured this session (f: back to P(t))",
-                        if n == 1 { "" } else { "s" }
-                    ),
-                    _ => "P(t) histogram (f: flow-density diagram)".to_string(),
+                    Chart::Fundamental => Msg::Fundamental(n),
+                    _ => Msg::Histogram { from_gaps: false },
                 });
             }
             Action::Gaps => {
@@ -210,66 +202,100 @@ impl App {
                     Chart::Histogram | Chart::Fundamental => Chart::Gaps,
                 };
                 self.say(match self.view.chart {
-                    Chart::Gaps => format!(
-                        "gaps: empty sites in front of each vehicle, counted every {} steps (g: back to P(t))",
-                        GAP_EVERY
-                    ),
-                    _ => "P(t) histogram (g: gap distribution)".to_string(),
+                    Chart::Gaps => Msg::Gaps(GAP_EVERY),
+                    _ => Msg::Histogram { from_gaps: true },
                 });
             }
             Action::Errors => {
                 self.view.errors = self.view.errors.next();
-                self.say(format!("error bars (±2 SE): {}", self.view.errors.label()));
+                self.say(Msg::ErrorBars(self.view.errors.label()));
+            }
+            Action::Maximise => {
+                self.view.zoom = self.view.zoom.next();
+                self.say(Msg::Zoom(self.view.zoom));
+            }
+            Action::CursorLeft | Action::CursorRight => {
+                if self.view.chart != Chart::Histogram {
+                    self.say(Msg::ReadoutHistogramOnly);
+                    return;
+                }
+                // From the most probable headway on first use; the chart
+                // keeps it inside the range it shows.
+                let start = self
+                    .sim
+                    .stats
+                    .summary
+                    .as_ref()
+                    .and_then(|s| s.most_probable)
+                    .unwrap_or(1);
+                let t = self.view.cursor.unwrap_or(start);
+                self.view.cursor = Some(if self.view.cursor.is_none() {
+                    t
+                } else if action == Action::CursorRight {
+                    (t + 1).min(super::sim::TMAX as usize)
+                } else {
+                    t.saturating_sub(1)
+                });
             }
             Action::Units => {
                 let msg = self.set_units(!self.view.units.si);
                 self.say(msg);
             }
-            Action::Mouse => {
-                self.toggle(|v| &mut v.mouse, "mouse on: click the diagram to move the detector, wheel pans (m: off, restores text selection)", "mouse off: the terminal selects text again");
-            }
+            Action::Mouse => self.toggle(|v| &mut v.mouse, Msg::Mouse),
             // The other keys are `apply`'s (which lists the view's).
             _ => {}
         }
     }
 
-    /// Flips a switch of the view and says its new state (`on` or `off`).
-    fn toggle(&mut self, flag: fn(&mut View) -> &mut bool, on: &'static str, off: &'static str) {
+    /// Flips a switch of the view and says its new state.
+    fn toggle(&mut self, flag: fn(&mut View) -> &mut bool, msg: fn(bool) -> Msg) {
         let flag = flag(&mut self.view);
         *flag = !*flag;
         let now = *flag;
-        self.say(if now { on } else { off });
+        self.say(msg(now));
     }
 
     /// A ±0.05 / ±1 key: the new value, rounded and re-validated.
     fn step_param(
         &mut self,
         f: impl FnOnce(&SimParams) -> (Option<u64>, Option<f64>, Option<f64>),
-        what: &str,
+        what: &'static str,
     ) {
         let (v, p, c) = f(&self.sim.params);
         let (p, c) = (p.map(round), c.map(round));
-        let next = self.sim.params.with(v, p, c, None);
-        if next.as_ref() == Ok(&self.sim.params) {
-            self.say(refusal(&format!("{what} is at its limit")));
+        let now = &self.sim.params;
+        // The value now, as the stats show it, for "already at its …".
+        let shown = match (v, p, c) {
+            (Some(_), _, _) => now.vmax().to_string(),
+            (_, Some(_), _) => format!("{}", now.p()),
+            _ => format!("{}", now.density()),
+        };
+        let next = now.with(v, p, c, None);
+        if next.as_ref() == Ok(now) {
+            let end = if p.is_some_and(|p| p <= 0.0) {
+                super::messages::End::Minimum
+            } else {
+                super::messages::End::Maximum
+            };
+            self.say(Msg::AtLimit {
+                what,
+                end,
+                value: shown,
+            });
             return;
         }
-        // A refusal names the value the key asked for, as typed would be.
-        let asked = match (v, p, c) {
-            (Some(v), _, _) => v.to_string(),
-            (_, Some(x), _) | (_, _, Some(x)) => x.to_string(),
-            _ => String::new(),
-        };
         let r = self.set_params(|_| next, what);
-        self.say(r.unwrap_or_else(|e| echo_typed(&e, &asked)));
+        self.say(match r {
+            Ok(m) => m,
+            Err(ParamRefusal::Invalid(e)) => at_limit(what, e, shown),
+            Err(e) => e.msg(None),
+        });
     }
 
     /// `{` / `}`: VDR's p0 by ±0.05.
     fn step_p0(&mut self, action: Action) {
         let Some(p0) = self.sim.params.model().p0() else {
-            self.say(refusal(
-                "p0 applies to the VDR model only (M cycles the model)",
-            ));
+            self.say(Msg::P0NotVdr);
             return;
         };
         let d = if action == Action::RestBrakeUp {
@@ -279,16 +305,24 @@ impl App {
         };
         let next = round(p0 + d).clamp(0.0, 1.0);
         if next == p0 {
-            self.say(refusal("p0 is at its limit"));
+            self.say(Msg::AtLimit {
+                what: "p0",
+                end: if d < 0.0 {
+                    super::messages::End::Minimum
+                } else {
+                    super::messages::End::Maximum
+                },
+                value: format!("{p0}"),
+            });
             return;
         }
         let r = self.set_params(|p| p.clone().with_model(Model::Vdr { p0: next }), "p0");
-        self.say(r.unwrap_or_else(|e| e));
+        self.say(r.unwrap_or_else(|e| e.msg(None)));
     }
 
     /// ns → vdr → asep → ns; a model the other parameters do not allow (the
     /// ASEP needs Vmax 1) is skipped, and the message says so.
-    fn next_model(&mut self) -> String {
+    fn next_model(&mut self) -> Msg {
         let model = self.sim.params.model();
         let p0 = model.p0().unwrap_or(Model::DEFAULT_P0);
         let order = ModelKind::ALL.map(|k| k.with_p0(p0));
@@ -296,71 +330,89 @@ impl App {
             .iter()
             .position(|m| m.kind() == model.kind())
             .unwrap_or(0);
-        let mut skipped = None;
+        let mut skipped: Option<(&'static str, ParamError)> = None;
         for k in 1..order.len() {
             let next = order[(now + k) % order.len()];
             match self.set_params(|p| p.clone().with_model(next), "model") {
                 Ok(_) => {
-                    return match skipped {
-                        Some(e) => format!("model {}: skipped {e}", next.name()),
-                        None => format!("model {}{WARMING}", next.name()),
+                    return Msg::Model {
+                        name: next.name(),
+                        skipped,
                     };
                 }
-                Err(e) => {
-                    let e = e.strip_prefix(REFUSED).unwrap_or(&e).to_string();
-                    skipped = Some(format!("{} ({e})", next.name()));
-                }
+                Err(ParamRefusal::Invalid(e)) => skipped = Some((next.name(), e)),
+                Err(ParamRefusal::Same(_)) => {}
             }
         }
-        refusal(&format!("model stays ({})", skipped.unwrap_or_default()))
+        match skipped {
+            Some((_, e)) => Msg::ModelStays(e),
+            None => Msg::Unchanged("model"),
+        }
     }
 
     /// `P`: keeps the current histogram for comparison, or drops the pinned one.
     fn pin(&mut self) {
         if self.view.pinned.take().is_some() {
-            self.say("unpinned");
+            self.say(Msg::Unpinned);
             return;
         }
         if self.sim.ring.histogram().total() == 0 {
-            self.say(refusal("nothing to pin yet: no headways measured"));
+            self.say(Msg::NothingToPin);
             return;
         }
-        let p = &self.sim.params;
-        let label = format!(
-            "pinned: Vmax {} p {:.2} c {:.2}",
-            p.vmax(),
-            p.p(),
-            p.realised_density()
-        );
+        let params = self.sim.params.clone();
+        let label = pin_label(&params, self.view.units.units());
         self.view.pinned = Some(Pinned {
             probabilities: self.sim.stats.probabilities.clone(),
             label: label.clone(),
+            params,
         });
-        self.say(format!("{label} (P again unpins)"));
+        self.say(Msg::Pinned(label));
     }
 
     /// ←/→: pans when part of the ring is hidden, and says what is shown.
     fn pan_key(&mut self, dir: i64) {
         let l = self.sim.params.length();
         // The diagram's width as last drawn (before the first frame: 80).
-        let width = Panels::of(self.view.screen).map_or(78, |p| p.diagram_inner().width);
+        let width = self
+            .view
+            .layout
+            .or_else(|| Panels::of(self.view.screen))
+            .map_or(78, |p| p.diagram_inner().width);
         if self.view.compress {
-            self.say(refusal(
-                "the whole ring is in view (z: 1 site per column, then pan)",
-            ));
+            self.say(Msg::PanCompressed);
             return;
         }
         if l <= width as u32 {
-            self.say(refusal("the whole ring is in view: nothing to pan"));
+            self.say(Msg::PanNothing);
             return;
         }
         self.pan(dir);
         let cols = Columns::new(l, width, self.view.offset, false);
         let last = (cols.offset + cols.cols - 1) % l;
-        self.say(format!(
-            "sites {}–{last} of {l} (←/→ pan by 1/16 ring)",
-            cols.offset
-        ));
+        self.say(Msg::Panned {
+            first: cols.offset,
+            last,
+            length: l,
+        });
+    }
+}
+
+/// What a pinned histogram was measured at, in `units`: the realised
+/// density to as many decimals as it has (c 0.252, not 0.25; at most 4).
+pub(super) fn pin_label(p: &SimParams, units: Units) -> String {
+    let c = p.realised_density();
+    let c4 = format!("{c:.4}");
+    let c = c4.trim_end_matches('0').trim_end_matches('.');
+    match units {
+        Units::Lattice => format!("pinned: Vmax {} p {:.2} c {c}", p.vmax(), p.p()),
+        u => format!(
+            "pinned: Vmax {} {} p {:.2} c {:.1}/km",
+            u.speed_text(p.vmax() as f64),
+            u.symbol(Quantity::Speed),
+            p.p(),
+            u.density(p.realised_density())
+        ),
     }
 }
 

@@ -71,8 +71,9 @@ impl Columns {
     pub fn site_at(&self, c: u32) -> Option<u32> {
         (c < self.cols).then(|| self.sites(c).next().unwrap_or(0))
     }
-    /// What the header says about the scale.
-    pub fn scale(&self, ascii: bool) -> String {
+    /// What the header says about the scale (`long`: with the keys that
+    /// change it; the glyphs are the bottom border's legend).
+    pub fn scale(&self, long: bool) -> String {
         let l = self.l;
         let (lo, hi) = self.per_col();
         if self.compressed {
@@ -81,16 +82,21 @@ impl Columns {
             } else {
                 format!("{lo}–{hi}")
             };
-            format!(
-                "whole ring, {per} sites/column: glyph = density .:-=+*#%@{}, colour = mean speed (z: 1 site/column)",
-                if ascii { " (blank: none)" } else { "" }
-            )
+            if long {
+                format!("whole ring, {per} sites/column (z: 1 site/column)")
+            } else {
+                format!("whole ring, {per} sites/column")
+            }
         } else if self.cols < l {
             let last = (self.offset + self.cols - 1) % l;
-            format!(
-                "sites {}–{last} of {l} (←/→ pan, z: whole ring)",
-                self.offset
-            )
+            if long {
+                format!(
+                    "sites {}–{last} of {l} (←/→ pan, z: whole ring)",
+                    self.offset
+                )
+            } else {
+                format!("sites {}–{last} of {l}", self.offset)
+            }
         } else {
             format!("sites 0–{} (whole ring)", l - 1)
         }

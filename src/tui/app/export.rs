@@ -5,6 +5,7 @@
 //! report's own [`crate::report::HeadwayReport::with_data`].
 
 use super::actions::round;
+use super::messages::Msg;
 use super::sim::TMAX;
 use super::state::App;
 use crate::io::write_set;
@@ -39,6 +40,12 @@ impl App {
         let source = self.errors_source();
         let errors = ShownErrors {
             flow: sim.stats.flow_stderr,
+            // The blocks hold whole-step headways; the ASEP's are its own
+            // continuous times, whose mean the bins would bias.
+            mean_headway: sim
+                .stats
+                .mean_headway_stderr
+                .filter(|_| !sim.params.model().is_continuous()),
             probabilities: sim.stats.stderr.as_deref(),
             source: source.as_deref(),
         };
@@ -101,8 +108,8 @@ impl App {
             (ansi_path, ansi(screen).into_bytes()),
         ]);
         self.say(match result {
-            Ok(()) => format!("screenshot {} and .ansi", svg_path.display()),
-            Err(e) => format!("screenshot failed: {e}"),
+            Ok(()) => Msg::Screenshot(svg_path.display().to_string()),
+            Err(e) => Msg::ScreenshotFailed(e.to_string()),
         });
     }
 
@@ -125,12 +132,11 @@ impl App {
             (json, json_text.into_bytes()),
         ]);
         let msg = match result {
-            Ok(()) if samples == 0 => format!(
-                "exported {} and .json (no samples yet: warming up)",
-                csv.display()
-            ),
-            Ok(()) => format!("exported {} and .json", csv.display()),
-            Err(e) => format!("export failed: {e}"),
+            Ok(()) => Msg::Exported {
+                path: csv.display().to_string(),
+                empty: samples == 0,
+            },
+            Err(e) => Msg::ExportFailed(e.to_string()),
         };
         self.say(msg);
     }

@@ -6,8 +6,8 @@
 //! (`:model`, `:p0`) is one more table entry.
 
 use super::clock::MAX_SPEED;
-use super::state::App;
-use super::status::{echo_typed, refusal};
+use super::messages::Msg;
+use super::state::{App, ParamRefusal};
 use crate::measure::DetectorMode;
 use crate::params::{
     DENSITY_RANGE, EXPLORER_LENGTH, Limit, Model, ModelKind, PROBABILITY_RANGE, ParamError, SEED,
@@ -24,7 +24,31 @@ pub struct Command {
     pub values: &'static [&'static str],
     /// The current value, shown in the hint beside the range.
     now: fn(&App) -> String,
-    run: fn(&mut App, &str) -> Result<String, String>,
+    run: fn(&mut App, &str) -> Result<Msg, Refusal>,
+}
+
+/// Why a command changed nothing: the parameters' refusal (shown with the
+/// value as typed), or a message of its own.
+pub enum Refusal {
+    Param(ParamRefusal),
+    Msg(Msg),
+}
+
+impl From<ParamRefusal> for Refusal {
+    fn from(r: ParamRefusal) -> Refusal {
+        Refusal::Param(r)
+    }
+}
+
+impl From<Msg> for Refusal {
+    fn from(m: Msg) -> Refusal {
+        Refusal::Msg(m)
+    }
+}
+
+/// A parameter error as a refusal of the value typed.
+fn invalid(e: ParamError) -> Refusal {
+    Refusal::Param(ParamRefusal::Invalid(e))
 }
 
 pub const COMMANDS: &[Command] = &[
@@ -35,7 +59,7 @@ pub const COMMANDS: &[Command] = &[
         now: |app| format!("{}", app.sim.params.p()),
         run: |app, v| {
             let p = number(v);
-            app.set_params(|s| s.with(None, Some(p), None, None), "p")
+            Ok(app.set_params(|s| s.with(None, Some(p), None, None), "p")?)
         },
     },
     Command {
@@ -45,7 +69,7 @@ pub const COMMANDS: &[Command] = &[
         now: |app| format!("{}", app.sim.params.density()),
         run: |app, v| {
             let c = number(v);
-            app.set_params(|s| s.with(None, None, Some(c), None), "density")
+            Ok(app.set_params(|s| s.with(None, None, Some(c), None), "density")?)
         },
     },
     Command {
@@ -56,7 +80,7 @@ pub const COMMANDS: &[Command] = &[
         run: |app, v| {
             // Not an integer: 0, which the range refuses with its message.
             let n = v.parse::<u64>().unwrap_or(0);
-            app.set_params(|s| s.with(Some(n), None, None, None), "Vmax")
+            Ok(app.set_params(|s| s.with(Some(n), None, None, None), "Vmax")?)
         },
     },
     Command {
@@ -70,15 +94,14 @@ pub const COMMANDS: &[Command] = &[
         run: |app, v| {
             // The explorer's range, not the headless commands' one; not an
             // integer: 0, which the range refuses with its message.
-            let l = explorer_length(v.parse::<u64>().unwrap_or(0))
-                .map_err(|e| refusal(&e.to_string()))?;
-            app.set_params(
+            let l = explorer_length(v.parse::<u64>().unwrap_or(0)).map_err(invalid)?;
+            Ok(app.set_params(
                 |s| {
                     SimParams::new(s.vmax() as u64, s.p(), s.density(), l, s.seed(), s.init())?
                         .with_model(s.model())
                 },
                 "L",
-            )
+            )?)
         },
     },
     Command {
@@ -89,9 +112,9 @@ pub const COMMANDS: &[Command] = &[
         run: |app, v| {
             let now = app.sim.params.model();
             let model = ModelKind::parse(v)
-                .map_err(|e| refusal(&e.to_string()))?
+                .map_err(invalid)?
                 .with_p0(now.p0().unwrap_or(Model::DEFAULT_P0));
-            app.set_params(|s| s.clone().with_model(model), "model")
+            Ok(app.set_params(|s| s.clone().with_model(model), "model")?)
         },
     },
     Command {
@@ -109,9 +132,9 @@ pub const COMMANDS: &[Command] = &[
             let p0 = number(v);
             let model = app.sim.params.model();
             if model.p0().is_none() {
-                return Err(refusal(&ParamError::P0WithoutVdr(model.name()).to_string()));
+                return Err(invalid(ParamError::P0WithoutVdr(model.name())));
             }
-            app.set_params(|s| s.clone().with_model(Model::Vdr { p0 }), "p0")
+            Ok(app.set_params(|s| s.clone().with_model(Model::Vdr { p0 }), "p0")?)
         },
     },
     Command {
@@ -120,11 +143,12 @@ pub const COMMANDS: &[Command] = &[
         values: &Palette::NAMES,
         now: |app| app.view.palette.name().to_string(),
         run: |app, v| {
-            let palette = Palette::find(v).ok_or_else(|| {
-                refusal(&format!("--theme must be {}, got '{v}'", Palette::names()))
+            let palette = Palette::find(v).ok_or_else(|| Msg::BadTheme {
+                typed: v.to_string(),
+                names: Palette::names(),
             })?;
             app.view.palette = palette;
-            Ok(format!("theme {}", palette.name()))
+            Ok(Msg::Theme(palette.name()))
         },
     },
     Command {
@@ -133,13 +157,8 @@ pub const COMMANDS: &[Command] = &[
         values: &[],
         now: |app| app.sim.params.seed().to_string(),
         run: |app, v| {
-            let seed = v.parse::<u64>().map_err(|_| {
-                let (flag, min, max) = (SEED.flag, SEED.min, SEED.max);
-                refusal(&format!(
-                    "{flag} must be an integer in [{min}, {max}], got {v}"
-                ))
-            })?;
-            app.set_params(|s| s.with(None, None, None, Some(seed)), "seed")
+            let seed = v.parse::<u64>().map_err(|_| Msg::BadSeed(v.to_string()))?;
+            Ok(app.set_params(|s| s.with(None, None, None, Some(seed)), "seed")?)
         },
     },
     Command {
@@ -148,10 +167,9 @@ pub const COMMANDS: &[Command] = &[
         values: &["all"],
         now: |app| app.sim.ring.mode().arg(),
         run: |app, v| {
-            let mode = DetectorMode::parse(v, app.sim.params.length())
-                .map_err(|e| refusal(&e.to_string()))?;
+            let mode = DetectorMode::parse(v, app.sim.params.length()).map_err(invalid)?;
             if mode == app.sim.ring.mode() {
-                return Err(refusal("the detector is already there"));
+                return Err(Msg::DetectorAlready.into());
             }
             Ok(app.set_detector(mode))
         },
@@ -164,11 +182,12 @@ pub const COMMANDS: &[Command] = &[
         run: |app, v| match v.parse::<u32>() {
             Ok(r) if (1..=MAX_SPEED).contains(&r) => {
                 app.clock.rate = r;
-                Ok(format!("speed {r} {}s/s asked", app.sim.time_unit()))
+                Ok(Msg::SpeedSet {
+                    rate: r,
+                    unit: app.sim.time_unit(),
+                })
             }
-            _ => Err(refusal(&format!(
-                "speed must be an integer in [1, {MAX_SPEED}] (per second), got {v}"
-            ))),
+            _ => Err(Msg::BadSpeed(v.to_string()).into()),
         },
     },
     Command {
@@ -180,12 +199,10 @@ pub const COMMANDS: &[Command] = &[
             let si = match v.to_ascii_lowercase().as_str() {
                 "si" => true,
                 "lattice" => false,
-                _ => {
-                    return Err(refusal(&format!("--units must be lattice or si, got {v}")));
-                }
+                _ => return Err(Msg::BadUnits(v.to_string()).into()),
             };
             if si == app.view.units.si {
-                return Err(refusal("the units are already those"));
+                return Err(Msg::UnitsAlready.into());
             }
             Ok(app.set_units(si))
         },
@@ -197,7 +214,7 @@ pub const COMMANDS: &[Command] = &[
         now: |_| String::new(),
         run: |app, _| {
             app.quit = true;
-            Ok("quitting".into())
+            Ok(Msg::Quitting)
         },
     },
 ];
@@ -306,21 +323,33 @@ impl App {
 }
 
 /// Runs one command line; the message says what happened or, in the one
-/// wording of a refusal, why nothing changed.
-pub fn run(app: &mut App, line: &str) -> Result<String, String> {
+/// wording of a refusal, why nothing changed (a value refused by the
+/// parameters' checks, with the command line's message and the value as
+/// typed).
+pub fn run(app: &mut App, line: &str) -> Result<Msg, Msg> {
     let mut words = line.split_whitespace();
     let (Some(name), value, None) = (words.next(), words.next(), words.next()) else {
-        return Err(refusal(&format!("use :NAME VALUE (names: {})", names())));
+        return Err(Msg::Usage(names()));
     };
-    let cmd = find(name)
-        .ok_or_else(|| refusal(&format!("unknown command '{name}' (names: {})", names())))?;
+    let cmd = find(name).ok_or_else(|| Msg::UnknownCommand {
+        name: name.to_string(),
+        names: names(),
+    })?;
     let value = match (cmd.arg, value) {
         (Some(_), Some(v)) => v,
         (None, None) => "",
-        (Some(arg), None) => return Err(refusal(&format!(":{name} needs a value: {}", arg()))),
-        (None, Some(_)) => return Err(refusal(&format!(":{name} takes no value"))),
+        (Some(arg), None) => {
+            return Err(Msg::NeedsValue {
+                name: name.to_string(),
+                arg: arg(),
+            });
+        }
+        (None, Some(_)) => return Err(Msg::TakesNoValue(name.to_string())),
     };
-    (cmd.run)(app, value).map_err(|e| echo_typed(&e, value))
+    (cmd.run)(app, value).map_err(|e| match e {
+        Refusal::Param(p) => p.msg(Some(value)),
+        Refusal::Msg(m) => m,
+    })
 }
 
 fn names() -> String {

@@ -10,6 +10,7 @@ use crate::measure::{
     gap_probabilities, tau_for,
 };
 use crate::params::{Model, SimParams};
+use crate::report::MIN_EXPECTED_FOR_Z;
 use crate::stats::{Ks, fit_gamma, fit_lognormal};
 use crate::theory::{self, Curve, TheoryTable};
 use std::collections::VecDeque;
@@ -48,10 +49,17 @@ pub struct Stats {
     /// Standard errors of P(t) from blocks of time, once there are enough.
     pub stderr: Option<Vec<f64>>,
     pub flow_stderr: Option<f64>,
+    /// Standard error of the mean headway, from the same blocks.
+    pub mean_headway_stderr: Option<f64>,
     /// The drawn curve at t = 0..=TMAX (theory or fit), if any.
     pub curve: Option<Vec<f64>>,
     /// max_t |simulated − curve| for the drawn curve.
     pub distance: Option<f64>,
+    /// The largest |simulated − curve| / SE of the drawn curve over the
+    /// headways it expects at least [`MIN_EXPECTED_FOR_Z`] of (the rule of
+    /// the report's `max_abs_z`), once there are errors: above
+    /// [`POOR_MATCH_Z`] the curve does not describe the histogram.
+    pub curve_z: Option<f64>,
     pub most_probable_theory: Option<usize>,
     /// Two-sample KS between the model's headways and the user's data on
     /// the grid of whole steps ([`crate::data::ks_model_data`]), with its
@@ -64,6 +72,40 @@ pub struct Stats {
     /// The gap distribution: measured P(g), its errors from the same blocks
     /// of time, and the exact law of the ring where there is one.
     pub gaps: GapView,
+}
+
+/// A drawn curve whose largest |z| exceeds this is called a poor match:
+/// among ~50 well-filled bins a correct curve exceeds |z| = 5 with a
+/// probability of ~3·10⁻⁵.
+pub const POOR_MATCH_Z: f64 = 5.0;
+/// Before there are errors, a curve whose largest distance from the
+/// histogram exceeds this share of the histogram's peak is a poor match
+/// too: more than a row of a ten-row chart, seen at a glance (a curve that
+/// describes the histogram is off by about 1 % of the peak at the
+/// explorer's sample sizes).
+pub const POOR_MATCH_SHARE: f64 = 0.1;
+
+impl Stats {
+    /// Why the drawn curve does not describe the histogram, if it does
+    /// not: its largest |z| when there are errors, else `None` with
+    /// `visibly` set (see [`POOR_MATCH_SHARE`]).
+    pub fn poor_match(&self) -> Option<PoorMatch> {
+        if let Some(z) = self.curve_z {
+            return (z > POOR_MATCH_Z).then_some(PoorMatch::Z(z));
+        }
+        let peak = self.probabilities.iter().copied().fold(0.0, f64::max);
+        let d = self.distance?;
+        (peak > 0.0 && d > POOR_MATCH_SHARE * peak).then_some(PoorMatch::Visibly)
+    }
+}
+
+/// How a poor match was seen (see [`Stats::poor_match`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PoorMatch {
+    /// Its largest |z| over the well-filled headways.
+    Z(f64),
+    /// Its distance, before there are errors.
+    Visibly,
 }
 
 /// The model's headways must grow by this factor before the data's KS is
@@ -173,6 +215,11 @@ pub struct Sim {
     pub rows_pushed: u64,
     /// Counts history clears (restarts).
     pub epoch: u64,
+    /// Time units between two rows of the diagram.
+    pub stride: u64,
+    /// Time units run since the restart (rows are taken at multiples of
+    /// the stride).
+    units_run: u64,
     /// `(epoch, model headways)` when [`Stats::ks`] was last computed.
     pub ks_basis: Option<(u64, u64)>,
     pub theory: Option<TheoryTable>,
@@ -190,6 +237,8 @@ pub struct Sim {
     blocks: Blocks,
     /// Detector state at the start of the block being filled.
     block_mark: (u64, f64, Vec<u64>, u64),
+    /// The summed headway lengths at the start of that block.
+    block_sum: f64,
     /// Every density measured this session (one point per parameter set).
     pub visited: Vec<FdPoint>,
     /// The user's data over the histogram, if any.
@@ -225,6 +274,8 @@ impl Sim {
             history: VecDeque::with_capacity(HISTORY),
             rows_pushed: 0,
             epoch: 0,
+            stride: 1,
+            units_run: 0,
             ks_basis: None,
             theory: None,
             ring_law: None,
@@ -234,6 +285,7 @@ impl Sim {
             exact_flow: None,
             blocks: Blocks::new(BLOCK_STEPS, MAX_BLOCKS),
             block_mark: (0, 0.0, Vec::new(), 0),
+            block_sum: 0.0,
             visited: Vec::new(),
             data: None,
             gap_law: None,
@@ -271,6 +323,7 @@ impl Sim {
         self.warmup_left = self.warmup_total;
         self.history.clear();
         self.rows_pushed = 0;
+        self.units_run = 0;
         self.epoch += 1;
         self.snapshot();
         // The curves that exist for the model, from the one place that says.
@@ -308,6 +361,15 @@ impl Sim {
         self.clear_measurement();
     }
 
+    /// The points of the fundamental diagram drawn now: the densities
+    /// measured at the current model, Vmax and p.
+    pub fn fd_points(&self) -> impl Iterator<Item = &FdPoint> {
+        let (v, p, m) = (self.params.vmax(), self.params.p(), self.params.model());
+        self.visited
+            .iter()
+            .filter(move |q| q.vmax == v && q.p == p && q.model == m)
+    }
+
     /// The blocks of time the errors come from.
     pub fn blocks(&self) -> &Blocks {
         &self.blocks
@@ -340,6 +402,7 @@ impl Sim {
     fn clear_blocks(&mut self) {
         self.blocks = Blocks::new(BLOCK_STEPS, MAX_BLOCKS);
         self.block_mark = (0, 0.0, Vec::new(), 0);
+        self.block_sum = 0.0;
         self.gap_blocks.clear();
         self.gap_block = no_gaps();
         self.gap_clock = 0;
@@ -369,17 +432,30 @@ impl Sim {
         self.rows_pushed += 1;
     }
 
-    /// Runs `steps` time steps (warm-up first), keeping the rows that can
-    /// still be seen. Statistics are not refreshed (see [`Self::refresh_stats`]).
+    /// Runs `steps` time steps (warm-up first), keeping a row of the
+    /// diagram every [`Self::stride`] steps, of those that can still be
+    /// seen. Statistics are not refreshed (see [`Self::refresh_stats`]).
     pub fn advance(&mut self, steps: u64) {
-        // Only the last HISTORY steps can still be seen: the steps before
-        // them run in bulk (warm-up first), the rest one by one with a
-        // snapshot each.
-        let bulk = steps.saturating_sub(HISTORY as u64);
+        self.advance_by(steps, self.stride);
+    }
+
+    /// [`Self::advance`] with a row every `stride` steps.
+    pub fn advance_by(&mut self, steps: u64, stride: u64) {
+        let k = stride.max(1);
+        // Only the last HISTORY rows can still be seen: the steps before
+        // them run in bulk (warm-up first), the rest up to each row.
+        let bulk = steps.saturating_sub(HISTORY as u64 * k);
         self.run_steps(bulk);
-        for _ in bulk..steps {
-            self.run_steps(1);
-            self.snapshot();
+        self.units_run += bulk;
+        let mut left = steps - bulk;
+        while left > 0 {
+            let n = (k - self.units_run % k).min(left);
+            self.run_steps(n);
+            self.units_run += n;
+            left -= n;
+            if self.units_run.is_multiple_of(k) {
+                self.snapshot();
+            }
         }
     }
 
@@ -433,7 +509,9 @@ impl Sim {
                 .map(|(t, c)| c - c0.get(t).copied().unwrap_or(0))
                 .collect(),
             total: h.total() - n0,
+            sum: h.sum() as f64 - self.block_sum,
         };
+        self.block_sum = h.sum() as f64;
         self.block_mark = (self.ring.steps(), self.moves_per_site(), counts, h.total());
         self.blocks.push(block);
         self.gap_blocks
@@ -562,6 +640,18 @@ impl Sim {
                 .unwrap_or(0)
         });
         let flow_stderr = self.blocks.flow_stderr();
+        let stderr = self.blocks.probability_stderr(TMAX as usize + 1);
+        let n = h.total() as f64;
+        let curve_z = match (&curve, &stderr) {
+            (Some(c), Some(se)) => c
+                .iter()
+                .zip(se)
+                .zip(&sim)
+                .filter(|((c, se), _)| **c * n >= MIN_EXPECTED_FOR_Z && **se > 0.0)
+                .map(|((c, se), p)| (p - c).abs() / se)
+                .reduce(f64::max),
+            _ => None,
+        };
         if let Some(flow) = summary.flow.filter(|_| !self.warming_up()) {
             let point = FdPoint {
                 model: self.params.model(),
@@ -584,11 +674,13 @@ impl Sim {
         }
         self.stats = Stats {
             summary: Some(summary),
-            stderr: self.blocks.probability_stderr(TMAX as usize + 1),
+            stderr,
             flow_stderr,
+            mean_headway_stderr: self.blocks.mean_headway_stderr(),
             probabilities: sim,
             curve,
             distance,
+            curve_z,
             most_probable_theory,
             ks,
             gaps: self.gap_view(),
@@ -636,6 +728,57 @@ mod tests {
         sim.params = SimParams::new(2, 0.5, 0.3, 160, 1, Init::Random).unwrap();
         sim.restart();
         assert_eq!(sim.curve(Curve::Ring), None);
+    }
+
+    /// Rows at multiples of the stride, however the steps come.
+    #[test]
+    fn rows_are_kept_on_the_stride() {
+        let mut sim = Sim::new(ns(0.5, 0.25, 100), 0);
+        sim.stride = 5;
+        for n in [3, 4, 1, 7, 10] {
+            sim.advance(n);
+        }
+        // 25 steps: rows at 5, 10, 15, 20, 25, after the start's.
+        assert_eq!(sim.rows_pushed, 1 + 5);
+        let mut every = Sim::new(ns(0.5, 0.25, 100), 0);
+        every.stride = 5;
+        every.advance(25);
+        assert_eq!(every.history, sim.history, "the frames do not matter");
+    }
+
+    /// A curve is a poor match by its |z| once there are errors, by its
+    /// distance against the peak before; a Vmax 5 fit is, the ring's law
+    /// is not.
+    #[test]
+    fn a_poor_match_is_said_by_z_or_before_errors_by_distance() {
+        let stats = |z: Option<f64>, d: f64| Stats {
+            probabilities: vec![0.0, 0.3, 0.2],
+            distance: Some(d),
+            curve_z: z,
+            ..Stats::default()
+        };
+        assert_eq!(stats(None, 0.031).poor_match(), Some(PoorMatch::Visibly));
+        assert_eq!(stats(None, 0.029).poor_match(), None);
+        assert_eq!(
+            stats(Some(6.0), 0.001).poor_match(),
+            Some(PoorMatch::Z(6.0))
+        );
+        assert_eq!(stats(Some(4.0), 0.05).poor_match(), None, "errors decide");
+        let mut fast = Sim::new(
+            SimParams::new(5, 0.5, 0.25, 1000, 1, Init::Random).unwrap(),
+            300,
+        );
+        fast.advance(1500);
+        fast.refresh_stats(Overlay::Fit);
+        assert!(
+            fast.stats.poor_match().is_some(),
+            "{:?}",
+            fast.stats.distance
+        );
+        let mut ring = Sim::new(ns(0.5, 0.25, 1000), 300);
+        ring.advance(1500);
+        ring.refresh_stats(Overlay::Theory(Curve::Ring));
+        assert_eq!(ring.stats.poor_match(), None, "{:?}", ring.stats.distance);
     }
 
     /// Δmax and the theory's T_mp are taken against the drawn (ring) curve.

@@ -4,9 +4,10 @@
 
 use super::clock::Clock;
 use super::config::Options;
+use super::messages::Msg;
 use super::overlay::{Overlay, overlay_cycle};
 use super::sim::Sim;
-use super::status::{Status, WARMING, refusal};
+use super::status::Status;
 use super::view::View;
 use crate::measure::DetectorMode;
 use crate::params::{ParamError, SimParams};
@@ -17,6 +18,28 @@ use std::time::Duration;
 /// that keys are read every frame even at the top speed on a large ring. A
 /// count, not a time budget, so recordings stay deterministic.
 const UPDATES_PER_FRAME: u64 = 6_000_000;
+/// Why [`App::set_params`] changed nothing.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ParamRefusal {
+    /// The new parameters are the current ones.
+    Same(&'static str),
+    /// The checks refused them.
+    Invalid(ParamError),
+}
+
+impl ParamRefusal {
+    /// The message, with the value as typed at the prompt (`None`: a key).
+    pub fn msg(self, typed: Option<&str>) -> Msg {
+        match self {
+            ParamRefusal::Same(what) => Msg::Unchanged(what),
+            ParamRefusal::Invalid(error) => Msg::Refused {
+                error,
+                typed: typed.map(str::to_string),
+            },
+        }
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct App {
     pub sim: Sim,
@@ -89,17 +112,35 @@ impl App {
     }
 
     /// Shows `msg` in the footer from now on (until it expires).
-    pub fn say(&mut self, msg: impl Into<String>) {
+    pub fn say(&mut self, msg: Msg) {
         self.view.status = Some(Status {
-            text: msg.into(),
+            text: msg.text(&self.view.keys),
+            msg,
             at: self.clock.now,
         });
+    }
+
+    /// Takes the footer's message down (a prompt cancelled, a readout
+    /// hidden: what it said is over).
+    pub fn hush(&mut self) {
+        self.view.status = None;
     }
 
     /// The footer's message at the app's time, while it is fresh.
     pub fn current_status(&self) -> Option<&str> {
         let s = self.view.status.as_ref()?;
         s.shown(self.clock.now, self.sim.warming_up())
+    }
+
+    /// [`Self::current_status`] as a footer `width` columns wide shows it.
+    pub fn status_in(&self, width: usize) -> Option<String> {
+        let s = self.view.status.as_ref()?;
+        s.shown_in(
+            self.clock.now,
+            self.sim.warming_up(),
+            &self.view.keys,
+            width,
+        )
     }
 
     /// The last message given, fresh or not (for tests and the log).
@@ -113,56 +154,52 @@ impl App {
     pub fn set_params(
         &mut self,
         f: impl FnOnce(&SimParams) -> Result<SimParams, ParamError>,
-        what: &str,
-    ) -> Result<String, String> {
+        what: &'static str,
+    ) -> Result<Msg, ParamRefusal> {
         match f(&self.sim.params) {
-            Ok(p) if p == self.sim.params => Err(refusal(&format!("{what} is already that value"))),
+            Ok(p) if p == self.sim.params => Err(ParamRefusal::Same(what)),
             Ok(p) => {
                 self.sim.params = p;
                 self.view.offset = self.view.offset.min(self.sim.params.length() - 1);
-                let mut moved = String::new();
+                let mut moved = None;
                 if let DetectorMode::Site(j) = self.sim.ring.mode()
                     && j >= self.sim.params.length()
                 {
                     self.sim.set_detector(DetectorMode::Site(0));
-                    moved = format!(
-                        ", detector moved from site {j} to site 0 (past the end of the new ring)"
-                    );
+                    moved = Some(j);
                 }
                 self.restart();
                 // Allowed, as in `ns-tui headway --p 1`, but say what it means.
-                if self.sim.params.p() >= 1.0 {
-                    return Ok(format!(
-                        "{what} changed{moved}: p = 1 stops every vehicle, nothing moves (no headways, no theory)"
-                    ));
-                }
-                Ok(format!("{what} changed{moved}{WARMING}"))
+                Ok(Msg::Changed {
+                    what,
+                    moved,
+                    frozen: self.sim.params.p() >= 1.0,
+                })
             }
-            Err(e) => Err(refusal(&e.to_string())),
+            Err(e) => Err(ParamRefusal::Invalid(e)),
         }
     }
 
     /// Shows lattice (`si` false) or road units from now on; the message
-    /// names the units and the scale.
-    pub fn set_units(&mut self, si: bool) -> String {
+    /// names the units and the scale. The pin's label follows.
+    pub fn set_units(&mut self, si: bool) -> Msg {
         self.view.units.si = si;
         let u = self.view.units;
-        if si {
-            format!(
-                "units: si, headways in s, flow in veh/h, density in veh/km (cell {} m, step {} s; u: lattice)",
-                u.cell_m, u.dt_s
-            )
-        } else {
-            "units: lattice, headways in steps, flow in vehicles per step, density per site (u: si)"
-                .into()
+        if let Some(p) = &mut self.view.pinned {
+            p.label = super::actions::pin_label(&p.params, u.units());
+        }
+        Msg::Units {
+            si,
+            cell_m: u.cell_m,
+            dt_s: u.dt_s,
         }
     }
 
     /// A new detector; the histogram starts again.
-    pub fn set_detector(&mut self, mode: DetectorMode) -> String {
+    pub fn set_detector(&mut self, mode: DetectorMode) -> Msg {
         self.sim.set_detector(mode);
         self.refresh_stats();
-        format!("detector: {mode}; histogram cleared")
+        Msg::Detector(mode)
     }
 
     /// Moves the viewport by 1/16 of the ring per press (the renderer

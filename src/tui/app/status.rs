@@ -2,6 +2,8 @@
 //! wordings every message shares (a refusal, the warm-up's note, a value
 //! echoed as the user typed it).
 
+use super::messages::Msg;
+use crate::tui::keymap::Keymap;
 use std::time::Duration;
 
 /// How long a message stays in the footer, in the app's clock (the event
@@ -11,14 +13,32 @@ pub const STATUS_LIFE: Duration = Duration::from_secs(4);
 /// dropped from the message once measuring starts.
 pub const WARMING: &str = ": warming up again";
 
-/// A message for the user and when it was given.
+/// A message for the user and when it was given: the message, and its
+/// whole text as it was said (keys named as bound then).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Status {
+    pub msg: Msg,
     pub text: String,
     pub at: Duration,
 }
 
 impl Status {
+    /// The text to show at `now` in `width` columns (the short form when
+    /// the whole one does not fit), or `None` once it has expired.
+    pub fn shown_in(
+        &self,
+        now: Duration,
+        warming: bool,
+        keys: &Keymap,
+        width: usize,
+    ) -> Option<String> {
+        self.shown(now, warming)?;
+        let text = self.msg.fitted(keys, width);
+        Some(match text.strip_suffix(WARMING) {
+            Some(head) if !warming => head.to_string(),
+            _ => text,
+        })
+    }
     /// The text to show at `now` (`warming`: the warm-up still runs), or
     /// `None` once it has expired.
     pub fn shown(&self, now: Duration, warming: bool) -> Option<&str> {
@@ -63,6 +83,7 @@ mod tests {
     #[test]
     fn messages_expire_and_drop_the_warm_up_note_when_measuring() {
         let s = Status {
+            msg: Msg::Running,
             text: format!("p changed{WARMING}"),
             at: Duration::from_secs(10),
         };
@@ -76,6 +97,7 @@ mod tests {
         assert_eq!(s.shown(t(14_000), true), None);
         assert_eq!(s.deadline(), t(14_000));
         let plain = Status {
+            msg: Msg::Unpinned,
             text: "unpinned".into(),
             at: t(0),
         };

@@ -6,6 +6,8 @@ use super::editor::LineEditor;
 use super::overlay::Overlay;
 use super::status::Status;
 use crate::theory::Curve;
+use crate::tui::keymap::Keymap;
+pub use crate::tui::layout::Zoom;
 use crate::tui::theme::Palette;
 use crate::units::UnitsChoice;
 use ratatui::layout::Rect;
@@ -39,7 +41,10 @@ impl ErrorStyle {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pinned {
     pub probabilities: Vec<f64>,
+    /// What the legend says (in the units shown).
     pub label: String,
+    /// The parameters it was measured at.
+    pub params: crate::params::SimParams,
 }
 
 /// Where keys go: the explorer's bindings, the help popup (any key closes
@@ -84,10 +89,18 @@ pub struct View {
     pub mouse: bool,
     /// The screen as last drawn (for mouse hits); empty before the first frame.
     pub screen: Rect,
+    /// Its panels as last drawn; `None` before the first frame.
+    pub layout: Option<crate::tui::layout::Panels>,
     /// The last message for the user, shown in the footer for a few seconds.
     pub status: Option<Status>,
     /// Lattice or road units on the axes and in the stats (`u`, `:units`).
     pub units: UnitsChoice,
+    /// The key bindings in force (the defaults, or the config file's).
+    pub keys: Keymap,
+    /// The panel shown alone on the screen, if any (`x`).
+    pub zoom: Zoom,
+    /// The headway the histogram's readout points at (`,` `.`), if shown.
+    pub cursor: Option<usize>,
 }
 
 impl View {
@@ -106,8 +119,12 @@ impl View {
             pinned: None,
             mouse: false,
             screen: Rect::default(),
+            layout: None,
             status: None,
             units: UnitsChoice::default(),
+            keys: Keymap::default(),
+            zoom: Zoom::None,
+            cursor: None,
         }
     }
 

@@ -6,7 +6,7 @@
 use super::text::{fit, words};
 use crate::tui::app::editor::LineEditor;
 use crate::tui::app::{App, prompt};
-use crate::tui::keymap::{Hint, hints};
+use crate::tui::keymap::{Action, Hint};
 use crate::tui::theme::Theme;
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
@@ -135,7 +135,7 @@ impl Footer<'_> {
     }
 
     fn hints(&self, width: usize) -> Line<'static> {
-        let all = hints(self.app.clock.paused);
+        let all = self.app.view.keys.hints(self.app.clock.paused);
         let (shown, cut) = fitting_hints(&all, width);
         let mut spans = Vec::new();
         for h in shown {
@@ -162,11 +162,14 @@ impl Widget for Footer<'_> {
             Line::from(vec![
                 Span::styled(" any key", self.theme.key()),
                 Span::raw(" closes the help  "),
-                Span::styled("Ctrl-C", self.theme.key()),
+                Span::styled(
+                    self.app.view.keys.label_of(Action::ForceQuit).to_string(),
+                    self.theme.key(),
+                ),
                 Span::raw(" quits"),
             ])
-        } else if let Some(msg) = self.app.current_status() {
-            self.message(msg, w)
+        } else if let Some(msg) = self.app.status_in(w.saturating_sub(2)) {
+            self.message(&msg, w)
         } else {
             self.hints(w)
         };
@@ -208,7 +211,7 @@ mod tests {
 
     #[test]
     fn a_narrow_footer_keeps_the_first_ranks_and_ends_in_more() {
-        let all = hints(false);
+        let all = crate::tui::keymap::hints(false);
         let (shown, cut) = fitting_hints(&all, 500);
         assert_eq!((shown.len(), cut), (all.len(), false));
         let (shown, cut) = fitting_hints(&all, 78);

@@ -20,10 +20,7 @@ const LABEL_W: u16 = 7;
 
 /// The points to draw: those measured at the current Vmax and p.
 pub fn points(sim: &Sim) -> impl Iterator<Item = &FdPoint> {
-    let (v, p, m) = (sim.params.vmax(), sim.params.p(), sim.params.model());
-    sim.visited
-        .iter()
-        .filter(move |q| q.vmax == v && q.p == p && q.model == m)
+    sim.fd_points()
 }
 
 /// Column of density `c` in a plot `width` wide (c from 0 to 1).
@@ -91,12 +88,18 @@ pub struct FundamentalPanel<'a> {
 fn legend(sim: &Sim, theme: &Theme) -> Line<'static> {
     let params = &sim.params;
     let p = params.p();
-    let mut legend = vec![
-        Span::styled("o", theme.bar()),
-        Span::raw(" measured "),
-        Span::styled("@", theme.pinned()),
-        Span::raw(" now "),
-    ];
+    let mut legend = Vec::new();
+    // Only what is on screen: earlier densities, and the current one once
+    // it has been measured.
+    let (now, earlier): (Vec<&FdPoint>, Vec<&FdPoint>) = points(sim).partition(|q| is_now(sim, q));
+    if !earlier.is_empty() {
+        legend.push(Span::styled("o", theme.bar()));
+        legend.push(Span::raw(" measured "));
+    }
+    if !now.is_empty() {
+        legend.push(Span::styled("@", theme.pinned()));
+        legend.push(Span::raw(" now "));
+    }
     match theory::flow_curve(params) {
         Some(curve) => {
             legend.push(Span::styled("·", theme.curve()));
@@ -114,6 +117,11 @@ fn legend(sim: &Sim, theme: &Theme) -> Line<'static> {
         }
     }
     Line::from(legend)
+}
+
+/// The point of the density running now.
+fn is_now(sim: &Sim, q: &FdPoint) -> bool {
+    q.vehicles == sim.params.vehicles() && q.length == sim.params.length()
 }
 
 /// The exact J(c) at every column of a plot `width` wide (`None` without
@@ -180,7 +188,6 @@ fn draw_points(
     buf: &mut Buffer,
 ) {
     let y_of = |j: f64| plot.y + plot.height - 1 - row(j, jmax, plot.height);
-    let current = sim.params.vehicles();
     for q in pts {
         let x = plot.x + column(q.density(), plot.width);
         let yq = y_of(q.flow);
@@ -192,7 +199,7 @@ fn draw_points(
                 buf[(x, y)].set_char('│').set_style(theme.error());
             }
         }
-        let now = q.vehicles == current && q.length == sim.params.length();
+        let now = is_now(sim, q);
         buf[(x, yq)]
             .set_char(if now { '@' } else { 'o' })
             .set_style(if now { theme.pinned() } else { theme.bar() });

@@ -1,5 +1,5 @@
 use super::text::fit;
-use crate::tui::keymap::KEYMAP;
+use crate::tui::keymap::{KEYMAP, Keymap};
 use crate::tui::theme::Theme;
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
@@ -24,18 +24,19 @@ fn grid(n: usize, entry_w: u16, width: u16, rows: u16) -> (u16, u16) {
     (cols, col_w.max(1))
 }
 
-/// The popup's entries, one per binding: the key, then what it does.
-fn entries(theme: &Theme) -> Vec<Line<'static>> {
-    let label_w = KEYMAP
-        .iter()
-        .map(|b| b.label.chars().count())
+/// The popup's entries, one per binding: the keys in force, then what
+/// they do.
+fn entries(theme: &Theme, keys: &Keymap) -> Vec<Line<'static>> {
+    let label_w = (0..KEYMAP.len())
+        .map(|i| keys.label(i).chars().count())
         .max()
         .unwrap_or(6);
     KEYMAP
         .iter()
-        .map(|b| {
+        .enumerate()
+        .map(|(i, b)| {
             Line::from(vec![
-                Span::styled(format!(" {:<label_w$} ", b.label), theme.key()),
+                Span::styled(format!(" {:<label_w$} ", keys.label(i)), theme.key()),
                 Span::raw(format!("{} ", b.help)),
             ])
         })
@@ -66,12 +67,13 @@ fn grid_lines(entries: &[Line<'static>], cols: u16, col_w: u16) -> Vec<Line<'sta
 /// small, and always with the footnote that explains the `*`.
 pub struct HelpPopup<'a> {
     pub theme: &'a Theme,
+    pub keys: &'a Keymap,
 }
 
 impl Widget for HelpPopup<'_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
         let theme = self.theme;
-        let entries = entries(theme);
+        let entries = entries(theme, self.keys);
         let entry_w = entries.iter().map(|l| l.width()).max().unwrap_or(20) as u16;
         let inner_w = area.width.saturating_sub(2);
         let note = if NOTE.chars().count() as u16 <= inner_w {
@@ -136,7 +138,12 @@ mod tests {
         for (w, h) in [(60u16, 16u16), (80, 24), (120, 40)] {
             let area = Rect::new(0, 0, w, h);
             let mut buf = Buffer::empty(area);
-            HelpPopup { theme: &theme }.render(area, &mut buf);
+            let keys = Keymap::default();
+            HelpPopup {
+                theme: &theme,
+                keys: &keys,
+            }
+            .render(area, &mut buf);
             let text: String = buf.content.iter().map(|c| c.symbol()).collect();
             assert!(text.contains("* restarts"), "{w}×{h}: footnote missing");
             assert!(text.contains("any key closes"), "{w}×{h}");

@@ -6,42 +6,40 @@
 use super::frame::{ChartArea, LABEL_W, probability_frame};
 use super::text::{fit, words};
 use crate::theory::{self, NoTheory};
-use crate::tui::app::{ErrorStyle, Overlay, Sim, View, overlay_cycle};
+use crate::tui::app::{ErrorStyle, Overlay, Pinned, Sim, View, overlay_cycle};
 use crate::tui::theme::Theme;
 use crate::units::{Quantity, Units};
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
+use ratatui::style::Modifier;
 use ratatui::text::{Line, Span};
 
 const EIGHTHS: [char; 9] = [' ', '▁', '▂', '▃', '▄', '▅', '▆', '▇', '█'];
 /// Decades shown on the logarithmic axis.
 const DECADES: f64 = 5.0;
-/// Probability mass the t range covers.
-const QUANTILE: f64 = 0.995;
 /// The t range covers at least this many headways.
 const MIN_T: usize = 10;
+/// The smallest height drawn, in rows: the lowest eighth-block rounds
+/// from a sixteenth of a row.
+const VISIBLE: f64 = 1.0 / 16.0;
+/// A height that reads at a glance, in rows: what the t range must show.
+const CLEAR: f64 = 0.5;
 /// Widest column per headway (wider bars say nothing more).
 const MAX_COL: usize = 8;
 
-/// The smallest t with at least [`QUANTILE`] of `probs` at or below it (of
-/// the simulated histogram; with no samples, of the curve), at least
-/// [`MIN_T`].
-pub fn t_range(probs: &[f64], curve: Option<&[f64]>) -> usize {
-    let quantile = |p: &[f64]| {
-        let total: f64 = p.iter().sum();
-        if !(total > 0.0) {
-            return None;
-        }
-        let mut cum = 0.0;
-        p.iter().position(|&x| {
-            cum += x;
-            cum >= QUANTILE * total
-        })
-    };
-    quantile(probs)
-        .or_else(|| curve.and_then(quantile))
-        .unwrap_or(0)
-        .max(MIN_T)
+/// Where the range of t must reach: one past the last headway at which
+/// anything drawn is [`CLEAR`] rows tall or more, at least [`MIN_T`]. The
+/// columns are then as wide as that range allows, and what width is left
+/// shows more of the tail: the width goes to where the bars are, not to
+/// an empty tail (a sliver under half a row may fall past the end; on the
+/// log axis the tail is tall, and shown).
+pub fn t_range(values: &[&[f64]], height: impl Fn(f64) -> f64) -> usize {
+    let last = values
+        .iter()
+        .filter_map(|v| v.iter().rposition(|&p| height(p) >= CLEAR))
+        .max()
+        .unwrap_or(0);
+    (last + 1).max(MIN_T)
 }
 
 /// Where the bars go in a plot `width × height` cells.
@@ -51,7 +49,8 @@ pub struct Geometry {
     pub tmax: usize,
     /// Columns per headway.
     pub col_w: usize,
-    /// Columns of a bar: all of the column but a one-column gap when wide.
+    /// Columns of a bar: all of the column but a one-column gap (where the
+    /// markers and whiskers go) from two columns on.
     pub bar_w: usize,
     /// Value of the top row; `None` when there is nothing to draw.
     pub ymax: Option<f64>,
@@ -68,7 +67,7 @@ impl Geometry {
         Geometry {
             tmax: w / col_w - 1,
             col_w,
-            bar_w: if col_w > 2 { col_w - 1 } else { col_w },
+            bar_w: if col_w >= 2 { col_w - 1 } else { col_w },
             ymax: None,
             rows,
             log,
@@ -96,7 +95,56 @@ impl Geometry {
         }
     }
 
+    /// Round values for the y axis with their rows (from the bottom): a
+    /// step of 1, 2, 2.5 or 5 × 10^k giving 2 to 5 ticks up to the top,
+    /// each at least two rows from the next (log axis: the decades).
+    pub fn y_ticks(&self) -> Vec<(u16, f64)> {
+        let Some(ymax) = self.ymax else {
+            return vec![(0, 0.0)];
+        };
+        let row = |v: f64| cell_row(self.height(v), self.rows);
+        let mut ticks = Vec::new();
+        if self.log {
+            let top = ymax.log10().floor() as i32;
+            for k in (top - DECADES as i32..=top).rev() {
+                let v = 10f64.powi(k);
+                if self.height(v) >= 0.5 {
+                    ticks.push((row(v), v));
+                }
+            }
+        } else {
+            let k = (ymax / 2.0).log10().floor() as i32;
+            // i·m / 10^-k rather than i·m·10^k: 3 / 10 is 0.3, 3 × 0.1 is not.
+            let at = |m: f64| {
+                if k < 0 {
+                    m / 10f64.powi(-k)
+                } else {
+                    m * 10f64.powi(k)
+                }
+            };
+            let m = [5.0, 2.5, 2.0, 1.0]
+                .into_iter()
+                .find(|&m| ymax / at(m) >= 2.0)
+                .unwrap_or(1.0);
+            let mut i = 0.0;
+            while at(i * m) <= ymax * (1.0 + 1e-9) {
+                let v = at(i * m);
+                ticks.push((row(v), v));
+                i += 1.0;
+            }
+        }
+        // Labels two rows apart at least: thin from the top.
+        let mut kept: Vec<(u16, f64)> = Vec::new();
+        for t in ticks {
+            if kept.iter().all(|k| k.0.abs_diff(t.0) >= 2) {
+                kept.push(t);
+            }
+        }
+        kept
+    }
+
     /// The value at the top edge of row `r` (counted from the top).
+    #[cfg(test)]
     pub fn value_at(&self, r: u16) -> Option<f64> {
         let ymax = self.ymax?;
         let f = 1.0 - r as f64 / self.rows as f64;
@@ -166,69 +214,142 @@ pub fn tick_label(units: Units, t: usize) -> String {
     }
 }
 
-/// A y label in at most 7 characters.
+/// A y label in at most 7 characters: a round value as short as it is
+/// (0, 0.05, 0.025, 1e-3).
 fn y_label(p: f64) -> String {
-    if p == 0.0 || p >= 0.01 {
-        format!("{p:.3}")
+    if p == 0.0 {
+        "0".into()
+    } else if p >= 0.01 {
+        let s = format!("{p:.3}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
     } else {
-        format!("{p:.0e}")
+        let s = format!("{p:.1e}");
+        s.replace(".0e", "e")
     }
 }
 
-/// The legend, long labels if they fit, else short ones, cut with `…`.
-/// Which curves exist, and why none does, is [`theory`]'s answer.
-fn legend(sim: &Sim, view: &View, theme: &Theme, width: usize) -> Line<'static> {
-    let stats = &sim.stats;
-    let build = |long: bool| {
-        let mut l = vec![
-            Span::styled("█", theme.bar()),
-            Span::raw(if long { " simulated " } else { " sim " }),
-        ];
-        if stats.curve.is_some() {
-            let label = if long {
-                view.overlay.legend(&sim.params)
-            } else {
-                view.overlay.short().to_string()
-            };
-            l.push(Span::styled("•", theme.curve()));
-            l.push(Span::raw(format!(" {} ", words(&label, theme.ascii))));
-        } else if let Some(why) = theory::no_theory(&sim.params).filter(|_| long) {
-            // Nothing moves at p = 1: there is nothing to fit either.
-            let fit = why != NoTheory::Frozen && overlay_cycle(&sim.params).contains(&Overlay::Fit);
-            let hint = if fit { " (t: fit)" } else { "" };
-            l.push(Span::styled(
-                format!("{}{hint} ", why.reason()),
-                theme.dim(),
-            ));
-        }
-        if let Some(p) = &view.pinned {
-            l.push(Span::styled("o", theme.pinned()));
-            let label = if long {
-                p.label.clone()
-            } else {
-                p.label.replace("pinned: ", "")
-            };
-            l.push(Span::raw(format!(" {label} ")));
-        }
-        if sim.data_shown().is_some() {
-            let ch = if theme.ascii { DATA_ASCII } else { DATA };
-            l.push(Span::styled(ch.to_string(), theme.status()));
-            l.push(Span::raw(" data "));
-        }
-        if stats.stderr.is_some() && view.errors != ErrorStyle::Off {
-            l.push(Span::styled(
-                error_glyph(view.errors, theme.ascii).to_string(),
-                theme.error(),
-            ));
-            l.push(Span::raw(words(" ±2 SE ", theme.ascii)));
-        }
-        Line::from(l)
-    };
-    let long = build(true);
-    if long.width() <= width {
-        return long;
+/// How much a legend entry says, from all of it down to its glyph and a
+/// word: the legend takes the longest that fits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Words {
+    Long,
+    Short,
+    Least,
+}
+
+/// The pinned histogram's parameters that differ from the run's, as the
+/// legend's shortest form says them ("p 0.50"; none: "same").
+fn pinned_difference(pinned: &Pinned, now: &crate::params::SimParams) -> String {
+    let p = &pinned.params;
+    let mut out = Vec::new();
+    if p.model() != now.model() {
+        out.push(p.model().name().to_string());
     }
-    fit(build(false), width)
+    if p.vmax() != now.vmax() {
+        out.push(format!("Vmax {}", p.vmax()));
+    }
+    if p.p() != now.p() {
+        out.push(format!("p {:.2}", p.p()));
+    }
+    if p.vehicles() != now.vehicles() || p.length() != now.length() {
+        out.push(format!("c {:.3}", p.realised_density()));
+    }
+    if out.is_empty() {
+        "same".into()
+    } else {
+        out.join(" ")
+    }
+}
+
+/// The legend at `words`: every entry of what is on the chart.
+fn legend_at(sim: &Sim, view: &View, theme: &Theme, words_: Words) -> Line<'static> {
+    let stats = &sim.stats;
+    let ascii = theme.ascii;
+    let mut l = vec![
+        Span::styled("█", theme.bar()),
+        Span::raw(if words_ == Words::Long {
+            " simulated "
+        } else {
+            " sim "
+        }),
+    ];
+    if stats.curve.is_some() {
+        let mut label = match words_ {
+            Words::Long => view.overlay.legend(&sim.params),
+            _ => view.overlay.short().to_string(),
+        };
+        if stats.poor_match().is_some() {
+            label.push_str(", poor");
+        }
+        l.push(Span::styled("•", theme.curve()));
+        l.push(Span::raw(format!(" {} ", words(&label, ascii))));
+    } else if words_ == Words::Long {
+        // Why there is no curve, and a key only when pressing it draws one.
+        let fitted = matches!(
+            view.overlay,
+            Overlay::Fit | Overlay::Lognormal | Overlay::Gamma
+        );
+        let why = match theory::no_theory(&sim.params) {
+            Some(NoTheory::Frozen) => Some(NoTheory::Frozen.reason().to_string()),
+            Some(why) if fitted => Some(format!("{}; fit once measured", why.reason())),
+            Some(why) => {
+                let fit = overlay_cycle(&sim.params).contains(&Overlay::Fit)
+                    && stats.summary.as_ref().is_some_and(|s| s.fit.is_some());
+                Some(if fit {
+                    format!("{} (t: fit)", why.reason())
+                } else {
+                    why.reason().to_string()
+                })
+            }
+            None if view.overlay == Overlay::None => Some("no curve (t: curve)".into()),
+            None if fitted => Some("fit once measured".into()),
+            None => None,
+        };
+        if let Some(why) = why {
+            l.push(Span::styled(format!("{why} "), theme.dim()));
+        }
+    }
+    if let Some(p) = &view.pinned {
+        l.push(Span::styled("o", theme.pinned()));
+        let label = match words_ {
+            Words::Long => p.label.clone(),
+            Words::Short => p.label.replace("pinned: ", ""),
+            Words::Least => format!("pinned {}", pinned_difference(p, &sim.params)),
+        };
+        l.push(Span::raw(format!(" {label} ")));
+    }
+    if sim.data_shown().is_some() {
+        let ch = if ascii { DATA_ASCII } else { DATA };
+        l.push(Span::styled(ch.to_string(), theme.status()));
+        l.push(Span::raw(" data "));
+    }
+    if stats.stderr.is_some() && view.errors != ErrorStyle::Off {
+        l.push(Span::styled(
+            error_glyph(view.errors, ascii).to_string(),
+            theme.error(),
+        ));
+        l.push(Span::raw(words(
+            if words_ == Words::Least {
+                " 2SE "
+            } else {
+                " ±2 SE "
+            },
+            ascii,
+        )));
+    }
+    Line::from(l)
+}
+
+/// The legend: the longest form of it that fits `width`, cut with `…` only
+/// when even the shortest does not.
+fn legend(sim: &Sim, view: &View, theme: &Theme, width: usize) -> Line<'static> {
+    for w in [Words::Long, Words::Short, Words::Least] {
+        let l = legend_at(sim, view, theme, w);
+        if l.width() <= width {
+            return l;
+        }
+    }
+    fit(legend_at(sim, view, theme, Words::Least), width)
 }
 
 /// What a probability chart draws, layer over layer, each a value at
@@ -255,16 +376,27 @@ impl Layers<'_> {
     /// The plot's geometry for `width × rows` cells: the t range of
     /// [`t_range`], scaled to the highest thing drawn in it.
     pub fn geometry(&self, width: u16, rows: u16, log: bool) -> Geometry {
-        let g = Geometry::new(width, rows, t_range(self.probabilities, self.curve), log);
-        let peak = (0..=g.tmax)
-            .map(|t| {
-                let hi = at(Some(self.probabilities), t) + 2.0 * at(self.errors, t);
-                hi.max(at(self.curve, t))
-                    .max(at(self.pinned, t))
-                    .max(at(self.data, t))
-            })
-            .fold(0.0f64, f64::max);
-        g.with_peak(peak)
+        let peak = |tmax: usize| {
+            (0..=tmax)
+                .map(|t| {
+                    let hi = at(Some(self.probabilities), t) + 2.0 * at(self.errors, t);
+                    hi.max(at(self.curve, t))
+                        .max(at(self.pinned, t))
+                        .max(at(self.data, t))
+                })
+                .fold(0.0f64, f64::max)
+        };
+        // The range from what is visible at the scale of everything, then
+        // the scale of what the range shows.
+        let len = self.probabilities.len();
+        let whole = Geometry::new(width, rows, len, log).with_peak(peak(len));
+        let values: Vec<&[f64]> = [Some(self.probabilities), self.curve, self.pinned, self.data]
+            .into_iter()
+            .flatten()
+            .collect();
+        let t_end = t_range(&values, |p| whole.height(p));
+        let g = Geometry::new(width, rows, t_end, log);
+        g.with_peak(peak(g.tmax))
     }
 }
 
@@ -299,7 +431,9 @@ fn cell_row(h: f64, rows: u16) -> u16 {
 
 /// Every column of the chart as rows: the pure part of the drawing.
 pub fn columns(g: &Geometry, s: &Layers) -> Vec<ColumnRows> {
-    let marker = |v: f64| (v > 0.0).then(|| cell_row(g.height(v), g.rows));
+    // A marker below the smallest bar drawn would sit on the baseline for
+    // a value of ~0: left out, as the bar is.
+    let marker = |v: f64| (g.height(v) >= VISIBLE).then(|| cell_row(g.height(v), g.rows));
     (0..=g.tmax)
         .map(|t| {
             let p = at(Some(s.probabilities), t);
@@ -354,7 +488,6 @@ pub(super) fn render(sim: &Sim, view: &View, theme: &Theme, area: Rect, buf: &mu
         g,
         theme,
     };
-    messages(sim, &plot, buf);
     let cols = columns(&g, &layers);
     // The ASEP's headways are real: its axis is in time units, bin (t−1, t].
     let units = view.units.units();
@@ -366,6 +499,39 @@ pub(super) fn render(sim: &Sim, view: &View, theme: &Theme, area: Rect, buf: &mu
         "t steps".to_string()
     };
     plot.draw(&cols, view.errors, inner.x, (&unit, units), buf);
+    // Over the markers: a notice cut by the curve would not read.
+    messages(sim, &plot, buf);
+    if let Some(t) = view.cursor.map(|t| t.min(g.tmax)) {
+        plot.cursor(&cols, t, buf);
+        let text = readout(sim, view, t, theme.ascii);
+        let line = fit(
+            Line::from(Span::styled(text, theme.key())),
+            plot.area.width as usize,
+        );
+        let x = plot.area.x + plot.area.width - line.width() as u16;
+        buf.set_line(x, plot.area.y, &line, line.width() as u16);
+    }
+}
+
+/// What the readout says at headway `t`: the simulated P(t) with its
+/// error, the curve drawn there and their distance in standard errors.
+pub fn readout(sim: &Sim, view: &View, t: usize, ascii: bool) -> String {
+    let units = view.units.units();
+    let stats = &sim.stats;
+    let p = stats.probabilities.get(t).copied().unwrap_or(0.0);
+    let se = stats.stderr.as_ref().and_then(|e| e.get(t).copied());
+    let mut out = format!(" t {}: P {p:.4}", tick_label(units, t));
+    if let Some(se) = se {
+        out.push_str(&format!("±{se:.4}"));
+    }
+    if let Some(c) = stats.curve.as_ref().and_then(|c| c.get(t).copied()) {
+        out.push_str(&format!(" · {} {c:.4}", view.overlay.short()));
+        if let Some(se) = se.filter(|&e| e > 0.0) {
+            out.push_str(&format!(" (z {:+.1})", (p - c) / se));
+        }
+    }
+    out.push(' ');
+    words(&out, ascii)
 }
 
 /// The warm-up's progress and the p = 1 notice, over the plot.
@@ -496,45 +662,68 @@ impl Plot<'_> {
         }
     }
 
-    /// The pinned histogram (at the bar's right edge when it is wide) and
-    /// the curve (in its middle, drawn last: on top).
+    /// The column of headway `t`'s markers: the gap beside the bar when
+    /// there is one, else the bar's own column.
+    fn marker_x(&self, t: usize) -> u16 {
+        let g = &self.g;
+        self.x0(t) + g.bar_w.min(g.col_w - 1) as u16
+    }
+
+    /// The markers: the curve, the pinned histogram, then the data (drawn
+    /// last: where two share a cell the data's stays). A marker never
+    /// takes a bar's cell away: in the gap beside the bar, or, in a bar of
+    /// one column, drawn in the bar (reversed: the bar's colour around the
+    /// marker's glyph); only the bar's partial top cell gives way to it.
     fn markers(&self, cols: &[ColumnRows], buf: &mut Buffer) {
-        let (bar_w, theme) = (self.g.bar_w as u16, self.theme);
+        let theme = self.theme;
+        let data = if theme.ascii { DATA_ASCII } else { DATA };
         for c in cols {
-            let x0 = self.x0(c.t);
-            let mid = x0 + (bar_w - 1) / 2;
-            if let Some(r) = c.pinned {
-                let x = if bar_w >= 3 { x0 + bar_w - 1 } else { mid };
-                buf[(x, self.y(r))].set_char('o').set_style(theme.pinned());
-            }
-            if let Some(r) = c.data {
-                let x = if bar_w >= 3 { x0 } else { mid };
-                let ch = if self.theme.ascii { DATA_ASCII } else { DATA };
-                buf[(x, self.y(r))].set_char(ch).set_style(theme.status());
-            }
-            if let Some(r) = c.curve {
-                buf[(mid, self.y(r))].set_char('•').set_style(theme.curve());
+            let x = self.marker_x(c.t);
+            // In a one-column bar: its full cells, and its top cell when
+            // at least half full (which then reads as full).
+            let in_bar = |r: u16| {
+                self.g.bar_w == self.g.col_w && (r < c.full || (r == c.full && c.eighths >= 4))
+            };
+            for (row, ch, style) in [
+                (c.curve, '•', theme.curve()),
+                (c.pinned, 'o', theme.pinned()),
+                (c.data, data, theme.status()),
+            ] {
+                let Some(r) = row else { continue };
+                let style = if in_bar(r) {
+                    theme.bar().add_modifier(Modifier::REVERSED)
+                } else {
+                    style
+                };
+                buf[(x, self.y(r))].set_char(ch).set_style(style);
             }
         }
     }
 
-    /// Top, middle and bottom labels in the `LABEL_W` columns from `x`; an
-    /// empty chart says 0 only.
-    fn y_axis(&self, x: u16, buf: &mut Buffer) {
-        let (g, area) = (&self.g, self.area);
-        let mut labels = vec![(area.height - 1, if g.log { None } else { Some(0.0) })];
-        if g.ymax.is_some() {
-            labels.push((0, g.value_at(0)));
-            labels.push((area.height / 2, g.value_at(area.height / 2)));
-            if g.log {
-                labels[0].1 = g.value_at(area.height);
+    /// The readout's column at headway `t`: a dotted line in the empty
+    /// cells above the bar and a tick under the axis.
+    pub(super) fn cursor(&self, cols: &[ColumnRows], t: usize, buf: &mut Buffer) {
+        let Some(c) = cols.get(t) else { return };
+        let x = self.marker_x(t);
+        let style = self.theme.key();
+        for r in c.top()..self.area.height {
+            let cell = &mut buf[(x, self.y(r))];
+            if cell.symbol() == " " {
+                cell.set_char('┊').set_style(style);
             }
         }
-        for (r, v) in labels {
-            if let Some(v) = v {
-                let label = format!("{:>7}", y_label(v));
-                buf.set_stringn(x, area.y + r, label, 7, self.theme.dim());
-            }
+        buf[(x, self.area.y + self.area.height)]
+            .set_char('┴')
+            .set_style(style);
+    }
+
+    /// Round values on the y axis ([`Geometry::y_ticks`]) in the
+    /// `LABEL_W` columns from `x`, each on the row its value falls in; an
+    /// empty chart says 0 only.
+    fn y_axis(&self, x: u16, buf: &mut Buffer) {
+        for (r, v) in self.g.y_ticks() {
+            let label = format!("{:>6} ┤", y_label(v));
+            buf.set_stringn(x, self.y(r), label, LABEL_W as usize, self.theme.dim());
         }
     }
 
@@ -548,7 +737,11 @@ impl Plot<'_> {
         for t in self.g.ticks(units) {
             let xt = self.x0(t);
             let room = (area.x + area.width - xt) as usize;
-            buf.set_stringn(xt, y + 1, tick_label(units, t), room, dim);
+            // A label that would be cut is left out: "2" for 25 misleads.
+            let label = tick_label(units, t);
+            if label.chars().count() <= room {
+                buf.set_string(xt, y + 1, label, dim);
+            }
         }
         buf.set_stringn(x, y + 1, unit, LABEL_W as usize - 1, dim);
     }
@@ -559,20 +752,103 @@ mod tests {
     use super::*;
 
     #[test]
-    fn t_range_reaches_the_quantile_and_falls_back_to_the_curve() {
+    fn t_range_reaches_what_reads_at_a_glance_in_any_layer() {
+        // 10 rows up to 0.5: half a row is 0.025.
+        let h = |p: f64| p / 0.5 * 10.0;
         let mut p = vec![0.0; 100];
         p[3] = 0.5;
-        p[40] = 0.496;
-        p[60] = 0.004;
-        assert_eq!(t_range(&p, None), 40);
+        p[40] = 0.03;
+        p[60] = 0.02;
+        assert_eq!(t_range(&[&p], h), 41, "the sliver at 60 is left out");
         p[60] = 0.1;
-        assert_eq!(t_range(&p, None), 60);
+        assert_eq!(t_range(&[&p], h), 61);
         let empty = vec![0.0; 100];
         let mut c = vec![0.0; 100];
         c[25] = 1.0;
-        assert_eq!(t_range(&empty, Some(&c)), 25);
-        assert_eq!(t_range(&empty, None), MIN_T);
-        assert_eq!(t_range(&[1.0], None), MIN_T);
+        assert_eq!(t_range(&[&empty, &c], h), 26, "the curve counts too");
+        assert_eq!(t_range(&[&empty], h), MIN_T);
+        assert_eq!(t_range(&[&[1.0]], h), MIN_T);
+    }
+
+    /// The y axis is labelled with round values, on the rows they fall in,
+    /// two rows apart at least; the log axis with its decades.
+    #[test]
+    fn y_ticks_are_round_values_on_their_rows() {
+        let g = Geometry::new(100, 20, 30, false).with_peak(0.104);
+        let ticks = g.y_ticks();
+        let values: Vec<f64> = ticks.iter().map(|t| t.1).collect();
+        assert_eq!(values, [0.0, 0.05, 0.1]);
+        for &(r, v) in &ticks {
+            assert_eq!(r, cell_row(g.height(v), 20));
+        }
+        assert_eq!(y_label(0.05), "0.05");
+        assert_eq!(y_label(0.025), "0.025");
+        assert_eq!(y_label(0.0), "0");
+        assert_eq!(y_label(0.001), "1e-3");
+        let small = Geometry::new(100, 9, 30, false).with_peak(0.3);
+        let v: Vec<f64> = small.y_ticks().iter().map(|t| t.1).collect();
+        assert_eq!(v, [0.0, 0.1, 0.2, 0.3]);
+        for w in small.y_ticks().windows(2) {
+            assert!(w[1].0 >= w[0].0 + 2);
+        }
+        let log = Geometry::new(100, 20, 30, true).with_peak(0.104);
+        let v: Vec<f64> = log.y_ticks().iter().map(|t| t.1).collect();
+        assert_eq!(v, [0.1, 0.01, 1e-3, 1e-4, 1e-5], "five decades down");
+    }
+
+    /// Markers never take a bar's cell: in the gap beside a bar when there
+    /// is one, drawn reversed inside a one-column bar, and the data's
+    /// marker is never covered by another.
+    #[test]
+    fn markers_keep_every_bar_cell_and_every_data_point() {
+        use crate::tui::theme::Palette;
+        let theme = Theme {
+            palette: Palette::Dark,
+            ascii: false,
+        };
+        let probs = [0.0, 0.5, 0.3, 0.1, 0.05];
+        let curve = [0.0, 0.3, 0.3, 0.2, 0.05];
+        let data = [0.0, 0.3, 0.2, 0.25, 0.01];
+        for width in [5u16, 10, 15] {
+            let layers = Layers {
+                probabilities: &probs,
+                errors: None,
+                curve: Some(&curve),
+                pinned: None,
+                data: Some(&data),
+            };
+            let g = Geometry::new(width, 10, 4, false).with_peak(0.5);
+            let cols = columns(&g, &layers);
+            let area = Rect::new(0, 0, width, 12);
+            let mut buf = Buffer::empty(area);
+            let plot = Plot {
+                area: Rect::new(0, 0, width, 10),
+                g,
+                theme: &theme,
+            };
+            plot.bars(&cols, &mut buf);
+            let bars: Vec<(u16, u16)> = (0..width)
+                .flat_map(|x| (0..10).map(move |y| (x, y)))
+                .filter(|&(x, y)| buf[(x, y)].symbol() == "█")
+                .collect();
+            plot.markers(&cols, &mut buf);
+            for &(x, y) in &bars {
+                let cell = &buf[(x, y)];
+                let kept = cell.symbol() == "█" || cell.modifier.contains(Modifier::REVERSED);
+                assert!(kept, "width {width}: bar cell ({x}, {y}) lost");
+            }
+            for c in &cols {
+                if let Some(r) = c.data {
+                    let x = plot.marker_x(c.t);
+                    assert_eq!(
+                        buf[(x, plot.y(r))].symbol(),
+                        "○",
+                        "width {width}, t {}",
+                        c.t
+                    );
+                }
+            }
+        }
     }
 
     #[test]
@@ -711,7 +987,10 @@ mod tests {
             "{frozen}"
         );
         let fast = legend_at(2, 0.5);
-        assert!(fast.contains("no theory for Vmax > 1 (t: fit)"), "{fast}");
+        assert!(
+            fast.contains("no theory for Vmax > 1; fit once measured"),
+            "{fast}"
+        );
     }
 
     /// The pure columns: bar cells and eighths from the height, errors only

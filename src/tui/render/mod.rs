@@ -11,7 +11,7 @@ pub mod fundamental;
 pub mod gaps;
 mod help;
 pub mod histogram;
-mod screen;
+pub(super) mod screen;
 pub mod spacetime;
 mod stats;
 pub mod text;

@@ -6,7 +6,7 @@ use super::stats;
 use super::text;
 use super::{footer, fundamental, gaps, help, histogram, spacetime};
 use crate::tui::app::{App, Chart, Sim, View};
-use crate::tui::layout::{MIN_HEIGHT, MIN_WIDTH, Panels};
+use crate::tui::layout::{MIN_HEIGHT, MIN_WIDTH, Panels, Shape, Zoom};
 use crate::tui::theme::Theme;
 use ratatui::buffer::Buffer;
 use ratatui::layout::{Alignment, Rect};
@@ -50,28 +50,53 @@ impl Widget for TooSmall {
     }
 }
 
+/// Where the panels of `app` go on a screen `area`: the layout in the
+/// shape the view asks for (the panel maximised, the statistics' rows).
+/// The renderer, the event loop's scrolling and mouse hits all use it.
+pub fn panels(app: &App, area: Rect) -> Option<Panels> {
+    let rows = stats::rows(&app.sim, &app.view, &app.clock, app.view.ascii);
+    Panels::shaped(area, shape(app, rows.len()))
+}
+
+fn shape(app: &App, side_rows: usize) -> Shape {
+    Shape {
+        zoom: app.view.zoom,
+        side_rows: side_rows as u16,
+    }
+}
+
 /// Every panel where the layout puts it, each a widget over the part of
 /// the app it shows.
 fn draw(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    let Some(panels) = Panels::of(area) else {
+    let (sim, view) = (&app.sim, &app.view);
+    let rows = stats::rows(sim, view, &app.clock, theme.ascii);
+    let Some(panels) = Panels::shaped(area, shape(app, rows.len())) else {
         TooSmall.render(area, buf);
         return;
     };
-    let (sim, view) = (&app.sim, &app.view);
     let paused = app.clock.paused;
-    spacetime::SpaceTime {
-        sim,
-        view,
-        paused,
-        theme,
+    if view.zoom != Zoom::Chart {
+        spacetime::SpaceTime {
+            sim,
+            view,
+            paused,
+            theme,
+        }
+        .render(panels.diagram, buf);
     }
-    .render(panels.diagram, buf);
-    ChartPanel { sim, view, theme }.render(panels.chart, buf);
-    let rows = stats::rows(sim, view, &app.clock, theme.ascii);
-    stats::StatsPanel { rows, theme }.render(panels.side, buf);
+    if view.zoom != Zoom::Diagram {
+        ChartPanel { sim, view, theme }.render(panels.chart, buf);
+    }
+    if view.zoom == Zoom::None {
+        stats::StatsPanel { rows, theme }.render(panels.side, buf);
+    }
     footer::Footer { app, theme }.render(panels.foot, buf);
     if view.help() {
-        help::HelpPopup { theme }.render(area, buf);
+        help::HelpPopup {
+            theme,
+            keys: &view.keys,
+        }
+        .render(area, buf);
     }
 }
 

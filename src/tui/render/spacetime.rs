@@ -19,15 +19,22 @@ fn glyph(v: u8) -> char {
     }
 }
 
-/// The speeds whose glyphs the legend shows: all of them when few, else
-/// the ends of each kind of glyph (digits, letters, `+`).
-fn legend_speeds(vmax: u8) -> Vec<u8> {
-    match vmax {
-        0..=3 => (0..=vmax).collect(),
-        4..=9 => vec![0, vmax / 2, vmax],
-        10..=35 => vec![0, 9, vmax],
-        _ => vec![0, 9, 35, vmax],
+/// The speeds of each colour the diagram draws ([`Theme::speed`]: stopped,
+/// up to half of Vmax, above it, at Vmax), as (lowest, highest): the
+/// legend shows every colour the diagram uses.
+fn legend_speeds(vmax: u8) -> Vec<(u8, u8)> {
+    let half = vmax / 2;
+    let mut out = vec![(0, 0)];
+    if half >= 1 && half < vmax {
+        out.push((1, half));
     }
+    if half + 1 < vmax {
+        out.push((half + 1, vmax - 1));
+    }
+    if vmax > 0 {
+        out.push((vmax, vmax));
+    }
+    out
 }
 
 /// What the legend's glyphs mean: speeds past 9 are letters, past 35 `+`;
@@ -109,17 +116,19 @@ pub struct SpaceTime<'a> {
 
 impl Widget for SpaceTime<'_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
+        let l = self.sim.params.length();
+        let width = area.width.saturating_sub(2);
+        let cols = Columns::new(l, width, self.view.offset, self.view.compress);
+        let w = width as usize;
         let block = self
             .theme
             .block()
-            .title_bottom(fit(self.legend(), area.width.saturating_sub(2) as usize));
+            .title_bottom(fit(self.legend(&cols, w.saturating_sub(2)), w));
         let inner = block.inner(area);
         block.render(area, buf);
         if inner.height < 2 || inner.width < 10 {
             return;
         }
-        let l = self.sim.params.length();
-        let cols = Columns::new(l, inner.width, self.view.offset, self.view.compress);
         let marker = self.header(&cols, inner, buf);
         self.title(inner, area.y, marker, buf);
         self.rows(&cols, inner, buf);
@@ -127,29 +136,70 @@ impl Widget for SpaceTime<'_> {
 }
 
 impl SpaceTime<'_> {
-    /// The bottom border: what the glyphs mean.
-    fn legend(&self) -> Line<'static> {
+    /// The bottom border: what the glyphs and colours mean, as long as
+    /// `width` allows (a compressed ring's glyphs are densities).
+    fn legend(&self, cols: &Columns, width: usize) -> Line<'static> {
         let (theme, vmax) = (self.theme, self.sim.params.vmax());
-        let mut legend = vec![Span::raw(" speed ")];
-        for (i, &v) in legend_speeds(vmax).iter().enumerate() {
+        let compressed = cols.per_col() != (1, 1);
+        let mut colours = Vec::new();
+        for (i, &(lo, hi)) in legend_speeds(vmax).iter().enumerate() {
             if i > 0 {
-                legend.push(Span::raw(if vmax <= 3 {
-                    " ".to_string()
-                } else {
-                    words("…", theme.ascii)
-                }));
+                colours.push(Span::raw(" "));
             }
-            legend.push(Span::styled(glyph(v).to_string(), theme.speed(v, vmax)));
+            // In a compressed ring the colour is the column's mean speed.
+            let (a, b) = if compressed {
+                ("█".to_string(), String::new())
+            } else {
+                (glyph(lo).to_string(), glyph(hi).to_string())
+            };
+            colours.push(Span::styled(a.clone(), theme.speed(lo, vmax)));
+            if lo != hi && !compressed {
+                colours.push(Span::raw(words("…", theme.ascii)));
+                colours.push(Span::styled(b, theme.speed(hi, vmax)));
+            }
         }
-        let meaning = if self.sim.params.model().is_continuous() {
-            " = stayed / hopped in the last time unit, ".to_string()
-        } else {
-            speed_meaning(vmax, self.view.units.units())
+        let empty = if theme.ascii && compressed { ' ' } else { '·' };
+        let line = |long: bool| {
+            let mut l = Vec::new();
+            if compressed {
+                l.push(Span::raw(" density "));
+                l.push(Span::styled(empty.to_string(), theme.empty()));
+                l.push(Span::raw(if theme.ascii { "(none) " } else { " " }));
+                l.push(Span::raw(DENSITY_RAMP.iter().collect::<String>()));
+                l.push(Span::raw(if long {
+                    " (few…full), mean speed "
+                } else {
+                    ", speed "
+                }));
+                l.extend(colours.clone());
+                if long {
+                    l.push(Span::raw(words(&format!(" = 0…{vmax}"), theme.ascii)));
+                }
+                l.push(Span::raw(" "));
+            } else {
+                l.push(Span::raw(" speed "));
+                l.extend(colours.clone());
+                let meaning = if self.sim.params.model().is_continuous() {
+                    " = stayed / hopped in the last time unit, ".to_string()
+                } else {
+                    speed_meaning(vmax, self.view.units.units())
+                };
+                l.push(Span::raw(if long { meaning } else { ", ".into() }));
+                l.push(Span::styled("·", theme.empty()));
+                l.push(Span::raw(" empty "));
+            }
+            Line::from(
+                l.into_iter()
+                    .map(|s| Span::styled(words(&s.content, theme.ascii), s.style))
+                    .collect::<Vec<_>>(),
+            )
         };
-        legend.push(Span::raw(words(&meaning, theme.ascii)));
-        legend.push(Span::styled("·", theme.empty()));
-        legend.push(Span::raw(" empty "));
-        Line::from(legend)
+        let long = line(true);
+        if long.width() <= width {
+            long
+        } else {
+            line(false)
+        }
     }
 
     /// The header row (detector and scale); returns the marker's column.
@@ -163,13 +213,15 @@ impl SpaceTime<'_> {
             ),
             DetectorMode::All => (format!("detector: all {l} bonds pooled"), None),
         };
-        let text = format!("{det_text} · {}", cols.scale(self.theme.ascii));
-        buf.set_string(
-            inner.x,
-            inner.y,
-            fit_str(&text, inner.width as usize),
-            self.theme.dim(),
-        );
+        // The long scale, else the short one; the detector's words first.
+        let w = inner.width as usize;
+        let long = format!("{det_text} · {}", cols.scale(true));
+        let text = if long.chars().count() <= w {
+            long
+        } else {
+            format!("{det_text} · {}", cols.scale(false))
+        };
+        buf.set_string(inner.x, inner.y, fit_str(&text, w), self.theme.dim());
         marker
     }
 
@@ -185,6 +237,14 @@ impl SpaceTime<'_> {
                 self.sim.ring.time()
             )),
         ];
+        // Faster than the frames: a row every `stride` steps, said.
+        if self.sim.stride > 1 {
+            title.push(Span::raw(format!(
+                "· a row per {} {}s ",
+                self.sim.stride,
+                self.sim.time_unit()
+            )));
+        }
         if self.paused {
             title.push(Span::styled(" PAUSED ", theme.alert()));
             title.push(Span::raw(" "));
@@ -262,7 +322,7 @@ mod tests {
         // Equal columns when the width divides the ring.
         let c = Columns::new(1000, 100, 0, true);
         assert_eq!((c.cols, c.per_col()), (100, (10, 10)));
-        assert!(c.scale(false).starts_with("whole ring, 10 sites/column:"));
+        assert_eq!(c.scale(false), "whole ring, 10 sites/column");
         assert!(
             Columns::new(1000, 118, 0, true)
                 .scale(false)
@@ -317,10 +377,23 @@ mod tests {
 
     #[test]
     fn the_speed_legend_explains_letters_and_plus() {
-        assert_eq!(legend_speeds(1), [0, 1]);
-        assert_eq!(legend_speeds(5), [0, 2, 5]);
-        let g: String = legend_speeds(100).into_iter().map(glyph).collect();
-        assert_eq!(g, "09z+");
+        assert_eq!(legend_speeds(1), [(0, 0), (1, 1)]);
+        assert_eq!(legend_speeds(2), [(0, 0), (1, 1), (2, 2)]);
+        assert_eq!(legend_speeds(5), [(0, 0), (1, 2), (3, 4), (5, 5)]);
+        // Every speed's colour is in the legend, at every Vmax.
+        let theme = Theme {
+            palette: crate::tui::theme::Palette::Dark,
+            ascii: false,
+        };
+        for vmax in 1..=100u8 {
+            let shown: Vec<_> = legend_speeds(vmax)
+                .iter()
+                .flat_map(|&(a, b)| [theme.speed(a, vmax), theme.speed(b, vmax)])
+                .collect();
+            for v in 0..=vmax {
+                assert!(shown.contains(&theme.speed(v, vmax)), "Vmax {vmax}: {v}");
+            }
+        }
         let lattice = Units::Lattice;
         assert_eq!(speed_meaning(5, lattice), " = 0…5 sites/step, ");
         assert_eq!(

@@ -8,7 +8,7 @@ use super::histogram::tick_label;
 use super::text::{fit, words};
 use crate::measure::MIN_BLOCKS;
 use crate::theory::Curve;
-use crate::tui::app::{Clock, Overlay, Sim, TMAX, View};
+use crate::tui::app::{Clock, Overlay, PoorMatch, Sim, TMAX, View};
 use crate::tui::theme::Theme;
 use crate::units::{Quantity, Units};
 use ratatui::buffer::Buffer;
@@ -28,14 +28,29 @@ pub enum Tone {
     Good,
 }
 
-/// One row: its rank (0 = always kept, higher = dropped first), its key
-/// and the parts of its value.
+/// One piece of a row's value: its text, a shorter form of it (if any),
+/// how it is drawn, and when it goes: `drop` 0 is the value itself, kept
+/// always; a larger `drop` goes first when the row is too wide (after the
+/// short forms have been tried, largest `drop` first).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Part {
+    pub text: String,
+    pub short: Option<String>,
+    pub tone: Tone,
+    pub drop: u8,
+}
+
+/// One row: its rank (0 = always kept, higher = dropped first when the
+/// panel is short), its key and the parts of its value.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
     pub rank: u8,
     pub key: String,
-    pub parts: Vec<(String, Tone)>,
+    pub parts: Vec<Part>,
 }
+
+/// Columns of the key before every value.
+const KEY_W: usize = 9;
 
 impl Row {
     fn new(rank: u8, key: &str) -> Row {
@@ -45,24 +60,79 @@ impl Row {
             parts: Vec::new(),
         }
     }
-    fn plain(mut self, s: impl Into<String>) -> Row {
-        self.parts.push((s.into(), Tone::Plain));
+    fn part(mut self, text: impl Into<String>, tone: Tone, drop: u8) -> Row {
+        self.parts.push(Part {
+            text: text.into(),
+            short: None,
+            tone,
+            drop,
+        });
         self
     }
-    fn dim(mut self, s: impl Into<String>) -> Row {
-        self.parts.push((s.into(), Tone::Dim));
+    /// The value (kept always).
+    fn plain(self, s: impl Into<String>) -> Row {
+        self.part(s, Tone::Plain, 0)
+    }
+    /// A detail, dropped when the row is too wide.
+    fn dim(self, s: impl Into<String>) -> Row {
+        self.part(s, Tone::Dim, 1)
+    }
+    /// A detail dropped before those of a lower `drop`.
+    fn dim_by(self, s: impl Into<String>, drop: u8) -> Row {
+        self.part(s, Tone::Dim, drop)
+    }
+    fn tone(self, s: impl Into<String>, t: Tone) -> Row {
+        self.part(s, t, 0)
+    }
+    /// The last part's shorter form, tried before anything is dropped.
+    fn or_short(mut self, s: impl Into<String>) -> Row {
+        if let Some(p) = self.parts.last_mut() {
+            p.short = Some(s.into());
+        }
         self
     }
-    fn tone(mut self, s: impl Into<String>, t: Tone) -> Row {
-        self.parts.push((s.into(), t));
-        self
+    /// The parts that fit `width` columns (key included): short forms
+    /// first, then the details, largest `drop` first, ties from the end.
+    pub fn fitted(&self, width: usize) -> Vec<(String, Tone)> {
+        let mut parts: Vec<(String, Tone)> = self
+            .parts
+            .iter()
+            .map(|p| (p.text.clone(), p.tone))
+            .collect();
+        let len =
+            |v: &[(String, Tone)]| KEY_W + v.iter().map(|(t, _)| t.chars().count()).sum::<usize>();
+        let mut order: Vec<usize> = (0..self.parts.len()).collect();
+        order.sort_by_key(|&i| (std::cmp::Reverse(self.parts[i].drop), std::cmp::Reverse(i)));
+        for &i in &order {
+            if len(&parts) <= width {
+                return parts;
+            }
+            if let Some(s) = &self.parts[i].short {
+                parts[i].0 = s.clone();
+            }
+        }
+        for &i in &order {
+            if len(&parts) <= width {
+                break;
+            }
+            if self.parts[i].drop > 0 {
+                parts[i].0.clear();
+            }
+        }
+        parts.retain(|(t, _)| !t.is_empty());
+        parts
     }
     /// The row as text (key padded as drawn), for tests.
     #[cfg(test)]
     pub fn text(&self) -> String {
+        self.text_in(usize::MAX)
+    }
+    /// The row as drawn in `width` columns, before any cut.
+    #[cfg(test)]
+    pub fn text_in(&self, width: usize) -> String {
         let mut s = format!("{:<8} ", self.key);
-        for (p, _) in &self.parts {
-            s.push_str(p);
+        for (p, _) in self.fitted(width) {
+            s.push_str(&p);
         }
         s
     }
@@ -176,6 +246,7 @@ fn state_row(sim: &Sim, clock: &Clock) -> Row {
     } else if sim.warming_up() {
         // Steps left, as the histogram's message says.
         row.tone(format!(" warm-up {} left ", sim.warmup_left), Tone::Alert)
+            .or_short(format!(" warm-up {} ", sim.warmup_left))
     } else {
         row.tone("measuring", Tone::Good)
     }
@@ -229,39 +300,53 @@ fn flow_rows(sim: &Sim, ascii: bool, u: Units) -> Vec<Row> {
     let exact = sim.ring_flow.or(sim.exact_flow);
     let inverse = |j: f64| u.time(1.0 / j);
     let mean = s.and_then(|s| s.mean_headway);
+    let mean_text = match (mean, sim.stats.mean_headway_stderr) {
+        (Some(t), Some(e)) => words(
+            &format!("{:.2}±{:.2}{}", u.time(t), u.time(e), unit(Quantity::Time)),
+            ascii,
+        ),
+        (Some(t), None) => format!("{:.2}{}", u.time(t), unit(Quantity::Time)),
+        (None, _) => "–".into(),
+    };
+    let exact_j = |j: f64| format!("  exact {:.dj$}", u.flow(j));
     let mut out = vec![
         Row::new(0, "flow J")
             .plain(flow_text)
-            .dim(exact.map_or(String::new(), |j| format!("  exact {:.dj$}", u.flow(j)))),
+            .dim(exact.map_or(String::new(), exact_j)),
         // Mean headway × J → 1: 1/J of the measurement, then of the exact
         // flow when there is one.
         Row::new(2, "mean t")
-            .plain(mean.map_or("–".into(), |t| {
-                format!("{:.2}{}", u.time(t), unit(Quantity::Time))
-            }))
+            .plain(mean_text)
             .dim(format!(
                 "  1/J {}",
                 opt(flow.filter(|&j| j > 0.0).map(inverse), 2)
             ))
-            .dim(
+            .dim_by(
                 exact
                     .filter(|&j| j > 0.0)
                     .map_or(String::new(), |j| format!(" (ex. {:.2})", inverse(j))),
+                2,
             ),
     ];
     // The finite-size effect on the flow: this ring's exact flow against
     // eq. 18's large-ring one, measured by the flow's SE.
     if let (Some(ring), Some(inf), true) = (sim.ring_flow, sim.exact_flow, sim.theory.is_some()) {
         let verdict = match sim.stats.flow_stderr {
-            Some(se) if (ring - inf).abs() <= se => " within SE",
-            Some(_) => " beyond SE: finite L",
+            Some(se) if (ring - inf).abs() <= se => "  within SE",
+            Some(_) => "  beyond SE",
             None => "",
         };
         let (ring, inf) = (u.flow(ring), u.flow(inf));
         out.push(
             Row::new(5, "ring J")
-                .plain(format!("{ring:.dring$}, L→∞ {inf:.dring$}"))
-                .dim(verdict),
+                .plain(format!("{ring:.dring$}"))
+                .plain(words(&format!(", L→∞ {inf:.dring$}"), ascii))
+                .dim(verdict)
+                .or_short(
+                    verdict
+                        .replace("within SE", "≤ SE")
+                        .replace("beyond SE", "> SE"),
+                ),
         );
     }
     out
@@ -283,20 +368,26 @@ fn distribution_rows(sim: &Sim, view: &View, ascii: bool) -> Vec<Row> {
             format!("  {what}: {}", time(t))
         }),
     )];
-    if let Some(t) = mp {
+    let p_mp = mp.map(|t| {
         let p = sim.stats.probabilities.get(t).copied().unwrap_or(0.0);
         let se = sim.stats.stderr.as_ref().and_then(|e| e.get(t).copied());
         let theory = z_curve(sim).and_then(|(c, name)| c.get(t).map(|v| (v, name)));
-        out.push(
-            Row::new(6, "P(T_mp)")
-                .plain(match se {
-                    Some(e) => words(&with_error(p, e), ascii),
-                    None => format!("{p:.4}"),
-                })
-                .dim(theory.map_or(String::new(), |(v, n)| format!("  {n} {v:.4}"))),
-        );
-    }
+        (p, se, theory)
+    });
+    out.push(
+        Row::new(6, "P(T_mp)")
+            .plain(match p_mp {
+                Some((p, Some(e), _)) => words(&with_error(p, e), ascii),
+                Some((p, None, _)) => format!("{p:.4}"),
+                None => "–".into(),
+            })
+            .dim(match p_mp {
+                Some((_, _, Some((v, n)))) => format!("  {n} {v:.4}"),
+                _ => String::new(),
+            }),
+    );
     out.extend(fit_rows(s.and_then(|s| s.fit), continuous, u, ascii));
+    let poor = sim.stats.poor_match();
     out.push(
         Row::new(3, "Δmax")
             .plain(
@@ -307,7 +398,16 @@ fn distribution_rows(sim: &Sim, view: &View, ascii: bool) -> Vec<Row> {
             .dim(match versus(view.overlay) {
                 "" => "  (no curve: t)".to_string(),
                 v => format!("  vs {v}"),
-            }),
+            })
+            .tone(
+                match poor {
+                    Some(PoorMatch::Z(z)) => format!("  poor: |z| {z:.0}"),
+                    Some(PoorMatch::Visibly) => "  poor match".into(),
+                    None => String::new(),
+                },
+                Tone::Alert,
+            )
+            .or_short(poor.map_or(String::new(), |_| "  poor".to_string())),
     );
     if let Some(d) = sim.data_shown() {
         let n = count(d.sample.len() as u64);
@@ -317,72 +417,88 @@ fn distribution_rows(sim: &Sim, view: &View, ascii: bool) -> Vec<Row> {
                 .dim(format!("  (n {n})")),
             None => Row::new(1, "data KS")
                 .plain("–")
-                .dim(format!("  ({n} headways, no model ones yet)")),
+                .dim(format!("  ({n} headways, no model ones yet)"))
+                .or_short(format!("  (n {n})")),
         });
     }
-    if let Some((z, bins, name)) = max_z(sim) {
+    if let Some((_, name)) = z_curve(sim) {
+        let z = max_z(sim);
         out.push(
             Row::new(6, "max |z|")
-                .plain(format!("{z:.1}"))
-                .dim(format!("  vs {name} ({bins} bins)")),
+                .plain(z.map_or("–".into(), |(z, _, _)| format!("{z:.1}")))
+                .dim(format!("  vs {name}"))
+                .dim_by(
+                    z.map_or(String::new(), |(_, bins, _)| format!(" ({bins} bins)")),
+                    2,
+                ),
         );
     }
     out
 }
 
 /// The paper's `(t−τ)^λ e^(−μt)` fit of the measured law: its parameters,
-/// then its peak and mean where it has them.
+/// then its peak and mean (always both rows for the whole-step models, with
+/// `–` until there is a fit, so the panel keeps its rows).
 fn fit_rows(fit: Option<crate::measure::Fit>, continuous: bool, u: Units, ascii: bool) -> Vec<Row> {
-    let mut rows = Vec::new();
-    rows.push(Row::new(4, &words("fit λ, μ", ascii)).plain(match fit {
+    if continuous {
+        return vec![
+            Row::new(4, &words("fit λ, μ", ascii))
+                .plain("–")
+                .dim("  (discrete-time form)"),
+        ];
+    }
+    let key = words("fit λ, μ", ascii);
+    let t = u.symbol(Quantity::Time);
+    let fit_row = match fit {
         // μ is a rate and τ a time: both follow the time unit.
-        Some(f) if u != Units::Lattice => words(
-            &format!(
-                "{:.3}, {:.4}/{t}  (τ={}{t})",
+        Some(f) if u != Units::Lattice => Row::new(4, &key)
+            .plain(format!(
+                "{:.3}, {:.4}/{t}",
                 f.lambda,
-                u.show(Quantity::Rate, f.mu),
-                u.time(f.tau),
-                t = u.symbol(Quantity::Time)
-            ),
-            ascii,
-        ),
-        Some(f) => words(
-            &format!("{:.3}, {:.4}  (τ={})", f.lambda, f.mu, f.tau),
-            ascii,
-        ),
-        None if continuous => "– (the form is for discrete time)".into(),
-        None => "–".into(),
-    }));
+                u.show(Quantity::Rate, f.mu)
+            ))
+            .dim(words(&format!("  (τ={}{t})", u.time(f.tau)), ascii)),
+        Some(f) => Row::new(4, &key)
+            .plain(format!("{:.3}, {:.4}", f.lambda, f.mu))
+            .dim(words(&format!("  (τ={})", f.tau), ascii)),
+        None => Row::new(4, &key).plain("–"),
+    };
     let suffix = match u {
         Units::Lattice => String::new(),
-        _ => format!(" {}", u.symbol(Quantity::Time)),
+        _ => format!(" {t}"),
     };
-    if let Some(f) = fit.filter(|f| f.mu > 0.0) {
-        // (t−τ)^λ e^{−μt} peaks at t = τ + λ/μ; its mean is τ + (λ+1)/μ.
-        rows.push(
-            Row::new(6, "fit peak")
-                .plain(format!("{:.2}{}", u.time(f.tau + f.lambda / f.mu), suffix))
-                .dim(format!(
-                    "  mean {:.2}{}",
-                    u.time(f.tau + (f.lambda + 1.0) / f.mu),
-                    suffix
-                )),
-        );
-    }
-    rows
+    // (t−τ)^λ e^{−μt} peaks at t = τ + λ/μ; its mean is τ + (λ+1)/μ.
+    let peak_row = match fit.filter(|f| f.mu > 0.0) {
+        Some(f) => Row::new(6, "fit peak")
+            .plain(format!("{:.2}{}", u.time(f.tau + f.lambda / f.mu), suffix))
+            .dim(format!(
+                "  mean {:.2}{}",
+                u.time(f.tau + (f.lambda + 1.0) / f.mu),
+                suffix
+            )),
+        None => Row::new(6, "fit peak").plain("–"),
+    };
+    vec![fit_row, peak_row]
 }
 
-/// The block errors: how many blocks, how long, and the blocks' flows.
+/// The block errors: how many blocks, how long, and the blocks' flows
+/// (drawn from the first block on, so the row is there from the start).
 fn block_rows(sim: &Sim, ascii: bool, u: Units) -> Vec<Row> {
     let blocks = sim.blocks().blocks();
     let unit = sim.time_unit();
-    if blocks.len() < MIN_BLOCKS {
-        return vec![Row::new(5, "errors").dim(format!(
-            "after {MIN_BLOCKS} blocks of {} {unit}s ({} so far)",
-            sim.blocks().block_steps(),
-            blocks.len()
-        ))];
-    }
+    let len = blocks
+        .first()
+        .map_or(sim.blocks().block_steps(), |b| b.steps);
+    let errors = if blocks.len() < MIN_BLOCKS {
+        Row::new(5, "errors")
+            .plain(format!("{} of {MIN_BLOCKS} blocks", blocks.len()))
+            .dim(format!(" × {len} {unit}s"))
+            .dim_by(" (then ±SE)", 2)
+    } else {
+        Row::new(5, "errors")
+            .plain(words(&format!("±SE of {} blocks", blocks.len()), ascii))
+            .dim(words(&format!(" × {len} {unit}s"), ascii))
+    };
     let flows: Vec<f64> = blocks
         .iter()
         .map(|b| u.flow(b.moves_per_site / b.steps.max(1) as f64))
@@ -392,19 +508,26 @@ fn block_rows(sim: &Sim, ascii: bool, u: Units) -> Vec<Row> {
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
             (a.min(v), b.max(v))
         });
-    let len = blocks[0].steps;
-    vec![
-        Row::new(5, "errors").plain(words(
-            &format!("±SE of {} blocks × {len} {unit}s", blocks.len()),
-            ascii,
-        )),
-        Row::new(6, "block J")
-            .plain(sparkline(&flows))
-            .dim(match u {
-                Units::Lattice => format!("  {lo:.4}…{hi:.4}"),
-                _ => format!("  {lo:.0}…{hi:.0} {}", u.symbol(Quantity::Flow)),
-            }),
-    ]
+    let range = if flows.is_empty() {
+        String::new()
+    } else {
+        match u {
+            Units::Lattice => format!("  {lo:.4}…{hi:.4}"),
+            _ => format!("  {lo:.0}…{hi:.0} {}", u.symbol(Quantity::Flow)),
+        }
+    };
+    let spark = if flows.is_empty() {
+        "–".to_string()
+    } else {
+        sparkline(&flows)
+    };
+    // Narrow: the last 12 blocks.
+    let recent = sparkline(&flows[flows.len().saturating_sub(12)..]);
+    let mut block_j = Row::new(6, "block J").plain(spark);
+    if flows.len() > 12 {
+        block_j = block_j.or_short(recent);
+    }
+    vec![errors, block_j.dim(words(&range, ascii))]
 }
 
 /// What the session holds besides the histogram: headways past the table,
@@ -415,62 +538,62 @@ fn session_rows(sim: &Sim) -> Vec<Row> {
     let shown: u64 = (0..=TMAX as usize)
         .map(|t| sim.ring.histogram().count(t))
         .sum();
-    let n = sim.visited.len();
+    let n = crate::tui::render::fundamental::points(sim).count();
     vec![
         Row::new(7, &format!("t > {TMAX}"))
             .plain(format!("{} headways", total - shown))
-            .dim("  (counted, not drawn)"),
-        Row::new(7, "warm-up").plain(format!("{} {unit}s after each change", sim.warmup_total)),
+            .dim("  (not drawn)"),
+        Row::new(7, "warm-up")
+            .plain(format!("{} {unit}s", sim.warmup_total))
+            .dim(" after each change"),
         Row::new(7, "J(c)")
             .plain(format!("{n} point{}", if n == 1 { "" } else { "s" }))
             .dim("  (f draws them)"),
     ]
 }
 
-/// Every row of the panel, in display order.
+/// Every row of the panel, in display order. Which rows there are depends
+/// on the model, the parameters and the data only, never on the time (a
+/// value not measured yet reads `–`), so the layout can size the panel once.
 pub fn rows(sim: &Sim, view: &View, clock: &Clock, ascii: bool) -> Vec<Row> {
     let p = &sim.params;
     let s = sim.stats.summary.as_ref();
     let u = view.units.units();
-    let (ring, dynamics) = match u {
-        Units::Lattice => (
-            format!(
-                "L {}  N {}  c {:.3}",
-                p.length(),
-                p.vehicles(),
-                p.realised_density()
-            ),
-            format!("Vmax {}  p {:.2}", p.vmax(), p.p()),
-        ),
+    let ring = match u {
+        Units::Lattice => Row::new(0, "ring")
+            .plain(format!("L {}", p.length()))
+            .dim_by(format!("  N {}", p.vehicles()), 2)
+            .plain(format!("  c {:.3}", p.realised_density())),
         // The ring in km, the density per km, Vmax in km/h.
-        _ => (
-            format!(
-                "L {:.2} km  N {}  c {:.1}/km",
-                u.show(Quantity::Length, p.length() as f64) / 1000.0,
-                p.vehicles(),
-                u.density(p.realised_density()),
-            ),
-            format!(
-                "Vmax {} {}  p {:.2}",
-                u.speed_text(p.vmax() as f64),
-                u.symbol(Quantity::Speed),
-                p.p()
-            ),
+        _ => Row::new(0, "ring")
+            .plain(format!(
+                "L {:.2} km",
+                u.show(Quantity::Length, p.length() as f64) / 1000.0
+            ))
+            .dim_by(format!("  N {}", p.vehicles()), 2)
+            .plain(format!("  c {:.1}/km", u.density(p.realised_density()))),
+    };
+    let dynamics = match u {
+        Units::Lattice => format!("Vmax {}  p {:.2}", p.vmax(), p.p()),
+        _ => format!(
+            "Vmax {} {}  p {:.2}",
+            u.speed_text(p.vmax() as f64),
+            u.symbol(Quantity::Speed),
+            p.p()
         ),
     };
     let mut out = vec![
-        Row::new(0, "ring").plain(ring),
+        ring,
         Row::new(0, "dynamics").plain(dynamics),
         Row::new(2, "model")
             .plain(p.model().label())
-            .dim("  M: next"),
+            .dim_by("  M: next", 3),
         Row::new(3, "seed").plain(p.seed().to_string()),
         state_row(sim, clock),
-        Row::new(1, "detector").plain(format!(
-            "{} · {} samples",
-            sim.ring.mode(),
-            count(s.map_or(0, |s| s.samples))
-        )),
+        Row::new(1, "detector")
+            .plain(sim.ring.mode().to_string())
+            .dim(format!(" · {} samples", count(s.map_or(0, |s| s.samples))))
+            .or_short(format!(" · n {}", count(s.map_or(0, |s| s.samples)))),
     ];
     out.extend(flow_rows(sim, ascii, view.units.units()));
     out.extend(distribution_rows(sim, view, ascii));
@@ -507,12 +630,13 @@ impl StatsPanel<'_> {
             Tone::Good => self.theme.status(),
         }
     }
-    fn line(&self, row: &Row) -> Line<'static> {
+    /// The row in `width` columns: its parts that fit (see [`Row::fitted`]).
+    fn line(&self, row: &Row, width: usize) -> Line<'static> {
         let mut spans = vec![Span::styled(format!("{:<8} ", row.key), self.theme.dim())];
         spans.extend(
-            row.parts
-                .iter()
-                .map(|(s, t)| Span::styled(s.clone(), self.style(*t))),
+            row.fitted(width)
+                .into_iter()
+                .map(|(s, t)| Span::styled(s, self.style(t))),
         );
         Line::from(spans)
     }
@@ -530,7 +654,7 @@ impl Widget for StatsPanel<'_> {
         let keep = keep_rows(&ranks, inner.height as usize);
         let kept = self.rows.iter().zip(keep).filter(|(_, k)| *k);
         for (y, (row, _)) in (inner.y..).zip(kept) {
-            let line = fit(self.line(row), inner.width as usize);
+            let line = fit(self.line(row, inner.width as usize), inner.width as usize);
             buf.set_line(inner.x, y, &line, inner.width);
         }
     }
@@ -612,7 +736,7 @@ mod tests {
         let e = find(&r, "errors").unwrap().text();
         assert!(e.contains(&format!("of {} blocks ×", blocks.len())), "{e}");
         // One glyph per block.
-        let spark = &find(&r, "block J").unwrap().parts[0].0;
+        let spark = &find(&r, "block J").unwrap().parts[0].text;
         assert_eq!(spark.chars().count(), blocks.len());
         let ring = find(&r, "ring J").unwrap().text();
         assert!(
@@ -630,13 +754,11 @@ mod tests {
         // Early on, the rows say when the errors come.
         let b = app(Model::Ns, 400);
         let r = rows(&b.sim, &b.view, &b.clock, false);
-        assert!(
-            find(&r, "errors")
-                .unwrap()
-                .text()
-                .contains("after 8 blocks of 250 steps")
+        assert_eq!(
+            find(&r, "errors").unwrap().text(),
+            "errors   0 of 8 blocks × 250 steps (then ±SE)"
         );
-        assert!(find(&r, "block J").is_none());
+        assert_eq!(find(&r, "block J").unwrap().text(), "block J  –");
     }
 
     #[test]
