@@ -3,9 +3,6 @@
 //! `input.rs`), 1 for anything else, 0 when the reader of stdout went away
 //! (a closed pipe ends the program quietly, as in ripgrep).
 
-// `!(x > 0.0)` is deliberate: unlike `x <= 0.0` it is true for NaN.
-#![allow(clippy::neg_cmp_op_on_partial_ord)]
-
 mod cli;
 mod commands;
 mod input;
@@ -62,7 +59,9 @@ fn main() -> ExitCode {
     };
     match unused_options(&matches)
         .map_err(anyhow::Error::from)
-        .and_then(|()| run(&cli))
+        .and_then(|()| commands::memory::check_env().map_err(anyhow::Error::from))
+        .and_then(|()| commands::start_pool())
+        .and_then(|_| run(&cli))
     {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => fail(&e),

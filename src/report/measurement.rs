@@ -10,6 +10,7 @@ use super::params::ReportParams;
 use super::quantities::{Quantities, Table};
 use crate::measure::{Crossing, Pool, Simulation, Stationarity};
 use crate::params::SimParams;
+use crate::theory::Scope;
 use serde::Serialize;
 
 /// The report of one measurement, whatever the model: `ns-tui headway`,
@@ -18,9 +19,6 @@ use serde::Serialize;
 /// schema of each is its own type's).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
-// One report is built per command and moved once: boxing the large variant
-// would buy nothing.
-#[allow(clippy::large_enum_variant)]
 pub enum Report {
     /// Headways in whole steps (NS, VDR).
     Steps(HeadwayReport),
@@ -47,12 +45,18 @@ impl Report {
     /// The one builder for every model, from the parameters (for the ASEP
     /// with `bin` set) and the replicas' statistics.
     pub fn build(sim: &SimParams, params: ReportParams, pool: &Pool) -> Report {
+        Report::build_in(Scope::COMMAND, sim, params, pool)
+    }
+
+    /// [`Report::build`] with the theory of `scope` (the explorer's solves
+    /// only the exact chains it can between two frames).
+    fn build_in(scope: Scope, sim: &SimParams, params: ReportParams, pool: &Pool) -> Report {
         if params.crossing == Some(Crossing::Interpolated) {
             Report::Interpolated(InterpolatedReport::build(params, pool))
         } else if sim.model().is_continuous() {
             Report::Binned(AsepReport::build(sim, params, pool))
         } else {
-            Report::Steps(HeadwayReport::build(sim, params, pool))
+            Report::Steps(HeadwayReport::build_in(scope, sim, params, pool))
         }
     }
 
@@ -78,7 +82,8 @@ impl Report {
             Simulation::Asep { detector, .. } => params.bin = Some(detector.width()),
         }
         let stats = simulation.stats(0, None);
-        let mut report = Report::build(sim, params, &Pool::new(vec![stats], sim.length()));
+        let pool = Pool::new(vec![stats], sim.length());
+        let mut report = Report::build_in(Scope::EXPLORER, sim, params, &pool);
         report.show_errors(errors);
         report
     }

@@ -151,12 +151,6 @@ impl Simulated {
         let total = self.updates_per_point / (self.replicas * n);
         total.saturating_sub(self.warmup).max(MIN_MEASURED_STEPS)
     }
-
-    /// Vehicle updates of one point at density `c`.
-    pub fn updates_at(&self, c: f64) -> u64 {
-        let n = self.params(0.5, c).vehicles() as u64;
-        self.replicas * n * (self.warmup + self.steps_at(c))
-    }
 }
 
 impl Law for Simulated {
@@ -246,7 +240,10 @@ mod tests {
         };
         // 20 vehicles at c = 0.2: 1000 steps each, 950 of them measured.
         assert_eq!(law.steps_at(0.2), 950);
-        assert_eq!(law.updates_at(0.2), 2 * 20 * 1000);
+        assert_eq!(
+            law.replicas * 20 * (law.warmup + law.steps_at(0.2)),
+            law.updates_per_point
+        );
         assert_eq!(law.steps_at(0.9), MIN_MEASURED_STEPS);
         let t = law.table(0.3, 0.2, 30);
         assert_eq!(t.parts.len(), 2);

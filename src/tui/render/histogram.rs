@@ -5,7 +5,7 @@
 
 use super::frame::{ChartArea, LABEL_W, probability_frame};
 use super::text::{fit, words};
-use crate::theory::{self, NoTheory};
+use crate::theory::{NoTheory, Scope};
 use crate::tui::app::{ErrorStyle, Overlay, Pinned, Sim, View, overlay_cycle};
 use crate::tui::theme::Theme;
 use crate::units::{Quantity, Units};
@@ -289,7 +289,7 @@ fn legend_at(sim: &Sim, view: &View, theme: &Theme, words_: Words) -> Line<'stat
             view.overlay,
             Overlay::Fit | Overlay::Lognormal | Overlay::Gamma
         );
-        let why = match theory::no_theory(&sim.params) {
+        let why = match Scope::EXPLORER.no_theory(&sim.params) {
             Some(NoTheory::Frozen) => Some(NoTheory::Frozen.reason().to_string()),
             Some(why) if fitted => Some(format!("{}; fit once measured", why.reason())),
             Some(why) => {
@@ -556,7 +556,7 @@ fn messages(sim: &Sim, plot: &Plot, buf: &mut Buffer) {
         let x = area.x + area.width.saturating_sub(msg.chars().count() as u16 + 1);
         buf.set_stringn(x, area.y + 1, msg, area.width as usize, theme.alert());
     }
-    if theory::no_theory(&sim.params) == Some(NoTheory::Frozen) && !sim.warming_up() {
+    if Scope::EXPLORER.no_theory(&sim.params) == Some(NoTheory::Frozen) && !sim.warming_up() {
         let msg = fit(
             Line::from(Span::styled(
                 format!(" {} ", NoTheory::Frozen.reason()),
