@@ -67,6 +67,10 @@ fn every_key_says_what_it_did_in_the_footer() {
         if matches!(
             b.action,
             Action::Quit | Action::ForceQuit | Action::Help | Action::Prompt
+        // Says where the files went once the next frame is saved (the
+        // frame saved must not hold a message about itself): see
+        // screenshot::the_s_key_saves_the_screen_and_bad_times_are_refused.
+            | Action::Screenshot
         ) {
             continue;
         }
@@ -75,6 +79,12 @@ fn every_key_says_what_it_did_in_the_footer() {
             a.advance(400);
             let (code, mods) = b.keys[0];
             assert!(handle_event(&mut a, &Event::Key(KeyEvent::new(code, mods))));
+            if matches!(b.action, Action::CursorLeft | Action::CursorRight) {
+                // The readout on the chart is what it did.
+                assert!(a.view.cursor.is_some(), "{}: no readout", b.label);
+                assert!(screen(&a, 120, 40).contains('┴'), "{}: no cursor", b.label);
+                continue;
+            }
             let msg = a.current_status().map(str::to_string);
             assert!(msg.is_some(), "{} ({}): no feedback", b.label, b.help);
             let foot = footer(&a, 120, 40);
@@ -84,8 +94,8 @@ fn every_key_says_what_it_did_in_the_footer() {
     }
     // Keys bound to nothing say so too.
     let mut a = app(Model::Ns, dir.path());
-    handle_event(&mut a, &key(KeyCode::Char('x')));
-    assert!(a.current_status().unwrap().contains("x is not bound"));
+    handle_event(&mut a, &key(KeyCode::Char('y')));
+    assert!(a.current_status().unwrap().contains("y is not bound"));
 }
 
 #[test]
@@ -151,7 +161,7 @@ fn long_messages_keep_their_fix_hint_at_80x24() {
     a.apply(Action::Mouse);
     let foot = footer(&a, 80, 24);
     assert!(
-        foot.contains("… (m: off, restores text selection)"),
+        foot.contains("mouse on: click moves the detector (m: off, text selection back)"),
         "{foot}"
     );
     a.apply(Action::RestBrakeUp);
