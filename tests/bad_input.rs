@@ -240,6 +240,23 @@ const CASES: &[(&[&str], &str)] = &[
         &["figures", "--out", ".", "--cell", "5"],
         "--cell applies only with --units si",
     ),
+    // --dt without SI units (or a data file to convert) was silently ignored.
+    (
+        &["theory", "--tmax", "5", "--dt", "2"],
+        "--dt applies only with --units si or --data",
+    ),
+    (
+        &["headway", "--steps", "10", "--dt", "2"],
+        "--dt applies only with --units si or --data",
+    ),
+    (
+        &["gaps", "--dt", "0.5"],
+        "--dt applies only with --units si or --data",
+    ),
+    (
+        &["--dt", "2"],
+        "--dt applies only with --units si or --data",
+    ),
     (
         &["merge", "@file", "--units", "si", "--cell", "NaN"],
         "--cell must be in [0.001, 10000] metres",

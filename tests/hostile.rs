@@ -180,3 +180,62 @@ fn a_bad_memory_cap_is_refused() {
         );
     }
 }
+
+fn explorer_app(dir: &Path) -> ns_tui::tui::app::App {
+    use ns_tui::params::{Init, SimParams};
+    ns_tui::tui::app::App::new(ns_tui::tui::Options {
+        params: SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random).unwrap(),
+        warmup: 300,
+        export_dir: dir.to_path_buf(),
+        ascii: false,
+        theme: ns_tui::tui::theme::Palette::Mono,
+        units: Default::default(),
+        data: None,
+    })
+}
+
+/// The file a footer message names (`exported DIR/X.csv and .json`,
+/// `screenshot DIR/X.svg and .ansi`).
+fn named_in(status: &str, dir: &Path) -> String {
+    let at = status.find(dir.to_str().unwrap()).expect(status);
+    let rest = &status[at + dir.to_str().unwrap().len() + 1..];
+    rest.split(' ').next().unwrap().to_string()
+}
+
+/// `e`, then `c` (the histogram cleared, same step), then `e` again: two
+/// pairs of files, the footer naming each; `S` twice at one step: two
+/// screenshots. After `c` the footer does not claim a warm-up.
+#[test]
+fn exports_taken_at_the_same_step_never_replace_each_other() {
+    use ns_tui::tui::keymap::Action;
+    let dir = tempfile::tempdir().unwrap();
+    let mut app = explorer_app(dir.path());
+    app.advance(1000);
+    app.apply(Action::Export);
+    let first = named_in(app.last_status().unwrap(), dir.path());
+    app.apply(Action::Clear);
+    app.apply(Action::Export);
+    let status = app.last_status().unwrap().to_string();
+    let second = named_in(&status, dir.path());
+    assert_ne!(first, second, "{status}");
+    assert!(status.contains("no samples yet"), "{status}");
+    assert!(
+        !status.contains("warming up"),
+        "measuring after c: {status}"
+    );
+    let screen = ratatui::buffer::Buffer::empty(ratatui::layout::Rect::new(0, 0, 80, 24));
+    app.save_screenshot(&screen);
+    let third = named_in(app.last_status().unwrap(), dir.path());
+    app.save_screenshot(&screen);
+    let fourth = named_in(app.last_status().unwrap(), dir.path());
+    assert_ne!(third, fourth);
+    let files = names(dir.path());
+    assert_eq!(files.len(), 8, "{files:?}");
+    for f in [&first, &second, &third, &fourth] {
+        assert!(files.contains(f), "{f} not in {files:?}");
+    }
+    // The first export still holds its samples: not replaced by the empty one.
+    let json = std::fs::read_to_string(dir.path().join(first.replace(".csv", ".json"))).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert!(v["summary"]["samples"].as_u64().unwrap() > 0);
+}

@@ -1,7 +1,7 @@
 //! `ns-tui calibrate`: the (p, density) that best reproduce a file of
 //! measured headways ([`ns_tui::data::calibrate`]).
 
-use super::options::{read_data, units_of, write_out};
+use super::options::{read_data, units_with_data, write_out};
 use super::parallel::progress;
 use crate::cli::CalibrateArgs;
 use crate::input::BadInput;
@@ -18,7 +18,8 @@ use ns_tui::report::{CalibrateParams, CalibrateReport, SimulationParams};
 /// `ns-tui calibrate`: every option checked and the data read before the
 /// fit; the warnings on stderr, the report as JSON.
 pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
-    let (units, dt) = units_of(&args.units)?;
+    // --data is required: --dt converts it.
+    let (units, dt) = units_with_data(&args.units, true)?;
     let model = checked_model(args)?;
     if let Some(path) = &args.output {
         ns_tui::io::check_writable(path).context("--output")?;

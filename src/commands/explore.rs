@@ -1,4 +1,4 @@
-use super::options::{read_data, sim_params, units_of};
+use super::options::{read_data, sim_params, units_with_data};
 use crate::cli::{ExploreArgs, SimArgs, ViewArgs};
 use crate::input::BadInput;
 use ns_tui::data::formats::Timing;
@@ -21,7 +21,7 @@ pub fn options(sim: &SimArgs, view: &ViewArgs) -> anyhow::Result<Options> {
         data,
     } = view;
     let params = sim_params(sim, DEFAULT_LENGTH)?;
-    let (shown, dt_s) = units_of(units)?;
+    let (shown, dt_s) = units_with_data(units, data.data.is_some())?;
     let units = UnitsChoice {
         si: shown != Units::Lattice,
         cell_m: units.cell.unwrap_or(DEFAULT_CELL_M),

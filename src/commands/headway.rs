@@ -1,5 +1,5 @@
 use super::memory;
-use super::options::{default_warmup, measured_params, read_data, units_of, write_out};
+use super::options::{default_warmup, measured_params, read_data, units_with_data, write_out};
 use super::parallel::progress;
 use crate::cli::HeadwayArgs;
 use crate::input::BadInput;
@@ -52,7 +52,7 @@ pub fn plan(args: &HeadwayArgs) -> Result<Plan, BadInput> {
     }
     // --bin is a time in the shown unit (seconds with --units si); the
     // params and shards hold it in steps, as --tmax is.
-    let (units, _) = units_of(&args.out.units)?;
+    let (units, _) = units_with_data(&args.out.units, args.data.data.is_some())?;
     let bin = args.bin.map(|w| units.to_model(Quantity::Time, w));
     let bins = params
         .bins(bin, tmax, args.crossing == Crossing::Interpolated)
@@ -98,7 +98,7 @@ pub fn plan(args: &HeadwayArgs) -> Result<Plan, BadInput> {
 /// continuous).
 pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     let plan = plan(args)?;
-    let (units, dt_s) = units_of(&args.out.units)?;
+    let (units, dt_s) = units_with_data(&args.out.units, args.data.data.is_some())?;
     // Shards are written in the model's units, which `merge` combines
     // exactly (and checks against a re-plan); road units are a view of a
     // whole run's output, not of its parts.

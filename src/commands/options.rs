@@ -55,11 +55,17 @@ pub fn default_warmup(params: &SimParams) -> u64 {
     }
 }
 
-/// `--units`, `--cell` and `--dt` as a [`Units`] and the seconds per step.
-/// `--cell` only means something in SI units and is refused otherwise;
-/// `--dt` also converts a data file in seconds, so it is accepted with
-/// either.
+/// `--units`, `--cell` and `--dt` as a [`Units`] and the seconds per step,
+/// for a command without a data file: `--cell` and `--dt` only mean
+/// something in SI units and are refused otherwise.
 pub fn units_of(args: &UnitsArgs) -> Result<(Units, f64), BadInput> {
+    units_with_data(args, false)
+}
+
+/// [`units_of`] for a command that reads a data file: `--dt` also converts
+/// a file in seconds to steps, so with `data` (a file given) it is accepted
+/// in lattice units too.
+pub fn units_with_data(args: &UnitsArgs, data: bool) -> Result<(Units, f64), BadInput> {
     let cell = args.cell.unwrap_or(DEFAULT_CELL_M);
     let dt = args.dt.unwrap_or(DEFAULT_DT_S);
     check_scale(cell, dt).map_err(|e| match e {
@@ -86,6 +92,9 @@ pub fn units_of(args: &UnitsArgs) -> Result<(Units, f64), BadInput> {
         )),
         UnitSystem::Lattice if args.cell.is_some() => Err(BadInput::new(
             "--cell applies only with --units si (lattice units count sites)",
+        )),
+        UnitSystem::Lattice if args.dt.is_some() && !data => Err(BadInput::new(
+            "--dt applies only with --units si or --data (lattice units count time steps)",
         )),
         UnitSystem::Lattice => Ok((Units::Lattice, dt)),
     }

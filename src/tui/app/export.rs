@@ -64,7 +64,8 @@ impl App {
     }
 
     /// The name of this moment's files: every parameter, the seed and the
-    /// step, so two exports never collide and each says what it holds.
+    /// step, so each says what it holds ([`Self::free_stem`] keeps two taken at
+    /// the same step apart).
     fn file_stem(&self) -> String {
         let p = &self.sim.params;
         // NS keeps its file names; the other models say which they are.
@@ -84,6 +85,27 @@ impl App {
         )
     }
 
+    /// The first of `stem`, `stem_2`, `stem_3`, … (see [`Self::file_stem`])
+    /// for which no file of the set (`exts`) exists yet in the export
+    /// directory: an export never replaces an earlier one, such as one taken
+    /// at the same step before `c`, `u`, `f` or `?`.
+    fn free_stem(&self, exts: &[&str]) -> String {
+        let base = self.file_stem();
+        let free = |stem: &String| {
+            exts.iter().all(|e| {
+                // A dangling symlink is taken too: the rename would replace it.
+                std::fs::symlink_metadata(self.export_dir.join(format!("{stem}.{e}"))).is_err()
+            })
+        };
+        (1u64..)
+            .map(|k| match k {
+                1 => base.clone(),
+                k => format!("{base}_{k}"),
+            })
+            .find(free)
+            .expect("a counter not taken")
+    }
+
     /// `S`: the screen as last drawn, as SVG (the theme's colours on its
     /// background) and ANSI text, both or neither, in the export directory.
     pub fn save_screenshot(&mut self, screen: &ratatui::buffer::Buffer) {
@@ -93,7 +115,7 @@ impl App {
             Palette::Light => Background::Light,
             Palette::Dark | Palette::Mono => Background::Dark,
         };
-        let stem = self.file_stem();
+        let stem = self.free_stem(&["svg", "ansi"]);
         let svg_path = self.export_dir.join(format!("{stem}.svg"));
         let ansi_path = self.export_dir.join(format!("{stem}.ansi"));
         let result = write_set(&[
@@ -116,7 +138,7 @@ impl App {
             self.sim.stats.ks = ks;
             self.sim.ks_basis = Some((self.sim.epoch, self.sim.ring.histogram().total()));
         }
-        let stem = self.file_stem();
+        let stem = self.free_stem(&["csv", "json"]);
         let csv = self.export_dir.join(format!("{stem}.csv"));
         let json = self.export_dir.join(format!("{stem}.json"));
         // Both files or neither: the error says which failed.
@@ -125,10 +147,14 @@ impl App {
             (json, json_text.into_bytes()),
         ]);
         let msg = match result {
-            Ok(()) if samples == 0 => format!(
+            Ok(()) if samples == 0 && self.sim.warming_up() => format!(
                 "exported {} and .json (no samples yet: warming up)",
                 csv.display()
             ),
+            // After `c`: measuring, just nothing counted yet.
+            Ok(()) if samples == 0 => {
+                format!("exported {} and .json (no samples yet)", csv.display())
+            }
             Ok(()) => format!("exported {} and .json", csv.display()),
             Err(e) => format!("export failed: {e}"),
         };
