@@ -301,3 +301,108 @@ fn signals_ignored_at_start_stay_ignored_in_the_explorer() {
     let _ = run.reader.join();
     screen_left(&run.seen.lock().unwrap()).unwrap();
 }
+
+/// `TERM=dumb` (no cursor addressing): one line saying so, not a frame of
+/// escape sequences, and the tty untouched.
+#[test]
+fn a_dumb_terminal_is_refused_with_one_line() {
+    let pty = open_pty(winsize(120, 40));
+    let slave = &pty.slave;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ns-tui"))
+        .stdin(Stdio::from(slave.try_clone().unwrap()))
+        .stdout(Stdio::from(slave.try_clone().unwrap()))
+        .stderr(Stdio::from(slave.try_clone().unwrap()))
+        .env("TERM", "dumb")
+        .env_remove("NO_COLOR")
+        .spawn()
+        .unwrap();
+    let status = wait_end(&mut child).unwrap();
+    assert!(cooked(&tcgetattr(slave).unwrap()), "tty left raw");
+    let mut master = std::fs::File::from(pty.master.try_clone().unwrap());
+    drop(pty);
+    let mut out = Vec::new();
+    let mut buf = [0u8; 65536];
+    while let Ok(n) = master.read(&mut buf) {
+        if n == 0 {
+            break;
+        }
+        out.extend_from_slice(&buf[..n]);
+    }
+    let text = String::from_utf8_lossy(&out);
+    assert_eq!(status.code(), Some(1), "{text}");
+    assert!(!out.contains(&0x1b), "escape sequences sent: {text:?}");
+    assert_eq!(text.trim_end().lines().count(), 1, "{text:?}");
+    assert!(text.contains("TERM=dumb"), "{text:?}");
+}
+
+/// The process state letter of `/proc/PID/stat` (`T`: stopped).
+fn state(child: &std::process::Child) -> char {
+    let stat = std::fs::read_to_string(format!("/proc/{}/stat", child.id())).unwrap();
+    // After the command name in parentheses, which may hold spaces.
+    let after = &stat[stat.rfind(')').unwrap() + 2..];
+    after.chars().next().unwrap()
+}
+
+/// Waits (at most 10 s) until `done` holds.
+fn wait_until(what: &str, mut done: impl FnMut() -> bool) {
+    let start = Instant::now();
+    while !done() {
+        assert!(start.elapsed() < Duration::from_secs(10), "{what}");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Job control: SIGTSTP gives the terminal back (cooked, main screen,
+/// cursor shown) and stops; SIGCONT takes it again (raw, alternate screen)
+/// and draws a whole frame; after SIGSTOP (which cannot be caught) and a
+/// shell's cooked mode, SIGCONT also brings raw mode and a frame back.
+#[test]
+fn a_stopped_explorer_gives_the_terminal_back_and_takes_it_again() {
+    use signal_hook::consts::{SIGCONT, SIGSTOP, SIGTERM, SIGTSTP};
+    let pty = open_pty(winsize(120, 40));
+    let slave = &pty.slave;
+    let mut run = start_explorer(&pty, &[])
+        .or_else(|_| start_explorer(&pty, &[]))
+        .unwrap();
+    let len = |run: &Running| run.seen.lock().unwrap().len();
+    send(&run.child, SIGTSTP);
+    wait_until("stopped by SIGTSTP", || state(&run.child) == 'T');
+    assert!(
+        cooked(&tcgetattr(slave).unwrap()),
+        "tty left raw while stopped"
+    );
+    screen_left(&run.seen.lock().unwrap()).unwrap();
+    let before = len(&run);
+    send(&run.child, SIGCONT);
+    wait_until("raw again after SIGCONT", || {
+        !cooked(&tcgetattr(slave).unwrap())
+    });
+    wait_until("a whole frame after SIGCONT", || {
+        let s = run.seen.lock().unwrap();
+        find_last(&s, b"\x1b[?1049h").is_some_and(|i| i >= before && s.len() > i + 2000)
+    });
+    // SIGSTOP leaves the terminal raw; the shell then sets it cooked.
+    send(&run.child, SIGSTOP);
+    wait_until("stopped by SIGSTOP", || state(&run.child) == 'T');
+    let mut modes = tcgetattr(slave).unwrap();
+    modes.make_raw();
+    modes.local_modes |= LocalModes::ICANON | LocalModes::ECHO | LocalModes::ISIG;
+    modes.output_modes |= OutputModes::OPOST;
+    rustix::termios::tcsetattr(slave, rustix::termios::OptionalActions::Now, &modes).unwrap();
+    assert!(cooked(&tcgetattr(slave).unwrap()));
+    let before = len(&run);
+    send(&run.child, SIGCONT);
+    wait_until("raw again after SIGSTOP and SIGCONT", || {
+        !cooked(&tcgetattr(slave).unwrap())
+    });
+    wait_until("a whole frame after SIGSTOP and SIGCONT", || {
+        len(&run) > before + 2000
+    });
+    send(&run.child, SIGTERM);
+    let status = wait_end(&mut run.child).unwrap();
+    assert!(ended_as_by(status, SIGTERM), "{status:?}");
+    assert!(cooked(&tcgetattr(slave).unwrap()), "tty left raw");
+    drop(pty);
+    let _ = run.reader.join();
+    screen_left(&run.seen.lock().unwrap()).unwrap();
+}

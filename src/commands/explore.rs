@@ -73,6 +73,13 @@ pub fn explore(args: &ExploreArgs) -> anyhow::Result<()> {
             "the explorer needs a terminal on stdout (use a subcommand, e.g. `ns-tui headway`, for scripts)"
         );
     }
+    // A terminal without cursor addressing (Emacs' shell, some CI logs)
+    // would show the escape sequences of every frame as text.
+    if std::env::var_os("TERM").is_some_and(|t| t == "dumb") {
+        anyhow::bail!(
+            "the explorer needs a terminal with cursor addressing, and TERM=dumb has none (run it in a terminal emulator, or use a subcommand, e.g. `ns-tui headway`)"
+        );
+    }
     run(opts, args.fps)?;
     Ok(())
 }

@@ -35,6 +35,8 @@ pub struct TerminalDriver {
     start: Instant,
     /// Held from the start to the end of a frame (see `terminal`).
     frame: Option<terminal::ScreenLock>,
+    /// Whether mouse reporting is on (to turn it on again after a stop).
+    mouse: bool,
 }
 
 impl TerminalDriver {
@@ -42,6 +44,7 @@ impl TerminalDriver {
         TerminalDriver {
             start: Instant::now(),
             frame: None,
+            mouse: false,
         }
     }
 }
@@ -68,7 +71,23 @@ impl<B: Backend + io::Write> Driver<B> for TerminalDriver {
         crossterm::queue!(
             term.backend_mut(),
             crossterm::terminal::BeginSynchronizedUpdate
-        )
+        )?;
+        if super::job_control::take_redraw() {
+            // Continued after a stop: the screen the shell left is cleared,
+            // and a blank frame makes ratatui's last frame say so, so the
+            // next is drawn whole. (`Terminal::clear` would ask the
+            // terminal for the cursor position and wait for the answer.)
+            crossterm::queue!(
+                term.backend_mut(),
+                crossterm::terminal::Clear(crossterm::terminal::ClearType::All)
+            )?;
+            term.draw(|_| {})
+                .map_err(|e| io::Error::other(e.to_string()))?;
+            if self.mouse {
+                crossterm::queue!(term.backend_mut(), crossterm::event::EnableMouseCapture)?;
+            }
+        }
+        Ok(())
     }
     fn end_frame(&mut self, term: &mut Terminal<B>) -> io::Result<()> {
         let done = crossterm::execute!(
@@ -79,6 +98,7 @@ impl<B: Backend + io::Write> Driver<B> for TerminalDriver {
         done
     }
     fn set_mouse(&mut self, term: &mut Terminal<B>, on: bool) -> io::Result<()> {
+        self.mouse = on;
         if on {
             crossterm::queue!(term.backend_mut(), crossterm::event::EnableMouseCapture)
         } else {

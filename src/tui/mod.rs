@@ -10,6 +10,7 @@
 pub mod app;
 pub mod backend;
 pub mod event_loop;
+mod job_control;
 pub mod keymap;
 pub mod layout;
 mod live;

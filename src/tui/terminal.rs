@@ -68,6 +68,17 @@ pub fn restore() {
     );
 }
 
+/// Takes the terminal again after the process was stopped and continued
+/// (see [`super::job_control`]): raw mode and the alternate screen, the
+/// cursor hidden; errors are ignored, as in [`restore`].
+pub fn reenter() {
+    // crossterm skips enabling raw mode it thinks is on, as it is after
+    // SIGSTOP (which cannot be caught) though the shell set the tty cooked.
+    let _ = crossterm::terminal::disable_raw_mode();
+    let _ = crossterm::terminal::enable_raw_mode();
+    let _ = execute!(stdout(), EnterAlternateScreen, cursor::Hide);
+}
+
 /// The explorer's terminal session: [`Session::enter`] switches to the
 /// alternate screen in raw mode; dropping the session (or a panic, or an
 /// exit signal) restores the terminal.
@@ -107,9 +118,12 @@ impl Session {
         let entered = crossterm::terminal::enable_raw_mode()
             .and_then(|()| execute!(stdout(), EnterAlternateScreen));
         match entered {
-            Ok(()) => Ok(Session {
-                _on_signal: on_signal,
-            }),
+            Ok(()) => {
+                super::job_control::set_active(true);
+                Ok(Session {
+                    _on_signal: on_signal,
+                })
+            }
             Err(e) => {
                 restore();
                 Err(e)
@@ -120,6 +134,7 @@ impl Session {
 
 impl Drop for Session {
     fn drop(&mut self) {
+        super::job_control::set_active(false);
         restore();
     }
 }
