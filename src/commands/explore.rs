@@ -1,4 +1,4 @@
-use super::options::{read_data, sim_params, units_of};
+use super::options::{read_data, sim_params, units_with_data};
 use crate::cli::{ExploreArgs, SimArgs, ViewArgs};
 use crate::input::BadInput;
 use ns_tui::data::formats::Timing;
@@ -21,7 +21,7 @@ pub fn options(sim: &SimArgs, view: &ViewArgs) -> anyhow::Result<Options> {
         data,
     } = view;
     let params = sim_params(sim, DEFAULT_LENGTH)?;
-    let (shown, dt_s) = units_of(units)?;
+    let (shown, dt_s) = units_with_data(units, data.data.is_some())?;
     let units = UnitsChoice {
         si: shown != Units::Lattice,
         cell_m: units.cell.unwrap_or(DEFAULT_CELL_M),
@@ -71,6 +71,13 @@ pub fn explore(args: &ExploreArgs) -> anyhow::Result<()> {
     if !std::io::IsTerminal::is_terminal(&std::io::stdout()) {
         anyhow::bail!(
             "the explorer needs a terminal on stdout (use a subcommand, e.g. `ns-tui headway`, for scripts)"
+        );
+    }
+    // A terminal without cursor addressing (Emacs' shell, some CI logs)
+    // would show the escape sequences of every frame as text.
+    if std::env::var_os("TERM").is_some_and(|t| t == "dumb") {
+        anyhow::bail!(
+            "the explorer needs a terminal with cursor addressing, and TERM=dumb has none (run it in a terminal emulator, or use a subcommand, e.g. `ns-tui headway`)"
         );
     }
     run(opts, args.fps)?;

@@ -127,9 +127,13 @@ pub enum Msg {
         unit: &'static str,
     },
     Quitting,
+    /// `empty`: no headway counted yet; `warming_up`: because the warm-up
+    /// is still running (after `c` the ring measures, it has just not
+    /// counted one yet).
     Exported {
         path: String,
         empty: bool,
+        warming_up: bool,
     },
     ExportFailed(String),
     Screenshot(String),
@@ -422,13 +426,15 @@ impl Msg {
             )),
             Msg::SpeedSet { rate, unit } => format!("speed {rate} {unit}s/s asked"),
             Msg::Quitting => "quitting".into(),
-            Msg::Exported { path, empty } => {
-                if *empty {
-                    format!("exported {path} and .json (no samples yet: warming up)")
-                } else {
-                    format!("exported {path} and .json")
-                }
-            }
+            Msg::Exported {
+                path,
+                empty,
+                warming_up,
+            } => match (empty, warming_up) {
+                (true, true) => format!("exported {path} and .json (no samples yet: warming up)"),
+                (true, false) => format!("exported {path} and .json (no samples yet)"),
+                (false, _) => format!("exported {path} and .json"),
+            },
             Msg::ExportFailed(e) => format!("export failed: {e}"),
             Msg::Screenshot(path) => format!("screenshot {path} and .ansi"),
             Msg::ScreenshotFailed(e) => format!("screenshot failed: {e}"),
@@ -759,6 +765,7 @@ mod tests {
             Msg::Exported {
                 path: "./ns-tui_vmax1_p0.5_c0.25_L1000_seed1_step12345.csv".into(),
                 empty: true,
+                warming_up: true,
             },
             Msg::ExportFailed("./x.csv: permission denied".into()),
             Msg::Screenshot("./ns-tui_vmax1_p0.5_c0.25_L1000_seed1_step12345.svg".into()),
