@@ -164,7 +164,7 @@ fn the_dependence_in_the_outputs_is_the_direct_computation() {
         .collect();
     let text: String = h.iter().map(|x| format!("{x}\n")).collect();
     std::fs::write(&file, text).unwrap();
-    let v = json(&[
+    let out = ns(&[
         "headway",
         "--init",
         "stationary",
@@ -181,6 +181,7 @@ fn the_dependence_in_the_outputs_is_the_direct_computation() {
         "--format",
         "json",
     ]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
     let dep = &v["data"]["dependence"];
     let n = h.len() as f64;
     let m = h.iter().sum::<f64>() / n;
@@ -219,9 +220,51 @@ fn the_dependence_in_the_outputs_is_the_direct_computation() {
         (w["variance"].as_f64().unwrap() - var).abs() < 1e-9,
         "{w} {var}"
     );
-    // The block bootstrap beside the independent KS p-value.
+    // The block bootstrap beside the independent KS p-value, and the
+    // output says which to read: in the JSON and in one line on stderr
+    // with both p-values as the JSON has them.
     let bb = &v["data"]["block_bootstrap"];
-    assert!(bb["ks_p_value"].as_f64().unwrap() > 0.0, "{bb}");
+    let boot = bb["ks_p_value"].as_f64().unwrap();
+    assert!(boot > 0.0, "{bb}");
+    assert!(bb["note"].as_str().unwrap().contains("assume independent"));
+    let err = String::from_utf8(out.stderr).unwrap();
+    let line: Vec<&str> = err
+        .lines()
+        .filter(|l| l.contains("successive headways of the data are correlated"))
+        .collect();
+    assert_eq!(line.len(), 1, "{err}");
+    let ks = v["data"]["ks"]["p_value"].as_f64().unwrap();
+    let r1 = dep["autocorrelation"][0]["r"].as_f64().unwrap();
+    for shown in [
+        format!("{r1:.4}"),
+        format!("KS p-value {ks:.3e} becomes {boot:.3e}"),
+    ] {
+        assert!(line[0].contains(&shown), "{shown} not in {}", line[0]);
+    }
+}
+
+/// Headways without a significant lag-1 correlation: no block bootstrap,
+/// no warning.
+#[test]
+fn independent_data_get_no_dependence_warning() {
+    let out = ns(&[
+        "headway",
+        "--length",
+        "200",
+        "--steps",
+        "100",
+        "--replicas",
+        "2",
+        "--data",
+        "assets/headways.txt",
+        "--format",
+        "json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert_eq!(v["data"]["dependence"]["lag1_significant"], false);
+    assert!(v["data"].get("block_bootstrap").is_none());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(!err.contains("correlated"), "{err}");
 }
 
 /// Bad loop and trajectory files and options: exit 2, one line, naming the
@@ -315,4 +358,52 @@ fn bad_detector_data_exits_2_with_one_line() {
         assert!(err.contains(want), "{args:?}: {err}");
         assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
     }
+}
+
+/// The shipped list with each headway written twice: `r₁ ≈ ½`, so a G
+/// statistic is inflated about twice (Rao–Scott), and calibrate says its
+/// p-values assume independence, with the bootstrap's beside them.
+#[test]
+fn calibrate_says_when_its_p_values_assume_independence() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("twice.txt");
+    let text = std::fs::read_to_string("assets/headways.txt").unwrap();
+    let twice: String = text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .flat_map(|l| [l, l])
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(&file, twice).unwrap();
+    let args = [
+        "calibrate",
+        "--data",
+        file.to_str().unwrap(),
+        "--vmax",
+        "1",
+        "--dt",
+        "1.2",
+        "--bootstrap",
+        "20",
+    ];
+    let out = ns(&args);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    let r1 = v["data"]["dependence"]["autocorrelation"][0]["r"]
+        .as_f64()
+        .unwrap();
+    assert!((r1 - 0.5).abs() < 0.05, "r1 {r1}");
+    let bb = &v["data"]["block_bootstrap"];
+    let kappa = bb["g_inflation"].as_f64().unwrap();
+    assert!((kappa - 2.0).abs() < 0.4, "{bb}");
+    let (g, boot) = (
+        v["p_value"].as_f64().unwrap(),
+        bb["g_p_value"].as_f64().unwrap(),
+    );
+    assert!(boot > g, "{bb} against {g}");
+    let err = String::from_utf8(out.stderr).unwrap();
+    let shown = format!("G p-value {g:.3e} becomes {boot:.3e}");
+    assert!(
+        err.lines().filter(|l| l.contains(&shown)).count() == 1,
+        "{shown} not in {err}"
+    );
 }

@@ -11,6 +11,7 @@ use ns_tui::data::calibrate::{
     BootstrapOptions, Calibration, ExactVmax1, FLOOR, Law, Simulated, calibrate as fit, plan_points,
 };
 use ns_tui::data::formats::Timing;
+use ns_tui::data::independence;
 use ns_tui::io::warn;
 use ns_tui::params::{Model, ModelKind, SimParams};
 use ns_tui::report::{CalibrateParams, CalibrateReport, SimulationParams};
@@ -52,8 +53,12 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     warn_about(&cal, data, args, exact);
     let params = params_of(args, model, dt, &cal, sim.as_ref());
-    let text = CalibrateReport::new(cal, &file, units, params).text_in(units)?;
-    write_out(args.output.as_deref(), text.as_bytes())
+    let report = CalibrateReport::new(cal, &file, units, params);
+    if let Some(b) = &report.data.block_bootstrap {
+        let (ks, g) = (report.ks_p_value, report.p_value);
+        warn(independence::warning(&report.data.dependence, b, ks, g));
+    }
+    write_out(args.output.as_deref(), report.text_in(units)?.as_bytes())
 }
 
 /// The model to calibrate, once `--data`, `--model`, `--p0` and `--vmax`

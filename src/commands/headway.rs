@@ -5,6 +5,7 @@ use crate::cli::HeadwayArgs;
 use crate::input::BadInput;
 use anyhow::Context;
 use ns_tui::data::formats::{DataFile, Timing};
+use ns_tui::data::independence;
 use ns_tui::measure::{Crossing, DetectorMode, HIST_CAP, Pool, Simulation, Stationarity};
 use ns_tui::params::{ParamError, REPLICAS, STEPS, TMAX, WARMUP, parse_shard};
 use ns_tui::report::{Document, Format, HeadwayReport, MIN_EXPECTED_FOR_Z, Report, ReportParams};
@@ -191,6 +192,7 @@ fn report_with(plan: &Plan, pool: &Pool, data: Option<(&DataFile, &HeadwayArgs)>
             seed: plan.params.sim.seed(),
         };
         report = report.with_data(pool, &data.sample, source);
+        warn_if_dependent(report.data());
     }
     warn_if_drifting(report.stationarity());
     if let Report::Steps(r) = &report {
@@ -204,6 +206,18 @@ fn report_with(plan: &Plan, pool: &Pool, data: Option<(&DataFile, &HeadwayArgs)>
         }
     }
     report
+}
+
+/// With a significant lag-1 correlation of the data's headways, the
+/// warning that the KS p-value assumes independence, with the block
+/// bootstrap's beside it.
+fn warn_if_dependent(data: Option<&ns_tui::data::DataComparison>) {
+    if let Some(d) = data
+        && let Some(b) = &d.block_bootstrap
+    {
+        let ks = d.ks.map(|k| k.p_value);
+        ns_tui::io::warn(independence::warning(&d.dependence, b, ks, None));
+    }
 }
 
 /// The stationarity check's warning, on stderr.

@@ -17,6 +17,7 @@
 //!   `p = P(χ²_dof > G/κ)`.
 
 use crate::rng::{SimRng, aux_rng, below};
+use crate::stats::dependence::Dependence;
 use crate::stats::special::chi2_sf;
 use serde::Serialize;
 
@@ -49,6 +50,47 @@ pub struct BlockBootstrap {
     /// The G test's p-value with `G/κ`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub g_p_value: Option<f64>,
+    /// What these p-values are for ([`NOTE`]).
+    pub note: &'static str,
+}
+
+/// The output's word beside a block bootstrap: which p-values assume
+/// independence, and which to read.
+pub const NOTE: &str = "the KS and G p-values beside these assume independent successive headways; the data's lag-1 correlation is significant, so read these, from a moving-block bootstrap that keeps the correlation within blocks";
+
+/// The one-line warning of a significant lag-1 correlation: `r₁` with its
+/// error, and each p-value that assumes independence (`ks_p` of KS, `g_p`
+/// of G) beside the block bootstrap's, so the reader sees how much the
+/// dependence matters.
+pub fn warning(
+    dependence: &Dependence,
+    bootstrap: &BlockBootstrap,
+    ks_p: Option<f64>,
+    g_p: Option<f64>,
+) -> String {
+    let mut shifts = Vec::new();
+    if let (Some(a), Some(b)) = (ks_p, bootstrap.ks_p_value) {
+        shifts.push(format!("KS p-value {a:.3e} becomes {b:.3e}"));
+    }
+    if let (Some(a), Some(b), Some(k)) = (g_p, bootstrap.g_p_value, bootstrap.g_inflation) {
+        shifts.push(format!(
+            "G p-value {a:.3e} becomes {b:.3e} (G inflated {k:.3} times)"
+        ));
+    }
+    let r1 = dependence.autocorrelation.first();
+    format!(
+        "successive headways of the data are correlated (lag-1 autocorrelation {:.4} ± {:.4} over {} headways): the KS and G p-values assume independent headways; a block bootstrap (blocks of {} headways, {} resamples) that does not: {}; see data.block_bootstrap",
+        r1.map_or(f64::NAN, |l| l.r),
+        r1.map_or(f64::NAN, |l| l.stderr),
+        dependence.headways,
+        bootstrap.block,
+        bootstrap.resamples,
+        if shifts.is_empty() {
+            "no p-value to compare".to_string()
+        } else {
+            shifts.join(", ")
+        },
+    )
 }
 
 /// The default block: `⌈n^{1/3}⌉` headways, as calibrate's bootstrap.
@@ -171,6 +213,7 @@ pub fn block_bootstrap(
         ks_p_value: ks_d.map(|_| (1 + hits) as f64 / (resamples + 1) as f64),
         g_inflation: g.map(|_| g_inflation),
         g_p_value: g.map(|(g, dof)| chi2_sf((g / g_inflation).max(0.0), dof as f64)),
+        note: NOTE,
     }
 }
 

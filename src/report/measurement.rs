@@ -128,6 +128,15 @@ impl Report {
         }
     }
 
+    /// The data's comparison with the model (`headway --data`).
+    pub fn data(&self) -> Option<&crate::data::DataComparison> {
+        match self {
+            Report::Steps(r) => r.data.as_ref(),
+            Report::Binned(r) => r.data.as_ref(),
+            Report::Interpolated(r) => r.data.as_ref(),
+        }
+    }
+
     pub fn stationarity(&self) -> Option<Stationarity> {
         match self {
             Report::Steps(r) => r.summary.stationarity,

@@ -208,6 +208,7 @@ impl Quantities for BlockBootstrap {
         // A ratio of two G statistics.
         ("g_inflation", Score),
         ("g_p_value", Score),
+        ("note", Label),
     ];
 }
 
