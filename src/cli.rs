@@ -184,6 +184,9 @@ pub struct HeadwayArgs {
     /// Run only the replicas k with k mod N = K (of --replicas R); combine the JSON of all N shards with `ns-tui merge`.
     #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
     pub shard: Option<String>,
+    /// Whole-step headways: also measure the model's own dependence at the detector's site (site 0 with `all`): the autocorrelation of successive headways at lags 1-5 and the variance-time curve, errors from the replicas (`model_dependence`; on with --data).
+    #[arg(long)]
+    pub dependence: bool,
     #[command(flatten)]
     pub data: DataArgs,
     #[command(flatten)]

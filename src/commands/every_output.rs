@@ -104,6 +104,8 @@ fn cases() -> Vec<Case> {
             columns: None,
             dt: Some(1.2),
         },
+        // The model's own dependence of successive headways.
+        headway(&["headway", "--length", "400", "--steps", "300", "--replicas", "3", "--dependence"]),
         // A SUMO loop file and trajectories: the `read` and `dependence`
         // blocks, and the block bootstrap of correlated headways.
         Case {

@@ -111,10 +111,11 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     }
     // Loop and trajectory times on the run's crossing convention (the
     // ASEP's time is continuous).
-    let timing = if args.crossing == Crossing::Interpolated || plan.bins.is_some() {
-        Timing::Interpolated
-    } else {
+    let whole_steps = args.crossing != Crossing::Interpolated && plan.bins.is_none();
+    let timing = if whole_steps {
         Timing::WholeSteps
+    } else {
+        Timing::Interpolated
     };
     let data = read_data(&args.data, dt_s, timing)?;
     // A shard is part of a run: its data comparison would be against part
@@ -125,6 +126,14 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
         )
         .into());
     }
+    if args.dependence && !whole_steps {
+        return Err(BadInput::new(
+            "--dependence measures whole-step headways: it does not apply with --crossing interpolated or --model asep",
+        )
+        .into());
+    }
+    // The model's own dependence beside the data's, or when asked.
+    let sequence = whole_steps && (args.dependence || data.is_some());
     let rp = &plan.params;
     let (params, mode) = (&rp.sim, rp.detector);
     let ks: Vec<u64> = plan.replicas().collect();
@@ -136,7 +145,12 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
         None => (rp.warmup + rp.steps).min(HIST_CAP as u64),
     };
     let extra = memory::Extra {
-        per_ring: plan.bins.map_or(0, |(_, b)| 8 * b as u64),
+        per_ring: plan.bins.map_or(0, |(_, b)| 8 * b as u64)
+            + if sequence {
+                4 * rp.steps.min(ns_tui::measure::MAX_SEQUENCE as u64)
+            } else {
+                0
+            },
         kept: (ks.len() as u64).saturating_mul(memory::replica_bytes(entries)),
         what: format!("the statistics of {} replicas", ks.len()),
         options: "fewer --replicas (or shards: --shard K/N), a larger --bin",
@@ -155,8 +169,9 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     let stats: Vec<_> = ks
         .par_iter()
         .map(|&k| {
-            let s =
-                Simulation::replica(params, k, mode, crossing, plan.bins).measure(k, warmup, steps);
+            let sim = Simulation::replica(params, k, mode, crossing, plan.bins);
+            let sim = if sequence { sim.record_sequence() } else { sim };
+            let s = sim.measure(k, warmup, steps);
             bar.inc(1);
             s
         })

@@ -126,6 +126,8 @@ fn headway_args(w: &ReportParamsWire) -> HeadwayArgs {
         data: DataArgs::default(),
         replicas: Some(w.replicas),
         shard: w.shard.clone(),
+        // The replicas carry their dependence, if they recorded it.
+        dependence: false,
         out: OutputArgs::of_shard(Format::Json),
     }
 }

@@ -122,6 +122,40 @@ pub struct Detector {
     steps: u64,
     /// Bonds never crossed when measuring started (the last clear).
     uncrossed_at_clear: u64,
+    /// The successive headways at the first bond watched, when asked
+    /// ([`Detector::record_sequence`]).
+    sequence: Option<Sequence>,
+}
+
+/// Headways recorded in order, at most this many per detector (16 MB): the
+/// dependence of successive headways needs far fewer.
+pub const MAX_SEQUENCE: usize = 1 << 22;
+
+/// The successive headways at one bond, in order. Read once per step from
+/// the bond's last crossing, outside the recording of crossings, so the
+/// hot loop is the same with or without it.
+#[derive(Debug, Clone, Default)]
+struct Sequence {
+    /// The detector's time of the bond's last crossing seen.
+    last: Option<u64>,
+    headways: Vec<u32>,
+}
+
+impl Sequence {
+    /// Notes a crossing of the bond at the detector's time `at` (once,
+    /// however often it is shown).
+    fn saw(&mut self, at: u64) {
+        if self.last == Some(at) {
+            return;
+        }
+        if let Some(before) = self.last
+            && self.headways.len() < MAX_SEQUENCE
+        {
+            self.headways
+                .push((at - before).min(u32::MAX as u64) as u32);
+        }
+        self.last = Some(at);
+    }
 }
 
 impl Detector {
@@ -140,6 +174,32 @@ impl Detector {
             moves: 0,
             steps: 0,
             uncrossed_at_clear: bonds as u64,
+            sequence: None,
+        }
+    }
+
+    /// Records from now on the successive headways at the first bond
+    /// watched (the detector's site; bond 0 of `all`), for their
+    /// autocorrelation: [`Self::sequence`].
+    pub fn record_sequence(&mut self) {
+        self.sequence.get_or_insert_with(Sequence::default);
+    }
+
+    /// The headways at the first bond since the last [`Self::clear`], in
+    /// order (at most [`MAX_SEQUENCE`]), if recorded.
+    pub fn sequence(&self) -> Option<&[u32]> {
+        self.sequence.as_ref().map(|s| s.headways.as_slice())
+    }
+
+    /// Shows the sequence the first bond's last crossing, if it was in the
+    /// step just run (the clock's current step).
+    #[inline]
+    fn see_first_bond(&mut self) {
+        if let Some(s) = &mut self.sequence {
+            let p = self.last.0[0].load(Relaxed);
+            if p == self.clock && p != NEVER {
+                s.saw(self.epoch + p as u64);
+            }
         }
     }
 
@@ -205,6 +265,7 @@ impl Detector {
         each: impl FnMut(&E),
     ) {
         self.moves += watch(self.mode, self, road, steps, each);
+        self.see_first_bond();
         for s in &mut self.scratch {
             s.flush();
             if s.long_used {
@@ -224,6 +285,9 @@ impl Detector {
         self.moves = 0;
         self.steps = 0;
         self.uncrossed_at_clear = self.uncrossed();
+        if let Some(s) = &mut self.sequence {
+            s.headways.clear();
+        }
     }
 
     /// Moves the relative clock back by `REBASE` steps, so it never reaches
@@ -249,6 +313,7 @@ impl Detector {
 
 impl StepDetector for Detector {
     fn tick(&mut self) {
+        self.see_first_bond();
         if self.clock == MAX_CLOCK {
             self.rebase();
         }
@@ -460,6 +525,8 @@ mod tests {
             let (mut ra, mut rb) = (road.clone(), road.clone());
             let mut a = Detector::new(mode, 500);
             let mut b = Detector::new(mode, 500);
+            a.record_sequence();
+            b.record_sequence();
             // Start `b` 100 steps before its rebase point.
             b.clock = MAX_CLOCK - 100;
             b.epoch = 5u64 << 32;
@@ -473,6 +540,47 @@ mod tests {
             assert!(a.histogram().total() > 20, "{mode}");
             assert_eq!(a.histogram(), b.histogram(), "{mode}");
             assert_eq!((a.moves(), a.steps()), (b.moves(), b.steps()));
+            assert!(a.sequence().unwrap().len() > 20, "{mode}");
+            assert_eq!(a.sequence(), b.sequence(), "{mode}");
+        }
+    }
+
+    /// The sequence is the first bond's crossings in order, as a scan of
+    /// every vehicle's move after each step finds them (vehicle at `x`
+    /// moving `v` crosses bonds `x … x + v − 1`), differenced; a clear
+    /// keeps the last crossing, as for the histogram, and a detector that
+    /// was not asked records none.
+    #[test]
+    fn the_sequence_is_the_first_bonds_crossings_in_order() {
+        for (mode, bond) in [(DetectorMode::Site(7), 7u32), (DetectorMode::All, 0)] {
+            let params = SimParams::new(3, 0.4, 0.3, 200, 2, Init::Random).unwrap();
+            let mut road = Road::new(&params);
+            let mut det = Detector::new(mode, 200);
+            det.record_sequence();
+            let (mut times, mut step) = (Vec::new(), 0u64);
+            let scan = |r: &Road, step: &mut u64, times: &mut Vec<u64>| {
+                *step += 1;
+                let (prev, vel) = (r.previous_positions(), r.speeds());
+                let crossed = prev
+                    .iter()
+                    .zip(vel)
+                    .any(|(&x, &v)| (bond + 200 - x) % 200 < v as u32);
+                if crossed {
+                    times.push(*step);
+                }
+            };
+            det.run_observed(&mut road, 100, |r| scan(r, &mut step, &mut times));
+            det.clear();
+            let before = times.len();
+            det.run_observed(&mut road, 250, |r| scan(r, &mut step, &mut times));
+            det.run_observed(&mut road, 150, |r| scan(r, &mut step, &mut times));
+            let want: Vec<u32> = times[before.max(1) - 1..]
+                .windows(2)
+                .map(|w| (w[1] - w[0]) as u32)
+                .collect();
+            assert!(want.len() > 50, "{mode}: {}", want.len());
+            assert_eq!(det.sequence().unwrap(), &want[..], "{mode}");
+            assert_eq!(Detector::new(mode, 200).sequence(), None);
         }
     }
 

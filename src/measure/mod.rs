@@ -17,7 +17,7 @@ mod summary;
 
 pub use blocks::{Block, Blocks, MIN_BLOCKS};
 pub use continuous::ContinuousDetector;
-pub use detector::{Crossing, Detector, DetectorMode};
+pub use detector::{Crossing, Detector, DetectorMode, MAX_SEQUENCE};
 pub use gaps::{GapStats, count_gaps, gap_probabilities, gap_replica};
 pub use histogram::{HIST_CAP, Histogram};
 pub use interpolated::{Bins, InterpolatedDetector};

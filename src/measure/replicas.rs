@@ -28,6 +28,7 @@
 //! of estimates between independent runs.
 
 use super::{ContinuousDetector, Detector, HIST_CAP, Histogram, InterpolatedDetector};
+use crate::stats::dependence::{Dependence, Replicated};
 use serde::{Deserialize, Serialize};
 
 /// Steps and vehicle moves of one half of a replica's measured steps, for
@@ -85,6 +86,10 @@ pub struct ReplicaStats {
     /// gross headways (front to front).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub net: Option<NetGaps>,
+    /// The dependence of successive headways at the detector's first bond,
+    /// when recorded ([`Detector::record_sequence`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dependence: Option<Dependence>,
 }
 
 /// The net gaps of an interpolated replica, binned like its gross headways.
@@ -131,6 +136,10 @@ impl ReplicaStats {
             binned: None,
             unseen: det.unseen(),
             net: None,
+            dependence: det.sequence().map(|s| {
+                let h: Vec<f64> = s.iter().map(|&x| x as f64).collect();
+                Dependence::of(&[&h])
+            }),
         }
     }
 
@@ -164,6 +173,7 @@ impl ReplicaStats {
                 overflow: n.overflow,
                 sum: n.sum,
             }),
+            dependence: None,
         }
     }
 
@@ -179,6 +189,7 @@ impl ReplicaStats {
                 sum: net.sum,
             }),
             net: None,
+            dependence: None,
             halves: self.halves,
             ..*self
         })
@@ -207,6 +218,7 @@ impl ReplicaStats {
             }),
             unseen: 0,
             net: None,
+            dependence: None,
         }
     }
 
@@ -408,6 +420,17 @@ impl Pool {
             .map(ReplicaStats::net_view)
             .collect::<Option<Vec<_>>>()?;
         (!replicas.is_empty()).then(|| Pool::new(replicas, self.length))
+    }
+
+    /// The dependence of successive headways over the replicas, each
+    /// measured on its own (`None` unless every replica recorded it).
+    pub fn dependence(&self) -> Option<Replicated> {
+        let each = self
+            .replicas
+            .iter()
+            .map(|r| r.dependence.as_ref())
+            .collect::<Option<Vec<_>>>()?;
+        Replicated::of(&each)
     }
 
     /// Whether these are continuous-time (binned) headways.
@@ -620,6 +643,7 @@ mod tests {
             binned: Some(Binned { width: 0.5, sum }),
             unseen: 0,
             net: None,
+            dependence: None,
         };
         let pool = Pool::new(
             vec![

@@ -207,6 +207,16 @@ impl Simulation {
         }
     }
 
+    /// Records the successive headways at the detector's first bond too
+    /// ([`Detector::record_sequence`]), for the model's own dependence;
+    /// whole-step detectors only (the others record none).
+    pub fn record_sequence(mut self) -> Simulation {
+        if let Simulation::Road { detector, .. } = &mut self {
+            detector.record_sequence();
+        }
+        self
+    }
+
     /// Advances by `units`, recording.
     pub fn run(&mut self, units: u64) {
         match self {

@@ -3,6 +3,7 @@ use super::quantities::{Field::*, Quantities, Table};
 use super::score::max_abs_z;
 use crate::measure::{Pool, ReplicaStats, Summary};
 use crate::params::SimParams;
+use crate::stats::dependence::Replicated;
 use crate::theory::headway::{eq12, eq18};
 use crate::theory::{Curve, PairProbs, Scope, exact_flow_for, has_curve};
 use crate::units::Quantity::{Flow, Time};
@@ -85,6 +86,11 @@ pub struct HeadwayReport {
     /// explorer's export: blocks of time on one ring).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stderr_source: Option<String>,
+    /// The model's own dependence of successive headways at the
+    /// detector's first bond, errors from the replicas (`headway
+    /// --dependence`, or with `--data`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model_dependence: Option<Replicated>,
     /// Each replica's sufficient statistics, so that shards merge exactly.
     pub replica_data: Vec<ReplicaStats>,
 }
@@ -99,6 +105,7 @@ impl Quantities for HeadwayReport {
         ("exact_flow_infinite_ring", Of(Flow)),
         ("distribution", Nested(DistributionRow::FIELDS)),
         ("stderr_source", Label),
+        ("model_dependence", Nested(Replicated::FIELDS)),
         ("replica_data", Exact),
     ];
 }
@@ -170,6 +177,7 @@ impl HeadwayReport {
             exact_flow_infinite_ring: infinite,
             distribution,
             stderr_source: None,
+            model_dependence: pool.dependence(),
             replica_data: pool.replicas.clone(),
             params,
         };

@@ -15,7 +15,9 @@ use crate::data::formats::{DetectorSummary, ReadSummary, reason};
 use crate::data::independence::BlockBootstrap;
 use crate::measure::{Fit, Headway, Stationarity, Summary, Truncation};
 use crate::stats::Ks;
-use crate::stats::dependence::{Dependence, Lag, Window};
+use crate::stats::dependence::{
+    Dependence, Lag, Replicated, ReplicatedLag, ReplicatedWindow, Window,
+};
 use crate::units::Quantity;
 
 /// What one serialised field holds.
@@ -193,6 +195,36 @@ impl Quantities for Window {
         ("mean", Count),
         ("variance", Score),
         ("variance_stderr", Score),
+        ("dispersion", Score),
+        ("dispersion_stderr", Score),
+    ];
+}
+
+impl Quantities for Replicated {
+    const FIELDS: &'static Table = &[
+        ("replicas", Count),
+        ("headways", Count),
+        ("cv2", Score),
+        ("cv2_stderr", Score),
+        ("autocorrelation", Nested(ReplicatedLag::FIELDS)),
+        ("lag1_significant", Label),
+        ("variance_time", Nested(ReplicatedWindow::FIELDS)),
+    ];
+}
+
+impl Quantities for ReplicatedLag {
+    const FIELDS: &'static Table = &[
+        ("lag", Count),
+        ("r", Score),
+        ("stderr", Score),
+        ("pairs", Count),
+    ];
+}
+
+impl Quantities for ReplicatedWindow {
+    const FIELDS: &'static Table = &[
+        ("window", TIME),
+        ("windows", Count),
         ("dispersion", Score),
         ("dispersion_stderr", Score),
     ];

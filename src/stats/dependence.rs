@@ -18,10 +18,10 @@
 //! Sequences come in segments (one per detector, loop or lane): no product
 //! or window spans two segments.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The autocorrelation of headways `lag` apart.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Lag {
     pub lag: usize,
     /// `r_k = c_k / c_0`, `c_k = (1/n) Σ (x_i − x̄)(x_{i+k} − x̄)` over the
@@ -88,7 +88,7 @@ pub fn lag1_significant(lags: &[Lag]) -> bool {
 }
 
 /// One point of the variance–time curve.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Window {
     /// Window length, in the time unit of the crossing times (model steps).
     pub window: f64,
@@ -190,7 +190,7 @@ pub fn crossing_times(headways: &[f64]) -> Vec<f64> {
 }
 
 /// The dependence of a sequence of headways, as every output reports it.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Dependence {
     pub headways: u64,
     /// Squared coefficient of variation of the headways: the limit of the
@@ -228,6 +228,116 @@ impl Dependence {
             autocorrelation: lags,
             variance_time: variance_time(&refs, &window_ladder(span)),
         }
+    }
+}
+
+/// One lag of a model's autocorrelation over replicas: the mean of the
+/// replicas' `r_k` and its error from their spread.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ReplicatedLag {
+    pub lag: usize,
+    pub r: f64,
+    /// `s/√R` of the replicas' values (none with one replica).
+    pub stderr: Option<f64>,
+    /// Products summed over the replicas.
+    pub pairs: u64,
+}
+
+/// One window of a model's variance–time curve over replicas: the mean
+/// index of dispersion and its error from the replicas' spread.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ReplicatedWindow {
+    /// Window length, in model steps.
+    pub window: f64,
+    /// Windows summed over the replicas.
+    pub windows: u64,
+    pub dispersion: f64,
+    pub dispersion_stderr: Option<f64>,
+}
+
+/// The dependence of successive headways in independent replicas of one
+/// run, each replica's measured on its own ([`Dependence::of`]) and
+/// averaged: the errors come from the spread between replicas, which holds
+/// whatever the correlation within one.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Replicated {
+    pub replicas: usize,
+    /// Headways summed over the replicas.
+    pub headways: u64,
+    pub cv2: f64,
+    pub cv2_stderr: Option<f64>,
+    pub autocorrelation: Vec<ReplicatedLag>,
+    /// Whether the mean `r_1` is more than 1.96 of its errors from 0.
+    pub lag1_significant: bool,
+    pub variance_time: Vec<ReplicatedWindow>,
+}
+
+/// Mean and `s/√R` of `xs` (no error below two values).
+fn mean_error(xs: &[f64]) -> (f64, Option<f64>) {
+    let r = xs.len() as f64;
+    let mean = xs.iter().sum::<f64>() / r;
+    let err = (xs.len() > 1).then(|| {
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (r - 1.0);
+        (var / r).sqrt()
+    });
+    (mean, err)
+}
+
+impl Replicated {
+    /// The replicas' dependences `each` combined: at each lag and window
+    /// the mean over the replicas that have it, if all do (`None` without
+    /// replicas).
+    pub fn of(each: &[&Dependence]) -> Option<Replicated> {
+        let first = each.first()?;
+        let (cv2, cv2_stderr) = mean_error(&each.iter().map(|d| d.cv2).collect::<Vec<_>>());
+        let mut autocorrelation = Vec::new();
+        for (k, lag) in first.autocorrelation.iter().enumerate() {
+            let Some(lags) = each
+                .iter()
+                .map(|d| d.autocorrelation.get(k))
+                .collect::<Option<Vec<_>>>()
+            else {
+                break;
+            };
+            let (r, stderr) = mean_error(&lags.iter().map(|l| l.r).collect::<Vec<_>>());
+            autocorrelation.push(ReplicatedLag {
+                lag: lag.lag,
+                r,
+                stderr,
+                pairs: lags.iter().map(|l| l.pairs).sum(),
+            });
+        }
+        let mut variance_time = Vec::new();
+        for w in &first.variance_time {
+            let Some(ws) = each
+                .iter()
+                .map(|d| d.variance_time.iter().find(|x| x.window == w.window))
+                .collect::<Option<Vec<_>>>()
+            else {
+                continue;
+            };
+            let (dispersion, dispersion_stderr) =
+                mean_error(&ws.iter().map(|x| x.dispersion).collect::<Vec<_>>());
+            variance_time.push(ReplicatedWindow {
+                window: w.window,
+                windows: ws.iter().map(|x| x.windows).sum(),
+                dispersion,
+                dispersion_stderr,
+            });
+        }
+        let lag1_significant = autocorrelation
+            .first()
+            .and_then(|l| Some(l.r.abs() > 1.96 * l.stderr?))
+            .unwrap_or(false);
+        Some(Replicated {
+            replicas: each.len(),
+            headways: each.iter().map(|d| d.headways).sum(),
+            cv2,
+            cv2_stderr,
+            autocorrelation,
+            lag1_significant,
+            variance_time,
+        })
     }
 }
 
@@ -340,6 +450,53 @@ mod tests {
             (long2.dispersion / 0.4 - 1.0).abs() < 4.0 * long2.dispersion_stderr / 0.4,
             "{long2:?}"
         );
+    }
+
+    /// Replicas combine lag by lag and window by window: the mean and
+    /// `s/√R` of the replicas' values, written out by hand.
+    #[test]
+    fn replicas_combine_to_their_mean_and_its_error() {
+        let mut rng = seeded(17);
+        let each: Vec<Dependence> = (0..3)
+            .map(|_| {
+                let h: Vec<f64> = (0..3000)
+                    .map(|_| 1.0 + (4.0 * uniform(&mut rng)).floor())
+                    .collect();
+                Dependence::of(&[&h])
+            })
+            .collect();
+        let refs: Vec<&Dependence> = each.iter().collect();
+        let r = Replicated::of(&refs).unwrap();
+        assert_eq!((r.replicas, r.headways), (3, 9000));
+        let by_hand = |xs: [f64; 3]| {
+            let m = (xs[0] + xs[1] + xs[2]) / 3.0;
+            let s2 = xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / 2.0;
+            (m, (s2 / 3.0).sqrt())
+        };
+        for (k, lag) in r.autocorrelation.iter().enumerate() {
+            let (m, e) = by_hand([0, 1, 2].map(|i| each[i].autocorrelation[k].r));
+            assert!((lag.r - m).abs() < 1e-15 && (lag.stderr.unwrap() - e).abs() < 1e-15);
+            assert_eq!(lag.pairs, 3 * (3000 - lag.lag as u64));
+        }
+        let w = r.variance_time.iter().find(|w| w.window == 50.0).unwrap();
+        let at = |d: &Dependence| {
+            d.variance_time
+                .iter()
+                .find(|x| x.window == 50.0)
+                .unwrap()
+                .dispersion
+        };
+        let (m, e) = by_hand([at(&each[0]), at(&each[1]), at(&each[2])]);
+        assert!(
+            (w.dispersion - m).abs() < 1e-15 && (w.dispersion_stderr.unwrap() - e).abs() < 1e-15
+        );
+        // Independent headways: r_1 within 4 of its errors from 0.
+        assert!(r.autocorrelation[0].r.abs() < 4.0 * r.autocorrelation[0].stderr.unwrap());
+        // One replica: values without errors.
+        let one = Replicated::of(&refs[..1]).unwrap();
+        assert_eq!(one.autocorrelation[0].stderr, None);
+        assert!(!one.lag1_significant);
+        assert_eq!(Replicated::of(&[]), None);
     }
 
     #[test]
