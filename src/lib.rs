@@ -1,15 +1,18 @@
 //! ns-tui: the Nagel–Schreckenberg traffic model and its time-headway
 //! distribution (Ghosh, Majumdar & Chowdhury, cond-mat/9707334).
 //!
-//! The library holds the physics and the measurements; the explorer (`tui`)
-//! and the binary's headless commands (`commands`) are two front ends over
-//! it. `tui` is the library's one module with a UI dependency: no other
-//! (`model`, `measure`, `theory`, `stats`, `data`, `io`, `report`,
-//! `params`, `rng`, `units`) names ratatui, crossterm or `tui` in its code,
-//! which a test below checks.
-
-// `!(x > 0.0)` is deliberate throughout: unlike `x <= 0.0` it is true for NaN.
-#![allow(clippy::neg_cmp_op_on_partial_ord)]
+//! The library holds all but the command line: validated parameters
+//! ([`params`]) and random streams ([`rng`]), statistics that know nothing
+//! of traffic ([`stats`]), file and process plumbing ([`io`]), the engines
+//! ([`model`]), the measurements on them ([`measure`]), the analytic laws
+//! ([`theory`]), the user's data ([`data`]), the units view ([`units`]),
+//! the outputs ([`report`]) and the explorer ([`tui`]). The binary's
+//! headless commands and the explorer are two front ends over it. Only
+//! `tui` draws: no other room names ratatui, crossterm or `tui` in its code,
+//! which a test below checks; clap appears in them only to parse values
+//! (`ValueEnum` derives, the `Limit` parser), so that an option's names and
+//! range are written once. `docs/architecture.md` maps the rooms and the
+//! way the imports go.
 
 pub mod data;
 pub mod io;

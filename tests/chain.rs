@@ -4,7 +4,7 @@
 //! the rules, and a direct linear solve; then against today's exact law
 //! for Vmax 1, and as the oracle of the engines themselves.
 
-use crate::util::{ns, stdout};
+use crate::util::ns;
 use ns_tui::params::Model;
 use ns_tui::theory::chain::{Chain, ChainError, ChainRule, SpaceSize, state_space};
 use ns_tui::theory::{ns_ring_gap_law, ns_ring_law};
@@ -306,14 +306,15 @@ fn large_rings_and_degenerate_rules_are_refused() {
             Err(ChainError::NoUniqueLaw { .. })
         ));
     }
-    // The issue's ring is within the limit.
-    let issue = ChainRule::new(12, 4, 5, 0.5, Model::Ns).unwrap();
-    assert!(state_space(&issue).within(ns_tui::theory::chain::STATE_LIMIT));
+    // 4 vehicles at Vmax 5 on 12 sites, the ring the help promises, is
+    // within the limit.
+    let promised = ChainRule::new(12, 4, 5, 0.5, Model::Ns).unwrap();
+    assert!(state_space(&promised).within(ns_tui::theory::chain::STATE_LIMIT));
 }
 
 /// Rows of a JSON report's `distribution`, and the report.
 fn report(args: &[&str]) -> (serde_json::Value, Vec<serde_json::Value>) {
-    let doc: serde_json::Value = serde_json::from_str(&stdout(&ns(args))).unwrap();
+    let doc = ns(args).json();
     let rows = doc["distribution"].as_array().unwrap().clone();
     (doc, rows)
 }
@@ -457,7 +458,7 @@ fn measured_gaps_follow_the_chain() {
 
 /// `ns-tui theory` at Vmax ≥ 2: the `ring` column alone (CSV `t,ring`),
 /// the JSON with every parameter, the chain's size and the flow; the
-/// issue's example; one-line refusals with the state count.
+/// same ring given by `--density`; one-line refusals with the state count.
 #[test]
 fn theory_tabulates_the_chain() {
     let base = [
@@ -471,7 +472,7 @@ fn theory_tabulates_the_chain() {
         "--p",
         "0.45",
     ];
-    let csv = stdout(&ns(&base));
+    let csv = ns(base).stdout();
     assert!(csv.starts_with("t,ring\n0,0.0\n1,"), "{csv}");
     assert_eq!(csv.lines().count(), 102);
     let json = [&base[..], &["--format", "json", "--tmax", "400"]].concat();
@@ -506,7 +507,7 @@ fn theory_tabulates_the_chain() {
         "--p",
         "0.45",
     ];
-    assert_eq!(stdout(&ns(&by_density)), csv);
+    assert_eq!(ns(by_density).stdout(), csv);
     for (args, says) in [
         (
             &[
@@ -544,10 +545,7 @@ fn theory_tabulates_the_chain() {
         ),
         (&["theory", "--model", "asep"], "--model asep"),
     ] {
-        let o = ns(args);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-        assert_eq!(err.lines().count(), 1, "{err}");
+        let err = ns(args).one_line_error(2);
         assert!(err.contains(says), "{args:?}: {err}");
     }
 }

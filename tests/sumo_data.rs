@@ -5,7 +5,7 @@
 //! dependence in the outputs is what a direct computation gives, and bad
 //! files and options exit 2 with one line.
 
-use crate::util::{ns, stdout};
+use crate::util::ns;
 use ns_tui::data::DataUnit;
 use ns_tui::data::formats::{DataFormat, Place, Spec, Timing, read};
 use std::path::Path;
@@ -13,10 +13,6 @@ use std::path::Path;
 const LOOP: &str = "assets/sumo/loop.xml";
 const TRAJECTORIES: &str = "assets/sumo/trajectories.csv";
 const LOOP_VMAX5: &str = "assets/sumo/loop-vmax5.xml";
-
-fn json(args: &[&str]) -> serde_json::Value {
-    serde_json::from_str(&stdout(&ns(args))).unwrap()
-}
 
 fn spec(timing: Timing) -> Spec {
     Spec {
@@ -29,7 +25,7 @@ fn spec(timing: Timing) -> Spec {
 /// reported standard errors from the 2 093 headways of the two loops.
 #[test]
 fn the_shipped_loop_file_calibrates_to_the_sumo_run() {
-    let v = json(&["calibrate", "--data", LOOP, "--vmax", "1", "--dt", "1"]);
+    let v = ns(["calibrate", "--data", LOOP, "--vmax", "1", "--dt", "1"]).json();
     let z = |key: &str, truth: f64| {
         (v[key].as_f64().unwrap() - truth) / v[&format!("{key}_stderr")].as_f64().unwrap()
     };
@@ -111,7 +107,7 @@ fn trajectories_give_the_headways_of_the_loop_of_the_same_run() {
 #[test]
 fn a_vmax5_sumo_run_agrees_with_the_model_on_both_conventions() {
     for crossing in ["step", "interpolated"] {
-        let v = json(&[
+        let v = ns([
             "headway",
             "--vmax",
             "5",
@@ -135,7 +131,8 @@ fn a_vmax5_sumo_run_agrees_with_the_model_on_both_conventions() {
             LOOP_VMAX5,
             "--format",
             "json",
-        ]);
+        ])
+        .json();
         let d = &v["data"];
         assert_eq!(d["headways"], 977, "{crossing}");
         let p = d["ks"]["p_value"].as_f64().unwrap();
@@ -164,7 +161,7 @@ fn the_dependence_in_the_outputs_is_the_direct_computation() {
         .collect();
     let text: String = h.iter().map(|x| format!("{x}\n")).collect();
     std::fs::write(&file, text).unwrap();
-    let out = ns(&[
+    let out = ns([
         "headway",
         "--init",
         "stationary",
@@ -180,8 +177,9 @@ fn the_dependence_in_the_outputs_is_the_direct_computation() {
         file.to_str().unwrap(),
         "--format",
         "json",
-    ]);
-    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    ])
+    .run();
+    let v = out.json();
     let dep = &v["data"]["dependence"];
     let n = h.len() as f64;
     let m = h.iter().sum::<f64>() / n;
@@ -227,7 +225,7 @@ fn the_dependence_in_the_outputs_is_the_direct_computation() {
     let boot = bb["ks_p_value"].as_f64().unwrap();
     assert!(boot > 0.0, "{bb}");
     assert!(bb["note"].as_str().unwrap().contains("assume independent"));
-    let err = String::from_utf8(out.stderr).unwrap();
+    let err = &out.stderr;
     let line: Vec<&str> = err
         .lines()
         .filter(|l| l.contains("successive headways of the data are correlated"))
@@ -247,7 +245,7 @@ fn the_dependence_in_the_outputs_is_the_direct_computation() {
 /// no warning.
 #[test]
 fn independent_data_get_no_dependence_warning() {
-    let out = ns(&[
+    let out = ns([
         "headway",
         "--length",
         "200",
@@ -259,11 +257,12 @@ fn independent_data_get_no_dependence_warning() {
         "assets/headways.txt",
         "--format",
         "json",
-    ]);
-    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    ])
+    .run();
+    let v = out.json();
     assert_eq!(v["data"]["dependence"]["lag1_significant"], false);
     assert!(v["data"].get("block_bootstrap").is_none());
-    let err = String::from_utf8(out.stderr).unwrap();
+    let err = &out.stderr;
     assert!(!err.contains("correlated"), "{err}");
 }
 
@@ -352,11 +351,8 @@ fn bad_detector_data_exits_2_with_one_line() {
     for (extra, want) in cases {
         let mut args = vec!["calibrate", "--vmax", "1", "--bootstrap", "20"];
         args.extend(extra.iter().copied());
-        let o = ns(&args);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        let err = ns(&args).one_line_error(2);
         assert!(err.contains(want), "{args:?}: {err}");
-        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
     }
 }
 
@@ -386,8 +382,8 @@ fn calibrate_says_when_its_p_values_assume_independence() {
         "--bootstrap",
         "20",
     ];
-    let out = ns(&args);
-    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    let out = ns(args).run();
+    let v = out.json();
     let r1 = v["data"]["dependence"]["autocorrelation"][0]["r"]
         .as_f64()
         .unwrap();
@@ -400,7 +396,7 @@ fn calibrate_says_when_its_p_values_assume_independence() {
         bb["g_p_value"].as_f64().unwrap(),
     );
     assert!(boot > g, "{bb} against {g}");
-    let err = String::from_utf8(out.stderr).unwrap();
+    let err = &out.stderr;
     let shown = format!("G p-value {g:.3e} becomes {boot:.3e}");
     assert!(
         err.lines().filter(|l| l.contains(&shown)).count() == 1,
