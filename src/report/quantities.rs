@@ -15,7 +15,9 @@ use crate::data::formats::{DetectorSummary, ReadSummary, reason};
 use crate::data::independence::BlockBootstrap;
 use crate::measure::{Fit, Headway, Stationarity, Summary, Truncation};
 use crate::stats::Ks;
-use crate::stats::dependence::{Dependence, Lag, Window};
+use crate::stats::dependence::{
+    Dependence, Lag, Replicated, ReplicatedLag, ReplicatedWindow, Window,
+};
 use crate::units::Quantity;
 
 /// What one serialised field holds.
@@ -198,6 +200,36 @@ impl Quantities for Window {
     ];
 }
 
+impl Quantities for Replicated {
+    const FIELDS: &'static Table = &[
+        ("replicas", Count),
+        ("headways", Count),
+        ("cv2", Score),
+        ("cv2_stderr", Score),
+        ("autocorrelation", Nested(ReplicatedLag::FIELDS)),
+        ("lag1_significant", Label),
+        ("variance_time", Nested(ReplicatedWindow::FIELDS)),
+    ];
+}
+
+impl Quantities for ReplicatedLag {
+    const FIELDS: &'static Table = &[
+        ("lag", Count),
+        ("r", Score),
+        ("stderr", Score),
+        ("pairs", Count),
+    ];
+}
+
+impl Quantities for ReplicatedWindow {
+    const FIELDS: &'static Table = &[
+        ("window", TIME),
+        ("windows", Count),
+        ("dispersion", Score),
+        ("dispersion_stderr", Score),
+    ];
+}
+
 impl Quantities for BlockBootstrap {
     const FIELDS: &'static Table = &[
         // In successive headways.
@@ -208,6 +240,7 @@ impl Quantities for BlockBootstrap {
         // A ratio of two G statistics.
         ("g_inflation", Score),
         ("g_p_value", Score),
+        ("note", Label),
     ];
 }
 
