@@ -11,6 +11,7 @@
 
 use crate::input::{NumberArg, real};
 use clap::{Args, Parser, Subcommand};
+use ns_tui::data::calibrate::smooth::Branch;
 use ns_tui::measure::Crossing;
 use ns_tui::params::{self, Init, ModelKind};
 use ns_tui::report::Format;
@@ -264,9 +265,12 @@ pub struct CalibrateArgs {
     /// Simulation: independent rings per (p, density) point (their spread gives the simulation's share of the errors).
     #[arg(long, default_value_t = 4, value_name = "R", number = params::CALIBRATE_REPLICAS)]
     pub replicas: u64,
-    /// Simulation: total vehicle updates to spend, shared equally by the (p, density) points (each runs as many steps as its share allows).
+    /// Simulation: total vehicle updates to spend, warm-ups included: a coarse grid of (p, density) points, then six designs of 25 points closing in on the optimum, the last with the largest share (each point runs as many steps as its share allows, at least 200).
     #[arg(long, default_value_t = 2_000_000_000, value_name = "UPDATES", number = params::BUDGET)]
     pub budget: u64,
+    /// Simulation: the branch of the fundamental diagram searched: either (the likelier), free (densities below the flow's maximum) or congested (above).
+    #[arg(long, value_enum, default_value_t = Branch::Either)]
+    pub branch: Branch,
     /// Bootstrap resamples of the data for the errors.
     #[arg(long, default_value_t = 200, value_name = "B", number = params::BOOTSTRAP)]
     pub bootstrap: usize,

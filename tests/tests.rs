@@ -5,6 +5,7 @@ mod util;
 
 mod bad_input;
 mod binned_data;
+mod calibrate_simulated;
 mod calibration;
 mod cli;
 mod cli_edges;

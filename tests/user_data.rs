@@ -131,7 +131,7 @@ fn calibrate_round_trip_vmax2() {
             eprintln!("vmax 2 ({p}, {c}) {name}: {est} ± {se}, z = {z:.2}");
         }
         assert!(v["p_value"].as_f64().unwrap() > 1e-3, "{v}");
-        assert_eq!(v["params"]["law"], "simulation");
+        assert_eq!(v["params"]["law"], "simulation, smooth local model");
     }
 }
 

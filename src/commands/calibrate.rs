@@ -6,8 +6,11 @@ use super::progress;
 use crate::cli::{CalibrateArgs, DataArgs, UnitSystem, UnitsArgs};
 use crate::input::{BadInput, show};
 use anyhow::Context;
+use ns_tui::data::calibrate::smooth::{
+    Branch, NoErrors, Search, SmoothCalibration, calibrate_smooth, rounds::plan as smooth_plan,
+};
 use ns_tui::data::calibrate::{
-    BootstrapOptions, Calibration, ExactVmax1, Law, Simulated, calibrate as fit, plan_points,
+    BootstrapOptions, Calibration, ExactVmax1, Simulated, calibrate as fit, plan_points,
 };
 use ns_tui::data::{DataUnit, Sample};
 use ns_tui::params::{Model, ModelKind, SimParams};
@@ -101,7 +104,10 @@ struct SimulationParams {
     warmup: u64,
     replicas: u64,
     budget: u64,
-    updates_per_point: u64,
+    /// The branch of the fundamental diagram searched (`--branch`).
+    branch: Branch,
+    /// Vehicle updates the simulations took (warm-ups included).
+    updates_spent: u64,
     detector: &'static str,
 }
 
@@ -113,9 +119,17 @@ struct CalibrateReport {
     /// Density (in `units.density`) and its total standard error.
     density: f64,
     density_stderr: Option<f64>,
-    /// Vmax 1: the density with the same headway law (1 − c), in `units.density`.
+    /// Vmax 1: the density with the same headway law (1 − c); above: the
+    /// density of a second maximum of the likelihood on the other branch of
+    /// the fundamental diagram; in `units.density`.
     #[serde(skip_serializing_if = "Option::is_none")]
     density_other_branch: Option<f64>,
+    /// Vmax ≥ 2, VDR: the braking probability of that second maximum.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    p_other_branch: Option<f64>,
+    /// Vmax ≥ 2, VDR: how much lower the likelihood is there (ℓ difference).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    log_likelihood_deficit_other_branch: Option<f64>,
     /// The fitted model's flow, in `units.flow`.
     flow: f64,
     /// The data's flow, 1 / mean headway, in `units.flow`.
@@ -144,6 +158,61 @@ struct CalibrateReport {
     data_fits: Fits,
     units: UnitsInfo,
     params: CalibrateParams,
+}
+
+/// NS with Vmax ≥ 2 or VDR, against its simulated law ([`calibrate_smooth`]).
+fn fit_simulated(
+    args: &CalibrateArgs,
+    model: Model,
+    data: &Sample,
+    opts: &BootstrapOptions,
+) -> Result<SmoothCalibration, ns_tui::data::calibrate::CalibrateError> {
+    let law = Simulated {
+        vmax: args.vmax as u8,
+        model,
+        length: args.length as u32,
+        seed: args.seed,
+        warmup: args.warmup,
+        replicas: args.replicas,
+        updates_per_point: 0,
+    };
+    let bar = progress(smooth_plan(&law).0, "calibrate");
+    let search = Search {
+        budget: args.budget,
+        branch: args.branch,
+    };
+    let s = calibrate_smooth(data, &law, search, opts, &|| bar.inc(1));
+    bar.finish_and_clear();
+    s
+}
+
+/// Why an estimate has no errors, and what to change.
+fn no_errors_why(smooth: Option<&SmoothCalibration>, budget: u64) -> String {
+    match smooth.map(|s| s.no_errors) {
+        None => "no errors: the likelihood has no maximum on the final grid (too few headways?); the estimate is the best point found".to_string(),
+        Some(Some(NoErrors::FewBins)) => "no errors: the data fill fewer than three bins (degenerate data, e.g. one repeated value); the estimate says nothing".to_string(),
+        Some(_) => format!(
+            "no errors: no design's model of the simulated law had a likelihood maximum (the simulations are too short for the data); the estimate is the best point found: raise --budget (now {:.1e})",
+            budget as f64
+        ),
+    }
+}
+
+/// The warnings only a simulated law's calibration can have.
+fn warn_simulated(s: &SmoothCalibration, budget: u64) {
+    use ns_tui::io::warn;
+    if let Some(o) = s.other_branch.filter(|o| o.log_likelihood_deficit < 5.0) {
+        warn(format_args!(
+            "the other branch of the fundamental diagram explains the data almost as well (log-likelihood lower by {:.1} at p = {:.3}, density = {:.3} in lattice units): the headways alone hardly tell a free-flow from a congested state here; the errors are those of the branch reported (--branch chooses one)",
+            o.log_likelihood_deficit, o.p, o.density
+        ));
+    }
+    if s.at_design_edge {
+        warn(format_args!(
+            "the estimate lies at the edge of the final design, where the law's model is extrapolated: its errors may be off; raise --budget (now {:.1e}) or check that the model describes the data",
+            budget as f64
+        ));
+    }
 }
 
 pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
@@ -189,31 +258,27 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
         .into());
     }
     let exact = model == Model::Ns && args.vmax == 1;
-    let sim;
-    let law: &dyn Law = if exact {
-        &ExactVmax1
-    } else {
-        let mut s = Simulated {
-            vmax: args.vmax as u8,
-            model,
-            length: args.length as u32,
-            seed: args.seed,
-            warmup: args.warmup,
-            replicas: args.replicas,
-            updates_per_point: 0,
-        };
-        s.updates_per_point = args.budget / plan_points(&s);
-        sim = s;
-        &sim
-    };
+    if exact && args.branch != Branch::Either {
+        return Err(BadInput::new(
+            "--branch applies to simulated laws only (Vmax ≥ 2, VDR): at Vmax 1 the law at c and 1 − c is the same",
+        )
+        .into());
+    }
     let opts = BootstrapOptions {
         bootstrap: args.bootstrap,
         block: args.block,
         seed: args.seed,
     };
-    let bar = progress(plan_points(law), "calibrate");
-    let cal = fit(&data, law, &opts, &|| bar.inc(1)).map_err(|e| BadInput::new(e.to_string()))?;
-    bar.finish_and_clear();
+    let bad = |e: ns_tui::data::calibrate::CalibrateError| BadInput::new(e.to_string());
+    let (cal, smooth) = if exact {
+        let bar = progress(plan_points(&ExactVmax1), "calibrate");
+        let cal = fit(&data, &ExactVmax1, &opts, &|| bar.inc(1)).map_err(bad)?;
+        bar.finish_and_clear();
+        (cal, None)
+    } else {
+        let s = fit_simulated(args, model, &data, &opts).map_err(bad)?;
+        (s.calibration.clone(), Some(s))
+    };
     use ns_tui::io::warn;
     match &cal.goodness {
         Some(g) if g.p_value < 1e-3 => warn(format_args!(
@@ -234,19 +299,21 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
         ));
     }
     if cal.p.stderr.is_none() || cal.density.stderr.is_none() {
-        warn(if exact {
-            "no errors: the likelihood has no maximum on the final grid (too few headways?); the estimate is the best point found".to_string()
-        } else {
-            format!(
-                "no errors: the simulated likelihood has no maximum on the final grid (its noise is larger than its curvature); the estimate is the best point found: raise --budget (now {:.1e})",
-                args.budget as f64
-            )
-        });
+        warn(no_errors_why(smooth.as_ref(), args.budget));
     }
+    if let Some(s) = &smooth {
+        warn_simulated(s, args.budget);
+    }
+    let other = smooth.as_ref().and_then(|s| s.other_branch);
     // Headways the law (almost) never gives, e.g. shorter than the model's
     // shortest: each costs ln FLOOR in the likelihood.
     let impossible = cal.headways_off_law;
-    if impossible > 0 {
+    if impossible > 0 && smooth.is_some() {
+        warn(format_args!(
+            "{impossible} of {} headways fall in bins where no simulated point gave a headway (e.g. shorter than the model's shortest): check the data and --dt",
+            data.len()
+        ));
+    } else if impossible > 0 {
         warn(format_args!(
             "{impossible} of {} headways fall on steps the fitted law almost never gives (probability below {:.0e}, e.g. shorter than its shortest headway): each costs ln {:.0e} in the likelihood, so check the data and --dt",
             data.len(),
@@ -264,7 +331,12 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
         p_stderr: cal.p.stderr,
         density: units.density(cal.density.value),
         density_stderr: cal.density.stderr.map(|s| units.density(s)),
-        density_other_branch: cal.density_mirror.map(|c| units.density(c)),
+        density_other_branch: cal
+            .density_mirror
+            .or(other.map(|o| o.density))
+            .map(|c| units.density(c)),
+        p_other_branch: other.map(|o| o.p),
+        log_likelihood_deficit_other_branch: other.map(|o| o.log_likelihood_deficit),
         flow: units.flow(cal.flow),
         data_flow: units.flow(1.0 / data.mean()),
         fit_statistic: "G (likelihood ratio, chi-square p-value)",
@@ -300,14 +372,15 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
             law: if exact {
                 "exact eq. 18 (infinite ring)"
             } else {
-                "simulation"
+                "simulation, smooth local model"
             },
-            simulation: (!exact).then(|| SimulationParams {
+            simulation: smooth.as_ref().map(|s| SimulationParams {
                 length: args.length as u32,
                 warmup: args.warmup,
                 replicas: args.replicas,
                 budget: args.budget,
-                updates_per_point: args.budget / plan_points(law),
+                branch: args.branch,
+                updates_spent: s.updates,
                 detector: "all",
             }),
             evaluations: cal.evaluations,

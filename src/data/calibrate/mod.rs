@@ -6,7 +6,11 @@
 //! `ℓ(p, c) = Σ_t n_t ln P_{p,c}(t)` is maximised, `P` being the model's
 //! headway law at one detector: for NS with Vmax 1 the exact infinite-ring
 //! law, eq. (18) ([`ExactVmax1`]); otherwise the law measured by simulation
-//! ([`Simulated`]). A bin the model (almost) never produces costs
+//! ([`Simulated`]), which the front end calibrates by [`smooth`]: on bins
+//! fixed by the data, against a smooth model of the simulated law over
+//! designs that close in on the optimum, never against one point's sparse
+//! histogram (what follows describes [`calibrate`], the exact law's path
+//! and the generic one). A bin the model (almost) never produces costs
 //! `ln FLOOR` per headway instead of `−∞`, so one stray headway does not make
 //! every `(p, c)` equally impossible; the goodness of fit then flags it.
 //!
@@ -40,7 +44,8 @@
 //! have no exact symmetry, but the flow is not monotonic in `c`, so a free-
 //! flow and a congested density can give similar headways; the grid covers
 //! both, and the goodness of fit says whether the one found explains the
-//! data.
+//! data; [`smooth`] also reports the other branch's maximum where it has
+//! one, and can be told which branch to search.
 //!
 //! **Goodness of fit.** The likelihood-ratio (G) statistic of the binned
 //! data against the fitted law, bins merged from the left until each
@@ -54,13 +59,13 @@
 //! data went through (its errors aside), `p = (1 + #{D_b ≥ D})/(B + 1)` (Stute, Gonzáles
 //! Manteiga & Presedo Quindimil 1993; Davison & Hinkley 1997 §4.2), drawn
 //! from [`crate::rng::aux_rng`] of the seed, so the same seed gives the same
-//! p on any machine and thread count. Where refitting means simulating
-//! (Vmax ≥ 2, VDR) the KS p-value is the exact one of the fitted law taken
-//! as known ([`crate::stats::ks::exact_law_p_value`]) and does **not** account for
-//! the fit (`ks_accounts_for_fit: false`): for an estimate at the data's own
-//! best law it is too large, for an estimate off it (the search's own error,
-//! the quadratic's smoothing of the simulated law) too small, and the G
-//! test, whose degrees of freedom account for the two fitted parameters, is
+//! p on any machine and thread count. A simulated law ([`smooth`]) is
+//! refitted the same way on its smooth model, without simulating again;
+//! the generic path of [`calibrate`] for a law that is neither keeps the
+//! exact p-value of the fitted law taken as known
+//! ([`crate::stats::ks::exact_law_p_value`], `ks_accounts_for_fit:
+//! false`), and the G test, whose degrees of freedom account for the two
+//! fitted parameters, is
 //! the verdict. Both tests assume independent headways: correlated ones make
 //! them too small.
 //!
@@ -69,7 +74,7 @@
 //! (`search.rs`), the final grids and the exact law's maximum
 //! (`refine.rs`), the bootstrap and jackknife (`errors.rs`), the G and KS
 //! tests (`goodness.rs`), and the whole run from data to [`Calibration`]
-//! (`fit.rs`).
+//! (`fit.rs`); the calibration against a simulated law in `smooth/`.
 
 mod errors;
 mod fit;
@@ -78,6 +83,7 @@ mod law;
 mod likelihood;
 mod refine;
 mod search;
+pub mod smooth;
 #[cfg(test)]
 mod test_data;
 

@@ -1,0 +1,174 @@
+//! The coverage of `calibrate` against a simulated law, measured: data sets
+//! of consecutive headways at one bond of long independent rings (their
+//! own seeds, a longer ring than the calibration's), each calibrated, and
+//! the fraction of true values within 1 and 2 standard errors, the mean z
+//! and the size of the goodness-of-fit tests under the null.
+//!
+//! ```sh
+//! cargo run --release --example calibrate_coverage -- coverage 2 0.75 0.6 2000 30 2e9
+//! cargo run --release --example calibrate_coverage -- draw 2 0.75 0.6 2000 7 > data.txt
+//! ```
+//! (`coverage VMAX P C N SETS BUDGET [either|free|congested [FIRST_SET]]`,
+//! `draw VMAX P C N SET`.)
+
+use ns_tui::data::Sample;
+use ns_tui::data::calibrate::smooth::{Branch, Search, calibrate_smooth};
+use ns_tui::data::calibrate::{BootstrapOptions, Simulated};
+use ns_tui::model::Road;
+use ns_tui::params::{Init, Model, SimParams};
+
+/// Sites of the rings the data come from (the calibration simulates 1 000).
+const DATA_LENGTH: u64 = 5000;
+/// Steps before the first recorded crossing.
+const DATA_WARMUP: u64 = 10_000;
+/// Data set k comes from the ring of this seed plus k.
+const DATA_SEED: u64 = 1_000_000;
+
+/// `n` consecutive headways (whole steps) at the last bond of a ring of
+/// `DATA_LENGTH` sites: the times between successive vehicles crossing it.
+fn draw(vmax: u64, p: f64, c: f64, n: usize, set: u64) -> Vec<f64> {
+    let params = SimParams::new(vmax, p, c, DATA_LENGTH, DATA_SEED + set, Init::Random)
+        .and_then(|s| s.with_model(Model::Ns))
+        .expect("valid parameters");
+    let mut road = Road::new(&params);
+    road.advance(DATA_WARMUP);
+    let l = DATA_LENGTH;
+    let (mut last, mut out) = (None, Vec::with_capacity(n));
+    while out.len() < n {
+        let mut crossed = false;
+        road.step_with(|x, v| crossed |= x as u64 + v as u64 >= l);
+        if crossed {
+            let t = road.time();
+            if let Some(s) = last {
+                out.push((t - s) as f64);
+            }
+            last = Some(t);
+        }
+    }
+    out
+}
+
+fn arg<T: std::str::FromStr>(args: &[String], i: usize) -> T {
+    args.get(i)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("argument {i} missing or malformed"))
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let (vmax, p, c, n): (u64, f64, f64, usize) =
+        (arg(&args, 2), arg(&args, 3), arg(&args, 4), arg(&args, 5));
+    match args.get(1).map(String::as_str) {
+        Some("draw") => {
+            for h in draw(vmax, p, c, n, arg(&args, 6)) {
+                println!("{h}");
+            }
+        }
+        Some("coverage") => {
+            let sets: u64 = arg(&args, 6);
+            let budget: f64 = arg(&args, 7);
+            let branch = match args.get(8).map(String::as_str) {
+                Some("free") => Branch::Free,
+                Some("congested") => Branch::Congested,
+                _ => Branch::Either,
+            };
+            let first: u64 = args.get(9).and_then(|s| s.parse().ok()).unwrap_or(0);
+            let search = Search {
+                budget: budget as u64,
+                branch,
+            };
+            coverage(vmax, (p, c), n, first..first + sets, search);
+        }
+        _ => eprintln!(
+            "usage: coverage VMAX P C N SETS BUDGET [BRANCH [FIRST]] | draw VMAX P C N SET"
+        ),
+    }
+}
+
+fn coverage(vmax: u64, truth: (f64, f64), n: usize, sets: std::ops::Range<u64>, search: Search) {
+    let law = Simulated {
+        vmax: vmax as u8,
+        model: Model::Ns,
+        length: 1000,
+        seed: 1,
+        warmup: 2000,
+        replicas: 4,
+        updates_per_point: 0,
+    };
+    let opts = BootstrapOptions {
+        bootstrap: 200,
+        block: None,
+        seed: 1,
+    };
+    println!(
+        "set p p_se p_se_data p_se_sim p_se_iid c c_se c_se_data c_se_sim c_se_iid z_p z_c g_p ks_p seconds other_p other_c other_deficit"
+    );
+    let (mut zs, mut gp, mut kp) = (Vec::new(), Vec::new(), Vec::new());
+    for set in sets {
+        let data = Sample {
+            headways: draw(vmax, truth.0, truth.1, n, set),
+        };
+        let t0 = std::time::Instant::now();
+        let s = calibrate_smooth(&data, &law, search, &opts, &|| {}).expect("enough data");
+        let secs = t0.elapsed().as_secs_f64();
+        let other = s.other_branch.map_or("- - -".to_string(), |o| {
+            format!(
+                "{:.4} {:.4} {:.2}",
+                o.p, o.density, o.log_likelihood_deficit
+            )
+        });
+        let cal = s.calibration;
+        let z = |e: &ns_tui::data::calibrate::FittedParameter, x: f64| {
+            e.stderr.map_or(f64::NAN, |se| (e.value - x) / se)
+        };
+        let (zp, zc) = (z(&cal.p, truth.0), z(&cal.density, truth.1));
+        let g = cal.goodness.as_ref();
+        let (g_p, ks_p) = (
+            g.map_or(f64::NAN, |g| g.p_value),
+            g.and_then(|g| g.ks).map_or(f64::NAN, |k| k.p_value),
+        );
+        let o = |x: Option<f64>| x.unwrap_or(f64::NAN);
+        println!(
+            "{set} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {zp:.3} {zc:.3} {g_p:.4} {ks_p:.4} {secs:.1} {other}",
+            cal.p.value,
+            o(cal.p.stderr),
+            o(cal.p.stderr_data),
+            o(cal.p.stderr_simulation),
+            o(cal.p.stderr_iid),
+            cal.density.value,
+            o(cal.density.stderr),
+            o(cal.density.stderr_data),
+            o(cal.density.stderr_simulation),
+            o(cal.density.stderr_iid),
+        );
+        zs.push((zp, zc));
+        gp.push(g_p);
+        kp.push(ks_p);
+    }
+    summary(&zs, &gp, &kp);
+}
+
+fn summary(zs: &[(f64, f64)], gp: &[f64], kp: &[f64]) {
+    let k = zs.len() as f64;
+    for (name, f) in [("p", 0usize), ("c", 1)] {
+        let z: Vec<f64> = zs.iter().map(|x| if f == 0 { x.0 } else { x.1 }).collect();
+        let within = |s: f64| z.iter().filter(|x| x.abs() <= s).count() as f64 / k;
+        let mean = z.iter().sum::<f64>() / k;
+        let ms = z.iter().map(|x| x * x).sum::<f64>() / k;
+        println!(
+            "# {name}: within 1 se {:.3}, within 2 se {:.3}, mean z {mean:.3} (± {:.3}), mean z² {ms:.3}",
+            within(1.0),
+            within(2.0),
+            1.0 / k.sqrt()
+        );
+    }
+    let below = |v: &[f64], a: f64| v.iter().filter(|&&x| x <= a).count();
+    println!(
+        "# G p ≤ 0.05: {} of {}; ≤ 0.01: {}; KS p ≤ 0.05: {}; ≤ 0.01: {}",
+        below(gp, 0.05),
+        gp.len(),
+        below(gp, 0.01),
+        below(kp, 0.05),
+        below(kp, 0.01)
+    );
+}
