@@ -7,6 +7,7 @@ mod bad_input;
 mod binned_data;
 mod calibrate_simulated;
 mod calibration;
+mod chain;
 mod cli;
 mod cli_edges;
 mod cli_extras;

@@ -1,9 +1,11 @@
 use super::headway::DEFAULT_REPLICAS;
-use super::{default_warmup, measured_params, memory, progress};
+use super::memory;
+use super::options::{default_warmup, measured_params, units_of, write_out};
+use super::parallel::progress;
 use crate::cli::GapsArgs;
 use anyhow::Context;
 use ns_tui::measure::{DetectorMode, gap_replica};
-use ns_tui::report::{Format, GapReport};
+use ns_tui::report::{Document, GapReport};
 use rayon::prelude::*;
 
 /// `ns-tui gaps`: the gap of every vehicle after every time unit, in
@@ -12,7 +14,7 @@ use rayon::prelude::*;
 /// laws beside it for NS with Vmax = 1.
 pub fn gaps(args: &GapsArgs) -> anyhow::Result<()> {
     let params = measured_params(&args.sim, super::headway::DEFAULT_LENGTH)?;
-    let (units, _) = super::calibrate::units_of(&args.out.units)?;
+    let (units, _) = units_of(&args.out.units)?;
     let steps = args.steps;
     let gmax = u32::try_from(args.gmax).expect("clap bounds --gmax");
     let replicas = args.replicas.unwrap_or(DEFAULT_REPLICAS);
@@ -38,11 +40,7 @@ pub fn gaps(args: &GapsArgs) -> anyhow::Result<()> {
         .collect();
     bar.finish_and_clear();
     let report = GapReport::build(&params, warmup, steps, gmax, &stats);
-    let text = match args.out.format {
-        Format::Csv => report.to_csv(),
-        Format::Json => report.to_json(),
-    };
-    let text = super::in_units(units, args.out.format, text)?;
-    super::write_out(args.out.output.as_deref(), text.as_bytes())?;
+    let text = report.text_in(args.out.format, units)?;
+    write_out(args.out.output.as_deref(), text.as_bytes())?;
     Ok(())
 }

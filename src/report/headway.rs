@@ -1,10 +1,11 @@
-use super::ReportParams;
+use super::params::ReportParams;
+use super::quantities::{Field::*, Quantities, Table};
+use super::score::max_abs_z;
 use crate::measure::{Pool, ReplicaStats, Summary};
 use crate::params::SimParams;
 use crate::theory::headway::{eq12, eq18};
-use crate::theory::{
-    Curve, PairProbs, exact_flow_for, exact_ring_flow_for, has_curve, ring_law_for,
-};
+use crate::theory::{Curve, PairProbs, Scope, exact_flow_for, has_curve};
+use crate::units::Quantity::{Flow, Time};
 use serde::{Deserialize, Serialize};
 
 /// One row of the distribution: simulated `P(t)`, its standard error, and
@@ -23,7 +24,9 @@ pub struct DistributionRow {
     /// Eq. (18): the law of the infinite ring (L → ∞).
     pub eq18: Option<f64>,
     /// The exact law of the ring simulated, at its L and N
-    /// ([`crate::theory::ns_ring_law`]): what `max_abs_z` compares with.
+    /// ([`crate::theory::ns_ring_law`]; for Vmax > 1 and VDR on a tiny ring
+    /// the exact chain's, [`crate::theory::chain`]): what `max_abs_z`
+    /// compares with.
     pub ring: Option<f64>,
     /// The paper's ASEP formula (eq. 18 with mean-field pair probabilities):
     /// printed by the paper, followed by no simulated process at finite p.
@@ -32,6 +35,22 @@ pub struct DistributionRow {
     /// step (the column exists only with data; see `report/data.rs`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub data: Option<f64>,
+}
+
+/// `t` is a time; every other column a count or a probability per whole
+/// step.
+impl Quantities for DistributionRow {
+    const FIELDS: &'static Table = &[
+        ("t", Of(Time)),
+        ("count", Count),
+        ("simulated", Probability),
+        ("stderr", Probability),
+        ("eq12", Probability),
+        ("eq18", Probability),
+        ("ring", Probability),
+        ("asep", Probability),
+        ("data", Probability),
+    ];
 }
 
 impl DistributionRow {
@@ -70,14 +89,39 @@ pub struct HeadwayReport {
     pub replica_data: Vec<ReplicaStats>,
 }
 
+impl Quantities for HeadwayReport {
+    const FIELDS: &'static Table = &[
+        ("params", Exact),
+        ("summary", Nested(Summary::<usize>::FIELDS)),
+        ("data", Nested(crate::data::DataComparison::FIELDS)),
+        ("overflow", Count),
+        ("exact_flow", Of(Flow)),
+        ("exact_flow_infinite_ring", Of(Flow)),
+        ("distribution", Nested(DistributionRow::FIELDS)),
+        ("stderr_source", Label),
+        ("replica_data", Exact),
+    ];
+}
+
 impl HeadwayReport {
     /// The one builder: everything in the report follows from the
     /// parameters and the replicas' statistics (which is what makes merging
     /// shards exact). Theory columns are filled where
     /// [`crate::theory::curves_for`] says the curve exists (NS with Vmax = 1);
     /// eqs. (12), (18) and the ASEP formula use the realised density `N/L`,
-    /// the `ring` column the ring's L and N.
+    /// the `ring` column the ring's L and N (for Vmax > 1 and VDR on a tiny
+    /// ring, the exact chain's law).
     pub fn build(sim: &SimParams, params: ReportParams, pool: &Pool) -> HeadwayReport {
+        HeadwayReport::build_in(Scope::COMMAND, sim, params, pool)
+    }
+
+    /// [`HeadwayReport::build`] with the exact chains `scope` solves.
+    pub fn build_in(
+        scope: Scope,
+        sim: &SimParams,
+        params: ReportParams,
+        pool: &Pool,
+    ) -> HeadwayReport {
         let h = pool.histogram();
         let tmax = params.tmax;
         // Eqs. (12), (18) and the ASEP curve, evaluated in closed form (eq. 13's
@@ -86,7 +130,7 @@ impl HeadwayReport {
         let pairs = has_curve(sim, Curve::Eq18)
             .then(|| PairProbs::ns(p, c).ok().zip(PairProbs::asep(p, c).ok()))
             .flatten();
-        let ring = ring_law_for(sim, tmax);
+        let ring = scope.ring_law_for(sim, tmax);
         let est = pool.probabilities(tmax as usize + 1);
         let distribution: Vec<DistributionRow> = (0..=tmax)
             .map(|t| DistributionRow {
@@ -122,7 +166,7 @@ impl HeadwayReport {
             summary,
             data: None,
             overflow: h.total() - listed,
-            exact_flow: exact_ring_flow_for(sim),
+            exact_flow: scope.exact_ring_flow_for(sim),
             exact_flow_infinite_ring: infinite,
             distribution,
             stderr_source: None,
@@ -146,7 +190,7 @@ impl HeadwayReport {
         self.max_abs_z_of(|r| r.eq18)
     }
 
-    /// [`super::max_abs_z`] of the curve `theory` over the bins the window
+    /// [`max_abs_z`] of the curve `theory` over the bins the window
     /// can show (t ≤ the longest visible headway).
     fn max_abs_z_of(&self, theory: impl Fn(&DistributionRow) -> Option<f64>) -> Option<f64> {
         let visible = self
@@ -154,7 +198,7 @@ impl HeadwayReport {
             .truncation
             .map_or(u64::MAX, |t| t.longest_visible);
         let expected = self.replica_data.iter().map(|r| r.crossings()).sum();
-        super::max_abs_z(
+        max_abs_z(
             self.distribution
                 .iter()
                 .filter(|r| r.t as u64 <= visible)

@@ -1,0 +1,194 @@
+//! The output of `ns-tui calibrate`: the fitted (p, density) with their
+//! errors, how well the fitted law describes the data, and what was run.
+
+use super::convert::{self, ConvertError, Digits};
+use super::document::json;
+use super::quantities::{Field::*, Quantities, Table};
+use crate::data::calibrate::Calibration;
+use crate::data::calibrate::smooth::{Branch, OtherBranch};
+use crate::data::{DataUnit, Sample};
+use crate::params::ModelKind;
+use crate::stats::{Fits, PValueMethod, fits};
+use crate::units::Quantity::{Density, Flow};
+use crate::units::{Units, UnitsInfo};
+use serde::Serialize;
+
+/// What the JSON records about the run.
+#[derive(Debug, Serialize)]
+pub struct CalibrateParams {
+    pub vmax: u64,
+    pub model: ModelKind,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub p0: Option<f64>,
+    pub data: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub data_column: Option<String>,
+    pub data_units: DataUnit,
+    /// Seconds per step used to convert the data (when in seconds).
+    pub dt_s: f64,
+    pub seed: u64,
+    pub bootstrap: usize,
+    pub block: usize,
+    /// `"exact eq. 18 (infinite ring)"` or `"simulation, smooth local model"`.
+    pub law: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub simulation: Option<SimulationParams>,
+    pub evaluations: u64,
+}
+
+/// What the JSON records about the simulations of a law that is not
+/// known in closed form.
+#[derive(Debug, Serialize)]
+pub struct SimulationParams {
+    pub length: u32,
+    pub warmup: u64,
+    pub replicas: u64,
+    pub budget: u64,
+    /// The branch of the fundamental diagram searched (`--branch`).
+    pub branch: Branch,
+    /// Vehicle updates the simulations took (warm-ups included).
+    pub updates_spent: u64,
+    pub detector: &'static str,
+}
+
+/// `ns-tui calibrate`'s JSON: the estimates in the units asked for, the
+/// goodness of fit, the estimates in lattice units with every error
+/// component, and the run's parameters.
+#[derive(Debug, Serialize)]
+pub struct CalibrateReport {
+    /// Braking probability and its total standard error.
+    pub p: f64,
+    pub p_stderr: Option<f64>,
+    /// Density (in `units.density`) and its total standard error.
+    pub density: f64,
+    pub density_stderr: Option<f64>,
+    /// Vmax 1: the density with the same headway law (1 − c); above: the
+    /// density of a second maximum of the likelihood on the other branch of
+    /// the fundamental diagram; in `units.density`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub density_other_branch: Option<f64>,
+    /// Vmax ≥ 2, VDR: the braking probability of that second maximum.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub p_other_branch: Option<f64>,
+    /// Vmax ≥ 2, VDR: how much lower the likelihood is there (ℓ difference).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub log_likelihood_deficit_other_branch: Option<f64>,
+    /// The fitted model's flow, in `units.flow`.
+    pub flow: f64,
+    /// The data's flow, 1 / mean headway, in `units.flow`.
+    pub data_flow: f64,
+    /// Likelihood-ratio statistic of the binned data against the fitted law.
+    pub fit_statistic: &'static str,
+    pub g: Option<f64>,
+    pub dof: Option<u64>,
+    pub p_value: Option<f64>,
+    pub ks_distance: Option<f64>,
+    /// KS p-value of the data against the fitted law, computed as
+    /// `ks_p_value_method` says: `parametric_bootstrap` (NS Vmax 1: every
+    /// replicate refitted, so the fit is accounted for) or `exact_discrete`
+    /// (the fitted law taken as known, `ks_accounts_for_fit` false: not a
+    /// calibrated p-value; the G test's `p_value` is then the verdict).
+    pub ks_p_value: Option<f64>,
+    pub ks_p_value_method: Option<PValueMethod>,
+    pub ks_accounts_for_fit: Option<bool>,
+    pub log_likelihood: f64,
+    pub headways: usize,
+    pub criterion: &'static str,
+    /// The estimates in lattice units with every error component.
+    pub lattice: Calibration,
+    /// The data's shifted-lognormal and gamma fits (shift 0), in `units.time`
+    /// (the one conversion of fits, [`Units::fits`], as `headway` does).
+    pub data_fits: Fits,
+    pub units: UnitsInfo,
+    pub params: CalibrateParams,
+}
+
+impl Quantities for CalibrateReport {
+    const FIELDS: &'static Table = &[
+        // The braking probability.
+        ("p", Probability),
+        ("p_stderr", Probability),
+        ("density", Of(Density)),
+        ("density_stderr", Of(Density)),
+        ("density_other_branch", Of(Density)),
+        ("p_other_branch", Probability),
+        ("log_likelihood_deficit_other_branch", Score),
+        ("flow", Of(Flow)),
+        ("data_flow", Of(Flow)),
+        ("fit_statistic", Label),
+        // The G statistic, not a gap.
+        ("g", Score),
+        ("dof", Count),
+        ("p_value", Score),
+        ("ks_distance", Score),
+        ("ks_p_value", Score),
+        ("ks_p_value_method", Label),
+        ("ks_accounts_for_fit", Label),
+        ("log_likelihood", Score),
+        ("headways", Count),
+        ("criterion", Label),
+        ("lattice", Exact),
+        ("data_fits", Fits),
+        ("units", UnitsObject),
+        ("params", Exact),
+    ];
+}
+
+impl CalibrateReport {
+    /// The report of the calibration `cal` of `data`, in lattice units with
+    /// the `units` object of `units`: [`CalibrateReport::text_in`] shows it
+    /// in them.
+    pub fn new(
+        cal: Calibration,
+        data: &Sample,
+        units: Units,
+        params: CalibrateParams,
+    ) -> CalibrateReport {
+        let goodness = cal.goodness.as_ref();
+        let ks = goodness.and_then(|g| g.ks);
+        CalibrateReport {
+            p: cal.p.value,
+            p_stderr: cal.p.stderr,
+            density: cal.density.value,
+            density_stderr: cal.density.stderr,
+            density_other_branch: cal.density_mirror,
+            p_other_branch: None,
+            log_likelihood_deficit_other_branch: None,
+            flow: cal.flow,
+            data_flow: 1.0 / data.mean(),
+            fit_statistic: "G (likelihood ratio, chi-square p-value)",
+            g: goodness.map(|g| g.g),
+            dof: goodness.map(|g| g.dof),
+            p_value: goodness.map(|g| g.p_value),
+            ks_distance: ks.map(|k| k.distance),
+            ks_p_value: ks.map(|k| k.p_value),
+            ks_p_value_method: ks.map(|k| k.method),
+            ks_accounts_for_fit: goodness.map(|g| g.ks_accounts_for_fit),
+            log_likelihood: cal.log_likelihood,
+            headways: data.len(),
+            criterion: "maximum likelihood on the law binned in whole steps",
+            data_fits: fits(&data.weighted(), 0.0),
+            units: units.info_keeping(&["lattice", "params"]),
+            params,
+            lattice: cal,
+        }
+    }
+
+    /// The report with the other branch's maximum of a simulated law's
+    /// calibration, where it has one (its density in the place of Vmax 1's
+    /// mirror density).
+    pub fn with_other_branch(mut self, other: Option<OtherBranch>) -> CalibrateReport {
+        if let Some(o) = other {
+            self.density_other_branch = Some(o.density);
+            self.p_other_branch = Some(o.p);
+            self.log_likelihood_deficit_other_branch = Some(o.log_likelihood_deficit);
+        }
+        self
+    }
+
+    /// The JSON in `units`, every digit of each conversion kept (as
+    /// `calibrate` has always written its estimates).
+    pub fn text_in(&self, units: Units) -> Result<String, ConvertError> {
+        convert::json_in(units, Self::FIELDS, &json(self), Digits::All)
+    }
+}
