@@ -14,6 +14,7 @@ use ns_tui::data::calibrate::{
     BootstrapOptions, CalibrateError, Calibration, ExactVmax1, FLOOR, Simulated, calibrate as fit,
     plan_points,
 };
+use ns_tui::data::formats::Timing;
 use ns_tui::io::warn;
 use ns_tui::params::{Model, ModelKind, SimParams};
 use ns_tui::report::{CalibrateParams, CalibrateReport, SimulationParams};
@@ -26,7 +27,8 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
     if let Some(path) = &args.output {
         ns_tui::io::check_writable(path).context("--output")?;
     }
-    let data = read_data(&args.data, dt)?.expect("checked above");
+    let file = read_data(&args.data, dt, Timing::WholeSteps)?.expect("checked above");
+    let data = &file.sample;
     // A moving block as long as the data resamples the data themselves.
     if let Some(b) = args.block
         && b > data.len() / 2
@@ -53,17 +55,17 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
     let bad = |e: CalibrateError| BadInput::new(e.to_string());
     let (cal, smooth) = if exact {
         let bar = progress(plan_points(&ExactVmax1), "calibrate");
-        let cal = fit(&data, &ExactVmax1, &opts, &|| bar.inc(1)).map_err(bad)?;
+        let cal = fit(data, &ExactVmax1, &opts, &|| bar.inc(1)).map_err(bad)?;
         bar.finish_and_clear();
         (cal, None)
     } else {
-        let s = fit_simulated(args, model, &data, &opts).map_err(bad)?;
+        let s = fit_simulated(args, model, data, &opts).map_err(bad)?;
         (s.calibration.clone(), Some(s))
     };
-    warn_about(&cal, &data, smooth.as_ref(), args.budget);
+    warn_about(&cal, data, smooth.as_ref(), args.budget);
     let params = params_of(args, model, dt, &cal, smooth.as_ref());
     let other = smooth.as_ref().and_then(|s| s.other_branch);
-    let report = CalibrateReport::new(cal, &data, units, params).with_other_branch(other);
+    let report = CalibrateReport::new(cal, &file, units, params).with_other_branch(other);
     let text = report.text_in(units)?;
     write_out(args.output.as_deref(), text.as_bytes())
 }
