@@ -7,8 +7,12 @@ use crate::cli::CalibrateArgs;
 use crate::input::BadInput;
 use anyhow::Context;
 use ns_tui::data::Sample;
+use ns_tui::data::calibrate::smooth::{
+    Branch, NoErrors, Search, SmoothCalibration, calibrate_smooth, rounds::plan as smooth_plan,
+};
 use ns_tui::data::calibrate::{
-    BootstrapOptions, Calibration, ExactVmax1, FLOOR, Law, Simulated, calibrate as fit, plan_points,
+    BootstrapOptions, CalibrateError, Calibration, ExactVmax1, FLOOR, Simulated, calibrate as fit,
+    plan_points,
 };
 use ns_tui::data::formats::Timing;
 use ns_tui::data::independence;
@@ -39,27 +43,37 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
         .into());
     }
     let exact = model == Model::Ns && args.vmax == 1;
-    let sim = (!exact).then(|| simulated(args, model));
-    let law: &dyn Law = match &sim {
-        None => &ExactVmax1,
-        Some(s) => s,
-    };
+    if exact && args.branch != Branch::Either {
+        return Err(BadInput::new(
+            "--branch applies to simulated laws only (Vmax ≥ 2, VDR): at Vmax 1 the law at c and 1 − c is the same",
+        )
+        .into());
+    }
     let opts = BootstrapOptions {
         bootstrap: args.bootstrap,
         block: args.block,
         seed: args.seed,
     };
-    let bar = progress(plan_points(law), "calibrate");
-    let cal = fit(data, law, &opts, &|| bar.inc(1)).map_err(|e| BadInput::new(e.to_string()))?;
-    bar.finish_and_clear();
-    warn_about(&cal, data, args, exact);
-    let params = params_of(args, model, dt, &cal, sim.as_ref());
-    let report = CalibrateReport::new(cal, &file, units, params);
+    let bad = |e: CalibrateError| BadInput::new(e.to_string());
+    let (cal, smooth) = if exact {
+        let bar = progress(plan_points(&ExactVmax1), "calibrate");
+        let cal = fit(data, &ExactVmax1, &opts, &|| bar.inc(1)).map_err(bad)?;
+        bar.finish_and_clear();
+        (cal, None)
+    } else {
+        let s = fit_simulated(args, model, data, &opts).map_err(bad)?;
+        (s.calibration.clone(), Some(s))
+    };
+    warn_about(&cal, data, smooth.as_ref(), args.budget);
+    let params = params_of(args, model, dt, &cal, smooth.as_ref());
+    let other = smooth.as_ref().and_then(|s| s.other_branch);
+    let report = CalibrateReport::new(cal, &file, units, params).with_other_branch(other);
     if let Some(b) = &report.data.block_bootstrap {
         let (ks, g) = (report.ks_p_value, report.p_value);
         warn(independence::warning(&report.data.dependence, b, ks, g));
     }
-    write_out(args.output.as_deref(), report.text_in(units)?.as_bytes())
+    let text = report.text_in(units)?;
+    write_out(args.output.as_deref(), text.as_bytes())
 }
 
 /// The model to calibrate, once `--data`, `--model`, `--p0` and `--vmax`
@@ -93,10 +107,15 @@ fn checked_model(args: &CalibrateArgs) -> anyhow::Result<Model> {
     Ok(model)
 }
 
-/// The simulated law of a model without a closed form, `--budget` vehicle
-/// updates shared among the points of its search.
-fn simulated(args: &CalibrateArgs, model: Model) -> Simulated {
-    let mut s = Simulated {
+/// NS with Vmax ≥ 2 or VDR, against its simulated law ([`calibrate_smooth`]):
+/// `--budget` vehicle updates shared among the designs of its search.
+fn fit_simulated(
+    args: &CalibrateArgs,
+    model: Model,
+    data: &Sample,
+    opts: &BootstrapOptions,
+) -> Result<SmoothCalibration, CalibrateError> {
+    let law = Simulated {
         vmax: args.vmax as u8,
         model,
         length: args.length as u32,
@@ -105,14 +124,48 @@ fn simulated(args: &CalibrateArgs, model: Model) -> Simulated {
         replicas: args.replicas,
         updates_per_point: 0,
     };
-    s.updates_per_point = args.budget / plan_points(&s);
+    let bar = progress(smooth_plan(&law).0, "calibrate");
+    let search = Search {
+        budget: args.budget,
+        branch: args.branch,
+    };
+    let s = calibrate_smooth(data, &law, search, opts, &|| bar.inc(1));
+    bar.finish_and_clear();
     s
+}
+
+/// Why an estimate has no errors, and what to change.
+fn no_errors_why(smooth: Option<&SmoothCalibration>, budget: u64) -> String {
+    match smooth.map(|s| s.no_errors) {
+        None => "no errors: the likelihood has no maximum on the final grid (too few headways?); the estimate is the best point found".to_string(),
+        Some(Some(NoErrors::FewBins)) => "no errors: the data fill fewer than three bins (degenerate data, e.g. one repeated value); the estimate says nothing".to_string(),
+        Some(_) => format!(
+            "no errors: no design's model of the simulated law had a likelihood maximum (the simulations are too short for the data); the estimate is the best point found: raise --budget (now {:.1e})",
+            budget as f64
+        ),
+    }
+}
+
+/// The warnings only a simulated law's calibration can have.
+fn warn_simulated(s: &SmoothCalibration, budget: u64) {
+    if let Some(o) = s.other_branch.filter(|o| o.log_likelihood_deficit < 5.0) {
+        warn(format_args!(
+            "the other branch of the fundamental diagram explains the data almost as well (log-likelihood lower by {:.1} at p = {:.3}, density = {:.3} in lattice units): the headways alone hardly tell a free-flow from a congested state here; the errors are those of the branch reported (--branch chooses one)",
+            o.log_likelihood_deficit, o.p, o.density
+        ));
+    }
+    if s.at_design_edge {
+        warn(format_args!(
+            "the estimate lies at the edge of the final design, where the law's model is extrapolated: its errors may be off; raise --budget (now {:.1e}) or check that the model describes the data",
+            budget as f64
+        ));
+    }
 }
 
 /// The warnings of a calibration that says less than it seems to: a law
 /// that does not fit, an estimate on the edge of the range searched or
 /// without errors, headways the law never gives, degenerate resamples.
-fn warn_about(cal: &Calibration, data: &Sample, args: &CalibrateArgs, exact: bool) {
+fn warn_about(cal: &Calibration, data: &Sample, smooth: Option<&SmoothCalibration>, budget: u64) {
     match &cal.goodness {
         Some(g) if g.p_value < 1e-3 => warn(format_args!(
             "the fitted law does not describe the data (G = {:.1} with {} degrees of freedom, p = {:.2e}); see p_value in the output",
@@ -132,19 +185,20 @@ fn warn_about(cal: &Calibration, data: &Sample, args: &CalibrateArgs, exact: boo
         ));
     }
     if cal.p.stderr.is_none() || cal.density.stderr.is_none() {
-        warn(if exact {
-            "no errors: the likelihood has no maximum on the final grid (too few headways?); the estimate is the best point found".to_string()
-        } else {
-            format!(
-                "no errors: the simulated likelihood has no maximum on the final grid (its noise is larger than its curvature); the estimate is the best point found: raise --budget (now {:.1e})",
-                args.budget as f64
-            )
-        });
+        warn(no_errors_why(smooth, budget));
+    }
+    if let Some(s) = smooth {
+        warn_simulated(s, budget);
     }
     // Headways the law (almost) never gives, e.g. shorter than the model's
-    // shortest: each costs ln FLOOR in the likelihood.
+    // shortest: each costs ln FLOOR in the exact law's likelihood.
     let impossible = cal.headways_off_law;
-    if impossible > 0 {
+    if impossible > 0 && smooth.is_some() {
+        warn(format_args!(
+            "{impossible} of {} headways fall in bins where no simulated point gave a headway (e.g. shorter than the model's shortest): check the data and --dt",
+            data.len()
+        ));
+    } else if impossible > 0 {
         warn(format_args!(
             "{impossible} of {} headways fall on steps the fitted law almost never gives (probability below {FLOOR:.0e}, e.g. shorter than its shortest headway): each costs ln {FLOOR:.0e} in the likelihood, so check the data and --dt",
             data.len(),
@@ -164,7 +218,7 @@ fn params_of(
     model: Model,
     dt_s: f64,
     cal: &Calibration,
-    sim: Option<&Simulated>,
+    smooth: Option<&SmoothCalibration>,
 ) -> CalibrateParams {
     CalibrateParams {
         vmax: args.vmax,
@@ -183,16 +237,17 @@ fn params_of(
         seed: args.seed,
         bootstrap: cal.bootstrap,
         block: cal.block,
-        law: match sim {
+        law: match smooth {
             None => "exact eq. 18 (infinite ring)",
-            Some(_) => "simulation",
+            Some(_) => "simulation, smooth local model",
         },
-        simulation: sim.map(|s| SimulationParams {
+        simulation: smooth.map(|s| SimulationParams {
             length: args.length as u32,
             warmup: args.warmup,
             replicas: args.replicas,
             budget: args.budget,
-            updates_per_point: args.budget / plan_points(s),
+            branch: args.branch,
+            updates_spent: s.updates,
             detector: "all",
         }),
         evaluations: cal.evaluations,

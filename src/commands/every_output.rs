@@ -106,6 +106,13 @@ fn cases() -> Vec<Case> {
         },
         // The model's own dependence of successive headways.
         headway(&["headway", "--length", "400", "--steps", "300", "--replicas", "3", "--dependence"]),
+        // A simulated law, read so that its other branch has a maximum too.
+        Case {
+            args: &["calibrate", "--data", DATA, "--vmax", "2", "--dt", "2", "--bootstrap", "20", "--budget", "20000000"],
+            fields: CalibrateReport::FIELDS,
+            columns: None,
+            dt: Some(2.0),
+        },
         // A SUMO loop file and trajectories: the `read` and `dependence`
         // blocks, and the block bootstrap of correlated headways.
         Case {

@@ -4,6 +4,7 @@
 use super::convert::{self, ConvertError, Digits};
 use super::document::json;
 use super::quantities::{Field::*, Quantities, Table};
+use crate::data::calibrate::smooth::{Branch, OtherBranch};
 use crate::data::calibrate::{Calibration, Goodness};
 use crate::data::formats::{DataFile, ReadSummary};
 use crate::data::independence::{BlockBootstrap, block_bootstrap};
@@ -32,7 +33,7 @@ pub struct CalibrateParams {
     pub seed: u64,
     pub bootstrap: usize,
     pub block: usize,
-    /// `"exact eq. 18 (infinite ring)"` or `"simulation"`.
+    /// `"exact eq. 18 (infinite ring)"` or `"simulation, smooth local model"`.
     pub law: &'static str,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub simulation: Option<SimulationParams>,
@@ -47,7 +48,10 @@ pub struct SimulationParams {
     pub warmup: u64,
     pub replicas: u64,
     pub budget: u64,
-    pub updates_per_point: u64,
+    /// The branch of the fundamental diagram searched (`--branch`).
+    pub branch: Branch,
+    /// Vehicle updates the simulations took (warm-ups included).
+    pub updates_spent: u64,
     pub detector: &'static str,
 }
 
@@ -62,9 +66,17 @@ pub struct CalibrateReport {
     /// Density (in `units.density`) and its total standard error.
     pub density: f64,
     pub density_stderr: Option<f64>,
-    /// Vmax 1: the density with the same headway law (1 − c), in `units.density`.
+    /// Vmax 1: the density with the same headway law (1 − c); above: the
+    /// density of a second maximum of the likelihood on the other branch of
+    /// the fundamental diagram; in `units.density`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub density_other_branch: Option<f64>,
+    /// Vmax ≥ 2, VDR: the braking probability of that second maximum.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub p_other_branch: Option<f64>,
+    /// Vmax ≥ 2, VDR: how much lower the likelihood is there (ℓ difference).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub log_likelihood_deficit_other_branch: Option<f64>,
     /// The fitted model's flow, in `units.flow`.
     pub flow: f64,
     /// The data's flow, 1 / mean headway, in `units.flow`.
@@ -152,6 +164,8 @@ impl Quantities for CalibrateReport {
         ("density", Of(Density)),
         ("density_stderr", Of(Density)),
         ("density_other_branch", Of(Density)),
+        ("p_other_branch", Probability),
+        ("log_likelihood_deficit_other_branch", Score),
         ("flow", Of(Flow)),
         ("data_flow", Of(Flow)),
         ("fit_statistic", Label),
@@ -193,6 +207,8 @@ impl CalibrateReport {
             density: cal.density.value,
             density_stderr: cal.density.stderr,
             density_other_branch: cal.density_mirror,
+            p_other_branch: None,
+            log_likelihood_deficit_other_branch: None,
             flow: cal.flow,
             data_flow: 1.0 / data.mean(),
             fit_statistic: "G (likelihood ratio, chi-square p-value)",
@@ -212,6 +228,18 @@ impl CalibrateReport {
             params,
             lattice: cal,
         }
+    }
+
+    /// The report with the other branch's maximum of a simulated law's
+    /// calibration, where it has one (its density in the place of Vmax 1's
+    /// mirror density).
+    pub fn with_other_branch(mut self, other: Option<OtherBranch>) -> CalibrateReport {
+        if let Some(o) = other {
+            self.density_other_branch = Some(o.density);
+            self.p_other_branch = Some(o.p);
+            self.log_likelihood_deficit_other_branch = Some(o.log_likelihood_deficit);
+        }
+        self
     }
 
     /// The JSON in `units`, every digit of each conversion kept (as
