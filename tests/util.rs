@@ -123,6 +123,12 @@ impl TestCommand {
         self
     }
 
+    /// The command underneath, for what the builder does not say (a
+    /// `pre_exec` hook that changes what the process inherits).
+    pub fn cmd(&mut self) -> &mut Command {
+        &mut self.cmd
+    }
+
     /// Starts the command, stdout and stderr piped unless redirected and
     /// stdin empty unless given, for a test that acts while it runs (a
     /// signal, a reader that goes away).
