@@ -3,6 +3,7 @@
 //! nothing. Each case is a way the program was seen to fail.
 
 use crate::util::{names, ns};
+use std::path::Path;
 
 /// `nohup ns-tui record … &` (SIGHUP ignored) and `sh -c 'ns-tui … &'`
 /// (SIGINT and SIGQUIT ignored), through the named temp file that must be
