@@ -9,7 +9,7 @@
 //! vehicle `i` crosses bonds `x..x+v` (no bond twice), and a follower never
 //! crosses a bond its leader crosses in the same step.
 
-use super::DetectorMode;
+use super::mode::DetectorMode;
 use crate::model::ParallelUpdate;
 
 /// What a step-time detector does in each step that [`watch`] runs, with

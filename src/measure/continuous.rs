@@ -1,6 +1,7 @@
 //! Headways in continuous time (the ASEP): real-valued, binned.
 
-use super::{Bins, DetectorMode};
+use super::interpolated::Bins;
+use super::mode::DetectorMode;
 use crate::model::Asep;
 
 /// Records, per watched bond, the time of its last crossing, and bins the

@@ -8,8 +8,10 @@
 //! replica has the same number of samples, so it is the replicas' own
 //! standard error).
 
+use super::detector::Crossing;
+use super::mode::DetectorMode;
 use super::replicas::{Estimate, ratio};
-use super::{Crossing, DetectorMode, Simulation};
+use super::simulation::Simulation;
 use crate::params::SimParams;
 use serde::{Deserialize, Serialize};
 

@@ -42,8 +42,8 @@
 //! exactly, such as a multiple of 1/4) is that number exactly, and lands in
 //! the bin whose upper edge it is.
 
-use super::DetectorMode;
 use super::bonds::{Crossings, StepDetector, record_open_step, record_step, watch};
+use super::mode::DetectorMode;
 use crate::model::ParallelUpdate;
 
 /// A bond never crossed.

@@ -13,6 +13,7 @@ mod detector;
 mod gaps;
 mod histogram;
 mod interpolated;
+mod mode;
 mod paper_fit;
 mod replicas;
 mod run;
@@ -22,10 +23,11 @@ mod summary;
 
 pub use blocks::{Block, Blocks, MIN_BLOCKS};
 pub use continuous::ContinuousDetector;
-pub use detector::{Crossing, Detector, DetectorMode, MAX_SEQUENCE};
+pub use detector::{Crossing, Detector, MAX_SEQUENCE};
 pub use gaps::{GapStats, count_gaps, gap_probabilities, gap_replica};
 pub use histogram::{HIST_CAP, Histogram};
 pub use interpolated::{Bins, InterpolatedDetector};
+pub use mode::DetectorMode;
 pub use paper_fit::{Fit, fit_headways, tau_for};
 pub use replicas::{
     Binned, Estimate, Half, Pool, ReplicaStats, STATIONARITY_Z, Stationarity, TRUNCATION_Z,

@@ -1,4 +1,4 @@
-use super::Histogram;
+use super::histogram::Histogram;
 use serde::Serialize;
 
 /// The paper's fit form `P(t) ∝ (t − τ)^λ e^{−μt}` on `t = τ+1, τ+2, …`.

@@ -27,7 +27,10 @@
 //! The suite's calibration test checks that these errors match the scatter
 //! of estimates between independent runs.
 
-use super::{ContinuousDetector, Detector, HIST_CAP, Histogram, InterpolatedDetector};
+use super::continuous::ContinuousDetector;
+use super::detector::Detector;
+use super::histogram::{HIST_CAP, Histogram};
+use super::interpolated::InterpolatedDetector;
 use crate::stats::dependence::{Dependence, Replicated};
 use serde::{Deserialize, Serialize};
 

@@ -1,8 +1,10 @@
+use super::continuous::ContinuousDetector;
+use super::detector::{Crossing, Detector};
+use super::mode::DetectorMode;
 use super::replicas::{Half, Pool, ReplicaStats};
+use super::simulation::Simulation;
 use super::simulation::SimulationDetector;
-use super::{
-    ContinuousDetector, ContinuousSummary, Crossing, Detector, DetectorMode, Simulation, Summary,
-};
+use super::summary::{ContinuousSummary, Summary};
 use crate::params::SimParams;
 
 /// One headless measurement: warm up, then record headways for `steps`

@@ -4,11 +4,13 @@
 //! and `ns-tui headway` run every model through this one type, so a
 //! detector cannot be run on an engine it was not made for.
 
+use super::continuous::ContinuousDetector;
+use super::detector::{Crossing, Detector};
+use super::histogram::Histogram;
+use super::interpolated::InterpolatedDetector;
+use super::mode::DetectorMode;
 use super::replicas::{Half, ReplicaStats};
-use super::{
-    ContinuousDetector, ContinuousSummary, Crossing, Detector, DetectorMode, Histogram,
-    InterpolatedDetector, Summary,
-};
+use super::summary::{ContinuousSummary, Summary};
 use crate::model::{Asep, Road};
 use crate::params::SimParams;
 

@@ -14,8 +14,9 @@
 //! road among the vehicles that moved ([`open_crossing`]).
 
 use super::bonds::{StepDetector, nearest_behind, open_crossing, open_moves};
+use super::detector::Detector;
+use super::mode::DetectorMode;
 use super::replicas::{Half, ReplicaStats};
-use super::{Detector, DetectorMode};
 use crate::model::ParallelUpdate;
 
 /// Single-site detectors at a list of sites of one road.

@@ -3,9 +3,10 @@
 //! comparison with theory) and the shape of the distribution (its most
 //! probable headway, and the paper's fit where time is discrete).
 
+use super::continuous::ContinuousDetector;
+use super::detector::Detector;
 use super::paper_fit::{Fit, fit_headways, tau_for};
 use super::replicas::{Pool, ReplicaStats, Stationarity, Truncation};
-use super::{ContinuousDetector, Detector};
 use serde::Serialize;
 use std::fmt::Debug;
 

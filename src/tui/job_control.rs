@@ -29,8 +29,26 @@ static ACTIVE: AtomicBool = AtomicBool::new(false);
 static REDRAW: AtomicBool = AtomicBool::new(false);
 static START: Once = Once::new();
 
+/// Job control while the explorer holds the terminal: made just after its
+/// terminal session is entered (starting the watcher on first use) and
+/// dropped before the session restores the terminal, on every way out.
+pub struct Active(());
+
+impl Active {
+    pub fn start() -> Active {
+        set_active(true);
+        Active(())
+    }
+}
+
+impl Drop for Active {
+    fn drop(&mut self) {
+        set_active(false);
+    }
+}
+
 /// Marks the session entered or left, starting the watcher on first entry.
-pub fn set_active(active: bool) {
+fn set_active(active: bool) {
     ACTIVE.store(active, Ordering::SeqCst);
     if active {
         START.call_once(start_watcher);

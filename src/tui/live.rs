@@ -20,6 +20,8 @@ pub fn run(opts: Options, fps: u32) -> io::Result<()> {
     // panic or an exit signal restores it); the frames go through the lean
     // backend.
     let _session = terminal::Session::enter()?;
+    // Dropped first: no SIGCONT takes the terminal back once it is restored.
+    let _job_control = super::job_control::Active::start();
     let mut terminal = Terminal::new(LeanBackend::new(io::stdout()))?;
     let result = run_loop(&mut terminal, &mut app, &mut TerminalDriver::new(), fps);
     // The backend holds bytes until flushed (mouse off after the last

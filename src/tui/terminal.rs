@@ -69,8 +69,9 @@ pub fn restore() {
 }
 
 /// Takes the terminal again after the process was stopped and continued
-/// (see [`super::job_control`]): raw mode and the alternate screen, the
-/// cursor hidden; errors are ignored, as in [`restore`].
+/// (see `job_control`, which the live explorer starts with the session):
+/// raw mode and the alternate screen, the cursor hidden; errors are
+/// ignored, as in [`restore`].
 pub fn reenter() {
     // crossterm skips enabling raw mode it thinks is on, as it is after
     // SIGSTOP (which cannot be caught) though the shell set the tty cooked.
@@ -118,12 +119,9 @@ impl Session {
         let entered = crossterm::terminal::enable_raw_mode()
             .and_then(|()| execute!(stdout(), EnterAlternateScreen));
         match entered {
-            Ok(()) => {
-                super::job_control::set_active(true);
-                Ok(Session {
-                    _on_signal: on_signal,
-                })
-            }
+            Ok(()) => Ok(Session {
+                _on_signal: on_signal,
+            }),
             Err(e) => {
                 restore();
                 Err(e)
@@ -134,7 +132,6 @@ impl Session {
 
 impl Drop for Session {
     fn drop(&mut self) {
-        super::job_control::set_active(false);
         restore();
     }
 }

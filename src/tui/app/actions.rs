@@ -6,8 +6,8 @@ use super::editor::LineEditor;
 use super::messages::{Msg, at_limit};
 use super::overlay::overlay_cycle;
 use super::sim::GAP_EVERY;
-use super::state::App;
 use super::state::ParamRefusal;
+use super::state::{App, pin_label};
 use super::view::{Chart, Mode, Pinned, View};
 use crate::measure::DetectorMode;
 use crate::params::{Model, ModelKind, ParamError, SimParams};
@@ -395,24 +395,6 @@ impl App {
             last,
             length: l,
         });
-    }
-}
-
-/// What a pinned histogram was measured at, in `units`: the realised
-/// density to as many decimals as it has (c 0.252, not 0.25; at most 4).
-pub(super) fn pin_label(p: &SimParams, units: Units) -> String {
-    let c = p.realised_density();
-    let c4 = format!("{c:.4}");
-    let c = c4.trim_end_matches('0').trim_end_matches('.');
-    match units {
-        Units::Lattice => format!("pinned: Vmax {} p {:.2} c {c}", p.vmax(), p.p()),
-        u => format!(
-            "pinned: Vmax {} {} p {:.2} c {:.1}/km",
-            u.speed_text(p.vmax() as f64),
-            u.symbol(Quantity::Speed),
-            p.p(),
-            u.density(p.realised_density())
-        ),
     }
 }
 

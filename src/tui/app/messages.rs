@@ -7,7 +7,6 @@
 //! command line's own message (the same parser), shortened in the
 //! explorer's words where it does not fit.
 
-use super::status::{REFUSED, WARMING};
 use crate::measure::DetectorMode;
 use crate::params::{
     DENSITY_RANGE, EXPLORER_LENGTH, Limit, ModelKind, PROBABILITY_RANGE, ParamError, VMAX,
@@ -281,7 +280,7 @@ impl Msg {
                 }
             )),
             Msg::Refused { error, typed } => match typed {
-                Some(t) => r(super::status::echo_typed(&error.to_string(), &bounded(t))),
+                Some(t) => r(echo_typed(&error.to_string(), &bounded(t))),
                 None => r(param_words(error)),
             },
             Msg::Model { name, skipped } => match skipped {
@@ -573,6 +572,30 @@ pub fn at_limit(what: Param, error: ParamError, now: String) -> Msg {
             value: now,
         },
         None => Msg::Refused { error, typed: None },
+    }
+}
+
+/// The end of a message that is true only while the warm-up runs: it is
+/// dropped from the message once measuring starts.
+pub const WARMING: &str = ": warming up again";
+
+/// The start of every message that says why nothing changed.
+pub const REFUSED: &str = "not changed: ";
+
+/// The one wording of a refusal: "not changed: " and the reason.
+pub fn refusal(reason: &str) -> String {
+    format!("{REFUSED}{reason}")
+}
+
+/// A range message ("--p must be …, got 2.0") with the value as the user
+/// typed it ("got 2"), so the echo never reformats or invents a value.
+/// Messages about something else (`--model asep needs --vmax 1`) are kept.
+pub fn echo_typed(msg: &str, typed: &str) -> String {
+    match msg.rfind(", got ") {
+        Some(i) if msg.contains(" must be ") && !typed.is_empty() => {
+            format!("{}, got {typed}", &msg[..i])
+        }
+        _ => msg.to_string(),
     }
 }
 
@@ -907,6 +930,25 @@ mod tests {
         assert_eq!(
             vmax.text(&keys),
             "not changed: Vmax is already at its minimum, 1"
+        );
+    }
+
+    #[test]
+    fn values_are_echoed_as_typed_in_range_messages_only() {
+        let m = "--p must be a probability in [0, 1], got 2.0";
+        assert_eq!(
+            echo_typed(m, "2"),
+            "--p must be a probability in [0, 1], got 2"
+        );
+        assert_eq!(
+            echo_typed(m, "x"),
+            "--p must be a probability in [0, 1], got x"
+        );
+        let other = "--model asep needs --vmax 1 (a vehicle hops one site at a time), got --vmax 5";
+        assert_eq!(echo_typed(other, "asep"), other);
+        assert_eq!(
+            echo_typed("not changed: unknown command 'w'", "9"),
+            "not changed: unknown command 'w'"
         );
     }
 }

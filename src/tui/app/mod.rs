@@ -27,12 +27,12 @@ pub use clock::{Clock, SPEEDS};
 pub use columns::Columns;
 pub use config::{DEFAULT_WARMUP, Options};
 pub use editor::{Edit, LineEditor};
-pub use messages::Msg;
+pub use messages::{Msg, REFUSED, WARMING, refusal};
 pub use overlay::{Overlay, overlay_cycle};
 pub use sim::{
     DataOverlay, EMPTY, FdPoint, GMAX, GapView, HISTORY, POOR_MATCH_Z, PoorMatch, RingCurve, Sim,
     Stats, TMAX,
 };
 pub use state::App;
-pub use status::{REFUSED, STATUS_LIFE, Status, WARMING, refusal};
+pub use status::{STATUS_LIFE, Status};
 pub use view::{Chart, ErrorStyle, Mode, Pinned, View, Zoom};

@@ -11,6 +11,7 @@ use super::status::Status;
 use super::view::View;
 use crate::measure::DetectorMode;
 use crate::params::{ParamError, SimParams};
+use crate::units::{Quantity, Units};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -186,7 +187,7 @@ impl App {
         self.view.units.si = si;
         let u = self.view.units;
         if let Some(p) = &mut self.view.pinned {
-            p.label = super::actions::pin_label(&p.params, u.units());
+            p.label = pin_label(&p.params, u.units());
         }
         Msg::Units {
             si,
@@ -208,5 +209,23 @@ impl App {
         let l = self.sim.params.length() as i64;
         let step = (l / 16).max(1);
         self.view.offset = (self.view.offset as i64 + dir * step).rem_euclid(l) as u32;
+    }
+}
+
+/// What a pinned histogram was measured at, in `units`: the realised
+/// density to as many decimals as it has (c 0.252, not 0.25; at most 4).
+pub(super) fn pin_label(p: &SimParams, units: Units) -> String {
+    let c = p.realised_density();
+    let c4 = format!("{c:.4}");
+    let c = c4.trim_end_matches('0').trim_end_matches('.');
+    match units {
+        Units::Lattice => format!("pinned: Vmax {} p {:.2} c {c}", p.vmax(), p.p()),
+        u => format!(
+            "pinned: Vmax {} {} p {:.2} c {:.1}/km",
+            u.speed_text(p.vmax() as f64),
+            u.symbol(Quantity::Speed),
+            p.p(),
+            u.density(p.realised_density())
+        ),
     }
 }
