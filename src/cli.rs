@@ -191,11 +191,11 @@ pub struct HeadwayArgs {
     /// Time steps measured after the warm-up.
     #[arg(long, default_value_t = 10_000, number = params::STEPS)]
     pub steps: u64,
-    /// Detector site J (headways of bond J → J+1), or `all` to pool every bond.
+    /// Detector site J (headways of bond J → J+1), a list `J1,J2,...` of sites (each reported alone, on the same runs: a `detector` column in CSV, an array `detectors` in JSON), or `all` to pool every bond.
     #[arg(
         long,
         default_value = "0",
-        value_name = "all|J",
+        value_name = "all|J|J1,J2,...",
         allow_hyphen_values = true
     )]
     pub detector: String,
@@ -353,6 +353,11 @@ pub struct CalibrateArgs {
 pub struct SweepArgs {
     #[command(flatten)]
     pub sim: SimArgs,
+    #[command(flatten)]
+    pub road: RoadArgs,
+    /// Open road (--boundary open, at a fixed --beta): the entry probabilities swept instead of the densities, a range `A:B:STEP` (B included) or a list `a1,a2,...`, each in [0, 1]. Each row gives the measured current and bulk density (sites L/4 to 3L/4) beside the exact phase, current and bulk density (NS, Vmax 1, L → ∞); each run starts from density 0.25.
+    #[arg(long, value_name = "A:B:STEP|LIST", allow_hyphen_values = true)]
+    pub alphas: Option<String>,
     /// Densities: a range `A:B:STEP` (B included) or a list `c1,c2,...`.
     #[arg(
         long,

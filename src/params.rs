@@ -186,6 +186,10 @@ pub enum ParamError {
     #[error("--detector must be 'all' or a site index in [0, {max}] (length - 1), got {got}")]
     Detector { got: String, max: u64 },
     #[error(
+        "--detector must be 'all', a site index, or a list J1,J2,... of distinct sites, each in [0, {max}] (length - 1), got {got}"
+    )]
+    DetectorList { got: String, max: u64 },
+    #[error(
         "--length must be an integer in [{min}, {max}] ({unit}) in the explorer (headless commands take up to {LENGTH_LIMIT}), got {0}",
         min = EXPLORER_LENGTH.min,
         max = EXPLORER_LENGTH.max,

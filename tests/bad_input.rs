@@ -107,6 +107,120 @@ const CASES: &[(&[&str], &str)] = &[
     ),
     (&["headway", "--detector", "-1"], "--detector"),
     (&["headway", "--detector", "a\u{1}b"], "got a\\u{1}b"),
+    // Sweeps of an open road's entry probability.
+    (
+        &["sweep", "--alphas", "0.1,0.2", "--beta", "0.5"],
+        "--alphas sweeps the entry probability of an open road",
+    ),
+    (
+        &[
+            "sweep",
+            "--boundary",
+            "open",
+            "--alpha",
+            "0.2",
+            "--beta",
+            "0.5",
+        ],
+        "--boundary open: sweep an open road's entry probability with --alphas",
+    ),
+    (
+        &[
+            "sweep",
+            "--boundary",
+            "open",
+            "--alphas",
+            "0.1,1.5",
+            "--beta",
+            "0.5",
+        ],
+        "--alphas: each entry probability must be in [0, 1], got 1.5",
+    ),
+    (
+        &[
+            "sweep",
+            "--boundary",
+            "open",
+            "--alphas",
+            "0.1,,0.2",
+            "--beta",
+            "0.5",
+        ],
+        "--alphas: item 2 of the list is empty",
+    ),
+    (
+        &[
+            "sweep",
+            "--boundary",
+            "open",
+            "--alphas",
+            "0.1",
+            "--alpha",
+            "0.3",
+            "--beta",
+            "0.5",
+        ],
+        "--alpha: sweep --alphas gives the entry probabilities",
+    ),
+    (
+        &["sweep", "--boundary", "open", "--alphas", "0.1"],
+        "--boundary open needs --alpha A and --beta B",
+    ),
+    (
+        &[
+            "sweep",
+            "--boundary",
+            "open",
+            "--alphas",
+            "0.1",
+            "--beta",
+            "0.5",
+            "--shard",
+            "0/2",
+        ],
+        "--shard: a sweep of --alphas is run whole",
+    ),
+    (
+        &["sweep", "--alpha", "0.3"],
+        "--alpha applies only to --boundary open",
+    ),
+    // Lists of detectors.
+    (
+        &["headway", "--detector", ","],
+        "--detector must be 'all', a site index, or a list",
+    ),
+    (
+        &["headway", "--detector", "1,,2"],
+        "--detector must be 'all', a site index, or a list",
+    ),
+    (
+        &["headway", "--detector", "3,3"],
+        "list J1,J2,... of distinct sites",
+    ),
+    (
+        &["headway", "--detector", "1,100", "--length", "100"],
+        "each in [0, 99]",
+    ),
+    (
+        &["headway", "--detector", "1,2", "--model", "asep"],
+        "--detector: a list of sites applies to --model ns and vdr",
+    ),
+    (
+        &["headway", "--detector", "1,2", "--crossing", "interpolated"],
+        "--detector: a list of sites applies to --model ns and vdr",
+    ),
+    (
+        &[
+            "headway",
+            "--detector",
+            "1,2",
+            "--shard",
+            "0/2",
+            "--format",
+            "json",
+        ],
+        "--detector: a list of sites is run whole",
+    ),
     // Replicas, shards and the exact start.
     (&["headway", "--replicas", "0"], "--replicas"),
     (&["headway", "--replicas", "-1"], "--replicas"),

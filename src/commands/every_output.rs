@@ -14,7 +14,7 @@ use ns_tui::report::convert::{show_number, tidy};
 use ns_tui::report::quantities::{Field, Quantities, Table, field_of};
 use ns_tui::report::{
     AsepReport, BinRow, CalibrateReport, DistributionRow, GapReport, GapRow, HeadwayReport,
-    InterpolatedReport, InterpolatedRow, SweepReport, SweepRow,
+    InterpolatedReport, InterpolatedRow, SITE_COLUMNS, SitesReport, SweepReport, SweepRow,
 };
 use ns_tui::stats::Fits;
 use ns_tui::units::{Quantity, Units};
@@ -56,6 +56,15 @@ fn cases() -> Vec<Case> {
             dt: Some(1.2),
             ..headway(&["headway", "--init", "stationary", "--length", "400", "--steps", "300", "--replicas", "3", "--detector", "all", "--data", DATA, "--dt", "1.2"])
         },
+        // An open road: its exact phase, current and bulk density.
+        headway(&["headway", "--boundary", "open", "--alpha", "0.3", "--beta", "0.6", "--length", "300", "--warmup", "2000", "--steps", "300", "--replicas", "3", "--detector", "150"]),
+        // A list of detectors on a road with a bottleneck.
+        Case {
+            args: &["headway", "--defect", "100-149:0.8", "--detector", "50,200", "--length", "400", "--steps", "300", "--replicas", "3"],
+            fields: SitesReport::FIELDS,
+            columns: Some(SITE_COLUMNS),
+            dt: None,
+        },
         Case {
             args: &["headway", "--model", "asep", "--density", "0.3", "--length", "300", "--steps", "200", "--replicas", "3", "--detector", "all", "--data", DATA, "--dt", "1.2"],
             fields: AsepReport::FIELDS,
@@ -72,6 +81,12 @@ fn cases() -> Vec<Case> {
             args: &["gaps", "--init", "stationary", "--p", "0.2", "--density", "0.3", "--length", "20", "--steps", "500", "--gmax", "14"],
             fields: GapReport::FIELDS,
             columns: Some(GapRow::FIELDS),
+            dt: None,
+        },
+        Case {
+            args: &["sweep", "--boundary", "open", "--beta", "0.6", "--alphas", "0.1,0.7", "--length", "300", "--warmup", "300", "--steps", "300", "--replicas", "2"],
+            fields: SweepReport::FIELDS,
+            columns: Some(SweepRow::FIELDS),
             dt: None,
         },
         Case {

@@ -6,9 +6,14 @@ use crate::input::BadInput;
 use anyhow::Context;
 use ns_tui::data::formats::{DataFile, Timing};
 use ns_tui::data::independence;
-use ns_tui::measure::{Crossing, DetectorMode, HIST_CAP, Pool, Simulation, Stationarity};
+use ns_tui::measure::{
+    Crossing, DetectorMode, HIST_CAP, Pool, ReplicaStats, Simulation, Sites, Stationarity,
+};
+use ns_tui::model::Road;
 use ns_tui::params::{ParamError, REPLICAS, STEPS, TMAX, WARMUP, parse_shard};
-use ns_tui::report::{Document, Format, HeadwayReport, MIN_EXPECTED_FOR_Z, Report, ReportParams};
+use ns_tui::report::{
+    Document, Format, HeadwayReport, MIN_EXPECTED_FOR_Z, Report, ReportParams, SitesReport,
+};
 use ns_tui::units::{Quantity, Units};
 use rayon::prelude::*;
 use std::io::Write;
@@ -28,6 +33,9 @@ pub struct Plan {
     /// ASEP: the bin width and the number of bins up to --tmax.
     pub bins: Option<(f64, usize)>,
     pub format: Format,
+    /// `--detector J1,J2,...`: the sites of the list (`params.detector` is
+    /// then the first); each gets its own report.
+    pub sites: Option<Vec<u32>>,
 }
 
 impl Plan {
@@ -45,7 +53,14 @@ pub fn plan(args: &HeadwayArgs) -> Result<Plan, BadInput> {
     // from a file's params, so the ranges are checked here as well.
     let steps = STEPS.check(args.steps)?;
     let tmax = TMAX.check(args.tmax.into())?;
-    let mode = DetectorMode::parse(&args.detector, params.length())?;
+    let sites = DetectorMode::parse_sites(&args.detector, params.length())?;
+    let mode = match &sites {
+        Some(list) => DetectorMode::Site(list[0]),
+        None => DetectorMode::parse(&args.detector, params.length())?,
+    };
+    if sites.is_some() {
+        list_applies(args, &params)?;
+    }
     if args.crossing == Crossing::Interpolated && params.model().is_continuous() {
         return Err(BadInput::new(
             "--crossing interpolated applies to --model ns and vdr (the ASEP's hops are at real times already)",
@@ -91,7 +106,24 @@ pub fn plan(args: &HeadwayArgs) -> Result<Plan, BadInput> {
         params: rp,
         bins,
         format: args.out.format,
+        sites,
     })
+}
+
+/// A list of detectors reports headways in whole steps, of one whole run.
+fn list_applies(args: &HeadwayArgs, params: &ns_tui::params::SimParams) -> Result<(), BadInput> {
+    let refused = if params.model().is_continuous() || args.crossing == Crossing::Interpolated {
+        "applies to --model ns and vdr with --crossing step (give one site or all)"
+    } else if args.shard.is_some() {
+        "is run whole: shards of a list are not merged (shard one site at a time)"
+    } else if args.data.data.is_some() {
+        "compares --data with one detector: give one site or all"
+    } else {
+        return Ok(());
+    };
+    Err(BadInput::new(format!(
+        "--detector: a list of sites {refused}"
+    )))
 }
 
 /// `ns-tui headway`: `--replicas` independent runs in parallel, pooled, with
@@ -151,7 +183,9 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
             } else {
                 0
             },
-        kept: (ks.len() as u64).saturating_mul(memory::replica_bytes(entries)),
+        kept: (ks.len() as u64)
+            .saturating_mul(plan.sites.as_ref().map_or(1, |s| s.len() as u64))
+            .saturating_mul(memory::replica_bytes(entries)),
         what: format!("the statistics of {} replicas", ks.len()),
         options: "fewer --replicas (or shards: --shard K/N), a larger --bin",
     };
@@ -159,6 +193,11 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     // Fail on an unusable output path before a long simulation, not after it.
     if let Some(path) = &args.out.output {
         ns_tui::io::check_writable(path).context("--output")?;
+    }
+    if let Some(sites) = &plan.sites {
+        let text = sites_report(&plan, sites, &ks).text_in(plan.format, units)?;
+        write_out(args.out.output.as_deref(), text.as_bytes())?;
+        return Ok(());
     }
     let (warmup, steps) = (rp.warmup, rp.steps);
     let crossing = rp.crossing.unwrap_or(Crossing::Step);
@@ -182,6 +221,45 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
     let text = report.text_in(plan.format, units)?;
     write_out(args.out.output.as_deref(), text.as_bytes())?;
     Ok(())
+}
+
+/// `headway --detector J1,J2,...`: every replica runs once with a detector
+/// at each site, and each site is reported as `--detector J` alone reports
+/// it (the same replicas: the same trajectories and headways).
+fn sites_report(plan: &Plan, sites: &[u32], ks: &[u64]) -> SitesReport {
+    let rp = &plan.params;
+    let l = rp.sim.length();
+    let bar = progress(ks.len() as u64, "headway");
+    let runs: Vec<Vec<ReplicaStats>> = ks
+        .par_iter()
+        .map(|&k| {
+            let mut road = Road::replica(&rp.sim, k);
+            let s = Sites::new(sites, l).measure(&mut road, k, rp.warmup, rp.steps);
+            bar.inc(1);
+            s
+        })
+        .collect();
+    bar.finish_and_clear();
+    let detectors = sites
+        .iter()
+        .enumerate()
+        .map(|(i, &j)| {
+            let mut params = rp.clone();
+            params.detector = DetectorMode::Site(j);
+            let site = Plan {
+                params,
+                bins: None,
+                format: plan.format,
+                sites: None,
+            };
+            let pool = Pool::new(runs.iter().map(|r| r[i].clone()).collect(), l);
+            match report(&site, &pool) {
+                Report::Steps(r) => r,
+                _ => unreachable!("a list is refused for binned headways"),
+            }
+        })
+        .collect();
+    SitesReport { detectors }
 }
 
 /// The report of a run's replicas, with the warnings on stderr: one

@@ -157,6 +157,7 @@ fn merge_headway(reads: &[Read], args: &MergeArgs, units: Units) -> anyhow::Resu
             params: whole,
             bins: plan.bins,
             format,
+            sites: None,
         };
         // The same run as the first file's before its replicas are checked.
         shards.same_as_first(&run, |f0, p0, run| {

@@ -2,7 +2,7 @@ use super::memory;
 use super::options::{default_warmup, measured_params, units_of, write_out};
 use super::shard::{Expect, PointJobs, PointShards, Read, bad, ensure, parse};
 use super::shard::{same_as_written, same_run};
-use crate::cli::{OutputArgs, SweepArgs};
+use crate::cli::{OutputArgs, RoadArgs, SweepArgs};
 use crate::input::{BadInput, show};
 use anyhow::Context;
 use ns_tui::measure::{AsepRun, DetectorMode, HIST_CAP, Pool, ReplicaStats, Run};
@@ -42,6 +42,30 @@ pub enum DensitySpecError {
 
 /// `A:B:STEP` (B included, up to rounding) or `c1,c2,…`.
 pub fn parse_densities(spec: &str) -> Result<Vec<f64>, DensitySpecError> {
+    let out = parse_grid(spec)?;
+    if let Some(&bad) = out.iter().find(|c| !(**c > 0.0 && **c < 1.0)) {
+        return Err(DensitySpecError::Range(bad));
+    }
+    Ok(out)
+}
+
+/// `--alphas`: a grid as `--densities` takes it, of entry probabilities in
+/// [0, 1].
+pub fn parse_alphas(spec: &str) -> Result<Vec<f64>, BadInput> {
+    // The grid's messages name --densities, whose syntax this is.
+    let alphas = parse_grid(spec)
+        .map_err(|e| BadInput::new(e.to_string().replacen("--densities", "--alphas", 1)))?;
+    match alphas.iter().find(|a| !(0.0..=1.0).contains(*a)) {
+        Some(&bad) => Err(BadInput::new(format!(
+            "--alphas: each entry probability must be in [0, 1], got {}",
+            show(bad)
+        ))),
+        None => Ok(alphas),
+    }
+}
+
+/// The values of `A:B:STEP` or of a list, before any range check.
+fn parse_grid(spec: &str) -> Result<Vec<f64>, DensitySpecError> {
     let num = |s: &str| {
         s.trim()
             .parse::<f64>()
@@ -90,14 +114,14 @@ pub fn parse_densities(spec: &str) -> Result<Vec<f64>, DensitySpecError> {
     if out.len() > MAX_DENSITIES {
         return Err(DensitySpecError::TooMany(out.len() as u64));
     }
-    if let Some(&bad) = out.iter().find(|c| !(**c > 0.0 && **c < 1.0)) {
-        return Err(DensitySpecError::Range(bad));
-    }
     Ok(out)
 }
 
 /// Headways binned by the ASEP's sweep (the mean uses the exact values).
 const ASEP_TMAX: f64 = 1000.0;
+
+/// Each point's parameters and detector.
+type Runs = Vec<(SimParams, DetectorMode)>;
 
 /// A validated sweep: what `sweep` runs and what `merge` holds a sweep
 /// shard to (its params pass through this same function).
@@ -155,30 +179,20 @@ impl PointJobs for Plan {
 
 /// Every check of `sweep`'s options, before anything runs.
 pub fn plan(args: &SweepArgs) -> Result<Plan, BadInput> {
-    let densities = parse_densities(&args.densities).map_err(|e| BadInput::new(e.to_string()))?;
     // clap checks these on the command line; `merge` builds the arguments
     // from a shard file's params, so the ranges are checked here as well.
     let (steps, replicas) = (STEPS.check(args.steps)?, REPLICAS.check(args.replicas)?);
-    let length = super::headway::DEFAULT_LENGTH;
-    let runs = densities
-        .iter()
-        .map(|&c| {
-            let mut a = args.sim.clone();
-            a.density = c;
-            // The density came from --densities: say so.
-            let p = measured_params(&a, length).map_err(|e| match e {
-                ParamError::VehicleCount { vehicles, .. } => BadInput::new(format!(
-                    "--densities: density {} on --length {} gives {vehicles} vehicle(s); at least 2 vehicles and 1 empty site are needed",
-                    show(c),
-                    a.length.unwrap_or(length)
-                )),
-                e => BadInput::from(e),
-            })?;
-            let mode = DetectorMode::parse(&args.detector, p.length())?;
-            Ok((p, mode))
-        })
-        .collect::<Result<Vec<_>, BadInput>>()?;
-    let jobs = densities.len() as u64 * replicas;
+    let (densities, alphas, runs) = match &args.alphas {
+        Some(spec) => {
+            let (alphas, runs) = alpha_runs(args, spec)?;
+            (vec![runs[0].0.realised_density()], Some(alphas), runs)
+        }
+        None => {
+            let (densities, runs) = density_runs(args)?;
+            (densities, None, runs)
+        }
+    };
+    let jobs = runs.len() as u64 * replicas;
     let shard = args
         .shard
         .as_deref()
@@ -196,11 +210,81 @@ pub fn plan(args: &SweepArgs) -> Result<Plan, BadInput> {
             detector: runs[0].1,
             replicas,
             densities,
+            alphas,
             shard,
         },
         runs,
         format: args.out.format,
     })
+}
+
+/// One run per α of `--alphas` on the open road of `--boundary open
+/// --beta B` (each from the density `--density` leaves at its default).
+fn alpha_runs(args: &SweepArgs, spec: &str) -> Result<(Vec<f64>, Runs), BadInput> {
+    use ns_tui::params::BoundaryKind;
+    let road = &args.road;
+    if road.boundary != BoundaryKind::Open {
+        return Err(BadInput::new(
+            "--alphas sweeps the entry probability of an open road: add --boundary open --beta B",
+        ));
+    }
+    if road.alpha.is_some() {
+        return Err(BadInput::new(
+            "--alpha: sweep --alphas gives the entry probabilities (drop --alpha)",
+        ));
+    }
+    if args.shard.is_some() {
+        return Err(BadInput::new(
+            "--shard: a sweep of --alphas is run whole (its shards are not merged)",
+        ));
+    }
+    let alphas = parse_alphas(spec)?;
+    let length = super::headway::DEFAULT_LENGTH;
+    let runs = alphas
+        .iter()
+        .map(|&a| {
+            let road = RoadArgs {
+                alpha: Some(a),
+                ..road.clone()
+            };
+            let p = super::options::on_road(measured_params(&args.sim, length)?, &road)?;
+            let mode = DetectorMode::parse(&args.detector, p.length())?;
+            Ok((p, mode))
+        })
+        .collect::<Result<Vec<_>, BadInput>>()?;
+    Ok((alphas, runs))
+}
+
+/// One run per density of `--densities`, on a ring (with `--defect`, if
+/// given).
+fn density_runs(args: &SweepArgs) -> Result<(Vec<f64>, Runs), BadInput> {
+    if args.road.boundary == ns_tui::params::BoundaryKind::Open {
+        return Err(BadInput::new(
+            "--boundary open: sweep an open road's entry probability with --alphas A:B:STEP (its density is set by its ends, not by --densities)",
+        ));
+    }
+    let densities = parse_densities(&args.densities).map_err(|e| BadInput::new(e.to_string()))?;
+    let length = super::headway::DEFAULT_LENGTH;
+    let runs = densities
+        .iter()
+        .map(|&c| {
+            let mut a = args.sim.clone();
+            a.density = c;
+            // The density came from --densities: say so.
+            let p = measured_params(&a, length).map_err(|e| match e {
+                ParamError::VehicleCount { vehicles, .. } => BadInput::new(format!(
+                    "--densities: density {} on --length {} gives {vehicles} vehicle(s); at least 2 vehicles and 1 empty site are needed",
+                    show(c),
+                    a.length.unwrap_or(length)
+                )),
+                e => BadInput::from(e),
+            })?;
+            let p = super::options::on_road(p, &args.road)?;
+            let mode = DetectorMode::parse(&args.detector, p.length())?;
+            Ok((p, mode))
+        })
+        .collect::<Result<Vec<_>, BadInput>>()?;
+    Ok((densities, runs))
 }
 
 /// `ns-tui sweep`: `--replicas` independent runs per density, all in
@@ -283,10 +367,12 @@ fn text(
 /// warnings on stderr: one function for `sweep` and `merge`.
 fn rows(plan: &Plan, per_point: Vec<Vec<ReplicaStats>>) -> Vec<SweepRow> {
     let (warmup, steps) = (plan.params.warmup, plan.params.steps);
+    let bulk = plan.params.alphas.as_ref().map(|_| bulk_densities(plan));
     plan.runs
         .iter()
         .zip(per_point)
-        .map(|((params, _), stats)| {
+        .enumerate()
+        .map(|(i, ((params, _), stats))| {
             let s = SweepRow::summary(params, &Pool::new(stats, params.length()));
             let c = show(params.realised_density());
             if let Some(st) = s.stationarity.filter(|st| !st.ok) {
@@ -301,9 +387,50 @@ fn rows(plan: &Plan, per_point: Vec<Vec<ReplicaStats>>) -> Vec<SweepRow> {
                     t.longest_visible, t.unseen_share,
                 ));
             }
-            SweepRow::new(params, &s)
+            let mut row = SweepRow::new(params, &s);
+            if let Some(b) = &bulk {
+                let n = b[i].len() as f64;
+                row.bulk_density = Some(b[i].iter().sum::<f64>() / n);
+                row.bulk_density_stderr = ns_tui::stats::spread::sd(&b[i]).map(|sd| sd / n.sqrt());
+            }
+            row
         })
         .collect()
+}
+
+/// Every replica's bulk density, per point of an open road's sweep: each
+/// replica run again on its own streams (the same trajectory as its
+/// headways'), the sites L/4 to 3L/4 counted at the end of every step of
+/// the window.
+fn bulk_densities(plan: &Plan) -> Vec<Vec<f64>> {
+    use rayon::prelude::*;
+    let (warmup, steps) = (plan.params.warmup, plan.params.steps);
+    plan.runs
+        .par_iter()
+        .map(|(params, _)| {
+            (0..plan.params.replicas)
+                .into_par_iter()
+                .map(|k| bulk_density(params, k, warmup, steps))
+                .collect()
+        })
+        .collect()
+}
+
+/// The mean density of sites L/4 to 3L/4 (half the road, away from both
+/// ends) over `steps` steps after `warmup`, on replica `k`'s road.
+fn bulk_density(params: &SimParams, k: u64, warmup: u64, steps: u64) -> f64 {
+    let mut road = ns_tui::model::Road::replica(params, k);
+    road.advance(warmup);
+    let l = params.length();
+    let (lo, hi) = (l / 4, 3 * l / 4);
+    let mut count = 0u64;
+    for _ in 0..steps {
+        road.step();
+        // An open road's vehicles are in road order, rearmost first.
+        let x = road.positions();
+        count += (x.partition_point(|&s| s < hi) - x.partition_point(|&s| s < lo)) as u64;
+    }
+    count as f64 / (steps as f64 * (hi - lo) as f64)
 }
 
 /// The options a sweep shard's params stand for.
@@ -318,6 +445,18 @@ fn args_of(w: &SweepParamsWire, format: Format) -> SweepArgs {
             .map(|c| c.to_string())
             .collect::<Vec<_>>()
             .join(","),
+        road: RoadArgs {
+            boundary: w.boundary.unwrap_or(ns_tui::params::BoundaryKind::Ring),
+            alpha: None,
+            beta: w.beta,
+            defect: w.defect.clone(),
+        },
+        alphas: w.alphas.as_ref().map(|a| {
+            a.iter()
+                .map(|x| x.to_string())
+                .collect::<Vec<_>>()
+                .join(",")
+        }),
         steps: w.steps,
         detector: w.detector.clone(),
         replicas: w.replicas,

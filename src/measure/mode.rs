@@ -1,4 +1,5 @@
-//! Which bonds a detector watches: one site or every bond.
+//! Which bonds a detector watches: one site or every bond (and the list
+//! of sites a run may watch at once).
 
 /// Which bonds are watched. Bond `j` joins site `j` to site `j + 1`; a vehicle
 /// passes the detector at site `j` when it leaves `j` or jumps over it, which
@@ -37,6 +38,31 @@ impl DetectorMode {
             Ok(j) if j < length as u64 => Ok(DetectorMode::Site(j as u32)),
             _ => Err(bad()),
         }
+    }
+
+    /// A list of sites (`100,500,900`: more than one, distinct, each below
+    /// `length`), or `None` when `s` is not a list (no comma: then it is
+    /// [`DetectorMode::parse`]'s). An empty item, a site beyond the road or
+    /// a site given twice is refused.
+    pub fn parse_sites(
+        s: &str,
+        length: u32,
+    ) -> Result<Option<Vec<u32>>, crate::params::ParamError> {
+        if !s.contains(',') {
+            return Ok(None);
+        }
+        let bad = || crate::params::ParamError::DetectorList {
+            got: s.to_string(),
+            max: length as u64 - 1,
+        };
+        let mut sites = Vec::new();
+        for item in s.split(',') {
+            match item.trim().parse::<u64>() {
+                Ok(j) if j < length as u64 && !sites.contains(&(j as u32)) => sites.push(j as u32),
+                _ => return Err(bad()),
+            }
+        }
+        Ok(Some(sites))
     }
 
     /// The mode on a ring of `length` sites (a site index reduced modulo

@@ -82,6 +82,11 @@ pub struct HeadwayReport {
     /// Vmax = 1: the flow of the `eq18` column.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub exact_flow_infinite_ring: Option<f64>,
+    /// An open road's exact phase, current and bulk density as L → ∞
+    /// (NS, Vmax 1, no bottleneck: [`crate::theory::open_law_for`]), beside
+    /// the measured flow; absent on a ring.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub open_road: Option<crate::theory::open::OpenLaw>,
     pub distribution: Vec<DistributionRow>,
     /// Where the standard errors come from when not from replicas (the
     /// explorer's export: blocks of time on one ring).
@@ -104,6 +109,7 @@ impl Quantities for HeadwayReport {
         ("overflow", Count),
         ("exact_flow", Of(Flow)),
         ("exact_flow_infinite_ring", Of(Flow)),
+        ("open_road", Nested(super::quantities::OPEN_LAW)),
         ("distribution", Nested(DistributionRow::FIELDS)),
         ("stderr_source", Label),
         ("model_dependence", Nested(Replicated::FIELDS)),
@@ -178,6 +184,7 @@ impl HeadwayReport {
                 .exact_ring_flow_for(sim)
                 .or_else(|| exact_open_current_for(sim)),
             exact_flow_infinite_ring: infinite,
+            open_road: crate::theory::open_law_for(sim),
             distribution,
             stderr_source: None,
             model_dependence: pool.dependence(),

@@ -21,6 +21,7 @@ mod params;
 pub mod quantities;
 mod score;
 mod shard;
+mod sites;
 pub mod svg;
 mod sweep;
 
@@ -39,4 +40,5 @@ pub use score::MIN_EXPECTED_FOR_Z;
 pub use shard::{
     FiguresShard, FiguresShardPoint, Head, HeadParams, HeadwayFile, SweepShard, SweepShardPoint,
 };
+pub use sites::{SITE_COLUMNS, SitesReport};
 pub use sweep::{SweepReport, SweepRow};

@@ -191,8 +191,11 @@ pub struct SweepParams {
     pub detector: DetectorMode,
     /// Replicas per density.
     pub replicas: u64,
-    /// The densities asked for (rows give the realised N/L).
+    /// The densities asked for (rows give the realised N/L); a sweep of
+    /// `alphas` has one, every run's start.
     pub densities: Vec<f64>,
+    /// An open road's entry probabilities swept (`sim` holds the first).
+    pub alphas: Option<Vec<f64>>,
     /// Jobs j = i·replicas + k (density i, replica k) with j mod N = K.
     pub shard: Option<Shard>,
 }
@@ -206,8 +209,13 @@ impl SweepParams {
 
 impl From<SweepParams> for SweepParamsWire {
     fn from(p: SweepParams) -> SweepParamsWire {
+        let rates = p.sim.boundary().rates();
         wire!(SweepParamsWire of p, {
             densities: p.densities,
+            boundary: rates.map(|_| BoundaryKind::Open),
+            alphas: p.alphas,
+            beta: rates.map(|(_, b)| b),
+            defect: p.sim.defect().map(|d| d.arg()),
         })
     }
 }
@@ -230,6 +238,15 @@ pub struct SweepParamsWire {
     pub detector: String,
     pub replicas: u64,
     pub densities: Vec<f64>,
+    /// The road's keys, absent on a plain ring (see [`ReportParamsWire`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub boundary: Option<BoundaryKind>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alphas: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub beta: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub defect: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shard: Option<String>,
 }

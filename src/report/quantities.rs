@@ -73,6 +73,14 @@ use Field::*;
 const TIME: Field = Of(Quantity::Time);
 const FLOW: Field = Of(Quantity::Flow);
 
+/// An open road's exact steady state ([`crate::theory::open::OpenLaw`]).
+pub const OPEN_LAW: &Table = &[
+    ("phase", Label),
+    ("current", FLOW),
+    ("bulk_density", Of(Quantity::Density)),
+    ("critical_rate", Probability),
+];
+
 impl<T: Headway> Quantities for Summary<T> {
     const FIELDS: &'static Table = &[
         ("samples", Count),

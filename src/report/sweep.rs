@@ -8,7 +8,8 @@ use super::quantities::{Field::*, Quantities, Table};
 use crate::measure::{ContinuousSummary, Pool, Summary};
 use crate::params::SimParams;
 use crate::theory::headway::most_probable_eq18;
-use crate::theory::{Curve, exact_ring_flow_for, has_curve};
+use crate::theory::open::Phase;
+use crate::theory::{Curve, exact_open_current_for, exact_ring_flow_for, has_curve, open_law_for};
 use crate::units::Quantity::{Density, Flow, Rate, Time};
 use serde::Serialize;
 
@@ -17,6 +18,10 @@ use serde::Serialize;
 #[derive(Debug, Serialize)]
 pub struct SweepRow {
     pub density: f64,
+    /// Open road (`sweep --alphas`): the row's entry probability (`density`
+    /// is then the start's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alpha: Option<f64>,
     pub samples: u64,
     pub flow: Option<f64>,
     pub mean_headway: Option<f64>,
@@ -30,6 +35,19 @@ pub struct SweepRow {
     /// ([`exact_ring_flow_for`]: NS with Vmax = 1, the ASEP's
     /// `q·N(L−N)/(L(L−1))`).
     pub exact_flow: Option<f64>,
+    /// Open road: the exact phase ([`crate::theory::open_law_for`]: NS,
+    /// Vmax 1, no bottleneck; `exact_flow` is then its current, L → ∞).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub phase: Option<Phase>,
+    /// Open road: the measured density of sites L/4 to 3L/4 over the
+    /// window, pooled over replicas, and its error from their spread.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bulk_density: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bulk_density_stderr: Option<f64>,
+    /// Open road: the exact bulk density (L → ∞) of the phase.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub exact_bulk_density: Option<f64>,
     /// The stationarity check of `headway` (first half of the window against
     /// the second): false when the flow drifted, i.e. --warmup was too
     /// short; empty with one replica.
@@ -46,6 +64,7 @@ pub struct SweepReport<'a> {
 impl Quantities for SweepRow {
     const FIELDS: &'static Table = &[
         ("density", Of(Density)),
+        ("alpha", Probability),
         ("samples", Count),
         ("flow", Of(Flow)),
         ("mean_headway", Of(Time)),
@@ -57,6 +76,10 @@ impl Quantities for SweepRow {
         ("flow_stderr", Of(Flow)),
         ("mean_headway_stderr", Of(Time)),
         ("exact_flow", Of(Flow)),
+        ("phase", Label),
+        ("bulk_density", Of(Density)),
+        ("bulk_density_stderr", Of(Density)),
+        ("exact_bulk_density", Of(Density)),
         ("stationary", Label),
     ];
 }
@@ -80,8 +103,10 @@ impl SweepRow {
     /// The row of one density's run from its [`SweepRow::summary`].
     pub fn new(params: &SimParams, s: &Summary) -> SweepRow {
         let density = params.realised_density();
+        let open = open_law_for(params);
         SweepRow {
             density,
+            alpha: params.boundary().rates().map(|(a, _)| a),
             samples: s.samples,
             flow: s.flow,
             mean_headway: s.mean_headway,
@@ -93,7 +118,11 @@ impl SweepRow {
             mu: s.fit.map(|f| f.mu),
             flow_stderr: s.flow_stderr,
             mean_headway_stderr: s.mean_headway_stderr,
-            exact_flow: exact_ring_flow_for(params),
+            exact_flow: exact_ring_flow_for(params).or_else(|| exact_open_current_for(params)),
+            phase: open.map(|law| law.phase),
+            bulk_density: None,
+            bulk_density_stderr: None,
+            exact_bulk_density: open.map(|law| law.bulk_density),
             stationary: s.stationarity.map(|st| st.ok),
         }
     }

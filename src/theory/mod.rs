@@ -372,12 +372,19 @@ pub fn exact_flow_for(params: &SimParams) -> Option<f64> {
 /// [`open::exact_at_every_length`], elsewhere the road's current is larger
 /// by an amount that vanishes as L grows).
 pub fn exact_open_current_for(params: &SimParams) -> Option<f64> {
+    open_law_for(params).map(|law| law.current)
+}
+
+/// The exact phase, current and bulk density (L → ∞) of the open road
+/// simulated, where they are known: NS with Vmax = 1, p < 1 and no
+/// bottleneck ([`open::open_law`]).
+pub fn open_law_for(params: &SimParams) -> Option<open::OpenLaw> {
     let (alpha, beta) = params.boundary().rates()?;
     if params.model() != Model::Ns || params.vmax() != 1 || params.defect().is_some() {
         return None;
     }
     let point = crate::params::OpenPoint::new(1, params.p(), alpha, beta).ok()?;
-    Some(open::open_law(&point).current)
+    Some(open::open_law(&point))
 }
 
 /// Rings with more movers possible than this use the large-ring flow in

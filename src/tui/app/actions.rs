@@ -14,7 +14,6 @@ use crate::params::{Model, ModelKind, ParamError, SimParams};
 use crate::rng::splitmix64;
 use crate::tui::keymap::Action;
 use crate::tui::layout::Panels;
-use crate::units::{Quantity, Units};
 
 impl App {
     /// Applies one key action: the clock's keys, the simulation's, the
