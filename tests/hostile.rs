@@ -87,8 +87,21 @@ fn a_thread_pool_that_cannot_start_whole_falls_back_to_fewer_threads() {
             Ok(())
         });
     }
-    let many = cmd.stdout();
-    assert_eq!(many, one, "the same output whatever the number of threads");
+    // Either the pool falls back to as many threads as can start and the
+    // output is the one-thread output, or (when even the fallback's stacks
+    // do not fit, which depends on how the address space is laid out) the
+    // program ends with exit 1 and one line: never rayon's panic.
+    let many = cmd.run();
+    if many.status.success() {
+        assert_eq!(
+            String::from_utf8_lossy(&many.stdout),
+            one,
+            "the same output whatever the number of threads"
+        );
+    } else {
+        let line = many.one_line_error(1);
+        assert!(line.contains("worker thread"), "{line}");
+    }
 }
 
 /// A malformed memory cap is refused (exit 2, one line naming the variable
