@@ -61,6 +61,8 @@ pub enum Command {
     Completions(CompletionsArgs),
     /// Write the manual page (roff), to stdout or a file.
     Man(ManArgs),
+    /// Print the explorer's settings in force (the defaults, with the settings file applied) as a commented settings file.
+    Config(ConfigCmdArgs),
 }
 
 /// Options shared by every simulation.
@@ -75,10 +77,10 @@ pub struct SimArgs {
     /// Density c in (0, 1), vehicles per site: the ring holds N = round(c·L) vehicles.
     #[arg(long, default_value_t = 0.25, value_name = "C", number = real)]
     pub density: f64,
-    /// Ring length L, in sites [default: 10000 for commands, 1000 in the explorer, 1000000 for bench].
+    /// Ring length L, in sites [default: 10000].
     #[arg(long, value_name = "L", number = params::LENGTH)]
     pub length: Option<u64>,
-    /// Time steps simulated before measuring, to reach the steady state (crossings are tracked through them) [default: 10000 for Vmax 1, 20000 above, 0 with --init stationary, 2000 time units for the ASEP; explorer: 300; bench: 100].
+    /// Time steps simulated before measuring, to reach the steady state (crossings are tracked through them) [default: 10000 for Vmax 1, 20000 above, 0 with --init stationary, 2000 time units for the ASEP].
     #[arg(long, value_name = "STEPS", number = params::WARMUP)]
     pub warmup: Option<u64>,
     /// Seed of the random stream (Xoshiro256++): the same seed gives the same output everywhere.
@@ -479,6 +481,9 @@ pub struct ManArgs {
     /// Write to FILE (atomically) instead of stdout.
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
+    // The settings file whose keys KEYS lists.
+    #[command(flatten)]
+    pub config: ConfigArgs,
 }
 
 /// How the explorer draws (the explorer and `record`).
@@ -487,7 +492,7 @@ pub struct DisplayArgs {
     /// Draw with ASCII only (no box, braille or block characters).
     #[arg(long)]
     pub ascii: bool,
-    /// Colours for a dark or a light terminal background, or none [default: mono if NO_COLOR is set, else (explorer only) light or dark from COLORFGBG, else dark].
+    /// Colours for a dark or a light terminal background, or none [default: mono if NO_COLOR is set; else (explorer only) the settings file's theme, else light or dark as the terminal reports its background (OSC 11) or COLORFGBG says; else dark].
     #[arg(long, value_enum, value_name = "THEME")]
     pub theme: Option<Palette>,
 }
@@ -497,11 +502,30 @@ pub struct DisplayArgs {
 pub struct ExploreArgs {
     #[command(flatten)]
     pub sim: SimArgs,
-    /// Frame-rate cap of the display, in frames per second.
-    #[arg(long, default_value_t = 30, value_name = "N", number = params::FPS)]
-    pub fps: u32,
+    /// Frame-rate cap of the display, in frames per second [default: the settings file's fps, else 30].
+    #[arg(long, value_name = "N", number = params::FPS)]
+    pub fps: Option<u32>,
     #[command(flatten)]
     pub view: ViewArgs,
+    #[command(flatten)]
+    pub config: ConfigArgs,
+}
+
+/// Which settings file the explorer reads (never writes).
+#[derive(Debug, Clone, Args)]
+pub struct ConfigArgs {
+    /// Read the explorer's settings (theme, mouse, fps, speed, keys) from FILE [default: $NS_TUI_CONFIG, else $XDG_CONFIG_HOME/ns-tui/config.toml (~/.config/ns-tui/config.toml) if it exists].
+    #[arg(long, value_name = "FILE", conflicts_with = "no_config")]
+    pub config: Option<PathBuf>,
+    /// Read no settings file: the defaults and the flags given.
+    #[arg(long)]
+    pub no_config: bool,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct ConfigCmdArgs {
+    #[command(flatten)]
+    pub config: ConfigArgs,
 }
 
 /// What the explorer shows and where it exports, defined once for the

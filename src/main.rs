@@ -8,7 +8,7 @@ mod commands;
 mod input;
 
 use clap::parser::ValueSource;
-use clap::{ArgMatches, CommandFactory, FromArgMatches};
+use clap::{ArgMatches, FromArgMatches};
 use cli::{Cli, Command};
 use input::BadInput;
 use std::io::Write;
@@ -50,7 +50,7 @@ mod closed_stdout {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::command()
+    let cli = commands::help::command()
         .try_get_matches()
         .and_then(|m| Cli::from_arg_matches(&m).map(|cli| (cli, m)));
     let (cli, matches) = match cli {
@@ -81,6 +81,7 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
         Some(Command::Calibrate(a)) => commands::calibrate(a),
         Some(Command::Completions(a)) => commands::completions(a),
         Some(Command::Man(a)) => man(a),
+        Some(Command::Config(a)) => commands::config(a),
         None => commands::explore(&cli.explore),
     }
 }
@@ -138,10 +139,13 @@ fn reader_went_away(e: &anyhow::Error) -> bool {
 /// command's own options only, so each subcommand is rendered too and its
 /// section headings demoted under a heading naming it).
 fn man(args: &cli::ManArgs) -> anyhow::Result<()> {
-    let mut cmd = Cli::command();
+    let mut cmd = commands::help::command();
     cmd.build();
+    let settings = commands::config::load(&args.config)?;
+    let from = commands::config::file_read(&args.config)?;
     let mut page = Vec::new();
     clap_mangen::Man::new(cmd.clone()).render(&mut page)?;
+    page.extend(commands::man::keys_section(&settings.keys, from.as_deref()).into_bytes());
     for sub in cmd.get_subcommands().filter(|s| !s.is_hide_set()) {
         let name = sub.get_name();
         let man = clap_mangen::Man::new(sub.clone().bin_name(format!("ns-tui {name}")));
@@ -158,6 +162,7 @@ fn man(args: &cli::ManArgs) -> anyhow::Result<()> {
             .replace(".SH OPTIONS", ".SS Options");
         page.extend_from_slice(part.as_bytes());
     }
+    page.extend(commands::man::closing_sections().into_bytes());
     ns_tui::io::write_output(args.output.as_deref(), &page)?;
     Ok(())
 }

@@ -194,6 +194,7 @@ fn runnable_shell_blocks_run_as_shown() {
         "bench",
         "completions",
         "man",
+        "config",
     ] {
         assert!(
             shown.contains(&format!("ns-tui {command} ")),

@@ -52,6 +52,30 @@ fn bash_completes_options_after_a_subcommand() {
     assert_eq!(got, ["headway"]);
 }
 
+/// A directory completes with its `/`, so the path can be completed on;
+/// a file without.
+#[test]
+fn bash_completes_directories_with_a_slash() {
+    let dir = tempfile::tempdir().unwrap();
+    let script = dir.path().join("ns-tui.bash");
+    std::fs::write(&script, ns(["completions", "bash"]).stdout()).unwrap();
+    std::fs::create_dir(dir.path().join("runs")).unwrap();
+    std::fs::write(dir.path().join("run.csv"), "").unwrap();
+    let base = dir.path().display().to_string();
+    for line in [
+        vec!["ns-tui", "headway", "-o", &format!("{base}/ru")],
+        vec!["ns-tui", "--export-dir", &format!("{base}/ru")],
+    ] {
+        let mut got = bash_complete(&script, &line);
+        got.sort();
+        assert_eq!(
+            got,
+            [format!("{base}/run.csv"), format!("{base}/runs/")],
+            "{line:?}"
+        );
+    }
+}
+
 #[test]
 fn completions_for_every_shell() {
     for shell in ["bash", "zsh", "fish", "elvish", "powershell"] {
@@ -87,6 +111,31 @@ fn man_page_renders() {
         );
     }
     assert!(roff.contains("\\-\\-replicas") && roff.contains("\\-\\-densities"));
+    // The explorer's keys, each binding of the keymap with its keys and
+    // what it does; and the sections a user looks for.
+    let keys = roff
+        .split("\n.SH KEYS\n")
+        .nth(1)
+        .and_then(|s| s.split("\n.SH ").next())
+        .expect("a KEYS section");
+    let esc = |t: &str| {
+        let t = t.replace('\\', "\\e").replace('-', "\\-");
+        if t.starts_with('.') {
+            format!("\\&{t}")
+        } else {
+            t
+        }
+    };
+    for b in ns_tui::tui::keymap::KEYMAP {
+        let entry = format!(".TP\n\\fB{}\\fR\n{}\n", esc(b.label), esc(b.help));
+        assert!(keys.contains(&entry), "{entry:?} not in KEYS:\n{keys}");
+    }
+    for section in ["ENVIRONMENT", "FILES", "EXAMPLES"] {
+        assert!(roff.contains(&format!("\n.SH {section}\n")), "{section}");
+    }
+    for var in ["NO_COLOR", "COLORFGBG", "NS_TUI_CONFIG", "XDG_CONFIG_HOME"] {
+        assert!(roff.contains(&format!("\\fB{}\\fR", esc(var))), "{var}");
+    }
     // Render it with man(1) where the machine has it.
     if let Ok(o) = Command::new("man")
         .args(["-l", page.to_str().unwrap()])

@@ -27,6 +27,7 @@ mod replicas_cli;
 mod report_schema;
 mod reports;
 mod screenshot;
+mod settings_file;
 mod shards;
 mod short_windows;
 mod signals;

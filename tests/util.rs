@@ -17,21 +17,28 @@ pub const BIN: &str = env!("CARGO_BIN_EXE_ns-tui");
 /// means, so the shell the suite runs in cannot change a result.
 /// (`RAYON_NUM_THREADS` stays: the output does not depend on it, and it
 /// lets a busy machine run the suite on fewer cores.)
-const SCRUBBED: [&str; 5] = [
+const SCRUBBED: [&str; 6] = [
     "NO_COLOR",
     "COLORFGBG",
+    "NS_TUI_CONFIG",
     "NS_TUI_MAX_MEMORY",
     "NS_TUI_NAMED_TEMP",
     "NS_TUI_TEST_COMMIT_PAUSE_MS",
 ];
 
+/// A configuration directory that does not exist.
+pub const NO_CONFIG_DIR: &str = "/nonexistent/ns-tui-test-config";
+
 /// `program` in the environment every test starts from: [`SCRUBBED`]
-/// removed, help wrapped at 100 columns (clap reads `COLUMNS`).
+/// removed, no settings file in the usual place (whatever the user running
+/// the suite keeps in theirs), help wrapped at 100 columns (clap reads
+/// `COLUMNS`).
 fn hermetic(program: impl AsRef<OsStr>) -> Command {
     let mut cmd = Command::new(program);
     for var in SCRUBBED {
         cmd.env_remove(var);
     }
+    cmd.env("XDG_CONFIG_HOME", NO_CONFIG_DIR);
     cmd.env("COLUMNS", "100");
     cmd
 }

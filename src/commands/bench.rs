@@ -12,6 +12,8 @@ use std::time::Instant;
 /// The default ring of `ns-tui bench`: large enough that the measurement is
 /// of the steady stepping loop, not of set-up.
 pub const DEFAULT_LENGTH: u64 = 1_000_000;
+/// Steps run before the timed ones.
+pub const DEFAULT_WARMUP: u64 = 100;
 
 fn summary(mut xs: Vec<f64>) -> (f64, f64, f64) {
     xs.sort_by(f64::total_cmp);
@@ -35,7 +37,7 @@ fn timed_runs<E: Clone>(start: &E, runs: usize, f: &mut dyn FnMut(&mut E)) -> Ve
 /// `ns-tui bench`: this machine's throughput for the given parameters.
 pub fn bench(args: &BenchArgs) -> anyhow::Result<()> {
     let params = on_road(sim_params(&args.sim, DEFAULT_LENGTH)?, &args.road)?;
-    let warmup = args.sim.warmup.unwrap_or(100);
+    let warmup = args.sim.warmup.unwrap_or(DEFAULT_WARMUP);
     let bench = Bench {
         params: &params,
         steps: args.steps,

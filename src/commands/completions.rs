@@ -1,5 +1,4 @@
-use crate::cli::{Cli, CompletionsArgs};
-use clap::CommandFactory;
+use crate::cli::CompletionsArgs;
 use clap_complete::Shell;
 
 /// The binary's name, as the shells see it.
@@ -12,7 +11,20 @@ pub fn completions(args: &CompletionsArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The script clap_complete generates, with its bash case labels repaired.
+/// What clap_complete's bash script offers for a path: the names `compgen
+/// -f` finds.
+const PATHS: &str = r#"COMPREPLY=($(compgen -f "${cur}"))"#;
+
+/// The same with a `/` after each directory, and no space after a lone
+/// directory, so the path can be completed on into it (the script does not
+/// ask readline to treat the names as file names, which would add both).
+const PATHS_MARKED: &str = r#"COMPREPLY=($(compgen -f "${cur}"))
+                    local i
+                    for i in "${!COMPREPLY[@]}"; do [[ -d "${COMPREPLY[i]}" ]] && COMPREPLY[i]+=/; done
+                    [[ ${#COMPREPLY[@]} -eq 1 && ${COMPREPLY[0]} == */ ]] && compopt -o nospace 2>/dev/null"#;
+
+/// The script clap_complete generates, with its bash case labels repaired
+/// and directories completed with their `/`.
 ///
 /// For a binary name with a hyphen, clap_complete 4.6's bash generator sets
 /// `cmd="ns__tui__subcmd__sweep"` when it reads the subcommand but labels
@@ -23,16 +35,18 @@ pub fn completions(args: &CompletionsArgs) -> anyhow::Result<()> {
 /// rename.
 fn script(shell: Shell) -> String {
     let mut bytes = Vec::new();
-    clap_complete::generate(shell, &mut Cli::command(), BIN, &mut bytes);
+    clap_complete::generate(shell, &mut super::help::command(), BIN, &mut bytes);
     let script = String::from_utf8_lossy(&bytes).into_owned();
     match shell {
         Shell::Bash => {
             let fn_name = BIN.replace('-', "__");
             let wrong = BIN.replace('-', "__subcmd__");
-            script.replace(
-                &format!("{wrong}__subcmd__"),
-                &format!("{fn_name}__subcmd__"),
-            )
+            script
+                .replace(
+                    &format!("{wrong}__subcmd__"),
+                    &format!("{fn_name}__subcmd__"),
+                )
+                .replace(PATHS, PATHS_MARKED)
         }
         _ => script,
     }

@@ -4,8 +4,9 @@ use crate::input::BadInput;
 use ns_tui::data::formats::Timing;
 use ns_tui::params::explorer_length;
 use ns_tui::tui::app::{DEFAULT_WARMUP, DataOverlay};
+use ns_tui::tui::settings::ThemeChoice;
 use ns_tui::tui::theme::Palette;
-use ns_tui::tui::{Options, run};
+use ns_tui::tui::{App, Options, run};
 use ns_tui::units::{DEFAULT_CELL_M, Units, UnitsChoice};
 
 /// The explorer's default ring: a few panel widths, so the histogram fills
@@ -67,7 +68,8 @@ pub fn options(sim: &SimArgs, view: &ViewArgs) -> anyhow::Result<Options> {
 
 /// `ns-tui` with no subcommand: the interactive explorer.
 pub fn explore(args: &ExploreArgs) -> anyhow::Result<()> {
-    let opts = options(&args.sim, &args.view)?;
+    let settings = super::config::load(&args.config)?;
+    let mut opts = options(&args.sim, &args.view)?;
     if !std::io::IsTerminal::is_terminal(&std::io::stdout()) {
         anyhow::bail!(
             "the explorer needs a terminal on stdout (use a subcommand, e.g. `ns-tui headway`, for scripts)"
@@ -80,6 +82,21 @@ pub fn explore(args: &ExploreArgs) -> anyhow::Result<()> {
             "the explorer needs a terminal with cursor addressing, and TERM=dumb has none (run it in a terminal emulator, or use a subcommand, e.g. `ns-tui headway`)"
         );
     }
-    run(opts, args.fps)?;
+    if args.view.display.theme.is_none() {
+        let fixed = match settings.theme {
+            ThemeChoice::Fixed(p) => Some(p),
+            ThemeChoice::Auto => None,
+        };
+        let var = |k| std::env::var(k).ok();
+        opts.theme = Palette::resolve(
+            var("NO_COLOR").as_deref(),
+            fixed,
+            ns_tui::tui::theme::query_background,
+            var("COLORFGBG").as_deref(),
+        );
+    }
+    let mut app = App::new(opts);
+    settings.apply(&mut app);
+    run(app, args.fps.unwrap_or(settings.fps))?;
     Ok(())
 }

@@ -12,12 +12,15 @@
 mod bench;
 mod calibrate;
 mod completions;
+pub mod config;
 #[cfg(test)]
 mod every_output;
 pub mod explore;
 mod figures;
 mod gaps;
 mod headway;
+pub mod help;
+pub mod man;
 pub mod memory;
 mod merge;
 mod options;
@@ -30,6 +33,7 @@ mod theory;
 pub use bench::bench;
 pub use calibrate::calibrate;
 pub use completions::completions;
+pub use config::config;
 pub use explore::explore;
 pub use figures::figures;
 pub use gaps::gaps;

@@ -490,6 +490,35 @@ pub fn parse_key(text: &str) -> Result<Vec<Key>, KeymapError> {
     }
 }
 
+/// How a config file writes `key` ([`parse_key`] reads it back), or
+/// `None` for a Shift variant that the unshifted character already stands
+/// for.
+pub fn file_name((code, mods): Key) -> Option<String> {
+    if mods.contains(KeyModifiers::CONTROL) {
+        return match code {
+            KeyCode::Char(c) => Some(format!("Ctrl-{c}")),
+            _ => None,
+        };
+    }
+    Some(match code {
+        KeyCode::Char(' ') => "space".into(),
+        KeyCode::Char(_) if mods.contains(SHIFT) => return None,
+        KeyCode::Char(c) => c.to_string(),
+        KeyCode::F(n) => format!("F{n}"),
+        KeyCode::Up => "Up".into(),
+        KeyCode::Down => "Down".into(),
+        KeyCode::Left => "Left".into(),
+        KeyCode::Right => "Right".into(),
+        KeyCode::Home => "Home".into(),
+        KeyCode::End => "End".into(),
+        KeyCode::PageUp => "PageUp".into(),
+        KeyCode::PageDown => "PageDown".into(),
+        KeyCode::Insert => "Insert".into(),
+        KeyCode::Delete => "Delete".into(),
+        _ => return None,
+    })
+}
+
 /// How help and footer name a key given as `text` in a config file.
 fn key_label(text: &str) -> String {
     match text.to_ascii_lowercase().as_str() {
@@ -573,6 +602,13 @@ impl Keymap {
             .iter()
             .position(|b| b.action == action)
             .map_or("", |i| self.label(i))
+    }
+
+    /// The first key bound to `action`, as help names it (`?` of `? F1`):
+    /// what headers and hints name.
+    pub fn first(&self, action: Action) -> &str {
+        let l = self.label_of(action);
+        l.split(' ').next().unwrap_or(l)
     }
 
     /// The keys bound to table entry `i`.

@@ -17,6 +17,7 @@ mod live;
 pub mod record;
 mod render;
 pub mod screenshot;
+pub mod settings;
 mod sgr;
 pub mod terminal;
 #[cfg(test)]

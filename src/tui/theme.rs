@@ -48,11 +48,53 @@ impl Palette {
         }
     }
 
+    /// The explorer's palette when `--theme` is not given, most explicit
+    /// first: mono when `NO_COLOR` is set and not empty; the settings
+    /// file's theme (`file`, `None` for auto); the terminal's own
+    /// background, as `query` asks it (OSC 11); light or dark from
+    /// `COLORFGBG`; else dark. xterm removes `COLORFGBG` from its children
+    /// and VTE terminals never set it, so the query comes first.
+    pub fn resolve(
+        no_color: Option<&str>,
+        file: Option<Palette>,
+        query: impl FnOnce() -> Option<Palette>,
+        colorfgbg: Option<&str>,
+    ) -> Palette {
+        if no_color.is_some_and(|v| !v.is_empty()) {
+            return Palette::Mono;
+        }
+        file.or_else(query)
+            .unwrap_or_else(|| Palette::from_env(None, colorfgbg))
+    }
+
     /// [`Self::from_env`] on this process's environment.
     pub fn from_process_env() -> Palette {
         let var = |k| std::env::var(k).ok();
         Palette::from_env(var("NO_COLOR").as_deref(), var("COLORFGBG").as_deref())
     }
+}
+
+/// How long the terminal may take to say its background. Terminals that
+/// cannot say it are found out sooner (the query is followed by one every
+/// terminal answers, see terminal-colorsaurus); this bounds the wait for
+/// one that answers neither, and leaves room for a slow SSH link.
+pub const BACKGROUND_TIMEOUT: std::time::Duration = std::time::Duration::from_millis(200);
+
+/// Light or dark from the terminal's background colour (OSC 11), or
+/// `None` if it does not answer in [`BACKGROUND_TIMEOUT`]. Only for a
+/// terminal on stdout whose `TERM` is not `dumb` (the explorer's checks):
+/// the query is written to the terminal and its answer read back.
+pub fn query_background() -> Option<Palette> {
+    let mut options = terminal_colorsaurus::QueryOptions::default();
+    options.timeout = BACKGROUND_TIMEOUT;
+    // The background alone (not also the foreground, OSC 10): light when
+    // its perceived lightness (CIE L*, 0 to 1) is above the middle.
+    let bg = terminal_colorsaurus::background_color(options).ok()?;
+    Some(if bg.perceived_lightness() > 0.5 {
+        Palette::Light
+    } else {
+        Palette::Dark
+    })
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -185,6 +227,30 @@ mod tests {
             let serde_name = serde_json::to_string(&p).unwrap();
             assert_eq!(serde_name, format!("\"{}\"", p.name()));
         }
+    }
+
+    #[test]
+    fn the_explorer_asks_the_terminal_before_colorfgbg() {
+        type Query = fn() -> Option<Palette>;
+        fn r(n: Option<&str>, f: Option<Palette>, q: Query, c: Option<&str>) -> Palette {
+            Palette::resolve(n, f, q, c)
+        }
+        let light: Query = || Some(Palette::Light);
+        let silent: Query = || None;
+        assert_eq!(r(None, None, light, Some("15;0")), Palette::Light);
+        assert_eq!(r(None, None, silent, Some("0;15")), Palette::Light);
+        assert_eq!(r(None, None, silent, None), Palette::Dark);
+        assert_eq!(
+            r(Some("1"), Some(Palette::Light), light, None),
+            Palette::Mono
+        );
+        assert_eq!(r(Some(""), None, light, None), Palette::Light);
+        // The file's choice stands, and the terminal is not asked then.
+        let never: Query = || panic!("asked");
+        assert_eq!(
+            r(None, Some(Palette::Dark), never, Some("0;15")),
+            Palette::Dark
+        );
     }
 
     /// The light set keeps to the colours readable on white (see the module

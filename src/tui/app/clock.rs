@@ -10,7 +10,8 @@ pub const SPEEDS: &[u32] = &[
 ];
 /// Fastest speed that can be asked for (the `:speed` command's bound).
 pub const MAX_SPEED: u32 = 1_000_000;
-const DEFAULT_SPEED: u32 = 100;
+/// Speed at the start when the settings file gives none.
+pub const DEFAULT_SPEED: u32 = 100;
 
 #[derive(Debug, Clone)]
 pub struct Clock {

@@ -1,6 +1,8 @@
 //! Which sites each column of the space-time diagram shows: geometry the
 //! explorer's state (panning, mouse hits) and its drawing share.
 
+use crate::tui::keymap::{Action, Keymap};
+
 /// Which sites a column shows: one site per column from `offset` (a panned
 /// viewport), or the whole ring spread over every column of the panel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -71,9 +73,9 @@ impl Columns {
     pub fn site_at(&self, c: u32) -> Option<u32> {
         (c < self.cols).then(|| self.sites(c).next().unwrap_or(0))
     }
-    /// What the header says about the scale (`long`: with the keys that
-    /// change it; the glyphs are the bottom border's legend).
-    pub fn scale(&self, long: bool) -> String {
+    /// What the header says about the scale (with `keys`: the keys, as
+    /// bound, that change it; the glyphs are the bottom border's legend).
+    pub fn scale(&self, keys: Option<&Keymap>) -> String {
         let l = self.l;
         let (lo, hi) = self.per_col();
         if self.compressed {
@@ -82,17 +84,21 @@ impl Columns {
             } else {
                 format!("{lo}–{hi}")
             };
-            if long {
-                format!("whole ring, {per} sites/column (z: 1 site/column)")
+            if let Some(keys) = keys {
+                let z = keys.first(Action::Compress);
+                format!("whole ring, {per} sites/column ({z}: 1 site/column)")
             } else {
                 format!("whole ring, {per} sites/column")
             }
         } else if self.cols < l {
             let last = (self.offset + self.cols - 1) % l;
-            if long {
+            if let Some(keys) = keys {
                 format!(
-                    "sites {}–{last} of {l} (←/→ pan, z: whole ring)",
-                    self.offset
+                    "sites {}–{last} of {l} ({}/{} pan, {}: whole ring)",
+                    self.offset,
+                    keys.first(Action::PanLeft),
+                    keys.first(Action::PanRight),
+                    keys.first(Action::Compress),
                 )
             } else {
                 format!("sites {}–{last} of {l}", self.offset)

@@ -23,7 +23,7 @@ mod state;
 mod status;
 pub mod view;
 
-pub use clock::{Clock, SPEEDS};
+pub use clock::{Clock, DEFAULT_SPEED, MAX_SPEED, SPEEDS};
 pub use columns::Columns;
 pub use config::{DEFAULT_WARMUP, Options};
 pub use editor::{Edit, LineEditor};

@@ -13,8 +13,11 @@ use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::Widget;
 
-/// What ends a footer too narrow for every hint: the popup lists them all.
-pub const MORE: &str = " … ? more";
+/// What ends a footer too narrow for every hint, `help` the help key: the
+/// popup lists them all.
+fn more(help: &str) -> String {
+    format!(" … {help} more")
+}
 
 /// Columns a hint takes: " keys label".
 fn hint_width(h: &Hint) -> usize {
@@ -23,13 +26,13 @@ fn hint_width(h: &Hint) -> usize {
 
 /// The hints that fit `width` columns, in table order, and whether some were
 /// left out. All of them when they fit; else the lowest ranks first (ties
-/// in table order) in the room left by [`MORE`], which then ends the line.
-pub fn fitting_hints(all: &[Hint], width: usize) -> (Vec<&Hint>, bool) {
+/// in table order) in the room left by [`more`], which then ends the line.
+pub fn fitting_hints<'a>(all: &'a [Hint], width: usize, help: &str) -> (Vec<&'a Hint>, bool) {
     let total: usize = all.iter().map(hint_width).sum();
     if total <= width {
         return (all.iter().collect(), false);
     }
-    let mut room = width.saturating_sub(MORE.chars().count());
+    let mut room = width.saturating_sub(more(help).chars().count());
     let mut order: Vec<usize> = (0..all.len()).collect();
     order.sort_by_key(|&i| (all[i].rank, i));
     let mut keep = vec![false; all.len()];
@@ -122,21 +125,23 @@ impl Footer<'_> {
     fn message(&self, msg: &str, width: usize) -> Line<'static> {
         let msg = words(msg, self.theme.ascii);
         // " msg " and, when there is room, " ? help".
-        let help = " ? help";
+        let help = format!(" {} help", self.app.view.keys.first(Action::Help));
         let room = width.saturating_sub(2);
         let mut spans = vec![Span::styled(
             format!(" {} ", fit_message(&msg, room)),
             self.theme.status(),
         )];
-        if msg.chars().count() + 2 + help.len() <= width {
+        if msg.chars().count() + 2 + help.chars().count() <= width {
             spans.push(Span::styled(help, self.theme.dim()));
         }
         Line::from(spans)
     }
 
     fn hints(&self, width: usize) -> Line<'static> {
-        let all = self.app.view.keys.hints(self.app.clock.paused);
-        let (shown, cut) = fitting_hints(&all, width);
+        let keys = &self.app.view.keys;
+        let all = keys.hints(self.app.clock.paused);
+        let help = keys.first(Action::Help);
+        let (shown, cut) = fitting_hints(&all, width, help);
         let mut spans = Vec::new();
         for h in shown {
             spans.push(Span::styled(format!(" {}", h.keys), self.theme.key()));
@@ -144,7 +149,7 @@ impl Footer<'_> {
         }
         if cut {
             spans.push(Span::styled(" … ", self.theme.dim()));
-            spans.push(Span::styled("?", self.theme.key()));
+            spans.push(Span::styled(help.to_string(), self.theme.key()));
             spans.push(Span::raw(" more"));
         }
         Line::from(spans)
@@ -212,16 +217,16 @@ mod tests {
     #[test]
     fn a_narrow_footer_keeps_the_first_ranks_and_ends_in_more() {
         let all = crate::tui::keymap::hints(false);
-        let (shown, cut) = fitting_hints(&all, 500);
+        let (shown, cut) = fitting_hints(&all, 500, "?");
         assert_eq!((shown.len(), cut), (all.len(), false));
-        let (shown, cut) = fitting_hints(&all, 78);
+        let (shown, cut) = fitting_hints(&all, 78, "?");
         assert!(cut);
         let keys: Vec<&str> = shown.iter().map(|h| h.keys.as_str()).collect();
         for k in ["q", "?", "space", "e", ":", "P", "f"] {
             assert!(keys.contains(&k), "{k} missing from {keys:?}");
         }
         let width: usize =
-            shown.iter().map(|h| hint_width(h)).sum::<usize>() + MORE.chars().count();
+            shown.iter().map(|h| hint_width(h)).sum::<usize>() + more("?").chars().count();
         assert!(width <= 78, "{width}");
         // Table order is kept among the hints shown.
         let pos = |k: &str| all.iter().position(|h| h.keys == k).unwrap();

@@ -7,6 +7,7 @@ use super::frame::{ChartArea, LABEL_W, probability_frame};
 use super::text::{fit, words};
 use crate::theory::{NoTheory, Scope};
 use crate::tui::app::{ErrorStyle, Overlay, Pinned, Sim, View, overlay_cycle};
+use crate::tui::keymap::Action;
 use crate::tui::theme::Theme;
 use crate::units::{Quantity, Units};
 use ratatui::buffer::Buffer;
@@ -296,12 +297,19 @@ fn legend_at(sim: &Sim, view: &View, theme: &Theme, words_: Words) -> Line<'stat
                 let fit = overlay_cycle(&sim.params).contains(&Overlay::Fit)
                     && stats.summary.as_ref().is_some_and(|s| s.fit.is_some());
                 Some(if fit {
-                    format!("{} (t: fit)", why.reason())
+                    format!(
+                        "{} ({}: fit)",
+                        why.reason(),
+                        view.keys.first(Action::Theory)
+                    )
                 } else {
                     why.reason().to_string()
                 })
             }
-            None if view.overlay == Overlay::None => Some("no curve (t: curve)".into()),
+            None if view.overlay == Overlay::None => Some(format!(
+                "no curve ({}: curve)",
+                view.keys.first(Action::Theory)
+            )),
             None if fitted => Some("fit once measured".into()),
             None => None,
         };

@@ -6,6 +6,7 @@ use super::stats;
 use super::text;
 use super::{footer, fundamental, gaps, help, histogram, spacetime};
 use crate::tui::app::{App, Chart, Sim, View};
+use crate::tui::keymap::Action;
 use crate::tui::layout::{MIN_HEIGHT, MIN_WIDTH, Panels, Shape, Zoom};
 use crate::tui::theme::Theme;
 use ratatui::buffer::Buffer;
@@ -26,13 +27,16 @@ impl Widget for &App {
 }
 
 /// The notice drawn instead of the panels below the minimum size.
-struct TooSmall;
+struct TooSmall<'a> {
+    /// The quit key.
+    quit: &'a str,
+}
 
-impl Widget for TooSmall {
+impl Widget for TooSmall<'_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
         let text = format!(
-            "Terminal too small: {}×{}.\nns-tui needs at least {MIN_WIDTH}×{MIN_HEIGHT}.\nEnlarge the window, or press q to quit.",
-            area.width, area.height
+            "Terminal too small: {}×{}.\nns-tui needs at least {MIN_WIDTH}×{MIN_HEIGHT}.\nEnlarge the window, or press {} to quit.",
+            area.width, area.height, self.quit
         );
         let h = 3.min(area.height);
         let y = area.y + area.height.saturating_sub(h) / 2;
@@ -71,7 +75,10 @@ fn draw(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     let (sim, view) = (&app.sim, &app.view);
     let rows = stats::rows(sim, view, &app.clock, theme.ascii);
     let Some(panels) = Panels::shaped(area, shape(app, rows.len())) else {
-        TooSmall.render(area, buf);
+        TooSmall {
+            quit: app.view.keys.first(Action::Quit),
+        }
+        .render(area, buf);
         return;
     };
     let paused = app.clock.paused;

@@ -9,6 +9,7 @@ use super::text::{fit, words};
 use crate::measure::MIN_BLOCKS;
 use crate::theory::{Curve, Scope};
 use crate::tui::app::{Clock, Overlay, PoorMatch, Sim, TMAX, View};
+use crate::tui::keymap::{Action, Keymap};
 use crate::tui::theme::Theme;
 use crate::units::{Quantity, Units};
 use ratatui::buffer::Buffer;
@@ -534,7 +535,7 @@ fn block_rows(sim: &Sim, ascii: bool, u: Units) -> Vec<Row> {
 
 /// What the session holds besides the histogram: headways past the table,
 /// the warm-up, and the points of the flow-density diagram.
-fn session_rows(sim: &Sim) -> Vec<Row> {
+fn session_rows(sim: &Sim, keys: &Keymap) -> Vec<Row> {
     let unit = sim.time_unit();
     let total = sim.ring.histogram().total();
     let shown: u64 = (0..=TMAX as usize)
@@ -550,7 +551,10 @@ fn session_rows(sim: &Sim) -> Vec<Row> {
             .dim(" after each change"),
         Row::new(7, "J(c)")
             .plain(format!("{n} point{}", if n == 1 { "" } else { "s" }))
-            .dim("  (f draws them)"),
+            .dim(format!(
+                "  ({} draws them)",
+                keys.first(Action::Fundamental)
+            )),
     ]
 }
 
@@ -589,7 +593,7 @@ pub fn rows(sim: &Sim, view: &View, clock: &Clock, ascii: bool) -> Vec<Row> {
         Row::new(0, "dynamics").plain(dynamics),
         Row::new(2, "model")
             .plain(p.model().label())
-            .dim_by("  M: next", 3),
+            .dim_by(format!("  {}: next", view.keys.first(Action::Model)), 3),
         Row::new(3, "seed").plain(p.seed().to_string()),
         state_row(sim, clock),
         Row::new(1, "detector")
@@ -601,7 +605,7 @@ pub fn rows(sim: &Sim, view: &View, clock: &Clock, ascii: bool) -> Vec<Row> {
     out.extend(distribution_rows(sim, view, ascii));
     out.extend(block_rows(sim, ascii, u));
     out.push(speed_row(sim, clock));
-    out.extend(session_rows(sim));
+    out.extend(session_rows(sim, &view.keys));
     out
 }
 

@@ -1,0 +1,238 @@
+//! The explorer's settings file: a remapped key end to end (keys, footer,
+//! help, headers, man page), bad files refused in one line with file and
+//! line, the file never written, and `ns-tui config` printing a file that
+//! reads back as the same settings.
+
+use crate::util::{NO_CONFIG_DIR, ns, screen, scripted};
+use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
+use ns_tui::params::{Init, SimParams};
+use ns_tui::tui::Options;
+use ns_tui::tui::app::App;
+use ns_tui::tui::settings::Settings;
+use ns_tui::tui::theme::Palette;
+use std::path::Path;
+use std::time::Duration;
+
+/// A settings file that moves pause to `p`, the whole-ring view to `Z`,
+/// help to `h` and `F1`, and the flow-density diagram to `F5`.
+const REMAP: &str = "\
+# moved keys
+[keys]
+pause = \"p\"
+whole_ring = \"Z\"
+help = [\"h\", \"F1\"]
+flow_density = \"F5\"
+";
+
+fn app(settings: &Settings, dir: &Path) -> App {
+    let params = SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random).unwrap();
+    let mut app = App::new(Options {
+        params,
+        warmup: 300,
+        export_dir: dir.to_path_buf(),
+        ascii: false,
+        theme: Palette::Mono,
+        units: Default::default(),
+        data: None,
+    });
+    settings.apply(&mut app);
+    app
+}
+
+fn key(code: KeyCode, at_ms: u64) -> (Duration, Event) {
+    let mods = if matches!(code, KeyCode::Char(c) if c.is_ascii_uppercase()) {
+        KeyModifiers::SHIFT
+    } else {
+        KeyModifiers::NONE
+    };
+    (
+        Duration::from_millis(at_ms),
+        Event::Key(KeyEvent::new(code, mods)),
+    )
+}
+
+#[test]
+fn a_remapped_key_works_and_shows_everywhere() {
+    let dir = tempfile::tempdir().unwrap();
+    let settings = Settings::parse(REMAP).unwrap();
+    let mut a = app(&settings, dir.path());
+
+    // Footer and headers name the keys in force.
+    let text = screen(&a, 120, 40);
+    let footer = text.lines().last().unwrap();
+    assert!(footer.contains("p pause"), "{footer}");
+    assert!(footer.contains("h help"), "{footer}");
+    assert!(footer.contains("F5 J(c)"), "{footer}");
+    assert!(!footer.contains("space"), "{footer}");
+    assert!(text.contains("Z: whole ring"), "{text}");
+    assert!(text.contains("(F5 draws them)"), "{text}");
+    let footer = screen(&a, 80, 24).lines().last().unwrap().to_string();
+    assert!(footer.trim_end().ends_with("… h more"), "{footer}");
+
+    // The old key no longer pauses, the new one does.
+    scripted(
+        &mut a,
+        vec![key(KeyCode::Char(' '), 100)],
+        Duration::from_millis(500),
+    );
+    assert!(!a.clock.paused, "space is unbound");
+    scripted(
+        &mut a,
+        vec![key(KeyCode::Char('p'), 100)],
+        Duration::from_millis(500),
+    );
+    assert!(a.clock.paused, "p pauses");
+    let footer = screen(&a, 120, 40).lines().last().unwrap().to_string();
+    assert!(footer.contains("p resume"), "{footer}");
+
+    // Z shows the whole ring, and its header names Z for the way back.
+    scripted(
+        &mut a,
+        vec![key(KeyCode::Char('Z'), 100)],
+        Duration::from_millis(500),
+    );
+    assert!(a.view.compress);
+    let text = screen(&a, 120, 40);
+    assert!(text.contains("(Z: 1 site/column)"), "{text}");
+
+    // The help lists the keys as bound.
+    scripted(
+        &mut a,
+        vec![key(KeyCode::Char('h'), 100)],
+        Duration::from_millis(500),
+    );
+    assert!(a.view.help());
+    let text = screen(&a, 120, 40);
+    assert!(text.contains(" h F1 "), "{text}");
+    assert!(text.contains(" p "), "{text}");
+    assert!(!text.contains(" ? F1 "), "{text}");
+}
+
+#[test]
+fn the_man_page_lists_the_keys_in_force() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("config.toml");
+    std::fs::write(&file, REMAP).unwrap();
+    let page = ns(["man", "--config"]).arg(&file).stdout();
+    let keys = page
+        .split(".SH KEYS")
+        .nth(1)
+        .and_then(|s| s.split("\n.SH ").next())
+        .unwrap_or_else(|| panic!("no KEYS section"));
+    assert!(keys.contains("\\fBh F1\\fR\nthis help"), "{keys}");
+    assert!(keys.contains("\\fBp\\fR\npause / resume"), "{keys}");
+    assert!(keys.contains(&format!("as bound by {}", file.display()).replace('-', "\\-")));
+    let default = ns(["man", "--no-config"]).stdout();
+    assert!(default.contains("\\fB? F1\\fR\nthis help"));
+    assert!(default.contains("\\fBspace\\fR\npause / resume"));
+}
+
+/// A bad settings file: exit 2, one line naming the file, the line and the
+/// setting, for the explorer, `man` and `config` alike, before any
+/// terminal is needed.
+#[test]
+fn a_bad_file_is_one_line_with_its_path_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("bad.toml");
+    for (text, want) in [
+        (
+            "theme = \"light\"\n[keys]\nstep = \"N\"\nhelp = \"q\"\n",
+            ":4: [keys] 'q' is bound to both quit and help",
+        ),
+        ("fps = 500\n", ":1: fps must be an integer in [1, 240]"),
+        ("\ntheme = \"pink\"\n", ":2: theme 'pink'"),
+        (
+            "[keys]\npause = \"spacebar\"\n",
+            ":2: [keys] 'spacebar' is not a key",
+        ),
+        ("mouse = \n", ":1: "),
+    ] {
+        std::fs::write(&file, text).unwrap();
+        let at = format!("{}{want}", file.display());
+        for args in [vec![], vec!["config"], vec!["man"]] {
+            let e = ns(&args).arg("--config").arg(&file).one_line_error(2);
+            assert!(
+                e.contains(&format!("--config {at}")),
+                "{args:?} {text:?}: {e}"
+            );
+        }
+        // The same through the variable, and in the usual place.
+        let e = ns(["config"]).env("NS_TUI_CONFIG", &file).one_line_error(2);
+        assert!(e.contains(&format!("NS_TUI_CONFIG {at}")), "{e}");
+        let home = dir.path().join("xdg");
+        std::fs::create_dir_all(home.join("ns-tui")).unwrap();
+        std::fs::write(home.join("ns-tui/config.toml"), text).unwrap();
+        let e = ns(["config"])
+            .env("XDG_CONFIG_HOME", &home)
+            .one_line_error(2);
+        assert!(
+            e.contains(&format!(
+                "{}{want}",
+                home.join("ns-tui/config.toml").display()
+            )),
+            "{e}"
+        );
+    }
+    let e = ns(["config", "--config", "/nonexistent/x.toml"]).one_line_error(2);
+    assert!(
+        e.contains("--config /nonexistent/x.toml: no such file"),
+        "{e}"
+    );
+    let e = ns(["config"])
+        .env("NS_TUI_CONFIG", "/nonexistent/x.toml")
+        .one_line_error(2);
+    assert!(
+        e.contains("NS_TUI_CONFIG /nonexistent/x.toml: no such file"),
+        "{e}"
+    );
+    let e = ns(["config", "--config", "a", "--no-config"]).one_line_error(2);
+    assert!(e.contains("--no-config"), "{e}");
+}
+
+/// The program reads the file and never writes it: bytes and modification
+/// time are as they were after every command that reads it.
+#[test]
+fn the_file_is_never_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let home = dir.path().join("xdg");
+    std::fs::create_dir_all(home.join("ns-tui")).unwrap();
+    let file = home.join("ns-tui/config.toml");
+    let text = format!("# my own comment, kept\ntheme = \"light\"\nfps = 12\n{REMAP}");
+    std::fs::write(&file, &text).unwrap();
+    let old = std::time::SystemTime::UNIX_EPOCH + Duration::from_secs(1_000_000_000);
+    std::fs::File::options()
+        .write(true)
+        .open(&file)
+        .unwrap()
+        .set_modified(old)
+        .unwrap();
+    let printed = ns(["config"]).env("XDG_CONFIG_HOME", &home).stdout();
+    assert!(printed.contains("theme = \"light\""), "{printed}");
+    assert!(printed.contains("\npause = \"p\"\n"), "{printed}");
+    ns(["man"]).env("XDG_CONFIG_HOME", &home).stdout();
+    // The explorer reads it too, then stops for want of a terminal.
+    let e = ns(["--length", "500"]).env("XDG_CONFIG_HOME", &home).run();
+    assert!(e.stderr.contains("needs a terminal"), "{}", e.stderr);
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), text);
+    assert_eq!(std::fs::metadata(&file).unwrap().modified().unwrap(), old);
+    assert_eq!(crate::util::names(&home.join("ns-tui")), ["config.toml"]);
+}
+
+/// `ns-tui config` prints the settings in force as a file that, read back,
+/// prints the same again.
+#[test]
+fn the_printed_settings_read_back_as_themselves() {
+    let dir = tempfile::tempdir().unwrap();
+    let defaults = ns(["config"]).stdout();
+    assert_eq!(ns(["config", "--no-config"]).stdout(), defaults);
+    assert!(defaults.contains("theme = \"auto\""), "{defaults}");
+    assert!(defaults.contains("# pause = \"space\""), "{defaults}");
+    let file = dir.path().join("c.toml");
+    std::fs::write(&file, &defaults).unwrap();
+    let again = ns(["config", "--config"]).arg(&file).stdout();
+    assert_eq!(
+        again,
+        format!("# Read from {}.\n{defaults}", file.display())
+    );
+    assert!(!Path::new(NO_CONFIG_DIR).exists());
+}
