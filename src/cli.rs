@@ -273,8 +273,8 @@ pub struct CalibrateArgs {
     /// Simulation: independent rings per (p, density) point (their spread gives the simulation's share of the errors).
     #[arg(long, default_value_t = 4, value_name = "R", number = params::CALIBRATE_REPLICAS)]
     pub replicas: u64,
-    /// Simulation: total vehicle updates to spend, shared equally by the (p, density) points (each runs as many steps as its share allows).
-    #[arg(long, default_value_t = 2_000_000_000, value_name = "UPDATES", number = params::BUDGET)]
+    /// Simulation: vehicle updates to spend at most, warm-ups included, shared equally by the (p, density) points (each measures what its share leaves after --warmup); refused if a share cannot pay the warm-up and 200 steps at the densest point.
+    #[arg(long, default_value_t = 3_000_000_000, value_name = "UPDATES", number = params::BUDGET)]
     pub budget: u64,
     /// Bootstrap resamples of the data for the errors.
     #[arg(long, default_value_t = 200, value_name = "B", number = params::BOOTSTRAP)]

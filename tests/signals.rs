@@ -231,3 +231,70 @@ fn a_huge_terminal_is_drawn_capped_and_restored() {
     checked_session(SIGTERM, winsize(65535, 65535), None);
     checked_session(SIGTERM, winsize(120, 40), Some(winsize(10000, 10000)));
 }
+
+/// A progress bar on a terminal, ended by Ctrl-C (SIGINT): the bar is left
+/// as it stands and its line ended, so that what follows (the shell's
+/// prompt) starts a line of its own; the process still ends as killed by
+/// the signal. (The bar fills its line and has no newline of its own: the
+/// prompt came up on the bar's line.)
+#[test]
+fn a_progress_bar_ends_its_line_when_interrupted() {
+    use signal_hook::consts::SIGINT;
+    let pty = open_pty(winsize(100, 30));
+    let cwd = tempfile::tempdir().unwrap();
+    let data = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/headways.txt");
+    // A simulated calibration: minutes of work, a bar drawn throughout.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ns-tui"))
+        .current_dir(cwd.path())
+        .args(["calibrate", "--data", data, "--dt", "1.2", "--vmax", "2"])
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::from(pty.slave.try_clone().unwrap()))
+        .env("TERM", "xterm-256color")
+        .spawn()
+        .unwrap();
+    let seen = Arc::new(Mutex::new(Vec::new()));
+    let reader = {
+        let seen = seen.clone();
+        let mut master = std::fs::File::from(pty.master.try_clone().unwrap());
+        std::thread::spawn(move || {
+            let mut buf = [0u8; 4096];
+            while let Ok(n) = master.read(&mut buf) {
+                if n == 0 {
+                    break;
+                }
+                seen.lock().unwrap().extend_from_slice(&buf[..n]);
+            }
+        })
+    };
+    let start = Instant::now();
+    while find_last(&seen.lock().unwrap(), b"calibrate [").is_none() {
+        assert!(
+            start.elapsed() < Duration::from_secs(120) && child.try_wait().unwrap().is_none(),
+            "no progress bar: {:?}",
+            String::from_utf8_lossy(&seen.lock().unwrap())
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    rustix::process::kill_process(
+        rustix::process::Pid::from_child(&child),
+        rustix::process::Signal::from_named_raw(SIGINT).unwrap(),
+    )
+    .unwrap();
+    let status = child.wait().unwrap();
+    // The test's slave is closed only now, as the session's is: closed
+    // with the child's, the pty hangs up while the child's last writes (the
+    // bar's end) may still be on their way to the master, and a loaded
+    // machine loses them.
+    drop(pty.slave);
+    drop(pty.master);
+    let _ = reader.join();
+    assert!(ended_as_by(status, SIGINT), "{status:?}");
+    let out = seen.lock().unwrap().clone();
+    let bar = find_last(&out, b"calibrate [").unwrap();
+    assert!(
+        out[bar..].ends_with(b"\r\n"),
+        "the bar's line is not ended: {:?}",
+        String::from_utf8_lossy(&out[bar..])
+    );
+}

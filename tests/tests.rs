@@ -5,6 +5,7 @@ mod util;
 
 mod bad_input;
 mod binned_data;
+mod calibrate_limits;
 mod calibration;
 mod chain;
 mod cli;

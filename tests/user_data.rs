@@ -90,7 +90,9 @@ fn calibrate_round_trip_vmax1() {
     }
 }
 
-/// The arguments of a small simulated calibration (a few CPU seconds).
+/// The arguments of a small simulated calibration (a few CPU seconds): the
+/// least budget (to a round number) that pays every replica's warm-up and
+/// 200 steps at the densest point searched.
 const SMALL_SIM: &[&str] = &[
     "--length",
     "2000",
@@ -99,7 +101,7 @@ const SMALL_SIM: &[&str] = &[
     "--warmup",
     "300",
     "--budget",
-    "200000000",
+    "600000000",
     "--bootstrap",
     "60",
 ];

@@ -8,7 +8,8 @@ use crate::input::BadInput;
 use anyhow::Context;
 use ns_tui::data::Sample;
 use ns_tui::data::calibrate::{
-    BootstrapOptions, Calibration, ExactVmax1, FLOOR, Law, Simulated, calibrate as fit, plan_points,
+    BootstrapOptions, BudgetTooSmall, CalibrateError, Calibration, ExactVmax1, FLOOR, Law,
+    MIN_MEASURED_STEPS, Simulated, calibrate as fit, plan_points, share_budget,
 };
 use ns_tui::io::warn;
 use ns_tui::params::{Model, ModelKind, SimParams};
@@ -35,7 +36,7 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
         .into());
     }
     let exact = model == Model::Ns && args.vmax == 1;
-    let sim = (!exact).then(|| simulated(args, model));
+    let sim = (!exact).then(|| simulated(args, model)).transpose()?;
     let law: &dyn Law = match &sim {
         None => &ExactVmax1,
         Some(s) => s,
@@ -46,7 +47,7 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
         seed: args.seed,
     };
     let bar = progress(plan_points(law), "calibrate");
-    let cal = fit(&data, law, &opts, &|| bar.inc(1)).map_err(|e| BadInput::new(e.to_string()))?;
+    let cal = fit(&data, law, &opts, &|| bar.inc(1)).map_err(|e| refused(e, args))?;
     bar.finish_and_clear();
     warn_about(&cal, &data, args, exact);
     let params = params_of(args, model, dt, &cal, sim.as_ref());
@@ -86,9 +87,10 @@ fn checked_model(args: &CalibrateArgs) -> anyhow::Result<Model> {
 }
 
 /// The simulated law of a model without a closed form, `--budget` vehicle
-/// updates shared among the points of its search.
-fn simulated(args: &CalibrateArgs, model: Model) -> Simulated {
-    let mut s = Simulated {
+/// updates shared among the points of its search (refused if a share
+/// cannot pay for its densest point).
+fn simulated(args: &CalibrateArgs, model: Model) -> Result<Simulated, BadInput> {
+    let s = Simulated {
         vmax: args.vmax as u8,
         model,
         length: args.length as u32,
@@ -97,8 +99,7 @@ fn simulated(args: &CalibrateArgs, model: Model) -> Simulated {
         replicas: args.replicas,
         updates_per_point: 0,
     };
-    s.updates_per_point = args.budget / plan_points(&s);
-    s
+    share_budget(&s, args.budget).map_err(|e| budget_refused(args.budget, e))
 }
 
 /// The warnings of a calibration that says less than it seems to: a law
@@ -137,8 +138,9 @@ fn warn_about(cal: &Calibration, data: &Sample, args: &CalibrateArgs, exact: boo
     // shortest: each costs ln FLOOR in the likelihood.
     let impossible = cal.headways_off_law;
     if impossible > 0 {
+        let beyond = beyond_support(cal);
         warn(format_args!(
-            "{impossible} of {} headways fall on steps the fitted law almost never gives (probability below {FLOOR:.0e}, e.g. shorter than its shortest headway): each costs ln {FLOOR:.0e} in the likelihood, so check the data and --dt",
+            "{impossible} of {} headways fall on steps the fitted law almost never gives (probability below {FLOOR:.0e}, e.g. shorter than its shortest headway){beyond}: each costs ln {FLOOR:.0e} in the likelihood, so check the data and --dt",
             data.len(),
         ));
     }
@@ -184,9 +186,45 @@ fn params_of(
             warmup: args.warmup,
             replicas: args.replicas,
             budget: args.budget,
-            updates_per_point: args.budget / plan_points(s),
+            updates_per_point: s.updates_per_point,
+            updates_spent: cal.updates,
             detector: "all",
         }),
         evaluations: cal.evaluations,
+    }
+}
+
+/// The refusal of a `--budget` whose share cannot pay the search's densest
+/// point.
+fn budget_refused(budget: u64, e: BudgetTooSmall) -> BadInput {
+    BadInput::new(format!(
+        "--budget {budget} cannot pay for the search: its {} laws need at least {} vehicle updates each (every replica's --warmup and {MIN_MEASURED_STEPS} measured steps at the densest point searched), {} in all; raise --budget or lower --warmup, --replicas or --length",
+        e.points,
+        e.per_point,
+        e.needed()
+    ))
+}
+
+/// A calibration refused, as the command line says it: naming the file
+/// where the data are at fault.
+fn refused(e: CalibrateError, args: &CalibrateArgs) -> BadInput {
+    match e {
+        CalibrateError::NoWholeStep => BadInput::new(format!(
+            "--data {}: {e}; check the data and --dt",
+            args.data.data.as_ref().expect("checked").display()
+        )),
+        _ => BadInput::new(e.to_string()),
+    }
+}
+
+/// What the off-law warning adds about headways past the fitted law's
+/// support ("" without any).
+fn beyond_support(cal: &Calibration) -> String {
+    match cal.headways_beyond_support {
+        0 => String::new(),
+        k => format!(
+            "; {k} of them at {} steps or longer, past the law's support (e.g. a gap overnight), scored as one tail bin whatever their length",
+            cal.support
+        ),
     }
 }

@@ -1,12 +1,44 @@
 //! Running many independent runs at once: on every rayon thread, the
 //! costliest first, with a progress bar on stderr.
 
-/// A progress bar on stderr, drawn only when stderr is a terminal.
-pub fn progress(len: u64, what: &str) -> indicatif::ProgressBar {
+use std::io::Write;
+
+/// A progress bar on stderr, drawn only when stderr is a terminal. Ended
+/// by a signal (Ctrl-C) while drawn, it is left as it stands and its line
+/// ended, so that what follows (the shell's prompt) starts a line of its
+/// own; the bar fills its line to the terminal's width and has no newline
+/// of its own.
+pub struct Progress {
+    bar: indicatif::ProgressBar,
+    _on_signal: Option<ns_tui::io::cleanup::Registration>,
+}
+
+impl std::ops::Deref for Progress {
+    type Target = indicatif::ProgressBar;
+    fn deref(&self) -> &indicatif::ProgressBar {
+        &self.bar
+    }
+}
+
+/// A [`Progress`] of `len` runs, labelled `what`.
+pub fn progress(len: u64, what: &str) -> Progress {
     let bar = indicatif::ProgressBar::with_draw_target(
         Some(len),
         indicatif::ProgressDrawTarget::stderr(),
     );
+    // Registered before the bar is first drawn (setting its message draws
+    // it), so a signal that comes after a draw always ends the line.
+    let on_signal = (!bar.is_hidden()).then(|| {
+        let drawn = bar.clone();
+        ns_tui::io::cleanup::on_exit_signal(move || {
+            drawn.abandon();
+            // A finished bar redraws on every tick: a worker still running
+            // would draw it again after the newline.
+            drawn.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+            // A terminal that is gone cannot be written: nothing to end.
+            let _ = writeln!(std::io::stderr());
+        })
+    });
     bar.set_style(
         indicatif::ProgressStyle::with_template(
             "{msg} [{bar:40}] {pos}/{len} runs, {elapsed} elapsed, ~{eta} left",
@@ -15,7 +47,10 @@ pub fn progress(len: u64, what: &str) -> indicatif::ProgressBar {
         .progress_chars("=> "),
     );
     bar.set_message(what.to_string());
-    bar
+    Progress {
+        bar,
+        _on_signal: on_signal,
+    }
 }
 
 /// Runs `f` on every job on all rayon threads and returns the results in

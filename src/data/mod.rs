@@ -38,6 +38,9 @@ pub struct Sample {
 impl Sample {
     /// The headways of a file (see [`parse_headways`]), converted to steps:
     /// seconds are divided by `dt_s`, the seconds per step.
+    /// Refused if every headway is 0 or subnormal (below
+    /// `f64::MIN_POSITIVE` steps): a gross headway, front to front, is
+    /// never 0, and such data have no mean headway to divide by.
     pub fn read(
         path: &Path,
         column: Option<&str>,
@@ -45,8 +48,13 @@ impl Sample {
         dt_s: f64,
     ) -> Result<Sample, DataError> {
         let bytes = read_bounded(path, MAX_DATA_BYTES)?;
-        let values = parse_headways(&bytes, &path.display().to_string(), column)?;
-        Ok(Sample::from_values(values, unit, dt_s))
+        let shown = path.display().to_string();
+        let values = parse_headways(&bytes, &shown, column)?;
+        let sample = Sample::from_values(values, unit, dt_s);
+        if !sample.headways.iter().any(|&h| h >= f64::MIN_POSITIVE) {
+            return Err(DataError::NoPositive { path: shown });
+        }
+        Ok(sample)
     }
 
     pub fn from_values(values: Vec<f64>, unit: DataUnit, dt_s: f64) -> Sample {
@@ -108,9 +116,17 @@ impl Sample {
         b
     }
 
-    /// The mean headway, in steps.
+    /// The mean headway, in steps; finite for any finite headways (where
+    /// their sum overflows, as two of 10³⁰⁸ do, the mean of the headways
+    /// over the largest, times the largest).
     pub fn mean(&self) -> f64 {
-        self.headways.iter().sum::<f64>() / self.len() as f64
+        let n = self.len() as f64;
+        let sum = self.headways.iter().sum::<f64>();
+        if sum.is_finite() {
+            return sum / n;
+        }
+        let max = self.headways.iter().copied().fold(0.0, f64::max);
+        max * (self.headways.iter().map(|&h| h / max).sum::<f64>() / n)
     }
 
     /// The headways as `(value, 1)` pairs for the fits.
@@ -233,6 +249,47 @@ impl DataComparison {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The mean of headways whose sum overflows is still their mean.
+    #[test]
+    fn the_mean_of_huge_headways_is_finite() {
+        let s = Sample {
+            headways: vec![1e308, 1e308, 3.0],
+        };
+        assert!((s.mean() / (1e308 / 3.0 * 2.0) - 1.0).abs() < 1e-15);
+        let s = Sample {
+            headways: vec![f64::MAX; 4],
+        };
+        assert_eq!(s.mean(), f64::MAX);
+        let s = Sample {
+            headways: vec![1.0, 2.0, 6.0],
+        };
+        assert_eq!(s.mean(), 3.0);
+    }
+
+    /// A file whose headways are all 0 or subnormal is refused, naming it;
+    /// one positive headway among zeros is data.
+    #[test]
+    fn all_zero_or_subnormal_headways_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        for (text, unit, dt, ok) in [
+            ("0\n0\n0\n", DataUnit::S, 1.0, false),
+            ("1e-320\n0\n", DataUnit::Steps, 1.0, false),
+            // 10⁻³⁰⁵ s at 10⁶ s a step: 10⁻³¹¹ steps, subnormal.
+            ("1e-305\n", DataUnit::S, 1e6, false),
+            ("0\n0\n0.5\n", DataUnit::S, 1.0, true),
+        ] {
+            let f = dir.path().join("h.txt");
+            std::fs::write(&f, text).unwrap();
+            match Sample::read(&f, None, unit, dt) {
+                Ok(s) => assert!(ok && s.len() == 3, "{text}"),
+                Err(e) => {
+                    assert!(!ok, "{text}: {e}");
+                    assert!(e.to_string().contains("h.txt: every headway is 0"), "{e}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn seconds_become_steps_on_the_nearest_step_grid() {

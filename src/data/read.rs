@@ -22,6 +22,10 @@ pub enum DataError {
         line: u64,
         what: String,
     },
+    #[error(
+        "{path}: every headway is 0 (or below 2.2e-308 steps): a gross headway, front to front, is never 0"
+    )]
+    NoPositive { path: String },
     #[error("{path}: no column named {name:?} in its header line (columns: {columns})")]
     Column {
         path: String,

@@ -44,6 +44,9 @@ pub struct SimulationParams {
     pub replicas: u64,
     pub budget: u64,
     pub updates_per_point: u64,
+    /// Vehicle updates the simulations took, warm-ups included: at most
+    /// `budget`.
+    pub updates_spent: u64,
     pub detector: &'static str,
 }
 
@@ -81,6 +84,9 @@ pub struct CalibrateReport {
     pub ks_accounts_for_fit: Option<bool>,
     pub log_likelihood: f64,
     pub headways: usize,
+    /// Headways past the fitted law's support (`lattice.support` steps),
+    /// scored as one tail bin.
+    pub headways_beyond_support: u64,
     pub criterion: &'static str,
     /// The estimates in lattice units with every error component.
     pub lattice: Calibration,
@@ -112,6 +118,7 @@ impl Quantities for CalibrateReport {
         ("ks_accounts_for_fit", Label),
         ("log_likelihood", Score),
         ("headways", Count),
+        ("headways_beyond_support", Count),
         ("criterion", Label),
         ("lattice", Exact),
         ("data_fits", Fits),
@@ -150,6 +157,7 @@ impl CalibrateReport {
             ks_accounts_for_fit: goodness.map(|g| g.ks_accounts_for_fit),
             log_likelihood: cal.log_likelihood,
             headways: data.len(),
+            headways_beyond_support: cal.headways_beyond_support,
             criterion: "maximum likelihood on the law binned in whole steps",
             data_fits: fits(&data.weighted(), 0.0),
             units: units.info_keeping(&["lattice", "params"]),

@@ -74,6 +74,19 @@ fn sums(values: &[(f64, f64)], shift: f64) -> Option<(f64, f64, f64, f64, usize)
     (distinct >= 2).then_some((n, sl, sz, sl2, distinct))
 }
 
+/// The weighted mean of the values above `shift` (weight `n` in all)
+/// without overflow: scaled by the largest.
+fn scaled_mean(values: &[(f64, f64)], shift: f64, n: f64) -> f64 {
+    let kept = || {
+        values
+            .iter()
+            .map(move |&(x, w)| (x - shift, w))
+            .filter(|&(z, w)| z > 0.0 && w > 0.0 && z.is_finite())
+    };
+    let max = kept().map(|(z, _)| z).fold(0.0, f64::max);
+    max * (kept().map(|(z, w)| w * (z / max)).sum::<f64>() / n)
+}
+
 /// Maximum likelihood: `μ̂ = mean ln z`, `σ̂² = mean (ln z − μ̂)²`, and the
 /// inverse observed information at the maximum, `SE(μ) = σ/√n`,
 /// `SE(σ) = σ/√(2n)` (the Hessian is diagonal there). `None` with fewer
@@ -114,7 +127,13 @@ pub fn fit_lognormal(values: &[(f64, f64)], shift: f64) -> Option<LognormalFit> 
 /// `Var k = k/(n(kψ'(k) − 1))`, `Var β = β²ψ'(k)/(n(kψ'(k) − 1))`.
 pub fn fit_gamma(values: &[(f64, f64)], shift: f64) -> Option<GammaFit> {
     let (n, sl, sz, _, _) = sums(values, shift)?;
-    let mean = sz / n;
+    // Values near f64::MAX overflow their sum: the mean is then the mean of
+    // the values over the largest, times the largest, and `β Σz = k n`.
+    let mean = if sz.is_finite() {
+        sz / n
+    } else {
+        scaled_mean(values, shift, n)
+    };
     let s = mean.ln() - sl / n;
     if !(s > 0.0) {
         return None;
@@ -136,16 +155,30 @@ pub fn fit_gamma(values: &[(f64, f64)], shift: f64) -> Option<GammaFit> {
     if !(info > 0.0 && k.is_finite()) {
         return None;
     }
-    let log_likelihood = n * (k * rate.ln() - ln_gamma(k)) + (k - 1.0) * sl - rate * sz;
+    let rate_sum = if sz.is_finite() { rate * sz } else { k * n };
+    let log_likelihood = n * (k * rate.ln() - ln_gamma(k)) + (k - 1.0) * sl - rate_sum;
     Some(GammaFit {
         shift,
         shape: k,
         shape_stderr: (k / (n * info)).sqrt(),
         rate,
-        rate_stderr: (rate * rate * trigamma(k) / (n * info)).sqrt(),
+        rate_stderr: rate_stderr(rate, trigamma(k) / (n * info)),
         n,
         log_likelihood,
     })
+}
+
+/// `√(β² v)`, the rate's standard error from its relative variance `v`;
+/// as `β √v` where `β²` leaves the normal doubles (a rate beyond 10^±154,
+/// from headways near 10^∓154 or beyond, in the data's unit), so it neither
+/// overflows to infinity nor underflows to 0.
+fn rate_stderr(rate: f64, v: f64) -> f64 {
+    let r2 = rate * rate;
+    if r2.is_normal() {
+        (r2 * v).sqrt()
+    } else {
+        rate * v.sqrt()
+    }
 }
 
 impl LognormalFit {
@@ -354,6 +387,34 @@ pub(crate) mod tests {
             |f| [(f.shape, f.shape_stderr), (f.rate, f.rate_stderr)],
             ["gamma shape", "gamma rate"],
         );
+    }
+
+    /// Values whose sum overflows (near 10³⁰⁸) are fitted as the same
+    /// values in a unit 10³⁰⁰ times as large, then scaled back: every
+    /// number finite, the shape the same, the rate and likelihood moved by
+    /// the scale.
+    #[test]
+    fn huge_values_are_fitted_without_overflow() {
+        let xs = [(1e308, 1.0), (1.7e308, 1.0), (3e307, 2.0), (5e307, 1.0)];
+        let small: Vec<(f64, f64)> = xs.iter().map(|&(x, w)| (x / 1e300, w)).collect();
+        let (g, want) = (
+            fit_gamma(&xs, 0.0).unwrap(),
+            fit_gamma(&small, 0.0).unwrap().scaled(1e300),
+        );
+        assert!((g.shape / want.shape - 1.0).abs() < 1e-12, "{g:?} {want:?}");
+        assert!((g.rate / want.rate - 1.0).abs() < 1e-12, "{g:?} {want:?}");
+        assert!((g.log_likelihood / want.log_likelihood - 1.0).abs() < 1e-12);
+        assert!((g.rate_stderr / want.rate_stderr - 1.0).abs() < 1e-12);
+        // Headways near 10⁻³⁰⁰ the other way: a rate near 10³⁰⁰.
+        let tiny: Vec<(f64, f64)> = small.iter().map(|&(x, w)| (x * 1e-300, w)).collect();
+        let t = fit_gamma(&tiny, 0.0).unwrap();
+        let want = fit_gamma(&small, 0.0).unwrap();
+        assert!(
+            (t.rate_stderr * 1e-300 / want.rate_stderr - 1.0).abs() < 1e-9,
+            "{t:?}"
+        );
+        let l = fit_lognormal(&xs, 0.0).unwrap();
+        assert!(l.mu.is_finite() && l.log_likelihood.is_finite() && l.sigma > 0.0);
     }
 
     /// The maximum is a maximum: the log-likelihood at the fit equals the

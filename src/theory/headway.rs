@@ -111,6 +111,42 @@ pub fn eq18(pp: &PairProbs, t: u32) -> f64 {
     }
 }
 
+/// `Σ_{k≥n} D_k(x, z)` for `x, z < 1`: `(xⁿ/(1−x) − zⁿ/(1−z))/(x − z)`,
+/// written `D_n(x, z)/(1−x) + zⁿ/((1−x)(1−z))`, which has no 0/0 at `x = z`.
+fn dpow_tail(x: f64, z: f64, h: f64, n: u32) -> f64 {
+    dpow(x, z, h, n) / (1.0 - x) + z.powi(n as i32) / ((1.0 - x) * (1.0 - z))
+}
+
+/// The tail of eq. (18), `Σ_{s≥t} P(s)`, in closed form: every term of
+/// [`eq18`] is a `Dₙ`, and `Σ_{k≥n} Dₖ(x, z)` sums in closed form
+/// ([`dpow_tail`]); also `Σ_{k≥n} k p^{k−1} = n p^{n−1}/(1−p) + pⁿ/(1−p)²`.
+/// For the NS model (`AB = p`) the three tails add up, with `n = t − 1`, to
+///
+/// `q[Dₙ(B,p) + Dₙ(A,p) − n p^{n−1}] + pⁿ`,
+///
+/// every part of it non-negative (`Dₙ(B,p) ≥ n p^{n−1}` as `B ≥ p`), so it
+/// keeps its digits far out in the tail, where `1 − Σ_{s<t} P(s)` has none.
+/// It is 1 for `t ≤ 2` (no headway is shorter than two steps).
+pub fn eq18_tail(pp: &PairProbs, t: u32) -> f64 {
+    if t <= 2 {
+        return 1.0;
+    }
+    let n = t - 1;
+    let (a, b, p, q) = (pp.a, pp.b, pp.p, pp.q);
+    let tail = if pp.ab_minus_p == 0.0 {
+        q * (dpow(b, p, pp.b_minus_p, n) + dpow(a, p, pp.a_minus_p, n)
+            - n as f64 * p.powi(n as i32 - 1))
+            + p.powi(n as i32)
+    } else {
+        let ab = a * b;
+        let k = (1.0 - b) * a / pp.a_minus_p;
+        q * (1.0 - b) * dpow_tail(b, p, pp.b_minus_p, n)
+            - q * q * k * dpow_tail(ab, p, pp.ab_minus_p, n)
+            + q * (1.0 - a) * k * dpow_tail(a, ab, a * (1.0 - b), n)
+    };
+    tail.clamp(0.0, 1.0)
+}
+
 /// Eq. (13) by direct summation of its ingredients, for `t = 0..=tmax`:
 /// `P(t) = Σ_{t₁=1}^{t−1} { q p^{t−t₁−1} P(t₁) S(t₁) + q P(t₁) R(t₁, t−t₁) }`
 /// with `P`, `Q` from eqs. (9), (11), `S(t₁) = Σ_{t₃≤t₁} Q(t₃)` (eq. 14) and
@@ -384,6 +420,46 @@ mod tests {
                     "x={x} z={z} n={n}: {got} vs {direct}"
                 );
             }
+        }
+    }
+
+    /// The closed-form tail of eq. (18) is the direct sum of eq. (18)
+    /// beyond `t`, for NS at every grid point (including p = 0 and c = ½,
+    /// where the powers and quotients degenerate) and for the ASEP's
+    /// probabilities (the general form); relative to the tail itself where
+    /// it is above 1e-250.
+    #[test]
+    fn eq18_tail_is_the_sum_beyond() {
+        let check = |pp: &PairProbs, what: &str| {
+            // Summed from the far end, where the terms are below 1e-300.
+            let mut pmf: Vec<f64> = (0..200u32).map(|t| eq18(pp, t)).collect();
+            while *pmf.last().unwrap() > 1e-300 {
+                pmf.push(eq18(pp, pmf.len() as u32));
+            }
+            let mut beyond = vec![0.0; pmf.len() + 1];
+            for t in (0..pmf.len()).rev() {
+                beyond[t] = beyond[t + 1] + pmf[t];
+            }
+            for t in [0u32, 1, 2, 3, 4, 7, 20, 60, 200, 1000, 5000] {
+                let want = beyond.get(t as usize).copied().unwrap_or(0.0);
+                let got = eq18_tail(pp, t);
+                if want > 1e-250 {
+                    assert!(
+                        (got - want).abs() <= 1e-12 * want + 1e-15,
+                        "{what} t={t}: {got} vs {want}"
+                    );
+                } else {
+                    assert!(got < 1e-240, "{what} t={t}: {got}");
+                }
+            }
+            assert_eq!(eq18_tail(pp, 2), 1.0);
+        };
+        for_each_grid_point(|p, c, pp| check(pp, &format!("NS p={p} c={c}")));
+        for &(p, c) in &[(0.25, 0.3), (0.5, 0.5), (0.75, 0.8)] {
+            check(
+                &PairProbs::asep(p, c).unwrap(),
+                &format!("ASEP p={p} c={c}"),
+            );
         }
     }
 

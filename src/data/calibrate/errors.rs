@@ -4,7 +4,7 @@
 //! of the likelihood (independent headways) is reported beside them.
 
 use super::law::fold;
-use super::likelihood::{StepData, loglik};
+use super::likelihood::{StepCounts, StepData, loglik};
 use super::refine::FinalGrid;
 use crate::rng::{below, replica_rng};
 use crate::stats::spread::{robust_sd, sd};
@@ -72,7 +72,7 @@ impl FittedParameter {
 }
 
 /// A resample's estimate from its step counts.
-pub(super) type Refit<'a> = dyn Fn(&[u64]) -> Option<(f64, f64)> + Sync + 'a;
+pub(super) type Refit<'a> = dyn Fn(&StepCounts) -> Option<(f64, f64)> + Sync + 'a;
 
 /// The estimate from the final grid (its quadratic's maximum) and the
 /// errors of `p` and `c` (values 0: the caller sets them). A resample is
@@ -92,14 +92,14 @@ pub(super) fn errors(
         .expect("kept grids have a maximum");
     // A resample's estimate: the exact law's own maximum where given, else
     // the one-step estimator on the final grid.
-    let fit = |counts: &[u64], out: Option<usize>| -> Option<(f64, f64)> {
+    let fit = |counts: &StepCounts, out: Option<usize>| -> Option<(f64, f64)> {
         if let (Some(refit), None) = (refit, out) {
             return refit(counts);
         }
         let ll: Vec<f64> = fg
             .tables
             .iter()
-            .map(|t| loglik(counts, &t.pmf(out)))
+            .map(|t| loglik(counts, &t.pmf(out), t.tail(out)))
             .collect();
         q.step(&fg.points, &ll)
     };
@@ -150,7 +150,10 @@ fn block_bootstrap(data: &StepData, rs: &Resampling, refit: &Refit<'_>) -> Vec<(
                 }
                 taken += block;
             }
-            refit(&c)
+            refit(&StepCounts {
+                per_step: c,
+                n: n as u64,
+            })
         })
         .collect()
 }
@@ -187,7 +190,7 @@ mod tests {
     fn two_steps() -> StepData {
         StepData {
             steps: vec![2, 3, 3, 5, 2, 4, 3, 2, 6, 3],
-            counts: vec![0, 0, 3, 4, 1, 1, 1],
+            counts: StepCounts::new(vec![0, 0, 3, 4, 1, 1, 1]),
         }
     }
 
@@ -199,7 +202,8 @@ mod tests {
         let all = |rs: &Resampling| {
             let seen = std::sync::Mutex::new(Vec::new());
             let n = block_bootstrap(&d, rs, &|c| {
-                seen.lock().unwrap().push(c.to_vec());
+                assert_eq!(c.n, c.per_step.iter().sum::<u64>());
+                seen.lock().unwrap().push(c.per_step.clone());
                 Some((0.0, 0.0))
             })
             .len();
@@ -213,7 +217,7 @@ mod tests {
             block: 10,
             seed: 1,
         };
-        assert!(all(&whole).iter().all(|c| *c == d.counts));
+        assert!(all(&whole).iter().all(|c| *c == d.counts.per_step));
         let short = Resampling { block: 3, ..whole };
         let a = all(&short);
         assert!(a.iter().all(|c| c.iter().sum::<u64>() == 10));

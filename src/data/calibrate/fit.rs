@@ -2,12 +2,13 @@
 //! errors and the goodness of fit of one data set against one law.
 
 use super::errors::{BootstrapOptions, FittedParameter, Resampling, errors};
-use super::goodness::{Goodness, goodness, ks_bootstrap, support_len};
+use super::goodness::{Goodness, goodness, ks_bootstrap};
 use super::law::{Law, fold};
-use super::likelihood::{FLOOR, StepData, loglik};
+use super::likelihood::{StepCounts, StepData, loglik, off_law};
 use super::refine::{FinalGrid, clamp_to_range, exact_max, exact_start, final_grids};
 use super::search::{Evaluator, Zoomed, zoom_in};
 use crate::data::Sample;
+use crate::measure::HIST_CAP;
 use crate::stats::ks::PValueMethod;
 use serde::Serialize;
 use thiserror::Error;
@@ -17,6 +18,11 @@ use thiserror::Error;
 pub enum CalibrateError {
     #[error("the data have {0} headway(s); at least 20 are needed to fit two parameters")]
     TooFewHeadways(usize),
+    /// Every headway is 0 steps on the model's grid.
+    #[error(
+        "every headway is shorter than half a step (0 steps on the model's grid, e.g. all 0): a gross headway, front to front, is at least a step"
+    )]
+    NoWholeStep,
 }
 
 /// The result of [`calibrate`].
@@ -34,12 +40,25 @@ pub struct Calibration {
     /// Laws evaluated by the data's own search (the bootstrap's refits are
     /// not counted).
     pub evaluations: u64,
+    /// Vehicle updates the simulated laws cost, warm-ups included (0 for an
+    /// exact law).
+    pub updates: u64,
     pub bootstrap: usize,
     pub block: usize,
     pub headways: usize,
-    /// Headways on steps where the fitted law is below [`FLOOR`] (e.g.
-    /// shorter than the model's shortest): each costs `ln FLOOR` in `ℓ`.
+    /// Headways on steps where the fitted law is below [`super::FLOOR`]
+    /// (e.g. shorter than the model's shortest, or past its support): each
+    /// costs `ln FLOOR` in `ℓ`.
     pub headways_off_law: u64,
+    /// The fitted law's support, in steps: an exact law has less than
+    /// [`super::SUPPORT_TAIL`] of its mass at this many steps or more; a
+    /// simulated one's replicas could see no headway this long (those that
+    /// long are its overflow).
+    pub support: usize,
+    /// Headways of `support` steps or more: in the likelihood and the tests
+    /// they are one tail bin, whatever their length (an overnight gap costs
+    /// what a headway just past the support costs).
+    pub headways_beyond_support: u64,
 }
 
 /// Maximum likelihood `(p, c)` for `data` under `law`, with errors and the
@@ -71,11 +90,15 @@ fn fit(
         return Err(CalibrateError::TooFewHeadways(n));
     }
     let steps = StepData::of(data);
+    if steps.len() <= 1 {
+        return Err(CalibrateError::NoWholeStep);
+    }
     let mut ev = Evaluator {
         law,
         len: steps.len(),
         progress,
         evaluations: 0,
+        updates: 0,
     };
     let zoomed = zoom_in(&mut ev, &steps.counts);
     let kept = final_grids(&mut ev, &steps.counts, &zoomed);
@@ -90,14 +113,14 @@ fn fit(
     // seen: the KS distance is a supremum over every step, and a sample
     // from the law can reach past the data's longest headway.
     let ext = if judge {
-        support_len(law, raw, steps.len())
+        HIST_CAP.max(steps.len())
     } else {
         steps.len()
     };
     let at = ev.table_at(raw, ext);
     let pmf = at.pmf(None);
     let mut goodness = if judge {
-        goodness(&steps.counts, &pmf)
+        goodness(&steps.counts.per_step, &pmf)
     } else {
         None
     };
@@ -110,6 +133,7 @@ fn fit(
     let (p_hat, c_hat) = fold(raw, symmetric);
     let density = if symmetric { c_hat } else { at.density };
     let (ep, ec) = errors.unwrap_or((FittedParameter::bare(0.0), FittedParameter::bare(0.0)));
+    let (tail, counts) = (at.tail(None), &steps.counts);
     Ok(Calibration {
         p: FittedParameter { value: p_hat, ..ep },
         density: FittedParameter {
@@ -118,24 +142,17 @@ fn fit(
         },
         density_mirror: symmetric.then_some(1.0 - density),
         flow: at.flow,
-        log_likelihood: loglik(&steps.counts, &pmf),
+        log_likelihood: loglik(counts, &pmf, tail),
         goodness,
         evaluations: ev.evaluations,
+        updates: ev.updates,
         bootstrap: opts.bootstrap,
         block: rs.block,
         headways: n,
-        headways_off_law: off_law(&steps.counts, &pmf),
+        headways_off_law: off_law(counts, &pmf, tail),
+        support: pmf.len(),
+        headways_beyond_support: counts.beyond(pmf.len()),
     })
-}
-
-/// Headways on steps where `pmf` is below [`FLOOR`].
-fn off_law(counts: &[u64], pmf: &[f64]) -> u64 {
-    counts
-        .iter()
-        .zip(pmf)
-        .filter(|&(_, &p)| p < FLOOR)
-        .map(|(&n, _)| n)
-        .sum()
 }
 
 /// An exact law's estimate: its likelihood's own maximum, from the better
@@ -154,7 +171,7 @@ fn exact_estimate(
     ev.evaluations += m.evaluations;
     let mle = (m.x[0], m.x[1]);
     let ev = &*ev;
-    let refit = |c: &[u64]| {
+    let refit = |c: &StepCounts| {
         let r = exact_max(ev, c, mle, scale);
         Some((r.x[0], r.x[1]))
     };
@@ -211,7 +228,7 @@ fn account_for_fit(
 
 #[cfg(test)]
 mod tests {
-    use super::super::law::ExactVmax1;
+    use super::super::law::{ExactVmax1, Table};
     use super::super::test_data::draw_eq18;
     use super::*;
 
@@ -226,12 +243,13 @@ mod tests {
             block: None,
             seed: 5,
         };
-        let ll = |counts: &[u64], p: f64, c: f64| {
-            loglik(counts, &ExactVmax1.table(p, c, counts.len()).pmf(None))
+        let ll = |counts: &StepCounts, p: f64, c: f64| {
+            let t = ExactVmax1.table(p, c, counts.per_step.len());
+            loglik(counts, &t.pmf(None), t.tail(None))
         };
         for seed in 0..5 {
             let data = draw_eq18(0.5, 0.25, 100, 70 + seed);
-            let counts = data.step_counts();
+            let counts = StepCounts::new(data.step_counts());
             let cal = calibrate(&data, &ExactVmax1, &opts, &|| {}).unwrap();
             let (p, c) = (cal.p.value, cal.density.value);
             let top = ll(&counts, p, c);
@@ -265,6 +283,91 @@ mod tests {
         let cal = calibrate(&data, &ExactVmax1, &opts, &|| {}).unwrap();
         let z = (cal.density.value - 0.3) / cal.density.stderr.unwrap();
         assert!(z.abs() < 3.0, "{cal:?}");
+    }
+
+    /// A law that counts the table entries it computes: the work of a
+    /// calibration.
+    struct Counted {
+        entries: std::sync::atomic::AtomicU64,
+    }
+
+    impl Law for Counted {
+        fn table(&self, p: f64, c: f64, len: usize) -> Table {
+            let t = ExactVmax1.table(p, c, len);
+            let n = t.parts[0].0.len() as u64;
+            self.entries
+                .fetch_add(n, std::sync::atomic::Ordering::Relaxed);
+            t
+        }
+        fn density_range(&self) -> (f64, f64) {
+            ExactVmax1.density_range()
+        }
+        fn resolution(&self) -> (f64, f64) {
+            ExactVmax1.resolution()
+        }
+        fn symmetric(&self) -> bool {
+            true
+        }
+        fn coarse(&self) -> (Vec<f64>, Vec<f64>) {
+            ExactVmax1.coarse()
+        }
+        fn exact(&self) -> bool {
+            true
+        }
+    }
+
+    /// One headway far past the law (an hour of steps, or 10³⁰⁸) costs a
+    /// calibration about what the data without it cost, not a table as
+    /// long as that headway for every law the search, the bootstrap and
+    /// the KS refits evaluate (which took minutes); both give the same fit,
+    /// the headway being in the tail bin either way, and say so.
+    #[test]
+    fn the_cost_does_not_grow_with_the_longest_headway() {
+        let opts = BootstrapOptions {
+            bootstrap: 20,
+            block: None,
+            seed: 3,
+        };
+        let run = |extra: Option<f64>| {
+            let mut data = draw_eq18(0.5, 0.25, 199, 12);
+            data.headways.extend(extra);
+            let law = Counted { entries: 0.into() };
+            let cal = calibrate(&data, &law, &opts, &|| {}).unwrap();
+            (cal, law.entries.into_inner())
+        };
+        let (plain, base) = run(Some(5.0));
+        assert_eq!(plain.headways_beyond_support, 0);
+        let (hour, hour_cost) = run(Some(3000.0));
+        let (huge, huge_cost) = run(Some(1e308));
+        for (cal, cost) in [(&hour, hour_cost), (&huge, huge_cost)] {
+            // 1.6 and 1.7 times; 4.1 and 71 times when every table ran to
+            // the longest headway.
+            assert!(cost < 3 * base, "{cost} table entries, {base} without");
+            assert_eq!(cal.headways_beyond_support, 1);
+            assert!(cal.support < 1000 && cal.headways_off_law == 1, "{cal:?}");
+        }
+        assert_eq!((hour.p, hour.density), (huge.p, huge.density));
+        assert_eq!(hour.log_likelihood, huge.log_likelihood);
+        assert_eq!(hour.goodness, huge.goodness);
+    }
+
+    /// Data all under half a step (0 steps on the grid) are refused.
+    #[test]
+    fn headways_of_zero_steps_are_refused() {
+        let opts = BootstrapOptions {
+            bootstrap: 20,
+            block: None,
+            seed: 3,
+        };
+        for h in [0.0, 1e-320, 0.49] {
+            let data = Sample {
+                headways: vec![h; 200],
+            };
+            assert_eq!(
+                calibrate(&data, &ExactVmax1, &opts, &|| {}),
+                Err(CalibrateError::NoWholeStep)
+            );
+        }
     }
 
     /// Fewer than 20 headways cannot be fitted; a progress tick per law

@@ -78,27 +78,12 @@ pub fn goodness(counts: &[u64], pmf: &[f64]) -> Option<Goodness> {
     })
 }
 
-/// A grid long enough to hold a law at `x` whole: for an exact law, until
-/// less than 10⁻¹² of it lies past (doubling from `len`); a simulated law's
-/// histogram ends at `HIST_CAP`.
-pub(super) fn support_len(law: &dyn Law, x: (f64, f64), len: usize) -> usize {
-    let cap = crate::measure::HIST_CAP;
-    if !law.exact() {
-        return cap.max(len);
-    }
-    let mut ext = len.max(64);
-    while ext < cap && law.table(x.0, x.1, ext).pmf(None).iter().sum::<f64>() < 1.0 - 1e-12 {
-        ext = (2 * ext).min(cap);
-    }
-    ext
-}
-
 /// A sample's estimate `(p, c)` by the whole search the data went through
 /// (its errors aside); `None` if it cannot be refitted.
 pub(super) type Refitter<'a> = dyn Fn(&Sample) -> Option<(f64, f64)> + Sync + 'a;
 
 /// The parametric-bootstrap KS p-value of the fitted law `pmf` (on
-/// `t < pmf.len()`, its whole support) against data of `n` headways at
+/// `t < pmf.len()`, its whole support but under 10⁻¹²) against data of `n` headways at
 /// distance `d` from it: see the module documentation. Replicate `b` draws
 /// `n` headways from [`aux_rng`]`(seed, b)` and is refitted by `refit`, so
 /// the estimator's own bias is reproduced.
@@ -166,25 +151,6 @@ mod tests {
         assert!(g.p_value < 1e-6, "{g:?}");
         // Sum of the merged bins' expectations is the sample size.
         assert!(g.dof >= 3);
-    }
-
-    /// The exact law's grid holds all but 10⁻¹² of it, and no more than
-    /// twice what that needs; the data's own length is kept.
-    #[test]
-    fn the_support_holds_the_whole_law() {
-        let mass = |x: (f64, f64), len| {
-            ExactVmax1
-                .table(x.0, x.1, len)
-                .pmf(None)
-                .iter()
-                .sum::<f64>()
-        };
-        for x in [(0.5, 0.25), (0.9, 0.05), (0.0, 0.5)] {
-            let ext = support_len(&ExactVmax1, x, 10);
-            assert!(mass(x, ext) >= 1.0 - 1e-12, "{x:?}: {ext}");
-            assert!(ext == 64 || mass(x, ext / 2) < 1.0 - 1e-12, "{x:?}: {ext}");
-        }
-        assert_eq!(support_len(&ExactVmax1, (0.5, 0.25), 1000), 1000);
     }
 
     /// The KS p-value of a fit to the same data, under the null (100

@@ -2,21 +2,35 @@
 //! [`Law`], and its tables, [`Table`]; NS with Vmax 1 in closed form
 //! ([`ExactVmax1`]) and any model by simulation ([`Simulated`]).
 
-use crate::measure::{DetectorMode, Run};
+use crate::measure::{DetectorMode, HIST_CAP, Run};
 use crate::params::{Init, Model, SimParams};
-use crate::theory::{PairProbs, exact_flow, headway::eq18};
+use crate::theory::PairProbs;
+use crate::theory::exact_flow;
+use crate::theory::headway::{eq18, eq18_tail};
 
-/// A model's headway law at one `(p, c)`, on `t = 0..len`.
+/// Where a law's support ends: all but less than this of its mass lies on
+/// the steps before. Below [`super::FLOOR`], so that a headway past the
+/// support costs the likelihood the same whether it is scored in its own
+/// bin or in the tail bin beyond.
+pub const SUPPORT_TAIL: f64 = 1e-12;
+
+/// A model's headway law at one `(p, c)`, listed on `t = 0..end` and one
+/// tail bin `t ≥ end` beyond.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Table {
-    /// Counts (or probabilities) per `t`, and the total they are out of
-    /// (headways past `len` included): one part per replica for a
+    /// Counts (or probabilities) per `t < end`, and the total they are out
+    /// of (headways past `end` included): one part per replica for a
     /// simulated law, one part `(pmf, 1)` for an exact one.
     pub parts: Vec<(Vec<f64>, f64)>,
+    /// An exact law's mass on `t ≥ end`, in closed form; `None`: what the
+    /// parts' totals leave (a simulated law's overflow).
+    pub beyond: Option<f64>,
     /// The law's flow (vehicles per step), exact or measured.
     pub flow: f64,
     /// The density actually used (a ring holds a whole number of vehicles).
     pub density: f64,
+    /// Vehicle updates it cost to measure (0 for an exact law).
+    pub updates: u64,
 }
 
 impl Table {
@@ -38,11 +52,36 @@ impl Table {
             .map(|x| if total > 0.0 { x / total } else { 0.0 })
             .collect()
     }
+
+    /// The mass of the tail bin past the listed steps, pooled as
+    /// [`Table::pmf`] pools.
+    pub fn tail(&self, out: Option<usize>) -> f64 {
+        if let Some(b) = self.beyond {
+            return b;
+        }
+        let (mut listed, mut total) = (0.0, 0.0);
+        for (i, (counts, n)) in self.parts.iter().enumerate() {
+            if Some(i) != out {
+                listed += counts.iter().sum::<f64>();
+                total += n;
+            }
+        }
+        if total > 0.0 {
+            ((total - listed) / total).max(0.0)
+        } else {
+            0.0
+        }
+    }
 }
 
 /// A headway law to calibrate against.
 pub trait Law: Sync {
-    /// The law at `(p, c)` for `t < len`.
+    /// The law at `(p, c)` listed for `t < len`, or only up to the end of
+    /// its support if that comes first (an exact law: where less than
+    /// [`SUPPORT_TAIL`] of it lies beyond; a simulated one: after the
+    /// longest headway its replicas can see), with the rest of it in the
+    /// tail bin: so a table costs what the law needs, however long the
+    /// data's longest headway.
     fn table(&self, p: f64, c: f64, len: usize) -> Table;
     /// The densities searched, `(lo, hi)`.
     fn density_range(&self) -> (f64, f64);
@@ -81,14 +120,38 @@ pub(super) fn fold(x: (f64, f64), symmetric: bool) -> (f64, f64) {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ExactVmax1;
 
+/// The end of eq. (18)'s support on a grid of `len` steps: `len` if at
+/// least [`SUPPORT_TAIL`] of the law lies at `len` or beyond, else the
+/// first step past which less does (by bisection: the tail falls with `t`).
+fn exact_end(pp: &PairProbs, len: usize) -> usize {
+    let tail = |t: usize| eq18_tail(pp, t.min(u32::MAX as usize) as u32);
+    if len <= 2 || tail(len) >= SUPPORT_TAIL {
+        return len;
+    }
+    // tail(lo) ≥ SUPPORT_TAIL > tail(hi); tail(2) = 1.
+    let (mut lo, mut hi) = (2, len);
+    while hi - lo > 1 {
+        let mid = lo + (hi - lo) / 2;
+        if tail(mid) >= SUPPORT_TAIL {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    hi
+}
+
 impl Law for ExactVmax1 {
     fn table(&self, p: f64, c: f64, len: usize) -> Table {
         let pp = PairProbs::ns(p, c).expect("the search stays inside p in [0, 1), c in (0, 1)");
-        let pmf = (0..len).map(|t| eq18(&pp, t as u32).max(0.0)).collect();
+        let end = exact_end(&pp, len);
+        let pmf = (0..end).map(|t| eq18(&pp, t as u32).max(0.0)).collect();
         Table {
             parts: vec![(pmf, 1.0)],
+            beyond: Some(eq18_tail(&pp, end.min(u32::MAX as usize) as u32)),
             flow: exact_flow(p, c).expect("checked above"),
             density: c,
+            updates: 0,
         }
     }
     fn density_range(&self) -> (f64, f64) {
@@ -157,6 +220,17 @@ impl Simulated {
         let n = self.params(0.5, c).vehicles() as u64;
         self.replicas * n * (self.warmup + self.steps_at(c))
     }
+
+    /// The fewest vehicle updates a point may be given: at the densest
+    /// point searched, every replica warmed up and measured
+    /// [`MIN_MEASURED_STEPS`] steps (saturating: a share this large cannot
+    /// be paid anyway).
+    pub fn least_updates_per_point(&self) -> u64 {
+        let n = self.params(0.5, self.density_range().1).vehicles() as u64;
+        self.replicas
+            .saturating_mul(n)
+            .saturating_mul(self.warmup.saturating_add(MIN_MEASURED_STEPS))
+    }
 }
 
 impl Law for Simulated {
@@ -164,20 +238,29 @@ impl Law for Simulated {
         let params = self.params(p, c);
         let steps = self.steps_at(c);
         let (mut parts, mut moves, mut site_steps) = (Vec::new(), 0.0, 0.0);
+        // Listed up to the longest headway a replica could see (its
+        // warm-up and window; a step it saw none of is a measured zero), at
+        // most `len`: what lies beyond, unseen or past the histogram, is in
+        // the totals, the tail bin's mass.
+        let mut end = 0;
         for k in 0..self.replicas {
             let s = Run::replica(&params, k, self.warmup, steps, DetectorMode::All).stats();
-            let mut counts = vec![0.0; len];
-            for (a, &b) in counts.iter_mut().zip(&s.counts) {
-                *a = b as f64;
-            }
+            let visible = (s.longest_visible() + 1).min(HIST_CAP as u64) as usize;
+            end = end.max(visible.min(len));
+            let counts: Vec<f64> = s.counts.iter().take(len).map(|&b| b as f64).collect();
             moves += s.moves as f64;
             site_steps += s.steps as f64 * params.length() as f64;
             parts.push((counts, s.crossings() as f64));
         }
+        for (counts, _) in &mut parts {
+            counts.resize(end, 0.0);
+        }
         Table {
             parts,
+            beyond: None,
             flow: moves / site_steps,
             density: params.realised_density(),
+            updates: self.updates_at(c),
         }
     }
     fn density_range(&self) -> (f64, f64) {
@@ -199,23 +282,36 @@ impl Law for Simulated {
 mod tests {
     use super::*;
 
-    /// The exact table is eq. 18 term by term, normalised over its support,
-    /// the same at `c` and `1 − c`, with the exact flow.
+    /// The exact table is eq. 18 term by term up to the end of its
+    /// support, where the closed-form tail first falls below
+    /// [`SUPPORT_TAIL`], and that tail beyond: so one headway of 10⁶ steps
+    /// costs no longer a table. The same at `c` and `1 − c`, with the exact
+    /// flow; inside the support the table ends at `len`.
     #[test]
-    fn the_exact_table_is_eq18() {
-        let t = ExactVmax1.table(0.3, 0.2, 400);
+    fn the_exact_table_is_eq18_up_to_its_support() {
         let pp = PairProbs::ns(0.3, 0.2).unwrap();
-        let pmf = t.pmf(None);
-        assert_eq!(pmf.len(), 400);
-        for (k, &x) in pmf.iter().enumerate() {
-            assert_eq!(x, eq18(&pp, k as u32).max(0.0));
+        for len in [2000, 1_000_000] {
+            let t = ExactVmax1.table(0.3, 0.2, len);
+            let pmf = t.pmf(None);
+            let end = pmf.len();
+            assert!(end < 400, "{end}");
+            assert!(eq18_tail(&pp, end as u32) < SUPPORT_TAIL);
+            assert!(eq18_tail(&pp, end as u32 - 1) >= SUPPORT_TAIL);
+            for (k, &x) in pmf.iter().enumerate() {
+                assert_eq!(x, eq18(&pp, k as u32).max(0.0));
+            }
+            assert_eq!(t.tail(None), eq18_tail(&pp, end as u32));
+            assert!((pmf.iter().sum::<f64>() + t.tail(None) - 1.0).abs() < 1e-14);
+            let mirror = ExactVmax1.table(0.3, 0.8, len).pmf(None);
+            assert_eq!(mirror.len(), end);
+            for (a, b) in pmf.iter().zip(&mirror) {
+                assert!((a - b).abs() < 1e-14, "{a} {b}");
+            }
+            assert_eq!((t.flow, t.updates), (exact_flow(0.3, 0.2).unwrap(), 0));
         }
-        assert!((pmf.iter().sum::<f64>() - 1.0).abs() < 1e-12);
-        let mirror = ExactVmax1.table(0.3, 0.8, 400).pmf(None);
-        for (a, b) in pmf.iter().zip(&mirror) {
-            assert!((a - b).abs() < 1e-14, "{a} {b}");
-        }
-        assert_eq!(t.flow, exact_flow(0.3, 0.2).unwrap());
+        let short = ExactVmax1.table(0.3, 0.2, 10);
+        assert_eq!(short.pmf(None).len(), 10);
+        assert_eq!(short.tail(None), eq18_tail(&pp, 10));
     }
 
     /// Parts pool as counts over totals; leaving one out pools the rest.
@@ -223,12 +319,18 @@ mod tests {
     fn tables_pool_their_parts() {
         let t = Table {
             parts: vec![(vec![1.0, 3.0], 5.0), (vec![0.0, 2.0], 3.0)],
+            beyond: None,
             flow: 0.0,
             density: 0.0,
+            updates: 0,
         };
         assert_eq!(t.pmf(None), vec![1.0 / 8.0, 5.0 / 8.0]);
         assert_eq!(t.pmf(Some(0)), vec![0.0, 2.0 / 3.0]);
         assert_eq!(t.pmf(Some(1)), vec![1.0 / 5.0, 3.0 / 5.0]);
+        // The totals' rest is the tail: 2 of 8, 1 of 3, 1 of 5.
+        assert_eq!(t.tail(None), 2.0 / 8.0);
+        assert_eq!(t.tail(Some(0)), 1.0 / 3.0);
+        assert_eq!(t.tail(Some(1)), 1.0 / 5.0);
     }
 
     /// A simulated point spends its share of the budget: warm-up and
@@ -248,11 +350,20 @@ mod tests {
         assert_eq!(law.steps_at(0.2), 950);
         assert_eq!(law.updates_at(0.2), 2 * 20 * 1000);
         assert_eq!(law.steps_at(0.9), MIN_MEASURED_STEPS);
+        // The densest point searched, 97 vehicles on 100 sites (3 holes at
+        // least): 2 × 97 × (50 + 200).
+        assert_eq!(law.least_updates_per_point(), 2 * 97 * 250);
         let t = law.table(0.3, 0.2, 30);
-        assert_eq!(t.parts.len(), 2);
+        assert_eq!((t.parts.len(), t.updates), (2, law.updates_at(0.2)));
         assert_eq!(t.density, 0.2);
         assert!(t.flow > 0.0 && t.flow < 0.2 * 2.0);
         let pmf = t.pmf(None);
-        assert!(pmf[0] == 0.0 && (pmf.iter().sum::<f64>() - 1.0).abs() < 1e-2);
+        assert!(pmf[0] == 0.0 && pmf.len() == 30);
+        assert!((pmf.iter().sum::<f64>() + t.tail(None) - 1.0).abs() < 1e-12);
+        // Listed to the longest headway a replica can see (50 + 950 steps),
+        // however long the grid; the unseen ones are the tail.
+        let long = law.table(0.3, 0.2, 1_000_000);
+        assert_eq!(long.pmf(None).len(), 1000);
+        assert!((long.pmf(None).iter().sum::<f64>() + long.tail(None) - 1.0).abs() < 1e-12);
     }
 }

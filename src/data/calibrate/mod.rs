@@ -84,6 +84,6 @@ mod test_data;
 pub use errors::{BootstrapOptions, FittedParameter};
 pub use fit::{CalibrateError, Calibration, calibrate};
 pub use goodness::{Goodness, MIN_EXPECTED, goodness};
-pub use law::{ExactVmax1, Law, MIN_MEASURED_STEPS, Simulated, Table};
+pub use law::{ExactVmax1, Law, MIN_MEASURED_STEPS, SUPPORT_TAIL, Simulated, Table};
 pub use likelihood::FLOOR;
-pub use search::{P_MAX, plan_points};
+pub use search::{BudgetTooSmall, P_MAX, plan_points, share_budget};

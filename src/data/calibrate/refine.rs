@@ -4,7 +4,7 @@
 //! exact law the likelihood's own maximum by Nelder–Mead.
 
 use super::law::Table;
-use super::likelihood::lls_of;
+use super::likelihood::{StepCounts, lls_of};
 use super::search::{Evaluator, FINAL_ROUNDS, P_MAX, SIDE, Zoomed, grid};
 use crate::stats::quadratic::Quadratic;
 use crate::stats::simplex::{Bounds, Maximum, maximise};
@@ -21,7 +21,7 @@ pub(super) struct FinalGrid {
 
 impl FinalGrid {
     /// The quadratic of `ℓ(counts)` on this grid.
-    pub fn quadratic(&self, counts: &[u64]) -> Option<Quadratic> {
+    pub fn quadratic(&self, counts: &StepCounts) -> Option<Quadratic> {
         Quadratic::fit(
             &self.points,
             &lls_of(&self.tables, counts),
@@ -45,7 +45,11 @@ fn realised(g: &[(f64, f64)], t: &[Table]) -> Vec<(f64, f64)> {
 /// The last grid whose quadratic has a maximum is kept; `None` if none has
 /// (a law far from the data, or noise larger than the likelihood's
 /// curvature).
-pub(super) fn final_grids(ev: &mut Evaluator<'_>, counts: &[u64], z: &Zoomed) -> Option<FinalGrid> {
+pub(super) fn final_grids(
+    ev: &mut Evaluator<'_>,
+    counts: &StepCounts,
+    z: &Zoomed,
+) -> Option<FinalGrid> {
     let (res_p, res_c) = ev.law.resolution();
     let c_range = ev.law.density_range();
     let pts = realised(&z.points, &z.tables);
@@ -122,7 +126,7 @@ pub(super) fn clamp_to_range(x: (f64, f64), c_range: (f64, f64)) -> (f64, f64) {
 /// steps `scale`.
 pub(super) fn exact_max(
     ev: &Evaluator<'_>,
-    counts: &[u64],
+    counts: &StepCounts,
     start: (f64, f64),
     scale: [f64; 2],
 ) -> Maximum {
@@ -141,7 +145,7 @@ pub(super) fn exact_max(
 /// the law's resolution.
 pub(super) fn exact_start(
     ev: &Evaluator<'_>,
-    counts: &[u64],
+    counts: &StepCounts,
     q: Option<&Quadratic>,
     z: &Zoomed,
 ) -> ((f64, f64), [f64; 2]) {

@@ -3,8 +3,8 @@
 //! of the fundamental diagram. Every law evaluated goes through one
 //! [`Evaluator`], which counts it and reports progress.
 
-use super::law::{Law, Table};
-use super::likelihood::{lls_of, loglik};
+use super::law::{Law, Simulated, Table};
+use super::likelihood::{StepCounts, lls_of, loglik};
 use rayon::prelude::*;
 
 /// The largest `p` searched: at `p = 1` nobody moves.
@@ -16,11 +16,47 @@ pub(super) const SIDE: usize = 5;
 /// Final grids along the likelihood's principal axes.
 pub(super) const FINAL_ROUNDS: usize = 2;
 
-/// How many laws a calibration evaluates (for budgets and progress bars).
+/// How many laws a calibration evaluates (for budgets and progress bars):
+/// at most this many; fewer when the search has one branch to zoom in on.
 pub fn plan_points(law: &dyn Law) -> u64 {
     let (ps, cs) = law.coarse();
     let branches = if law.symmetric() { 1 } else { 2 };
     (ps.len() * cs.len() + (branches * ZOOMS + FINAL_ROUNDS) * SIDE * SIDE + 1) as u64
+}
+
+/// A budget of vehicle updates too small for a simulated calibration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BudgetTooSmall {
+    /// Laws the search may evaluate ([`plan_points`]).
+    pub points: u64,
+    /// What each must be able to spend ([`Simulated::least_updates_per_point`]).
+    pub per_point: u64,
+}
+
+impl BudgetTooSmall {
+    /// The smallest budget that pays for the calibration.
+    pub fn needed(&self) -> u64 {
+        self.points.saturating_mul(self.per_point)
+    }
+}
+
+/// `law` with `budget` vehicle updates shared equally by the points the
+/// search may evaluate, warm-ups included: a bound on what the calibration
+/// spends, since no point spends more than its share ([`Simulated::steps_at`]
+/// measures what the share leaves after the warm-up). Refused if a share
+/// cannot pay, at the densest point searched, every replica's warm-up and
+/// [`super::MIN_MEASURED_STEPS`] measured steps.
+pub fn share_budget(law: &Simulated, budget: u64) -> Result<Simulated, BudgetTooSmall> {
+    let points = plan_points(law);
+    let per_point = law.least_updates_per_point();
+    let share = budget / points;
+    if share < per_point {
+        return Err(BudgetTooSmall { points, per_point });
+    }
+    Ok(Simulated {
+        updates_per_point: share,
+        ..law.clone()
+    })
 }
 
 /// A law's tables at the length the data need, evaluated in parallel and
@@ -32,13 +68,15 @@ pub(super) struct Evaluator<'a> {
     pub progress: &'a (dyn Fn() + Sync),
     /// Laws evaluated so far.
     pub evaluations: u64,
+    /// The vehicle updates their tables cost.
+    pub updates: u64,
 }
 
 impl Evaluator<'_> {
     /// The tables at `pts`, in their order.
     pub fn eval(&mut self, pts: &[(f64, f64)]) -> Vec<Table> {
         let (law, len, progress) = (self.law, self.len, self.progress);
-        let tables = pts
+        let tables: Vec<Table> = pts
             .par_iter()
             .map(|&(p, c)| {
                 let t = law.table(p, c, len);
@@ -47,6 +85,7 @@ impl Evaluator<'_> {
             })
             .collect();
         self.evaluations += pts.len() as u64;
+        self.updates += tables.iter().map(|t| t.updates).sum::<u64>();
         tables
     }
 
@@ -55,12 +94,14 @@ impl Evaluator<'_> {
         let t = self.law.table(x.0, x.1, len);
         (self.progress)();
         self.evaluations += 1;
+        self.updates += t.updates;
         t
     }
 
     /// `ℓ` of `counts` at `x` (not counted: the optimiser counts its own).
-    pub fn loglik_at(&self, counts: &[u64], x: (f64, f64)) -> f64 {
-        loglik(counts, &self.law.table(x.0, x.1, self.len).pmf(None))
+    pub fn loglik_at(&self, counts: &StepCounts, x: (f64, f64)) -> f64 {
+        let t = self.law.table(x.0, x.1, self.len);
+        loglik(counts, &t.pmf(None), t.tail(None))
     }
 }
 
@@ -107,7 +148,7 @@ pub(super) struct Zoomed {
 
 /// The coarse grid, then [`ZOOMS`] zooms around the best point of each
 /// branch; the better branch's last zoom.
-pub(super) fn zoom_in(ev: &mut Evaluator<'_>, counts: &[u64]) -> Zoomed {
+pub(super) fn zoom_in(ev: &mut Evaluator<'_>, counts: &StepCounts) -> Zoomed {
     let (ps, cs) = ev.law.coarse();
     let pts: Vec<(f64, f64)> = ps
         .iter()
@@ -158,7 +199,7 @@ fn starts(pts: &[(f64, f64)], tables: &[Table], ll: &[f64], symmetric: bool) -> 
 /// the previous grid's best point. The fine grids may cross c = ½ for a
 /// symmetric law (into its mirror half, where the law is the same): the
 /// estimate is folded back at the end.
-fn zoom(ev: &mut Evaluator<'_>, counts: &[u64], start: (f64, f64), h0: (f64, f64)) -> Zoomed {
+fn zoom(ev: &mut Evaluator<'_>, counts: &StepCounts, start: (f64, f64), h0: (f64, f64)) -> Zoomed {
     let c_range = ev.law.density_range();
     let (mut best, mut h) = (start, h0);
     let (mut zpts, mut ztables, mut top) = (Vec::new(), Vec::new(), f64::NEG_INFINITY);
@@ -188,6 +229,47 @@ mod tests {
     use super::super::law::ExactVmax1;
     use super::*;
 
+    /// A budget is shared equally, and refused when a share cannot pay the
+    /// densest point's warm-up and measured steps; accepted, no density in
+    /// the range costs more than its share, so the whole search spends at
+    /// most the budget.
+    #[test]
+    fn a_budget_is_a_bound() {
+        let law = Simulated {
+            vmax: 2,
+            model: crate::params::Model::Ns,
+            length: 200,
+            seed: 1,
+            warmup: 50,
+            replicas: 2,
+            updates_per_point: 0,
+        };
+        let points = plan_points(&law);
+        // 197 vehicles at the densest point, 0.985 of 200 sites.
+        let least = 2 * 197 * (50 + super::super::MIN_MEASURED_STEPS);
+        let needed = points * least;
+        let short = share_budget(&law, needed - 1).unwrap_err();
+        assert_eq!(
+            (short.points, short.per_point, short.needed()),
+            (points, least, needed)
+        );
+        let (lo, hi) = law.density_range();
+        for budget in [needed, 3 * needed + 7] {
+            let shared = share_budget(&law, budget).unwrap();
+            assert_eq!(shared.updates_per_point, budget / points);
+            for k in 0..=100 {
+                let c = lo + (hi - lo) * k as f64 / 100.0;
+                assert!(shared.updates_at(c) <= shared.updates_per_point, "c = {c}");
+                assert!(shared.steps_at(c) >= super::super::MIN_MEASURED_STEPS);
+            }
+        }
+        let huge = Simulated {
+            warmup: u64::MAX / 2,
+            ..law
+        };
+        assert!(share_budget(&huge, 1 << 50).is_err());
+    }
+
     /// A grid keeps its shape where it fits and shrinks where the range is
     /// narrower; every point is inside the range.
     #[test]
@@ -207,12 +289,13 @@ mod tests {
     /// is the coarse one over 2^ZOOMS, and the evaluations are counted.
     #[test]
     fn the_zooms_close_in_on_the_best_point() {
-        let counts = [0, 0, 30, 20, 12, 8, 5, 3, 2, 1];
+        let counts = StepCounts::new(vec![0, 0, 30, 20, 12, 8, 5, 3, 2, 1]);
         let mut ev = Evaluator {
             law: &ExactVmax1,
-            len: counts.len(),
+            len: counts.per_step.len(),
             progress: &|| {},
             evaluations: 0,
+            updates: 0,
         };
         let z = zoom_in(&mut ev, &counts);
         assert_eq!(ev.evaluations, 400 + (ZOOMS * SIDE * SIDE) as u64);
