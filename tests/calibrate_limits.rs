@@ -91,9 +91,9 @@ fn headways_past_the_law_are_one_tail_bin() {
 }
 
 /// `--budget` counts every replica's warm-up and measured steps: a budget
-/// that cannot pay the search is refused at once (the ≈10¹³ updates of
-/// this warm-up ran for minutes), and one that can is never exceeded; what
-/// was spent is in the JSON.
+/// that cannot pay even the search's coarse grid is refused at once (the
+/// ≈10¹³ updates of this warm-up ran for minutes), the least budget named
+/// is taken, and what was spent is in the JSON.
 #[test]
 fn the_budget_is_a_bound() {
     let dir = tempfile::tempdir().unwrap();
@@ -126,10 +126,22 @@ fn the_budget_is_a_bound() {
         ]),
         "--budget 1000000 cannot pay for the search",
     );
-    // 296 laws; 2 replicas of 197 vehicles at the densest point searched
-    // (0.985 of 200 sites), each warmed up 50 and measured 200 steps.
-    let needed = 296 * 2 * 197 * (50 + 200);
+    // The least budget the refusal names is refused one update short and
+    // taken as it is.
     let small = ["--length", "200", "--replicas", "2", "--warmup", "50"];
+    let mut args = small.to_vec();
+    args.extend(["--budget", "1000000"]);
+    let line = refused(&with(&args), "in all");
+    let needed: u64 = line
+        .split("at least ")
+        .last()
+        .and_then(|t| t.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no least budget in {line}"));
+    // 2 replicas of 197 vehicles at the densest point searched (0.985 of
+    // 200 sites), each warmed up a quarter of 50 steps on the coarse grid
+    // and measured 200, at least.
+    assert!(needed >= 2 * 197 * (12 + 200), "{line}");
     let short = (needed - 1).to_string();
     let mut args = small.to_vec();
     args.extend(["--budget", &short]);

@@ -9,7 +9,7 @@ use anyhow::Context;
 use ns_tui::data::Sample;
 use ns_tui::data::calibrate::smooth::{
     Branch, NoErrors, Search, SmoothCalibration, calibrate_smooth,
-    rounds::{COARSE_WEIGHT, plan as smooth_plan},
+    rounds::{coarse_cost, plan as smooth_plan},
 };
 use ns_tui::data::calibrate::{
     BootstrapOptions, BudgetTooSmall, CalibrateError, Calibration, ExactVmax1, FLOOR,
@@ -125,16 +125,14 @@ fn fit_simulated(
         replicas: args.replicas,
         updates_per_point: 0,
     };
-    let (points, weight) = smooth_plan(&law);
-    // The coarse grid's points have the smallest share of the budget: if
-    // theirs pays the densest point's warm-up and measured steps, every
-    // point's does, and none spends more than its share.
-    let per_point = law.least_updates_per_point();
-    let needed = (per_point as f64 * weight / COARSE_WEIGHT).ceil();
-    if (args.budget as f64) < needed {
-        let needed = needed.min(u64::MAX as f64) as u64;
+    let (points, _) = smooth_plan(&law);
+    // The coarse grid runs whatever the data: a budget that cannot pay its
+    // densest points' warm-up and measured minimum cannot pay any search.
+    let (coarse, per_point) = coarse_cost(&law);
+    let needed = coarse.saturating_mul(per_point);
+    if args.budget < needed {
         let e = BudgetTooSmall {
-            points,
+            points: coarse,
             per_point,
             needed,
         };
@@ -275,7 +273,7 @@ fn params_of(
 /// point.
 fn budget_refused(budget: u64, e: BudgetTooSmall) -> BadInput {
     BadInput::new(format!(
-        "--budget {budget} cannot pay for the search: its {} laws need at least {} vehicle updates even at the smallest share (every replica's --warmup and {MIN_MEASURED_STEPS} measured steps at the densest point searched), so at least {} in all; raise --budget or lower --warmup, --replicas or --length",
+        "--budget {budget} cannot pay for the search: its {} first laws need at least {} vehicle updates each (every replica's warm-up and {MIN_MEASURED_STEPS} measured steps at the densest point searched), {} in all; raise --budget or lower --warmup, --replicas or --length",
         e.points, e.per_point, e.needed
     ))
 }

@@ -28,8 +28,8 @@ use bins::Bins;
 use errors::{Resampling, bootstrap_cov, errors, goodness_of_fit};
 pub use rounds::Branch;
 use rounds::{
-    BRANCH_ROUNDS, BRANCH_WEIGHT, COARSE_WEIGHT, FINAL_WEIGHT, REFINE_WEIGHT, Round, Simulator,
-    branch_starts, coarse_logliks, next_frame, plan, round,
+    BRANCH_ROUNDS, BRANCH_WEIGHT, COARSE_WARMUP, COARSE_WEIGHT, FINAL_WEIGHT, REFINE_WEIGHT, Round,
+    Simulator, branch_starts, coarse_logliks, next_frame, plan, round,
 };
 use surrogate::Frame;
 
@@ -216,7 +216,7 @@ fn run(
         .iter()
         .flat_map(|&p| cs.iter().map(move |&c| [p, c]))
         .collect();
-    let obs = sim.observe(&pts, COARSE_WEIGHT, 0.25);
+    let obs = sim.observe(&pts, COARSE_WEIGHT, COARSE_WARMUP);
     let starts = branch_starts(&pts, &obs, &coarse_logliks(&obs, d), branch);
     let (rp, rc) = sim.law.resolution();
     let res = [rp, rc];

@@ -20,6 +20,8 @@ pub const U_MAX: f64 = 3.0;
 /// grid locates, two designs per branch of the fundamental diagram follow
 /// the likelihood's ridge, one refines, and the last measures.
 pub const COARSE_WEIGHT: f64 = 0.25;
+/// The coarse grid's warm-up, as a share of `--warmup`.
+pub const COARSE_WARMUP: f64 = 0.25;
 pub const BRANCH_ROUNDS: usize = 2;
 pub const BRANCH_WEIGHT: f64 = 1.0;
 pub const REFINE_WEIGHT: f64 = 2.0;
@@ -34,6 +36,22 @@ pub fn plan(law: &Simulated) -> (u64, f64) {
     let weight = coarse * COARSE_WEIGHT
         + design * (2.0 * BRANCH_ROUNDS as f64 * BRANCH_WEIGHT + REFINE_WEIGHT + FINAL_WEIGHT);
     (points as u64, weight)
+}
+
+/// The coarse grid every search simulates: its points, and the fewest
+/// vehicle updates each must be able to spend (every replica's warm-up and
+/// the measured minimum at the densest point). A budget below their
+/// product cannot pay for any search.
+pub fn coarse_cost(law: &Simulated) -> (u64, u64) {
+    let (ps, cs) = law.coarse();
+    let coarse = Simulated {
+        warmup: (law.warmup as f64 * COARSE_WARMUP) as u64,
+        ..law.clone()
+    };
+    (
+        (ps.len() * cs.len()) as u64,
+        coarse.least_updates_per_point(),
+    )
 }
 
 /// What the search simulates with: the law, the data's bins, the budget
