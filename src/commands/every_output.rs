@@ -123,7 +123,7 @@ fn cases() -> Vec<Case> {
         headway(&["headway", "--length", "400", "--steps", "300", "--replicas", "3", "--dependence"]),
         // A simulated law, read so that its other branch has a maximum too.
         Case {
-            args: &["calibrate", "--data", DATA, "--vmax", "2", "--dt", "2", "--bootstrap", "20", "--budget", "20000000"],
+            args: &["calibrate", "--data", DATA, "--vmax", "2", "--dt", "2", "--bootstrap", "20", "--budget", "300000000"],
             fields: CalibrateReport::FIELDS,
             columns: None,
             dt: Some(2.0),
