@@ -324,7 +324,7 @@ pub struct CalibrateArgs {
     /// Simulation: independent rings per (p, density) point (their spread gives the simulation's share of the errors).
     #[arg(long, default_value_t = 4, value_name = "R", number = params::CALIBRATE_REPLICAS)]
     pub replicas: u64,
-    /// Simulation: total vehicle updates to spend, warm-ups included: a coarse grid of (p, density) points, then six designs of 25 points closing in on the optimum, the last with the largest share (each point runs as many steps as its share allows, at least 200); refused if it cannot pay even the coarse grid (every replica's warm-up and 200 steps at its densest point).
+    /// Simulation: total vehicle updates to spend, warm-ups included: a coarse grid of (p, density) points, then six designs of 25 points closing in on the optimum, the last with the largest share (each point runs as many steps as its share allows, at least 200); refused if it cannot pay even the coarse grid (every replica's warm-up and 200 steps at its densest point), and a search that must run past it says so.
     #[arg(long, default_value_t = 2_000_000_000, value_name = "UPDATES", number = params::BUDGET)]
     pub budget: u64,
     /// Simulation: the branch of the fundamental diagram searched: either (the likelier), free (densities below the flow's maximum) or congested (above).

@@ -4,12 +4,12 @@
 //! spent and refuses what cannot fit; means of huge headways stay finite,
 //! all-zero data are refused; no number the outputs promise is ever null.
 
-use crate::util::{ns, stdout};
+use crate::util::{Outcome, ns};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
-fn json(o: &std::process::Output) -> Value {
-    serde_json::from_str(&stdout(o)).unwrap()
+fn json(o: &Outcome) -> Value {
+    o.json()
 }
 
 fn write(dir: &Path, name: &str, values: &[String]) -> PathBuf {
@@ -30,12 +30,11 @@ fn shipped(n: usize) -> Vec<String> {
         .collect()
 }
 
-/// One line on stderr, exit status 2, containing `says`.
-fn refused(o: &std::process::Output, says: &str) {
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert_eq!(err.lines().count(), 1, "{err}");
+/// One line on stderr, exit status 2, containing `says`: the line.
+fn refused(o: &Outcome, says: &str) -> String {
+    let err = o.one_line_error(2);
     assert!(err.contains(says), "{err}");
+    err.to_string()
 }
 
 /// A headway of an hour or of 10³⁰⁸ s among 199 ordinary ones lies past
@@ -51,7 +50,7 @@ fn headways_past_the_law_are_one_tail_bin() {
         let mut h = shipped(199);
         h.push(extra.to_string());
         let f = write(dir.path(), "h.txt", &h);
-        let o = ns(&[
+        let o = ns([
             "calibrate",
             "--data",
             f.to_str().unwrap(),
@@ -59,8 +58,9 @@ fn headways_past_the_law_are_one_tail_bin() {
             dt,
             "--bootstrap",
             "30",
-        ]);
-        (json(&o), String::from_utf8_lossy(&o.stderr).to_string())
+        ])
+        .run();
+        (json(&o), o.stderr.clone())
     };
     let (hour, err) = run("3600", "1.2");
     let (huge, _) = run("1e308", "1.2");
@@ -91,9 +91,9 @@ fn headways_past_the_law_are_one_tail_bin() {
 }
 
 /// `--budget` counts every replica's warm-up and measured steps: a budget
-/// that cannot pay even the search's coarse grid is refused at once (the
-/// ≈10¹³ updates of this warm-up ran for minutes), the least budget named
-/// is taken, and what was spent is in the JSON.
+/// that cannot pay every point's minimum is refused at once (the ≈10¹³
+/// updates of this warm-up ran for minutes), the least budget named is
+/// taken and not exceeded, and what was spent is in the JSON.
 #[test]
 fn the_budget_is_a_bound() {
     let dir = tempfile::tempdir().unwrap();
@@ -113,7 +113,7 @@ fn the_budget_is_a_bound() {
     let with = |extra: &[&str]| {
         let mut a = base.to_vec();
         a.extend_from_slice(extra);
-        ns(&a)
+        ns(&a).run()
     };
     refused(
         &with(&[
@@ -129,33 +129,60 @@ fn the_budget_is_a_bound() {
     // The least budget the refusal names is refused one update short and
     // taken as it is.
     let small = ["--length", "200", "--replicas", "2", "--warmup", "50"];
-    let mut args = small.to_vec();
+    let long = ["--length", "200", "--replicas", "2", "--warmup", "30000"];
+    let mut args = long.to_vec();
     args.extend(["--budget", "1000000"]);
     let line = refused(&with(&args), "in all");
-    let needed: u64 = line
+    let least: u64 = line
         .split("at least ")
-        .last()
+        .nth(1)
         .and_then(|t| t.split(' ').next())
         .and_then(|n| n.parse().ok())
         .unwrap_or_else(|| panic!("no least budget in {line}"));
-    // 2 replicas of 197 vehicles at the densest point searched (0.985 of
-    // 200 sites), each warmed up a quarter of 50 steps on the coarse grid
-    // and measured 200, at least.
-    assert!(needed >= 2 * 197 * (12 + 200), "{line}");
-    let short = (needed - 1).to_string();
-    let mut args = small.to_vec();
+    // The coarse grid's points pay 2 replicas of 197 vehicles (0.985 of
+    // 200 sites) warmed up a quarter of 30 000 steps and measured 200.
+    assert!(least >= 2 * 197 * (7500 + 200), "{line}");
+    let short = (least - 1).to_string();
+    let mut args = long.to_vec();
     args.extend(["--budget", &short]);
-    refused(&with(&args), &format!("{needed} in all"));
-    let enough = needed.to_string();
-    let mut args = small.to_vec();
-    args.extend(["--budget", &enough]);
-    let v = json(&with(&args));
-    let sim = &v["params"]["simulation"];
-    let spent = sim["updates_spent"].as_u64().unwrap();
-    assert!(spent > 0 && spent <= needed, "{sim}");
-    assert_eq!(v["lattice"]["updates"].as_u64(), Some(spent));
+    refused(
+        &with(&args),
+        &format!("at least {least} vehicle updates in all"),
+    );
+    // A budget the densest points cannot keep to: what was spent, how far
+    // past, and the budget that is never exceeded.
+    let spend = |budget: &str, branch: &str| {
+        let mut args = small.to_vec();
+        args.extend(["--budget", budget, "--branch", branch]);
+        let o = with(&args);
+        let v = json(&o);
+        let spent = v["params"]["simulation"]["updates_spent"].as_u64().unwrap();
+        assert_eq!(v["lattice"]["updates"].as_u64(), Some(spent));
+        (spent, o.stderr.clone())
+    };
+    // Free-flow data: the designs' points are sparse and the budget holds.
+    let (spent, err) = spend("10000000", "either");
+    assert!(spent > 0 && spent <= 10_000_000, "{spent}");
+    assert!(!err.contains("past --budget"), "{err}");
+    // Forced onto the congested branch, the densest points cannot keep to
+    // it: what was spent, how far past, and the budget never exceeded.
+    let (spent, err) = spend("10000000", "congested");
+    assert!(spent > 10_000_000, "{spent}");
+    assert!(
+        err.contains(&format!("the search spent {spent} vehicle updates")),
+        "{err}"
+    );
+    let bound: u64 = err
+        .split("--budget ")
+        .nth(2)
+        .and_then(|t| t.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no bound in {err}"));
+    let (spent, err) = spend(&bound.to_string(), "congested");
+    assert!(spent > 0 && spent <= bound, "{spent} > {bound}");
+    assert!(!err.contains("past --budget"), "{err}");
     // An exact law simulates nothing.
-    let v = json(&ns(&["calibrate", "--data", file, "--dt", "1.2"]));
+    let v = json(&ns(["calibrate", "--data", file, "--dt", "1.2"]).run());
     assert_eq!(v["lattice"]["updates"], 0);
 }
 
@@ -249,7 +276,7 @@ fn no_null_where_a_number_is_promised() {
         let mut args = vec!["calibrate", "--data", file.to_str().unwrap()];
         args.extend(extra);
         args.extend(["--bootstrap", "20"]);
-        let v = json(&ns(&args));
+        let v = json(&ns(&args).run());
         let mut found = Vec::new();
         nulls(&v, "", &mut found);
         found.retain(|k| !CALIBRATE_OPTIONAL.contains(&k.as_str()));
@@ -261,19 +288,22 @@ fn no_null_where_a_number_is_promised() {
         "big3.txt",
         &["1e308".into(), "1e308".into(), "3".into()],
     );
-    let v = json(&ns(&[
-        "headway",
-        "--data",
-        f.to_str().unwrap(),
-        "--format",
-        "json",
-        "--steps",
-        "100",
-        "--length",
-        "200",
-        "--replicas",
-        "2",
-    ]));
+    let v = json(
+        &ns([
+            "headway",
+            "--data",
+            f.to_str().unwrap(),
+            "--format",
+            "json",
+            "--steps",
+            "100",
+            "--length",
+            "200",
+            "--replicas",
+            "2",
+        ])
+        .run(),
+    );
     let data = &v["data"];
     assert!(data["mean_headway"].as_f64().unwrap() > 6e307, "{data}");
     for fit in ["lognormal", "gamma"] {
@@ -335,7 +365,7 @@ fn no_null_where_a_number_is_promised() {
             a.truncate(a.len() - 2);
         }
         let mut found = Vec::new();
-        nulls(&json(&ns(&a)), "", &mut found);
+        nulls(&json(&ns(&a).run()), "", &mut found);
         found.retain(|k| !theoryless.contains(&k.as_str()) && !k.starts_with("summary.max_abs_z"));
         assert!(found.is_empty(), "{a:?}: null at {found:?}");
     }
@@ -352,13 +382,13 @@ fn zero_headways_are_refused() {
         let f = write(dir.path(), name, &vec![value.to_string(); 200]);
         let file = f.to_str().unwrap();
         let says = format!("--data {file}: every headway is 0");
-        refused(&ns(&["calibrate", "--data", file]), &says);
-        refused(&ns(&["headway", "--data", file]), &says);
+        refused(&ns(["calibrate", "--data", file]).run(), &says);
+        refused(&ns(["headway", "--data", file]).run(), &says);
     }
     let f = write(dir.path(), "short.txt", &vec!["0.3".to_string(); 200]);
     let file = f.to_str().unwrap();
     refused(
-        &ns(&["calibrate", "--data", file, "--dt", "1"]),
+        &ns(["calibrate", "--data", file, "--dt", "1"]).run(),
         &format!("--data {file}: every headway is shorter than half a step"),
     );
 }

@@ -138,14 +138,16 @@ fn calibrate_round_trip_vmax2() {
 /// phase-separated state) are flagged by the goodness of fit when
 /// calibrated as NS. (At Vmax 1 the same VDR headways are fitted well by
 /// NS with p ≈ 0 at a lower density: the test would not fail there, so the
-/// flag is not claimed for it.)
+/// flag is not claimed for it.) About 10 000 headways: with a third of
+/// them the G test's p-value is near 1e-3 once the simulated laws are
+/// precise, too little power to flag the model.
 #[test]
 fn calibrate_flags_data_from_another_model() {
     let dir = tempfile::tempdir().unwrap();
     let params = ns_params(2, 0.05, 0.25, 4000, 31)
         .with_model(Model::Vdr { p0: 0.8 })
         .unwrap();
-    let h = site_headways(&params, 8000, 6000, &[0, 1000, 2000, 3000]);
+    let h = site_headways(&params, 8000, 18000, &[0, 1000, 2000, 3000]);
     let file = dir.path().join("vdr.txt");
     write_lines(&file, &h.iter().map(|&t| t as f64).collect::<Vec<_>>());
     let mut args = vec!["calibrate", "--data", file.to_str().unwrap(), "--vmax", "2"];

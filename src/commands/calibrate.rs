@@ -9,7 +9,7 @@ use anyhow::Context;
 use ns_tui::data::Sample;
 use ns_tui::data::calibrate::smooth::{
     Branch, NoErrors, Search, SmoothCalibration, calibrate_smooth,
-    rounds::{coarse_cost, plan as smooth_plan},
+    rounds::{coarse_cost, least_budget, plan as smooth_plan},
 };
 use ns_tui::data::calibrate::{
     BootstrapOptions, BudgetTooSmall, CalibrateError, Calibration, ExactVmax1, FLOOR,
@@ -125,9 +125,9 @@ fn fit_simulated(
         replicas: args.replicas,
         updates_per_point: 0,
     };
-    let (points, _) = smooth_plan(&law);
     // The coarse grid runs whatever the data: a budget that cannot pay its
     // densest points' warm-up and measured minimum cannot pay any search.
+    let (points, _) = smooth_plan(&law);
     let (coarse, per_point) = coarse_cost(&law);
     let needed = coarse.saturating_mul(per_point);
     if args.budget < needed {
@@ -145,7 +145,17 @@ fn fit_simulated(
     };
     let s = calibrate_smooth(data, &law, search, opts, &|| bar.inc(1));
     bar.finish_and_clear();
-    s.map_err(|e| refused(e, args))
+    let s = s.map_err(|e| refused(e, args))?;
+    let spent = s.calibration.updates;
+    if spent > args.budget {
+        let (_, _, bound) = least_budget(&law);
+        warn(format_args!(
+            "the search spent {spent} vehicle updates, {:.0}% past --budget {}: its densest points needed their warm-up and {MIN_MEASURED_STEPS} measured steps; --budget {bound} or more is never exceeded",
+            100.0 * (spent - args.budget) as f64 / args.budget as f64,
+            args.budget
+        ));
+    }
+    Ok(s)
 }
 
 /// Why an estimate has no errors, and what to change.
@@ -273,8 +283,8 @@ fn params_of(
 /// point.
 fn budget_refused(budget: u64, e: BudgetTooSmall) -> BadInput {
     BadInput::new(format!(
-        "--budget {budget} cannot pay for the search: its {} first laws need at least {} vehicle updates each (every replica's warm-up and {MIN_MEASURED_STEPS} measured steps at the densest point searched), {} in all; raise --budget or lower --warmup, --replicas or --length",
-        e.points, e.per_point, e.needed
+        "--budget {budget} cannot pay for the search: its {} first laws need at least {} vehicle updates in all, for each to pay every replica's warm-up and {MIN_MEASURED_STEPS} measured steps at the densest point searched ({} each); raise --budget or lower --warmup, --replicas or --length",
+        e.points, e.needed, e.per_point
     ))
 }
 

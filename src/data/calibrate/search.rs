@@ -29,15 +29,11 @@ pub fn plan_points(law: &dyn Law) -> u64 {
 pub struct BudgetTooSmall {
     /// Laws the search may evaluate ([`plan_points`]).
     pub points: u64,
-    /// What each must be able to spend ([`Simulated::least_updates_per_point`]).
+    /// What the smallest share must be able to spend
+    /// ([`Simulated::least_updates_per_point`]).
     pub per_point: u64,
-}
-
-impl BudgetTooSmall {
     /// The smallest budget that pays for the calibration.
-    pub fn needed(&self) -> u64 {
-        self.points.saturating_mul(self.per_point)
-    }
+    pub needed: u64,
 }
 
 /// `law` with `budget` vehicle updates shared equally by the points the
@@ -51,7 +47,11 @@ pub fn share_budget(law: &Simulated, budget: u64) -> Result<Simulated, BudgetToo
     let per_point = law.least_updates_per_point();
     let share = budget / points;
     if share < per_point {
-        return Err(BudgetTooSmall { points, per_point });
+        return Err(BudgetTooSmall {
+            points,
+            per_point,
+            needed: points.saturating_mul(per_point),
+        });
     }
     Ok(Simulated {
         updates_per_point: share,
@@ -250,7 +250,7 @@ mod tests {
         let needed = points * least;
         let short = share_budget(&law, needed - 1).unwrap_err();
         assert_eq!(
-            (short.points, short.per_point, short.needed()),
+            (short.points, short.per_point, short.needed),
             (points, least, needed)
         );
         let (lo, hi) = law.density_range();

@@ -117,7 +117,8 @@ pub fn calibrate_smooth(
     let mut sim = Simulator {
         law,
         bins: &bins,
-        per_weight: search.budget as f64 / plan(law).1,
+        budget: search.budget,
+        weight_left: plan(law).1,
         progress,
         points: 0,
         updates: 0,

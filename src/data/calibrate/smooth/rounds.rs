@@ -54,12 +54,63 @@ pub fn coarse_cost(law: &Simulated) -> (u64, u64) {
     )
 }
 
+/// A weight in quarters: every weight and their sum are whole quarters,
+/// so a point's share of the budget is exact integer arithmetic.
+fn quarters(weight: f64) -> u128 {
+    (weight * 4.0).round() as u128
+}
+
+/// The vehicle updates a point of `weight` is given out of `left`, the
+/// budget not yet spent, shared by points of `weight_left` in all.
+pub fn share(left: u64, weight: f64, weight_left: f64) -> u64 {
+    let s = u128::from(left) * quarters(weight) / quarters(weight_left).max(1);
+    u64::try_from(s).unwrap_or(u64::MAX)
+}
+
+/// The least budget whose every share pays its point's minimum (every
+/// replica's warm-up at that stage and the measured minimum at the densest
+/// point searched), wherever the search goes: the stage with the smallest
+/// share per unit of that minimum decides. Below it a search among dense
+/// points may spend past the budget. Returns the points, the least share
+/// of a point with a whole warm-up and the least budget.
+pub fn least_budget(law: &Simulated) -> (u64, u64, u64) {
+    let (points, total) = plan(law);
+    let with_warmup = |warmup: f64| {
+        Simulated {
+            warmup: (law.warmup as f64 * warmup) as u64,
+            ..law.clone()
+        }
+        .least_updates_per_point()
+    };
+    let stages = [
+        (COARSE_WEIGHT, with_warmup(COARSE_WARMUP)),
+        (BRANCH_WEIGHT, with_warmup(1.0)),
+        (REFINE_WEIGHT, with_warmup(1.0)),
+        (FINAL_WEIGHT, with_warmup(1.0)),
+    ];
+    // share(b, w) = ⌊b·q(w)/q(W)⌋ ≥ m  ⇔  b ≥ ⌈m·q(W)/q(w)⌉.
+    let needed = stages
+        .iter()
+        .map(|&(w, m)| (u128::from(m) * quarters(total)).div_ceil(quarters(w)))
+        .max()
+        .unwrap_or(0);
+    (
+        points,
+        with_warmup(1.0),
+        u64::try_from(needed).unwrap_or(u64::MAX),
+    )
+}
+
 /// What the search simulates with: the law, the data's bins, the budget
 /// per unit of weight, and a tick per point simulated.
 pub struct Simulator<'a> {
     pub law: &'a Simulated,
     pub bins: &'a Bins,
-    pub per_weight: f64,
+    /// The budget, and the weight of the points the plan has still to
+    /// simulate: each stage shares what is left, so a stage whose densest
+    /// points ran past their shares leaves less to those after it.
+    pub budget: u64,
+    pub weight_left: f64,
     pub progress: &'a (dyn Fn() + Sync),
     /// Points simulated so far.
     pub points: u64,
@@ -72,7 +123,11 @@ impl Simulator<'_> {
     /// scaled by `warmup`), gathered into the bins.
     pub fn observe(&mut self, pts: &[[f64; 2]], weight: f64, warmup: f64) -> Vec<Observed> {
         let law = Simulated {
-            updates_per_point: (self.per_weight * weight) as u64,
+            updates_per_point: share(
+                self.budget.saturating_sub(self.updates),
+                weight,
+                self.weight_left.max(weight * pts.len() as f64),
+            ),
             warmup: (self.law.warmup as f64 * warmup) as u64,
             ..self.law.clone()
         };
@@ -92,6 +147,7 @@ impl Simulator<'_> {
             })
             .collect();
         self.points += pts.len() as u64;
+        self.weight_left = (self.weight_left - weight * pts.len() as f64).max(0.0);
         self.updates += pts.iter().map(|x| law.updates_at(x[1])).sum::<u64>();
         obs
     }
