@@ -153,6 +153,12 @@ pub fn calibrate_smooth(
         block,
         headways: n,
         headways_off_law,
+        // The data's last bin, [tail_start, ∞), is scored as one bin
+        // against the simulated law's mass there, whatever its headways'
+        // lengths.
+        support: bins.tail_start(),
+        headways_beyond_support: bins.data().last().copied().unwrap_or(0),
+        updates: sim.updates,
     };
     Ok(SmoothCalibration {
         calibration,
