@@ -6,6 +6,7 @@ mod util;
 
 mod bad_input;
 mod binned_data;
+mod calibrate_limits;
 mod calibrate_simulated;
 mod calibration;
 mod chain;

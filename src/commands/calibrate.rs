@@ -8,11 +8,12 @@ use crate::input::BadInput;
 use anyhow::Context;
 use ns_tui::data::Sample;
 use ns_tui::data::calibrate::smooth::{
-    Branch, NoErrors, Search, SmoothCalibration, calibrate_smooth, rounds::plan as smooth_plan,
+    Branch, NoErrors, Search, SmoothCalibration, calibrate_smooth,
+    rounds::{coarse_cost, least_budget, plan as smooth_plan},
 };
 use ns_tui::data::calibrate::{
-    BootstrapOptions, CalibrateError, Calibration, ExactVmax1, FLOOR, Simulated, calibrate as fit,
-    plan_points,
+    BootstrapOptions, BudgetTooSmall, CalibrateError, Calibration, ExactVmax1, FLOOR,
+    MIN_MEASURED_STEPS, Simulated, calibrate as fit, plan_points,
 };
 use ns_tui::data::formats::Timing;
 use ns_tui::data::independence;
@@ -54,14 +55,13 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
         block: args.block,
         seed: args.seed,
     };
-    let bad = |e: CalibrateError| BadInput::new(e.to_string());
     let (cal, smooth) = if exact {
         let bar = progress(plan_points(&ExactVmax1), "calibrate");
-        let cal = fit(data, &ExactVmax1, &opts, &|| bar.inc(1)).map_err(bad)?;
+        let cal = fit(data, &ExactVmax1, &opts, &|| bar.inc(1)).map_err(|e| refused(e, args))?;
         bar.finish_and_clear();
         (cal, None)
     } else {
-        let s = fit_simulated(args, model, data, &opts).map_err(bad)?;
+        let s = fit_simulated(args, model, data, &opts)?;
         (s.calibration.clone(), Some(s))
     };
     warn_about(&cal, data, smooth.as_ref(), args.budget);
@@ -108,13 +108,14 @@ fn checked_model(args: &CalibrateArgs) -> anyhow::Result<Model> {
 }
 
 /// NS with Vmax ≥ 2 or VDR, against its simulated law ([`calibrate_smooth`]):
-/// `--budget` vehicle updates shared among the designs of its search.
+/// `--budget` vehicle updates shared among the designs of its search,
+/// refused if the smallest share cannot pay for the densest point.
 fn fit_simulated(
     args: &CalibrateArgs,
     model: Model,
     data: &Sample,
     opts: &BootstrapOptions,
-) -> Result<SmoothCalibration, CalibrateError> {
+) -> Result<SmoothCalibration, BadInput> {
     let law = Simulated {
         vmax: args.vmax as u8,
         model,
@@ -124,14 +125,37 @@ fn fit_simulated(
         replicas: args.replicas,
         updates_per_point: 0,
     };
-    let bar = progress(smooth_plan(&law).0, "calibrate");
+    // The coarse grid runs whatever the data: a budget that cannot pay its
+    // densest points' warm-up and measured minimum cannot pay any search.
+    let (points, _) = smooth_plan(&law);
+    let (coarse, per_point) = coarse_cost(&law);
+    let needed = coarse.saturating_mul(per_point);
+    if args.budget < needed {
+        let e = BudgetTooSmall {
+            points: coarse,
+            per_point,
+            needed,
+        };
+        return Err(budget_refused(args.budget, e));
+    }
+    let bar = progress(points, "calibrate");
     let search = Search {
         budget: args.budget,
         branch: args.branch,
     };
     let s = calibrate_smooth(data, &law, search, opts, &|| bar.inc(1));
     bar.finish_and_clear();
-    s
+    let s = s.map_err(|e| refused(e, args))?;
+    let spent = s.calibration.updates;
+    if spent > args.budget {
+        let (_, _, bound) = least_budget(&law);
+        warn(format_args!(
+            "the search spent {spent} vehicle updates, {:.0}% past --budget {}: its densest points needed their warm-up and {MIN_MEASURED_STEPS} measured steps; --budget {bound} or more is never exceeded",
+            100.0 * (spent - args.budget) as f64 / args.budget as f64,
+            args.budget
+        ));
+    }
+    Ok(s)
 }
 
 /// Why an estimate has no errors, and what to change.
@@ -199,8 +223,9 @@ fn warn_about(cal: &Calibration, data: &Sample, smooth: Option<&SmoothCalibratio
             data.len()
         ));
     } else if impossible > 0 {
+        let beyond = beyond_support(cal);
         warn(format_args!(
-            "{impossible} of {} headways fall on steps the fitted law almost never gives (probability below {FLOOR:.0e}, e.g. shorter than its shortest headway): each costs ln {FLOOR:.0e} in the likelihood, so check the data and --dt",
+            "{impossible} of {} headways fall on steps the fitted law almost never gives (probability below {FLOOR:.0e}, e.g. shorter than its shortest headway){beyond}: each costs ln {FLOOR:.0e} in the likelihood, so check the data and --dt",
             data.len(),
         ));
     }
@@ -251,5 +276,38 @@ fn params_of(
             detector: "all",
         }),
         evaluations: cal.evaluations,
+    }
+}
+
+/// The refusal of a `--budget` whose share cannot pay the search's densest
+/// point.
+fn budget_refused(budget: u64, e: BudgetTooSmall) -> BadInput {
+    BadInput::new(format!(
+        "--budget {budget} cannot pay for the search: its {} first laws need at least {} vehicle updates in all, for each to pay every replica's warm-up and {MIN_MEASURED_STEPS} measured steps at the densest point searched ({} each); raise --budget or lower --warmup, --replicas or --length",
+        e.points, e.needed, e.per_point
+    ))
+}
+
+/// A calibration refused, as the command line says it: naming the file
+/// where the data are at fault.
+fn refused(e: CalibrateError, args: &CalibrateArgs) -> BadInput {
+    match e {
+        CalibrateError::NoWholeStep => BadInput::new(format!(
+            "--data {}: {e}; check the data and --dt",
+            args.data.data.as_ref().expect("checked").display()
+        )),
+        _ => BadInput::new(e.to_string()),
+    }
+}
+
+/// What the off-law warning adds about headways past the fitted law's
+/// support ("" without any).
+fn beyond_support(cal: &Calibration) -> String {
+    match cal.headways_beyond_support {
+        0 => String::new(),
+        k => format!(
+            "; {k} of them at {} steps or longer, past the law's support (e.g. a gap overnight), scored as one tail bin whatever their length",
+            cal.support
+        ),
     }
 }

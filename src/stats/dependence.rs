@@ -111,10 +111,20 @@ pub struct Window {
 /// times in increasing order) at window lengths `lengths`: segment `s` is cut
 /// into `⌊(last − first)/T⌋` windows `[first + jT, first + (j+1)T)`, each
 /// counting the crossings in it; lengths giving fewer than 10 windows in all
-/// are left out.
+/// are left out, and so are those giving more than [`MAX_WINDOWS`] (a span
+/// far longer than its crossings, e.g. one overnight gap: almost every
+/// window empty, and a cost that would grow with the longest headway).
 pub fn variance_time(segments: &[&[f64]], lengths: &[f64]) -> Vec<Window> {
     let mut out = Vec::new();
     for &len in lengths {
+        let windows: f64 = segments
+            .iter()
+            .filter(|s| s.len() >= 2)
+            .map(|s| ((s[s.len() - 1] - s[0]) / len).floor())
+            .sum();
+        if !(windows <= MAX_WINDOWS as f64) {
+            continue;
+        }
         let mut counts: Vec<f64> = Vec::new();
         for s in segments.iter().filter(|s| s.len() >= 2) {
             let first = s[0];
@@ -159,9 +169,14 @@ pub fn variance_time(segments: &[&[f64]], lengths: &[f64]) -> Vec<Window> {
     out
 }
 
+/// The most windows [`variance_time`] counts at one length.
+pub const MAX_WINDOWS: usize = 1 << 22;
+
 /// Window lengths 1, 2, 5, 10, 20, 50, … (in steps) up to a tenth of the
-/// longest segment's span, the ladder of [`variance_time`] in every output.
+/// longest segment's span, the ladder of [`variance_time`] in every output
+/// (a span that overflowed to infinity ends it at 10³⁰⁷).
 pub fn window_ladder(span: f64) -> Vec<f64> {
+    let span = span.min(f64::MAX);
     let mut out = Vec::new();
     let mut decade = 1.0;
     'ladder: loop {
@@ -219,8 +234,16 @@ impl Dependence {
         let refs: Vec<&[f64]> = times.iter().map(|t| t.as_slice()).collect();
         let n: usize = segments.iter().map(|s| s.len()).sum();
         let all = || segments.iter().flat_map(|s| s.iter());
-        let mean = all().sum::<f64>() / n.max(1) as f64;
-        let var = all().map(|x| (x - mean).powi(2)).sum::<f64>() / n.max(1) as f64;
+        // cv² is scale-free: headways whose sum (or squares) overflow are
+        // taken over the largest.
+        let scale =
+            if all().sum::<f64>().is_finite() && all().map(|x| x * x).sum::<f64>().is_finite() {
+                1.0
+            } else {
+                all().fold(0.0, |m: f64, &x| m.max(x.abs()))
+            };
+        let mean = all().map(|x| x / scale).sum::<f64>() / n.max(1) as f64;
+        let var = all().map(|x| (x / scale - mean).powi(2)).sum::<f64>() / n.max(1) as f64;
         Dependence {
             headways: n as u64,
             cv2: if mean > 0.0 { var / (mean * mean) } else { 0.0 },
@@ -356,6 +379,33 @@ mod tests {
         }
         let den: f64 = x.iter().map(|v| (v - m) * (v - m)).sum();
         num / den
+    }
+
+    /// One gap of 10³⁰⁸ steps (or a span overflowed to infinity) among
+    /// short headways: the ladder ends, and the lengths with more than
+    /// MAX_WINDOWS windows are left out instead of allocated.
+    #[test]
+    fn a_huge_gap_costs_no_windows() {
+        let mut h = vec![2.0; 40];
+        h.push(1e308);
+        let times = crossing_times(&h);
+        let ladder = window_ladder(times[times.len() - 1]);
+        assert!(ladder.len() < 1000 && *ladder.last().unwrap() <= 1e307);
+        let w = variance_time(&[&times], &ladder);
+        assert!(
+            w.iter()
+                .all(|w| w.windows as usize <= MAX_WINDOWS && w.windows >= 10)
+        );
+        assert!(!w.is_empty());
+        h.push(1.7e308);
+        let times = crossing_times(&h);
+        let ladder = window_ladder(f64::INFINITY);
+        assert_eq!(ladder.len(), window_ladder(f64::MAX).len());
+        assert!(variance_time(&[&times], &ladder).is_empty());
+        // cv² of 2, …, 10³⁰⁸, 1.7·10³⁰⁸ as of the same over 10³⁰⁰.
+        let small: Vec<f64> = h.iter().map(|x| x / 1e300).collect();
+        let (big, want) = (Dependence::of(&[&h]).cv2, Dependence::of(&[&small]).cv2);
+        assert!((big / want - 1.0).abs() < 1e-12, "{big} {want}");
     }
 
     #[test]
