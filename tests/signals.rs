@@ -371,7 +371,11 @@ fn a_stopped_explorer_gives_the_terminal_back_and_takes_it_again() {
         cooked(&tcgetattr(slave).unwrap()),
         "tty left raw while stopped"
     );
-    screen_left(&run.seen.lock().unwrap()).unwrap();
+    // The bytes written before the stop reach the reader thread in its own
+    // time: on a loaded machine it may not have read them yet.
+    wait_until("the screen given back before the stop", || {
+        screen_left(&run.seen.lock().unwrap()).is_ok()
+    });
     let before = len(&run);
     send(&run.child, SIGCONT);
     wait_until("raw again after SIGCONT", || {
