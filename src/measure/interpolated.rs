@@ -244,7 +244,7 @@ impl StepDetector for InterpolatedDetector {
 
     fn record_site(&mut self, k: u8, v: u8) {
         let (slot, gross, net) = (&mut self.last[0], &mut self.gross, &mut self.net);
-        cross(slot, gross, net, self.time, k, v, self.inv_width);
+        cross(slot, (gross, net), self.time, k, v, self.inv_width);
     }
 
     fn behind(&mut self) -> &mut Option<usize> {
@@ -290,22 +290,15 @@ impl Crossings for SubSteps<'_> {
         } = self;
         for &c in &list[..n] {
             let b = (c >> 16) as usize;
-            cross(
-                &mut last[b],
-                gross,
-                net,
-                *now,
-                (c >> 8) as u8,
-                c as u8,
-                *inv,
-            );
+            let (k, v) = ((c >> 8) as u8, c as u8);
+            cross(&mut last[b], (gross, net), *now, k, v, *inv);
         }
     }
 
     #[inline(always)]
     fn record(&mut self, bond: u32, k: u8, v: u8) {
         let slot = &mut self.last[bond as usize];
-        cross(slot, self.gross, self.net, self.now, k, v, self.inv);
+        cross(slot, (self.gross, self.net), self.now, k, v, self.inv);
     }
 }
 
@@ -317,7 +310,7 @@ impl Crossings for SubSteps<'_> {
 /// representable number (a bin edge `m/4`, a whole step) comes out exactly
 /// that.
 #[inline(always)]
-fn cross(slot: &mut u64, gross: &mut Bins, net: &mut Bins, now: u64, k: u8, v: u8, inv: f64) {
+fn cross(slot: &mut u64, (gross, net): (&mut Bins, &mut Bins), now: u64, k: u8, v: u8, inv: f64) {
     let p = std::mem::replace(slot, pack(now, k, v));
     if p == NEVER {
         return;

@@ -28,6 +28,88 @@ pub struct Maximum {
     pub evaluations: u64,
 }
 
+/// A simplex's vertices and their values.
+type Simplex = [([f64; 2], f64); 3];
+
+/// The point a fraction `t` of the way from `a` to `b` (negative: beyond
+/// `a`, away from `b`).
+fn along(a: [f64; 2], b: [f64; 2], t: f64) -> [f64; 2] {
+    [0, 1].map(|i| a[i] + t * (b[i] - a[i]))
+}
+
+impl Bounds {
+    fn clamp(&self, x: [f64; 2]) -> [f64; 2] {
+        [0, 1].map(|i| x[i].clamp(self.lo[i], self.hi[i]))
+    }
+
+    /// The first simplex's vertices: `start` and a step of `scale` along
+    /// each axis, pointing into the box from a start on its boundary.
+    fn first_simplex(&self, start: [f64; 2], scale: [f64; 2]) -> [[f64; 2]; 3] {
+        let start = self.clamp(start);
+        let edge = |i: usize| {
+            let mut x = start;
+            x[i] = if start[i] + scale[i] <= self.hi[i] {
+                start[i] + scale[i]
+            } else {
+                start[i] - scale[i]
+            };
+            self.clamp(x)
+        };
+        [start, edge(0), edge(1)]
+    }
+}
+
+/// Whether a simplex sorted best first is smaller than `tol` (in units of
+/// `scale`) on both axes with values agreeing to `1e-10`.
+fn converged(s: &Simplex, scale: [f64; 2], tol: f64) -> bool {
+    let small = (0..2).all(|i| {
+        let (lo, hi) = s
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+                (l.min(p.0[i]), h.max(p.0[i]))
+            });
+        hi - lo <= tol * scale[i]
+    });
+    small && s[0].1 - s[2].1 <= 1e-10
+}
+
+/// One Nelder–Mead step on a simplex sorted best first: reflect the worst
+/// vertex through the others' centroid, expand, contract or shrink.
+fn step(s: &mut Simplex, eval: &dyn Fn([f64; 2]) -> f64) {
+    let centroid = along(s[0].0, s[1].0, 0.5);
+    let worst = s[2];
+    let r = along(centroid, worst.0, -1.0);
+    let fr = eval(r);
+    if fr > s[0].1 {
+        let e = along(centroid, worst.0, -2.0);
+        let fe = eval(e);
+        s[2] = if fe > fr { (e, fe) } else { (r, fr) };
+    } else if fr > s[1].1 {
+        s[2] = (r, fr);
+    } else {
+        // Contract: outside (towards r) if r beats the worst, and keep the
+        // point if it beats r; else inside, kept if it beats the worst.
+        let (c, fc, keep) = if fr > worst.1 {
+            let c = along(centroid, worst.0, -0.5);
+            let fc = eval(c);
+            (c, fc, fc >= fr)
+        } else {
+            let c = along(centroid, worst.0, 0.5);
+            let fc = eval(c);
+            (c, fc, fc > worst.1)
+        };
+        if keep {
+            s[2] = (c, fc);
+        } else {
+            // Shrink towards the best.
+            for k in 1..3 {
+                let x = along(s[0].0, s[k].0, 0.5);
+                s[k] = (x, eval(x));
+            }
+        }
+    }
+}
+
 /// Maximises `f` from `start` with a first simplex of sides `scale`, until
 /// the simplex is smaller than `tol` (in units of `scale`) on both axes and
 /// its values agree to `1e-10` (absolute), or after `max_evals`
@@ -49,71 +131,16 @@ pub fn maximise(
             f64::NEG_INFINITY
         }
     };
-    let clamp = |x: [f64; 2]| [0, 1].map(|i| x[i].clamp(bounds.lo[i], bounds.hi[i]));
-    let start = clamp(start);
-    // Edges point into the box from a start on its boundary.
-    let edge = |i: usize| {
-        let mut x = start;
-        x[i] = if start[i] + scale[i] <= bounds.hi[i] {
-            start[i] + scale[i]
-        } else {
-            start[i] - scale[i]
-        };
-        clamp(x)
-    };
-    let mut s: Vec<([f64; 2], f64)> = [start, edge(0), edge(1)]
-        .into_iter()
-        .map(|x| (x, eval(x)))
-        .collect();
-    let along = |a: [f64; 2], b: [f64; 2], t: f64| [0, 1].map(|i| a[i] + t * (b[i] - a[i]));
+    let mut s: Simplex = bounds.first_simplex(start, scale).map(|x| (x, eval(x)));
+    let best_first = |s: &mut Simplex| s.sort_by(|a, b| b.1.total_cmp(&a.1));
     while evaluations.get() < max_evals {
-        // Best first.
-        s.sort_by(|a, b| b.1.total_cmp(&a.1));
-        let small = (0..2).all(|i| {
-            let (lo, hi) = s
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
-                    (l.min(p.0[i]), h.max(p.0[i]))
-                });
-            hi - lo <= tol * scale[i]
-        });
-        if small && s[0].1 - s[2].1 <= 1e-10 {
+        best_first(&mut s);
+        if converged(&s, scale, tol) {
             break;
         }
-        let centroid = along(s[0].0, s[1].0, 0.5);
-        let worst = s[2];
-        let r = along(centroid, worst.0, -1.0);
-        let fr = eval(r);
-        if fr > s[0].1 {
-            let e = along(centroid, worst.0, -2.0);
-            let fe = eval(e);
-            s[2] = if fe > fr { (e, fe) } else { (r, fr) };
-        } else if fr > s[1].1 {
-            s[2] = (r, fr);
-        } else {
-            // Contract: outside (towards r) if r beats the worst, and keep
-            // the point if it beats r; else inside, kept if it beats the worst.
-            let (c, fc, keep) = if fr > worst.1 {
-                let c = along(centroid, worst.0, -0.5);
-                let fc = eval(c);
-                (c, fc, fc >= fr)
-            } else {
-                let c = along(centroid, worst.0, 0.5);
-                let fc = eval(c);
-                (c, fc, fc > worst.1)
-            };
-            if keep {
-                s[2] = (c, fc);
-            } else {
-                // Shrink towards the best.
-                for k in 1..3 {
-                    let x = along(s[0].0, s[k].0, 0.5);
-                    s[k] = (x, eval(x));
-                }
-            }
-        }
+        step(&mut s, &eval);
     }
-    s.sort_by(|a, b| b.1.total_cmp(&a.1));
+    best_first(&mut s);
     Maximum {
         x: s[0].0,
         value: s[0].1,

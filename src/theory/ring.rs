@@ -323,19 +323,29 @@ impl Recurrence {
     }
 }
 
+/// A ring of `n` vehicles and `mm` holes at braking `p`, with the
+/// recurrences of its two first-cut survivals (of the holes, `phi`, and of
+/// the vehicles, `psi`).
+struct Cuts<'a> {
+    n: u64,
+    mm: u64,
+    p: f64,
+    phi: &'a Recurrence,
+    psi: &'a Recurrence,
+}
+
 /// Adds `Σ w·P(max(A, T₁) > s | m)` over the classes of `batch` to `surv`:
 /// in lock-step across the classes (independent recurrences, so the steps
 /// of different classes overlap) when the recurrence is safe for all of
 /// them over the whole range, one by one otherwise.
-fn accumulate(
-    batch: &[(u64, f64)],
-    n: u64,
-    mm: u64,
-    p: f64,
-    phi_rec: &Recurrence,
-    psi_rec: &Recurrence,
-    surv: &mut [f64],
-) {
+fn accumulate(batch: &[(u64, f64)], ring: &Cuts, surv: &mut [f64]) {
+    let Cuts {
+        n,
+        mm,
+        p,
+        phi: phi_rec,
+        psi: psi_rec,
+    } = *ring;
     let smax = surv.len();
     let q = 1.0 - p;
     let safe = p > 0.0
@@ -412,7 +422,14 @@ pub fn ns_ring_law(p: f64, length: u32, vehicles: u32, tmax: u32) -> Result<Vec<
     );
     let flush = |batch: &mut Vec<(u64, f64)>, surv: &mut [f64]| {
         if !batch.is_empty() {
-            accumulate(batch, n, mm, p, &phi_rec, &psi_rec, surv);
+            let ring = Cuts {
+                n,
+                mm,
+                p,
+                phi: &phi_rec,
+                psi: &psi_rec,
+            };
+            accumulate(batch, &ring, surv);
             batch.clear();
         }
     };
@@ -568,7 +585,14 @@ mod tests {
             );
             let mut fast = vec![0.0; smax];
             for chunk in cl.chunks(LANES) {
-                accumulate(chunk, n, mm, p, &fr, &gr, &mut fast);
+                let ring = Cuts {
+                    n,
+                    mm,
+                    p,
+                    phi: &fr,
+                    psi: &gr,
+                };
+                accumulate(chunk, &ring, &mut fast);
             }
             let mut slow = vec![0.0; smax];
             for &(m, w) in &cl {

@@ -82,19 +82,18 @@ pub fn goodness(counts: &[u64], pmf: &[f64]) -> Option<Goodness> {
 /// (its errors aside); `None` if it cannot be refitted.
 pub(super) type Refitter<'a> = dyn Fn(&Sample) -> Option<(f64, f64)> + Sync + 'a;
 
-/// The parametric-bootstrap KS p-value of the fitted law `pmf` (on
-/// `t < pmf.len()`, its whole support but under 10⁻¹²) against data of `n` headways at
-/// distance `d` from it: see the module documentation. Replicate `b` draws
-/// `n` headways from [`aux_rng`]`(seed, b)` and is refitted by `refit`, so
-/// the estimator's own bias is reproduced.
-pub(super) fn ks_bootstrap(
-    law: &dyn Law,
-    n: usize,
+/// The p-value of a parametric bootstrap from the fitted law `pmf`:
+/// replicate `b` draws `n` values from [`aux_rng`]`(opts.seed, b)` (each
+/// value's index in `pmf`, in the order drawn; past the law's last
+/// cumulative value, the last index), and `at_least_as_far` says whether
+/// the replicate, refitted, lies at least as far from its law as the data
+/// from theirs. `(1 + hits)/(B + 1)`; `None` without replicates.
+pub(super) fn parametric_bootstrap(
     pmf: &[f64],
-    d: f64,
+    n: usize,
     opts: &BootstrapOptions,
-    refit: &Refitter<'_>,
-) -> f64 {
+    at_least_as_far: &(dyn Fn(Vec<usize>) -> bool + Sync),
+) -> Option<f64> {
     let ext = pmf.len();
     let cdf: Vec<f64> = pmf
         .iter()
@@ -107,26 +106,49 @@ pub(super) fn ks_bootstrap(
         .into_par_iter()
         .map(|b| {
             let mut rng = aux_rng(opts.seed, b);
-            // Past the support (under 1e-12 of the law): the last step.
-            let headways = (0..n)
+            let draws = (0..n)
                 .map(|_| {
                     let u = uniform(&mut rng);
-                    cdf.partition_point(|&f| f <= u).min(ext - 1) as f64
+                    cdf.partition_point(|&f| f <= u).min(ext - 1)
                 })
                 .collect();
-            let sample = Sample { headways };
-            // A replicate that cannot be refitted (fewer than 20 headways
-            // cannot happen here; any other failure is a sample far from
-            // the law) counts as at least as far as the data: conservative.
-            let Some((p, c)) = refit(&sample) else {
-                return true;
-            };
-            let at = law.table(p, c, ext);
-            law_distance(&sample.step_counts(), 0, &at.pmf(None)) >= d - 1e-12
+            at_least_as_far(draws)
         })
         .collect();
+    if reached.is_empty() {
+        return None;
+    }
     let hits = reached.iter().filter(|&&r| r).count();
-    (1 + hits) as f64 / (reached.len() + 1) as f64
+    Some((1 + hits) as f64 / (reached.len() + 1) as f64)
+}
+
+/// The parametric-bootstrap KS p-value of the fitted law `pmf` (on
+/// `t < pmf.len()`, its whole support but under 10⁻¹²) against data of `n` headways at
+/// distance `d` from it: see the module documentation. Each replicate is
+/// refitted by `refit`, so the estimator's own bias is reproduced.
+pub(super) fn ks_bootstrap(
+    law: &dyn Law,
+    n: usize,
+    pmf: &[f64],
+    d: f64,
+    opts: &BootstrapOptions,
+    refit: &Refitter<'_>,
+) -> f64 {
+    let ext = pmf.len();
+    let farther = |draws: Vec<usize>| {
+        let sample = Sample {
+            headways: draws.into_iter().map(|t| t as f64).collect(),
+        };
+        // A replicate that cannot be refitted (fewer than 20 headways
+        // cannot happen here; any other failure is a sample far from the
+        // law) counts as at least as far as the data: conservative.
+        let Some((p, c)) = refit(&sample) else {
+            return true;
+        };
+        let at = law.table(p, c, ext);
+        law_distance(&sample.step_counts(), 0, &at.pmf(None)) >= d - 1e-12
+    };
+    parametric_bootstrap(pmf, n, opts, &farther).unwrap_or(1.0)
 }
 
 #[cfg(test)]

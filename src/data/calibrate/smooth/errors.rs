@@ -17,8 +17,9 @@
 use super::bins::Bins;
 use super::rounds::{Round, Simulator, maximum};
 use super::surrogate::Surrogate;
+use crate::data::calibrate::goodness::parametric_bootstrap;
 use crate::data::calibrate::{BootstrapOptions, FittedParameter, Goodness};
-use crate::rng::{aux_rng, below, replica_rng, uniform};
+use crate::rng::{below, replica_rng};
 use crate::stats::ks::{PValueMethod, law_distance};
 use crate::stats::spread::sd;
 use rayon::prelude::*;
@@ -149,36 +150,24 @@ pub fn goodness_of_fit(
     let mut g = crate::data::calibrate::goodness(counts, &pmf)?;
     let n = counts.iter().sum::<u64>();
     let d = g.ks?.distance;
-    let cdf: Vec<f64> = pmf
-        .iter()
-        .scan(0.0, |s, &p| {
-            *s += p;
-            Some(*s)
-        })
-        .collect();
-    let reached: Vec<bool> = (0..opts.bootstrap as u64)
-        .into_par_iter()
-        .map(|b| {
-            let mut rng = aux_rng(opts.seed, b);
-            let mut c = vec![0.0; pmf.len()];
-            for _ in 0..n {
-                let u = uniform(&mut rng);
-                c[cdf.partition_point(|&f| f <= u).min(pmf.len() - 1)] += 1.0;
-            }
-            let (u, ll) = maximum(&r.model, &c, r.u, sim);
-            if !ll.is_finite() {
-                return true;
-            }
-            let at: Vec<f64> = r.model.log_probs(u).iter().map(|l| l.exp()).collect();
-            let ci: Vec<u64> = c.iter().map(|&x| x as u64).collect();
-            law_distance(&ci, 0, &at) >= d - 1e-12
-        })
-        .collect();
+    let farther = |draws: Vec<usize>| {
+        let mut c = vec![0.0; pmf.len()];
+        for t in draws {
+            c[t] += 1.0;
+        }
+        let (u, ll) = maximum(&r.model, &c, r.u, sim);
+        if !ll.is_finite() {
+            return true;
+        }
+        let at: Vec<f64> = r.model.log_probs(u).iter().map(|l| l.exp()).collect();
+        let ci: Vec<u64> = c.iter().map(|&x| x as u64).collect();
+        law_distance(&ci, 0, &at) >= d - 1e-12
+    };
+    let p_value = parametric_bootstrap(&pmf, n as usize, opts, &farther);
     if let Some(ks) = g.ks.as_mut()
-        && !reached.is_empty()
+        && let Some(p_value) = p_value
     {
-        let hits = reached.iter().filter(|&&x| x).count();
-        ks.p_value = (1 + hits) as f64 / (reached.len() + 1) as f64;
+        ks.p_value = p_value;
         ks.method = PValueMethod::ParametricBootstrap;
         g.ks_accounts_for_fit = true;
     }

@@ -97,14 +97,9 @@ pub fn calibrate_smooth(
     if n < 20 {
         return Err(CalibrateError::TooFewHeadways(n));
     }
-    let counts = data.step_counts();
-    let bins = Bins::of_data(&counts);
+    let bins = Bins::of_data(&data.step_counts());
     let d: Vec<f64> = bins.data().iter().map(|&x| x as f64).collect();
-    let bin_of: Vec<usize> = data
-        .headways
-        .iter()
-        .map(|&h| bins.of_step(Sample::step_of(h).min(u32::MAX as u64) as usize))
-        .collect();
+    let bin_of = bins_of_headways(data, &bins);
     let block = opts
         .block
         .unwrap_or_else(|| (n as f64).cbrt().ceil() as usize)
@@ -135,12 +130,7 @@ pub fn calibrate_smooth(
         (None, _) => bare(sim.clamp([0.5, 0.5])),
     };
     let goodness = r.and_then(|r| goodness_of_fit(r, &bins, opts, &sim));
-    let headways_off_law = r.map_or(0, |r| {
-        (r.model.empty.iter().zip(bins.data()))
-            .filter(|(e, _)| **e)
-            .map(|(_, &c)| c)
-            .sum()
-    });
+    let headways_off_law = r.map_or(0, |r| off_law(r, &bins));
     let calibration = Calibration {
         p: ep,
         density: ec,
@@ -167,6 +157,23 @@ pub fn calibrate_smooth(
         updates: sim.updates,
         other_branch,
     })
+}
+
+/// Each data headway's bin, in file order.
+fn bins_of_headways(data: &Sample, bins: &Bins) -> Vec<usize> {
+    data.headways
+        .iter()
+        .map(|&h| bins.of_step(Sample::step_of(h).min(u32::MAX as u64) as usize))
+        .collect()
+}
+
+/// Data headways in bins where no simulated point of the round's design
+/// gave a headway.
+fn off_law(r: &Round, bins: &Bins) -> u64 {
+    (r.model.empty.iter().zip(bins.data()))
+        .filter(|(e, _)| **e)
+        .map(|(_, &c)| c)
+        .sum()
 }
 
 /// What the search found.
