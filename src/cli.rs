@@ -227,6 +227,8 @@ pub struct HeadwayArgs {
 pub struct GapsArgs {
     #[command(flatten)]
     pub sim: SimArgs,
+    #[command(flatten)]
+    pub road: RoadArgs,
     /// Time units measured after the warm-up; every vehicle's gap is counted after each.
     #[arg(long, default_value_t = 2_000, number = params::STEPS)]
     pub steps: u64,
@@ -426,6 +428,8 @@ pub struct BenchArgs {
 pub struct RecordArgs {
     #[command(flatten)]
     pub sim: SimArgs,
+    #[command(flatten)]
+    pub road: RoadArgs,
     /// Key script: one token per line (`space`, `q`, `Up`, `]`, `sleep 500ms`, `# comment`).
     #[arg(long, value_name = "FILE")]
     pub keys: PathBuf,
@@ -497,6 +501,8 @@ pub struct DisplayArgs {
 pub struct ExploreArgs {
     #[command(flatten)]
     pub sim: SimArgs,
+    #[command(flatten)]
+    pub road: RoadArgs,
     /// Frame-rate cap of the display, in frames per second.
     #[arg(long, default_value_t = 30, value_name = "N", number = params::FPS)]
     pub fps: u32,

@@ -296,6 +296,20 @@ const CASES: &[(&[&str], &str)] = &[
     ),
     (&["headway", "--boundary", "banana"], "--boundary"),
     (
+        &["gaps", "--alpha", "0.3"],
+        "--alpha applies only to --boundary open",
+    ),
+    (
+        &["gaps", "--boundary", "open", "--alpha", "0.3"],
+        "--boundary open needs --alpha",
+    ),
+    (&["gaps", "--defect", "100-20000:0.8"], "--defect"),
+    (
+        &["--boundary", "open", "--alpha", "0.3", "--beta", "2"],
+        "--beta must be a probability in [0, 1]",
+    ),
+    (&["--beta", "0.3"], "--beta applies only to --boundary open"),
+    (
         &[
             "headway",
             "--boundary",

@@ -195,3 +195,74 @@ fn open_road_shards_merge_into_the_whole_run() {
     let line = ns(&merge).one_line_error(2);
     assert!(line.contains("--alpha"), "{line}");
 }
+
+/// `gaps --boundary open` on the line (1 − α)(1 − β) = p, where the road's
+/// steady state is the ring's 2-cluster measure at the bulk density on
+/// every site, at every L: a vehicle on site i has gap g with the infinite
+/// ring's probability P(g) (eq. 2) if the road holds it (i + g + 1 < L),
+/// so the gaps pooled over the road follow (L − 1 − g)·P(g), normalised;
+/// the front vehicle has no leader and no gap. On a road of 20 sites every
+/// g with 20 or more expected gaps is within 4 errors of that law (errors
+/// from 16 replicas; measured: |z| ≤ 1.7 at g ≤ 7), and the same run
+/// rejects the infinite ring's P(g), which differs by O(g/L) (measured:
+/// z 25 to 36): the test's power.
+#[test]
+fn open_road_gaps_follow_the_exact_measure_on_the_line() {
+    let (p, alpha, l) = (0.5, 0.2, 20u32);
+    let beta = 1.0 - p / (1.0 - alpha);
+    let (a, b) = (alpha.to_string(), beta.to_string());
+    let v = ns([
+        "gaps",
+        "--boundary",
+        "open",
+        "--p",
+        "0.5",
+        "--alpha",
+        &a,
+        "--beta",
+        &b,
+        "--length",
+        "20",
+        "--warmup",
+        "2000",
+        "--steps",
+        "40000",
+        "--replicas",
+        "16",
+        "--gmax",
+        "30",
+        "--format",
+        "json",
+    ])
+    .json();
+    assert_eq!(v["params"]["boundary"], "open");
+    assert_eq!(v["params"]["alpha"], alpha);
+    let rho = open_law(&OpenPoint::new(1, p, alpha, beta).unwrap()).bulk_density;
+    let ring = ns_tui::theory::ns_gap_law(p, rho, l).unwrap();
+    let weight = |g: usize| (l as usize).saturating_sub(1 + g) as f64 * ring[g];
+    let norm: f64 = (0..l as usize).map(weight).sum();
+    let rows = v["distribution"].as_array().unwrap();
+    let samples = v["summary"]["samples"].as_f64().unwrap();
+    let z = |g: usize, law: f64| {
+        let row = &rows[g];
+        (row["simulated"].as_f64().unwrap() - law) / row["stderr"].as_f64().unwrap()
+    };
+    let mut checked = 0;
+    for g in 0..l as usize {
+        let expected = weight(g) / norm;
+        if expected * samples >= 20.0 {
+            assert!(
+                z(g, expected).abs() <= 4.0,
+                "g {g}: z {} vs exact {expected}",
+                z(g, expected)
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 10, "{checked} gaps checked");
+    let rejected = (0..8).filter(|&g| z(g, ring[g]).abs() > 4.0).count();
+    assert!(
+        rejected >= 5,
+        "the infinite ring's law is not rejected: no power"
+    );
+}

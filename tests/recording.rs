@@ -216,3 +216,62 @@ fn recorded_bandwidth_stays_low() {
         );
     }
 }
+
+/// `record` on an open road with a bottleneck: the header's `command`
+/// names every parameter (defaults resolved), and running that command
+/// again, from the script's directory, writes the same cast byte for byte;
+/// the stats panel shows the open road and its bottleneck.
+#[test]
+fn an_open_road_recording_carries_its_parameters_and_replays() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("open.cast");
+    let extra = [
+        "--boundary",
+        "open",
+        "--alpha",
+        "0.2",
+        "--beta",
+        "0.6",
+        "--defect",
+        "300-349:0.8",
+        "--length",
+        "400",
+        "--size",
+        "100x30",
+        "--fps",
+        "5",
+    ];
+    record("sleep 3s\nq\n", &out, &extra).stdout();
+    let text = std::fs::read_to_string(&out).unwrap();
+    check_cast(&text, 100, 30);
+    let header: serde_json::Value = serde_json::from_str(text.lines().next().unwrap()).unwrap();
+    let command = header["command"].as_str().unwrap();
+    for part in [
+        "--boundary open --alpha 0.2 --beta 0.6",
+        "--defect 300-349:0.8",
+        "--length 400",
+        "--warmup 800",
+        "--seed 1",
+        "--p 0.5",
+        "--vmax 1",
+        "--keys keys.txt",
+        "--size 100x30 --fps 5",
+        "--theme",
+    ] {
+        assert!(command.contains(part), "{part} not in {command}");
+    }
+    // The stats panel's road rows (no exact phase with a bottleneck).
+    assert!(
+        text.contains("open     ") && text.contains("defect   "),
+        "{text}"
+    );
+    // The header's command, run again beside the script.
+    let again = dir.path().join("again.cast");
+    let mut args: Vec<&str> = command.split(' ').skip(1).collect();
+    args.extend(["--out", again.to_str().unwrap()]);
+    ns(&args).current_dir(dir.path()).stdout();
+    assert!(
+        std::fs::read_to_string(&again).unwrap() == text,
+        "the header's command does not reproduce the cast"
+    );
+}

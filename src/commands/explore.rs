@@ -1,5 +1,5 @@
-use super::options::{read_data, sim_params, units_with_data};
-use crate::cli::{ExploreArgs, SimArgs, ViewArgs};
+use super::options::{on_road, read_data, sim_params, units_with_data};
+use crate::cli::{ExploreArgs, RoadArgs, SimArgs, ViewArgs};
 use crate::input::BadInput;
 use ns_tui::data::formats::Timing;
 use ns_tui::params::explorer_length;
@@ -13,14 +13,14 @@ use ns_tui::units::{DEFAULT_CELL_M, Units, UnitsChoice};
 pub const DEFAULT_LENGTH: u64 = 1_000;
 
 /// Validated explorer options, for the explorer and for `record`.
-pub fn options(sim: &SimArgs, view: &ViewArgs) -> anyhow::Result<Options> {
+pub fn options(sim: &SimArgs, road: &RoadArgs, view: &ViewArgs) -> anyhow::Result<Options> {
     let ViewArgs {
         export_dir,
         display,
         units,
         data,
     } = view;
-    let params = sim_params(sim, DEFAULT_LENGTH)?;
+    let params = on_road(sim_params(sim, DEFAULT_LENGTH)?, road)?;
     let (shown, dt_s) = units_with_data(units, data.data.is_some())?;
     let units = UnitsChoice {
         si: shown != Units::Lattice,
@@ -38,6 +38,7 @@ pub fn options(sim: &SimArgs, view: &ViewArgs) -> anyhow::Result<Options> {
     }
     explorer_length(params.length() as u64)?;
     let seed = params.seed();
+    let warmup = sim.warmup.unwrap_or_else(|| default_warmup(&params));
     if !export_dir.is_dir() {
         return Err(BadInput::new(format!(
             "--export-dir {}: {}",
@@ -52,7 +53,7 @@ pub fn options(sim: &SimArgs, view: &ViewArgs) -> anyhow::Result<Options> {
     }
     Ok(Options {
         params,
-        warmup: sim.warmup.unwrap_or(DEFAULT_WARMUP),
+        warmup,
         export_dir: export_dir.to_path_buf(),
         ascii: display.ascii,
         theme: display.theme.unwrap_or_else(Palette::from_process_env),
@@ -65,9 +66,22 @@ pub fn options(sim: &SimArgs, view: &ViewArgs) -> anyhow::Result<Options> {
     })
 }
 
+/// The explorer's warm-up when `--warmup` is not given: a few hundred steps
+/// on a ring (the diagram shows the rest of the relaxation); on an open
+/// road at least 2·L, the time a free vehicle at p = 0.5 takes from the
+/// entrance to the exit, so the histogram starts on a filled road (the
+/// explorer runs it at the speed shown: 20 s at the default L and speed).
+fn default_warmup(params: &ns_tui::params::SimParams) -> u64 {
+    if params.is_open() {
+        DEFAULT_WARMUP.max(2 * u64::from(params.length()))
+    } else {
+        DEFAULT_WARMUP
+    }
+}
+
 /// `ns-tui` with no subcommand: the interactive explorer.
 pub fn explore(args: &ExploreArgs) -> anyhow::Result<()> {
-    let opts = options(&args.sim, &args.view)?;
+    let opts = options(&args.sim, &args.road, &args.view)?;
     if !std::io::IsTerminal::is_terminal(&std::io::stdout()) {
         anyhow::bail!(
             "the explorer needs a terminal on stdout (use a subcommand, e.g. `ns-tui headway`, for scripts)"

@@ -9,11 +9,14 @@ use ns_tui::report::{Document, GapReport};
 use rayon::prelude::*;
 
 /// `ns-tui gaps`: the gap of every vehicle after every time unit, in
-/// `--replicas` independent rings run in parallel, pooled in replica order
-/// (the output does not depend on the number of threads), with the exact
-/// laws beside it for NS with Vmax = 1.
+/// `--replicas` independent rings (or open roads) run in parallel, pooled
+/// in replica order (the output does not depend on the number of threads),
+/// with the exact laws beside it for NS with Vmax = 1 on a ring.
 pub fn gaps(args: &GapsArgs) -> anyhow::Result<()> {
-    let params = measured_params(&args.sim, super::headway::DEFAULT_LENGTH)?;
+    let params = super::options::on_road(
+        measured_params(&args.sim, super::headway::DEFAULT_LENGTH)?,
+        &args.road,
+    )?;
     let (units, _) = units_of(&args.out.units)?;
     let steps = args.steps;
     let gmax = u32::try_from(args.gmax).expect("clap bounds --gmax");

@@ -4,7 +4,8 @@ use anyhow::Context;
 use ns_tui::io::Output;
 use ns_tui::io::read::read_text_bounded;
 use ns_tui::params::MAX_RECORD_SIDE;
-use ns_tui::tui::record::{parse_script, record_to as record_cast};
+use ns_tui::tui::Options;
+use ns_tui::tui::record::{Cast, parse_script, record_to as record_cast};
 use ns_tui::tui::screenshot::{Background, svg};
 use ns_tui::tui::theme::Palette;
 use ns_tui::tui::{MIN_HEIGHT, MIN_WIDTH};
@@ -43,7 +44,7 @@ fn read_keys(path: &Path) -> Result<String, BadInput> {
 /// `ns-tui record`: the explorer on a key script, as an asciicast v2 file
 /// written to `--out` as it is produced (atomically, see `io::Output`).
 pub fn record(args: &RecordArgs) -> anyhow::Result<()> {
-    let mut opts = super::explore::options(&args.sim, &args.view)?;
+    let mut opts = super::explore::options(&args.sim, &args.road, &args.view)?;
     // A recording is played back on other terminals: its colours follow
     // --theme or NO_COLOR, never the recording terminal's COLORFGBG, so the
     // same script gives the same cast everywhere.
@@ -59,9 +60,13 @@ pub fn record(args: &RecordArgs) -> anyhow::Result<()> {
         Palette::Light => Background::Light,
         Palette::Dark | Palette::Mono => Background::Dark,
     };
+    let cast = Cast {
+        size: ratatui::layout::Size::new(cols, rows),
+        fps: args.fps,
+        command: command_line(args, &opts, (cols, rows)),
+    };
     let mut out = Output::create(Some(&args.out)).context("--out")?;
-    let size = ratatui::layout::Size::new(cols, rows);
-    let screens = record_cast(opts, &script, size, args.fps, &mut out, &shots)
+    let screens = record_cast(opts, &script, &cast, &mut out, &shots)
         .map_err(|e| out.error(e))
         .context("--out")?;
     out.commit().context("--out")?;
@@ -95,4 +100,86 @@ fn svg_times(times: &[f64]) -> Result<Vec<Duration>, BadInput> {
             })
         })
         .collect()
+}
+
+/// The `record` command that makes this cast again, every parameter
+/// written out (defaults resolved: the theme chosen, the warm-up, the
+/// vehicles' density N/L), for the header. Files are named without their
+/// directory (the cast does not depend on where the script was read from).
+fn command_line(args: &RecordArgs, opts: &Options, (cols, rows): (u16, u16)) -> String {
+    let p = &opts.params;
+    let name = |f: &Path| {
+        f.file_name()
+            .map_or(String::new(), |n| n.to_string_lossy().into_owned())
+    };
+    let mut c = format!(
+        "ns-tui record --keys {} --size {cols}x{rows} --fps {} --vmax {} --p {} --density {} --length {} --seed {} --init {} --model {}",
+        name(&args.keys),
+        args.fps,
+        p.vmax(),
+        p.p(),
+        p.realised_density(),
+        p.length(),
+        p.seed(),
+        value_name(&p.init()),
+        p.model().kind(),
+    );
+    let mut add = |s: String| {
+        c.push(' ');
+        c.push_str(&s);
+    };
+    if let Some(p0) = p.model().p0() {
+        add(format!("--p0 {p0}"));
+    }
+    add(format!("--warmup {}", opts.warmup));
+    if let Some((alpha, beta)) = p.boundary().rates() {
+        add(format!("--boundary open --alpha {alpha} --beta {beta}"));
+    }
+    if let Some(d) = p.defect() {
+        add(format!("--defect {}", d.arg()));
+    }
+    add(format!("--theme {}", opts.theme.name()));
+    if opts.ascii {
+        add("--ascii".into());
+    }
+    if opts.units.si {
+        add(format!(
+            "--units si --cell {} --dt {}",
+            opts.units.cell_m, opts.units.dt_s
+        ));
+    }
+    let data = &args.view.data;
+    if let Some(file) = &data.data {
+        add(format!(
+            "--data {} --data-units {}",
+            name(file),
+            value_name(&data.unit())
+        ));
+        if !opts.units.si {
+            add(format!("--dt {}", opts.units.dt_s));
+        }
+        for (flag, value) in [
+            ("--data-column", data.data_column.clone()),
+            ("--data-format", data.data_format.map(|f| value_name(&f))),
+            (
+                "--data-detector",
+                data.data_detector.as_ref().map(|d| d.join(",")),
+            ),
+            ("--data-columns", data.data_columns.clone()),
+            ("--data-at", data.data_at.map(|x| x.to_string())),
+            ("--data-ring", data.data_ring.map(|x| x.to_string())),
+            ("--data-fps", data.data_fps.map(|x| x.to_string())),
+        ] {
+            if let Some(v) = value {
+                add(format!("{flag} {v}"));
+            }
+        }
+    }
+    c
+}
+
+/// The name the command line takes for `v`.
+fn value_name<T: clap::ValueEnum>(v: &T) -> String {
+    v.to_possible_value()
+        .map_or(String::new(), |v| v.get_name().to_string())
 }

@@ -1,6 +1,9 @@
 //! The distance-headway (gap) distribution: the number of empty sites in
 //! front of each vehicle, counted over every vehicle at every time unit of
-//! the measuring window, per independent replica.
+//! the measuring window, per independent replica. On an open road the front
+//! vehicle has no leader: its distance to the exit is not a gap and is not
+//! counted (at Vmax 1 it follows from the exit's β alone, not from the
+//! traffic), so every vehicle behind it contributes one gap per time unit.
 //!
 //! Gaps of one ring are strongly correlated (neighbouring gaps share a jam,
 //! successive times share a configuration), so errors come from the spread
@@ -33,12 +36,15 @@ impl GapStats {
     }
 }
 
-/// The gaps of `positions` (vehicles in cyclic order on a ring of `length`
-/// sites) added to `counts`; gaps past the last entry go to `overflow`.
-pub fn count_gaps(positions: &[u32], length: u32, counts: &mut [u64], overflow: &mut u64) {
+/// The gaps of `positions` (vehicles in increasing order of site, on a
+/// ring of `ring` sites or, with `None`, an open road) added to `counts`;
+/// gaps past the last entry go to `overflow`. On a ring the last vehicle's
+/// leader is the first; on an open road the front vehicle has none.
+pub fn count_gaps(positions: &[u32], ring: Option<u32>, counts: &mut [u64], overflow: &mut u64) {
     let (Some(&first), Some(&last)) = (positions.first(), positions.last()) else {
         return;
     };
+    let length = ring.unwrap_or(0);
     let mut add = |x: u32, ahead: u32| {
         // Only the pair across site 0 wraps. No `%`: a division per vehicle
         // costs more than the engine's whole update of it.
@@ -55,26 +61,25 @@ pub fn count_gaps(positions: &[u32], length: u32, counts: &mut [u64], overflow: 
     for w in positions.windows(2) {
         add(w[0], w[1]);
     }
-    // The last vehicle's leader is the first (itself when it is alone).
-    add(last, first);
+    // On a ring the last vehicle's leader is the first (itself when it is
+    // alone).
+    if ring.is_some() {
+        add(last, first);
+    }
 }
 
 /// Replica `k`: `warmup` time units, then the gaps of every vehicle after
 /// each of `steps` time units, for `g ≤ gmax`.
 pub fn gap_replica(params: &SimParams, k: u64, warmup: u64, steps: u64, gmax: u32) -> GapStats {
-    // Any model's ring; its detector (one site, nearly free) is not read.
-    let mut ring = Simulation::replica(params, k, DetectorMode::Site(0), Crossing::Step, None);
-    ring.warm_up(warmup);
+    // Any model's road; its detector (one site, nearly free) is not read.
+    let mut road = Simulation::replica(params, k, DetectorMode::Site(0), Crossing::Step, None);
+    road.warm_up(warmup);
     let mut counts = vec![0u64; gmax as usize + 1];
     let mut overflow = 0;
+    let ring = (!params.is_open()).then_some(params.length());
     for _ in 0..steps {
-        ring.run(1);
-        count_gaps(
-            ring.positions(),
-            params.length(),
-            &mut counts,
-            &mut overflow,
-        );
+        road.run(1);
+        count_gaps(road.positions(), ring, &mut counts, &mut overflow);
     }
     GapStats {
         replica: k,
@@ -110,17 +115,30 @@ mod tests {
     fn gaps_wrap_around_the_ring_and_sum_to_the_empty_sites() {
         let mut c = vec![0u64; 4];
         let mut over = 0;
-        count_gaps(&[1, 2, 5, 9], 10, &mut c, &mut over);
+        count_gaps(&[1, 2, 5, 9], Some(10), &mut c, &mut over);
         // Gaps 0 (1→2), 2 (2→5), 3 (5→9), 1 (9→1 around).
         assert_eq!(c, vec![1, 1, 1, 1]);
         let mut c = vec![0u64; 2];
-        count_gaps(&[0, 7], 10, &mut c, &mut over);
+        count_gaps(&[0, 7], Some(10), &mut c, &mut over);
         assert_eq!((c, over), (vec![0, 0], 2));
         // Alone on the ring: the other L − 1 sites.
         let mut c = vec![0u64; 10];
-        count_gaps(&[4], 10, &mut c, &mut over);
+        count_gaps(&[4], Some(10), &mut c, &mut over);
         assert_eq!(c[9], 1);
-        count_gaps(&[], 10, &mut c, &mut over);
+        count_gaps(&[], Some(10), &mut c, &mut over);
         assert_eq!(c.iter().sum::<u64>(), 1);
+    }
+
+    /// On an open road only vehicles with a leader have a gap: N − 1 of
+    /// them, none for the front vehicle (nor for a lone one).
+    #[test]
+    fn on_an_open_road_the_front_vehicle_has_no_gap() {
+        let (mut c, mut over) = (vec![0u64; 10], 0);
+        // Gaps 0 (1→2), 2 (2→5), 3 (5→9); none ahead of the vehicle on 9.
+        count_gaps(&[1, 2, 5, 9], None, &mut c, &mut over);
+        assert_eq!((&c[..4], over), (&[1, 0, 1, 1][..], 0));
+        assert_eq!(c.iter().sum::<u64>(), 3);
+        count_gaps(&[4], None, &mut c, &mut over);
+        assert_eq!(c.iter().sum::<u64>(), 3);
     }
 }

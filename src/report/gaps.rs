@@ -6,7 +6,7 @@ use super::document::{Document, Format, json};
 use super::quantities::{Field::*, Quantities, Table};
 use super::score::max_abs_z;
 use crate::measure::{GapStats, gap_probabilities};
-use crate::params::{Init, SimParams};
+use crate::params::{BoundaryKind, Init, SimParams};
 use crate::theory::{Curve, gap_law_for, has_curve, ns_gap_law};
 use crate::units::Quantity::Length;
 use serde::{Deserialize, Serialize};
@@ -52,6 +52,18 @@ pub struct GapParams {
     pub model: String,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub p0: Option<f64>,
+    /// `"open"` for an open road, with its entry and exit probabilities
+    /// (all absent: a ring); `density` and `vehicles` are then those of
+    /// time 0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub boundary: Option<BoundaryKind>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alpha: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub beta: Option<f64>,
+    /// The bottleneck, as `--defect` takes it (`A-B:P`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub defect: Option<String>,
     pub warmup: u64,
     pub steps: u64,
     pub gmax: u32,
@@ -139,6 +151,7 @@ impl GapReport {
             })
             .collect();
         let samples: u64 = replicas.iter().map(|r| r.samples()).sum();
+        let rates = sim.boundary().rates();
         let max_z = |theory: fn(&GapRow) -> Option<f64>| {
             max_abs_z(
                 distribution
@@ -158,6 +171,10 @@ impl GapReport {
                 init: sim.init(),
                 model: sim.model().name().to_string(),
                 p0: sim.model().p0(),
+                boundary: rates.map(|_| BoundaryKind::Open),
+                alpha: rates.map(|(a, _)| a),
+                beta: rates.map(|(_, b)| b),
+                defect: sim.defect().map(|d| d.arg()),
                 warmup,
                 steps,
                 gmax,

@@ -218,22 +218,33 @@ fn write_event(out: &mut dyn Write, t: Duration, data: &str) -> io::Result<()> {
     writeln!(out, "[{:.6}, \"o\", {data}]", t.as_secs_f64())
 }
 
-/// Runs the explorer on `script` in a terminal of `size` (columns × rows)
-/// at `fps` and writes the asciicast v2 document to `out`, frame by frame;
-/// returns the screen shown at each of the virtual times `shots` (the last
-/// frame drawn at or before it; ascending times).
+/// How a recording is made: the terminal's size (columns × rows), the
+/// frame-rate cap, and the command line that makes it again, which the
+/// header carries as asciicast's `command` (every parameter of the run,
+/// defaults included, so the cast says what it shows).
+#[derive(Debug, Clone)]
+pub struct Cast {
+    pub size: Size,
+    pub fps: u32,
+    pub command: String,
+}
+
+/// Runs the explorer on `script` as `cast` says and writes the asciicast v2
+/// document to `out`, frame by frame; returns the screen shown at each of
+/// the virtual times `shots` (the last frame drawn at or before it;
+/// ascending times).
 pub fn record_to(
     opts: Options,
     script: &Script,
-    size: Size,
-    fps: u32,
+    cast: &Cast,
     out: &mut dyn Write,
     shots: &[Duration],
 ) -> io::Result<Vec<Buffer>> {
     let Size {
         width: cols,
         height: rows,
-    } = size;
+    } = cast.size;
+    let fps = cast.fps;
     let buf = SharedBuf::default();
     let backend = Backend::new(buf.clone());
     let mut term = Terminal::with_options(
@@ -244,9 +255,10 @@ pub fn record_to(
     )
     .map_err(io::Error::other)?;
     let mut app = App::new(opts);
+    let command = serde_json::to_string(&cast.command).map_err(io::Error::other)?;
     writeln!(
         out,
-        r#"{{"version": 2, "width": {cols}, "height": {rows}, "env": {{"TERM": "xterm-256color"}}}}"#
+        r#"{{"version": 2, "width": {cols}, "height": {rows}, "command": {command}, "env": {{"TERM": "xterm-256color"}}}}"#
     )?;
     // What the real explorer sends first: alternate screen, no cursor, clear.
     write_event(out, Duration::ZERO, "\x1b[?1049h\x1b[?25l\x1b[2J\x1b[H")?;

@@ -263,6 +263,9 @@ pub struct Sim {
     /// computed at each restart (the ring sum is not for every frame).
     pub ring_flow: Option<f64>,
     pub exact_flow: Option<f64>,
+    /// An open road's exact phase, current and bulk density as L → ∞
+    /// (NS, Vmax 1, no bottleneck), computed at each restart.
+    pub open_law: Option<crate::theory::open::OpenLaw>,
     blocks: Blocks,
     /// Detector state at the start of the block being filled.
     block_mark: (u64, f64, Vec<u64>, u64),
@@ -312,6 +315,7 @@ impl Sim {
             stats: Stats::default(),
             ring_flow: None,
             exact_flow: None,
+            open_law: None,
             blocks: Blocks::new(BLOCK_STEPS, MAX_BLOCKS),
             block_mark: (0, 0.0, Vec::new(), 0),
             block_sum: 0.0,
@@ -391,6 +395,7 @@ impl Sim {
         });
         self.exact_flow = theory::exact_flow_for(&self.params);
         self.ring_flow = scope.exact_ring_flow_for(&self.params);
+        self.open_law = theory::open_law_for(&self.params);
         self.clear_measurement();
     }
 
@@ -506,15 +511,15 @@ impl Sim {
             let n = left.min(to_block);
             // Every vehicle's gap after every GAP_EVERY-th measured step,
             // counted from the clear, so frames and blocks cut nothing.
-            let (length, gaps, clock) = (
-                self.params.length(),
+            let (ring, gaps, clock) = (
+                (!self.params.is_open()).then_some(self.params.length()),
                 &mut self.gap_block,
                 &mut self.gap_clock,
             );
             self.ring.run_observed(n, |x| {
                 *clock += 1;
                 if (*clock).is_multiple_of(GAP_EVERY) {
-                    count_gaps(x, length, &mut gaps.counts, &mut gaps.overflow);
+                    count_gaps(x, ring, &mut gaps.counts, &mut gaps.overflow);
                     gaps.steps += 1;
                 }
             });

@@ -296,8 +296,9 @@ fn flow_rows(sim: &Sim, ascii: bool, u: Units) -> Vec<Row> {
         (None, _) => "–".into(),
     };
     // This ring's exact flow where it is known (what the run estimates),
-    // else the large-ring one, in either units.
-    let exact = sim.ring_flow.or(sim.exact_flow);
+    // else the large-ring one, in either units; an open road's is L → ∞.
+    let open = sim.open_law.map(|law| law.current);
+    let exact = sim.ring_flow.or(sim.exact_flow).or(open);
     let inverse = |j: f64| u.time(1.0 / j);
     let mean = s.and_then(|s| s.mean_headway);
     let mean_text = match (mean, sim.stats.mean_headway_stderr) {
@@ -308,7 +309,10 @@ fn flow_rows(sim: &Sim, ascii: bool, u: Units) -> Vec<Row> {
         (Some(t), None) => format!("{:.2}{}", u.time(t), unit(Quantity::Time)),
         (None, _) => "–".into(),
     };
-    let exact_j = |j: f64| format!("  exact {:.dj$}", u.flow(j));
+    let exact_j = |j: f64| match open {
+        Some(_) => words(&format!("  exact L→∞ {:.dj$}", u.flow(j)), ascii),
+        None => format!("  exact {:.dj$}", u.flow(j)),
+    };
     let mut out = vec![
         Row::new(0, "flow J")
             .plain(flow_text)
@@ -554,6 +558,31 @@ fn session_rows(sim: &Sim) -> Vec<Row> {
     ]
 }
 
+/// The bottleneck's row, and an open road's exact phase with its bulk
+/// density (L → ∞; the exact current is on the flow row).
+fn road_rows(sim: &Sim, ascii: bool) -> Vec<Row> {
+    let mut out = Vec::new();
+    if let Some(d) = sim.params.defect() {
+        out.push(
+            Row::new(2, "defect")
+                .plain(words(&format!("sites {}–{}", d.first, d.last), ascii))
+                .plain(format!("  p {:.2}", d.p)),
+        );
+    }
+    if let Some(law) = sim.open_law {
+        out.push(
+            Row::new(1, "phase")
+                .plain(law.phase.name())
+                .dim(words(
+                    &format!("  ρ bulk {:.3} L→∞", law.bulk_density),
+                    ascii,
+                ))
+                .or_short(words(&format!("  ρ {:.3}", law.bulk_density), ascii)),
+        );
+    }
+    out
+}
+
 /// Every row of the panel, in display order. Which rows there are depends
 /// on the model, the parameters and the data only, never on the time (a
 /// value not measured yet reads `–`), so the layout can size the panel once.
@@ -561,19 +590,27 @@ pub fn rows(sim: &Sim, view: &View, clock: &Clock, ascii: bool) -> Vec<Row> {
     let p = &sim.params;
     let s = sim.stats.summary.as_ref();
     let u = view.units.units();
-    let ring = match u {
-        Units::Lattice => Row::new(0, "ring")
-            .plain(format!("L {}", p.length()))
+    let length = match u {
+        Units::Lattice => format!("L {}", p.length()),
+        // The road in km, the density per km, Vmax in km/h.
+        _ => format!(
+            "L {:.2} km",
+            u.show(Quantity::Length, p.length() as f64) / 1000.0
+        ),
+    };
+    let density = match u {
+        Units::Lattice => format!("  c {:.3}", p.realised_density()),
+        _ => format!("  c {:.1}/km", u.density(p.realised_density())),
+    };
+    let ring = match p.boundary().rates() {
+        // An open road's vehicles come and go: its entry and exit instead.
+        Some((alpha, beta)) => Row::new(0, "open")
+            .plain(length)
+            .plain(words(&format!("  α {alpha:.2}  β {beta:.2}"), ascii)),
+        None => Row::new(0, "ring")
+            .plain(length)
             .dim_by(format!("  N {}", p.vehicles()), 2)
-            .plain(format!("  c {:.3}", p.realised_density())),
-        // The ring in km, the density per km, Vmax in km/h.
-        _ => Row::new(0, "ring")
-            .plain(format!(
-                "L {:.2} km",
-                u.show(Quantity::Length, p.length() as f64) / 1000.0
-            ))
-            .dim_by(format!("  N {}", p.vehicles()), 2)
-            .plain(format!("  c {:.1}/km", u.density(p.realised_density()))),
+            .plain(density),
     };
     let dynamics = match u {
         Units::Lattice => format!("Vmax {}  p {:.2}", p.vmax(), p.p()),
@@ -597,6 +634,7 @@ pub fn rows(sim: &Sim, view: &View, clock: &Clock, ascii: bool) -> Vec<Row> {
             .dim(format!(" · {} samples", count(s.map_or(0, |s| s.samples))))
             .or_short(format!(" · n {}", count(s.map_or(0, |s| s.samples)))),
     ];
+    out.extend(road_rows(sim, ascii));
     out.extend(flow_rows(sim, ascii, view.units.units()));
     out.extend(distribution_rows(sim, view, ascii));
     out.extend(block_rows(sim, ascii, u));

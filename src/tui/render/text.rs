@@ -60,6 +60,10 @@ pub fn words(s: &str, ascii: bool) -> String {
             'λ' => out.push_str("lam"),
             'μ' => out.push_str("mu"),
             'τ' => out.push_str("tau"),
+            'α' => out.push_str("alpha"),
+            'β' => out.push_str("beta"),
+            'ρ' => out.push_str("rho"),
+            '∞' => out.push_str("inf"),
             '…' => out.push_str(".."),
             c => out.push(c),
         }
