@@ -169,7 +169,7 @@ pub struct TheoryArgs {
     /// VDR only: braking probability p0 in [0, 1) of a vehicle at rest at the start of the step [default: 0.5].
     #[arg(long, value_name = "P0", number = real)]
     pub p0: Option<f64>,
-    /// `open`: instead of the ring's headway laws, the exact steady state of an open road (Evans, Rajewsky & Speer 1999): its phase, current and bulk density at --p, --alpha and --beta, as L → ∞.
+    /// `open`: instead of the ring's headway laws, the exact steady state of an open road (Evans, Rajewsky & Speer 1999): its phase, current and bulk density at --p, --alpha and --beta, as L → ∞; with --length L (1 to 14), also the road of L sites, solved exactly from its chain (its current and middle density).
     #[arg(long, value_enum, default_value_t = BoundaryKind::Ring)]
     pub boundary: BoundaryKind,
     /// Open road: entry probability per step, in [0, 1].
@@ -514,6 +514,14 @@ pub struct ExploreArgs {
 /// explorer and `record`.
 #[derive(Debug, Clone, Args)]
 pub struct ViewArgs {
+    /// The detector the explorer starts with: `all` bonds pooled, a site J, or a list `J1,J2,...` of sites that the next-detector key (D) cycles through (the histogram restarts at each).
+    #[arg(
+        long,
+        default_value = "all",
+        value_name = "all|J|J1,J2,...",
+        allow_hyphen_values = true
+    )]
+    pub detector: String,
     /// Directory the `e` key exports to.
     #[arg(long, default_value = ".", value_name = "DIR")]
     pub export_dir: PathBuf,

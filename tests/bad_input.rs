@@ -309,6 +309,22 @@ const CASES: &[(&[&str], &str)] = &[
         "--beta must be a probability in [0, 1]",
     ),
     (&["--beta", "0.3"], "--beta applies only to --boundary open"),
+    (&["--detector", "3,3"], "--detector"),
+    (&["--detector", "1000"], "--detector"),
+    (
+        &[
+            "theory",
+            "--boundary",
+            "open",
+            "--alpha",
+            "0.2",
+            "--beta",
+            "0.6",
+            "--length",
+            "15",
+        ],
+        "--length with --boundary open",
+    ),
     (
         &[
             "headway",

@@ -252,3 +252,88 @@ fn exchanging_entry_and_exit_keeps_the_current() {
         assert!((a - b).abs() < 1e-12, "L {l}: {a} vs {b}");
     }
 }
+
+/// The library's chain (`theory::open_chain`, what `theory --boundary open
+/// --length L` prints) against this file's: the same current and density
+/// on every site to 1e-12, in each phase, on the exact line and at the
+/// edges of the rule (p = 0, β = 1); outside 1..=14 sites it refuses.
+#[test]
+fn the_library_chain_is_this_chain() {
+    use ns_tui::theory::open_chain::{MAX_LENGTH, solve};
+    for (p, alpha, beta) in [
+        (0.5, 0.2, 0.6),
+        (0.5, 0.6, 0.2),
+        (0.5, 0.6, 0.7),
+        (0.5, 0.2, 0.2),
+        (0.25, 0.1, 1.0),
+        (0.0, 0.5, 0.5),
+    ] {
+        let point = OpenPoint::new(1, p, alpha, beta).unwrap();
+        for l in [1, 2, 5, 8] {
+            let chain = OpenChain::new(l, p, alpha, beta);
+            let o = observe(&chain, &chain.stationary(1e-15));
+            let lib = solve(&point, l).unwrap();
+            let ctx = format!("p {p} α {alpha} β {beta} L {l}");
+            assert!(
+                (lib.current - o.leaving).abs() < 1e-12,
+                "{ctx}: {} vs {}",
+                lib.current,
+                o.leaving
+            );
+            for (a, b) in lib.density.iter().zip(&o.density) {
+                assert!((a - b).abs() < 1e-12, "{ctx}: ρ {a} vs {b}");
+            }
+        }
+    }
+    let point = OpenPoint::new(1, 0.5, 0.2, 0.6).unwrap();
+    assert!(solve(&point, 0).is_err() && solve(&point, MAX_LENGTH + 1).is_err());
+}
+
+/// `theory --boundary open --length L` prints the road of L sites beside
+/// the L → ∞ row: its current from the chain (here larger than the limit,
+/// off the exact line) and its middle density; past 14 sites, exit 2
+/// naming --length.
+#[test]
+fn theory_prints_the_finite_road_from_its_chain() {
+    let v = crate::util::ns([
+        "theory",
+        "--boundary",
+        "open",
+        "--p",
+        "0.5",
+        "--alpha",
+        "0.2",
+        "--beta",
+        "0.6",
+        "--length",
+        "9",
+        "--format",
+        "json",
+    ])
+    .json();
+    let chain = OpenChain::new(9, 0.5, 0.2, 0.6);
+    let o = observe(&chain, &chain.stationary(1e-15));
+    assert_eq!(v["length"], 9);
+    let j = v["current_at_length"].as_f64().unwrap();
+    assert!((j - o.leaving).abs() < 1e-12, "{j} vs {}", o.leaving);
+    assert!(j > v["current"].as_f64().unwrap() + 1e-5);
+    let mid = v["middle_density"].as_f64().unwrap();
+    assert!((mid - o.density[4]).abs() < 1e-12);
+    let line = crate::util::ns([
+        "theory",
+        "--boundary",
+        "open",
+        "--alpha",
+        "0.2",
+        "--beta",
+        "0.6",
+        "--length",
+        "15",
+    ])
+    .one_line_error(2)
+    .to_string();
+    assert!(
+        line.contains("--length") && line.contains("[1, 14]"),
+        "{line}"
+    );
+}

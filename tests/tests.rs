@@ -38,5 +38,6 @@ mod tui_data;
 mod tui_gaps;
 mod tui_messages;
 mod tui_models;
+mod tui_open;
 mod units;
 mod user_data;

@@ -2,10 +2,11 @@ use super::options::{on_road, read_data, sim_params, units_with_data};
 use crate::cli::{ExploreArgs, RoadArgs, SimArgs, ViewArgs};
 use crate::input::BadInput;
 use ns_tui::data::formats::Timing;
+use ns_tui::measure::DetectorMode;
 use ns_tui::params::explorer_length;
 use ns_tui::tui::app::{DEFAULT_WARMUP, DataOverlay};
 use ns_tui::tui::theme::Palette;
-use ns_tui::tui::{Options, run};
+use ns_tui::tui::{App, Options, run};
 use ns_tui::units::{DEFAULT_CELL_M, Units, UnitsChoice};
 
 /// The explorer's default ring: a few panel widths, so the histogram fills
@@ -19,6 +20,8 @@ pub fn options(sim: &SimArgs, road: &RoadArgs, view: &ViewArgs) -> anyhow::Resul
         display,
         units,
         data,
+        // The detector is set on the app ([`start`]), once the road is known.
+        detector: _,
     } = view;
     let params = on_road(sim_params(sim, DEFAULT_LENGTH)?, road)?;
     let (shown, dt_s) = units_with_data(units, data.data.is_some())?;
@@ -79,9 +82,27 @@ fn default_warmup(params: &ns_tui::params::SimParams) -> u64 {
     }
 }
 
+/// The explorer on `opts`, its detector (or list of detectors) set from
+/// `--detector`, checked against the road's length.
+pub fn start(opts: Options, detector: &str) -> Result<App, BadInput> {
+    let l = opts.params.length();
+    let list = DetectorMode::parse_sites(detector, l)?;
+    let mode = match &list {
+        Some(list) => DetectorMode::Site(list[0]),
+        None => DetectorMode::parse(detector, l)?,
+    };
+    let mut app = App::new(opts);
+    if mode != DetectorMode::All {
+        app.set_detector(mode);
+    }
+    app.sim.detectors = list.unwrap_or_default();
+    Ok(app)
+}
+
 /// `ns-tui` with no subcommand: the interactive explorer.
 pub fn explore(args: &ExploreArgs) -> anyhow::Result<()> {
     let opts = options(&args.sim, &args.road, &args.view)?;
+    let app = start(opts, &args.view.detector)?;
     if !std::io::IsTerminal::is_terminal(&std::io::stdout()) {
         anyhow::bail!(
             "the explorer needs a terminal on stdout (use a subcommand, e.g. `ns-tui headway`, for scripts)"
@@ -94,6 +115,6 @@ pub fn explore(args: &ExploreArgs) -> anyhow::Result<()> {
             "the explorer needs a terminal with cursor addressing, and TERM=dumb has none (run it in a terminal emulator, or use a subcommand, e.g. `ns-tui headway`)"
         );
     }
-    run(opts, args.fps)?;
+    run(app, args.fps)?;
     Ok(())
 }

@@ -66,7 +66,8 @@ pub fn record(args: &RecordArgs) -> anyhow::Result<()> {
         command: command_line(args, &opts, (cols, rows)),
     };
     let mut out = Output::create(Some(&args.out)).context("--out")?;
-    let screens = record_cast(opts, &script, &cast, &mut out, &shots)
+    let app = super::explore::start(opts, &args.view.detector)?;
+    let screens = record_cast(app, &script, &cast, &mut out, &shots)
         .map_err(|e| out.error(e))
         .context("--out")?;
     out.commit().context("--out")?;
@@ -132,6 +133,7 @@ fn command_line(args: &RecordArgs, opts: &Options, (cols, rows): (u16, u16)) -> 
         add(format!("--p0 {p0}"));
     }
     add(format!("--warmup {}", opts.warmup));
+    add(format!("--detector {}", args.view.detector.trim()));
     if let Some((alpha, beta)) = p.boundary().rates() {
         add(format!("--boundary open --alpha {alpha} --beta {beta}"));
     }

@@ -6,7 +6,7 @@ use ns_tui::report::quantities::{Field::*, Quantities, Table};
 use ns_tui::report::{Format, csv, text_in};
 use ns_tui::theory::chain::{Chain, ChainError, ChainRule, ChainSize};
 use ns_tui::theory::{TheoryTable, ns_ring_law};
-use ns_tui::units::Quantity::{Density, Flow, Time};
+use ns_tui::units::Quantity::{Density, Flow, Length, Time};
 
 /// One row of `theory`: the JSON keys in the CSV's column order.
 #[derive(serde::Serialize)]
@@ -91,6 +91,16 @@ struct OpenTheoryRow {
     /// On the line (1 − α)(1 − β) = p the two numbers above hold on every
     /// finite road too.
     exact_at_every_length: bool,
+    /// With `--length L` (at most 14 sites): the road of L sites, from its
+    /// exact chain ([`ns_tui::theory::open_chain`]), its current and its
+    /// density at the middle (the mean of the two middle sites when L is
+    /// even).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    length: Option<u32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    current_at_length: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    middle_density: Option<f64>,
 }
 
 /// The rates and the phase are probabilities and labels; the current and
@@ -105,18 +115,32 @@ impl Quantities for OpenTheoryRow {
         ("bulk_density", Of(Density)),
         ("critical_rate", Probability),
         ("exact_at_every_length", Label),
+        ("length", Of(Length)),
+        ("current_at_length", Of(Flow)),
+        ("middle_density", Of(Density)),
     ];
+}
+
+/// `--length L` with `--boundary open`: the exact steady state of the road
+/// of L sites from its chain (2^L states), for L up to
+/// [`ns_tui::theory::open_chain::MAX_LENGTH`].
+fn finite_road(
+    point: &OpenPoint,
+    length: u64,
+) -> Result<ns_tui::theory::open_chain::FiniteRoad, BadInput> {
+    use ns_tui::theory::open_chain::{FiniteRoadError, MAX_LENGTH, solve};
+    let l = u32::try_from(length).unwrap_or(u32::MAX);
+    solve(point, l).map_err(|e| match e {
+        FiniteRoadError::Length(_) => BadInput::new(format!(
+            "--length with --boundary open is the road solved exactly (2^L states), in [1, {MAX_LENGTH}] sites, got {length} (without --length: the L -> infinity results)"
+        )),
+        e => BadInput::new(format!("--alpha, --beta: {e}")),
+    })
 }
 
 /// `ns-tui theory --boundary open`: the exact steady state of the open
 /// road at (p, α, β).
 fn open_theory(args: &TheoryArgs) -> anyhow::Result<()> {
-    if args.length.is_some() {
-        return Err(BadInput::new(
-            "--length tabulates a ring's exact law; --boundary open gives the L -> infinity results (drop --length)",
-        )
-        .into());
-    }
     if args.model != ModelKind::Ns || args.p0.is_some() {
         return Err(BadInput::new(
             "--model: --boundary open has exact results for ns (Vmax 1) only",
@@ -131,6 +155,7 @@ fn open_theory(args: &TheoryArgs) -> anyhow::Result<()> {
     };
     let point = OpenPoint::new(args.vmax, args.p + 0.0, alpha + 0.0, beta + 0.0)?;
     let law = ns_tui::theory::open::open_law(&point);
+    let road = args.length.map(|l| finite_road(&point, l)).transpose()?;
     let row = OpenTheoryRow {
         p: point.p(),
         alpha: point.alpha(),
@@ -140,6 +165,12 @@ fn open_theory(args: &TheoryArgs) -> anyhow::Result<()> {
         bulk_density: law.bulk_density,
         critical_rate: law.critical_rate,
         exact_at_every_length: ns_tui::theory::open::exact_at_every_length(&point),
+        length: road.as_ref().map(|r| r.length),
+        current_at_length: road.as_ref().map(|r| r.current),
+        middle_density: road.as_ref().map(|r| {
+            let (d, l) = (&r.density, r.density.len());
+            (d[(l - 1) / 2] + d[l / 2]) / 2.0
+        }),
     };
     let text = match args.out.format {
         Format::Csv => csv::rows(&[row]),

@@ -17,6 +17,7 @@ pub mod asep;
 pub mod chain;
 pub mod headway;
 pub mod open;
+pub mod open_chain;
 pub mod pairs;
 pub mod ring;
 

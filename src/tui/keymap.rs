@@ -46,6 +46,11 @@ pub enum Action {
     Maximise,
     CursorLeft,
     CursorRight,
+    AlphaUp,
+    AlphaDown,
+    BetaUp,
+    BetaDown,
+    NextDetector,
 }
 
 impl Action {
@@ -89,6 +94,11 @@ impl Action {
             Action::Maximise => "maximise",
             Action::CursorLeft => "cursor_left",
             Action::CursorRight => "cursor_right",
+            Action::AlphaUp => "alpha_up",
+            Action::AlphaDown => "alpha_down",
+            Action::BetaUp => "beta_up",
+            Action::BetaDown => "beta_down",
+            Action::NextDetector => "next_detector",
         }
     }
 }
@@ -213,6 +223,34 @@ pub const KEYMAP: &[Binding] = &[
         action: Action::RestBrakeUp,
     },
     Binding {
+        keys: &[(KeyCode::Char('a'), NONE)],
+        label: "a",
+        help: "open road: entry α − 0.05 *",
+        hint: None,
+        action: Action::AlphaDown,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('A'), NONE), (KeyCode::Char('A'), SHIFT)],
+        label: "A",
+        help: "open road: entry α + 0.05 *",
+        hint: Some(("α", 4)),
+        action: Action::AlphaUp,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('b'), NONE)],
+        label: "b",
+        help: "open road: exit β − 0.05 *",
+        hint: None,
+        action: Action::BetaDown,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('B'), NONE), (KeyCode::Char('B'), SHIFT)],
+        label: "B",
+        help: "open road: exit β + 0.05 *",
+        hint: Some(("β", 4)),
+        action: Action::BetaUp,
+    },
+    Binding {
         keys: &[
             (KeyCode::Char('+'), NONE),
             (KeyCode::Char('+'), SHIFT),
@@ -236,6 +274,13 @@ pub const KEYMAP: &[Binding] = &[
         help: "one detector / all bonds",
         hint: Some(("det", 3)),
         action: Action::Detector,
+    },
+    Binding {
+        keys: &[(KeyCode::Char('D'), NONE), (KeyCode::Char('D'), SHIFT)],
+        label: "D",
+        help: "next detector of the list",
+        hint: None,
+        action: Action::NextDetector,
     },
     Binding {
         keys: &[(KeyCode::Char('t'), NONE)],
@@ -592,7 +637,12 @@ impl Keymap {
         for (i, b) in KEYMAP.iter().enumerate() {
             if let Some((h, rank)) = b.hint {
                 let keys = match b.action {
-                    Action::DensityDown | Action::BrakeUp | Action::VmaxUp | Action::Slower
+                    Action::DensityDown
+                    | Action::BrakeUp
+                    | Action::VmaxUp
+                    | Action::Slower
+                    | Action::AlphaUp
+                    | Action::BetaUp
                         if i > 0 =>
                     {
                         format!("{}{}", first(i - 1), first(i))

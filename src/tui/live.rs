@@ -2,7 +2,7 @@
 //! loop (crossterm's input, the wall clock, every frame a synchronized
 //! update). Headless recordings drive the same loop from [`super::record`].
 
-use super::app::{App, Options};
+use super::app::App;
 use super::backend::LeanBackend;
 use super::event_loop::{Driver, run_loop};
 use super::terminal;
@@ -12,10 +12,9 @@ use ratatui::backend::Backend;
 use std::io;
 use std::time::{Duration, Instant};
 
-/// Opens the explorer on the real terminal and restores the terminal on
-/// every way out: quit, error, panic and exit signals (see [`terminal`]).
-pub fn run(opts: Options, fps: u32) -> io::Result<()> {
-    let mut app = App::new(opts);
+/// Opens the explorer `app` on the real terminal and restores the terminal
+/// on every way out: quit, error, panic and exit signals (see [`terminal`]).
+pub fn run(mut app: App, fps: u32) -> io::Result<()> {
     // Raw mode on the alternate screen until `_session` is dropped (or a
     // panic or an exit signal restores it); the frames go through the lean
     // backend.

@@ -6,7 +6,7 @@
 //! event. Nothing depends on the wall clock, so the same script, options and
 //! seed give a byte-identical file.
 
-use super::app::{App, Options};
+use super::app::App;
 use super::event_loop::{Driver, ScriptDriver, run_loop};
 use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
 use ratatui::buffer::Buffer;
@@ -229,12 +229,12 @@ pub struct Cast {
     pub command: String,
 }
 
-/// Runs the explorer on `script` as `cast` says and writes the asciicast v2
+/// Runs the explorer `app` on `script` as `cast` says and writes the asciicast v2
 /// document to `out`, frame by frame; returns the screen shown at each of
 /// the virtual times `shots` (the last frame drawn at or before it;
 /// ascending times).
 pub fn record_to(
-    opts: Options,
+    mut app: App,
     script: &Script,
     cast: &Cast,
     out: &mut dyn Write,
@@ -254,7 +254,6 @@ pub fn record_to(
         },
     )
     .map_err(io::Error::other)?;
-    let mut app = App::new(opts);
     let command = serde_json::to_string(&cast.command).map_err(io::Error::other)?;
     writeln!(
         out,

@@ -10,7 +10,7 @@ use super::state::ParamRefusal;
 use super::state::{App, pin_label};
 use super::view::{Chart, Mode, Pinned, View};
 use crate::measure::DetectorMode;
-use crate::params::{Model, ModelKind, ParamError, SimParams};
+use crate::params::{Boundary, Model, ModelKind, ParamError, SimParams};
 use crate::rng::splitmix64;
 use crate::tui::keymap::Action;
 use crate::tui::layout::Panels;
@@ -49,6 +49,11 @@ impl App {
             | Action::RestBrakeUp
             | Action::RestBrakeDown
             | Action::Detector
+            | Action::NextDetector
+            | Action::AlphaUp
+            | Action::AlphaDown
+            | Action::BetaUp
+            | Action::BetaDown
             | Action::Clear
             | Action::Restart
             | Action::NewSeed) => self.apply_simulation(simulation),
@@ -139,6 +144,13 @@ impl App {
                 self.say(msg);
             }
             Action::RestBrakeUp | Action::RestBrakeDown => self.step_p0(action),
+            Action::AlphaUp | Action::AlphaDown | Action::BetaUp | Action::BetaDown => {
+                self.step_rate(action)
+            }
+            Action::NextDetector => {
+                let msg = self.next_detector();
+                self.say(msg);
+            }
             Action::Detector => {
                 let mode = match self.sim.ring.mode() {
                     DetectorMode::All => DetectorMode::Site(0),
@@ -317,6 +329,63 @@ impl App {
         }
         let r = self.set_params(|p| p.clone().with_model(Model::Vdr { p0: next }), "p0");
         self.say(r.unwrap_or_else(|e| e.msg(None)));
+    }
+
+    /// An open road's entry (`a`/`A`) or exit (`b`/`B`) probability
+    /// ± 0.05, within [0, 1]; a ring has neither, and the message says so.
+    fn step_rate(&mut self, action: Action) {
+        let Some((alpha, beta)) = self.sim.params.boundary().rates() else {
+            self.say(Msg::RingHasNoEnds);
+            return;
+        };
+        let entry = matches!(action, Action::AlphaUp | Action::AlphaDown);
+        let d = if matches!(action, Action::AlphaUp | Action::BetaUp) {
+            0.05
+        } else {
+            -0.05
+        };
+        let (what, now) = if entry { ("α", alpha) } else { ("β", beta) };
+        let next = round(now + d).clamp(0.0, 1.0);
+        if next == now {
+            self.say(Msg::AtLimit {
+                what,
+                end: if d < 0.0 {
+                    super::messages::End::Minimum
+                } else {
+                    super::messages::End::Maximum
+                },
+                value: format!("{now}"),
+            });
+            return;
+        }
+        let (a, b) = if entry { (next, beta) } else { (alpha, next) };
+        let r = self.set_params(|p| p.clone().with_boundary(Boundary::open(a, b)?), what);
+        self.say(r.unwrap_or_else(|e| e.msg(None)));
+    }
+
+    /// The next site of the detector list (`--detector J1,J2,…` or
+    /// `:detector J1,J2,…`; after the last, the first), skipping sites past
+    /// the end of a road made shorter since; without a list, how to give one.
+    fn next_detector(&mut self) -> Msg {
+        let l = self.sim.params.length();
+        let list: Vec<u32> = self
+            .sim
+            .detectors
+            .iter()
+            .copied()
+            .filter(|&j| j < l)
+            .collect();
+        if list.is_empty() {
+            return Msg::NoDetectorList;
+        }
+        let next = match self.sim.ring.mode() {
+            DetectorMode::Site(j) => list
+                .iter()
+                .position(|&s| s == j)
+                .map_or(0, |i| (i + 1) % list.len()),
+            DetectorMode::All => 0,
+        };
+        self.set_detector(DetectorMode::Site(list[next]))
     }
 
     /// ns → vdr → asep → ns; a model the other parameters do not allow (the

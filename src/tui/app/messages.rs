@@ -68,6 +68,10 @@ pub enum Msg {
     },
     ModelStays(ParamError),
     P0NotVdr,
+    /// α or β keys on a ring.
+    RingHasNoEnds,
+    /// The next-detector key without a list.
+    NoDetectorList,
     Detector(DetectorMode),
     DetectorAlready,
     Cleared,
@@ -291,6 +295,13 @@ impl Msg {
             Msg::P0NotVdr => r(format!(
                 "p0 applies to the VDR model only ({} cycles the model)",
                 k(keys, Action::Model)
+            )),
+            Msg::RingHasNoEnds => {
+                r("α, β: a ring has no entrance or exit (start with --boundary open)".into())
+            }
+            Msg::NoDetectorList => r(format!(
+                "no detector list: :detector 100,500,900 gives one ({} cycles it)",
+                k(keys, Action::NextDetector)
             )),
             Msg::Detector(mode) => format!("detector: {mode}; histogram cleared"),
             Msg::DetectorAlready => r("the detector is already there".into()),
@@ -718,6 +729,8 @@ mod tests {
             },
             Msg::ModelStays(ParamError::AsepVmax(100)),
             Msg::P0NotVdr,
+            Msg::RingHasNoEnds,
+            Msg::NoDetectorList,
             Msg::Detector(DetectorMode::Site(99_999)),
             Msg::DetectorAlready,
             Msg::Cleared,
@@ -859,9 +872,11 @@ mod tests {
             Msg::NothingToCancel => 50,
             Msg::Unbound(_) => 51,
             Msg::BadConfig(_) => 52,
+            Msg::RingHasNoEnds => 53,
+            Msg::NoDetectorList => 54,
         }
     }
-    const VARIANTS: usize = 53;
+    const VARIANTS: usize = 55;
 
     /// Every message fits the 78 columns an 80-column footer gives it,
     /// whole or in its short form: none is cut. Paths and the errors of

@@ -163,11 +163,17 @@ pub const COMMANDS: &[Command] = &[
     },
     Command {
         names: &["detector"],
-        arg: Some(|| "'all' or a site index".into()),
+        arg: Some(|| "'all', a site index or a list J1,J2,… to cycle through".into()),
         values: &["all"],
         now: |app| app.sim.ring.mode().arg(),
         run: |app, v| {
-            let mode = DetectorMode::parse(v, app.sim.params.length()).map_err(invalid)?;
+            let l = app.sim.params.length();
+            if let Some(list) = DetectorMode::parse_sites(v, l).map_err(invalid)? {
+                let first = DetectorMode::Site(list[0]);
+                app.sim.detectors = list;
+                return Ok(app.set_detector(first));
+            }
+            let mode = DetectorMode::parse(v, l).map_err(invalid)?;
             if mode == app.sim.ring.mode() {
                 return Err(Msg::DetectorAlready.into());
             }

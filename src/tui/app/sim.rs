@@ -266,6 +266,8 @@ pub struct Sim {
     /// An open road's exact phase, current and bulk density as L → ∞
     /// (NS, Vmax 1, no bottleneck), computed at each restart.
     pub open_law: Option<crate::theory::open::OpenLaw>,
+    /// The detector list the next-detector key cycles through (empty: none).
+    pub detectors: Vec<u32>,
     blocks: Blocks,
     /// Detector state at the start of the block being filled.
     block_mark: (u64, f64, Vec<u64>, u64),
@@ -316,6 +318,7 @@ impl Sim {
             ring_flow: None,
             exact_flow: None,
             open_law: None,
+            detectors: Vec::new(),
             blocks: Blocks::new(BLOCK_STEPS, MAX_BLOCKS),
             block_mark: (0, 0.0, Vec::new(), 0),
             block_sum: 0.0,

@@ -132,6 +132,7 @@ impl Widget for SpaceTime<'_> {
         let marker = self.header(&cols, inner, buf);
         self.title(inner, area.y, marker, buf);
         self.rows(&cols, inner, buf);
+        self.ends(&cols, area, inner, buf);
     }
 }
 
@@ -187,6 +188,18 @@ impl SpaceTime<'_> {
                 l.push(Span::raw(if long { meaning } else { ", ".into() }));
                 l.push(Span::styled("·", theme.empty()));
                 l.push(Span::raw(" empty "));
+            }
+            if let Some(d) = self.sim.params.defect() {
+                let g = if theme.ascii { "_" } else { "░" };
+                l.push(Span::styled(g, theme.empty()));
+                l.push(Span::raw(if long {
+                    format!(" defect p {} ", d.p)
+                } else {
+                    " defect ".into()
+                }));
+            }
+            if self.sim.params.is_open() && long {
+                l.push(Span::raw("→ in/out "));
             }
             Line::from(
                 l.into_iter()
@@ -260,6 +273,28 @@ impl SpaceTime<'_> {
         }
     }
 
+    /// An open road's entrance and exit: an arrow on the left border of
+    /// every row when site 0 is the first column (vehicles come in there),
+    /// on the right border when site L − 1 is the last (they leave there).
+    fn ends(&self, cols: &Columns, area: Rect, inner: Rect, buf: &mut Buffer) {
+        if !self.sim.params.is_open() || inner.height < 2 {
+            return;
+        }
+        let l = self.sim.params.length();
+        let last = cols.cols.min(inner.width as u32).saturating_sub(1);
+        let style = self.theme.dim();
+        for y in inner.y + 1..inner.y + inner.height {
+            if cols.column_of(0) == Some(0) {
+                buf[(area.x, y)].set_char(ENTRY).set_style(style);
+            }
+            if cols.column_of(l - 1).is_some_and(|c| c == last) {
+                buf[(inner.x + last as u16 + 1, y)]
+                    .set_char(ENTRY)
+                    .set_style(style);
+            }
+        }
+    }
+
     /// The rows of time steps, newest at the bottom.
     fn rows(&self, cols: &Columns, inner: Rect, buf: &mut Buffer) {
         let history = &self.sim.history;
@@ -280,21 +315,33 @@ impl SpaceTime<'_> {
     /// jams read as dense and red.
     fn cell(&self, cols: &Columns, c: u32, row: &[u8], vmax: u8) -> (char, Style) {
         let theme = self.theme;
+        let defect = self.sim.params.defect();
+        let in_defect = |site: u32| defect.is_some_and(|d| d.contains(site));
+        // An empty site of the bottleneck is shaded, so the stretch reads
+        // as a band down the diagram.
+        let defect_glyph = if theme.ascii { '_' } else { DEFECT };
         if cols.per_col() == (1, 1) {
-            let v = row[cols.sites(c).next().unwrap_or(0) as usize];
-            return if v == EMPTY {
+            let site = cols.sites(c).next().unwrap_or(0);
+            let v = row[site as usize];
+            return if v == EMPTY && in_defect(site) {
+                (defect_glyph, theme.empty())
+            } else if v == EMPTY {
                 ('·', theme.empty())
             } else {
                 (glyph(v), theme.speed(v, vmax))
             };
         }
-        let (mut sites, mut cars, mut speed) = (0u32, 0u32, 0u32);
+        let (mut sites, mut cars, mut speed, mut hindered) = (0u32, 0u32, 0u32, false);
         for site in cols.sites(c) {
             sites += 1;
+            hindered |= in_defect(site);
             if row[site as usize] != EMPTY {
                 cars += 1;
                 speed += row[site as usize] as u32;
             }
+        }
+        if cars == 0 && hindered {
+            return (defect_glyph, theme.empty());
         }
         if cars == 0 {
             // In ASCII, '·' would become '.', the ramp's first level.
@@ -309,6 +356,10 @@ impl SpaceTime<'_> {
 
 /// The detector's marker on the top border.
 const MARK: &str = "▼";
+/// An open road's entrance and exit, on the side borders.
+const ENTRY: char = '→';
+/// An empty site of the bottleneck (`_` in ASCII).
+const DEFECT: char = '░';
 
 #[cfg(test)]
 mod tests {

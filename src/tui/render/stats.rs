@@ -314,9 +314,12 @@ fn flow_rows(sim: &Sim, ascii: bool, u: Units) -> Vec<Row> {
         None => format!("  exact {:.dj$}", u.flow(j)),
     };
     let mut out = vec![
-        Row::new(0, "flow J")
-            .plain(flow_text)
-            .dim(exact.map_or(String::new(), exact_j)),
+        open_short(
+            Row::new(0, "flow J")
+                .plain(flow_text)
+                .dim(exact.map_or(String::new(), exact_j)),
+            open.map(|j| words(&format!("  L→∞ {:.dj$}", u.flow(j)), ascii)),
+        ),
         // Mean headway × J → 1: 1/J of the measurement, then of the exact
         // flow when there is one.
         Row::new(2, "mean t")
@@ -558,6 +561,15 @@ fn session_rows(sim: &Sim) -> Vec<Row> {
     ]
 }
 
+/// An open road's flow row keeps its exact current where the long form
+/// does not fit, as `L→∞ J`.
+fn open_short(row: Row, short: Option<String>) -> Row {
+    match short {
+        Some(s) => row.or_short(s),
+        None => row,
+    }
+}
+
 /// The bottleneck's row, and an open road's exact phase with its bulk
 /// density (L → ∞; the exact current is on the flow row).
 fn road_rows(sim: &Sim, ascii: bool) -> Vec<Row> {
@@ -581,6 +593,21 @@ fn road_rows(sim: &Sim, ascii: bool) -> Vec<Row> {
         );
     }
     out
+}
+
+/// Where the detector is in its list (`2/3 of 100,500,900`), if it is.
+fn list_place(sim: &Sim) -> String {
+    let list = &sim.detectors;
+    match sim.ring.mode() {
+        crate::measure::DetectorMode::Site(j) if list.len() > 1 => list
+            .iter()
+            .position(|&s| s == j)
+            .map_or(String::new(), |i| {
+                let all: Vec<String> = list.iter().map(u32::to_string).collect();
+                format!(" ({}/{} of {})", i + 1, list.len(), all.join(","))
+            }),
+        _ => String::new(),
+    }
 }
 
 /// Every row of the panel, in display order. Which rows there are depends
@@ -631,6 +658,7 @@ pub fn rows(sim: &Sim, view: &View, clock: &Clock, ascii: bool) -> Vec<Row> {
         state_row(sim, clock),
         Row::new(1, "detector")
             .plain(sim.ring.mode().to_string())
+            .dim(list_place(sim))
             .dim(format!(" · {} samples", count(s.map_or(0, |s| s.samples))))
             .or_short(format!(" · n {}", count(s.map_or(0, |s| s.samples)))),
     ];
