@@ -28,8 +28,8 @@ use bins::Bins;
 use errors::{Resampling, bootstrap_cov, errors, goodness_of_fit};
 pub use rounds::Branch;
 use rounds::{
-    BRANCH_ROUNDS, BRANCH_WEIGHT, COARSE_WEIGHT, FINAL_WEIGHT, REFINE_WEIGHT, Round, Simulator,
-    branch_starts, coarse_logliks, next_frame, plan, round,
+    BRANCH_ROUNDS, BRANCH_WEIGHT, COARSE_WARMUP, COARSE_WEIGHT, FINAL_WEIGHT, REFINE_WEIGHT, Round,
+    Simulator, branch_starts, coarse_logliks, next_frame, plan, round,
 };
 use surrogate::Frame;
 
@@ -117,7 +117,8 @@ pub fn calibrate_smooth(
     let mut sim = Simulator {
         law,
         bins: &bins,
-        per_weight: search.budget as f64 / plan(law).1,
+        budget: search.budget,
+        weight_left: plan(law).1,
         progress,
         points: 0,
         updates: 0,
@@ -152,6 +153,12 @@ pub fn calibrate_smooth(
         block,
         headways: n,
         headways_off_law,
+        // The data's last bin, [tail_start, ∞), is scored as one bin
+        // against the simulated law's mass there, whatever its headways'
+        // lengths.
+        support: bins.tail_start(),
+        headways_beyond_support: bins.data().last().copied().unwrap_or(0),
+        updates: sim.updates,
     };
     Ok(SmoothCalibration {
         calibration,
@@ -216,7 +223,7 @@ fn run(
         .iter()
         .flat_map(|&p| cs.iter().map(move |&c| [p, c]))
         .collect();
-    let obs = sim.observe(&pts, COARSE_WEIGHT, 0.25);
+    let obs = sim.observe(&pts, COARSE_WEIGHT, COARSE_WARMUP);
     let starts = branch_starts(&pts, &obs, &coarse_logliks(&obs, d), branch);
     let (rp, rc) = sim.law.resolution();
     let res = [rp, rc];
