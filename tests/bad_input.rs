@@ -296,6 +296,36 @@ const CASES: &[(&[&str], &str)] = &[
     ),
     (&["headway", "--boundary", "banana"], "--boundary"),
     (
+        &["gaps", "--alpha", "0.3"],
+        "--alpha applies only to --boundary open",
+    ),
+    (
+        &["gaps", "--boundary", "open", "--alpha", "0.3"],
+        "--boundary open needs --alpha",
+    ),
+    (&["gaps", "--defect", "100-20000:0.8"], "--defect"),
+    (
+        &["--boundary", "open", "--alpha", "0.3", "--beta", "2"],
+        "--beta must be a probability in [0, 1]",
+    ),
+    (&["--beta", "0.3"], "--beta applies only to --boundary open"),
+    (&["--detector", "3,3"], "--detector"),
+    (&["--detector", "1000"], "--detector"),
+    (
+        &[
+            "theory",
+            "--boundary",
+            "open",
+            "--alpha",
+            "0.2",
+            "--beta",
+            "0.6",
+            "--length",
+            "15",
+        ],
+        "--length with --boundary open",
+    ),
+    (
         &[
             "headway",
             "--boundary",

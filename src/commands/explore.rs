@@ -1,7 +1,8 @@
-use super::options::{read_data, sim_params, units_with_data};
-use crate::cli::{ExploreArgs, SimArgs, ViewArgs};
+use super::options::{on_road, read_data, sim_params, units_with_data};
+use crate::cli::{ExploreArgs, RoadArgs, SimArgs, ViewArgs};
 use crate::input::BadInput;
 use ns_tui::data::formats::Timing;
+use ns_tui::measure::DetectorMode;
 use ns_tui::params::explorer_length;
 use ns_tui::tui::app::{DEFAULT_WARMUP, DataOverlay};
 use ns_tui::tui::settings::ThemeChoice;
@@ -14,14 +15,16 @@ use ns_tui::units::{DEFAULT_CELL_M, Units, UnitsChoice};
 pub const DEFAULT_LENGTH: u64 = 1_000;
 
 /// Validated explorer options, for the explorer and for `record`.
-pub fn options(sim: &SimArgs, view: &ViewArgs) -> anyhow::Result<Options> {
+pub fn options(sim: &SimArgs, road: &RoadArgs, view: &ViewArgs) -> anyhow::Result<Options> {
     let ViewArgs {
         export_dir,
         display,
         units,
         data,
+        // The detector is set on the app ([`start`]), once the road is known.
+        detector: _,
     } = view;
-    let params = sim_params(sim, DEFAULT_LENGTH)?;
+    let params = on_road(sim_params(sim, DEFAULT_LENGTH)?, road)?;
     let (shown, dt_s) = units_with_data(units, data.data.is_some())?;
     let units = UnitsChoice {
         si: shown != Units::Lattice,
@@ -39,6 +42,7 @@ pub fn options(sim: &SimArgs, view: &ViewArgs) -> anyhow::Result<Options> {
     }
     explorer_length(params.length() as u64)?;
     let seed = params.seed();
+    let warmup = sim.warmup.unwrap_or_else(|| default_warmup(&params));
     if !export_dir.is_dir() {
         return Err(BadInput::new(format!(
             "--export-dir {}: {}",
@@ -53,7 +57,7 @@ pub fn options(sim: &SimArgs, view: &ViewArgs) -> anyhow::Result<Options> {
     }
     Ok(Options {
         params,
-        warmup: sim.warmup.unwrap_or(DEFAULT_WARMUP),
+        warmup,
         export_dir: export_dir.to_path_buf(),
         ascii: display.ascii,
         theme: display.theme.unwrap_or_else(Palette::from_process_env),
@@ -66,10 +70,62 @@ pub fn options(sim: &SimArgs, view: &ViewArgs) -> anyhow::Result<Options> {
     })
 }
 
+/// The explorer's warm-up when `--warmup` is not given: a few hundred steps
+/// on a ring (the diagram shows the rest of the relaxation); on an open
+/// road at least 2·L, the time a free vehicle at p = 0.5 takes from the
+/// entrance to the exit, so the histogram starts on a filled road (the
+/// explorer runs it at the speed shown: 20 s at the default L and speed).
+fn default_warmup(params: &ns_tui::params::SimParams) -> u64 {
+    if params.is_open() {
+        DEFAULT_WARMUP.max(2 * u64::from(params.length()))
+    } else {
+        DEFAULT_WARMUP
+    }
+}
+
+/// The explorer's detector and list of detectors, from `--detector`.
+pub struct Detectors {
+    mode: DetectorMode,
+    list: Vec<u32>,
+}
+
+impl Detectors {
+    /// `--detector` checked against the road's length `l`.
+    pub fn parse(detector: &str, l: u32) -> Result<Detectors, BadInput> {
+        let list = DetectorMode::parse_sites(detector, l)?;
+        let mode = match &list {
+            Some(list) => DetectorMode::Site(list[0]),
+            None => DetectorMode::parse(detector, l)?,
+        };
+        Ok(Detectors {
+            mode,
+            list: list.unwrap_or_default(),
+        })
+    }
+
+    pub fn apply(self, app: &mut App) {
+        if self.mode != DetectorMode::All {
+            app.set_detector(self.mode);
+        }
+        app.sim.detectors = self.list;
+    }
+}
+
+/// The explorer on `opts`, its detector (or list of detectors) set from
+/// `--detector`, checked against the road's length.
+pub fn start(opts: Options, detector: &str) -> Result<App, BadInput> {
+    let detectors = Detectors::parse(detector, opts.params.length())?;
+    let mut app = App::new(opts);
+    detectors.apply(&mut app);
+    Ok(app)
+}
+
 /// `ns-tui` with no subcommand: the interactive explorer.
 pub fn explore(args: &ExploreArgs) -> anyhow::Result<()> {
     let settings = super::config::load(&args.config)?;
-    let mut opts = options(&args.sim, &args.view)?;
+    let mut opts = options(&args.sim, &args.road, &args.view)?;
+    // A bad --detector is refused before a terminal is asked for.
+    let detectors = Detectors::parse(&args.view.detector, opts.params.length())?;
     if !std::io::IsTerminal::is_terminal(&std::io::stdout()) {
         anyhow::bail!(
             "the explorer needs a terminal on stdout (use a subcommand, e.g. `ns-tui headway`, for scripts)"
@@ -96,6 +152,7 @@ pub fn explore(args: &ExploreArgs) -> anyhow::Result<()> {
         );
     }
     let mut app = App::new(opts);
+    detectors.apply(&mut app);
     settings.apply(&mut app);
     run(app, args.fps.unwrap_or(settings.fps))?;
     Ok(())
