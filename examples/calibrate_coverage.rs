@@ -1,14 +1,22 @@
 //! The coverage of `calibrate` against a simulated law, measured: data sets
 //! of consecutive headways at one bond of long independent rings (their
-//! own seeds, a longer ring than the calibration's), each calibrated, and
-//! the fraction of true values within 1 and 2 standard errors, the mean z
-//! and the size of the goodness-of-fit tests under the null.
+//! own seeds, a longer ring than the calibration's), each calibrated with
+//! its own seed (as `calibrate --seed`: the simulation's and the
+//! bootstrap's), and the fraction of true values
+//! within 1 and 2 standard errors, the mean z and the size of the
+//! goodness-of-fit tests under the null.
+//!
+//! Each data set gets its own calibration seeds so that the data sets are
+//! independent draws of the whole estimate: with one simulation seed for
+//! all of them the simulation's error would be one shift common to every
+//! set, and the coverage would test the data's error alone.
 //!
 //! ```sh
 //! cargo run --release --example calibrate_coverage -- coverage 2 0.75 0.6 2000 30 2e9
 //! cargo run --release --example calibrate_coverage -- draw 2 0.75 0.6 2000 7 > data.txt
 //! ```
-//! (`coverage VMAX P C N SETS BUDGET [either|free|congested [FIRST_SET]]`,
+//! (`coverage VMAX P C N SETS BUDGET [either|free|congested [FIRST_SET [BLOCK]]]`,
+//! BLOCK the bootstrap's block length, by default `calibrate`'s n^⅓;
 //! `draw VMAX P C N SET`.)
 
 use ns_tui::data::Sample;
@@ -16,6 +24,7 @@ use ns_tui::data::calibrate::smooth::{Branch, Search, calibrate_smooth};
 use ns_tui::data::calibrate::{BootstrapOptions, Simulated};
 use ns_tui::model::Road;
 use ns_tui::params::{Init, Model, SimParams};
+use ns_tui::rng::{RngCore, replica_rng};
 
 /// Sites of the rings the data come from (the calibration simulates 1 000).
 const DATA_LENGTH: u64 = 5000;
@@ -23,6 +32,14 @@ const DATA_LENGTH: u64 = 5000;
 const DATA_WARMUP: u64 = 10_000;
 /// Data set k comes from the ring of this seed plus k.
 const DATA_SEED: u64 = 1_000_000;
+/// Data set k is calibrated with a seed drawn from replica stream k of this
+/// seed (disjoint streams of one Xoshiro256++ sequence, `rng::replica_rng`).
+const CALIBRATION_SEED: u64 = 23;
+
+/// The calibration seed of data set `set` (its `calibrate --seed`).
+fn calibration_seed(set: u64) -> u64 {
+    replica_rng(CALIBRATION_SEED, set).next_u64()
+}
 
 /// `n` consecutive headways (whole steps) at the last bond of a ring of
 /// `DATA_LENGTH` sites: the times between successive vehicles crossing it.
@@ -77,36 +94,45 @@ fn main() {
                 budget: budget as u64,
                 branch,
             };
-            coverage(vmax, (p, c), n, first..first + sets, search);
+            let block: Option<usize> = args.get(10).and_then(|s| s.parse().ok());
+            coverage(vmax, (p, c), n, first..first + sets, search, block);
         }
         _ => eprintln!(
-            "usage: coverage VMAX P C N SETS BUDGET [BRANCH [FIRST]] | draw VMAX P C N SET"
+            "usage: coverage VMAX P C N SETS BUDGET [BRANCH [FIRST [BLOCK]]] | draw VMAX P C N SET"
         ),
     }
 }
 
-fn coverage(vmax: u64, truth: (f64, f64), n: usize, sets: std::ops::Range<u64>, search: Search) {
-    let law = Simulated {
-        vmax: vmax as u8,
-        model: Model::Ns,
-        length: 1000,
-        seed: 1,
-        warmup: 2000,
-        replicas: 4,
-        updates_per_point: 0,
-    };
-    let opts = BootstrapOptions {
-        bootstrap: 200,
-        block: None,
-        seed: 1,
-    };
+fn coverage(
+    vmax: u64,
+    truth: (f64, f64),
+    n: usize,
+    sets: std::ops::Range<u64>,
+    search: Search,
+    block: Option<usize>,
+) {
     println!(
-        "set p p_se p_se_data p_se_sim p_se_iid c c_se c_se_data c_se_sim c_se_iid z_p z_c g_p ks_p seconds other_p other_c other_deficit"
+        "set seed p p_se p_se_data p_se_sim p_se_iid c c_se c_se_data c_se_sim c_se_iid z_p z_c g_p ks_p seconds other_p other_c other_deficit"
     );
     let (mut zs, mut gp, mut kp) = (Vec::new(), Vec::new(), Vec::new());
     for set in sets {
         let data = Sample {
             headways: draw(vmax, truth.0, truth.1, n, set),
+        };
+        let seed = calibration_seed(set);
+        let law = Simulated {
+            vmax: vmax as u8,
+            model: Model::Ns,
+            length: 1000,
+            seed,
+            warmup: 2000,
+            replicas: 4,
+            updates_per_point: 0,
+        };
+        let opts = BootstrapOptions {
+            bootstrap: 200,
+            block,
+            seed,
         };
         let t0 = std::time::Instant::now();
         let s = calibrate_smooth(&data, &law, search, &opts, &|| {}).expect("enough data");
@@ -129,7 +155,7 @@ fn coverage(vmax: u64, truth: (f64, f64), n: usize, sets: std::ops::Range<u64>, 
         );
         let o = |x: Option<f64>| x.unwrap_or(f64::NAN);
         println!(
-            "{set} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {zp:.3} {zc:.3} {g_p:.4} {ks_p:.4} {secs:.1} {other}",
+            "{set} {seed} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {zp:.3} {zc:.3} {g_p:.4} {ks_p:.4} {secs:.1} {other}",
             cal.p.value,
             o(cal.p.stderr),
             o(cal.p.stderr_data),
@@ -148,18 +174,27 @@ fn coverage(vmax: u64, truth: (f64, f64), n: usize, sets: std::ops::Range<u64>, 
     summary(&zs, &gp, &kp);
 }
 
+/// Coverage with its binomial error (of the observed fraction, and of the
+/// nominal one under honest Gaussian errors), the mean z with its standard
+/// error from the sets' own spread (the bias), and the rms z.
 fn summary(zs: &[(f64, f64)], gp: &[f64], kp: &[f64]) {
     let k = zs.len() as f64;
+    let binomial = |f: f64| (f * (1.0 - f) / k).sqrt();
     for (name, f) in [("p", 0usize), ("c", 1)] {
         let z: Vec<f64> = zs.iter().map(|x| if f == 0 { x.0 } else { x.1 }).collect();
         let within = |s: f64| z.iter().filter(|x| x.abs() <= s).count() as f64 / k;
+        let (w1, w2) = (within(1.0), within(2.0));
         let mean = z.iter().sum::<f64>() / k;
         let ms = z.iter().map(|x| x * x).sum::<f64>() / k;
+        let sd = (z.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (k - 1.0)).sqrt();
         println!(
-            "# {name}: within 1 se {:.3}, within 2 se {:.3}, mean z {mean:.3} (± {:.3}), mean z² {ms:.3}",
-            within(1.0),
-            within(2.0),
-            1.0 / k.sqrt()
+            "# {name}: within 1 se {w1:.3} ± {:.3} (nominal 0.683 ± {:.3}), within 2 se {w2:.3} ± {:.3} (nominal 0.954 ± {:.3}), mean z {mean:.3} ± {:.3}, rms z {:.3}",
+            binomial(w1),
+            binomial(0.6827),
+            binomial(w2),
+            binomial(0.9545),
+            sd / k.sqrt(),
+            ms.sqrt()
         );
     }
     let below = |v: &[f64], a: f64| v.iter().filter(|&&x| x <= a).count();

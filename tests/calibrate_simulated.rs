@@ -1,7 +1,10 @@
 //! Calibration against a simulated law (Vmax ≥ 2): are its errors honest?
 //! Data sets of consecutive headways at one bond of independent long rings
 //! (their own seeds, 4 000 sites; the calibration simulates rings of 1 000)
-//! are calibrated at a small budget, and
+//! are calibrated at a small budget, each with its own calibration seed (so
+//! that the sets are independent draws of the whole estimate, the
+//! simulation's error included, not of the data's error around one shared
+//! simulation), and
 //! - over the data sets, `z = (estimate − truth)/stderr` has mean square 1
 //!   and mean 0 (bias), within tolerances from the sample's own spread;
 //! - refits of one data set with other seeds scatter as the reported
@@ -16,6 +19,7 @@ use ns_tui::data::calibrate::smooth::{Branch, Search, calibrate_smooth};
 use ns_tui::data::calibrate::{BootstrapOptions, Simulated};
 use ns_tui::model::Road;
 use ns_tui::params::{Init, Model, SimParams};
+use ns_tui::rng::{RngCore, replica_rng};
 
 const VMAX: u64 = 2;
 const TRUTH: (f64, f64) = (0.5, 0.45);
@@ -69,6 +73,12 @@ const OPTS: BootstrapOptions = BootstrapOptions {
     seed: 1,
 };
 
+/// Data set `set`'s calibration seed (simulation and bootstrap, as
+/// `calibrate --seed`): a draw from replica stream `set` of one seed.
+fn calibration_seed(set: u64) -> u64 {
+    replica_rng(23, set).next_u64()
+}
+
 /// Over 12 independent data sets, Σ z² of each parameter is χ² with 12
 /// degrees of freedom if the errors are right: outside [1.69, 36.7] with
 /// probability 5·10⁻⁴: errors halved give Σ z² ≈ 60 (red), doubled ≈ 4
@@ -79,7 +89,9 @@ fn simulated_law_errors_cover_the_truth_without_bias() {
     let (mut zp, mut zc) = (Vec::new(), Vec::new());
     for set in 0..12 {
         let data = draw(HEADWAYS, 500 + set);
-        let cal = calibrate_smooth(&data, &law(1), search(BUDGET), &OPTS, &|| {})
+        let seed = calibration_seed(set);
+        let opts = BootstrapOptions { seed, ..OPTS };
+        let cal = calibrate_smooth(&data, &law(seed), search(BUDGET), &opts, &|| {})
             .unwrap()
             .calibration;
         let z = |e: ns_tui::data::calibrate::FittedParameter, truth: f64| {
@@ -106,8 +118,10 @@ fn simulated_law_errors_cover_the_truth_without_bias() {
 fn refits_with_other_seeds_scatter_as_the_simulation_error_says() {
     let data = draw(HEADWAYS, 499);
     let fits: Vec<_> = (0..6)
-        .map(|seed| {
-            calibrate_smooth(&data, &law(10 + seed), search(BUDGET / 3), &OPTS, &|| {})
+        .map(|k| {
+            let seed = 10 + k;
+            let opts = BootstrapOptions { seed, ..OPTS };
+            calibrate_smooth(&data, &law(seed), search(BUDGET / 3), &opts, &|| {})
                 .unwrap()
                 .calibration
         })
@@ -126,9 +140,10 @@ fn refits_with_other_seeds_scatter_as_the_simulation_error_says() {
             .sum::<f64>()
             / k;
         // (k − 1)·spread/σ² is χ² with k − 1 = 5 degrees of freedom: below
-        // 0.158 or above 22.1 with probability 10⁻³ together. Measured:
-        // spread/σ² = 2.7 and 3.1 (docs/physics.md: the jackknife misses the
-        // design's own variation); the old likelihood's 2.5-fold
+        // 0.158 or above 22.1 with probability 10⁻³ together. Measured
+        // (each refit's seed its simulation's and its bootstrap's, as
+        // `calibrate --seed`): spread/σ² = 2.1 (p) and 1.6 (c), inside
+        // χ²₅/5's central 95 % (0.17 to 2.6); the old likelihood's 2.5-fold
         // understatement, 6.25, fails it.
         let ratio = (k - 1.0) * spread / reported;
         eprintln!(
