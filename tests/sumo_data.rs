@@ -284,7 +284,37 @@ fn bad_detector_data_exits_2_with_one_line() {
     );
     let back = put("back.csv", "id,time,x\na,0,0\na,2,10\na,1,20\n");
     let list = put("list.txt", "1\n2\n3\n");
+    let twice = put("twice.csv", "id,time,x\na,0,0\na,1,10\na,1,12\na,2,20\n");
+    let e1 = put(
+        "e1.xml",
+        "<detector>\n<interval begin=\"0\" end=\"60\" id=\"e1\" nVehContrib=\"5\"/>\n</detector>\n",
+    );
+    let entity = put(
+        "entity.xml",
+        "<instantE1><instantOut id=\"&x;\" time=\"1\" state=\"enter\" vehID=\"v\"/></instantE1>\n",
+    );
+    let root = put("root.xml", "<routes><vehicle id=\"v\"/></routes>\n");
+    let long = put("long.txt", &format!("1\n2{}\n", "0".repeat(1 << 21)));
+    let huge = put(
+        "huge.xml",
+        &format!(
+            "<instantE1>\n<instantOut id=\"{}\"/>\n</instantE1>\n",
+            "l".repeat(3 << 20)
+        ),
+    );
     let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["--data", &twice, "--data-at", "5"],
+            "line 4: vehicle \"a\" has two rows at time 1 with different positions",
+        ),
+        (vec!["--data", &e1], "aggregated per interval"),
+        (vec!["--data", &entity], "line 1"),
+        (vec!["--data", &root], "root element <routes>"),
+        (vec!["--data", &long], "line 2: longer than 1048576 bytes"),
+        (
+            vec!["--data", &huge],
+            "an element longer than 1048576 bytes",
+        ),
         (vec!["--data", &cut], "line"),
         (vec!["--data", &bomb], "document type declaration"),
         (vec!["--data", &back, "--data-at", "5"], "line 4"),

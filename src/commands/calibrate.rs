@@ -16,6 +16,7 @@ use ns_tui::data::calibrate::{
 };
 use ns_tui::data::formats::Timing;
 use ns_tui::data::independence;
+use ns_tui::data::model_dependence::{self, At, ModelDependence};
 use ns_tui::io::warn;
 use ns_tui::params::{Model, ModelKind, SimParams};
 use ns_tui::report::{CalibrateParams, CalibrateReport, SimulationParams};
@@ -67,11 +68,12 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
     warn_about(&cal, data, smooth.as_ref(), args.budget);
     let params = params_of(args, model, dt, &cal, smooth.as_ref());
     let other = smooth.as_ref().and_then(|s| s.other_branch);
-    let report = CalibrateReport::new(cal, &file, units, params).with_other_branch(other);
+    let mut report = CalibrateReport::new(cal, &file, units, params).with_other_branch(other);
     if let Some(b) = &report.data.block_bootstrap {
         let (ks, g) = (report.ks_p_value, report.p_value);
         warn(independence::warning(&report.data.dependence, b, ks, g));
     }
+    report.data.model_dependence = model_dependence(args, model, &report);
     let text = report.text_in(units)?;
     write_out(args.output.as_deref(), text.as_bytes())
 }
@@ -105,6 +107,42 @@ fn checked_model(args: &CalibrateArgs) -> anyhow::Result<Model> {
     )?
     .with_model(model)?;
     Ok(model)
+}
+
+/// The fitted model's dependence of successive headways beside the data's
+/// ([`ns_tui::data::model_dependence`]), with a line on stderr when they
+/// differ; `None`, and a line saying why, for a fit the ring cannot hold.
+fn model_dependence(
+    args: &CalibrateArgs,
+    model: Model,
+    report: &CalibrateReport,
+) -> Option<ModelDependence> {
+    let cal = &report.lattice;
+    let at = At {
+        vmax: args.vmax,
+        model,
+        p: cal.p.value,
+        density: cal.density.value,
+        length: args.length,
+        warmup: args.warmup,
+        seed: args.seed,
+    };
+    let data = &report.data.dependence;
+    match model_dependence::simulate(&at, cal.flow, data.headways, data) {
+        Ok(m) => {
+            if let Some(line) = m.warning() {
+                warn(line);
+            }
+            Some(m)
+        }
+        Err(e) => {
+            warn(format_args!(
+                "the model's own dependence was not simulated at the fit (--length {}): {e}",
+                args.length
+            ));
+            None
+        }
+    }
 }
 
 /// NS with Vmax ≥ 2 or VDR, against its simulated law ([`calibrate_smooth`]):

@@ -10,6 +10,7 @@
 pub mod calibrate;
 pub mod formats;
 pub mod independence;
+pub mod model_dependence;
 pub mod read;
 
 pub use read::{DataError, MAX_DATA_BYTES, parse_headways, read_bounded};

@@ -70,6 +70,28 @@ fn headway(token: &str) -> Result<f64, String> {
     }
 }
 
+/// The most headways a list holds (2²⁵, some 3·10⁷: 256 MiB as numbers),
+/// so that memory is bounded whatever the file's length.
+pub const MAX_HEADWAYS: usize = 1 << 25;
+
+/// The longest line of a list of one headway per line (1 MiB).
+pub const MAX_LINE: usize = 1 << 20;
+
+/// Why a streamed list could not be read: a bad value or line (the path
+/// and line named), or the reader's own I/O error (which the caller turns
+/// into one naming the file, or its size cap).
+#[derive(Debug)]
+pub enum ListError {
+    Bad(DataError),
+    Io(std::io::Error),
+}
+
+impl From<DataError> for ListError {
+    fn from(e: DataError) -> ListError {
+        ListError::Bad(e)
+    }
+}
+
 /// The headways of a data file, in its order, in the file's own unit.
 ///
 /// Without `column`: one number per line; blank lines and lines starting
@@ -81,61 +103,154 @@ pub fn parse_headways(
     path: &str,
     column: Option<&str>,
 ) -> Result<Vec<f64>, DataError> {
-    let line_err = |line: u64, what: String| DataError::Line {
-        path: path.to_string(),
-        line,
-        what,
+    parse_headways_from(bytes, path, column).map_err(|e| match e {
+        ListError::Bad(e) => e,
+        ListError::Io(e) => DataError::Format {
+            path: path.to_string(),
+            what: e.to_string(),
+        },
+    })
+}
+
+/// [`parse_headways`] streamed from `reader`: memory is the headways
+/// themselves (8 bytes each, at most [`MAX_HEADWAYS`]) and one line (at
+/// most [`MAX_LINE`]), however long the file.
+pub fn parse_headways_from(
+    mut reader: impl std::io::BufRead,
+    path: &str,
+    column: Option<&str>,
+) -> Result<Vec<f64>, ListError> {
+    let out = match column {
+        None => lines(&mut reader, path, MAX_HEADWAYS)?,
+        Some(name) => csv_column(reader, path, name, MAX_HEADWAYS)?,
     };
-    // A UTF-8 byte-order mark (spreadsheets write one) is not part of the
-    // first value; the csv crate drops it itself.
-    let bytes = bytes.strip_prefix("\u{feff}".as_bytes()).unwrap_or(bytes);
-    let mut out = Vec::new();
-    match column {
-        None => {
-            for (i, raw) in bytes.split(|&b| b == b'\n').enumerate() {
-                let line = i as u64 + 1;
-                let text = std::str::from_utf8(raw)
-                    .map_err(|_| line_err(line, "not valid UTF-8 text".into()))?;
-                let t = text.trim();
-                if t.is_empty() || t.starts_with('#') {
-                    continue;
-                }
-                out.push(headway(t).map_err(|w| line_err(line, w))?);
-            }
-        }
-        Some(name) => {
-            let mut r = ::csv::ReaderBuilder::new()
-                .has_headers(true)
-                .trim(::csv::Trim::All)
-                .comment(Some(b'#'))
-                .from_reader(bytes);
-            let headers = r
-                .headers()
-                .map_err(|e| line_err(1, format!("unreadable header line: {e}")))?
-                .clone();
-            let Some(idx) = headers.iter().position(|h| h == name.trim()) else {
-                let list: Vec<String> = headers.iter().map(shown_token).collect();
-                return Err(DataError::Column {
-                    path: path.to_string(),
-                    name: name.chars().take(40).collect(),
-                    columns: list.join(", "),
-                });
-            };
-            for rec in r.records() {
-                let rec = rec.map_err(|e| {
-                    let line = e.position().map_or(0, |p| p.line());
-                    line_err(line, format!("not a CSV record: {e}"))
-                })?;
-                let line = rec.position().map_or(0, |p| p.line());
-                let cell = rec.get(idx).unwrap_or("");
-                out.push(headway(cell).map_err(|w| line_err(line, w))?);
-            }
-        }
-    }
     if out.is_empty() {
         return Err(DataError::Empty {
             path: path.to_string(),
+        }
+        .into());
+    }
+    Ok(out)
+}
+
+fn line_err(path: &str, line: u64, what: String) -> DataError {
+    DataError::Line {
+        path: path.to_string(),
+        line,
+        what,
+    }
+}
+
+/// A headway more, unless the list holds `cap` already.
+fn push(out: &mut Vec<f64>, x: f64, path: &str, cap: usize) -> Result<(), DataError> {
+    if out.len() >= cap {
+        return Err(DataError::Format {
+            path: path.to_string(),
+            what: format!(
+                "more than {cap} headways (the most kept in memory, {} MiB): split the file",
+                (cap * 8) >> 20
+            ),
         });
+    }
+    out.push(x);
+    Ok(())
+}
+
+/// One number per line.
+fn lines(
+    reader: &mut impl std::io::BufRead,
+    path: &str,
+    cap: usize,
+) -> Result<Vec<f64>, ListError> {
+    use std::io::{BufRead, Read};
+    let mut out = Vec::new();
+    let mut raw = Vec::new();
+    for line in 1u64.. {
+        raw.clear();
+        let n = (&mut *reader)
+            .take(MAX_LINE as u64 + 1)
+            .read_until(b'\n', &mut raw)
+            .map_err(ListError::Io)?;
+        if n == 0 {
+            break;
+        }
+        if raw.len() > MAX_LINE && raw.last() != Some(&b'\n') {
+            return Err(line_err(
+                path,
+                line,
+                format!("longer than {MAX_LINE} bytes (a list holds one headway per line)"),
+            )
+            .into());
+        }
+        // A UTF-8 byte-order mark (spreadsheets write one) is not part of
+        // the first value; the csv crate drops it itself.
+        let bytes = match line {
+            1 => raw.strip_prefix("\u{feff}".as_bytes()).unwrap_or(&raw),
+            _ => &raw[..],
+        };
+        let text = std::str::from_utf8(bytes)
+            .map_err(|_| line_err(path, line, "not valid UTF-8 text".into()))?;
+        let t = text.trim();
+        if t.is_empty() || t.starts_with('#') {
+            continue;
+        }
+        let x = headway(t).map_err(|w| line_err(path, line, w))?;
+        push(&mut out, x, path, cap)?;
+    }
+    Ok(out)
+}
+
+/// A csv error as a list error: the reader's I/O as such, the rest at the
+/// line it names.
+fn csv_error(e: ::csv::Error, path: &str, what: &str) -> ListError {
+    if e.is_io_error() {
+        return ListError::Io(e.into());
+    }
+    let line = e.position().map_or(0, |p| p.line());
+    line_err(path, line, format!("{what}: {e}")).into()
+}
+
+/// The column `name` of a CSV file with a header line.
+fn csv_column(
+    reader: impl std::io::Read,
+    path: &str,
+    name: &str,
+    cap: usize,
+) -> Result<Vec<f64>, ListError> {
+    let mut r = ::csv::ReaderBuilder::new()
+        .has_headers(true)
+        .trim(::csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(reader);
+    let headers = r
+        .headers()
+        .map_err(|e| csv_error(e, path, "unreadable header line"))?
+        .clone();
+    let Some(idx) = headers.iter().position(|h| h == name.trim()) else {
+        // At most 8 of them: a header can have thousands.
+        let mut list: Vec<String> = headers.iter().take(8).map(shown_token).collect();
+        if headers.len() > 8 {
+            list.push(format!("… {} in all", headers.len()));
+        }
+        return Err(DataError::Column {
+            path: path.to_string(),
+            name: name.chars().take(40).collect(),
+            columns: list.join(", "),
+        }
+        .into());
+    };
+    let mut out = Vec::new();
+    let mut rec = ::csv::StringRecord::new();
+    loop {
+        match r.read_record(&mut rec) {
+            Ok(true) => {}
+            Ok(false) => break,
+            Err(e) => return Err(csv_error(e, path, "not a CSV record")),
+        }
+        let line = rec.position().map_or(0, |p| p.line());
+        let cell = rec.get(idx).unwrap_or("");
+        let x = headway(cell).map_err(|w| line_err(path, line, w))?;
+        push(&mut out, x, path, cap)?;
     }
     Ok(out)
 }
@@ -201,6 +316,43 @@ mod tests {
             parse("a,h\n1,zz\n", Some("h"))
                 .unwrap_err()
                 .contains("line 2")
+        );
+    }
+
+    /// A list is read a line at a time: a line past [`MAX_LINE`] and a
+    /// headway past the cap are one-line errors, not allocations; a
+    /// header's columns are listed 8 at most.
+    #[test]
+    fn streamed_lists_are_bounded() {
+        let e = |r: Result<Vec<f64>, ListError>| match r.unwrap_err() {
+            ListError::Bad(e) => e.to_string(),
+            ListError::Io(e) => panic!("{e}"),
+        };
+        let long = format!("1\n{}\n", "7".repeat(MAX_LINE + 10));
+        let msg = e(parse_headways_from(long.as_bytes(), "d.txt", None));
+        assert_eq!(
+            msg,
+            format!(
+                "d.txt, line 2: longer than {MAX_LINE} bytes (a list holds one headway per line)"
+            )
+        );
+        // A line of exactly MAX_LINE bytes and its newline is still read.
+        let edge = format!("{}\n", "0".repeat(MAX_LINE));
+        assert_eq!(
+            parse_headways(edge.as_bytes(), "d.txt", None).unwrap(),
+            vec![0.0]
+        );
+        let mut three = "1\n2\n3\n".as_bytes();
+        assert_eq!(lines(&mut three, "d.txt", 3).unwrap(), vec![1.0, 2.0, 3.0]);
+        let msg = e(lines(&mut "1\n2\n3\n4\n".as_bytes(), "d.txt", 3));
+        assert!(msg.starts_with("d.txt: more than 3 headways"), "{msg}");
+        let msg = e(csv_column("h\n1\n2\n".as_bytes(), "d.csv", "h", 1));
+        assert!(msg.starts_with("d.csv: more than 1 headways"), "{msg}");
+        let wide: Vec<String> = (0..1000).map(|i| format!("c{i}")).collect();
+        let msg = parse(&format!("{}\n", wide.join(",")), Some("h")).unwrap_err();
+        assert!(
+            msg.contains("\"c7\", … 1000 in all") && msg.len() < 200,
+            "{msg}"
         );
     }
 

@@ -2,6 +2,7 @@ use super::bonds::{Crossings, StepDetector, record_open_step, record_step, watch
 use super::histogram::Histogram;
 use super::mode::DetectorMode;
 use crate::model::{PARALLEL_MIN, ParallelUpdate};
+use crate::stats::dependence::{Lag, RunningLag1};
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
@@ -65,8 +66,8 @@ pub struct Detector {
     /// Bonds never crossed when measuring started (the last clear).
     uncrossed_at_clear: u64,
     /// The successive headways at the first bond watched, when asked
-    /// ([`Detector::record_sequence`]).
-    sequence: Option<Sequence>,
+    /// ([`Detector::record_sequence`]); boxed, as most detectors have none.
+    sequence: Option<Box<Sequence>>,
 }
 
 /// Headways recorded in order, at most this many per detector (16 MB): the
@@ -80,7 +81,11 @@ pub const MAX_SEQUENCE: usize = 1 << 22;
 struct Sequence {
     /// The detector's time of the bond's last crossing seen.
     last: Option<u64>,
+    /// Whether the headways themselves are kept (else only `lag1`).
+    keep: bool,
     headways: Vec<u32>,
+    /// Their lag-1 autocorrelation, of every headway (past the cap too).
+    lag1: RunningLag1,
 }
 
 impl Sequence {
@@ -90,11 +95,12 @@ impl Sequence {
         if self.last == Some(at) {
             return;
         }
-        if let Some(before) = self.last
-            && self.headways.len() < MAX_SEQUENCE
-        {
-            self.headways
-                .push((at - before).min(u32::MAX as u64) as u32);
+        if let Some(before) = self.last {
+            let h = (at - before).min(u32::MAX as u64) as u32;
+            self.lag1.push(h);
+            if self.keep && self.headways.len() < MAX_SEQUENCE {
+                self.headways.push(h);
+            }
         }
         self.last = Some(at);
     }
@@ -124,13 +130,27 @@ impl Detector {
     /// watched (the detector's site; bond 0 of `all`), for their
     /// autocorrelation: [`Self::sequence`].
     pub fn record_sequence(&mut self) {
-        self.sequence.get_or_insert_with(Sequence::default);
+        self.sequence.get_or_insert_with(Box::default).keep = true;
+    }
+
+    /// Follows from now on the lag-1 autocorrelation of the successive
+    /// headways at the first bond watched, without keeping them
+    /// ([`Self::lag1`]; the explorer's running measurement).
+    pub fn watch_lag1(&mut self) {
+        self.sequence.get_or_insert_with(Box::default);
     }
 
     /// The headways at the first bond since the last [`Self::clear`], in
     /// order (at most [`MAX_SEQUENCE`]), if recorded.
     pub fn sequence(&self) -> Option<&[u32]> {
-        self.sequence.as_ref().map(|s| s.headways.as_slice())
+        let s = self.sequence.as_ref().filter(|s| s.keep)?;
+        Some(s.headways.as_slice())
+    }
+
+    /// The lag-1 autocorrelation of the headways at the first bond since
+    /// the last [`Self::clear`], if followed and there are two.
+    pub fn lag1(&self) -> Option<Lag> {
+        self.sequence.as_ref()?.lag1.lag()
     }
 
     /// Shows the sequence the first bond's last crossing, if it was in the
@@ -234,6 +254,7 @@ impl Detector {
         self.uncrossed_at_clear = self.uncrossed();
         if let Some(s) = &mut self.sequence {
             s.headways.clear();
+            s.lag1 = RunningLag1::default();
         }
     }
 

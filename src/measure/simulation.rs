@@ -218,6 +218,25 @@ impl Simulation {
         self
     }
 
+    /// Follows the lag-1 autocorrelation of the successive headways at the
+    /// detector's first bond ([`Detector::watch_lag1`]); whole-step
+    /// detectors only.
+    pub fn watch_lag1(&mut self) {
+        if let Simulation::Road { detector, .. } = self {
+            detector.watch_lag1();
+        }
+    }
+
+    /// That autocorrelation since the last clear ([`Detector::lag1`]):
+    /// `None` if not followed, for the other detectors, or before two
+    /// headways.
+    pub fn lag1(&self) -> Option<crate::stats::dependence::Lag> {
+        match self {
+            Simulation::Road { detector, .. } => detector.lag1(),
+            _ => None,
+        }
+    }
+
     /// Advances by `units`, recording.
     pub fn run(&mut self, units: u64) {
         match self {

@@ -8,6 +8,7 @@ use crate::data::calibrate::smooth::{Branch, OtherBranch};
 use crate::data::calibrate::{Calibration, Goodness};
 use crate::data::formats::{DataFile, ReadSummary};
 use crate::data::independence::{BlockBootstrap, block_bootstrap};
+use crate::data::model_dependence::ModelDependence;
 use crate::data::{DataUnit, Sample};
 use crate::measure::HIST_CAP;
 use crate::params::ModelKind;
@@ -122,6 +123,10 @@ pub struct DataBlock {
     /// data and does not account for the fit.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub block_bootstrap: Option<BlockBootstrap>,
+    /// The fitted model's own dependence, simulated at the estimate, and
+    /// the data's compared with it (set by the command, which runs it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model_dependence: Option<ModelDependence>,
 }
 
 impl DataBlock {
@@ -144,6 +149,7 @@ impl DataBlock {
             read: file.summary.clone(),
             dependence,
             block_bootstrap,
+            model_dependence: None,
         }
     }
 }
@@ -153,6 +159,7 @@ impl Quantities for DataBlock {
         ("read", Nested(ReadSummary::FIELDS)),
         ("dependence", Nested(Dependence::FIELDS)),
         ("block_bootstrap", Nested(BlockBootstrap::FIELDS)),
+        ("model_dependence", Nested(ModelDependence::FIELDS)),
     ];
 }
 

@@ -13,6 +13,7 @@
 use crate::data::DataComparison;
 use crate::data::formats::{DetectorSummary, ReadSummary, reason};
 use crate::data::independence::BlockBootstrap;
+use crate::data::model_dependence::{DispersionComparison, LagComparison, ModelDependence};
 use crate::measure::{Fit, Headway, Stationarity, Summary, Truncation};
 use crate::stats::Ks;
 use crate::stats::dependence::{
@@ -235,6 +236,47 @@ impl Quantities for ReplicatedWindow {
         ("windows", Count),
         ("dispersion", Score),
         ("dispersion_stderr", Score),
+    ];
+}
+
+impl Quantities for ModelDependence {
+    const FIELDS: &'static Table = &[
+        ("p", Probability),
+        ("density", Of(Quantity::Density)),
+        ("sites", Count),
+        ("vehicles", Count),
+        ("warmup_steps", Fixed),
+        ("steps", Fixed),
+        ("seed", Label),
+        ("site", Count),
+        ("model", Nested(Replicated::FIELDS)),
+        ("lag1", Nested(LagComparison::FIELDS)),
+        ("dispersion", Nested(DispersionComparison::FIELDS)),
+        ("verdict", Label),
+    ];
+}
+
+impl Quantities for LagComparison {
+    const FIELDS: &'static Table = &[
+        ("data", Score),
+        ("data_stderr", Score),
+        ("model", Score),
+        ("model_stderr", Score),
+        ("z", Score),
+    ];
+}
+
+impl Quantities for DispersionComparison {
+    const FIELDS: &'static Table = &[
+        ("window", TIME),
+        // Indices of dispersion of counts, and their ratio: no unit.
+        ("data", Score),
+        ("data_stderr", Score),
+        ("model", Score),
+        ("model_stderr", Score),
+        ("ratio", Score),
+        ("ratio_stderr", Score),
+        ("z", Score),
     ];
 }
 

@@ -80,6 +80,73 @@ pub fn autocorrelation(segments: &[&[f64]], max_lag: usize) -> Vec<Lag> {
     out
 }
 
+/// The lag-1 autocorrelation of a sequence of whole-step headways kept as
+/// running sums, without the sequence: the same `r_1` and error as
+/// [`autocorrelation`] of one segment, in constant memory and time per
+/// headway (the explorer's running measurement). The sums are of the
+/// headways less the first one, exact in integers, so the centred sums
+/// lose nothing to cancellation.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RunningLag1 {
+    n: u64,
+    first: u32,
+    last: i64,
+    /// Σ y, Σ y², Σ y_i y_{i+1} of `y = x − first`.
+    sum: i128,
+    squares: i128,
+    products: i128,
+}
+
+impl RunningLag1 {
+    /// One more headway, after those pushed before.
+    pub fn push(&mut self, x: u32) {
+        if self.n == 0 {
+            self.first = x;
+        }
+        let y = x as i64 - self.first as i64;
+        if self.n > 0 {
+            self.products += (self.last as i128) * (y as i128);
+        }
+        self.sum += y as i128;
+        self.squares += (y as i128) * (y as i128);
+        self.last = y;
+        self.n += 1;
+    }
+
+    /// Headways pushed.
+    pub fn len(&self) -> u64 {
+        self.n
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// `r_1` with Bartlett's error `1/√n`, as [`autocorrelation`] gives it;
+    /// `None` below two headways or without spread.
+    pub fn lag(&self) -> Option<Lag> {
+        if self.n < 2 {
+            return None;
+        }
+        let n = self.n as f64;
+        let m = self.sum as f64 / n;
+        // Σ (y_i − m)², and Σ_{i<n} (y_i − m)(y_{i+1} − m) = P − m (2S −
+        // y_1 − y_n) + (n − 1) m², with y_1 = 0.
+        let c0 = self.squares as f64 - self.sum as f64 * m;
+        if c0 <= 0.0 || !c0.is_finite() {
+            return None;
+        }
+        let c1 = self.products as f64 - m * (2.0 * self.sum as f64 - self.last as f64)
+            + (n - 1.0) * m * m;
+        Some(Lag {
+            lag: 1,
+            r: c1 / c0,
+            stderr: (1.0 / n).sqrt(),
+            pairs: self.n - 1,
+        })
+    }
+}
+
 /// Whether the lag-1 correlation differs from 0 at the two-sided 5 % level
 /// (|r_1| above 1.96 standard errors): the case in which the tests' p-values
 /// that assume independence are shown beside ones that do not.
@@ -115,27 +182,22 @@ pub struct Window {
 pub fn variance_time(segments: &[&[f64]], lengths: &[f64]) -> Vec<Window> {
     let mut out = Vec::new();
     for &len in lengths {
-        let mut counts: Vec<f64> = Vec::new();
-        for s in segments.iter().filter(|s| s.len() >= 2) {
-            let first = s[0];
-            let m = ((s[s.len() - 1] - first) / len).floor() as usize;
-            let start = counts.len();
-            counts.resize(start + m, 0.0);
-            for &t in *s {
-                let j = ((t - first) / len).floor() as usize;
-                if j < m {
-                    counts[start + j] += 1.0;
-                }
-            }
-        }
-        let m = counts.len();
+        // Two passes over the counts, generated again for each: a window
+        // of one step over a long record would otherwise hold one number
+        // per step of it.
+        let mut total = 0.0;
+        let m = each_count(segments, len, |c| total += c);
         if m < 10 {
             continue;
         }
         let mf = m as f64;
-        let mean = counts.iter().sum::<f64>() / mf;
-        let m2 = counts.iter().map(|c| (c - mean).powi(2)).sum::<f64>() / mf;
-        let m4 = counts.iter().map(|c| (c - mean).powi(4)).sum::<f64>() / mf;
+        let mean = total / mf;
+        let (mut m2, mut m4) = (0.0, 0.0);
+        each_count(segments, len, |c| {
+            m2 += (c - mean).powi(2);
+            m4 += (c - mean).powi(4);
+        });
+        let (m2, m4) = (m2 / mf, m4 / mf);
         let variance = m2 * mf / (mf - 1.0);
         let var_of_var = ((m4 - variance * variance * (mf - 3.0) / (mf - 1.0)) / mf).max(0.0);
         let dispersion = if mean > 0.0 { variance / mean } else { 0.0 };
@@ -157,6 +219,35 @@ pub fn variance_time(segments: &[&[f64]], lengths: &[f64]) -> Vec<Window> {
         });
     }
     out
+}
+
+/// Calls `f` with the count of every window of length `len` of
+/// [`variance_time`], segment by segment, in order; returns the windows.
+/// The times of a segment are in increasing order.
+fn each_count(segments: &[&[f64]], len: f64, mut f: impl FnMut(f64)) -> usize {
+    let mut windows = 0;
+    for s in segments.iter().filter(|s| s.len() >= 2) {
+        let first = s[0];
+        let m = ((s[s.len() - 1] - first) / len).floor() as usize;
+        let (mut j, mut c) = (0usize, 0u64);
+        for &t in *s {
+            let k = ((t - first) / len).floor() as usize;
+            if k >= m {
+                break;
+            }
+            while j < k {
+                f(c as f64);
+                (c, j) = (0, j + 1);
+            }
+            c += 1;
+        }
+        while j < m {
+            f(c as f64);
+            (c, j) = (0, j + 1);
+        }
+        windows += m;
+    }
+    windows
 }
 
 /// Window lengths 1, 2, 5, 10, 20, 50, … (in steps) up to a tenth of the
@@ -497,6 +588,37 @@ mod tests {
         assert_eq!(one.autocorrelation[0].stderr, None);
         assert!(!one.lag1_significant);
         assert_eq!(Replicated::of(&[]), None);
+    }
+
+    /// The running sums give the estimator of the whole sequence, on
+    /// sequences with a long tail (cancellation) and short ones.
+    #[test]
+    fn running_lag1_is_the_estimator_of_the_sequence() {
+        let mut rng = seeded(23);
+        for len in [2usize, 3, 50, 20_000] {
+            let mut x = vec![1_000_000u32];
+            for i in 1..len {
+                let prev = x[i - 1] as f64;
+                let v = 0.5 * prev + 1e6 * uniform(&mut rng) + 3.0e6 * uniform(&mut rng).powi(8);
+                x.push(v as u32 + 1);
+            }
+            let mut run = RunningLag1::default();
+            x.iter().for_each(|&h| run.push(h));
+            let f: Vec<f64> = x.iter().map(|&h| h as f64).collect();
+            let want = autocorrelation(&[&f], 1);
+            match run.lag() {
+                Some(l) => {
+                    assert!((l.r - want[0].r).abs() < 1e-9, "{len}: {l:?} {:?}", want[0]);
+                    assert_eq!((l.stderr, l.pairs), (want[0].stderr, want[0].pairs));
+                }
+                None => assert!(want.is_empty(), "{len}"),
+            }
+            assert_eq!(run.len(), len as u64);
+        }
+        let mut flat = RunningLag1::default();
+        [4, 4, 4].iter().for_each(|&h| flat.push(h));
+        assert_eq!(flat.lag(), None);
+        assert!(RunningLag1::default().is_empty());
     }
 
     #[test]

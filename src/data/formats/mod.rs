@@ -5,11 +5,12 @@
 //! virtual detector ([`trajectories`]). The format is detected from the
 //! content ([`detect`]) unless given.
 //!
-//! Lists are read whole (64 MiB at most, [`super::MAX_DATA_BYTES`]); loop and
-//! trajectory files are streamed (at most [`MAX_STREAM_BYTES`]), keeping
-//! per detector only its crossings ([`crossings::MAX_CROSSINGS`] in all)
-//! and per vehicle its last sample ([`MAX_VEHICLES`]): memory stays under
-//! about 200 MB whatever the file's length.
+//! Every file is streamed (at most [`MAX_STREAM_BYTES`]). Lists keep their
+//! headways only ([`super::read::MAX_HEADWAYS`], 8 bytes each); loop and
+//! trajectory files keep per detector only its crossings
+//! ([`crossings::MAX_CROSSINGS`] in all) and per vehicle its last sample
+//! ([`MAX_VEHICLES`]): memory stays under about 200 MB for loops and
+//! trajectories, 256 MiB of headways for a list, whatever the file's length.
 
 pub mod crossings;
 pub mod stream;
@@ -308,7 +309,6 @@ pub(crate) fn read_with(
     };
     match format {
         DataFormat::List | DataFormat::Csv => {
-            let bytes = input.whole(super::MAX_DATA_BYTES)?;
             let column = match format {
                 DataFormat::Csv => Some(spec.column.as_deref().ok_or_else(|| {
                     wrap(FormatError::Bad(
@@ -317,7 +317,13 @@ pub(crate) fn read_with(
                 })?),
                 _ => spec.column.as_deref(),
             };
-            let values = super::parse_headways(&bytes, &name, column)?;
+            // Streamed: the headways are kept, not the file.
+            let values = super::read::parse_headways_from(&mut input, &name, column).map_err(
+                |e| match e {
+                    super::read::ListError::Bad(e) => e,
+                    super::read::ListError::Io(e) => input.io(e),
+                },
+            )?;
             let sample = Sample::from_values(values, spec.unit, spec.dt_s);
             Ok(DataFile::of_list(sample, format))
         }

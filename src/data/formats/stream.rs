@@ -101,26 +101,6 @@ impl Input {
         Ok(n)
     }
 
-    /// The rest of the file in memory, at most `cap` bytes in all.
-    pub fn whole(&mut self, cap: u64) -> Result<Vec<u8>, DataError> {
-        self.cap = self.cap.min(cap);
-        let mut out = self.buf[self.pos..self.end].to_vec();
-        self.pos = self.end;
-        let mut rest = Vec::new();
-        let limit = self.cap.saturating_add(1).saturating_sub(self.read);
-        (&mut self.inner)
-            .take(limit)
-            .read_to_end(&mut rest)
-            .map_err(|e| DataError::Read(io_error(&self.path, WHAT, e)))?;
-        self.read += rest.len() as u64;
-        if self.read > self.cap {
-            self.too_large = true;
-            return Err(self.io(io::Error::other("over its cap")));
-        }
-        out.extend_from_slice(&rest);
-        Ok(out)
-    }
-
     /// An I/O error of the file, or the cap if that was the cause.
     pub fn io(&self, e: io::Error) -> DataError {
         if self.too_large {

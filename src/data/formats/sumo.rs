@@ -59,9 +59,22 @@ pub fn read(input: &mut Input, spec: &Spec, limits: &Limits) -> Result<DataFile,
     let mut depth = 0usize;
     let mut root_seen = false;
     let mut buf = Vec::new();
-    let mut reader = quick_xml::Reader::from_reader(&mut *input);
+    let mut reader = quick_xml::Reader::from_reader(Bounded {
+        input: &mut *input,
+        used: 0,
+        too_long: false,
+    });
     loop {
-        let event = reader.read_event_into(&mut buf).map_err(xml_error)?;
+        reader.get_mut().used = 0;
+        let event = reader.read_event_into(&mut buf).map_err(|e| {
+            if reader.get_ref().too_long {
+                Located::At(format!(
+                    "an element longer than {MAX_ELEMENT} bytes: not a SUMO record"
+                ))
+            } else {
+                xml_error(e)
+            }
+        })?;
         let (start, empty) = match &event {
             Event::Start(e) => (Some(e), false),
             Event::Empty(e) => (Some(e), true),
@@ -102,6 +115,48 @@ pub fn read(input: &mut Input, spec: &Spec, limits: &Limits) -> Result<DataFile,
         buf.clear();
     }
     loops.finish(spec)
+}
+
+/// The longest element (or text between two) read: a SUMO record is a line
+/// of a hundred bytes, and quick-xml holds a whole element in memory.
+pub const MAX_ELEMENT: usize = 1 << 20;
+
+/// The file as quick-xml reads it: an error, not an allocation, once one
+/// event has taken more than [`MAX_ELEMENT`] bytes (`used` is reset before
+/// each).
+struct Bounded<'a> {
+    input: &'a mut Input,
+    used: usize,
+    too_long: bool,
+}
+
+impl std::io::Read for Bounded<'_> {
+    fn read(&mut self, out: &mut [u8]) -> std::io::Result<usize> {
+        use std::io::BufRead;
+        let n = {
+            let avail = self.fill_buf()?;
+            let n = avail.len().min(out.len());
+            out[..n].copy_from_slice(&avail[..n]);
+            n
+        };
+        self.consume(n);
+        Ok(n)
+    }
+}
+
+impl std::io::BufRead for Bounded<'_> {
+    fn fill_buf(&mut self) -> std::io::Result<&[u8]> {
+        if self.used > MAX_ELEMENT {
+            self.too_long = true;
+            return Err(std::io::Error::other("an element over its cap"));
+        }
+        self.input.fill_buf()
+    }
+
+    fn consume(&mut self, amt: usize) {
+        self.used += amt;
+        self.input.consume(amt);
+    }
 }
 
 /// The loops' crossings while the file is read.

@@ -349,6 +349,7 @@ impl Sim {
     /// New road from the initial condition, new detector, new warm-up.
     pub fn restart(&mut self) {
         self.ring = Simulation::new(&self.params, self.ring.mode());
+        self.ring.watch_lag1();
         self.warmup_left = self.warmup_total;
         self.history.clear();
         self.rows_pushed = 0;
@@ -429,6 +430,7 @@ impl Sim {
     /// blocks).
     pub fn set_detector(&mut self, mode: DetectorMode) {
         self.ring.set_mode(mode);
+        self.ring.watch_lag1();
         self.clear_blocks();
     }
 

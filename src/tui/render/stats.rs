@@ -532,6 +532,31 @@ fn block_rows(sim: &Sim, ascii: bool, u: Units) -> Vec<Row> {
     vec![errors, block_j.dim(words(&range, ascii))]
 }
 
+/// The lag-1 autocorrelation of successive headways at the detector's
+/// first bond, measured since the last clear, with its error (Bartlett's
+/// `1/√n`): how far the run's headways are from the independent draws the
+/// KS test assumes. Narrow, the count goes first, then the verdict. The
+/// ASEP's continuous times are not followed: no row.
+fn dependence_row(sim: &Sim, ascii: bool) -> Option<Row> {
+    if sim.params.model().is_continuous() {
+        return None;
+    }
+    let row = Row::new(5, "lag-1 r");
+    let Some(l) = sim.ring.lag1() else {
+        return Some(row.plain("–").dim(" (successive headways)"));
+    };
+    let verdict = if l.r.abs() > 1.96 * l.stderr {
+        "  correlated"
+    } else {
+        "  ~ independent"
+    };
+    Some(
+        row.plain(words(&with_error(l.r, l.stderr), ascii))
+            .dim(verdict)
+            .dim_by(format!(" · n {}", count(l.pairs + 1)), 2),
+    )
+}
+
 /// What the session holds besides the histogram: headways past the table,
 /// the warm-up, and the points of the flow-density diagram.
 fn session_rows(sim: &Sim) -> Vec<Row> {
@@ -600,6 +625,7 @@ pub fn rows(sim: &Sim, view: &View, clock: &Clock, ascii: bool) -> Vec<Row> {
     out.extend(flow_rows(sim, ascii, view.units.units()));
     out.extend(distribution_rows(sim, view, ascii));
     out.extend(block_rows(sim, ascii, u));
+    out.extend(dependence_row(sim, ascii));
     out.push(speed_row(sim, clock));
     out.extend(session_rows(sim));
     out
@@ -761,6 +787,36 @@ mod tests {
             "errors   0 of 8 blocks × 250 steps (then ±SE)"
         );
         assert_eq!(find(&r, "block J").unwrap().text(), "block J  –");
+    }
+
+    /// The running lag-1 correlation is that of the first bond's headways
+    /// since the clear: the same number as the sequence's estimator; at 30
+    /// columns the count and then the verdict go, never the value.
+    #[test]
+    fn the_dependence_row_is_the_first_bonds_lag1_and_sheds_its_details() {
+        let a = app(Model::Ns, 20_000);
+        let r = rows(&a.sim, &a.view, &a.clock, false);
+        let row = find(&r, "lag-1 r").expect("a dependence row");
+        let l = a.sim.ring.lag1().expect("headways measured");
+        assert!(l.pairs > 1000, "{l:?}");
+        assert!(
+            row.text().contains(&with_error(l.r, l.stderr)),
+            "{}",
+            row.text()
+        );
+        assert!(row.text().contains(&format!("n {}", l.pairs + 1)));
+        let narrow = row.text_in(KEY_W + with_error(l.r, l.stderr).len() + 3);
+        assert!(
+            narrow.contains(&with_error(l.r, l.stderr)) && !narrow.contains("n "),
+            "{narrow}"
+        );
+        // Cleared: no value yet, the row stays.
+        let mut b = app(Model::Ns, 10);
+        b.sim.clear_measurement();
+        let r = rows(&b.sim, &b.view, &b.clock, false);
+        assert!(find(&r, "lag-1 r").unwrap().text().contains('–'));
+        let asep = app(Model::Asep, 10);
+        assert!(find(&rows(&asep.sim, &asep.view, &asep.clock, false), "lag-1 r").is_none());
     }
 
     #[test]
