@@ -168,6 +168,11 @@ pub fn read_data(args: &DataArgs, dt_s: f64, timing: Timing) -> anyhow::Result<O
         }
         e => BadInput::new(format!("--data {e}")),
     })?;
+    // Crossings of loops or a virtual detector all in one step are no
+    // headways either (a list of zeros is refused as it is read).
+    file.sample
+        .check_positive(&path.display().to_string())
+        .map_err(|e| BadInput::new(format!("--data {e}")))?;
     // Options of another format than the file's are a mistake.
     let list = matches!(file.summary.format, DataFormat::List | DataFormat::Csv);
     let misplaced = if list {

@@ -27,10 +27,25 @@ pub const REPLICAS: u64 = 16;
 /// of the data's), and at least this many.
 pub const MIN_HEADWAYS: u64 = 20_000;
 
-/// The most vehicle updates spent (warm-ups included): a few seconds; a
-/// larger data set gets fewer model headways than twice its own, as the
-/// output's `headways` says.
+/// The most vehicle updates spent (warm-ups included), whatever the
+/// budget: a few seconds; a larger data set gets fewer model headways than
+/// twice its own, as the output's `headways` says.
 pub const MAX_UPDATES: u64 = 1_000_000_000;
+
+/// The fewest steps a ring measures.
+pub const MIN_STEPS: u64 = 200;
+
+/// Why the model's dependence was not simulated.
+#[derive(Debug, thiserror::Error)]
+pub enum NotSimulated {
+    /// The fitted point cannot be put on the ring.
+    #[error(transparent)]
+    Params(#[from] ParamError),
+    #[error(
+        "its {REPLICAS} rings need at least {needed} vehicle updates (each ring's warm-up and {MIN_STEPS} steps) and the budget leaves {left}"
+    )]
+    Budget { needed: u64, left: u64 },
+}
 
 /// |z| above which a difference is reported: two comparisons (lag 1 and
 /// the longest window) at a joint 5 % level (2.5 % each, two-sided).
@@ -47,6 +62,10 @@ pub struct At {
     pub length: u64,
     pub warmup: u64,
     pub seed: u64,
+    /// Vehicle updates the run may spend (at most [`MAX_UPDATES`] are):
+    /// a budget that cannot pay every ring's warm-up and [`MIN_STEPS`]
+    /// steps is refused.
+    pub budget: u64,
 }
 
 /// The data's lag-1 correlation beside the model's.
@@ -94,6 +113,8 @@ pub struct ModelDependence {
     pub warmup_steps: u64,
     /// Steps measured per ring after the warm-up.
     pub steps: u64,
+    /// Vehicle updates spent, warm-ups included.
+    pub updates: u64,
     /// Rings `0 … replicas − 1` of the seed (the streams of `headway
     /// --seed S --replicas R`); headways at site 0 of each.
     pub seed: u64,
@@ -113,12 +134,12 @@ pub struct ModelDependence {
 
 /// Steps per ring for `wanted` headways in all from [`REPLICAS`] rings of
 /// `vehicles` vehicles at flow `flow` per site and step, and at least
-/// `span`, within [`MAX_UPDATES`] and [`MAX_SEQUENCE`] headways a ring.
-fn steps_for(wanted: u64, flow: f64, vehicles: u64, warmup: u64, span: u64) -> u64 {
+/// `span`, within `budget` updates and [`MAX_SEQUENCE`] headways a ring.
+fn steps_for(wanted: u64, flow: f64, vehicles: u64, warmup: u64, span: u64, budget: u64) -> u64 {
     let per_ring = wanted.div_ceil(REPLICAS).min(MAX_SEQUENCE as u64) as f64;
     let steps = ((per_ring / flow.max(1e-6)).ceil() as u64).max(span);
-    let affordable = (MAX_UPDATES / (REPLICAS * vehicles.max(1))).saturating_sub(warmup);
-    steps.min(affordable).max(200)
+    let affordable = (budget / (REPLICAS * vehicles.max(1))).saturating_sub(warmup);
+    steps.min(affordable).max(MIN_STEPS)
 }
 
 /// The model's dependence at `at`, for data of `data_headways` headways
@@ -130,7 +151,7 @@ pub fn simulate(
     flow: f64,
     data_headways: u64,
     data: &Dependence,
-) -> Result<ModelDependence, ParamError> {
+) -> Result<ModelDependence, NotSimulated> {
     let params = SimParams::new(at.vmax, at.p, at.density, at.length, at.seed, Init::Random)?
         .with_model(at.model)?;
     let wanted = (2 * data_headways).max(MIN_HEADWAYS);
@@ -138,7 +159,16 @@ pub fn simulate(
     // too (the ladder stops at a tenth of the span).
     let longest = data.variance_time.last().map_or(0.0, |w| w.window);
     let span = (11.0 * longest).min(u64::MAX as f64 / 4.0) as u64;
-    let steps = steps_for(wanted, flow, params.vehicles() as u64, at.warmup, span);
+    let vehicles = params.vehicles() as u64;
+    let budget = at.budget.min(MAX_UPDATES);
+    let needed = REPLICAS * vehicles * (at.warmup + MIN_STEPS);
+    if needed > budget {
+        return Err(NotSimulated::Budget {
+            needed,
+            left: at.budget,
+        });
+    }
+    let steps = steps_for(wanted, flow, vehicles, at.warmup, span, budget);
     let mode = DetectorMode::Site(0);
     let each: Vec<Dependence> = (0..REPLICAS)
         .into_par_iter()
@@ -158,6 +188,7 @@ pub fn simulate(
         vehicles: params.vehicles(),
         warmup_steps: at.warmup,
         steps,
+        updates: REPLICAS * vehicles * (at.warmup + steps),
         seed: at.seed,
         site: 0,
         verdict: verdict(lag1.map(|l| l.z), dispersion.map(|d| d.z)),
@@ -289,13 +320,16 @@ mod tests {
     #[test]
     fn runs_are_sized_by_the_data_and_bounded() {
         // 20 000 headways at flow 0.1 from 16 rings: 1 250 each, 12 500 steps.
-        assert_eq!(steps_for(20_000, 0.1, 250, 2000, 0), 12_500);
+        let all = MAX_UPDATES;
+        assert_eq!(steps_for(20_000, 0.1, 250, 2000, 0, all), 12_500);
         // Or as long as the data's record.
-        assert_eq!(steps_for(20_000, 0.1, 250, 2000, 55_000), 55_000);
-        // A budget of updates caps a huge request.
-        let s = steps_for(u64::MAX / 4, 0.1, 250, 2000, u64::MAX / 4);
+        assert_eq!(steps_for(20_000, 0.1, 250, 2000, 55_000, all), 55_000);
+        // The budget caps a huge request.
+        let s = steps_for(u64::MAX / 4, 0.1, 250, 2000, u64::MAX / 4, all);
         assert!(REPLICAS * 250 * (s + 2000) <= MAX_UPDATES);
-        assert_eq!(steps_for(10, 0.9, 10, 0, 0), 200);
+        let s = steps_for(20_000, 0.1, 250, 2000, 0, 40_000_000);
+        assert_eq!(REPLICAS * 250 * (s + 2000), 40_000_000);
+        assert_eq!(steps_for(10, 0.9, 10, 0, 0, all), 200);
     }
 
     /// The model measured here is the one `headway --dependence` measures
@@ -311,6 +345,7 @@ mod tests {
             length: 400,
             warmup: 500,
             seed: 7,
+            budget: MAX_UPDATES,
         };
         let mut rng = seeded(1);
         let h: Vec<f64> = (0..3000)
@@ -319,6 +354,7 @@ mod tests {
         let data = Dependence::of(&[&h]);
         let m = simulate(&at, 0.1, 3000, &data).unwrap();
         assert_eq!(m.vehicles, 100);
+        assert_eq!(m.updates, REPLICAS * 100 * (500 + m.steps));
         assert_eq!(m.model.replicas, REPLICAS as usize);
         // At least the headways wanted, give or take one ring's fluctuation.
         assert!(m.model.headways > 18_000, "{}", m.model.headways);
@@ -352,6 +388,31 @@ mod tests {
         assert_eq!(d.window, data.variance_time.last().unwrap().window);
         // A full ring cannot be simulated.
         let full = At { density: 1.0, ..at };
-        assert!(simulate(&full, 0.1, 10, &data).is_err());
+        assert!(matches!(
+            simulate(&full, 0.1, 10, &data),
+            Err(NotSimulated::Params(_))
+        ));
+        // A budget short of every ring's warm-up and 200 steps.
+        let poor = At {
+            budget: 16 * 100 * 700 - 1,
+            ..at
+        };
+        let e = simulate(&poor, 0.1, 10, &data).unwrap_err().to_string();
+        assert!(
+            e.contains("at least 1120000 vehicle updates") && e.contains("leaves 1119999"),
+            "{e}"
+        );
+        assert!(
+            simulate(
+                &At {
+                    budget: 16 * 100 * 700,
+                    ..at
+                },
+                0.1,
+                10,
+                &data
+            )
+            .is_ok()
+        );
     }
 }

@@ -247,6 +247,7 @@ impl Quantities for ModelDependence {
         ("vehicles", Count),
         ("warmup_steps", Fixed),
         ("steps", Fixed),
+        ("updates", Count),
         ("seed", Label),
         ("site", Count),
         ("model", Nested(Replicated::FIELDS)),

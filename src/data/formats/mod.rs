@@ -325,6 +325,9 @@ pub(crate) fn read_with(
                 },
             )?;
             let sample = Sample::from_values(values, spec.unit, spec.dt_s);
+            // A gross headway, front to front, is never 0: a list of
+            // nothing else is not headways.
+            sample.check_positive(&name)?;
             Ok(DataFile::of_list(sample, format))
         }
         DataFormat::Sumo => sumo::read(&mut input, spec, limits).map_err(|e| input.located(e)),
