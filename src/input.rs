@@ -87,9 +87,7 @@ impl NumberArg for clap::Arg {
 /// The clap value parser of a real-valued option whose range the library
 /// checks: any number, including `-1`, `inf` and `NaN`, gets through.
 pub fn real(s: &str) -> Result<f64, String> {
-    s.trim()
-        .parse::<f64>()
-        .map_err(|_| "must be a number (e.g. 0.25)".to_string())
+    ns_tui::params::parse_real(s)
 }
 
 /// A number as a message shows it: short (`5e-324`, not 467 digits) and
@@ -98,18 +96,45 @@ pub fn show(x: f64) -> String {
     format!("{x:?}")
 }
 
-/// Makes an error message one printable line: control characters (a NUL,
-/// a newline, an escape) are shown escaped, never sent raw to the terminal.
+/// Makes an error message one printable line, the one function every
+/// message of the command line goes through (see [`ns_tui::echo`]):
+/// control and bidirectional characters are escaped, every long value the
+/// user gave (an argument, a part of `--name=value`, an environment
+/// variable) is shown by its first [`ns_tui::echo::ECHO_CHARS`] characters
+/// and its length wherever the message echoes it whole (clap's messages
+/// echo what they refuse), and the line is bounded.
 pub fn printable(s: &str) -> String {
-    s.chars()
-        .map(|c| {
-            if c.is_control() {
-                c.escape_default().to_string()
-            } else {
-                c.to_string()
-            }
+    let mut given: Vec<String> = std::env::args_os()
+        .skip(1)
+        .chain(std::env::vars_os().map(|(_, v)| v))
+        .map(|a| a.to_string_lossy().into_owned())
+        .flat_map(|a| {
+            let parts = match a.split_once('=') {
+                Some((name, value)) if a.starts_with('-') => {
+                    vec![name.to_string(), value.to_string()]
+                }
+                _ => Vec::new(),
+            };
+            parts.into_iter().chain([a])
         })
-        .collect()
+        .collect();
+    ns_tui::echo::line(&bound_given(s, &mut given))
+}
+
+/// `msg` with every occurrence of a value of `given` longer than
+/// [`ns_tui::echo::ECHO_CHARS`] replaced by its bounded form, longest first
+/// (so that `--seed=…` is cut whole before its value is looked for).
+fn bound_given(msg: &str, given: &mut Vec<String>) -> String {
+    given.retain(|g| g.chars().count() > ns_tui::echo::ECHO_CHARS);
+    given.sort_by_key(|g| std::cmp::Reverse(g.len()));
+    given.dedup();
+    let mut msg = msg.to_string();
+    for g in given.iter() {
+        if msg.contains(g.as_str()) {
+            msg = msg.replace(g.as_str(), &ns_tui::echo::value(g));
+        }
+    }
+    msg
 }
 
 #[cfg(test)]
@@ -144,5 +169,19 @@ mod tests {
         assert_eq!(show(5e-324), "5e-324");
         assert_eq!(show(0.25), "0.25");
         assert_eq!(printable("a\0b\nc\u{1b}"), "a\\u{0}b\\nc\\u{1b}");
+        assert_eq!(printable("p \u{202e}1"), "p \\u{202e}1");
+        let long = "9".repeat(5000);
+        let mut given = vec![format!("--seed={long}"), long.clone(), "--seed".into()];
+        let msg = bound_given(
+            &format!("invalid value '{long}' for '--seed <S>'"),
+            &mut given,
+        );
+        assert_eq!(
+            msg,
+            format!(
+                "invalid value '{}… (5000 characters)' for '--seed <S>'",
+                "9".repeat(200)
+            )
+        );
     }
 }

@@ -6,6 +6,7 @@
 //! of traffic ([`stats`]), file and process plumbing ([`io`]), the engines
 //! ([`model`]), the measurements on them ([`measure`]), the analytic laws
 //! ([`theory`]), the user's data ([`data`]), the units view ([`units`]),
+//! what messages echo back, escaped and bounded ([`echo`]),
 //! the outputs ([`report`]) and the explorer ([`tui`]). The binary's
 //! headless commands and the explorer are two front ends over it. Only
 //! `tui` draws: no other room names ratatui, crossterm or `tui` in its code,
@@ -15,6 +16,7 @@
 //! way the imports go.
 
 pub mod data;
+pub mod echo;
 pub mod io;
 pub mod measure;
 pub mod model;

@@ -187,7 +187,7 @@ fn clap_exit(e: clap::Error) -> ExitCode {
             let _ = writeln!(
                 std::io::stderr(),
                 "error: {} (see --help)",
-                invalid_utf8_message(std::env::args_os().skip(1))
+                input::printable(&invalid_utf8_message(std::env::args_os().skip(1)))
             );
             ExitCode::from(2)
         }

@@ -7,6 +7,7 @@
 //! command line's integer parsers are the [`Limit`]s below, so a range is
 //! written once and clap's message and the library's agree.
 
+use crate::echo;
 use serde::{Deserialize, Serialize};
 use std::marker::PhantomData;
 use thiserror::Error;
@@ -113,15 +114,37 @@ where
         value: &std::ffi::OsStr,
     ) -> Result<T, clap::Error> {
         let limit = *self;
-        let parse = move |s: &str| {
-            s.trim()
-                .parse::<u64>()
-                .ok()
-                .and_then(|v| limit.check(v).ok())
-                .ok_or_else(|| limit.expected())
-        };
-        parse.parse_ref(cmd, arg, value)
+        (move |s: &str| limit.parse(s)).parse_ref(cmd, arg, value)
     }
+}
+
+impl<T: TryFrom<u64>> Limit<T> {
+    /// The option's text as a `T` in range, or why not (the range): the
+    /// one parser of the option, which clap and the explorer's prompt call.
+    pub fn parse(&self, s: &str) -> Result<T, String> {
+        s.trim()
+            .parse::<u64>()
+            .ok()
+            .filter(|v| (self.min..=self.max).contains(v))
+            .and_then(|v| T::try_from(v).ok())
+            .ok_or_else(|| self.expected())
+    }
+}
+
+/// The one parser of a real-valued option whose range the checks of this
+/// module make: any number, including `-1`, `inf` and `NaN`, gets through;
+/// anything else is refused with why (clap and the prompt show the same).
+pub fn parse_real(s: &str) -> Result<f64, String> {
+    s.trim()
+        .parse::<f64>()
+        .map_err(|_| "must be a number (e.g. 0.25)".to_string())
+}
+
+/// A value a parser refused, as clap words it (`invalid value '🚗' for
+/// '--p <P>': must be a number (e.g. 0.25)`) for an option called `name`
+/// where the prompt takes it (`:p`): the value escaped and bounded.
+pub fn invalid_value(name: &str, typed: &str, why: &str) -> String {
+    format!("invalid value '{}' for '{name}': {why}", echo::value(typed))
 }
 
 /// `--vmax`.
@@ -183,10 +206,11 @@ pub enum ParamError {
         length: u64,
         vehicles: u64,
     },
-    #[error("--detector must be 'all' or a site index in [0, {max}] (length - 1), got {got}")]
+    #[error("--detector must be 'all' or a site index in [0, {max}] (length - 1), got {}", echo::value(.got))]
     Detector { got: String, max: u64 },
     #[error(
-        "--detector must be 'all', a site index, or a list J1,J2,... of distinct sites, each in [0, {max}] (length - 1), got {got}"
+        "--detector must be 'all', a site index, or a list J1,J2,... of distinct sites, each in [0, {max}] (length - 1), got {}",
+        echo::value(.got)
     )]
     DetectorList { got: String, max: u64 },
     #[error(
@@ -196,7 +220,7 @@ pub enum ParamError {
         unit = EXPLORER_LENGTH.unit
     )]
     ExplorerLength(u64),
-    #[error("--model must be {names}, got '{0}'", names = ModelKind::names())]
+    #[error("--model must be {names}, got '{}'", echo::value(.0), names = ModelKind::names())]
     ModelName(String),
     #[error("--p0 must be a probability in {PROBABILITY_RANGE}, got {0}")]
     RestBrakeProbability(f64),
@@ -216,7 +240,7 @@ pub enum ParamError {
         "--init stationary is the exact steady state of Vmax = 1 only, got --vmax {0} (use --init random with a warm-up)"
     )]
     InitStationary(u64),
-    #[error("--shard must be K/N with integers 0 <= K < N <= {max}, got '{got}'")]
+    #[error("--shard must be K/N with integers 0 <= K < N <= {max}, got '{}'", echo::value(.got))]
     Shard { got: String, max: u64 },
     #[error(
         "--init stationary needs --model ns with --vmax 1, or --model asep (the steady states known exactly); got --model vdr"
@@ -251,7 +275,8 @@ pub enum ParamError {
     )]
     OpenStationary,
     #[error(
-        "--defect must be SITES:P, SITES a site A or a stretch A-B of sites in [0, {max}] (length - 1) with A <= B, P a braking probability in [0, 1]; got '{got}'"
+        "--defect must be SITES:P, SITES a site A or a stretch A-B of sites in [0, {max}] (length - 1) with A <= B, P a braking probability in [0, 1]; got '{}'",
+        echo::value(.got)
     )]
     Defect { got: String, max: u64 },
     #[error(

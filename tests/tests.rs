@@ -16,6 +16,7 @@ mod docs;
 mod exact_law;
 mod help;
 mod hostile;
+mod messages;
 mod models;
 mod open_exact;
 mod open_road;

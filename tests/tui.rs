@@ -706,12 +706,12 @@ fn prompt_sets_exact_values_through_the_event_loop() {
     // The message of the bad value is the command line's.
     let status = app.last_status().unwrap().to_string();
     assert!(
-        status.contains("--length must be an integer in [2, 100000] (sites) in the explorer"),
+        status
+            .contains("invalid value '999999999' for 'length': must be an integer in [2, 100000]"),
         "{status}"
     );
-    // The footer, narrower than the message, says it in the explorer's words.
     assert!(
-        screen_text(&term).contains("L must be in [2, 100000] here, got 999999999"),
+        screen_text(&term).contains("for 'length': must be an integer in [2, 100000] (sites)"),
         "{}",
         screen_text(&term)
     );
@@ -739,20 +739,23 @@ fn prompt_reports_bad_input_like_the_command_line() {
         ),
         (
             "vmax 0",
-            "--vmax must be an integer in [1, 100] (sites per step), got 0",
+            "invalid value '0' for 'vmax': must be an integer in [1, 100] (sites per step)",
         ),
         (
             "vmax 2.5",
-            "--vmax must be an integer in [1, 100] (sites per step), got 2.5",
+            "invalid value '2.5' for 'vmax': must be an integer in [1, 100] (sites per step)",
         ),
         (
             "detector 1000",
             "--detector must be 'all' or a site index in [0, 999]",
         ),
-        ("p x", "--p must be a probability in [0, 1], got x"),
+        (
+            "p x",
+            "invalid value 'x' for 'p': must be a number (e.g. 0.25)",
+        ),
         (
             "seed -3",
-            "--seed must be an integer in [0, 18446744073709551615], got -3",
+            "invalid value '-3' for 'seed': must be an integer in [0, 18446744073709551615]",
         ),
         (
             "speed 0",
@@ -780,7 +783,7 @@ fn prompt_reports_bad_input_like_the_command_line() {
     assert!(
         app.last_status()
             .unwrap()
-            .contains("--length must be an integer in [2,")
+            .contains("for 'length': must be an integer in [2, 100000]")
     );
     app.run_command("detector all");
     assert_eq!(app.sim.ring.mode(), ns_tui::measure::DetectorMode::All);

@@ -114,11 +114,11 @@ pub fn parse_headways(
                 .map_err(|e| line_err(1, format!("unreadable header line: {e}")))?
                 .clone();
             let Some(idx) = headers.iter().position(|h| h == name.trim()) else {
-                let list: Vec<String> = headers.iter().map(shown_token).collect();
+                // A header may hold 200 000 names: the first few, and how many.
                 return Err(DataError::Column {
                     path: path.to_string(),
                     name: name.chars().take(40).collect(),
-                    columns: list.join(", "),
+                    columns: crate::echo::names(headers.iter()),
                 });
             };
             for rec in r.records() {

@@ -282,12 +282,11 @@ fn index<R: std::io::Read>(r: &mut csv::Reader<R>, cols: &Columns) -> Result<Ind
     let find = |name: &str| headers.iter().position(|h| h == name);
     let need = |name: &str| {
         find(name).ok_or_else(|| {
-            let list: Vec<&str> = headers.iter().take(12).collect();
             Located::Line(
                 1,
                 format!(
                     "no column named {name:?} in its header line (columns: {})",
-                    list.join(", ")
+                    crate::echo::names(headers.iter())
                 ),
             )
         })

@@ -119,7 +119,13 @@ pub enum Msg {
         typed: String,
         names: String,
     },
-    BadSeed(String),
+    /// A value the option's one parser refused (`:p 🚗`), in the command
+    /// line's words: `name` is the option's, without the `--`.
+    BadValue {
+        name: &'static str,
+        typed: String,
+        why: String,
+    },
     BadSpeed(String),
     SpeedSet {
         rate: u32,
@@ -218,13 +224,10 @@ fn brief(s: &str) -> String {
     bounded_to(s, 12)
 }
 
-/// A value echoed: at most `n` characters.
+/// A value echoed: at most `n` characters, controls and bidirectional
+/// characters escaped, as on the command line ([`crate::echo`]).
 fn bounded_to(s: &str, n: usize) -> String {
-    if s.chars().count() <= n {
-        s.to_string()
-    } else {
-        s.chars().take(n - 1).chain(['…']).collect()
-    }
+    crate::echo::brief(s, n)
 }
 
 impl Msg {
@@ -413,11 +416,7 @@ impl Msg {
             Msg::BadTheme { typed, names } => {
                 r(format!("--theme must be {names}, got '{}'", bounded(typed)))
             }
-            Msg::BadSeed(v) => r(format!(
-                "--seed must be an integer in [0, {}], got {}",
-                u64::MAX,
-                bounded(v)
-            )),
+            Msg::BadValue { name, typed, why } => r(crate::params::invalid_value(name, typed, why)),
             Msg::BadSpeed(v) => r(format!(
                 "speed must be an integer in [1, {}] (per second), got {}",
                 super::clock::MAX_SPEED,
@@ -521,10 +520,12 @@ impl Msg {
                 "theme must be dark, light or mono, got '{}'",
                 brief(typed)
             )),
-            Msg::BadSeed(v) => r(format!(
-                "seed must be an integer in [0, 2^64 − 1], got {}",
-                brief(v)
-            )),
+            Msg::BadValue { name, typed, why } => {
+                // The reason without its aside, the largest u64 as people write it.
+                let why = why.split(" (").next().unwrap_or(why);
+                let why = why.replace(&u64::MAX.to_string(), "2^64 − 1");
+                r(format!("{name} {why}, got {}", brief(typed)))
+            }
             Msg::BadSpeed(v) => r(format!(
                 "speed must be an integer in [1, {}], got {}",
                 super::clock::MAX_SPEED,
@@ -778,7 +779,11 @@ mod tests {
                 typed: long.clone(),
                 names: "dark, light or mono".into(),
             },
-            Msg::BadSeed(long.clone()),
+            Msg::BadValue {
+                name: "seed",
+                typed: long.clone(),
+                why: SEED.expected(),
+            },
             Msg::BadSpeed(long.clone()),
             Msg::SpeedSet {
                 rate: 1_000_000,
@@ -848,7 +853,7 @@ mod tests {
             Msg::TakesNoValue(_) => 39,
             Msg::Theme(_) => 40,
             Msg::BadTheme { .. } => 41,
-            Msg::BadSeed(_) => 42,
+            Msg::BadValue { .. } => 42,
             Msg::BadSpeed(_) => 43,
             Msg::SpeedSet { .. } => 44,
             Msg::Quitting => 45,

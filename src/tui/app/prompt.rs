@@ -11,7 +11,7 @@ use super::state::{App, ParamRefusal};
 use crate::measure::DetectorMode;
 use crate::params::{
     DENSITY_RANGE, EXPLORER_LENGTH, Limit, Model, ModelKind, PROBABILITY_RANGE, ParamError, SEED,
-    SimParams, VMAX, explorer_length,
+    SimParams, VMAX, parse_real,
 };
 use crate::tui::theme::Palette;
 
@@ -58,7 +58,7 @@ pub const COMMANDS: &[Command] = &[
         values: &[],
         now: |app| format!("{}", app.sim.params.p()),
         run: |app, v| {
-            let p = number(v);
+            let p = parsed("p", v, parse_real)?;
             Ok(app.set_params(|s| s.with(None, Some(p), None, None), "p")?)
         },
     },
@@ -68,7 +68,7 @@ pub const COMMANDS: &[Command] = &[
         values: &[],
         now: |app| format!("{}", app.sim.params.density()),
         run: |app, v| {
-            let c = number(v);
+            let c = parsed("density", v, parse_real)?;
             Ok(app.set_params(|s| s.with(None, None, Some(c), None), "density")?)
         },
     },
@@ -78,8 +78,7 @@ pub const COMMANDS: &[Command] = &[
         values: &[],
         now: |app| app.sim.params.vmax().to_string(),
         run: |app, v| {
-            // Not an integer: 0, which the range refuses with its message.
-            let n = v.parse::<u64>().unwrap_or(0);
+            let n = parsed("vmax", v, |s| VMAX.parse(s))?;
             Ok(app.set_params(|s| s.with(Some(n), None, None, None), "Vmax")?)
         },
     },
@@ -92,9 +91,8 @@ pub const COMMANDS: &[Command] = &[
         values: &[],
         now: |app| app.sim.params.length().to_string(),
         run: |app, v| {
-            // The explorer's range, not the headless commands' one; not an
-            // integer: 0, which the range refuses with its message.
-            let l = explorer_length(v.parse::<u64>().unwrap_or(0)).map_err(invalid)?;
+            // The explorer's range, not the headless commands' one.
+            let l = parsed("length", v, |s| EXPLORER_LENGTH.parse(s))?;
             Ok(app.set_params(
                 |s| {
                     SimParams::new(s.vmax() as u64, s.p(), s.density(), l, s.seed(), s.init())?
@@ -129,7 +127,7 @@ pub const COMMANDS: &[Command] = &[
                 .map_or("– (not VDR)".into(), |p0| format!("{p0}"))
         },
         run: |app, v| {
-            let p0 = number(v);
+            let p0 = parsed("p0", v, parse_real)?;
             let model = app.sim.params.model();
             if model.p0().is_none() {
                 return Err(invalid(ParamError::P0WithoutVdr(model.name())));
@@ -157,7 +155,7 @@ pub const COMMANDS: &[Command] = &[
         values: &[],
         now: |app| app.sim.params.seed().to_string(),
         run: |app, v| {
-            let seed = v.parse::<u64>().map_err(|_| Msg::BadSeed(v.to_string()))?;
+            let seed = parsed("seed", v, |s| SEED.parse(s))?;
             Ok(app.set_params(|s| s.with(None, None, None, Some(seed)), "seed")?)
         },
     },
@@ -229,10 +227,20 @@ fn range(limit: Limit) -> String {
     format!("[{}, {max}]", limit.min)
 }
 
-/// A number as typed, or NaN (which every range refuses, with the range's
-/// message: the value is then echoed as typed by [`run`]).
-fn number(v: &str) -> f64 {
-    v.parse::<f64>().unwrap_or(f64::NAN)
+/// The value as the command line's parser of the option reads it, or its
+/// refusal in the command line's words (`name`: the option without `--`).
+fn parsed<T>(
+    name: &'static str,
+    v: &str,
+    parse: impl Fn(&str) -> Result<T, String>,
+) -> Result<T, Refusal> {
+    parse(v).map_err(|why| {
+        Refusal::Msg(Msg::BadValue {
+            name,
+            typed: v.to_string(),
+            why,
+        })
+    })
 }
 
 /// The command called `name`, in any case (`:P 0.3`, `:l 2000`).
@@ -296,7 +304,7 @@ pub fn hint(app: &App, input: &str) -> String {
                 Some(arg) => format!("{}, now {}", arg(), (c.now)(app)),
                 None => "Enter quits".to_string(),
             },
-            None => format!("unknown command '{word}'"),
+            None => format!("unknown command '{}'", crate::echo::brief(word, 24)),
         };
     }
     let names: Vec<&str> = matching(word)
@@ -305,7 +313,7 @@ pub fn hint(app: &App, input: &str) -> String {
         .filter(|n| starts_with(n, word))
         .collect();
     if names.is_empty() {
-        format!("no command starts with '{word}'")
+        format!("no command starts with '{}'", crate::echo::brief(word, 24))
     } else {
         names.join(" ")
     }
@@ -363,6 +371,7 @@ fn names() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::params::explorer_length;
     use crate::tui::test_support::assert_unique;
 
     #[test]

@@ -74,7 +74,20 @@ pub fn fit_message(msg: &str, width: usize) -> String {
 /// The prompt's line in `width` columns: the text around the cursor, the
 /// character under it (`█` past the end), and `…` where cut.
 fn prompt_parts(editor: &LineEditor, width: usize) -> (String, String, String) {
-    let chars = editor.chars();
+    // A control or bidirectional character typed or pasted is drawn as
+    // `�`, one column like any other, so it can neither move the cursor
+    // nor reorder the line (the messages escape it: `\u{202e}`).
+    let chars: Vec<char> = editor
+        .chars()
+        .iter()
+        .map(|&c| {
+            if crate::echo::is_hostile(c) {
+                '\u{fffd}'
+            } else {
+                c
+            }
+        })
+        .collect();
     let cur = editor.cursor();
     let w = editor.window(width);
     let mut before: String = chars[w.start..cur].iter().collect();
@@ -120,7 +133,7 @@ impl Footer<'_> {
     }
 
     fn message(&self, msg: &str, width: usize) -> Line<'static> {
-        let msg = words(msg, self.theme.ascii);
+        let msg = words(&crate::echo::escaped(msg), self.theme.ascii);
         // " msg " and, when there is room, " ? help".
         let help = " ? help";
         let room = width.saturating_sub(2);
