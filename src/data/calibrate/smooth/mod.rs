@@ -28,8 +28,8 @@ use bins::Bins;
 use errors::{Resampling, bootstrap_cov, errors, goodness_of_fit};
 pub use rounds::Branch;
 use rounds::{
-    BRANCH_ROUNDS, BRANCH_WEIGHT, COARSE_WEIGHT, FINAL_WEIGHT, REFINE_WEIGHT, Round, Simulator,
-    branch_starts, coarse_logliks, next_frame, plan, round,
+    BRANCH_ROUNDS, BRANCH_WEIGHT, COARSE_WARMUP, COARSE_WEIGHT, FINAL_WEIGHT, REFINE_WEIGHT, Round,
+    Simulator, branch_starts, coarse_logliks, next_frame, plan, round,
 };
 use surrogate::Frame;
 
@@ -97,14 +97,9 @@ pub fn calibrate_smooth(
     if n < 20 {
         return Err(CalibrateError::TooFewHeadways(n));
     }
-    let counts = data.step_counts();
-    let bins = Bins::of_data(&counts);
+    let bins = Bins::of_data(&data.step_counts());
     let d: Vec<f64> = bins.data().iter().map(|&x| x as f64).collect();
-    let bin_of: Vec<usize> = data
-        .headways
-        .iter()
-        .map(|&h| bins.of_step(Sample::step_of(h).min(u32::MAX as u64) as usize))
-        .collect();
+    let bin_of = bins_of_headways(data, &bins);
     let block = opts
         .block
         .unwrap_or_else(|| (n as f64).cbrt().ceil() as usize)
@@ -117,7 +112,8 @@ pub fn calibrate_smooth(
     let mut sim = Simulator {
         law,
         bins: &bins,
-        per_weight: search.budget as f64 / plan(law).1,
+        budget: search.budget,
+        weight_left: plan(law).1,
         progress,
         points: 0,
         updates: 0,
@@ -134,12 +130,7 @@ pub fn calibrate_smooth(
         (None, _) => bare(sim.clamp([0.5, 0.5])),
     };
     let goodness = r.and_then(|r| goodness_of_fit(r, &bins, opts, &sim));
-    let headways_off_law = r.map_or(0, |r| {
-        (r.model.empty.iter().zip(bins.data()))
-            .filter(|(e, _)| **e)
-            .map(|(_, &c)| c)
-            .sum()
-    });
+    let headways_off_law = r.map_or(0, |r| off_law(r, &bins));
     let calibration = Calibration {
         p: ep,
         density: ec,
@@ -152,6 +143,12 @@ pub fn calibrate_smooth(
         block,
         headways: n,
         headways_off_law,
+        // The data's last bin, [tail_start, ∞), is scored as one bin
+        // against the simulated law's mass there, whatever its headways'
+        // lengths.
+        support: bins.tail_start(),
+        headways_beyond_support: bins.data().last().copied().unwrap_or(0),
+        updates: sim.updates,
     };
     Ok(SmoothCalibration {
         calibration,
@@ -160,6 +157,23 @@ pub fn calibrate_smooth(
         updates: sim.updates,
         other_branch,
     })
+}
+
+/// Each data headway's bin, in file order.
+fn bins_of_headways(data: &Sample, bins: &Bins) -> Vec<usize> {
+    data.headways
+        .iter()
+        .map(|&h| bins.of_step(Sample::step_of(h).min(u32::MAX as u64) as usize))
+        .collect()
+}
+
+/// Data headways in bins where no simulated point of the round's design
+/// gave a headway.
+fn off_law(r: &Round, bins: &Bins) -> u64 {
+    (r.model.empty.iter().zip(bins.data()))
+        .filter(|(e, _)| **e)
+        .map(|(_, &c)| c)
+        .sum()
 }
 
 /// What the search found.
@@ -216,7 +230,7 @@ fn run(
         .iter()
         .flat_map(|&p| cs.iter().map(move |&c| [p, c]))
         .collect();
-    let obs = sim.observe(&pts, COARSE_WEIGHT, 0.25);
+    let obs = sim.observe(&pts, COARSE_WEIGHT, COARSE_WARMUP);
     let starts = branch_starts(&pts, &obs, &coarse_logliks(&obs, d), branch);
     let (rp, rc) = sim.law.resolution();
     let res = [rp, rc];
