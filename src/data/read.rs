@@ -231,15 +231,11 @@ fn csv_column(
         .map_err(|e| csv_error(e, path, "unreadable header line"))?
         .clone();
     let Some(idx) = headers.iter().position(|h| h == name.trim()) else {
-        // At most 8 of them: a header can have thousands.
-        let mut list: Vec<String> = headers.iter().take(8).map(shown_token).collect();
-        if headers.len() > 8 {
-            list.push(format!("… {} in all", headers.len()));
-        }
+        // A header may hold 200 000 names: the first few, and how many.
         return Err(DataError::Column {
             path: path.to_string(),
             name: name.chars().take(40).collect(),
-            columns: list.join(", "),
+            columns: crate::echo::names(headers.iter()),
         }
         .into());
     };
