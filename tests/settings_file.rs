@@ -65,7 +65,9 @@ fn a_remapped_key_works_and_shows_everywhere() {
     assert!(footer.contains("F5 J(c)"), "{footer}");
     assert!(!footer.contains("space"), "{footer}");
     assert!(text.contains("Z: whole ring"), "{text}");
-    assert!(text.contains("(F5 draws them)"), "{text}");
+    // The session rows come last: whole at 200×60.
+    let tall = screen(&a, 200, 60);
+    assert!(tall.contains("(F5 draws them)"), "{tall}");
     let footer = screen(&a, 80, 24).lines().last().unwrap().to_string();
     assert!(footer.trim_end().ends_with("… h more"), "{footer}");
 
@@ -127,9 +129,9 @@ fn the_man_page_lists_the_keys_in_force() {
     assert!(default.contains("\\fBspace\\fR\npause / resume"));
 }
 
-/// A bad settings file: exit 2, one line naming the file, the line and the
-/// setting, for the explorer, `man` and `config` alike, before any
-/// terminal is needed.
+/// A bad settings file: one line naming the file, the line and the
+/// setting, before any terminal is needed; `man` and `config` end there
+/// with exit 2, the explorer starts on the defaults after saying so.
 #[test]
 fn a_bad_file_is_one_line_with_its_path_and_line() {
     let dir = tempfile::tempdir().unwrap();
@@ -149,13 +151,24 @@ fn a_bad_file_is_one_line_with_its_path_and_line() {
     ] {
         std::fs::write(&file, text).unwrap();
         let at = format!("{}{want}", file.display());
-        for args in [vec![], vec!["config"], vec!["man"]] {
+        for args in [vec!["config"], vec!["man"]] {
             let e = ns(&args).arg("--config").arg(&file).one_line_error(2);
             assert!(
                 e.contains(&format!("--config {at}")),
                 "{args:?} {text:?}: {e}"
             );
         }
+        // The explorer goes on (and stops here for want of a terminal).
+        let o = ns(["--length", "500", "--config"]).arg(&file).run();
+        let lines: Vec<&str> = o.stderr.lines().collect();
+        assert_eq!(lines.len(), 2, "{}", o.stderr);
+        assert!(
+            lines[0].contains(&format!("--config {at}"))
+                && lines[0].ends_with("the explorer starts on the defaults"),
+            "{}",
+            o.stderr
+        );
+        assert!(lines[1].contains("needs a terminal"), "{}", o.stderr);
         // The same through the variable, and in the usual place.
         let e = ns(["config"]).env("NS_TUI_CONFIG", &file).one_line_error(2);
         assert!(e.contains(&format!("NS_TUI_CONFIG {at}")), "{e}");

@@ -2,10 +2,12 @@ use super::options::{on_road, read_data, sim_params, units_with_data};
 use crate::cli::{ExploreArgs, RoadArgs, SimArgs, ViewArgs};
 use crate::input::BadInput;
 use ns_tui::data::formats::Timing;
+use ns_tui::io::warn;
 use ns_tui::measure::DetectorMode;
 use ns_tui::params::explorer_length;
+use ns_tui::tui::app::messages::Msg;
 use ns_tui::tui::app::{DEFAULT_WARMUP, DataOverlay};
-use ns_tui::tui::settings::ThemeChoice;
+use ns_tui::tui::settings::{Settings, ThemeChoice};
 use ns_tui::tui::theme::Palette;
 use ns_tui::tui::{App, Options, run};
 use ns_tui::units::{DEFAULT_CELL_M, Units, UnitsChoice};
@@ -122,7 +124,15 @@ pub fn start(opts: Options, detector: &str) -> Result<App, BadInput> {
 
 /// `ns-tui` with no subcommand: the interactive explorer.
 pub fn explore(args: &ExploreArgs) -> anyhow::Result<()> {
-    let settings = super::config::load(&args.config)?;
+    // A bad settings file does not keep the explorer from starting: it
+    // says so (here, and in the footer) and runs on the defaults.
+    let (settings, refused) = match super::config::load(&args.config) {
+        Ok(s) => (s, None),
+        Err(e) => {
+            warn(format_args!("{e}; the explorer starts on the defaults"));
+            (Settings::default(), Some(e.to_string()))
+        }
+    };
     let mut opts = options(&args.sim, &args.road, &args.view)?;
     // A bad --detector is refused before a terminal is asked for.
     let detectors = Detectors::parse(&args.view.detector, opts.params.length())?;
@@ -154,6 +164,9 @@ pub fn explore(args: &ExploreArgs) -> anyhow::Result<()> {
     let mut app = App::new(opts);
     detectors.apply(&mut app);
     settings.apply(&mut app);
+    if let Some(e) = refused {
+        app.say(Msg::BadConfig(e));
+    }
     run(app, args.fps.unwrap_or(settings.fps))?;
     Ok(())
 }

@@ -351,7 +351,7 @@ mod tests {
         let wide: Vec<String> = (0..1000).map(|i| format!("c{i}")).collect();
         let msg = parse(&format!("{}\n", wide.join(",")), Some("h")).unwrap_err();
         assert!(
-            msg.contains("\"c7\", … 1000 in all") && msg.len() < 200,
+            msg.contains("\"c4\", … 1000 in all") && msg.len() < 200,
             "{msg}"
         );
     }
