@@ -369,6 +369,11 @@ fn reads_are_bounded() {
         .run()
     };
     refused(&rec("/dev/zero"), "--keys /dev/zero: is a character device").unwrap();
+    // The null device is an empty script: the recording ends at once.
+    let o = rec("/dev/null");
+    assert!(o.status.success(), "{}", o.stderr);
+    assert!(out.exists());
+    std::fs::remove_file(&out).unwrap();
     std::fs::write(&keys, format!("q\n{}\n", "x".repeat(2 << 20))).unwrap();
     refused(&rec(keys.to_str().unwrap()), "larger than 1 MiB").unwrap();
     std::fs::write(&keys, format!("space\n{}\n", "x".repeat(1 << 19))).unwrap();

@@ -214,6 +214,79 @@ fn csv_error(e: ::csv::Error, path: &str, what: &str) -> ListError {
     line_err(path, line, format!("{what}: {e}")).into()
 }
 
+/// A reader that follows the CSV quoting of what passes through it, as the
+/// csv crate reads it (a quote opens a field only as its first byte, `""`
+/// inside is one quote, `#` at a record's start is a comment): at the end,
+/// whether a quoted field was left open. The csv crate closes such a field
+/// at the end of the file and would take a truncated file's last value.
+struct Quotes<R> {
+    inner: R,
+    open: bool,
+    /// Just after a quote that closed a field (a second one reopens it).
+    closed: bool,
+    field_start: bool,
+    record_start: bool,
+    comment: bool,
+    /// The line being read, and the one where the open field began.
+    line: u64,
+    opened_at: u64,
+}
+
+impl<R> Quotes<R> {
+    fn new(inner: R) -> Self {
+        Quotes {
+            inner,
+            open: false,
+            closed: false,
+            field_start: true,
+            record_start: true,
+            comment: false,
+            line: 1,
+            opened_at: 0,
+        }
+    }
+
+    fn watch(&mut self, b: u8) {
+        if b == b'\n' {
+            self.line += 1;
+        }
+        if self.comment {
+            self.comment = b != b'\n';
+            self.record_start = !self.comment;
+            return;
+        }
+        if self.open {
+            if b == b'"' {
+                self.open = false;
+                self.closed = true;
+            }
+            return;
+        }
+        if b == b'"' && (self.field_start || self.closed) {
+            // A field's opening quote, or the second of a `""`.
+            if !self.closed {
+                self.opened_at = self.line;
+            }
+            self.open = true;
+        } else if b == b'#' && self.record_start {
+            self.comment = true;
+        }
+        self.closed = false;
+        self.field_start = b == b',' || b == b'\n';
+        self.record_start = b == b'\n';
+    }
+}
+
+impl<R: std::io::Read> std::io::Read for Quotes<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        for &b in &buf[..n] {
+            self.watch(b);
+        }
+        Ok(n)
+    }
+}
+
 /// The column `name` of a CSV file with a header line.
 fn csv_column(
     reader: impl std::io::Read,
@@ -225,7 +298,7 @@ fn csv_column(
         .has_headers(true)
         .trim(::csv::Trim::All)
         .comment(Some(b'#'))
-        .from_reader(reader);
+        .from_reader(Quotes::new(reader));
     let headers = r
         .headers()
         .map_err(|e| csv_error(e, path, "unreadable header line"))?
@@ -252,6 +325,14 @@ fn csv_column(
         let x = headway(cell).map_err(|w| line_err(path, line, w))?;
         push(&mut out, x, path, cap)?;
     }
+    if r.get_ref().open {
+        return Err(line_err(
+            path,
+            r.get_ref().opened_at,
+            "a quoted field is not closed before the end of the file (a truncated file?)".into(),
+        )
+        .into());
+    }
     Ok(out)
 }
 
@@ -275,6 +356,29 @@ mod tests {
         // A byte-order mark, in a list as in a CSV file.
         assert_eq!(parse("\u{feff}9.97\n1\n", None), Ok(vec![9.97, 1.0]));
         assert_eq!(parse("\u{feff}h\n2\n", Some("h")), Ok(vec![2.0]));
+    }
+
+    /// A quoted field left open at the end (a truncated file) is refused;
+    /// quotes that close, doubled quotes, quotes inside an unquoted field
+    /// and in comments are not.
+    #[test]
+    fn an_unclosed_quote_at_the_end_is_refused() {
+        let e = parse("h\n1\n\"2\n", Some("h")).unwrap_err();
+        assert!(e.contains("line 3: a quoted field is not closed"), "{e}");
+        let e = parse("h,n\n1,\"a\n2,b\n", Some("h")).unwrap_err();
+        assert!(e.contains("not closed"), "{e}");
+        for ok in [
+            "h,n\n1,\"a,\"\"b\"\"\"\n2,c\n",
+            "h,n\n1,5\"\n2,c\n",
+            "# a \" comment\nh\n1\n",
+            "h\n\"1\"\n",
+        ] {
+            assert!(
+                parse(ok, Some("h")).is_ok(),
+                "{ok:?}: {:?}",
+                parse(ok, Some("h"))
+            );
+        }
     }
 
     #[test]

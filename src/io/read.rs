@@ -8,7 +8,8 @@
 //!   read up to `cap` bytes; one byte more is refused, naming the cap;
 //! - a directory, or a character or block device (`/dev/zero` and
 //!   `/dev/urandom` never end, a terminal ends when a user says so, a disk is
-//!   not a file of text): refused before anything is read.
+//!   not a file of text): refused before anything is read; but the null
+//!   device, which ends at once, reads as an empty file.
 
 use std::fs::{File, FileType};
 use std::io::{self, Read};
@@ -50,13 +51,23 @@ pub fn bytes(cap: u64) -> String {
     }
 }
 
+/// Whether `meta` is the null device's: a character device that ends at
+/// once, read as an empty file (`--keys /dev/null`: a script of no keys).
+#[cfg(unix)]
+fn is_null_device(meta: &std::fs::Metadata) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    std::fs::metadata("/dev/null")
+        .is_ok_and(|null| null.file_type() == meta.file_type() && null.rdev() == meta.rdev())
+}
+
 /// What a non-regular file type is called in a message, or `None` for the
-/// types that are read (regular files, FIFOs, sockets).
-fn refused_kind(t: &FileType) -> Option<&'static str> {
+/// types that are read (regular files, FIFOs, sockets, the null device).
+fn refused_kind(meta: &std::fs::Metadata) -> Option<&'static str> {
+    let t: FileType = meta.file_type();
     #[cfg(unix)]
     {
         use std::os::unix::fs::FileTypeExt;
-        if t.is_char_device() {
+        if t.is_char_device() && !is_null_device(meta) {
             return Some("character device");
         }
         if t.is_block_device() {
@@ -132,7 +143,7 @@ pub fn open(path: &Path, what: &str) -> Result<Opened, ReadError> {
             what: what.to_string(),
         });
     }
-    if let Some(kind) = refused_kind(&ft) {
+    if let Some(kind) = refused_kind(&meta) {
         return Err(ReadError::NotRegular {
             path: name(),
             kind,
@@ -217,5 +228,8 @@ mod tests {
                 "{dev}: {e}"
             );
         }
+        // The null device ends at once: an empty file.
+        let null = read_bounded(Path::new("/dev/null"), 10, "test file").unwrap();
+        assert!(null.is_empty());
     }
 }

@@ -152,7 +152,11 @@ impl Footer<'_> {
 
     fn hints(&self, width: usize) -> Line<'static> {
         let keys = &self.app.view.keys;
-        let all = keys.hints(self.app.clock.paused);
+        let mut all = keys.hints(self.app.clock.paused);
+        // α and β act only on an open road.
+        if !self.app.sim.params.is_open() {
+            all.retain(|h| !matches!(h.action, Action::AlphaUp | Action::BetaUp));
+        }
         let help = keys.first(Action::Help);
         let (shown, cut) = fitting_hints(&all, width, help);
         let mut spans = Vec::new();
