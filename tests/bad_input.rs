@@ -495,6 +495,11 @@ const CASES: &[(&[&str], &str)] = &[
     (&["--fps", "-30"], "--fps"),
     (&["--length", "1000000"], "--length"),
     (&["--export-dir", "/nonexistent/dir"], "--export-dir"),
+    // A loop of symbolic links names nothing: not "does not exist".
+    (
+        &["--export-dir", "@loopa"],
+        "its symbolic links form a loop",
+    ),
     (
         &["record", "--keys", "/nonexistent.keys", "--out", "x.cast"],
         "--keys",
@@ -563,6 +568,10 @@ const CASES: &[(&[&str], &str)] = &[
     // figures
     (&["figures", "--out", "/nonexistent/dir"], "--out"),
     (&["figures", "--out", "@file"], "not a directory"),
+    (
+        &["figures", "--out", "@loopa"],
+        "its symbolic links form a loop",
+    ),
     (&["figures", "--out", ".", "--seed", "-1"], "--seed"),
     // The units of figures and merge, checked before any run or read.
     (
@@ -718,6 +727,8 @@ fn every_bad_input_exits_2_with_one_line_naming_the_option() {
     std::fs::write(dir.path().join("warp"), "space\nwarp\n").unwrap();
     std::fs::write(dir.path().join("file"), "").unwrap();
     std::fs::write(dir.path().join("nul"), "a\0b\n").unwrap();
+    std::os::unix::fs::symlink(dir.path().join("loopb"), dir.path().join("loopa")).unwrap();
+    std::os::unix::fs::symlink(dir.path().join("loopa"), dir.path().join("loopb")).unwrap();
     let mut failures = Vec::new();
     for (args, want) in CASES {
         let args: Vec<String> = args
@@ -734,7 +745,10 @@ fn every_bad_input_exits_2_with_one_line_naming_the_option() {
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
     // Nothing was written by any of them.
-    assert_eq!(names(dir.path()), ["bad-utf8", "file", "nul", "q", "warp"]);
+    assert_eq!(
+        names(dir.path()),
+        ["bad-utf8", "file", "loopa", "loopb", "nul", "q", "warp"]
+    );
 }
 
 /// A value that is not UTF-8 is named by its option, in both spellings.

@@ -45,17 +45,8 @@ pub fn options(sim: &SimArgs, road: &RoadArgs, view: &ViewArgs) -> anyhow::Resul
     explorer_length(params.length() as u64)?;
     let seed = params.seed();
     let warmup = sim.warmup.unwrap_or_else(|| default_warmup(&params));
-    if !export_dir.is_dir() {
-        return Err(BadInput::new(format!(
-            "--export-dir {}: {}",
-            export_dir.display(),
-            if export_dir.exists() {
-                "not a directory"
-            } else {
-                "directory does not exist"
-            }
-        ))
-        .into());
+    if let Err(why) = ns_tui::io::check_dir(export_dir) {
+        return Err(BadInput::new(format!("--export-dir {}: {why}", export_dir.display())).into());
     }
     Ok(Options {
         params,

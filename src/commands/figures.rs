@@ -207,18 +207,15 @@ pub fn figures(args: &FiguresArgs) -> anyhow::Result<()> {
 
 /// Refuses a `dir` that is not an existing directory, naming `option`.
 fn check_dir(dir: &Path, option: &str) -> Result<(), BadInput> {
-    if dir.is_dir() {
-        return Ok(());
-    }
-    Err(BadInput::new(format!(
-        "{option} {}: {}",
-        dir.display(),
-        if dir.exists() {
-            "not a directory (figures are written into a directory)"
-        } else {
-            "directory does not exist (create it first)"
-        }
-    )))
+    use ns_tui::io::DirProblem;
+    ns_tui::io::check_dir(dir).map_err(|why| {
+        let hint = match why {
+            DirProblem::NotADir => " (figures are written into a directory)",
+            DirProblem::Missing => " (create it first)",
+            _ => "",
+        };
+        BadInput::new(format!("{option} {}: {why}{hint}", dir.display()))
+    })
 }
 
 /// `merge` of figures shards: each file's params through [`plan`], every

@@ -150,55 +150,84 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
         Timing::Interpolated
     };
     let data = read_data(&args.data, dt_s, timing)?;
+    refuse_partial_comparisons(args, &plan, whole_steps, data.is_some())?;
+    // The model's own dependence beside the data's, or when asked.
+    let sequence = whole_steps && (args.dependence || data.is_some());
+    let ks: Vec<u64> = plan.replicas().collect();
+    let rp = &plan.params;
+    memory::check_with(
+        &rp.sim,
+        rp.detector,
+        memory::rings_at_once(ks.len() as u64),
+        &kept_statistics(&plan, ks.len() as u64, sequence),
+    )?;
+    // Fail on an unusable output path before a long simulation, not after it.
+    if let Some(path) = &args.out.output {
+        ns_tui::io::check_writable(path).context("--output")?;
+    }
+    let text = match &plan.sites {
+        Some(sites) => sites_report(&plan, sites, &ks).text_in(plan.format, units)?,
+        None => {
+            let pool = run_replicas(&plan, &ks, sequence);
+            let report = report_with(&plan, &pool, data.as_ref().map(|d| (d, args)));
+            report.text_in(plan.format, units)?
+        }
+    };
+    write_out(args.out.output.as_deref(), text.as_bytes())?;
+    Ok(())
+}
+
+/// What a comparison needs of the run: the data and the model's dependence
+/// are compared with a whole run's whole-step headways.
+fn refuse_partial_comparisons(
+    args: &HeadwayArgs,
+    plan: &Plan,
+    whole_steps: bool,
+    with_data: bool,
+) -> Result<(), BadInput> {
     // A shard is part of a run: its data comparison would be against part
     // of the model's headways, which `merge` could not combine.
-    if data.is_some() && plan.params.shard.is_some() {
+    if with_data && plan.params.shard.is_some() {
         return Err(BadInput::new(
             "--data compares the data with a whole run's headways: it does not apply with --shard",
-        )
-        .into());
+        ));
     }
     if args.dependence && !whole_steps {
         return Err(BadInput::new(
             "--dependence measures whole-step headways: it does not apply with --crossing interpolated or --model asep",
-        )
-        .into());
+        ));
     }
-    // The model's own dependence beside the data's, or when asked.
-    let sequence = whole_steps && (args.dependence || data.is_some());
+    Ok(())
+}
+
+/// The memory the run keeps beside its rings. Replicas run one ring per
+/// thread: that many rings at once; every replica's statistics are kept to
+/// the end (for the ASEP up to one count per bin, as its detector holds).
+fn kept_statistics(plan: &Plan, replicas: u64, sequence: bool) -> memory::Extra {
     let rp = &plan.params;
-    let (params, mode) = (&rp.sim, rp.detector);
-    let ks: Vec<u64> = plan.replicas().collect();
-    // Replicas run one ring per thread: that many rings at once; every
-    // replica's statistics are kept to the end (for the ASEP up to one
-    // count per bin, as its detector holds).
     let entries = match plan.bins {
         Some((_, bins)) => bins as u64,
         None => (rp.warmup + rp.steps).min(HIST_CAP as u64),
     };
-    let extra = memory::Extra {
+    memory::Extra {
         per_ring: plan.bins.map_or(0, |(_, b)| 8 * b as u64)
             + if sequence {
                 4 * rp.steps.min(ns_tui::measure::MAX_SEQUENCE as u64)
             } else {
                 0
             },
-        kept: (ks.len() as u64)
+        kept: replicas
             .saturating_mul(plan.sites.as_ref().map_or(1, |s| s.len() as u64))
             .saturating_mul(memory::replica_bytes(entries)),
-        what: format!("the statistics of {} replicas", ks.len()),
+        what: format!("the statistics of {replicas} replicas"),
         options: "fewer --replicas (or shards: --shard K/N), a larger --bin",
-    };
-    memory::check_with(params, mode, memory::rings_at_once(ks.len() as u64), &extra)?;
-    // Fail on an unusable output path before a long simulation, not after it.
-    if let Some(path) = &args.out.output {
-        ns_tui::io::check_writable(path).context("--output")?;
     }
-    if let Some(sites) = &plan.sites {
-        let text = sites_report(&plan, sites, &ks).text_in(plan.format, units)?;
-        write_out(args.out.output.as_deref(), text.as_bytes())?;
-        return Ok(());
-    }
+}
+
+/// The replicas `ks` of the plan at one detector, pooled.
+fn run_replicas(plan: &Plan, ks: &[u64], sequence: bool) -> Pool {
+    let rp = &plan.params;
+    let (params, mode) = (&rp.sim, rp.detector);
     let (warmup, steps) = (rp.warmup, rp.steps);
     let crossing = rp.crossing.unwrap_or(Crossing::Step);
     let bar = progress(ks.len() as u64, "headway");
@@ -216,16 +245,9 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
         })
         .collect();
     bar.finish_and_clear();
-    let pool = Pool::new(stats, params.length());
-    let report = report_with(&plan, &pool, data.as_ref().map(|d| (d, args)));
-    let text = report.text_in(plan.format, units)?;
-    write_out(args.out.output.as_deref(), text.as_bytes())?;
-    Ok(())
+    Pool::new(stats, params.length())
 }
 
-/// `headway --detector J1,J2,...`: every replica runs once with a detector
-/// at each site, and each site is reported as `--detector J` alone reports
-/// it (the same replicas: the same trajectories and headways).
 fn sites_report(plan: &Plan, sites: &[u32], ks: &[u64]) -> SitesReport {
     let rp = &plan.params;
     let l = rp.sim.length();

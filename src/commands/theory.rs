@@ -281,53 +281,14 @@ pub fn theory(args: &TheoryArgs) -> anyhow::Result<()> {
         .as_ref()
         .map(|r| ns_ring_law(r.p(), r.length(), r.vehicles(), tmax))
         .transpose()?;
-    let ring_at = |t: usize| law.as_ref().map(|l| l[t]);
+    let exact = Vmax1 {
+        table: &table,
+        ring: ring.as_ref(),
+        law: law.as_deref(),
+    };
     let text = match args.out.format {
-        Format::Csv => {
-            let mut s = String::from("t,eq12,eq13,eq18,asep");
-            s += if law.is_some() { ",ring\n" } else { "\n" };
-            for t in 0..=tmax as usize {
-                let mut cells = vec![
-                    t.to_string(),
-                    csv::num(table.eq12[t]),
-                    csv::num(table.eq13[t]),
-                    csv::num(table.eq18[t]),
-                    csv::num(table.asep[t]),
-                ];
-                if let Some(x) = ring_at(t) {
-                    cells.push(csv::num(x));
-                }
-                s += &csv::row(&cells);
-            }
-            s
-        }
-        Format::Json => {
-            let rows: Vec<_> = (0..=tmax as usize)
-                .map(|t| TheoryRow {
-                    t,
-                    eq12: table.eq12[t],
-                    eq13: table.eq13[t],
-                    eq18: table.eq18[t],
-                    asep: table.asep[t],
-                    ring: ring_at(t),
-                })
-                .collect();
-            let doc = TheoryDoc {
-                params: TheoryParams {
-                    p,
-                    density,
-                    tmax,
-                    length: ring.as_ref().map(|r| r.length()),
-                    vehicles: ring.as_ref().map(|r| r.vehicles()),
-                },
-                exact_flow: table.exact_flow,
-                mean_headway: 1.0 / table.exact_flow,
-                most_probable_eq18: ns_tui::theory::headway::most_probable_eq18(p, density)?,
-                exact_flow_ring: ring.as_ref().and_then(ns_tui::theory::exact_ring_flow_for),
-                distribution: rows,
-            };
-            serde_json::to_string_pretty(&doc)? + "\n"
-        }
+        Format::Csv => exact.csv(tmax),
+        Format::Json => exact.json(p, density, tmax)?,
     };
     let tables = (TheoryDoc::FIELDS, TheoryRow::FIELDS);
     let text = text_in(units, args.out.format, tables, text)?;
@@ -337,6 +298,69 @@ pub fn theory(args: &TheoryArgs) -> anyhow::Result<()> {
 
 /// The `--length` ring, validated as every command validates one: N =
 /// round(c·L), or `--vehicles N`.
+/// The Vmax = 1 closed forms at one point, with the exact law of the ring
+/// when `--length` gives one.
+struct Vmax1<'a> {
+    table: &'a TheoryTable,
+    ring: Option<&'a SimParams>,
+    law: Option<&'a [f64]>,
+}
+
+impl Vmax1<'_> {
+    fn ring_at(&self, t: usize) -> Option<f64> {
+        self.law.map(|l| l[t])
+    }
+
+    fn csv(&self, tmax: u32) -> String {
+        let table = self.table;
+        let mut s = String::from("t,eq12,eq13,eq18,asep");
+        s += if self.law.is_some() { ",ring\n" } else { "\n" };
+        for t in 0..=tmax as usize {
+            let mut cells = vec![
+                t.to_string(),
+                csv::num(table.eq12[t]),
+                csv::num(table.eq13[t]),
+                csv::num(table.eq18[t]),
+                csv::num(table.asep[t]),
+            ];
+            if let Some(x) = self.ring_at(t) {
+                cells.push(csv::num(x));
+            }
+            s += &csv::row(&cells);
+        }
+        s
+    }
+
+    fn json(&self, p: f64, density: f64, tmax: u32) -> anyhow::Result<String> {
+        let table = self.table;
+        let rows: Vec<_> = (0..=tmax as usize)
+            .map(|t| TheoryRow {
+                t,
+                eq12: table.eq12[t],
+                eq13: table.eq13[t],
+                eq18: table.eq18[t],
+                asep: table.asep[t],
+                ring: self.ring_at(t),
+            })
+            .collect();
+        let doc = TheoryDoc {
+            params: TheoryParams {
+                p,
+                density,
+                tmax,
+                length: self.ring.map(|r| r.length()),
+                vehicles: self.ring.map(|r| r.vehicles()),
+            },
+            exact_flow: table.exact_flow,
+            mean_headway: 1.0 / table.exact_flow,
+            most_probable_eq18: ns_tui::theory::headway::most_probable_eq18(p, density)?,
+            exact_flow_ring: self.ring.and_then(ns_tui::theory::exact_ring_flow_for),
+            distribution: rows,
+        };
+        Ok(serde_json::to_string_pretty(&doc)? + "\n")
+    }
+}
+
 fn ring_of(args: &TheoryArgs, model: Model) -> anyhow::Result<Option<SimParams>> {
     let Some(l) = args.length else {
         return Ok(None);

@@ -387,8 +387,25 @@ fn named_temp(dir: &Path) -> io::Result<(File, NamedTemp)> {
         // The kernel applies the umask: a new file gets 0666 & !umask.
         b.permissions(std::fs::Permissions::from_mode(0o666));
     }
-    let (file, path) = b.tempfile_in(dir)?.keep().map_err(|e| e.error)?;
+    let (file, path) = b
+        .tempfile_in(dir)
+        .map_err(|e| in_dir(dir, e))?
+        .keep()
+        .map_err(|e| e.error)?;
     Ok((file, NamedTemp::new(path)))
+}
+
+/// tempfile's error names the temp file it tried, which never existed
+/// (`"{reason} at path {temp:?}"`, its only form: the inner error is not
+/// reachable): the user needs the directory that refused it, and the
+/// system's reason.
+fn in_dir(dir: &Path, e: io::Error) -> io::Error {
+    let text = e.to_string();
+    let reason = text.rfind(" at path \"").map_or(&text[..], |i| &text[..i]);
+    io::Error::new(
+        e.kind(),
+        format!("cannot create a file in {}: {reason}", dir.display()),
+    )
 }
 
 /// An unnamed file in `dir` (Linux `O_TMPFILE`), if the file system has
@@ -818,6 +835,23 @@ mod tests {
             format!("cannot write {}: it is a directory", dir.path().display())
         );
         assert_eq!(names(dir.path()), vec!["a.csv"], "no temp file left behind");
+    }
+
+    /// A directory that refuses the stage is named, with the system's
+    /// reason; the temp file, which never existed, is not.
+    #[test]
+    fn a_refused_stage_names_the_directory_not_the_temp_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let gone = dir.path().join("gone");
+        let e = named_temp(&gone).map(drop).unwrap_err();
+        let text = e.to_string();
+        assert_eq!(e.kind(), io::ErrorKind::NotFound);
+        assert!(
+            text.starts_with(&format!("cannot create a file in {}: ", gone.display())),
+            "{text}"
+        );
+        assert!(!text.contains(".ns-tui-"), "{text}");
+        assert!(text.contains("os error 2"), "{text}");
     }
 
     #[test]

@@ -637,45 +637,15 @@ impl Sim {
     /// Summary, fit, errors, the drawn curve and its distance to the
     /// histogram; records the point of the fundamental diagram.
     pub fn refresh_stats(&mut self, overlay: Overlay) {
-        let h = self.ring.histogram();
         let summary: Summary = self.ring.summary();
-        let curve: Option<Vec<f64>> = match overlay {
-            Overlay::Theory(c) => self.curve(c).map(<[f64]>::to_vec),
-            Overlay::Fit => summary
-                .fit
-                .map(|f| (0..=TMAX as usize).map(|t| f.probability(t)).collect()),
-            Overlay::Lognormal | Overlay::Gamma => {
-                // ML fits of the model's own headways, with the paper's shift
-                // τ, as whole-step probabilities (`step_probability`).
-                let values = h.weighted_counts();
-                let tau = tau_for(self.params.vmax()) as f64;
-                let grid =
-                    |f: &dyn Fn(f64) -> f64| (0..=TMAX as usize).map(|t| f(t as f64)).collect();
-                if overlay == Overlay::Lognormal {
-                    fit_lognormal(&values, tau).map(|f| grid(&|t| f.step_probability(t)))
-                } else {
-                    fit_gamma(&values, tau).map(|f| grid(&|t| f.step_probability(t)))
-                }
-            }
-            Overlay::None => None,
-        };
-        let basis = (self.epoch, h.total());
-        let stale = self.ks_basis.is_none_or(|(epoch, total)| {
-            epoch != basis.0 || basis.1 < total || basis.1 as f64 >= total as f64 * KS_REFRESH
-        });
-        let ks = if stale {
-            self.ks_basis = Some(basis);
-            self.data_shown().and_then(|d| ks_model_data(h, &d.sample))
-        } else {
-            self.stats.ks
-        };
+        let curve = self.overlay_curve(overlay, &summary);
+        let ks = self.fresh_ks();
+        let h = self.ring.histogram();
         let sim = h.probabilities(TMAX as usize + 1);
-        let distance = curve.as_ref().filter(|_| h.total() > 0).map(|c| {
-            c.iter()
-                .zip(&sim)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max)
-        });
+        let distance = curve
+            .as_ref()
+            .filter(|_| h.total() > 0)
+            .map(|c| largest_difference(c, &sim));
         let main_curve = Scope::EXPLORER
             .main_curve(&self.params)
             .and_then(|c| self.curve(c));
@@ -686,36 +656,12 @@ impl Sim {
         });
         let flow_stderr = self.blocks.flow_stderr();
         let stderr = self.blocks.probability_stderr(TMAX as usize + 1);
-        let n = h.total() as f64;
         let curve_z = match (&curve, &stderr) {
-            (Some(c), Some(se)) => c
-                .iter()
-                .zip(se)
-                .zip(&sim)
-                .filter(|((c, se), _)| **c * n >= MIN_EXPECTED_FOR_Z && **se > 0.0)
-                .map(|((c, se), p)| (p - c).abs() / se)
-                .reduce(f64::max),
+            (Some(c), Some(se)) => largest_z(c, se, &sim, h.total() as f64),
             _ => None,
         };
         if let Some(flow) = summary.flow.filter(|_| !self.warming_up()) {
-            let point = FdPoint {
-                model: self.params.model(),
-                vmax: self.params.vmax(),
-                p: self.params.p(),
-                vehicles: self.params.vehicles(),
-                length: self.params.length(),
-                flow,
-                stderr: flow_stderr,
-            };
-            let same = |q: &FdPoint| {
-                (q.vmax, q.vehicles, q.length) == (point.vmax, point.vehicles, point.length)
-                    && q.p == point.p
-                    && q.model == point.model
-            };
-            match self.visited.iter_mut().find(|q| same(q)) {
-                Some(q) => *q = point,
-                None => self.visited.push(point),
-            }
+            self.visit(flow, flow_stderr);
         }
         self.stats = Stats {
             summary: Some(summary),
@@ -731,6 +677,68 @@ impl Sim {
             gaps: self.gap_view(),
         };
     }
+
+    /// The curve drawn over the histogram, on the grid of whole steps.
+    fn overlay_curve(&self, overlay: Overlay, summary: &Summary) -> Option<Vec<f64>> {
+        match overlay {
+            Overlay::Theory(c) => self.curve(c).map(<[f64]>::to_vec),
+            Overlay::Fit => summary
+                .fit
+                .map(|f| (0..=TMAX as usize).map(|t| f.probability(t)).collect()),
+            Overlay::Lognormal | Overlay::Gamma => {
+                // ML fits of the model's own headways, with the paper's shift
+                // τ, as whole-step probabilities (`step_probability`).
+                let values = self.ring.histogram().weighted_counts();
+                let tau = tau_for(self.params.vmax()) as f64;
+                let grid =
+                    |f: &dyn Fn(f64) -> f64| (0..=TMAX as usize).map(|t| f(t as f64)).collect();
+                if overlay == Overlay::Lognormal {
+                    fit_lognormal(&values, tau).map(|f| grid(&|t| f.step_probability(t)))
+                } else {
+                    fit_gamma(&values, tau).map(|f| grid(&|t| f.step_probability(t)))
+                }
+            }
+            Overlay::None => None,
+        }
+    }
+
+    /// The KS test of the model against the data, recomputed only when the
+    /// headways grew by [`KS_REFRESH`] or the ring restarted.
+    fn fresh_ks(&mut self) -> Option<Ks> {
+        let basis = (self.epoch, self.ring.histogram().total());
+        let stale = self.ks_basis.is_none_or(|(epoch, total)| {
+            epoch != basis.0 || basis.1 < total || basis.1 as f64 >= total as f64 * KS_REFRESH
+        });
+        if !stale {
+            return self.stats.ks;
+        }
+        self.ks_basis = Some(basis);
+        let h = self.ring.histogram();
+        self.data_shown().and_then(|d| ks_model_data(h, &d.sample))
+    }
+
+    /// Keep this point of the fundamental diagram: one per (model, Vmax, p,
+    /// N, L), the latest measurement replacing the earlier.
+    fn visit(&mut self, flow: f64, stderr: Option<f64>) {
+        let point = FdPoint {
+            model: self.params.model(),
+            vmax: self.params.vmax(),
+            p: self.params.p(),
+            vehicles: self.params.vehicles(),
+            length: self.params.length(),
+            flow,
+            stderr,
+        };
+        let same = |q: &FdPoint| {
+            (q.vmax, q.vehicles, q.length) == (point.vmax, point.vehicles, point.length)
+                && q.p == point.p
+                && q.model == point.model
+        };
+        match self.visited.iter_mut().find(|q| same(q)) {
+            Some(q) => *q = point,
+            None => self.visited.push(point),
+        }
+    }
 }
 
 /// Adds the counts of `b` to `a`.
@@ -740,6 +748,27 @@ fn add_gaps(a: &mut GapStats, b: &GapStats) {
     for (x, y) in a.counts.iter_mut().zip(&b.counts) {
         *x += y;
     }
+}
+
+/// The largest |curve − measured| over the grid.
+fn largest_difference(curve: &[f64], measured: &[f64]) -> f64 {
+    curve
+        .iter()
+        .zip(measured)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max)
+}
+
+/// The largest |measured − curve| / SE over the bins where the curve expects
+/// at least [`MIN_EXPECTED_FOR_Z`] of the `n` headways.
+fn largest_z(curve: &[f64], se: &[f64], measured: &[f64], n: f64) -> Option<f64> {
+    curve
+        .iter()
+        .zip(se)
+        .zip(measured)
+        .filter(|((c, se), _)| **c * n >= MIN_EXPECTED_FOR_Z && **se > 0.0)
+        .map(|((c, se), p)| (p - c).abs() / se)
+        .reduce(f64::max)
 }
 
 #[cfg(test)]

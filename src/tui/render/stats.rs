@@ -363,87 +363,102 @@ fn flow_rows(sim: &Sim, ascii: bool, u: Units) -> Vec<Row> {
 fn distribution_rows(sim: &Sim, view: &View, ascii: bool) -> Vec<Row> {
     let s = sim.stats.summary.as_ref();
     let continuous = sim.params.model().is_continuous();
-    let mp = s.and_then(|s| s.most_probable);
     let u = view.units.units();
+    let mut out = mode_rows(sim, u, ascii);
+    out.extend(fit_rows(s.and_then(|s| s.fit), continuous, u, ascii));
+    out.push(difference_row(sim, view));
+    out.extend(data_ks_row(sim));
+    out.extend(max_z_row(sim));
+    out
+}
+
+/// The most probable headway and its probability, beside the main curve's.
+fn mode_rows(sim: &Sim, u: Units, ascii: bool) -> Vec<Row> {
+    let mp = sim.stats.summary.as_ref().and_then(|s| s.most_probable);
     // A headway in steps as shown: the integer itself in lattice units.
     let time = |t: usize| match u {
         Units::Lattice => t.to_string(),
         _ => format!("{} {}", tick_label(u, t), u.symbol(Quantity::Time)),
     };
-    let mut out = vec![Row::new(2, "T_mp").plain(mp.map_or("–".into(), time)).dim(
+    let t_mp = Row::new(2, "T_mp").plain(mp.map_or("–".into(), time)).dim(
         sim.stats.most_probable_theory.map_or(String::new(), |t| {
             let what = Scope::EXPLORER
                 .main_curve(&sim.params)
                 .map_or("", Curve::short);
             format!("  {what}: {}", time(t))
         }),
-    )];
+    );
     let p_mp = mp.map(|t| {
         let p = sim.stats.probabilities.get(t).copied().unwrap_or(0.0);
         let se = sim.stats.stderr.as_ref().and_then(|e| e.get(t).copied());
         let theory = z_curve(sim).and_then(|(c, name)| c.get(t).map(|v| (v, name)));
         (p, se, theory)
     });
-    out.push(
-        Row::new(6, "P(T_mp)")
-            .plain(match p_mp {
-                Some((p, Some(e), _)) => words(&with_error(p, e), ascii),
-                Some((p, None, _)) => format!("{p:.4}"),
-                None => "–".into(),
-            })
-            .dim(match p_mp {
-                Some((_, _, Some((v, n)))) => format!("  {n} {v:.4}"),
-                _ => String::new(),
-            }),
-    );
-    out.extend(fit_rows(s.and_then(|s| s.fit), continuous, u, ascii));
-    let poor = sim.stats.poor_match();
-    out.push(
-        Row::new(3, "Δmax")
-            .plain(
-                sim.stats
-                    .distance
-                    .map_or("–".into(), |d| format!("{d:.1e}")),
-            )
-            .dim(match versus(view.overlay) {
-                "" => "  (no curve: t)".to_string(),
-                v => format!("  vs {v}"),
-            })
-            .tone(
-                match poor {
-                    Some(PoorMatch::Z(z)) => format!("  poor: |z| {z:.0}"),
-                    Some(PoorMatch::Visibly) => "  poor match".into(),
-                    None => String::new(),
-                },
-                Tone::Alert,
-            )
-            .or_short(poor.map_or(String::new(), |_| "  poor".to_string())),
-    );
-    if let Some(d) = sim.data_shown() {
-        let n = count(d.sample.len() as u64);
-        out.push(match sim.stats.ks {
-            Some(ks) => Row::new(1, "data KS")
-                .plain(format!("D {:.3}  p {}", ks.distance, p_value(ks.p_value)))
-                .dim(format!("  (n {n})")),
-            None => Row::new(1, "data KS")
-                .plain("–")
-                .dim(format!("  ({n} headways, no model ones yet)"))
-                .or_short(format!("  (n {n})")),
+    let p_row = Row::new(6, "P(T_mp)")
+        .plain(match p_mp {
+            Some((p, Some(e), _)) => words(&with_error(p, e), ascii),
+            Some((p, None, _)) => format!("{p:.4}"),
+            None => "–".into(),
+        })
+        .dim(match p_mp {
+            Some((_, _, Some((v, n)))) => format!("  {n} {v:.4}"),
+            _ => String::new(),
         });
-    }
-    if let Some((_, name)) = z_curve(sim) {
-        let z = max_z(sim);
-        out.push(
-            Row::new(6, "max |z|")
-                .plain(z.map_or("–".into(), |(z, _, _)| format!("{z:.1}")))
-                .dim(format!("  vs {name}"))
-                .dim_by(
-                    z.map_or(String::new(), |(_, bins, _)| format!(" ({bins} bins)")),
-                    2,
-                ),
-        );
-    }
-    out
+    vec![t_mp, p_row]
+}
+
+/// The largest difference from the curve drawn, and whether it is a poor match.
+fn difference_row(sim: &Sim, view: &View) -> Row {
+    let poor = sim.stats.poor_match();
+    Row::new(3, "Δmax")
+        .plain(
+            sim.stats
+                .distance
+                .map_or("–".into(), |d| format!("{d:.1e}")),
+        )
+        .dim(match versus(view.overlay) {
+            "" => "  (no curve: t)".to_string(),
+            v => format!("  vs {v}"),
+        })
+        .tone(
+            match poor {
+                Some(PoorMatch::Z(z)) => format!("  poor: |z| {z:.0}"),
+                Some(PoorMatch::Visibly) => "  poor match".into(),
+                None => String::new(),
+            },
+            Tone::Alert,
+        )
+        .or_short(poor.map_or(String::new(), |_| "  poor".to_string()))
+}
+
+/// The KS test of the model's headways against the data shown, if any.
+fn data_ks_row(sim: &Sim) -> Option<Row> {
+    let d = sim.data_shown()?;
+    let n = count(d.sample.len() as u64);
+    Some(match sim.stats.ks {
+        Some(ks) => Row::new(1, "data KS")
+            .plain(format!("D {:.3}  p {}", ks.distance, p_value(ks.p_value)))
+            .dim(format!("  (n {n})")),
+        None => Row::new(1, "data KS")
+            .plain("–")
+            .dim(format!("  ({n} headways, no model ones yet)"))
+            .or_short(format!("  (n {n})")),
+    })
+}
+
+/// The largest |z| of the measured law against the curve the errors judge.
+fn max_z_row(sim: &Sim) -> Option<Row> {
+    let (_, name) = z_curve(sim)?;
+    let z = max_z(sim);
+    Some(
+        Row::new(6, "max |z|")
+            .plain(z.map_or("–".into(), |(z, _, _)| format!("{z:.1}")))
+            .dim(format!("  vs {name}"))
+            .dim_by(
+                z.map_or(String::new(), |(_, bins, _)| format!(" ({bins} bins)")),
+                2,
+            ),
+    )
 }
 
 /// The paper's `(t−τ)^λ e^(−μt)` fit of the measured law: its parameters,
