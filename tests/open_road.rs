@@ -7,7 +7,6 @@
 //! probability 0.005 or 0.009; the seeds are fixed, so each check is
 //! reproducible.
 
-use crate::open_exact::{OpenChain, observe};
 use crate::util::ns;
 use ns_tui::measure::{DetectorMode, Pool, Run};
 use ns_tui::params::{Boundary, Init, OpenPoint, SimParams};
@@ -42,8 +41,10 @@ fn short_roads_carry_the_exact_current_of_their_length() {
     let (p, l) = (0.5, 10);
     let mut rejected_limit = 0;
     for (alpha, beta) in [(0.2, 0.6), (0.6, 0.2), (0.6, 0.7), (0.2, 0.2), (0.2, 0.375)] {
-        let chain = OpenChain::new(l as u32, p, alpha, beta);
-        let exact = observe(&chain, &chain.stationary(1e-14)).leaving;
+        let point = OpenPoint::new(1, p, alpha, beta).unwrap();
+        let exact = ns_tui::theory::open_chain::solve(&point, l as u32)
+            .unwrap()
+            .current;
         let (j, se) = current(&road(p, (alpha, beta), l, 0.3), 32, 1000, 30_000);
         assert!(
             (j - exact).abs() <= Z * se,
@@ -98,11 +99,119 @@ fn headway(alpha: f64, beta: f64, l: u64, density: f64) -> (f64, f64, f64) {
     (f(&s["flow"]), f(&s["flow_stderr"]), f(&v["exact_flow"]))
 }
 
+/// `headway` prints the exact current of the road it simulates where that
+/// is known, and says of which road: on 12 sites the chain's current
+/// (`exact_at_length` 12, off the L → ∞ value by more than the run's
+/// errors, which the measured flow agrees with), on the exact line the
+/// closed form at every length, on a long road the limit
+/// (`exact_at_length` "infinite"); `sweep --alphas` says the same per row.
+#[test]
+fn the_exact_current_names_the_road_it_belongs_to() {
+    let run = |l: &str, alpha: &str, beta: &str| {
+        ns([
+            "headway",
+            "--boundary",
+            "open",
+            "--p",
+            "0.5",
+            "--alpha",
+            alpha,
+            "--beta",
+            beta,
+            "--length",
+            l,
+            "--warmup",
+            "1000",
+            "--steps",
+            "20000",
+            "--replicas",
+            "16",
+            "--detector",
+            "all",
+            "--format",
+            "json",
+        ])
+        .json()
+    };
+    let f = |x: &serde_json::Value| x.as_f64().unwrap();
+    let point = OpenPoint::new(1, 0.5, 0.6, 0.7).unwrap();
+    let chain = ns_tui::theory::open_chain::solve(&point, 12)
+        .unwrap()
+        .current;
+    let limit = open_law(&point).current;
+    let v = run("12", "0.6", "0.7");
+    assert_eq!(v["exact_at_length"], 12);
+    let (j, se, exact) = (
+        f(&v["summary"]["flow"]),
+        f(&v["summary"]["flow_stderr"]),
+        f(&v["exact_flow"]),
+    );
+    assert!(
+        (exact - chain).abs() < 1e-12,
+        "{exact} vs the chain's {chain}"
+    );
+    assert!(
+        (j - exact).abs() <= Z * se,
+        "J {j} ± {se:.1e}, exact J_12 {exact}"
+    );
+    assert!(
+        (j - limit).abs() > Z * se,
+        "J {j} ± {se:.1e} cannot tell J_12 from the limit"
+    );
+    // The L → ∞ row stays the limit's, beside it.
+    assert!((f(&v["open_road"]["current"]) - limit).abs() < 1e-15);
+    // On the line (1 − α)(1 − β) = p the closed form holds at every length.
+    let on = run("300", "0.2", "0.375");
+    assert_eq!(on["exact_at_length"], 300);
+    let long = run("300", "0.6", "0.7");
+    assert_eq!(long["exact_at_length"], "infinite");
+    assert!((f(&long["exact_flow"]) - limit).abs() < 1e-15);
+    // Rings carry no such key: their exact flow is always the ring's own.
+    let ring = ns([
+        "headway",
+        "--length",
+        "200",
+        "--steps",
+        "200",
+        "--replicas",
+        "2",
+        "--format",
+        "json",
+    ])
+    .json();
+    assert!(ring.get("exact_at_length").is_none());
+    let sweep = ns([
+        "sweep",
+        "--boundary",
+        "open",
+        "--p",
+        "0.5",
+        "--beta",
+        "0.7",
+        "--alphas",
+        "0.6",
+        "--length",
+        "12",
+        "--warmup",
+        "100",
+        "--steps",
+        "200",
+        "--replicas",
+        "2",
+        "--format",
+        "json",
+    ])
+    .json();
+    let row = &sweep["rows"][0];
+    assert_eq!(row["exact_at_length"], 12);
+    assert!((f(&row["exact_flow"]) - chain).abs() < 1e-12);
+}
+
 /// One point in each phase at L = 1000, each run starting near its bulk
 /// density: `headway` prints the exact current beside the measured one, and
 /// the two agree. In the low- and high-density phases the finite-road
 /// correction is negligible (it falls geometrically with L); at maximal
-/// current it is about 1.4 J/L (the chain's, L ≤ 14), 2e-4 at L = 1000,
+/// current it is about 1.25 J/L (docs/physics.md), 2e-4 at L = 1000,
 /// several errors: there the current at L = ∞ is extrapolated from L = 250
 /// and 1000 by the 1/L law, `(4 J_1000 − J_250)/3`.
 #[test]

@@ -49,6 +49,7 @@ fn the_current_and_bulk_density_follow_the_exact_ones_against_alpha() {
             alpha * (q - alpha) / (q - alpha * alpha),
         );
         assert!((f(r, "exact_flow") - j).abs() < 1e-12);
+        assert_eq!(r["exact_at_length"], "infinite");
         assert!((f(r, "exact_bulk_density") - rho).abs() < 1e-12);
         let (flow, se) = (f(r, "flow"), f(r, "flow_stderr"));
         assert!(
@@ -69,7 +70,9 @@ fn the_current_and_bulk_density_follow_the_exact_ones_against_alpha() {
     let header = csv.lines().next().unwrap();
     assert!(header.starts_with("density,alpha,samples,"), "{header}");
     assert!(
-        header.contains(",exact_flow,phase,bulk_density,bulk_density_stderr,exact_bulk_density,"),
+        header.contains(
+            ",exact_flow,exact_at_length,phase,bulk_density,bulk_density_stderr,exact_bulk_density,"
+        ),
         "{header}"
     );
 }

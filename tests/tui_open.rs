@@ -68,8 +68,9 @@ fn open_road_screens() {
 }
 
 /// What the screen says about the road: the entry and exit arrows on the
-/// diagram's borders, the defect band, the road row, the phase with the
-/// bulk density and the exact current, both marked L → ∞; in ASCII too.
+/// diagram's borders, the defect band, the road row, the phase, the
+/// measured bulk density with its block error beside the exact one and
+/// the exact current, the exact values marked L → ∞; in ASCII too.
 #[test]
 fn the_open_road_is_drawn_and_its_exact_state_shown() {
     let mut app = open_app(false, false);
@@ -78,12 +79,26 @@ fn the_open_road_is_drawn_and_its_exact_state_shown() {
     for needle in [
         "open",
         "α 0.20  β 0.60",
-        "low-density",
-        "ρ bulk 0.348 L→∞",
+        "low-density  L→∞",
+        "L→∞ 0.348",
         "L→∞ 0.1304",
+        "whole road",
     ] {
         assert!(screen.contains(needle), "{needle} missing:\n{screen}");
     }
+    // The measured bulk density (sites 100 to 299, 2 200 measured steps in
+    // 8 blocks) agrees with the exact one within 4 of its block errors (a
+    // t with 7 degrees of freedom beyond 4: p = 0.005), and the panel shows
+    // it with that error.
+    let (rho, se) = app.sim.bulk_density().unwrap();
+    let se = se.expect("8 blocks: an error");
+    let exact = app.sim.open_law.unwrap().bulk_density;
+    assert!(
+        (rho - exact).abs() <= 4.0 * se,
+        "ρ {rho} ± {se}, exact {exact}"
+    );
+    let shown = format!("bulk     ρ {rho:.4}±{se:.4}");
+    assert!(screen.contains(&shown), "{shown} missing:\n{screen}");
     // Site 0 is the first column when the view starts: arrows on the left
     // border of the diagram's rows, none on a ring.
     assert!(screen.lines().nth(3).unwrap().starts_with('→'), "{screen}");
@@ -96,8 +111,9 @@ fn the_open_road_is_drawn_and_its_exact_state_shown() {
         "{ascii}"
     );
     // With a bottleneck there is no exact phase (the closed forms are for
-    // a homogeneous road): no phase row.
+    // a homogeneous road): no phase row, the measured bulk density only.
     assert!(!ascii.contains("low-density"), "{ascii}");
+    assert!(ascii.contains("bulk     rho 0."), "{ascii}");
     defect.apply(Action::Compress);
     assert!(
         text(&defect, 120, 40).contains('_'),

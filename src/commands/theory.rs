@@ -86,6 +86,10 @@ struct OpenTheoryRow {
     /// Vehicles per step through any bond, as L → ∞.
     current: f64,
     bulk_density: f64,
+    /// The road `current` and `bulk_density` belong to: always the limit,
+    /// `"infinite"` (the finite road's are `current_at_length` and
+    /// `middle_density`).
+    exact_at_length: ns_tui::theory::ExactAt,
     /// `α_c = β_c = 1 − √p`.
     critical_rate: f64,
     /// On the line (1 − α)(1 − β) = p the two numbers above hold on every
@@ -113,6 +117,7 @@ impl Quantities for OpenTheoryRow {
         ("phase", Label),
         ("current", Of(Flow)),
         ("bulk_density", Of(Density)),
+        ("exact_at_length", Of(Length)),
         ("critical_rate", Probability),
         ("exact_at_every_length", Label),
         ("length", Of(Length)),
@@ -163,6 +168,7 @@ fn open_theory(args: &TheoryArgs) -> anyhow::Result<()> {
         phase: law.phase,
         current: law.current,
         bulk_density: law.bulk_density,
+        exact_at_length: ns_tui::theory::ExactAt::Infinite,
         critical_rate: law.critical_rate,
         exact_at_every_length: ns_tui::theory::open::exact_at_every_length(&point),
         length: road.as_ref().map(|r| r.length),

@@ -3,11 +3,13 @@
 //! binned for the continuous-time ASEP; at one site, at every bond, or at a
 //! list of sites), the headway histogram with its summary and fit,
 //! independent replicas pooled into estimates with errors (and block errors
-//! on one ring), the gap distribution, and the stationarity and truncation
-//! checks. [`Simulation`] pairs an engine with the detector that fits it.
+//! on one ring), the gap distribution, an open road's bulk density, and the
+//! stationarity and truncation checks. [`Simulation`] pairs an engine with
+//! the detector that fits it.
 
 mod blocks;
 mod bonds;
+mod bulk;
 mod continuous;
 mod detector;
 mod gaps;
@@ -22,6 +24,7 @@ mod sites;
 mod summary;
 
 pub use blocks::{Block, Blocks, MIN_BLOCKS};
+pub use bulk::BulkDensity;
 pub use continuous::ContinuousDetector;
 pub use detector::{Crossing, Detector, MAX_SEQUENCE};
 pub use gaps::{GapStats, count_gaps, gap_probabilities, gap_replica};

@@ -6,7 +6,7 @@ use crate::params::SimParams;
 use crate::stats::dependence::Replicated;
 use crate::theory::headway::{eq12, eq18};
 use crate::theory::{Curve, PairProbs, Scope, exact_flow_for, exact_open_current_for, has_curve};
-use crate::units::Quantity::{Flow, Time};
+use crate::units::Quantity::{Flow, Length, Time};
 use serde::{Deserialize, Serialize};
 
 /// One row of the distribution: simulated `P(t)`, its standard error, and
@@ -75,9 +75,16 @@ pub struct HeadwayReport {
     /// Headways longer than `tmax`, counted in `samples` but not listed.
     pub overflow: u64,
     /// Exact flow of the ring simulated, where it is known
-    /// ([`crate::theory::exact_ring_flow_for`]); on an open road, its exact
-    /// current as L → ∞ ([`crate::theory::exact_open_current_for`]).
+    /// ([`crate::theory::exact_ring_flow_for`]); on an open road its exact
+    /// current ([`crate::theory::exact_open_current_for`]), of the road
+    /// that `exact_at_length` names.
     pub exact_flow: Option<f64>,
+    /// Open road: the length whose exact current `exact_flow` is, the road
+    /// simulated (its chain, L ≤ 14, or on the line (1 − α)(1 − β) = p) or
+    /// `"infinite"` (the limit L → ∞, which a finite road exceeds by
+    /// O(1/L) at maximal current); absent on a ring.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub exact_at_length: Option<crate::theory::ExactAt>,
     /// The large-ring (L → ∞) flow of eq. 18's theory, for the NS model with
     /// Vmax = 1: the flow of the `eq18` column.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -108,6 +115,7 @@ impl Quantities for HeadwayReport {
         ("data", Nested(crate::data::DataComparison::FIELDS)),
         ("overflow", Count),
         ("exact_flow", Of(Flow)),
+        ("exact_at_length", Of(Length)),
         ("exact_flow_infinite_ring", Of(Flow)),
         ("open_road", Nested(super::quantities::OPEN_LAW)),
         ("distribution", Nested(DistributionRow::FIELDS)),
@@ -176,13 +184,13 @@ impl HeadwayReport {
         let infinite = has_curve(sim, Curve::Eq18)
             .then(|| exact_flow_for(sim))
             .flatten();
+        let open = exact_open_current_for(sim);
         let mut report = HeadwayReport {
             summary,
             data: None,
             overflow: h.total() - listed,
-            exact_flow: scope
-                .exact_ring_flow_for(sim)
-                .or_else(|| exact_open_current_for(sim)),
+            exact_flow: scope.exact_ring_flow_for(sim).or(open.map(|o| o.current)),
+            exact_at_length: open.map(|o| o.at),
             exact_flow_infinite_ring: infinite,
             open_road: crate::theory::open_law_for(sim),
             distribution,

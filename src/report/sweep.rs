@@ -10,7 +10,7 @@ use crate::params::SimParams;
 use crate::theory::headway::most_probable_eq18;
 use crate::theory::open::Phase;
 use crate::theory::{Curve, exact_open_current_for, exact_ring_flow_for, has_curve, open_law_for};
-use crate::units::Quantity::{Density, Flow, Rate, Time};
+use crate::units::Quantity::{Density, Flow, Length, Rate, Time};
 use serde::Serialize;
 
 /// One density of a sweep: the CSV columns and the JSON keys are these
@@ -35,8 +35,14 @@ pub struct SweepRow {
     /// ([`exact_ring_flow_for`]: NS with Vmax = 1, the ASEP's
     /// `q·N(L−N)/(L(L−1))`).
     pub exact_flow: Option<f64>,
+    /// Open road: the road whose exact current `exact_flow` is, L sites
+    /// (its chain, L ≤ 14, or on the line (1 − α)(1 − β) = p) or
+    /// `"infinite"` (the limit L → ∞).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub exact_at_length: Option<crate::theory::ExactAt>,
     /// Open road: the exact phase ([`crate::theory::open_law_for`]: NS,
-    /// Vmax 1, no bottleneck; `exact_flow` is then its current, L → ∞).
+    /// Vmax 1, no bottleneck; `exact_flow` is then its current, of the
+    /// road `exact_at_length` names).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub phase: Option<Phase>,
     /// Open road: the measured density of sites L/4 to 3L/4 over the
@@ -76,6 +82,7 @@ impl Quantities for SweepRow {
         ("flow_stderr", Of(Flow)),
         ("mean_headway_stderr", Of(Time)),
         ("exact_flow", Of(Flow)),
+        ("exact_at_length", Of(Length)),
         ("phase", Label),
         ("bulk_density", Of(Density)),
         ("bulk_density_stderr", Of(Density)),
@@ -104,6 +111,7 @@ impl SweepRow {
     pub fn new(params: &SimParams, s: &Summary) -> SweepRow {
         let density = params.realised_density();
         let open = open_law_for(params);
+        let current = exact_open_current_for(params);
         SweepRow {
             density,
             alpha: params.boundary().rates().map(|(a, _)| a),
@@ -118,7 +126,8 @@ impl SweepRow {
             mu: s.fit.map(|f| f.mu),
             flow_stderr: s.flow_stderr,
             mean_headway_stderr: s.mean_headway_stderr,
-            exact_flow: exact_ring_flow_for(params).or_else(|| exact_open_current_for(params)),
+            exact_flow: exact_ring_flow_for(params).or(current.map(|o| o.current)),
+            exact_at_length: current.map(|o| o.at),
             phase: open.map(|law| law.phase),
             bulk_density: None,
             bulk_density_stderr: None,

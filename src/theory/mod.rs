@@ -367,25 +367,75 @@ pub fn exact_flow_for(params: &SimParams) -> Option<f64> {
     }
 }
 
-/// The exact current of an open road simulated, where it is known: NS with
-/// Vmax = 1, p < 1 and no bottleneck, in the limit L → ∞
-/// ([`open::open_law`]; on a finite road exact only on the line of
-/// [`open::exact_at_every_length`], elsewhere the road's current is larger
-/// by an amount that vanishes as L grows).
-pub fn exact_open_current_for(params: &SimParams) -> Option<f64> {
-    open_law_for(params).map(|law| law.current)
+/// The exact current of an open road simulated, where it is known (NS with
+/// Vmax = 1, p < 1, no bottleneck), and the road it is exact for: the road
+/// itself where its chain is solved (L ≤ [`open_chain::MAX_LENGTH`]) or on
+/// the line of [`open::exact_at_every_length`]; elsewhere the limit L → ∞
+/// of [`open::open_law`], which a finite road exceeds by an amount that
+/// vanishes as L grows (as 1/L at maximal current: docs/physics.md).
+pub fn exact_open_current_for(params: &SimParams) -> Option<OpenCurrent> {
+    let point = open_point_for(params)?;
+    let law = open::open_law(&point);
+    let l = params.length();
+    let finite = if open::exact_at_every_length(&point) {
+        Some(law.current)
+    } else if l <= open_chain::MAX_LENGTH {
+        open_chain::solve(&point, l).ok().map(|road| road.current)
+    } else {
+        None
+    };
+    Some(match finite {
+        Some(current) => OpenCurrent {
+            current,
+            at: ExactAt::Length(l),
+        },
+        None => OpenCurrent {
+            current: law.current,
+            at: ExactAt::Infinite,
+        },
+    })
+}
+
+/// An open road's exact current and the road it belongs to.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OpenCurrent {
+    pub current: f64,
+    pub at: ExactAt,
+}
+
+/// The length of road an exact value belongs to: the road simulated (its
+/// L sites) or the limit of long roads. In the outputs a number of sites,
+/// or `"infinite"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ExactAt {
+    Length(u32),
+    Infinite,
+}
+
+impl serde::Serialize for ExactAt {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            ExactAt::Length(l) => s.serialize_u32(*l),
+            ExactAt::Infinite => s.serialize_str("infinite"),
+        }
+    }
 }
 
 /// The exact phase, current and bulk density (L → ∞) of the open road
 /// simulated, where they are known: NS with Vmax = 1, p < 1 and no
 /// bottleneck ([`open::open_law`]).
 pub fn open_law_for(params: &SimParams) -> Option<open::OpenLaw> {
+    open_point_for(params).map(|point| open::open_law(&point))
+}
+
+/// The (p, α, β) of an open road the exact results cover (NS, Vmax 1, no
+/// bottleneck).
+fn open_point_for(params: &SimParams) -> Option<crate::params::OpenPoint> {
     let (alpha, beta) = params.boundary().rates()?;
     if params.model() != Model::Ns || params.vmax() != 1 || params.defect().is_some() {
         return None;
     }
-    let point = crate::params::OpenPoint::new(1, params.p(), alpha, beta).ok()?;
-    Some(open::open_law(&point))
+    crate::params::OpenPoint::new(1, params.p(), alpha, beta).ok()
 }
 
 /// Rings with more movers possible than this use the large-ring flow in

@@ -43,7 +43,8 @@
 //! - *asymptotic only*, off that line: in the low- and high-density phases
 //!   `J_L` approaches the table's value from above, geometrically in L
 //!   (with a power-law prefactor); in the maximal-current phase from above
-//!   as `1/L` (`J_L ≈ J·(1 + a/L)` with `a` ≈ 1.4 at p = 0.5, L ≤ 14); on
+//!   as `1/L` (`J_L ≈ J·(1 + a/L)`: at p = 0.5 the chain's `a` is about 1.4
+//!   at L ≤ 14, and long roads measure `a` = 1.25 ± 0.03, docs/physics.md); on
 //!   the coexistence line from below, also as `1/L` (about `0.08/L` at
 //!   p = 0.5, α = β = 0.2); the bulk density converges away from the ends.
 

@@ -81,6 +81,28 @@ pub enum FiniteRoadError {
 /// The exact steady state of the road of `length` sites at `point`
 /// (`1 ≤ length ≤` [`MAX_LENGTH`]), its L1 change per step below 1e-14.
 pub fn solve(point: &OpenPoint, length: u32) -> Result<FiniteRoad, FiniteRoadError> {
+    let pi = stationary(point, length)?;
+    let density: Vec<f64> = (0..length)
+        .map(|i| {
+            pi.iter()
+                .enumerate()
+                .filter(|&(s, _)| s >> i & 1 == 1)
+                .map(|(_, w)| w)
+                .sum()
+        })
+        .collect();
+    Ok(FiniteRoad {
+        length,
+        current: point.beta() * density[length as usize - 1],
+        density,
+    })
+}
+
+/// The stationary probability of each of the 2^`length` configurations
+/// (index `s`: bit `i` set when site `i` holds a vehicle), by iterating
+/// `π ← πT` from the uniform vector until a step changes it by less than
+/// 1e-14 (L1).
+pub fn stationary(point: &OpenPoint, length: u32) -> Result<Vec<f64>, FiniteRoadError> {
     if !(1..=MAX_LENGTH).contains(&length) {
         return Err(FiniteRoadError::Length(length));
     }
@@ -109,20 +131,7 @@ pub fn solve(point: &OpenPoint, length: u32) -> Result<FiniteRoad, FiniteRoadErr
             *p = x / sum;
         }
         if change < 1e-14 {
-            let density: Vec<f64> = (0..length)
-                .map(|i| {
-                    pi.iter()
-                        .enumerate()
-                        .filter(|&(s, _)| s >> i & 1 == 1)
-                        .map(|(_, w)| w)
-                        .sum()
-                })
-                .collect();
-            return Ok(FiniteRoad {
-                length,
-                current: point.beta() * density[length as usize - 1],
-                density,
-            });
+            return Ok(pi);
         }
     }
     Err(stuck)

@@ -74,9 +74,11 @@ impl Columns {
         (c < self.cols).then(|| self.sites(c).next().unwrap_or(0))
     }
     /// What the header says about the scale (with `keys`: the keys, as
-    /// bound, that change it; the glyphs are the bottom border's legend).
-    pub fn scale(&self, keys: Option<&Keymap>) -> String {
+    /// bound, that change it; the glyphs are the bottom border's legend);
+    /// `open`: the road has ends, so the whole of it is a road, not a ring.
+    pub fn scale(&self, keys: Option<&Keymap>, open: bool) -> String {
         let l = self.l;
+        let whole = if open { "whole road" } else { "whole ring" };
         let (lo, hi) = self.per_col();
         if self.compressed {
             let per = if lo == hi {
@@ -86,15 +88,15 @@ impl Columns {
             };
             if let Some(keys) = keys {
                 let z = keys.first(Action::Compress);
-                format!("whole ring, {per} sites/column ({z}: 1 site/column)")
+                format!("{whole}, {per} sites/column ({z}: 1 site/column)")
             } else {
-                format!("whole ring, {per} sites/column")
+                format!("{whole}, {per} sites/column")
             }
         } else if self.cols < l {
             let last = (self.offset + self.cols - 1) % l;
             if let Some(keys) = keys {
                 format!(
-                    "sites {}–{last} of {l} ({}/{} pan, {}: whole ring)",
+                    "sites {}–{last} of {l} ({}/{} pan, {}: {whole})",
                     self.offset,
                     keys.first(Action::PanLeft),
                     keys.first(Action::PanRight),
@@ -104,7 +106,7 @@ impl Columns {
                 format!("sites {}–{last} of {l}", self.offset)
             }
         } else {
-            format!("sites 0–{} (whole ring)", l - 1)
+            format!("sites 0–{} ({whole})", l - 1)
         }
     }
 }

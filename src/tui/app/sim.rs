@@ -6,8 +6,8 @@
 use super::overlay::Overlay;
 use crate::data::{DataUnit, Sample, Source, ks_model_data};
 use crate::measure::{
-    Block, Blocks, DetectorMode, GapStats, MIN_BLOCKS, Simulation, Summary, count_gaps,
-    gap_probabilities, tau_for,
+    Block, Blocks, BulkDensity, DetectorMode, GapStats, MIN_BLOCKS, Simulation, Summary,
+    count_gaps, gap_probabilities, tau_for,
 };
 use crate::params::{Model, SimParams};
 use crate::report::MIN_EXPECTED_FOR_Z;
@@ -286,6 +286,9 @@ pub struct Sim {
     gap_block: GapStats,
     /// Measured steps since the gaps were last cleared.
     gap_clock: u64,
+    /// An open road's measured bulk density (the middle half), in blocks
+    /// twinned with the headway blocks; `None` on a ring.
+    bulk: Option<BulkDensity>,
 }
 
 /// No gaps counted yet.
@@ -328,6 +331,7 @@ impl Sim {
             gap_blocks: Vec::new(),
             gap_block: no_gaps(),
             gap_clock: 0,
+            bulk: None,
         };
         sim.restart();
         sim
@@ -400,6 +404,10 @@ impl Sim {
         self.exact_flow = theory::exact_flow_for(&self.params);
         self.ring_flow = scope.exact_ring_flow_for(&self.params);
         self.open_law = theory::open_law_for(&self.params);
+        self.bulk = self
+            .params
+            .is_open()
+            .then(|| BulkDensity::new(self.params.length()));
         self.clear_measurement();
     }
 
@@ -449,6 +457,16 @@ impl Sim {
         self.gap_blocks.clear();
         self.gap_block = no_gaps();
         self.gap_clock = 0;
+        if let Some(b) = &mut self.bulk {
+            b.clear();
+        }
+    }
+
+    /// An open road's measured bulk density (sites L/4 to 3L/4, every
+    /// measured step) and its error from the blocks of time, once there
+    /// are enough; `None` on a ring or before a measured step.
+    pub fn bulk_density(&self) -> Option<(f64, Option<f64>)> {
+        self.bulk.as_ref()?.estimate()
     }
 
     /// The gaps counted since the last clear, all blocks together.
@@ -516,12 +534,16 @@ impl Sim {
             let n = left.min(to_block);
             // Every vehicle's gap after every GAP_EVERY-th measured step,
             // counted from the clear, so frames and blocks cut nothing.
-            let (ring, gaps, clock) = (
+            let (ring, gaps, clock, bulk) = (
                 (!self.params.is_open()).then_some(self.params.length()),
                 &mut self.gap_block,
                 &mut self.gap_clock,
+                &mut self.bulk,
             );
             self.ring.run_observed(n, |x| {
+                if let Some(b) = bulk {
+                    b.observe(x);
+                }
                 *clock += 1;
                 if (*clock).is_multiple_of(GAP_EVERY) {
                     count_gaps(x, ring, &mut gaps.counts, &mut gaps.overflow);
@@ -571,6 +593,10 @@ impl Sim {
                 self.gap_blocks.push(a);
             }
             debug_assert_eq!(self.gap_blocks.len(), self.blocks.blocks().len());
+        }
+        if let Some(b) = &mut self.bulk {
+            b.close_block();
+            b.merge_to(self.blocks.blocks().len());
         }
     }
 

@@ -228,11 +228,12 @@ impl SpaceTime<'_> {
         };
         // The long scale, else the short one; the detector's words first.
         let w = inner.width as usize;
-        let long = format!("{det_text} · {}", cols.scale(Some(&self.view.keys)));
+        let open = self.sim.params.is_open();
+        let long = format!("{det_text} · {}", cols.scale(Some(&self.view.keys), open));
         let text = if long.chars().count() <= w {
             long
         } else {
-            format!("{det_text} · {}", cols.scale(None))
+            format!("{det_text} · {}", cols.scale(None, open))
         };
         buf.set_string(inner.x, inner.y, fit_str(&text, w), self.theme.dim());
         marker
@@ -373,10 +374,11 @@ mod tests {
         // Equal columns when the width divides the ring.
         let c = Columns::new(1000, 100, 0, true);
         assert_eq!((c.cols, c.per_col()), (100, (10, 10)));
-        assert_eq!(c.scale(None), "whole ring, 10 sites/column");
+        assert_eq!(c.scale(None, false), "whole ring, 10 sites/column");
+        assert_eq!(c.scale(None, true), "whole road, 10 sites/column");
         assert!(
             Columns::new(1000, 118, 0, true)
-                .scale(None)
+                .scale(None, false)
                 .contains("8–9 sites/column")
         );
         for (l, w) in [

@@ -599,8 +599,9 @@ fn open_short(row: Row, short: Option<String>) -> Row {
     }
 }
 
-/// The bottleneck's row, and an open road's exact phase with its bulk
-/// density (L → ∞; the exact current is on the flow row).
+/// The bottleneck's row, an open road's exact phase (L → ∞; the exact
+/// current is on the flow row), and its measured bulk density with its
+/// block error beside the exact one.
 fn road_rows(sim: &Sim, ascii: bool) -> Vec<Row> {
     let mut out = Vec::new();
     if let Some(d) = sim.params.defect() {
@@ -614,14 +615,40 @@ fn road_rows(sim: &Sim, ascii: bool) -> Vec<Row> {
         out.push(
             Row::new(1, "phase")
                 .plain(law.phase.name())
-                .dim(words(
-                    &format!("  ρ bulk {:.3} L→∞", law.bulk_density),
-                    ascii,
-                ))
-                .or_short(words(&format!("  ρ {:.3}", law.bulk_density), ascii)),
+                .dim(words("  L→∞", ascii)),
         );
     }
+    if sim.params.is_open() {
+        out.push(bulk_row(sim, ascii));
+    }
     out
+}
+
+/// The density of the open road's middle half (sites L/4 to 3L/4) measured
+/// since the restart, ± its error from the blocks of time once there are
+/// enough, and the exact bulk density where it is known (L → ∞).
+fn bulk_row(sim: &Sim, ascii: bool) -> Row {
+    let measured = match sim.bulk_density() {
+        Some((rho, Some(e))) => format!("ρ {}", with_error(rho, e)),
+        Some((rho, None)) => format!("ρ {rho:.4}"),
+        None => "ρ –".into(),
+    };
+    let row = Row::new(2, "bulk").plain(words(&measured, ascii));
+    match sim.open_law {
+        Some(law) => row
+            .dim(words(
+                &format!("  exact {:.3} L→∞", law.bulk_density),
+                ascii,
+            ))
+            .or_short(words(&format!("  L→∞ {:.3}", law.bulk_density), ascii)),
+        None => {
+            let l = sim.params.length();
+            row.dim(words(
+                &format!("  sites {}–{}", l / 4, 3 * l / 4 - 1),
+                ascii,
+            ))
+        }
+    }
 }
 
 /// Where the detector is in its list (`2/3 of 100,500,900`), if it is.
