@@ -195,6 +195,9 @@ impl App {
             Action::LogScale => self.toggle(|v| &mut v.log_scale, Msg::LogScale),
             Action::PanLeft => self.pan_key(-1),
             Action::PanRight => self.pan_key(1),
+            Action::Compress if self.sim.params.is_open() => {
+                self.toggle(|v| &mut v.compress, Msg::WholeRoad)
+            }
             Action::Compress => self.toggle(|v| &mut v.compress, Msg::WholeRing),
             Action::Fundamental => {
                 self.view.chart = match self.view.chart {

@@ -82,6 +82,9 @@ pub enum Msg {
     },
     LogScale(bool),
     WholeRing(bool),
+    /// The compress key on an open road: the same as [`Msg::WholeRing`]
+    /// in the words of a road with ends.
+    WholeRoad(bool),
     Fundamental(usize),
     Gaps(u64),
     Histogram {
@@ -325,15 +328,17 @@ impl Msg {
                     format!("P(t) axis: linear ({l}: logarithmic)")
                 }
             }
-            Msg::WholeRing(on) => {
+            Msg::WholeRing(on) | Msg::WholeRoad(on) => {
                 let z = k(keys, Action::Compress);
+                let whole = match self {
+                    Msg::WholeRoad(_) => "whole road",
+                    _ => "whole ring",
+                };
                 if *on {
-                    format!(
-                        "road: the whole ring, several sites per column ({z}: 1 site per column)"
-                    )
+                    format!("road: the {whole}, several sites per column ({z}: 1 site per column)")
                 } else {
                     format!(
-                        "road: 1 site per column ({}/{} pan, {z}: whole ring)",
+                        "road: 1 site per column ({}/{} pan, {z}: {whole})",
                         k(keys, Action::PanLeft),
                         k(keys, Action::PanRight)
                     )
@@ -517,6 +522,10 @@ impl Msg {
             )),
             Msg::WholeRing(true) => Some(format!(
                 "road: the whole ring ({}: 1 site per column)",
+                k(keys, Action::Compress)
+            )),
+            Msg::WholeRoad(true) => Some(format!(
+                "road: the whole road ({}: 1 site per column)",
                 k(keys, Action::Compress)
             )),
             Msg::Usage(_) => r("use :NAME VALUE (Tab lists the names)".into()),
@@ -744,6 +753,8 @@ mod tests {
             Msg::LogScale(false),
             Msg::WholeRing(true),
             Msg::WholeRing(false),
+            Msg::WholeRoad(true),
+            Msg::WholeRoad(false),
             Msg::Fundamental(1000),
             Msg::Gaps(4),
             Msg::Histogram { from_gaps: true },
@@ -879,9 +890,10 @@ mod tests {
             Msg::BadConfig(_) => 52,
             Msg::RingHasNoEnds => 53,
             Msg::NoDetectorList => 54,
+            Msg::WholeRoad(_) => 55,
         }
     }
-    const VARIANTS: usize = 55;
+    const VARIANTS: usize = 56;
 
     /// Every message fits the 78 columns an 80-column footer gives it,
     /// whole or in its short form: none is cut. Paths and the errors of
