@@ -17,7 +17,9 @@
 //! ```
 //! (`coverage VMAX P C N SETS BUDGET [either|free|congested [FIRST_SET [BLOCK]]]`,
 //! BLOCK the bootstrap's block length, by default `calibrate`'s n^⅓;
-//! `draw VMAX P C N SET`.)
+//! `draw VMAX P C N SET [LENGTH]`. With `COVERAGE_SPREAD=K` each data set
+//! is `N` headways picked at random from `K·N` consecutive ones. Each
+//! set's sorted bootstrap refits go to stderr, `R SET p|c …`.)
 
 use ns_tui::data::Sample;
 use ns_tui::data::calibrate::smooth::{Branch, Search, calibrate_smooth};
@@ -43,13 +45,36 @@ fn calibration_seed(set: u64) -> u64 {
 
 /// `n` consecutive headways (whole steps) at the last bond of a ring of
 /// `DATA_LENGTH` sites: the times between successive vehicles crossing it.
+///
+/// With `COVERAGE_SPREAD=K` in the environment, `n` headways picked at
+/// random from `K·n` consecutive ones instead: nearly independent draws of
+/// the same stationary law, for telling the estimator's own spread from
+/// the one the data's dependence adds.
 fn draw(vmax: u64, p: f64, c: f64, n: usize, set: u64) -> Vec<f64> {
-    let params = SimParams::new(vmax, p, c, DATA_LENGTH, DATA_SEED + set, Init::Random)
+    let spread: usize = std::env::var("COVERAGE_SPREAD")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1);
+    let all = draw_on(vmax, p, c, n * spread, set, DATA_LENGTH);
+    if spread == 1 {
+        return all;
+    }
+    let mut rng = replica_rng(CALIBRATION_SEED + 1, set);
+    let mut idx: Vec<usize> = (0..all.len()).collect();
+    for i in 0..n {
+        let j = i + ns_tui::rng::below(&mut rng, (all.len() - i) as u64) as usize;
+        idx.swap(i, j);
+    }
+    idx[..n].iter().map(|&i| all[i]).collect()
+}
+
+/// [`draw`] on a ring of `l` sites.
+fn draw_on(vmax: u64, p: f64, c: f64, n: usize, set: u64, l: u64) -> Vec<f64> {
+    let params = SimParams::new(vmax, p, c, l, DATA_SEED + set, Init::Random)
         .and_then(|s| s.with_model(Model::Ns))
         .expect("valid parameters");
     let mut road = Road::new(&params);
     road.advance(DATA_WARMUP);
-    let l = DATA_LENGTH;
     let (mut last, mut out) = (None, Vec::with_capacity(n));
     while out.len() < n {
         let mut crossed = false;
@@ -77,7 +102,11 @@ fn main() {
         (arg(&args, 2), arg(&args, 3), arg(&args, 4), arg(&args, 5));
     match args.get(1).map(String::as_str) {
         Some("draw") => {
-            for h in draw(vmax, p, c, n, arg(&args, 6)) {
+            let l = args
+                .get(7)
+                .and_then(|s| s.parse().ok())
+                .unwrap_or(DATA_LENGTH);
+            for h in draw_on(vmax, p, c, n, arg(&args, 6), l) {
                 println!("{h}");
             }
         }
@@ -112,9 +141,10 @@ fn coverage(
     block: Option<usize>,
 ) {
     println!(
-        "set seed p p_se p_se_data p_se_sim p_se_iid c c_se c_se_data c_se_sim c_se_iid z_p z_c g_p ks_p seconds other_p other_c other_deficit"
+        "set seed p p_se p_se_data p_se_sim p_se_iid c c_se c_se_data c_se_sim c_se_iid z_p z_c g_p ks_p seconds other_p other_c other_deficit p_low_68 p_high_68 p_low_95 p_high_95 c_low_68 c_high_68 c_low_95 c_high_95"
     );
     let (mut zs, mut gp, mut kp) = (Vec::new(), Vec::new(), Vec::new());
+    let mut covered = Vec::new();
     for set in sets {
         let data = Sample {
             headways: draw(vmax, truth.0, truth.1, n, set),
@@ -143,6 +173,18 @@ fn coverage(
                 o.p, o.density, o.log_likelihood_deficit
             )
         });
+        let mut rp: Vec<f64> = s.refits.iter().map(|x| x[0]).collect();
+        let mut rc: Vec<f64> = s.refits.iter().map(|x| x[1]).collect();
+        rp.sort_by(f64::total_cmp);
+        rc.sort_by(f64::total_cmp);
+        let show = |v: &[f64]| {
+            v.iter()
+                .map(|x| format!("{x:.5}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        eprintln!("R {set} p {}", show(&rp));
+        eprintln!("R {set} c {}", show(&rc));
         let cal = s.calibration;
         let z = |e: &ns_tui::data::calibrate::FittedParameter, x: f64| {
             e.stderr.map_or(f64::NAN, |se| (e.value - x) / se)
@@ -155,7 +197,7 @@ fn coverage(
         );
         let o = |x: Option<f64>| x.unwrap_or(f64::NAN);
         println!(
-            "{set} {seed} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {zp:.3} {zc:.3} {g_p:.4} {ks_p:.4} {secs:.1} {other}",
+            "{set} {seed} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {:.5} {zp:.3} {zc:.3} {g_p:.4} {ks_p:.4} {secs:.1} {other} {}",
             cal.p.value,
             o(cal.p.stderr),
             o(cal.p.stderr_data),
@@ -166,12 +208,25 @@ fn coverage(
             o(cal.density.stderr_data),
             o(cal.density.stderr_simulation),
             o(cal.density.stderr_iid),
+            [
+                cal.p.interval_68,
+                cal.p.interval_95,
+                cal.density.interval_68,
+                cal.density.interval_95
+            ]
+            .map(|i| i.map_or("nan nan".to_string(), |[a, b]| format!("{a:.5} {b:.5}")))
+            .join(" "),
         );
         zs.push((zp, zc));
+        let inside = |e: &ns_tui::data::calibrate::FittedParameter, x: f64| {
+            [e.interval_68, e.interval_95].map(|i| i.is_some_and(|[lo, hi]| lo <= x && x <= hi))
+        };
+        covered.push([inside(&cal.p, truth.0), inside(&cal.density, truth.1)]);
         gp.push(g_p);
         kp.push(ks_p);
     }
     summary(&zs, &gp, &kp);
+    interval_summary(&covered);
 }
 
 /// Coverage with its binomial error (of the observed fraction, and of the
@@ -206,4 +261,19 @@ fn summary(zs: &[(f64, f64)], gp: &[f64], kp: &[f64]) {
         below(kp, 0.05),
         below(kp, 0.01)
     );
+}
+
+/// How often the 68.3 % and 95.4 % intervals hold the truth, with the
+/// binomial errors of the observed fractions.
+fn interval_summary(covered: &[[[bool; 2]; 2]]) {
+    let k = covered.len() as f64;
+    for (name, i) in [("p", 0usize), ("c", 1)] {
+        let f = |j: usize| covered.iter().filter(|x| x[i][j]).count() as f64 / k;
+        let (a, b) = (f(0), f(1));
+        println!(
+            "# {name}: inside the 68.3 % interval {a:.3} ± {:.3}, inside the 95.4 % interval {b:.3} ± {:.3}",
+            (a * (1.0 - a) / k).sqrt(),
+            (b * (1.0 - b) / k).sqrt()
+        );
+    }
 }

@@ -84,9 +84,14 @@ fn calibration_seed(set: u64) -> u64 {
 /// probability 5·10⁻⁴: errors halved give Σ z² ≈ 60 (red), doubled ≈ 4
 /// (still inside: errors too large are caught from about 3-fold). The
 /// mean z (bias) is within four of its standard errors across the sets.
+/// The intervals likewise: the truth's distance from the estimate in
+/// halves of the 68.3 % interval (the half on the truth's side), and in
+/// quarters of the 95.4 % one, are z's too, with the same bounds on Σ z²;
+/// and every interval holds the estimate, the 95.4 % one the 68.3 %.
 #[test]
 fn simulated_law_errors_cover_the_truth_without_bias() {
     let (mut zp, mut zc) = (Vec::new(), Vec::new());
+    let mut zi: [Vec<f64>; 4] = Default::default();
     for set in 0..12 {
         let data = draw(HEADWAYS, 500 + set);
         let seed = calibration_seed(set);
@@ -97,6 +102,13 @@ fn simulated_law_errors_cover_the_truth_without_bias() {
         let z = |e: ns_tui::data::calibrate::FittedParameter, truth: f64| {
             (e.value - truth) / e.stderr.expect("errors")
         };
+        for (k, x) in interval_z(&cal.p, TRUTH.0)
+            .into_iter()
+            .chain(interval_z(&cal.density, TRUTH.1))
+            .enumerate()
+        {
+            zi[k].push(x);
+        }
         let (a, b) = (z(cal.p, TRUTH.0), z(cal.density, TRUTH.1));
         eprintln!(
             "set {set}: p {:?}, c {:?}, z {a:.2} {b:.2}",
@@ -112,6 +124,26 @@ fn simulated_law_errors_cover_the_truth_without_bias() {
         assert!((1.69..=36.7).contains(&chi2), "{name}: Σ z² = {chi2}");
         assert!(m.abs() <= 4.0 * se, "{name}: mean z = {m} ± {se}");
     }
+    for (name, z) in ["p 68", "p 95", "c 68", "c 95"].iter().zip(&zi) {
+        let chi2: f64 = z.iter().map(|x| x * x).sum();
+        eprintln!("{name} % interval: Σ z² = {chi2:.2} (12 sets)");
+        assert!((1.69..=36.7).contains(&chi2), "{name}: Σ z² = {chi2}");
+    }
+}
+
+/// The truth's distance from the estimate in halves of the 68.3 %
+/// interval and in quarters of the 95.4 % one, each the part on the
+/// truth's side: z's if the intervals are right.
+fn interval_z(e: &ns_tui::data::calibrate::FittedParameter, truth: f64) -> [f64; 2] {
+    let [lo, hi] = e.interval_68.expect("intervals");
+    let [lo2, hi2] = e.interval_95.expect("intervals");
+    assert!(
+        lo2 <= lo && lo <= e.value && e.value <= hi && hi <= hi2,
+        "{e:?}"
+    );
+    let d = truth - e.value;
+    let half = |lo: f64, hi: f64| if d < 0.0 { e.value - lo } else { hi - e.value };
+    [d / half(lo, hi), 2.0 * d / half(lo2, hi2)]
 }
 
 #[test]

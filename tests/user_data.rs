@@ -85,6 +85,8 @@ fn calibrate_round_trip_vmax1() {
         assert_eq!(v["params"]["law"], "exact eq. 18 (infinite ring)");
         assert_eq!(v["params"]["dt_s"], 0.5);
         assert!(v["density_other_branch"].as_f64().unwrap() >= 0.5);
+        // The exact law's symmetric error covers: no intervals beside it.
+        assert!(v.get("p_low_95").is_none() && v["lattice"]["p"].get("interval_95").is_none());
     }
 }
 
@@ -128,6 +130,20 @@ fn calibrate_round_trip_vmax2() {
                 "({p}, {c}) {name}: {est} ± {se}, z = {z}: {v}"
             );
             eprintln!("vmax 2 ({p}, {c}) {name}: {est} ± {se}, z = {z:.2}");
+            // The intervals, nested about the estimate.
+            let end = |k: &str| {
+                v[format!("{name}_{k}")]
+                    .as_f64()
+                    .unwrap_or_else(|| panic!("{v}"))
+            };
+            let ends = [
+                end("low_95"),
+                end("low_68"),
+                est,
+                end("high_68"),
+                end("high_95"),
+            ];
+            assert!(ends.windows(2).all(|w| w[0] <= w[1]), "{name}: {ends:?}");
         }
         assert!(v["p_value"].as_f64().unwrap() > 1e-3, "{v}");
         assert_eq!(v["params"]["law"], "simulation, smooth local model");

@@ -67,6 +67,28 @@ pub struct CalibrateReport {
     /// Density (in `units.density`) and its total standard error.
     pub density: f64,
     pub density_stderr: Option<f64>,
+    /// Vmax ≥ 2, VDR: central intervals of 68.3 % and 95.4 % (the chances
+    /// of ±1 and ±2 standard errors of a normal estimate), asymmetric where
+    /// the estimate's spread changes along the likelihood's ridge, so that
+    /// they miss on either side alike, where `±2 stderr` misses mostly on
+    /// one (the coverage is in docs/physics.md).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub p_low_68: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub p_high_68: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub p_low_95: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub p_high_95: Option<f64>,
+    /// The same for the density, in `units.density`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub density_low_68: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub density_high_68: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub density_low_95: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub density_high_95: Option<f64>,
     /// Vmax 1: the density with the same headway law (1 − c); above: the
     /// density of a second maximum of the likelihood on the other branch of
     /// the fundamental diagram; in `units.density`.
@@ -173,6 +195,14 @@ impl Quantities for CalibrateReport {
         ("p_stderr", Probability),
         ("density", Of(Density)),
         ("density_stderr", Of(Density)),
+        ("p_low_68", Probability),
+        ("p_high_68", Probability),
+        ("p_low_95", Probability),
+        ("p_high_95", Probability),
+        ("density_low_68", Of(Density)),
+        ("density_high_68", Of(Density)),
+        ("density_low_95", Of(Density)),
+        ("density_high_95", Of(Density)),
         ("density_other_branch", Of(Density)),
         ("p_other_branch", Probability),
         ("log_likelihood_deficit_other_branch", Score),
@@ -212,11 +242,21 @@ impl CalibrateReport {
         let data = &file.sample;
         let goodness = cal.goodness.as_ref();
         let ks = goodness.and_then(|g| g.ks);
+        let end = |i: Option<[f64; 2]>, k: usize| i.map(|x| x[k]);
+        let (p, c) = (&cal.p, &cal.density);
         CalibrateReport {
             p: cal.p.value,
             p_stderr: cal.p.stderr,
             density: cal.density.value,
             density_stderr: cal.density.stderr,
+            p_low_68: end(p.interval_68, 0),
+            p_high_68: end(p.interval_68, 1),
+            p_low_95: end(p.interval_95, 0),
+            p_high_95: end(p.interval_95, 1),
+            density_low_68: end(c.interval_68, 0),
+            density_high_68: end(c.interval_68, 1),
+            density_low_95: end(c.interval_95, 0),
+            density_high_95: end(c.interval_95, 1),
             density_other_branch: cal.density_mirror,
             p_other_branch: None,
             log_likelihood_deficit_other_branch: None,

@@ -56,6 +56,15 @@ pub struct FittedParameter {
     pub stderr_simulation: Option<f64>,
     /// From the curvature of the likelihood (independent headways).
     pub stderr_iid: Option<f64>,
+    /// A simulated law's central intervals of 68.3 % and 95.4 % (the
+    /// chances of ±1 and ±2 standard errors of a normal estimate), from the
+    /// bootstrap refits' percentiles widened by the simulation's error:
+    /// asymmetric where the estimate's spread changes across the interval.
+    /// `None` for an exact law, whose symmetric `stderr` covers.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub interval_68: Option<[f64; 2]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub interval_95: Option<[f64; 2]>,
 }
 
 impl FittedParameter {
@@ -67,6 +76,8 @@ impl FittedParameter {
             stderr_data: None,
             stderr_simulation: None,
             stderr_iid: None,
+            interval_68: None,
+            interval_95: None,
         }
     }
 }
@@ -125,6 +136,8 @@ pub(super) fn errors(
         stderr_data: data,
         stderr_simulation: if parts >= 2 { sim } else { None },
         stderr_iid: Some(iid.sqrt()),
+        interval_68: None,
+        interval_95: None,
     };
     (q.max, (est(bp, jp, q.cov[0][0]), est(bc, jc, q.cov[1][1])))
 }

@@ -6,7 +6,9 @@
 //! simulation's: the data refitted with the model built leaving out each
 //! replica in turn (independent rings, so independent refits), their
 //! jackknife variance. The two add in quadrature. (iii) The curvature of
-//! the likelihood (independent headways) beside them.
+//! the likelihood (independent headways) beside them. (iv) Central
+//! intervals from the percentiles of (i)'s refits, widened by (ii)
+//! ([`super::intervals`]).
 //!
 //! The KS p-value is a parametric bootstrap: samples of the data's size
 //! drawn (independently) from the fitted law on the bins, each refitted to
@@ -15,6 +17,7 @@
 //! freedom.
 
 use super::bins::Bins;
+use super::intervals::percentile_interval;
 use super::rounds::{Round, Simulator, maximum};
 use super::surrogate::Surrogate;
 use crate::data::calibrate::goodness::parametric_bootstrap;
@@ -52,14 +55,15 @@ impl Resampling<'_> {
     }
 }
 
-/// The `(p, c)` errors of round `r`'s estimate: data, simulation, iid.
+/// The `(p, c)` errors of round `r`'s estimate: data, simulation, iid;
+/// and the bootstrap resamples' refits, in `(p, c)`.
 pub fn errors(
     r: &Round,
     data: &[f64],
     rs: &Resampling,
     opts: &BootstrapOptions,
     sim: &Simulator,
-) -> (FittedParameter, FittedParameter) {
+) -> (FittedParameter, FittedParameter, Vec<[f64; 2]>) {
     let refit = |model: &Surrogate, d: &[f64]| {
         let (u, ll) = maximum(model, d, r.u, sim);
         ll.is_finite().then(|| model.frame.to_theta(u))
@@ -92,15 +96,22 @@ pub fn errors(
     let iid = r.cov_iid;
     let est = |i: usize| {
         let (d, s) = (data_sd(i), sim_sd(i));
+        let mine: Vec<f64> = boots.iter().map(|x| x[i]).collect();
+        let interval = |z: f64| {
+            d.and(s)
+                .and_then(|s| percentile_interval(&mine, r.theta[i], s, z))
+        };
         FittedParameter {
             value: r.theta[i],
             stderr: d.zip(s).map(|(a, b)| a.hypot(b)),
             stderr_data: d,
             stderr_simulation: s,
             stderr_iid: iid.map(|c| c[i][i].sqrt()),
+            interval_68: interval(1.0),
+            interval_95: interval(2.0),
         }
     };
-    (est(0), est(1))
+    (est(0), est(1), boots)
 }
 
 /// The standard deviations of a first look at the data's error (the

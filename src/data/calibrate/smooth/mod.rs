@@ -19,6 +19,7 @@
 
 pub mod bins;
 pub mod errors;
+pub mod intervals;
 pub mod rounds;
 pub mod surrogate;
 
@@ -60,6 +61,9 @@ pub struct SmoothCalibration {
     /// The best point on the other branch of the fundamental diagram, where
     /// the likelihood has a second maximum, and its log-likelihood.
     pub other_branch: Option<OtherBranch>,
+    /// The data's bootstrap resamples refitted, in `(p, c)` (empty without
+    /// errors): the percentiles of the intervals come from them.
+    pub refits: Vec<[f64; 2]>,
 }
 
 /// A second maximum of the likelihood, on the other branch of the
@@ -124,7 +128,7 @@ pub fn calibrate_smooth(
         other_branch,
     } = run(&mut sim, &d, &rs, opts, search.branch);
     let r = last.as_ref();
-    let (ep, ec) = match (r, no_errors) {
+    let (ep, ec, refits) = match (r, no_errors) {
         (Some(r), None) => errors(r, &d, &rs, opts, &sim),
         (Some(r), _) => bare(r.theta),
         (None, _) => bare(sim.clamp([0.5, 0.5])),
@@ -156,6 +160,7 @@ pub fn calibrate_smooth(
         at_design_edge: r.is_some_and(|r| !r.inside()),
         updates: sim.updates,
         other_branch,
+        refits,
     })
 }
 
@@ -205,15 +210,9 @@ fn other_of(best: &Round, other: &Round) -> Option<OtherBranch> {
     })
 }
 
-fn bare(theta: [f64; 2]) -> (FittedParameter, FittedParameter) {
-    let b = |v| FittedParameter {
-        value: v,
-        stderr: None,
-        stderr_data: None,
-        stderr_simulation: None,
-        stderr_iid: None,
-    };
-    (b(theta[0]), b(theta[1]))
+fn bare(theta: [f64; 2]) -> (FittedParameter, FittedParameter, Vec<[f64; 2]>) {
+    let b = FittedParameter::bare;
+    (b(theta[0]), b(theta[1]), Vec::new())
 }
 
 /// The coarse grid, the branches' designs, the refining and the final
