@@ -1,7 +1,7 @@
 //! Every bad input: exit status 2, exactly one line on stderr, naming the
 //! option, never a panic. A new case is one line in `CASES`.
 
-use crate::util::{names, ns};
+use crate::util::{names, ns, refuses_in};
 
 /// (arguments, text the one-line message must contain)
 const CASES: &[(&[&str], &str)] = &[
@@ -718,21 +718,15 @@ fn every_bad_input_exits_2_with_one_line_naming_the_option() {
     std::fs::write(dir.path().join("warp"), "space\nwarp\n").unwrap();
     std::fs::write(dir.path().join("file"), "").unwrap();
     std::fs::write(dir.path().join("nul"), "a\0b\n").unwrap();
-    let mut failures = Vec::new();
-    for (args, want) in CASES {
-        let args: Vec<String> = args
-            .iter()
-            .map(|a| match a.strip_prefix('@') {
-                Some(name) => dir.path().join(name).to_str().unwrap().to_string(),
-                None => a.to_string(),
-            })
-            .collect();
-        let want = want.replace("/ :", "/:");
-        if let Err(e) = ns(&args).current_dir(dir.path()).run().refusal(2, &want) {
-            failures.push(format!("{args:?}: {e}"));
-        }
-    }
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    let at = |a: &str| match a.strip_prefix('@') {
+        Some(name) => dir.path().join(name).to_str().unwrap().to_string(),
+        None => a.to_string(),
+    };
+    let cases = CASES.iter().map(|(args, want)| {
+        let args: Vec<String> = args.iter().map(|a| at(a)).collect();
+        (args, want.replace("/ :", "/:"))
+    });
+    refuses_in(dir.path(), cases);
     // Nothing was written by any of them.
     assert_eq!(names(dir.path()), ["bad-utf8", "file", "nul", "q", "warp"]);
 }

@@ -4,7 +4,8 @@
 //! the rules, and a direct linear solve; then against today's exact law
 //! for Vmax 1, and as the oracle of the engines themselves.
 
-use crate::util::ns;
+use crate::brute::configurations;
+use crate::util::{ns, refuses};
 use ns_tui::params::Model;
 use ns_tui::theory::chain::{Chain, ChainError, ChainRule, SpaceSize, state_space};
 use ns_tui::theory::{ns_ring_gap_law, ns_ring_law};
@@ -88,10 +89,7 @@ struct Oracle {
 impl Oracle {
     fn new(l: usize, n: u32, vmax: u32, p: f64, p0: f64) -> Oracle {
         let mut configs = Vec::new();
-        for sites in 0u32..1 << l {
-            if sites.count_ones() != n {
-                continue;
-            }
+        for sites in configurations(l as u32, n) {
             for speeds in 0..(vmax + 1).pow(n) {
                 let mut cells = vec![None; l];
                 let mut k = 0;
@@ -508,7 +506,7 @@ fn theory_tabulates_the_chain() {
         "0.45",
     ];
     assert_eq!(ns(by_density).stdout(), csv);
-    for (args, says) in [
+    refuses([
         (
             &[
                 "theory",
@@ -544,10 +542,7 @@ fn theory_tabulates_the_chain() {
             "--vehicles",
         ),
         (&["theory", "--model", "asep"], "--model asep"),
-    ] {
-        let err = ns(args).one_line_error(2);
-        assert!(err.contains(says), "{args:?}: {err}");
-    }
+    ]);
 }
 
 /// `--vehicles` at Vmax 1: the ring column is the law of that ring and the

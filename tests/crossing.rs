@@ -4,7 +4,7 @@
 //! detector on the same trajectory, and through the CLI (schema, shards and
 //! merge, refusals).
 
-use crate::util::ns;
+use crate::util::{ns, refuses};
 use ns_tui::measure::{
     Crossing, Detector, DetectorMode, InterpolatedDetector, ReplicaStats, Simulation,
 };
@@ -349,15 +349,12 @@ fn vmax_one_reports_agree() {
 /// crossings, exit 2 with one line naming the option.
 #[test]
 fn crossing_refusals() {
-    for (a, needle) in [
+    refuses([
         (
             vec!["headway", "--model", "asep", "--crossing", "interpolated"],
             "--crossing interpolated",
         ),
         (vec!["headway", "--bin", "0.5"], "--bin applies only to"),
         (vec!["headway", "--crossing", "sideways"], "--crossing"),
-    ] {
-        let o = ns(&a).assert_exit(2);
-        assert!(o.stderr.contains(needle), "{a:?}: {}", o.stderr);
-    }
+    ]);
 }

@@ -11,17 +11,7 @@ use ns_tui::theory::headway::eq18;
 use ns_tui::theory::{PairProbs, exact_ring_flow_for, ns_gap_law, ns_ring_gap_law, ns_ring_law};
 use std::collections::HashMap;
 
-/// Every configuration of `n` vehicles on `l` sites (bit i = site i).
-fn configurations(l: u32, n: u32) -> Vec<u32> {
-    (0u32..1 << l).filter(|c| c.count_ones() == n).collect()
-}
-
-/// Sites whose vehicle has an empty site in front.
-fn movers(c: u32, l: u32) -> Vec<u32> {
-    (0..l)
-        .filter(|&i| c >> i & 1 == 1 && c >> ((i + 1) % l) & 1 == 0)
-        .collect()
-}
+use crate::brute::{configurations, movers};
 
 /// One parallel step from a configuration: for each subset of its movers
 /// (the ones that do not brake), the target, how many moved, how many could

@@ -4,7 +4,9 @@
 //! invariants.
 
 use crate::util::mean_se;
-use ns_tui::measure::{AsepRun, ContinuousDetector, Detector, DetectorMode, Run, Simulation};
+use ns_tui::measure::{
+    AsepRun, BinGrid, ContinuousDetector, Detector, DetectorMode, Run, Simulation,
+};
 use ns_tui::model::{Asep, Road};
 use ns_tui::params::{Init, Model, SimParams};
 use ns_tui::rng::{Rng, SimRng, seeded};
@@ -261,8 +263,7 @@ fn asep_replicas(p: f64, c: f64, k: u64, width: f64, bins: usize) -> Vec<Continu
                 50,
                 800,
                 DetectorMode::All,
-                width,
-                bins,
+                BinGrid { width, count: bins },
             )
             .detector
         })
@@ -340,8 +341,10 @@ fn asep_mean_headway_times_flow_is_one() {
                 100,
                 2000,
                 DetectorMode::All,
-                0.1,
-                1000,
+                BinGrid {
+                    width: 0.1,
+                    count: 1000,
+                },
             );
             r.detector.mean().unwrap() * r.detector.flow(2000).unwrap()
         })
@@ -503,7 +506,8 @@ fn asep_report_follows_the_exact_law_within_replica_errors() {
         let sp = params(Model::Asep, 1, p, c, 2000, 7);
         let stats: Vec<_> = (0..r)
             .map(|k| {
-                AsepRun::replica(&sp, k, warmup, duration, DetectorMode::All, width, bins).stats()
+                let grid = BinGrid { width, count: bins };
+                AsepRun::replica(&sp, k, warmup, duration, DetectorMode::All, grid).stats()
             })
             .collect();
         let mut rp = ReportParams::new(&sp, warmup, duration, DetectorMode::All, tmax, r);

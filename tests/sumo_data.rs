@@ -5,7 +5,7 @@
 //! dependence in the outputs is what a direct computation gives, and bad
 //! files and options exit 2 with one line.
 
-use crate::util::ns;
+use crate::util::{ns, refuses};
 use ns_tui::data::DataUnit;
 use ns_tui::data::formats::{DataFormat, Place, Spec, Timing, read};
 use std::path::Path;
@@ -378,12 +378,11 @@ fn bad_detector_data_exits_2_with_one_line() {
             "--data-column NAME",
         ),
     ];
-    for (extra, want) in cases {
+    refuses(cases.into_iter().map(|(extra, want)| {
         let mut args = vec!["calibrate", "--vmax", "1", "--bootstrap", "20"];
-        args.extend(extra.iter().copied());
-        let err = ns(&args).one_line_error(2);
-        assert!(err.contains(want), "{args:?}: {err}");
-    }
+        args.extend(extra);
+        (args, want)
+    }));
 }
 
 /// The shipped list with each headway written twice: `r₁ ≈ ½`, so a G

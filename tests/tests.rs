@@ -2,6 +2,7 @@
 //! module per feature, shared helpers in `util`. docs/testing.md says what
 //! each module checks.
 
+mod brute;
 mod util;
 
 mod bad_input;

@@ -4,7 +4,7 @@
 //! explorer's `u` key and `:units` switch its axes and stats live, and its
 //! export and flags follow.
 
-use crate::util::{ns, screen};
+use crate::util::{ns, refuses, screen};
 use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
 use ns_tui::params::{Init, SimParams};
 use ns_tui::tui::app::App;
@@ -375,10 +375,7 @@ fn shards_merge_into_the_unsharded_si_output() {
             "--format applies to merging headway and sweep shards",
         ),
     ];
-    for (args, expect) in cases {
-        let err = ns(&args).one_line_error(2);
-        assert!(err.contains(expect), "{args:?}: {err}");
-    }
+    refuses(cases);
 }
 
 /// The figures in `si` (written with [`SI_ARGS`]) are those in `lattice`
@@ -528,7 +525,7 @@ fn explorer_flags_are_validated() {
     let file = dir.path().join("h.txt");
     std::fs::write(&file, "2.1\n3\n").unwrap();
     let file = file.to_str().unwrap();
-    for (args, expect) in [
+    refuses([
         (&["--units", "si", "--cell", "0"][..], "--cell"),
         (&["--cell", "5"][..], "--cell applies only with --units si"),
         (&["--data", "/nonexistent/h.txt"][..], "--data"),
@@ -542,10 +539,7 @@ fn explorer_flags_are_validated() {
             &["--model", "asep", "--data", file][..],
             "--data is drawn on the whole-step grid",
         ),
-    ] {
-        let err = ns(args).one_line_error(2);
-        assert!(err.contains(expect), "{args:?}: {err}");
-    }
+    ]);
 }
 
 /// `--bin` is a time in the shown unit: 0.5 s at 0.5 s a step is the

@@ -3,7 +3,7 @@
 //! and goodness of fit, data no model describes, and bad data files and
 //! options, each refused with the file and the line.
 
-use crate::util::ns;
+use crate::util::{ns, refuses};
 use ns_tui::model::Road;
 use ns_tui::params::{Init, Model, SimParams};
 use std::path::Path;
@@ -219,7 +219,7 @@ fn bad_data_and_units_exit_2_naming_the_line() {
             assert!(err.len() < 300, "{err}");
         }
     }
-    for (args, expect) in [
+    refuses([
         (&["calibrate"][..], "--data"),
         (
             &["calibrate", "--data", "x", "--cell", "-1", "--units", "si"][..],
@@ -261,10 +261,7 @@ fn bad_data_and_units_exit_2_naming_the_line() {
             "--cell applies only with --units si",
         ),
         (&["gaps", "--units", "si", "--dt", "-1"][..], "--dt"),
-    ] {
-        let err = ns(args).one_line_error(2);
-        assert!(err.contains(expect), "{args:?}: {err}");
-    }
+    ]);
 }
 
 /// `headway --data`: a `data` column that sums to the share of the data

@@ -284,6 +284,48 @@ impl Outcome {
     }
 }
 
+/// Runs every case of a table, (arguments, text the one-line refusal must
+/// contain), and fails once, listing each case that was not a refusal with
+/// exit status 2 naming that text ([`Outcome::refusal`]).
+pub fn refuses<S, A, W>(cases: impl IntoIterator<Item = (A, W)>)
+where
+    S: AsRef<OsStr> + std::fmt::Debug,
+    A: AsRef<[S]>,
+    W: AsRef<str>,
+{
+    refusals(None, cases);
+}
+
+/// [`refuses`], each case run in `dir`.
+pub fn refuses_in<S, A, W>(dir: &Path, cases: impl IntoIterator<Item = (A, W)>)
+where
+    S: AsRef<OsStr> + std::fmt::Debug,
+    A: AsRef<[S]>,
+    W: AsRef<str>,
+{
+    refusals(Some(dir), cases);
+}
+
+fn refusals<S, A, W>(dir: Option<&Path>, cases: impl IntoIterator<Item = (A, W)>)
+where
+    S: AsRef<OsStr> + std::fmt::Debug,
+    A: AsRef<[S]>,
+    W: AsRef<str>,
+{
+    let mut failures = Vec::new();
+    for (args, want) in cases {
+        let args = args.as_ref();
+        let mut command = ns(args);
+        if let Some(dir) = dir {
+            command.current_dir(dir);
+        }
+        if let Err(e) = command.run().refusal(2, want.as_ref()) {
+            failures.push(format!("{args:?}: {e}"));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
 /// Waits for `child` (from [`TestCommand::spawn`]), killing it after
 /// `limit`: a hang is a failure, not a stuck suite.
 pub fn wait_for(mut child: Child, limit: Duration) -> Outcome {

@@ -5,7 +5,7 @@ use super::shard::{same_as_written, same_run};
 use crate::cli::{OutputArgs, RoadArgs, SweepArgs};
 use crate::input::{BadInput, show};
 use anyhow::Context;
-use ns_tui::measure::{AsepRun, DetectorMode, HIST_CAP, Pool, ReplicaStats, Run};
+use ns_tui::measure::{AsepRun, BinGrid, DetectorMode, HIST_CAP, Pool, ReplicaStats, Run};
 use ns_tui::params::parse_shard;
 use ns_tui::params::{DEFAULT_BIN, ParamError, REPLICAS, STEPS, Shard, SimParams, WARMUP};
 use ns_tui::report::{
@@ -169,8 +169,9 @@ impl PointJobs for Plan {
         match self.bins(i) {
             // Continuous time: flow and mean headway; no integer most
             // probable headway and no fit of the paper's discrete form.
-            Some((width, bins)) => {
-                AsepRun::replica(params, k, warmup, steps, *mode, width, bins).stats()
+            Some((width, count)) => {
+                let grid = BinGrid { width, count };
+                AsepRun::replica(params, k, warmup, steps, *mode, grid).stats()
             }
             None => Run::replica(params, k, warmup, steps, *mode).stats(),
         }

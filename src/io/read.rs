@@ -156,6 +156,19 @@ pub fn open(path: &Path, what: &str) -> Result<Opened, ReadError> {
     })
 }
 
+/// `Read::read` for a reader whose [`io::BufRead`] buffer does the work
+/// (a bound, a count): what the buffer holds, as far as `out` takes it.
+pub fn read_through_buffer(r: &mut impl io::BufRead, out: &mut [u8]) -> io::Result<usize> {
+    let n = {
+        let avail = r.fill_buf()?;
+        let n = avail.len().min(out.len());
+        out[..n].copy_from_slice(&avail[..n]);
+        n
+    };
+    r.consume(n);
+    Ok(n)
+}
+
 /// An I/O error of `path` as a [`ReadError`].
 pub fn io_error(path: &Path, what: &str, source: io::Error) -> ReadError {
     match source.kind() {

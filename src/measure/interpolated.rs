@@ -219,32 +219,15 @@ impl StepDetector for InterpolatedDetector {
     }
 
     fn record_all(&mut self, prev: &[u32], vel: &[u8], l: u32, vmax: u8) -> u64 {
-        let rec = &mut SubSteps {
-            last: &mut self.last[..],
-            list: &mut self.crossings,
-            gross: &mut self.gross,
-            net: &mut self.net,
-            now: self.time,
-            inv: self.inv_width,
-        };
-        record_step(rec, prev, vel, l, vmax)
+        record_step(&mut self.sub_steps(), prev, vel, l, vmax)
     }
 
     fn record_open(&mut self, prev: &[u32], vel: &[u8], entrant: Option<u8>, l: u32) {
-        let rec = &mut SubSteps {
-            last: &mut self.last[..],
-            list: &mut self.crossings,
-            gross: &mut self.gross,
-            net: &mut self.net,
-            now: self.time,
-            inv: self.inv_width,
-        };
-        record_open_step(rec, prev, vel, entrant, l);
+        record_open_step(&mut self.sub_steps(), prev, vel, entrant, l);
     }
 
     fn record_site(&mut self, k: u8, v: u8) {
-        let (slot, gross, net) = (&mut self.last[0], &mut self.gross, &mut self.net);
-        cross(slot, (gross, net), self.time, k, v, self.inv_width);
+        self.sub_steps().record(0, k, v);
     }
 
     fn behind(&mut self) -> &mut Option<usize> {
@@ -252,13 +235,36 @@ impl StepDetector for InterpolatedDetector {
     }
 }
 
-/// The all-bond recording of one step with interpolated times: each
-/// crossed bond, in order, turns into a gross headway and a net gap
-/// ([`cross`]). A list entry is packed as [`pack`] packs a last crossing,
-/// with the bond in place of the step.
+impl InterpolatedDetector {
+    /// The recording of the current step's crossings.
+    #[inline(always)]
+    fn sub_steps(&mut self) -> SubSteps<'_> {
+        SubSteps {
+            last: &mut self.last[..],
+            list: &mut self.crossings,
+            bins: Binning {
+                gross: &mut self.gross,
+                net: &mut self.net,
+                now: self.time,
+                inv: self.inv_width,
+            },
+        }
+    }
+}
+
+/// The recording of one step with interpolated times: each crossed bond,
+/// in order, turns into a gross headway and a net gap
+/// ([`Binning::cross`]). A list entry is packed as [`pack`] packs a last
+/// crossing, with the bond in place of the step.
 struct SubSteps<'a> {
     last: &'a mut [u64],
     list: &'a mut Vec<u64>,
+    bins: Binning<'a>,
+}
+
+/// Where the crossings of step `now` go: the gross headways and the net
+/// gaps, binned with `1/W = inv`.
+struct Binning<'a> {
     gross: &'a mut Bins,
     net: &'a mut Bins,
     now: u64,
@@ -280,45 +286,41 @@ impl Crossings for SubSteps<'_> {
 
     #[inline(always)]
     fn record_list(&mut self, n: usize) {
-        let SubSteps {
-            last,
-            list,
-            gross,
-            net,
-            now,
-            inv,
-        } = self;
+        let SubSteps { last, list, bins } = self;
         for &c in &list[..n] {
             let b = (c >> 16) as usize;
             let (k, v) = ((c >> 8) as u8, c as u8);
-            cross(&mut last[b], (gross, net), *now, k, v, *inv);
+            bins.cross(&mut last[b], k, v);
         }
     }
 
     #[inline(always)]
     fn record(&mut self, bond: u32, k: u8, v: u8) {
-        let slot = &mut self.last[bond as usize];
-        cross(slot, (self.gross, self.net), self.now, k, v, self.inv);
+        self.bins.cross(&mut self.last[bond as usize], k, v);
     }
 }
 
-/// The front of a vehicle at speed `v` passes a watched bond, whose last
-/// crossing is `slot`, at `now − 1 + k/v`: the gross headway and net gap
-/// since the last one. Each is the whole steps between the two crossings
-/// plus one quotient of exact integers, `(k·v' − k'·v)/(v·v')` (net:
-/// `k' + 1` for the leader's rear), correctly rounded: a time that is a
-/// representable number (a bin edge `m/4`, a whole step) comes out exactly
-/// that.
-#[inline(always)]
-fn cross(slot: &mut u64, (gross, net): (&mut Bins, &mut Bins), now: u64, k: u8, v: u8, inv: f64) {
-    let p = std::mem::replace(slot, pack(now, k, v));
-    if p == NEVER {
-        return;
+impl Binning<'_> {
+    /// The front of a vehicle at speed `v` passes a watched bond, whose last
+    /// crossing is `slot`, at `now − 1 + k/v`: the gross headway and net gap
+    /// since the last one. Each is the whole steps between the two crossings
+    /// plus one quotient of exact integers, `(k·v' − k'·v)/(v·v')` (net:
+    /// `k' + 1` for the leader's rear), correctly rounded: a time that is a
+    /// representable number (a bin edge `m/4`, a whole step) comes out exactly
+    /// that.
+    #[inline(always)]
+    fn cross(&mut self, slot: &mut u64, k: u8, v: u8) {
+        let (now, inv) = (self.now, self.inv);
+        let p = std::mem::replace(slot, pack(now, k, v));
+        if p == NEVER {
+            return;
+        }
+        let (pv, pk) = ((p as u8) as i32, ((p >> 8) as u8) as i32);
+        let (k, v) = (k as i32, v as i32);
+        let whole = (now - (p >> 16)) as f64;
+        let den = (v * pv) as f64;
+        self.gross.add(whole + (k * pv - pk * v) as f64 / den, inv);
+        self.net
+            .add(whole + (k * pv - (pk + 1) * v) as f64 / den, inv);
     }
-    let (pv, pk) = ((p as u8) as i32, ((p >> 8) as u8) as i32);
-    let (k, v) = (k as i32, v as i32);
-    let whole = (now - (p >> 16)) as f64;
-    let den = (v * pv) as f64;
-    gross.add(whole + (k * pv - pk * v) as f64 / den, inv);
-    net.add(whole + (k * pv - (pk + 1) * v) as f64 / den, inv);
 }

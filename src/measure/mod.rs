@@ -33,7 +33,7 @@ pub use replicas::{
     Binned, Estimate, Half, Pool, ReplicaStats, STATIONARITY_Z, Stationarity, TRUNCATION_Z,
     Truncation, ratio,
 };
-pub use run::{AsepRun, Measurement, Run};
+pub use run::{AsepRun, BinGrid, Measurement, Run};
 pub use simulation::{Simulation, UNIT_BINS};
 pub use sites::Sites;
 pub use summary::{ContinuousSummary, Headway, Summary};

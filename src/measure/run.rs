@@ -33,6 +33,14 @@ pub type Run = Measurement<Detector>;
 /// The ASEP: binned continuous-time headways.
 pub type AsepRun = Measurement<ContinuousDetector>;
 
+/// How the ASEP's continuous headways are binned: `count` bins of `width`
+/// time units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BinGrid {
+    pub width: f64,
+    pub count: usize,
+}
+
 /// Replica `k` of the model of `params` with a detector in `mode` (`bins`
 /// as for [`Simulation::replica`]), measured.
 fn measure<D: SimulationDetector>(
@@ -82,8 +90,8 @@ impl Run {
 
 impl AsepRun {
     /// Replica `k` of the measurement ([`crate::model::Asep::replica`];
-    /// replica 0 is the run of `params.seed()` itself), in `bins` bins of
-    /// `width`, for `steps` time units.
+    /// replica 0 is the run of `params.seed()` itself), binned by `grid`,
+    /// for `steps` time units.
     ///
     /// # Panics
     /// If `params` are not the ASEP's (measure NS and VDR with [`Run`]).
@@ -93,10 +101,16 @@ impl AsepRun {
         warmup: u64,
         steps: u64,
         mode: DetectorMode,
-        width: f64,
-        bins: usize,
+        grid: BinGrid,
     ) -> AsepRun {
-        measure(params, k, warmup, steps, mode, Some((width, bins)))
+        measure(
+            params,
+            k,
+            warmup,
+            steps,
+            mode,
+            Some((grid.width, grid.count)),
+        )
     }
 
     /// What this replica contributes to pooled estimates.

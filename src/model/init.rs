@@ -186,18 +186,7 @@ fn sample_moving(rng: &mut SimRng, n: u64, m_total: u64, p: f64) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Configurations of `n` vehicles on a ring of `l` sites, as bit masks.
-    fn configurations(l: u32, n: u32) -> Vec<u32> {
-        (0u32..1 << l).filter(|c| c.count_ones() == n).collect()
-    }
-
-    /// Vehicles with an empty site in front (bit i + 1 mod l clear).
-    fn movers(c: u32, l: u32) -> Vec<u32> {
-        (0..l)
-            .filter(|&i| c >> i & 1 == 1 && c >> ((i + 1) % l) & 1 == 0)
-            .collect()
-    }
+    use crate::model::brute::{configurations, movers};
 
     /// The stationary vector of the exact Vmax = 1 transition matrix (each
     /// mover advances with probability q, independently), by iteration.

@@ -37,6 +37,8 @@
 //!   hop's time, reported by [`Asep::run_until`].
 
 mod asep;
+#[cfg(test)]
+pub(crate) mod brute;
 mod coin;
 mod init;
 mod open;

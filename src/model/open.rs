@@ -52,6 +52,17 @@ pub struct Departure {
     pub speed: u8,
 }
 
+/// The front vehicle at the start of a step, with the draws of its step:
+/// its braking draw and threshold, and the draw that opens the exit gate.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct FrontVehicle {
+    pub(super) site: u32,
+    pub(super) speed: u8,
+    pub(super) brake_draw: u32,
+    pub(super) brake: Coin,
+    pub(super) gate_draw: u32,
+}
+
 /// What the front vehicle does in a step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum Front {
@@ -68,19 +79,12 @@ impl Ends {
         }
     }
 
-    /// The step of the front vehicle, on site `x` with speed `v` at the
-    /// start of the step, on a road of `l` sites with maximum speed `vmax`:
-    /// `brake_draw` and `brake` are its braking draw and threshold,
-    /// `gate_draw` opens the exit.
+    /// The step of the front vehicle `car`, on a road of `l` sites with
+    /// maximum speed `vmax`.
     #[inline]
-    pub(super) fn front(
-        self,
-        (x, v): (u32, u8),
-        (brake_draw, brake): (u32, Coin),
-        gate_draw: u32,
-        (l, vmax): (u32, u8),
-    ) -> Front {
-        let open = self.exit.hits(gate_draw);
+    pub(super) fn front(self, car: FrontVehicle, (l, vmax): (u32, u8)) -> Front {
+        let (x, v) = (car.site, car.speed);
+        let open = self.exit.hits(car.gate_draw);
         let v = (v as u32 + 1).min(vmax as u32);
         if open && x + v >= l {
             return Front::Leaves(Departure {
@@ -91,7 +95,7 @@ impl Ends {
         // Closed, the gate stands on site L.
         let gap = if open { u32::MAX } else { l - 1 - x };
         let v = v.min(gap);
-        let v = if brake.hits(brake_draw) {
+        let v = if car.brake.hits(car.brake_draw) {
             v.saturating_sub(1)
         } else {
             v
@@ -124,7 +128,16 @@ mod tests {
         let brake = Coin::with_probability(0.5);
         for v in [0, 1] {
             for brake_draw in [ALWAYS, NEVER] {
-                let front = |x, gate| ends.front((x, v), (brake_draw, brake), gate, (10, 1));
+                let front = |site, gate_draw| {
+                    let car = FrontVehicle {
+                        site,
+                        speed: v,
+                        brake_draw,
+                        brake,
+                        gate_draw,
+                    };
+                    ends.front(car, (10, 1))
+                };
                 let left = Front::Leaves(Departure { site: 9, speed: 1 });
                 assert_eq!(front(9, ALWAYS), left);
                 assert_eq!(front(9, NEVER), Front::Stays(9, 0));
@@ -149,7 +162,16 @@ mod tests {
         let none = Coin::with_probability(0.0);
         assert_eq!(ends.entry(3, ALWAYS, 5), Some(3));
         assert_eq!(ends.entry(100, ALWAYS, 5), Some(5));
-        let front = |x, gate| ends.front((x, 4), (NEVER, none), gate, (100, 5));
+        let front = |site, gate_draw| {
+            let car = FrontVehicle {
+                site,
+                speed: 4,
+                brake_draw: NEVER,
+                brake: none,
+                gate_draw,
+            };
+            ends.front(car, (100, 5))
+        };
         assert_eq!(front(97, NEVER), Front::Stays(99, 2));
         assert_eq!(
             front(97, ALWAYS),

@@ -1,5 +1,5 @@
 use super::coin::Coin;
-use super::open::{Departure, Ends, Front};
+use super::open::{Departure, Ends, Front, FrontVehicle};
 use crate::params::{Boundary, Model, SimParams};
 use crate::rng::{LANES, LaneRng};
 
@@ -274,9 +274,15 @@ impl Road {
         let mut new_hi = hi;
         if n >= 1 {
             let f = hi - 1;
-            let (x, v) = (self.pos[f], self.vel[f]);
-            let brake = rule.brake::<VDR, DEFECT>(x, v);
-            match ends.front((x, v), (draws[n - 1], brake), draws[n], (rule.l, rule.vmax)) {
+            let (site, speed) = (self.pos[f], self.vel[f]);
+            let car = FrontVehicle {
+                site,
+                speed,
+                brake_draw: draws[n - 1],
+                brake: rule.brake::<VDR, DEFECT>(site, speed),
+                gate_draw: draws[n],
+            };
+            match ends.front(car, (rule.l, rule.vmax)) {
                 Front::Stays(nx, nv) => (self.prev[f], self.vel[f]) = (nx, nv),
                 Front::Leaves(d) => {
                     self.vel[f] = d.speed;

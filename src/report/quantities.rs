@@ -64,6 +64,23 @@ pub trait Quantities {
     const FIELDS: &'static Table;
 }
 
+/// The columns of a row type led by one of the report's own: `N` must be
+/// one more than `rest` holds (checked when the constant is built, so a
+/// wrong length does not compile).
+pub const fn led_by<const N: usize>(
+    first: (&'static str, Field),
+    rest: &Table,
+) -> [(&'static str, Field); N] {
+    assert!(N == rest.len() + 1, "N must be the row's columns and one");
+    let mut out = [first; N];
+    let mut i = 0;
+    while i < rest.len() {
+        out[i + 1] = rest[i];
+        i += 1;
+    }
+    out
+}
+
 /// What `key` holds in `table`, if the table has it.
 pub fn field_of(table: &Table, key: &str) -> Option<Field> {
     table.iter().find(|(k, _)| *k == key).map(|&(_, f)| f)

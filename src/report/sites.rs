@@ -6,9 +6,8 @@
 
 use super::csv;
 use super::document::{Document, Format, json};
-use super::headway::HeadwayReport;
-use super::quantities::{Field::*, Quantities, Table};
-use crate::units::Quantity::Time;
+use super::headway::{DistributionRow, HeadwayReport};
+use super::quantities::{Field::*, Quantities, Table, led_by};
 use serde::Serialize;
 
 /// One headway report per site of the list, in the order given.
@@ -24,18 +23,8 @@ impl Quantities for SitesReport {
 /// The CSV of a list: the site's distribution rows, each after the site
 /// (`detector`, the index as `--detector` takes it); the columns after it
 /// are [`super::DistributionRow`]'s.
-pub const SITE_COLUMNS: &Table = &[
-    ("detector", Label),
-    ("t", Of(Time)),
-    ("count", Count),
-    ("simulated", Probability),
-    ("stderr", Probability),
-    ("eq12", Probability),
-    ("eq18", Probability),
-    ("ring", Probability),
-    ("asep", Probability),
-    ("data", Probability),
-];
+pub const SITE_COLUMNS: &Table =
+    &led_by::<{ DistributionRow::FIELDS.len() + 1 }>(("detector", Label), DistributionRow::FIELDS);
 
 impl SitesReport {
     /// Every site's rows under one header, each row led by its site.
@@ -77,7 +66,6 @@ impl Document for SitesReport {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::report::DistributionRow;
 
     /// The list's CSV columns are the distribution's, after the site.
     #[test]

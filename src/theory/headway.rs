@@ -6,7 +6,7 @@
 //! = (xⁿ − zⁿ)/(x − z)`; [`dpow`] evaluates it without the 0/0 of the
 //! quotient when `x ≈ z`.
 
-use super::pairs::PairProbs;
+use super::pairs::{PairProbs, exact_flow};
 use crate::params::ParamError;
 use serde::Serialize;
 
@@ -259,7 +259,7 @@ impl TheoryTable {
         Ok(TheoryTable {
             p,
             density: c,
-            exact_flow: super::exact_flow(p, c)?,
+            exact_flow: exact_flow(p, c)?,
             eq12: (0..=tmax).map(|t| eq12(&ns, t)).collect(),
             eq13: eq13_table(&ns, tmax),
             eq18: (0..=tmax).map(|t| eq18(&ns, t)).collect(),
@@ -291,7 +291,7 @@ impl TheoryTable {
 /// best integer next to it.
 pub fn most_probable_eq18(p: f64, c: f64) -> Result<u64, ParamError> {
     let pp = PairProbs::ns(p, c)?;
-    let mean = 1.0 / super::exact_flow(p, c)?;
+    let mean = 1.0 / exact_flow(p, c)?;
     Ok(if mean < 1e5 {
         argmax_by_scan(&pp, mean)
     } else {
@@ -585,7 +585,7 @@ mod tests {
                 let sums = |f: &dyn Fn(u32) -> f64| {
                     (0..=tmax).fold((0.0, 0.0), |(s, m), t| (s + f(t), m + t as f64 * f(t)))
                 };
-                let j = crate::theory::exact_flow(p, c).unwrap();
+                let j = exact_flow(p, c).unwrap();
                 for (name, (s, m)) in [
                     ("eq12", sums(&|t| eq12(&ns, t))),
                     ("eq13", sums(&|t| direct[t as usize])),
@@ -663,7 +663,7 @@ mod tests {
     fn most_probable_headway_near_p_one() {
         for &(p, c) in &[(0.99, 0.25), (0.999, 0.5), (0.9995, 0.1), (0.5, 0.3)] {
             let pp = PairProbs::ns(p, c).unwrap();
-            let mean = 1.0 / crate::theory::exact_flow(p, c).unwrap();
+            let mean = 1.0 / exact_flow(p, c).unwrap();
             assert_eq!(
                 argmax_by_search(&pp, mean),
                 argmax_by_scan(&pp, mean),
@@ -683,7 +683,7 @@ mod tests {
                 assert!(f(t) >= f(s), "p={p} c={c}: P({t}) < P({s})");
             }
             // The scale: the argmax is a fraction of the mean 1/J ~ 1/(q c d).
-            let mean = 1.0 / crate::theory::exact_flow(p, c).unwrap();
+            let mean = 1.0 / exact_flow(p, c).unwrap();
             assert!(
                 (t as f64) < mean && (t as f64) > 0.05 * mean,
                 "{t} vs mean {mean}"

@@ -3,7 +3,7 @@
 
 use super::{FormatError, MAX_STREAM_BYTES, MAX_VEHICLES};
 use crate::data::DataError;
-use crate::io::read::{ReadError, io_error};
+use crate::io::read::{ReadError, io_error, read_through_buffer};
 use std::io::{self, BufRead, Read};
 use std::path::{Path, PathBuf};
 
@@ -153,14 +153,7 @@ impl From<FormatError> for Located {
 
 impl Read for Input {
     fn read(&mut self, out: &mut [u8]) -> io::Result<usize> {
-        let n = {
-            let avail = self.fill_buf()?;
-            let n = avail.len().min(out.len());
-            out[..n].copy_from_slice(&avail[..n]);
-            n
-        };
-        self.consume(n);
-        Ok(n)
+        read_through_buffer(self, out)
     }
 }
 

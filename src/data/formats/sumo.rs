@@ -132,15 +132,7 @@ struct Bounded<'a> {
 
 impl std::io::Read for Bounded<'_> {
     fn read(&mut self, out: &mut [u8]) -> std::io::Result<usize> {
-        use std::io::BufRead;
-        let n = {
-            let avail = self.fill_buf()?;
-            let n = avail.len().min(out.len());
-            out[..n].copy_from_slice(&avail[..n]);
-            n
-        };
-        self.consume(n);
-        Ok(n)
+        crate::io::read::read_through_buffer(self, out)
     }
 }
 

@@ -2,8 +2,7 @@
 //! reached, breadth first from one, with configurations that are rotations
 //! of each other taken as one (an orbit).
 
-use super::ChainError;
-use super::space::{ChainRule, Codec, STATE_LIMIT, state_space};
+use super::space::{ChainError, ChainRule, Codec, STATE_LIMIT, state_space};
 use std::collections::HashMap;
 
 /// Transitions in rows: state `s` goes to `to[k]` with probability

@@ -58,44 +58,12 @@ mod configs;
 mod solve;
 mod space;
 
-pub use space::{ChainRule, STATE_LIMIT, SpaceSize, state_space};
+pub use space::{ChainError, ChainRule, STATE_LIMIT, SpaceSize, state_space};
 
 use build::Orbits;
 use configs::Configurations;
 use solve::{Convergence, Verdict};
 use std::sync::{Arc, Mutex};
-use thiserror::Error;
-
-/// Why a chain has no exact answer. The messages describe the values; the
-/// front ends add the options that gave them.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum ChainError {
-    #[error("a ring of {length} sites needs between 1 and {length} - 1 vehicles, got {vehicles}")]
-    Ring { length: u32, vehicles: u32 },
-    #[error("Vmax must be at least 1")]
-    Vmax,
-    #[error("the ASEP is in continuous time; its exact ring law is theory::asep")]
-    Asep,
-    #[error(
-        "no unique stationary law at p = {p}{}: {}",
-        if *vdr { format!(", p0 = {p_rest}") } else { String::new() },
-        if *p == 0.0 { "p = 0 is deterministic (a run keeps the gaps it starts with)" }
-        else { "a vehicle at rest never starts" }
-    )]
-    NoUniqueLaw { p: f64, p_rest: f64, vdr: bool },
-    #[error("its exact chain's state space has {states} states, above the limit of {limit}")]
-    TooLarge { states: SpaceSize, limit: u64 },
-    #[error("the chain has several closed classes: no unique stationary law")]
-    SeveralClasses,
-    #[error(
-        "the chain mixes too slowly to solve in f64 (estimated error {error:.1e} at the rounding floor): take p further from 0 and 1 or a smaller ring"
-    )]
-    SlowMixing { error: f64 },
-    #[error(
-        "the headway law to t = {tmax} needs more than {steps} steps of the chain's {states} states, above the work limit: ask for a smaller tmax"
-    )]
-    LongTail { tmax: u32, steps: u64, states: u64 },
-}
 
 /// The size of a solved chain and how well it was solved.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]

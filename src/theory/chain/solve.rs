@@ -1,8 +1,8 @@
 //! The stationary vector: the one closed class of the states reached, its
 //! period, and power iteration to a fixed point with an error estimate.
 
-use super::ChainError;
 use super::build::Transitions;
+use super::space::ChainError;
 
 /// The iteration stops once a step changes the vector by less than this
 /// (in total variation, Σ|Δπ|) and the distance to the fixed point it

@@ -1,8 +1,40 @@
 //! The chain's states: which rule they follow, how they are written as one
-//! integer, and how many there can be (counted without visiting them).
+//! integer, and how many there can be (counted without visiting them); and
+//! why a chain has no exact answer.
 
-use super::ChainError;
 use crate::params::Model;
+use thiserror::Error;
+
+/// Why a chain has no exact answer. The messages describe the values; the
+/// front ends add the options that gave them.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ChainError {
+    #[error("a ring of {length} sites needs between 1 and {length} - 1 vehicles, got {vehicles}")]
+    Ring { length: u32, vehicles: u32 },
+    #[error("Vmax must be at least 1")]
+    Vmax,
+    #[error("the ASEP is in continuous time; its exact ring law is theory::asep")]
+    Asep,
+    #[error(
+        "no unique stationary law at p = {p}{}: {}",
+        if *vdr { format!(", p0 = {p_rest}") } else { String::new() },
+        if *p == 0.0 { "p = 0 is deterministic (a run keeps the gaps it starts with)" }
+        else { "a vehicle at rest never starts" }
+    )]
+    NoUniqueLaw { p: f64, p_rest: f64, vdr: bool },
+    #[error("its exact chain's state space has {states} states, above the limit of {limit}")]
+    TooLarge { states: SpaceSize, limit: u64 },
+    #[error("the chain has several closed classes: no unique stationary law")]
+    SeveralClasses,
+    #[error(
+        "the chain mixes too slowly to solve in f64 (estimated error {error:.1e} at the rounding floor): take p further from 0 and 1 or a smaller ring"
+    )]
+    SlowMixing { error: f64 },
+    #[error(
+        "the headway law to t = {tmax} needs more than {steps} steps of the chain's {states} states, above the work limit: ask for a smaller tmax"
+    )]
+    LongTail { tmax: u32, steps: u64, states: u64 },
+}
 
 /// The chains this module solves have at most this many states in their
 /// state space ([`state_space`]): the largest solve and tabulate 100 steps
@@ -263,6 +295,7 @@ fn low_bits(k: u32) -> u128 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::brute::configurations;
 
     fn rule(l: u32, n: u32, vmax: u8, model: Model) -> ChainRule {
         ChainRule::new(l, n, vmax, 0.5, model).unwrap()
@@ -283,10 +316,7 @@ mod tests {
             let r = rule(l, n, vmax, model);
             let u = r.kept_speed();
             let mut count = 0u64;
-            for sites in 0u32..1 << l {
-                if sites.count_ones() != n {
-                    continue;
-                }
+            for sites in configurations(l, n) {
                 let x: Vec<u32> = (0..l).filter(|&i| sites >> i & 1 == 1).collect();
                 let gap = |i: usize| (x[(i + 1) % x.len()] + l - x[i] - 1) % l;
                 let gap = |i: usize| if x.len() == 1 { l - 1 } else { gap(i) };

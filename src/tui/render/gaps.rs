@@ -7,7 +7,7 @@
 //! ([`layers`], [`legend_parts`]) and tested on its own.
 
 use super::frame::{ChartArea, probability_frame};
-use super::histogram::{ColumnRows, Geometry, Layers, Plot, columns, error_glyph};
+use super::histogram::{ColumnRows, Geometry, Layers, Plot, XAxis, columns, error_glyph};
 use super::text::{fit, words};
 use crate::theory;
 use crate::tui::app::{ErrorStyle, GapView, Sim, View};
@@ -139,7 +139,10 @@ pub(super) fn render(sim: &Sim, view: &View, theme: &Theme, area: Rect, buf: &mu
         theme,
     };
     // Gaps are counted in sites whatever the time unit.
-    let sites = ("g sites", crate::units::Units::Lattice);
+    let sites = XAxis {
+        name: "g sites",
+        units: crate::units::Units::Lattice,
+    };
     plot.draw(&cols, view.errors, inner.x, sites, buf);
 }
 

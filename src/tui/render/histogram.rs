@@ -284,38 +284,10 @@ fn legend_at(sim: &Sim, view: &View, theme: &Theme, words_: Words) -> Line<'stat
         }
         l.push(Span::styled("•", theme.curve()));
         l.push(Span::raw(format!(" {} ", words(&label, ascii))));
-    } else if words_ == Words::Long {
-        // Why there is no curve, and a key only when pressing it draws one.
-        let fitted = matches!(
-            view.overlay,
-            Overlay::Fit | Overlay::Lognormal | Overlay::Gamma
-        );
-        let why = match Scope::EXPLORER.no_theory(&sim.params) {
-            Some(NoTheory::Frozen) => Some(NoTheory::Frozen.reason().to_string()),
-            Some(why) if fitted => Some(format!("{}; fit once measured", why.reason())),
-            Some(why) => {
-                let fit = overlay_cycle(&sim.params).contains(&Overlay::Fit)
-                    && stats.summary.as_ref().is_some_and(|s| s.fit.is_some());
-                Some(if fit {
-                    format!(
-                        "{} ({}: fit)",
-                        why.reason(),
-                        view.keys.first(Action::Theory)
-                    )
-                } else {
-                    why.reason().to_string()
-                })
-            }
-            None if view.overlay == Overlay::None => Some(format!(
-                "no curve ({}: curve)",
-                view.keys.first(Action::Theory)
-            )),
-            None if fitted => Some("fit once measured".into()),
-            None => None,
-        };
-        if let Some(why) = why {
-            l.push(Span::styled(format!("{why} "), theme.dim()));
-        }
+    } else if words_ == Words::Long
+        && let Some(why) = no_curve(sim, view)
+    {
+        l.push(Span::styled(format!("{why} "), theme.dim()));
     }
     if let Some(p) = &view.pinned {
         l.push(Span::styled("o", theme.pinned()));
@@ -346,6 +318,38 @@ fn legend_at(sim: &Sim, view: &View, theme: &Theme, words_: Words) -> Line<'stat
         )));
     }
     Line::from(l)
+}
+
+/// Why the histogram shows no curve, and a key only when pressing it draws
+/// one (the long legend's words).
+fn no_curve(sim: &Sim, view: &View) -> Option<String> {
+    let fitted = matches!(
+        view.overlay,
+        Overlay::Fit | Overlay::Lognormal | Overlay::Gamma
+    );
+    match Scope::EXPLORER.no_theory(&sim.params) {
+        Some(NoTheory::Frozen) => Some(NoTheory::Frozen.reason().to_string()),
+        Some(why) if fitted => Some(format!("{}; fit once measured", why.reason())),
+        Some(why) => {
+            let fit = overlay_cycle(&sim.params).contains(&Overlay::Fit)
+                && sim.stats.summary.as_ref().is_some_and(|s| s.fit.is_some());
+            Some(if fit {
+                format!(
+                    "{} ({}: fit)",
+                    why.reason(),
+                    view.keys.first(Action::Theory)
+                )
+            } else {
+                why.reason().to_string()
+            })
+        }
+        None if view.overlay == Overlay::None => Some(format!(
+            "no curve ({}: curve)",
+            view.keys.first(Action::Theory)
+        )),
+        None if fitted => Some("fit once measured".into()),
+        None => None,
+    }
 }
 
 /// The legend: the longest form of it that fits `width`, cut with `…` only
@@ -499,14 +503,15 @@ pub(super) fn render(sim: &Sim, view: &View, theme: &Theme, area: Rect, buf: &mu
     let cols = columns(&g, &layers);
     // The ASEP's headways are real: its axis is in time units, bin (t−1, t].
     let units = view.units.units();
-    let unit = if units != Units::Lattice {
+    let name = if units != Units::Lattice {
         format!("t {}", units.symbol(Quantity::Time))
     } else if sim.params.model().is_continuous() {
         "t units".to_string()
     } else {
         "t steps".to_string()
     };
-    plot.draw(&cols, view.errors, inner.x, (&unit, units), buf);
+    let axis = XAxis { name: &name, units };
+    plot.draw(&cols, view.errors, inner.x, axis, buf);
     // Over the markers: a notice cut by the curve would not read.
     messages(sim, &plot, buf);
     if let Some(t) = view.cursor.map(|t| t.min(g.tmax)) {
@@ -584,23 +589,30 @@ pub(super) struct Plot<'a> {
     pub(super) theme: &'a Theme,
 }
 
+/// The x axis of a plot: its name, and the units its ticks are labelled in.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct XAxis<'a> {
+    pub(super) name: &'a str,
+    pub(super) units: Units,
+}
+
 impl Plot<'_> {
     /// Every drawing step over the columns, in order: the bars, ±2 SE in
     /// `style`, the markers, then the axes, their labels from column `x`
-    /// and the x axis named `unit` with ticks in `units`.
+    /// and the x axis `axis`.
     pub(super) fn draw(
         &self,
         cols: &[ColumnRows],
         style: ErrorStyle,
         x: u16,
-        (unit, units): (&str, Units),
+        axis: XAxis,
         buf: &mut Buffer,
     ) {
         self.bars(cols, buf);
         self.errors(cols, style, buf);
         self.markers(cols, buf);
         self.y_axis(x, buf);
-        self.x_axis(x, unit, units, buf);
+        self.x_axis(x, axis, buf);
     }
 
     /// Screen row of plot row `r` (counted from the bottom).
@@ -735,9 +747,9 @@ impl Plot<'_> {
         }
     }
 
-    /// The x axis, its ticks (headway `t` labelled in `units`), and `unit`
-    /// below the y labels (from `x`).
-    fn x_axis(&self, x: u16, unit: &str, units: Units, buf: &mut Buffer) {
+    /// The x axis, its ticks (headway `t` labelled in the axis's units),
+    /// and its name below the y labels (from `x`).
+    fn x_axis(&self, x: u16, XAxis { name, units }: XAxis, buf: &mut Buffer) {
         let (area, dim) = (self.area, self.theme.dim());
         let y = area.y + area.height;
         let axis: String = std::iter::repeat_n('─', area.width as usize).collect();
@@ -751,7 +763,7 @@ impl Plot<'_> {
                 buf.set_string(xt, y + 1, label, dim);
             }
         }
-        buf.set_stringn(x, y + 1, unit, LABEL_W as usize - 1, dim);
+        buf.set_stringn(x, y + 1, name, LABEL_W as usize - 1, dim);
     }
 }
 
