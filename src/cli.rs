@@ -104,15 +104,23 @@ pub struct RoadArgs {
     /// Geometry: `ring` (periodic, N vehicles go round) or `open` (vehicles enter at site 0 with probability --alpha and leave past site L − 1 with probability --beta; --density and --init then give the vehicles at time 0, and the default warm-up is at least 20·L steps).
     #[arg(long, value_enum, default_value_t = BoundaryKind::Ring)]
     pub boundary: BoundaryKind,
+    #[command(flatten)]
+    pub ends: EndsArgs,
+    /// A bottleneck: the sites SITES (one site `J` or a stretch `A-B`, inclusive) where a vehicle brakes with probability P instead of --p, e.g. `400-499:0.8`.
+    #[arg(long, value_name = "SITES:P", allow_hyphen_values = true)]
+    pub defect: Option<String>,
+}
+
+/// An open road's two ends, defined once for the commands that run open
+/// roads and for `theory --boundary open`.
+#[derive(Debug, Clone, Args)]
+pub struct EndsArgs {
     /// Open road: probability in [0, 1] that a vehicle enters in a step that starts with site 0 empty.
     #[arg(long, value_name = "A", number = real)]
     pub alpha: Option<f64>,
     /// Open road: probability in [0, 1] that the exit is open in a step (at Vmax 1: that the vehicle on the last site leaves).
     #[arg(long, value_name = "B", number = real)]
     pub beta: Option<f64>,
-    /// A bottleneck: the sites SITES (one site `J` or a stretch `A-B`, inclusive) where a vehicle brakes with probability P instead of --p, e.g. `400-499:0.8`.
-    #[arg(long, value_name = "SITES:P", allow_hyphen_values = true)]
-    pub defect: Option<String>,
 }
 
 /// Where and how a command writes its result: in which units, which
@@ -174,12 +182,8 @@ pub struct TheoryArgs {
     /// `open`: instead of the ring's headway laws, the exact steady state of an open road (Evans, Rajewsky & Speer 1999): its phase, current and bulk density at --p, --alpha and --beta, as L → ∞; with --length L (1 to 14), also the road of L sites, solved exactly from its chain (its current and middle density).
     #[arg(long, value_enum, default_value_t = BoundaryKind::Ring)]
     pub boundary: BoundaryKind,
-    /// Open road: entry probability per step, in [0, 1].
-    #[arg(long, value_name = "A", number = real)]
-    pub alpha: Option<f64>,
-    /// Open road: exit probability per step, in [0, 1].
-    #[arg(long, value_name = "B", number = real)]
-    pub beta: Option<f64>,
+    #[command(flatten)]
+    pub ends: EndsArgs,
     #[command(flatten)]
     pub out: OutputArgs,
 }

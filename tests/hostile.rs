@@ -2,7 +2,7 @@
 //! memory limits, environment variables) and options given where they mean
 //! nothing. Each case is a way the program was seen to fail.
 
-use crate::util::{names, ns};
+use crate::util::{explorer_options, names, ns};
 use std::path::Path;
 
 /// `nohup ns-tui record … &` (SIGHUP ignored) and `sh -c 'ns-tui … &'`
@@ -134,16 +134,7 @@ fn a_bad_memory_cap_is_refused() {
 }
 
 fn explorer_app(dir: &Path) -> ns_tui::tui::app::App {
-    use ns_tui::params::{Init, SimParams};
-    ns_tui::tui::app::App::new(ns_tui::tui::Options {
-        params: SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random).unwrap(),
-        warmup: 300,
-        export_dir: dir.to_path_buf(),
-        ascii: false,
-        theme: ns_tui::tui::theme::Palette::Mono,
-        units: Default::default(),
-        data: None,
-    })
+    ns_tui::tui::app::App::new(explorer_options(dir))
 }
 
 /// The file a footer message names (`exported DIR/X.csv and .json`,

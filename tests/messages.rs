@@ -4,12 +4,11 @@
 //! its messages); and the prompt's refusal of a value that does not parse is
 //! the command line's, from the same parser.
 
-use crate::util::{ns, screen};
+use crate::util::{explorer_options, ns, screen};
 use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
 use ns_tui::echo::is_hostile;
-use ns_tui::params::{Init, SimParams};
 use ns_tui::tui::app::App;
-use ns_tui::tui::{Options, handle_event};
+use ns_tui::tui::handle_event;
 
 /// Values that would flood the terminal or redraw it: 100 000 characters,
 /// the Trojan Source overrides and isolates, C0 and C1 controls, an escape
@@ -151,15 +150,7 @@ fn a_missing_column_of_a_huge_header_lists_a_few_names() {
 }
 
 fn explorer() -> App {
-    App::new(Options {
-        params: SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random).unwrap(),
-        warmup: 300,
-        export_dir: std::env::temp_dir(),
-        ascii: false,
-        theme: ns_tui::tui::theme::Palette::Mono,
-        units: Default::default(),
-        data: None,
-    })
+    App::new(explorer_options(&std::env::temp_dir()))
 }
 
 /// The prompt's line and its messages, with hostile text typed or pasted:

@@ -2,7 +2,7 @@
 //! XML with one text row per terminal row, the ANSI text has one line per
 //! row, and the same screen gives the same bytes.
 
-use crate::util::ns;
+use crate::util::{explorer_options, ns};
 use ns_tui::params::{Init, SimParams};
 use ns_tui::tui::screenshot::{Background, ansi, svg};
 use ns_tui::tui::theme::Palette;
@@ -19,12 +19,8 @@ fn app(theme: Palette) -> App {
     let params = SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random).unwrap();
     let mut app = App::new(Options {
         params,
-        warmup: 300,
-        export_dir: std::env::temp_dir(),
-        ascii: false,
         theme,
-        units: Default::default(),
-        data: None,
+        ..explorer_options(&std::env::temp_dir())
     });
     app.advance(400);
     app

@@ -3,13 +3,12 @@
 //! line, the file never written, and `ns-tui config` printing a file that
 //! reads back as the same settings.
 
-use crate::util::{NO_CONFIG_DIR, ns, screen, scripted};
+use crate::util::{NO_CONFIG_DIR, explorer_options, ns, screen, scripted};
 use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
 use ns_tui::params::{Init, SimParams};
 use ns_tui::tui::Options;
 use ns_tui::tui::app::App;
 use ns_tui::tui::settings::Settings;
-use ns_tui::tui::theme::Palette;
 use std::path::Path;
 use std::time::Duration;
 
@@ -28,12 +27,7 @@ fn app(settings: &Settings, dir: &Path) -> App {
     let params = SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random).unwrap();
     let mut app = App::new(Options {
         params,
-        warmup: 300,
-        export_dir: dir.to_path_buf(),
-        ascii: false,
-        theme: Palette::Mono,
-        units: Default::default(),
-        data: None,
+        ..explorer_options(dir)
     });
     settings.apply(&mut app);
     app

@@ -2,6 +2,7 @@
 //! styles, key handling, the event loop with scripted input, and a property
 //! test over random key sequences.
 
+use crate::util::explorer_options;
 use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
 use ns_tui::params::{Init, Model, SimParams};
 use ns_tui::theory::Curve;
@@ -27,12 +28,8 @@ fn app_with(vmax: u64, colour: bool) -> App {
     let params = SimParams::new(vmax, 0.5, 0.25, 1000, 1, Init::Random).unwrap();
     App::new(Options {
         params,
-        warmup: 300,
-        export_dir: scratch(),
-        ascii: false,
         theme: if colour { Palette::Dark } else { Palette::Mono },
-        units: Default::default(),
-        data: None,
+        ..explorer_options(&scratch())
     })
 }
 
@@ -44,12 +41,7 @@ fn app_of(model: Model) -> App {
         .unwrap();
     App::new(Options {
         params,
-        warmup: 300,
-        export_dir: scratch(),
-        ascii: false,
-        theme: Palette::Mono,
-        units: Default::default(),
-        data: None,
+        ..explorer_options(&scratch())
     })
 }
 
@@ -139,12 +131,8 @@ fn states() -> Vec<(&'static str, App)> {
         .unwrap();
     let mut asep = App::new(Options {
         params,
-        warmup: 300,
-        export_dir: scratch(),
-        ascii: false,
         theme: Palette::Dark,
-        units: Default::default(),
-        data: None,
+        ..explorer_options(&scratch())
     });
     asep.advance(3000);
     out.push(("asep", asep));
@@ -632,11 +620,8 @@ fn wide_rings_pan_and_compress_with_a_visible_scale() {
     let mut app = App::new(Options {
         params,
         warmup: 0,
-        export_dir: scratch(),
-        ascii: false,
         theme: Palette::Dark,
-        units: Default::default(),
-        data: None,
+        ..explorer_options(&scratch())
     });
     app.advance(200);
     let text = screen_text(&draw(&app, 100, 30));

@@ -3,7 +3,7 @@
 //! keys, whose CSV and JSON carry the `data` column and the KS block of
 //! `ns-tui headway --data`, with the KS the screen shows.
 
-use crate::util::ns;
+use crate::util::{explorer_options, ns};
 use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
 use ns_tui::data::formats::Spec;
 use ns_tui::data::{DataUnit, Sample};
@@ -101,13 +101,8 @@ fn data() -> DataOverlay {
 /// The default explorer with the user's data drawn over it.
 fn explorer(data: DataOverlay, dir: &std::path::Path) -> App {
     App::new(Options {
-        params: SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random).unwrap(),
-        warmup: 300,
-        export_dir: dir.to_path_buf(),
-        ascii: false,
-        theme: ns_tui::tui::theme::Palette::Mono,
-        units: UnitsChoice::default(),
         data: Some(data),
+        ..explorer_options(dir)
     })
 }
 

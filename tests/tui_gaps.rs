@@ -2,13 +2,12 @@
 //! loop, and the gaps it counts against the exact law of the ring
 //! ([`ns_tui::theory::ns_ring_gap_law`]) with errors from independent seeds.
 
-use crate::util::mean_se;
+use crate::util::{explorer_options, mean_se};
 use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
 use ns_tui::params::{Init, SimParams};
 use ns_tui::theory::{ns_gap_law, ns_ring_gap_law};
 use ns_tui::tui::app::sim::GAP_EVERY;
 use ns_tui::tui::app::{App, Chart, GMAX, Sim};
-use ns_tui::tui::theme::Palette;
 use ns_tui::tui::{Options, ScriptDriver, run_loop};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
@@ -30,11 +29,7 @@ fn after(keys: &str, dir: &std::path::Path) -> (App, String) {
         params,
         // No warm-up: the keys come within seconds at 100 steps/s.
         warmup: 0,
-        export_dir: dir.to_path_buf(),
-        ascii: false,
-        theme: Palette::Mono,
-        units: Default::default(),
-        data: None,
+        ..explorer_options(dir)
     });
     let ms = Duration::from_millis;
     let events: Vec<(Duration, Event)> = (0..)

@@ -4,7 +4,7 @@
 //! smallest size, the prompt's hints and wording, and its line editing and
 //! history.
 
-use crate::util::{screen, scripted, terminal_text};
+use crate::util::{explorer_options, screen, scripted, terminal_text};
 use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
 use ns_tui::measure::DetectorMode;
 use ns_tui::params::{Init, Model, SimParams};
@@ -21,12 +21,7 @@ fn app(model: Model, dir: &std::path::Path) -> App {
         .unwrap();
     App::new(Options {
         params,
-        warmup: 300,
-        export_dir: dir.to_path_buf(),
-        ascii: false,
-        theme: ns_tui::tui::theme::Palette::Mono,
-        units: Default::default(),
-        data: None,
+        ..explorer_options(dir)
     })
 }
 

@@ -1,7 +1,7 @@
 //! The explorer with the three models: the model key, VDR's p0 keys, the
 //! ASEP's exact curve, its speed in time units, export and the screens.
 
-use crate::util::{screen, scripted, terminal_text};
+use crate::util::{explorer_options, screen, scripted, terminal_text};
 use ns_tui::params::{Init, Model, SimParams};
 use ns_tui::theory::{Curve, asep};
 use ns_tui::tui::Options;
@@ -16,12 +16,8 @@ fn app(vmax: u64, p: f64, c: f64, model: Model, dir: &std::path::Path) -> App {
         .unwrap();
     App::new(Options {
         params,
-        warmup: 300,
-        export_dir: dir.to_path_buf(),
-        ascii: false,
         theme: ns_tui::tui::theme::Palette::Dark,
-        units: Default::default(),
-        data: None,
+        ..explorer_options(dir)
     })
 }
 
@@ -213,12 +209,8 @@ fn a_tiny_ring_at_vmax_3_gets_its_exact_law() {
             .unwrap();
         App::new(Options {
             params,
-            warmup: 300,
-            export_dir: dir.path().to_path_buf(),
-            ascii: false,
             theme: ns_tui::tui::theme::Palette::Dark,
-            units: Default::default(),
-            data: None,
+            ..explorer_options(dir.path())
         })
     };
     let mut a = tiny(3, 0.25, Model::Ns);

@@ -4,12 +4,12 @@
 //! screens as snapshots at three sizes, keys injected through the event
 //! loop as a user types them.
 
+use crate::util::explorer_options;
 use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
 use ns_tui::measure::DetectorMode;
 use ns_tui::params::{Boundary, Defect, Init, SimParams};
 use ns_tui::tui::app::{App, Msg};
 use ns_tui::tui::keymap::Action;
-use ns_tui::tui::theme::Palette;
 use ns_tui::tui::{Options, ScriptDriver, run_loop};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
@@ -30,11 +30,8 @@ fn open_app(defect: bool, ascii: bool) -> App {
     App::new(Options {
         params,
         warmup: 800,
-        export_dir: std::env::temp_dir(),
         ascii,
-        theme: Palette::Mono,
-        units: Default::default(),
-        data: None,
+        ..explorer_options(&std::env::temp_dir())
     })
 }
 
@@ -146,11 +143,7 @@ fn alpha_and_beta_keys_step_the_open_road() {
     let mut ring = App::new(Options {
         params: SimParams::new(1, 0.5, 0.25, 400, 1, Init::Random).unwrap(),
         warmup: 0,
-        export_dir: std::env::temp_dir(),
-        ascii: false,
-        theme: Palette::Mono,
-        units: Default::default(),
-        data: None,
+        ..explorer_options(&std::env::temp_dir())
     });
     let before = ring.sim.params.clone();
     ring.apply(Action::AlphaUp);

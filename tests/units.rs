@@ -4,11 +4,10 @@
 //! explorer's `u` key and `:units` switch its axes and stats live, and its
 //! export and flags follow.
 
-use crate::util::{ns, refuses, screen};
+use crate::util::{explorer_options, ns, refuses, screen};
 use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
 use ns_tui::params::{Init, SimParams};
 use ns_tui::tui::app::App;
-use ns_tui::tui::theme::Palette;
 use ns_tui::tui::{Options, handle_event};
 use ns_tui::units::UnitsChoice;
 use serde_json::Value;
@@ -429,12 +428,8 @@ fn explorer(units: UnitsChoice, dir: &std::path::Path) -> App {
     let params = SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random).unwrap();
     App::new(Options {
         params,
-        warmup: 300,
-        export_dir: dir.to_path_buf(),
-        ascii: false,
-        theme: Palette::Mono,
         units,
-        data: None,
+        ..explorer_options(dir)
     })
 }
 

@@ -7,6 +7,9 @@ use std::path::Path;
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
+use ns_tui::params::{Init, SimParams};
+use ns_tui::tui::Options;
+use ns_tui::tui::theme::Palette;
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 
@@ -366,6 +369,22 @@ pub fn mean_se(xs: &[f64]) -> (f64, f64) {
     let m = xs.iter().sum::<f64>() / n;
     let var = xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
     (m, (var / n).sqrt())
+}
+
+/// The explorer's options a test starts from: the default ring (Vmax 1,
+/// p 0.5, c 0.25, L 1000, seed 1, random start), 300 steps of warm-up,
+/// exports into `dir`, monochrome, lattice units, no data. A test names
+/// what it changes: `Options { warmup: 0, ..explorer_options(dir) }`.
+pub fn explorer_options(dir: &Path) -> Options {
+    Options {
+        params: SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random).unwrap(),
+        warmup: 300,
+        export_dir: dir.to_path_buf(),
+        ascii: false,
+        theme: Palette::Mono,
+        units: Default::default(),
+        data: None,
+    }
 }
 
 /// The explorer's screen at `w`×`h`, as text.

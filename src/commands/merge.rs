@@ -16,7 +16,7 @@ use super::shard::{
     self, Kind, MAX_SHARD_BYTES, PARSED_PER_TEXT_BYTE, Read, bad, cut, parse, same_as_written,
     same_run,
 };
-use crate::cli::{DataArgs, HeadwayArgs, MergeArgs, OutputArgs, RoadArgs};
+use crate::cli::{DataArgs, EndsArgs, HeadwayArgs, MergeArgs, OutputArgs, RoadArgs};
 use crate::input::{BadInput, printable};
 use ns_tui::io::read::read_bounded;
 use ns_tui::measure::Crossing;
@@ -119,8 +119,10 @@ fn headway_args(w: &ReportParamsWire) -> HeadwayArgs {
         sim: super::shard::sim_args_of!(w, density: w.density),
         road: RoadArgs {
             boundary: w.boundary.unwrap_or(BoundaryKind::Ring),
-            alpha: w.alpha,
-            beta: w.beta,
+            ends: EndsArgs {
+                alpha: w.alpha,
+                beta: w.beta,
+            },
             defect: w.defect.clone(),
         },
         steps: w.steps,

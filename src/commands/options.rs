@@ -69,7 +69,7 @@ pub fn default_warmup(params: &SimParams) -> u64 {
 /// `--defect`, if given; every range is [`SimParams`]'s.
 pub fn on_road(params: SimParams, road: &RoadArgs) -> Result<SimParams, BadInput> {
     use ns_tui::params::{Boundary, BoundaryKind, Defect};
-    let boundary = match (road.boundary, road.alpha, road.beta) {
+    let boundary = match (road.boundary, road.ends.alpha, road.ends.beta) {
         (BoundaryKind::Open, Some(a), Some(b)) => Boundary::open(a + 0.0, b + 0.0)?,
         (BoundaryKind::Open, _, _) => {
             return Err(BadInput::new(

@@ -2,7 +2,7 @@ use super::memory;
 use super::options::{default_warmup, measured_params, units_of, write_out};
 use super::shard::{Expect, PointJobs, PointShards, Read, bad, ensure, parse};
 use super::shard::{same_as_written, same_run};
-use crate::cli::{OutputArgs, RoadArgs, SweepArgs};
+use crate::cli::{EndsArgs, OutputArgs, RoadArgs, SweepArgs};
 use crate::input::{BadInput, show};
 use anyhow::Context;
 use ns_tui::measure::{AsepRun, BinGrid, DetectorMode, HIST_CAP, Pool, ReplicaStats, Run};
@@ -229,7 +229,7 @@ fn alpha_runs(args: &SweepArgs, spec: &str) -> Result<(Vec<f64>, Runs), BadInput
             "--alphas sweeps the entry probability of an open road: add --boundary open --beta B",
         ));
     }
-    if road.alpha.is_some() {
+    if road.ends.alpha.is_some() {
         return Err(BadInput::new(
             "--alpha: sweep --alphas gives the entry probabilities (drop --alpha)",
         ));
@@ -244,10 +244,8 @@ fn alpha_runs(args: &SweepArgs, spec: &str) -> Result<(Vec<f64>, Runs), BadInput
     let runs = alphas
         .iter()
         .map(|&a| {
-            let road = RoadArgs {
-                alpha: Some(a),
-                ..road.clone()
-            };
+            let mut road = road.clone();
+            road.ends.alpha = Some(a);
             let p = super::options::on_road(measured_params(&args.sim, length)?, &road)?;
             let mode = DetectorMode::parse(&args.detector, p.length())?;
             Ok((p, mode))
@@ -448,8 +446,10 @@ fn args_of(w: &SweepParamsWire, format: Format) -> SweepArgs {
             .join(","),
         road: RoadArgs {
             boundary: w.boundary.unwrap_or(ns_tui::params::BoundaryKind::Ring),
-            alpha: None,
-            beta: w.beta,
+            ends: EndsArgs {
+                alpha: None,
+                beta: w.beta,
+            },
             defect: w.defect.clone(),
         },
         alphas: w.alphas.as_ref().map(|a| {

@@ -147,7 +147,7 @@ fn open_theory(args: &TheoryArgs) -> anyhow::Result<()> {
         )
         .into());
     }
-    let (Some(alpha), Some(beta)) = (args.alpha, args.beta) else {
+    let (Some(alpha), Some(beta)) = (args.ends.alpha, args.ends.beta) else {
         return Err(BadInput::new(
             "--boundary open needs --alpha A and --beta B (the entry and exit probabilities per step, in [0, 1])",
         )
@@ -252,7 +252,7 @@ pub fn theory(args: &TheoryArgs) -> anyhow::Result<()> {
     if args.boundary == BoundaryKind::Open {
         return open_theory(args);
     }
-    super::options::ring_has_no_ends(args.alpha, args.beta)?;
+    super::options::ring_has_no_ends(args.ends.alpha, args.ends.beta)?;
     let model = match args.model {
         ModelKind::Asep => {
             return Err(BadInput::new(

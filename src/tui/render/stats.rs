@@ -268,6 +268,32 @@ fn speed_row(sim: &Sim, clock: &Clock) -> Row {
     row.dim(format!("  (set {})", rate(clock.rate as f64)))
 }
 
+/// The finite-size effect on the flow: this ring's exact flow against
+/// eq. 18's large-ring one (`dring` decimals), measured by the flow's SE.
+fn finite_size_row(sim: &Sim, ascii: bool, u: Units, dring: usize) -> Option<Row> {
+    let (Some(ring), Some(inf), true) = (sim.ring_flow, sim.exact_flow, sim.theory.is_some())
+    else {
+        return None;
+    };
+    let verdict = match sim.stats.flow_stderr {
+        Some(se) if (ring - inf).abs() <= se => "  within SE",
+        Some(_) => "  beyond SE",
+        None => "",
+    };
+    let (ring, inf) = (u.flow(ring), u.flow(inf));
+    Some(
+        Row::new(5, "ring J")
+            .plain(format!("{ring:.dring$}"))
+            .plain(words(&format!(", L→∞ {inf:.dring$}"), ascii))
+            .dim(verdict)
+            .or_short(
+                verdict
+                    .replace("within SE", "≤ SE")
+                    .replace("beyond SE", "> SE"),
+            ),
+    )
+}
+
 /// The flow and mean-headway rows, and the finite-size row where both this
 /// ring's exact flow and the large ring's are known, in the shown units:
 /// in lattice units J to 4 decimals with its error to one significant
@@ -336,27 +362,7 @@ fn flow_rows(sim: &Sim, ascii: bool, u: Units) -> Vec<Row> {
                 2,
             ),
     ];
-    // The finite-size effect on the flow: this ring's exact flow against
-    // eq. 18's large-ring one, measured by the flow's SE.
-    if let (Some(ring), Some(inf), true) = (sim.ring_flow, sim.exact_flow, sim.theory.is_some()) {
-        let verdict = match sim.stats.flow_stderr {
-            Some(se) if (ring - inf).abs() <= se => "  within SE",
-            Some(_) => "  beyond SE",
-            None => "",
-        };
-        let (ring, inf) = (u.flow(ring), u.flow(inf));
-        out.push(
-            Row::new(5, "ring J")
-                .plain(format!("{ring:.dring$}"))
-                .plain(words(&format!(", L→∞ {inf:.dring$}"), ascii))
-                .dim(verdict)
-                .or_short(
-                    verdict
-                        .replace("within SE", "≤ SE")
-                        .replace("beyond SE", "> SE"),
-                ),
-        );
-    }
+    out.extend(finite_size_row(sim, ascii, u, dring));
     out
 }
 
