@@ -4,11 +4,10 @@
 //! explorer's `u` key and `:units` switch its axes and stats live, and its
 //! export and flags follow.
 
-use crate::util::{ns, screen};
+use crate::util::{explorer_options, ns, refuses, screen};
 use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
 use ns_tui::params::{Init, SimParams};
 use ns_tui::tui::app::App;
-use ns_tui::tui::theme::Palette;
 use ns_tui::tui::{Options, handle_event};
 use ns_tui::units::UnitsChoice;
 use serde_json::Value;
@@ -375,10 +374,7 @@ fn shards_merge_into_the_unsharded_si_output() {
             "--format applies to merging headway and sweep shards",
         ),
     ];
-    for (args, expect) in cases {
-        let err = ns(&args).one_line_error(2);
-        assert!(err.contains(expect), "{args:?}: {err}");
-    }
+    refuses(cases);
 }
 
 /// The figures in `si` (written with [`SI_ARGS`]) are those in `lattice`
@@ -432,12 +428,8 @@ fn explorer(units: UnitsChoice, dir: &std::path::Path) -> App {
     let params = SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random).unwrap();
     App::new(Options {
         params,
-        warmup: 300,
-        export_dir: dir.to_path_buf(),
-        ascii: false,
-        theme: Palette::Mono,
         units,
-        data: None,
+        ..explorer_options(dir)
     })
 }
 
@@ -528,7 +520,7 @@ fn explorer_flags_are_validated() {
     let file = dir.path().join("h.txt");
     std::fs::write(&file, "2.1\n3\n").unwrap();
     let file = file.to_str().unwrap();
-    for (args, expect) in [
+    refuses([
         (&["--units", "si", "--cell", "0"][..], "--cell"),
         (&["--cell", "5"][..], "--cell applies only with --units si"),
         (&["--data", "/nonexistent/h.txt"][..], "--data"),
@@ -542,10 +534,7 @@ fn explorer_flags_are_validated() {
             &["--model", "asep", "--data", file][..],
             "--data is drawn on the whole-step grid",
         ),
-    ] {
-        let err = ns(args).one_line_error(2);
-        assert!(err.contains(expect), "{args:?}: {err}");
-    }
+    ]);
 }
 
 /// `--bin` is a time in the shown unit: 0.5 s at 0.5 s a step is the

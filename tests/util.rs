@@ -7,6 +7,9 @@ use std::path::Path;
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
+use ns_tui::params::{Init, SimParams};
+use ns_tui::tui::Options;
+use ns_tui::tui::theme::Palette;
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 
@@ -284,6 +287,48 @@ impl Outcome {
     }
 }
 
+/// Runs every case of a table, (arguments, text the one-line refusal must
+/// contain), and fails once, listing each case that was not a refusal with
+/// exit status 2 naming that text ([`Outcome::refusal`]).
+pub fn refuses<S, A, W>(cases: impl IntoIterator<Item = (A, W)>)
+where
+    S: AsRef<OsStr> + std::fmt::Debug,
+    A: AsRef<[S]>,
+    W: AsRef<str>,
+{
+    refusals(None, cases);
+}
+
+/// [`refuses`], each case run in `dir`.
+pub fn refuses_in<S, A, W>(dir: &Path, cases: impl IntoIterator<Item = (A, W)>)
+where
+    S: AsRef<OsStr> + std::fmt::Debug,
+    A: AsRef<[S]>,
+    W: AsRef<str>,
+{
+    refusals(Some(dir), cases);
+}
+
+fn refusals<S, A, W>(dir: Option<&Path>, cases: impl IntoIterator<Item = (A, W)>)
+where
+    S: AsRef<OsStr> + std::fmt::Debug,
+    A: AsRef<[S]>,
+    W: AsRef<str>,
+{
+    let mut failures = Vec::new();
+    for (args, want) in cases {
+        let args = args.as_ref();
+        let mut command = ns(args);
+        if let Some(dir) = dir {
+            command.current_dir(dir);
+        }
+        if let Err(e) = command.run().refusal(2, want.as_ref()) {
+            failures.push(format!("{args:?}: {e}"));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
 /// Waits for `child` (from [`TestCommand::spawn`]), killing it after
 /// `limit`: a hang is a failure, not a stuck suite.
 pub fn wait_for(mut child: Child, limit: Duration) -> Outcome {
@@ -324,6 +369,22 @@ pub fn mean_se(xs: &[f64]) -> (f64, f64) {
     let m = xs.iter().sum::<f64>() / n;
     let var = xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
     (m, (var / n).sqrt())
+}
+
+/// The explorer's options a test starts from: the default ring (Vmax 1,
+/// p 0.5, c 0.25, L 1000, seed 1, random start), 300 steps of warm-up,
+/// exports into `dir`, monochrome, lattice units, no data. A test names
+/// what it changes: `Options { warmup: 0, ..explorer_options(dir) }`.
+pub fn explorer_options(dir: &Path) -> Options {
+    Options {
+        params: SimParams::new(1, 0.5, 0.25, 1000, 1, Init::Random).unwrap(),
+        warmup: 300,
+        export_dir: dir.to_path_buf(),
+        ascii: false,
+        theme: Palette::Mono,
+        units: Default::default(),
+        data: None,
+    }
 }
 
 /// The explorer's screen at `w`×`h`, as text.
