@@ -520,7 +520,7 @@ pub struct ExploreArgs {
 /// Which settings file the explorer reads (never writes).
 #[derive(Debug, Clone, Args)]
 pub struct ConfigArgs {
-    /// Read the explorer's settings (theme, mouse, fps, speed, keys) from FILE [default: $NS_TUI_CONFIG, else $XDG_CONFIG_HOME/ns-tui/config.toml (~/.config/ns-tui/config.toml) if it exists].
+    /// Read the explorer's settings (theme, mouse, fps, speed, keys, and defaults for the model, detector and units flags) from FILE [default: $NS_TUI_CONFIG, else $XDG_CONFIG_HOME/ns-tui/config.toml (~/.config/ns-tui/config.toml) if it exists].
     #[arg(long, value_name = "FILE", conflicts_with = "no_config")]
     pub config: Option<PathBuf>,
     /// Read no settings file: the defaults and the flags given.

@@ -188,19 +188,23 @@ fn cast_rate(text: &str) -> f64 {
 }
 
 /// Bandwidth regression figure: 10 s of the explorer at 120×40 and 30 fps,
-/// at the defaults and at Vmax 5, c 0.3. Measured: 54.8 and 54.6 KB/s
-/// since the statistics are refreshed every frame (over a pty, `ptybytes.py`
-/// gave 52.3 and 54.0, the README's "Bandwidth" 52 and 54; 51.3 and 52.5
-/// before that);
-/// before the scroll region and the lean backend, 301 and 310 KB/s. The bound is the measured value + 15 % (room for small layout
-/// changes) but never above the 60 KB/s the explorer promises; a return to
-/// repainting the diagram (5× more) fails it at once.
+/// at the defaults and at Vmax 5, c 0.3. Measured: 26.8 and 27.5 KB/s with the
+/// empty sites of the diagram left blank (the cursor skips them); 54.8 and
+/// 54.6 KB/s with them drawn as grey dots; before the scroll region and
+/// the lean backend, 301 and 310 KB/s. The defaults are held to the 30 KB/s
+/// the explorer promises at 120×40 (over a pty, `ptybytes.py`, 26.1 KB/s), the
+/// other case to its measured value + 15 % (room for small layout
+/// changes); dotted empty sites again, or a repainted diagram, fail both.
 #[test]
 fn recorded_bandwidth_stays_low() {
     let dir = tempfile::tempdir().unwrap();
-    for (extra, measured) in [
-        (&[][..], 54_800.0),
-        (&["--vmax", "5", "--density", "0.3"][..], 54_600.0),
+    for (extra, measured, bound) in [
+        (&[][..], 26_800.0, 30_000.0),
+        (
+            &["--vmax", "5", "--density", "0.3"][..],
+            30_800.0,
+            30_800.0 * 1.15,
+        ),
     ] {
         let out = dir.path().join("bw.cast");
         let mut args = vec!["--size", "120x40", "--fps", "30"];
@@ -209,7 +213,7 @@ fn recorded_bandwidth_stays_low() {
         let rate = cast_rate(&std::fs::read_to_string(&out).unwrap());
         eprintln!("{extra:?}: {:.1} KB/s", rate / 1000.0);
         assert!(
-            rate < (measured * 1.15f64).min(60_000.0),
+            rate < bound,
             "{extra:?}: {:.1} KB/s, measured {:.1} KB/s when the bound was set",
             rate / 1000.0,
             measured / 1000.0

@@ -249,3 +249,145 @@ fn the_printed_settings_read_back_as_themselves() {
     );
     assert!(!Path::new(NO_CONFIG_DIR).exists());
 }
+
+/// The model's flags in the file: checked by the command line's own
+/// parsers (the same message as the flag's, after the file's line and the
+/// key), alone and together as the explorer would start with them.
+#[test]
+fn a_bad_flag_value_reads_as_the_flag_message_at_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("m.toml");
+    for (text, line, key, flags) in [
+        ("fps = 12\nvmax = 0\n", 2, "vmax", &["--vmax", "0"][..]),
+        ("\n\np = 1.5\n", 3, "p", &["--p", "1.5"][..]),
+        ("model = \"nss\"\n", 1, "model", &["--model", "nss"][..]),
+        ("seed = -1\n", 1, "seed", &["--seed", "-1"][..]),
+        (
+            "vmax = 2\ndensity = 0.001\n",
+            2,
+            "density",
+            &["--vmax", "2", "--density", "0.001"][..],
+        ),
+        ("alpha = 0.5\n", 1, "alpha", &["--alpha", "0.5"][..]),
+        (
+            "length = 500\ndetector = \"900\"\n",
+            2,
+            "detector",
+            &["--length", "500", "--detector", "900"][..],
+        ),
+        (
+            "units = \"si\"\ncell = -2\n",
+            2,
+            "cell",
+            &["--units", "si", "--cell", "-2"][..],
+        ),
+    ] {
+        std::fs::write(&file, text).unwrap();
+        // What the command line says of the same values.
+        let cli = ns(flags).one_line_error(2).to_string();
+        let said = cli
+            .trim_start_matches("error: ")
+            .trim_end_matches(" (see --help)")
+            .to_string();
+        let e = ns(["config", "--config"])
+            .arg(&file)
+            .one_line_error(2)
+            .to_string();
+        let want = format!("--config {}:{line}: {key}: ", file.display());
+        assert!(e.contains(&want), "{text:?}: {e}");
+        let tail = e.split_once(&want).unwrap().1;
+        assert!(
+            said.ends_with(tail) || said.contains(tail),
+            "{text:?}: the file says {tail:?}, the command line {said:?}"
+        );
+    }
+}
+
+/// A flag typed beats the file, which beats the default: the file's values
+/// reach the explorer's own checks (which run before it asks for a
+/// terminal) only where the command line gave none.
+#[test]
+fn a_flag_beats_the_file_which_beats_the_default() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("f.toml");
+    std::fs::write(&file, "detector = \"900\"\nvmax = 2\n").unwrap();
+    let run = |args: &[&str]| ns(args).arg("--config").arg(&file).run();
+    // The file's detector on the command line's shorter ring.
+    let o = run(&["--length", "500"]);
+    assert_eq!(o.status.code(), Some(2), "{}", o.stderr);
+    assert!(
+        o.stderr.contains("[0, 499]") && o.stderr.contains("got 900"),
+        "{}",
+        o.stderr
+    );
+    assert!(
+        o.stderr.contains(&format!(
+            "(--detector from the settings file, {}:1)",
+            file.display()
+        )),
+        "{}",
+        o.stderr
+    );
+    // The detector typed beats the file's.
+    let o = run(&["--length", "500", "--detector", "10"]);
+    assert!(o.stderr.contains("needs a terminal"), "{}", o.stderr);
+    // The file's length, the detector typed.
+    std::fs::write(&file, "length = 500\n").unwrap();
+    let o = run(&["--detector", "900"]);
+    assert!(
+        o.stderr.contains("[0, 499]") && o.stderr.contains("got 900"),
+        "{}",
+        o.stderr
+    );
+    let o = run(&["--detector", "900", "--length", "1000"]);
+    assert!(o.stderr.contains("needs a terminal"), "{}", o.stderr);
+    // --no-config: the defaults and the flags only.
+    let o = ns(["--detector", "900", "--no-config"]).run();
+    assert!(o.stderr.contains("needs a terminal"), "{}", o.stderr);
+}
+
+/// `ns-tui config` lists every flag a file may set, with the explorer's
+/// default (commented) or the file's value, and reads back as itself.
+#[test]
+fn config_prints_the_flags_with_defaults_and_values() {
+    let dir = tempfile::tempdir().unwrap();
+    let defaults = ns(["config"]).stdout();
+    for key in ns_tui::tui::settings::FLAG_KEYS {
+        assert!(
+            defaults.contains(&format!("\n# {key} = ")),
+            "{key}: {defaults}"
+        );
+    }
+    for line in [
+        "# vmax = 1    # Maximum speed Vmax, in sites per time step",
+        "# length = 1000    # Ring length L, in sites",
+        "# warmup = 300    # ",
+        "# model = \"ns\"    # ",
+        "# detector = \"all\"    # ",
+        "# ascii = false    # ",
+    ] {
+        assert!(defaults.contains(line), "{line}: {defaults}");
+    }
+    let file = dir.path().join("c.toml");
+    std::fs::write(&file, "vmax = 3\nunits = \"si\"\ndt = 1.2\nascii = true\n").unwrap();
+    let printed = ns(["config", "--config"]).arg(&file).stdout();
+    for line in [
+        "\nvmax = 3\n",
+        "\nunits = \"si\"\n",
+        "\ndt = 1.2\n",
+        "\nascii = true\n",
+    ] {
+        assert!(printed.contains(line), "{line:?}: {printed}");
+    }
+    let again = dir.path().join("again.toml");
+    std::fs::write(
+        &again,
+        printed.lines().skip(1).collect::<Vec<_>>().join("\n"),
+    )
+    .unwrap();
+    let twice = ns(["config", "--config"]).arg(&again).stdout();
+    assert_eq!(
+        twice.lines().skip(1).collect::<Vec<_>>(),
+        printed.lines().skip(1).collect::<Vec<_>>()
+    );
+}

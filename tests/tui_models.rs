@@ -242,3 +242,23 @@ fn a_tiny_ring_at_vmax_3_gets_its_exact_law() {
     let text = screen(&big, 120, 40);
     assert!(text.contains("exact chain too large here"), "{text}");
 }
+
+/// Without an exact J(c) (VDR), the fundamental diagram's legend says so
+/// whole at 80 columns, the parameters left to the stats panel beside it;
+/// wider, with them.
+#[test]
+fn the_fundamental_legend_without_a_curve_is_whole_at_80_columns() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut a = app(2, 0.5, 0.25, Model::Vdr { p0: 0.5 }, dir.path());
+    a.apply(Action::Fundamental);
+    // Once measured, the point's "@ now" takes the room of the parameters.
+    a.advance(2000);
+    let narrow = screen(&a, 80, 24);
+    assert!(narrow.contains("│@ now no exact curve "), "{narrow}");
+    assert!(!narrow.contains("no exact c…"), "{narrow}");
+    let wide = screen(&a, 120, 40);
+    assert!(
+        wide.contains("@ now VDR p0 0.50, Vmax 2, p 0.50: no exact curve"),
+        "{wide}"
+    );
+}

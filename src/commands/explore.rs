@@ -1,13 +1,15 @@
 use super::options::{on_road, read_data, sim_params, units_with_data};
-use crate::cli::{ExploreArgs, RoadArgs, SimArgs, ViewArgs};
-use crate::input::BadInput;
+use crate::cli::{Cli, ExploreArgs, RoadArgs, SimArgs, ViewArgs};
+use crate::input::{BadInput, printable};
+use clap::FromArgMatches;
+use clap::parser::ValueSource;
 use ns_tui::data::formats::Timing;
 use ns_tui::io::warn;
 use ns_tui::measure::DetectorMode;
 use ns_tui::params::explorer_length;
 use ns_tui::tui::app::messages::Msg;
 use ns_tui::tui::app::{DEFAULT_WARMUP, DataOverlay};
-use ns_tui::tui::settings::{Settings, ThemeChoice};
+use ns_tui::tui::settings::{FileFlag, Settings, ThemeChoice};
 use ns_tui::tui::theme::Palette;
 use ns_tui::tui::{App, Options, run};
 use ns_tui::units::{DEFAULT_CELL_M, Units, UnitsChoice};
@@ -122,6 +124,52 @@ pub fn start(opts: Options, detector: &str) -> Result<App, BadInput> {
     Ok(app)
 }
 
+/// The explorer's options with the settings file's flags filled in where
+/// the command line gave none (the file's values go before the arguments
+/// typed, and the whole is parsed again), and the file's flags so used.
+fn with_file_flags(
+    args: &ExploreArgs,
+    settings: &Settings,
+) -> anyhow::Result<(ExploreArgs, Vec<FileFlag>)> {
+    if settings.flags.is_empty() {
+        return Ok((args.clone(), Vec::new()));
+    }
+    let typed: Vec<_> = std::env::args_os().collect();
+    // Parsed before (this is how `args` came to be): which flags were typed.
+    let matches = super::help::command().try_get_matches_from(&typed)?;
+    let given = |id: &str| matches.value_source(id) == Some(ValueSource::CommandLine);
+    let mut argv = typed[..1.min(typed.len())].to_vec();
+    argv.extend(super::config::file_args(&settings.flags, given));
+    argv.extend(typed.iter().skip(1).cloned());
+    let cli = super::help::command()
+        .try_get_matches_from(argv)
+        .and_then(|m| Cli::from_arg_matches(&m))
+        .map_err(|e| {
+            let line = crate::usage_error_line(&e.render().to_string());
+            BadInput::new(printable(&format!(
+                "{} (with the settings file's flags)",
+                line.trim_start_matches("error: ")
+            )))
+        })?;
+    let used = settings.flags.iter().filter(|f| !given(f.key)).cloned();
+    Ok((cli.explore, used.collect()))
+}
+
+/// A refusal that names a flag the settings file gave (with one typed: a
+/// detector beyond the ring's end) says where that value came from.
+fn from_file(e: anyhow::Error, used: &[FileFlag], file: Option<&str>) -> anyhow::Error {
+    match (super::config::blame(used, &e.to_string()), file) {
+        (Some(f), Some(path)) if crate::input::is_bad_input(&e) => BadInput::new(format!(
+            "{} (--{} from the settings file, {path}:{})",
+            crate::one_line(&e),
+            f.key,
+            f.line
+        ))
+        .into(),
+        _ => e,
+    }
+}
+
 /// `ns-tui` with no subcommand: the interactive explorer.
 pub fn explore(args: &ExploreArgs) -> anyhow::Result<()> {
     // A bad settings file does not keep the explorer from starting: it
@@ -133,9 +181,13 @@ pub fn explore(args: &ExploreArgs) -> anyhow::Result<()> {
             (Settings::default(), Some(e.to_string()))
         }
     };
-    let mut opts = options(&args.sim, &args.road, &args.view)?;
+    let (args, used) = &with_file_flags(args, &settings)?;
+    let file = super::config::file_read(&args.config).ok().flatten();
+    let said = |e: anyhow::Error| from_file(e, used, file.as_deref());
+    let mut opts = options(&args.sim, &args.road, &args.view).map_err(said)?;
     // A bad --detector is refused before a terminal is asked for.
-    let detectors = Detectors::parse(&args.view.detector, opts.params.length())?;
+    let detectors =
+        Detectors::parse(&args.view.detector, opts.params.length()).map_err(|e| said(e.into()))?;
     if !std::io::IsTerminal::is_terminal(&std::io::stdout()) {
         anyhow::bail!(
             "the explorer needs a terminal on stdout (use a subcommand, e.g. `ns-tui headway`, for scripts)"

@@ -7,7 +7,8 @@
 //! were colour codes. This backend sends the 16 named colours as the short
 //! SGR codes they are (`ESC[90m`: DarkGray is palette entry 8 either way, so
 //! nothing looks different), only the attribute that changed, cursor moves
-//! along a row as `ESC[nC`, and a reset only when something is set.
+//! along a row as `ESC[nC` (however far: 3 to 6 bytes, where an absolute
+//! move takes 6 to 10), and a reset only when something is set.
 //!
 //! Everything it is asked to send (the synchronized-update brackets, the
 //! diagram's scroll, the frame's cells, the cursor) is queued in one buffer
@@ -30,6 +31,8 @@ pub struct LeanBackend<W: Write> {
     out: W,
     /// The bytes of the frame being built.
     buf: Vec<u8>,
+    /// Rows a scroll of this frame left blank (until the frame is drawn).
+    blank: std::ops::Range<u16>,
 }
 
 impl<W: Write> LeanBackend<W> {
@@ -37,6 +40,7 @@ impl<W: Write> LeanBackend<W> {
         LeanBackend {
             out: writer,
             buf: Vec::with_capacity(16 * 1024),
+            blank: 0..0,
         }
     }
 }
@@ -79,8 +83,14 @@ fn scroll(buf: &mut Vec<u8>, region: std::ops::Range<u16>, n: u16, dir: char) ->
     )
 }
 
-/// The bytes that draw `content` on a terminal whose attributes are reset.
-pub fn encode<'a>(content: impl Iterator<Item = (u16, u16, &'a Cell)>) -> String {
+/// The bytes that draw `content` on a terminal whose attributes are reset,
+/// where the rows `blank` are blank (scrolled in): between two cells of
+/// such a row, a gap of up to 3 columns is cheaper written as spaces than
+/// skipped (`ESC[C` is 3 bytes, `ESC[3C` 4).
+pub fn encode<'a>(
+    content: impl Iterator<Item = (u16, u16, &'a Cell)>,
+    blank: std::ops::Range<u16>,
+) -> String {
     use std::fmt::Write as _;
     let mut out = String::new();
     let (mut fg, mut bg, mut modifier) = (Color::Reset, Color::Reset, Modifier::empty());
@@ -89,7 +99,19 @@ pub fn encode<'a>(content: impl Iterator<Item = (u16, u16, &'a Cell)>) -> String
     for (x, y, cell) in content {
         match cursor {
             Some(p) if p.y == y && p.x == x => {}
-            Some(p) if p.y == y && p.x < x && x - p.x <= 4 => {
+            // Spaces show as the blank they cover only without a background
+            // or an attribute (reverse, underline) of their own.
+            Some(p)
+                if p.y == y
+                    && p.x < x
+                    && x - p.x <= 3
+                    && blank.contains(&y)
+                    && bg == Color::Reset
+                    && modifier.is_empty() =>
+            {
+                out.extend(std::iter::repeat_n(' ', (x - p.x) as usize));
+            }
+            Some(p) if p.y == y && p.x < x => {
                 let n = x - p.x;
                 if n == 1 {
                     out.push_str("\x1b[C");
@@ -161,7 +183,7 @@ impl<W: Write> Backend for LeanBackend<W> {
     where
         I: Iterator<Item = (u16, u16, &'a Cell)>,
     {
-        let bytes = encode(content);
+        let bytes = encode(content, std::mem::replace(&mut self.blank, 0..0));
         self.buf.extend_from_slice(bytes.as_bytes());
         Ok(())
     }
@@ -222,6 +244,9 @@ impl<W: Write> Backend for LeanBackend<W> {
         Ok(())
     }
     fn scroll_region_up(&mut self, region: std::ops::Range<u16>, n: u16) -> io::Result<()> {
+        if n > 0 && !region.is_empty() {
+            self.blank = region.end.saturating_sub(n).max(region.start)..region.end;
+        }
         scroll(&mut self.buf, region, n, 'S')
     }
     fn scroll_region_down(&mut self, region: std::ops::Range<u16>, n: u16) -> io::Result<()> {
@@ -246,8 +271,38 @@ mod tests {
         let grey = cell("·", Style::new().fg(Color::DarkGray));
         let cells = [(0, 0, &red), (1, 0, &red), (2, 0, &grey), (5, 0, &grey)];
         assert_eq!(
-            encode(cells.into_iter()),
+            encode(cells.into_iter(), 0..0),
             "\x1b[1;1H\x1b[31m00\x1b[90m·\x1b[2C·\x1b[0m"
+        );
+    }
+
+    #[test]
+    fn the_cursor_skips_along_a_row_and_jumps_between_rows() {
+        let a = cell("1", Style::new());
+        let cells = [(0, 3, &a), (60, 3, &a), (61, 3, &a), (2, 4, &a)];
+        assert_eq!(
+            encode(cells.into_iter(), 0..0),
+            "\x1b[4;1H1\x1b[59C11\x1b[5;3H1"
+        );
+        // On a row the scroll left blank, short gaps go as spaces, with no
+        // background or attribute set; long ones are skipped.
+        let red = cell("0", Style::new().fg(Color::Red));
+        let rev = cell("r", Style::new().reversed());
+        let cells = [
+            (0, 3, &a),
+            (2, 3, &red),
+            (6, 3, &a),
+            (11, 3, &a),
+            (12, 4, &a),
+        ];
+        assert_eq!(
+            encode(cells.into_iter(), 3..4),
+            "\x1b[4;1H1 \x1b[31m0   \x1b[39m1\x1b[4C1\x1b[5;13H1"
+        );
+        let cells = [(0, 3, &rev), (2, 3, &rev)];
+        assert_eq!(
+            encode(cells.into_iter(), 3..4),
+            "\x1b[4;1H\x1b[7mr\x1b[Cr\x1b[0m"
         );
     }
 
@@ -257,8 +312,8 @@ mod tests {
         let plain = cell("b", Style::new());
         let cells = [(3, 2, &bold), (10, 2, &plain), (0, 5, &plain)];
         assert_eq!(
-            encode(cells.into_iter()),
-            "\x1b[3;4H\x1b[1;36ma\x1b[3;11H\x1b[0mb\x1b[6;1Hb"
+            encode(cells.into_iter(), 0..0),
+            "\x1b[3;4H\x1b[1;36ma\x1b[6C\x1b[0mb\x1b[6;1Hb"
         );
     }
 

@@ -1,11 +1,14 @@
 //! The explorer's settings file, `config.toml`: the theme, the mouse, the
-//! frame rate, the simulation speed at the start and the key bindings. The
-//! program reads it and never writes it; `ns-tui config` prints the
-//! settings in force as a file of the same form, with comments, for the
-//! user to copy.
+//! frame rate, the simulation speed at the start, the model, road,
+//! detector and units the explorer starts with (each under the name of
+//! its flag, [`FLAG_KEYS`]) and the key bindings. The program reads it and
+//! never writes it; `ns-tui config` prints the settings in force as a file
+//! of the same form, with comments, for the user to copy.
 //!
 //! Precedence, as usual: a flag beats the environment (`NO_COLOR`), which
-//! beats the file, which beats the defaults.
+//! beats the file, which beats the defaults. The flags' values are checked
+//! by the command line's own parsers (in the binary, which has them), so a
+//! bad value reads as the flag's message, at the file's line.
 
 use super::app::{App, DEFAULT_SPEED, MAX_SPEED};
 use super::keymap::{KEYMAP, Keymap, KeymapError, file_name};
@@ -54,8 +57,39 @@ pub struct Settings {
     pub speed: u32,
     /// The key bindings in force.
     pub keys: Keymap,
+    /// The explorer's flags the file sets, in [`FLAG_KEYS`] order.
+    pub flags: Vec<FileFlag>,
     /// The `[keys]` entries as the file gave them, for printing them back.
     bindings: Vec<(String, Vec<String>)>,
+}
+
+/// The explorer's flags a settings file may give a value, by their long
+/// names: the model and its road, the detector, the units, ASCII drawing.
+pub const FLAG_KEYS: [&str; 18] = [
+    "model", "vmax", "p", "p0", "density", "length", "seed", "init", "warmup", "boundary", "alpha",
+    "beta", "defect", "detector", "units", "cell", "dt", "ascii",
+];
+
+/// A flag's value as the settings file gives it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FileFlag {
+    /// The flag's long name, one of [`FLAG_KEYS`].
+    pub key: &'static str,
+    /// The value as the flag would be given it (`ascii`: true or false).
+    pub value: String,
+    /// The value as TOML writes it, for printing it back.
+    pub toml: String,
+    /// Its line in the file, from 1.
+    pub line: usize,
+}
+
+/// What `ns-tui config` says of a flag the file leaves out: its default
+/// (TOML text, if it has one) and what it does (from the flag's help).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlagDoc {
+    pub key: &'static str,
+    pub default: Option<String>,
+    pub help: String,
 }
 
 impl Default for Settings {
@@ -66,6 +100,7 @@ impl Default for Settings {
             fps: DEFAULT_FPS,
             speed: DEFAULT_SPEED,
             keys: Keymap::default(),
+            flags: Vec::new(),
             bindings: Vec::new(),
         }
     }
@@ -89,7 +124,112 @@ struct File {
     mouse: Option<bool>,
     fps: Option<Spanned<i64>>,
     speed: Option<Spanned<i64>>,
+    model: Option<Spanned<toml::Value>>,
+    vmax: Option<Spanned<toml::Value>>,
+    p: Option<Spanned<toml::Value>>,
+    p0: Option<Spanned<toml::Value>>,
+    density: Option<Spanned<toml::Value>>,
+    length: Option<Spanned<toml::Value>>,
+    seed: Option<Spanned<toml::Value>>,
+    init: Option<Spanned<toml::Value>>,
+    warmup: Option<Spanned<toml::Value>>,
+    boundary: Option<Spanned<toml::Value>>,
+    alpha: Option<Spanned<toml::Value>>,
+    beta: Option<Spanned<toml::Value>>,
+    defect: Option<Spanned<toml::Value>>,
+    detector: Option<Spanned<toml::Value>>,
+    units: Option<Spanned<toml::Value>>,
+    cell: Option<Spanned<toml::Value>>,
+    dt: Option<Spanned<toml::Value>>,
+    ascii: Option<Spanned<toml::Value>>,
     keys: Option<Spanned<toml::Table>>,
+}
+
+impl File {
+    /// The flags' entries, in [`FLAG_KEYS`] order.
+    fn flags(&self) -> [Option<&Spanned<toml::Value>>; 18] {
+        [
+            &self.model,
+            &self.vmax,
+            &self.p,
+            &self.p0,
+            &self.density,
+            &self.length,
+            &self.seed,
+            &self.init,
+            &self.warmup,
+            &self.boundary,
+            &self.alpha,
+            &self.beta,
+            &self.defect,
+            &self.detector,
+            &self.units,
+            &self.cell,
+            &self.dt,
+            &self.ascii,
+        ]
+        .map(Option::as_ref)
+    }
+}
+
+/// A number, boolean or string as TOML writes it (the crate is built to
+/// read TOML only).
+fn toml_text(v: &toml::Value) -> String {
+    use toml::Value;
+    match v {
+        Value::Integer(i) => i.to_string(),
+        Value::Float(x) if x.is_nan() => "nan".into(),
+        Value::Float(x) => format!("{x:?}"),
+        Value::Boolean(b) => b.to_string(),
+        Value::String(s) => {
+            let mut out = String::from('"');
+            for c in s.chars() {
+                match c {
+                    '"' | '\\' => {
+                        out.push('\\');
+                        out.push(c);
+                    }
+                    c if c.is_control() => out += &format!("\\u{:04X}", c as u32),
+                    c => out.push(c),
+                }
+            }
+            out + "\""
+        }
+        // Refused before it is printed (see `flag_value`).
+        _ => String::new(),
+    }
+}
+
+/// The flag `key`'s value as the file writes it, at line `line`: a number
+/// or a string (a seed past 2⁶³ − 1 as a string), `ascii` true or false.
+fn flag_value(
+    key: &'static str,
+    v: &Spanned<toml::Value>,
+    line: usize,
+) -> Result<FileFlag, SettingsError> {
+    use toml::Value;
+    let value = match (v.get_ref(), key) {
+        (Value::Boolean(b), "ascii") => Some(b.to_string()),
+        (_, "ascii") => None,
+        (Value::Integer(i), _) => Some(i.to_string()),
+        (Value::Float(x), _) => Some(format!("{x:?}")),
+        (Value::String(s), _) => Some(s.clone()),
+        _ => None,
+    };
+    let value = value.ok_or_else(|| SettingsError {
+        line,
+        message: if key == "ascii" {
+            "ascii must be true or false".into()
+        } else {
+            format!("{key}: give its value as a number or a string, as --{key} takes it")
+        },
+    })?;
+    Ok(FileFlag {
+        key,
+        value,
+        toml: toml_text(v.get_ref()),
+        line,
+    })
 }
 
 /// The line of byte `offset` in `text`, counted from 1.
@@ -113,7 +253,7 @@ impl Settings {
             message,
         };
         let mut s = Settings::default();
-        if let Some(t) = file.theme {
+        if let Some(t) = &file.theme {
             s.theme = match t.get_ref().as_str() {
                 "auto" => ThemeChoice::Auto,
                 name => ThemeChoice::Fixed(Palette::find(name).ok_or_else(|| {
@@ -145,6 +285,12 @@ impl Settings {
         if let Some(v) = &file.speed {
             s.speed = int(v, "speed", 1, MAX_SPEED.into(), "time steps per second")?;
         }
+        for (key, v) in FLAG_KEYS.into_iter().zip(file.flags()) {
+            if let Some(v) = v {
+                s.flags
+                    .push(flag_value(key, v, line_of(text, v.span().start))?);
+            }
+        }
         if let Some(keys) = file.keys {
             s.bindings = bindings(text, keys.get_ref())?;
             s.keys = Keymap::with_bindings(&s.bindings).map_err(|e| SettingsError {
@@ -158,10 +304,10 @@ impl Settings {
     /// The settings as a commented file of the same form: every setting
     /// with its value in force, and every action with its keys (those the
     /// file changed written out, the others as comments).
-    pub fn to_toml(&self) -> String {
+    pub fn to_toml(&self, docs: &[FlagDoc]) -> String {
         let mut out = String::from(
             "# ns-tui explorer settings. The program reads this file and never writes it.\n\
-             # Flags (--theme, --fps) and NO_COLOR beat it; a setting left out keeps its default.\n\n",
+             # A flag typed (--theme, --fps, --vmax, ...) and NO_COLOR beat it; a setting left out keeps its default.\n\n",
         );
         out += &format!(
             "# auto (ask the terminal for its background, then COLORFGBG, then dark), {}\n\
@@ -183,6 +329,7 @@ impl Settings {
             "# Simulation speed at the start, time steps per second [1, {MAX_SPEED}].\nspeed = {}\n\n",
             self.speed
         );
+        out += &self.flags_toml(docs);
         out += "# Keys: action = \"key\" or [\"key\", \"key\"]. A key is a character (q, Q, ?),\n\
                 # space, Up, Down, Left, Right, Home, End, PageUp, PageDown, Insert, Delete,\n\
                 # F1 to F12, or Ctrl- and a letter. Esc, Enter, Tab and Backspace are kept for\n\
@@ -202,6 +349,28 @@ impl Settings {
 }
 
 impl Settings {
+    /// The flags' part of [`Self::to_toml`]: those the file sets with their
+    /// values, the others (as `docs` lists them) commented with their
+    /// defaults and what they do.
+    fn flags_toml(&self, docs: &[FlagDoc]) -> String {
+        let mut out = String::from(
+            "# The explorer's start, as the flag of the same name sets it (--vmax, --p, ...;\n\
+             # `ns-tui --help` has each one's range). A flag given beats the file.\n",
+        );
+        for key in FLAG_KEYS {
+            let doc = docs.iter().find(|d| d.key == key);
+            match (self.flags.iter().find(|f| f.key == key), doc) {
+                (Some(f), _) => out += &format!("{key} = {}\n", f.toml),
+                (None, Some(d)) => {
+                    let value = d.default.as_deref().unwrap_or("...");
+                    out += &format!("# {key} = {value}    # {}\n", d.help);
+                }
+                (None, None) => {}
+            }
+        }
+        out + "\n"
+    }
+
     /// `app` as these settings start it: bindings, mouse and speed (the
     /// theme and the frame rate are chosen before it exists).
     pub fn apply(&self, app: &mut App) {
@@ -383,7 +552,7 @@ mod tests {
     #[test]
     fn the_printed_file_reads_back_as_the_same_settings() {
         let default = Settings::default();
-        let text = default.to_toml();
+        let text = default.to_toml(&[]);
         assert_eq!(Settings::parse(&text).unwrap(), default);
         for b in KEYMAP {
             assert!(
@@ -396,13 +565,13 @@ mod tests {
             "theme = \"mono\"\nfps = 7\n[keys]\npause = \"p\"\nhelp = [\"h\", \"F1\"]\n",
         )
         .unwrap();
-        let text = custom.to_toml();
+        let text = custom.to_toml(&[]);
         assert!(text.contains("\npause = \"p\"\n"), "{text}");
         assert!(text.contains("\nhelp = [\"h\", \"F1\"]\n"), "{text}");
         assert_eq!(Settings::parse(&text).unwrap(), custom);
         // Uncommenting a default binding is accepted as it stands.
         for line in default
-            .to_toml()
+            .to_toml(&[])
             .lines()
             .skip_while(|l| *l != "[keys]")
             .filter(|l| l.starts_with("# ") && l.contains(" = "))
@@ -417,6 +586,66 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_explorer_flags_are_read_with_their_lines() {
+        let s = Settings::parse(
+            "fps = 12\nvmax = 5\np = 0.25\nmodel = \"vdr\"\nseed = \"18446744073709551615\"\nascii = true\n",
+        )
+        .unwrap();
+        let got: Vec<_> = s
+            .flags
+            .iter()
+            .map(|f| (f.key, f.value.as_str(), f.line))
+            .collect();
+        // In FLAG_KEYS order, whatever the file's.
+        assert_eq!(
+            got,
+            [
+                ("model", "vdr", 4),
+                ("vmax", "5", 2),
+                ("p", "0.25", 3),
+                ("seed", "18446744073709551615", 5),
+                ("ascii", "true", 6)
+            ]
+        );
+        for (text, line, want) in [
+            (
+                "\np = [0.5]\n",
+                2,
+                "p: give its value as a number or a string",
+            ),
+            ("ascii = \"yes\"\n", 1, "ascii must be true or false"),
+            ("vmax = true\n", 1, "vmax: give its value"),
+            ("vmx = 2\n", 1, "unknown field `vmx`"),
+        ] {
+            let e = Settings::parse(text).unwrap_err();
+            assert_eq!(e.line, line, "{text:?}: {e}");
+            assert!(e.message.contains(want), "{text:?}: {e}");
+        }
+        // Printed back as written, the others with their defaults.
+        let docs = [FlagDoc {
+            key: "density",
+            default: Some("0.25".into()),
+            help: "Density c in (0, 1)".into(),
+        }];
+        let text = s.to_toml(&docs);
+        assert!(text.contains("\nvmax = 5\np = 0.25\n"), "{text}");
+        assert!(
+            text.contains("\n# density = 0.25    # Density c in (0, 1)\n"),
+            "{text}"
+        );
+        assert!(
+            text.contains("\nseed = \"18446744073709551615\"\n"),
+            "{text}"
+        );
+        // The same settings, each flag on its line of the printed file.
+        let lineless = |mut s: Settings| {
+            s.flags.iter_mut().for_each(|f| f.line = 0);
+            s
+        };
+        assert_eq!(lineless(Settings::parse(&text).unwrap()), lineless(s));
     }
 
     #[test]

@@ -84,8 +84,9 @@ pub struct FundamentalPanel<'a> {
 }
 
 /// The legend: what is drawn, and which exact curve ([`theory::flow_curve`]
-/// decides whether there is one).
-fn legend(sim: &Sim, theme: &Theme) -> Line<'static> {
+/// decides whether there is one); `short`, without the parameters (the
+/// stats panel beside it has them), for a narrow panel.
+fn legend(sim: &Sim, theme: &Theme, short: bool) -> Line<'static> {
     let params = &sim.params;
     let p = params.p();
     let mut legend = Vec::new();
@@ -103,8 +104,12 @@ fn legend(sim: &Sim, theme: &Theme) -> Line<'static> {
     match theory::flow_curve(params) {
         Some(curve) => {
             legend.push(Span::styled("·", theme.curve()));
-            legend.push(Span::raw(format!(" {}, p {p:.2} ", curve.label())));
+            legend.push(Span::raw(match short {
+                false => format!(" {}, p {p:.2} ", curve.label()),
+                true => format!(" {} ", curve.label()),
+            }));
         }
+        None if short => legend.push(Span::styled("no exact curve", theme.dim())),
         None => {
             let what = match params.model() {
                 Model::Vdr { p0 } => format!("VDR p0 {p0:.2}, Vmax {}", params.vmax()),
@@ -157,7 +162,17 @@ impl Widget for FundamentalPanel<'_> {
                 u.symbol(Quantity::Density)
             ),
         };
-        let legend = |width| fit(legend(sim, theme), width);
+        let legend = |width| {
+            let long = legend(sim, theme, false);
+            fit(
+                if long.width() <= width {
+                    long
+                } else {
+                    legend(sim, theme, true)
+                },
+                width,
+            )
+        };
         let frame = chart_frame(theme, title, (LABEL_W, 6), legend, area, buf);
         let Some(ChartArea { inner, plot }) = frame else {
             return;

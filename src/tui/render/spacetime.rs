@@ -186,8 +186,7 @@ impl SpaceTime<'_> {
                     speed_meaning(vmax, self.view.units.units())
                 };
                 l.push(Span::raw(if long { meaning } else { ", ".into() }));
-                l.push(Span::styled("·", theme.empty()));
-                l.push(Span::raw(" empty "));
+                l.push(Span::raw("blank: empty "));
             }
             if let Some(d) = self.sim.params.defect() {
                 let g = if theme.ascii { "_" } else { "░" };
@@ -323,10 +322,13 @@ impl SpaceTime<'_> {
         if cols.per_col() == (1, 1) {
             let site = cols.sites(c).next().unwrap_or(0);
             let v = row[site as usize];
+            // An empty site is left blank: a new row then costs only its
+            // vehicles (the cursor skips the blanks the terminal's scroll
+            // left), half the bytes of a dotted row at the default density.
             return if v == EMPTY && in_defect(site) {
                 (defect_glyph, theme.empty())
             } else if v == EMPTY {
-                ('·', theme.empty())
+                (' ', Style::reset())
             } else {
                 (glyph(v), theme.speed(v, vmax))
             };
