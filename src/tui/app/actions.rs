@@ -228,29 +228,7 @@ impl App {
                 self.view.zoom = self.view.zoom.next();
                 self.say(Msg::Zoom(self.view.zoom));
             }
-            Action::CursorLeft | Action::CursorRight => {
-                if self.view.chart != Chart::Histogram {
-                    self.say(Msg::ReadoutHistogramOnly);
-                    return;
-                }
-                // From the most probable headway on first use; the chart
-                // keeps it inside the range it shows.
-                let start = self
-                    .sim
-                    .stats
-                    .summary
-                    .as_ref()
-                    .and_then(|s| s.most_probable)
-                    .unwrap_or(1);
-                let t = self.view.cursor.unwrap_or(start);
-                self.view.cursor = Some(if self.view.cursor.is_none() {
-                    t
-                } else if action == Action::CursorRight {
-                    (t + 1).min(super::sim::TMAX as usize)
-                } else {
-                    t.saturating_sub(1)
-                });
-            }
+            Action::CursorLeft | Action::CursorRight => self.move_readout(action),
             Action::Units => {
                 let msg = self.set_units(!self.view.units.si);
                 self.say(msg);
@@ -259,6 +237,32 @@ impl App {
             // The other keys are `apply`'s (which lists the view's).
             _ => {}
         }
+    }
+
+    /// Moves the histogram's readout one headway, starting from the most
+    /// probable one.
+    fn move_readout(&mut self, action: Action) {
+        if self.view.chart != Chart::Histogram {
+            self.say(Msg::ReadoutHistogramOnly);
+            return;
+        }
+        // From the most probable headway on first use; the chart
+        // keeps it inside the range it shows.
+        let start = self
+            .sim
+            .stats
+            .summary
+            .as_ref()
+            .and_then(|s| s.most_probable)
+            .unwrap_or(1);
+        let t = self.view.cursor.unwrap_or(start);
+        self.view.cursor = Some(if self.view.cursor.is_none() {
+            t
+        } else if action == Action::CursorRight {
+            (t + 1).min(super::sim::TMAX as usize)
+        } else {
+            t.saturating_sub(1)
+        });
     }
 
     /// Flips a switch of the view and says its new state.
