@@ -111,9 +111,9 @@ fn check_flags(flags: &[FileFlag]) -> Result<(), (usize, String)> {
         .and_then(|m| Cli::from_arg_matches(&m))
         .map_err(|e| refused(clap_message(&e)))?;
     let e = &cli.explore;
-    let opts = super::explore::options(&e.sim, &e.road, &e.view)
+    let opts = super::explorer_setup::options(&e.sim, &e.road, &e.view)
         .map_err(|err| refused(crate::one_line(&err)))?;
-    super::explore::Detectors::parse(&e.view.detector, opts.params.length())
+    super::explorer_setup::Detectors::parse(&e.view.detector, opts.params.length())
         .map_err(|err| refused(err.to_string()))?;
     Ok(())
 }

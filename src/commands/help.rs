@@ -52,12 +52,12 @@ fn with_sim_defaults(cmd: Command, length: u64, warmup: u64) -> Command {
 /// The whole command line, each command's help with its own defaults
 /// (the definitions in `cli.rs` give those of the measuring commands).
 pub fn command() -> Command {
-    use super::{bench, explore};
+    use super::{bench, explorer_setup};
     use ns_tui::tui::app::DEFAULT_WARMUP;
     let cmd = with_headings(Cli::command());
-    let cmd = with_sim_defaults(cmd, explore::DEFAULT_LENGTH, DEFAULT_WARMUP);
+    let cmd = with_sim_defaults(cmd, explorer_setup::DEFAULT_LENGTH, DEFAULT_WARMUP);
     cmd.mut_subcommand("record", |c| {
-        with_sim_defaults(c, explore::DEFAULT_LENGTH, DEFAULT_WARMUP)
+        with_sim_defaults(c, explorer_setup::DEFAULT_LENGTH, DEFAULT_WARMUP)
     })
     .mut_subcommand("bench", |c| {
         with_sim_defaults(c, bench::DEFAULT_LENGTH, bench::DEFAULT_WARMUP)

@@ -16,6 +16,7 @@ pub mod config;
 #[cfg(test)]
 mod every_output;
 pub mod explore;
+mod explorer_setup;
 mod figures;
 mod gaps;
 mod headway;

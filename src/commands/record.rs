@@ -44,7 +44,7 @@ fn read_keys(path: &Path) -> Result<String, BadInput> {
 /// `ns-tui record`: the explorer on a key script, as an asciicast v2 file
 /// written to `--out` as it is produced (atomically, see `io::Output`).
 pub fn record(args: &RecordArgs) -> anyhow::Result<()> {
-    let mut opts = super::explore::options(&args.sim, &args.road, &args.view)?;
+    let mut opts = super::explorer_setup::options(&args.sim, &args.road, &args.view)?;
     // A recording is played back on other terminals: its colours follow
     // --theme or NO_COLOR, never the recording terminal's COLORFGBG, so the
     // same script gives the same cast everywhere.
@@ -66,7 +66,7 @@ pub fn record(args: &RecordArgs) -> anyhow::Result<()> {
         command: command_line(args, &opts, (cols, rows)),
     };
     let mut out = Output::create(Some(&args.out)).context("--out")?;
-    let app = super::explore::start(opts, &args.view.detector)?;
+    let app = super::explorer_setup::start(opts, &args.view.detector)?;
     let screens = record_cast(app, &script, &cast, &mut out, &shots)
         .map_err(|e| out.error(e))
         .context("--out")?;
