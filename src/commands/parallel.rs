@@ -99,7 +99,8 @@ pub fn par_map_by_cost<J: Sync, R: Send>(
 /// address-space limit, or a process limit of `ulimit -u`).
 ///
 /// Under an address-space limit (`ulimit -v`) the threads' stacks may take
-/// at most a quarter of what the limit leaves ([`affordable`]): threads
+/// at most a quarter of what the limit leaves, with their malloc arenas
+/// ([`affordable`]): threads
 /// that start but leave no memory to work in end the process in an
 /// allocation failure (exit 134) instead. Then, where threads cannot be
 /// created (a process limit), the number is halved until a pool starts.
@@ -153,13 +154,18 @@ fn affordable() -> usize {
             })
             .map_or(0, |kb| kb * 1024);
         // A thread's stack (the runtime's default, or RUST_MIN_STACK), its
-        // guard page and signal stack.
+        // guard page and signal stack, and the 64 MiB of address space glibc
+        // reserves for the malloc arena a new thread may get (one per
+        // thread up to 8 per core): an arena that cannot be mapped ends the
+        // process in glibc's "failed to register TLS destructor" abort,
+        // which no fallback can catch.
         let stack = std::env::var("RUST_MIN_STACK")
             .ok()
             .and_then(|v| v.parse::<u64>().ok())
             .unwrap_or(2 << 20)
             + (64 << 10);
-        let threads = limit.saturating_sub(used) / 4 / stack;
+        const ARENA: u64 = 64 << 20;
+        let threads = limit.saturating_sub(used) / 4 / (stack + ARENA);
         usize::try_from(threads).unwrap_or(usize::MAX)
     }
     #[cfg(not(target_os = "linux"))]
