@@ -51,13 +51,7 @@ pub fn escaped(s: &str) -> String {
 /// A value as a message echoes it: escaped, and at most [`ECHO_CHARS`]
 /// characters of it, then `… (N characters)`.
 pub fn value(s: &str) -> String {
-    let n = s.chars().count();
-    if n <= ECHO_CHARS {
-        escaped(s)
-    } else {
-        let head: String = s.chars().take(ECHO_CHARS).collect();
-        format!("{}… ({n} characters)", escaped(&head))
-    }
+    bounded(s, ECHO_CHARS, "characters")
 }
 
 /// A value in a message with little room (the explorer's footer): escaped,
@@ -95,12 +89,17 @@ pub fn names<'a>(all: impl IntoIterator<Item = &'a str>) -> String {
 /// with `… (N characters in all)`. The last guard: values are bounded
 /// where they are put into a message.
 pub fn line(s: &str) -> String {
+    bounded(s, LINE_CHARS, "characters in all")
+}
+
+/// `s` escaped, cut after `max` characters with `… (N {count_label})`.
+fn bounded(s: &str, max: usize, count_label: &str) -> String {
     let n = s.chars().count();
-    if n <= LINE_CHARS {
+    if n <= max {
         escaped(s)
     } else {
-        let head: String = s.chars().take(LINE_CHARS).collect();
-        format!("{}… ({n} characters in all)", escaped(&head))
+        let head: String = s.chars().take(max).collect();
+        format!("{}… ({n} {count_label})", escaped(&head))
     }
 }
 
