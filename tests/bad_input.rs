@@ -209,17 +209,10 @@ const CASES: &[(&[&str], &str)] = &[
         &["headway", "--detector", "1,2", "--crossing", "interpolated"],
         "--detector: a list of sites applies to --model ns and vdr",
     ),
+    // A list's shard is written for merge, in JSON, as one site's is.
     (
-        &[
-            "headway",
-            "--detector",
-            "1,2",
-            "--shard",
-            "0/2",
-            "--format",
-            "json",
-        ],
-        "--detector: a list of sites is run whole",
+        &["headway", "--detector", "1,2", "--shard", "0/2"],
+        "--shard writes part of a run",
     ),
     // Replicas, shards and the exact start.
     (&["headway", "--replicas", "0"], "--replicas"),

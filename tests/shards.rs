@@ -48,6 +48,28 @@ const ASEP_RUN: &[&str] = &[
     "json",
 ];
 
+/// A list of detectors on a ring with a bottleneck: each site's replicas
+/// are checked as a lone detector's are.
+const LIST_RUN: &[&str] = &[
+    "headway",
+    "--length",
+    "60",
+    "--defect",
+    "20-29:0.8",
+    "--steps",
+    "50",
+    "--warmup",
+    "20",
+    "--replicas",
+    "2",
+    "--detector",
+    "10,40",
+    "--tmax",
+    "10",
+    "--format",
+    "json",
+];
+
 fn shard(run: &[&str], k: u64, n: u64) -> Value {
     let s = format!("{k}/{n}");
     let mut args = run.to_vec();
@@ -216,6 +238,80 @@ const EDITS: &[Edit] = &[
         "overflow_sum",
     ),
     ("asep", "/replica_data/0/moves", Some("0"), "hops"),
+    // A list: its version and each site's params and replicas.
+    (
+        "list",
+        "/detectors/0/params/version",
+        Some("2"),
+        "params.version 2",
+    ),
+    (
+        "list",
+        "/detectors/0/params/version",
+        None,
+        "no params.version",
+    ),
+    ("list", "/detectors", Some("[]"), "no params.version"),
+    (
+        "list",
+        "/detectors/1/params/seed",
+        Some("7"),
+        "detectors[1]: params.seed is 7",
+    ),
+    (
+        "list",
+        "/detectors/1/params/shard",
+        Some("\"1/2\""),
+        "detectors[1]: params.shard",
+    ),
+    (
+        "list",
+        "/detectors/1/params/detector",
+        Some("\"10\""),
+        "--detector",
+    ),
+    (
+        "list",
+        "/detectors/1/params/detector",
+        Some("\"60\""),
+        "--detector",
+    ),
+    (
+        "list",
+        "/detectors/1/params/detector",
+        Some("\"all\""),
+        "--detector",
+    ),
+    (
+        "list",
+        "/detectors/1/params/model",
+        Some("\"asep\""),
+        "detectors[1]: params.model",
+    ),
+    (
+        "list",
+        "/detectors/0/replica_data/0/replica",
+        Some("1"),
+        "replica 1 is not in shard 0/2",
+    ),
+    (
+        "list",
+        "/detectors/1/replica_data/0/steps",
+        Some("7"),
+        "steps 7",
+    ),
+    (
+        "list",
+        "/detectors/1/replica_data/0/counts/0",
+        Some("3"),
+        "counts[0]",
+    ),
+    (
+        "list",
+        "/detectors/1/replica_data/0/moves",
+        Some("0"),
+        "moves",
+    ),
 ];
 
 /// `v` with the value at `pointer` replaced by the JSON text `new` (written
@@ -251,7 +347,7 @@ fn write_text(dir: &Path, name: &str, text: &str) -> PathBuf {
 #[test]
 fn edited_shards_are_refused_naming_the_file() {
     let dir = tempfile::tempdir().unwrap();
-    let runs = [("ns", NS_RUN), ("asep", ASEP_RUN)];
+    let runs = [("ns", NS_RUN), ("asep", ASEP_RUN), ("list", LIST_RUN)];
     let mut failures = Vec::new();
     for (model, run) in runs {
         let (a, b) = (shard(run, 0, 2), shard(run, 1, 2));
@@ -268,11 +364,12 @@ fn edited_shards_are_refused_naming_the_file() {
             // Parameters are edited in both files alike, so that only the
             // validation of each file (not a comparison with the other)
             // can refuse them.
-            let partner = if pointer.starts_with("/params") || pointer == "/kind" {
-                write_text(dir.path(), "partner.json", &edited(&b, pointer, new))
-            } else {
-                other.clone()
-            };
+            let partner =
+                if pointer.contains("/params") || pointer == "/kind" || pointer == "/detectors" {
+                    write_text(dir.path(), "partner.json", &edited(&b, pointer, new))
+                } else {
+                    other.clone()
+                };
             let o = merge(&[&p, &partner]);
             if let Err(e) = refused(&o, what).and_then(|()| refused(&o, &name)) {
                 failures.push(format!("{model} {pointer} = {new:?}: {e}"));
@@ -280,6 +377,65 @@ fn edited_shards_are_refused_naming_the_file() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// The shards of a detector list merge into the whole list, byte for byte
+/// in JSON and CSV, on a ring with a bottleneck and on an open road; files
+/// that are not the shards of one list (another list, a shard missing, a
+/// lone detector's shard, a list of one site) are refused.
+#[test]
+fn shards_of_a_detector_list_merge_into_the_whole_list() {
+    let dir = tempfile::tempdir().unwrap();
+    #[rustfmt::skip]
+    let open: &[&str] = &[
+        "headway", "--boundary", "open", "--alpha", "0.6", "--beta", "0.4", "--defect", "30-39:0.7",
+        "--length", "80", "--steps", "300", "--warmup", "200", "--replicas", "5",
+        "--detector", "5,29,60,79", "--tmax", "15", "--format", "json",
+    ];
+    let mut ring = LIST_RUN.to_vec();
+    ring[10] = "5";
+    for (road, run) in [("ring", ring.as_slice()), ("open", open)] {
+        let whole = ns(run).stdout();
+        let files: Vec<PathBuf> = [2, 0, 1]
+            .iter()
+            .map(|&k| write(dir.path(), &format!("{road}{k}.json"), &shard(run, k, 3)))
+            .collect();
+        let all: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
+        assert_eq!(merge(&all).stdout, whole.as_bytes(), "{road}");
+        let csv_run: Vec<&str> = run
+            .iter()
+            .copied()
+            .filter(|&a| a != "--format" && a != "json")
+            .collect();
+        let csv = ns(["merge", "--format", "csv"]).args(&all).run();
+        assert_eq!(csv.stdout, ns(&csv_run).stdout().as_bytes(), "{road}");
+        refused(&merge(&all[..2]), "shard K = 1 of N = 3 missing").unwrap();
+    }
+    let list = |detector: &str, k: u64| {
+        let mut run = LIST_RUN.to_vec();
+        run[12] = detector;
+        write(
+            dir.path(),
+            &format!("{}-{k}.json", detector.replace(',', "_")),
+            &shard(&run, k, 2),
+        )
+    };
+    let first = list("10,40", 0);
+    for (other, what) in [
+        ("10,41", "a different --detector list from"),
+        ("40,10", "a different --detector list from"),
+        ("10,40,50", "a different --detector list from"),
+        ("10", "is a headway report"),
+    ] {
+        let o = merge(&[&first, &list(other, 1)]);
+        refused(&o, what).unwrap_or_else(|e| panic!("{other}: {e}"));
+    }
+    assert!(merge(&[&first, &list("10,40", 1)]).status.success());
+    // A list whose second site is taken out: one site left.
+    let mut one = shard(LIST_RUN, 0, 1);
+    one["detectors"].as_array_mut().unwrap().pop();
+    let one = write(dir.path(), "one.json", &one);
+    refused(&merge(&[&one]), "a detector list of one site").unwrap();
 }
 
 /// Files that are not shard files: exit 2 and one line naming the file.

@@ -110,12 +110,10 @@ pub fn plan(args: &HeadwayArgs) -> Result<Plan, BadInput> {
     })
 }
 
-/// A list of detectors reports headways in whole steps, of one whole run.
+/// A list of detectors reports headways in whole steps.
 fn list_applies(args: &HeadwayArgs, params: &ns_tui::params::SimParams) -> Result<(), BadInput> {
     let refused = if params.model().is_continuous() || args.crossing == Crossing::Interpolated {
         "applies to --model ns and vdr with --crossing step (give one site or all)"
-    } else if args.shard.is_some() {
-        "is run whole: shards of a list are not merged (shard one site at a time)"
     } else if args.data.data.is_some() {
         "compares --data with one detector: give one site or all"
     } else {
@@ -248,6 +246,8 @@ fn run_replicas(plan: &Plan, ks: &[u64], sequence: bool) -> Pool {
     Pool::new(stats, params.length())
 }
 
+/// The replicas `ks` of the plan at its list of sites, each replica run
+/// once for all of them.
 fn sites_report(plan: &Plan, sites: &[u32], ks: &[u64]) -> SitesReport {
     let rp = &plan.params;
     let l = rp.sim.length();
@@ -262,23 +262,36 @@ fn sites_report(plan: &Plan, sites: &[u32], ks: &[u64]) -> SitesReport {
         })
         .collect();
     bar.finish_and_clear();
+    // Per replica its sites → per site its replicas.
+    let mut per_site = vec![Vec::with_capacity(runs.len()); sites.len()];
+    for run in runs {
+        for (site, s) in per_site.iter_mut().zip(run) {
+            site.push(s);
+        }
+    }
+    sites_report_of(plan, per_site)
+}
+
+/// The report of a list from each site's replicas (in the order of
+/// `plan.sites`): each site reported as `--detector J` alone reports it.
+/// One function for `headway` and `merge`, so a merged list is the
+/// unsharded one byte for byte.
+pub fn sites_report_of(plan: &Plan, per_site: Vec<Vec<ReplicaStats>>) -> SitesReport {
+    let sites = plan.sites.as_deref().expect("a plan of a list");
+    let l = plan.params.sim.length();
     let detectors = sites
         .iter()
-        .enumerate()
-        .map(|(i, &j)| {
-            let mut params = rp.clone();
+        .zip(per_site)
+        .map(|(&j, stats)| {
+            let mut params = plan.params.clone();
             params.detector = DetectorMode::Site(j);
             let site = Plan {
                 params,
-                bins: None,
+                bins: plan.bins,
                 format: plan.format,
                 sites: None,
             };
-            let pool = Pool::new(runs.iter().map(|r| r[i].clone()).collect(), l);
-            match report(&site, &pool) {
-                Report::Steps(r) => r,
-                _ => unreachable!("a list is refused for binned headways"),
-            }
+            report(&site, &Pool::new(stats, l))
         })
         .collect();
     SitesReport { detectors }

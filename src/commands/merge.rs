@@ -1,7 +1,8 @@
 //! `ns-tui merge`: shards back into the output of the whole run.
 //!
 //! Three kinds of file are merged, each into what the unsharded command
-//! writes, byte for byte: the JSON of `headway --shard K/N` (replicas), and
+//! writes, byte for byte: the JSON of `headway --shard K/N` (replicas; of
+//! one detector or of a list, a report per site), and
 //! the files of `sweep --shard K/N` and `figures --shard K/N` ((point,
 //! replica) jobs). Nothing in a file is trusted: it is read with a size cap,
 //! its `params` go through the command's own validation (the same functions
@@ -19,12 +20,11 @@ use super::shard::{
 use crate::cli::{DataArgs, EndsArgs, HeadwayArgs, MergeArgs, OutputArgs, RoadArgs};
 use crate::input::{BadInput, printable};
 use ns_tui::io::read::read_bounded;
-use ns_tui::measure::Crossing;
-use ns_tui::measure::Pool;
+use ns_tui::measure::{Crossing, DetectorMode, Pool, ReplicaStats};
 use ns_tui::params::{BoundaryKind, Shard};
 use ns_tui::report::{
     Document, FIGURES_SHARD, FORMAT_VERSION, Format, Head, HeadwayFile, ReportParamsWire,
-    SWEEP_SHARD,
+    SWEEP_SHARD, SitesFile,
 };
 use ns_tui::units::Units;
 
@@ -36,6 +36,7 @@ fn recognise(name: String, text: Vec<u8>) -> Result<Read, BadInput> {
         )
     })?;
     let kind = match head.kind.as_deref() {
+        None if head.params.is_none() && head.detectors.is_some() => Kind::Sites,
         None => Kind::Headway,
         Some(SWEEP_SHARD) => Kind::Sweep,
         Some(FIGURES_SHARD) => Kind::Figures,
@@ -49,7 +50,13 @@ fn recognise(name: String, text: Vec<u8>) -> Result<Read, BadInput> {
             ));
         }
     };
-    let version = head.params.and_then(|p| p.version);
+    // A list's version is in its sites' params (the first one's here; each
+    // site's params are checked against the others' when merged).
+    let params = match head.detectors {
+        Some(sites) if kind == Kind::Sites => sites.into_iter().next().and_then(|s| s.params),
+        _ => head.params,
+    };
+    let version = params.and_then(|p| p.version);
     match version {
         Some(v) if v.as_u64() == Some(FORMAT_VERSION) => Ok(Read { name, kind, text }),
         Some(v) => Err(bad(
@@ -103,6 +110,7 @@ pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
     let output = args.output.as_deref();
     match first.kind {
         Kind::Headway => merge_headway(&reads, args, units),
+        Kind::Sites => merge_sites(&reads, args, units),
         Kind::Sweep => super::sweep::merge_shards(&reads, output, args.format, units),
         Kind::Figures if args.format.is_some() => Err(BadInput::new(
             "--format applies to merging headway and sweep shards: the figures are written as CSV and SVG",
@@ -140,6 +148,35 @@ fn headway_args(w: &ReportParamsWire) -> HeadwayArgs {
     }
 }
 
+/// Refuses the replicas `data` of a file at detector `mode` unless they
+/// are exactly its shard's, each one a run of the plan can write.
+fn check_replicas(
+    name: &str,
+    plan: &super::headway::Plan,
+    mode: DetectorMode,
+    data: &[ReplicaStats],
+) -> Result<(), BadInput> {
+    let p = &plan.params;
+    let ks: Vec<u64> = data.iter().map(|s| s.replica).collect();
+    shard::check_jobs(&ks, p.replicas, p.shard, "replica").map_err(|m| bad(name, m))?;
+    let expect = shard::Expect {
+        sim: &p.sim,
+        warmup: p.warmup,
+        steps: p.steps,
+        mode,
+        bins: plan.bins,
+    };
+    for s in data {
+        shard::check_replica(&expect, s).map_err(|m| {
+            bad(
+                name,
+                format_args!("replica {} is inconsistent: {m}", s.replica),
+            )
+        })?;
+    }
+    Ok(())
+}
+
 /// `merge` of headway reports: written in `--format` (JSON by default, as
 /// the shards are) and `--units`, as `headway` writes the unsharded run.
 fn merge_headway(reads: &[Read], args: &MergeArgs, units: Units) -> anyhow::Result<()> {
@@ -165,29 +202,105 @@ fn merge_headway(reads: &[Read], args: &MergeArgs, units: Units) -> anyhow::Resu
         shards.same_as_first(&run, |f0, p0, run| {
             same_run(&r.name, f0, &p0.params, &run.params)
         })?;
-        let ks: Vec<u64> = file.replica_data.iter().map(|s| s.replica).collect();
-        shard::check_jobs(&ks, p.replicas, p.shard, "replica").map_err(|m| bad(&r.name, m))?;
-        let expect = shard::Expect {
-            sim: &p.sim,
-            warmup: p.warmup,
-            steps: p.steps,
-            mode: p.detector,
-            bins: plan.bins,
-        };
-        for s in &file.replica_data {
-            shard::check_replica(&expect, s).map_err(|m| {
-                bad(
-                    &r.name,
-                    format_args!("replica {} is inconsistent: {m}", s.replica),
-                )
-            })?;
-        }
+        check_replicas(&r.name, &plan, p.detector, &file.replica_data)?;
         shards.add(&r.name, run, shard, [file.replica_data]);
     }
     let (_, plan, mut points) = shards.finish()?;
     let all = points.pop().expect("one point");
     let pool = Pool::new(all, plan.params.sim.length());
     let text = super::headway::report(&plan, &pool).text_in(format, units)?;
+    write_out(args.output.as_deref(), text.as_bytes())?;
+    Ok(())
+}
+
+/// The plan of a detector list's file, its shard unset, and its shard:
+/// the sites' params go through `headway`'s own validation with the list
+/// of their sites as `--detector`, and each site's must be what that plan
+/// writes for it (the same run, its own site).
+fn sites_plan(
+    name: &str,
+    file: &SitesFile,
+    format: Format,
+) -> Result<(super::headway::Plan, Shard), BadInput> {
+    let Some(first) = file.detectors.first() else {
+        return Err(bad(name, "a detector list with no detectors"));
+    };
+    let mut wire = first.params.clone();
+    let sites: Vec<&str> = file
+        .detectors
+        .iter()
+        .map(|d| d.params.detector.as_str())
+        .collect();
+    wire.detector = sites.join(",");
+    let plan = super::headway::plan(&headway_args(&wire))
+        .map_err(|e| bad(name, format_args!("params are not a valid run: {e}")))?;
+    let Some(list) = plan.sites.clone() else {
+        return Err(bad(
+            name,
+            "a detector list of one site (a list has two or more: a lone detector's report has params at the top)",
+        ));
+    };
+    for (i, (d, &j)) in file.detectors.iter().zip(&list).enumerate() {
+        let mut site = plan.params.clone();
+        site.detector = DetectorMode::Site(j);
+        same_as_written(&format!("{name} detectors[{i}]"), &d.params, &site.wire())?;
+    }
+    let shard = plan.params.shard.unwrap_or(Shard { k: 0, n: 1 });
+    let mut whole = plan.params;
+    whole.shard = None;
+    let run = super::headway::Plan {
+        params: whole,
+        bins: plan.bins,
+        format,
+        sites: Some(list),
+    };
+    Ok((run, shard))
+}
+
+/// `merge` of detector lists: every file the same list of the same run,
+/// each site's replicas checked as a lone detector's are; the merged
+/// report is the unsharded list's (written as `headway` writes it).
+fn merge_sites(reads: &[Read], args: &MergeArgs, units: Units) -> anyhow::Result<()> {
+    let format = args.format.unwrap_or(Format::Json);
+    // Per site (the points), the run's replicas.
+    let mut shards = shard::PointShards::new();
+    for r in reads {
+        let file: SitesFile = parse(r)?;
+        let (run, shard) = sites_plan(&r.name, &file, format)?;
+        shards.same_as_first(&run, |f0, p0, run| {
+            let list = |p: &super::headway::Plan| {
+                let s = p.sites.as_deref().unwrap_or_default();
+                s.iter().map(u32::to_string).collect::<Vec<_>>().join(",")
+            };
+            if p0.sites != run.sites {
+                return Err(bad(
+                    &r.name,
+                    format_args!(
+                        "a different --detector list from {f0}: {}, not {}",
+                        cut(&list(run)),
+                        cut(&list(p0))
+                    ),
+                ));
+            }
+            same_run(&r.name, f0, &p0.params, &run.params)
+        })?;
+        let mut sharded = run.params.clone();
+        sharded.shard = Some(shard);
+        let held = super::headway::Plan {
+            params: sharded,
+            bins: run.bins,
+            format,
+            sites: None,
+        };
+        let sites = run.sites.clone().unwrap_or_default();
+        for (d, &j) in file.detectors.iter().zip(&sites) {
+            check_replicas(&r.name, &held, DetectorMode::Site(j), &d.replica_data)?;
+        }
+        let per_site = file.detectors.into_iter().map(|d| d.replica_data);
+        shards.add(&r.name, run, shard, per_site);
+    }
+    let (_, plan, per_site) = shards.finish()?;
+    let text = super::headway::sites_report_of(&plan, per_site).text_in(format, units)?;
     write_out(args.output.as_deref(), text.as_bytes())?;
     Ok(())
 }

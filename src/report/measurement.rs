@@ -122,6 +122,15 @@ impl Report {
         }
     }
 
+    /// What the report measured: its parameters.
+    pub fn params(&self) -> &ReportParams {
+        match self {
+            Report::Steps(r) => &r.params,
+            Report::Binned(r) => &r.params,
+            Report::Interpolated(r) => &r.params,
+        }
+    }
+
     pub fn samples(&self) -> u64 {
         match self {
             Report::Steps(r) => r.summary.samples,

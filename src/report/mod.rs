@@ -38,7 +38,11 @@ pub use params::{
 };
 pub use score::MIN_EXPECTED_FOR_Z;
 pub use shard::{
-    FiguresShard, FiguresShardPoint, Head, HeadParams, HeadwayFile, SweepShard, SweepShardPoint,
+    FiguresShard, FiguresShardPoint, Head, HeadParams, HeadSite, HeadwayFile, SitesFile,
+    SweepShard, SweepShardPoint,
 };
-pub use sites::{SITE_COLUMNS, SitesReport};
+pub use sites::{
+    SITE_BIN_COLUMNS, SITE_COLUMNS, SITE_INTERPOLATED_COLUMNS, SITES_BINNED_FIELDS,
+    SITES_INTERPOLATED_FIELDS, SitesReport,
+};
 pub use sweep::{SweepReport, SweepRow};

@@ -51,6 +51,17 @@ pub struct Head {
     pub kind: Option<String>,
     #[serde(default)]
     pub params: Option<HeadParams>,
+    /// A detector list's reports (`headway --detector J1,J2,...`), whose
+    /// params hold the version instead.
+    #[serde(default)]
+    pub detectors: Option<Vec<HeadSite>>,
+}
+
+/// One report of a detector list, at first look.
+#[derive(Deserialize)]
+pub struct HeadSite {
+    #[serde(default)]
+    pub params: Option<HeadParams>,
 }
 
 /// The one key of `params` that every file has.
@@ -65,4 +76,11 @@ pub struct HeadParams {
 pub struct HeadwayFile {
     pub params: ReportParamsWire,
     pub replica_data: Vec<ReplicaStats>,
+}
+
+/// What `merge` reads of a detector list's report (`headway --detector
+/// J1,J2,... --format json`): per site, its params and replicas.
+#[derive(Deserialize)]
+pub struct SitesFile {
+    pub detectors: Vec<HeadwayFile>,
 }

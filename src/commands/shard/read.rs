@@ -16,6 +16,8 @@ pub const PARSED_PER_TEXT_BYTE: u64 = 8;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
     Headway,
+    /// The report of a detector list: a headway report per site.
+    Sites,
     Sweep,
     Figures,
 }
@@ -24,6 +26,9 @@ impl Kind {
     pub fn name(self) -> &'static str {
         match self {
             Kind::Headway => "a headway report (`headway --format json`)",
+            Kind::Sites => {
+                "the report of a detector list (`headway --detector J1,J2,... --format json`)"
+            }
             Kind::Sweep => "a sweep shard (`sweep --shard K/N`)",
             Kind::Figures => "a figures shard (`figures --shard K/N`)",
         }
