@@ -201,13 +201,23 @@ const CASES: &[(&[&str], &str)] = &[
         &["headway", "--detector", "1,100", "--length", "100"],
         "each in [0, 99]",
     ),
+    // A list is measured with every model and crossing, but compared with
+    // no data (one data record is one detector's).
     (
-        &["headway", "--detector", "1,2", "--model", "asep"],
-        "--detector: a list of sites applies to --model ns and vdr",
+        &["headway", "--detector", "1,2", "--data", "@file"],
+        "--detector: a list of sites compares --data with one detector",
     ),
     (
-        &["headway", "--detector", "1,2", "--crossing", "interpolated"],
-        "--detector: a list of sites applies to --model ns and vdr",
+        &[
+            "headway",
+            "--detector",
+            "1,2",
+            "--model",
+            "asep",
+            "--crossing",
+            "interpolated",
+        ],
+        "--crossing interpolated applies to --model ns and vdr",
     ),
     // A list's shard is written for merge, in JSON, as one site's is.
     (

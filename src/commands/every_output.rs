@@ -14,7 +14,8 @@ use ns_tui::report::convert::{show_number, tidy};
 use ns_tui::report::quantities::{Field, Quantities, Table, field_of};
 use ns_tui::report::{
     AsepReport, BinRow, CalibrateReport, DistributionRow, GapReport, GapRow, HeadwayReport,
-    InterpolatedReport, InterpolatedRow, SITE_COLUMNS, SitesReport, SweepReport, SweepRow,
+    InterpolatedReport, InterpolatedRow, SITE_BIN_COLUMNS, SITE_COLUMNS, SITE_INTERPOLATED_COLUMNS,
+    SITES_BINNED_FIELDS, SITES_INTERPOLATED_FIELDS, SitesReport, SweepReport, SweepRow,
 };
 use ns_tui::stats::Fits;
 use ns_tui::units::{Quantity, Units};
@@ -63,6 +64,19 @@ fn cases() -> Vec<Case> {
             args: &["headway", "--defect", "100-149:0.8", "--detector", "50,200", "--length", "400", "--steps", "300", "--replicas", "3"],
             fields: SitesReport::FIELDS,
             columns: Some(SITE_COLUMNS),
+            dt: None,
+        },
+        // Lists of the ASEP's binned headways and of interpolated crossings.
+        Case {
+            args: &["headway", "--model", "asep", "--density", "0.3", "--length", "300", "--steps", "200", "--replicas", "3", "--detector", "10,150"],
+            fields: SITES_BINNED_FIELDS,
+            columns: Some(SITE_BIN_COLUMNS),
+            dt: None,
+        },
+        Case {
+            args: &["headway", "--crossing", "interpolated", "--vmax", "3", "--defect", "100-149:0.8", "--density", "0.3", "--length", "300", "--steps", "200", "--replicas", "3", "--detector", "50,200"],
+            fields: SITES_INTERPOLATED_FIELDS,
+            columns: Some(SITE_INTERPOLATED_COLUMNS),
             dt: None,
         },
         Case {

@@ -7,9 +7,8 @@ use anyhow::Context;
 use ns_tui::data::formats::{DataFile, Timing};
 use ns_tui::data::independence;
 use ns_tui::measure::{
-    Crossing, DetectorMode, HIST_CAP, Pool, ReplicaStats, Simulation, Sites, Stationarity,
+    Crossing, DetectorMode, HIST_CAP, Pool, ReplicaStats, Simulation, Stationarity, measure_sites,
 };
-use ns_tui::model::Road;
 use ns_tui::params::{ParamError, REPLICAS, STEPS, TMAX, WARMUP, parse_shard};
 use ns_tui::report::{
     Document, Format, HeadwayReport, MIN_EXPECTED_FOR_Z, Report, ReportParams, SitesReport,
@@ -59,7 +58,7 @@ pub fn plan(args: &HeadwayArgs) -> Result<Plan, BadInput> {
         None => DetectorMode::parse(&args.detector, params.length())?,
     };
     if sites.is_some() {
-        list_applies(args, &params)?;
+        list_applies(args)?;
     }
     if args.crossing == Crossing::Interpolated && params.model().is_continuous() {
         return Err(BadInput::new(
@@ -110,18 +109,15 @@ pub fn plan(args: &HeadwayArgs) -> Result<Plan, BadInput> {
     })
 }
 
-/// A list of detectors reports headways in whole steps.
-fn list_applies(args: &HeadwayArgs, params: &ns_tui::params::SimParams) -> Result<(), BadInput> {
-    let refused = if params.model().is_continuous() || args.crossing == Crossing::Interpolated {
-        "applies to --model ns and vdr with --crossing step (give one site or all)"
-    } else if args.data.data.is_some() {
-        "compares --data with one detector: give one site or all"
-    } else {
-        return Ok(());
-    };
-    Err(BadInput::new(format!(
-        "--detector: a list of sites {refused}"
-    )))
+/// A list of detectors is compared with no data: one data record is one
+/// detector's.
+fn list_applies(args: &HeadwayArgs) -> Result<(), BadInput> {
+    if args.data.data.is_some() {
+        return Err(BadInput::new(
+            "--detector: a list of sites compares --data with one detector: give one site or all",
+        ));
+    }
+    Ok(())
 }
 
 /// `ns-tui headway`: `--replicas` independent runs in parallel, pooled, with
@@ -207,15 +203,17 @@ fn kept_statistics(plan: &Plan, replicas: u64, sequence: bool) -> memory::Extra 
         Some((_, bins)) => bins as u64,
         None => (rp.warmup + rp.steps).min(HIST_CAP as u64),
     };
+    // A list keeps a detector per site on each ring.
+    let sites = plan.sites.as_ref().map_or(1, |s| s.len() as u64);
     memory::Extra {
-        per_ring: plan.bins.map_or(0, |(_, b)| 8 * b as u64)
+        per_ring: plan.bins.map_or(0, |(_, b)| 8 * b as u64 * sites)
             + if sequence {
                 4 * rp.steps.min(ns_tui::measure::MAX_SEQUENCE as u64)
             } else {
                 0
             },
         kept: replicas
-            .saturating_mul(plan.sites.as_ref().map_or(1, |s| s.len() as u64))
+            .saturating_mul(sites)
             .saturating_mul(memory::replica_bytes(entries)),
         what: format!("the statistics of {replicas} replicas"),
         options: "fewer --replicas (or shards: --shard K/N), a larger --bin",
@@ -250,13 +248,18 @@ fn run_replicas(plan: &Plan, ks: &[u64], sequence: bool) -> Pool {
 /// once for all of them.
 fn sites_report(plan: &Plan, sites: &[u32], ks: &[u64]) -> SitesReport {
     let rp = &plan.params;
-    let l = rp.sim.length();
     let bar = progress(ks.len() as u64, "headway");
     let runs: Vec<Vec<ReplicaStats>> = ks
         .par_iter()
         .map(|&k| {
-            let mut road = Road::replica(&rp.sim, k);
-            let s = Sites::new(sites, l).measure(&mut road, k, rp.warmup, rp.steps);
+            let crossing = rp.crossing.unwrap_or(Crossing::Step);
+            let s = measure_sites(
+                &rp.sim,
+                k,
+                sites,
+                (crossing, plan.bins),
+                (rp.warmup, rp.steps),
+            );
             bar.inc(1);
             s
         })

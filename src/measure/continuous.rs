@@ -2,6 +2,7 @@
 
 use super::interpolated::Bins;
 use super::mode::DetectorMode;
+use super::replicas::ReplicaStats;
 use crate::model::Asep;
 
 /// Records, per watched bond, the time of its last crossing, and bins the
@@ -134,5 +135,148 @@ impl ContinuousDetector {
             .iter()
             .map(|&c| if n > 0 { c as f64 / n as f64 } else { 0.0 })
             .collect()
+    }
+}
+
+/// Single-site continuous detectors at a list of sites of one ASEP ring
+/// (`--detector 100,500,900` with `--model asep`), all fed by one run of
+/// the engine: each site records exactly what a lone
+/// [`ContinuousDetector`] at it records on the same trajectory (the hop
+/// times do not depend on who watches them), so each gives the
+/// [`ReplicaStats`] of a lone detector. The lone detector's loop is left
+/// as it is: the list pays for its lookup, a run of one site does not.
+#[derive(Debug, Clone)]
+pub struct ContinuousSites {
+    detectors: Vec<ContinuousDetector>,
+    /// The sites, sorted, each with its detector's index (for the lookup
+    /// of a hop's bond).
+    sorted: Vec<(u32, usize)>,
+}
+
+impl ContinuousSites {
+    /// Detectors at the distinct `sites` (each below `length`), with bins
+    /// of `width` up to `bins · width`.
+    pub fn new(sites: &[u32], length: u32, width: f64, bins: usize) -> ContinuousSites {
+        let mut sorted: Vec<(u32, usize)> = sites.iter().copied().zip(0..).collect();
+        sorted.sort_unstable();
+        ContinuousSites {
+            detectors: sites
+                .iter()
+                .map(|&j| ContinuousDetector::new(DetectorMode::Site(j), length, width, bins))
+                .collect(),
+            sorted,
+        }
+    }
+
+    /// The detectors, in the order of the sites given.
+    pub fn detectors(&self) -> &[ContinuousDetector] {
+        &self.detectors
+    }
+
+    /// The detector watching bond `x`, if one does.
+    #[inline]
+    fn at(sorted: &[(u32, usize)], x: u32) -> Option<usize> {
+        let i = sorted.binary_search_by_key(&x, |&(j, _)| j).ok()?;
+        Some(sorted[i].1)
+    }
+
+    /// [`ContinuousDetector::warm_up`] at every site at once.
+    pub fn warm_up(&mut self, asep: &mut Asep, units: u64) {
+        let end = asep.time() + units as f64;
+        let Self { detectors, sorted } = self;
+        asep.run_until(end, |t, x| {
+            if let Some(i) = Self::at(sorted, x) {
+                detectors[i].last[0] = t;
+            }
+        });
+    }
+
+    /// [`ContinuousDetector::run`] at every site at once: each bins the
+    /// headways that end at its bond, and all count every hop (the flow).
+    pub fn run(&mut self, asep: &mut Asep, units: u64) {
+        let end = asep.time() + units as f64;
+        let Self { detectors, sorted } = self;
+        let hops = asep.run_until(end, |t, x| {
+            if let Some(i) = Self::at(sorted, x) {
+                let d = &mut detectors[i];
+                let prev = std::mem::replace(&mut d.last[0], t);
+                if !prev.is_nan() {
+                    d.bins.add(t - prev, 1.0 / d.width);
+                }
+            }
+        });
+        for d in detectors {
+            d.hops += hops;
+            d.duration += units as f64;
+        }
+    }
+
+    /// The measuring protocol of a headless run
+    /// ([`super::Simulation::window`]): warm up watching, then `steps`
+    /// measured in two halves; every site's statistics as replica
+    /// `replica`.
+    pub fn measure(
+        mut self,
+        asep: &mut Asep,
+        replica: u64,
+        warmup: u64,
+        steps: u64,
+    ) -> Vec<ReplicaStats> {
+        self.warm_up(asep, warmup);
+        // As `Simulation::mark` reads a continuous detector.
+        let mark = |s: &Self| {
+            let d = &s.detectors[0];
+            (d.duration().round() as u64, d.hops())
+        };
+        let start = mark(&self);
+        self.run(asep, steps / 2);
+        let mid = mark(&self);
+        self.run(asep, steps - steps / 2);
+        let halves = ReplicaStats::halves_of(&start, &mid, &mark(&self));
+        // Every time unit before the measured ones was watched.
+        let history = |d: &ContinuousDetector| (asep.time() - d.duration()).round() as u64;
+        self.detectors
+            .iter()
+            .map(|d| ReplicaStats::of_binned(replica, d, history(d), Some(halves)))
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::{Init, Model, SimParams};
+
+    /// A list of sites records, site by site, exactly what a lone
+    /// continuous detector at each records on the same ASEP trajectory:
+    /// bins, overflow, sum, hops and each replica's statistics.
+    #[test]
+    fn a_list_of_sites_is_each_site_alone() {
+        let sp = SimParams::new(1, 0.5, 0.3, 200, 4, Init::Random)
+            .unwrap()
+            .with_model(Model::Asep)
+            .unwrap();
+        let sites = [150, 0, 77, 199];
+        let (width, bins) = (0.5, 40);
+        let stats = ContinuousSites::new(&sites, 200, width, bins).measure(
+            &mut Asep::replica(&sp, 3),
+            3,
+            300,
+            1001,
+        );
+        assert_eq!(stats.len(), sites.len());
+        for (&j, s) in sites.iter().zip(&stats) {
+            let mode = DetectorMode::Site(j);
+            let alone = crate::measure::Simulation::replica(
+                &sp,
+                3,
+                mode,
+                crate::measure::Crossing::Step,
+                Some((width, bins)),
+            );
+            assert_eq!(s, &alone.measure(3, 300, 1001), "site {j}");
+            assert!(s.counts.iter().sum::<u64>() > 50, "site {j}");
+        }
+        assert_ne!(stats[0].counts, stats[1].counts);
     }
 }

@@ -202,6 +202,12 @@ impl InterpolatedDetector {
         self.moves += watch(self.mode, self, road, steps, |_| {});
     }
 
+    /// Adds the moves of a step watched by someone else (a list of sites
+    /// runs the road once for all its detectors).
+    pub(super) fn count_moves(&mut self, moves: u64) {
+        self.moves += moves;
+    }
+
     /// Forgets the headways and the flow, keeping each bond's last crossing
     /// (as [`super::Detector::clear`]).
     pub fn clear(&mut self) {

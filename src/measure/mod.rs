@@ -25,7 +25,7 @@ mod summary;
 
 pub use blocks::{Block, Blocks, MIN_BLOCKS};
 pub use bulk::BulkDensity;
-pub use continuous::ContinuousDetector;
+pub use continuous::{ContinuousDetector, ContinuousSites};
 pub use detector::{Crossing, Detector, MAX_SEQUENCE};
 pub use gaps::{GapStats, count_gaps, gap_probabilities, gap_replica};
 pub use histogram::{HIST_CAP, Histogram};
@@ -38,5 +38,5 @@ pub use replicas::{
 };
 pub use run::{AsepRun, BinGrid, Measurement, Run};
 pub use simulation::{Simulation, UNIT_BINS};
-pub use sites::Sites;
+pub use sites::{Sites, measure_sites};
 pub use summary::{ContinuousSummary, Headway, Summary};

@@ -11,18 +11,75 @@
 //! the errors of each site come from the spread between replicas, as for
 //! one site.) A site crossed in a step is found as a lone detector finds
 //! it: on a ring by following the vehicle nearest behind it, on an open
-//! road among the vehicles that moved ([`open_crossing`]).
+//! road among the vehicles that moved ([`open_crossing`]). The same holds
+//! for sub-step crossing times (`--crossing interpolated`): the sites are
+//! then [`InterpolatedDetector`]s, each given the `(k, v)` of its crossing
+//! as a lone one is. (The ASEP's list is
+//! [`super::continuous::ContinuousSites`].)
 
 use super::bonds::{StepDetector, nearest_behind, open_crossing, open_moves};
-use super::detector::Detector;
+use super::continuous::ContinuousSites;
+use super::detector::{Crossing, Detector};
+use super::interpolated::InterpolatedDetector;
 use super::mode::DetectorMode;
 use super::replicas::{Half, ReplicaStats};
-use crate::model::ParallelUpdate;
+use super::simulation::UNIT_BINS;
+use crate::model::{Asep, ParallelUpdate, Road};
+use crate::params::SimParams;
 
-/// Single-site detectors at a list of sites of one road.
+/// What a list keeps of each site's step-time detector, beside what
+/// [`StepDetector`] records: the moves it is given, clearing, the marks
+/// that cut the window in halves, and its statistics.
+pub(super) trait SiteDetector: StepDetector {
+    fn mode(&self) -> DetectorMode;
+    fn count_moves(&mut self, moves: u64);
+    fn clear(&mut self);
+    /// Steps measured and moves, since the last clear.
+    fn mark(&self) -> (u64, u64);
+    fn stats(&self, replica: u64, halves: Option<[Half; 2]>) -> ReplicaStats;
+}
+
+impl SiteDetector for Detector {
+    fn mode(&self) -> DetectorMode {
+        Detector::mode(self)
+    }
+    fn count_moves(&mut self, moves: u64) {
+        Detector::count_moves(self, moves);
+    }
+    fn clear(&mut self) {
+        Detector::clear(self);
+    }
+    fn mark(&self) -> (u64, u64) {
+        (self.steps(), self.moves())
+    }
+    fn stats(&self, replica: u64, halves: Option<[Half; 2]>) -> ReplicaStats {
+        ReplicaStats::of(replica, self, halves)
+    }
+}
+
+impl SiteDetector for InterpolatedDetector {
+    fn mode(&self) -> DetectorMode {
+        InterpolatedDetector::mode(self)
+    }
+    fn count_moves(&mut self, moves: u64) {
+        InterpolatedDetector::count_moves(self, moves);
+    }
+    fn clear(&mut self) {
+        InterpolatedDetector::clear(self);
+    }
+    fn mark(&self) -> (u64, u64) {
+        (self.steps(), self.moves())
+    }
+    fn stats(&self, replica: u64, halves: Option<[Half; 2]>) -> ReplicaStats {
+        ReplicaStats::of_interpolated(replica, self, halves)
+    }
+}
+
+/// Single-site detectors at a list of sites of one road: whole-step ones
+/// ([`Detector`], the default) or interpolated ones.
 #[derive(Debug, Clone)]
-pub struct Sites {
-    detectors: Vec<Detector>,
+pub struct Sites<D = Detector> {
+    detectors: Vec<D>,
     /// Per site, on a ring: the vehicle nearest behind it.
     behind: Vec<Option<usize>>,
 }
@@ -30,17 +87,46 @@ pub struct Sites {
 impl Sites {
     /// Detectors at `sites` (each below `length`; see [`Detector::new`]).
     pub fn new(sites: &[u32], length: u32) -> Sites {
-        Sites {
-            detectors: sites
+        Sites::of(
+            sites
                 .iter()
                 .map(|&j| Detector::new(DetectorMode::Site(j), length))
                 .collect(),
-            behind: vec![None; sites.len()],
+        )
+    }
+}
+
+impl Sites<InterpolatedDetector> {
+    /// Interpolated detectors at `sites`, with `bins` bins of `width` (see
+    /// [`InterpolatedDetector::new`]).
+    pub fn interpolated(
+        sites: &[u32],
+        length: u32,
+        width: f64,
+        bins: usize,
+    ) -> Sites<InterpolatedDetector> {
+        Sites::of(
+            sites
+                .iter()
+                .map(|&j| InterpolatedDetector::new(DetectorMode::Site(j), length, width, bins))
+                .collect(),
+        )
+    }
+}
+
+// The bound is crate-private on purpose (sealed): a list is made of the
+// two step-time detectors above, nothing else.
+#[allow(private_bounds)]
+impl<D: SiteDetector> Sites<D> {
+    fn of(detectors: Vec<D>) -> Sites<D> {
+        Sites {
+            behind: vec![None; detectors.len()],
+            detectors,
         }
     }
 
     /// The detectors, in the order of the sites given.
-    pub fn detectors(&self) -> &[Detector] {
+    pub fn detectors(&self) -> &[D] {
         &self.detectors
     }
 
@@ -76,7 +162,7 @@ impl Sites {
 
     /// Forgets every site's headways and flow (each keeps its last crossing).
     pub fn clear(&mut self) {
-        self.detectors.iter_mut().for_each(Detector::clear);
+        self.detectors.iter_mut().for_each(D::clear);
     }
 
     /// The measuring protocol of a headless run ([`super::Simulation::window`]):
@@ -91,10 +177,7 @@ impl Sites {
     ) -> Vec<ReplicaStats> {
         self.run(road, warmup);
         self.clear();
-        let mark = |s: &Sites| {
-            let d = &s.detectors[0];
-            (d.steps(), d.moves())
-        };
+        let mark = |s: &Self| s.detectors[0].mark();
         let start = mark(&self);
         self.run(road, steps / 2);
         let mid = mark(&self);
@@ -102,8 +185,35 @@ impl Sites {
         let halves: [Half; 2] = ReplicaStats::halves_of(&start, &mid, &mark(&self));
         self.detectors
             .iter()
-            .map(|d| ReplicaStats::of(replica, d, Some(halves)))
+            .map(|d| d.stats(replica, Some(halves)))
             .collect()
+    }
+}
+
+/// Replica `k` of `params` measured at a list of sites, each site's
+/// statistics what a lone detector of [`super::Simulation::replica`] (the
+/// same `crossing` and `bins`) gives on the same replica: whole steps, the
+/// ASEP's bins or interpolated crossings.
+pub fn measure_sites(
+    params: &SimParams,
+    k: u64,
+    sites: &[u32],
+    (crossing, bins): (Crossing, Option<(f64, usize)>),
+    (warmup, steps): (u64, u64),
+) -> Vec<ReplicaStats> {
+    let l = params.length();
+    // As `Simulation::replica` bins continuous headways.
+    let (width, count) = bins.unwrap_or((1.0, UNIT_BINS));
+    if params.model().is_continuous() {
+        let sites = ContinuousSites::new(sites, l, width, count);
+        return sites.measure(&mut Asep::replica(params, k), k, warmup, steps);
+    }
+    let mut road = Road::replica(params, k);
+    match crossing {
+        Crossing::Step => Sites::new(sites, l).measure(&mut road, k, warmup, steps),
+        Crossing::Interpolated => {
+            Sites::interpolated(sites, l, width, count).measure(&mut road, k, warmup, steps)
+        }
     }
 }
 
@@ -171,6 +281,36 @@ mod tests {
             }
             // Upstream and downstream of the bottleneck the laws differ.
             assert_ne!(stats[1].counts, stats[3].counts);
+        }
+    }
+
+    /// `measure_sites` gives, site by site, what a lone detector of the
+    /// same replica of `Simulation::replica` gives: with whole steps and
+    /// with interpolated crossings (bins of 1/4), on a ring and an open
+    /// road with a bottleneck, at Vmax 3 (sub-step times that are not
+    /// whole).
+    #[test]
+    fn measured_sites_are_the_lone_simulations() {
+        use crate::measure::Simulation;
+        let ring = SimParams::new(3, 0.3, 0.25, 150, 5, Init::Random).unwrap();
+        let open = ring
+            .clone()
+            .with_boundary(Boundary::open(0.7, 0.5).unwrap())
+            .unwrap();
+        let sites = [149, 3, 60, 75];
+        for sp in [ring, open] {
+            let sp = sp
+                .with_defect(Some(Defect::parse("61-74:0.7", 150).unwrap()))
+                .unwrap();
+            for crossing in [Crossing::Step, Crossing::Interpolated] {
+                let bins = (crossing == Crossing::Interpolated).then_some((0.25, 80));
+                let stats = measure_sites(&sp, 2, &sites, (crossing, bins), (300, 901));
+                for (&j, s) in sites.iter().zip(&stats) {
+                    let alone = Simulation::replica(&sp, 2, DetectorMode::Site(j), crossing, bins);
+                    assert_eq!(s, &alone.measure(2, 300, 901), "{crossing:?} site {j}");
+                }
+                assert_ne!(stats[2].counts, stats[3].counts, "{crossing:?}");
+            }
         }
     }
 }
