@@ -227,3 +227,27 @@ fn list_errors_come_from_the_replicas_and_part_a_bottleneck() {
         "interpolated, upstream and downstream: max |z| {z}"
     );
 }
+
+/// `--dependence` with a list: each site carries the model's own
+/// dependence of its successive headways, as its lone detector does.
+#[test]
+fn a_list_carries_each_sites_dependence() {
+    let list: Value = serde_json::from_str(&run(&[
+        "--detector",
+        "150,300",
+        "--dependence",
+        "--format",
+        "json",
+    ]))
+    .unwrap();
+    for (j, d) in ["150", "300"]
+        .iter()
+        .zip(list["detectors"].as_array().unwrap())
+    {
+        let alone: Value =
+            serde_json::from_str(&run(&["--detector", j, "--dependence", "--format", "json"]))
+                .unwrap();
+        assert!(d["model_dependence"].is_object(), "site {j}");
+        assert_eq!(d, &alone, "site {j}");
+    }
+}

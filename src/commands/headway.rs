@@ -160,7 +160,7 @@ pub fn headway(args: &HeadwayArgs) -> anyhow::Result<()> {
         ns_tui::io::check_writable(path).context("--output")?;
     }
     let text = match &plan.sites {
-        Some(sites) => sites_report(&plan, sites, &ks).text_in(plan.format, units)?,
+        Some(sites) => sites_report(&plan, sites, &ks, sequence).text_in(plan.format, units)?,
         None => {
             let pool = run_replicas(&plan, &ks, sequence);
             let report = report_with(&plan, &pool, data.as_ref().map(|d| (d, args)));
@@ -206,12 +206,13 @@ fn kept_statistics(plan: &Plan, replicas: u64, sequence: bool) -> memory::Extra 
     // A list keeps a detector per site on each ring.
     let sites = plan.sites.as_ref().map_or(1, |s| s.len() as u64);
     memory::Extra {
-        per_ring: plan.bins.map_or(0, |(_, b)| 8 * b as u64 * sites)
-            + if sequence {
-                4 * rp.steps.min(ns_tui::measure::MAX_SEQUENCE as u64)
-            } else {
-                0
-            },
+        per_ring: sites
+            * (plan.bins.map_or(0, |(_, b)| 8 * b as u64)
+                + if sequence {
+                    4 * rp.steps.min(ns_tui::measure::MAX_SEQUENCE as u64)
+                } else {
+                    0
+                }),
         kept: replicas
             .saturating_mul(sites)
             .saturating_mul(memory::replica_bytes(entries)),
@@ -246,7 +247,7 @@ fn run_replicas(plan: &Plan, ks: &[u64], sequence: bool) -> Pool {
 
 /// The replicas `ks` of the plan at its list of sites, each replica run
 /// once for all of them.
-fn sites_report(plan: &Plan, sites: &[u32], ks: &[u64]) -> SitesReport {
+fn sites_report(plan: &Plan, sites: &[u32], ks: &[u64], sequence: bool) -> SitesReport {
     let rp = &plan.params;
     let bar = progress(ks.len() as u64, "headway");
     let runs: Vec<Vec<ReplicaStats>> = ks
@@ -257,7 +258,7 @@ fn sites_report(plan: &Plan, sites: &[u32], ks: &[u64]) -> SitesReport {
                 &rp.sim,
                 k,
                 sites,
-                (crossing, plan.bins),
+                (crossing, plan.bins, sequence),
                 (rp.warmup, rp.steps),
             );
             bar.inc(1);

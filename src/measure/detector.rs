@@ -156,7 +156,7 @@ impl Detector {
     /// Shows the sequence the first bond's last crossing, if it was in the
     /// step just run (the clock's current step).
     #[inline]
-    fn see_first_bond(&mut self) {
+    pub(super) fn see_first_bond(&mut self) {
         if let Some(s) = &mut self.sequence {
             let p = self.last.0[0].load(Relaxed);
             if p == self.clock && p != NEVER {

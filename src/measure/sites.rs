@@ -37,6 +37,10 @@ pub(super) trait SiteDetector: StepDetector {
     /// Steps measured and moves, since the last clear.
     fn mark(&self) -> (u64, u64);
     fn stats(&self, replica: u64, halves: Option<[Half; 2]>) -> ReplicaStats;
+    /// What a lone detector does after its steps of a run (a whole-step
+    /// one shows its sequence the last step's crossing, before a clear can
+    /// come).
+    fn end_run(&mut self) {}
 }
 
 impl SiteDetector for Detector {
@@ -54,6 +58,9 @@ impl SiteDetector for Detector {
     }
     fn stats(&self, replica: u64, halves: Option<[Half; 2]>) -> ReplicaStats {
         ReplicaStats::of(replica, self, halves)
+    }
+    fn end_run(&mut self) {
+        self.see_first_bond();
     }
 }
 
@@ -93,6 +100,17 @@ impl Sites {
                 .map(|&j| Detector::new(DetectorMode::Site(j), length))
                 .collect(),
         )
+    }
+}
+
+impl Sites {
+    /// Records each site's successive headways too, for the model's own
+    /// dependence at it (see [`Detector::record_sequence`]).
+    pub fn record_sequence(mut self) -> Sites {
+        self.detectors
+            .iter_mut()
+            .for_each(Detector::record_sequence);
+        self
     }
 }
 
@@ -158,6 +176,7 @@ impl<D: SiteDetector> Sites<D> {
                 d.count_moves(moves);
             }
         }
+        self.detectors.iter_mut().for_each(D::end_run);
     }
 
     /// Forgets every site's headways and flow (each keeps its last crossing).
@@ -193,12 +212,14 @@ impl<D: SiteDetector> Sites<D> {
 /// Replica `k` of `params` measured at a list of sites, each site's
 /// statistics what a lone detector of [`super::Simulation::replica`] (the
 /// same `crossing` and `bins`) gives on the same replica: whole steps, the
-/// ASEP's bins or interpolated crossings.
+/// ASEP's bins or interpolated crossings. With `sequence`, whole-step
+/// sites record their successive headways as
+/// [`super::Simulation::record_sequence`] does (the others record none).
 pub fn measure_sites(
     params: &SimParams,
     k: u64,
     sites: &[u32],
-    (crossing, bins): (Crossing, Option<(f64, usize)>),
+    (crossing, bins, sequence): (Crossing, Option<(f64, usize)>, bool),
     (warmup, steps): (u64, u64),
 ) -> Vec<ReplicaStats> {
     let l = params.length();
@@ -210,7 +231,15 @@ pub fn measure_sites(
     }
     let mut road = Road::replica(params, k);
     match crossing {
-        Crossing::Step => Sites::new(sites, l).measure(&mut road, k, warmup, steps),
+        Crossing::Step => {
+            let sites = Sites::new(sites, l);
+            let sites = if sequence {
+                sites.record_sequence()
+            } else {
+                sites
+            };
+            sites.measure(&mut road, k, warmup, steps)
+        }
         Crossing::Interpolated => {
             Sites::interpolated(sites, l, width, count).measure(&mut road, k, warmup, steps)
         }
@@ -288,7 +317,7 @@ mod tests {
     /// same replica of `Simulation::replica` gives: with whole steps and
     /// with interpolated crossings (bins of 1/4), on a ring and an open
     /// road with a bottleneck, at Vmax 3 (sub-step times that are not
-    /// whole).
+    /// whole); the sequences of successive headways too.
     #[test]
     fn measured_sites_are_the_lone_simulations() {
         use crate::measure::Simulation;
@@ -304,10 +333,13 @@ mod tests {
                 .unwrap();
             for crossing in [Crossing::Step, Crossing::Interpolated] {
                 let bins = (crossing == Crossing::Interpolated).then_some((0.25, 80));
-                let stats = measure_sites(&sp, 2, &sites, (crossing, bins), (300, 901));
+                let stats = measure_sites(&sp, 2, &sites, (crossing, bins, true), (300, 901));
                 for (&j, s) in sites.iter().zip(&stats) {
                     let alone = Simulation::replica(&sp, 2, DetectorMode::Site(j), crossing, bins);
-                    assert_eq!(s, &alone.measure(2, 300, 901), "{crossing:?} site {j}");
+                    let alone = alone.record_sequence().measure(2, 300, 901);
+                    assert_eq!(s, &alone, "{crossing:?} site {j}");
+                    // Whole steps carry their dependence, the others none.
+                    assert_eq!(s.dependence.is_some(), crossing == Crossing::Step);
                 }
                 assert_ne!(stats[2].counts, stats[3].counts, "{crossing:?}");
             }
