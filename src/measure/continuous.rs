@@ -168,11 +168,6 @@ impl ContinuousSites {
         }
     }
 
-    /// The detectors, in the order of the sites given.
-    pub fn detectors(&self) -> &[ContinuousDetector] {
-        &self.detectors
-    }
-
     /// The detector watching bond `x`, if one does.
     #[inline]
     fn at(sorted: &[(u32, usize)], x: u32) -> Option<usize> {

@@ -180,7 +180,7 @@ impl Detector {
         self.moves
     }
     /// Counts `moves` more vehicle moves (a detector run by another loop:
-    /// [`super::Sites`]).
+    /// [`super::sites`]).
     pub(super) fn count_moves(&mut self, moves: u64) {
         self.moves += moves;
     }

@@ -38,5 +38,5 @@ pub use replicas::{
 };
 pub use run::{AsepRun, BinGrid, Measurement, Run};
 pub use simulation::{Simulation, UNIT_BINS};
-pub use sites::{Sites, measure_sites};
+pub use sites::measure_sites;
 pub use summary::{ContinuousSummary, Headway, Summary};

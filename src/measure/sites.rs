@@ -83,9 +83,11 @@ impl SiteDetector for InterpolatedDetector {
 }
 
 /// Single-site detectors at a list of sites of one road: whole-step ones
-/// ([`Detector`], the default) or interpolated ones.
+/// ([`Detector`], the default) or interpolated ones. Run through
+/// [`measure_sites`] outside this module (the detectors a list may hold
+/// are this module's to choose).
 #[derive(Debug, Clone)]
-pub struct Sites<D = Detector> {
+pub(super) struct Sites<D = Detector> {
     detectors: Vec<D>,
     /// Per site, on a ring: the vehicle nearest behind it.
     behind: Vec<Option<usize>>,
@@ -132,20 +134,12 @@ impl Sites<InterpolatedDetector> {
     }
 }
 
-// The bound is crate-private on purpose (sealed): a list is made of the
-// two step-time detectors above, nothing else.
-#[allow(private_bounds)]
 impl<D: SiteDetector> Sites<D> {
     fn of(detectors: Vec<D>) -> Sites<D> {
         Sites {
             behind: vec![None; detectors.len()],
             detectors,
         }
-    }
-
-    /// The detectors, in the order of the sites given.
-    pub fn detectors(&self) -> &[D] {
-        &self.detectors
     }
 
     /// Runs `steps` steps of `road`, every detector recording its site.
