@@ -738,7 +738,7 @@ fn mutated_shards_never_crash_merge() {
     use proptest::prelude::*;
     use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
     let dir = tempfile::tempdir().unwrap();
-    let bases: Vec<(Value, PathBuf)> = [NS_RUN, ASEP_RUN]
+    let bases: Vec<(Value, PathBuf)> = [NS_RUN, ASEP_RUN, LIST_RUN]
         .iter()
         .enumerate()
         .map(|(i, run)| {
@@ -789,7 +789,7 @@ fn mutated_shards_never_crash_merge() {
         "4294967295",
     ];
     let config = Config {
-        cases: 40,
+        cases: 60,
         failure_persistence: None,
         ..Config::default()
     };
@@ -798,7 +798,11 @@ fn mutated_shards_never_crash_merge() {
     let case = std::cell::Cell::new(0);
     runner
         .run(
-            &(0..2usize, any::<prop::sample::Index>(), 0..HOSTILE.len()),
+            &(
+                0..bases.len(),
+                any::<prop::sample::Index>(),
+                0..HOSTILE.len(),
+            ),
             |(b, leaf, h)| {
                 let (base, other) = &bases[b];
                 let pointer = leaf.get(&pointers[b]);
