@@ -17,7 +17,10 @@
 //! ```
 //! (`coverage VMAX P C N SETS BUDGET [either|free|congested [FIRST_SET [BLOCK]]]`,
 //! BLOCK the bootstrap's block length, by default `calibrate`'s n^⅓;
-//! `draw VMAX P C N SET [LENGTH]`. With `COVERAGE_SPREAD=K` each data set
+//! `draw VMAX P C N SET [LENGTH]`; `spread VMAX P C N SETS`: how much
+//! records vary between rings beside what batches within each imply.
+//! `COVERAGE_LENGTH` and `COVERAGE_WARMUP` set the data rings' sites and
+//! warm-up. With `COVERAGE_SPREAD=K` each data set
 //! is `N` headways picked at random from `K·N` consecutive ones. Each
 //! set's sorted bootstrap refits go to stderr, `R SET p|c …`.)
 
@@ -28,10 +31,31 @@ use ns_tui::model::Road;
 use ns_tui::params::{Init, Model, SimParams};
 use ns_tui::rng::{RngCore, replica_rng};
 
-/// Sites of the rings the data come from (the calibration simulates 1 000).
-const DATA_LENGTH: u64 = 5000;
-/// Steps before the first recorded crossing.
-const DATA_WARMUP: u64 = 10_000;
+/// Sites of the rings the data come from (`COVERAGE_LENGTH` overrides; the
+/// calibration simulates 1 000): long enough that a record's cars do not
+/// lap the ring (20 000 sites hold 4 000 cars at c 0.2, twice a record).
+const DATA_LENGTH: u64 = 20_000;
+/// Steps before the first recorded crossing (`COVERAGE_WARMUP` overrides):
+/// about `L^{3/2}` for the default length, the time a ring's long-wave
+/// density fluctuations take to relax from the random start (see
+/// docs/physics.md, "Stationary data"; 10 000 steps on 5 000 sites, as an
+/// earlier table used, leave them at the start's).
+const DATA_WARMUP: u64 = 3_000_000;
+
+/// The data rings' sites (`COVERAGE_LENGTH` overrides).
+fn data_length() -> u64 {
+    std::env::var("COVERAGE_LENGTH")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(DATA_LENGTH)
+}
+
+fn data_warmup() -> u64 {
+    std::env::var("COVERAGE_WARMUP")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(DATA_WARMUP)
+}
 /// Data set k comes from the ring of this seed plus k.
 const DATA_SEED: u64 = 1_000_000;
 /// Data set k is calibrated with a seed drawn from replica stream k of this
@@ -55,7 +79,7 @@ fn draw(vmax: u64, p: f64, c: f64, n: usize, set: u64) -> Vec<f64> {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(1);
-    let all = draw_on(vmax, p, c, n * spread, set, DATA_LENGTH);
+    let all = draw_on(vmax, p, c, n * spread, set, data_length());
     if spread == 1 {
         return all;
     }
@@ -74,7 +98,7 @@ fn draw_on(vmax: u64, p: f64, c: f64, n: usize, set: u64, l: u64) -> Vec<f64> {
         .and_then(|s| s.with_model(Model::Ns))
         .expect("valid parameters");
     let mut road = Road::new(&params);
-    road.advance(DATA_WARMUP);
+    road.advance(data_warmup());
     let (mut last, mut out) = (None, Vec::with_capacity(n));
     while out.len() < n {
         let mut crossed = false;
@@ -88,6 +112,56 @@ fn draw_on(vmax: u64, p: f64, c: f64, n: usize, set: u64, l: u64) -> Vec<f64> {
         }
     }
     out
+}
+
+/// Batch lengths, in headways, whose batch means [`spread`] compares with
+/// the spread between records.
+const BATCHES: [usize; 4] = [13, 60, 250, 1000];
+
+/// How much records of `n` headways vary between independent rings, beside
+/// what batches within each record imply: for the mean headway and for the
+/// fraction of headways of at most 2 steps, the sd between the `sets`
+/// records and, per batch length `b`, √(mean over records of the variance
+/// of their `n/b` batch means divided by `n/b`) — equal for records whose
+/// dependence is shorter than `b`.
+fn spread(vmax: u64, p: f64, c: f64, n: usize, sets: u64, l: u64) {
+    let stats = |h: &[f64]| -> [f64; 2] {
+        let short = h.iter().filter(|&&x| x <= 2.0).count() as f64;
+        [
+            h.iter().sum::<f64>() / h.len() as f64,
+            short / h.len() as f64,
+        ]
+    };
+    let (mut whole, mut batched) = (Vec::new(), vec![[0.0; 2]; BATCHES.len()]);
+    for set in 0..sets {
+        let h = draw_on(vmax, p, c, n, set, l);
+        whole.push(stats(&h));
+        for (acc, &b) in batched.iter_mut().zip(&BATCHES) {
+            let means: Vec<[f64; 2]> = h.chunks_exact(b).map(stats).collect();
+            for (k, a) in acc.iter_mut().enumerate() {
+                let xs: Vec<f64> = means.iter().map(|m| m[k]).collect();
+                *a += variance(&xs) / xs.len() as f64 / sets as f64;
+            }
+        }
+    }
+    for (k, name) in ["mean headway", "fraction <= 2"].iter().enumerate() {
+        let between: Vec<f64> = whole.iter().map(|s| s[k]).collect();
+        let within: Vec<String> = (BATCHES.iter().zip(&batched))
+            .map(|(b, a)| format!("b {b}: {:.4}", a[k].sqrt()))
+            .collect();
+        println!(
+            "{name}: between {sets} records {:.4} (mean {:.4}); within, from batches: {}",
+            variance(&between).sqrt(),
+            between.iter().sum::<f64>() / sets as f64,
+            within.join(", ")
+        );
+    }
+}
+
+/// The sample variance (n − 1).
+fn variance(xs: &[f64]) -> f64 {
+    let m = xs.iter().sum::<f64>() / xs.len() as f64;
+    xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (xs.len() as f64 - 1.0)
 }
 
 fn arg<T: std::str::FromStr>(args: &[String], i: usize) -> T {
@@ -110,6 +184,7 @@ fn main() {
                 println!("{h}");
             }
         }
+        Some("spread") => spread(vmax, p, c, n, arg(&args, 6), data_length()),
         Some("coverage") => {
             let sets: u64 = arg(&args, 6);
             let budget: f64 = arg(&args, 7);
@@ -127,7 +202,7 @@ fn main() {
             coverage(vmax, (p, c), n, first..first + sets, search, block);
         }
         _ => eprintln!(
-            "usage: coverage VMAX P C N SETS BUDGET [BRANCH [FIRST [BLOCK]]] | draw VMAX P C N SET"
+            "usage: coverage VMAX P C N SETS BUDGET [BRANCH [FIRST [BLOCK]]] | draw VMAX P C N SET [LENGTH] | spread VMAX P C N SETS"
         ),
     }
 }

@@ -389,3 +389,54 @@ fn impossible_headways_are_named_and_blocks_bounded() {
         "{err}"
     );
 }
+
+/// Headways from stream `k` of seed 11: geometric, success chance `q`, or
+/// `q2` while a hidden state is on, which flips with chance `flip` before
+/// each headway.
+fn switching_headways(n: usize, k: u64, q: f64, q2: f64, flip: f64) -> Vec<f64> {
+    let mut rng = ns_tui::rng::replica_rng(11, k);
+    let mut chance =
+        |x: f64| (ns_tui::rng::below(&mut rng, 1 << 20) as f64) < x * (1u64 << 20) as f64;
+    let mut on = false;
+    (0..n)
+        .map(|_| {
+            on ^= chance(flip);
+            let q = if on { q2 } else { q };
+            let mut t = 1.0;
+            while !chance(q) {
+                t += 1.0;
+            }
+            t
+        })
+        .collect()
+}
+
+/// Records whose flow switches between two rates every ~300 headways
+/// (much longer than the bootstrap's blocks of 13) get the warning that
+/// the errors are too small, with the ratio; records of the same rates
+/// mixed independently headway by headway get it at the check's 5 % level
+/// (at most 3 of 10: chance 10⁻³ if the level holds).
+#[test]
+fn calibrate_warns_when_the_flow_depends_on_itself_longer_than_the_blocks() {
+    let dir = tempfile::tempdir().unwrap();
+    let warning = |k: u64, flip: f64| {
+        let file = dir.path().join(format!("h{k}-{flip}.txt"));
+        write_lines(&file, &switching_headways(2000, k, 0.5, 0.3, flip));
+        let out = ns(["calibrate", "--data", file.to_str().unwrap(), "--vmax", "1"]).run();
+        out.assert_exit(0);
+        out.stderr
+            .lines()
+            .find(|l| l.contains("longer than the bootstrap's blocks"))
+            .map(str::to_string)
+    };
+    let slow: Vec<String> = (0..3).filter_map(|k| warning(k, 1.0 / 300.0)).collect();
+    assert!(
+        slow.len() >= 2,
+        "{} of 3 slowly switching records flagged",
+        slow.len()
+    );
+    assert!(slow[0].contains("blocks of 13 headways"), "{}", slow[0]);
+    // A flip with chance 1/2 before every headway: independent states.
+    let fast = (0..10).filter_map(|k| warning(k, 0.5)).count();
+    assert!(fast <= 3, "{fast} of 10 independent records flagged");
+}

@@ -17,6 +17,7 @@ use ns_tui::data::calibrate::{
 };
 use ns_tui::data::formats::Timing;
 use ns_tui::data::independence;
+use ns_tui::data::long_dependence::LongDependence;
 use ns_tui::data::model_dependence::{self, At, ModelDependence};
 use ns_tui::io::warn;
 use ns_tui::params::{Model, ModelKind, SimParams};
@@ -259,6 +260,15 @@ fn warn_about(cal: &Calibration, data: &Sample, smooth: Option<&SmoothCalibratio
     }
     if let Some(s) = smooth {
         warn_simulated(s, budget);
+    }
+    if let Some(d) = LongDependence::of(&data.headways, cal.block).filter(|d| d.significant()) {
+        warn(format_args!(
+            "the data's mean headway varies between eighths of the record {:.1} times as much as its blocks of {} headways imply (p = {:.3}): the flow depends on itself for longer than the bootstrap's blocks (as in congested traffic at high Vmax and low p, where the jams' density waves pass the detector slowly), so the errors, the density's most, are too small, by a factor of about {:.1} or more, and longer --block lengths do not mend that within one record (docs/physics.md, \"Stationary data\")",
+            d.ratio,
+            d.block,
+            d.p_value,
+            d.ratio.sqrt()
+        ));
     }
     // Headways the law (almost) never gives, e.g. shorter than the model's
     // shortest: each costs ln FLOOR in the exact law's likelihood.

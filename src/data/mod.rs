@@ -10,6 +10,7 @@
 pub mod calibrate;
 pub mod formats;
 pub mod independence;
+pub mod long_dependence;
 pub mod model_dependence;
 pub mod read;
 
