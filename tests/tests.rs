@@ -43,5 +43,6 @@ mod tui_gaps;
 mod tui_messages;
 mod tui_models;
 mod tui_open;
+mod tui_sites;
 mod units;
 mod user_data;

@@ -98,10 +98,11 @@ impl Detectors {
     }
 
     pub fn apply(self, app: &mut App) {
-        if self.mode != DetectorMode::All {
+        if !self.list.is_empty() {
+            app.set_list(self.list);
+        } else if self.mode != DetectorMode::All {
             app.set_detector(self.mode);
         }
-        app.sim.detectors = self.list;
     }
 }
 

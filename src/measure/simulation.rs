@@ -10,6 +10,7 @@ use super::histogram::Histogram;
 use super::interpolated::InterpolatedDetector;
 use super::mode::DetectorMode;
 use super::replicas::{Half, ReplicaStats};
+use super::sites::record_step;
 use super::summary::{ContinuousSummary, Summary};
 use crate::model::{Asep, Road};
 use crate::params::SimParams;
@@ -192,13 +193,20 @@ impl Simulation {
     /// detector still tracks the last crossings, so the first headways
     /// after the warm-up are complete.
     pub fn warm_up(&mut self, units: u64) {
+        self.warm_up_with(units, &mut []);
+    }
+
+    /// [`Self::warm_up`], the single-site detectors `sites` warming up on
+    /// the same steps (see [`Self::run_observed_with`]) and cleared with it.
+    pub fn warm_up_with(&mut self, units: u64, sites: &mut [&mut Detector]) {
         if units == 0 {
             return;
         }
         match self {
-            Simulation::Road { road, detector } => {
-                detector.run(road, units);
-                detector.clear();
+            Simulation::Road { .. } => {
+                self.run_observed_with(units, sites, |_| {});
+                self.clear();
+                sites.iter_mut().for_each(|d| d.clear());
             }
             Simulation::Interpolated { road, detector, .. } => {
                 detector.run(road, units);
@@ -206,6 +214,28 @@ impl Simulation {
             }
             Simulation::Asep { asep, detector, .. } => detector.warm_up(asep, units),
         }
+    }
+
+    /// Puts `other` (a detector of this ring's road and length, that has
+    /// watched every step the road made since it was made) in the place of
+    /// this one's detector and hands the old one back in `other`: which
+    /// site's headways the simulation shows changes, nothing measured is
+    /// lost (the explorer's detector list). Whole-step pairing only: false,
+    /// and nothing swapped, for the others.
+    pub fn swap_detector(&mut self, other: &mut Detector) -> bool {
+        match self {
+            Simulation::Road { detector, .. } => {
+                std::mem::swap(detector, other);
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// Whether detectors of a list can record beside this one
+    /// ([`Self::run_observed_with`]): the whole-step pairing.
+    pub fn records_lists(&self) -> bool {
+        matches!(self, Simulation::Road { .. })
     }
 
     /// Records the successive headways at the detector's first bond too
@@ -251,11 +281,30 @@ impl Simulation {
     /// positions after every unit (the explorer's gap counts); the same
     /// ring and headways as one `run(units)`. The unit histogram of the
     /// continuous detectors is rebuilt once, at the end.
-    pub fn run_observed(&mut self, units: u64, mut each: impl FnMut(&[u32])) {
+    pub fn run_observed(&mut self, units: u64, each: impl FnMut(&[u32])) {
+        self.run_observed_with(units, &mut [], each);
+    }
+
+    /// [`Self::run_observed`], every single-site detector of `sites`
+    /// recording the same steps of the road as a lone detector at its site
+    /// would ([`super::sites::record_step`]): a list of sites measured from
+    /// one trajectory beside the detector shown. Whole-step pairing only
+    /// ([`Self::records_lists`]; `sites` must be empty for the others). An
+    /// empty list costs one test per step.
+    pub fn run_observed_with(
+        &mut self,
+        units: u64,
+        sites: &mut [&mut Detector],
+        mut each: impl FnMut(&[u32]),
+    ) {
+        debug_assert!(sites.is_empty() || self.records_lists());
         match self {
-            Simulation::Road { road, detector } => {
-                detector.run_observed(road, units, |r| each(r.positions()))
-            }
+            Simulation::Road { road, detector } => detector.run_observed(road, units, |r| {
+                if !sites.is_empty() {
+                    record_step(r, sites.iter_mut().map(|d| &mut **d));
+                }
+                each(r.positions())
+            }),
             Simulation::Interpolated { road, detector, .. } => {
                 for _ in 0..units {
                     detector.run(road, 1);

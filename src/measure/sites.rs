@@ -23,8 +23,6 @@ use crate::model::ParallelUpdate;
 #[derive(Debug, Clone)]
 pub struct Sites {
     detectors: Vec<Detector>,
-    /// Per site, on a ring: the vehicle nearest behind it.
-    behind: Vec<Option<usize>>,
 }
 
 impl Sites {
@@ -35,7 +33,6 @@ impl Sites {
                 .iter()
                 .map(|&j| Detector::new(DetectorMode::Site(j), length))
                 .collect(),
-            behind: vec![None; sites.len()],
         }
     }
 
@@ -46,31 +43,9 @@ impl Sites {
 
     /// Runs `steps` steps of `road`, every detector recording its site.
     pub fn run<E: ParallelUpdate>(&mut self, road: &mut E, steps: u64) {
-        let open = road.params().is_open();
         for _ in 0..steps {
-            for d in &mut self.detectors {
-                d.tick();
-            }
             road.step();
-            let moves = if open {
-                open_moves(road)
-            } else {
-                road.speeds().iter().map(|&v| v as u64).sum()
-            };
-            for (d, behind) in self.detectors.iter_mut().zip(&mut self.behind) {
-                let DetectorMode::Site(j) = d.mode() else {
-                    unreachable!("made of single sites")
-                };
-                let crossed = if open {
-                    open_crossing(road, j)
-                } else {
-                    ring_crossing(road, j, behind)
-                };
-                if let Some((k, v)) = crossed {
-                    d.record_site(k, v);
-                }
-                d.count_moves(moves);
-            }
+            record_step(road, self.detectors.iter_mut());
         }
     }
 
@@ -104,6 +79,44 @@ impl Sites {
             .iter()
             .map(|d| ReplicaStats::of(replica, d, Some(halves)))
             .collect()
+    }
+}
+
+/// Records, in each of `detectors` (single sites, each run only through
+/// this since it was made or put aside by a lone run), the step `road` has
+/// just made: the detector's next step, the crossing of its site if there
+/// was one, and the step's vehicle moves (the same for every site, so
+/// counted once). What a lone detector records in the same step: each
+/// detector keeps, as a lone one does, the vehicle nearest behind its site
+/// on a ring, so a detector can go from a lone run to a list and back
+/// ([`super::Simulation::swap_detector`]). Nothing is done, nor the moves
+/// counted, for no detector.
+pub(super) fn record_step<'a, E: ParallelUpdate>(
+    road: &E,
+    detectors: impl IntoIterator<Item = &'a mut Detector>,
+) {
+    let open = road.params().is_open();
+    let mut moves = None;
+    for d in detectors {
+        let DetectorMode::Site(j) = d.mode() else {
+            unreachable!("a list is made of single sites")
+        };
+        d.tick();
+        let crossed = if open {
+            open_crossing(road, j)
+        } else {
+            ring_crossing(road, j, d.behind())
+        };
+        if let Some((k, v)) = crossed {
+            d.record_site(k, v);
+        }
+        d.count_moves(*moves.get_or_insert_with(|| {
+            if open {
+                open_moves(road)
+            } else {
+                road.speeds().iter().map(|&v| v as u64).sum()
+            }
+        }));
     }
 }
 

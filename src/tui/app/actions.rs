@@ -377,7 +377,7 @@ impl App {
         let l = self.sim.params.length();
         let list: Vec<u32> = self
             .sim
-            .detectors
+            .detector_list()
             .iter()
             .copied()
             .filter(|&j| j < l)

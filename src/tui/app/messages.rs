@@ -73,6 +73,13 @@ pub enum Msg {
     /// The next-detector key without a list.
     NoDetectorList,
     Detector(DetectorMode),
+    /// Site `site` of the detector list, `place` (from 1) of `of`, shown
+    /// with what it measured all along.
+    Listed {
+        site: u32,
+        place: usize,
+        of: usize,
+    },
     DetectorAlready,
     Cleared,
     Restarted(u64),
@@ -310,6 +317,9 @@ impl Msg {
                 k(keys, Action::NextDetector)
             )),
             Msg::Detector(mode) => format!("detector: {mode}; histogram cleared"),
+            Msg::Listed { site, place, of } => {
+                format!("detector: site {site} ({place}/{of} of the list), measured all along")
+            }
             Msg::DetectorAlready => r("the detector is already there".into()),
             Msg::Cleared => format!(
                 "histogram cleared, the road runs on ({} restarts it)",
@@ -742,6 +752,11 @@ mod tests {
             Msg::RingHasNoEnds,
             Msg::NoDetectorList,
             Msg::Detector(DetectorMode::Site(99_999)),
+            Msg::Listed {
+                site: 99_999,
+                place: 99,
+                of: 99,
+            },
             Msg::DetectorAlready,
             Msg::Cleared,
             Msg::Restarted(u64::MAX),
@@ -891,9 +906,10 @@ mod tests {
             Msg::RingHasNoEnds => 53,
             Msg::NoDetectorList => 54,
             Msg::WholeRoad(_) => 55,
+            Msg::Listed { .. } => 56,
         }
     }
-    const VARIANTS: usize = 56;
+    const VARIANTS: usize = 57;
 
     /// Every message fits the 78 columns an 80-column footer gives it,
     /// whole or in its short form: none is cut. Paths and the errors of

@@ -19,6 +19,7 @@ pub mod messages;
 mod overlay;
 pub mod prompt;
 pub mod sim;
+mod site_list;
 mod state;
 mod status;
 pub mod view;

@@ -167,9 +167,7 @@ pub const COMMANDS: &[Command] = &[
         run: |app, v| {
             let l = app.sim.params.length();
             if let Some(list) = DetectorMode::parse_sites(v, l).map_err(invalid)? {
-                let first = DetectorMode::Site(list[0]);
-                app.sim.detectors = list;
-                return Ok(app.set_detector(first));
+                return Ok(app.set_list(list));
             }
             let mode = DetectorMode::parse(v, l).map_err(invalid)?;
             if mode == app.sim.ring.mode() {

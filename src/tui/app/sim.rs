@@ -4,9 +4,10 @@
 //! ([`Simulation`]) for every model.
 
 use super::overlay::Overlay;
+use super::site_list::{BlockMark, Parked, fresh_blocks};
 use crate::data::{DataUnit, Sample, Source, ks_model_data};
 use crate::measure::{
-    Block, Blocks, BulkDensity, DetectorMode, GapStats, MIN_BLOCKS, Simulation, Summary,
+    Blocks, BulkDensity, Detector, DetectorMode, GapStats, MIN_BLOCKS, Simulation, Summary,
     count_gaps, gap_probabilities, tau_for,
 };
 use crate::params::{Model, SimParams};
@@ -25,11 +26,6 @@ pub const GMAX: u32 = 200;
 pub const HISTORY: usize = 128;
 /// A site of a history row with no vehicle.
 pub const EMPTY: u8 = u8::MAX;
-/// First block length for the error estimate, in time steps: longer than
-/// the relaxation of a jam on the explorer's rings at the default settings.
-const BLOCK_STEPS: u64 = 250;
-/// Blocks kept before pairs are merged (see [`Blocks`]).
-const MAX_BLOCKS: usize = 32;
 /// Gaps are counted after every `GAP_EVERY`-th measured step. Counting all
 /// N gaps costs about what the NS update of N vehicles does (measured at
 /// L 1000, c 0.25: +20–50 % per step counting every step, +5–10 % at 4), and
@@ -267,12 +263,15 @@ pub struct Sim {
     /// (NS, Vmax 1, no bottleneck), computed at each restart.
     pub open_law: Option<crate::theory::open::OpenLaw>,
     /// The detector list the next-detector key cycles through (empty: none).
-    pub detectors: Vec<u32>,
+    detectors: Vec<u32>,
+    /// Per site of the list, the one not shown (`None`: shown, past the
+    /// end of the road, or a model whose detectors record no list: the
+    /// ASEP's), recording the road all along with its own blocks.
+    parked: Vec<Option<Parked>>,
+    /// The shown detector's blocks of time and its totals at the start of
+    /// the block being filled.
     blocks: Blocks,
-    /// Detector state at the start of the block being filled.
-    block_mark: (u64, f64, Vec<u64>, u64),
-    /// The summed headway lengths at the start of that block.
-    block_sum: f64,
+    block_mark: BlockMark,
     /// Every density measured this session (one point per parameter set).
     pub visited: Vec<FdPoint>,
     /// The user's data over the histogram, if any.
@@ -322,9 +321,9 @@ impl Sim {
             exact_flow: None,
             open_law: None,
             detectors: Vec::new(),
-            blocks: Blocks::new(BLOCK_STEPS, MAX_BLOCKS),
-            block_mark: (0, 0.0, Vec::new(), 0),
-            block_sum: 0.0,
+            parked: Vec::new(),
+            blocks: fresh_blocks(),
+            block_mark: BlockMark::default(),
             visited: Vec::new(),
             data: None,
             gap_law: None,
@@ -408,6 +407,7 @@ impl Sim {
             .params
             .is_open()
             .then(|| BulkDensity::new(self.params.length()));
+        self.park_list();
         self.clear_measurement();
     }
 
@@ -442,18 +442,101 @@ impl Sim {
         self.clear_blocks();
     }
 
-    /// A new detector (the histogram and the gaps start again, in new
-    /// blocks).
+    /// A new detector: the histogram and the gaps start again, in new
+    /// blocks, and so do those of the list's sites (all of them are
+    /// measured over the same steps, so their blocks are cut together). A
+    /// shown site of the list goes back to it.
     pub fn set_detector(&mut self, mode: DetectorMode) {
-        self.ring.set_mode(mode);
-        self.ring.watch_lag1();
+        let mut old = Detector::new(mode, self.params.length());
+        old.watch_lag1();
+        if self.ring.swap_detector(&mut old) {
+            self.park(old);
+        } else {
+            self.ring.set_mode(mode);
+            self.ring.watch_lag1();
+        }
         self.clear_blocks();
     }
 
+    /// The detector list the next-detector key cycles through.
+    pub fn detector_list(&self) -> &[u32] {
+        &self.detectors
+    }
+
+    /// A new detector list (`:detector J1,J2,…`, not empty), shown from
+    /// its first site: every site of it is measured from now on, from
+    /// nothing, over the same steps.
+    pub fn set_list(&mut self, list: Vec<u32>) {
+        let first = DetectorMode::Site(list[0]);
+        self.parked = vec![None; list.len()];
+        self.detectors = list;
+        self.set_detector(first);
+        self.park_list();
+    }
+
+    /// Shows site `j` of the list with everything it has measured (its
+    /// histogram, blocks and flow since the last restart, clear or change
+    /// of detector), the site shown so far going back to the list if it is
+    /// of it. False, and nothing changes, if `j` is not a parked site.
+    pub fn show_listed(&mut self, j: u32) -> bool {
+        let Some(mut p) = self
+            .detectors
+            .iter()
+            .position(|&s| s == j)
+            .and_then(|i| self.parked[i].take())
+        else {
+            return false;
+        };
+        let swapped = self.ring.swap_detector(&mut p.detector);
+        debug_assert!(swapped, "only a list-recording pairing parks sites");
+        std::mem::swap(&mut self.blocks, &mut p.blocks);
+        std::mem::swap(&mut self.block_mark, &mut p.mark);
+        if let Some(i) = self.list_index(p.detector.mode()) {
+            self.parked[i] = Some(p);
+        }
+        // Another histogram: its KS against the data is another.
+        self.ks_basis = None;
+        true
+    }
+
+    /// Where a single-site detector at `mode` is in the list, if it is.
+    fn list_index(&self, mode: DetectorMode) -> Option<usize> {
+        let DetectorMode::Site(j) = mode else {
+            return None;
+        };
+        self.detectors.iter().position(|&s| s == j)
+    }
+
+    /// Puts a detector that was shown back in the list, if it is of it
+    /// (else it is done with).
+    fn park(&mut self, detector: Detector) {
+        if let Some(i) = self.list_index(detector.mode()) {
+            self.parked[i] = Some(Parked::of(detector));
+        }
+    }
+
+    /// New detectors, nothing measured, at every site of the list but the
+    /// one shown and those past the end of the road; none for a model whose
+    /// detectors record no list (the ASEP: there `D` starts each site's
+    /// histogram afresh).
+    fn park_list(&mut self) {
+        let (l, shown) = (self.params.length(), self.ring.mode());
+        let records = self.ring.records_lists();
+        self.parked = self
+            .detectors
+            .iter()
+            .map(|&j| {
+                (records && j < l && shown != DetectorMode::Site(j)).then(|| Parked::new(j, l))
+            })
+            .collect();
+    }
+
     fn clear_blocks(&mut self) {
-        self.blocks = Blocks::new(BLOCK_STEPS, MAX_BLOCKS);
-        self.block_mark = (0, 0.0, Vec::new(), 0);
-        self.block_sum = 0.0;
+        self.blocks = fresh_blocks();
+        self.block_mark = BlockMark::default();
+        for p in self.parked.iter_mut().flatten() {
+            p.clear();
+        }
         self.gap_blocks.clear();
         self.gap_block = no_gaps();
         self.gap_clock = 0;
@@ -524,11 +607,11 @@ impl Sim {
     /// boundaries.
     fn run_steps(&mut self, steps: u64) {
         let warm = steps.min(self.warmup_left);
-        self.ring.warm_up(warm);
+        self.ring.warm_up_with(warm, &mut parked_detectors(&mut self.parked));
         self.warmup_left -= warm;
         let mut left = steps - warm;
         while left > 0 {
-            let to_block = (self.block_mark.0 + self.blocks.block_steps())
+            let to_block = (self.block_mark.steps + self.blocks.block_steps())
                 .saturating_sub(self.ring.steps())
                 .max(1);
             let n = left.min(to_block);
@@ -540,7 +623,8 @@ impl Sim {
                 &mut self.gap_clock,
                 &mut self.bulk,
             );
-            self.ring.run_observed(n, |x| {
+            let mut sites = parked_detectors(&mut self.parked);
+            self.ring.run_observed_with(n, &mut sites, |x| {
                 if let Some(b) = bulk {
                     b.observe(x);
                 }
@@ -551,7 +635,7 @@ impl Sim {
                 }
             });
             left -= n;
-            if self.ring.steps() >= self.block_mark.0 + self.blocks.block_steps() {
+            if self.ring.steps() >= self.block_mark.steps + self.blocks.block_steps() {
                 self.close_block();
             }
         }
@@ -561,24 +645,19 @@ impl Sim {
         self.ring.flow().unwrap_or(0.0) * self.ring.steps() as f64
     }
 
+    /// Closes the block being filled, of the shown detector and of every
+    /// parked site (all measured over the same steps).
     fn close_block(&mut self) {
-        let h = self.ring.histogram();
-        let counts: Vec<u64> = (0..=TMAX as usize).map(|t| h.count(t)).collect();
-        let (s0, m0, c0, n0) = &self.block_mark;
-        let block = Block {
-            steps: self.ring.steps() - s0,
-            moves_per_site: self.moves_per_site() - m0,
-            counts: counts
-                .iter()
-                .enumerate()
-                .map(|(t, c)| c - c0.get(t).copied().unwrap_or(0))
-                .collect(),
-            total: h.total() - n0,
-            sum: h.sum() as f64 - self.block_sum,
-        };
-        self.block_sum = h.sum() as f64;
-        self.block_mark = (self.ring.steps(), self.moves_per_site(), counts, h.total());
+        let (l, tmax) = (self.params.length(), TMAX as usize);
+        let (steps, moves) = (self.ring.steps(), self.moves_per_site());
+        let block = self
+            .block_mark
+            .cut(self.ring.histogram(), steps, moves, tmax);
         self.blocks.push(block);
+        for p in self.parked.iter_mut().flatten() {
+            debug_assert_eq!(p.detector.steps(), steps, "blocks cut together");
+            p.close_block(l, tmax);
+        }
         self.gap_blocks
             .push(std::mem::replace(&mut self.gap_block, no_gaps()));
         // The gap blocks stay the headway blocks' twins: merged in pairs
@@ -767,6 +846,12 @@ impl Sim {
     }
 }
 
+/// The detectors of the parked sites of the list, to record beside the
+/// shown one.
+fn parked_detectors(parked: &mut [Option<Parked>]) -> Vec<&mut Detector> {
+    parked.iter_mut().flatten().map(|p| &mut p.detector).collect()
+}
+
 /// Adds the counts of `b` to `a`.
 fn add_gaps(a: &mut GapStats, b: &GapStats) {
     a.steps += b.steps;
@@ -828,6 +913,48 @@ mod tests {
         sim.params = SimParams::new(2, 0.5, 0.3, 160, 1, Init::Random).unwrap();
         sim.restart();
         assert_eq!(sim.curve(Curve::Ring), None);
+    }
+
+    /// Each site of the explorer's list records, parked or shown, exactly
+    /// what `Sites` (and so a lone detector there) records on the same
+    /// road: histogram, steps and moves; on a ring and on an open road,
+    /// with a slow stretch, through the warm-up and across frames.
+    #[test]
+    fn each_site_of_the_list_is_the_sites_detector() {
+        use crate::measure::Sites;
+        use crate::model::Road;
+        use crate::params::{Boundary, Defect};
+        let ring = SimParams::new(2, 0.4, 0.3, 300, 5, Init::Random)
+            .unwrap()
+            .with_defect(Some(Defect::parse("120-159:0.8", 300).unwrap()))
+            .unwrap();
+        let open = ring
+            .clone()
+            .with_boundary(Boundary::open(0.5, 0.5).unwrap())
+            .unwrap();
+        let list = vec![0, 110, 170, 299];
+        for params in [ring, open] {
+            let mut sim = Sim::new(params.clone(), 400);
+            sim.set_list(list.clone());
+            for n in [1, 333, 250, 1416] {
+                sim.advance(n);
+            }
+            let mut sites = Sites::new(&list, 300);
+            let mut road = Road::replica(&params, 0);
+            sites.run(&mut road, 400);
+            sites.clear();
+            sites.run(&mut road, 2000 - 400);
+            for (&j, d) in list.iter().zip(sites.detectors()) {
+                assert!(sim.show_listed(j) || j == list[0], "site {j}");
+                assert_eq!(sim.ring.mode(), DetectorMode::Site(j));
+                assert!(d.histogram().total() > 20, "site {j}");
+                assert_eq!(sim.ring.histogram(), d.histogram(), "{params:?} site {j}");
+                assert_eq!(sim.ring.mark(), (d.steps(), d.moves()), "site {j}");
+                assert_eq!(sim.blocks().blocks().len(), 6, "1600 steps of 250");
+            }
+            assert!(!sim.show_listed(299), "shown already");
+            assert!(!sim.show_listed(5), "not of the list");
+        }
     }
 
     /// Rows at multiples of the stride, however the steps come.

@@ -196,11 +196,33 @@ impl App {
         }
     }
 
-    /// A new detector; the histogram starts again.
+    /// Another detector: a site of the detector list is shown with what it
+    /// has measured all along; any other starts the histogram again (and
+    /// the list's with it, so that all are measured over the same steps).
     pub fn set_detector(&mut self, mode: DetectorMode) -> Msg {
+        if let DetectorMode::Site(j) = mode
+            && self.sim.show_listed(j)
+        {
+            self.refresh_stats();
+            let list = self.sim.detector_list();
+            return Msg::Listed {
+                site: j,
+                place: list.iter().position(|&s| s == j).map_or(0, |i| i + 1),
+                of: list.len(),
+            };
+        }
         self.sim.set_detector(mode);
         self.refresh_stats();
         Msg::Detector(mode)
+    }
+
+    /// A new detector list, shown from its first site, every site of it
+    /// measured from now on.
+    pub fn set_list(&mut self, list: Vec<u32>) -> Msg {
+        let first = DetectorMode::Site(list[0]);
+        self.sim.set_list(list);
+        self.refresh_stats();
+        Msg::Detector(first)
     }
 
     /// Moves the viewport by 1/16 of the ring per press (the renderer

@@ -674,7 +674,7 @@ fn bulk_row(sim: &Sim, ascii: bool) -> Row {
 
 /// Where the detector is in its list (`2/3 of 100,500,900`), if it is.
 fn list_place(sim: &Sim) -> String {
-    let list = &sim.detectors;
+    let list = sim.detector_list();
     match sim.ring.mode() {
         crate::measure::DetectorMode::Site(j) if list.len() > 1 => list
             .iter()
