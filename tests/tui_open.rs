@@ -168,8 +168,8 @@ fn alpha_and_beta_keys_step_the_open_road() {
 }
 
 /// `D` cycles the detectors of a list (`:detector J1,J2,…`), back to the
-/// first after the last, each a new histogram; the stats row says which of
-/// the list it is. Without a list `D` says how to give one.
+/// first after the last (each measured all along: `tui_sites`); the stats
+/// row says which of the list it is. Without a list `D` says how to give one.
 #[test]
 fn the_detector_key_cycles_the_list() {
     let mut app = open_app(true, false);

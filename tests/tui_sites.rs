@@ -80,7 +80,8 @@ fn largest_difference_z(a: &App, b: &App) -> f64 {
     (0..sa.probabilities.len())
         .filter(|&t| ea[t] > 0.0 && eb[t] > 0.0)
         .map(|t| {
-            (sa.probabilities[t] - sb.probabilities[t]).abs() / (ea[t].powi(2) + eb[t].powi(2)).sqrt()
+            (sa.probabilities[t] - sb.probabilities[t]).abs()
+                / (ea[t].powi(2) + eb[t].powi(2)).sqrt()
         })
         .fold(0.0, f64::max)
 }
@@ -119,7 +120,9 @@ fn every_site_of_the_list_is_measured_all_along() {
     assert_eq!(s.stderr, l.stderr);
     let cuts = |a: &App| -> Vec<(u64, Vec<u64>, u64)> {
         let blocks = a.sim.blocks().blocks().iter();
-        blocks.map(|b| (b.steps, b.counts.clone(), b.total)).collect()
+        blocks
+            .map(|b| (b.steps, b.counts.clone(), b.total))
+            .collect()
     };
     assert_eq!(cuts(&app), cuts(&lone), "the same blocks of time");
     assert!(cuts(&app).len() >= 8, "errors shown");
@@ -127,7 +130,10 @@ fn every_site_of_the_list_is_measured_all_along() {
     assert_eq!(f.flow, fl.flow);
     assert_eq!(f.samples, shown(&lone).total());
     let flow_se = (s.flow_stderr.unwrap(), l.flow_stderr.unwrap());
-    assert!((flow_se.0 - flow_se.1).abs() <= 1e-12 * flow_se.1, "{flow_se:?}");
+    assert!(
+        (flow_se.0 - flow_se.1).abs() <= 1e-12 * flow_se.1,
+        "{flow_se:?}"
+    );
     let text = screen(&app, 120, 40);
     assert!(text.contains(&format!("(2/2 of {UP},{DOWN})")), "{text}");
 
@@ -141,7 +147,11 @@ fn every_site_of_the_list_is_measured_all_along() {
     let grown = shown(&app);
     assert!(grown.total() > up_counts.total());
     assert!((0..=200).all(|t| grown.count(t) >= up_counts.count(t)));
-    assert_eq!(grown, shown(&alone(UP, FIRST + 4000)), "kept recording while hidden");
+    assert_eq!(
+        grown,
+        shown(&alone(UP, FIRST + 4000)),
+        "kept recording while hidden"
+    );
     assert_eq!(app.sim.ring.steps(), FIRST + 4000 - WARMUP);
 }
 
@@ -174,6 +184,10 @@ fn the_list_starts_again_with_the_histogram() {
     app.advance(WARMUP + 200);
     press(&mut app, 'D');
     assert_eq!(app.sim.ring.mode(), DetectorMode::Site(DOWN));
-    assert_eq!(app.sim.ring.steps(), 200, "warmed up again after the restart");
+    assert_eq!(
+        app.sim.ring.steps(),
+        200,
+        "warmed up again after the restart"
+    );
     assert!(measured > 200);
 }

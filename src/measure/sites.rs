@@ -82,15 +82,14 @@ impl Sites {
     }
 }
 
-/// Records, in each of `detectors` (single sites, each run only through
-/// this since it was made or put aside by a lone run), the step `road` has
-/// just made: the detector's next step, the crossing of its site if there
-/// was one, and the step's vehicle moves (the same for every site, so
-/// counted once). What a lone detector records in the same step: each
+/// Records, in each of `detectors` (single sites that have watched every
+/// earlier step of `road`, here or in a lone run), the step `road` has just
+/// made: the detector's next step, the crossing of its site if there was
+/// one, and the step's vehicle moves (the same for every site, so counted
+/// once). That is what a lone detector records in the same step; each
 /// detector keeps, as a lone one does, the vehicle nearest behind its site
 /// on a ring, so a detector can go from a lone run to a list and back
-/// ([`super::Simulation::swap_detector`]). Nothing is done, nor the moves
-/// counted, for no detector.
+/// ([`super::Simulation::swap_detector`]). No detector, no work.
 pub(super) fn record_step<'a, E: ParallelUpdate>(
     road: &E,
     detectors: impl IntoIterator<Item = &'a mut Detector>,

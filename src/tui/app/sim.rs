@@ -607,7 +607,8 @@ impl Sim {
     /// boundaries.
     fn run_steps(&mut self, steps: u64) {
         let warm = steps.min(self.warmup_left);
-        self.ring.warm_up_with(warm, &mut parked_detectors(&mut self.parked));
+        self.ring
+            .warm_up_with(warm, &mut parked_detectors(&mut self.parked));
         self.warmup_left -= warm;
         let mut left = steps - warm;
         while left > 0 {
@@ -849,7 +850,11 @@ impl Sim {
 /// The detectors of the parked sites of the list, to record beside the
 /// shown one.
 fn parked_detectors(parked: &mut [Option<Parked>]) -> Vec<&mut Detector> {
-    parked.iter_mut().flatten().map(|p| &mut p.detector).collect()
+    parked
+        .iter_mut()
+        .flatten()
+        .map(|p| &mut p.detector)
+        .collect()
 }
 
 /// Adds the counts of `b` to `a`.
