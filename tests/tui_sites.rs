@@ -11,6 +11,8 @@ use ns_tui::measure::{DetectorMode, Histogram};
 use ns_tui::params::{Defect, Init, SimParams};
 use ns_tui::tui::app::{App, Msg};
 use ns_tui::tui::{Options, handle_event};
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
 
 /// Upstream of the slow stretch (in its queue) and downstream of it.
 const UP: u32 = 190;
@@ -136,6 +138,11 @@ fn every_site_of_the_list_is_measured_all_along() {
     );
     let text = screen(&app, 120, 40);
     assert!(text.contains(&format!("(2/2 of {UP},{DOWN})")), "{text}");
+    for (w, h) in [(80, 24), (120, 40)] {
+        let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
+        t.draw(|f| f.render_widget(&app, f.area())).unwrap();
+        insta::assert_snapshot!(format!("list_second_site_{w}x{h}"), t.backend());
+    }
 
     // The queue and the free road past it: different laws.
     let z = largest_difference_z(&up, &app);

@@ -960,6 +960,12 @@ mod tests {
             assert!(!sim.show_listed(299), "shown already");
             assert!(!sim.show_listed(5), "not of the list");
         }
+        // The ASEP's detector records no list: its sites are not parked.
+        let asep = ns(0.5, 0.25, 300).with_model(crate::params::Model::Asep);
+        let mut sim = Sim::new(asep.unwrap(), 0);
+        sim.set_list(list.clone());
+        sim.advance(10);
+        assert!(!sim.show_listed(110));
     }
 
     /// Rows at multiples of the stride, however the steps come.
