@@ -88,9 +88,8 @@ impl SiteDetector for InterpolatedDetector {
 /// are this module's to choose).
 #[derive(Debug, Clone)]
 pub(super) struct Sites<D = Detector> {
+    /// Each keeps, on a ring, the vehicle nearest behind its site.
     detectors: Vec<D>,
-    /// Per site, on a ring: the vehicle nearest behind it.
-    behind: Vec<Option<usize>>,
 }
 
 impl Sites {
@@ -136,39 +135,14 @@ impl Sites<InterpolatedDetector> {
 
 impl<D: SiteDetector> Sites<D> {
     fn of(detectors: Vec<D>) -> Sites<D> {
-        Sites {
-            behind: vec![None; detectors.len()],
-            detectors,
-        }
+        Sites { detectors }
     }
 
     /// Runs `steps` steps of `road`, every detector recording its site.
     pub fn run<E: ParallelUpdate>(&mut self, road: &mut E, steps: u64) {
-        let open = road.params().is_open();
         for _ in 0..steps {
-            for d in &mut self.detectors {
-                d.tick();
-            }
             road.step();
-            let moves = if open {
-                open_moves(road)
-            } else {
-                road.speeds().iter().map(|&v| v as u64).sum()
-            };
-            for (d, behind) in self.detectors.iter_mut().zip(&mut self.behind) {
-                let DetectorMode::Site(j) = d.mode() else {
-                    unreachable!("made of single sites")
-                };
-                let crossed = if open {
-                    open_crossing(road, j)
-                } else {
-                    ring_crossing(road, j, behind)
-                };
-                if let Some((k, v)) = crossed {
-                    d.record_site(k, v);
-                }
-                d.count_moves(moves);
-            }
+            record_step(road, self.detectors.iter_mut());
         }
         self.detectors.iter_mut().for_each(D::end_run);
     }
@@ -237,6 +211,43 @@ pub fn measure_sites(
         Crossing::Interpolated => {
             Sites::interpolated(sites, l, width, count).measure(&mut road, k, warmup, steps)
         }
+    }
+}
+
+/// Records, in each of `detectors` (single sites that have watched every
+/// earlier step of `road`, here or in a lone run), the step `road` has just
+/// made: the detector's next step, the crossing of its site if there was
+/// one, and the step's vehicle moves (the same for every site, so counted
+/// once). That is what a lone detector records in the same step; each
+/// detector keeps, as a lone one does, the vehicle nearest behind its site
+/// on a ring, so a detector can go from a lone run to a list and back
+/// ([`super::Simulation::swap_detector`]). No detector, no work.
+pub(super) fn record_step<'a, D: SiteDetector + 'a, E: ParallelUpdate>(
+    road: &E,
+    detectors: impl IntoIterator<Item = &'a mut D>,
+) {
+    let open = road.params().is_open();
+    let mut moves = None;
+    for d in detectors {
+        let DetectorMode::Site(j) = d.mode() else {
+            unreachable!("a list is made of single sites")
+        };
+        d.tick();
+        let crossed = if open {
+            open_crossing(road, j)
+        } else {
+            ring_crossing(road, j, d.behind())
+        };
+        if let Some((k, v)) = crossed {
+            d.record_site(k, v);
+        }
+        d.count_moves(*moves.get_or_insert_with(|| {
+            if open {
+                open_moves(road)
+            } else {
+                road.speeds().iter().map(|&v| v as u64).sum()
+            }
+        }));
     }
 }
 
