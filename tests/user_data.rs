@@ -4,6 +4,7 @@
 //! options, each refused with the file and the line.
 
 use crate::util::{ns, refuses};
+use ns_tui::data::long_dependence::switching_record;
 use ns_tui::model::Road;
 use ns_tui::params::{Init, Model, SimParams};
 use std::path::Path;
@@ -390,27 +391,6 @@ fn impossible_headways_are_named_and_blocks_bounded() {
     );
 }
 
-/// Headways from stream `k` of seed 11: geometric, success chance `q`, or
-/// `q2` while a hidden state is on, which flips with chance `flip` before
-/// each headway.
-fn switching_headways(n: usize, k: u64, q: f64, q2: f64, flip: f64) -> Vec<f64> {
-    let mut rng = ns_tui::rng::replica_rng(11, k);
-    let mut chance =
-        |x: f64| (ns_tui::rng::below(&mut rng, 1 << 20) as f64) < x * (1u64 << 20) as f64;
-    let mut on = false;
-    (0..n)
-        .map(|_| {
-            on ^= chance(flip);
-            let q = if on { q2 } else { q };
-            let mut t = 1.0;
-            while !chance(q) {
-                t += 1.0;
-            }
-            t
-        })
-        .collect()
-}
-
 /// Records whose flow switches between two rates every ~300 headways
 /// (much longer than the bootstrap's blocks of 13) get the warning that
 /// the errors are too small, with the ratio; records of the same rates
@@ -421,13 +401,26 @@ fn calibrate_warns_when_the_flow_depends_on_itself_longer_than_the_blocks() {
     let dir = tempfile::tempdir().unwrap();
     let warning = |k: u64, flip: f64| {
         let file = dir.path().join(format!("h{k}-{flip}.txt"));
-        write_lines(&file, &switching_headways(2000, k, 0.5, 0.3, flip));
+        write_lines(&file, &switching_record(2000, (11, k), 0.5, 0.3, flip));
         let out = ns(["calibrate", "--data", file.to_str().unwrap(), "--vmax", "1"]).run();
         out.assert_exit(0);
-        out.stderr
+        let line = out
+            .stderr
             .lines()
             .find(|l| l.contains("longer than the bootstrap's blocks"))
-            .map(str::to_string)
+            .map(str::to_string);
+        // The output says it too, with the numbers the line gives.
+        let d = &out.json()["data"]["long_dependence"];
+        assert_eq!(d["significant"], line.is_some(), "{d}");
+        assert_eq!(
+            (d["block"].as_u64(), d["batch"].as_u64()),
+            (Some(13), Some(250))
+        );
+        if let Some(l) = &line {
+            let ratio = d["ratio"].as_f64().unwrap();
+            assert!(l.contains(&format!("{ratio:.1} times")), "{l} against {d}");
+        }
+        line
     };
     let slow: Vec<String> = (0..3).filter_map(|k| warning(k, 1.0 / 300.0)).collect();
     assert!(

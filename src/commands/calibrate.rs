@@ -74,6 +74,7 @@ pub fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
         let (ks, g) = (report.ks_p_value, report.p_value);
         warn(independence::warning(&report.data.dependence, b, ks, g));
     }
+    warn_long_dependence(report.data.long_dependence.as_ref());
     report.data.model_dependence = model_dependence(args, model, &report);
     let text = report.text_in(units)?;
     write_out(args.output.as_deref(), text.as_bytes())
@@ -261,15 +262,6 @@ fn warn_about(cal: &Calibration, data: &Sample, smooth: Option<&SmoothCalibratio
     if let Some(s) = smooth {
         warn_simulated(s, budget);
     }
-    if let Some(d) = LongDependence::of(&data.headways, cal.block).filter(|d| d.significant()) {
-        warn(format_args!(
-            "the data's mean headway varies between eighths of the record {:.1} times as much as its blocks of {} headways imply (p = {:.3}): the flow depends on itself for longer than the bootstrap's blocks (as in congested traffic at high Vmax and low p, where the jams' density waves pass the detector slowly), so the errors, the density's most, are too small, by a factor of about {:.1} or more, and longer --block lengths do not mend that within one record (docs/physics.md, \"Stationary data\")",
-            d.ratio,
-            d.block,
-            d.p_value,
-            d.ratio.sqrt()
-        ));
-    }
     // Headways the law (almost) never gives, e.g. shorter than the model's
     // shortest: each costs ln FLOOR in the exact law's likelihood.
     let impossible = cal.headways_off_law;
@@ -290,6 +282,21 @@ fn warn_about(cal: &Calibration, data: &Sample, smooth: Option<&SmoothCalibratio
             "the bootstrap resamples all give the same estimate (degenerate data, e.g. one repeated value): the errors are not meaningful",
         );
     }
+}
+
+/// The warning that the flow depends on itself for longer than the
+/// bootstrap's blocks ([`LongDependence`]), when it does.
+fn warn_long_dependence(d: Option<&LongDependence>) {
+    let Some(d) = d.filter(|d| d.significant) else {
+        return;
+    };
+    warn(format_args!(
+        "the data's mean headway varies between eighths of the record {:.1} times as much as its blocks of {} headways imply (p = {:.3}): the flow depends on itself for longer than the bootstrap's blocks (as in congested traffic at high Vmax and low p, where the jams' density waves pass the detector slowly), so the errors, the density's most, are too small, by a factor of about {:.1} or more, and longer --block lengths do not mend that within one record (docs/physics.md, \"Stationary data\")",
+        d.ratio,
+        d.block,
+        d.p_value,
+        d.ratio.sqrt()
+    ));
 }
 
 /// What the report records about the run: the options, the fit's own

@@ -14,6 +14,7 @@
 //! shorter than the blocks, that of the blocks' batches, its ratio to it
 //! about `χ²₇/7`; longer dependence makes it larger.
 
+use crate::rng::{below, replica_rng};
 use crate::stats::special::chi2_sf;
 use serde::Serialize;
 
@@ -42,6 +43,9 @@ pub struct LongDependence {
     /// `P(χ²₇/7 ≥ ratio)`: the chance of a ratio this large when the
     /// dependence is shorter than the blocks.
     pub p_value: f64,
+    /// `p_value` below [`LEVEL`]: the flow depends on itself for longer
+    /// than the blocks, and the errors are too small.
+    pub significant: bool,
 }
 
 impl LongDependence {
@@ -60,18 +64,38 @@ impl LongDependence {
         }
         let ratio = mean_variance(headways, batch) / short;
         let dof = (BATCHES - 1) as f64;
+        let p_value = chi2_sf(dof * ratio, dof);
         Some(LongDependence {
             block,
             batch,
             ratio,
-            p_value: chi2_sf(dof * ratio, dof),
+            p_value,
+            significant: p_value < LEVEL,
         })
     }
+}
 
-    /// Whether the long batches vary significantly more than the blocks.
-    pub fn significant(&self) -> bool {
-        self.p_value < LEVEL
-    }
+/// A record whose flow has a memory, for testing the check (here and in
+/// the integration tests): `n` geometric headways of whole steps (the
+/// shortest one step) from replica stream `stream.1` of seed `stream.0`,
+/// success chance `q` per step, or `q2` while a hidden state is on; the
+/// state flips with chance `flip` before each headway (`flip` 0: never
+/// on; one half: a fresh state each headway, so independent headways).
+pub fn switching_record(n: usize, stream: (u64, u64), q: f64, q2: f64, flip: f64) -> Vec<f64> {
+    let mut rng = replica_rng(stream.0, stream.1);
+    let mut chance = |x: f64| (below(&mut rng, 1 << 20) as f64) < x * (1u64 << 20) as f64;
+    let mut on = false;
+    (0..n)
+        .map(|_| {
+            on ^= chance(flip);
+            let q = if on { q2 } else { q };
+            let mut t = 1.0;
+            while !chance(q) {
+                t += 1.0;
+            }
+            t
+        })
+        .collect()
 }
 
 /// The variance of the mean of the first `⌊n/b⌋·b` headways implied by
@@ -90,27 +114,6 @@ fn mean_variance(xs: &[f64], b: usize) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rng::{below, replica_rng};
-
-    /// Geometric headways from stream `k` of seed 7: success chance `q`,
-    /// or `q2` while a hidden state is on; the state flips with chance
-    /// `flip` before each headway (`flip` = 0: never on).
-    fn headways(n: usize, k: u64, q: f64, q2: f64, flip: f64) -> Vec<f64> {
-        let mut rng = replica_rng(7, k);
-        let mut chance = |x: f64| (below(&mut rng, 1 << 20) as f64) < x * (1u64 << 20) as f64;
-        let mut on = false;
-        (0..n)
-            .map(|_| {
-                on ^= chance(flip);
-                let q = if on { q2 } else { q };
-                let mut t = 1.0;
-                while !chance(q) {
-                    t += 1.0;
-                }
-                t
-            })
-            .collect()
-    }
 
     /// Independent headways are flagged about as often as the level says
     /// (40 records: 2 expected, more than 8 has chance below 10⁻³), and
@@ -118,9 +121,11 @@ mod tests {
     #[test]
     fn independent_headways_are_flagged_at_the_level() {
         let checks: Vec<LongDependence> = (0..40)
-            .map(|k| LongDependence::of(&headways(2000, k, 0.4, 0.4, 0.0), 13).unwrap())
+            .map(|k| {
+                LongDependence::of(&switching_record(2000, (7, k), 0.4, 0.4, 0.0), 13).unwrap()
+            })
             .collect();
-        let flagged = checks.iter().filter(|c| c.significant()).count();
+        let flagged = checks.iter().filter(|c| c.significant).count();
         assert!(flagged <= 8, "{flagged} of 40 flagged");
         let mean = checks.iter().map(|c| c.ratio).sum::<f64>() / 40.0;
         // The mean of 40 ratios has sd 0.53/√40 ≈ 0.084.
@@ -133,9 +138,9 @@ mod tests {
     fn a_slowly_varying_flow_is_flagged() {
         let flagged = (0..20)
             .filter(|&k| {
-                LongDependence::of(&headways(2000, k, 0.4, 0.25, 1.0 / 300.0), 13)
+                LongDependence::of(&switching_record(2000, (7, k), 0.4, 0.25, 1.0 / 300.0), 13)
                     .unwrap()
-                    .significant()
+                    .significant
             })
             .count();
         assert!(flagged >= 14, "{flagged} of 20 flagged");
@@ -145,6 +150,6 @@ mod tests {
     fn short_or_constant_records_are_not_checked() {
         assert!(LongDependence::of(&[2.0; 100], 5).is_none());
         assert!(LongDependence::of(&[2.0; 2000], 13).is_none());
-        assert!(LongDependence::of(&headways(2000, 0, 0.4, 0.4, 0.0), 200).is_none());
+        assert!(LongDependence::of(&switching_record(2000, (7, 0), 0.4, 0.4, 0.0), 200).is_none());
     }
 }

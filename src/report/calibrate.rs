@@ -8,6 +8,7 @@ use crate::data::calibrate::smooth::{Branch, OtherBranch};
 use crate::data::calibrate::{Calibration, Goodness};
 use crate::data::formats::{DataFile, ReadSummary};
 use crate::data::independence::{BlockBootstrap, block_bootstrap};
+use crate::data::long_dependence::LongDependence;
 use crate::data::model_dependence::ModelDependence;
 use crate::data::{DataUnit, Sample};
 use crate::measure::HIST_CAP;
@@ -148,6 +149,12 @@ pub struct DataBlock {
     /// data and does not account for the fit.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub block_bootstrap: Option<BlockBootstrap>,
+    /// The mean headway's variance from eighths of the record against the
+    /// one from the bootstrap's blocks: whether the flow depends on itself
+    /// for longer than the blocks, which makes the errors too small
+    /// ([`LongDependence`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub long_dependence: Option<LongDependence>,
     /// The fitted model's own dependence, simulated at the estimate, and
     /// the data's compared with it (set by the command, which runs it).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -174,6 +181,7 @@ impl DataBlock {
             read: file.summary.clone(),
             dependence,
             block_bootstrap,
+            long_dependence: LongDependence::of(&file.sample.headways, block),
             model_dependence: None,
         }
     }
@@ -184,6 +192,7 @@ impl Quantities for DataBlock {
         ("read", Nested(ReadSummary::FIELDS)),
         ("dependence", Nested(Dependence::FIELDS)),
         ("block_bootstrap", Nested(BlockBootstrap::FIELDS)),
+        ("long_dependence", Nested(LongDependence::FIELDS)),
         ("model_dependence", Nested(ModelDependence::FIELDS)),
     ];
 }

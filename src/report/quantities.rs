@@ -13,6 +13,7 @@
 use crate::data::DataComparison;
 use crate::data::formats::{DetectorSummary, ReadSummary, reason};
 use crate::data::independence::BlockBootstrap;
+use crate::data::long_dependence::LongDependence;
 use crate::data::model_dependence::{DispersionComparison, LagComparison, ModelDependence};
 use crate::measure::{Fit, Headway, Stationarity, Summary, Truncation};
 use crate::stats::Ks;
@@ -309,6 +310,18 @@ impl Quantities for BlockBootstrap {
         ("g_inflation", Score),
         ("g_p_value", Score),
         ("note", Label),
+    ];
+}
+
+impl Quantities for LongDependence {
+    const FIELDS: &'static Table = &[
+        // In successive headways.
+        ("block", Count),
+        ("batch", Count),
+        // A ratio of two variances of the mean headway.
+        ("ratio", Score),
+        ("p_value", Score),
+        ("significant", Label),
     ];
 }
 
