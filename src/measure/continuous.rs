@@ -2,8 +2,12 @@
 
 use super::interpolated::Bins;
 use super::mode::DetectorMode;
-use super::replicas::ReplicaStats;
 use crate::model::Asep;
+
+/// Continuous headways tracked in unit bins `(t−1, t]` up to this when no
+/// binning is asked for (the explorer); longer ones count in the total
+/// (and the mean) only.
+pub const UNIT_BINS: usize = 1000;
 
 /// Records, per watched bond, the time of its last crossing, and bins the
 /// time since then at every new crossing: bin `k` (1-based) holds the
@@ -143,7 +147,7 @@ impl ContinuousDetector {
 /// the engine: each site records exactly what a lone
 /// [`ContinuousDetector`] at it records on the same trajectory (the hop
 /// times do not depend on who watches them), so each gives the
-/// [`ReplicaStats`] of a lone detector. The lone detector's loop is left
+/// statistics of a lone detector ([`super::sites::measure_continuous`]). The lone detector's loop is left
 /// as it is: the list pays for its lookup, a run of one site does not.
 #[derive(Debug, Clone)]
 pub struct ContinuousSites {
@@ -206,72 +210,8 @@ impl ContinuousSites {
         }
     }
 
-    /// The measuring protocol of a headless run
-    /// ([`super::Simulation::window`]): warm up watching, then `steps`
-    /// measured in two halves; every site's statistics as replica
-    /// `replica`.
-    pub fn measure(
-        mut self,
-        asep: &mut Asep,
-        replica: u64,
-        warmup: u64,
-        steps: u64,
-    ) -> Vec<ReplicaStats> {
-        self.warm_up(asep, warmup);
-        // As `Simulation::mark` reads a continuous detector.
-        let mark = |s: &Self| {
-            let d = &s.detectors[0];
-            (d.duration().round() as u64, d.hops())
-        };
-        let start = mark(&self);
-        self.run(asep, steps / 2);
-        let mid = mark(&self);
-        self.run(asep, steps - steps / 2);
-        let halves = ReplicaStats::halves_of(&start, &mid, &mark(&self));
-        // Every time unit before the measured ones was watched.
-        let history = |d: &ContinuousDetector| (asep.time() - d.duration()).round() as u64;
-        self.detectors
-            .iter()
-            .map(|d| ReplicaStats::of_binned(replica, d, history(d), Some(halves)))
-            .collect()
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::params::{Init, Model, SimParams};
-
-    /// A list of sites records, site by site, exactly what a lone
-    /// continuous detector at each records on the same ASEP trajectory:
-    /// bins, overflow, sum, hops and each replica's statistics.
-    #[test]
-    fn a_list_of_sites_is_each_site_alone() {
-        let sp = SimParams::new(1, 0.5, 0.3, 200, 4, Init::Random)
-            .unwrap()
-            .with_model(Model::Asep)
-            .unwrap();
-        let sites = [150, 0, 77, 199];
-        let (width, bins) = (0.5, 40);
-        let stats = ContinuousSites::new(&sites, 200, width, bins).measure(
-            &mut Asep::replica(&sp, 3),
-            3,
-            300,
-            1001,
-        );
-        assert_eq!(stats.len(), sites.len());
-        for (&j, s) in sites.iter().zip(&stats) {
-            let mode = DetectorMode::Site(j);
-            let alone = crate::measure::Simulation::replica(
-                &sp,
-                3,
-                mode,
-                crate::measure::Crossing::Step,
-                Some((width, bins)),
-            );
-            assert_eq!(s, &alone.measure(3, 300, 1001), "site {j}");
-            assert!(s.counts.iter().sum::<u64>() > 50, "site {j}");
-        }
-        assert_ne!(stats[0].counts, stats[1].counts);
+    /// The detectors, in the order of the sites given.
+    pub fn detectors(&self) -> &[ContinuousDetector] {
+        &self.detectors
     }
 }

@@ -25,6 +25,7 @@ mod summary;
 
 pub use blocks::{Block, Blocks, MIN_BLOCKS};
 pub use bulk::BulkDensity;
+pub use continuous::UNIT_BINS;
 pub use continuous::{ContinuousDetector, ContinuousSites};
 pub use detector::{Crossing, Detector, MAX_SEQUENCE};
 pub use gaps::{GapStats, count_gaps, gap_probabilities, gap_replica};
@@ -37,6 +38,6 @@ pub use replicas::{
     Truncation, ratio,
 };
 pub use run::{AsepRun, BinGrid, Measurement, Run};
-pub use simulation::{Simulation, UNIT_BINS};
+pub use simulation::Simulation;
 pub use sites::measure_sites;
 pub use summary::{ContinuousSummary, Headway, Summary};

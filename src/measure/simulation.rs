@@ -4,7 +4,7 @@
 //! and `ns-tui headway` run every model through this one type, so a
 //! detector cannot be run on an engine it was not made for.
 
-use super::continuous::ContinuousDetector;
+use super::continuous::{ContinuousDetector, UNIT_BINS};
 use super::detector::{Crossing, Detector};
 use super::histogram::Histogram;
 use super::interpolated::InterpolatedDetector;
@@ -14,11 +14,6 @@ use super::sites::record_step;
 use super::summary::{ContinuousSummary, Summary};
 use crate::model::{Asep, Road};
 use crate::params::SimParams;
-
-/// Continuous headways tracked in unit bins `(t−1, t]` up to this when no
-/// binning is asked for (the explorer); longer ones count in the total
-/// (and the mean) only.
-pub const UNIT_BINS: usize = 1000;
 
 /// A ring and its detector.
 #[derive(Debug, Clone)]

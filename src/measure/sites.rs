@@ -18,12 +18,11 @@
 //! [`super::continuous::ContinuousSites`].)
 
 use super::bonds::{StepDetector, nearest_behind, open_crossing, open_moves};
-use super::continuous::ContinuousSites;
+use super::continuous::{ContinuousDetector, ContinuousSites, UNIT_BINS};
 use super::detector::{Crossing, Detector};
 use super::interpolated::InterpolatedDetector;
 use super::mode::DetectorMode;
 use super::replicas::{Half, ReplicaStats};
-use super::simulation::UNIT_BINS;
 use crate::model::{Asep, ParallelUpdate, Road};
 use crate::params::SimParams;
 
@@ -195,7 +194,7 @@ pub fn measure_sites(
     let (width, count) = bins.unwrap_or((1.0, UNIT_BINS));
     if params.model().is_continuous() {
         let sites = ContinuousSites::new(sites, l, width, count);
-        return sites.measure(&mut Asep::replica(params, k), k, warmup, steps);
+        return measure_continuous(sites, &mut Asep::replica(params, k), k, (warmup, steps));
     }
     let mut road = Road::replica(params, k);
     match crossing {
@@ -212,6 +211,36 @@ pub fn measure_sites(
             Sites::interpolated(sites, l, width, count).measure(&mut road, k, warmup, steps)
         }
     }
+}
+
+/// The measuring protocol of a headless run
+/// ([`super::Simulation::window`]) for an ASEP list: warm up watching, then
+/// `steps` measured in two halves; every site's statistics as replica
+/// `replica`, each a lone [`ContinuousDetector`]'s.
+fn measure_continuous(
+    mut sites: ContinuousSites,
+    asep: &mut Asep,
+    replica: u64,
+    (warmup, steps): (u64, u64),
+) -> Vec<ReplicaStats> {
+    sites.warm_up(asep, warmup);
+    // As `Simulation::mark` reads a continuous detector.
+    let mark = |s: &ContinuousSites| {
+        let d = &s.detectors()[0];
+        (d.duration().round() as u64, d.hops())
+    };
+    let start = mark(&sites);
+    sites.run(asep, steps / 2);
+    let mid = mark(&sites);
+    sites.run(asep, steps - steps / 2);
+    let halves = ReplicaStats::halves_of(&start, &mid, &mark(&sites));
+    // Every time unit before the measured ones was watched.
+    let history = |d: &ContinuousDetector| (asep.time() - d.duration()).round() as u64;
+    sites
+        .detectors()
+        .iter()
+        .map(|d| ReplicaStats::of_binned(replica, d, history(d), Some(halves)))
+        .collect()
 }
 
 /// Records, in each of `detectors` (single sites that have watched every
@@ -349,5 +378,36 @@ mod tests {
                 assert_ne!(stats[2].counts, stats[3].counts, "{crossing:?}");
             }
         }
+    }
+    /// An ASEP list records, site by site, exactly what a lone continuous
+    /// detector at each records on the same trajectory: bins, overflow,
+    /// sum, hops and each replica's statistics.
+    #[test]
+    fn an_asep_list_is_each_site_alone() {
+        let sp = SimParams::new(1, 0.5, 0.3, 200, 4, Init::Random)
+            .unwrap()
+            .with_model(crate::params::Model::Asep)
+            .unwrap();
+        let sites = [150, 0, 77, 199];
+        let (width, bins) = (0.5, 40);
+        let stats = measure_continuous(
+            ContinuousSites::new(&sites, 200, width, bins),
+            &mut Asep::replica(&sp, 3),
+            3,
+            (300, 1001),
+        );
+        assert_eq!(stats.len(), sites.len());
+        for (&j, s) in sites.iter().zip(&stats) {
+            let alone = crate::measure::Simulation::replica(
+                &sp,
+                3,
+                DetectorMode::Site(j),
+                Crossing::Step,
+                Some((width, bins)),
+            );
+            assert_eq!(s, &alone.measure(3, 300, 1001), "site {j}");
+            assert!(s.counts.iter().sum::<u64>() > 50, "site {j}");
+        }
+        assert_ne!(stats[0].counts, stats[1].counts);
     }
 }
