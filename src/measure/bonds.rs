@@ -262,20 +262,31 @@ pub(super) fn step_site<E: ParallelUpdate>(
     j: u32,
     behind: &mut Option<usize>,
 ) -> (Option<(u8, u8)>, u64) {
-    let l = road.params().length();
-    let n = road.positions().len();
-    let b = *behind.get_or_insert_with(|| nearest_behind(road.positions(), j, l));
     road.step();
-    let (x, v) = (road.previous_positions()[b], road.speeds()[b]);
-    let mut k = j.wrapping_sub(x);
+    let crossed = ring_crossing(road, j, behind);
+    (crossed, road.speeds().iter().map(|&v| v as u64).sum())
+}
+
+/// The crossing of bond `j` of a ring in the step just made, by the vehicle
+/// nearest behind it at the start of the step (`behind`, found from the
+/// old positions on the first call; the one behind it once it has crossed).
+#[inline]
+pub(super) fn ring_crossing<E: ParallelUpdate>(
+    road: &E,
+    j: u32,
+    behind: &mut Option<usize>,
+) -> Option<(u8, u8)> {
+    let (prev, vel) = (road.previous_positions(), road.speeds());
+    let (l, n) = (road.params().length(), prev.len());
+    let b = *behind.get_or_insert_with(|| nearest_behind(prev, j, l));
+    let mut k = j.wrapping_sub(prev[b]);
     if k >= l {
         k = k.wrapping_add(l);
     }
-    let crossed = (k < v as u32).then(|| {
+    (k < vel[b] as u32).then(|| {
         *behind = Some((b + n - 1) % n);
-        (k as u8, v)
-    });
-    (crossed, road.speeds().iter().map(|&v| v as u64).sum())
+        (k as u8, vel[b])
+    })
 }
 
 /// The vehicle whose site is at or nearest behind `j` (cyclically).

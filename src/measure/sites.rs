@@ -17,7 +17,7 @@
 //! as a lone one is. (The ASEP's list is
 //! [`super::continuous::ContinuousSites`].)
 
-use super::bonds::{StepDetector, nearest_behind, open_crossing, open_moves};
+use super::bonds::{StepDetector, open_crossing, open_moves, ring_crossing};
 use super::continuous::{ContinuousDetector, ContinuousSites, UNIT_BINS};
 use super::detector::{Crossing, Detector};
 use super::interpolated::InterpolatedDetector;
@@ -278,27 +278,6 @@ pub(super) fn record_step<'a, D: SiteDetector + 'a, E: ParallelUpdate>(
             }
         }));
     }
-}
-
-/// The crossing of bond `j` of a ring in the step just made, by the vehicle
-/// nearest behind it at the start of the step (`behind`, found from the
-/// old positions on the first call; the one behind it once it has crossed).
-fn ring_crossing<E: ParallelUpdate>(
-    road: &E,
-    j: u32,
-    behind: &mut Option<usize>,
-) -> Option<(u8, u8)> {
-    let (prev, vel) = (road.previous_positions(), road.speeds());
-    let (l, n) = (road.params().length(), prev.len());
-    let b = *behind.get_or_insert_with(|| nearest_behind(prev, j, l));
-    let mut k = j.wrapping_sub(prev[b]);
-    if k >= l {
-        k = k.wrapping_add(l);
-    }
-    (k < vel[b] as u32).then(|| {
-        *behind = Some((b + n - 1) % n);
-        (k as u8, vel[b])
-    })
 }
 
 #[cfg(test)]
