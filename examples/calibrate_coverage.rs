@@ -30,6 +30,7 @@ use ns_tui::data::calibrate::{BootstrapOptions, Simulated};
 use ns_tui::model::Road;
 use ns_tui::params::{Init, Model, SimParams};
 use ns_tui::rng::{RngCore, replica_rng};
+use ns_tui::stats::spread::sd;
 
 /// Sites of the rings the data come from (`COVERAGE_LENGTH` overrides; the
 /// calibration simulates 1 000): long enough that a record's cars do not
@@ -140,7 +141,7 @@ fn spread(vmax: u64, p: f64, c: f64, n: usize, sets: u64, l: u64) {
             let means: Vec<[f64; 2]> = h.chunks_exact(b).map(stats).collect();
             for (k, a) in acc.iter_mut().enumerate() {
                 let xs: Vec<f64> = means.iter().map(|m| m[k]).collect();
-                *a += variance(&xs) / xs.len() as f64 / sets as f64;
+                *a += sd(&xs).map_or(f64::NAN, |s| s * s) / xs.len() as f64 / sets as f64;
             }
         }
     }
@@ -151,17 +152,11 @@ fn spread(vmax: u64, p: f64, c: f64, n: usize, sets: u64, l: u64) {
             .collect();
         println!(
             "{name}: between {sets} records {:.4} (mean {:.4}); within, from batches: {}",
-            variance(&between).sqrt(),
+            sd(&between).unwrap_or(f64::NAN),
             between.iter().sum::<f64>() / sets as f64,
             within.join(", ")
         );
     }
-}
-
-/// The sample variance (n − 1).
-fn variance(xs: &[f64]) -> f64 {
-    let m = xs.iter().sum::<f64>() / xs.len() as f64;
-    xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (xs.len() as f64 - 1.0)
 }
 
 fn arg<T: std::str::FromStr>(args: &[String], i: usize) -> T {

@@ -16,6 +16,7 @@
 
 use crate::rng::{below, replica_rng};
 use crate::stats::special::chi2_sf;
+use crate::stats::spread::sd;
 use serde::Serialize;
 
 /// The record is cut into this many batches for the long look.
@@ -100,15 +101,13 @@ pub fn switching_record(n: usize, stream: (u64, u64), q: f64, q2: f64, flip: f64
 
 /// The variance of the mean of the first `⌊n/b⌋·b` headways implied by
 /// their batches of `b`: the batch means' sample variance over their
-/// number.
+/// number (at least two batches: [`LongDependence::of`] asks for 16).
 fn mean_variance(xs: &[f64], b: usize) -> f64 {
     let means: Vec<f64> = xs
         .chunks_exact(b)
         .map(|c| c.iter().sum::<f64>() / b as f64)
         .collect();
-    let k = means.len() as f64;
-    let m = means.iter().sum::<f64>() / k;
-    means.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (k - 1.0) / k
+    sd(&means).map_or(f64::NAN, |s| s * s) / means.len() as f64
 }
 
 #[cfg(test)]
